@@ -1,0 +1,129 @@
+"""Dependencies the routers share, as ``Annotated`` aliases.
+
+No ``from __future__ import annotations`` here: FastAPI must see the closures' real annotations.
+"""
+
+
+import hashlib
+import json
+import re
+from collections.abc import Callable
+from typing import Annotated
+
+from fastapi import Depends, Header, Request
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+
+from ..domain.events import Actor
+from ..store.event_store import EventStore
+from ..store.tokens import Role, TokenRepository
+from .problems import Problem
+from .writes import Writer
+
+_bearer = HTTPBearer(auto_error=False, description="a token from `mrpos token create`")
+
+
+def _store(request: Request) -> EventStore:
+    return request.app.state.store
+
+
+def _tokens(request: Request) -> TokenRepository:
+    return request.app.state.tokens
+
+
+StoreDep = Annotated[EventStore, Depends(_store)]
+
+
+def _actor(
+    tokens: Annotated[TokenRepository, Depends(_tokens)],
+    creds: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
+) -> Actor:
+    challenge = {"WWW-Authenticate": "Bearer"}
+    if creds is None:
+        raise Problem(401, "unauthenticated", "send Authorization: Bearer <token>", headers=challenge)
+    actor = tokens.authenticate(creds.credentials)
+    if actor is None:
+        raise Problem(401, "unauthenticated", "the token is unknown or revoked", headers=challenge)
+    return actor
+
+
+def require(*roles: Role) -> Callable[..., Actor]:
+    allowed = {r.value for r in roles}
+
+    def check(actor: Annotated[Actor, Depends(_actor)]) -> Actor:
+        if actor.role not in allowed:
+            raise Problem(
+                403,
+                "forbidden",
+                f"role '{actor.role}' may not do this; it needs one of: {', '.join(sorted(allowed))}",
+            )
+        return actor
+
+    return check
+
+
+# Who may do what: viewers read; headsets edit labels and beacons; the daemon reports robot
+# state; admins do everything.
+Reader = Annotated[Actor, Depends(require(Role.VIEWER, Role.HEADSET, Role.DAEMON, Role.ADMIN))]
+Editor = Annotated[Actor, Depends(require(Role.HEADSET, Role.ADMIN))]
+RobotReporter = Annotated[Actor, Depends(require(Role.DAEMON, Role.ADMIN))]
+
+_ETAG = re.compile(r'^\s*(?:W/)?"?(\d+)"?\s*$')
+
+
+def etag(version: int) -> str:
+    return f'"{version}"'
+
+
+def _expected_version(if_match: Annotated[str | None, Header(alias="If-Match")] = None) -> int | None:
+    """The stream version a writer last saw, from ``If-Match`` (an ETag we sent, or ``*``)."""
+    if if_match is None or if_match.strip() == "*":
+        return None
+    m = _ETAG.match(if_match)
+    if not m:
+        raise Problem(400, "bad-if-match", f"If-Match must be an ETag this API sent, like \"3\"; got {if_match!r}")
+    return int(m.group(1))
+
+
+ExpectedVersion = Annotated[int | None, Depends(_expected_version)]
+IdempotencyKey = Annotated[
+    str | None,
+    Header(
+        alias="Idempotency-Key",
+        min_length=1,
+        max_length=255,
+        description="retrying a write with the same key returns the first answer and records nothing more",
+    ),
+]
+CorrelationId = Annotated[
+    str | None,
+    Header(alias="X-Correlation-ID", max_length=128, description="ties the recorded events to a client action"),
+]
+
+
+async def _fingerprint(request: Request) -> str:
+    """What makes two requests 'the same request' for an idempotency key."""
+    raw = await request.body()
+    try:
+        canonical = json.dumps(json.loads(raw), sort_keys=True) if raw else ""
+    except ValueError:
+        canonical = raw.decode("latin-1")
+    return hashlib.sha256(f"{request.method} {request.url.path}\n{canonical}".encode()).hexdigest()
+
+
+Fingerprint = Annotated[str, Depends(_fingerprint)]
+
+
+def writer(*roles: Role) -> Callable[..., Writer]:
+    def make(
+        store: StoreDep,
+        actor: Annotated[Actor, Depends(require(*roles))],
+        fingerprint: Fingerprint,
+        key: IdempotencyKey = None,
+        correlation_id: CorrelationId = None,
+    ) -> Writer:
+        return Writer(store, actor, key, fingerprint, correlation_id)
+
+    return make
+
+
+EditorWrite = Annotated[Writer, Depends(writer(Role.HEADSET, Role.ADMIN))]

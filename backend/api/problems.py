@@ -1,0 +1,91 @@
+"""RFC 9457 problem details for every error the API returns."""
+
+from __future__ import annotations
+
+import logging
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from ..domain import errors
+
+PROBLEM_JSON = "application/problem+json"
+log = logging.getLogger("mrpos.api")
+
+
+class Problem(Exception):
+    """Raise to answer with a problem document (status, a slug for ``type``, a human ``detail``)."""
+
+    def __init__(self, status: int, slug: str, detail: str, headers: dict[str, str] | None = None, **extra: Any):
+        super().__init__(detail)
+        self.status, self.slug, self.detail, self.headers, self.extra = status, slug, detail, headers, extra
+
+
+def problem_response(
+    status: int, slug: str, detail: str, *, instance: str | None = None, headers: dict | None = None, **extra
+) -> JSONResponse:
+    body = {
+        "type": f"urn:mrpos:problem:{slug}",
+        "title": HTTPStatus(status).phrase,
+        "status": status,
+        "detail": detail,
+    }
+    if instance:
+        body["instance"] = instance
+    body.update(extra)
+    return JSONResponse(body, status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+_DOMAIN_STATUS: list[tuple[type[errors.DomainError], int, str]] = [
+    (errors.VersionMismatch, 412, "version-mismatch"),
+    (errors.ConcurrencyError, 409, "concurrent-change"),
+    (errors.Conflict, 409, "conflict"),
+    (errors.NotFound, 404, "not-found"),
+    (errors.InvalidInput, 422, "invalid-input"),
+]
+
+
+def _where(loc: tuple) -> str:
+    parts = [str(p) for p in loc if p not in ("body",)]
+    return ".".join(parts) or "body"
+
+
+def install(app: FastAPI) -> None:
+    @app.exception_handler(Problem)
+    async def _problem(request: Request, exc: Problem):
+        return problem_response(
+            exc.status, exc.slug, exc.detail, instance=request.url.path, headers=exc.headers, **exc.extra
+        )
+
+    @app.exception_handler(errors.DomainError)
+    async def _domain(request: Request, exc: errors.DomainError):
+        for kind, status, slug in _DOMAIN_STATUS:
+            if isinstance(exc, kind):
+                return problem_response(status, slug, exc.detail, instance=request.url.path, **exc.extra)
+        return problem_response(400, "bad-request", exc.detail, instance=request.url.path)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(request: Request, exc: RequestValidationError):
+        errs = [{"where": _where(tuple(e.get("loc", ()))), "message": e.get("msg", "")} for e in exc.errors()]
+        if any(e.get("type") == "json_invalid" for e in exc.errors()):
+            return problem_response(
+                400, "malformed-json", "the request body is not valid JSON", instance=request.url.path, errors=errs
+            )
+        summary = "; ".join(f"{e['where']}: {e['message']}" for e in errs[:5])
+        return problem_response(422, "invalid-request", summary, instance=request.url.path, errors=errs)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException):
+        slug = HTTPStatus(exc.status_code).phrase.lower().replace(" ", "-")
+        return problem_response(
+            exc.status_code, slug, str(exc.detail), instance=request.url.path, headers=getattr(exc, "headers", None)
+        )
+
+    @app.exception_handler(Exception)
+    async def _crash(request: Request, exc: Exception):
+        log.exception("unhandled error on %s %s", request.method, request.url.path)
+        return problem_response(500, "internal-error", "the server failed; the change, if any, was not recorded")

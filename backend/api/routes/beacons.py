@@ -1,0 +1,62 @@
+"""/v1/beacons: robot goal poses (MR-beacons) in the image-target frame."""
+
+from __future__ import annotations
+
+import uuid
+from uuid import UUID
+
+from fastapi import APIRouter, Query, Response
+
+from ...domain.state import BeaconState
+from ...services import beacons as svc
+from ...store import projector
+from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
+from ..schemas import Beacon, BeaconCreate, BeaconPatch
+from ..writes import Answer
+
+router = APIRouter(prefix="/v1/beacons", tags=["beacons"])
+
+
+def _answer(state: BeaconState, status: int = 200) -> Answer:
+    location = f"/v1/beacons/{state.id}" if status == 201 else None
+    return Answer(status, Beacon.of(state).model_dump(mode="json"), etag(state.version), location)
+
+
+@router.get("", response_model=list[Beacon])
+def list_beacons(store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")):
+    with store.read() as tx:
+        return [Beacon.of(s) for s in projector.list_beacons(tx.conn, include_deleted=include_deleted)]
+
+
+@router.post("", status_code=201, response_model=Beacon)
+def create_beacon(body: BeaconCreate, write: EditorWrite):
+    beacon_id = str(body.id or uuid.uuid4())
+    position = body.position.to_domain()
+    rotation = body.rotation.to_domain() if body.rotation else None
+    label_id = str(body.label_id) if body.label_id else None
+    return write.run(lambda tx: _answer(svc.create(tx, beacon_id, position, rotation, label_id), 201))
+
+
+@router.get("/{beacon_id}", response_model=Beacon)
+def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response):
+    with store.read() as tx:
+        state = svc.get(tx, str(beacon_id))
+    response.headers["ETag"] = etag(state.version)
+    return Beacon.of(state)
+
+
+@router.patch("/{beacon_id}", response_model=Beacon)
+def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected: ExpectedVersion):
+    changes: dict = {}
+    if body.position is not None:
+        changes["position"] = body.position.to_domain()
+    if body.rotation is not None:
+        changes["rotation"] = body.rotation.to_domain()
+    if "label_id" in body.model_fields_set:
+        changes["label_id"] = str(body.label_id) if body.label_id else None
+    return write.run(lambda tx: _answer(svc.move(tx, str(beacon_id), expected, **changes)))
+
+
+@router.delete("/{beacon_id}", response_model=Beacon)
+def delete_beacon(beacon_id: UUID, write: EditorWrite, expected: ExpectedVersion):
+    return write.run(lambda tx: _answer(svc.delete(tx, str(beacon_id), expected)))

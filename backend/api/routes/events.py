@@ -1,0 +1,108 @@
+"""/v1/events: the audit log, its live stream, and undo of a single event."""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+from fastapi import APIRouter, Header, Path, Query, Request
+from fastapi.concurrency import run_in_threadpool
+from sse_starlette import EventSourceResponse, ServerSentEvent
+
+from ...services import history
+from ...store import recorder
+from ..deps import EditorWrite, Reader, StoreDep
+from ..problems import Problem
+from ..schemas import Event, EventPage, UndoResult
+from ..signal import wait
+from ..writes import Answer
+
+router = APIRouter(prefix="/v1", tags=["events"])
+
+_STREAM_BATCH = 500
+Seq = Annotated[int, Path(ge=1, description="global sequence number of an event")]
+
+
+@router.get("/events", response_model=EventPage)
+def list_events(
+    store: StoreDep,
+    _: Reader,
+    after: int = Query(0, ge=0, description="only events with seq greater than this"),
+    limit: int = Query(100, ge=1, le=1000),
+    stream_id: str | None = Query(None, max_length=64),
+    type: list[str] | None = Query(None, description="event type(s), e.g. BeaconCreated"),
+    actor: str | None = Query(None, max_length=64, description="token name that made the change"),
+):
+    with store.read() as tx:
+        events = recorder.read(tx.conn, after=after, limit=limit, stream_id=stream_id, types=type, actor=actor)
+        head = recorder.head(tx.conn)
+    more = len(events) == limit and events[-1].seq < head
+    return EventPage(events=[Event.of(e) for e in events], head=head, next_after=events[-1].seq if more else None)
+
+
+def _cursor(after: int | None, last_event_id: str | None) -> int:
+    if last_event_id is not None:
+        if not last_event_id.strip().isdigit():
+            raise Problem(400, "bad-last-event-id", f"Last-Event-ID must be an event seq; got {last_event_id!r}")
+        return int(last_event_id)
+    return after or 0
+
+
+@router.get("/events/stream", response_class=EventSourceResponse)
+async def stream_events(
+    request: Request,
+    store: StoreDep,
+    _: Reader,
+    after: int | None = Query(None, ge=0, description="start after this seq (default: the beginning)"),
+    last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
+):
+    """Server-Sent Events: every event after the cursor, then new ones as they commit.
+
+    Each message has ``id`` = seq (so reconnecting with Last-Event-ID resumes), ``event`` = the
+    event type, and ``data`` = the event as JSON (the shape of GET /v1/events items).
+    """
+    cursor = _cursor(after, last_event_id)
+    signal = request.app.state.commit_signal
+    settings = request.app.state.settings
+
+    def page(after_seq: int):
+        with store.read() as tx:
+            return recorder.read(tx.conn, after=after_seq, limit=_STREAM_BATCH)
+
+    async def messages():
+        nonlocal cursor
+        while True:
+            woken = signal.waiter()
+            batch = await run_in_threadpool(page, cursor)
+            for ev in batch:
+                yield ServerSentEvent(data=json.dumps(ev.as_dict()), id=str(ev.seq), event=ev.type.value)
+                cursor = ev.seq
+            if len(batch) < _STREAM_BATCH:
+                await wait(woken, settings.sse_poll_s)
+
+    return EventSourceResponse(messages(), ping=settings.sse_ping_s)
+
+
+@router.get("/events/{seq}", response_model=Event)
+def get_event(seq: Seq, store: StoreDep, _: Reader):
+    with store.read() as tx:
+        return Event.of(history.event(tx, seq))
+
+
+def _undo_answer(done) -> Answer:
+    result = UndoResult(
+        undone=[undo.meta.undoes_seq for undo, _ in done], events=[Event.of(undo) for undo, _ in done]
+    )
+    return Answer(200, result.model_dump(mode="json"))
+
+
+@router.post("/events/{seq}/undo", response_model=UndoResult)
+def undo_event(seq: Seq, write: EditorWrite):
+    """Append the compensating event of event ``seq``; undoing an undo is a redo."""
+    return write.run(lambda tx: _undo_answer(history.undo_events(tx, [history.event(tx, seq)])))
+
+
+@router.post("/undo", response_model=UndoResult)
+def undo_own_latest(write: EditorWrite):
+    """Undo the caller's own most recent change still in effect (every event of that request)."""
+    return write.run(lambda tx: _undo_answer(history.undo_events(tx, history.latest_own_change(tx))))

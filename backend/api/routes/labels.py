@@ -1,0 +1,60 @@
+"""/v1/labels: the named places beacons face (MR-labels)."""
+
+from __future__ import annotations
+
+import uuid
+from uuid import UUID
+
+from fastapi import APIRouter, Query, Response
+
+from ...domain.state import LabelState
+from ...services import labels as svc
+from ...store import projector
+from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
+from ..schemas import Label, LabelCreate, LabelPatch
+from ..writes import Answer
+
+router = APIRouter(prefix="/v1/labels", tags=["labels"])
+
+
+def _answer(state: LabelState, status: int = 200) -> Answer:
+    location = f"/v1/labels/{state.id}" if status == 201 else None
+    return Answer(status, Label.of(state).model_dump(mode="json"), etag(state.version), location)
+
+
+@router.get("", response_model=list[Label])
+def list_labels(store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")):
+    with store.read() as tx:
+        return [Label.of(s) for s in projector.list_labels(tx.conn, include_deleted=include_deleted)]
+
+
+@router.post("", status_code=201, response_model=Label)
+def create_label(body: LabelCreate, write: EditorWrite):
+    label_id = str(body.id or uuid.uuid4())
+    position = body.position.to_domain()
+    return write.run(lambda tx: _answer(svc.create(tx, label_id, body.name, body.aliases, position), 201))
+
+
+@router.get("/{label_id}", response_model=Label)
+def get_label(label_id: UUID, store: StoreDep, _: Reader, response: Response):
+    with store.read() as tx:
+        state = svc.get(tx, str(label_id))
+    response.headers["ETag"] = etag(state.version)
+    return Label.of(state)
+
+
+@router.patch("/{label_id}", response_model=Label)
+def change_label(label_id: UUID, body: LabelPatch, write: EditorWrite, expected: ExpectedVersion):
+    changes: dict = {}
+    if body.name is not None:
+        changes["name"] = body.name
+    if body.aliases is not None:
+        changes["aliases"] = body.aliases
+    if body.position is not None:
+        changes["position"] = body.position.to_domain()
+    return write.run(lambda tx: _answer(svc.change(tx, str(label_id), expected, **changes)))
+
+
+@router.delete("/{label_id}", response_model=Label)
+def delete_label(label_id: UUID, write: EditorWrite, expected: ExpectedVersion):
+    return write.run(lambda tx: _answer(svc.delete(tx, str(label_id), expected)))

@@ -1,0 +1,169 @@
+"""Wire shapes. Positions and rotations are in the image-target frame, Unity axes, metres."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+from uuid import UUID
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..domain.events import RecordedEvent
+from ..domain.geometry import Quat, Vec3
+from ..domain.state import BeaconState, LabelState
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _In(BaseModel):
+    # An unknown field is more likely a typo than something to ignore silently.
+    model_config = ConfigDict(extra="forbid")
+
+
+class Vector3(_In):
+    x: Finite
+    y: Finite
+    z: Finite
+
+    def to_domain(self) -> Vec3:
+        return Vec3(self.x, self.y, self.z)
+
+    @classmethod
+    def of(cls, v: Vec3) -> "Vector3":
+        return cls(x=v.x, y=v.y, z=v.z)
+
+
+class Quaternion(_In):
+    """Any non-zero finite quaternion is accepted and normalised."""
+
+    x: Finite
+    y: Finite
+    z: Finite
+    w: Finite
+
+    def to_domain(self) -> Quat:
+        return Quat(self.x, self.y, self.z, self.w)
+
+    @classmethod
+    def of(cls, q: Quat) -> "Quaternion":
+        return cls(x=q.x, y=q.y, z=q.z, w=q.w)
+
+
+Name = Annotated[str, Field(min_length=1, max_length=256)]
+
+
+class LabelCreate(_In):
+    id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
+    name: Name
+    aliases: list[Name] = Field(default_factory=list, max_length=16, description="other names people use for it")
+    position: Vector3
+
+
+class LabelPatch(_In):
+    name: Name | None = None
+    aliases: list[Name] | None = Field(None, max_length=16)
+    position: Vector3 | None = None
+
+
+class Label(BaseModel):
+    id: str
+    name: str
+    aliases: list[str]
+    position: Vector3
+    version: int
+    deleted: bool
+    created_by: str
+    created_at: str
+    updated_at: str
+    created_seq: int
+    updated_seq: int
+
+    @classmethod
+    def of(cls, s: LabelState) -> "Label":
+        return cls(
+            id=s.id,
+            name=s.name,
+            aliases=list(s.aliases),
+            position=Vector3.of(s.position),
+            version=s.version,
+            deleted=s.deleted,
+            created_by=s.created_by,
+            created_at=s.created_at,
+            updated_at=s.updated_at,
+            created_seq=s.created_seq,
+            updated_seq=s.updated_seq,
+        )
+
+
+class BeaconCreate(_In):
+    id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
+    position: Vector3
+    rotation: Quaternion | None = Field(None, description="omit to face label_id across the floor")
+    label_id: UUID | None = Field(None, description="the MR-label this beacon faces")
+
+
+class BeaconPatch(_In):
+    position: Vector3 | None = None
+    rotation: Quaternion | None = None
+    label_id: UUID | None = Field(None, description="null stops facing a label")
+
+
+class Beacon(BaseModel):
+    id: str
+    position: Vector3
+    rotation: Quaternion
+    label_id: str | None
+    version: int
+    deleted: bool
+    created_by: str
+    created_at: str
+    updated_at: str
+    created_seq: int
+    updated_seq: int
+
+    @classmethod
+    def of(cls, s: BeaconState) -> "Beacon":
+        return cls(
+            id=s.id,
+            position=Vector3.of(s.position),
+            rotation=Quaternion.of(s.rotation),
+            label_id=s.label_id,
+            version=s.version,
+            deleted=s.deleted,
+            created_by=s.created_by,
+            created_at=s.created_at,
+            updated_at=s.updated_at,
+            created_seq=s.created_seq,
+            updated_seq=s.updated_seq,
+        )
+
+
+class Event(BaseModel):
+    seq: int
+    stream_id: str
+    stream_type: str
+    version: int
+    type: str
+    schema_version: int
+    payload: dict[str, Any]
+    metadata: dict[str, Any]
+
+    @classmethod
+    def of(cls, e: RecordedEvent) -> "Event":
+        return cls(**e.as_dict())
+
+
+class EventPage(BaseModel):
+    events: list[Event]
+    head: int = Field(description="seq of the latest event in the log")
+    next_after: int | None = Field(description="pass as ?after= for the next page; null when this page is the end")
+
+
+class State(BaseModel):
+    seq: int = Field(description="the state is as it was right after this event")
+    labels: list[Label]
+    beacons: list[Beacon]
+
+
+class UndoResult(BaseModel):
+    undone: list[int] = Field(description="seqs of the events taken back")
+    events: list[Event] = Field(description="the compensating events appended")

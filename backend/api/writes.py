@@ -1,0 +1,61 @@
+"""Running a write: one transaction for the events, the projections and the idempotency record."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from fastapi.responses import JSONResponse
+
+from ..domain.events import Actor
+from ..store.event_store import EventStore, Tx
+from .problems import Problem
+
+
+@dataclass(frozen=True)
+class Answer:
+    status_code: int
+    body: object
+    etag: str | None = None
+    location: str | None = None
+
+
+def _respond(answer: Answer, *, replayed: bool = False) -> JSONResponse:
+    headers = {}
+    if answer.etag:
+        headers["ETag"] = answer.etag
+    if answer.location:
+        headers["Location"] = answer.location
+    if replayed:
+        headers["Idempotent-Replayed"] = "true"
+    return JSONResponse(answer.body, status_code=answer.status_code, headers=headers)
+
+
+@dataclass(frozen=True)
+class Writer:
+    """A write request's context: who, with which idempotency key and correlation id."""
+
+    store: EventStore
+    actor: Actor
+    idempotency_key: str | None
+    fingerprint: str
+    correlation_id: str | None
+
+    def run(self, work: Callable[[Tx], Answer]) -> JSONResponse:
+        """Do ``work`` once per idempotency key; anything it raises rolls the whole write back."""
+        key = self.idempotency_key
+        with self.store.write(self.actor, correlation_id=self.correlation_id, idempotency_key=key) as tx:
+            if key is not None:
+                prior = tx.stored_answer(key)
+                if prior is not None:
+                    if prior.fingerprint != self.fingerprint:
+                        raise Problem(
+                            422,
+                            "idempotency-key-reused",
+                            "this Idempotency-Key was used for a different request; use a new key for a new change",
+                        )
+                    return _respond(Answer(prior.status_code, prior.body, prior.etag), replayed=True)
+            answer = work(tx)
+            if key is not None:
+                tx.store_answer(key, self.fingerprint, answer.status_code, answer.body, answer.etag)
+        return _respond(answer)

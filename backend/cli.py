@@ -1,0 +1,228 @@
+"""The ``mrpos`` command: serve the API, manage the database and tokens, run the demo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from .domain.errors import DomainError
+
+DEFAULT_DB = "mrpos.db"
+DEMO_ROOM = Path(__file__).resolve().parent.parent / "ops" / "demo-room.json"
+
+
+def _db(args) -> Path:
+    return Path(args.db).expanduser()
+
+
+def _ready(db: Path) -> None:
+    from .store.migrate import SchemaOutOfDate, ensure_current
+
+    try:
+        ensure_current(db)
+    except SchemaOutOfDate as exc:
+        sys.exit(f"mrpos: {exc}")
+
+
+def _serve(db: Path, host: str, port: int, log_level: str) -> None:
+    import uvicorn
+
+    from .api import create_app
+    from .settings import Settings
+
+    settings = Settings(db=db, host=host, port=port, log_level=log_level)
+    uvicorn.run(create_app(settings), host=host, port=port, log_level=log_level)
+
+
+def cmd_serve(args) -> None:
+    db = _db(args)
+    _ready(db)
+    print(f"mrpos: serving {db} on http://{args.host}:{args.port} (API docs at /docs)", flush=True)
+    _serve(db, args.host, args.port, args.log_level)
+
+
+def cmd_db_upgrade(args) -> None:
+    from .store import migrate
+
+    migrate.upgrade(_db(args), args.revision)
+    print(f"{_db(args)}: at schema revision {migrate.current_revision(_db(args))}")
+
+
+def cmd_db_downgrade(args) -> None:
+    from .store import migrate
+
+    migrate.downgrade(_db(args), args.revision)
+    print(f"{_db(args)}: at schema revision {migrate.current_revision(_db(args)) or 'base (empty)'}")
+
+
+def cmd_db_current(args) -> None:
+    from .store import migrate
+
+    print(f"{_db(args)}: revision {migrate.current_revision(_db(args)) or 'none'}; head {migrate.head_revision()}")
+
+
+def cmd_db_rebuild(args) -> None:
+    import time
+
+    from .domain.events import Actor
+    from .store import projector
+    from .store.event_store import EventStore
+
+    _ready(_db(args))
+    store = EventStore(_db(args))
+    started = time.perf_counter()
+    with store.write(Actor("mrpos-cli", "admin")) as tx:
+        world = projector.rebuild(tx.conn)
+    print(
+        f"rebuilt {len(world.labels)} labels and {len(world.beacons)} beacons from {world.seq} events "
+        f"in {time.perf_counter() - started:.2f} s"
+    )
+
+
+def _tokens(args):
+    from .store.engine import make_engine
+    from .store.tokens import TokenRepository
+
+    _ready(_db(args))
+    return TokenRepository(make_engine(_db(args)))
+
+
+def cmd_token_create(args) -> None:
+    token = _tokens(args).create(args.name, args.role, replace=args.replace)
+    print(f"token '{args.name}' (role {args.role}) created; it is shown only now. Use it as: Authorization: Bearer <token>")
+    print(token)
+
+
+def cmd_token_list(args) -> None:
+    rows = _tokens(args).list()
+    if not rows:
+        print("no tokens; create one with: mrpos token create --role admin --name NAME")
+    for t in rows:
+        status = f"revoked {t.revoked_at}" if t.revoked_at else "live"
+        print(f"{t.name}\t{t.role.value}\tcreated {t.created_at}\t{status}")
+
+
+def cmd_token_revoke(args) -> None:
+    _tokens(args).revoke(args.name)
+    print(f"token '{args.name}' revoked")
+
+
+def seed_room(db: Path, room_file: Path) -> list[str]:
+    """Create the room's labels that are not there yet (by name); returns the names created."""
+    from .domain.events import Actor
+    from .domain.geometry import Vec3
+    from .domain.state import name_key
+    from .services import labels
+    from .store import projector
+    from .store.event_store import EventStore
+
+    import uuid
+
+    room = json.loads(room_file.read_text())
+    store = EventStore(db)
+    created = []
+    with store.write(Actor("mrpos-demo", "admin")) as tx:
+        existing = {name_key(s.name) for s in projector.list_labels(tx.conn)}
+        for item in room["labels"]:
+            if name_key(item["name"]) in existing:
+                continue
+            pos = Vec3.from_dict(item["position"])
+            labels.create(tx, str(uuid.uuid4()), item["name"], item.get("aliases", []), pos)
+            created.append(item["name"])
+    store.dispose()
+    return created
+
+
+def cmd_demo(args) -> None:
+    db = _db(args)
+    _ready(db)
+    created = seed_room(db, Path(args.room))
+    repo = _tokens(args)
+    admin = repo.create("demo-admin", "admin", replace=True)
+    headset = repo.create("demo-headset", "headset", replace=True)
+    base = f"http://{args.host}:{args.port}"
+    print(f"mrpos demo on {db}: {len(created)} labels seeded from {args.room}" + (f" ({', '.join(created)})" if created else ""))
+    print(f"  API       {base}/v1   (docs: {base}/docs)")
+    print(f"  headset   token {headset}")
+    print(f"  admin     token {admin}")
+    print(f"  try:      curl -H 'Authorization: Bearer {headset}' {base}/v1/labels")
+    print("  Ctrl-C stops it.", flush=True)
+    _serve(db, args.host, args.port, args.log_level)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="mrpos",
+        description="MRPoS: turn pointing + speech into robot goal poses (MR-beacons), stored as events.",
+    )
+    p.add_argument(
+        "--db",
+        default=os.environ.get("MRPOS_DB", DEFAULT_DB),
+        help="SQLite database file (default: $MRPOS_DB or ./mrpos.db)",
+    )
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def add_server_options(sp):
+        sp.add_argument("--host", default="127.0.0.1", help="address to listen on; 0.0.0.0 serves the LAN (headsets on Wi-Fi)")
+        sp.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+        sp.add_argument("--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"])
+
+    s = sub.add_parser("serve", help="serve the HTTP API", description="Serve the HTTP API (OpenAPI docs at /docs). "
+                       "An empty database is created at the current schema; an out-of-date one is refused.")
+    add_server_options(s)
+    s.set_defaults(func=cmd_serve)
+
+    d = sub.add_parser("demo", help="seed the paper's room and serve it with fresh demo tokens",
+                       description="Seed the MRPoS paper's experiment room as labels (once), create fresh "
+                       "demo-admin and demo-headset tokens, print them and serve the API.")
+    add_server_options(d)
+    d.add_argument("--room", default=str(DEMO_ROOM), help="room file with the labels to seed (default: ops/demo-room.json)")
+    d.set_defaults(func=cmd_demo)
+
+    db = sub.add_parser("db", help="database schema and projections", description="Database schema and projections.")
+    dbs = db.add_subparsers(dest="db_command", required=True, metavar="ACTION")
+    u = dbs.add_parser("upgrade", help="apply migrations (to head by default)", description="Apply Alembic migrations.")
+    u.add_argument("revision", nargs="?", default="head")
+    u.set_defaults(func=cmd_db_upgrade)
+    dn = dbs.add_parser("downgrade", help="revert migrations (to base by default: drops everything)",
+                        description="Revert Alembic migrations. 'base' drops every table.")
+    dn.add_argument("revision", nargs="?", default="base")
+    dn.set_defaults(func=cmd_db_downgrade)
+    c = dbs.add_parser("current", help="show the schema revision", description="Show the database's schema revision.")
+    c.set_defaults(func=cmd_db_current)
+    r = dbs.add_parser("rebuild-projections", help="replay all events into fresh label/beacon tables",
+                       description="Replay the whole event log into fresh labels and beacons tables.")
+    r.set_defaults(func=cmd_db_rebuild)
+
+    t = sub.add_parser("token", help="API tokens", description="API tokens: only their hashes are stored.")
+    ts = t.add_subparsers(dest="token_command", required=True, metavar="ACTION")
+    tc = ts.add_parser("create", help="create a token and print it (last line)",
+                       description="Create a token; it is printed once, as the last line.")
+    tc.add_argument("--role", required=True, choices=["admin", "headset", "daemon", "viewer"],
+                    help="viewer: read; headset: edit labels/beacons, navigate; daemon: robot state; admin: all")
+    tc.add_argument("--name", required=True, help="who holds it; recorded as the actor of its changes")
+    tc.add_argument("--replace", action="store_true", help="replace an existing token of that name")
+    tc.set_defaults(func=cmd_token_create)
+    tl = ts.add_parser("list", help="list tokens (names, roles, status)", description="List tokens.")
+    tl.set_defaults(func=cmd_token_list)
+    tr = ts.add_parser("revoke", help="revoke a token at once", description="Revoke a token; it gets 401 at once.")
+    tr.add_argument("name")
+    tr.set_defaults(func=cmd_token_revoke)
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except DomainError as exc:
+        sys.exit(f"mrpos: {exc.detail}")
+    except KeyboardInterrupt:
+        pass
+
+
+if __name__ == "__main__":
+    main()

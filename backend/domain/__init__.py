@@ -1,0 +1,1 @@
+"""The pure core: values, events, decisions and projections. No I/O lives here."""

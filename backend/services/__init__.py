@@ -1,0 +1,1 @@
+"""Use cases: load state in a transaction, ask the domain, record what it decides."""

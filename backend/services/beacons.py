@@ -1,0 +1,58 @@
+"""Beacon use cases."""
+
+from __future__ import annotations
+
+from ..domain import decisions
+from ..domain.decisions import UNSET
+from ..domain.errors import Conflict, InvalidInput, NotFound
+from ..domain.geometry import Quat, Vec3
+from ..domain.state import BeaconState, LabelState
+from ..store import projector
+from ..store.event_store import Tx
+from . import labels
+from .common import check_version, require_live
+
+
+def get(tx: Tx, beacon_id: str) -> BeaconState:
+    return require_live(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id)
+
+
+def _label_to_face(tx: Tx, label_id: str | None) -> LabelState | None:
+    """A label named in a request body must exist: an unknown one is the caller's mistake (422)."""
+    if label_id is None:
+        return None
+    try:
+        return labels.get(tx, label_id)
+    except NotFound as exc:
+        raise InvalidInput(f"label_id: {exc.detail}") from None
+
+
+def create(tx: Tx, beacon_id: str, position: Vec3, rotation: Quat | None, label_id: str | None) -> BeaconState:
+    if projector.get_beacon(tx.conn, beacon_id) is not None:
+        raise Conflict(f"a beacon with id {beacon_id} exists already")
+    event = decisions.create_beacon(beacon_id, position, rotation, _label_to_face(tx, label_id))
+    [state] = tx.record([event])
+    return state
+
+
+def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes) -> BeaconState:
+    """``changes``: any of position, rotation, label_id (None: stop facing a label)."""
+    state = get(tx, beacon_id)
+    check_version(state, expected_version)
+    current = projector.get_label(tx.conn, state.label_id) if state.label_id else None
+    events = decisions.move_beacon(
+        state,
+        position=changes.get("position", UNSET),
+        rotation=changes.get("rotation", UNSET),
+        label=_label_to_face(tx, changes["label_id"]) if "label_id" in changes else UNSET,
+        current_label=current if current is not None and not current.deleted else None,
+    )
+    states = tx.record(events)
+    return states[-1] if states else state
+
+
+def delete(tx: Tx, beacon_id: str, expected_version: int | None) -> BeaconState:
+    state = get(tx, beacon_id)
+    check_version(state, expected_version)
+    [deleted] = tx.record([decisions.delete_beacon(state)])
+    return deleted

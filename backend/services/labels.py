@@ -1,0 +1,48 @@
+"""Label use cases."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from ..domain import decisions
+from ..domain.decisions import UNSET
+from ..domain.errors import Conflict
+from ..domain.geometry import Vec3
+from ..domain.state import LabelState
+from ..store import projector
+from ..store.event_store import Tx
+from .common import check_version, require_live
+
+
+def get(tx: Tx, label_id: str) -> LabelState:
+    return require_live(projector.get_label(tx.conn, label_id), "label", label_id)
+
+
+def create(tx: Tx, label_id: str, name: str, aliases: Iterable[str], position: Vec3) -> LabelState:
+    if projector.get_label(tx.conn, label_id) is not None:
+        raise Conflict(f"a label with id {label_id} exists already")
+    event = decisions.create_label(label_id, name, aliases, position, projector.list_labels(tx.conn))
+    [state] = tx.record([event])
+    return state
+
+
+def change(tx: Tx, label_id: str, expected_version: int | None, **changes) -> LabelState:
+    """``changes``: any of name, aliases, position; absent ones stay as they are."""
+    state = get(tx, label_id)
+    check_version(state, expected_version)
+    events = decisions.change_label(
+        state,
+        projector.list_labels(tx.conn),
+        name=changes.get("name", UNSET),
+        aliases=changes.get("aliases", UNSET),
+        position=changes.get("position", UNSET),
+    )
+    states = tx.record(events)
+    return states[-1] if states else state
+
+
+def delete(tx: Tx, label_id: str, expected_version: int | None) -> LabelState:
+    state = get(tx, label_id)
+    check_version(state, expected_version)
+    [deleted] = tx.record([decisions.delete_label(state)])
+    return deleted

@@ -1,0 +1,1 @@
+"""SQLite adapter: the event log, its projections, tokens and idempotency records."""

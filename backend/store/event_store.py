@@ -1,0 +1,125 @@
+"""One place to open transactions: events, projections and idempotency records commit together."""
+
+from __future__ import annotations
+
+import json
+import uuid
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+
+from sqlalchemy import Connection, Engine, select
+
+from ..domain.events import Actor, EventMeta, NewEvent, RecordedEvent
+from ..domain.state import State
+from . import projector, recorder
+from .engine import make_engine
+from .schema import idempotency_keys
+
+
+def utc_now() -> str:
+    return datetime.now(UTC).isoformat(timespec="microseconds").replace("+00:00", "Z")
+
+
+@dataclass(frozen=True)
+class StoredAnswer:
+    """What the first request with an idempotency key was answered; a retry gets the same."""
+
+    fingerprint: str
+    status_code: int
+    body: object
+    etag: str | None
+    first_seq: int | None
+    last_seq: int | None
+
+
+@dataclass
+class Tx:
+    """A transaction on the store. Reads see one consistent snapshot; writes record atomically."""
+
+    conn: Connection
+    actor: Actor | None = None
+    correlation_id: str | None = None
+    idempotency_key: str | None = None
+    recorded: list[RecordedEvent] = field(default_factory=list)
+
+    def record(self, new: Sequence[NewEvent]) -> list[State]:
+        """Append ``new`` and update the projections; returns the new state of each stream touched."""
+        if not new:
+            return []
+        if self.actor is None:
+            raise RuntimeError("read transactions cannot record events")
+        meta = EventMeta(
+            actor=self.actor,
+            recorded_at=utc_now(),
+            correlation_id=self.correlation_id,
+            idempotency_key=self.idempotency_key,
+        )
+        events = recorder.append(self.conn, new, meta)
+        self.recorded.extend(events)
+        return projector.project(self.conn, events)
+
+    def stored_answer(self, key: str) -> StoredAnswer | None:
+        assert self.actor is not None
+        r = self.conn.execute(
+            select(idempotency_keys).where(
+                idempotency_keys.c.actor_name == self.actor.name, idempotency_keys.c.key == key
+            )
+        ).first()
+        if r is None:
+            return None
+        return StoredAnswer(r.fingerprint, r.status_code, json.loads(r.response_body), r.etag, r.first_seq, r.last_seq)
+
+    def store_answer(self, key: str, fingerprint: str, status_code: int, body: object, etag: str | None) -> None:
+        assert self.actor is not None
+        self.conn.execute(
+            idempotency_keys.insert().values(
+                actor_name=self.actor.name,
+                key=key,
+                fingerprint=fingerprint,
+                first_seq=self.recorded[0].seq if self.recorded else None,
+                last_seq=self.recorded[-1].seq if self.recorded else None,
+                status_code=status_code,
+                response_body=json.dumps(body, separators=(",", ":")),
+                etag=etag,
+                recorded_at=utc_now(),
+            )
+        )
+
+
+class EventStore:
+    """The SQLite event store of one database file."""
+
+    def __init__(self, path: Path | str, engine: Engine | None = None):
+        self.path = Path(path)
+        self.engine = engine or make_engine(self.path)
+        self._listeners: list[Callable[[list[RecordedEvent]], None]] = []
+
+    def on_commit(self, listener: Callable[[list[RecordedEvent]], None]) -> None:
+        """Call ``listener`` with the events of each write transaction, after it commits."""
+        self._listeners.append(listener)
+
+    @contextmanager
+    def read(self) -> Iterator[Tx]:
+        with self.engine.connect() as conn, conn.begin():
+            yield Tx(conn)
+
+    @contextmanager
+    def write(
+        self, actor: Actor, *, correlation_id: str | None = None, idempotency_key: str | None = None
+    ) -> Iterator[Tx]:
+        """A write transaction holding SQLite's write lock from its first statement to commit."""
+        with self.engine.connect() as conn:
+            conn = conn.execution_options(mrpos_begin="IMMEDIATE")
+            with conn.begin():
+                # Every write gets a correlation id: it groups one request's events for undo.
+                tx = Tx(conn, actor, correlation_id or str(uuid.uuid4()), idempotency_key)
+                yield tx
+        if tx.recorded:
+            for listener in self._listeners:
+                listener(tx.recorded)
+
+    def dispose(self) -> None:
+        self.engine.dispose()

@@ -1,0 +1,155 @@
+"""Keeps the ``labels`` and ``beacons`` tables equal to the fold of the log, in the append's transaction."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+
+from sqlalchemy import Connection, select
+
+from ..domain.events import RecordedEvent, StreamType
+from ..domain.geometry import Quat, Vec3
+from ..domain.state import BeaconState, LabelState, State, World, apply, name_key
+from . import recorder
+from .schema import beacons, labels
+
+
+def label_row(s: LabelState) -> dict:
+    return {
+        "id": s.id,
+        "name": s.name,
+        "name_key": name_key(s.name),
+        "aliases": json.dumps(list(s.aliases)),
+        "x": s.position.x,
+        "y": s.position.y,
+        "z": s.position.z,
+        "version": s.version,
+        "deleted": s.deleted,
+        "created_by": s.created_by,
+        "created_seq": s.created_seq,
+        "updated_seq": s.updated_seq,
+        "created_at": s.created_at,
+        "updated_at": s.updated_at,
+    }
+
+
+def beacon_row(s: BeaconState) -> dict:
+    return {
+        "id": s.id,
+        "x": s.position.x,
+        "y": s.position.y,
+        "z": s.position.z,
+        "qx": s.rotation.x,
+        "qy": s.rotation.y,
+        "qz": s.rotation.z,
+        "qw": s.rotation.w,
+        "label_id": s.label_id,
+        "version": s.version,
+        "deleted": s.deleted,
+        "created_by": s.created_by,
+        "created_seq": s.created_seq,
+        "updated_seq": s.updated_seq,
+        "created_at": s.created_at,
+        "updated_at": s.updated_at,
+    }
+
+
+def label_from_row(r) -> LabelState:
+    return LabelState(
+        id=r.id,
+        name=r.name,
+        aliases=tuple(json.loads(r.aliases)),
+        position=Vec3(r.x, r.y, r.z),
+        version=r.version,
+        deleted=bool(r.deleted),
+        created_by=r.created_by,
+        created_seq=r.created_seq,
+        updated_seq=r.updated_seq,
+        created_at=r.created_at,
+        updated_at=r.updated_at,
+    )
+
+
+def beacon_from_row(r) -> BeaconState:
+    return BeaconState(
+        id=r.id,
+        position=Vec3(r.x, r.y, r.z),
+        rotation=Quat(r.qx, r.qy, r.qz, r.qw),
+        label_id=r.label_id,
+        version=r.version,
+        deleted=bool(r.deleted),
+        created_by=r.created_by,
+        created_seq=r.created_seq,
+        updated_seq=r.updated_seq,
+        created_at=r.created_at,
+        updated_at=r.updated_at,
+    )
+
+
+def get_label(conn: Connection, label_id: str) -> LabelState | None:
+    r = conn.execute(select(labels).where(labels.c.id == label_id)).first()
+    return label_from_row(r) if r else None
+
+
+def get_beacon(conn: Connection, beacon_id: str) -> BeaconState | None:
+    r = conn.execute(select(beacons).where(beacons.c.id == beacon_id)).first()
+    return beacon_from_row(r) if r else None
+
+
+def get_stream(conn: Connection, stream_type: StreamType, stream_id: str) -> State | None:
+    return get_label(conn, stream_id) if stream_type is StreamType.LABEL else get_beacon(conn, stream_id)
+
+
+def list_labels(conn: Connection, *, include_deleted: bool = False) -> list[LabelState]:
+    q = select(labels).order_by(labels.c.created_seq)
+    if not include_deleted:
+        q = q.where(labels.c.deleted.is_(False))
+    return [label_from_row(r) for r in conn.execute(q)]
+
+
+def list_beacons(conn: Connection, *, include_deleted: bool = False) -> list[BeaconState]:
+    q = select(beacons).order_by(beacons.c.created_seq)
+    if not include_deleted:
+        q = q.where(beacons.c.deleted.is_(False))
+    return [beacon_from_row(r) for r in conn.execute(q)]
+
+
+def _store(conn: Connection, state: State) -> None:
+    if isinstance(state, LabelState):
+        conn.execute(labels.insert().prefix_with("OR REPLACE").values(label_row(state)))
+    else:
+        conn.execute(beacons.insert().prefix_with("OR REPLACE").values(beacon_row(state)))
+
+
+def project(conn: Connection, recorded: Iterable[RecordedEvent]) -> list[State]:
+    """Apply freshly recorded events to the projection tables; returns each stream's new state."""
+    latest: dict[str, State] = {}
+    for ev in recorded:
+        before = latest.get(ev.stream_id) or get_stream(conn, ev.stream_type, ev.stream_id)
+        latest[ev.stream_id] = apply(before, ev)
+    for state in latest.values():
+        _store(conn, state)
+    return list(latest.values())
+
+
+def rebuild(conn: Connection) -> World:
+    """Replace both projection tables with the fold of the whole log (inside the caller's transaction)."""
+    world = World.empty()
+    for ev in recorder.iter_all(conn):
+        world.apply(ev)
+    conn.execute(labels.delete())
+    conn.execute(beacons.delete())
+    if world.labels:
+        conn.execute(labels.insert(), [label_row(s) for s in world.labels.values()])
+    if world.beacons:
+        conn.execute(beacons.insert(), [beacon_row(s) for s in world.beacons.values()])
+    return world
+
+
+def replay(conn: Connection, until: int) -> World:
+    """State as it was right after event ``until`` (time travel), folded from the log."""
+    world = World.empty()
+    for ev in recorder.iter_all(conn, until=until):
+        world.apply(ev)
+    world.seq = until
+    return world

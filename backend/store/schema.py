@@ -1,0 +1,118 @@
+"""Table definitions. Alembic migrations create them; a test checks the two never drift apart."""
+
+from __future__ import annotations
+
+from sqlalchemy import Column, Index, Integer, Text, UniqueConstraint, text
+from sqlmodel import Field, SQLModel
+
+
+class EventRow(SQLModel, table=True):
+    """The append-only log. ``seq`` is the global order: commit order, since writers serialise."""
+
+    __tablename__ = "events"
+    __table_args__ = (
+        UniqueConstraint("stream_id", "version", name="uq_events_stream_version"),
+        Index("ix_events_type", "type"),
+        Index("ix_events_actor_name", "actor_name"),
+        # An event is taken back at most once; taking back the undo is a redo, a new event.
+        Index("ux_events_undoes_seq", "undoes_seq", unique=True),
+        {"sqlite_autoincrement": True},
+    )
+
+    seq: int | None = Field(default=None, sa_column=Column(Integer, primary_key=True, autoincrement=True))
+    stream_id: str = Field(sa_column=Column(Text, nullable=False))
+    stream_type: str = Field(sa_column=Column(Text, nullable=False))
+    version: int = Field(sa_column=Column(Integer, nullable=False))
+    type: str = Field(sa_column=Column(Text, nullable=False))
+    schema_version: int = Field(sa_column=Column(Integer, nullable=False))
+    payload: str = Field(sa_column=Column(Text, nullable=False))
+    actor_name: str = Field(sa_column=Column(Text, nullable=False))
+    actor_role: str = Field(sa_column=Column(Text, nullable=False))
+    correlation_id: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    idempotency_key: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    undoes_seq: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
+    recorded_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
+class LabelRow(SQLModel, table=True):
+    """Projection: each label's current state. Deleted labels stay, flagged, so they can be restored."""
+
+    __tablename__ = "labels"
+    __table_args__ = (
+        Index("ux_labels_live_name_key", "name_key", unique=True, sqlite_where=text("deleted = 0")),
+    )
+
+    id: str = Field(sa_column=Column(Text, primary_key=True))
+    name: str = Field(sa_column=Column(Text, nullable=False))
+    name_key: str = Field(sa_column=Column(Text, nullable=False))
+    aliases: str = Field(sa_column=Column(Text, nullable=False))
+    x: float
+    y: float
+    z: float
+    version: int
+    deleted: bool
+    created_by: str = Field(sa_column=Column(Text, nullable=False))
+    created_seq: int
+    updated_seq: int
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+    updated_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
+class BeaconRow(SQLModel, table=True):
+    """Projection: each beacon's current pose in the image-target frame."""
+
+    __tablename__ = "beacons"
+
+    id: str = Field(sa_column=Column(Text, primary_key=True))
+    x: float
+    y: float
+    z: float
+    qx: float
+    qy: float
+    qz: float
+    qw: float
+    label_id: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    version: int
+    deleted: bool
+    created_by: str = Field(sa_column=Column(Text, nullable=False))
+    created_seq: int
+    updated_seq: int
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+    updated_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
+class TokenRow(SQLModel, table=True):
+    """API tokens. Only a SHA-256 of each token is kept: tokens are random, so no slow hash is needed."""
+
+    __tablename__ = "tokens"
+    __table_args__ = (UniqueConstraint("token_hash", name="uq_tokens_token_hash"),)
+
+    name: str = Field(sa_column=Column(Text, primary_key=True))
+    role: str = Field(sa_column=Column(Text, nullable=False))
+    token_hash: str = Field(sa_column=Column(Text, nullable=False))
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+    revoked_at: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+
+
+class IdempotencyRow(SQLModel, table=True):
+    """One row per idempotency key and actor: which events it recorded and the answer it got."""
+
+    __tablename__ = "idempotency_keys"
+
+    actor_name: str = Field(sa_column=Column(Text, primary_key=True))
+    key: str = Field(sa_column=Column(Text, primary_key=True))
+    fingerprint: str = Field(sa_column=Column(Text, nullable=False))
+    first_seq: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
+    last_seq: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
+    status_code: int
+    response_body: str = Field(sa_column=Column(Text, nullable=False))
+    etag: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    recorded_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
+metadata = SQLModel.metadata
+events = EventRow.__table__
+labels = LabelRow.__table__
+beacons = BeaconRow.__table__
+tokens = TokenRow.__table__
+idempotency_keys = IdempotencyRow.__table__

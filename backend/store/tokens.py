@@ -1,0 +1,85 @@
+"""API tokens: random secrets handed out once; only their SHA-256 is stored."""
+
+from __future__ import annotations
+
+import hashlib
+import secrets
+from dataclasses import dataclass
+from enum import StrEnum
+
+from sqlalchemy import Engine, select, update
+from sqlalchemy.exc import IntegrityError
+
+from ..domain.errors import Conflict, InvalidInput, NotFound
+from ..domain.events import Actor
+from .event_store import utc_now
+from .schema import tokens
+
+TOKEN_PREFIX = "mrpos_"
+
+
+class Role(StrEnum):
+    ADMIN = "admin"
+    HEADSET = "headset"
+    DAEMON = "daemon"
+    VIEWER = "viewer"
+
+
+@dataclass(frozen=True)
+class TokenInfo:
+    name: str
+    role: Role
+    created_at: str
+    revoked_at: str | None
+
+
+def _hash(token: str) -> str:
+    return hashlib.sha256(token.encode()).hexdigest()
+
+
+class TokenRepository:
+    def __init__(self, engine: Engine):
+        self.engine = engine
+
+    def create(self, name: str, role: Role | str, *, replace: bool = False) -> str:
+        """A new token for ``name``; with ``replace``, an existing token of that name stops working."""
+        name = name.strip()
+        if not 1 <= len(name) <= 64:
+            raise InvalidInput("token name must be 1 to 64 characters")
+        try:
+            role = Role(role)
+        except ValueError:
+            raise InvalidInput(f"role must be one of {', '.join(r.value for r in Role)}") from None
+        token = TOKEN_PREFIX + secrets.token_urlsafe(32)
+        row = {"name": name, "role": role.value, "token_hash": _hash(token), "created_at": utc_now(), "revoked_at": None}
+        with self.engine.connect() as conn, conn.execution_options(mrpos_begin="IMMEDIATE").begin():
+            if replace:
+                conn.execute(tokens.delete().where(tokens.c.name == name))
+            try:
+                conn.execute(tokens.insert().values(row))
+            except IntegrityError:
+                raise Conflict(f"a token named '{name}' exists; revoke it first or pick another name") from None
+        return token
+
+    def list(self) -> list[TokenInfo]:
+        with self.engine.connect() as conn:
+            rows = conn.execute(select(tokens).order_by(tokens.c.created_at)).all()
+        return [TokenInfo(r.name, Role(r.role), r.created_at, r.revoked_at) for r in rows]
+
+    def revoke(self, name: str) -> None:
+        with self.engine.connect() as conn, conn.execution_options(mrpos_begin="IMMEDIATE").begin():
+            done = conn.execute(
+                update(tokens).where(tokens.c.name == name, tokens.c.revoked_at.is_(None)).values(revoked_at=utc_now())
+            )
+            if done.rowcount == 0:
+                raise NotFound(f"no live token named '{name}'")
+
+    def authenticate(self, token: str) -> Actor | None:
+        """The actor a token stands for, or None if it is unknown or revoked (checked on every call)."""
+        with self.engine.connect() as conn:
+            r = conn.execute(
+                select(tokens.c.name, tokens.c.role).where(
+                    tokens.c.token_hash == _hash(token), tokens.c.revoked_at.is_(None)
+                )
+            ).first()
+        return Actor(r.name, r.role) if r else None

@@ -1,0 +1,1 @@
+"""Alembic migrations of the MRPoS database (``mrpos db upgrade`` applies them)."""
