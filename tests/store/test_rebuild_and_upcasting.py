@@ -1,0 +1,121 @@
+"""Projections are a pure fold of the log: rebuilding them from scratch must give the same rows."""
+
+import json
+import random
+import sqlite3
+import subprocess
+import sys
+import uuid
+
+import pytest
+
+from backend.domain.errors import DomainError
+from backend.domain.events import Actor
+from backend.domain.geometry import Quat, Vec3
+from backend.services import beacons, history, labels
+from backend.store import projector, recorder
+from tests.conftest import REPO
+
+ACTORS = [Actor("hololens-1", "headset"), Actor("hololens-2", "headset"), Actor("ada", "admin")]
+
+
+def snapshot(db) -> dict[str, list[tuple]]:
+    with sqlite3.connect(db) as c:
+        return {t: c.execute(f"SELECT * FROM {t} ORDER BY id").fetchall() for t in ("labels", "beacons")}
+
+
+def random_history(store, steps: int, seed: int) -> int:
+    """Drive the real services with a random mix of every change; returns how many were refused."""
+    rng = random.Random(seed)
+    refused = 0
+
+    def pos():
+        return Vec3(round(rng.uniform(-5, 5), 3), 0.0, round(rng.uniform(-5, 5), 3))
+
+    for step in range(steps):
+        actor = rng.choice(ACTORS)
+        try:
+            with store.write(actor) as tx:
+                live_labels = projector.list_labels(tx.conn)
+                live_beacons = projector.list_beacons(tx.conn)
+                op = rng.random()
+                if op < 0.12 or not live_labels:
+                    labels.create(tx, str(uuid.uuid4()), f"place {rng.randrange(60)}", [f"alias {step}"], pos())
+                elif op < 0.18:
+                    labels.change(tx, rng.choice(live_labels).id, None, name=f"place {rng.randrange(60)}")
+                elif op < 0.24:
+                    labels.change(tx, rng.choice(live_labels).id, None, position=pos())
+                elif op < 0.27:
+                    labels.delete(tx, rng.choice(live_labels).id, None)
+                elif op < 0.45 or not live_beacons:
+                    if rng.random() < 0.5:
+                        beacons.create(tx, str(uuid.uuid4()), pos(), None, rng.choice(live_labels).id)
+                    else:
+                        beacons.create(tx, str(uuid.uuid4()), pos(), Quat(0, rng.uniform(-1, 1), 0, 1), None)
+                elif op < 0.65:
+                    b = rng.choice(live_beacons)
+                    beacons.move(tx, b.id, b.version, position=pos())
+                elif op < 0.72:
+                    beacons.move(tx, rng.choice(live_beacons).id, None, label_id=rng.choice(live_labels).id)
+                elif op < 0.80:
+                    beacons.delete(tx, rng.choice(live_beacons).id, None)
+                elif op < 0.90:
+                    history.undo_events(tx, history.latest_own_change(tx))
+                else:
+                    seq = rng.randint(1, max(1, recorder.head(tx.conn)))
+                    history.undo_events(tx, [history.event(tx, seq)])
+        except DomainError:
+            refused += 1
+    return refused
+
+
+def test_rebuild_reproduces_projections_exactly_after_a_long_random_history(db_path, store):
+    refused = random_history(store, steps=1500, seed=7)
+    with store.read() as tx:
+        head = recorder.head(tx.conn)
+        undos = sum(1 for e in recorder.read(tx.conn) if e.meta.undoes_seq)
+    assert head > 1000 and undos > 50 and refused > 0  # the history really exercised every path
+    before = snapshot(db_path)
+    assert before["labels"] and before["beacons"]
+
+    with store.read() as tx:
+        world = history.state_at(tx, head)  # time travel to the head folds the same log in memory
+        projected = {s.id: s for s in projector.list_beacons(tx.conn, include_deleted=True)}
+    assert world.beacons == projected
+
+    with sqlite3.connect(db_path) as c:  # damage the projections; the log is the truth
+        c.execute("DELETE FROM beacons WHERE rowid % 2 = 0")
+        c.execute("UPDATE labels SET name = 'garbage', x = 99")
+    proc = subprocess.run(
+        [sys.executable, "-m", "backend.cli", "--db", str(db_path), "db", "rebuild-projections"],
+        cwd=REPO, capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert f"from {head} events" in proc.stdout
+    assert snapshot(db_path) == before
+
+
+def test_version_1_beacon_created_is_upcast_when_read_and_replayed(db_path, store, client):
+    """Worked example: BeaconCreated v1 (list position + yaw in degrees) reads as v2 (pose)."""
+    beacon_id = str(uuid.uuid4())
+    with sqlite3.connect(db_path) as c:
+        c.execute(
+            "INSERT INTO events (stream_id, stream_type, version, type, schema_version, payload, actor_name, "
+            "actor_role, recorded_at) VALUES (?, 'beacon', 1, 'BeaconCreated', 1, ?, 'prototype', 'admin', "
+            "'2025-06-01T12:00:00.000000Z')",
+            (beacon_id, json.dumps({"position": [1.0, 0.0, 2.0], "yaw_deg": 90.0})),
+        )
+    ev = client.get("/v1/events").json()["events"][0]
+    assert ev["schema_version"] == 2
+    assert ev["payload"]["position"] == {"x": 1.0, "y": 0.0, "z": 2.0}
+    rot = ev["payload"]["rotation"]
+    assert rot["y"] == pytest.approx(2**-0.5) and rot["w"] == pytest.approx(2**-0.5)  # 90 deg about +y
+
+    with store.write(Actor("ops", "admin")) as tx:
+        projector.rebuild(tx.conn)
+    b = client.get(f"/v1/beacons/{beacon_id}").json()
+    assert b["position"] == {"x": 1.0, "y": 0.0, "z": 2.0} and b["created_by"] == "prototype"
+    assert b["rotation"]["y"] == pytest.approx(2**-0.5)
+    # the stored row is untouched: upcasting happens on read, history is never rewritten
+    with sqlite3.connect(db_path) as c:
+        assert c.execute("SELECT schema_version FROM events WHERE stream_id = ?", (beacon_id,)).fetchone() == (1,)
