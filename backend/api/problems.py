@@ -80,9 +80,18 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, exc: StarletteHTTPException):
-        slug = HTTPStatus(exc.status_code).phrase.lower().replace(" ", "-")
+        phrase = HTTPStatus(exc.status_code).phrase
+        detail = str(exc.detail)
+        if exc.status_code == 404 and detail == phrase:
+            detail = f"there is no {request.url.path} here; the API is listed at /docs"
+        elif exc.status_code == 405:
+            detail = f"{request.method} is not allowed on {request.url.path}; the API is listed at /docs"
         return problem_response(
-            exc.status_code, slug, str(exc.detail), instance=request.url.path, headers=getattr(exc, "headers", None)
+            exc.status_code,
+            phrase.lower().replace(" ", "-"),
+            detail,
+            instance=request.url.path,
+            headers=getattr(exc, "headers", None),
         )
 
     @app.exception_handler(Exception)
