@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
 from .domain.errors import DomainError
 
-DEFAULT_DB = "mrpos.db"
 DEMO_ROOM = Path(__file__).resolve().parent.parent / "ops" / "demo-room.json"
 
 
@@ -112,14 +110,14 @@ def cmd_token_revoke(args) -> None:
 
 def seed_room(db: Path, room_file: Path) -> list[str]:
     """Create the room's labels that are not there yet (by name); returns the names created."""
+    import uuid
+
     from .domain.events import Actor
     from .domain.geometry import Vec3
     from .domain.state import name_key
     from .services import labels
     from .store import projector
     from .store.event_store import EventStore
-
-    import uuid
 
     room = json.loads(room_file.read_text())
     store = EventStore(db)
@@ -154,21 +152,25 @@ def cmd_demo(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .settings import Settings
+
+    env = Settings()  # MRPOS_* variables give the defaults; flags override them
     p = argparse.ArgumentParser(
         prog="mrpos",
         description="MRPoS: turn pointing + speech into robot goal poses (MR-beacons), stored as events.",
     )
     p.add_argument(
         "--db",
-        default=os.environ.get("MRPOS_DB", DEFAULT_DB),
+        default=str(env.db),
         help="SQLite database file (default: $MRPOS_DB or ./mrpos.db)",
     )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add_server_options(sp):
-        sp.add_argument("--host", default="127.0.0.1", help="address to listen on; 0.0.0.0 serves the LAN (headsets on Wi-Fi)")
-        sp.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
-        sp.add_argument("--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"])
+        sp.add_argument("--host", default=env.host,
+                        help=f"address to listen on (default {env.host}, $MRPOS_HOST); 0.0.0.0 serves the LAN (headsets on Wi-Fi)")
+        sp.add_argument("--port", type=int, default=env.port, help=f"TCP port (default {env.port}, $MRPOS_PORT)")
+        sp.add_argument("--log-level", default=env.log_level, choices=["critical", "error", "warning", "info", "debug"])
 
     s = sub.add_parser("serve", help="serve the HTTP API", description="Serve the HTTP API (OpenAPI docs at /docs). "
                        "An empty database is created at the current schema; an out-of-date one is refused.")
