@@ -22,18 +22,21 @@ from .writes import Writer
 _bearer = HTTPBearer(auto_error=False, description="a token from `mrpos token create`")
 
 
-def _store(request: Request) -> EventStore:
+# Dependencies are async: FastAPI runs a sync one in a worker thread, and a thread hop per
+# dependency cost more than the work itself. The one that touches SQLite (_actor) does a single
+# indexed read on a WAL database, which never waits for writers.
+async def _store(request: Request) -> EventStore:
     return request.app.state.store
 
 
-def _tokens(request: Request) -> TokenRepository:
+async def _tokens(request: Request) -> TokenRepository:
     return request.app.state.tokens
 
 
 StoreDep = Annotated[EventStore, Depends(_store)]
 
 
-def _actor(
+async def _actor(
     tokens: Annotated[TokenRepository, Depends(_tokens)],
     creds: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> Actor:
@@ -49,7 +52,7 @@ def _actor(
 def require(*roles: Role) -> Callable[..., Actor]:
     allowed = {r.value for r in roles}
 
-    def check(actor: Annotated[Actor, Depends(_actor)]) -> Actor:
+    async def check(actor: Annotated[Actor, Depends(_actor)]) -> Actor:
         if actor.role not in allowed:
             raise Problem(
                 403,
@@ -74,7 +77,7 @@ def etag(version: int) -> str:
     return f'"{version}"'
 
 
-def _expected_version(if_match: Annotated[str | None, Header(alias="If-Match")] = None) -> int | None:
+async def _expected_version(if_match: Annotated[str | None, Header(alias="If-Match")] = None) -> int | None:
     """The stream version a writer last saw, from ``If-Match`` (an ETag we sent, or ``*``)."""
     if if_match is None or if_match.strip() == "*":
         return None
@@ -114,7 +117,7 @@ Fingerprint = Annotated[str, Depends(_fingerprint)]
 
 
 def writer(*roles: Role) -> Callable[..., Writer]:
-    def make(
+    async def make(
         store: StoreDep,
         actor: Annotated[Actor, Depends(require(*roles))],
         fingerprint: Fingerprint,

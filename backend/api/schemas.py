@@ -5,7 +5,8 @@ from __future__ import annotations
 from typing import Annotated, Any
 from uuid import UUID
 
-from pydantic import BaseModel, ConfigDict, Field
+from fastapi import Response
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
@@ -29,7 +30,7 @@ class Vector3(_In):
 
     @classmethod
     def of(cls, v: Vec3) -> "Vector3":
-        return cls(x=v.x, y=v.y, z=v.z)
+        return cls.model_construct(x=v.x, y=v.y, z=v.z)
 
 
 class Quaternion(_In):
@@ -45,7 +46,7 @@ class Quaternion(_In):
 
     @classmethod
     def of(cls, q: Quat) -> "Quaternion":
-        return cls(x=q.x, y=q.y, z=q.z, w=q.w)
+        return cls.model_construct(x=q.x, y=q.y, z=q.z, w=q.w)
 
 
 Name = Annotated[str, Field(min_length=1, max_length=256)]
@@ -79,7 +80,8 @@ class Label(BaseModel):
 
     @classmethod
     def of(cls, s: LabelState) -> "Label":
-        return cls(
+        # model_construct: the domain state is already valid, and lists of these are hot paths
+        return cls.model_construct(
             id=s.id,
             name=s.name,
             aliases=list(s.aliases),
@@ -122,7 +124,7 @@ class Beacon(BaseModel):
 
     @classmethod
     def of(cls, s: BeaconState) -> "Beacon":
-        return cls(
+        return cls.model_construct(
             id=s.id,
             position=Vector3.of(s.position),
             rotation=Quaternion.of(s.rotation),
@@ -167,3 +169,16 @@ class State(BaseModel):
 class UndoResult(BaseModel):
     undone: list[int] = Field(description="seqs of the events taken back")
     events: list[Event] = Field(description="the compensating events appended")
+
+
+_LIST_ADAPTERS: dict[type, TypeAdapter] = {}
+
+
+def json_list(model: type[BaseModel], items: list[BaseModel]) -> Response:
+    """A JSON array of ``items`` serialised in one pass by pydantic-core.
+
+    Returning a Response skips FastAPI's re-validation of the response model, which for a list
+    of beacons cost several times the serialisation itself (see bench/event_store.py).
+    """
+    adapter = _LIST_ADAPTERS.get(model) or _LIST_ADAPTERS.setdefault(model, TypeAdapter(list[model]))
+    return Response(adapter.dump_json(items), media_type="application/json")

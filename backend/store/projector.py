@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
-from sqlalchemy import Connection, select
+from sqlalchemy import Connection, bindparam, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
@@ -86,13 +86,19 @@ def beacon_from_row(r) -> BeaconState:
     )
 
 
+_UPSERT_LABEL = labels.insert().prefix_with("OR REPLACE")
+_UPSERT_BEACON = beacons.insert().prefix_with("OR REPLACE")
+_LABEL_BY_ID = select(labels).where(labels.c.id == bindparam("id"))
+_BEACON_BY_ID = select(beacons).where(beacons.c.id == bindparam("id"))
+
+
 def get_label(conn: Connection, label_id: str) -> LabelState | None:
-    r = conn.execute(select(labels).where(labels.c.id == label_id)).first()
+    r = conn.execute(_LABEL_BY_ID, {"id": label_id}).first()
     return label_from_row(r) if r else None
 
 
 def get_beacon(conn: Connection, beacon_id: str) -> BeaconState | None:
-    r = conn.execute(select(beacons).where(beacons.c.id == beacon_id)).first()
+    r = conn.execute(_BEACON_BY_ID, {"id": beacon_id}).first()
     return beacon_from_row(r) if r else None
 
 
@@ -100,25 +106,25 @@ def get_stream(conn: Connection, stream_type: StreamType, stream_id: str) -> Sta
     return get_label(conn, stream_id) if stream_type is StreamType.LABEL else get_beacon(conn, stream_id)
 
 
+_ALL_LABELS = select(labels).order_by(labels.c.created_seq)
+_LIVE_LABELS = _ALL_LABELS.where(labels.c.deleted.is_(False))
+_ALL_BEACONS = select(beacons).order_by(beacons.c.created_seq)
+_LIVE_BEACONS = _ALL_BEACONS.where(beacons.c.deleted.is_(False))
+
+
 def list_labels(conn: Connection, *, include_deleted: bool = False) -> list[LabelState]:
-    q = select(labels).order_by(labels.c.created_seq)
-    if not include_deleted:
-        q = q.where(labels.c.deleted.is_(False))
-    return [label_from_row(r) for r in conn.execute(q)]
+    return [label_from_row(r) for r in conn.execute(_ALL_LABELS if include_deleted else _LIVE_LABELS)]
 
 
 def list_beacons(conn: Connection, *, include_deleted: bool = False) -> list[BeaconState]:
-    q = select(beacons).order_by(beacons.c.created_seq)
-    if not include_deleted:
-        q = q.where(beacons.c.deleted.is_(False))
-    return [beacon_from_row(r) for r in conn.execute(q)]
+    return [beacon_from_row(r) for r in conn.execute(_ALL_BEACONS if include_deleted else _LIVE_BEACONS)]
 
 
 def _store(conn: Connection, state: State) -> None:
     if isinstance(state, LabelState):
-        conn.execute(labels.insert().prefix_with("OR REPLACE").values(label_row(state)))
+        conn.execute(_UPSERT_LABEL, label_row(state))
     else:
-        conn.execute(beacons.insert().prefix_with("OR REPLACE").values(beacon_row(state)))
+        conn.execute(_UPSERT_BEACON, beacon_row(state))
 
 
 def project(conn: Connection, recorded: Iterable[RecordedEvent]) -> list[State]:

@@ -30,6 +30,10 @@ _COLUMNS = (
 )
 
 
+# Built once: a statement with its values bound per call compiles once and is served from cache.
+_INSERT = events.insert()
+
+
 def _from_row(row) -> RecordedEvent:
     schema_version, payload = upcast(row.type, row.schema_version, json.loads(row.payload))
     return RecordedEvent(
@@ -73,7 +77,7 @@ def append(conn: Connection, new: Sequence[NewEvent], meta: EventMeta) -> list[R
             "recorded_at": meta.recorded_at,
         }
         try:
-            seq = conn.execute(events.insert().values(values)).inserted_primary_key[0]
+            seq = conn.execute(_INSERT, values).inserted_primary_key[0]
         except IntegrityError as exc:
             raise ConcurrencyError(
                 f"stream {ev.stream_id} already has version {ev.version}: another change was recorded first",

@@ -11,7 +11,7 @@ from ...domain.state import BeaconState
 from ...services import beacons as svc
 from ...store import projector
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
-from ..schemas import Beacon, BeaconCreate, BeaconPatch
+from ..schemas import Beacon, json_list, BeaconCreate, BeaconPatch
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1/beacons", tags=["beacons"])
@@ -23,9 +23,10 @@ def _answer(state: BeaconState, status: int = 200) -> Answer:
 
 
 @router.get("", response_model=list[Beacon])
-def list_beacons(store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")):
+async def list_beacons(store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")):
     with store.read() as tx:
-        return [Beacon.of(s) for s in projector.list_beacons(tx.conn, include_deleted=include_deleted)]
+        states = projector.list_beacons(tx.conn, include_deleted=include_deleted)
+    return json_list(Beacon, [Beacon.of(s) for s in states])
 
 
 @router.post("", status_code=201, response_model=Beacon)
