@@ -12,34 +12,32 @@ from .events import EventType, RecordedEvent, StreamType
 from .geometry import Quat, Vec3
 
 
-@dataclass(frozen=True, slots=True)
-class LabelState:
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Audited:
+    """What every stream's state records about its own history."""
+
     id: str
+    version: int
+    deleted: bool
+    created_by: str
+    created_seq: int
+    updated_seq: int
+    created_at: str
+    updated_at: str
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LabelState(Audited):
     name: str
     aliases: tuple[str, ...]
     position: Vec3
-    version: int
-    deleted: bool
-    created_by: str
-    created_seq: int
-    updated_seq: int
-    created_at: str
-    updated_at: str
 
 
-@dataclass(frozen=True, slots=True)
-class BeaconState:
-    id: str
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BeaconState(Audited):
     position: Vec3
     rotation: Quat
     label_id: str | None
-    version: int
-    deleted: bool
-    created_by: str
-    created_seq: int
-    updated_seq: int
-    created_at: str
-    updated_at: str
 
 
 State = LabelState | BeaconState
@@ -48,6 +46,19 @@ State = LabelState | BeaconState
 def name_key(name: str) -> str:
     """The form in which two label names count as the same name."""
     return name.casefold()
+
+
+def _created(ev: RecordedEvent) -> dict:
+    return {
+        "id": ev.stream_id,
+        "version": ev.version,
+        "deleted": False,
+        "created_by": ev.meta.actor.name,
+        "created_seq": ev.seq,
+        "updated_seq": ev.seq,
+        "created_at": ev.meta.recorded_at,
+        "updated_at": ev.meta.recorded_at,
+    }
 
 
 def _touch(state, ev: RecordedEvent, **changes):
@@ -60,31 +71,17 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
     match ev.type:
         case EventType.LABEL_CREATED:
             return LabelState(
-                id=ev.stream_id,
                 name=p["name"],
                 aliases=tuple(p.get("aliases", ())),
                 position=Vec3.from_dict(p["position"]),
-                version=ev.version,
-                deleted=False,
-                created_by=ev.meta.actor.name,
-                created_seq=ev.seq,
-                updated_seq=ev.seq,
-                created_at=ev.meta.recorded_at,
-                updated_at=ev.meta.recorded_at,
+                **_created(ev),
             )
         case EventType.BEACON_CREATED:
             return BeaconState(
-                id=ev.stream_id,
                 position=Vec3.from_dict(p["position"]),
                 rotation=Quat.from_dict(p["rotation"]),
                 label_id=p.get("label_id"),
-                version=ev.version,
-                deleted=False,
-                created_by=ev.meta.actor.name,
-                created_seq=ev.seq,
-                updated_seq=ev.seq,
-                created_at=ev.meta.recorded_at,
-                updated_at=ev.meta.recorded_at,
+                **_created(ev),
             )
     if state is None:
         raise ValueError(f"{ev.type} at seq {ev.seq} precedes the creation of stream {ev.stream_id}")

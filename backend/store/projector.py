@@ -9,33 +9,37 @@ from sqlalchemy import Connection, bindparam, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
-from ..domain.state import BeaconState, LabelState, State, World, apply, name_key
+from ..domain.state import Audited, BeaconState, LabelState, State, World, apply, name_key
 from . import recorder
 from .schema import beacons, labels
 
 
+_AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
+
+
+def _audit(s: Audited) -> dict:
+    return {f: getattr(s, f) for f in _AUDIT}
+
+
+def _audit_from_row(r) -> dict:
+    return {f: bool(r.deleted) if f == "deleted" else getattr(r, f) for f in _AUDIT}
+
+
 def label_row(s: LabelState) -> dict:
     return {
-        "id": s.id,
+        **_audit(s),
         "name": s.name,
         "name_key": name_key(s.name),
         "aliases": json.dumps(list(s.aliases)),
         "x": s.position.x,
         "y": s.position.y,
         "z": s.position.z,
-        "version": s.version,
-        "deleted": s.deleted,
-        "created_by": s.created_by,
-        "created_seq": s.created_seq,
-        "updated_seq": s.updated_seq,
-        "created_at": s.created_at,
-        "updated_at": s.updated_at,
     }
 
 
 def beacon_row(s: BeaconState) -> dict:
     return {
-        "id": s.id,
+        **_audit(s),
         "x": s.position.x,
         "y": s.position.y,
         "z": s.position.z,
@@ -44,45 +48,21 @@ def beacon_row(s: BeaconState) -> dict:
         "qz": s.rotation.z,
         "qw": s.rotation.w,
         "label_id": s.label_id,
-        "version": s.version,
-        "deleted": s.deleted,
-        "created_by": s.created_by,
-        "created_seq": s.created_seq,
-        "updated_seq": s.updated_seq,
-        "created_at": s.created_at,
-        "updated_at": s.updated_at,
     }
 
 
 def label_from_row(r) -> LabelState:
     return LabelState(
-        id=r.id,
-        name=r.name,
-        aliases=tuple(json.loads(r.aliases)),
-        position=Vec3(r.x, r.y, r.z),
-        version=r.version,
-        deleted=bool(r.deleted),
-        created_by=r.created_by,
-        created_seq=r.created_seq,
-        updated_seq=r.updated_seq,
-        created_at=r.created_at,
-        updated_at=r.updated_at,
+        name=r.name, aliases=tuple(json.loads(r.aliases)), position=Vec3(r.x, r.y, r.z), **_audit_from_row(r)
     )
 
 
 def beacon_from_row(r) -> BeaconState:
     return BeaconState(
-        id=r.id,
         position=Vec3(r.x, r.y, r.z),
         rotation=Quat(r.qx, r.qy, r.qz, r.qw),
         label_id=r.label_id,
-        version=r.version,
-        deleted=bool(r.deleted),
-        created_by=r.created_by,
-        created_seq=r.created_seq,
-        updated_seq=r.updated_seq,
-        created_at=r.created_at,
-        updated_at=r.updated_at,
+        **_audit_from_row(r),
     )
 
 
