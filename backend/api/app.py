@@ -13,7 +13,8 @@ from ..store.event_store import EventStore
 from ..store.tokens import TokenRepository
 from . import problems
 from .limits import BodySizeLimit
-from .routes import beacons, events, health, labels, state
+from ..inference.models import Models
+from .routes import beacons, events, health, inference, labels, state
 from .signal import CommitSignal
 
 
@@ -27,6 +28,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         signal = CommitSignal(asyncio.get_running_loop())
         app.state.commit_signal = signal
         store.on_commit(signal.notify)
+        if settings.preload_models:
+            app.state.models.preload()
         try:
             yield
         finally:
@@ -41,8 +44,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.store = store
     app.state.tokens = TokenRepository(store.engine)
+    app.state.models = Models(settings)
     problems.install(app)
-    for module in (health, labels, beacons, events, state):
+    for module in (health, inference, labels, beacons, events, state):
         app.include_router(module.router)
-    app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes)
+    uploads = {"/v1/stt": settings.max_upload_bytes, "/v1/interactions": settings.max_upload_bytes}
+    app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)
     return app

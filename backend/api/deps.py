@@ -105,12 +105,26 @@ CorrelationId = Annotated[
 
 async def _fingerprint(request: Request) -> str:
     """What makes two requests 'the same request' for an idempotency key."""
+    h = hashlib.sha256(f"{request.method} {request.url.path}\n".encode())
+    if request.headers.get("content-type", "").startswith("multipart/"):
+        # FastAPI has parsed the form already (the raw stream is gone); hash its parts instead.
+        form = await request.form()
+        for key, value in sorted(form.multi_items(), key=lambda kv: kv[0]):
+            h.update(key.encode() + b"=")
+            if isinstance(value, str):
+                h.update(value.encode())
+            else:
+                await value.seek(0)
+                h.update(await value.read())
+                await value.seek(0)
+        return h.hexdigest()
     raw = await request.body()
     try:
         canonical = json.dumps(json.loads(raw), sort_keys=True) if raw else ""
     except ValueError:
         canonical = raw.decode("latin-1")
-    return hashlib.sha256(f"{request.method} {request.url.path}\n{canonical}".encode()).hexdigest()
+    h.update(canonical.encode())
+    return h.hexdigest()
 
 
 Fingerprint = Annotated[str, Depends(_fingerprint)]

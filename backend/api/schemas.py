@@ -182,3 +182,69 @@ def json_list(model: type[BaseModel], items: list[BaseModel]) -> Response:
     """
     adapter = _LIST_ADAPTERS.get(model) or _LIST_ADAPTERS.setdefault(model, TypeAdapter(list[model]))
     return Response(adapter.dump_json(items), media_type="application/json")
+
+
+class PointerSample(_In):
+    t: Finite = Field(description="seconds since voice onset")
+    x: Finite
+    y: Finite
+    z: Finite
+
+
+class InteractionRequest(_In):
+    mode: str = Field(pattern="^(add|take|edit|go|delete)$", description="the hand menu's current mode")
+    pointer: list[PointerSample] = Field(default_factory=list, description="floor hits every 0.1 s while voice was active")
+    beacon_id: UUID | None = Field(None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)")
+    dry_run: bool = Field(False, description="add/edit: return the candidate poses without recording them")
+
+
+class ClusterOut(BaseModel):
+    size: int
+    centroid: Vector3
+    t_first: float
+    t_last: float
+
+
+class CandidatePose(BaseModel):
+    position: Vector3
+    rotation: Quaternion
+    label_id: str
+    label: str
+
+
+class Timing(BaseModel):
+    voice_s: float = Field(description="length of the spoken command")
+    stt_s: float
+    extract_s: float
+    clustering_s: float = Field(description="clustering and pose calculation")
+    total_s: float = Field(description="server time from receiving the command to answering it")
+
+
+class InteractionResult(BaseModel):
+    mode: str
+    outcome: str = Field(description="created | moved | selected | deleted | preview | ignored")
+    reason: str | None = Field(description="why nothing was done (outcome ignored)")
+    transcript: str
+    labels: list[str]
+    method: str | None = Field(description="which extraction decided: matcher or llm")
+    beacons: list[Beacon]
+    candidates: list[CandidatePose]
+    clusters: list[ClusterOut]
+    timing: Timing
+
+
+class Transcription(BaseModel):
+    text: str
+    audio_s: float
+    stt_s: float
+
+
+class ExtractRequest(_In):
+    text: str = Field(max_length=2000)
+    strategy: str | None = Field(None, pattern="^(matcher|llm|hybrid)$", description="default: the server's")
+
+
+class ExtractResult(BaseModel):
+    labels: list[str]
+    method: str
+    extract_s: float

@@ -41,6 +41,17 @@ class Writer:
     fingerprint: str
     correlation_id: str | None
 
+    def replay(self) -> JSONResponse | None:
+        """The stored answer to this idempotency key, if any: lets slow requests skip their work."""
+        if self.idempotency_key is None:
+            return None
+        with self.store.read() as tx:
+            tx.actor = self.actor
+            prior = tx.stored_answer(self.idempotency_key)
+        if prior is None or prior.fingerprint != self.fingerprint:
+            return None  # a mismatch is refused by run(), inside its transaction
+        return _respond(Answer(prior.status_code, prior.body, prior.etag), replayed=True)
+
     def run(self, work: Callable[[Tx], Answer]) -> JSONResponse:
         """Do ``work`` once per idempotency key; anything it raises rolls the whole write back."""
         key = self.idempotency_key

@@ -1,0 +1,149 @@
+"""/v1/stt, /v1/labels/extract, /v1/interactions: speech and pointing turned into beacons."""
+
+from __future__ import annotations
+
+import time
+from typing import Annotated
+
+from fastapi import APIRouter, Depends, File, Form, Request, UploadFile
+from fastapi.responses import JSONResponse
+from pydantic import ValidationError
+
+from ...domain.pointer import Sample
+from ...inference.audio import Audio, UnsupportedAudio, decode_wav
+from ...inference.models import Models
+from ...services import interactions as svc
+from ...store import projector
+from ..deps import EditorWrite, StoreDep, require
+from ..problems import Problem
+from ..schemas import (
+    Beacon,
+    CandidatePose,
+    ClusterOut,
+    ExtractRequest,
+    ExtractResult,
+    InteractionRequest,
+    InteractionResult,
+    Quaternion,
+    Timing,
+    Transcription,
+    Vector3,
+)
+from ..writes import Answer
+from ...store.tokens import Role
+
+router = APIRouter(prefix="/v1", tags=["inference"])
+Listener = Annotated[object, Depends(require(Role.HEADSET, Role.ADMIN))]
+AudioFile = Annotated[UploadFile, File(description="the spoken command: WAV, ideally 16 kHz mono 16-bit PCM")]
+
+
+def _models(request: Request) -> Models:
+    return request.app.state.models
+
+
+ModelsDep = Annotated[Models, Depends(_models)]
+
+
+def _audio(request: Request, upload: UploadFile) -> Audio:
+    try:
+        return decode_wav(upload.file.read(), request.app.state.settings.max_audio_s)
+    except UnsupportedAudio as exc:
+        raise Problem(415, "unsupported-audio", exc.detail) from None
+
+
+@router.post("/stt", response_model=Transcription)
+def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, _: Listener):
+    heard = models.stt.transcribe(_audio(request, audio))
+    return Transcription(text=heard.text, audio_s=heard.audio_s, stt_s=heard.stt_s)
+
+
+@router.post("/labels/extract", response_model=ExtractResult)
+def extract_labels(body: ExtractRequest, store: StoreDep, models: ModelsDep, _: Listener):
+    with store.read() as tx:
+        labels = projector.list_labels(tx.conn)
+    got = models.extractor(body.strategy).extract(body.text, labels)
+    return ExtractResult(labels=got.names, method=got.method, extract_s=got.extract_s)
+
+
+def _result_body(r: svc.Result) -> dict:
+    return InteractionResult(
+        mode=r.mode.value,
+        outcome=r.outcome,
+        reason=r.reason,
+        transcript=r.transcript,
+        labels=r.labels,
+        method=r.method,
+        beacons=[Beacon.of(b) for b in r.beacons],
+        candidates=[
+            CandidatePose(
+                position=Vector3.of(p.position), rotation=Quaternion.of(p.rotation), label_id=p.label.id, label=p.label.name
+            )
+            for p in r.candidates
+        ],
+        clusters=[
+            ClusterOut(size=c.size, centroid=Vector3.of(c.centroid), t_first=c.t_first, t_last=c.t_last)
+            for c in r.clusters
+        ],
+        timing=Timing(**vars(r.timing)),
+    ).model_dump(mode="json")
+
+
+def _parse_request(raw: str, max_samples: int) -> InteractionRequest:
+    try:
+        req = InteractionRequest.model_validate_json(raw)
+    except ValidationError as exc:
+        errs = [{"where": ".".join(str(p) for p in e["loc"]) or "request", "message": e["msg"]} for e in exc.errors()]
+        summary = "; ".join(f"request.{e['where']}: {e['message']}" for e in errs[:5])
+        raise Problem(422, "invalid-request", summary, errors=errs) from None
+    if len(req.pointer) > max_samples:
+        raise Problem(422, "invalid-request", f"at most {max_samples} pointer samples are accepted; got {len(req.pointer)}")
+    for i in range(1, len(req.pointer)):
+        if req.pointer[i].t <= req.pointer[i - 1].t:
+            raise Problem(422, "invalid-request", f"pointer sample times must increase; sample {i} is not after sample {i - 1}")
+    return req
+
+
+@router.post(
+    "/interactions",
+    response_model=InteractionResult,
+    responses={501: {"description": "go: navigation needs the robot daemon"}},
+)
+def interact(
+    request: Request,
+    audio: AudioFile,
+    write: EditorWrite,
+    models: ModelsDep,
+    request_json: Annotated[str, Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}")],
+):
+    """One spoken command with its pointer samples, as the hand menu's mode reads it.
+
+    add: beacons at the pointed spots facing the named places. take: selects the pointed beacon.
+    edit: moves the taken beacon to the pointed spot, facing the named place. go / delete act on
+    the pointed beacon only when the keyword was heard.
+    """
+    started = time.perf_counter()
+    replay = write.replay()
+    if replay is not None:
+        return replay
+    settings = request.app.state.settings
+    req = _parse_request(request_json, settings.max_pointer_samples)
+    clip = _audio(request, audio)
+    samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
+    service = svc.Interactions(write.store, models, settings)
+
+    def record(step):
+        return write.run(lambda tx: Answer(200, _result_body(step(tx))))
+
+    try:
+        out = service.perform(
+            svc.Mode(req.mode), clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, record, started
+        )
+    except svc.NavigationUnavailable as exc:
+        raise Problem(
+            501,
+            "navigation-unavailable",
+            f"heard '{exc.transcript}' for beacon {exc.beacon.id}, but sending robots arrives with the robot daemon; "
+            "nothing was sent",
+            beacon_id=exc.beacon.id,
+        ) from None
+    return out if isinstance(out, JSONResponse) else JSONResponse(_result_body(out))

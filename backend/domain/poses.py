@@ -1,0 +1,39 @@
+"""Pose calculation (the paper's Algorithm 3): named places + pointer clusters -> beacon poses."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import InvalidInput
+from .geometry import Quat, Vec3, facing
+from .pointer import Cluster, biggest_in_time_order
+from .state import LabelState
+
+
+class NotEnoughPlaces(InvalidInput):
+    """Fewer dwell spots were pointed at than places were named."""
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    position: Vec3
+    rotation: Quat
+    label: LabelState
+    cluster: Cluster
+
+
+def calculate(labels: list[LabelState], clusters: list[Cluster], floor_y: float = 0.0) -> list[Pose]:
+    """Beacon i stands on the floor at the i-th of the N biggest clusters (in time order), facing label i."""
+    n = len(labels)
+    if len(clusters) < n:
+        raise NotEnoughPlaces(
+            f"{n} place{'s were' if n != 1 else ' was'} named but the pointer rested on only "
+            f"{len(clusters)} spot{'s' if len(clusters) != 1 else ''}; point at one spot per place, in the order you name them",
+            pointed=len(clusters),
+            named=n,
+        )
+    poses = []
+    for label, c in zip(labels, biggest_in_time_order(clusters, n)):
+        position = Vec3(c.centroid.x, floor_y, c.centroid.z)
+        poses.append(Pose(position, facing(position, label.position), label, c))
+    return poses

@@ -1,0 +1,1 @@
+"""Adapters for the models: audio decoding, speech-to-text, label extraction."""

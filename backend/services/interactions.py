@@ -1,0 +1,184 @@
+"""The paper's interactions: speech + pointer samples -> Add, Take, Edit, Go, Delete.
+
+Heavy work (speech to text, extraction, clustering) happens before the write transaction, so
+the SQLite write lock is held only for the append itself.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from ..domain import decisions, poses
+from ..domain.errors import InvalidInput, NotFound
+from ..domain.pointer import Cluster, Sample, cluster
+from ..domain.state import BeaconState, LabelState
+from ..inference import keywords
+from ..inference.audio import Audio
+from ..inference.extract import Extraction
+from ..inference.models import Models
+from ..settings import Settings
+from ..store import projector
+from ..store.event_store import EventStore, Tx
+from . import beacons
+
+LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
+
+
+class Mode(StrEnum):
+    ADD = "add"
+    TAKE = "take"
+    EDIT = "edit"
+    GO = "go"
+    DELETE = "delete"
+
+
+class NavigationUnavailable(Exception):
+    """Go was understood, but nothing here can send a robot yet."""
+
+    def __init__(self, beacon: BeaconState, transcript: str):
+        self.beacon, self.transcript = beacon, transcript
+
+
+@dataclass
+class Timing:
+    voice_s: float = 0.0
+    stt_s: float = 0.0
+    extract_s: float = 0.0
+    clustering_s: float = 0.0
+    total_s: float = 0.0
+
+
+@dataclass
+class Result:
+    mode: Mode
+    outcome: str  # created | moved | selected | deleted | preview | ignored
+    transcript: str
+    timing: Timing
+    reason: str | None = None
+    labels: list[str] = field(default_factory=list)
+    method: str | None = None
+    beacons: list[BeaconState] = field(default_factory=list)
+    candidates: list[poses.Pose] = field(default_factory=list)
+    clusters: list[Cluster] = field(default_factory=list)
+
+
+def stt_prompt(labels: list[LabelState]) -> str | None:
+    """Naming the room's places in the prompt steers whisper toward spelling them right."""
+    names = [n for label in labels for n in (label.name, *label.aliases)]
+    return ", ".join(names) + "." if names else None
+
+
+def _floor_distance(a, b) -> float:
+    return math.hypot(a.x - b.x, a.z - b.z)
+
+
+def select_beacon(live: list[BeaconState], beacon_id: str | None, samples: list[Sample], radius: float) -> BeaconState:
+    """The beacon the user acts on: the client's raycast hit if given, else the one pointed at."""
+    if beacon_id is not None:
+        for b in live:
+            if b.id == beacon_id:
+                return b
+        raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
+    if not samples:
+        raise InvalidInput("point at a beacon (pointer samples) or send the beacon_id your raycast hit")
+    tail = samples[-LAST_SAMPLES:]
+    at = Sample(0.0, sum(s.x for s in tail) / len(tail), 0.0, sum(s.z for s in tail) / len(tail))
+    nearest = min(live, key=lambda b: _floor_distance(b.position, at), default=None)
+    if nearest is None or _floor_distance(nearest.position, at) > radius:
+        raise InvalidInput(
+            f"no beacon within {radius:g} m of where the pointer rested (x={at.x:.2f}, z={at.z:.2f})",
+        )
+    return nearest
+
+
+class Interactions:
+    def __init__(self, store: EventStore, models: Models, settings: Settings):
+        self.store, self.models, self.settings = store, models, settings
+
+    def perform(
+        self,
+        mode: Mode,
+        audio: Audio,
+        samples: list[Sample],
+        beacon_id: str | None,
+        dry_run: bool,
+        write: Callable[[Callable[[Tx], Result]], object],
+        started: float,
+    ):
+        """Run one interaction; ``write`` runs the recording step in a write transaction."""
+        with self.store.read() as tx:
+            labels = projector.list_labels(tx.conn)
+            live = projector.list_beacons(tx.conn)
+        timing = Timing(voice_s=audio.seconds)
+        inference = mode in (Mode.ADD, Mode.EDIT)
+        heard = self.models.stt.transcribe(audio, stt_prompt(labels) if inference else None)
+        timing.stt_s = heard.stt_s
+        text = heard.text
+
+        def finish(result: Result) -> Result:
+            result.timing.total_s = time.perf_counter() - started
+            return result
+
+        if not inference:
+            return self._act_on_beacon(mode, text, live, beacon_id, samples, timing, write, finish)
+
+        t0 = time.perf_counter()
+        clusters = cluster(samples, self.settings.d_th)
+        timing.clustering_s = time.perf_counter() - t0
+        extraction: Extraction = self.models.extractor().extract(text, labels, max_labels=len(clusters))
+        timing.extract_s = extraction.extract_s
+        base = dict(mode=mode, transcript=text, timing=timing, labels=extraction.names, method=extraction.method,
+                    clusters=clusters)
+        if not extraction.labels:
+            known = ", ".join(label.name for label in labels) or "none yet"
+            return finish(Result(outcome="ignored", reason=f"heard '{text}', which names no known place (known: {known})", **base))
+        if mode is Mode.EDIT:
+            if beacon_id is None:
+                raise InvalidInput("edit needs the beacon_id that take selected")
+            if len(extraction.labels) > 1:
+                raise InvalidInput(f"edit moves one beacon, but {len(extraction.labels)} places were named: {', '.join(extraction.names)}")
+        t0 = time.perf_counter()
+        candidates = poses.calculate(extraction.labels, clusters, self.settings.floor_y)
+        timing.clustering_s += time.perf_counter() - t0
+        if dry_run:
+            return finish(Result(outcome="preview", candidates=candidates, **base))
+
+        def record(tx: Tx) -> Result:
+            if mode is Mode.ADD:
+                events = [
+                    decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates
+                ]
+                created = tx.record(events)
+                return finish(Result(outcome="created", beacons=created, candidates=candidates, **base))
+            [p] = candidates
+            try:
+                moved = beacons.move(tx, beacon_id, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
+            except NotFound as exc:
+                raise InvalidInput(f"beacon_id: {exc.detail}") from None
+            return finish(Result(outcome="moved", beacons=[moved], candidates=candidates, **base))
+
+        return write(record)
+
+    def _act_on_beacon(self, mode, text, live, beacon_id, samples, timing, write, finish):
+        keyword = mode.value
+        if not keywords.heard(keyword, text):
+            return finish(
+                Result(mode=mode, outcome="ignored", transcript=text, timing=timing,
+                       reason=f"heard '{text}', not '{keyword}': nothing was done")
+            )
+        target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
+        if mode is Mode.TAKE:
+            return finish(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
+        if mode is Mode.GO:
+            raise NavigationUnavailable(target, text)
+
+        def record(tx: Tx) -> Result:
+            gone = beacons.delete(tx, target.id, None)
+            return finish(Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone]))
+
+        return write(record)
