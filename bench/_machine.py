@@ -30,8 +30,9 @@ def peak_rss_mb(pid: int | None = None) -> float:
     return float("nan")
 
 
-def table(rows: list[tuple[str, str, str]], title: str) -> str:
-    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+def table(rows: list[tuple[str, ...]], title: str) -> str:
+    """A text table; the first row is the header."""
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     line = "+".join("-" * (w + 2) for w in widths)
     out = [title, line]
     for i, r in enumerate(rows):

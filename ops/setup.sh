@@ -34,7 +34,7 @@ PIP=(.venv/bin/python -m pip install -q --disable-pip-version-check)
 LLAMA_FLAGS="-DGGML_NATIVE=OFF -DGGML_AVX=ON -DGGML_AVX2=ON -DGGML_FMA=ON -DGGML_F16C=ON"
 if [ "$(cat .venv/.llama-cpp-flags 2>/dev/null)" != "$LLAMA_FLAGS" ] || ! .venv/bin/python -c "import llama_cpp" 2>/dev/null; then
   echo "setup: building llama-cpp-python (a few minutes on 2 cores)"
-  CMAKE_ARGS="$LLAMA_FLAGS" "${PIP[@]}" --no-cache-dir --force-reinstall --no-binary llama-cpp-python \
+  CMAKE_ARGS="$LLAMA_FLAGS" "${PIP[@]}" --no-cache-dir --force-reinstall --no-deps --no-binary llama-cpp-python \
     "llama-cpp-python>=0.3" 2>&1 | pip_quiet
   echo "$LLAMA_FLAGS" > .venv/.llama-cpp-flags
 fi

@@ -121,3 +121,53 @@ def server(db_path: Path, tokens: Tokens):
         srv.process.wait(10)
     except subprocess.TimeoutExpired:
         srv.process.kill()
+
+
+# --- speech ---------------------------------------------------------------------------------
+
+SPEECH = SHARED / "speech"
+
+
+@dataclass
+class Utterance:
+    id: str
+    wav: Path
+    mode: str
+    text: str
+    labels: list[str]
+    voice: str
+    pointer: list[dict]
+    truth: list[dict]
+
+
+def utterances() -> list[Utterance]:
+    """The shared corpus: spoken commands with their pointer traces and true beacon poses."""
+    import csv
+    import json
+
+    out = []
+    with open(SPEECH / "manifest.tsv") as f:
+        for row in csv.DictReader(f, delimiter="\t"):
+            trace = json.loads((SPEECH / "pointer" / f"{row['id']}.json").read_text())
+            out.append(
+                Utterance(row["id"], SPEECH / row["wav"], row["mode"], row["text"],
+                          [x for x in row["labels"].split("|") if x], row["voice"], trace["pointer"], trace["truth"])
+            )
+    return out
+
+
+def utterance(uid: str) -> Utterance:
+    return next(u for u in utterances() if u.id == uid)
+
+
+@pytest.fixture
+def room(client):
+    """The paper's room as labels (the demo's seed), created through the API: name -> label."""
+    import json
+
+    made = {}
+    for item in json.loads((REPO / "ops" / "demo-room.json").read_text())["labels"]:
+        r = client.post("/v1/labels", json=item)
+        assert r.status_code == 201, r.text
+        made[item["name"]] = r.json()
+    return made

@@ -106,7 +106,7 @@ CorrelationId = Annotated[
 async def _fingerprint(request: Request) -> str:
     """What makes two requests 'the same request' for an idempotency key."""
     h = hashlib.sha256(f"{request.method} {request.url.path}\n".encode())
-    if request.headers.get("content-type", "").startswith("multipart/"):
+    if request.headers.get("content-type", "").startswith(("multipart/form-data", "application/x-www-form-urlencoded")):
         # FastAPI has parsed the form already (the raw stream is gone); hash its parts instead.
         form = await request.form()
         for key, value in sorted(form.multi_items(), key=lambda kv: kv[0]):

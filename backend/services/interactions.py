@@ -80,10 +80,7 @@ def _floor_distance(a, b) -> float:
 def select_beacon(live: list[BeaconState], beacon_id: str | None, samples: list[Sample], radius: float) -> BeaconState:
     """The beacon the user acts on: the client's raycast hit if given, else the one pointed at."""
     if beacon_id is not None:
-        for b in live:
-            if b.id == beacon_id:
-                return b
-        raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
+        return next(b for b in live if b.id == beacon_id)  # checked to exist on entry
     if not samples:
         raise InvalidInput("point at a beacon (pointer samples) or send the beacon_id your raycast hit")
     tail = samples[-LAST_SAMPLES:]
@@ -114,6 +111,8 @@ class Interactions:
         with self.store.read() as tx:
             labels = projector.list_labels(tx.conn)
             live = projector.list_beacons(tx.conn)
+        if beacon_id is not None and all(b.id != beacon_id for b in live):
+            raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
         timing = Timing(voice_s=audio.seconds)
         inference = mode in (Mode.ADD, Mode.EDIT)
         heard = self.models.stt.transcribe(audio, stt_prompt(labels) if inference else None)

@@ -1,0 +1,201 @@
+"""The paper's interactions end to end: real WAVs, real faster-whisper and llama.cpp, real SQLite."""
+
+import io
+import json
+import math
+import wave
+
+import numpy as np
+import pytest
+
+from tests.api.helpers import assert_problem, counts
+from tests.conftest import utterance
+
+
+def post(client, uid_or_wav, mode=None, pointer=None, **extra):
+    if isinstance(uid_or_wav, str):
+        u = utterance(uid_or_wav)
+        wav, mode, pointer = u.wav.read_bytes(), mode or u.mode, u.pointer if pointer is None else pointer
+    else:
+        wav = uid_or_wav
+    request = {"mode": mode, "pointer": pointer or [], **extra}
+    return client.post("/v1/interactions", files={"audio": ("cmd.wav", wav, "audio/wav")}, data={"request": json.dumps(request)})
+
+
+def yaw_deg(q):
+    return math.degrees(math.atan2(2 * (q["x"] * q["z"] + q["w"] * q["y"]), 1 - 2 * (q["x"] ** 2 + q["y"] ** 2)))
+
+
+def assert_at_truth(beacon, truth):
+    assert math.hypot(beacon["position"]["x"] - truth["x"], beacon["position"]["z"] - truth["z"]) < 0.05
+    assert beacon["position"]["y"] == 0.0
+    assert abs(math.remainder(yaw_deg(beacon["rotation"]) - truth["yaw_deg"], 360)) < 2.0
+
+
+def test_add_one_beacon(client, room):
+    r = post(client, "u01_enus")
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["outcome"] == "created" and body["labels"] == ["tissue box"] and body["method"] == "matcher"
+    [b] = body["beacons"]
+    assert b["label_id"] == room["tissue box"]["id"] and b["created_by"] == "hololens-1"
+    assert_at_truth(b, utterance("u01_enus").truth[0])
+    assert set(body["timing"]) == {"voice_s", "stt_s", "extract_s", "clustering_s", "total_s"}
+    assert body["timing"]["total_s"] >= body["timing"]["stt_s"] > 0
+    assert [x["id"] for x in client.get("/v1/beacons").json()] == [b["id"]]
+
+
+@pytest.mark.parametrize("uid", ["u02_enus", "u08_mbus2", "u12_mbus1"])
+def test_add_three_beacons_in_one_atomic_append(client, room, uid):
+    before = counts(client)[0]
+    body = post(client, uid).json()
+    u = utterance(uid)
+    assert body["labels"] == u.labels and body["outcome"] == "created"
+    for b, truth in zip(body["beacons"], u.truth):
+        assert b["label_id"] == room[truth["label"]]["id"]
+        assert_at_truth(b, truth)
+    events = client.get("/v1/events", params={"after": before}).json()["events"]
+    assert [e["type"] for e in events] == ["BeaconCreated"] * 3
+    assert len({e["metadata"]["correlation_id"] for e in events}) == 1  # one request: one undo takes all
+    assert client.post("/v1/undo").json()["undone"] == [e["seq"] for e in reversed(events)]
+
+
+def test_dry_run_previews_without_recording(client, room):
+    before = counts(client)
+    body = post(client, "u06_enus", dry_run=True).json()
+    assert body["outcome"] == "preview" and body["beacons"] == []
+    assert [c["label"] for c in body["candidates"]] == ["tissue box", "chair"]
+    for c, truth in zip(body["candidates"], utterance("u06_enus").truth):
+        assert_at_truth(c, truth)
+    assert counts(client) == before
+
+
+def test_take_then_edit_moves_and_reaims_the_beacon(client, room):
+    take = utterance("u14_enus")
+    spot = take.pointer[-1]
+    beacon = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]},
+                                             "label_id": room["chair"]["id"]}).json()
+    taken = post(client, "u14_enus").json()
+    assert taken["outcome"] == "selected" and taken["beacons"][0]["id"] == beacon["id"]
+    assert counts(client)[0] == 7  # six labels and the beacon: selecting records nothing
+
+    edit = post(client, "u13_enus", beacon_id=beacon["id"]).json()
+    assert edit["outcome"] == "moved" and edit["labels"] == ["flower pot"]
+    [moved] = edit["beacons"]
+    assert moved["id"] == beacon["id"] and moved["label_id"] == room["flower pot"]["id"] and moved["version"] == 2
+    assert_at_truth(moved, utterance("u13_enus").truth[0])
+    assert client.get("/v1/events", params={"after": 7}).json()["events"][0]["type"] == "BeaconMoved"
+
+
+def test_take_by_raycast_id_and_delete_by_pointing(client, room):
+    spot = utterance("u16_enus").pointer[-1]
+    near = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]},
+                                           "label_id": room["chair"]["id"]}).json()
+    far = client.post("/v1/beacons", json={"position": {"x": spot["x"] + 2, "y": 0, "z": spot["z"]},
+                                          "label_id": room["chair"]["id"]}).json()
+    assert post(client, "u14_enus", beacon_id=far["id"]).json()["beacons"][0]["id"] == far["id"]
+    gone = post(client, "u16_enus").json()
+    assert gone["outcome"] == "deleted" and gone["beacons"][0]["id"] == near["id"]
+    assert [b["id"] for b in client.get("/v1/beacons").json()] == [far["id"]]
+
+
+@pytest.mark.parametrize("mode", ["go", "delete", "take"])
+def test_background_talk_never_acts(client, room, mode):
+    spot = utterance("u16_enus").pointer[-1]
+    client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]})
+    before = counts(client)
+    body = post(client, "u18_enus", mode=mode, pointer=utterance("u16_enus").pointer).json()
+    assert body["outcome"] == "ignored" and "lunch" in body["reason"] and body["beacons"] == []
+    assert counts(client) == before
+
+
+@pytest.mark.parametrize("uid", ["u17_enus", "u18_mbus2"])
+def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, uid):
+    before = counts(client)
+    body = post(client, uid).json()
+    assert body["outcome"] == "ignored" and "names no known place" in body["reason"] and "tissue box" in body["reason"]
+    assert counts(client) == before
+
+
+def test_go_is_understood_but_cannot_send_a_robot_yet(client, room):
+    spot = utterance("u15_enus").pointer[-1]
+    b = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}).json()
+    before = counts(client)
+    body = assert_problem(post(client, "u15_enus"), 501)
+    assert body["beacon_id"] == b["id"] and "nothing was sent" in body["detail"]
+    assert counts(client) == before
+
+
+def test_fewer_pointed_spots_than_named_places_is_a_problem(client, room):
+    one_spot = [{"t": i * 0.1, "x": 1.0, "y": 0.0, "z": 1.0} for i in range(30)]
+    before = counts(client)
+    body = assert_problem(post(client, "u02_enus", pointer=one_spot), 422)
+    assert body["pointed"] == 1 and body["named"] == 3
+    assert counts(client) == before
+
+
+def test_retried_interaction_with_idempotency_key_creates_once(client, room):
+    key = {"Idempotency-Key": "voice-cmd-1"}
+    u = utterance("u01_enus")
+    send = lambda: client.post("/v1/interactions", files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")},
+                               data={"request": json.dumps({"mode": "add", "pointer": u.pointer})}, headers=key)
+    first, again = send(), send()
+    assert first.json() == again.json() and again.headers["Idempotent-Replayed"] == "true"
+    assert len(client.get("/v1/beacons").json()) == 1
+
+
+def silent_wav(seconds: float) -> bytes:
+    buf = io.BytesIO()
+    with wave.open(buf, "wb") as w:
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(16000)
+        w.writeframes(np.zeros(int(seconds * 16000), dtype="<i2").tobytes())
+    return buf.getvalue()
+
+
+def bad_requests():
+    ok = utterance("u01_enus")
+    wav, ptr = ok.wav.read_bytes(), ok.pointer
+    backwards = [dict(p, t=-p["t"]) for p in ptr]
+    return [
+        ("unknown mode", wav, json.dumps({"mode": "fly", "pointer": ptr}), 422),
+        ("request not JSON", wav, "{mode: add", 422),
+        ("NaN in pointer", wav, json.dumps({"mode": "add", "pointer": ptr}).replace(str(ptr[0]["x"]), "NaN", 1), 422),
+        ("times not increasing", wav, json.dumps({"mode": "add", "pointer": backwards}), 422),
+        ("too many samples", wav, json.dumps({"mode": "add", "pointer": [dict(ptr[0], t=i * 0.1) for i in range(3001)]}), 422),
+        ("unknown field", wav, json.dumps({"mode": "add", "pointer": ptr, "speed": 3}), 422),
+        ("unknown beacon", wav, json.dumps({"mode": "take", "pointer": ptr, "beacon_id": "00000000-0000-4000-8000-000000000000"}), 422),
+        ("edit without beacon", utterance("u13_enus").wav.read_bytes(), json.dumps({"mode": "edit", "pointer": utterance("u13_enus").pointer}), 422),
+        ("not a WAV", b"OggS" + b"\x00" * 2000, json.dumps({"mode": "add", "pointer": ptr}), 415),
+        ("empty WAV", silent_wav(0), json.dumps({"mode": "add", "pointer": ptr}), 422),
+        ("too long WAV", silent_wav(31), json.dumps({"mode": "add", "pointer": ptr}), 422),
+    ]
+
+
+@pytest.mark.parametrize("name, wav, request_json, status", bad_requests(), ids=[b[0] for b in bad_requests()])
+def test_bad_interaction_requests_are_problems_and_record_nothing(client, room, name, wav, request_json, status):
+    before = counts(client)
+    r = client.post("/v1/interactions", files={"audio": ("c.wav", wav, "audio/wav")}, data={"request": request_json})
+    assert_problem(r, status)
+    assert counts(client) == before
+
+
+def test_missing_parts_and_wrong_role(client, room, tokens):
+    from tests.conftest import bearer
+
+    assert_problem(client.post("/v1/interactions", data={"request": json.dumps({"mode": "add"})}), 422)
+    assert_problem(client.post("/v1/interactions", files={"audio": ("c.wav", silent_wav(1), "audio/wav")}), 422)
+    r = client.post("/v1/interactions", files={"audio": ("c.wav", silent_wav(1), "audio/wav")},
+                    data={"request": json.dumps({"mode": "add"})}, headers=bearer(tokens.viewer))
+    assert_problem(r, 403)
+
+
+def test_stt_and_extract_endpoints(client, room):
+    r = client.post("/v1/stt", files={"audio": ("c.wav", utterance("u16_enus").wav.read_bytes(), "audio/wav")})
+    body = r.json()
+    assert r.status_code == 200 and body["text"].lower().strip(".") == "delete" and body["audio_s"] == pytest.approx(1.486, abs=0.01)
+    assert_problem(client.post("/v1/stt", files={"audio": ("c.mp3", b"ID3" + b"\x00" * 99, "audio/mpeg")}), 415)
+    got = client.post("/v1/labels/extract", json={"text": "one facing the telly and one facing the chair"}).json()
+    assert got["labels"] == ["television", "chair"] and got["method"] == "matcher" and got["extract_s"] >= 0
+    llm = client.post("/v1/labels/extract", json={"text": "face the chair", "strategy": "llm"}).json()
+    assert llm["method"] == "llm" and set(llm["labels"]) <= {"chair"}
+    assert_problem(client.post("/v1/labels/extract", json={"text": "x", "strategy": "magic"}), 422)

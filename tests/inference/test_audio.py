@@ -1,0 +1,78 @@
+import io
+import shutil
+import subprocess
+import wave
+
+import numpy as np
+import pytest
+
+from backend.domain.errors import InvalidInput
+from backend.inference.audio import SAMPLE_RATE, UnsupportedAudio, decode_wav
+from tests.conftest import SPEECH
+
+
+def wav_bytes(samples: np.ndarray, rate: int, channels: int = 1, width: int = 2) -> bytes:
+    buf = io.BytesIO()
+    with wave.open(buf, "wb") as w:
+        w.setnchannels(channels)
+        w.setsampwidth(width)
+        w.setframerate(rate)
+        dtype = {1: np.uint8, 2: "<i2", 4: "<i4"}[width]
+        scale = {1: 127, 2: 32767, 4: 2**31 - 1}[width]
+        data = samples * scale + (128 if width == 1 else 0)
+        w.writeframes(data.astype(dtype).tobytes())
+    return buf.getvalue()
+
+
+def tone(seconds: float, rate: int, hz: float = 440.0) -> np.ndarray:
+    t = np.arange(int(seconds * rate)) / rate
+    return 0.5 * np.sin(2 * np.pi * hz * t)
+
+
+def test_16k_mono_pcm16_is_read_as_is():
+    a = decode_wav((SPEECH / "u01_enus.wav").read_bytes(), 30)
+    assert a.source_rate == SAMPLE_RATE and a.samples.dtype == np.float32
+    assert a.seconds == pytest.approx(3.733, abs=0.01) and np.abs(a.samples).max() <= 1.0
+
+
+@pytest.mark.parametrize("rate, channels, width", [(44100, 2, 2), (22050, 1, 2), (8000, 1, 1), (48000, 1, 4)])
+def test_other_rates_channels_and_widths_are_converted_to_16k_mono(rate, channels, width):
+    x = tone(1.0, rate)
+    if channels == 2:
+        x = np.stack([x, x], axis=1).reshape(-1)
+    a = decode_wav(wav_bytes(x, rate, channels, width), 30)
+    assert a.source_rate == rate and a.source_channels == channels
+    assert a.seconds == pytest.approx(1.0, abs=0.02)
+    # the 440 Hz tone survives resampling: its spectrum peaks where it should
+    spectrum = np.abs(np.fft.rfft(a.samples))
+    assert np.argmax(spectrum) * SAMPLE_RATE / len(a.samples) == pytest.approx(440, abs=5)
+
+
+@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="ops/setup.sh installs espeak-ng; without it this case has no input")
+def test_espeak_output_at_22050_hz_is_accepted(tmp_path):
+    out = tmp_path / "go.wav"
+    subprocess.run(["espeak-ng", "-w", str(out), "go to the chair"], check=True)
+    a = decode_wav(out.read_bytes(), 30)
+    assert a.source_rate == 22050 and a.seconds > 0.5
+
+
+@pytest.mark.parametrize(
+    "data, kind",
+    [
+        (b"", UnsupportedAudio),
+        (b"ID3\x03\x00" + b"\x00" * 100, UnsupportedAudio),  # an MP3
+        (b"RIFF\x24\x00\x00\x00WAVEfmt ", UnsupportedAudio),  # truncated header
+    ],
+)
+def test_non_wav_is_refused(data, kind):
+    with pytest.raises(kind):
+        decode_wav(data, 30)
+
+
+def test_empty_too_short_and_too_long_audio_are_refused():
+    with pytest.raises(InvalidInput, match="empty"):
+        decode_wav(wav_bytes(np.zeros(0), 16000), 30)
+    with pytest.raises(InvalidInput, match="too short"):
+        decode_wav(wav_bytes(tone(0.05, 16000), 16000), 30)
+    with pytest.raises(InvalidInput, match="at most 2 s"):
+        decode_wav(wav_bytes(tone(2.5, 16000), 16000), 2)
