@@ -166,7 +166,7 @@ def main() -> None:
         ("measure", "result", "target"),
         (f"durable appends/s (1 event per fsynced tx, {args.appends})", f"{rate:,.0f}", ">= 1,000"),
         (f"rebuild projections, {args.rebuild_events:,} events", f"{rebuild:.2f} s", "<= 20 s"),
-        (f"  (writing those events in 5k-event txs)", f"{fill_s:.1f} s", ""),
+        ("  (writing those events in 5k-event txs)", f"{fill_s:.1f} s", ""),
         (f"GET /v1/beacons p50, {args.clients} clients, {args.live_beacons} beacons", f"{load_stats['p50'] * 1000:.1f} ms", ""),
         (f"GET /v1/beacons p99, {args.clients} clients", f"{load_stats['p99'] * 1000:.1f} ms", ""),
         (f"GET /v1/beacons throughput ({n} requests a round)", f"{load_stats['rps']:,.0f} req/s", ""),

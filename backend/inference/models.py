@@ -42,6 +42,7 @@ class Models:
                 return HybridExtractor(self.llm)
 
     def preload(self) -> None:
-        self.stt
+        """Load what the configured strategy uses now, so that the first command is not the slow one."""
+        _ = self.stt
         if Strategy(self.settings.extractor) is not Strategy.MATCHER:
-            self.llm
+            _ = self.llm

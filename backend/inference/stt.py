@@ -59,8 +59,13 @@ class SpeechToText:
 
         self.config = config
         started = time.perf_counter()
-        # A name (e.g. "small.en") is resolved by faster-whisper itself, from its cache or hub.
-        source = config.model if not Path(config.model).is_dir() else str(Path(config.model).resolve())
+        # A name (e.g. "small.en") is resolved by faster-whisper itself, from its cache or hub;
+        # anything that looks like a path must be a model directory here.
+        path = Path(config.model).expanduser()
+        looks_like_path = path.is_absolute() or config.model.startswith((".", "~")) or path.exists()
+        if looks_like_path and not path.is_dir():
+            raise FileNotFoundError(f"no faster-whisper model directory at {config.model}")
+        source = str(path.resolve()) if path.is_dir() else config.model
         self._model = WhisperModel(source, device="cpu", compute_type=config.compute_type, cpu_threads=config.cpu_threads)
         # One CTranslate2 model serves one transcription at a time well on 2 cores; queue the rest.
         self._lock = threading.Lock()

@@ -28,7 +28,7 @@ def test_two_headsets_racing_on_one_beacon_exactly_one_wins(server, tokens):
         barrier = threading.Barrier(2)
         results: list[int] = []
 
-        def move(token: str, x: float):
+        def move(token: str, x: float, barrier=barrier, bid=bid, results=results):
             with httpx.Client(base_url=server.url, headers=bearer(token)) as c:
                 barrier.wait()
                 r = c.patch(f"/v1/beacons/{bid}", json={"position": at(x, 9)}, headers={"If-Match": '"1"'})

@@ -1,5 +1,7 @@
 """The domain decides events from state alone; these tests need no database."""
 
+import itertools
+
 import pytest
 
 from backend.domain import decisions
@@ -11,12 +13,14 @@ from backend.domain.state import World, apply
 META = EventMeta(Actor("t", "headset"), "2026-01-01T00:00:00Z")
 
 
-def record(world: World, new, seq=[0]):
+_SEQ = itertools.count(1)
+
+
+def record(world: World, new):
     """Pretend to record ``new`` and fold it into ``world``."""
     out = []
     for ev in new if isinstance(new, list) else [new]:
-        seq[0] += 1
-        rec = RecordedEvent(seq[0], ev.stream_id, ev.stream_type, ev.version, ev.type, ev.schema_version, ev.payload,
+        rec = RecordedEvent(next(_SEQ), ev.stream_id, ev.stream_type, ev.version, ev.type, ev.schema_version, ev.payload,
                             EventMeta(META.actor, META.recorded_at, undoes_seq=ev.undoes_seq))
         world.apply(rec)
         out.append(rec)

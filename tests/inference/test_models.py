@@ -54,7 +54,7 @@ def test_faster_whisper_full_window_path_agrees_on_a_clear_command(speech):
 
 def test_model_by_path_must_exist_and_is_loaded_once():
     assert stt.load(stt.SttConfig(model=stt.bundled_model())) is stt.load(stt.SttConfig(model=stt.bundled_model()))
-    with pytest.raises(Exception):
+    with pytest.raises(FileNotFoundError):  # a path is never mistaken for a hub name to download
         stt.SpeechToText(stt.SttConfig(model="/nonexistent/model/dir"))
     with pytest.raises(FileNotFoundError):
         llm.LabelLlm(llm.LlmConfig(model_path="/nonexistent.gguf"))
