@@ -14,7 +14,8 @@ from ..store.tokens import TokenRepository
 from . import problems
 from .limits import BodySizeLimit
 from ..inference.models import Models
-from .routes import beacons, events, health, inference, labels, state
+from ..services.robots import RobotRegistry
+from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal
 
 
@@ -45,8 +46,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.store = store
     app.state.tokens = TokenRepository(store.engine)
     app.state.models = Models(settings)
+    app.state.robots = RobotRegistry()
     problems.install(app)
-    for module in (health, inference, labels, beacons, events, state):
+    for module in (health, inference, labels, beacons, navigations, robots, events, state):
         app.include_router(module.router)
     uploads = {"/v1/stt": settings.max_upload_bytes, "/v1/interactions": settings.max_upload_bytes}
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)

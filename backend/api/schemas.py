@@ -230,6 +230,7 @@ class InteractionResult(BaseModel):
     beacons: list[Beacon]
     candidates: list[CandidatePose]
     clusters: list[ClusterOut]
+    navigation: "Navigation | None" = Field(None, description="go: the navigation request sent to the robot")
     timing: Timing
 
 
@@ -248,3 +249,64 @@ class ExtractResult(BaseModel):
     labels: list[str]
     method: str
     extract_s: float
+
+
+class GoRequest(_In):
+    robot_id: str | None = Field(None, max_length=64, description="which robot; default: whichever daemon takes it")
+
+
+class Navigation(BaseModel):
+    id: str
+    beacon_id: str
+    robot_id: str | None
+    goal: dict = Field(description="{position, rotation}: the beacon's pose when Go was said, image-target frame")
+    status: str = Field(description="requested | accepted | rejected | active | succeeded | failed | canceled | sent")
+    cancel_requested: bool
+    feedback: dict | None = Field(description="the latest progress report: distance_remaining_m, eta_s, ...")
+    error_code: int | None
+    error_msg: str | None
+    version: int
+    created_by: str
+    created_at: str
+    updated_at: str
+    updated_seq: int
+
+    @classmethod
+    def of(cls, s) -> "Navigation":
+        return cls(
+            id=s.id,
+            beacon_id=s.beacon_id,
+            robot_id=s.robot_id,
+            goal={"position": s.goal_position.as_dict(), "rotation": s.goal_rotation.as_dict()},
+            status=s.status,
+            cancel_requested=s.cancel_requested,
+            feedback=s.feedback,
+            error_code=s.error_code,
+            error_msg=s.error_msg,
+            version=s.version,
+            created_by=s.created_by,
+            created_at=s.created_at,
+            updated_at=s.updated_at,
+            updated_seq=s.updated_seq,
+        )
+
+
+class NavigationReport(_In):
+    status: str = Field(pattern="^(accepted|rejected|active|succeeded|failed|canceled|sent)$")
+    robot_id: str | None = Field(None, max_length=64, description="the robot that took the request (accepted/sent)")
+    distance_remaining_m: Finite | None = None
+    eta_s: Finite | None = None
+    error_code: int | None = Field(None, ge=0, le=65535)
+    error_msg: str | None = Field(None, max_length=1000)
+
+
+class RobotPoseIn(_In):
+    position: Vector3
+    rotation: Quaternion
+
+
+class Robot(BaseModel):
+    robot_id: str
+    pose: dict = Field(description="{position, rotation} in the image-target frame")
+    age_s: float = Field(description="seconds since the daemon reported this pose")
+    navigation: Navigation | None = Field(description="the robot's latest navigation")

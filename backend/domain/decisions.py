@@ -12,7 +12,7 @@ from collections.abc import Iterable
 from .errors import Conflict, InvalidInput
 from .events import EventType, NewEvent, RecordedEvent, StreamType
 from .geometry import Quat, Vec3, facing, normalised
-from .state import BeaconState, LabelState, State, name_key
+from .state import TERMINAL_STATUSES, BeaconState, LabelState, NavigationState, State, name_key
 
 NAME_MAX = 64
 ALIASES_MAX = 16
@@ -209,6 +209,8 @@ def compensate(ev: RecordedEvent, state: State, live_labels: list[LabelState]) -
     The caller checks that nothing else happened on the stream since ``ev``. Undoing a
     compensating event is itself a compensation, which is how redo works.
     """
+    if ev.stream_type is StreamType.NAVIGATION:
+        raise Conflict(f"event {ev.seq} is a navigation report; navigations are cancelled, not undone")
     if ev.type in _SWAPPED:
         payload = dict(ev.payload)
         for now, before in _SWAPPED[ev.type]:
@@ -224,3 +226,54 @@ def compensate(ev: RecordedEvent, state: State, live_labels: list[LabelState]) -
             _check_names_free(state.id, [name, *aliases], live_labels)
     return NewEvent(ev.stream_id, ev.stream_type, state.version + 1, etype, payload, undoes_seq=ev.seq)
 
+
+
+# --- navigation -----------------------------------------------------------------------------
+
+# Which robot-side report may follow which status. Terminal statuses take no further reports.
+_REPORT_FROM = {
+    EventType.NAVIGATION_ACCEPTED: {"requested"},
+    EventType.NAVIGATION_REJECTED: {"requested"},
+    EventType.NAVIGATION_SENT: {"requested"},
+    EventType.NAVIGATION_PROGRESSED: {"requested", "accepted", "active"},
+    EventType.NAVIGATION_SUCCEEDED: {"requested", "accepted", "active"},
+    EventType.NAVIGATION_FAILED: {"requested", "accepted", "active"},
+    EventType.NAVIGATION_CANCELED: {"requested", "accepted", "active"},
+}
+REPORTS = {
+    "accepted": EventType.NAVIGATION_ACCEPTED,
+    "rejected": EventType.NAVIGATION_REJECTED,
+    "sent": EventType.NAVIGATION_SENT,
+    "active": EventType.NAVIGATION_PROGRESSED,
+    "succeeded": EventType.NAVIGATION_SUCCEEDED,
+    "failed": EventType.NAVIGATION_FAILED,
+    "canceled": EventType.NAVIGATION_CANCELED,
+}
+
+
+def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | None) -> NewEvent:
+    """Go: the goal is the beacon's pose now; moving the beacon later does not redirect this robot."""
+    payload = {
+        "beacon_id": beacon.id,
+        "robot_id": robot_id,
+        "position": beacon.position.as_dict(),
+        "rotation": beacon.rotation.as_dict(),
+    }
+    return NewEvent(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
+
+
+def cancel_navigation(state: NavigationState) -> list[NewEvent]:
+    if state.status in TERMINAL_STATUSES:
+        raise Conflict(f"navigation {state.id} is {state.status} already; there is nothing to cancel")
+    if state.cancel_requested:
+        return []
+    return [NewEvent(state.id, StreamType.NAVIGATION, state.version + 1, EventType.NAVIGATION_CANCEL_REQUESTED, {})]
+
+
+def report_navigation(state: NavigationState, status: str, details: dict) -> NewEvent:
+    etype = REPORTS.get(status)
+    if etype is None:
+        raise InvalidInput(f"status must be one of {', '.join(REPORTS)}")
+    if state.status not in _REPORT_FROM[etype]:
+        raise Conflict(f"navigation {state.id} is {state.status}; it cannot become {status}", navigation_status=state.status)
+    return NewEvent(state.id, StreamType.NAVIGATION, state.version + 1, etype, details)

@@ -14,6 +14,7 @@ from typing import Any
 class StreamType(StrEnum):
     LABEL = "label"
     BEACON = "beacon"
+    NAVIGATION = "navigation"
 
 
 class EventType(StrEnum):
@@ -27,6 +28,15 @@ class EventType(StrEnum):
     BEACON_MOVED = "BeaconMoved"
     BEACON_DELETED = "BeaconDeleted"
     BEACON_RESTORED = "BeaconRestored"
+    NAVIGATION_REQUESTED = "NavigationRequested"
+    NAVIGATION_CANCEL_REQUESTED = "NavigationCancelRequested"
+    NAVIGATION_ACCEPTED = "NavigationAccepted"
+    NAVIGATION_REJECTED = "NavigationRejected"
+    NAVIGATION_PROGRESSED = "NavigationProgressed"
+    NAVIGATION_SUCCEEDED = "NavigationSucceeded"
+    NAVIGATION_FAILED = "NavigationFailed"
+    NAVIGATION_CANCELED = "NavigationCanceled"
+    NAVIGATION_SENT = "NavigationSent"
 
 
 # The payload schema each event type is written with today; older ones are upcast on read.

@@ -6,7 +6,7 @@ never disagree about what a history means.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from .events import EventType, RecordedEvent, StreamType
 from .geometry import Quat, Vec3
@@ -40,7 +40,34 @@ class BeaconState(Audited):
     label_id: str | None
 
 
-State = LabelState | BeaconState
+@dataclass(frozen=True, slots=True, kw_only=True)
+class NavigationState(Audited):
+    """A request to send a robot to a beacon's pose, and what the robot side reported since."""
+
+    beacon_id: str
+    robot_id: str | None
+    goal_position: Vec3  # the beacon's pose when Go was said, image-target frame
+    goal_rotation: Quat
+    status: str
+    cancel_requested: bool
+    feedback: dict | None
+    error_code: int | None
+    error_msg: str | None
+
+
+State = LabelState | BeaconState | NavigationState
+
+# What each robot-side report makes of a navigation's status.
+NAVIGATION_STATUS = {
+    EventType.NAVIGATION_ACCEPTED: "accepted",
+    EventType.NAVIGATION_REJECTED: "rejected",
+    EventType.NAVIGATION_PROGRESSED: "active",
+    EventType.NAVIGATION_SUCCEEDED: "succeeded",
+    EventType.NAVIGATION_FAILED: "failed",
+    EventType.NAVIGATION_CANCELED: "canceled",
+    EventType.NAVIGATION_SENT: "sent",
+}
+TERMINAL_STATUSES = frozenset({"rejected", "succeeded", "failed", "canceled", "sent"})
 
 
 def name_key(name: str) -> str:
@@ -76,6 +103,19 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 position=Vec3.from_dict(p["position"]),
                 **_created(ev),
             )
+        case EventType.NAVIGATION_REQUESTED:
+            return NavigationState(
+                beacon_id=p["beacon_id"],
+                robot_id=p.get("robot_id"),
+                goal_position=Vec3.from_dict(p["position"]),
+                goal_rotation=Quat.from_dict(p["rotation"]),
+                status="requested",
+                cancel_requested=False,
+                feedback=None,
+                error_code=None,
+                error_msg=None,
+                **_created(ev),
+            )
         case EventType.BEACON_CREATED:
             return BeaconState(
                 position=Vec3.from_dict(p["position"]),
@@ -104,6 +144,17 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             return _touch(state, ev, deleted=True)
         case EventType.LABEL_RESTORED | EventType.BEACON_RESTORED:
             return _touch(state, ev, deleted=False)
+        case EventType.NAVIGATION_CANCEL_REQUESTED:
+            return _touch(state, ev, cancel_requested=True)
+        case EventType.NAVIGATION_PROGRESSED:
+            return _touch(state, ev, status="active", feedback=p)
+        case EventType.NAVIGATION_FAILED | EventType.NAVIGATION_REJECTED:
+            return _touch(
+                state, ev, status=NAVIGATION_STATUS[ev.type], error_code=p.get("error_code"), error_msg=p.get("error_msg")
+            )
+        case t if t in NAVIGATION_STATUS:
+            # The robot side names itself when it takes a request that named no robot.
+            return _touch(state, ev, status=NAVIGATION_STATUS[t], robot_id=p.get("robot_id") or state.robot_id)
     raise ValueError(f"unknown event type {ev.type}")
 
 
@@ -114,12 +165,18 @@ class World:
     labels: dict[str, LabelState]
     beacons: dict[str, BeaconState]
     seq: int = 0
+    navigations: dict[str, NavigationState] = field(default_factory=dict)
 
     @classmethod
     def empty(cls) -> "World":
         return cls({}, {})
 
+    def table(self, stream_type: StreamType) -> dict:
+        return {StreamType.LABEL: self.labels, StreamType.BEACON: self.beacons, StreamType.NAVIGATION: self.navigations}[
+            stream_type
+        ]
+
     def apply(self, ev: RecordedEvent) -> None:
-        table = self.labels if ev.stream_type is StreamType.LABEL else self.beacons
+        table = self.table(ev.stream_type)
         table[ev.stream_id] = apply(table.get(ev.stream_id), ev)
         self.seq = ev.seq

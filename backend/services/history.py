@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..domain.decisions import compensate
 from ..domain.errors import Conflict, NotFound
-from ..domain.events import RecordedEvent
+from ..domain.events import RecordedEvent, StreamType
 from ..domain.state import State, World
 from ..store import projector, recorder
 from ..store.event_store import Tx
@@ -102,6 +102,8 @@ def latest_own_change(tx: Tx) -> list[RecordedEvent]:
     while True:
         page = recorder.read(tx.conn, actor=tx.actor.name, until=before, limit=_UNDO_SCAN_PAGE, descending=True)
         for ev in page:
+            if ev.stream_type is StreamType.NAVIGATION:
+                continue  # "undo" takes back edits; a robot on its way is cancelled instead
             if _undo_depth(tx, ev) % 2 == 1 or recorder.undo_of(tx.conn, ev.seq) is not None:
                 continue
             if ev.meta.correlation_id is None:

@@ -16,7 +16,7 @@ from enum import StrEnum
 from ..domain import decisions, poses
 from ..domain.errors import InvalidInput, NotFound
 from ..domain.pointer import Cluster, Sample, cluster
-from ..domain.state import BeaconState, LabelState
+from ..domain.state import BeaconState, LabelState, NavigationState
 from ..inference import keywords
 from ..inference.audio import Audio
 from ..inference.extract import Extraction
@@ -24,7 +24,7 @@ from ..inference.models import Models
 from ..settings import Settings
 from ..store import projector
 from ..store.event_store import EventStore, Tx
-from . import beacons
+from . import beacons, navigations
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
 
@@ -35,13 +35,6 @@ class Mode(StrEnum):
     EDIT = "edit"
     GO = "go"
     DELETE = "delete"
-
-
-class NavigationUnavailable(Exception):
-    """Go was understood, but nothing here can send a robot yet."""
-
-    def __init__(self, beacon: BeaconState, transcript: str):
-        self.beacon, self.transcript = beacon, transcript
 
 
 @dataclass
@@ -56,7 +49,7 @@ class Timing:
 @dataclass
 class Result:
     mode: Mode
-    outcome: str  # created | moved | selected | deleted | preview | ignored
+    outcome: str  # created | moved | selected | deleted | navigating | preview | ignored
     transcript: str
     timing: Timing
     reason: str | None = None
@@ -65,6 +58,7 @@ class Result:
     beacons: list[BeaconState] = field(default_factory=list)
     candidates: list[poses.Pose] = field(default_factory=list)
     clusters: list[Cluster] = field(default_factory=list)
+    navigation: NavigationState | None = None
 
 
 def stt_prompt(labels: list[LabelState]) -> str | None:
@@ -173,10 +167,12 @@ class Interactions:
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
             return finish(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
-        if mode is Mode.GO:
-            raise NavigationUnavailable(target, text)
 
         def record(tx: Tx) -> Result:
+            if mode is Mode.GO:
+                nav = navigations.go(tx, target.id)
+                return finish(Result(mode=mode, outcome="navigating", transcript=text, timing=timing,
+                                     beacons=[target], navigation=nav))
             gone = beacons.delete(tx, target.id, None)
             return finish(Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone]))
 

@@ -9,9 +9,9 @@ from sqlalchemy import Connection, bindparam, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
-from ..domain.state import Audited, BeaconState, LabelState, State, World, apply, name_key
+from ..domain.state import Audited, BeaconState, LabelState, NavigationState, State, World, apply, name_key
 from . import recorder
-from .schema import beacons, labels
+from .schema import beacons, labels, navigations
 
 
 _AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
@@ -51,6 +51,41 @@ def beacon_row(s: BeaconState) -> dict:
     }
 
 
+def navigation_row(s: NavigationState) -> dict:
+    return {
+        **_audit(s),
+        "beacon_id": s.beacon_id,
+        "robot_id": s.robot_id,
+        "x": s.goal_position.x,
+        "y": s.goal_position.y,
+        "z": s.goal_position.z,
+        "qx": s.goal_rotation.x,
+        "qy": s.goal_rotation.y,
+        "qz": s.goal_rotation.z,
+        "qw": s.goal_rotation.w,
+        "status": s.status,
+        "cancel_requested": s.cancel_requested,
+        "feedback": json.dumps(s.feedback) if s.feedback is not None else None,
+        "error_code": s.error_code,
+        "error_msg": s.error_msg,
+    }
+
+
+def navigation_from_row(r) -> NavigationState:
+    return NavigationState(
+        beacon_id=r.beacon_id,
+        robot_id=r.robot_id,
+        goal_position=Vec3(r.x, r.y, r.z),
+        goal_rotation=Quat(r.qx, r.qy, r.qz, r.qw),
+        status=r.status,
+        cancel_requested=bool(r.cancel_requested),
+        feedback=json.loads(r.feedback) if r.feedback is not None else None,
+        error_code=r.error_code,
+        error_msg=r.error_msg,
+        **_audit_from_row(r),
+    )
+
+
 def label_from_row(r) -> LabelState:
     return LabelState(
         name=r.name, aliases=tuple(json.loads(r.aliases)), position=Vec3(r.x, r.y, r.z), **_audit_from_row(r)
@@ -70,6 +105,8 @@ _UPSERT_LABEL = labels.insert().prefix_with("OR REPLACE")
 _UPSERT_BEACON = beacons.insert().prefix_with("OR REPLACE")
 _LABEL_BY_ID = select(labels).where(labels.c.id == bindparam("id"))
 _BEACON_BY_ID = select(beacons).where(beacons.c.id == bindparam("id"))
+_NAVIGATION_BY_ID = select(navigations).where(navigations.c.id == bindparam("id"))
+_UPSERT_NAVIGATION = navigations.insert().prefix_with("OR REPLACE")
 
 
 def get_label(conn: Connection, label_id: str) -> LabelState | None:
@@ -82,8 +119,14 @@ def get_beacon(conn: Connection, beacon_id: str) -> BeaconState | None:
     return beacon_from_row(r) if r else None
 
 
+def get_navigation(conn: Connection, navigation_id: str) -> NavigationState | None:
+    r = conn.execute(_NAVIGATION_BY_ID, {"id": navigation_id}).first()
+    return navigation_from_row(r) if r else None
+
+
 def get_stream(conn: Connection, stream_type: StreamType, stream_id: str) -> State | None:
-    return get_label(conn, stream_id) if stream_type is StreamType.LABEL else get_beacon(conn, stream_id)
+    getter = {StreamType.LABEL: get_label, StreamType.BEACON: get_beacon, StreamType.NAVIGATION: get_navigation}
+    return getter[stream_type](conn, stream_id)
 
 
 _ALL_LABELS = select(labels).order_by(labels.c.created_seq)
@@ -100,11 +143,25 @@ def list_beacons(conn: Connection, *, include_deleted: bool = False) -> list[Bea
     return [beacon_from_row(r) for r in conn.execute(_ALL_BEACONS if include_deleted else _LIVE_BEACONS)]
 
 
+def list_navigations(
+    conn: Connection, *, statuses: list[str] | None = None, robot_id: str | None = None, limit: int = 50
+) -> list[NavigationState]:
+    """Newest first."""
+    q = select(navigations).order_by(navigations.c.created_seq.desc()).limit(limit)
+    if statuses:
+        q = q.where(navigations.c.status.in_(statuses))
+    if robot_id is not None:
+        q = q.where(navigations.c.robot_id == robot_id)
+    return [navigation_from_row(r) for r in conn.execute(q)]
+
+
 def _store(conn: Connection, state: State) -> None:
     if isinstance(state, LabelState):
         conn.execute(_UPSERT_LABEL, label_row(state))
-    else:
+    elif isinstance(state, BeaconState):
         conn.execute(_UPSERT_BEACON, beacon_row(state))
+    else:
+        conn.execute(_UPSERT_NAVIGATION, navigation_row(state))
 
 
 def project(conn: Connection, recorded: Iterable[RecordedEvent]) -> list[State]:
@@ -119,16 +176,18 @@ def project(conn: Connection, recorded: Iterable[RecordedEvent]) -> list[State]:
 
 
 def rebuild(conn: Connection) -> World:
-    """Replace both projection tables with the fold of the whole log (inside the caller's transaction)."""
+    """Replace the projection tables with the fold of the whole log (inside the caller's transaction)."""
     world = World.empty()
     for ev in recorder.iter_all(conn):
         world.apply(ev)
-    conn.execute(labels.delete())
-    conn.execute(beacons.delete())
-    if world.labels:
-        conn.execute(labels.insert(), [label_row(s) for s in world.labels.values()])
-    if world.beacons:
-        conn.execute(beacons.insert(), [beacon_row(s) for s in world.beacons.values()])
+    for table, states, to_row in (
+        (labels, world.labels, label_row),
+        (beacons, world.beacons, beacon_row),
+        (navigations, world.navigations, navigation_row),
+    ):
+        conn.execute(table.delete())
+        if states:
+            conn.execute(table.insert(), [to_row(s) for s in states.values()])
     return world
 
 

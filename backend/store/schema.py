@@ -81,6 +81,36 @@ class BeaconRow(SQLModel, table=True):
     updated_at: str = Field(sa_column=Column(Text, nullable=False))
 
 
+class NavigationRow(SQLModel, table=True):
+    """Projection: each navigation request's latest status (goal pose in the image-target frame)."""
+
+    __tablename__ = "navigations"
+    __table_args__ = (Index("ix_navigations_status", "status"),)
+
+    id: str = Field(sa_column=Column(Text, primary_key=True))
+    beacon_id: str = Field(sa_column=Column(Text, nullable=False))
+    robot_id: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    x: float
+    y: float
+    z: float
+    qx: float
+    qy: float
+    qz: float
+    qw: float
+    status: str = Field(sa_column=Column(Text, nullable=False))
+    cancel_requested: bool
+    feedback: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    error_code: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
+    error_msg: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    version: int
+    deleted: bool
+    created_by: str = Field(sa_column=Column(Text, nullable=False))
+    created_seq: int
+    updated_seq: int
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+    updated_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
 class TokenRow(SQLModel, table=True):
     """API tokens. Only a SHA-256 of each token is kept: tokens are random, so no slow hash is needed."""
 
@@ -114,5 +144,6 @@ metadata = SQLModel.metadata
 events = EventRow.__table__
 labels = LabelRow.__table__
 beacons = BeaconRow.__table__
+navigations = NavigationRow.__table__
 tokens = TokenRow.__table__
 idempotency_keys = IdempotencyRow.__table__

@@ -117,13 +117,16 @@ def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, ui
     assert counts(client) == before
 
 
-def test_go_is_understood_but_cannot_send_a_robot_yet(client, room):
+def test_go_requests_navigation_to_the_pointed_beacon(client, room):
     spot = utterance("u15_enus").pointer[-1]
     b = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}).json()
-    before = counts(client)
-    body = assert_problem(post(client, "u15_enus"), 501)
-    assert body["beacon_id"] == b["id"] and "nothing was sent" in body["detail"]
-    assert counts(client) == before
+    body = post(client, "u15_enus").json()
+    assert body["outcome"] == "navigating" and body["beacons"][0]["id"] == b["id"]
+    nav = body["navigation"]
+    assert nav["status"] == "requested" and nav["beacon_id"] == b["id"]
+    assert nav["goal"] == {"position": b["position"], "rotation": b["rotation"]}
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["status"] == "requested"
+    assert client.get("/v1/events").json()["events"][-1]["type"] == "NavigationRequested"
 
 
 def test_fewer_pointed_spots_than_named_places_is_a_problem(client, room):

@@ -12,7 +12,7 @@ from backend.store.engine import sqlite_url
 from backend.store.schema import metadata
 from tests.conftest import REPO
 
-TABLES = {"events", "labels", "beacons", "tokens", "idempotency_keys"}
+TABLES = {"events", "labels", "beacons", "navigations", "tokens", "idempotency_keys"}
 
 
 def tables(db) -> set[str]:

@@ -24,6 +24,7 @@ from ..schemas import (
     ExtractResult,
     InteractionRequest,
     InteractionResult,
+    Navigation,
     Quaternion,
     Timing,
     Transcription,
@@ -84,6 +85,7 @@ def _result_body(r: svc.Result) -> dict:
             ClusterOut(size=c.size, centroid=Vector3.of(c.centroid), t_first=c.t_first, t_last=c.t_last)
             for c in r.clusters
         ],
+        navigation=Navigation.of(r.navigation) if r.navigation else None,
         timing=Timing(**vars(r.timing)),
     ).model_dump(mode="json")
 
@@ -103,11 +105,7 @@ def _parse_request(raw: str, max_samples: int) -> InteractionRequest:
     return req
 
 
-@router.post(
-    "/interactions",
-    response_model=InteractionResult,
-    responses={501: {"description": "go: navigation needs the robot daemon"}},
-)
+@router.post("/interactions", response_model=InteractionResult)
 def interact(
     request: Request,
     audio: AudioFile,
@@ -119,7 +117,7 @@ def interact(
 
     add: beacons at the pointed spots facing the named places. take: selects the pointed beacon.
     edit: moves the taken beacon to the pointed spot, facing the named place. go / delete act on
-    the pointed beacon only when the keyword was heard.
+    the pointed beacon only when the keyword was heard (go answers the navigation request).
     """
     started = time.perf_counter()
     replay = write.replay()
@@ -134,16 +132,7 @@ def interact(
     def record(step):
         return write.run(lambda tx: Answer(200, _result_body(step(tx))))
 
-    try:
-        out = service.perform(
-            svc.Mode(req.mode), clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, record, started
-        )
-    except svc.NavigationUnavailable as exc:
-        raise Problem(
-            501,
-            "navigation-unavailable",
-            f"heard '{exc.transcript}' for beacon {exc.beacon.id}, but sending robots arrives with the robot daemon; "
-            "nothing was sent",
-            beacon_id=exc.beacon.id,
-        ) from None
+    out = service.perform(
+        svc.Mode(req.mode), clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, record, started
+    )
     return out if isinstance(out, JSONResponse) else JSONResponse(_result_body(out))

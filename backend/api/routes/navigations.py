@@ -1,0 +1,61 @@
+"""/v1/beacons/{id}/go, /v1/navigations: sending robots to beacons, and what they report back."""
+
+from __future__ import annotations
+
+from typing import Annotated
+from uuid import UUID
+
+from fastapi import APIRouter, Depends, Query
+
+from ...domain.state import NavigationState
+from ...services import navigations as svc
+from ...store.tokens import Role
+from ...store import projector
+from ..deps import EditorWrite, Reader, StoreDep, writer
+from ..schemas import GoRequest, Navigation, NavigationReport
+from ..writes import Answer
+
+router = APIRouter(prefix="/v1", tags=["navigation"])
+RobotSideWrite = Annotated[object, Depends(writer(Role.DAEMON, Role.ADMIN))]
+
+
+def _answer(state: NavigationState, status: int = 200) -> Answer:
+    location = f"/v1/navigations/{state.id}" if status == 202 else None
+    return Answer(status, Navigation.of(state).model_dump(mode="json"), None, location)
+
+
+@router.post("/beacons/{beacon_id}/go", status_code=202, response_model=Navigation)
+def go(beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
+    """Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream."""
+    robot_id = body.robot_id if body else None
+    return write.run(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id), 202))
+
+
+@router.get("/navigations", response_model=list[Navigation])
+def list_navigations(
+    store: StoreDep,
+    _: Reader,
+    status: list[str] | None = Query(None, description="only these statuses"),
+    limit: int = Query(50, ge=1, le=500),
+):
+    with store.read() as tx:
+        found = projector.list_navigations(tx.conn, statuses=status, limit=limit)
+    return [Navigation.of(s) for s in found]
+
+
+@router.get("/navigations/{navigation_id}", response_model=Navigation)
+def get_navigation(navigation_id: UUID, store: StoreDep, _: Reader):
+    with store.read() as tx:
+        return Navigation.of(svc.get(tx, str(navigation_id)))
+
+
+@router.post("/navigations/{navigation_id}/cancel", status_code=202, response_model=Navigation)
+def cancel(navigation_id: UUID, write: EditorWrite):
+    return write.run(lambda tx: _answer(svc.cancel(tx, str(navigation_id)), 202))
+
+
+@router.post("/navigations/{navigation_id}/report", response_model=Navigation)
+def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite):
+    """The robot side's word on a navigation: accepted, progress (active), and how it ended."""
+    details = body.model_dump(exclude={"status"}, exclude_none=True)
+    return write.run(lambda tx: _answer(svc.report(tx, str(navigation_id), body.status, details)))

@@ -1,0 +1,113 @@
+from tests.api.helpers import IDENTITY, assert_problem, at, counts
+from tests.conftest import bearer
+
+
+def beacon(client, x=1.0, z=2.0):
+    return client.post("/v1/beacons", json={"position": at(x, z), "rotation": IDENTITY}).json()
+
+
+def test_go_records_a_request_with_the_beacons_pose_at_that_moment(client):
+    b = beacon(client)
+    r = client.post(f"/v1/beacons/{b['id']}/go")
+    assert r.status_code == 202
+    nav = r.json()
+    assert r.headers["Location"] == f"/v1/navigations/{nav['id']}"
+    assert nav["status"] == "requested" and nav["beacon_id"] == b["id"] and nav["robot_id"] is None
+    assert nav["goal"] == {"position": b["position"], "rotation": b["rotation"]}
+    client.patch(f"/v1/beacons/{b['id']}", json={"position": at(5, 5)})
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["goal"]["position"] == b["position"]
+    [ev] = client.get("/v1/events", params={"type": "NavigationRequested"}).json()["events"]
+    assert ev["stream_type"] == "navigation" and ev["stream_id"] == nav["id"]
+
+
+def test_robot_side_reports_walk_the_status_and_terminal_is_final(client, tokens):
+    daemon = bearer(tokens.daemon)
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    url = f"/v1/navigations/{nav['id']}/report"
+    assert client.post(url, json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon).json()["robot_id"] == "kachaka-1"
+    active = client.post(url, json={"status": "active", "distance_remaining_m": 1.5, "eta_s": 3.0}, headers=daemon).json()
+    assert active["status"] == "active" and active["feedback"] == {"distance_remaining_m": 1.5, "eta_s": 3.0}
+    done = client.post(url, json={"status": "succeeded"}, headers=daemon).json()
+    assert done["status"] == "succeeded"
+    before = counts(client)
+    assert_problem(client.post(url, json={"status": "active"}, headers=daemon), 409)
+    assert_problem(client.post(f"/v1/navigations/{nav['id']}/cancel"), 409)
+    assert counts(client) == before
+    types = [e["type"] for e in client.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]]
+    assert types == ["NavigationRequested", "NavigationAccepted", "NavigationProgressed", "NavigationSucceeded"]
+
+
+def test_failure_carries_navs_error_and_needs_a_message(client, tokens):
+    daemon = bearer(tokens.daemon)
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    url = f"/v1/navigations/{nav['id']}/report"
+    assert_problem(client.post(url, json={"status": "failed", "error_code": 9002}, headers=daemon), 422)
+    failed = client.post(url, json={"status": "failed", "error_code": 9002, "error_msg": "TF error"}, headers=daemon).json()
+    assert (failed["status"], failed["error_code"], failed["error_msg"]) == ("failed", 9002, "TF error")
+
+
+def test_cancel_is_requested_once_and_only_headsets_and_admins_may(client, tokens):
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    url = f"/v1/navigations/{nav['id']}/cancel"
+    assert_problem(client.post(url, headers=bearer(tokens.viewer)), 403)
+    first = client.post(url)
+    assert first.status_code == 202 and first.json()["cancel_requested"] is True
+    before = counts(client)
+    assert client.post(url).json()["version"] == first.json()["version"]  # asked already: nothing new
+    assert counts(client) == before
+
+
+def test_roles_and_bad_reports(client, tokens):
+    b = beacon(client)
+    assert_problem(client.post(f"/v1/beacons/{b['id']}/go", headers=bearer(tokens.daemon)), 403)
+    nav = client.post(f"/v1/beacons/{b['id']}/go").json()
+    url = f"/v1/navigations/{nav['id']}/report"
+    assert_problem(client.post(url, json={"status": "accepted"}), 403)  # headsets do not report for robots
+    assert_problem(client.post(url, json={"status": "teleported"}, headers=bearer(tokens.daemon)), 422)
+    assert_problem(client.post("/v1/navigations/00000000-0000-4000-8000-000000000000/report",
+                               json={"status": "accepted"}, headers=bearer(tokens.daemon)), 404)
+    client.delete(f"/v1/beacons/{b['id']}")
+    assert_problem(client.post(f"/v1/beacons/{b['id']}/go"), 404)
+
+
+def test_navigation_events_are_not_undone_and_undo_skips_them(client):
+    b = beacon(client)  # 1
+    nav = client.post(f"/v1/beacons/{b['id']}/go").json()  # 2
+    body = assert_problem(client.post("/v1/events/2/undo"), 409)
+    assert "cancel" in body["detail"]
+    assert client.post("/v1/undo").json()["undone"] == [1]  # the beacon, not the Go
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["status"] == "requested"
+
+
+def test_robots_report_poses_and_list_their_navigation(client, tokens):
+    daemon = bearer(tokens.daemon)
+    assert client.get("/v1/robots").json() == []
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    client.post(f"/v1/navigations/{nav['id']}/report", json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon)
+    pose = {"position": at(0.5, 0.25), "rotation": {"x": 0, "y": 0, "z": 0, "w": 2}}
+    assert client.post("/v1/robots/kachaka-1/pose", json=pose, headers=daemon).status_code == 204
+    assert_problem(client.post("/v1/robots/kachaka-1/pose", json=pose), 403)
+    assert_problem(client.post("/v1/robots/bad id!/pose", json=pose, headers=daemon), 422)
+    [robot] = client.get("/v1/robots", headers=bearer(tokens.viewer)).json()
+    assert robot["robot_id"] == "kachaka-1" and robot["pose"]["rotation"]["w"] == 1.0
+    assert 0 <= robot["age_s"] < 5 and robot["navigation"]["id"] == nav["id"]
+    before = counts(client)
+    client.post("/v1/robots/kachaka-1/pose", json=pose, headers=daemon)
+    assert counts(client) == before  # poses are not events
+
+
+def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
+    import sqlite3
+
+    from backend.domain.events import Actor
+    from backend.store import projector
+
+    daemon = bearer(tokens.daemon)
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    client.post(f"/v1/navigations/{nav['id']}/report", json={"status": "active", "distance_remaining_m": 2.0}, headers=daemon)
+    with sqlite3.connect(db_path) as c:
+        before = c.execute("SELECT * FROM navigations").fetchall()
+    with store.write(Actor("ops", "admin")) as tx:
+        projector.rebuild(tx.conn)
+    with sqlite3.connect(db_path) as c:
+        assert c.execute("SELECT * FROM navigations").fetchall() == before
