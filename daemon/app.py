@@ -1,0 +1,130 @@
+"""The daemon: backend events in, ROS goals and frames out, robot pose and status back."""
+
+from __future__ import annotations
+
+import logging
+import signal
+import threading
+
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+
+from .backend import BackendClient
+from .config import DaemonSettings
+from .cursor import Cursor
+from .ros_node import DaemonNode
+
+log = logging.getLogger("mrpos.daemon")
+
+BEACON_EVENTS = {"BeaconCreated", "BeaconMoved", "BeaconDeleted", "BeaconRestored"}
+
+
+class Daemon:
+    def __init__(self, settings: DaemonSettings, backend: BackendClient | None = None):
+        self.settings = settings
+        self.backend = backend or BackendClient(settings.backend, settings.token)
+        self.cursor = Cursor(settings.cursor_file)
+        self._stop = threading.Event()
+        self.node: DaemonNode | None = None
+        self._beacons: dict[str, tuple] = {}
+
+    def _report(self, navigation_id: str, status: str, **details) -> None:
+        try:
+            self.backend.report(navigation_id, status, **details)
+        except Exception as exc:  # a lost report must not take the ROS side down
+            log.warning("could not report %s for navigation %s: %s", status, navigation_id, exc)
+
+    def _load_beacons(self) -> int:
+        state = self.backend.state()
+        self._beacons = {
+            b["id"]: ((b["position"]["x"], b["position"]["y"], b["position"]["z"]),
+                      (b["rotation"]["x"], b["rotation"]["y"], b["rotation"]["z"], b["rotation"]["w"]))
+            for b in state["beacons"]
+        }
+        self.node.set_beacons(self._beacons)
+        return state["seq"]
+
+    def handle(self, event: dict) -> None:
+        kind, payload = event["type"], event["payload"]
+        if kind in BEACON_EVENTS:
+            if kind == "BeaconDeleted":
+                self._beacons.pop(event["stream_id"], None)
+            else:
+                # Moves carry the whole pose; create and restore need the current state.
+                if kind == "BeaconRestored" or "position" not in payload:
+                    self._load_beacons()
+                else:
+                    p, q = payload["position"], payload["rotation"]
+                    self._beacons[event["stream_id"]] = ((p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+            self.node.set_beacons(self._beacons)
+        elif kind == "NavigationRequested":
+            self._navigate(event)
+        elif kind == "NavigationCancelRequested":
+            if not self.node.cancel(event["stream_id"]):
+                log.info("cancel of %s: not this robot's current goal", event["stream_id"])
+
+    def _navigate(self, event: dict) -> None:
+        nav_id = event["stream_id"]
+        wanted = event["payload"].get("robot_id")
+        if wanted not in (None, self.settings.robot_id):
+            return
+        if self.cursor.was_handled(nav_id):
+            log.info("navigation %s was sent before this restart; not sending it again", nav_id)
+            return
+        navigation = self.backend.navigation(nav_id)
+        if navigation["status"] != "requested" or navigation["cancel_requested"]:
+            log.info("navigation %s is %s; nothing to send", nav_id, navigation["status"])
+            return
+        self.cursor.mark_handled(nav_id)
+        log.info("navigation %s: sending the robot to beacon %s", nav_id, navigation["beacon_id"])
+        self.node.navigate(navigation)
+
+    def _report_pose_loop(self) -> None:
+        period = 1.0 / self.settings.pose_rate_hz
+        while not self._stop.wait(period):
+            pose = self.node.robot_pose_in_target()
+            if pose is None:
+                continue
+            try:
+                self.backend.robot_pose(self.settings.robot_id, *pose)
+            except Exception as exc:
+                log.debug("pose report failed: %s", exc)
+
+    def run(self) -> None:
+        rclpy.init()
+        self.node = DaemonNode(self.settings, self._report)
+        executor = MultiThreadedExecutor(num_threads=4)
+        executor.add_node(self.node)
+        spinner = threading.Thread(target=executor.spin, daemon=True)
+        spinner.start()
+        threading.Thread(target=self._report_pose_loop, daemon=True).start()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda *_: self.stop())
+        try:
+            while not self._stop.is_set():
+                try:
+                    head = self._load_beacons()
+                    break
+                except Exception as exc:
+                    log.warning("backend unreachable at start (%s); retrying", exc)
+                    self._stop.wait(1.0)
+            if self.cursor.seq is None:
+                # A first start acts on what happens from now on, not on old requests.
+                self.cursor.advance(head)
+            log.info("daemon for robot %s: %s via %s", self.settings.robot_id, self.settings.backend, self.settings.navigation)
+            for event in self.backend.events(self.cursor.seq or 0, self._stop.is_set, self.settings.reconnect_max_s):
+                try:
+                    self.handle(event)
+                except Exception:
+                    log.exception("handling event %s failed", event.get("seq"))
+                self.cursor.advance(event["seq"])
+        finally:
+            executor.shutdown(timeout_sec=1.0)
+            self.node.destroy_node()
+            if rclpy.ok():
+                rclpy.shutdown()
+            self.backend.close()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self.backend.close()  # unblocks the stream read

@@ -1,0 +1,74 @@
+"""The daemon's HTTP side: the event stream it follows and the reports it sends."""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections.abc import Callable, Iterator
+
+import httpx
+from httpx_sse import connect_sse
+
+log = logging.getLogger("mrpos.daemon")
+
+
+class BackendClient:
+    """``transport`` is the test seam: any httpx transport (e.g. httpx.MockTransport) may stand in."""
+
+    def __init__(self, base_url: str, token: str, transport: httpx.BaseTransport | None = None):
+        self._http = httpx.Client(
+            base_url=base_url, headers={"Authorization": f"Bearer {token}"}, timeout=10.0, transport=transport
+        )
+
+    def close(self) -> None:
+        self._http.close()
+
+    def state(self) -> dict:
+        r = self._http.get("/v1/state")
+        r.raise_for_status()
+        return r.json()
+
+    def navigation(self, navigation_id: str) -> dict:
+        r = self._http.get(f"/v1/navigations/{navigation_id}")
+        r.raise_for_status()
+        return r.json()
+
+    def report(self, navigation_id: str, status: str, **details) -> None:
+        body = {"status": status, **{k: v for k, v in details.items() if v is not None}}
+        r = self._http.post(f"/v1/navigations/{navigation_id}/report", json=body)
+        if r.status_code == 409:
+            log.info("report %s for %s refused: %s", status, navigation_id, r.json().get("detail"))
+            return
+        r.raise_for_status()
+
+    def robot_pose(self, robot_id: str, position, rotation) -> None:
+        x, y, z = position
+        qx, qy, qz, qw = rotation
+        body = {"position": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}}
+        self._http.post(f"/v1/robots/{robot_id}/pose", json=body).raise_for_status()
+
+    def events(self, after: int, stop: Callable[[], bool], max_backoff_s: float = 10.0) -> Iterator[dict]:
+        """Every event after ``after``, forever: reconnects with backoff when the backend goes away."""
+        backoff = 0.5
+        while not stop():
+            try:
+                with connect_sse(self._http, "GET", "/v1/events/stream", params={"after": after},
+                                 timeout=httpx.Timeout(10.0, read=60.0)) as source:
+                    source.response.raise_for_status()
+                    log.info("following the backend's events after seq %d", after)
+                    backoff = 0.5
+                    for sse in source.iter_sse():
+                        if stop():
+                            return
+                        if not sse.data or sse.event in ("ping", ""):
+                            continue
+                        event = json.loads(sse.data)
+                        after = event["seq"]
+                        yield event
+            except (httpx.HTTPError, ValueError, RuntimeError) as exc:  # RuntimeError: closed by stop()
+                if stop():
+                    return
+                log.warning("backend unreachable (%s); retrying in %.1f s", exc, backoff)
+                time.sleep(backoff)
+                backoff = min(backoff * 2, max_backoff_s)

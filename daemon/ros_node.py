@@ -1,0 +1,208 @@
+"""The daemon's ROS 2 side: Nav2 goals (or /goal_pose), beacon frames on /tf_static, robot pose from TF."""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from rclpy.action import ActionClient
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.node import Node
+
+from .frames import Transform
+from .ros_common import TF_QOS, TF_STATIC_QOS, transform_stamped
+
+log = logging.getLogger("mrpos.daemon")
+
+# Reports go back to the backend through this: (navigation id, status, details).
+Report = Callable[..., None]
+
+
+@dataclass
+class _Goal:
+    navigation_id: str
+    handle: object | None = None
+    last_progress: float = 0.0
+    cancel_asked: bool = False
+
+
+class TfBuffer:
+    """The latest transform per child frame from /tf and /tf_static, and lookups along the chain.
+
+    tf2_ros has no PyPI wheel; this keeps what MRPoS needs: the newest parent -> child transform of
+    each frame and the composition up to a requested ancestor (no interpolation in time).
+    """
+
+    def __init__(self) -> None:
+        self._edges: dict[str, tuple[str, Transform, float]] = {}
+        self._lock = threading.Lock()
+
+    def add(self, msg) -> None:
+        now = time.monotonic()
+        with self._lock:
+            for t in msg.transforms:
+                tr, ro = t.transform.translation, t.transform.rotation
+                self._edges[t.child_frame_id] = (
+                    t.header.frame_id,
+                    Transform((tr.x, tr.y, tr.z), (ro.x, ro.y, ro.z, ro.w)),
+                    now,
+                )
+
+    def lookup(self, parent: str, child: str) -> Transform | None:
+        """parent <- child, if the chain from child up to parent is known."""
+        with self._lock:
+            chain = Transform()
+            frame, hops = child, 0
+            while frame != parent:
+                edge = self._edges.get(frame)
+                if edge is None or hops > 32:
+                    return None
+                up, tf, _ = edge
+                chain = tf.compose(chain)
+                frame, hops = up, hops + 1
+            return chain
+
+
+class DaemonNode(Node):
+    def __init__(self, settings, report: Report):
+        super().__init__("mrpos_daemon")
+        from geometry_msgs.msg import PoseStamped
+        from nav2_msgs.action import NavigateToPose
+        from tf2_msgs.msg import TFMessage
+
+        self.settings = settings
+        self._report = report
+        self._colo = settings.colocalization()
+        self._NavigateToPose, self._TFMessage, self._PoseStamped = NavigateToPose, TFMessage, PoseStamped
+        group = ReentrantCallbackGroup()
+        self._action = ActionClient(self, NavigateToPose, settings.action_name, callback_group=group)
+        self._goal_pub = self.create_publisher(PoseStamped, settings.goal_topic, 10)
+        self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+        self.tf = TfBuffer()
+        self.create_subscription(TFMessage, "/tf", self.tf.add, TF_QOS, callback_group=group)
+        self.create_subscription(TFMessage, "/tf_static", self.tf.add, TF_STATIC_QOS, callback_group=group)
+        self._lock = threading.Lock()
+        self._current: _Goal | None = None
+        self._beacons: dict[str, tuple] = {}  # beacon id -> (position, rotation), target frame, Unity axes
+
+    # --- beacons on /tf_static ---------------------------------------------------------------
+
+    def set_beacons(self, beacons: dict[str, tuple]) -> None:
+        with self._lock:
+            self._beacons = dict(beacons)
+        self.publish_static()
+
+    def publish_static(self) -> None:
+        """map -> target and target -> every live beacon, as one latched message (deleted ones vanish)."""
+        from .frames import unity_to_ros_position, unity_to_ros_rotation
+
+        s, colo = self.settings, self._colo.map_from_target
+        stamp = self.get_clock().now().to_msg()
+        msg = self._TFMessage()
+        msg.transforms = [transform_stamped(stamp, s.map_frame, s.target_frame, colo.translation, colo.rotation)]
+        with self._lock:
+            beacons = list(self._beacons.items())
+        for beacon_id, (p, q) in beacons:
+            msg.transforms.append(
+                transform_stamped(
+                    stamp, s.target_frame, beacon_frame(beacon_id), unity_to_ros_position(p), unity_to_ros_rotation(q)
+                )
+            )
+        self._static.publish(msg)
+
+    # --- navigation --------------------------------------------------------------------------
+
+    def goal_pose(self, navigation: dict):
+        g = navigation["goal"]
+        p, q = g["position"], g["rotation"]
+        position, rotation = self._colo.target_to_map((p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+        msg = self._PoseStamped()
+        msg.header.frame_id = self.settings.map_frame
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = position
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = rotation
+        return msg
+
+    def navigate(self, navigation: dict) -> None:
+        pose = self.goal_pose(navigation)
+        nav_id = navigation["id"]
+        if self.settings.navigation == "goal_pose":
+            self._goal_pub.publish(pose)
+            self._report(nav_id, "sent", robot_id=self.settings.robot_id)
+            return
+        with self._lock:
+            previous, goal = self._current, _Goal(nav_id)
+            self._current = goal
+        if previous is not None and previous.handle is not None:
+            log.info("navigation %s preempts %s", nav_id, previous.navigation_id)
+            previous.cancel_asked = True
+            previous.handle.cancel_goal_async()
+        if not self._action.wait_for_server(timeout_sec=5.0):
+            self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{self.settings.action_name}'")
+            return
+        request = self._NavigateToPose.Goal(pose=pose)
+        future = self._action.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(goal, fb))
+        future.add_done_callback(lambda f: self._on_goal_response(goal, f))
+
+    def cancel(self, navigation_id: str) -> bool:
+        with self._lock:
+            goal = self._current if self._current and self._current.navigation_id == navigation_id else None
+        if goal is None or goal.handle is None:
+            return False
+        goal.cancel_asked = True
+        goal.handle.cancel_goal_async()
+        return True
+
+    def _on_goal_response(self, goal: _Goal, future) -> None:
+        handle = future.result()
+        if not handle.accepted:
+            self._report(goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal")
+            return
+        goal.handle = handle
+        self._report(goal.navigation_id, "accepted", robot_id=self.settings.robot_id)
+        handle.get_result_async().add_done_callback(lambda f: self._on_result(goal, f))
+        if goal.cancel_asked:
+            handle.cancel_goal_async()
+
+    def _on_feedback(self, goal: _Goal, message) -> None:
+        now = time.monotonic()
+        if now - goal.last_progress < 1.0 / self.settings.progress_rate_hz:
+            return
+        goal.last_progress = now
+        fb = message.feedback
+        eta = fb.estimated_time_remaining.sec + fb.estimated_time_remaining.nanosec * 1e-9
+        self._report(goal.navigation_id, "active", distance_remaining_m=round(float(fb.distance_remaining), 3),
+                     eta_s=round(eta, 2))
+
+    def _on_result(self, goal: _Goal, future) -> None:
+        from action_msgs.msg import GoalStatus
+
+        wrapped = future.result()
+        status, result = wrapped.status, wrapped.result
+        with self._lock:
+            if self._current is goal:
+                self._current = None
+        if status == GoalStatus.STATUS_SUCCEEDED:
+            self._report(goal.navigation_id, "succeeded")
+        elif status == GoalStatus.STATUS_CANCELED:
+            self._report(goal.navigation_id, "canceled")
+        else:
+            self._report(goal.navigation_id, "failed", error_code=int(result.error_code),
+                         error_msg=result.error_msg or f"navigation ended with status {status}")
+
+    # --- robot pose --------------------------------------------------------------------------
+
+    def robot_pose_in_target(self):
+        """The robot's pose as the API speaks it (target frame, Unity axes), or None without TF."""
+        tf = self.tf.lookup(self.settings.map_frame, self.settings.base_frame)
+        if tf is None:
+            return None
+        return self._colo.map_to_target(tf.translation, tf.rotation)
+
+
+def beacon_frame(beacon_id: str) -> str:
+    return f"mrpos_beacon_{beacon_id.replace('-', '')[:8]}"

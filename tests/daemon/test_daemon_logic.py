@@ -1,0 +1,103 @@
+"""The daemon's decisions about events, with the backend behind httpx's MockTransport seam."""
+
+import json
+
+import httpx
+
+from daemon.app import Daemon
+from daemon.backend import BackendClient
+from daemon.config import DaemonSettings, load
+from daemon.cursor import Cursor
+
+
+class RecordingNode:
+    """Stands in for the ROS node: these tests are about which events lead to goals."""
+
+    def __init__(self):
+        self.sent, self.beacons, self.canceled = [], {}, []
+
+    def navigate(self, navigation):
+        self.sent.append(navigation["id"])
+
+    def cancel(self, navigation_id):
+        self.canceled.append(navigation_id)
+        return True
+
+    def set_beacons(self, beacons):
+        self.beacons = dict(beacons)
+
+
+def backend(navigations: dict) -> BackendClient:
+    def handle(request: httpx.Request) -> httpx.Response:
+        if request.url.path.startswith("/v1/navigations/"):
+            return httpx.Response(200, json=navigations[request.url.path.rsplit("/", 1)[1]])
+        if request.url.path == "/v1/state":
+            return httpx.Response(200, json={"seq": 0, "labels": [], "beacons": []})
+        return httpx.Response(404)
+
+    return BackendClient("http://backend", "t", transport=httpx.MockTransport(handle))
+
+
+def nav(status="requested", robot_id=None, cancel=False):
+    return {"id": "n1", "status": status, "cancel_requested": cancel, "beacon_id": "b1", "robot_id": robot_id,
+            "goal": {"position": {"x": 0, "y": 0, "z": 1}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}}
+
+
+def requested(robot_id=None):
+    return {"seq": 5, "type": "NavigationRequested", "stream_id": "n1", "payload": {"robot_id": robot_id}}
+
+
+def daemon(tmp_path, navigations, robot_id="r1"):
+    d = Daemon(DaemonSettings(robot_id=robot_id, cursor_file=tmp_path / "c.json"), backend(navigations))
+    d.node = RecordingNode()
+    return d
+
+
+def test_a_request_is_sent_once_and_recorded_before_sending(tmp_path):
+    d = daemon(tmp_path, {"n1": nav()})
+    d.handle(requested())
+    assert d.node.sent == ["n1"]
+    assert json.loads((tmp_path / "c.json").read_text())["handled"] == ["n1"]  # written ahead of the goal
+    again = daemon(tmp_path, {"n1": nav()})  # a restart that replays the same event
+    again.handle(requested())
+    assert again.node.sent == []
+
+
+def test_requests_for_other_robots_or_no_longer_pending_are_left_alone(tmp_path):
+    d = daemon(tmp_path, {"n1": nav()})
+    d.handle(requested(robot_id="someone-else"))
+    for i, state in enumerate((nav(status="canceled"), nav(cancel=True), nav(status="accepted"))):
+        sub = tmp_path / str(i)
+        sub.mkdir()
+        other = daemon(sub, {"n1": state})
+        other.handle(requested())
+        assert other.node.sent == []
+    assert d.node.sent == []
+
+
+def test_beacon_events_update_the_frames_and_cancel_reaches_the_node(tmp_path):
+    d = daemon(tmp_path, {})
+    pose = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+    d.handle({"seq": 1, "type": "BeaconCreated", "stream_id": "b1", "payload": pose})
+    assert d.node.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
+    d.handle({"seq": 2, "type": "BeaconDeleted", "stream_id": "b1", "payload": {}})
+    assert d.node.beacons == {}
+    d.handle({"seq": 3, "type": "NavigationCancelRequested", "stream_id": "n9", "payload": {}})
+    assert d.node.canceled == ["n9"]
+
+
+def test_cursor_survives_restart_and_only_moves_forward(tmp_path):
+    c = Cursor(tmp_path / "cur.json")
+    assert c.seq is None
+    c.advance(7)
+    c.advance(3)
+    assert Cursor(tmp_path / "cur.json").seq == 7
+
+
+def test_settings_from_file_env_and_flags(tmp_path, monkeypatch):
+    f = tmp_path / "daemon.toml"
+    f.write_text('robot_id = "from-file"\nbackend = "http://file:8000/"\ntarget_yaw_deg = 90.0\n')
+    monkeypatch.setenv("MRPOS_BACKEND", "http://env:8000")
+    s = load(f, robot_id=None, token="tok")
+    assert (s.robot_id, s.backend, s.token, s.target_yaw_deg) == ("from-file", "http://env:8000", "tok", 90.0)
+    assert load(f, robot_id="flag").robot_id == "flag"

@@ -1,0 +1,125 @@
+"""The daemon and the simulated robot as separate rclpy processes, with a real backend."""
+
+import math
+import time
+
+import pytest
+
+from daemon.frames import Colocalization, Transform, ros_yaw, yaw_quat_ros
+from tests.daemon.conftest import make_world, stop_world
+
+# A co-localization that is not the identity, so that every conversion is exercised.
+TARGET = {"x": 0.5, "y": -0.25, "yaw_deg": 30.0}
+COLO = Colocalization(Transform((TARGET["x"], TARGET["y"], 0.0), yaw_quat_ros(math.radians(TARGET["yaw_deg"]))))
+COLO_ARGS = ["--target-x", str(TARGET["x"]), "--target-y", str(TARGET["y"]), "--target-yaw-deg", str(TARGET["yaw_deg"])]
+
+
+@pytest.fixture
+def world(tmp_path, ros_env):
+    w = make_world(tmp_path, daemon_args=COLO_ARGS)
+    yield w
+    stop_world(w)
+
+
+def unity_yaw(q):
+    return math.degrees(math.atan2(2 * (q["x"] * q["z"] + q["w"] * q["y"]), 1 - 2 * (q["x"] ** 2 + q["y"] ** 2)))
+
+
+def add_beacon(c, x, z, yaw_deg):
+    half = math.radians(yaw_deg) / 2
+    rot = {"x": 0.0, "y": math.sin(half), "z": 0.0, "w": math.cos(half)}
+    return c.post("/v1/beacons", json={"position": {"x": x, "y": 0.0, "z": z}, "rotation": rot}).json()
+
+
+def test_go_drives_the_robot_to_the_beacon_and_reports_back(world):
+    with world.client() as c:
+        b = add_beacon(c, 0.8, 1.2, 60.0)
+        nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+        done = world.wait_status(c, nav["id"], {"succeeded", "failed", "rejected"})
+        assert done["status"] == "succeeded" and done["robot_id"] == "sim-1"
+        types = [e["type"] for e in c.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]]
+        assert types[:2] == ["NavigationRequested", "NavigationAccepted"] and types[-1] == "NavigationSucceeded"
+        assert "NavigationProgressed" in types
+
+        # The goal the robot got is the beacon converted to the map through the co-localization.
+        [goal] = world.goals()
+        (gx, gy, _), gq = COLO.target_to_map((0.8, 0.0, 1.2), tuple(b["rotation"][k] for k in "xyzw"))
+        assert (goal["x"], goal["y"]) == pytest.approx((gx, gy), abs=1e-6)
+        assert math.degrees(goal["yaw"]) == pytest.approx(math.degrees(ros_yaw(gq)), abs=1e-6)
+
+        # Its final pose, read from TF and converted back, is the beacon's pose in the target frame.
+        time.sleep(0.6)
+        [robot] = c.get("/v1/robots").json()
+        p, q = robot["pose"]["position"], robot["pose"]["rotation"]
+        assert math.hypot(p["x"] - 0.8, p["z"] - 1.2) < 0.05
+        assert abs(math.remainder(unity_yaw(q) - 60.0, 360)) < 3.0
+        assert robot["navigation"]["id"] == nav["id"] and robot["age_s"] < 2.0
+
+
+def test_cancel_stops_the_robot(world):
+    with world.client() as c:
+        b = add_beacon(c, 6.0, 6.0, 0.0)  # far: several seconds away
+        nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+        world.wait_status(c, nav["id"], {"active"})
+        assert c.post(f"/v1/navigations/{nav['id']}/cancel").status_code == 202
+        assert world.wait_status(c, nav["id"], {"canceled", "succeeded", "failed"})["status"] == "canceled"
+
+
+def test_a_new_go_preempts_the_running_goal(world):
+    with world.client() as c:
+        far, near = add_beacon(c, 6.0, 6.0, 0.0), add_beacon(c, 0.3, 0.3, 0.0)
+        first = c.post(f"/v1/beacons/{far['id']}/go").json()
+        world.wait_status(c, first["id"], {"active"})
+        second = c.post(f"/v1/beacons/{near['id']}/go").json()
+        assert world.wait_status(c, second["id"], {"succeeded", "failed"})["status"] == "succeeded"
+        assert world.wait_status(c, first["id"], {"canceled", "failed"})["status"] in ("canceled", "failed")
+        assert len(world.goals()) == 2
+
+
+def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_resumes(world):
+    import signal
+
+    with world.client() as c:
+        b = add_beacon(c, 6.0, 6.0, 0.0)
+        nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+        world.wait_status(c, nav["id"], {"active"})
+        world.daemon.stop(signal.SIGKILL)
+        world.start_daemon()
+        deadline = time.monotonic() + 30
+        while world.daemon.text().count("following the backend's events") < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        assert len(world.goals()) == 1  # nothing was sent twice
+        resumed = world.daemon.text().split("following the backend's events after seq ")[2].split()[0]
+        assert int(resumed) >= 2  # from the persisted cursor, past the Go, not from the start
+        other = add_beacon(c, 0.2, 0.2, 0.0)
+        nav2 = c.post(f"/v1/beacons/{other['id']}/go").json()
+        assert world.wait_status(c, nav2["id"], {"succeeded", "failed"})["status"] == "succeeded"
+        assert len(world.goals()) == 2
+
+
+def test_backend_restart_the_daemon_reconnects(world):
+    from tests.conftest import start_server
+
+    port = int(world.url.rsplit(":", 1)[1])
+    world.server.process.terminate()
+    world.server.process.wait(10)
+    time.sleep(1.5)
+    world.server = start_server(world.db, port=port, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+    with world.client() as c:
+        b = add_beacon(c, 0.4, 0.4, 0.0)
+        nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+        assert world.wait_status(c, nav["id"], {"succeeded", "failed"}, timeout=40)["status"] == "succeeded"
+    assert "backend unreachable" in world.daemon.text()
+
+
+def test_aborting_robot_reports_navigation_failed_with_navs_error(tmp_path, ros_env):
+    w = make_world(tmp_path, sim_args=["--abort-every", "1", "--abort-code", "9002", "--abort-msg", "lost TF"])
+    try:
+        with w.client() as c:
+            b = add_beacon(c, 5.0, 5.0, 0.0)
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            failed = w.wait_status(c, nav["id"], {"failed", "succeeded"})
+            assert (failed["status"], failed["error_code"], failed["error_msg"]) == ("failed", 9002, "lost TF")
+    finally:
+        stop_world(w)

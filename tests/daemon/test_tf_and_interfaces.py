@@ -1,0 +1,76 @@
+"""Beacon frames on /tf_static as a separate rclpy listener sees them; interface type hashes."""
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from daemon.ros_node import beacon_frame
+from tests.conftest import REPO
+from tests.daemon.conftest import make_world, stop_world
+from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon
+
+
+def listen(frames: int, wait_s: float = 15.0) -> list[dict]:
+    out = subprocess.run([sys.executable, "-m", "tests.daemon.tf_listener", str(wait_s), str(frames)],
+                         cwd=REPO, capture_output=True, text=True, timeout=wait_s + 30)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_every_live_beacon_is_a_frame_under_the_target_on_tf_static(tmp_path, ros_env):
+    w = make_world(tmp_path, daemon_args=COLO_ARGS)
+    try:
+        with w.client() as c:
+            a, b, gone = add_beacon(c, 1.0, 2.0, 45.0), add_beacon(c, -1.0, 0.5, -90.0), add_beacon(c, 3, 3, 0)
+            c.delete(f"/v1/beacons/{gone['id']}")
+            c.patch(f"/v1/beacons/{b['id']}", json={"position": {"x": -1.5, "y": 0.0, "z": 0.5}})
+            time.sleep(1.0)
+        frames = {f["child"]: f for f in listen(3)}  # the target and two live beacons: latched, so late joiners see them
+        assert set(frames) == {"mrpos_target", beacon_frame(a["id"]), beacon_frame(b["id"])}
+        target = frames["mrpos_target"]
+        assert target["parent"] == "map"
+        assert target["t"] == pytest.approx(list(COLO.map_from_target.translation))
+        fa = frames[beacon_frame(a["id"])]
+        assert fa["parent"] == "mrpos_target"
+        assert fa["t"] == pytest.approx([2.0, -1.0, 0.0])  # Unity (1, 0, 2) in ROS axes
+        yaw = math.degrees(math.atan2(2 * (fa["q"][3] * fa["q"][2]), 1 - 2 * fa["q"][2] ** 2))
+        assert yaw == pytest.approx(-45.0, abs=1e-6)  # ROS yaw = -Unity yaw
+        assert frames[beacon_frame(b["id"])]["t"] == pytest.approx([0.5, 1.5, 0.0])
+    finally:
+        stop_world(w)
+
+
+# Built from the upstream Jazzy definitions, the interfaces must hash as on a real Jazzy system.
+EXPECTED = {
+    ("tf2_msgs", "msg/TFMessage"): {
+        "tf2_msgs/msg/TFMessage": "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087",
+    },
+    ("nav2_msgs", "action/NavigateToPose"): {
+        "nav2_msgs/action/NavigateToPose_Goal": "RIHS01_22a9dffbd6733011220460bd52edbc7843c8fc86282d40bc7ad3ca176a9dec10",
+        "nav2_msgs/action/NavigateToPose_SendGoal_Request": "RIHS01_e9381f2acfe9fa8c4838a277d0cde28a93c483564827b9f13496b9c2092e4f09",
+        "nav2_msgs/action/NavigateToPose_Result": "RIHS01_ddbff7fc6d1e51d774d5defdb8398a57cb23fa8709355002d676408bb4860b85",
+        "nav2_msgs/action/NavigateToPose_Feedback": "RIHS01_9ebc544c7d41bd8c6060b191bf9f5e4ddca6c2f61ee9e04fcb62ed5d67218a33",
+    },
+}
+
+
+@pytest.mark.parametrize("pkg, name", list(EXPECTED))
+def test_interface_type_hashes_equal_upstream_jazzy(pkg, name):
+    found = json.loads((Path(sys.prefix) / "share" / pkg / f"{name}.json").read_text())
+    hashes = {h["type_name"]: h["hash_string"] for h in found["type_hashes"]}
+    for type_name, expected in EXPECTED[pkg, name].items():
+        assert hashes[type_name] == expected
+
+
+def test_interfaces_import_and_build_messages():
+    from nav2_msgs.action import NavigateToPose
+    from tf2_msgs.msg import TFMessage
+
+    goal = NavigateToPose.Goal()
+    goal.pose.header.frame_id = "map"
+    assert NavigateToPose.Result.TIMEOUT == 9003 and TFMessage().transforms == []
