@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -135,6 +136,24 @@ def seed_room(db: Path, room_file: Path) -> list[str]:
     return created
 
 
+def _start_robot(db: Path, base_url: str, daemon_token: str) -> list:
+    """The demo's robot: the simulated Nav2 robot and the daemon that drives it, as child processes."""
+    import subprocess
+
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the demo's DDS traffic stays on this machine
+    me = [sys.executable, "-m", "backend.cli"]
+    cursor = db.with_suffix(".daemon-cursor.json")
+    return [
+        subprocess.Popen([*me, "sim-robot"], env=env),
+        subprocess.Popen(
+            [*me, "daemon", "--backend", base_url, "--token", daemon_token, "--robot-id", "sim-robot",
+             "--cursor-file", str(cursor), "--log-level", "warning"],
+            env=env,
+        ),
+    ]
+
+
 def cmd_demo(args) -> None:
     db = _db(args)
     _ready(db)
@@ -142,14 +161,27 @@ def cmd_demo(args) -> None:
     repo = _tokens(args)
     admin = repo.create("demo-admin", "admin", replace=True)
     headset = repo.create("demo-headset", "headset", replace=True)
+    daemon_token = repo.create("demo-daemon", "daemon", replace=True)
     base = f"http://{args.host}:{args.port}"
-    print(f"mrpos demo on {db}: {len(created)} labels seeded from {args.room}" + (f" ({', '.join(created)})" if created else ""))
+    seeded = f" ({', '.join(created)})" if created else ""
+    print(f"mrpos demo on {db}: {len(created)} labels seeded from {args.room}{seeded}")
     print(f"  API       {base}/v1   (docs: {base}/docs)")
     print(f"  headset   token {headset}")
     print(f"  admin     token {admin}")
+    print(f"  robot     {'none (--no-robot)' if args.no_robot else 'simulated Nav2 robot sim-robot, driven by mrpos daemon'}")
     print(f"  try:      curl -H 'Authorization: Bearer {headset}' {base}/v1/labels")
     print("  Ctrl-C stops it.", flush=True)
-    _serve(db, args.host, args.port, args.log_level)
+    children = [] if args.no_robot else _start_robot(db, f"http://127.0.0.1:{args.port}", daemon_token)
+    try:
+        _serve(db, args.host, args.port, args.log_level)
+    finally:
+        for child in children:
+            child.terminate()
+        for child in children:
+            try:
+                child.wait(10)
+            except Exception:
+                child.kill()
 
 
 def cmd_daemon(args) -> None:
@@ -207,11 +239,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_server_options(s)
     s.set_defaults(func=cmd_serve)
 
-    d = sub.add_parser("demo", help="seed the paper's room and serve it with fresh demo tokens",
+    d = sub.add_parser("demo", help="the whole system on one machine: API, simulated robot, daemon",
                        description="Seed the MRPoS paper's experiment room as labels (once), create fresh "
-                       "demo-admin and demo-headset tokens, print them and serve the API.")
+                       "demo tokens, start the simulated Nav2 robot and the daemon, print the URLs and a headset "
+                       "token and serve the API. Ctrl-C stops all three.")
     add_server_options(d)
     d.add_argument("--room", default=str(DEMO_ROOM), help="room file with the labels to seed (default: ops/demo-room.json)")
+    d.add_argument("--no-robot", action="store_true", help="serve the API only, without the simulated robot and daemon")
     d.set_defaults(func=cmd_demo)
 
     db = sub.add_parser("db", help="database schema and projections", description="Database schema and projections.")

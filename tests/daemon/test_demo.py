@@ -1,0 +1,55 @@
+"""mrpos demo as a newcomer runs it: API, simulated robot and daemon, one command, one Ctrl-C."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+
+from tests.conftest import REPO, bearer, free_port
+
+
+def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, ros_env):
+    db, port = tmp_path / "demo.db", free_port()
+    env = {**ros_env, "MRPOS_PRELOAD_MODELS": "false"}
+    proc = subprocess.Popen([sys.executable, "-m", "backend.cli", "--db", str(db), "demo", "--port", str(port),
+                             "--log-level", "warning"], cwd=REPO, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        lines = []
+        deadline = time.monotonic() + 30
+        while not any("Ctrl-C" in ln for ln in lines) and time.monotonic() < deadline:
+            lines.append(proc.stdout.readline())
+        token = next(ln.split("token ")[1].strip() for ln in lines if ln.strip().startswith("headset"))
+        url = f"http://127.0.0.1:{port}"
+        with httpx.Client(base_url=url, headers=bearer(token), timeout=10) as c:
+            for _ in range(200):
+                try:
+                    labels = c.get("/v1/labels").json()
+                    break
+                except httpx.HTTPError:
+                    time.sleep(0.1)
+            room = json.loads((REPO / "ops" / "demo-room.json").read_text())
+            assert {x["name"] for x in labels} == {x["name"] for x in room["labels"]}
+            tv = next(x for x in labels if x["name"] == "television")
+            assert tv["aliases"] == ["TV", "telly"] and tv["position"] == {"x": -0.5, "y": 1.0, "z": -1.5}
+            b = c.post("/v1/beacons", json={"position": {"x": 0.3, "y": 0, "z": 0.4}, "label_id": tv["id"]}).json()
+            time.sleep(2.0)  # the daemon subscribes and the sim robot's action server comes up
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            deadline = time.monotonic() + 40
+            while c.get(f"/v1/navigations/{nav['id']}").json()["status"] != "succeeded":
+                assert time.monotonic() < deadline, "the demo robot did not reach the beacon"
+                time.sleep(0.2)
+            assert c.get("/v1/robots").json()[0]["robot_id"] == "sim-robot"
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+        assert len(children) == 2  # the sim robot and the daemon
+    finally:
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(20) == 0
+    assert not any(Path(f"/proc/{pid}").exists() for pid in children)  # Ctrl-C stopped all three
+    second = subprocess.run([sys.executable, "-m", "backend.cli", "--db", str(db), "token", "list"],
+                            cwd=REPO, capture_output=True, text=True).stdout
+    assert "demo-headset\theadset" in second and "demo-daemon\tdaemon" in second
