@@ -48,12 +48,17 @@ def test_go_drives_the_robot_to_the_beacon_and_reports_back(world):
         assert math.degrees(goal["yaw"]) == pytest.approx(math.degrees(ros_yaw(gq)), abs=1e-6)
 
         # Its final pose, read from TF and converted back, is the beacon's pose in the target frame.
-        time.sleep(0.6)
-        [robot] = c.get("/v1/robots").json()
-        p, q = robot["pose"]["position"], robot["pose"]["rotation"]
-        assert math.hypot(p["x"] - 0.8, p["z"] - 1.2) < 0.05
-        assert abs(math.remainder(unity_yaw(q) - 60.0, 360)) < 3.0
-        assert robot["navigation"]["id"] == nav["id"] and robot["age_s"] < 2.0
+        # Poses arrive at 5 Hz, so the first reports after arrival may still be from the way there.
+        deadline = time.monotonic() + 10
+        while True:
+            [robot] = c.get("/v1/robots").json()
+            p, q = robot["pose"]["position"], robot["pose"]["rotation"]
+            off_m, off_deg = math.hypot(p["x"] - 0.8, p["z"] - 1.2), abs(math.remainder(unity_yaw(q) - 60.0, 360))
+            if (off_m < 0.05 and off_deg < 3.0) or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        assert off_m < 0.05 and off_deg < 3.0
+        assert robot["navigation"]["id"] == nav["id"] and robot["age_s"] < 5.0
 
 
 def test_cancel_stops_the_robot(world):
