@@ -74,3 +74,27 @@ def test_interfaces_import_and_build_messages():
     goal = NavigateToPose.Goal()
     goal.pose.header.frame_id = "map"
     assert NavigateToPose.Result.TIMEOUT == 9003 and TFMessage().transforms == []
+
+
+def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, ros_env):
+    from daemon.frames import ros_yaw
+
+    w = make_world(tmp_path, daemon_args=[*COLO_ARGS, "--navigation", "goal_pose"])
+    listener = subprocess.Popen([sys.executable, "-m", "tests.daemon.goal_listener", "20"], cwd=REPO,
+                                stdout=subprocess.PIPE, text=True)
+    try:
+        assert listener.stdout.readline().strip() == "listening"
+        time.sleep(1.5)  # discovery between the listener and the daemon's publisher
+        with w.client() as c:
+            b = add_beacon(c, 1.0, 0.5, 90.0)
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            sent = w.wait_status(c, nav["id"], {"sent", "failed", "rejected"})
+            assert sent["status"] == "sent" and sent["robot_id"] == "sim-1"
+        got = json.loads(listener.stdout.readline())
+        (x, y, _), q = COLO.target_to_map((1.0, 0.0, 0.5), tuple(b["rotation"][k] for k in "xyzw"))
+        assert got["frame"] == "map" and got["p"][:2] == pytest.approx([x, y])
+        assert ros_yaw(tuple(got["q"])) == pytest.approx(ros_yaw(q))
+        assert w.goals() == []  # the action server was not used
+    finally:
+        listener.kill()
+        stop_world(w)
