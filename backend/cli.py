@@ -195,7 +195,7 @@ def cmd_daemon(args) -> None:
         Path(args.config) if args.config else None,
         backend=args.backend, token=args.token, robot_id=args.robot_id, navigation=args.navigation,
         action_name=args.action_name, map_frame=args.map_frame, base_frame=args.base_frame,
-        cursor_file=args.cursor_file, target_x=args.target_x, target_y=args.target_y, target_yaw_deg=args.target_yaw_deg,
+        cursor_file=args.cursor_file, kachaka_target=args.kachaka_target, target_x=args.target_x, target_y=args.target_y, target_yaw_deg=args.target_yaw_deg,
     )
     if not settings.token:
         sys.exit("mrpos daemon: a daemon token is needed (--token or MRPOS_TOKEN); make one with "
@@ -275,8 +275,10 @@ def build_parser() -> argparse.ArgumentParser:
     dm.add_argument("--backend", help="backend base URL (default http://127.0.0.1:8000)")
     dm.add_argument("--token", help="a daemon-role token: mrpos token create --role daemon --name NAME")
     dm.add_argument("--robot-id", dest="robot_id", help="this robot's name in the API (default robot-1)")
-    dm.add_argument("--navigation", choices=["nav2", "goal_pose"],
-                    help="nav2: NavigateToPose action with status; goal_pose: publish /goal_pose, status 'sent' only")
+    dm.add_argument("--navigation", choices=["nav2", "goal_pose", "kachaka"],
+                    help="nav2: NavigateToPose action with status; goal_pose: publish /goal_pose, status 'sent' "
+                    "only; kachaka: the Kachaka's gRPC API (kachaka-api), no ROS")
+    dm.add_argument("--kachaka-target", dest="kachaka_target", help="the Kachaka's gRPC address host:port (kachaka mode)")
     dm.add_argument("--action-name", dest="action_name", help="NavigateToPose action (default navigate_to_pose)")
     dm.add_argument("--map-frame", dest="map_frame", help="the robot's map frame (default map)")
     dm.add_argument("--base-frame", dest="base_frame", help="the robot's base frame (default base_link)")

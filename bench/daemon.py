@@ -9,7 +9,6 @@ Run: .venv/bin/python bench/daemon.py [--runs 50]
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 import sys

@@ -82,21 +82,25 @@ class Daemon:
     def _report_pose_loop(self) -> None:
         period = 1.0 / self.settings.pose_rate_hz
         while not self._stop.wait(period):
-            pose = self.node.robot_pose_in_target()
-            if pose is None:
-                continue
             try:
-                self.backend.robot_pose(self.settings.robot_id, *pose)
-            except Exception as exc:
+                pose = self.node.robot_pose_in_target()
+                if pose is not None:
+                    self.backend.robot_pose(self.settings.robot_id, *pose)
+            except Exception as exc:  # the robot or the backend away for a moment: try again next tick
                 log.debug("pose report failed: %s", exc)
 
     def run(self) -> None:
-        rclpy.init()
-        self.node = DaemonNode(self.settings, self._report)
-        executor = MultiThreadedExecutor(num_threads=4)
-        executor.add_node(self.node)
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
+        executor = None
+        if self.settings.navigation == "kachaka":
+            from .kachaka import KachakaNavigator
+
+            self.node = KachakaNavigator(self.settings, self._report)
+        else:
+            rclpy.init()
+            self.node = DaemonNode(self.settings, self._report)
+            executor = MultiThreadedExecutor(num_threads=4)
+            executor.add_node(self.node)
+            threading.Thread(target=executor.spin, daemon=True).start()
         threading.Thread(target=self._report_pose_loop, daemon=True).start()
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda *_: self.stop())
@@ -119,10 +123,11 @@ class Daemon:
                     log.exception("handling event %s failed", event.get("seq"))
                 self.cursor.advance(event["seq"])
         finally:
-            executor.shutdown(timeout_sec=1.0)
-            self.node.destroy_node()
-            if rclpy.ok():
-                rclpy.shutdown()
+            if executor is not None:
+                executor.shutdown(timeout_sec=1.0)
+                self.node.destroy_node()
+                if rclpy.ok():
+                    rclpy.shutdown()
             self.backend.close()
 
     def stop(self) -> None:

@@ -19,7 +19,8 @@ class DaemonSettings(BaseSettings):
     backend: str = Field("http://127.0.0.1:8000", description="the MRPoS backend's base URL")
     token: str = Field("", description="a daemon-role token (mrpos token create --role daemon)")
     robot_id: str = Field("robot-1", pattern=r"^[A-Za-z0-9_.-]{1,64}$")
-    navigation: str = Field("nav2", pattern="^(nav2|goal_pose)$", description="how goals reach the robot")
+    navigation: str = Field("nav2", pattern="^(nav2|goal_pose|kachaka)$", description="how goals reach the robot")
+    kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address (kachaka mode)")
     action_name: str = "navigate_to_pose"
     goal_topic: str = "/goal_pose"
     map_frame: str = "map"

@@ -1,16 +1,13 @@
 """The mrpos command as a user types it (real processes, real files)."""
 
-import json
 import os
-import signal
 import subprocess
 import sys
-import time
 
 import httpx
 import pytest
 
-from tests.conftest import REPO, bearer, free_port, start_server
+from tests.conftest import REPO, bearer, start_server
 
 MRPOS = [sys.executable, "-m", "backend.cli"]
 

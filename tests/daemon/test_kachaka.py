@@ -1,0 +1,102 @@
+"""The kachaka navigation interface against a Kachaka gRPC server on loopback (no ROS involved)."""
+
+import math
+import time
+
+import pytest
+
+from tests.conftest import start_server
+from tests.daemon.conftest import World
+from tests.daemon.kachaka_sim import SimKachaka, serve
+from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon, unity_yaw
+
+
+def kachaka_world(tmp_path, sim: SimKachaka):
+    from backend.store import migrate
+    from backend.store.engine import make_engine
+    from backend.store.tokens import TokenRepository
+    from tests.conftest import bearer
+
+    grpc_server, port = serve(sim)
+    db = tmp_path / "k.db"
+    migrate.upgrade(db)
+    repo = TokenRepository(make_engine(db))
+    headset, daemon = repo.create("hololens", "headset"), repo.create("kachaka", "daemon")
+    server = start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+    args = ["daemon", "--backend", server.url, "--token", daemon, "--robot-id", "kachaka-1", "--navigation", "kachaka",
+            "--kachaka-target", f"127.0.0.1:{port}", "--cursor-file", str(tmp_path / "c.json"), *COLO_ARGS]
+    w = World(server.url, bearer(headset), daemon, db, tmp_path, server, None, None, tmp_path / "none", args)
+    w.start_daemon()
+    deadline = time.monotonic() + 30
+    while "following the backend's events" not in w.daemon.text():
+        assert time.monotonic() < deadline and w.daemon.popen.poll() is None, w.daemon.text()
+        time.sleep(0.1)
+    return w, grpc_server
+
+
+@pytest.fixture
+def kachaka(tmp_path):
+    sim = SimKachaka()
+    w, grpc_server = kachaka_world(tmp_path, sim)
+    yield w, sim
+    w.daemon.stop()
+    w.server.process.terminate()
+    w.server.process.wait(10)
+    grpc_server.stop(0)
+
+
+def test_go_becomes_move_to_pose_and_the_robot_pose_comes_back(kachaka):
+    w, sim = kachaka
+    with w.client() as c:
+        b = add_beacon(c, 1.0, 2.0, -45.0)
+        nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+        assert w.wait_status(c, nav["id"], {"succeeded", "failed"})["status"] == "succeeded"
+        [cmd] = sim.commands
+        (x, y, _), q = COLO.target_to_map((1.0, 0.0, 2.0), tuple(b["rotation"][k] for k in "xyzw"))
+        goal = cmd.move_to_pose_command
+        assert (goal.x, goal.y) == pytest.approx((x, y)) and goal.yaw == pytest.approx(math.atan2(2 * q[3] * q[2], 1 - 2 * q[2] ** 2))
+        types = [e["type"] for e in c.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]]
+        assert types[:2] == ["NavigationRequested", "NavigationAccepted"] and types[-1] == "NavigationSucceeded"
+        deadline = time.monotonic() + 5
+        while True:
+            robots = c.get("/v1/robots").json()
+            p = robots[0]["pose"]["position"] if robots else {"x": 9, "z": 9}
+            if math.hypot(p["x"] - 1.0, p["z"] - 2.0) < 0.05 or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        assert math.hypot(p["x"] - 1.0, p["z"] - 2.0) < 0.05
+        assert abs(math.remainder(unity_yaw(robots[0]["pose"]["rotation"]) + 45.0, 360)) < 3.0
+
+
+def test_cancel_and_preemption_on_kachaka(kachaka):
+    w, sim = kachaka
+    sim.speed = 0.5
+    with w.client() as c:
+        far = add_beacon(c, 5.0, 5.0, 0.0)
+        nav = c.post(f"/v1/beacons/{far['id']}/go").json()
+        w.wait_status(c, nav["id"], {"active"})
+        c.post(f"/v1/navigations/{nav['id']}/cancel")
+        assert w.wait_status(c, nav["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
+        first = c.post(f"/v1/beacons/{far['id']}/go").json()
+        w.wait_status(c, first["id"], {"active"})
+        sim.speed = 5.0
+        near = add_beacon(c, 0.5, 0.5, 0.0)
+        second = c.post(f"/v1/beacons/{near['id']}/go").json()
+        assert w.wait_status(c, second["id"], {"succeeded", "failed"})["status"] == "succeeded"
+        assert w.wait_status(c, first["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
+
+
+def test_failed_command_reports_the_kachaka_error(tmp_path):
+    sim = SimKachaka(fail_code=14606)
+    w, grpc_server = kachaka_world(tmp_path, sim)
+    try:
+        with w.client() as c:
+            b = add_beacon(c, 3.0, 3.0, 0.0)
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            failed = w.wait_status(c, nav["id"], {"failed", "succeeded"})
+            assert failed["status"] == "failed" and failed["error_code"] == 14606
+    finally:
+        w.daemon.stop()
+        w.server.process.terminate()
+        w.server.process.wait(10)
+        grpc_server.stop(0)
