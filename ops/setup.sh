@@ -16,6 +16,9 @@ command -v g++ >/dev/null || need_deb g++
 command -v espeak-ng >/dev/null || need_deb espeak-ng  # synthetic speech for tests
 command -v make >/dev/null || need_deb make
 command -v ip >/dev/null || need_deb iproute2          # ROS tests run in a loopback-only network namespace
+# The HoloLens client's pure-C# core is compiled and unit-tested with Mono and NUnit 2.6.
+for deb in mono-mcs mono-runtime nunit-console libnunit-cil-dev libmono-system-net-http4.0-cil \
+           libmono-system-runtime-serialization4.0-cil libmono-system-xml4.0-cil; do need_deb "$deb"; done
 if [ "${#apt_missing[@]}" -gt 0 ]; then
   echo "setup: installing Debian packages: ${apt_missing[*]}"
   $SUDO apt-get update -qq

@@ -1,0 +1,142 @@
+// Wire shapes of the MRPoS API (positions and rotations in the image-target frame, Unity axes).
+using System.Collections.Generic;
+using System.Runtime.Serialization;
+
+namespace MRPoS.Core
+{
+    [DataContract]
+    public class Label
+    {
+        [DataMember(Name = "id")] public string Id;
+        [DataMember(Name = "name")] public string Name;
+        [DataMember(Name = "aliases")] public List<string> Aliases = new List<string>();
+        [DataMember(Name = "position")] public Vec3 Position;
+        [DataMember(Name = "version")] public int Version;
+    }
+
+    [DataContract]
+    public class Beacon
+    {
+        [DataMember(Name = "id")] public string Id;
+        [DataMember(Name = "position")] public Vec3 Position;
+        [DataMember(Name = "rotation")] public Quat Rotation;
+        [DataMember(Name = "label_id")] public string LabelId;
+        [DataMember(Name = "version")] public int Version;
+        [DataMember(Name = "deleted")] public bool Deleted;
+        [DataMember(Name = "created_by")] public string CreatedBy;
+    }
+
+    [DataContract]
+    public class PointerSample
+    {
+        [DataMember(Name = "t", Order = 0)] public double T;
+        [DataMember(Name = "x", Order = 1)] public double X;
+        [DataMember(Name = "y", Order = 2)] public double Y;
+        [DataMember(Name = "z", Order = 3)] public double Z;
+
+        public PointerSample() { }
+        public PointerSample(double t, Vec3 p) { T = t; X = p.X; Y = p.Y; Z = p.Z; }
+    }
+
+    [DataContract]
+    public class InteractionRequest
+    {
+        [DataMember(Name = "mode", Order = 0)] public string Mode;
+        [DataMember(Name = "pointer", Order = 1)] public List<PointerSample> Pointer = new List<PointerSample>();
+        [DataMember(Name = "beacon_id", Order = 2, EmitDefaultValue = false)] public string BeaconId;
+        [DataMember(Name = "dry_run", Order = 3)] public bool DryRun;
+    }
+
+    [DataContract]
+    public class Timing
+    {
+        [DataMember(Name = "voice_s")] public double VoiceS;
+        [DataMember(Name = "stt_s")] public double SttS;
+        [DataMember(Name = "extract_s")] public double ExtractS;
+        [DataMember(Name = "clustering_s")] public double ClusteringS;
+        [DataMember(Name = "total_s")] public double TotalS;
+    }
+
+    [DataContract]
+    public class CandidatePose
+    {
+        [DataMember(Name = "position")] public Vec3 Position;
+        [DataMember(Name = "rotation")] public Quat Rotation;
+        [DataMember(Name = "label_id")] public string LabelId;
+        [DataMember(Name = "label")] public string Label;
+    }
+
+    [DataContract]
+    public class Navigation
+    {
+        [DataMember(Name = "id")] public string Id;
+        [DataMember(Name = "beacon_id")] public string BeaconId;
+        [DataMember(Name = "robot_id")] public string RobotId;
+        [DataMember(Name = "status")] public string Status;
+        [DataMember(Name = "cancel_requested")] public bool CancelRequested;
+        [DataMember(Name = "error_code")] public int? ErrorCode;
+        [DataMember(Name = "error_msg")] public string ErrorMsg;
+    }
+
+    [DataContract]
+    public class InteractionResult
+    {
+        [DataMember(Name = "mode")] public string Mode;
+        [DataMember(Name = "outcome")] public string Outcome;
+        [DataMember(Name = "reason")] public string Reason;
+        [DataMember(Name = "transcript")] public string Transcript;
+        [DataMember(Name = "labels")] public List<string> Labels = new List<string>();
+        [DataMember(Name = "method")] public string Method;
+        [DataMember(Name = "beacons")] public List<Beacon> Beacons = new List<Beacon>();
+        [DataMember(Name = "candidates")] public List<CandidatePose> Candidates = new List<CandidatePose>();
+        [DataMember(Name = "navigation")] public Navigation Navigation;
+        [DataMember(Name = "timing")] public Timing Timing;
+    }
+
+    [DataContract]
+    public class UndoResult
+    {
+        [DataMember(Name = "undone")] public List<int> Undone = new List<int>();
+    }
+
+    [DataContract]
+    public class RobotPose
+    {
+        [DataMember(Name = "position")] public Vec3 Position;
+        [DataMember(Name = "rotation")] public Quat Rotation;
+    }
+
+    [DataContract]
+    public class Robot
+    {
+        [DataMember(Name = "robot_id")] public string RobotId;
+        [DataMember(Name = "pose")] public RobotPose Pose;
+        [DataMember(Name = "age_s")] public double AgeS;
+        [DataMember(Name = "navigation")] public Navigation Navigation;
+    }
+
+    /// <summary>An RFC 9457 problem document, as every error answer of the API carries.</summary>
+    [DataContract]
+    public class Problem
+    {
+        [DataMember(Name = "type")] public string Type;
+        [DataMember(Name = "title")] public string Title;
+        [DataMember(Name = "status")] public int Status;
+        [DataMember(Name = "detail")] public string Detail;
+    }
+
+    [DataContract]
+    internal class LabelCreate
+    {
+        [DataMember(Name = "name", Order = 0)] public string Name;
+        [DataMember(Name = "aliases", Order = 1)] public List<string> Aliases;
+        [DataMember(Name = "position", Order = 2)] public Vec3 Position;
+    }
+
+    [DataContract]
+    internal class BeaconMove
+    {
+        [DataMember(Name = "position", Order = 0)] public Vec3 Position;
+        [DataMember(Name = "rotation", Order = 1)] public Quat Rotation;
+    }
+}

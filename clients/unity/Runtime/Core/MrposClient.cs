@@ -1,0 +1,135 @@
+// The client for every endpoint the headset uses.
+using System;
+using System.Collections.Generic;
+using System.Text;
+using System.Threading.Tasks;
+
+namespace MRPoS.Core
+{
+    public class ApiException : Exception
+    {
+        public readonly int Status;
+        public readonly Problem Problem;
+
+        public ApiException(int status, Problem problem, string body)
+            : base(problem != null && problem.Detail != null ? problem.Detail : ("HTTP " + status + ": " + body))
+        {
+            Status = status;
+            Problem = problem;
+        }
+    }
+
+    /// <summary>A resource with the stream version the server sent as its ETag.</summary>
+    public class Versioned<T>
+    {
+        public T Value;
+        public string ETag;
+    }
+
+    public sealed class MrposClient
+    {
+        readonly ITransport _transport;
+        readonly string _token;
+
+        public MrposClient(ITransport transport, string token)
+        {
+            _transport = transport;
+            _token = token;
+        }
+
+        async Task<TransportResponse> Send(string method, string path, byte[] body = null, string contentType = null,
+                                           Dictionary<string, string> headers = null)
+        {
+            var request = new TransportRequest { Method = method, Path = path, Body = body, ContentType = contentType };
+            request.Headers["Authorization"] = "Bearer " + _token;
+            if (headers != null) foreach (var h in headers) request.Headers[h.Key] = h.Value;
+            var response = await _transport.SendAsync(request).ConfigureAwait(false);
+            if (response.Status >= 400)
+            {
+                Problem problem = null;
+                try { problem = Json.Read<Problem>(response.Body); } catch (Exception) { }
+                throw new ApiException(response.Status, problem, response.Body);
+            }
+            return response;
+        }
+
+        Task<TransportResponse> SendJson<T>(string method, string path, T body, Dictionary<string, string> headers = null)
+        {
+            return Send(method, path, Encoding.UTF8.GetBytes(Json.Write(body)), "application/json", headers);
+        }
+
+        public async Task<List<Label>> ListLabelsAsync()
+        {
+            return Json.Read<List<Label>>((await Send("GET", "/v1/labels").ConfigureAwait(false)).Body);
+        }
+
+        public async Task<Label> CreateLabelAsync(string name, Vec3 position, params string[] aliases)
+        {
+            var body = new LabelCreate { Name = name, Position = position, Aliases = new List<string>(aliases) };
+            return Json.Read<Label>((await SendJson("POST", "/v1/labels", body).ConfigureAwait(false)).Body);
+        }
+
+        public async Task<List<Beacon>> ListBeaconsAsync()
+        {
+            return Json.Read<List<Beacon>>((await Send("GET", "/v1/beacons").ConfigureAwait(false)).Body);
+        }
+
+        public async Task<Versioned<Beacon>> GetBeaconAsync(string id)
+        {
+            var r = await Send("GET", "/v1/beacons/" + id).ConfigureAwait(false);
+            string etag;
+            r.Headers.TryGetValue("etag", out etag);
+            return new Versioned<Beacon> { Value = Json.Read<Beacon>(r.Body), ETag = etag };
+        }
+
+        /// <summary>Move a beacon; with <paramref name="ifMatch"/> the move is refused (412) if someone moved it since.</summary>
+        public async Task<Beacon> MoveBeaconAsync(string id, Vec3 position, Quat rotation, string ifMatch = null)
+        {
+            var headers = new Dictionary<string, string>();
+            if (ifMatch != null) headers["If-Match"] = ifMatch;
+            var body = new BeaconMove { Position = position, Rotation = rotation };
+            return Json.Read<Beacon>((await SendJson("PATCH", "/v1/beacons/" + id, body, headers).ConfigureAwait(false)).Body);
+        }
+
+        public async Task DeleteBeaconAsync(string id)
+        {
+            await Send("DELETE", "/v1/beacons/" + id).ConfigureAwait(false);
+        }
+
+        /// <summary>The headset's "undo": takes back this token's latest change still in effect.</summary>
+        public async Task<UndoResult> UndoAsync()
+        {
+            return Json.Read<UndoResult>((await Send("POST", "/v1/undo").ConfigureAwait(false)).Body);
+        }
+
+        /// <summary>One spoken command with its pointer samples (POST /v1/interactions).</summary>
+        public async Task<InteractionResult> InteractAsync(InteractionRequest request, byte[] wav, string idempotencyKey = null)
+        {
+            var body = new MultipartBody().File("audio", "command.wav", "audio/wav", wav).Field("request", Json.Write(request));
+            var headers = new Dictionary<string, string>();
+            if (idempotencyKey != null) headers["Idempotency-Key"] = idempotencyKey;
+            var r = await Send("POST", "/v1/interactions", body.ToArray(), body.ContentType, headers).ConfigureAwait(false);
+            return Json.Read<InteractionResult>(r.Body);
+        }
+
+        public async Task<Navigation> GoAsync(string beaconId)
+        {
+            return Json.Read<Navigation>((await Send("POST", "/v1/beacons/" + beaconId + "/go").ConfigureAwait(false)).Body);
+        }
+
+        public async Task<Navigation> GetNavigationAsync(string id)
+        {
+            return Json.Read<Navigation>((await Send("GET", "/v1/navigations/" + id).ConfigureAwait(false)).Body);
+        }
+
+        public async Task<Navigation> CancelNavigationAsync(string id)
+        {
+            return Json.Read<Navigation>((await Send("POST", "/v1/navigations/" + id + "/cancel").ConfigureAwait(false)).Body);
+        }
+
+        public async Task<List<Robot>> ListRobotsAsync()
+        {
+            return Json.Read<List<Robot>>((await Send("GET", "/v1/robots").ConfigureAwait(false)).Body);
+        }
+    }
+}

@@ -1,0 +1,99 @@
+// Voice activity: energy above a threshold starts a command, a stretch of silence ends it.
+using System;
+using System.Collections.Generic;
+
+namespace MRPoS.Core
+{
+    public enum VadEvent { None, VoiceStarted, VoiceEnded }
+
+    public sealed class VoiceActivityDetector
+    {
+        public double FrameSeconds = 0.02;
+        /// <summary>RMS above which a frame counts as voice (the paper's minimum volume threshold).</summary>
+        public double Threshold = 0.02;
+        /// <summary>Hysteresis: while speaking, a frame is silent only below Threshold * ReleaseRatio.</summary>
+        public double ReleaseRatio = 0.6;
+        public double OnsetSeconds = 0.06;
+        public double SilenceSeconds = 0.6;
+        /// <summary>Audio kept from before the onset, so the first syllable is not clipped.</summary>
+        public double PreRollSeconds = 0.3;
+
+        readonly int _rate;
+        readonly List<float> _pending = new List<float>();
+        readonly List<float> _command = new List<float>();
+        readonly Queue<float[]> _preRoll = new Queue<float[]>();
+        int _loudFrames, _quietFrames;
+
+        public bool Speaking { get; private set; }
+
+        public VoiceActivityDetector(int sampleRate) { _rate = sampleRate; }
+
+        /// <summary>Set the threshold from the room's noise: the Calibration button's job.</summary>
+        public double Calibrate(float[] roomNoise, double factor = 3.0, double minimum = 0.005)
+        {
+            Threshold = Math.Max(minimum, Rms(roomNoise, 0, roomNoise.Length) * factor);
+            return Threshold;
+        }
+
+        public static double Rms(float[] x, int start, int count)
+        {
+            double sum = 0;
+            for (int i = start; i < start + count; i++) sum += x[i] * x[i];
+            return count == 0 ? 0 : Math.Sqrt(sum / count);
+        }
+
+        /// <summary>Feed microphone samples; returns the first voice event they contain.</summary>
+        public VadEvent Feed(float[] samples)
+        {
+            var result = VadEvent.None;
+            _pending.AddRange(samples);
+            int frame = (int)(_rate * FrameSeconds);
+            while (_pending.Count >= frame)
+            {
+                var f = _pending.GetRange(0, frame).ToArray();
+                _pending.RemoveRange(0, frame);
+                var e = Step(f);
+                if (result == VadEvent.None) result = e;
+            }
+            return result;
+        }
+
+        VadEvent Step(float[] frame)
+        {
+            double rms = Rms(frame, 0, frame.Length);
+            if (!Speaking)
+            {
+                _preRoll.Enqueue(frame);
+                while (_preRoll.Count * FrameSeconds > PreRollSeconds + OnsetSeconds) _preRoll.Dequeue();
+                _loudFrames = rms > Threshold ? _loudFrames + 1 : 0;
+                if (_loudFrames * FrameSeconds >= OnsetSeconds)
+                {
+                    Speaking = true;
+                    _quietFrames = 0;
+                    _command.Clear();
+                    foreach (var f in _preRoll) _command.AddRange(f);
+                    _preRoll.Clear();
+                    return VadEvent.VoiceStarted;
+                }
+                return VadEvent.None;
+            }
+            _command.AddRange(frame);
+            _quietFrames = rms < Threshold * ReleaseRatio ? _quietFrames + 1 : 0;
+            if (_quietFrames * FrameSeconds >= SilenceSeconds)
+            {
+                Speaking = false;
+                _loudFrames = 0;
+                return VadEvent.VoiceEnded;
+            }
+            return VadEvent.None;
+        }
+
+        /// <summary>The last command's audio (pre-roll, speech and the closing silence).</summary>
+        public float[] TakeCommand()
+        {
+            var a = _command.ToArray();
+            _command.Clear();
+            return a;
+        }
+    }
+}

@@ -1,0 +1,25 @@
+using MRPoS.Core;
+using UnityEngine;
+
+namespace MRPoS.Unity
+{
+    /// <summary>An MR-label: the name panel above its stand on the floor, at the label's position.</summary>
+    public class LabelView : MonoBehaviour
+    {
+        public TMPro.TMP_Text namePanel;
+        public Transform stand;
+
+        public void Show(Label label)
+        {
+            transform.localPosition = ImageTargetAnchor.ToUnity(label.Position);
+            if (namePanel != null) namePanel.text = label.Name;
+            if (stand != null)
+            {
+                // The stand reaches from the floor (y = 0 of the target) up to the panel.
+                float h = Mathf.Max(0.01f, (float)label.Position.Y);
+                stand.localScale = new Vector3(stand.localScale.x, h, stand.localScale.z);
+                stand.localPosition = new Vector3(0, -h / 2, 0);
+            }
+        }
+    }
+}

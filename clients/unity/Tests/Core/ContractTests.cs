@@ -1,0 +1,114 @@
+using System;
+using System.Collections.Generic;
+using System.IO;
+using System.Linq;
+using System.Runtime.Serialization;
+using MRPoS.Core;
+using NUnit.Framework;
+
+namespace MRPoS.Core.Tests
+{
+    [DataContract]
+    class Trace
+    {
+        [DataMember(Name = "pointer")] public List<PointerSample> Pointer;
+        [DataMember(Name = "truth")] public List<TruthPose> Truth;
+    }
+
+    [DataContract]
+    class TruthPose
+    {
+        [DataMember(Name = "x")] public double X;
+        [DataMember(Name = "z")] public double Z;
+        [DataMember(Name = "yaw_deg")] public double? YawDeg;
+        [DataMember(Name = "label")] public string Label;
+    }
+
+    /// <summary>The C# client against a real `mrpos serve` on loopback: both sides agree on the wire.</summary>
+    [TestFixture]
+    public class ContractTests
+    {
+        MrposClient _client;
+
+        [SetUp]
+        public void Connect()
+        {
+            var url = Environment.GetEnvironmentVariable("MRPOS_CONTRACT_URL");
+            var token = Environment.GetEnvironmentVariable("MRPOS_CONTRACT_TOKEN");
+            if (string.IsNullOrEmpty(url) || string.IsNullOrEmpty(token))
+                Assert.Ignore("set MRPOS_CONTRACT_URL and MRPOS_CONTRACT_TOKEN to a running mrpos serve (tests/clients does)");
+            _client = new MrposClient(new HttpClientTransport(url), token);
+        }
+
+        static Trace ReadTrace(string id)
+        {
+            return Json.Read<Trace>(File.ReadAllText(Path.Combine(Speech.Dir, "pointer", id + ".json")));
+        }
+
+        [Test]
+        public void LabelAddInteractionUndoAndGo()
+        {
+            var label = _client.CreateLabelAsync("contract desk", new Vec3(2.5, 0.7, -1.0), "desk").GetAwaiter().GetResult();
+            Assert.AreEqual("contract desk", label.Name);
+            Assert.IsTrue(_client.ListLabelsAsync().GetAwaiter().GetResult().Any(l => l.Id == label.Id));
+
+            // Add: a real recording and its pointer trace, heard by the server's faster-whisper.
+            var trace = ReadTrace("u01_enus");
+            var wav = File.ReadAllBytes(Path.Combine(Speech.Dir, "u01_enus.wav"));
+            var request = new InteractionRequest { Mode = "add", Pointer = trace.Pointer };
+            var added = _client.InteractAsync(request, wav, Guid.NewGuid().ToString()).GetAwaiter().GetResult();
+            Assert.AreEqual("created", added.Outcome, added.Reason);
+            CollectionAssert.AreEqual(new[] { "tissue box" }, added.Labels);
+            var beacon = added.Beacons.Single();
+            Assert.That(beacon.Position.FloorDistanceTo(new Vec3(trace.Truth[0].X, 0, trace.Truth[0].Z)), Is.LessThan(0.05));
+            Assert.That(beacon.Rotation.UnityYaw(), Is.EqualTo(trace.Truth[0].YawDeg.Value).Within(2.0));
+            Assert.That(added.Timing.TotalS, Is.GreaterThan(0));
+
+            // The beacon is there, with its version as ETag; a stale If-Match is refused.
+            var got = _client.GetBeaconAsync(beacon.Id).GetAwaiter().GetResult();
+            Assert.AreEqual("\"1\"", got.ETag);
+            _client.MoveBeaconAsync(beacon.Id, new Vec3(0.1, 0, 0.2), Quat.Identity, got.ETag).GetAwaiter().GetResult();
+            var stale = Assert.Throws<ApiException>(() =>
+                _client.MoveBeaconAsync(beacon.Id, new Vec3(0.3, 0, 0.3), Quat.Identity, got.ETag).GetAwaiter().GetResult());
+            Assert.AreEqual(412, stale.Status);
+            Assert.AreEqual(412, stale.Problem.Status);
+            StringAssert.Contains("version", stale.Problem.Detail);
+
+            // Undo takes back the move, then the beacon.
+            _client.UndoAsync().GetAwaiter().GetResult();
+            Assert.That(_client.GetBeaconAsync(beacon.Id).GetAwaiter().GetResult().Value.Position.FloorDistanceTo(beacon.Position), Is.LessThan(1e-9));
+            _client.UndoAsync().GetAwaiter().GetResult();
+            Assert.IsFalse(_client.ListBeaconsAsync().GetAwaiter().GetResult().Any(b => b.Id == beacon.Id));
+            var gone = Assert.Throws<ApiException>(() => _client.GetBeaconAsync(beacon.Id).GetAwaiter().GetResult());
+            Assert.AreEqual(404, gone.Status);
+
+            // Go: a beacon to send the robot to, and the navigation id that comes back.
+            var again = _client.InteractAsync(request, wav).GetAwaiter().GetResult().Beacons.Single();
+            var nav = _client.GoAsync(again.Id).GetAwaiter().GetResult();
+            Assert.IsFalse(string.IsNullOrEmpty(nav.Id));
+            Assert.AreEqual("requested", nav.Status);
+            Assert.AreEqual(again.Id, _client.GetNavigationAsync(nav.Id).GetAwaiter().GetResult().BeaconId);
+            Assert.IsTrue(_client.CancelNavigationAsync(nav.Id).GetAwaiter().GetResult().CancelRequested);
+            Assert.IsNotNull(_client.ListRobotsAsync().GetAwaiter().GetResult());
+        }
+
+        [Test]
+        public void GoModeInteractionAndProblems()
+        {
+            var trace = ReadTrace("u15_enus");
+            var spot = trace.Pointer.Last();
+            var add = new InteractionRequest { Mode = "add", Pointer = Enumerable.Range(0, 20).Select(i => new PointerSample(i * 0.1, new Vec3(spot.X, 0, spot.Z))).ToList() };
+            var placed = _client.InteractAsync(add, File.ReadAllBytes(Path.Combine(Speech.Dir, "u01_enus.wav"))).GetAwaiter().GetResult();
+            var beacon = placed.Beacons.Single();
+            var go = new InteractionRequest { Mode = "go", Pointer = trace.Pointer };
+            var result = _client.InteractAsync(go, File.ReadAllBytes(Path.Combine(Speech.Dir, "u15_enus.wav"))).GetAwaiter().GetResult();
+            Assert.AreEqual("navigating", result.Outcome);
+            Assert.AreEqual(beacon.Id, result.Navigation.BeaconId);
+
+            var bad = new InteractionRequest { Mode = "add", Pointer = new List<PointerSample> { new PointerSample(1, new Vec3()), new PointerSample(0.5, new Vec3()) } };
+            var problem = Assert.Throws<ApiException>(() => _client.InteractAsync(bad, File.ReadAllBytes(Path.Combine(Speech.Dir, "u01_enus.wav"))).GetAwaiter().GetResult());
+            Assert.AreEqual(422, problem.Status);
+            StringAssert.Contains("increase", problem.Problem.Detail);
+        }
+    }
+}
