@@ -28,4 +28,4 @@ def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path):
     assert int(results.get("total")) >= 20
     assert (results.get("failures"), results.get("errors"), results.get("ignored"), results.get("not-run")) == ("0", "0", "0", "0")
     ran = {c.get("name").split(".")[-1] for c in results.iter("test-case") if c.get("executed") == "True"}
-    assert {"LabelAddInteractionUndoAndGo", "GoModeInteractionAndProblems"} <= ran  # the contract tests really ran
+    assert {"LabelAddInteractionUndoAndGo", "GoModeInteractionAndProblems", "FollowsTheEventStream"} <= ran  # the contract tests really ran

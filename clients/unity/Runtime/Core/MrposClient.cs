@@ -127,6 +127,24 @@ namespace MRPoS.Core
             return Json.Read<Navigation>((await Send("POST", "/v1/navigations/" + id + "/cancel").ConfigureAwait(false)).Body);
         }
 
+        /// <summary>
+        /// Follow GET /v1/events/stream from <paramref name="after"/> until cancelled, calling
+        /// <paramref name="onEvent"/> with each event (data is the event's JSON). Returns the last id seen,
+        /// to pass as <paramref name="after"/> when reconnecting.
+        /// </summary>
+        public async Task<string> FollowEventsAsync(long after, Action<ServerSentEvent> onEvent, System.Threading.CancellationToken cancel)
+        {
+            var streaming = _transport as IStreamingTransport;
+            if (streaming == null) throw new NotSupportedException("this transport cannot stream; poll GET /v1/events instead");
+            var parser = new SseParser();
+            var request = new TransportRequest { Path = "/v1/events/stream?after=" + after };
+            request.Headers["Authorization"] = "Bearer " + _token;
+            request.Headers["Accept"] = "text/event-stream";
+            int status = await streaming.StreamAsync(request, text => { foreach (var e in parser.Feed(text)) onEvent(e); }, cancel).ConfigureAwait(false);
+            if (status >= 400) throw new ApiException(status, null, "event stream refused");
+            return parser.LastEventId;
+        }
+
         public async Task<List<Robot>> ListRobotsAsync()
         {
             return Json.Read<List<Robot>>((await Send("GET", "/v1/robots").ConfigureAwait(false)).Body);

@@ -27,16 +27,47 @@ namespace MRPoS.Core
         Task<TransportResponse> SendAsync(TransportRequest request);
     }
 
-    public sealed class HttpClientTransport : ITransport
+    /// <summary>A transport that can hand over a response body as it arrives (for the event stream).</summary>
+    public interface IStreamingTransport : ITransport
+    {
+        /// <summary>Calls <paramref name="onText"/> with each piece of the body until it ends or is cancelled; returns the status.</summary>
+        Task<int> StreamAsync(TransportRequest request, System.Action<string> onText, System.Threading.CancellationToken cancel);
+    }
+
+    public sealed class HttpClientTransport : IStreamingTransport
     {
         readonly HttpClient _http;
 
         public HttpClientTransport(string baseUrl)
         {
             _http = new HttpClient { BaseAddress = new System.Uri(baseUrl.TrimEnd('/') + "/") };
+            _http.Timeout = System.Threading.Timeout.InfiniteTimeSpan;  // the event stream stays open; callers cancel
         }
 
-        public async Task<TransportResponse> SendAsync(TransportRequest request)
+        public async Task<int> StreamAsync(TransportRequest request, System.Action<string> onText, System.Threading.CancellationToken cancel)
+        {
+            var message = Message(request);
+            using (var response = await _http.SendAsync(message, HttpCompletionOption.ResponseHeadersRead, cancel).ConfigureAwait(false))
+            using (var body = await response.Content.ReadAsStreamAsync().ConfigureAwait(false))
+            using (var reader = new System.IO.StreamReader(body, System.Text.Encoding.UTF8))
+            {
+                if (!response.IsSuccessStatusCode) return (int)response.StatusCode;
+                var buffer = new char[4096];
+                using (cancel.Register(() => response.Dispose()))
+                {
+                    try
+                    {
+                        int n;
+                        while (!cancel.IsCancellationRequested && (n = await reader.ReadAsync(buffer, 0, buffer.Length).ConfigureAwait(false)) > 0)
+                            onText(new string(buffer, 0, n));
+                    }
+                    catch (System.Exception) when (cancel.IsCancellationRequested) { }
+                }
+                return (int)response.StatusCode;
+            }
+        }
+
+        HttpRequestMessage Message(TransportRequest request)
         {
             var message = new HttpRequestMessage(new HttpMethod(request.Method), request.Path.TrimStart('/'));
             if (request.Body != null)
@@ -46,6 +77,12 @@ namespace MRPoS.Core
             }
             foreach (var h in request.Headers)
                 message.Headers.TryAddWithoutValidation(h.Key, h.Value);
+            return message;
+        }
+
+        public async Task<TransportResponse> SendAsync(TransportRequest request)
+        {
+            var message = Message(request);
             using (var response = await _http.SendAsync(message).ConfigureAwait(false))
             {
                 var result = new TransportResponse

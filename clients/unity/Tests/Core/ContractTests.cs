@@ -93,6 +93,25 @@ namespace MRPoS.Core.Tests
         }
 
         [Test]
+        public void FollowsTheEventStream()
+        {
+            var label = _client.CreateLabelAsync("stream probe " + Guid.NewGuid().ToString("N").Substring(0, 6), new Vec3(0, 0, 4)).GetAwaiter().GetResult();
+            var seen = new List<ServerSentEvent>();
+            using (var cancel = new System.Threading.CancellationTokenSource(TimeSpan.FromSeconds(20)))
+            {
+                var last = _client.FollowEventsAsync(0, e =>
+                {
+                    lock (seen) seen.Add(e);
+                    if (e.Data.Contains(label.Id)) cancel.Cancel();
+                }, cancel.Token).GetAwaiter().GetResult();
+                Assert.IsFalse(string.IsNullOrEmpty(last));
+            }
+            var mine = seen.Single(e => e.Data.Contains(label.Id));
+            Assert.AreEqual("LabelCreated", mine.Event);
+            Assert.That(long.Parse(mine.Id), Is.GreaterThan(0));
+        }
+
+        [Test]
         public void GoModeInteractionAndProblems()
         {
             var trace = ReadTrace("u15_enus");
