@@ -7,9 +7,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import os
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -31,6 +29,7 @@ from backend.store import migrate, projector  # noqa: E402
 from backend.store.engine import make_engine  # noqa: E402
 from backend.store.event_store import EventStore  # noqa: E402
 from backend.store.tokens import TokenRepository  # noqa: E402
+from tests.conftest import start_server  # noqa: E402
 
 ACTOR = Actor("bench", "admin")
 
@@ -100,19 +99,9 @@ def serve_and_load(db: Path, clients: int, per_client: int, n_live: int, n_round
         tx.record([decisions.create_beacon(str(uuid.uuid4()), Vec3(i, 0, 0), IDENTITY, None) for i in range(n_live)])
     store.dispose()
     token = TokenRepository(make_engine(db)).create("bench-viewer", "viewer")
-    port = 18000 + os.getpid() % 1000
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "backend.cli", "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
-        cwd=Path(__file__).resolve().parent.parent,
-    )
-    url = f"http://127.0.0.1:{port}"
+    server = start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+    proc, url = server.process, server.url
     try:
-        for _ in range(200):
-            try:
-                httpx.get(f"{url}/healthz", timeout=1)
-                break
-            except httpx.HTTPError:
-                time.sleep(0.1)
         rounds = []
         for _ in range(n_rounds):
             started, server_cpu0, client_cpu0 = time.perf_counter(), cpu_seconds(proc.pid), cpu_seconds()

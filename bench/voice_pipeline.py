@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -38,7 +37,7 @@ from backend.store import migrate, projector  # noqa: E402
 from backend.store.engine import make_engine  # noqa: E402
 from backend.store.event_store import EventStore  # noqa: E402
 from backend.store.tokens import TokenRepository  # noqa: E402
-from tests.conftest import utterances  # noqa: E402
+from tests.conftest import start_server, utterances  # noqa: E402
 
 PAPER = {1: {"stt": 0.35, "llm": 0.81, "clustering": 0.01}, 3: {"stt": 0.75, "llm": 1.39, "clustering": 0.02}}
 STRATEGIES = ("matcher", "llm", "hybrid")
@@ -101,20 +100,10 @@ def main() -> None:
 
     # End to end through uvicorn: what the headset waits from sending the command to the answer.
     token = TokenRepository(make_engine(db)).create("bench-headset", "headset")
-    port = 18100 + int(time.time()) % 500
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "backend.cli", "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
-        cwd=ROOT, stdout=subprocess.DEVNULL,
-    )
+    server = start_server(db)
+    proc, url = server.process, server.url
     e2e_client, e2e_server = defaultdict(list), defaultdict(list)
     try:
-        url = f"http://127.0.0.1:{port}"
-        for _ in range(300):
-            try:
-                httpx.get(f"{url}/healthz", timeout=1)
-                break
-            except httpx.HTTPError:
-                time.sleep(0.1)
         with httpx.Client(base_url=url, headers={"Authorization": f"Bearer {token}"}, timeout=60) as c:
             for _ in range(args.rounds):
                 for u in adds:

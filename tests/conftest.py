@@ -91,18 +91,21 @@ def start_server(db: Path, port: int | None = None, extra_env: dict | None = Non
     """``mrpos serve`` in its own process, as a user runs it; returns once /healthz answers."""
     port = port or free_port()
     env = {**os.environ, **(extra_env or {})}
+    # A file, not a pipe: nobody reads the server's output while it runs, and a full pipe would stall it.
+    log = open(db.with_suffix(f".server-{port}.log"), "w+b")
     proc = subprocess.Popen(
         [sys.executable, "-m", "backend.cli", "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
         cwd=REPO,
         env=env,
-        stdout=subprocess.PIPE,
+        stdout=log,
         stderr=subprocess.STDOUT,
     )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise RuntimeError(f"server exited: {proc.stdout.read().decode()}")
+            log.seek(0)
+            raise RuntimeError(f"server exited: {log.read().decode()}")
         try:
             if httpx.get(f"{url}/healthz", timeout=1).status_code == 200:
                 return Server(url, proc, db)
