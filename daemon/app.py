@@ -112,9 +112,12 @@ class Daemon:
                 except Exception as exc:
                     log.warning("backend unreachable at start (%s); retrying", exc)
                     self._stop.wait(1.0)
-            if self.cursor.seq is None:
-                # A first start acts on what happens from now on, not on old requests.
-                self.cursor.advance(head)
+            if self.cursor.seq is None or self.cursor.seq > head:
+                # A first start acts on what happens from now on, not on old requests; a cursor past the
+                # backend's end means the backend's database was replaced, and waiting for it would miss all.
+                if self.cursor.seq is not None:
+                    log.warning("cursor %d is past the backend's last event %d; starting at %d", self.cursor.seq, head, head)
+                self.cursor.reset(head)
             log.info("daemon for robot %s: %s via %s", self.settings.robot_id, self.settings.backend, self.settings.navigation)
             for event in self.backend.events(self.cursor.seq or 0, self._stop.is_set, self.settings.reconnect_max_s):
                 try:

@@ -27,6 +27,11 @@ class Cursor:
         tmp.write_text(json.dumps({"seq": self.seq, "handled": self.handled[-KEEP_HANDLED:]}))
         os.replace(tmp, self.path)  # atomic: a crash leaves the old cursor or the new, never half
 
+    def reset(self, seq: int) -> None:
+        """Start over at ``seq``: a first start, or a backend whose log is shorter than our position."""
+        self.seq, self.handled = seq, []
+        self._save()
+
     def advance(self, seq: int) -> None:
         if self.seq is None or seq > self.seq:
             self.seq = seq

@@ -101,3 +101,12 @@ def test_settings_from_file_env_and_flags(tmp_path, monkeypatch):
     s = load(f, robot_id=None, token="tok")
     assert (s.robot_id, s.backend, s.token, s.target_yaw_deg) == ("from-file", "http://env:8000", "tok", 90.0)
     assert load(f, robot_id="flag").robot_id == "flag"
+
+
+def test_cursor_reset_forgets_the_old_log(tmp_path):
+    c = Cursor(tmp_path / "cur.json")
+    c.advance(40)
+    c.mark_handled("n1")
+    c.reset(3)
+    again = Cursor(tmp_path / "cur.json")
+    assert again.seq == 3 and not again.was_handled("n1")
