@@ -19,6 +19,11 @@ log = logging.getLogger("mrpos.daemon")
 BEACON_EVENTS = {"BeaconCreated", "BeaconMoved", "BeaconDeleted", "BeaconRestored"}
 
 
+def _pose(p: dict, q: dict) -> tuple:
+    """An API pose (target frame, Unity axes) as the node takes it: ((x, y, z), (x, y, z, w))."""
+    return (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
+
+
 class Daemon:
     def __init__(self, settings: DaemonSettings, backend: BackendClient | None = None):
         self.settings = settings
@@ -36,26 +41,19 @@ class Daemon:
 
     def _load_beacons(self) -> int:
         state = self.backend.state()
-        self._beacons = {
-            b["id"]: ((b["position"]["x"], b["position"]["y"], b["position"]["z"]),
-                      (b["rotation"]["x"], b["rotation"]["y"], b["rotation"]["z"], b["rotation"]["w"]))
-            for b in state["beacons"]
-        }
+        self._beacons = {b["id"]: _pose(b["position"], b["rotation"]) for b in state["beacons"]}
         self.node.set_beacons(self._beacons)
         return state["seq"]
 
     def handle(self, event: dict) -> None:
         kind, payload = event["type"], event["payload"]
-        if kind in BEACON_EVENTS:
+        if kind == "BeaconRestored":
+            self._load_beacons()  # a restore carries no pose; the backend's state has it (and this republishes)
+        elif kind in BEACON_EVENTS:
             if kind == "BeaconDeleted":
                 self._beacons.pop(event["stream_id"], None)
-            else:
-                # Moves carry the whole pose; create and restore need the current state.
-                if kind == "BeaconRestored" or "position" not in payload:
-                    self._load_beacons()
-                else:
-                    p, q = payload["position"], payload["rotation"]
-                    self._beacons[event["stream_id"]] = ((p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+            else:  # created and moved carry the whole pose
+                self._beacons[event["stream_id"]] = _pose(payload["position"], payload["rotation"])
             self.node.set_beacons(self._beacons)
         elif kind == "NavigationRequested":
             self._navigate(event)

@@ -69,6 +69,12 @@ class SpeechToText:
         self._model = WhisperModel(source, device="cpu", compute_type=config.compute_type, cpu_threads=config.cpu_threads)
         # One CTranslate2 model serves one transcription at a time well on 2 cores; queue the rest.
         self._lock = threading.Lock()
+        from faster_whisper.tokenizer import Tokenizer
+
+        # Built once: every fitted-window transcription needs it for the prompt and the decode.
+        self._tokenizer = Tokenizer(
+            self._model.hf_tokenizer, self._model.model.is_multilingual, task="transcribe", language="en"
+        )
         self.load_s = time.perf_counter() - started
         log.info(
             "loaded faster-whisper model %s (%s, %d threads) in %.2f s",
@@ -93,8 +99,6 @@ class SpeechToText:
         shared corpus were no worse than the padded window's (bench/voice_pipeline.py).
         """
         import numpy as np
-        from faster_whisper.tokenizer import Tokenizer
-
         model = self._model
         if self.config.vad:
             from faster_whisper.vad import VadOptions, collect_chunks, get_speech_timestamps
@@ -108,7 +112,7 @@ class SpeechToText:
         window = min(MAX_FRAMES, int(np.ceil((frames + self.config.fit_margin_s * FRAMES_PER_S) / 100) * 100))
         padded = np.zeros((features.shape[0], window), dtype=np.float32)
         padded[:, : min(frames, window)] = features[:, :window]
-        tokenizer = Tokenizer(model.hf_tokenizer, model.model.is_multilingual, task="transcribe", language="en")
+        tokenizer = self._tokenizer
         previous = tokenizer.encode(" " + prompt.strip()) if prompt else []
         tokens = model.get_prompt(tokenizer, previous, without_timestamps=True)
         budget = int(len(samples) / 16000 * TOKENS_PER_S) + TOKENS_EXTRA

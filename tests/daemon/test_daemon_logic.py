@@ -110,3 +110,16 @@ def test_cursor_reset_forgets_the_old_log(tmp_path):
     c.reset(3)
     again = Cursor(tmp_path / "cur.json")
     assert again.seq == 3 and not again.was_handled("n1")
+
+
+def test_a_restored_beacon_comes_back_with_its_pose_from_the_backend(tmp_path):
+    pose = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+
+    def handle(request):
+        return httpx.Response(200, json={"seq": 3, "labels": [], "beacons": [{"id": "b1", **pose}]})
+
+    d = Daemon(DaemonSettings(cursor_file=tmp_path / "c.json"),
+               BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)))
+    d.node = RecordingNode()
+    d.handle({"seq": 3, "type": "BeaconRestored", "stream_id": "b1", "payload": {}})
+    assert d.node.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
