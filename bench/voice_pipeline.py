@@ -1,16 +1,27 @@
-"""Voice pipeline benchmark over the shared corpus, beside the paper's Table V.
+"""Voice pipeline benchmark: how well and how fast spoken commands are understood.
 
-Per stage medians (STT, extraction per strategy, clustering + poses) in-process, exact ordered
-label accuracy per strategy and voice, and the end-to-end time a headset waits (POST
-/v1/interactions with dry_run, through uvicorn) for single- and three-target commands.
+Sets: ``shared`` (the paper's room, three clean voices), ``room2`` (../shared/speech-room2: noise,
+fillers, aliases, places not in the room), ``dev`` (generated: what the pipeline's thresholds were
+calibrated on) and ``heldout`` (generated from other rooms, phrasings, voices and noise: never
+looked at while tuning; the figure that counts). The generated sets are made by
+tests.support.speechgen into --corpus on first use.
 
-Run: .venv/bin/python bench/voice_pipeline.py [--rounds N]
+For each set and extraction strategy: exact ordered label lists on add/edit, commands that would
+have created or moved a beacon wrongly, beacons at their true pose, and for take/go/delete how
+often the keyword was acted on when said, asked about again, or acted on when not said. Then the
+time from the end of speech to the answer through uvicorn (warm-up excluded), optionally with
+another process keeping one core busy, the paper's Table V beside ours, and peak RSS.
+
+Run: .venv/bin/python bench/voice_pipeline.py [--sets shared,room2,dev,heldout] [--strategies ...]
+     [--e2e N] [--load] [--corpus DIR]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import multiprocessing
 import statistics
 import sys
 import tempfile
@@ -26,135 +37,286 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, peak_rss_mb, table  # noqa: E402
 
-from backend.cli import seed_room  # noqa: E402
 from backend.domain import poses  # noqa: E402
-from backend.domain.pointer import Sample, cluster  # noqa: E402
+from backend.domain.geometry import Vec3  # noqa: E402
+from backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
+from backend.domain.state import LabelState  # noqa: E402
 from backend.inference.audio import decode_wav  # noqa: E402
+from backend.inference.hearing import Hearing  # noqa: E402
+from backend.inference.keywords import Verdict  # noqa: E402
+from backend.inference.listen import Listener, stt_prompt  # noqa: E402
 from backend.inference.models import Models  # noqa: E402
-from backend.services.interactions import stt_prompt  # noqa: E402
+from backend.inference.spans import words  # noqa: E402
 from backend.settings import Settings  # noqa: E402
-from backend.store import migrate, projector  # noqa: E402
+from backend.store import migrate  # noqa: E402
 from backend.store.engine import make_engine  # noqa: E402
-from backend.store.event_store import EventStore  # noqa: E402
 from backend.store.tokens import TokenRepository  # noqa: E402
-from tests.conftest import start_server, utterances  # noqa: E402
+from tests.support import speechgen  # noqa: E402
+from tests.support.corpus import SPEECH, SPEECH_ROOM2, SpeechSet, generated_sets, load_set  # noqa: E402
+from tests.support.server import bearer, start_server  # noqa: E402
 
 PAPER = {1: {"stt": 0.35, "llm": 0.81, "clustering": 0.01}, 3: {"stt": 0.75, "llm": 1.39, "clustering": 0.02}}
-STRATEGIES = ("matcher", "llm", "hybrid")
+STRATEGIES = ("verified", "matcher", "llm", "hybrid")
+WARMUP = 3
 
 
-def med(xs) -> float:
-    return statistics.median(xs) if xs else float("nan")
+def pct(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(math.ceil(q * len(xs))) - 1)] if xs else float("nan")
+
+
+def ms(x: float) -> str:
+    return f"{x * 1000:.0f} ms" if x == x else "-"
+
+
+def room_labels(s: SpeechSet) -> list[LabelState]:
+    return [
+        LabelState(id=n, name=n, aliases=tuple(s.room.aliases.get(n, ())), position=Vec3(*p), version=1, deleted=False,
+                   created_by="bench", created_seq=1, updated_seq=1, created_at="", updated_at="")
+        for n, p in s.room.labels.items()
+    ]
+
+
+def said_keyword(u) -> bool:
+    return u.meta.get("kind") != "background" and u.mode in words(u.text)
+
+
+def yaw_deg(q) -> float:
+    return math.degrees(math.atan2(2 * (q.x * q.z + q.w * q.y), 1 - 2 * (q.x**2 + q.y**2)))
+
+
+def at_truth(u, got_poses) -> bool:
+    known = [t for t in u.truth if t.get("yaw_deg") is not None]
+    if len(known) != len(got_poses):
+        return False
+    for p, t in zip(got_poses, known):
+        if math.hypot(p.position.x - t["x"], p.position.z - t["z"]) > 0.05:
+            return False
+        if abs(math.remainder(yaw_deg(p.rotation) - t["yaw_deg"], 360)) > 3.0:
+            return False
+    return True
+
+
+def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
+    out: dict[str, list[SpeechSet]] = {}
+    for name in names:
+        if name == "shared":
+            out[name] = [load_set(SPEECH, "shared")]
+        elif name == "room2":
+            out[name] = [load_set(SPEECH_ROOM2, "room2")]
+        else:  # "dev", "heldout", or "heldout:11": that split drawn again with another seed
+            split, _, seed = name.partition(":")
+            root = corpus / f"seed{seed}" if seed else corpus
+            if not generated_sets(root, split):
+                print(f"generating the {name} split into {root} (once) ...", flush=True)
+                speechgen.main([str(root), "--split", split, *(["--seed", seed] if seed else [])])
+            out[name] = generated_sets(root, split)
+    return out
+
+
+def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Settings, strategies: list[str], dump=None):
+    listener = Listener(models, settings)
+    acc = defaultdict(lambda: defaultdict(int))  # (group, strategy) -> counters
+    stage = defaultdict(list)  # (stage, n places) -> seconds
+    total = defaultdict(list)  # n places (0: keyword) -> in-process seconds, default strategy
+    for group, group_sets in sets.items():
+        for s in group_sets:
+            labels = room_labels(s)
+            prompt = stt_prompt(labels)
+            for u in s.utterances:
+                audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
+                if u.mode in ("add", "edit"):
+                    samples = [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
+                    t0 = time.perf_counter()
+                    clusters = cluster(samples, settings.d_th)
+                    clustering_s = time.perf_counter() - t0
+                    pointed = dwells(clusters)
+                    expected = u.expected(s.room)
+                    t0 = time.perf_counter()
+                    hearing = Hearing.of(models.stt, audio, prompt)
+                    _ = hearing.prompted
+                    hear_s = time.perf_counter() - t0
+                    n = len(expected)
+                    for strategy in strategies:
+                        got = listener.places(audio, labels, pointed, strategy, hearing=hearing)
+                        ext = got.extraction
+                        c = acc[group, strategy]
+                        c["n"] += 1
+                        c["ok"] += ext.names == expected
+                        c["false"] += any(x not in expected for x in ext.names) or len(ext.names) > len(expected)
+                        if dump is not None and not group.startswith("heldout"):  # held-out commands are never read one by one
+                            dump.write(json.dumps({"set": s.name, "id": u.id, "strategy": strategy, "text": u.text,
+                                                   "heard": got.transcript, "plain": hearing.plain.text, "got": ext.names,
+                                                   "expected": expected, "unknown": ext.unknown, "notes": got.notes,
+                                                   "pointed": pointed}) + "\n")
+                        if strategy == strategies[0]:
+                            stage["stt", n].append(hear_s)
+                            stage["extract", n].append(got.extract_s)
+                            total[n].append(hear_s + got.extract_s + clustering_s)
+                            c["second"] += any("second model" in x for x in got.notes)
+                        if ext.names == expected and ext.labels:
+                            t0 = time.perf_counter()
+                            try:
+                                ps = poses.calculate(ext.labels, clusters, 0.0, ext.spots, ext.named)
+                            except poses.NotEnoughPlaces:
+                                ps = []
+                            if strategy == strategies[0]:
+                                stage["clustering", n].append(clustering_s + time.perf_counter() - t0)
+                            c["pose_ok"] += at_truth(u, ps)
+                            c["pose_n"] += 1
+                else:
+                    t0 = time.perf_counter()
+                    got = listener.keyword(u.mode, audio)
+                    total[0].append(time.perf_counter() - t0)
+                    c = acc[group, "keyword"]
+                    verdict = got.judgement.verdict
+                    if dump is not None and not group.startswith("heldout"):
+                        dump.write(json.dumps({"set": s.name, "id": u.id, "mode": u.mode, "text": u.text, "said": said_keyword(u),
+                                               "verdict": verdict.value, "heard": got.transcript, "how": got.judgement.how}) + "\n")
+                    if said_keyword(u):
+                        c["said"] += 1
+                        c["acted"] += verdict is Verdict.HEARD
+                        c["asked"] += verdict is Verdict.DOUBTFUL
+                    else:
+                        c["not_said"] += 1
+                        c["false_acted"] += verdict is Verdict.HEARD
+                        c["false_asked"] += verdict is Verdict.DOUBTFUL
+            print(f"  {s.name}: {len(s.utterances)} commands done", flush=True)
+    return acc, stage, total
+
+
+def burn(stop) -> None:
+    """Keep one core busy (the 'another process' of the latency target)."""
+    x = 0
+    while not stop.is_set():
+        for _ in range(100_000):
+            x += 1
+
+
+def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env: dict) -> dict:
+    """End of speech -> answer through uvicorn for single-place adds and keyword commands."""
+    tmp = Path(tempfile.mkdtemp())
+    out = defaultdict(list)
+    rss = float("nan")
+    stop = multiprocessing.Event()
+    burner = multiprocessing.Process(target=burn, args=(stop,), daemon=True) if load else None
+    for s in group_sets:
+        db = tmp / f"{s.name}.db"
+        migrate.upgrade(db)
+        token = TokenRepository(make_engine(db)).create("bench-headset", "headset")
+        server = start_server(db, extra_env=settings_env)
+        try:
+            with httpx.Client(base_url=server.url, headers=bearer(token), timeout=60) as c:
+                for body in s.room.label_bodies():
+                    c.post("/v1/labels", json=body).raise_for_status()
+                if burner is not None and not burner.is_alive():
+                    burner.start()
+                picked = [u for u in s.utterances if (u.mode == "add" and len(u.labels) == 1) or u.mode in ("go", "delete", "take")]
+                for k, u in enumerate(picked[:limit]):
+                    request = {"mode": u.mode, "pointer": u.pointer}
+                    if u.mode == "add":
+                        request["dry_run"] = True
+                    else:  # a beacon where the pointer rests, for take/go/delete to act on
+                        rest = u.pointer[-1]
+                        c.post("/v1/beacons", json={"position": {"x": rest["x"], "y": 0, "z": rest["z"]},
+                                                    "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}).raise_for_status()
+                    t0 = time.perf_counter()
+                    r = c.post("/v1/interactions", files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")},
+                               data={"request": json.dumps(request)})
+                    client_s = time.perf_counter() - t0
+                    if r.status_code != 200:
+                        print(f"  {u.id}: HTTP {r.status_code} {r.text[:200]}", flush=True)
+                        continue
+                    if k < WARMUP:
+                        continue
+                    kind = "add, 1 place" if u.mode == "add" else "take/go/delete"
+                    out[kind, "client"].append(client_s)
+                    out[kind, "server"].append(r.json()["timing"]["total_s"])
+            rss = max(rss, peak_rss_mb(server.process.pid)) if rss == rss else peak_rss_mb(server.process.pid)
+        finally:
+            server.process.terminate()
+            server.process.wait(10)
+    stop.set()
+    if burner is not None and burner.is_alive():
+        burner.join(5)
+    return {"latency": out, "rss": rss}
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--rounds", type=int, default=3, help="end-to-end passes over the add commands")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sets", default="shared,room2,dev,heldout")
+    ap.add_argument("--strategies", default=",".join(STRATEGIES))
+    ap.add_argument("--corpus", type=Path, default=Path(tempfile.gettempdir()) / "mrpos-speech-corpus")
+    ap.add_argument("--e2e", type=int, default=60, help="commands per set sent through uvicorn (0: none)")
+    ap.add_argument("--e2e-sets", default="room2,heldout")
+    ap.add_argument("--load", action="store_true", help="keep one core busy during the end-to-end runs")
+    ap.add_argument("--dump", type=Path, help="write each development command's reading here (never held-out ones)")
     args = ap.parse_args()
-    corpus = utterances()
-    adds = [u for u in corpus if u.mode in ("add", "edit")]
+    strategies = args.strategies.split(",")
+    sets = load_sets(args.sets.split(","), args.corpus) if args.sets else {}
 
-    tmp = Path(tempfile.mkdtemp())
-    db = tmp / "bench.db"
-    migrate.upgrade(db)
-    seed_room(db, ROOT / "ops" / "demo-room.json")
-    store = EventStore(db)
-    with store.read() as tx:
-        labels = projector.list_labels(tx.conn)
-    known = {label.name for label in labels}
-    settings = Settings(db=db)
+    settings = Settings(db=Path(tempfile.mkdtemp()) / "unused.db")
     models = Models(settings)
     t0 = time.perf_counter()
     models.preload()
+    if any(s in ("llm", "hybrid") for s in strategies):
+        _ = models.llm
     load_s = time.perf_counter() - t0
+    dump = open(args.dump, "w") if args.dump else None
+    acc, stage, total = evaluate(sets, models, settings, strategies, dump)
+    if dump is not None:
+        dump.close()
 
-    stage = defaultdict(list)  # (stage, n_targets) -> seconds
-    correct = defaultdict(lambda: [0, 0])  # (strategy, voice) -> [right, total]
-    for u in corpus:
-        audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
-        prompt = stt_prompt(labels) if u.mode in ("add", "edit") else None
-        heard = models.stt.transcribe(audio, prompt)
-        n = len(u.labels) if u.mode in ("add", "edit") else 0
-        stage["stt", n].append(heard.stt_s)
-        expected = [x for x in u.labels if x in known]
-        samples = [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
-        t = time.perf_counter()
-        clusters = cluster(samples, settings.d_th)
-        clustering_s = time.perf_counter() - t
-        for strategy in STRATEGIES:
-            got = models.extractor(strategy).extract(heard.text, labels, max_labels=len(clusters))
-            stage[strategy, n].append(got.extract_s)
-            if u.mode in ("add", "edit"):
-                ok = got.names == expected
-                correct[strategy, u.voice][0] += ok
-                correct[strategy, u.voice][1] += 1
-                correct[strategy, "all"][0] += ok
-                correct[strategy, "all"][1] += 1
-            if strategy == "matcher" and got.labels:
-                t = time.perf_counter()
-                try:
-                    poses.calculate(got.labels, clusters)
-                except poses.NotEnoughPlaces:
-                    pass
-                stage["clustering", n].append(clustering_s + time.perf_counter() - t)
+    print()
+    print(f"voice pipeline benchmark — {machine()}")
+    print(f"models: first {models.stt.config.model}, second {models.second_stt.config.model if models.second_stt else 'none'}; "
+          f"loaded in {load_s:.1f} s")
+    groups = list(sets)
+    rows = [("add/edit: exact ordered labels", *groups)]
+    for strategy in strategies:
+        cells = []
+        for g in groups:
+            c = acc[g, strategy]
+            cells.append(f"{c['ok']}/{c['n']} = {c['ok'] / max(1, c['n']):.1%}" if c["n"] else "-")
+        rows.append((strategy, *cells))
+    rows.append(("commands acting wrongly (false beacons)", *("" for _ in groups)))
+    for strategy in strategies:
+        rows.append((f"  {strategy}", *(str(acc[g, strategy]["false"]) for g in groups)))
+    rows.append((f"beacons at truth (5 cm, 3°), {strategies[0]}",
+                 *(f"{acc[g, strategies[0]]['pose_ok']}/{acc[g, strategies[0]]['pose_n']}" for g in groups)))
+    rows.append((f"second model consulted, {strategies[0]}", *(str(acc[g, strategies[0]]["second"]) for g in groups)))
+    kw = [acc[g, "keyword"] for g in groups]
+    rows.append(("take/go/delete said: acted", *(f"{c['acted']}/{c['said']} = {c['acted'] / max(1, c['said']):.1%}" for c in kw)))
+    rows.append(("  said: asked again", *(str(c["asked"]) for c in kw)))
+    rows.append(("  not said: acted (must be 0)", *(f"{c['false_acted']}/{c['not_said']}" for c in kw)))
+    rows.append(("  not said: asked again", *(str(c["false_asked"]) for c in kw)))
+    print(table(rows, "accuracy per set (dev: tuned on; heldout: never tuned on)"))
 
-    # End to end through uvicorn: what the headset waits from sending the command to the answer.
-    token = TokenRepository(make_engine(db)).create("bench-headset", "headset")
-    server = start_server(db)
-    proc, url = server.process, server.url
-    e2e_client, e2e_server = defaultdict(list), defaultdict(list)
-    try:
-        with httpx.Client(base_url=url, headers={"Authorization": f"Bearer {token}"}, timeout=60) as c:
-            for _ in range(args.rounds):
-                for u in adds:
-                    if not u.labels or any(x not in known for x in u.labels):
-                        continue
-                    data = {"request": json.dumps({"mode": "add", "pointer": u.pointer, "dry_run": True})}
-                    t = time.perf_counter()
-                    r = c.post("/v1/interactions", files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")}, data=data)
-                    e2e_client[len(u.labels)].append(time.perf_counter() - t)
-                    if r.status_code == 200:
-                        e2e_server[len(u.labels)].append(r.json()["timing"]["total_s"])
-        server_rss = peak_rss_mb(proc.pid)
-    finally:
-        proc.terminate()
-        proc.wait(10)
+    rows = [("stage (median, in-process)", "1 place", "paper", "3 places", "paper")]
+    for name, key in (("STT: encode + prompted reading", "stt"), ("extraction: plain reading, rescoring, 2nd model", "extract"),
+                      ("clustering + poses", "clustering")):
+        paper = {"stt": "stt", "extract": "llm", "clustering": "clustering"}[key]
+        rows.append((name, ms(statistics.median(stage[key, 1])) if stage[key, 1] else "-", ms(PAPER[1][paper]),
+                     ms(statistics.median(stage[key, 3])) if stage[key, 3] else "-", ms(PAPER[3][paper])))
+    print(table(rows, "Table V beside ours (paper: small.en STT and Llama-3.1-8B on its server; ours: 2 CPU cores)"))
 
-    rows = [("stage (median)", "1 target", "paper", "3 targets", "paper")]
+    sys.stdout.flush()  # the accuracy is in: a failure from here on does not lose it
 
-    def line(name, key, paper_key=None):
-        rows.append(
-            (
-                name,
-                f"{med(stage[key, 1]) * 1000:.1f} ms",
-                f"{PAPER[1][paper_key] * 1000:.0f} ms" if paper_key else "",
-                f"{med(stage[key, 3]) * 1000:.1f} ms",
-                f"{PAPER[3][paper_key] * 1000:.0f} ms" if paper_key else "",
-            )
-        )
-
-    line("STT (faster-whisper tiny.en, int8)", "stt", "stt")
-    line("extraction: matcher", "matcher")
-    line("extraction: llm (SmolLM2-135M)", "llm", "llm")
-    line("extraction: hybrid (default)", "hybrid")
-    line("clustering + poses", "clustering", "clustering")
-    rows.append(("end to end, server (total_s)", f"{med(e2e_server[1]) * 1000:.0f} ms", "", f"{med(e2e_server[3]) * 1000:.0f} ms", ""))
-    rows.append(("end to end, client round trip", f"{med(e2e_client[1]) * 1000:.0f} ms", "1170 ms", f"{med(e2e_client[3]) * 1000:.0f} ms", "2160 ms"))
-    title = (
-        f"voice pipeline benchmark — {machine()}\n"
-        f"corpus: {len(corpus)} commands ({len(adds)} add/edit), {args.rounds} end-to-end rounds; "
-        f"models loaded in {load_s:.2f} s"
-    )
-    print(table(rows, title))
-    print("(paper end to end = its STT + LLM + clustering sum; the paper ran small.en and Llama-3.1-8B on its server)\n")
-
-    voices = sorted({u.voice for u in corpus}) + ["all"]
-    acc = [("exact ordered labels (add/edit)", *voices)]
-    for s in STRATEGIES:
-        acc.append((s, *(f"{correct[s, v][0]}/{correct[s, v][1]} = {correct[s, v][0] / max(1, correct[s, v][1]):.0%}" for v in voices)))
-    print(table(acc, "label accuracy"))
-    print(f"peak RSS: server with models loaded {server_rss:.0f} MiB (budget 1,536); benchmark process {peak_rss_mb():.0f} MiB")
-
+    e2e = {}
+    if args.e2e:
+        e2e_sets = [s for g in args.e2e_sets.split(",") for s in load_sets([g], args.corpus)[g]]
+        e2e = end_to_end(e2e_sets, args.e2e, args.load, {})
+    rows = [("pipeline", "n", "p50", "p95", "max")]
+    for n, name in ((1, "add, 1 place"), (2, "add, 2 places"), (3, "add, 3 places"), (0, "take/go/delete")):
+        xs = total[n]
+        if xs:
+            rows.append((f"in-process: {name}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs))))
+    for (kind, side), xs in sorted(e2e.get("latency", {}).items()):
+        rows.append((f"uvicorn {side}: {kind}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs))))
+    load_note = "another process keeping one core busy during the uvicorn runs" if args.load else "no other load"
+    print(table(rows, f"end of speech -> answer (first {WARMUP} requests per server excluded as warm-up; {load_note})"))
+    if e2e:
+        print(f"peak RSS: server with models loaded {e2e['rss']:.0f} MiB (budget 1,536); this process {peak_rss_mb():.0f} MiB")
 
 if __name__ == "__main__":
     main()

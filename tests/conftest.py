@@ -2,15 +2,9 @@
 
 from __future__ import annotations
 
-import os
-import socket
-import subprocess
-import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import httpx
 import pytest
 from fastapi.testclient import TestClient
 
@@ -21,8 +15,8 @@ from backend.store.engine import make_engine
 from backend.store.event_store import EventStore
 from backend.store.tokens import TokenRepository
 
-REPO = Path(__file__).resolve().parent.parent
-SHARED = REPO.parent / "shared"
+from tests.support.corpus import REPO, SHARED, SPEECH, Utterance, load_set  # noqa: F401  (re-exported)
+from tests.support.server import Server, bearer, free_port, start_server  # noqa: F401
 
 
 @pytest.fixture
@@ -62,57 +56,12 @@ def tokens(db_path: Path) -> Tokens:
     return t
 
 
-def bearer(token: str) -> dict[str, str]:
-    return {"Authorization": f"Bearer {token}"}
-
-
 @pytest.fixture
 def client(db_path: Path, tokens: Tokens):
     """The real app in-process; requests carry the headset token unless a test says otherwise."""
     app = create_app(Settings(db=db_path, sse_poll_s=0.05))
     with TestClient(app, headers=bearer(tokens.headset)) as c:
         yield c
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@dataclass
-class Server:
-    url: str
-    process: subprocess.Popen
-    db: Path
-
-
-def start_server(db: Path, port: int | None = None, extra_env: dict | None = None) -> Server:
-    """``mrpos serve`` in its own process, as a user runs it; returns once /healthz answers."""
-    port = port or free_port()
-    env = {**os.environ, **(extra_env or {})}
-    # A file, not a pipe: nobody reads the server's output while it runs, and a full pipe would stall it.
-    log = open(db.with_suffix(f".server-{port}.log"), "w+b")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "backend.cli", "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
-        cwd=REPO,
-        env=env,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            log.seek(0)
-            raise RuntimeError(f"server exited: {log.read().decode()}")
-        try:
-            if httpx.get(f"{url}/healthz", timeout=1).status_code == 200:
-                return Server(url, proc, db)
-        except httpx.HTTPError:
-            time.sleep(0.1)
-    proc.kill()
-    raise RuntimeError("server did not come up in 30 s")
 
 
 @pytest.fixture
@@ -128,39 +77,21 @@ def server(db_path: Path, tokens: Tokens):
 
 # --- speech ---------------------------------------------------------------------------------
 
-SPEECH = SHARED / "speech"
-
-
-@dataclass
-class Utterance:
-    id: str
-    wav: Path
-    mode: str
-    text: str
-    labels: list[str]
-    voice: str
-    pointer: list[dict]
-    truth: list[dict]
-
 
 def utterances() -> list[Utterance]:
     """The shared corpus: spoken commands with their pointer traces and true beacon poses."""
-    import csv
-    import json
-
-    out = []
-    with open(SPEECH / "manifest.tsv") as f:
-        for row in csv.DictReader(f, delimiter="\t"):
-            trace = json.loads((SPEECH / "pointer" / f"{row['id']}.json").read_text())
-            out.append(
-                Utterance(row["id"], SPEECH / row["wav"], row["mode"], row["text"],
-                          [x for x in row["labels"].split("|") if x], row["voice"], trace["pointer"], trace["truth"])
-            )
-    return out
+    return load_set(SPEECH).utterances
 
 
 def utterance(uid: str) -> Utterance:
     return next(u for u in utterances() if u.id == uid)
+
+
+@pytest.fixture
+def room_labels_json() -> list[dict]:
+    import json
+
+    return json.loads((REPO / "ops" / "demo-room.json").read_text())["labels"]
 
 
 @pytest.fixture

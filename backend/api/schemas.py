@@ -222,11 +222,14 @@ class Timing(BaseModel):
 
 class InteractionResult(BaseModel):
     mode: str
-    outcome: str = Field(description="created | moved | selected | deleted | preview | ignored")
-    reason: str | None = Field(description="why nothing was done (outcome ignored)")
+    outcome: str = Field(description="created | moved | selected | deleted | navigating | preview | ignored")
+    reason: str | None = Field(
+        description="why nothing was done (outcome ignored), or what was not (a named place the room lacks)"
+    )
     transcript: str
     labels: list[str]
-    method: str | None = Field(description="which extraction decided: matcher or llm")
+    method: str | None = Field(description="which extraction decided: verified, matcher, llm")
+    notes: list[str] = Field(default_factory=list, description="how the speech was read: rescored names, second model")
     beacons: list[Beacon]
     candidates: list[CandidatePose]
     clusters: list[ClusterOut]
@@ -242,7 +245,7 @@ class Transcription(BaseModel):
 
 class ExtractRequest(_In):
     text: str = Field(max_length=2000)
-    strategy: str | None = Field(None, pattern="^(matcher|llm|hybrid)$", description="default: the server's")
+    strategy: str | None = Field(None, pattern="^(verified|matcher|llm|hybrid)$", description="default: the server's")
 
 
 class ExtractResult(BaseModel):

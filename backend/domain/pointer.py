@@ -12,6 +12,9 @@ from dataclasses import dataclass
 from .geometry import Vec3
 
 D_TH = 0.15  # metres: the paper's threshold
+# A spot the user pointed at holds the pointer for at least 0.3 s (3 samples at 10 Hz); a transit
+# between spots leaves clusters of one or two samples.
+DWELL_MIN = 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,3 +65,8 @@ def biggest_in_time_order(clusters: list[Cluster], n: int) -> list[Cluster]:
     # Ties in size go to the earlier cluster, so the choice never depends on sort stability.
     ranked = sorted(range(len(clusters)), key=lambda i: (-clusters[i].size, i))[:n]
     return [clusters[i] for i in sorted(ranked)]
+
+
+def dwells(clusters: list[Cluster], min_size: int = DWELL_MIN) -> int:
+    """How many spots the pointer rested on."""
+    return sum(1 for c in clusters if c.size >= min_size)

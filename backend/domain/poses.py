@@ -22,8 +22,17 @@ class Pose:
     cluster: Cluster
 
 
-def calculate(labels: list[LabelState], clusters: list[Cluster], floor_y: float = 0.0) -> list[Pose]:
-    """Beacon i stands on the floor at the i-th of the N biggest clusters (in time order), facing label i."""
+def calculate(
+    labels: list[LabelState], clusters: list[Cluster], floor_y: float = 0.0, spots: list[int] | None = None,
+    named: int | None = None,
+) -> list[Pose]:
+    """Beacon i stands on the floor at the i-th of the N biggest clusters (in time order), facing label i.
+
+    When the command also named places the room does not have (``named`` places in all, label i
+    being the ``spots[i]``-th of them), the user pointed at a spot for each of those too: the
+    ``named`` biggest clusters are taken and label i stands at its own spot, so that a beacon
+    never lands where an unknown place was pointed at.
+    """
     n = len(labels)
     if len(clusters) < n:
         raise NotEnoughPlaces(
@@ -32,8 +41,13 @@ def calculate(labels: list[LabelState], clusters: list[Cluster], floor_y: float 
             pointed=len(clusters),
             named=n,
         )
+    if spots is not None and named is not None and named > n and len(clusters) >= named:
+        every = biggest_in_time_order(clusters, named)
+        chosen = [every[k] for k in spots]
+    else:
+        chosen = biggest_in_time_order(clusters, n)
     poses = []
-    for label, c in zip(labels, biggest_in_time_order(clusters, n)):
+    for label, c in zip(labels, chosen):
         position = Vec3(c.centroid.x, floor_y, c.centroid.z)
         poses.append(Pose(position, facing(position, label.position), label, c))
     return poses

@@ -1,4 +1,15 @@
-"""Label extraction strategies behind one interface: matcher, llm, hybrid (the default)."""
+"""Label extraction strategies behind one interface.
+
+- ``verified`` (the default): names written in the transcript, and spans that look or sound like
+  one, each checked against the audio by the speech model (verify.py). From text alone (no
+  audio, /v1/labels/extract) only names written out in full count.
+- ``matcher``: fuzzy matching of the transcript's words against names and aliases (rapidfuzz),
+  the text alone deciding.
+- ``llm``: llama.cpp picks, from the places the transcript could support, those the command
+  names; it can choose and order, never add a place nobody's words resemble.
+- ``hybrid``: ``verified``, and the LLM is asked only when the pointer rested on more spots than
+  places were found.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +19,13 @@ from enum import StrEnum
 from typing import Protocol
 
 from ..domain.state import LabelState
-from . import matcher
+from . import matcher, spans, verify
+from .hearing import Hearing
+from .spans import Form, Transcript
 
 
 class Strategy(StrEnum):
+    VERIFIED = "verified"
     MATCHER = "matcher"
     LLM = "llm"
     HYBRID = "hybrid"
@@ -20,9 +34,12 @@ class Strategy(StrEnum):
 @dataclass(frozen=True)
 class Extraction:
     labels: list[LabelState]
-    method: str  # which strategy decided: "matcher" or "llm"
+    method: str  # which strategy decided
     extract_s: float
     notes: list[str] = field(default_factory=list)
+    unknown: list[str] = field(default_factory=list)  # places named that the room does not have
+    named: int = 0  # places named, known or not: the spots the pointer should have rested on
+    spots: list[int] | None = None  # for each label, which of the named places it is (0-based)
 
     @property
     def names(self) -> list[str]:
@@ -30,67 +47,141 @@ class Extraction:
 
 
 class LabelExtractor(Protocol):
-    def extract(self, text: str, labels: list[LabelState], max_labels: int | None = None) -> Extraction: ...
+    def extract(
+        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+    ) -> Extraction: ...
 
 
 class LlmBackend(Protocol):
-    def extract(self, text: str, names: list[str], aliases: dict[str, list[str]]) -> list[str]: ...
+    def extract(self, text: str, names: list[str], aliases: dict[str, list[str]], deadline: float | None = None) -> list[str]: ...
+
+
+def forms_of(labels: list[LabelState]) -> list[Form]:
+    return [
+        Form(text, spans.normal(text), label.id)
+        for label in labels
+        for text in (label.name, *label.aliases)
+        if spans.normal(text)
+    ]
+
+
+def _unknown(t: Transcript, known: list[tuple[int, int]]) -> list[tuple[int, int, str]]:
+    """Place slots ("facing the piano") that no known place fills."""
+    return [(i, j, t.span(i, j)) for i, j in spans.place_slots(t) if all(j <= a or b <= i for a, b in known)]
+
+
+class VerifiedExtractor:
+    def __init__(self, params: verify.Params = verify.Params()):
+        self.params = params
+
+    def extract(
+        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+    ) -> Extraction:
+        started = time.perf_counter()
+        by_id = {label.id: label for label in labels}
+        t = Transcript(text)
+        plain = (lambda: Transcript(hearing.plain.text)) if hearing is not None else None
+        score = hearing.score_both if hearing is not None else None
+        count = hearing.stt.token_count if hearing is not None else None
+        found = verify.mentions(t, forms_of(labels), plain, score, self.params, count, enough=pointed)
+        heard_at = [(m.start, m.end) for m in found]  # dropped below or not, these words named a place
+        notes = []
+        if hearing is not None and any(m.how == "rescored" for m in found) and (other := hearing.second()) is not None:
+            checked = verify.second_opinion(t, found, other.score_both, self.params)
+            notes += [f"'{m.heard}' not taken as {by_id[m.label_id].name}: the second model does not hear it"
+                      for m in found if m not in checked]
+            found = checked
+        if pointed is not None:
+            kept = verify.drop_repeated_clause(t, found, pointed)
+            if len(kept) < len(found):
+                notes.append("a clause whisper wrote twice was counted once")
+            capped = verify.at_most(kept, max(pointed, 1))
+            if len(capped) < len(kept):
+                notes.append(f"{len(kept)} places heard for {pointed} pointed spots: kept the {len(capped)} best heard")
+            found = capped
+        for m in found:
+            if m.how == "rescored":
+                notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
+        unknown = _unknown(t, heard_at)
+        order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
+        spots = [k for k, (_, known) in enumerate(order) if known]
+        return Extraction(
+            [by_id[m.label_id] for m in found], Strategy.VERIFIED.value, time.perf_counter() - started, notes,
+            [u for *_, u in unknown], len(order), spots,
+        )
 
 
 class MatcherExtractor:
-    def extract(self, text: str, labels: list[LabelState], max_labels: int | None = None) -> Extraction:
+    def extract(
+        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+    ) -> Extraction:
         started = time.perf_counter()
         found = matcher.match(text, labels)
-        return Extraction([m.label for m in found], "matcher", time.perf_counter() - started)
+        t = Transcript(text)
+        # the matcher's word indices are over the same normalised words, not tokens: unknowns by words
+        named = [m.label.name for m in found]
+        unknown = [u for *_, u in _unknown(t, []) if u not in {spans.normal(n) for n in named}]
+        return Extraction([m.label for m in found], Strategy.MATCHER.value, time.perf_counter() - started,
+                          unknown=unknown, named=len(found) + len(unknown))
 
 
-# An LLM answer must be heard in the transcript: a label whose name or alias is not even
-# loosely present is a guess, and a guess must never create a beacon or move a robot.
-GROUNDED = 60.0
+# How closely some words must look or sound like a place for the LLM to be offered it: closer
+# than verify's candidates (the LLM has no audio to check against).
+SUPPORTED = 75.0
 
 
-def _grounded(text: str, label: LabelState) -> bool:
-    return matcher.best_score(text, label) >= GROUNDED
+def supported(t: Transcript, labels: list[LabelState]) -> list[LabelState]:
+    """Places some words of ``t`` look or sound like: all an LLM may choose from."""
+    ids = set()
+    for f in forms_of(labels):
+        for _, _, text in t.spans(range(max(1, f.n_words - 1), f.n_words + 2)):
+            if spans.likeness(text, f) >= SUPPORTED:
+                ids.add(f.label_id)
+                break
+    return [label for label in labels if label.id in ids]
 
 
 class LlmExtractor:
-    def __init__(self, llm: LlmBackend):
+    def __init__(self, llm: LlmBackend, budget_s: float = 1.0):
         self.llm = llm
+        self.budget_s = budget_s
 
-    def extract(self, text: str, labels: list[LabelState], max_labels: int | None = None) -> Extraction:
+    def extract(
+        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+    ) -> Extraction:
         started = time.perf_counter()
-        by_name = {label.name: label for label in labels}
-        names = self.llm.extract(text, list(by_name), {label.name: list(label.aliases) for label in labels})
-        kept = [by_name[n] for n in names if _grounded(text, by_name[n])]
-        notes = [] if len(kept) == len(names) else [f"dropped {len(names) - len(kept)} label(s) not heard in the text"]
-        return Extraction(kept, "llm", time.perf_counter() - started, notes)
+        choices = supported(Transcript(text), labels)
+        by_name = {label.name: label for label in choices}
+        notes = []
+        names: list[str] = []
+        if choices:
+            names = self.llm.extract(text, list(by_name), {c.name: list(c.aliases) for c in choices},
+                                     deadline=started + self.budget_s)
+            if time.perf_counter() - started > self.budget_s:
+                notes.append(f"the LLM took over {self.budget_s:g} s and was stopped")
+        found = [by_name[n] for n in names if n in by_name]
+        return Extraction(found, Strategy.LLM.value, time.perf_counter() - started, notes, named=len(found))
 
 
 class HybridExtractor:
-    """The matcher decides when it is sure; the LLM is asked only when it is not.
+    """``verified`` decides; the LLM is asked (among supported places) only when fewer places
+    were found than the pointer rested on."""
 
-    Unsure: nothing matched, a match scored below matcher.SURE, or more places were named than
-    the pointer rested on (``max_labels``), which hints at a misheard or doubled name.
-    """
-
-    def __init__(self, llm: LlmExtractor):
-        self.matcher = MatcherExtractor()
+    def __init__(self, llm: LlmExtractor, params: verify.Params = verify.Params()):
+        self.verified = VerifiedExtractor(params)
         self.llm = llm
 
-    def extract(self, text: str, labels: list[LabelState], max_labels: int | None = None) -> Extraction:
+    def extract(
+        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+    ) -> Extraction:
         started = time.perf_counter()
-        found = matcher.match(text, labels)
-        reasons = []
-        if not found:
-            reasons.append("the matcher found no label")
-        if any(m.score < matcher.SURE for m in found):
-            reasons.append("a match was fuzzy")
-        if max_labels is not None and len(found) > max_labels:
-            reasons.append(f"{len(found)} labels named for {max_labels} pointed spots")
-        if not reasons:
-            return Extraction([m.label for m in found], "matcher", time.perf_counter() - started)
-        asked = self.llm.extract(text, labels, max_labels)
-        if not asked.labels and found:
-            # The LLM found nothing it could ground; the matcher's fuzzy answer is the better one.
-            return Extraction([m.label for m in found], "matcher", time.perf_counter() - started, reasons)
-        return Extraction(asked.labels, "llm", time.perf_counter() - started, reasons + asked.notes)
+        first = self.verified.extract(text, labels, hearing, pointed)
+        if pointed is None or len(first.labels) >= pointed:
+            return first
+        asked = self.llm.extract(text, labels, hearing, pointed)
+        if len(asked.labels) <= len(first.labels) or (pointed is not None and len(asked.labels) > pointed):
+            return Extraction(first.labels, first.method, time.perf_counter() - started, first.notes + asked.notes,
+                              first.unknown, first.named)
+        return Extraction(asked.labels, Strategy.LLM.value, time.perf_counter() - started,
+                          first.notes + asked.notes + ["the LLM found more places than were verified"],
+                          first.unknown, max(first.named, len(asked.labels)))

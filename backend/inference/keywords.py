@@ -1,31 +1,68 @@
 """The keyword guard for Take, Go and Delete: no keyword, no action.
 
 Background talk must never move a robot or delete a beacon, so a mode acts only when its own
-keyword (or a close variant of it) was heard.
+keyword was heard in a reading that nothing steered: whisper's plain reading of the audio, or,
+when that misses it, a second, larger model's plain reading. A reading steered toward the
+keyword (the keyword as whisper's prompt) hears it far more often but also hears it in words
+that merely sound alike ("the lead" as "delete"); when only that reading has it, the answer is
+to ask again, never to act.
 """
 
 from __future__ import annotations
 
-from rapidfuzz import fuzz
+from dataclasses import dataclass
+from enum import StrEnum
 
-from .matcher import words
+from .hearing import Hearing
+from .spans import words
 
-# Inflections, plus what whisper tiny.en was seen to write for the bare word in the shared corpus.
-VARIANTS: dict[str, frozenset[str]] = {
-    "take": frozenset({"take", "takes", "taking", "taken", "took", "tech"}),
-    "go": frozenset({"go", "goes", "going", "gogo"}),
+# The keyword and its inflections: "deleted" for "delete it" is the same command.
+FORMS: dict[str, frozenset[str]] = {
+    "take": frozenset({"take", "takes", "taking", "taken", "took"}),
+    "go": frozenset({"go", "goes", "going"}),
     "delete": frozenset({"delete", "deletes", "deleted", "deleting"}),
 }
-# Only long keywords are matched fuzzily: a two-letter "go" is one letter from "no" and "so".
-FUZZY_MIN_LEN = 5
-FUZZY_SCORE = 80.0
+
+
+class Verdict(StrEnum):
+    HEARD = "heard"
+    DOUBTFUL = "doubtful"  # only a steered reading had it: ask again
+    ABSENT = "absent"
+
+
+@dataclass(frozen=True)
+class Judgement:
+    verdict: Verdict
+    heard: str  # the reading the verdict rests on
+    how: str  # which reading
+
+
+# A command is short and leads with its keyword ("go", "okay, go", "please delete this one");
+# a sentence that only has the word in it ("I think we should go") is talk, not a command.
+LEADS_WITHIN = 3
+COMMAND_WORDS = 6
 
 
 def heard(keyword: str, text: str) -> bool:
-    variants = VARIANTS[keyword]
-    for w in words(text):
-        if w in variants:
-            return True
-        if len(keyword) >= FUZZY_MIN_LEN and fuzz.ratio(w, keyword) >= FUZZY_SCORE:
-            return True
-    return False
+    return any(w in FORMS[keyword] for w in words(text))
+
+
+def commanded(keyword: str, text: str) -> bool:
+    w = words(text)
+    return len(w) <= COMMAND_WORDS and any(x in FORMS[keyword] for x in w[:LEADS_WITHIN])
+
+
+def judge(keyword: str, hearing: Hearing) -> Judgement:
+    """Was ``keyword`` said? The second model (``hearing.second``) is heard only when needed."""
+    plain = hearing.plain.text
+    if commanded(keyword, plain):
+        return Judgement(Verdict.HEARD, plain, "plain reading")
+    if heard(keyword, plain):
+        return Judgement(Verdict.DOUBTFUL, plain, "said inside a longer sentence")
+    other = hearing.second()
+    if other is not None and commanded(keyword, other.plain.text):
+        return Judgement(Verdict.HEARD, other.plain.text, "second model's plain reading")
+    steered = hearing.reading(keyword.capitalize() + ".").text
+    if heard(keyword, steered):
+        return Judgement(Verdict.DOUBTFUL, plain, "steered reading only")
+    return Judgement(Verdict.ABSENT, plain, "plain reading")

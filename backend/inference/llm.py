@@ -7,6 +7,8 @@ import json
 import logging
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -47,9 +49,25 @@ _SYSTEM = (
     "repeated if said twice; an empty list if none is named. A place is named by its name or these "
     "other words for it: {aliases}."
 )
-# One worked example pins the format far better than instructions alone for small models.
-_EXAMPLE_USER = "make one facing the {a} and one facing the {b}"
-_EXAMPLE_ANSWER = '{{"labels": ["{a}", "{b}"]}}'
+# Worked examples pin the format far better than instructions alone for small models. Their
+# places are never the room's own: a small model copies an example's answer, and an example
+# built from the room's names made it answer those names for almost any command.
+# Two examples, one place and two, so that the answer's length is not copied from them either.
+_EXAMPLES = (
+    ("put one here facing the {a}", '{{"labels": ["{a}"]}}'),
+    ("one facing the {b} and one facing the {a}", '{{"labels": ["{b}", "{a}"]}}'),
+)
+PLACEHOLDERS = (
+    "red crate", "blue stool", "bird cage", "green ladder", "tool cart", "paper kite", "brass bell",
+    "silver kettle drum", "wooden sled", "garden gnome",
+)
+
+
+def example_places(names: list[str], aliases: dict[str, list[str]]) -> tuple[str, str]:
+    """Two placeholder places that are not in the room and share no word with its names."""
+    taken = {w for n in names for w in n.lower().split()} | {w for al in aliases.values() for a in al for w in a.lower().split()}
+    free = [p for p in PLACEHOLDERS if not set(p.split()) & taken]
+    return free[0], free[1]
 
 
 class LabelLlm:
@@ -67,20 +85,32 @@ class LabelLlm:
             seed=0,
             verbose=False,
         )
-        self._lock = threading.Lock()  # a llama.cpp context decodes one prompt at a time
+        # One llama.cpp context decodes one prompt at a time: calls queue on one worker thread, and
+        # a caller waits only until its deadline (a prompt's prefill cannot be interrupted).
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mrpos-llm")
         self.load_s = time.perf_counter() - started
         log.info("loaded llama.cpp model %s (%d threads) in %.2f s", config.model_path, config.threads, self.load_s)
 
-    def extract(self, text: str, names: list[str], aliases: dict[str, list[str]]) -> list[str]:
-        """Known label names in ``text``, as the model reads it (temperature 0, grammar-constrained)."""
+    def close(self) -> None:
+        self._worker.shutdown(wait=True, cancel_futures=True)
+        self._llm.close()
+
+    def extract(self, text: str, names: list[str], aliases: dict[str, list[str]], deadline: float | None = None) -> list[str]:
+        """Known label names in ``text``, as the model reads it (temperature 0, grammar-constrained).
+
+        Generation stops at ``deadline`` (time.perf_counter()); a stopped answer is no answer.
+        """
         if not names:
             return []
         alias_text = "; ".join(f"{a} = {n}" for n, al in aliases.items() for a in al) or "none"
-        a, b = names[0], names[-1] if len(names) > 1 else names[0]
+        a, b = example_places(names, aliases)
         messages = [
             {"role": "system", "content": _SYSTEM.format(names=", ".join(names), aliases=alias_text)},
-            {"role": "user", "content": _EXAMPLE_USER.format(a=a, b=b)},
-            {"role": "assistant", "content": _EXAMPLE_ANSWER.format(a=a, b=b)},
+            *(
+                {"role": role, "content": text.format(a=a, b=b)}
+                for user, answer in _EXAMPLES
+                for role, text in (("user", user), ("assistant", answer))
+            ),
             {"role": "user", "content": text},
         ]
         schema = {
@@ -88,19 +118,41 @@ class LabelLlm:
             "properties": {"labels": {"type": "array", "items": {"type": "string", "enum": names}}},
             "required": ["labels"],
         }
-        with self._lock:
-            out = self._llm.create_chat_completion(
+        abandoned = threading.Event()
+
+        def answer() -> str:
+            if abandoned.is_set():
+                return ""
+            content = ""
+            # Streamed, so that an abandoned answer stops at the next token.
+            chunks = self._llm.create_chat_completion(
                 messages=messages,
                 temperature=0.0,
                 max_tokens=self.config.max_tokens,
                 response_format={"type": "json_object", "schema": schema},
+                stream=True,
             )
-        content = out["choices"][0]["message"]["content"]
+            try:
+                for chunk in chunks:
+                    content += chunk["choices"][0]["delta"].get("content") or ""
+                    if abandoned.is_set():
+                        return ""
+            finally:
+                chunks.close()
+            return content
+
+        future = self._worker.submit(answer)
+        try:
+            content = future.result(timeout=None if deadline is None else max(0.0, deadline - time.perf_counter()))
+        except FutureTimeout:
+            abandoned.set()
+            log.info("LLM answer abandoned at its deadline")
+            return []
         try:
             labels = json.loads(content)["labels"]
         except (ValueError, KeyError, TypeError):
-            # The grammar makes this unreachable short of truncation at max_tokens.
-            log.warning("LLM answer was not the expected JSON: %r", content)
+            # cut at max_tokens: half an answer is no answer
+            log.info("LLM answer incomplete: %r", content)
             return []
         return [n for n in labels if n in names]
 
@@ -109,5 +161,5 @@ class LabelLlm:
 def load(config: LlmConfig) -> LabelLlm:
     model = LabelLlm(config)
     # Free the llama.cpp context while the interpreter is still whole; its __del__ at exit fails noisily.
-    atexit.register(model._llm.close)
+    atexit.register(model.close)
     return model

@@ -15,11 +15,11 @@ from enum import StrEnum
 
 from ..domain import decisions, poses
 from ..domain.errors import InvalidInput, NotFound
-from ..domain.pointer import Cluster, Sample, cluster
+from ..domain.pointer import Cluster, Sample, cluster, dwells
 from ..domain.state import BeaconState, LabelState, NavigationState
-from ..inference import keywords
 from ..inference.audio import Audio
-from ..inference.extract import Extraction
+from ..inference.keywords import Verdict
+from ..inference.listen import Listener
 from ..inference.models import Models
 from ..settings import Settings
 from ..store import projector
@@ -59,12 +59,7 @@ class Result:
     candidates: list[poses.Pose] = field(default_factory=list)
     clusters: list[Cluster] = field(default_factory=list)
     navigation: NavigationState | None = None
-
-
-def stt_prompt(labels: list[LabelState]) -> str | None:
-    """Naming the room's places in the prompt steers whisper toward spelling them right."""
-    names = [n for label in labels for n in (label.name, *label.aliases)]
-    return ", ".join(names) + "." if names else None
+    notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
 
 
 def _floor_distance(a, b) -> float:
@@ -108,35 +103,42 @@ class Interactions:
         if beacon_id is not None and all(b.id != beacon_id for b in live):
             raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
         timing = Timing(voice_s=audio.seconds)
-        inference = mode in (Mode.ADD, Mode.EDIT)
-        heard = self.models.stt.transcribe(audio, stt_prompt(labels) if inference else None)
-        timing.stt_s = heard.stt_s
-        text = heard.text
+        listener = Listener(self.models, self.settings)
 
         def finish(result: Result) -> Result:
             result.timing.total_s = time.perf_counter() - started
             return result
 
-        if not inference:
-            return self._act_on_beacon(mode, text, live, beacon_id, samples, timing, write, finish)
+        if mode not in (Mode.ADD, Mode.EDIT):
+            heard = listener.keyword(mode.value, audio)
+            timing.stt_s = heard.stt_s
+            return self._act_on_beacon(mode, heard, live, beacon_id, samples, timing, write, finish)
 
         t0 = time.perf_counter()
         clusters = cluster(samples, self.settings.d_th)
         timing.clustering_s = time.perf_counter() - t0
-        extraction: Extraction = self.models.extractor().extract(text, labels, max_labels=len(clusters))
-        timing.extract_s = extraction.extract_s
+        heard = listener.places(audio, labels, dwells(clusters))
+        extraction = heard.extraction
+        assert extraction is not None
+        text = heard.transcript
+        timing.stt_s, timing.extract_s = heard.stt_s, heard.extract_s
+        missing = ""
+        if extraction.unknown:
+            missing = "no place called " + " or ".join(f"'{u}'" for u in extraction.unknown) + " here"
         base = dict(mode=mode, transcript=text, timing=timing, labels=extraction.names, method=extraction.method,
-                    clusters=clusters)
+                    clusters=clusters, notes=heard.notes)
         if not extraction.labels:
             known = ", ".join(label.name for label in labels) or "none yet"
-            return finish(Result(outcome="ignored", reason=f"heard '{text}', which names no known place (known: {known})", **base))
+            why = missing or "which names no known place"
+            return finish(Result(outcome="ignored", reason=f"heard '{text}': {why} (known: {known})", **base))
         if mode is Mode.EDIT:
             if beacon_id is None:
                 raise InvalidInput("edit needs the beacon_id that take selected")
             if len(extraction.labels) > 1:
                 raise InvalidInput(f"edit moves one beacon, but {len(extraction.labels)} places were named: {', '.join(extraction.names)}")
+        base["reason"] = f"heard '{text}': {missing}" if missing else None
         t0 = time.perf_counter()
-        candidates = poses.calculate(extraction.labels, clusters, self.settings.floor_y)
+        candidates = poses.calculate(extraction.labels, clusters, self.settings.floor_y, extraction.spots, extraction.named)
         timing.clustering_s += time.perf_counter() - t0
         if dry_run:
             return finish(Result(outcome="preview", candidates=candidates, **base))
@@ -157,13 +159,17 @@ class Interactions:
 
         return write(record)
 
-    def _act_on_beacon(self, mode, text, live, beacon_id, samples, timing, write, finish):
+    def _act_on_beacon(self, mode, heard, live, beacon_id, samples, timing, write, finish):
         keyword = mode.value
-        if not keywords.heard(keyword, text):
-            return finish(
-                Result(mode=mode, outcome="ignored", transcript=text, timing=timing,
-                       reason=f"heard '{text}', not '{keyword}': nothing was done")
-            )
+        text = heard.transcript
+        judged = heard.judgement
+        if judged.verdict is not Verdict.HEARD:
+            if judged.verdict is Verdict.DOUBTFUL:
+                why = f"I heard '{text}', not a clear '{keyword}': say '{keyword}' again to {_WHAT[mode]}"
+            else:
+                why = f"heard '{text}', not '{keyword}': nothing was done"
+            return finish(Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why,
+                                 notes=[judged.how]))
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
             return finish(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
@@ -177,3 +183,6 @@ class Interactions:
             return finish(Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone]))
 
         return write(record)
+
+
+_WHAT = {Mode.TAKE: "select the beacon", Mode.GO: "send the robot", Mode.DELETE: "delete the beacon"}

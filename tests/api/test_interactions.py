@@ -36,7 +36,7 @@ def test_add_one_beacon(client, room):
     r = post(client, "u01_enus")
     assert r.status_code == 200, r.text
     body = r.json()
-    assert body["outcome"] == "created" and body["labels"] == ["tissue box"] and body["method"] == "matcher"
+    assert body["outcome"] == "created" and body["labels"] == ["tissue box"] and body["method"] == "verified"
     [b] = body["beacons"]
     assert b["label_id"] == room["tissue box"]["id"] and b["created_by"] == "hololens-1"
     assert_at_truth(b, utterance("u01_enus").truth[0])
@@ -109,11 +109,11 @@ def test_background_talk_never_acts(client, room, mode):
     assert counts(client) == before
 
 
-@pytest.mark.parametrize("uid", ["u17_enus", "u18_mbus2"])
-def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, uid):
+@pytest.mark.parametrize("uid, why", [("u17_enus", "no place called 'piano'"), ("u18_mbus2", "names no known place")])
+def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, uid, why):
     before = counts(client)
     body = post(client, uid).json()
-    assert body["outcome"] == "ignored" and "names no known place" in body["reason"] and "tissue box" in body["reason"]
+    assert body["outcome"] == "ignored" and why in body["reason"] and "tissue box" in body["reason"]
     assert counts(client) == before
 
 
@@ -198,7 +198,73 @@ def test_stt_and_extract_endpoints(client, room):
     assert r.status_code == 200 and body["text"].lower().strip(".") == "delete" and body["audio_s"] == pytest.approx(1.486, abs=0.01)
     assert_problem(client.post("/v1/stt", files={"audio": ("c.mp3", b"ID3" + b"\x00" * 99, "audio/mpeg")}), 415)
     got = client.post("/v1/labels/extract", json={"text": "one facing the telly and one facing the chair"}).json()
-    assert got["labels"] == ["television", "chair"] and got["method"] == "matcher" and got["extract_s"] >= 0
-    llm = client.post("/v1/labels/extract", json={"text": "face the chair", "strategy": "llm"}).json()
-    assert llm["method"] == "llm" and set(llm["labels"]) <= {"chair"}
+    assert got["labels"] == ["television", "chair"] and got["method"] == "verified" and got["extract_s"] >= 0
     assert_problem(client.post("/v1/labels/extract", json={"text": "x", "strategy": "magic"}), 422)
+
+
+def test_extract_with_the_llm_chooses_among_the_places_the_words_support(db_path, tokens, room_labels_json):
+    from fastapi.testclient import TestClient
+
+    from backend.api import create_app
+    from backend.settings import Settings
+    from tests.conftest import bearer
+
+    # a generous budget: this is about what the model answers, not how fast a busy machine is
+    with TestClient(create_app(Settings(db=db_path, llm_budget_s=60)), headers=bearer(tokens.headset)) as c:
+        for item in room_labels_json:
+            c.post("/v1/labels", json=item)
+        llm = c.post("/v1/labels/extract", json={"text": "face the chair", "strategy": "llm"}).json()
+        assert llm["method"] == "llm" and llm["labels"] == ["chair"]
+
+
+def spoken(text: str, voice: str = "en-gb", wpm: int = 160) -> bytes:
+    """``text`` said by espeak-ng, as the 16 kHz WAV a headset sends."""
+    from tests.support import speechgen
+
+    x = speechgen.espeak(text, voice, wpm, 50)
+    pad = np.zeros(int(0.3 * speechgen.RATE), np.float32)
+    return speechgen.to_wav(np.concatenate([pad, x * 0.3 / max(1e-6, float(np.abs(x).max())), pad]))
+
+
+def beacon_at_rest(client, room, pointer):
+    spot = pointer[-1]
+    return client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]},
+                                            "label_id": room["chair"]["id"]}).json()
+
+
+@pytest.mark.parametrize("mode, text", [("go", "no"), ("go", "oh no"), ("go", "I think we should all go to lunch now"),
+                                        ("delete", "the lead"), ("delete", "delay it"), ("take", "make it")])
+def test_words_that_sound_like_the_keyword_never_act(client, room, mode, text):
+    pointer = utterance("u16_enus").pointer
+    beacon_at_rest(client, room, pointer)
+    before = counts(client)
+    body = post(client, spoken(text), mode=mode, pointer=pointer).json()
+    assert body["outcome"] == "ignored" and body["beacons"] == [] and body["reason"], body
+    assert counts(client) == before
+
+
+def test_a_go_the_first_model_mishears_is_heard_by_the_second(client, room):
+    u = utterance("u15_mbus1")  # tiny.en writes "No."; whisper base writes "Go!"
+    b = beacon_at_rest(client, room, u.pointer)
+    body = post(client, "u15_mbus1").json()
+    assert body["outcome"] == "navigating" and body["beacons"][0]["id"] == b["id"], body
+
+
+def test_a_keyword_only_a_steered_reading_hears_asks_again(db_path, tokens, room_labels_json):
+    from fastapi.testclient import TestClient
+
+    from backend.api import create_app
+    from backend.settings import Settings
+    from tests.conftest import bearer
+
+    app = create_app(Settings(db=db_path, stt_second_model=""))  # no second opinion to ask
+    with TestClient(app, headers=bearer(tokens.headset)) as c:
+        for item in room_labels_json:
+            c.post("/v1/labels", json=item)
+        u = utterance("u15_mbus1")
+        spot = u.pointer[-1]
+        c.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}})
+        before = counts(c)
+        body = post(c, "u15_mbus1").json()
+        assert body["outcome"] == "ignored" and "say 'go' again" in body["reason"], body
+        assert counts(c) == before

@@ -13,8 +13,12 @@ def main(wait_s: float) -> None:
     node = rclpy.create_node("mrpos_test_goal_listener")
     got = []
     node.create_subscription(PoseStamped, "/goal_pose", got.append, 10)
-    print("listening", flush=True)
     deadline = time.monotonic() + wait_s
+    # /goal_pose is volatile: a goal published before discovery matched the daemon's publisher is
+    # lost, so say "listening" only once it has (on a busy machine that takes seconds, not 1.5)
+    while node.count_publishers("/goal_pose") == 0 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    print("listening", flush=True)
     while not got and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.1)
     if got:

@@ -83,8 +83,8 @@ def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, 
     listener = subprocess.Popen([sys.executable, "-m", "tests.daemon.goal_listener", "20"], cwd=REPO,
                                 stdout=subprocess.PIPE, text=True)
     try:
-        assert listener.stdout.readline().strip() == "listening"
-        time.sleep(1.5)  # discovery between the listener and the daemon's publisher
+        assert listener.stdout.readline().strip() == "listening"  # it sees the daemon's publisher
+        time.sleep(0.5)  # and the publisher sees it
         with w.client() as c:
             b = add_beacon(c, 1.0, 0.5, 90.0)
             nav = c.post(f"/v1/beacons/{b['id']}/go").json()

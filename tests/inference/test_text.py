@@ -1,10 +1,12 @@
-"""Matcher and keyword guard: pure text, no models."""
+"""Matcher, spans, verification logic and the keyword guard: pure text, no models."""
 
 import pytest
 
 from backend.domain.geometry import Vec3
 from backend.domain.state import LabelState
-from backend.inference import keywords, matcher
+from backend.inference import keywords, matcher, spans, verify
+from backend.inference.extract import forms_of
+from backend.inference.spans import Transcript
 
 
 def lab(name, *aliases):
@@ -53,9 +55,116 @@ def test_matcher_uses_each_word_once_and_reports_scores():
     "keyword, text, heard",
     [
         ("go", "Go!", True), ("go", "go there", True), ("go", "No.", False), ("go", "I want to know", False),
-        ("go", "let's eat lunch", False), ("delete", "Delete.", True), ("delete", "dilete it", True),
-        ("delete", "the lead", False), ("take", "Take.", True), ("take", "Tech.", True), ("take", "table", False),
+        ("go", "let's eat lunch", False), ("delete", "Delete.", True), ("delete", "deleted", True),
+        ("delete", "the lead", False), ("take", "Take.", True), ("take", "table", False), ("take", "Text.", False),
     ],
 )
-def test_keyword_guard(keyword, text, heard):
+def test_keyword_is_the_word_or_its_inflection_never_a_lookalike(keyword, text, heard):
     assert keywords.heard(keyword, text) is heard
+
+
+@pytest.mark.parametrize(
+    "keyword, text, commanded",
+    [
+        ("go", "Go now.", True), ("go", "Okay, go.", True), ("delete", "Please delete this one.", True),
+        ("go", "I think we should all go to lunch now", False), ("take", "can you take the bins out later", False),
+        ("go", "No.", False),
+    ],
+)
+def test_a_command_leads_with_its_keyword(keyword, text, commanded):
+    assert keywords.commanded(keyword, text) is commanded
+
+
+# --- spans ---------------------------------------------------------------------------------
+
+
+def test_a_name_put_in_keeps_how_whisper_wrote_the_span():
+    t = Transcript("Text.")
+    assert t.with_span(0, 1, "take") == "Take."
+    t = Transcript("one facing the light board, please")
+    assert t.with_span(3, 5, "whiteboard") == "one facing the whiteboard, please"
+    assert t.with_span(3, 4, "TV") == "one facing the TV board, please"
+
+
+def test_exact_mentions_take_the_longest_form_and_each_word_once():
+    forms = forms_of(ROOM)
+    t = Transcript("Make one facing the flower pot, then the TV and the flower pot.")
+    assert [(t.span(i, j), f.label_id) for i, j, f in spans.exact_mentions(t, forms)] == [
+        ("flower pot", "flower pot"), ("tv", "television"), ("flower pot", "flower pot")]
+
+
+def test_place_slots_find_named_places_known_or_not():
+    t = Transcript("make one facing the desk and one facing the cupboard.")
+    assert [t.span(i, j) for i, j in spans.place_slots(t)] == ["desk", "cupboard"]
+    t = Transcript("Did you see the game last night?")
+    assert spans.place_slots(t) == []
+
+
+def test_a_clause_written_twice_is_found():
+    t = Transcript("one facing the chair one facing the chair")
+    assert spans.repeated_clause(t) == (4, 8)
+    assert spans.repeated_clause(Transcript("put one facing the desk, another facing the desk")) is None
+
+
+def test_likeness_is_spelling_or_sound():
+    [whiteboard] = forms_of([lab("whiteboard")])
+    assert spans.likeness("lightboard", whiteboard) >= 80
+    [kettle] = forms_of([lab("kettle")])
+    assert spans.likeness("cattle", kettle) == 100  # metaphone KTL
+    assert spans.likeness("monday", kettle) < 40
+
+
+# --- verification logic, with a scripted judge (the real one is tested in test_models.py) ----
+
+
+def scripted(deltas: dict[str, float]):
+    """A judge: the base text scores 0, each listed text its delta, anything else -50."""
+    def score(texts):
+        return [(0.0, 0.0)] + [(deltas.get(t, -50.0),) * 2 for t in texts[1:]]
+    return score
+
+
+def ids(found):
+    return [m.label_id for m in found]
+
+
+def test_a_misheard_name_is_kept_when_the_audio_supports_it_and_no_rival_does():
+    t = Transcript("Here, towards the map door please.")
+    rooms = forms_of([lab("back door"), lab("desk"), lab("window")])
+    ok = scripted({"Here, towards the back door please.": -3.0})
+    assert ids(verify.mentions(t, rooms, None, ok)) == ["back door"]
+    weak = scripted({"Here, towards the back door please.": -12.0})
+    assert ids(verify.mentions(t, rooms, None, weak)) == []
+
+
+def test_a_name_is_not_taken_when_another_place_fits_the_words_as_well():
+    t = Transcript("one facing the bensk")  # looks like both
+    forms = forms_of([lab("bench"), lab("desk")])
+    close = scripted({"one facing the bench": -2.0, "one facing the desk": -2.5})
+    assert ids(verify.mentions(t, forms, None, close)) == []
+    clear = scripted({"one facing the bench": -2.0, "one facing the desk": -9.0})
+    assert ids(verify.mentions(t, forms, None, clear)) == ["bench"]
+
+
+def test_a_name_only_the_prompt_wrote_into_talk_is_dropped():
+    forms = forms_of([lab("trash can", "bin"), lab("desk")])
+    talk = Transcript("bin, anyone see my keys.")
+    assert verify.mentions(talk, forms, lambda: Transcript("Big only one see my keys."), scripted({})) == []
+    command = Transcript("put one facing the bin")
+    [m] = verify.mentions(command, forms, lambda: Transcript("put one facing the been"), scripted({}))
+    assert (m.label_id, m.how, m.in_slot) == ("trash can", "prompted reading", True)
+    both = verify.mentions(command, forms, lambda: Transcript("Put one facing the bin."), scripted({}))
+    assert [m.how for m in both] == ["both readings"]
+    asked = []
+    fast = verify.mentions(command, forms, lambda: asked.append(1) or Transcript(""), scripted({}), enough=1)
+    assert ids(fast) == ["trash can"] and asked == []  # one name where a place goes, one spot: done
+
+
+def test_never_more_places_than_spots_pointed_at_unless_all_are_sure():
+    sure = verify.Mention("chair", 0, 1, "chair", "both readings", 0.0)
+    weak = verify.Mention("desk", 3, 4, "desk", "rescored", -5.0)
+    weaker = verify.Mention("door", 6, 7, "door", "rescored", -6.5)
+    assert ids(verify.at_most([sure, weak, weaker], 2)) == ["chair", "desk"]
+    assert ids(verify.at_most([sure, weak, weaker], 1)) == ["chair"]
+    twice = verify.Mention("tv", 5, 6, "tv", "both readings", 0.0)
+    assert ids(verify.at_most([sure, twice], 1)) == ["chair", "tv"]  # the user named too many: say so

@@ -74,6 +74,7 @@ def _result_body(r: svc.Result) -> dict:
         transcript=r.transcript,
         labels=r.labels,
         method=r.method,
+        notes=r.notes,
         beacons=[Beacon.of(b) for b in r.beacons],
         candidates=[
             CandidatePose(

@@ -1,0 +1,64 @@
+"""One spoken command as a speech model hears it: readings of it, and a judge of any text.
+
+The prompted reading (the room's place names in whisper's prompt) hears names better, but the
+prompt also makes whisper write a name where there was none. The plain reading has no prompt.
+Both are decoded only when first asked for: a clear command needs only the prompted one.
+:meth:`Hearing.score` asks the model how likely any text is for this audio; that is what decides
+whether a name was said (see verify.py and keywords.py).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from .audio import Audio
+from .stt import Decoded, Encoded, SpeechToText
+
+
+@dataclass
+class Hearing:
+    stt: SpeechToText
+    encoded: Encoded
+    prompt: str | None
+    started: float = field(default_factory=time.perf_counter)
+    # The same audio as the second model hears it, made on first call; None when there is no
+    # second model or no time left for it.
+    second: Callable[[], "Hearing | None"] = lambda: None
+    _readings: dict[str | None, Decoded] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, stt: SpeechToText, audio: Audio, prompt: str | None) -> "Hearing":
+        started = time.perf_counter()
+        return cls(stt, stt.encode(audio), prompt, started)
+
+    def reading(self, prompt: str | None) -> Decoded:
+        if prompt not in self._readings:
+            self._readings[prompt] = self.stt.decode(self.encoded, prompt)
+        return self._readings[prompt]
+
+    @property
+    def prompted(self) -> Decoded:
+        return self.reading(self.prompt)
+
+    @property
+    def plain(self) -> Decoded:
+        return self.reading(None)
+
+    @property
+    def transcript(self) -> str:
+        """What the answer shows as heard: the prompted reading (the plain one without a prompt)."""
+        return self.prompted.text
+
+    def score(self, texts: list[str]) -> list[float]:
+        return self.stt.score(self.encoded, texts)
+
+    def score_both(self, texts: list[str]) -> list[tuple[float, float]]:
+        """Each text's log-likelihood without the prompt and with it."""
+        plain = self.stt.score(self.encoded, texts)
+        steered = self.stt.score(self.encoded, texts, self.prompt) if self.prompt else plain
+        return list(zip(plain, steered))
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.started

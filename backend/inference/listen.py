@@ -1,0 +1,96 @@
+"""One spoken command understood: the places it names, or whether its keyword was said.
+
+The first model (tiny.en by default) hears every command. The second, larger one is asked only
+when the first leaves something open — fewer places than the pointer rested on, or a keyword
+not heard — and only while the command is young (``second_opinion_until_s``), so that a busy
+machine answers late by a first reading, never by seconds.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from ..domain.state import LabelState
+from ..settings import Settings
+from . import keywords
+from .audio import Audio
+from .extract import Extraction
+from .hearing import Hearing
+from .keywords import Judgement
+from .models import Models
+
+
+def stt_prompt(labels: list[LabelState]) -> str | None:
+    """Naming the room's places in the prompt steers whisper toward spelling them right."""
+    names = [n for label in labels for n in (label.name, *label.aliases)]
+    return ", ".join(names) + "." if names else None
+
+
+@dataclass
+class Understood:
+    transcript: str
+    stt_s: float
+    extract_s: float = 0.0
+    extraction: Extraction | None = None
+    judgement: Judgement | None = None
+    notes: list[str] = field(default_factory=list)
+
+
+class Listener:
+    def __init__(self, models: Models, settings: Settings):
+        self.models, self.settings = models, settings
+
+    def _with_second(self, hearing: Hearing, audio: Audio, started: float) -> Hearing:
+        """Let ``hearing`` ask the second model, once, while the command is young enough."""
+        made: list[Hearing | None] = []
+
+        def second() -> Hearing | None:
+            if not made:
+                model = self.models.second_stt
+                late = time.perf_counter() - started > self.settings.second_opinion_until_s
+                other = None if model is None or late else Hearing.of(model, audio, hearing.prompt)
+                if other is not None:
+                    other.second = lambda: hearing  # each model checks the other's rescored names
+                made.append(other)
+            return made[0]
+
+        hearing.second = second
+        return hearing
+
+    def places(
+        self, audio: Audio, labels: list[LabelState], pointed: int | None, strategy: str | None = None,
+        hearing: Hearing | None = None,
+    ) -> Understood:
+        """The room's places the command names, in spoken order (add and edit).
+
+        ``hearing``: the first model's hearing of this audio, when already made (benchmarks
+        compare strategies on one hearing). stt_s: the encoder and the prompted reading;
+        extract_s: everything after (the plain reading, scoring, the second model).
+        """
+        started = time.perf_counter()
+        prompt = stt_prompt(labels)
+        if hearing is None:
+            hearing = Hearing.of(self.models.stt, audio, prompt)
+        self._with_second(hearing, audio, started)
+        transcript = hearing.transcript
+        stt_s = time.perf_counter() - started
+        extractor = self.models.extractor(strategy)
+        got = extractor.extract(transcript, labels, hearing, pointed)
+        notes = list(got.notes)
+        if labels and (not got.labels or (pointed is not None and got.named < pointed)):
+            second = hearing.second()
+            if second is not None:
+                other = extractor.extract(second.transcript, labels, second, pointed)
+                if len(other.labels) > len(got.labels):
+                    notes = [*other.notes, f"the second model heard '{second.transcript}'"]
+                    got, transcript = other, second.transcript
+        total = time.perf_counter() - started
+        return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
+
+    def keyword(self, keyword: str, audio: Audio) -> Understood:
+        """Whether ``keyword`` (take, go, delete) was said as a command."""
+        started = time.perf_counter()
+        hearing = self._with_second(Hearing.of(self.models.stt, audio, None), audio, started)
+        judged = keywords.judge(keyword, hearing)
+        return Understood(judged.heard, time.perf_counter() - started, judgement=judged)

@@ -1,0 +1,195 @@
+"""Which of the room's places a command names, each checked against the audio itself.
+
+Candidates come from the prompted transcript: names written out in full, and spans that look
+or sound like a name ("lightboard" for whiteboard, "mat door" for back door). Whisper then
+judges each candidate: the transcript with the name put in is scored against the transcript
+as written (:meth:`Hearing.score`), once with the room's names as the prompt and once without,
+and the two differences averaged: without the prompt the model's taste for common words
+argues against every name, with it the prompt argues for every name.
+A name written out (exactly, or spelled nearly right: "televison") is kept when the plain
+(unprompted) reading has it too; when only the prompted reading has it, it must stand where a
+place is expected ("facing the _") or in a sentence shaped like a command — the prompt makes
+whisper write names into talk that is about something else ("bin, anyone see my keys"). Words
+that merely look or sound like a name are tried only when the pointer rested on more spots than
+written names fill, and a name is taken for them when the audio supports it nearly as well as
+what was written, and clearly better than any other place for the same words.
+
+The user points at one spot per place, so a command never names more places than the pointer
+rested on: the best-supported ones are kept, in spoken order.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from . import spans
+from .spans import Form, Transcript
+
+
+@dataclass(frozen=True)
+class Params:
+    """Calibrated on the generated development split (bench/voice_pipeline.py), never on the
+    held-out split or the shared recordings."""
+
+    accept: float = -7.0  # nats: how much less likely than what was written a name may be
+    # a rescored name must also be supported this well by the second model, when there is one
+    accept_second: float = -4.0
+    margin: float = 2.0  # nats: how much better than any other place for the same words
+    token_bonus: float = 1.0  # nats per token a name adds: summed scores favour shorter texts
+    looks: float = 60.0  # likeness (0-100) a span needs to be tried as a name
+    looks_after_cue: float = 50.0  # ... when it stands where a place is expected ("facing the _")
+    per_form: int = 3  # spans tried per name or alias
+
+
+@dataclass(frozen=True)
+class Mention:
+    label_id: str
+    start: int  # token span in the transcript
+    end: int
+    heard: str  # the words as written
+    how: str  # "both readings" | "prompted reading" | "rescored"
+    support: float  # nats: rescored names, how much less likely than what was written (<= 0)
+
+    in_slot: bool = False  # right after a word that announces a place ("facing the", "and")
+    form: str = ""  # rescored: the name or alias put in
+
+    @property
+    def rank(self) -> float:
+        if self.how == "both readings":
+            return 100.0
+        if self.how == "prompted reading":
+            return 60.0 if self.in_slot else 50.0
+        return self.support
+
+    @property
+    def sure(self) -> bool:
+        """So sure that more of these than pointed spots means the user named too many."""
+        return self.how == "both readings" or (self.how == "prompted reading" and self.in_slot)
+
+
+# Texts -> (log-likelihood without the prompt, with it), one pair per text.
+Scorer = Callable[[list[str]], list[tuple[float, float]]]
+
+
+def mentions(
+    t: Transcript,
+    forms: list[Form],
+    plain: Callable[[], Transcript] | None,
+    score: Scorer | None,
+    p: Params = Params(),
+    count_tokens: Callable[[str], int] | None = None,
+    enough: int | None = None,
+) -> list[Mention]:
+    """Places named in ``t`` (spoken order); without ``score`` only names written out in full.
+
+    ``plain`` gives the unprompted reading, asked for only when needed. ``enough``: when that many
+    names are written out where places are expected (one per pointed spot), nothing else is
+    tried: the common, clear command costs neither the plain reading nor any scoring.
+    """
+    exact = spans.exact_mentions(t, forms)
+    if enough is not None and sum(spans.after_cue(t, i) for i, _, _ in exact) >= enough:
+        return [Mention(f.label_id, i, j, t.span(i, j), "prompted reading", 0.0, True)
+                for i, j, f in exact if spans.after_cue(t, i)]
+    taken = [False] * len(t)
+    for i, j, _ in exact:
+        for k in range(i, j):
+            taken[k] = True
+    written = [(i, j, f) for i, j, f in exact] + [(i, j, f) for i, j, f, _ in spans.spelled_mentions(t, forms, taken)]
+    other = plain() if plain is not None else None
+    in_plain: dict[str, int] = defaultdict(int)
+    if other is not None:
+        plain_exact = spans.exact_mentions(other, forms)
+        plain_taken = [False] * len(other)
+        for i, j, _ in plain_exact:
+            for k in range(i, j):
+                plain_taken[k] = True
+        for *_, f in [*plain_exact, *((i, j, f) for i, j, f, _ in spans.spelled_mentions(other, forms, plain_taken))]:
+            in_plain[f.label_id] += 1
+    chosen: list[Mention] = []
+    shaped = spans.command_shaped(t)
+    for i, j, f in sorted(written, key=lambda m: m[0]):
+        how = "prompted reading"
+        if in_plain[f.label_id] > 0:
+            in_plain[f.label_id] -= 1
+            how = "both readings"
+        slot = spans.after_cue(t, i)
+        if how == "prompted reading" and other is not None and not slot and not shaped:
+            continue
+        chosen.append(Mention(f.label_id, i, j, t.span(i, j), how, 0.0, slot))
+    # Words that only look or sound like a name are tried only for a spot the pointer rested on
+    # that no written name fills: recovery where the pointing says a place is missing.
+    if score is None or not forms or (enough is not None and len(chosen) >= enough):
+        return chosen
+
+    taken = [False] * len(t)
+    for m in chosen:
+        for k in range(m.start, m.end):
+            taken[k] = True
+    tried: list[tuple[int, int, Form, str]] = []
+    for f in forms:
+        looks = []
+        for i, j, text in t.spans(range(max(1, f.n_words - 1), f.n_words + 2)):
+            if any(taken[i:j]) or text == f.norm:
+                continue
+            like = spans.likeness(text, f)
+            if like >= p.looks or (like >= p.looks_after_cue and spans.after_cue(t, i)):
+                looks.append((like, i, j))
+        for _, i, j in sorted(looks, reverse=True)[: p.per_form]:
+            tried.append((i, j, f, t.with_span(i, j, f.text)))
+    if not tried:
+        return chosen
+    base, *scored = score([t.text] + [h for *_, h in tried])
+    base_tokens = count_tokens(t.text) if count_tokens else 0
+    pool = []
+    for (i, j, f, h), s in zip(tried, scored):
+        delta = ((s[0] - base[0]) + (s[1] - base[1])) / 2
+        if count_tokens:
+            delta += p.token_bonus * (count_tokens(h) - base_tokens)
+        pool.append((delta, i, j, f))
+    pool.sort(key=lambda x: -x[0])
+    for delta, i, j, f in pool:
+        if delta < p.accept:
+            continue
+        if any(not (j <= m.start or m.end <= i) for m in chosen):
+            continue
+        rivals = [d for d, a, b, g in pool if g.label_id != f.label_id and not (b <= i or j <= a)]
+        if rivals and delta - max(rivals) < p.margin:
+            continue
+        chosen.append(Mention(f.label_id, i, j, t.span(i, j), "rescored", round(delta, 2), spans.after_cue(t, i), f.text))
+    return sorted(chosen, key=lambda m: m.start)
+
+
+def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params = Params()) -> list[Mention]:
+    """Rescored names the second model also supports; the others are dropped."""
+    rescored = [m for m in found if m.how == "rescored"]
+    if not rescored:
+        return found
+    base, *subs = score([t.text] + [t.with_span(m.start, m.end, m.form) for m in rescored])
+    doubted = {id(m) for m, s in zip(rescored, subs) if ((s[0] - base[0]) + (s[1] - base[1])) / 2 < p.accept_second}
+    return [m for m in found if id(m) not in doubted]
+
+
+def at_most(found: list[Mention], n: int) -> list[Mention]:
+    """At most ``n`` mentions, the best supported, in spoken order — except that sure ones are
+    all kept: then the user did name more places than they pointed at, and must be told so
+    rather than have some of them dropped."""
+    if len(found) <= n:
+        return found
+    sure = [m for m in found if m.sure]
+    rest = sorted((m for m in found if not m.sure), key=lambda m: (-m.rank, m.start))
+    keep = sure + rest[: max(0, n - len(sure))]
+    return sorted(keep, key=lambda m: m.start)
+
+
+def drop_repeated_clause(t: Transcript, found: list[Mention], pointed: int | None) -> list[Mention]:
+    """Whisper sometimes writes a clause twice; that is one place, not two, when the pointer
+    says so (more places than spots pointed at)."""
+    if pointed is None or len(found) <= pointed:
+        return found
+    copy = spans.repeated_clause(t)
+    if copy is None:
+        return found
+    a, b = copy
+    return [m for m in found if not (a <= m.start and m.end <= b)]

@@ -1,0 +1,1 @@
+"""Helpers shared by the tests and the benchmarks: no fixtures, no side effects on import."""

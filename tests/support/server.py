@@ -1,0 +1,60 @@
+"""``mrpos serve`` in a process of its own, as a user runs it."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import httpx
+
+from .corpus import REPO
+
+
+def bearer(token: str) -> dict[str, str]:
+    return {"Authorization": f"Bearer {token}"}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass
+class Server:
+    url: str
+    process: subprocess.Popen
+    db: Path
+
+
+def start_server(db: Path, port: int | None = None, extra_env: dict | None = None) -> Server:
+    """``mrpos serve`` in its own process, as a user runs it; returns once /healthz answers."""
+    port = port or free_port()
+    env = {**os.environ, **(extra_env or {})}
+    # A file, not a pipe: nobody reads the server's output while it runs, and a full pipe would stall it.
+    log = open(db.with_suffix(f".server-{port}.log"), "w+b")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "backend.cli", "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
+        cwd=REPO,
+        env=env,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            log.seek(0)
+            raise RuntimeError(f"server exited: {log.read().decode()}")
+        try:
+            if httpx.get(f"{url}/healthz", timeout=1).status_code == 200:
+                return Server(url, proc, db)
+        except httpx.HTTPError:
+            time.sleep(0.1)
+    proc.kill()
+    raise RuntimeError("server did not come up in 30 s")
