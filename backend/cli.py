@@ -27,21 +27,44 @@ def _ready(db: Path) -> None:
         sys.exit(f"mrpos: {exc}")
 
 
-def _serve(db: Path, host: str, port: int, log_level: str) -> None:
+def _serve(db: Path, host: str, port: int, log_level: str, tls=None, access_log: bool = True) -> None:
     import uvicorn
 
     from .api import create_app
     from .settings import Settings
 
-    settings = Settings(db=db, host=host, port=port, log_level=log_level)
-    uvicorn.run(create_app(settings), host=host, port=port, log_level=log_level)
+    settings = Settings(db=db, host=host, port=port, log_level=log_level, access_log=access_log)
+    ssl = {"ssl_certfile": str(tls.cert), "ssl_keyfile": str(tls.key)} if tls else {}
+    uvicorn.run(create_app(settings), host=host, port=port, log_level=log_level, access_log=access_log, **ssl)
+
+
+def _tls(args, db: Path):
+    """The self-signed certificate for --tls, and the URLs a phone or headset opens."""
+    from .tls import ensure_certificate, lan_addresses
+
+    if not args.tls:
+        return None, [f"http://{'127.0.0.1' if args.host in ('0.0.0.0', '::') else args.host}:{args.port}"]
+    cert = ensure_certificate(db.resolve().parent / "tls")
+    hosts = lan_addresses() if args.host in ("0.0.0.0", "::") else [args.host]
+    return cert, [f"https://{h}:{args.port}" for h in hosts or ["127.0.0.1"]]
+
+
+def _say_tls(cert) -> None:
+    if cert is not None:
+        print(f"  HTTPS     self-signed certificate {cert.cert}")
+        print(f"            SHA-256 fingerprint {cert.fingerprint}")
+        print("            the browser warns once: check the fingerprint, then accept (README: Quest 3 and Android)")
 
 
 def cmd_serve(args) -> None:
     db = _db(args)
     _ready(db)
-    print(f"mrpos: serving {db} on http://{args.host}:{args.port} (API docs at /docs)", flush=True)
-    _serve(db, args.host, args.port, args.log_level)
+    cert, urls = _tls(args, db)
+    print(f"mrpos: serving {db} at {urls[0]}/ (the page; API docs at /docs)", flush=True)
+    for extra in urls[1:]:
+        print(f"       also {extra}/")
+    _say_tls(cert)
+    _serve(db, args.host, args.port, args.log_level, cert)
 
 
 def cmd_db_upgrade(args) -> None:
@@ -136,11 +159,13 @@ def seed_room(db: Path, room_file: Path) -> list[str]:
     return created
 
 
-def _start_robot(db: Path, base_url: str, daemon_token: str) -> list:
+def _start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") -> list:
     """The demo's robot: the simulated Nav2 robot and the daemon that drives it, as child processes."""
     import subprocess
 
     env = dict(os.environ)
+    if ca_file:
+        env["MRPOS_CA_FILE"] = ca_file
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the demo's DDS traffic stays on this machine
     me = [sys.executable, "-m", "backend.cli"]
     cursor = db.with_suffix(".daemon-cursor.json")
@@ -162,18 +187,26 @@ def cmd_demo(args) -> None:
     admin = repo.create("demo-admin", "admin", replace=True)
     headset = repo.create("demo-headset", "headset", replace=True)
     daemon_token = repo.create("demo-daemon", "daemon", replace=True)
-    base = f"http://{args.host}:{args.port}"
+    cert, urls = _tls(args, db)
+    base = urls[0]
     seeded = f" ({', '.join(created)})" if created else ""
+    # the token travels in the fragment: browsers never send it to a server or put it in logs
+    print(f"open {base}/#token={headset}", flush=True)
+    for extra in urls[1:]:
+        print(f"  or {extra}/#token={headset}")
     print(f"mrpos demo on {db}: {len(created)} labels seeded from {args.room}{seeded}")
     print(f"  API       {base}/v1   (docs: {base}/docs)")
     print(f"  headset   token {headset}")
     print(f"  admin     token {admin}")
     print(f"  robot     {'none (--no-robot)' if args.no_robot else 'simulated Nav2 robot sim-robot, driven by mrpos daemon'}")
-    print(f"  try:      curl -H 'Authorization: Bearer {headset}' {base}/v1/labels")
+    _say_tls(cert)
     print("  Ctrl-C stops it.", flush=True)
-    children = [] if args.no_robot else _start_robot(db, f"http://127.0.0.1:{args.port}", daemon_token)
+    scheme = "https" if cert else "http"
+    children = [] if args.no_robot else _start_robot(db, f"{scheme}://127.0.0.1:{args.port}", daemon_token,
+                                                     str(cert.cert) if cert else "")
     try:
-        _serve(db, args.host, args.port, args.log_level)
+        # no access log: the daemon posts the robot's pose five times a second
+        _serve(db, args.host, args.port, args.log_level, cert, access_log=False)
     finally:
         for child in children:
             child.terminate()
@@ -233,6 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help=f"address to listen on (default {env.host}, $MRPOS_HOST); 0.0.0.0 serves the LAN (headsets on Wi-Fi)")
         sp.add_argument("--port", type=int, default=env.port, help=f"TCP port (default {env.port}, $MRPOS_PORT)")
         sp.add_argument("--log-level", default=env.log_level, choices=["critical", "error", "warning", "info", "debug"])
+        sp.add_argument("--tls", action="store_true",
+                        help="serve HTTPS with a self-signed certificate for this machine's LAN addresses (made once, "
+                        "next to the database): phones and headsets need it for the microphone and WebXR")
 
     s = sub.add_parser("serve", help="serve the HTTP API", description="Serve the HTTP API (OpenAPI docs at /docs). "
                        "An empty database is created at the current schema; an out-of-date one is refused.")

@@ -27,7 +27,7 @@ def _pose(p: dict, q: dict) -> tuple:
 class Daemon:
     def __init__(self, settings: DaemonSettings, backend: BackendClient | None = None):
         self.settings = settings
-        self.backend = backend or BackendClient(settings.backend, settings.token)
+        self.backend = backend or BackendClient(settings.backend, settings.token, ca_file=settings.ca_file)
         self.cursor = Cursor(settings.cursor_file)
         self._stop = threading.Event()
         self.node: DaemonNode | None = None

@@ -16,9 +16,10 @@ log = logging.getLogger("mrpos.daemon")
 class BackendClient:
     """``transport`` is the test seam: any httpx transport (e.g. httpx.MockTransport) may stand in."""
 
-    def __init__(self, base_url: str, token: str, transport: httpx.BaseTransport | None = None):
+    def __init__(self, base_url: str, token: str, transport: httpx.BaseTransport | None = None, ca_file: str = ""):
         self._http = httpx.Client(
-            base_url=base_url, headers={"Authorization": f"Bearer {token}"}, timeout=10.0, transport=transport
+            base_url=base_url, headers={"Authorization": f"Bearer {token}"}, timeout=10.0, transport=transport,
+            verify=ca_file or True,
         )
 
     def close(self) -> None:

@@ -18,6 +18,7 @@ class DaemonSettings(BaseSettings):
 
     backend: str = Field("http://127.0.0.1:8000", description="the MRPoS backend's base URL")
     token: str = Field("", description="a daemon-role token (mrpos token create --role daemon)")
+    ca_file: str = Field("", description="a certificate to trust for an https backend (mrpos serve --tls makes one)")
     robot_id: str = Field("robot-1", pattern=r"^[A-Za-z0-9_.-]{1,64}$")
     navigation: str = Field("nav2", pattern="^(nav2|goal_pose|kachaka)$", description="how goals reach the robot")
     kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address (kachaka mode)")

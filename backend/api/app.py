@@ -15,6 +15,7 @@ from . import problems
 from .limits import BodySizeLimit
 from ..inference.models import Models
 from ..services.robots import RobotRegistry
+from . import web
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal
 
@@ -52,4 +53,5 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(module.router)
     uploads = {"/v1/stt": settings.max_upload_bytes, "/v1/interactions": settings.max_upload_bytes}
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)
+    web.install(app, settings.web_dir)  # last: the page answers only what no API route does
     return app

@@ -1,0 +1,24 @@
+"""The browser client (clients/web, built by ops/setup.sh) served at /, beside /v1 and /docs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fastapi import FastAPI
+from fastapi.responses import HTMLResponse
+from fastapi.staticfiles import StaticFiles
+
+NOT_BUILT = """<!doctype html><title>MRPoS</title><h1>MRPoS</h1>
+<p>The browser client is not built here. Run <code>bash ops/setup.sh</code> (it runs
+<code>npm ci &amp;&amp; npm run build</code> in <code>clients/web</code>), then reload.
+The API is at <a href="/docs">/docs</a>.</p>"""
+
+
+def install(app: FastAPI, folder: Path) -> None:
+    if (folder / "index.html").is_file():
+        app.mount("/", StaticFiles(directory=folder, html=True), name="web")
+        return
+
+    @app.get("/", include_in_schema=False, response_class=HTMLResponse)
+    def not_built() -> str:
+        return NOT_BUILT

@@ -1,0 +1,64 @@
+"""Browser client benchmark: end of speech -> beacon drawn in the page, and page load time.
+
+Starts ``mrpos demo --no-robot`` (models loaded, the paper's room) serving the production build,
+then drives Debian's Chromium over every shared Add command: the recording is the microphone,
+the mouse follows the command's pointer trace. The first two commands are warm-up.
+
+Run: .venv/bin/python bench/web_client.py
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from _machine import machine  # noqa: E402
+
+from tests.support.corpus import SPEECH  # noqa: E402
+from tests.support.server import free_port  # noqa: E402
+
+WEB = ROOT / "clients" / "web"
+
+
+def main() -> None:
+    subprocess.run(["npm", "run", "--silent", "build"], cwd=WEB, check=True)
+    tmp = Path(tempfile.mkdtemp())
+    port = free_port()
+    log = open(tmp / "demo.log", "w+")
+    demo = subprocess.Popen([sys.executable, "-m", "backend.cli", "--db", str(tmp / "bench.db"), "demo", "--no-robot",
+                             "--port", str(port), "--log-level", "warning"], cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 120
+        token = None
+        while token is None or httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=2).status_code != 200:
+            if time.monotonic() > deadline or demo.poll() is not None:
+                sys.exit(open(tmp / "demo.log").read())
+            m = re.search(r"#token=(\S+)", open(tmp / "demo.log").read())
+            token = m.group(1) if m else None
+            time.sleep(0.3)
+        env = {**os.environ, "MRPOS_URL": f"http://127.0.0.1:{port}", "MRPOS_TOKEN": token, "MRPOS_SPEECH": str(SPEECH),
+               "MRPOS_OUT": str(tmp / "out")}
+        r = subprocess.run(["npx", "vitest", "run", "--config", "vitest.perf.config.ts", "--silent=false"], cwd=WEB, env=env,
+                           capture_output=True, text=True)
+        table = r.stdout[r.stdout.find("web client ("):]
+        print(f"web client benchmark — {machine()}, Chromium {subprocess.run(['chromium', '--version'], capture_output=True, text=True).stdout.split()[1]}")
+        print(table.split("\n\n")[0] if r.returncode == 0 else r.stdout[-4000:] + r.stderr[-2000:])
+    finally:
+        demo.send_signal(signal.SIGINT)
+        demo.wait(30)
+
+
+if __name__ == "__main__":
+    main()

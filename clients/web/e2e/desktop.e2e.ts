@@ -1,0 +1,160 @@
+// The whole interaction in the desktop page: real Chromium, the shared recordings as its
+// microphone, the mouse moved along their pointer traces, a real mrpos demo behind it.
+
+import { afterEach, beforeEach, describe, expect, test } from "vitest";
+import { join } from "node:path";
+import type { Browser } from "playwright-core";
+import { OUT, api, atTruth, command, joined, launch, open, ready, speakPointing } from "./harness";
+
+const browsers: Browser[] = [];
+afterEach(async () => { for (const b of browsers.splice(0)) await b.close(); });
+// every test starts from a room without beacons, so "the beacon nearest the pointer" is the test's own
+beforeEach(async () => {
+  for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
+});
+
+async function pageWith(wav?: string) {
+  const b = await launch(wav);
+  browsers.push(b);
+  const page = await open(b);
+  await ready(page);
+  return page;
+}
+
+async function beaconAt(x: number, z: number, labelName = "chair") {
+  const labels = await api<any[]>("GET", "/v1/labels");
+  const label = labels.find((l) => l.name === labelName);
+  return api<any>("POST", "/v1/beacons", { position: { x, y: 0, z }, label_id: label.id });
+}
+
+describe("the desktop page", () => {
+  test("a wrong token is refused with a message that says what to do", async () => {
+    const b = await launch();
+    browsers.push(b);
+    const page = await open(b, "", "not-a-token");
+    await page.waitForSelector("#signin:not([hidden])");
+    await expect.poll(() => page.textContent("#signin-error")).toMatch(/refused/);
+    await page.fill("#token", process.env.MRPOS_TOKEN!);
+    await page.getByRole("button", { name: "Sign in" }).click();
+    await ready(page);
+    expect(await page.getByRole("button", { name: "Beacon" }).isEnabled()).toBe(true);
+    expect(page.url()).not.toContain("token=");
+  });
+
+  test("Add with one place: the beacon lands where pointed, facing the place", async () => {
+    const c = command("u01_enus");
+    const page = await pageWith(c.wav);
+    await page.getByRole("button", { name: "Beacon" }).click();
+    await page.getByRole("button", { name: "Add" }).click();
+    const answer = await speakPointing(page, c);
+    expect(answer.outcome).toBe("created");
+    expect(answer.labels).toEqual(["tissue box"]);
+    const { d, yaw } = atTruth(answer.beacons[0], c.truth[0]);
+    expect(d).toBeLessThan(0.05);
+    expect(yaw).toBeLessThan(3);
+    await expect.poll(() => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), answer.beacons[0].id)).toBe(true);
+    await expect.poll(() => page.textContent("#answer")).toContain("tissue box");
+    await page.screenshot({ path: join(OUT, "after-add.png") });
+  });
+
+  test("Add with three places, in the order named", async () => {
+    const c = command("u02_enus");
+    const page = await pageWith(c.wav);
+    await page.keyboard.press("b");
+    await page.keyboard.press("a");
+    const answer = await speakPointing(page, c);
+    expect(answer.labels).toEqual(["chair", "coffee machine", "television"]);
+    answer.beacons.forEach((b: any, i: number) => {
+      const { d, yaw } = atTruth(b, c.truth[i]);
+      expect(d).toBeLessThan(0.05);
+      expect(yaw).toBeLessThan(3);
+    });
+  });
+
+  test("a place not in the room creates nothing and the page says why", async () => {
+    const c = command("u17_enus"); // "make one here facing the piano"
+    const before = (await api<any[]>("GET", "/v1/beacons")).length;
+    const page = await pageWith(c.wav);
+    await page.getByRole("button", { name: "Beacon" }).click();
+    await page.getByRole("button", { name: "Add" }).click();
+    const answer = await speakPointing(page, c);
+    expect(answer.outcome).toBe("ignored");
+    await expect.poll(() => page.textContent("#answer")).toContain("piano");
+    expect((await api<any[]>("GET", "/v1/beacons")).length).toBe(before);
+  });
+
+  test("Edit: take a beacon, point somewhere else, name a new place", async () => {
+    const { wav, commands: [take, edit] } = joined(["u14_enus", "u13_enus"]);
+    const rest = take.pointer[take.pointer.length - 1];
+    const beacon = await beaconAt(rest.x, rest.z);
+    const page = await pageWith(wav);
+    await page.getByRole("button", { name: "Beacon" }).click();
+    await page.getByRole("button", { name: "Edit" }).click();
+    const taken = await speakPointing(page, take);
+    expect(taken.outcome).toBe("selected");
+    expect(taken.beacons[0].id).toBe(beacon.id);
+    await expect.poll(() => page.textContent("#mode")).toContain("new spot");
+    const moved = await speakPointing(page, edit);
+    expect(moved.outcome).toBe("moved");
+    expect(moved.beacons[0].id).toBe(beacon.id);
+    const { d, yaw } = atTruth(moved.beacons[0], edit.truth[0]);
+    expect(d).toBeLessThan(0.05);
+    expect(yaw).toBeLessThan(3);
+  });
+
+  test("Go: the robot drives to the beacon and the status reaches succeeded", async () => {
+    const c = command("u15_enus");
+    const rest = c.pointer[c.pointer.length - 1];
+    const beacon = await beaconAt(rest.x, rest.z, "television");
+    const page = await pageWith(c.wav);
+    await page.getByRole("button", { name: "Beacon" }).click();
+    await page.getByRole("button", { name: "Go" }).click();
+    const answer = await speakPointing(page, c);
+    expect(answer.outcome).toBe("navigating");
+    expect(answer.navigation.beacon_id).toBe(beacon.id);
+    await page.click("#navs-box summary");
+    await expect.poll(() => page.textContent("#navs"), { timeout: 60_000, interval: 250 }).toContain("succeeded");
+    const [robot] = await api<any[]>("GET", "/v1/robots");
+    expect(Math.hypot(robot.pose.position.x - beacon.position.x, robot.pose.position.z - beacon.position.z)).toBeLessThan(0.1);
+    await page.waitForTimeout(500); // the 5 Hz robot poll draws the final pose
+    await page.screenshot({ path: join(OUT, "after-go.png") });
+  });
+
+  test("Delete takes the pointed beacon away, and Undo brings it back", async () => {
+    const c = command("u16_enus");
+    const rest = c.pointer[c.pointer.length - 1];
+    const beacon = await beaconAt(rest.x, rest.z);
+    const page = await pageWith(c.wav);
+    await page.getByRole("button", { name: "Beacon" }).click();
+    await page.getByRole("button", { name: "Delete" }).click();
+    const answer = await speakPointing(page, c);
+    expect(answer.outcome).toBe("deleted");
+    expect(answer.beacons[0].id).toBe(beacon.id);
+    const drawn = () => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), beacon.id);
+    await expect.poll(drawn).toBe(false);
+    await page.getByRole("button", { name: "Undo", exact: true }).click();
+    await expect.poll(drawn).toBe(true);
+    expect((await api<any>("GET", `/v1/beacons/${beacon.id}`)).deleted).toBe(false);
+  });
+
+  test("a change made through the API by another client appears within 200 ms", async () => {
+    const page = await pageWith();
+    const t0 = Date.now();
+    const beacon = await beaconAt(-2.5, -2.5, "water bottle");
+    const roundTrip = Date.now() - t0; // the write is committed somewhere in here
+    await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), beacon.id, { polling: 10 });
+    expect(Date.now() - t0).toBeLessThan(200 + roundTrip);
+  });
+
+  test("time travel shows the scene as it was after an earlier event", async () => {
+    const page = await pageWith();
+    const before = await api<any>("GET", "/v1/state");
+    const extra = await beaconAt(2.5, -2.5);
+    await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), extra.id);
+    await page.click("#history-box summary");
+    await page.$eval("#travel", (el: HTMLInputElement, seq) => { el.value = String(seq); el.dispatchEvent(new Event("input")); }, before.seq);
+    await expect.poll(() => page.evaluate(() => (window as any).mrpos.drawn().beacons.length)).toBe(before.beacons.length);
+    await page.getByRole("button", { name: "Live" }).click();
+    await expect.poll(() => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), extra.id)).toBe(true);
+  });
+});

@@ -1,0 +1,48 @@
+// Run by bench/web_client.py: end of speech -> beacon drawn in the page, over the shared Add
+// commands, in Debian's Chromium against a real server; and the page's load time. Prints a table.
+
+import { test } from "vitest";
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { SPEECH, api, command, launch, open, ready, speakPointing } from "../e2e/harness";
+
+const WARMUP = 2;
+
+function quantile(xs: number[], q: number): number {
+  const s = [...xs].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.ceil(q * s.length) - 1)];
+}
+
+test("end of speech -> beacon drawn", async () => {
+  const manifest = readFileSync(join(SPEECH, "manifest.tsv"), "utf8").trim().split("\n").slice(1).map((l) => l.split("\t"));
+  const known = new Set((await api<any[]>("GET", "/v1/labels")).map((l) => l.name));
+  const adds = manifest.filter(([, , mode, , labels]) => mode === "add" && labels && labels.split("|").every((x) => known.has(x)));
+  const rows: Record<string, number[]> = {};
+  const loads: number[] = [];
+  let k = 0;
+  for (const [id, , , , labels] of adds) {
+    const c = command(id);
+    const browser = await launch(c.wav);
+    try {
+      const t0 = Date.now();
+      const page = await open(browser);
+      await ready(page);
+      loads.push(Date.now() - t0);
+      await page.getByRole("button", { name: "Beacon" }).click();
+      await page.getByRole("button", { name: "Add" }).click();
+      const answer = await speakPointing(page, c);
+      const t = await page.evaluate(() => { const m = (window as any).mrpos; return m.timings[m.timings.length - 1]; });
+      const n = labels.split("|").length;
+      if (k++ >= WARMUP && answer.outcome === "created") (rows[`${n} place${n > 1 ? "s" : ""}`] ??= []).push(t.drawn - t.endOfSpeech);
+    } finally {
+      await browser.close();
+    }
+    for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
+  }
+  const lines = ["| measure | n | median | p95 | max |", "|---|---|---|---|---|"];
+  for (const [name, xs] of Object.entries(rows).sort()) {
+    lines.push(`| end of speech -> beacon drawn, ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`);
+  }
+  lines.push(`| page load -> signed in and drawn | ${loads.length} | ${Math.round(quantile(loads, 0.5))} ms | ${Math.round(quantile(loads, 0.95))} ms | ${Math.round(Math.max(...loads))} ms |`);
+  console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up)\n` + lines.join("\n"));
+});

@@ -1,0 +1,112 @@
+"""The browser client (clients/web): its Vitest unit tests, its production bundle, and the whole
+interaction end to end in Debian's Chromium against a real ``mrpos demo`` (models loaded, the
+paper's room seeded, the simulated robot and the daemon), desktop and WebXR (IWER)."""
+
+from __future__ import annotations
+
+import gzip
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tests.conftest import REPO, SPEECH, free_port
+from tests.daemon.conftest import ros_env  # noqa: F401  (a loopback-only network and a ROS domain of its own)
+
+WEB = REPO / "clients" / "web"
+BUDGET_GZ = 400 * 1024
+
+
+def run(cmd: list[str], env: dict | None = None, timeout: int = 900) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, cwd=WEB, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def passed(output: str) -> int:
+    plain = re.sub(r"\x1b\[[0-9;]*m", "", output)
+    m = re.search(r"Tests\s+(\d+) passed", plain)
+    return int(m.group(1)) if m else 0
+
+
+def test_unit_tests_of_the_pure_modules_pass():
+    r = run(["npx", "vitest", "run", "--config", "vitest.config.ts"])
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out[-4000:]
+    assert passed(out) >= 20 and " failed" not in re.sub(r"\x1b\[[0-9;]*m", "", out), out[-2000:]
+
+
+def test_the_production_page_is_small_offline_and_carries_no_emulator():
+    r = run(["npm", "run", "--silent", "build"])
+    assert r.returncode == 0, (r.stdout + r.stderr)[-3000:]
+    dist = WEB / "dist"
+    assets = [p for p in (dist / "assets").iterdir() if p.suffix in (".js", ".css")]
+    total = sum(len(gzip.compress(p.read_bytes(), 9)) for p in assets)
+    assert total < BUDGET_GZ, f"{total / 1024:.0f} kB gzipped"
+    text = "".join(p.read_text(errors="ignore") for p in assets) + (dist / "index.html").read_text()
+    assert "SyntheticEnvironmentModule" not in text and "metaQuest3" not in text  # IWER is for test builds
+    assert not re.search(r"""(src|href)=["']https?://""", text)  # nothing from a CDN
+    assert (dist / "capture-worklet.js").is_file() and (dist / "marker.svg").is_file()
+
+
+def test_mrpos_serves_the_page_beside_the_api(client):
+    page = client.get("/")
+    assert page.status_code == 200 and "text/html" in page.headers["content-type"]
+    if (WEB / "dist" / "index.html").is_file():
+        assert '<canvas id="scene"' in page.text
+    else:
+        assert "not built" in page.text
+    assert client.get("/docs").status_code == 200 and client.get("/v1/labels").status_code == 200
+
+
+def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):  # noqa: F811
+    build = run(["npm", "run", "--silent", "build:test"])
+    assert build.returncode == 0, (build.stdout + build.stderr)[-3000:]
+    db, port = tmp_path / "web.db", free_port()
+    env = {**ros_env, "MRPOS_WEB_DIR": str(WEB / "dist-test")}
+    log = open(tmp_path / "demo.log", "w+")
+    demo = subprocess.Popen([sys.executable, "-m", "backend.cli", "--db", str(db), "demo", "--port", str(port),
+                             "--log-level", "warning"], cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        token = None
+        while token is None:
+            assert demo.poll() is None and time.monotonic() < deadline, open(tmp_path / "demo.log").read()
+            found = re.search(r"#token=(\S+)", open(tmp_path / "demo.log").read())
+            token = found.group(1) if found else None
+            time.sleep(0.2)
+        url = f"http://127.0.0.1:{port}"
+        import httpx
+
+        while True:  # the models load before the server answers
+            try:
+                if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            assert time.monotonic() < deadline, open(tmp_path / "demo.log").read()
+            time.sleep(0.3)
+        time.sleep(2.0)  # the daemon subscribes and the sim robot's action server comes up
+        out = tmp_path / "screens"
+        e2e = run(["npx", "vitest", "run", "--config", "vitest.e2e.config.ts"], timeout=1500, env={
+            **os.environ, "MRPOS_URL": url, "MRPOS_TOKEN": token, "MRPOS_SPEECH": str(SPEECH), "MRPOS_OUT": str(out),
+        })
+        report = e2e.stdout + e2e.stderr
+        assert e2e.returncode == 0, report[-8000:]
+        assert passed(report) >= 10, report[-3000:]
+        for shot in ("after-add.png", "after-go.png", "xr-after-add.png"):
+            assert (out / shot).stat().st_size > 10_000, shot
+    finally:
+        demo.send_signal(signal.SIGINT)
+        try:
+            demo.wait(30)
+        except subprocess.TimeoutExpired:
+            demo.kill()
+
+
+@pytest.fixture(autouse=True)
+def _node_modules():
+    if not (WEB / "node_modules").is_dir():
+        pytest.fail("clients/web/node_modules is missing: run bash ops/setup.sh (it runs npm ci)")
