@@ -5,7 +5,7 @@ from __future__ import annotations
 import asyncio
 from contextlib import asynccontextmanager
 
-from fastapi import FastAPI
+from fastapi import Depends, FastAPI
 
 from .. import __version__
 from ..settings import Settings
@@ -15,7 +15,9 @@ from . import problems
 from .limits import BodySizeLimit
 from ..inference.models import Models
 from ..services.robots import RobotRegistry
-from . import web
+from . import openapi, web
+from .deps import single_query_values
+from .snapshots import Snapshots
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal
 
@@ -38,6 +40,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             store.dispose()
 
     app = FastAPI(
+        dependencies=[Depends(single_query_values)],
         title="MRPoS",
         version=__version__,
         summary="MR-labels and MR-beacons as events, in the Vuforia image-target frame (Unity axes, metres).",
@@ -48,7 +51,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.tokens = TokenRepository(store.engine)
     app.state.models = Models(settings)
     app.state.robots = RobotRegistry()
+    app.state.snapshots = Snapshots()
     problems.install(app)
+    openapi.install(app)
     for module in (health, inference, labels, beacons, navigations, robots, events, state):
         app.include_router(module.router)
     uploads = {"/v1/stt": settings.max_upload_bytes, "/v1/interactions": settings.max_upload_bytes}

@@ -77,7 +77,10 @@ def etag(version: int) -> str:
     return f'"{version}"'
 
 
-async def _expected_version(if_match: Annotated[str | None, Header(alias="If-Match")] = None) -> int | None:
+async def _expected_version(
+    if_match: Annotated[str | None, Header(alias="If-Match", pattern=r'^\s*(\*|(W/)?"?\d+"?)\s*$',
+                                           description='the ETag you read, e.g. "3", or *')] = None,
+) -> int | None:
     """The stream version a writer last saw, from ``If-Match`` (an ETag we sent, or ``*``)."""
     if if_match is None or if_match.strip() == "*":
         return None
@@ -121,13 +124,26 @@ async def _fingerprint(request: Request) -> str:
     raw = await request.body()
     try:
         canonical = json.dumps(json.loads(raw), sort_keys=True) if raw else ""
-    except ValueError:
+    except (ValueError, RecursionError):  # not JSON, or nested deeper than the parser goes
         canonical = raw.decode("latin-1")
     h.update(canonical.encode())
     return h.hexdigest()
 
 
 Fingerprint = Annotated[str, Depends(_fingerprint)]
+
+# Query parameters a route takes as lists; any other may be given once (a repeated one is more
+# likely a client bug than a choice to be made silently).
+LIST_PARAMETERS = frozenset({"type", "status"})
+
+
+async def single_query_values(request: Request) -> None:
+    seen: dict[str, int] = {}
+    for key, _ in request.query_params.multi_items():
+        seen[key] = seen.get(key, 0) + 1
+    for key, count in seen.items():
+        if count > 1 and key not in LIST_PARAMETERS:
+            raise Problem(422, "repeated-parameter", f"query parameter '{key}' may be given once; it was given {count} times")
 
 
 def writer(*roles: Role) -> Callable[..., Writer]:

@@ -49,6 +49,21 @@ _DOMAIN_STATUS: list[tuple[type[errors.DomainError], int, str]] = [
 ]
 
 
+def _allowed_methods(request: Request) -> list[str]:
+    """Every method some route takes on this path: each FastAPI route knows only its own."""
+    from starlette.routing import Match
+
+    methods: set[str] = set()
+    for route in request.app.routes:
+        methods_of = getattr(route, "methods", None)
+        if not methods_of:
+            continue
+        match, _ = route.matches({**request.scope, "method": next(iter(methods_of))})
+        if match is Match.FULL:
+            methods |= set(methods_of)
+    return sorted(methods)
+
+
 def _where(loc: tuple) -> str:
     parts = [str(p) for p in loc if p not in ("body",)]
     return ".".join(parts) or "body"
@@ -68,6 +83,12 @@ def install(app: FastAPI) -> None:
                 return problem_response(status, slug, exc.detail, instance=request.url.path, **exc.extra)
         return problem_response(400, "bad-request", exc.detail, instance=request.url.path)
 
+    @app.exception_handler(RecursionError)
+    async def _too_deep(request: Request, exc: RecursionError):
+        # json.loads gives up on a body nested thousands deep ('[' * 100000) this way
+        return problem_response(400, "malformed-json", "the request body is nested too deeply to be read",
+                                instance=request.url.path)
+
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError):
         errs = [{"where": _where(tuple(e.get("loc", ()))), "message": e.get("msg", "")} for e in exc.errors()]
@@ -84,14 +105,17 @@ def install(app: FastAPI) -> None:
         detail = str(exc.detail)
         if exc.status_code == 404 and detail == phrase:
             detail = f"there is no {request.url.path} here; the API is listed at /docs"
-        elif exc.status_code == 405:
-            detail = f"{request.method} is not allowed on {request.url.path}; the API is listed at /docs"
+        headers = getattr(exc, "headers", None)
+        if exc.status_code == 405:
+            allowed = _allowed_methods(request)
+            detail = f"{request.method} is not allowed on {request.url.path}; it takes {', '.join(allowed)}"
+            headers = {**(headers or {}), "Allow": ", ".join(allowed)}
         return problem_response(
             exc.status_code,
             phrase.lower().replace(" ", "-"),
             detail,
             instance=request.url.path,
-            headers=getattr(exc, "headers", None),
+            headers=headers,
         )
 
     @app.exception_handler(Exception)

@@ -12,7 +12,10 @@ from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import BeaconState, LabelState
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).
+Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
+StrictInt = Annotated[int, Field(strict=True)]
+StrictBool = Annotated[bool, Field(strict=True)]
 
 
 class _In(BaseModel):
@@ -195,7 +198,7 @@ class InteractionRequest(_In):
     mode: str = Field(pattern="^(add|take|edit|go|delete)$", description="the hand menu's current mode")
     pointer: list[PointerSample] = Field(default_factory=list, description="floor hits every 0.1 s while voice was active")
     beacon_id: UUID | None = Field(None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)")
-    dry_run: bool = Field(False, description="add/edit: return the candidate poses without recording them")
+    dry_run: StrictBool = Field(False, description="add/edit: return the candidate poses without recording them")
 
 
 class ClusterOut(BaseModel):
@@ -299,7 +302,7 @@ class NavigationReport(_In):
     robot_id: str | None = Field(None, max_length=64, description="the robot that took the request (accepted/sent)")
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
-    error_code: int | None = Field(None, ge=0, le=65535)
+    error_code: StrictInt | None = Field(None, ge=0, le=65535)
     error_msg: str | None = Field(None, max_length=1000)
 
 

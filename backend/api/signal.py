@@ -1,8 +1,17 @@
-"""Wakes event-stream readers as soon as a write commits in this process."""
+"""Wakes event-stream readers as soon as a write commits in this process, and hands them the
+events themselves: one commit, fifty subscribers, no fifty reads of the same rows."""
 
 from __future__ import annotations
 
 import asyncio
+import json
+from collections import OrderedDict
+
+from ..domain.events import RecordedEvent
+
+# How many recent events are kept for subscribers that are up to date; one further behind
+# reads the log, as a reconnecting client does.
+RECENT = 2000
 
 
 class CommitSignal:
@@ -14,12 +23,20 @@ class CommitSignal:
     def __init__(self, loop: asyncio.AbstractEventLoop):
         self._loop = loop
         self._event = asyncio.Event()
+        self._recent: OrderedDict[int, tuple[RecordedEvent, str]] = OrderedDict()
 
-    def notify(self, *_args) -> None:
+    def notify(self, events: list[RecordedEvent] | None = None, *_args) -> None:
         """Safe from any thread."""
-        self._loop.call_soon_threadsafe(self._fire)
+        self._loop.call_soon_threadsafe(self._fire, list(events or []))
 
-    def _fire(self) -> None:
+    def _fire(self, events: list[RecordedEvent]) -> None:
+        for ev in events:
+            self._recent[ev.seq] = (ev, json.dumps(ev.as_dict()))
+        if events and any(a > b for a, b in zip(self._recent, list(self._recent)[1:])):
+            # two writers' notifications crossed: keep seq order
+            self._recent = OrderedDict(sorted(self._recent.items()))
+        while len(self._recent) > RECENT:
+            self._recent.popitem(last=False)
         fired, self._event = self._event, asyncio.Event()
         fired.set()
 
@@ -27,9 +44,23 @@ class CommitSignal:
         """Take this before reading, then wait on it: a commit in between is not missed."""
         return self._event
 
+    def since(self, cursor: int) -> list[tuple[RecordedEvent, str]] | None:
+        """The events after ``cursor`` this process committed, each with its JSON, in order;
+        None when they do not follow on from ``cursor`` (read the log instead)."""
+        out = []
+        seq = cursor + 1
+        while seq in self._recent:
+            out.append(self._recent[seq])
+            seq += 1
+        if not out and self._recent and next(reversed(self._recent)) > cursor:
+            return None  # there are later events, but not the next one
+        return out
 
-async def wait(event: asyncio.Event, timeout: float) -> None:
+
+async def wait(event: asyncio.Event, timeout: float) -> bool:
+    """True when ``event`` fired, False when ``timeout`` passed first."""
     try:
         await asyncio.wait_for(event.wait(), timeout)
+        return True
     except TimeoutError:
-        pass
+        return False

@@ -7,6 +7,7 @@ in one transaction.
 from __future__ import annotations
 
 import re
+import unicodedata
 from collections.abc import Iterable
 
 from .errors import Conflict, InvalidInput
@@ -29,10 +30,21 @@ class _Unset:
 UNSET = _Unset()
 
 
+# Characters that reorder or hide text (bidi overrides and isolates): a name must read as it is.
+_BIDI_CONTROLS = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
+
+
 def clean_name(raw: str, what: str = "name") -> str:
     name = _SPACES.sub(" ", raw).strip()
     if not 1 <= len(name) <= NAME_MAX:
         raise InvalidInput(f"{what} must be 1 to {NAME_MAX} characters after trimming spaces; got {len(name)}")
+    for ch in name:
+        if ch in _BIDI_CONTROLS:
+            raise InvalidInput(f"{what} must not hold bidirectional control characters (U+{ord(ch):04X})")
+        if unicodedata.category(ch) == "Cc":
+            raise InvalidInput(f"{what} must not hold control characters (U+{ord(ch):04X})")
+    if all(unicodedata.category(ch) in ("Cf", "Zs", "Zl", "Zp", "Mn") for ch in name):
+        raise InvalidInput(f"{what} must hold a visible character, not only spaces, marks or zero-width characters")
     return name
 
 

@@ -48,14 +48,20 @@ _MIN_QUAT_NORM = 1e-6
 
 
 def normalised(q: Quat) -> Quat:
-    """The unit quaternion pointing the same way as ``q``; refuses zero or non-finite input."""
+    """The unit quaternion pointing the same way as ``q``; refuses zero or non-finite input.
+
+    Divided by its largest component first: squaring components above ~1.3e154 overflows to
+    infinity, and the result would be (0, 0, 0, 0), which is no rotation at all.
+    """
     parts = (q.x, q.y, q.z, q.w)
     if not all(math.isfinite(p) for p in parts):
         raise InvalidInput("rotation must have finite components")
-    norm = math.sqrt(sum(p * p for p in parts))
-    if norm < _MIN_QUAT_NORM:
+    largest = max(abs(p) for p in parts)
+    if largest < _MIN_QUAT_NORM:
         raise InvalidInput("rotation must be a non-zero quaternion (x, y, z, w)")
-    return Quat(q.x / norm, q.y / norm, q.z / norm, q.w / norm)
+    scaled = [p / largest for p in parts]
+    norm = math.sqrt(sum(p * p for p in scaled))
+    return Quat(*(p / norm for p in scaled))
 
 
 def yaw_quat(yaw_rad: float) -> Quat:

@@ -6,6 +6,9 @@ never disagree about what a history means.
 
 from __future__ import annotations
 
+import unicodedata
+from enum import StrEnum
+
 from dataclasses import dataclass, field, replace
 
 from .events import EventType, RecordedEvent, StreamType
@@ -57,6 +60,17 @@ class NavigationState(Audited):
 
 State = LabelState | BeaconState | NavigationState
 
+class NavigationStatus(StrEnum):
+    REQUESTED = "requested"
+    ACCEPTED = "accepted"
+    REJECTED = "rejected"
+    ACTIVE = "active"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELED = "canceled"
+    SENT = "sent"
+
+
 # What each robot-side report makes of a navigation's status.
 NAVIGATION_STATUS = {
     EventType.NAVIGATION_ACCEPTED: "accepted",
@@ -71,8 +85,9 @@ TERMINAL_STATUSES = frozenset({"rejected", "succeeded", "failed", "canceled", "s
 
 
 def name_key(name: str) -> str:
-    """The form in which two label names count as the same name."""
-    return name.casefold()
+    """The form in which two label names count as the same name: "Café" and "Cafe\u0301",
+    "ｓｏｆａ" and "sofa" are one name (NFKC, then case folded)."""
+    return unicodedata.normalize("NFKC", name).casefold()
 
 
 def _created(ev: RecordedEvent) -> dict:

@@ -45,8 +45,13 @@ def decode_wav(data: bytes, max_seconds: float) -> Audio:
             raw = w.readframes(frames)
     except (wave.Error, EOFError) as exc:
         raise UnsupportedAudio(f"unreadable WAV ({exc}); send PCM WAV, ideally 16 kHz mono 16-bit") from None
+    # Trust the samples, not the header: a header may claim frames the file does not hold, and a
+    # data chunk may end in half a sample.
+    frame_bytes = max(1, width * channels)
+    raw = raw[: len(raw) - len(raw) % frame_bytes]
+    frames = len(raw) // frame_bytes
     if frames == 0 or rate <= 0:
-        raise InvalidInput("the audio is empty")
+        raise InvalidInput("the audio is empty: the WAV holds no samples")
     seconds = frames / rate
     if seconds > max_seconds:
         raise InvalidInput(f"the audio is {seconds:.1f} s long; at most {max_seconds:g} s is accepted")
@@ -57,6 +62,8 @@ def decode_wav(data: bytes, max_seconds: float) -> Audio:
     else:
         try:
             samples = _convert(data)
+            if len(samples) == 0:
+                raise ValueError("no samples decoded")
         except Exception as exc:  # FFmpeg's reasons vary; the caller only needs to know it failed
             raise UnsupportedAudio(f"could not convert this WAV ({rate} Hz, {channels} ch, {8 * width}-bit): {exc}") from None
     return Audio(samples, rate, channels)

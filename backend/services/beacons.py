@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from ..domain import decisions
 from ..domain.decisions import UNSET
-from ..domain.errors import Conflict, InvalidInput, NotFound
+from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import BeaconState, LabelState
 from ..store import projector
 from ..store.event_store import Tx
 from . import labels
-from .common import check_version, require_live
+from .common import for_write, require_free_id, require_live
 
 
 def get(tx: Tx, beacon_id: str) -> BeaconState:
@@ -28,8 +28,7 @@ def _label_to_face(tx: Tx, label_id: str | None) -> LabelState | None:
 
 
 def create(tx: Tx, beacon_id: str, position: Vec3, rotation: Quat | None, label_id: str | None) -> BeaconState:
-    if projector.get_beacon(tx.conn, beacon_id) is not None:
-        raise Conflict(f"a beacon with id {beacon_id} exists already")
+    require_free_id(tx, beacon_id, "beacon")
     event = decisions.create_beacon(beacon_id, position, rotation, _label_to_face(tx, label_id))
     [state] = tx.record([event])
     return state
@@ -37,8 +36,7 @@ def create(tx: Tx, beacon_id: str, position: Vec3, rotation: Quat | None, label_
 
 def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes) -> BeaconState:
     """``changes``: any of position, rotation, label_id (None: stop facing a label)."""
-    state = get(tx, beacon_id)
-    check_version(state, expected_version)
+    state = for_write(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
     current = projector.get_label(tx.conn, state.label_id) if state.label_id else None
     events = decisions.move_beacon(
         state,
@@ -52,7 +50,6 @@ def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes) -> Bea
 
 
 def delete(tx: Tx, beacon_id: str, expected_version: int | None) -> BeaconState:
-    state = get(tx, beacon_id)
-    check_version(state, expected_version)
+    state = for_write(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
     [deleted] = tx.record([decisions.delete_beacon(state)])
     return deleted

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-from ..domain.errors import NotFound, VersionMismatch
+from ..domain.errors import Conflict, NotFound, VersionMismatch
+from ..domain.events import StreamType
 from ..domain.state import State
+from ..store import projector
+from ..store.event_store import Tx
 
 
 def require_live(state: State | None, kind: str, stream_id: str) -> State:
@@ -27,3 +30,23 @@ def check_version(state: State, expected: int | None) -> None:
             expected=expected,
             actual=state.version,
         )
+
+
+def for_write(state: State | None, kind: str, stream_id: str, expected: int | None) -> State:
+    """The live state a change applies to. A stale If-Match is 412 even when the stream has
+    been deleted since it was read: the precondition fails first (ten concurrent deletes with
+    one ETag: one succeeds, nine are told their precondition no longer holds)."""
+    if state is None:
+        raise NotFound(f"no {kind} with id {stream_id}")
+    check_version(state, expected)
+    return require_live(state, kind, stream_id)
+
+
+def require_free_id(tx: Tx, stream_id: str, kind: str) -> None:
+    """A client-chosen id must not be one any stream already has, of whatever kind."""
+    for stream_type in StreamType:
+        if projector.get_stream(tx.conn, stream_type, stream_id) is not None:
+            raise Conflict(
+                f"the id {stream_id} is taken by a {stream_type.value}; give the new {kind} another id, or none",
+                taken_by=stream_type.value,
+            )

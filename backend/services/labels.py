@@ -6,12 +6,11 @@ from collections.abc import Iterable
 
 from ..domain import decisions
 from ..domain.decisions import UNSET
-from ..domain.errors import Conflict
 from ..domain.geometry import Vec3
 from ..domain.state import LabelState
 from ..store import projector
 from ..store.event_store import Tx
-from .common import check_version, require_live
+from .common import for_write, require_free_id, require_live
 
 
 def get(tx: Tx, label_id: str) -> LabelState:
@@ -19,8 +18,7 @@ def get(tx: Tx, label_id: str) -> LabelState:
 
 
 def create(tx: Tx, label_id: str, name: str, aliases: Iterable[str], position: Vec3) -> LabelState:
-    if projector.get_label(tx.conn, label_id) is not None:
-        raise Conflict(f"a label with id {label_id} exists already")
+    require_free_id(tx, label_id, "label")
     event = decisions.create_label(label_id, name, aliases, position, projector.list_labels(tx.conn))
     [state] = tx.record([event])
     return state
@@ -28,8 +26,7 @@ def create(tx: Tx, label_id: str, name: str, aliases: Iterable[str], position: V
 
 def change(tx: Tx, label_id: str, expected_version: int | None, **changes) -> LabelState:
     """``changes``: any of name, aliases, position; absent ones stay as they are."""
-    state = get(tx, label_id)
-    check_version(state, expected_version)
+    state = for_write(projector.get_label(tx.conn, label_id), "label", label_id, expected_version)
     events = decisions.change_label(
         state,
         projector.list_labels(tx.conn),
@@ -42,7 +39,6 @@ def change(tx: Tx, label_id: str, expected_version: int | None, **changes) -> La
 
 
 def delete(tx: Tx, label_id: str, expected_version: int | None) -> LabelState:
-    state = get(tx, label_id)
-    check_version(state, expected_version)
+    state = for_write(projector.get_label(tx.conn, label_id), "label", label_id, expected_version)
     [deleted] = tx.record([decisions.delete_label(state)])
     return deleted

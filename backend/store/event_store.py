@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import threading
 import uuid
+from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -89,6 +91,37 @@ class Tx:
         )
 
 
+class FairLock:
+    """A mutex handed to waiters in the order they asked for it.
+
+    SQLite's busy handler makes a writer that finds the lock taken sleep, for longer each time,
+    and lets whoever tries at the right moment win: under 20 concurrent writers some waited
+    seconds while the median was 13 ms. Queuing this process's writers here, first come first
+    served, leaves SQLite's lock to be contended only by other processes.
+    """
+
+    def __init__(self) -> None:
+        self._mutex = threading.Lock()
+        self._waiting: deque[threading.Event] = deque()
+        self._held = False
+
+    def acquire(self) -> None:
+        with self._mutex:
+            if not self._held:
+                self._held = True
+                return
+            turn = threading.Event()
+            self._waiting.append(turn)
+        turn.wait()  # release() hands the lock over: it stays held
+
+    def release(self) -> None:
+        with self._mutex:
+            if self._waiting:
+                self._waiting.popleft().set()
+            else:
+                self._held = False
+
+
 class EventStore:
     """The SQLite event store of one database file."""
 
@@ -96,6 +129,7 @@ class EventStore:
         self.path = Path(path)
         self.engine = engine or make_engine(self.path)
         self._listeners: list[Callable[[list[RecordedEvent]], None]] = []
+        self._writers = FairLock()
 
     def on_commit(self, listener: Callable[[list[RecordedEvent]], None]) -> None:
         """Call ``listener`` with the events of each write transaction, after it commits."""
@@ -111,12 +145,16 @@ class EventStore:
         self, actor: Actor, *, correlation_id: str | None = None, idempotency_key: str | None = None
     ) -> Iterator[Tx]:
         """A write transaction holding SQLite's write lock from its first statement to commit."""
-        with self.engine.connect() as conn:
-            conn = conn.execution_options(mrpos_begin="IMMEDIATE")
-            with conn.begin():
-                # Every write gets a correlation id: it groups one request's events for undo.
-                tx = Tx(conn, actor, correlation_id or str(uuid.uuid4()), idempotency_key)
-                yield tx
+        self._writers.acquire()
+        try:
+            with self.engine.connect() as conn:
+                conn = conn.execution_options(mrpos_begin="IMMEDIATE")
+                with conn.begin():
+                    # Every write gets a correlation id: it groups one request's events for undo.
+                    tx = Tx(conn, actor, correlation_id or str(uuid.uuid4()), idempotency_key)
+                    yield tx
+        finally:
+            self._writers.release()
         if tx.recorded:
             for listener in self._listeners:
                 listener(tx.recorded)

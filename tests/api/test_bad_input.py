@@ -36,7 +36,7 @@ CASES = [
     ("unknown label to face", "patch", "/v1/beacons/{beacon}", {"json": {"label_id": NO_SUCH}}, 422),
     ("patch zero quaternion", "patch", "/v1/beacons/{beacon}", {"json": {"rotation": {"x": 0, "y": 0, "z": 0, "w": 0}}}, 422),
     ("delete unknown label", "delete", f"/v1/labels/{NO_SUCH}", {}, 404),
-    ("bad If-Match", "patch", "/v1/labels/{label}", {"json": {"name": "new"}, "headers": {"If-Match": "yesterday"}}, 400),
+    ("bad If-Match", "patch", "/v1/labels/{label}", {"json": {"name": "new"}, "headers": {"If-Match": "yesterday"}}, 422),
     ("stale If-Match", "patch", "/v1/labels/{label}", {"json": {"name": "new"}, "headers": {"If-Match": '"7"'}}, 412),
     ("body over the limit", "post", "/v1/labels", {"content": b'{"name":"' + b"x" * 1_100_000 + b'"}', "headers": JSON}, 413),
     ("undo unknown event", "post", "/v1/events/999/undo", {}, 404),

@@ -59,3 +59,74 @@ def test_every_acknowledged_write_survives_kill_9(db_path, tokens):
     store.dispose()
     with sqlite3.connect(db_path) as c:
         assert c.execute("SELECT * FROM beacons ORDER BY id").fetchall() == before
+
+
+def test_five_kill_9_cycles_with_concurrent_creates_and_moves_lose_nothing(db_path, tokens):
+    """Kill the server five times while one client creates and another moves; after each restart
+    every acknowledged create is there, every acknowledged move is the beacon's latest position or
+    was followed by another acknowledged move, and the projections equal a rebuild."""
+    acked_creates: dict[str, dict] = {}
+    acked_moves: dict[str, float] = {}  # beacon -> z of its last acknowledged move
+    for cycle in range(5):
+        srv = start_server(db_path, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+        stop = threading.Event()
+        lock = threading.Lock()
+
+        def creator():
+            with httpx.Client(base_url=srv.url, headers=bearer(tokens.headset), timeout=5) as c:
+                i = 0
+                while not stop.is_set():
+                    i += 1
+                    try:
+                        r = c.post("/v1/beacons", json={"position": {"x": cycle, "y": 0, "z": i}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}})
+                    except httpx.HTTPError:
+                        return
+                    if r.status_code == 201:
+                        with lock:
+                            acked_creates[r.json()["id"]] = r.json()
+
+        def mover():
+            with httpx.Client(base_url=srv.url, headers=bearer(tokens.other_headset), timeout=5) as c:
+                i = 0
+                while not stop.is_set():
+                    with lock:
+                        ids = list(acked_creates)
+                    if not ids:
+                        time.sleep(0.01)
+                        continue
+                    i += 1
+                    target, z = ids[i % len(ids)], 1000.0 + cycle * 1000 + i
+                    try:
+                        r = c.patch(f"/v1/beacons/{target}", json={"position": {"x": 0, "y": 0, "z": z}})
+                    except httpx.HTTPError:
+                        return
+                    if r.status_code == 200:
+                        with lock:
+                            acked_moves[target] = z
+
+        threads = [threading.Thread(target=creator), threading.Thread(target=mover)]
+        for t in threads:
+            t.start()
+        time.sleep(1.5 + 0.3 * cycle)  # kill at a different point of the traffic each time
+        srv.process.send_signal(signal.SIGKILL)
+        srv.process.wait(10)
+        stop.set()
+        for t in threads:
+            t.join()
+
+        with sqlite3.connect(db_path) as c:
+            assert c.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+            logged = {r[0] for r in c.execute("SELECT stream_id FROM events WHERE type = 'BeaconCreated'")}
+            z_now = dict(c.execute("SELECT id, z FROM beacons"))
+            before = c.execute("SELECT * FROM beacons ORDER BY id").fetchall()
+        assert set(acked_creates) <= logged, f"cycle {cycle}: acknowledged creates lost"
+        for beacon, z in acked_moves.items():
+            # the last acknowledged move is there, or a later one (sent but cut off before its answer)
+            assert z_now[beacon] >= z, f"cycle {cycle}: beacon {beacon} at z={z_now[beacon]}, acknowledged {z}"
+        store = EventStore(db_path)
+        with store.write(Actor("ops", "admin")) as tx:
+            projector.rebuild(tx.conn)
+        store.dispose()
+        with sqlite3.connect(db_path) as c:
+            assert c.execute("SELECT * FROM beacons ORDER BY id").fetchall() == before
+    assert len(acked_creates) > 50 and len(acked_moves) > 10

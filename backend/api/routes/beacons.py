@@ -5,13 +5,14 @@ from __future__ import annotations
 import uuid
 from uuid import UUID
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Query, Request, Response
 
 from ...domain.state import BeaconState
 from ...services import beacons as svc
 from ...store import projector
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
 from ..schemas import Beacon, json_list, BeaconCreate, BeaconPatch
+from ..snapshots import conditional
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1/beacons", tags=["beacons"])
@@ -22,11 +23,17 @@ def _answer(state: BeaconState, status: int = 200) -> Answer:
     return Answer(status, Beacon.of(state).model_dump(mode="json"), etag(state.version), location)
 
 
-@router.get("", response_model=list[Beacon])
-async def list_beacons(store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")):
-    with store.read() as tx:
-        states = projector.list_beacons(tx.conn, include_deleted=include_deleted)
-    return json_list(Beacon, [Beacon.of(s) for s in states])
+def _list_body(tx, include_deleted: bool) -> bytes:
+    return json_list(Beacon, [Beacon.of(s) for s in projector.list_beacons(tx.conn, include_deleted=include_deleted)]).body
+
+
+@router.get("", response_model=list[Beacon], responses={304: {"description": "Not Modified: If-None-Match holds the current ETag"}})
+async def list_beacons(request: Request, store: StoreDep, _: Reader,
+                       include_deleted: bool = Query(False, description="list deleted ones too")):
+    """ETag: the event seq the list is of; If-None-Match with it answers 304 until the next change."""
+    name = "beacons+deleted" if include_deleted else "beacons"
+    seq, body = request.app.state.snapshots.get(store, name, lambda tx, _head: _list_body(tx, include_deleted))
+    return conditional(request, f'"{seq}{"-all" if include_deleted else ""}"', body)
 
 
 @router.post("", status_code=201, response_model=Beacon)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from typing import Annotated
 
 from fastapi import APIRouter, Header, Path, Query, Request
@@ -20,14 +21,16 @@ from ..writes import Answer
 router = APIRouter(prefix="/v1", tags=["events"])
 
 _STREAM_BATCH = 500
-Seq = Annotated[int, Path(ge=1, description="global sequence number of an event")]
+MAX_SEQ = 2**63 - 1  # SQLite's largest integer: a seq beyond it names no event and cannot be queried
+Seq = Annotated[int, Path(ge=1, le=MAX_SEQ, description="global sequence number of an event")]
+_DIGITS = re.compile(r"[0-9]{1,19}")
 
 
 @router.get("/events", response_model=EventPage)
 def list_events(
     store: StoreDep,
     _: Reader,
-    after: int = Query(0, ge=0, description="only events with seq greater than this"),
+    after: int = Query(0, ge=0, le=MAX_SEQ, description="only events with seq greater than this"),
     limit: int = Query(100, ge=1, le=1000),
     stream_id: str | None = Query(None, max_length=64),
     type: list[str] | None = Query(None, description="event type(s), e.g. BeaconCreated"),
@@ -42,9 +45,11 @@ def list_events(
 
 def _cursor(after: int | None, last_event_id: str | None) -> int:
     if last_event_id is not None:
-        if not last_event_id.strip().isdigit():
-            raise Problem(400, "bad-last-event-id", f"Last-Event-ID must be an event seq; got {last_event_id!r}")
-        return int(last_event_id)
+        text = last_event_id.strip()
+        # ASCII digits only: str.isdigit() also admits "²", which int() refuses
+        if not _DIGITS.fullmatch(text) or int(text) > MAX_SEQ:
+            raise Problem(400, "bad-last-event-id", f"Last-Event-ID must be an event seq (0 to {MAX_SEQ}); got {last_event_id!r}")
+        return int(text)
     return after or 0
 
 
@@ -53,7 +58,7 @@ async def stream_events(
     request: Request,
     store: StoreDep,
     _: Reader,
-    after: int | None = Query(None, ge=0, description="start after this seq (default: the beginning)"),
+    after: int | None = Query(None, ge=0, le=MAX_SEQ, description="start after this seq (default: the beginning)"),
     last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
 ):
     """Server-Sent Events: every event after the cursor, then new ones as they commit.
@@ -71,14 +76,24 @@ async def stream_events(
 
     async def messages():
         nonlocal cursor
+        read_log = True  # first the history after the cursor; later, what other processes wrote
         while True:
             woken = signal.waiter()
-            batch = await run_in_threadpool(page, cursor)
-            for ev in batch:
-                yield ServerSentEvent(data=json.dumps(ev.as_dict()), id=str(ev.seq), event=ev.type.value)
-                cursor = ev.seq
-            if len(batch) < _STREAM_BATCH:
-                await wait(woken, settings.sse_poll_s)
+            fresh = signal.since(cursor)
+            if fresh:  # this process's commits, already in memory: no read for each subscriber
+                for ev, data in fresh:
+                    yield ServerSentEvent(data=data, id=str(ev.seq), event=ev.type.value)
+                    cursor = ev.seq
+                continue
+            if read_log or fresh is None:
+                batch = await run_in_threadpool(page, cursor)
+                for ev in batch:
+                    yield ServerSentEvent(data=json.dumps(ev.as_dict()), id=str(ev.seq), event=ev.type.value)
+                    cursor = ev.seq
+                if len(batch) == _STREAM_BATCH:
+                    continue
+            # a commit here wakes it at once; the timeout is how other processes' writes are seen
+            read_log = not await wait(woken, settings.sse_poll_s)
 
     return EventSourceResponse(messages(), ping=settings.sse_ping_s)
 

@@ -7,7 +7,7 @@ from uuid import UUID
 
 from fastapi import APIRouter, Depends, Query
 
-from ...domain.state import NavigationState
+from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
 from ...store.tokens import Role
 from ...store import projector
@@ -35,11 +35,11 @@ def go(beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
 def list_navigations(
     store: StoreDep,
     _: Reader,
-    status: list[str] | None = Query(None, description="only these statuses"),
+    status: list[NavigationStatus] | None = Query(None, description="only these statuses"),
     limit: int = Query(50, ge=1, le=500),
 ):
     with store.read() as tx:
-        found = projector.list_navigations(tx.conn, statuses=status, limit=limit)
+        found = projector.list_navigations(tx.conn, statuses=[s.value for s in status] if status else None, limit=limit)
     return [Navigation.of(s) for s in found]
 
 

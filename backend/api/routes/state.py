@@ -2,25 +2,42 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
+from fastapi.concurrency import run_in_threadpool
 
+from ...domain.state import World
 from ...services import history
 from ..deps import Reader, StoreDep
 from ..schemas import Beacon, Label, State
+from ..snapshots import conditional
 
 router = APIRouter(prefix="/v1", tags=["state"])
 
 
-@router.get("/state", response_model=State)
-def get_state(
-    store: StoreDep,
-    _: Reader,
-    at: int | None = Query(None, ge=0, description="the state right after this event seq; omit for now"),
-):
-    with store.read() as tx:
-        world = history.state_at(tx, at)
+def _body(world: World) -> bytes:
     return State(
         seq=world.seq,
         labels=[Label.of(s) for s in world.labels.values() if not s.deleted],
         beacons=[Beacon.of(s) for s in world.beacons.values() if not s.deleted],
-    )
+    ).model_dump_json().encode()
+
+
+@router.get("/state", response_model=State, responses={304: {"description": "Not Modified: If-None-Match holds the current ETag"}})
+async def get_state(
+    request: Request,
+    store: StoreDep,
+    _: Reader,
+    at: int | None = Query(None, ge=0, le=2**63 - 1, description="the state right after this event seq; omit for now"),
+):
+    """ETag: the seq the state is of; If-None-Match with it answers 304 until the next change."""
+    if at is not None:  # a replay of the log: worker thread
+        def replay() -> World:
+            with store.read() as tx:
+                return history.state_at(tx, at)
+
+        world = await run_in_threadpool(replay)
+        return conditional(request, f'"{world.seq}"', _body(world))
+    # now: one indexed read of the head seq, and the body built once per seq (async: a thread hop
+    # per request cost more than this work)
+    seq, body = request.app.state.snapshots.get(store, "state", lambda tx, _head: _body(history.state_at(tx, None)))
+    return conditional(request, f'"{seq}"', body)

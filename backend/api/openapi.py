@@ -1,0 +1,63 @@
+"""The OpenAPI document says what errors look like: every status an operation can answer with,
+as an RFC 9457 problem (application/problem+json), so that generated clients and schemathesis's
+conformance checks agree with the server."""
+
+from __future__ import annotations
+
+from http import HTTPStatus
+
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+PROBLEM_SCHEMA = {
+    "title": "Problem",
+    "type": "object",
+    "description": "RFC 9457 problem details; nothing was recorded.",
+    "required": ["type", "title", "status", "detail"],
+    "properties": {
+        "type": {"type": "string", "description": "urn:mrpos:problem:<slug>"},
+        "title": {"type": "string"},
+        "status": {"type": "integer"},
+        "detail": {"type": "string", "description": "what went wrong and what to do, for a person"},
+        "instance": {"type": "string"},
+        "errors": {
+            "type": "array",
+            "description": "validation problems: where and what",
+            "items": {"type": "object", "properties": {"where": {"type": "string"}, "message": {"type": "string"}}},
+        },
+    },
+    "additionalProperties": True,
+}
+
+READ_ERRORS = (400, 401, 403, 404, 422)
+WRITE_ERRORS = (400, 401, 403, 404, 409, 412, 413, 415, 422)
+
+
+def _problem(status: int) -> dict:
+    return {
+        "description": HTTPStatus(status).phrase,
+        "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}},
+    }
+
+
+def install(app: FastAPI) -> None:
+    def openapi() -> dict:
+        if app.openapi_schema:
+            return app.openapi_schema
+        doc = get_openapi(title=app.title, version=app.version, summary=app.summary, routes=app.routes)
+        components = doc.setdefault("components", {}).setdefault("schemas", {})
+        components["Problem"] = PROBLEM_SCHEMA
+        for name in ("HTTPValidationError", "ValidationError"):  # FastAPI's own 422 shape is never sent
+            components.pop(name, None)
+        for path, operations in doc.get("paths", {}).items():
+            for method, op in operations.items():
+                responses = op.setdefault("responses", {})
+                responses.pop("422", None)
+                if not path.startswith("/v1"):
+                    continue
+                for status in READ_ERRORS if method == "get" else WRITE_ERRORS:
+                    responses.setdefault(str(status), _problem(status))
+        app.openapi_schema = doc
+        return doc
+
+    app.openapi = openapi  # type: ignore[method-assign]

@@ -1,0 +1,44 @@
+"""Reads of the whole room, serialised once per event sequence number, with ETag and 304.
+
+``GET /v1/state`` and ``GET /v1/beacons`` are what every headset polls or reloads; between
+two writes their answer cannot change, so it is built once per head seq and sent as bytes. The
+ETag is the head seq: a client that sends it back as If-None-Match gets 304 and no body.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+
+from fastapi import Request, Response
+
+from ..store import recorder
+from ..store.event_store import EventStore, Tx
+
+
+class Snapshots:
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._cache: dict[str, tuple[int, bytes]] = {}
+
+    def get(self, store: EventStore, name: str, build: Callable[[Tx, int], bytes]) -> tuple[int, bytes]:
+        """(head seq, body) of ``name`` as of now; ``build`` runs only when a write came between."""
+        with store.read() as tx:
+            head = recorder.head(tx.conn)
+            with self._lock:
+                hit = self._cache.get(name)
+            if hit is not None and hit[0] == head:
+                return hit
+            body = build(tx, head)  # inside the same read transaction: the body is of exactly `head`
+        with self._lock:
+            self._cache[name] = (head, body)
+        return head, body
+
+
+def conditional(request: Request, tag: str, body: bytes) -> Response:
+    """200 with the body and its ETag, or 304 when the client already has this version."""
+    headers = {"ETag": tag, "Cache-Control": "no-cache"}
+    sent = request.headers.get("if-none-match", "")
+    if tag in (t.strip() for t in sent.split(",")) or sent.strip() == "*":
+        return Response(status_code=304, headers=headers)
+    return Response(body, media_type="application/json", headers=headers)
