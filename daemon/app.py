@@ -35,7 +35,8 @@ class Daemon:
 
     def _report(self, navigation_id: str, status: str, **details) -> None:
         try:
-            self.backend.report(navigation_id, status, **details)
+            # every report names the robot, so the navigation knows who drove it even if "accepted" was lost
+            self.backend.report(navigation_id, status, **{"robot_id": self.settings.robot_id, **details})
         except Exception as exc:  # a lost report must not take the ROS side down
             log.warning("could not report %s for navigation %s: %s", status, navigation_id, exc)
 

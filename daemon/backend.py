@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 import time
+import uuid
 from collections.abc import Callable, Iterator
 
 import httpx
@@ -35,13 +36,26 @@ class BackendClient:
         r.raise_for_status()
         return r.json()
 
-    def report(self, navigation_id: str, status: str, **details) -> None:
+    def report(self, navigation_id: str, status: str, attempts: int = 4, **details) -> None:
+        """A report lost to a busy or restarting backend would leave the navigation stuck, so transient
+        failures are retried under one Idempotency-Key: a retry of a write that did land is answered
+        from the record instead of being recorded twice."""
         body = {"status": status, **{k: v for k, v in details.items() if v is not None}}
-        r = self._http.post(f"/v1/navigations/{navigation_id}/report", json=body)
-        if r.status_code == 409:
-            log.info("report %s for %s refused: %s", status, navigation_id, r.json().get("detail"))
-            return
-        r.raise_for_status()
+        headers = {"Idempotency-Key": f"report-{uuid.uuid4()}"}
+        for attempt in range(attempts):
+            try:
+                r = self._http.post(f"/v1/navigations/{navigation_id}/report", json=body, headers=headers)
+            except httpx.TransportError:
+                if attempt == attempts - 1:
+                    raise
+            else:
+                if r.status_code == 409:
+                    log.info("report %s for %s refused: %s", status, navigation_id, r.json().get("detail"))
+                    return
+                if r.status_code < 500 or attempt == attempts - 1:
+                    r.raise_for_status()
+                    return
+            time.sleep(0.25 * 2**attempt)
 
     def robot_pose(self, robot_id: str, position, rotation) -> None:
         x, y, z = position

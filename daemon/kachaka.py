@@ -50,7 +50,7 @@ class KachakaNavigator:
             self._report(nav_id, "rejected", error_code=int(result.error_code),
                          error_msg=f"Kachaka refused move_to_pose (error {result.error_code})")
             return
-        self._report(nav_id, "accepted", robot_id=self.settings.robot_id)
+        self._report(nav_id, "accepted")
         threading.Thread(target=self._follow, args=(nav_id, x, y, yaw), daemon=True).start()
 
     def _follow(self, nav_id: str, x: float, y: float, yaw: float) -> None:

@@ -132,7 +132,7 @@ class DaemonNode(Node):
         nav_id = navigation["id"]
         if self.settings.navigation == "goal_pose":
             self._goal_pub.publish(pose)
-            self._report(nav_id, "sent", robot_id=self.settings.robot_id)
+            self._report(nav_id, "sent")
             return
         with self._lock:
             previous, goal = self._current, _Goal(nav_id)
@@ -163,7 +163,7 @@ class DaemonNode(Node):
             self._report(goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal")
             return
         goal.handle = handle
-        self._report(goal.navigation_id, "accepted", robot_id=self.settings.robot_id)
+        self._report(goal.navigation_id, "accepted")
         handle.get_result_async().add_done_callback(lambda f: self._on_result(goal, f))
         if goal.cancel_asked:
             handle.cancel_goal_async()

@@ -299,7 +299,7 @@ class Navigation(BaseModel):
 
 class NavigationReport(_In):
     status: str = Field(pattern="^(accepted|rejected|active|succeeded|failed|canceled|sent)$")
-    robot_id: str | None = Field(None, max_length=64, description="the robot that took the request (accepted/sent)")
+    robot_id: str | None = Field(None, max_length=64, description="the robot that reports (the daemon names itself on every report)")
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
     error_code: StrictInt | None = Field(None, ge=0, le=65535)

@@ -123,3 +123,30 @@ def test_a_restored_beacon_comes_back_with_its_pose_from_the_backend(tmp_path):
     d.node = RecordingNode()
     d.handle({"seq": 3, "type": "BeaconRestored", "stream_id": "b1", "payload": {}})
     assert d.node.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
+
+
+def test_a_report_survives_a_busy_backend_and_is_sent_under_one_key(tmp_path):
+    seen = []
+
+    def handle(request):
+        seen.append((request.headers.get("Idempotency-Key"), json.loads(request.content)))
+        if len(seen) == 1:
+            raise httpx.ConnectError("backend restarting")
+        return httpx.Response(503) if len(seen) == 2 else httpx.Response(200, json={})
+
+    d = Daemon(DaemonSettings(robot_id="r1", cursor_file=tmp_path / "c.json"),
+               BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)))
+    d._report("n1", "succeeded")
+    assert len(seen) == 3 and len({key for key, _ in seen}) == 1 and seen[0][0]
+    assert seen[-1][1] == {"status": "succeeded", "robot_id": "r1"}  # the robot names itself on every report
+
+
+def test_a_report_the_backend_refuses_is_not_retried(tmp_path):
+    calls = []
+
+    def handle(request):
+        calls.append(request)
+        return httpx.Response(409, json={"detail": "navigation n1 is succeeded; it cannot become canceled"})
+
+    BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)).report("n1", "canceled")
+    assert len(calls) == 1

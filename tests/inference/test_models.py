@@ -183,5 +183,6 @@ def test_hybrid_asks_the_llm_only_when_fewer_places_were_found_than_pointed_at(l
     hybrid = HybridExtractor(LlmExtractor(Counting(), budget_s=30))
     sure = hybrid.extract("one facing the chair and one facing the TV", ROOM, pointed=2)
     assert sure.names == ["chair", "television"] and sure.method == "verified" and Counting.calls == 0
-    hybrid.extract("one facing the chair and one facing the televisionn", ROOM, pointed=2)
-    assert Counting.calls == 1
+    # three spots pointed at, two places said: the LLM is asked, and may only choose among those said
+    asked = hybrid.extract("one facing the chair and one facing the TV", ROOM, pointed=3)
+    assert Counting.calls == 1 and set(asked.names) <= {"chair", "television"}

@@ -13,6 +13,27 @@ function quantile(xs: number[], q: number): number {
   return s[Math.min(s.length - 1, Math.ceil(q * s.length) - 1)];
 }
 
+// A write through the API by "another client" (this process), timed until the open page has drawn it.
+async function othersChange(times: number): Promise<number[]> {
+  const browser = await launch();
+  const out: number[] = [];
+  try {
+    const page = await open(browser);
+    await ready(page);
+    const [label] = await api<any[]>("GET", "/v1/labels");
+    for (let i = 0; i < times + WARMUP; i++) {
+      const t0 = Date.now();
+      const b = await api<any>("POST", "/v1/beacons", { position: { x: -2 + 0.1 * i, y: 0, z: -2 }, label_id: label.id });
+      await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((x: any) => x.id === id), b.id, { polling: 5 });
+      if (i >= WARMUP) out.push(Date.now() - t0);
+      await api("DELETE", `/v1/beacons/${b.id}`);
+    }
+  } finally {
+    await browser.close();
+  }
+  return out;
+}
+
 test("end of speech -> beacon drawn", async () => {
   const manifest = readFileSync(join(SPEECH, "manifest.tsv"), "utf8").trim().split("\n").slice(1).map((l) => l.split("\t"));
   const known = new Set((await api<any[]>("GET", "/v1/labels")).map((l) => l.name));
@@ -43,6 +64,8 @@ test("end of speech -> beacon drawn", async () => {
   for (const [name, xs] of Object.entries(rows).sort()) {
     lines.push(`| end of speech -> beacon drawn, ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`);
   }
+  const live = await othersChange(20);
+  lines.push(`| another client's write sent -> drawn (write round trip included) | ${live.length} | ${Math.round(quantile(live, 0.5))} ms | ${Math.round(quantile(live, 0.95))} ms | ${Math.round(Math.max(...live))} ms |`);
   lines.push(`| page load -> signed in and drawn | ${loads.length} | ${Math.round(quantile(loads, 0.5))} ms | ${Math.round(quantile(loads, 0.95))} ms | ${Math.round(Math.max(...loads))} ms |`);
   console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up)\n` + lines.join("\n"));
 });
