@@ -13,19 +13,31 @@ from tests.conftest import REPO, SPEECH, start_server
 UNITY = REPO / "clients" / "unity"
 
 
-def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path):
+def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, tmp_path):
     seed_room(db_path, REPO / "ops" / "demo-room.json")
     token = TokenRepository(make_engine(db_path)).create("hololens-csharp", "headset")
     server = start_server(db_path)
     try:
-        env = {**os.environ, "MRPOS_CONTRACT_URL": server.url, "MRPOS_CONTRACT_TOKEN": token, "MRPOS_SPEECH_DIR": str(SPEECH)}
+        env = {**os.environ, "MRPOS_CONTRACT_URL": server.url, "MRPOS_CONTRACT_TOKEN": token, "MRPOS_SPEECH_DIR": str(SPEECH),
+               "MRPOS_UNITY_BUILD": str(tmp_path / "build")}
         done = subprocess.run(["bash", str(UNITY / "run-tests.sh")], env=env, capture_output=True, text=True, timeout=600)
     finally:
         server.process.terminate()
         server.process.wait(10)
     assert done.returncode == 0, done.stdout[-6000:] + done.stderr[-3000:]
-    results = ET.parse(UNITY / "build" / "TestResult.xml").getroot()
-    assert int(results.get("total")) >= 20
+    assert not (UNITY / "build").exists()  # nothing is built inside the package: Unity would import it
+    results = ET.parse(tmp_path / "build" / "TestResult.xml").getroot()
+    assert int(results.get("total")) >= 30
     assert (results.get("failures"), results.get("errors"), results.get("ignored"), results.get("not-run")) == ("0", "0", "0", "0")
     ran = {c.get("name").split(".")[-1] for c in results.iter("test-case") if c.get("executed") == "True"}
     assert {"LabelAddInteractionUndoAndGo", "GoModeInteractionAndProblems", "FollowsTheEventStream"} <= ran  # the contract tests really ran
+
+
+def test_without_a_server_the_script_says_the_contract_tests_did_not_run(tmp_path):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MRPOS_CONTRACT")}
+    env.update({"MRPOS_SPEECH_DIR": str(SPEECH), "MRPOS_UNITY_BUILD": str(tmp_path / "build")})
+    done = subprocess.run(["bash", str(UNITY / "run-tests.sh")], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    assert "NOT running the contract tests" in done.stderr
+    results = ET.parse(tmp_path / "build" / "TestResult.xml").getroot()
+    assert results.get("failures") == "0" and results.get("errors") == "0"

@@ -11,11 +11,15 @@ namespace MRPoS.Core
         /// <summary>The beacon Take selected, which the next Edit command moves.</summary>
         public string TakenBeaconId { get; private set; }
 
-        /// <summary>Listen for commands only in a mode that uses them: "Off" must never act on talk.</summary>
-        public bool Listening { get { return Mode != Mode.Off; } }
+        /// <summary>A command is in flight: no second one is sent, and the menu waits for the answer.</summary>
+        public bool Busy { get; private set; }
+
+        /// <summary>Listen for commands only in a mode that uses them, and one at a time: "Off" must never act on talk.</summary>
+        public bool Listening { get { return Mode != Mode.Off && !Busy; } }
 
         public void Press(MenuButton button)
         {
+            if (Busy) return;  // the answer to the command in flight belongs to the mode it was said in
             switch (button)
             {
                 case MenuButton.Back:
@@ -36,6 +40,7 @@ namespace MRPoS.Core
         /// </summary>
         public InteractionRequest RequestFor(System.Collections.Generic.List<PointerSample> pointer, string raycastBeaconId)
         {
+            if (Busy) return null;
             string mode;
             string beacon = raycastBeaconId;
             switch (Mode)
@@ -50,9 +55,16 @@ namespace MRPoS.Core
             return new InteractionRequest { Mode = mode, Pointer = pointer, BeaconId = beacon };
         }
 
+        /// <summary>The request from RequestFor went out: busy until OnResult or OnFailed.</summary>
+        public void Sent() { Busy = true; }
+
+        /// <summary>The command failed (no answer, or a problem): the menu is free again, in the same mode.</summary>
+        public void OnFailed() { Busy = false; }
+
         /// <summary>Move on after the server's answer: Take leads to placing, a placed beacon to the next Take.</summary>
         public void OnResult(InteractionResult result)
         {
+            Busy = false;
             if (Mode == Mode.EditTake && result.Outcome == "selected" && result.Beacons.Count == 1)
             {
                 TakenBeaconId = result.Beacons[0].Id;

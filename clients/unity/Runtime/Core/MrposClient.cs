@@ -8,6 +8,7 @@ namespace MRPoS.Core
 {
     public class ApiException : Exception
     {
+        /// <summary>The HTTP status; 0 when no answer came at all (see <see cref="IsConnectionError"/>).</summary>
         public readonly int Status;
         public readonly Problem Problem;
 
@@ -17,6 +18,9 @@ namespace MRPoS.Core
             Status = status;
             Problem = problem;
         }
+
+        /// <summary>The server was not reached (wrong URL, no network, or plain HTTP that the player refuses).</summary>
+        public bool IsConnectionError { get { return Status == 0; } }
     }
 
     /// <summary>A resource with the stream version the server sent as its ETag.</summary>
@@ -44,6 +48,12 @@ namespace MRPoS.Core
             request.Headers["Authorization"] = "Bearer " + _token;
             if (headers != null) foreach (var h in headers) request.Headers[h.Key] = h.Value;
             var response = await _transport.SendAsync(request).ConfigureAwait(false);
+            if (response.Status == 0)
+            {
+                // UnityWebRequest reports "could not connect" as status 0 with its reason in the body
+                throw new ApiException(0, null, "the server cannot be reached (" + (string.IsNullOrEmpty(response.Body)
+                    ? "no answer" : response.Body) + "); check the backend URL, the network, and that HTTP is allowed or HTTPS is used");
+            }
             if (response.Status >= 400)
             {
                 Problem problem = null;
@@ -53,6 +63,17 @@ namespace MRPoS.Core
             return response;
         }
 
+        /// <summary>The body as <typeparamref name="T"/>; an answer that is not that JSON is an ApiException, not a crash.</summary>
+        static T Parse<T>(TransportResponse r)
+        {
+            try { return Json.Read<T>(r.Body); }
+            catch (Exception e)
+            {
+                throw new ApiException(r.Status, null, "the answer is not the JSON expected (" + e.GetType().Name + "): " +
+                    (r.Body.Length > 200 ? r.Body.Substring(0, 200) : r.Body));
+            }
+        }
+
         Task<TransportResponse> SendJson<T>(string method, string path, T body, Dictionary<string, string> headers = null)
         {
             return Send(method, path, Encoding.UTF8.GetBytes(Json.Write(body)), "application/json", headers);
@@ -60,18 +81,18 @@ namespace MRPoS.Core
 
         public async Task<List<Label>> ListLabelsAsync()
         {
-            return Json.Read<List<Label>>((await Send("GET", "/v1/labels").ConfigureAwait(false)).Body);
+            return Parse<List<Label>>(await Send("GET", "/v1/labels").ConfigureAwait(false));
         }
 
         public async Task<Label> CreateLabelAsync(string name, Vec3 position, params string[] aliases)
         {
             var body = new LabelCreate { Name = name, Position = position, Aliases = new List<string>(aliases) };
-            return Json.Read<Label>((await SendJson("POST", "/v1/labels", body).ConfigureAwait(false)).Body);
+            return Parse<Label>(await SendJson("POST", "/v1/labels", body).ConfigureAwait(false));
         }
 
         public async Task<List<Beacon>> ListBeaconsAsync()
         {
-            return Json.Read<List<Beacon>>((await Send("GET", "/v1/beacons").ConfigureAwait(false)).Body);
+            return Parse<List<Beacon>>(await Send("GET", "/v1/beacons").ConfigureAwait(false));
         }
 
         public async Task<Versioned<Beacon>> GetBeaconAsync(string id)
@@ -79,7 +100,7 @@ namespace MRPoS.Core
             var r = await Send("GET", "/v1/beacons/" + id).ConfigureAwait(false);
             string etag;
             r.Headers.TryGetValue("etag", out etag);
-            return new Versioned<Beacon> { Value = Json.Read<Beacon>(r.Body), ETag = etag };
+            return new Versioned<Beacon> { Value = Parse<Beacon>(r), ETag = etag };
         }
 
         /// <summary>Move a beacon; with <paramref name="ifMatch"/> the move is refused (412) if someone moved it since.</summary>
@@ -88,7 +109,7 @@ namespace MRPoS.Core
             var headers = new Dictionary<string, string>();
             if (ifMatch != null) headers["If-Match"] = ifMatch;
             var body = new BeaconMove { Position = position, Rotation = rotation };
-            return Json.Read<Beacon>((await SendJson("PATCH", "/v1/beacons/" + id, body, headers).ConfigureAwait(false)).Body);
+            return Parse<Beacon>(await SendJson("PATCH", "/v1/beacons/" + id, body, headers).ConfigureAwait(false));
         }
 
         public async Task DeleteBeaconAsync(string id)
@@ -99,7 +120,7 @@ namespace MRPoS.Core
         /// <summary>The headset's "undo": takes back this token's latest change still in effect.</summary>
         public async Task<UndoResult> UndoAsync()
         {
-            return Json.Read<UndoResult>((await Send("POST", "/v1/undo").ConfigureAwait(false)).Body);
+            return Parse<UndoResult>(await Send("POST", "/v1/undo").ConfigureAwait(false));
         }
 
         /// <summary>One spoken command with its pointer samples (POST /v1/interactions).</summary>
@@ -109,22 +130,22 @@ namespace MRPoS.Core
             var headers = new Dictionary<string, string>();
             if (idempotencyKey != null) headers["Idempotency-Key"] = idempotencyKey;
             var r = await Send("POST", "/v1/interactions", body.ToArray(), body.ContentType, headers).ConfigureAwait(false);
-            return Json.Read<InteractionResult>(r.Body);
+            return Parse<InteractionResult>(r);
         }
 
         public async Task<Navigation> GoAsync(string beaconId)
         {
-            return Json.Read<Navigation>((await Send("POST", "/v1/beacons/" + beaconId + "/go").ConfigureAwait(false)).Body);
+            return Parse<Navigation>(await Send("POST", "/v1/beacons/" + beaconId + "/go").ConfigureAwait(false));
         }
 
         public async Task<Navigation> GetNavigationAsync(string id)
         {
-            return Json.Read<Navigation>((await Send("GET", "/v1/navigations/" + id).ConfigureAwait(false)).Body);
+            return Parse<Navigation>(await Send("GET", "/v1/navigations/" + id).ConfigureAwait(false));
         }
 
         public async Task<Navigation> CancelNavigationAsync(string id)
         {
-            return Json.Read<Navigation>((await Send("POST", "/v1/navigations/" + id + "/cancel").ConfigureAwait(false)).Body);
+            return Parse<Navigation>(await Send("POST", "/v1/navigations/" + id + "/cancel").ConfigureAwait(false));
         }
 
         /// <summary>
@@ -141,13 +162,14 @@ namespace MRPoS.Core
             request.Headers["Authorization"] = "Bearer " + _token;
             request.Headers["Accept"] = "text/event-stream";
             int status = await streaming.StreamAsync(request, text => { foreach (var e in parser.Feed(text)) onEvent(e); }, cancel).ConfigureAwait(false);
+            if (status == 0) throw new ApiException(0, null, "the event stream could not connect");
             if (status >= 400) throw new ApiException(status, null, "event stream refused");
             return parser.LastEventId;
         }
 
         public async Task<List<Robot>> ListRobotsAsync()
         {
-            return Json.Read<List<Robot>>((await Send("GET", "/v1/robots").ConfigureAwait(false)).Body);
+            return Parse<List<Robot>>(await Send("GET", "/v1/robots").ConfigureAwait(false));
         }
     }
 }

@@ -1,4 +1,5 @@
-// Voice activity: energy above a threshold starts a command, a stretch of silence ends it.
+// Voice activity: energy above a threshold starts a command, a stretch of silence ends it, and no
+// command outlasts MaxCommandSeconds (steady noise must not keep the microphone open for ever).
 using System;
 using System.Collections.Generic;
 
@@ -17,14 +18,19 @@ namespace MRPoS.Core
         public double SilenceSeconds = 0.6;
         /// <summary>Audio kept from before the onset, so the first syllable is not clipped.</summary>
         public double PreRollSeconds = 0.3;
+        public double MaxCommandSeconds = 8.0;
 
         readonly int _rate;
         readonly List<float> _pending = new List<float>();
         readonly List<float> _command = new List<float>();
         readonly Queue<float[]> _preRoll = new Queue<float[]>();
-        int _loudFrames, _quietFrames;
+        int _loudFrames, _quietFrames, _commandFrames;
 
         public bool Speaking { get; private set; }
+        /// <summary>The last command ran into MaxCommandSeconds instead of ending in silence.</summary>
+        public bool LastWasCut { get; private set; }
+        /// <summary>Seconds from the onset to the end of the voice (the closing silence excluded) of the last command.</summary>
+        public double LastVoicedSeconds { get; private set; }
 
         public VoiceActivityDetector(int sampleRate) { _rate = sampleRate; }
 
@@ -42,10 +48,10 @@ namespace MRPoS.Core
             return count == 0 ? 0 : Math.Sqrt(sum / count);
         }
 
-        /// <summary>Feed microphone samples; returns the first voice event they contain.</summary>
-        public VadEvent Feed(float[] samples)
+        /// <summary>Feed microphone samples; returns every voice event they complete, in order.</summary>
+        public List<VadEvent> Feed(float[] samples)
         {
-            var result = VadEvent.None;
+            var events = new List<VadEvent>();
             _pending.AddRange(samples);
             int frame = (int)(_rate * FrameSeconds);
             while (_pending.Count >= frame)
@@ -53,9 +59,9 @@ namespace MRPoS.Core
                 var f = _pending.GetRange(0, frame).ToArray();
                 _pending.RemoveRange(0, frame);
                 var e = Step(f);
-                if (result == VadEvent.None) result = e;
+                if (e != VadEvent.None) events.Add(e);
             }
-            return result;
+            return events;
         }
 
         VadEvent Step(float[] frame)
@@ -70,6 +76,7 @@ namespace MRPoS.Core
                 {
                     Speaking = true;
                     _quietFrames = 0;
+                    _commandFrames = 0;
                     _command.Clear();
                     foreach (var f in _preRoll) _command.AddRange(f);
                     _preRoll.Clear();
@@ -78,11 +85,16 @@ namespace MRPoS.Core
                 return VadEvent.None;
             }
             _command.AddRange(frame);
+            _commandFrames++;
             _quietFrames = rms < Threshold * ReleaseRatio ? _quietFrames + 1 : 0;
-            if (_quietFrames * FrameSeconds >= SilenceSeconds)
+            bool silent = _quietFrames * FrameSeconds >= SilenceSeconds;
+            bool cut = _commandFrames * FrameSeconds >= MaxCommandSeconds;
+            if (silent || cut)
             {
                 Speaking = false;
                 _loudFrames = 0;
+                LastWasCut = cut && !silent;
+                LastVoicedSeconds = (_commandFrames - (silent ? _quietFrames : 0)) * FrameSeconds;
                 return VadEvent.VoiceEnded;
             }
             return VadEvent.None;

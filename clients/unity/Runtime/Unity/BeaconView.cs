@@ -13,6 +13,23 @@ namespace MRPoS.Unity
         public Renderer[] renderers;
         [Range(0, 1)] public float candidateAlpha = 0.35f;
 
+        void Awake()
+        {
+            if (renderers != null && renderers.Length > 0) return;
+            // No model assigned: a disc and an arrow toward +z (the beacon's facing), with a collider for the ray.
+            var disc = GameObject.CreatePrimitive(PrimitiveType.Cylinder);
+            disc.transform.SetParent(transform, false);
+            disc.transform.localScale = new Vector3(0.3f, 0.01f, 0.3f);
+            var arrow = GameObject.CreatePrimitive(PrimitiveType.Cube);
+            arrow.transform.SetParent(transform, false);
+            arrow.transform.localPosition = new Vector3(0, 0.03f, 0.2f);
+            arrow.transform.localScale = new Vector3(0.05f, 0.03f, 0.4f);
+            Destroy(arrow.GetComponent<Collider>());
+            int layer = LayerMask.NameToLayer("MRPoS Beacons");
+            if (layer >= 0) gameObject.layer = disc.layer = layer;
+            renderers = new[] { disc.GetComponent<Renderer>(), arrow.GetComponent<Renderer>() };
+        }
+
         public void Show(Beacon beacon)
         {
             BeaconId = beacon.Id;
@@ -23,6 +40,8 @@ namespace MRPoS.Unity
         public void ShowCandidate(Vec3 position, Quat rotation)
         {
             BeaconId = null;
+            // The preview follows the floor hit; were it hit by the ray itself it would creep toward the user.
+            foreach (var c in GetComponentsInChildren<Collider>()) c.enabled = false;
             Place(position, rotation);
             SetAlpha(candidateAlpha);
         }

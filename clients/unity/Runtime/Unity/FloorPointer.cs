@@ -1,37 +1,53 @@
+using MixedReality.Toolkit.Input;
 using MRPoS.Core;
 using UnityEngine;
 
 namespace MRPoS.Unity
 {
     /// <summary>
-    /// Where the user points on the floor, in the image target's frame. Assign the MRTK3 hand ray's (or the
-    /// gaze's) transform as <see cref="raySource"/>; the spatial mesh or a floor plane must be on <see cref="floorLayers"/>.
+    /// Where the user points on the floor, in the image target's frame: the MRTK3 hand ray
+    /// (<see cref="MRTKRayInteractor"/>) intersected with the target's floor plane (y = 0 under the
+    /// ImageTargetAnchor). No colliders are involved, so the ray cannot catch the preview beacon that
+    /// follows it, a hand or the UI. An untracked hand points nowhere.
     /// </summary>
     public class FloorPointer : MonoBehaviour
     {
-        public Transform raySource;
+        [Tooltip("The MRTK3 far ray of the pointing hand (MRTK XR Rig ▸ Right Hand ▸ Far Ray)")]
+        public MRTKRayInteractor interactor;
         public ImageTargetAnchor anchor;
-        public LayerMask floorLayers = ~0;
-        public LayerMask beaconLayers = ~0;
         public float maxDistance = 10f;
 
-        /// <summary>The floor hit in the target frame, or null when the ray hits no floor.</summary>
-        public Vec3? FloorHit()
+        bool Tracked
         {
-            RaycastHit hit;
-            if (raySource == null || !Physics.Raycast(raySource.position, raySource.forward, out hit, maxDistance, floorLayers))
-                return null;
-            return anchor.WorldToTarget(hit.point);
+            get
+            {
+                if (interactor == null || !interactor.isActiveAndEnabled) return false;
+                var controller = interactor.xrController;  // the hand's XRI controller
+                return controller == null || controller.currentControllerState == null || controller.currentControllerState.isTracked;
+            }
         }
 
-        /// <summary>The beacon the ray hits now (its BeaconView's id), for Take, Go and Delete.</summary>
+        /// <summary>The floor hit in the target frame, or null when the hand is untracked or points above the horizon.</summary>
+        public Vec3? FloorHit()
+        {
+            if (!Tracked || anchor == null) return null;
+            var origin = interactor.rayOriginTransform;
+            var ray = new Ray(origin.position, origin.forward);
+            var floor = new Plane(anchor.transform.up, anchor.transform.position);
+            float enter;
+            if (!floor.Raycast(ray, out enter) || enter > maxDistance) return null;
+            var local = anchor.WorldToTarget(ray.GetPoint(enter));
+            return new Vec3(local.X, 0, local.Z);
+        }
+
+        /// <summary>The beacon the ray is on now (from the interactor's own 3D raycast), for Take, Go and Delete.</summary>
         public string BeaconUnderRay()
         {
+            if (!Tracked) return null;
             RaycastHit hit;
-            if (raySource == null || !Physics.Raycast(raySource.position, raySource.forward, out hit, maxDistance, beaconLayers))
-                return null;
+            if (!interactor.TryGetCurrent3DRaycastHit(out hit) || hit.collider == null) return null;
             var view = hit.collider.GetComponentInParent<BeaconView>();
-            return view != null ? view.BeaconId : null;
+            return view != null && view.BeaconId != null ? view.BeaconId : null;
         }
     }
 }

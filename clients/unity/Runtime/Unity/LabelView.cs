@@ -9,6 +9,18 @@ namespace MRPoS.Unity
         public TMPro.TMP_Text namePanel;
         public Transform stand;
 
+        void Awake()
+        {
+            if (namePanel != null) return;
+            // No panel assigned: a TextMeshPro name, readable from 2-3 m.
+            var text = new GameObject("Name").AddComponent<TMPro.TextMeshPro>();
+            text.transform.SetParent(transform, false);
+            text.fontSize = 1.2f;
+            text.alignment = TMPro.TextAlignmentOptions.Center;
+            text.rectTransform.sizeDelta = new Vector2(1.5f, 0.3f);
+            namePanel = text;
+        }
+
         public void Show(Label label)
         {
             transform.localPosition = ImageTargetAnchor.ToUnity(label.Position);

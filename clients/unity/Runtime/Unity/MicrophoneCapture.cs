@@ -4,52 +4,109 @@ using UnityEngine;
 
 namespace MRPoS.Unity
 {
-    /// <summary>Feeds the microphone to the voice activity detector; raises a finished command as a WAV.</summary>
+    /// <summary>
+    /// Feeds the microphone (or, in the editor, a <see cref="WavReplay"/>) to the voice activity detector and
+    /// raises each finished command as a 16 kHz WAV with the seconds the user actually spoke.
+    /// </summary>
     public class MicrophoneCapture : MonoBehaviour
     {
-        public int sampleRate = 16000;
+        [Tooltip("Asked of the microphone; the clip may run at another rate, which is what is used")]
+        public int requestedRate = 16000;
         public float calibrationSeconds = 2f;
+        [Tooltip("Replays a WAV instead of the microphone (play mode without a headset)")]
+        public WavReplay replay;
+
         public event Action VoiceStarted;
-        public event Action<byte[]> CommandFinished;
+        /// <summary>The command's WAV and how long the user spoke (the closing silence excluded).</summary>
+        public event Action<byte[], double> CommandFinished;
+        public event Action<string> Status;
 
         public VoiceActivityDetector Vad { get; private set; }
+        public bool Available { get; private set; }
         AudioClip _clip;
-        int _read;
+        int _read, _rate;
+        NoiseCalibration _calibration;
 
         void OnEnable()
         {
-            Vad = new VoiceActivityDetector(sampleRate);
-            _clip = Microphone.Start(null, true, 10, sampleRate);
+            if (replay != null)
+            {
+                _rate = replay.SampleRate;
+                Vad = new VoiceActivityDetector(_rate);
+                Available = replay.Problem == null;
+                if (!Available) Say(replay.Problem);
+                return;
+            }
+            if (Microphone.devices.Length == 0)
+            {
+                Available = false;
+                Say("no microphone: voice commands are off (check the Microphone capability)");
+                return;
+            }
+            _clip = Microphone.Start(null, true, 10, requestedRate);
+            if (_clip == null)
+            {
+                Available = false;
+                Say("the microphone did not start");
+                return;
+            }
+            _rate = _clip.frequency;  // what the device delivers, not what was asked for
+            Vad = new VoiceActivityDetector(_rate);
             _read = 0;
+            Available = true;
         }
 
-        void OnDisable() { Microphone.End(null); }
+        void OnDisable()
+        {
+            if (_clip != null) Microphone.End(null);
+            _clip = null;
+        }
 
-        /// <summary>The hand menu's Calibration button: measure the quiet room and set the threshold.</summary>
+        /// <summary>The hand menu's Calibration button: measures the next seconds of the quiet room, then sets the threshold.</summary>
         public void Calibrate()
         {
-            int n = (int)(calibrationSeconds * sampleRate);
-            var noise = new float[n];
-            int end = Microphone.GetPosition(null);
-            _clip.GetData(noise, (end - n + _clip.samples) % _clip.samples);
-            Debug.Log("MRPoS: voice threshold " + Vad.Calibrate(noise));
+            if (!Available) return;
+            _calibration = new NoiseCalibration(Vad, _rate, calibrationSeconds);
+            Say("measuring the room for " + calibrationSeconds + " s: stay quiet");
         }
 
         void Update()
         {
-            int pos = Microphone.GetPosition(null);
-            int count = (pos - _read + _clip.samples) % _clip.samples;
-            if (count == 0) return;
-            var chunk = new float[count];
-            _clip.GetData(chunk, _read);
-            _read = pos;
-            switch (Vad.Feed(chunk))
+            if (!Available) return;
+            float[] chunk = replay != null ? replay.Next(Time.deltaTime) : ReadClip();
+            if (chunk == null || chunk.Length == 0) return;
+            if (_calibration != null)
             {
-                case VadEvent.VoiceStarted: if (VoiceStarted != null) VoiceStarted(); break;
-                case VadEvent.VoiceEnded:
-                    if (CommandFinished != null) CommandFinished(Wav.Encode(Vad.TakeCommand(), sampleRate));
-                    break;
+                if (_calibration.Feed(chunk))
+                {
+                    Say("voice threshold " + _calibration.Threshold.ToString("0.000"));
+                    _calibration = null;
+                }
+                return;
             }
+            foreach (var e in Vad.Feed(chunk))
+            {
+                if (e == VadEvent.VoiceStarted && VoiceStarted != null) VoiceStarted();
+                if (e == VadEvent.VoiceEnded && CommandFinished != null)
+                    CommandFinished(Wav.Encode(Vad.TakeCommand(), _rate), Vad.LastVoicedSeconds);
+            }
+        }
+
+        float[] ReadClip()
+        {
+            int pos = Microphone.GetPosition(null);
+            int count = MicRing.Unread(pos, _read, _clip.samples);
+            if (count == 0) return null;
+            var chunk = new float[count];
+            _clip.GetData(chunk, _read);  // GetData wraps around the end of a looping clip
+            _read = pos;
+            return chunk;
+        }
+
+        void Say(string text)
+        {
+            Debug.Log("MRPoS: " + text);
+            if (Status != null) Status(text);
         }
     }
 }

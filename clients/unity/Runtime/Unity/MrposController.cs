@@ -1,4 +1,7 @@
+using System;
 using System.Collections.Generic;
+using System.Threading;
+using System.Threading.Tasks;
 using MRPoS.Core;
 using UnityEngine;
 
@@ -6,7 +9,8 @@ namespace MRPoS.Unity
 {
     /// <summary>
     /// Glue: voice onset starts the pointer sampler, the finished command goes to POST /v1/interactions in the
-    /// hand menu's mode, and the answer updates the beacons shown. The logic lives in MRPoS.Core.
+    /// hand menu's mode (one at a time), the answer and the event stream update what is shown. The logic lives
+    /// in MRPoS.Core; failures are shown on the status panel and retried, never thrown into Unity.
     /// </summary>
     public class MrposController : MonoBehaviour
     {
@@ -16,54 +20,144 @@ namespace MRPoS.Unity
         public FloorPointer pointer;
         public BeaconView beaconPrefab;
         public LabelView labelPrefab;
-        public BeaconView candidate;  // the semi-transparent preview in Add mode
+        public BeaconView candidate;  // the semi-transparent preview in Add and Edit
+        public TMPro.TMP_Text statusPanel;
+        public float retrySeconds = 3f;
 
         public MrposClient Client { get; private set; }
         public InteractionStateMachine Machine { get; private set; }
         readonly PointerSampler _sampler = new PointerSampler();
         readonly Dictionary<string, BeaconView> _beacons = new Dictionary<string, BeaconView>();
+        readonly Dictionary<string, LabelView> _labels = new Dictionary<string, LabelView>();
+        SynchronizationContext _main;
+        CancellationTokenSource _stop;
 
-        async void Awake()
+        void Awake()
         {
+            _main = SynchronizationContext.Current;
             Machine = new InteractionStateMachine();
             Client = new MrposClient(new UnityWebRequestTransport(settings.backendUrl), settings.token);
             microphone.VoiceStarted += () => { if (Machine.Listening) _sampler.Start(Time.timeAsDouble); };
-            microphone.CommandFinished += OnCommand;
-            foreach (var label in await Client.ListLabelsAsync())
-                Instantiate(labelPrefab, anchor.transform).Show(label);
-            foreach (var beacon in await Client.ListBeaconsAsync()) ShowBeacon(beacon);
+            microphone.CommandFinished += (wav, voiced) => { var _ = OnCommand(wav, voiced); };
+            microphone.Status += Show;
+            _stop = new CancellationTokenSource();
+            var __ = ConnectLoop(_stop.Token);
+        }
+
+        void OnDestroy() { if (_stop != null) _stop.Cancel(); }
+
+        /// <summary>Load labels and beacons, then follow the event stream; on any failure say why and try again.</summary>
+        async Task ConnectLoop(CancellationToken stop)
+        {
+            long after = 0;
+            while (!stop.IsCancellationRequested)
+            {
+                try
+                {
+                    Show("connecting to " + settings.backendUrl);
+                    foreach (var label in await Client.ListLabelsAsync()) ShowLabel(label);
+                    foreach (var beacon in await Client.ListBeaconsAsync()) ShowBeacon(beacon);
+                    Show("connected: " + Machine.Mode);
+                    var last = await Client.FollowEventsAsync(after, e => _main.Post(_ => OnEvent(e), null), stop);
+                    long seq;
+                    if (long.TryParse(last, out seq)) after = seq;
+                }
+                catch (ApiException e)
+                {
+                    Show(e.IsConnectionError ? e.Message : "the server refused: " + e.Message);
+                }
+                catch (Exception e) when (!(e is OperationCanceledException))
+                {
+                    Show("error: " + e.Message);
+                }
+                if (!stop.IsCancellationRequested) await Task.Delay(TimeSpan.FromSeconds(retrySeconds));
+            }
+        }
+
+        void OnEvent(ServerSentEvent e)
+        {
+            // Another headset, the web page or curl changed something: reload what it touches.
+            if (e.Event.StartsWith("Beacon") || e.Event.StartsWith("Label")) { var _ = Reload(); }
+        }
+
+        async Task Reload()
+        {
+            try
+            {
+                var live = new HashSet<string>();
+                foreach (var b in await Client.ListBeaconsAsync()) { ShowBeacon(b); live.Add(b.Id); }
+                foreach (var id in new List<string>(_beacons.Keys)) if (!live.Contains(id)) HideBeacon(id);
+                foreach (var l in await Client.ListLabelsAsync()) ShowLabel(l);
+            }
+            catch (Exception e) { Show("reload failed: " + e.Message); }
         }
 
         void Update()
         {
             var hit = pointer.FloorHit();
-            _sampler.Tick(Time.timeAsDouble, hit);
+            _sampler.Tick(Time.timeAsDouble, hit, pointer.BeaconUnderRay());
             if (candidate != null)
             {
-                candidate.gameObject.SetActive(Machine.Mode == Mode.Add && hit.HasValue);
-                if (hit.HasValue) candidate.ShowCandidate(hit.Value, Quat.Identity);
+                bool preview = (Machine.Mode == Mode.Add || Machine.Mode == Mode.EditPlace) && hit.HasValue;
+                candidate.gameObject.SetActive(preview);
+                if (preview) candidate.ShowCandidate(hit.Value, Quat.Identity);
             }
         }
 
-        async void OnCommand(byte[] wav)
+        async Task OnCommand(byte[] wav, double voicedSeconds)
         {
-            var request = Machine.RequestFor(_sampler.Stop(), pointer.BeaconUnderRay());
+            if (!_sampler.Active) return;
+            var samples = _sampler.Stop(voicedSeconds);  // the closing silence is not pointing
+            var request = Machine.RequestFor(samples, _sampler.BeaconAtEnd);
             if (request == null) return;
+            Machine.Sent();
+            Show("…");
             try
             {
-                var result = await Client.InteractAsync(request, wav, System.Guid.NewGuid().ToString());
+                var result = await Client.InteractAsync(request, wav, Guid.NewGuid().ToString());
                 Machine.OnResult(result);
                 foreach (var b in result.Beacons)
                 {
                     if (result.Outcome == "deleted") HideBeacon(b.Id);
                     else if (result.Outcome == "created" || result.Outcome == "moved") ShowBeacon(b);
                 }
-                if (result.Outcome == "ignored") Debug.Log("MRPoS: " + result.Reason);
+                Show("heard \"" + result.Transcript + "\": " + result.Outcome + (result.Reason != null ? " — " + result.Reason : ""));
             }
             catch (ApiException e)
             {
-                Debug.LogWarning("MRPoS: " + e.Message);  // e.g. fewer pointed spots than named places
+                Machine.OnFailed();
+                Show(e.Message);  // e.g. fewer pointed spots than named places
             }
+            catch (Exception e)
+            {
+                Machine.OnFailed();
+                Show("error: " + e.Message);
+            }
+        }
+
+        /// <summary>The hand menu's Undo: takes back this headset's latest change still in effect.</summary>
+        public async void Undo()
+        {
+            if (Machine.Busy) return;
+            try
+            {
+                var r = await Client.UndoAsync();
+                Show(r.Undone.Count == 0 ? "nothing to undo" : "undone");
+                await Reload();
+            }
+            catch (Exception e) { Show(e.Message); }
+        }
+
+        public void Show(string text)
+        {
+            if (statusPanel != null) statusPanel.text = "MRPoS · " + Machine.Mode + (Machine.Busy ? " (busy)" : "") + "\n" + text;
+        }
+
+        void ShowLabel(Label label)
+        {
+            LabelView view;
+            if (!_labels.TryGetValue(label.Id, out view)) _labels[label.Id] = view = Instantiate(labelPrefab, anchor.transform);
+            view.Show(label);
         }
 
         void ShowBeacon(Beacon b)

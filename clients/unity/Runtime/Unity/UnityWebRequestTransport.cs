@@ -1,36 +1,87 @@
+using System;
+using System.Text;
+using System.Threading;
 using System.Threading.Tasks;
 using MRPoS.Core;
 using UnityEngine.Networking;
 
 namespace MRPoS.Unity
 {
-    /// <summary>ITransport over UnityWebRequest, which works on HoloLens (UWP) where HttpClient may not.</summary>
-    public sealed class UnityWebRequestTransport : ITransport
+    /// <summary>
+    /// ITransport over UnityWebRequest, which works on HoloLens (UWP/IL2CPP) where HttpClient may not.
+    /// A request that gets no answer at all has status 0 and UnityWebRequest's reason as its body:
+    /// MrposClient turns that into an ApiException whose message says what to check.
+    /// </summary>
+    public sealed class UnityWebRequestTransport : IStreamingTransport
     {
         readonly string _baseUrl;
 
         public UnityWebRequestTransport(string baseUrl) { _baseUrl = baseUrl.TrimEnd('/'); }
 
-        public Task<TransportResponse> SendAsync(TransportRequest request)
+        UnityWebRequest Make(TransportRequest request, DownloadHandler download)
         {
-            var done = new TaskCompletionSource<TransportResponse>();
-            var www = new UnityWebRequest(_baseUrl + request.Path, request.Method) { downloadHandler = new DownloadHandlerBuffer() };
+            var www = new UnityWebRequest(_baseUrl + request.Path, request.Method) { downloadHandler = download };
             if (request.Body != null)
             {
                 www.uploadHandler = new UploadHandlerRaw(request.Body);
                 www.SetRequestHeader("Content-Type", request.ContentType);
             }
             foreach (var h in request.Headers) www.SetRequestHeader(h.Key, h.Value);
+            return www;
+        }
+
+        public Task<TransportResponse> SendAsync(TransportRequest request)
+        {
+            var done = new TaskCompletionSource<TransportResponse>();
+            var www = Make(request, new DownloadHandlerBuffer());
             www.SendWebRequest().completed += _ =>
             {
                 var response = new TransportResponse { Status = (int)www.responseCode, Body = www.downloadHandler.text ?? "" };
                 var headers = www.GetResponseHeaders();
                 if (headers != null) foreach (var h in headers) response.Headers[h.Key.ToLowerInvariant()] = h.Value;
-                if (www.result == UnityWebRequest.Result.ConnectionError) response.Status = 0;
+                if (www.result == UnityWebRequest.Result.ConnectionError)
+                {
+                    response.Status = 0;
+                    response.Body = www.error ?? "connection error";  // e.g. "Insecure connection not allowed"
+                }
                 www.Dispose();
                 done.SetResult(response);
             };
             return done.Task;
+        }
+
+        /// <summary>The event stream on the device: a DownloadHandlerScript hands each piece of the body over as it arrives.</summary>
+        public Task<int> StreamAsync(TransportRequest request, Action<string> onText, CancellationToken cancel)
+        {
+            var done = new TaskCompletionSource<int>();
+            var handler = new StreamingHandler(onText);
+            var www = Make(request, handler);
+            var registration = cancel.Register(() => { if (!www.isDone) www.Abort(); });
+            www.SendWebRequest().completed += _ =>
+            {
+                registration.Dispose();
+                int status = www.result == UnityWebRequest.Result.ConnectionError ? 0 : (int)www.responseCode;
+                www.Dispose();
+                done.SetResult(status);
+            };
+            return done.Task;
+        }
+
+        sealed class StreamingHandler : DownloadHandlerScript
+        {
+            readonly Action<string> _onText;
+            readonly Decoder _utf8 = Encoding.UTF8.GetDecoder();
+
+            // A preallocated buffer: ReceiveData is then called with pieces of at most its size.
+            public StreamingHandler(Action<string> onText) : base(new byte[4096]) { _onText = onText; }
+
+            protected override bool ReceiveData(byte[] data, int dataLength)
+            {
+                var chars = new char[_utf8.GetCharCount(data, 0, dataLength)];
+                _utf8.GetChars(data, 0, dataLength, chars, 0);  // keeps a UTF-8 sequence split across pieces
+                if (chars.Length > 0) _onText(new string(chars));
+                return true;
+            }
         }
     }
 }

@@ -25,7 +25,7 @@ namespace MRPoS.Core.Tests
     }
 
     /// <summary>The C# client against a real `mrpos serve` on loopback: both sides agree on the wire.</summary>
-    [TestFixture]
+    [TestFixture, Category("Contract")]
     public class ContractTests
     {
         MrposClient _client;

@@ -78,8 +78,7 @@ namespace MRPoS.Core.Tests
             for (int i = 0; i < audio.Length; i += chunk)
             {
                 var part = audio.Skip(i).Take(chunk).ToArray();
-                var e = vad.Feed(part);
-                if (e != VadEvent.None) events.Add(Tuple.Create((i + part.Length) / 16000.0, e));
+                foreach (var e in vad.Feed(part)) events.Add(Tuple.Create((i + part.Length) / 16000.0, e));
             }
             return events;
         }
@@ -125,6 +124,34 @@ namespace MRPoS.Core.Tests
             var noise = Tone(1.0, 0.02);  // RMS 0.0141
             Assert.That(vad.Calibrate(noise), Is.EqualTo(0.02 / Math.Sqrt(2) * 3).Within(1e-3));
             Assert.AreEqual(0.005, vad.Calibrate(new float[1600]));  // a silent room still gets a floor
+        }
+
+        [Test]
+        public void SteadyNoiseNeverKeepsACommandOpenPastItsMaximum()
+        {
+            var vad = new VoiceActivityDetector(16000) { MaxCommandSeconds = 8 };
+            var events = Run(vad, Tone(30, 0.3));
+            Assert.That(events.Count(e => e.Item2 == VadEvent.VoiceEnded), Is.GreaterThanOrEqualTo(3));
+            Assert.That(events.First(e => e.Item2 == VadEvent.VoiceEnded).Item1, Is.EqualTo(8.06).Within(0.05));
+            Assert.IsTrue(vad.LastWasCut);
+        }
+
+        [Test]
+        public void EveryEventOfAChunkIsReported()
+        {
+            var vad = new VoiceActivityDetector(16000);
+            var two = Tone(0.3, 0.001).Concat(Tone(0.5, 0.3)).Concat(Tone(1.0, 0.001)).Concat(Tone(0.5, 0.3)).Concat(Tone(1.0, 0.001)).ToArray();
+            Assert.AreEqual(new[] { VadEvent.VoiceStarted, VadEvent.VoiceEnded, VadEvent.VoiceStarted, VadEvent.VoiceEnded },
+                            vad.Feed(two).ToArray());  // one chunk, four events
+        }
+
+        [Test]
+        public void VoicedSecondsLeaveOutTheClosingSilence()
+        {
+            var vad = new VoiceActivityDetector(16000);
+            Run(vad, Tone(0.5, 0.001).Concat(Tone(1.2, 0.3)).Concat(Tone(1.0, 0.001)).ToArray());
+            Assert.That(vad.LastVoicedSeconds, Is.EqualTo(1.2).Within(0.08));
+            Assert.IsFalse(vad.LastWasCut);
         }
 
         [Test]
@@ -177,8 +204,95 @@ namespace MRPoS.Core.Tests
     }
 
     [TestFixture]
+    public class SamplerEndAndMicrophoneTests
+    {
+        [Test]
+        public void SamplesOfTheClosingSilenceAreDroppedAndTheBeaconIsReadAtTheEndOfSpeech()
+        {
+            var s = new PointerSampler();
+            s.Start(0);
+            for (int i = 0; i <= 20; i++)
+                s.Tick(i * 0.1, new Vec3(i, 0, 0), i <= 12 ? "b-spoken-at" : "b-drifted-to");
+            var kept = s.Stop(voicedSeconds: 1.2);
+            Assert.AreEqual(13, kept.Count);  // 0.0 .. 1.2 s; the 0.8 s after it were silence
+            Assert.AreEqual("b-spoken-at", s.BeaconAtEnd);
+        }
+
+        [Test]
+        public void TheLoopingClipsUnreadSamplesWrap()
+        {
+            Assert.AreEqual(100, MicRing.Unread(300, 200, 160000));
+            Assert.AreEqual(150, MicRing.Unread(50, 159900, 160000));  // the clip wrapped
+            Assert.AreEqual(0, MicRing.Unread(7, 7, 160000));
+            Assert.AreEqual(0, MicRing.Unread(7, 3, 0));  // no clip (no microphone)
+        }
+
+        [Test]
+        public void CalibrationMeasuresTheTwoSecondsAfterThePress()
+        {
+            var vad = new VoiceActivityDetector(16000);
+            var cal = new NoiseCalibration(vad, 16000, 2.0);
+            Assert.IsFalse(cal.Feed(Enumerable.Repeat(0.01f, 16000).ToArray()));
+            Assert.IsTrue(cal.Feed(Enumerable.Repeat(0.01f, 16000).Concat(Enumerable.Repeat(0.9f, 8000)).ToArray()));
+            Assert.That(cal.Threshold, Is.EqualTo(0.03).Within(1e-6));  // the loud tail after 2 s is not the room
+            Assert.That(vad.Threshold, Is.EqualTo(0.03).Within(1e-6));
+        }
+    }
+
+    [TestFixture]
+    public class ClientErrorTests
+    {
+        sealed class Canned : ITransport
+        {
+            readonly TransportResponse _r;
+            public Canned(int status, string body) { _r = new TransportResponse { Status = status, Body = body }; }
+            public System.Threading.Tasks.Task<TransportResponse> SendAsync(TransportRequest request)
+            {
+                return System.Threading.Tasks.Task.FromResult(_r);
+            }
+        }
+
+        [Test]
+        public void NoAnswerAtAllIsAConnectionErrorThatSaysWhatToCheck()
+        {
+            var client = new MrposClient(new Canned(0, "Cannot connect to destination host"), "t");
+            var e = Assert.Throws<ApiException>(() => client.ListLabelsAsync().GetAwaiter().GetResult());
+            Assert.IsTrue(e.IsConnectionError);
+            StringAssert.Contains("cannot be reached", e.Message);
+            StringAssert.Contains("HTTPS", e.Message);
+        }
+
+        [Test]
+        public void AnAnswerThatIsNotTheExpectedJsonIsAnApiException()
+        {
+            var client = new MrposClient(new Canned(200, "<html>captive portal</html>"), "t");
+            var e = Assert.Throws<ApiException>(() => client.ListBeaconsAsync().GetAwaiter().GetResult());
+            Assert.IsFalse(e.IsConnectionError);
+            StringAssert.Contains("not the JSON expected", e.Message);
+        }
+    }
+
+    [TestFixture]
     public class InteractionStateMachineTests
     {
+        [Test]
+        public void OneCommandAtATime()
+        {
+            var m = new InteractionStateMachine();
+            m.Press(MenuButton.Add);
+            Assert.IsTrue(m.Listening);
+            m.Sent();
+            Assert.IsFalse(m.Listening);
+            Assert.IsNull(m.RequestFor(P, null));  // no second command while one is in flight
+            m.Press(MenuButton.Go);
+            Assert.AreEqual(Mode.Add, m.Mode);  // the menu waits too
+            m.OnFailed();
+            Assert.IsTrue(m.Listening);
+            m.Sent();
+            m.OnResult(new InteractionResult { Outcome = "created", Beacons = new List<Beacon>() });
+            Assert.IsTrue(m.Listening);
+        }
+
         static readonly List<PointerSample> P = new List<PointerSample> { new PointerSample(0, new Vec3(1, 0, 1)) };
 
         [Test]
