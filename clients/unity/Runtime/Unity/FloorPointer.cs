@@ -1,3 +1,4 @@
+using MixedReality.Toolkit;
 using MixedReality.Toolkit.Input;
 using MRPoS.Core;
 using UnityEngine;
@@ -12,10 +13,22 @@ namespace MRPoS.Unity
     /// </summary>
     public class FloorPointer : MonoBehaviour
     {
-        [Tooltip("The MRTK3 far ray of the pointing hand (MRTK XR Rig ▸ Right Hand ▸ Far Ray)")]
+        [Tooltip("The MRTK3 far ray of the pointing hand (MRTK XR Rig ▸ Right Hand ▸ Far Ray); empty: the rig's ray of the hand below")]
         public MRTKRayInteractor interactor;
+        public Handedness hand = Handedness.Right;
         public ImageTargetAnchor anchor;
         public float maxDistance = 10f;
+
+        void Start()
+        {
+            if (interactor != null) return;
+            // The rig is a prefab instance, so the sample scene cannot reference its ray; look it up instead.
+            foreach (var ray in FindObjectsByType<MRTKRayInteractor>(FindObjectsInactive.Include, FindObjectsSortMode.None))
+            {
+                if ((((IHandedInteractor)ray).Handedness & hand) != 0) { interactor = ray; break; }
+            }
+            if (interactor == null) Debug.LogWarning("FloorPointer: no MRTKRayInteractor for the " + hand + " hand in the scene (add the MRTK XR Rig)");
+        }
 
         bool Tracked
         {

@@ -1,16 +1,67 @@
+using System;
+using System.Collections.Generic;
+using MixedReality.Toolkit;
 using MRPoS.Core;
 using UnityEngine;
 
 namespace MRPoS.Unity
 {
     /// <summary>
-    /// Wire the MRTK3 hand menu's buttons (PressableButton's OnClicked) to these methods in the inspector:
-    /// Beacon ▸ Back, Off, Add, Edit, Go, Delete; Undo; Calibration.
+    /// The paper's hand menu on MRTK3's HandMenuBase: its own button is the template for one button per
+    /// action (Back, Off, Add, Edit, Go, Delete, Undo, Calibration), labelled and wired here, so the sample
+    /// scene needs no references into the prefab. The methods are public so that a menu of your own can
+    /// wire its buttons' OnClicked to them in the inspector instead.
     /// </summary>
     public class HandMenuBinder : MonoBehaviour
     {
         public MrposController controller;
         public MicrophoneCapture microphone;
+        [Tooltip("An MRTK3 hand menu (e.g. HandMenuBase); empty: wire OnBack ... OnCalibration yourself")]
+        public GameObject handMenu;
+
+        void Start()
+        {
+            if (handMenu == null) return;
+            var existing = handMenu.GetComponentsInChildren<StatefulInteractable>(true);
+            if (existing.Length == 0)
+            {
+                Debug.LogWarning("HandMenuBinder: " + handMenu.name + " has no MRTK3 button to copy");
+                return;
+            }
+            var template = existing[0];
+            foreach (var action in Actions())
+            {
+                var button = Instantiate(template, template.transform.parent);
+                button.name = action.Key;
+                Caption(button.gameObject, action.Key);
+                var act = action.Value;
+                button.OnClicked.AddListener(() => act());
+            }
+            foreach (var b in existing) b.gameObject.SetActive(false);  // the prefab's placeholders
+        }
+
+        IEnumerable<KeyValuePair<string, Action>> Actions()
+        {
+            yield return new KeyValuePair<string, Action>("Back", OnBack);
+            yield return new KeyValuePair<string, Action>("Off", OnOff);
+            yield return new KeyValuePair<string, Action>("Add", OnAdd);
+            yield return new KeyValuePair<string, Action>("Edit", OnEdit);
+            yield return new KeyValuePair<string, Action>("Go", OnGo);
+            yield return new KeyValuePair<string, Action>("Delete", OnDelete);
+            yield return new KeyValuePair<string, Action>("Undo", OnUndo);
+            yield return new KeyValuePair<string, Action>("Calibration", OnCalibration);
+        }
+
+        // MRTK3's action button shows a font icon and keeps its text child hidden: show the word instead.
+        static void Caption(GameObject button, string word)
+        {
+            foreach (var text in button.GetComponentsInChildren<TMPro.TMP_Text>(true))
+            {
+                bool isLabel = text.gameObject.name == "Text";
+                text.gameObject.SetActive(isLabel);
+                if (isLabel) text.text = word;
+            }
+        }
 
         void Press(MenuButton b)
         {

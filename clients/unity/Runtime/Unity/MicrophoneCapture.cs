@@ -29,12 +29,16 @@ namespace MRPoS.Unity
 
         void OnEnable()
         {
+            if (replay != null && !replay.Ready)
+            {
+                Say(replay.Problem + "; listening to the microphone instead");
+                replay = null;
+            }
             if (replay != null)
             {
                 _rate = replay.SampleRate;
                 Vad = new VoiceActivityDetector(_rate);
-                Available = replay.Problem == null;
-                if (!Available) Say(replay.Problem);
+                Available = true;
                 return;
             }
             if (Microphone.devices.Length == 0)

@@ -21,7 +21,7 @@ namespace MRPoS.Unity
         public BeaconView beaconPrefab;
         public LabelView labelPrefab;
         public BeaconView candidate;  // the semi-transparent preview in Add and Edit
-        public TMPro.TMP_Text statusPanel;
+        public StatusPanel statusPanel;
         public float retrySeconds = 3f;
 
         public MrposClient Client { get; private set; }
@@ -150,7 +150,7 @@ namespace MRPoS.Unity
 
         public void Show(string text)
         {
-            if (statusPanel != null) statusPanel.text = "MRPoS · " + Machine.Mode + (Machine.Busy ? " (busy)" : "") + "\n" + text;
+            if (statusPanel != null) statusPanel.Show("MRPoS · " + Machine.Mode + (Machine.Busy ? " (busy)" : "") + "\n" + text);
         }
 
         void ShowLabel(Label label)

@@ -18,6 +18,8 @@ namespace MRPoS.Unity
 
         // Loaded on first use: MicrophoneCapture.OnEnable may ask for the rate before this Awake runs.
         public int SampleRate { get { Load(); return _rate; } }
+        /// <summary>Whether the file was read (loads it on first use).</summary>
+        public bool Ready { get { Load(); return Problem == null; } }
 
         float[] _samples;
         int _rate = 16000;
@@ -41,6 +43,7 @@ namespace MRPoS.Unity
             }
         }
 
+        [ContextMenu("Replay")]
         public void Replay() { _at = -delaySeconds; }
 
         /// <summary>The samples of the next <paramref name="seconds"/> (silence before the start and after the end).</summary>
