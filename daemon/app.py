@@ -6,21 +6,19 @@ import logging
 import signal
 import threading
 
-import rclpy
-from rclpy.executors import MultiThreadedExecutor
+from backend.domain import payloads as P
+from backend.domain.events import EventType
 
 from .backend import BackendClient
 from .config import DaemonSettings
 from .cursor import Cursor
-from .ros_node import DaemonNode
+from .navigator import Goal, Navigator, TargetPose, make_navigator
 
 log = logging.getLogger("mrpos.daemon")
 
-BEACON_EVENTS = {"BeaconCreated", "BeaconMoved", "BeaconDeleted", "BeaconRestored"}
 
-
-def _pose(p: dict, q: dict) -> tuple:
-    """An API pose (target frame, Unity axes) as the node takes it: ((x, y, z), (x, y, z, w))."""
+def _pose(p: dict, q: dict) -> TargetPose:
+    """An API pose (target frame, Unity axes) as navigators take it: ((x, y, z), (x, y, z, w))."""
     return (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
 
 
@@ -30,8 +28,8 @@ class Daemon:
         self.backend = backend or BackendClient(settings.backend, settings.token, ca_file=settings.ca_file)
         self.cursor = Cursor(settings.cursor_file)
         self._stop = threading.Event()
-        self.node: DaemonNode | None = None
-        self._beacons: dict[str, tuple] = {}
+        self.navigator: Navigator | None = None
+        self._beacons: dict[str, TargetPose] = {}
 
     def _report(self, navigation_id: str, status: str, **details) -> None:
         try:
@@ -43,30 +41,34 @@ class Daemon:
     def _load_beacons(self) -> int:
         state = self.backend.state()
         self._beacons = {b["id"]: _pose(b["position"], b["rotation"]) for b in state["beacons"]}
-        self.node.set_beacons(self._beacons)
+        self.navigator.set_beacons(self._beacons)
         return state["seq"]
 
     def handle(self, event: dict) -> None:
-        kind, payload = event["type"], event["payload"]
-        if kind == "BeaconRestored":
-            self._load_beacons()  # a restore carries no pose; the backend's state has it (and this republishes)
-        elif kind in BEACON_EVENTS:
-            if kind == "BeaconDeleted":
-                self._beacons.pop(event["stream_id"], None)
-            else:  # created and moved carry the whole pose
-                self._beacons[event["stream_id"]] = _pose(payload["position"], payload["rotation"])
-            self.node.set_beacons(self._beacons)
-        elif kind == "NavigationRequested":
-            self._navigate(event)
-        elif kind == "NavigationCancelRequested":
-            if not self.node.cancel(event["stream_id"]):
-                log.info("cancel of %s: not this robot's current goal", event["stream_id"])
+        try:
+            kind = EventType(event["type"])
+        except ValueError:
+            return  # a newer backend's event type: nothing this daemon acts on
+        stream_id = event["stream_id"]
+        match kind:
+            case EventType.BEACON_CREATED | EventType.BEACON_MOVED:  # they carry the whole pose
+                beacon = P.decode(kind, event["payload"])
+                p, q = beacon.position, beacon.rotation
+                self._beacons[stream_id] = ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+                self.navigator.set_beacons(self._beacons)
+            case EventType.BEACON_DELETED:
+                self._beacons.pop(stream_id, None)
+                self.navigator.set_beacons(self._beacons)
+            case EventType.BEACON_RESTORED:
+                self._load_beacons()  # a restore carries no pose; the backend's state has it (and this republishes)
+            case EventType.NAVIGATION_REQUESTED:
+                if P.decode(kind, event["payload"]).robot_id in (None, self.settings.robot_id):
+                    self._navigate(stream_id)
+            case EventType.NAVIGATION_CANCEL_REQUESTED:
+                if not self.navigator.cancel(stream_id):
+                    log.info("cancel of %s: not this robot's current goal", stream_id)
 
-    def _navigate(self, event: dict) -> None:
-        nav_id = event["stream_id"]
-        wanted = event["payload"].get("robot_id")
-        if wanted not in (None, self.settings.robot_id):
-            return
+    def _navigate(self, nav_id: str) -> None:
         if self.cursor.was_handled(nav_id):
             log.info("navigation %s was sent before this restart; not sending it again", nav_id)
             return
@@ -76,30 +78,21 @@ class Daemon:
             return
         self.cursor.mark_handled(nav_id)
         log.info("navigation %s: sending the robot to beacon %s", nav_id, navigation["beacon_id"])
-        self.node.navigate(navigation)
+        self.navigator.navigate(Goal.of(navigation))
 
     def _report_pose_loop(self) -> None:
         period = 1.0 / self.settings.pose_rate_hz
         while not self._stop.wait(period):
             try:
-                pose = self.node.robot_pose_in_target()
+                pose = self.navigator.robot_pose()
                 if pose is not None:
                     self.backend.robot_pose(self.settings.robot_id, *pose)
             except Exception as exc:  # the robot or the backend away for a moment: try again next tick
                 log.debug("pose report failed: %s", exc)
 
     def run(self) -> None:
-        executor = None
-        if self.settings.navigation == "kachaka":
-            from .kachaka import KachakaNavigator
-
-            self.node = KachakaNavigator(self.settings, self._report)
-        else:
-            rclpy.init()
-            self.node = DaemonNode(self.settings, self._report)
-            executor = MultiThreadedExecutor(num_threads=4)
-            executor.add_node(self.node)
-            threading.Thread(target=executor.spin, daemon=True).start()
+        self.navigator = make_navigator(self.settings, self._report)
+        self.navigator.start()
         threading.Thread(target=self._report_pose_loop, daemon=True).start()
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda *_: self.stop())
@@ -125,11 +118,7 @@ class Daemon:
                     log.exception("handling event %s failed", event.get("seq"))
                 self.cursor.advance(event["seq"])
         finally:
-            if executor is not None:
-                executor.shutdown(timeout_sec=1.0)
-                self.node.destroy_node()
-                if rclpy.ok():
-                    rclpy.shutdown()
+            self.navigator.close()
             self.backend.close()
 
     def stop(self) -> None:

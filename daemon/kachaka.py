@@ -13,34 +13,38 @@ import threading
 import time
 
 from .frames import ros_yaw, yaw_quat_ros
+from .navigator import Goal, Report, TargetPose
 
 log = logging.getLogger("mrpos.daemon")
 POLL_S = 0.2
 
 
 class KachakaNavigator:
-    """Offers the daemon the same operations as the ROS node: navigate, cancel, set_beacons, pose."""
+    """A ``Navigator`` over kachaka-api's gRPC client. ``client`` is the test seam."""
 
-    def __init__(self, settings, report, client=None):
-        if client is None:
-            from kachaka_api import KachakaApiClient
-
-            client = KachakaApiClient(settings.kachaka_target)
+    def __init__(self, settings, report: Report, client=None):
         self.client, self.settings, self._report = client, settings, report
         self._colo = settings.colocalization()
         self._lock = threading.Lock()
         self._current: str | None = None  # navigation id of the command we started last
         self._canceled: set[str] = set()
 
-    def set_beacons(self, beacons) -> None:
+    def start(self) -> None:
+        if self.client is None:
+            from kachaka_api import KachakaApiClient
+
+            self.client = KachakaApiClient(self.settings.kachaka_target)
+
+    def close(self) -> None:
+        """The client's channel closes with the process; there is nothing to hand back."""
+
+    def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
         """No frames to publish without ROS; the beacons live in the backend and the headset."""
 
-    def navigate(self, navigation: dict) -> None:
-        g = navigation["goal"]
-        p, q = g["position"], g["rotation"]
-        (x, y, _), rot = self._colo.target_to_map((p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+    def navigate(self, goal: Goal) -> None:
+        (x, y, _), rot = self._colo.target_to_map(goal.position, goal.rotation)
         yaw = ros_yaw(rot)
-        nav_id = navigation["id"]
+        nav_id = goal.navigation_id
         with self._lock:
             previous, self._current = self._current, nav_id
         if previous is not None:
@@ -90,6 +94,6 @@ class KachakaNavigator:
         self.client.cancel_command()
         return True
 
-    def robot_pose_in_target(self):
+    def robot_pose(self) -> TargetPose | None:
         pose = self.client.get_robot_pose()
         return self._colo.map_to_target((pose.x, pose.y, 0.0), yaw_quat_ros(pose.theta))

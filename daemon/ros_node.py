@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 from rclpy.action import ActionClient
@@ -13,16 +12,14 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
 from .frames import Transform
+from .navigator import Goal, Report, TargetPose
 from .ros_common import TF_QOS, TF_STATIC_QOS, transform_stamped
 
 log = logging.getLogger("mrpos.daemon")
 
-# Reports go back to the backend through this: (navigation id, status, details).
-Report = Callable[..., None]
-
 
 @dataclass
-class _Goal:
+class _Running:
     navigation_id: str
     handle: object | None = None
     last_progress: float = 0.0
@@ -79,18 +76,19 @@ class DaemonNode(Node):
         self._NavigateToPose, self._TFMessage, self._PoseStamped = NavigateToPose, TFMessage, PoseStamped
         group = ReentrantCallbackGroup()
         self._action = ActionClient(self, NavigateToPose, settings.action_name, callback_group=group)
+        # Both publishers and the client exist in either mode: they cost nothing until used.
         self._goal_pub = self.create_publisher(PoseStamped, settings.goal_topic, 10)
         self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
         self.tf = TfBuffer()
         self.create_subscription(TFMessage, "/tf", self.tf.add, TF_QOS, callback_group=group)
         self.create_subscription(TFMessage, "/tf_static", self.tf.add, TF_STATIC_QOS, callback_group=group)
         self._lock = threading.Lock()
-        self._current: _Goal | None = None
-        self._beacons: dict[str, tuple] = {}  # beacon id -> (position, rotation), target frame, Unity axes
+        self._current: _Running | None = None
+        self._beacons: dict[str, TargetPose] = {}
 
     # --- beacons on /tf_static ---------------------------------------------------------------
 
-    def set_beacons(self, beacons: dict[str, tuple]) -> None:
+    def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
         with self._lock:
             self._beacons = dict(beacons)
         self.publish_static()
@@ -115,10 +113,8 @@ class DaemonNode(Node):
 
     # --- navigation --------------------------------------------------------------------------
 
-    def goal_pose(self, navigation: dict):
-        g = navigation["goal"]
-        p, q = g["position"], g["rotation"]
-        position, rotation = self._colo.target_to_map((p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+    def pose_msg(self, goal: Goal):
+        position, rotation = self._colo.target_to_map(goal.position, goal.rotation)
         msg = self._PoseStamped()
         msg.header.frame_id = self.settings.map_frame
         msg.header.stamp = self.get_clock().now().to_msg()
@@ -127,16 +123,17 @@ class DaemonNode(Node):
         o.x, o.y, o.z, o.w = rotation
         return msg
 
-    def navigate(self, navigation: dict) -> None:
-        pose = self.goal_pose(navigation)
-        nav_id = navigation["id"]
-        if self.settings.navigation == "goal_pose":
-            self._goal_pub.publish(pose)
-            self._report(nav_id, "sent")
-            return
+    def publish_goal(self, goal: Goal) -> None:
+        """goal_pose mode: one PoseStamped on the goal topic; the robot's stack says nothing back."""
+        self._goal_pub.publish(self.pose_msg(goal))
+        self._report(goal.navigation_id, "sent")
+
+    def send_goal(self, goal: Goal) -> None:
+        """Nav2's NavigateToPose; a new goal preempts the running one."""
+        nav_id = goal.navigation_id
         with self._lock:
-            previous, goal = self._current, _Goal(nav_id)
-            self._current = goal
+            previous, current = self._current, _Running(nav_id)
+            self._current = current
         if previous is not None and previous.handle is not None:
             log.info("navigation %s preempts %s", nav_id, previous.navigation_id)
             previous.cancel_asked = True
@@ -144,9 +141,9 @@ class DaemonNode(Node):
         if not self._action.wait_for_server(timeout_sec=5.0):
             self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{self.settings.action_name}'")
             return
-        request = self._NavigateToPose.Goal(pose=pose)
-        future = self._action.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(goal, fb))
-        future.add_done_callback(lambda f: self._on_goal_response(goal, f))
+        request = self._NavigateToPose.Goal(pose=self.pose_msg(goal))
+        future = self._action.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(current, fb))
+        future.add_done_callback(lambda f: self._on_goal_response(current, f))
 
     def cancel(self, navigation_id: str) -> bool:
         with self._lock:
@@ -157,7 +154,7 @@ class DaemonNode(Node):
         goal.handle.cancel_goal_async()
         return True
 
-    def _on_goal_response(self, goal: _Goal, future) -> None:
+    def _on_goal_response(self, goal: _Running, future) -> None:
         handle = future.result()
         if not handle.accepted:
             self._report(goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal")
@@ -168,7 +165,7 @@ class DaemonNode(Node):
         if goal.cancel_asked:
             handle.cancel_goal_async()
 
-    def _on_feedback(self, goal: _Goal, message) -> None:
+    def _on_feedback(self, goal: _Running, message) -> None:
         now = time.monotonic()
         if now - goal.last_progress < 1.0 / self.settings.progress_rate_hz:
             return
@@ -178,7 +175,7 @@ class DaemonNode(Node):
         self._report(goal.navigation_id, "active", distance_remaining_m=round(float(fb.distance_remaining), 3),
                      eta_s=round(eta, 2))
 
-    def _on_result(self, goal: _Goal, future) -> None:
+    def _on_result(self, goal: _Running, future) -> None:
         from action_msgs.msg import GoalStatus
 
         wrapped = future.result()
@@ -196,7 +193,7 @@ class DaemonNode(Node):
 
     # --- robot pose --------------------------------------------------------------------------
 
-    def robot_pose_in_target(self):
+    def robot_pose_in_target(self) -> TargetPose | None:
         """The robot's pose as the API speaks it (target frame, Unity axes), or None without TF."""
         tf = self.tf.lookup(self.settings.map_frame, self.settings.base_frame)
         if tf is None:

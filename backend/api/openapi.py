@@ -9,6 +9,8 @@ from http import HTTPStatus
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
+from ..domain import payloads
+
 PROBLEM_SCHEMA = {
     "title": "Problem",
     "type": "object",
@@ -49,6 +51,7 @@ def install(app: FastAPI) -> None:
         components["Problem"] = PROBLEM_SCHEMA
         for name in ("HTTPValidationError", "ValidationError"):  # FastAPI's own 422 shape is never sent
             components.pop(name, None)
+        _event_payloads(components)
         for path, operations in doc.get("paths", {}).items():
             for method, op in operations.items():
                 responses = op.setdefault("responses", {})
@@ -61,3 +64,16 @@ def install(app: FastAPI) -> None:
         return doc
 
     app.openapi = openapi  # type: ignore[method-assign]
+
+
+def _event_payloads(components: dict) -> None:
+    """Each event type's payload, from the classes the server writes and reads them with."""
+    schemas, shared = payloads.json_schemas(ref_template="#/components/schemas/{model}")
+    components.update(shared)
+    for name, schema in schemas.items():
+        components[f"{name}Payload"] = schema
+    by_type = ", ".join(f"{t.value}: {cls.__name__}Payload" for t, cls in payloads.PAYLOAD_TYPES.items())
+    components["Event"]["properties"]["payload"] = {
+        "anyOf": [{"$ref": f"#/components/schemas/{name}Payload"} for name in schemas],
+        "description": f"what happened, by the event's type: {by_type}",
+    }

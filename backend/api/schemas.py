@@ -6,11 +6,13 @@ from typing import Annotated, Any
 from uuid import UUID
 
 from fastapi import Response
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, TypeAdapter
 
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
-from ..domain.state import BeaconState, LabelState
+from ..domain.state import REPORTS, BeaconState, LabelState, NavigationStatus
+from ..inference.extract import Strategy
+from ..services.interactions import Mode
 
 # Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
@@ -195,7 +197,7 @@ class PointerSample(_In):
 
 
 class InteractionRequest(_In):
-    mode: str = Field(pattern="^(add|take|edit|go|delete)$", description="the hand menu's current mode")
+    mode: Mode = Field(description="the hand menu's current mode")
     pointer: list[PointerSample] = Field(default_factory=list, description="floor hits every 0.1 s while voice was active")
     beacon_id: UUID | None = Field(None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)")
     dry_run: StrictBool = Field(False, description="add/edit: return the candidate poses without recording them")
@@ -248,7 +250,7 @@ class Transcription(BaseModel):
 
 class ExtractRequest(_In):
     text: str = Field(max_length=2000)
-    strategy: str | None = Field(None, pattern="^(verified|matcher|llm|hybrid)$", description="default: the server's")
+    strategy: Strategy | None = Field(None, description="default: the server's")
 
 
 class ExtractResult(BaseModel):
@@ -261,12 +263,21 @@ class GoRequest(_In):
     robot_id: str | None = Field(None, max_length=64, description="which robot; default: whichever daemon takes it")
 
 
+class Pose(BaseModel):
+    position: Vector3
+    rotation: Quaternion
+
+    @classmethod
+    def of(cls, position: Vec3, rotation: Quat) -> "Pose":
+        return cls.model_construct(position=Vector3.of(position), rotation=Quaternion.of(rotation))
+
+
 class Navigation(BaseModel):
     id: str
     beacon_id: str
     robot_id: str | None
-    goal: dict = Field(description="{position, rotation}: the beacon's pose when Go was said, image-target frame")
-    status: str = Field(description="requested | accepted | rejected | active | succeeded | failed | canceled | sent")
+    goal: Pose = Field(description="the beacon's pose when Go was said, image-target frame")
+    status: NavigationStatus
     cancel_requested: bool
     feedback: dict | None = Field(description="the latest progress report: distance_remaining_m, eta_s, ...")
     error_code: int | None
@@ -283,7 +294,7 @@ class Navigation(BaseModel):
             id=s.id,
             beacon_id=s.beacon_id,
             robot_id=s.robot_id,
-            goal={"position": s.goal_position.as_dict(), "rotation": s.goal_rotation.as_dict()},
+            goal=Pose.of(s.goal_position, s.goal_rotation),
             status=s.status,
             cancel_requested=s.cancel_requested,
             feedback=s.feedback,
@@ -297,8 +308,15 @@ class Navigation(BaseModel):
         )
 
 
+def _reported(status: NavigationStatus) -> NavigationStatus:
+    if status not in REPORTS:
+        raise ValueError(f"a report's status is one of {', '.join(REPORTS)}")
+    return status
+
+
 class NavigationReport(_In):
-    status: str = Field(pattern="^(accepted|rejected|active|succeeded|failed|canceled|sent)$")
+    status: Annotated[NavigationStatus, AfterValidator(_reported)] = Field(
+        json_schema_extra={"enum": [s.value for s in REPORTS]})
     robot_id: str | None = Field(None, max_length=64, description="the robot that reports (the daemon names itself on every report)")
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
@@ -313,6 +331,6 @@ class RobotPoseIn(_In):
 
 class Robot(BaseModel):
     robot_id: str
-    pose: dict = Field(description="{position, rotation} in the image-target frame")
+    pose: Pose = Field(description="in the image-target frame")
     age_s: float = Field(description="seconds since the daemon reported this pose")
     navigation: Navigation | None = Field(description="the robot's latest navigation")

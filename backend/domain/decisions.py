@@ -10,10 +10,13 @@ import re
 import unicodedata
 from collections.abc import Iterable
 
+from . import payloads as P
 from .errors import Conflict, InvalidInput
 from .events import EventType, NewEvent, RecordedEvent, StreamType
 from .geometry import Quat, Vec3, facing, normalised
-from .state import TERMINAL_STATUSES, BeaconState, LabelState, NavigationState, State, name_key
+from .payloads import new_event
+from .state import (REPORTS, TERMINAL_STATUSES, BeaconState, LabelState, NavigationState, NavigationStatus, State,
+                    name_key)
 
 NAME_MAX = 64
 ALIASES_MAX = 16
@@ -78,9 +81,9 @@ def _check_names_free(label_id: str, names: Iterable[str], live: Iterable[LabelS
             )
 
 
-def _label_event(state_or_id: LabelState | str, version: int, etype: EventType, payload: dict) -> NewEvent:
+def _label_event(state_or_id: LabelState | str, version: int, etype: EventType, payload: P.Payload) -> NewEvent:
     sid = state_or_id if isinstance(state_or_id, str) else state_or_id.id
-    return NewEvent(sid, StreamType.LABEL, version, etype, payload)
+    return new_event(sid, StreamType.LABEL, version, etype, payload)
 
 
 def create_label(label_id: str, name: str, aliases: Iterable[str], position: Vec3, live: list[LabelState]) -> NewEvent:
@@ -88,7 +91,7 @@ def create_label(label_id: str, name: str, aliases: Iterable[str], position: Vec
     alias_list = clean_aliases(aliases, name)
     _check_names_free(label_id, [name, *alias_list], live)
     return _label_event(
-        label_id, 1, EventType.LABEL_CREATED, {"name": name, "aliases": alias_list, "position": position.as_dict()}
+        label_id, 1, EventType.LABEL_CREATED, P.LabelCreated(name=name, aliases=tuple(alias_list), position=position)
     )
 
 
@@ -110,7 +113,7 @@ def change_label(
     if new_name != state.name:
         version += 1
         events.append(
-            _label_event(state, version, EventType.LABEL_RENAMED, {"name": new_name, "previous_name": state.name})
+            _label_event(state, version, EventType.LABEL_RENAMED, P.LabelRenamed(new_name, state.name))
         )
     if new_aliases != list(state.aliases):
         version += 1
@@ -119,7 +122,7 @@ def change_label(
                 state,
                 version,
                 EventType.LABEL_ALIASES_CHANGED,
-                {"aliases": new_aliases, "previous_aliases": list(state.aliases)},
+                P.LabelAliasesChanged(tuple(new_aliases), state.aliases),
             )
         )
     if not isinstance(position, _Unset) and position != state.position:
@@ -129,14 +132,14 @@ def change_label(
                 state,
                 version,
                 EventType.LABEL_MOVED,
-                {"position": position.as_dict(), "previous_position": state.position.as_dict()},
+                P.LabelMoved(position, state.position),
             )
         )
     return events
 
 
 def delete_label(state: LabelState) -> NewEvent:
-    return _label_event(state, state.version + 1, EventType.LABEL_DELETED, {})
+    return _label_event(state, state.version + 1, EventType.LABEL_DELETED, P.Nothing())
 
 
 def create_beacon(beacon_id: str, position: Vec3, rotation: Quat | None, label: LabelState | None) -> NewEvent:
@@ -147,12 +150,8 @@ def create_beacon(beacon_id: str, position: Vec3, rotation: Quat | None, label: 
         rot = facing(position, label.position)
     else:
         raise InvalidInput("a beacon needs a rotation, or a label_id to face")
-    payload = {
-        "position": position.as_dict(),
-        "rotation": rot.as_dict(),
-        "label_id": label.id if label else None,
-    }
-    return NewEvent(beacon_id, StreamType.BEACON, 1, EventType.BEACON_CREATED, payload)
+    payload = P.BeaconCreated(position=position, rotation=rot, label_id=label.id if label else None)
+    return new_event(beacon_id, StreamType.BEACON, 1, EventType.BEACON_CREATED, payload)
 
 
 def move_beacon(
@@ -180,31 +179,14 @@ def move_beacon(
         rot = state.rotation
     if new_pos == state.position and rot == state.rotation and new_label_id == state.label_id:
         return []
-    payload = {
-        "position": new_pos.as_dict(),
-        "rotation": rot.as_dict(),
-        "label_id": new_label_id,
-        "previous_position": state.position.as_dict(),
-        "previous_rotation": state.rotation.as_dict(),
-        "previous_label_id": state.label_id,
-    }
-    return [NewEvent(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_MOVED, payload)]
+    payload = P.BeaconMoved(new_pos, rot, new_label_id, state.position, state.rotation, state.label_id)
+    return [new_event(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_MOVED, payload)]
 
 
 def delete_beacon(state: BeaconState) -> NewEvent:
-    return NewEvent(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_DELETED, {})
+    return new_event(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_DELETED, P.Nothing())
 
 
-_SWAPPED = {
-    EventType.LABEL_RENAMED: (("name", "previous_name"),),
-    EventType.LABEL_ALIASES_CHANGED: (("aliases", "previous_aliases"),),
-    EventType.LABEL_MOVED: (("position", "previous_position"),),
-    EventType.BEACON_MOVED: (
-        ("position", "previous_position"),
-        ("rotation", "previous_rotation"),
-        ("label_id", "previous_label_id"),
-    ),
-}
 _OPPOSITE = {
     EventType.LABEL_CREATED: EventType.LABEL_DELETED,
     EventType.LABEL_RESTORED: EventType.LABEL_DELETED,
@@ -223,55 +205,41 @@ def compensate(ev: RecordedEvent, state: State, live_labels: list[LabelState]) -
     """
     if ev.stream_type is StreamType.NAVIGATION:
         raise Conflict(f"event {ev.seq} is a navigation report; navigations are cancelled, not undone")
-    if ev.type in _SWAPPED:
-        payload = dict(ev.payload)
-        for now, before in _SWAPPED[ev.type]:
-            payload[now], payload[before] = ev.payload[before], ev.payload[now]
-        etype = ev.type
+    reverse = P.reversed_change(P.decode(ev.type, ev.payload))
+    if reverse is not None:
+        etype, payload = ev.type, reverse
     else:
-        etype, payload = _OPPOSITE[ev.type], {}
+        etype, payload = _OPPOSITE[ev.type], P.Nothing()
     if isinstance(state, LabelState):
-        restoring = etype is EventType.LABEL_RESTORED
-        if restoring or etype in (EventType.LABEL_RENAMED, EventType.LABEL_ALIASES_CHANGED):
-            name = payload.get("name", state.name)
-            aliases = payload.get("aliases", list(state.aliases))
-            _check_names_free(state.id, [name, *aliases], live_labels)
-    return NewEvent(ev.stream_id, ev.stream_type, state.version + 1, etype, payload, undoes_seq=ev.seq)
-
+        if isinstance(payload, P.LabelRenamed):
+            _check_names_free(state.id, [payload.name, *state.aliases], live_labels)
+        elif isinstance(payload, P.LabelAliasesChanged):
+            _check_names_free(state.id, [state.name, *payload.aliases], live_labels)
+        elif etype is EventType.LABEL_RESTORED:
+            _check_names_free(state.id, [state.name, *state.aliases], live_labels)
+    return new_event(ev.stream_id, ev.stream_type, state.version + 1, etype, payload, undoes_seq=ev.seq)
 
 
 # --- navigation -----------------------------------------------------------------------------
 
 # Which robot-side report may follow which status. Terminal statuses take no further reports.
+_OPEN = {NavigationStatus.REQUESTED, NavigationStatus.ACCEPTED, NavigationStatus.ACTIVE}
 _REPORT_FROM = {
-    EventType.NAVIGATION_ACCEPTED: {"requested"},
-    EventType.NAVIGATION_REJECTED: {"requested"},
-    EventType.NAVIGATION_SENT: {"requested"},
-    EventType.NAVIGATION_PROGRESSED: {"requested", "accepted", "active"},
-    EventType.NAVIGATION_SUCCEEDED: {"requested", "accepted", "active"},
-    EventType.NAVIGATION_FAILED: {"requested", "accepted", "active"},
-    EventType.NAVIGATION_CANCELED: {"requested", "accepted", "active"},
-}
-REPORTS = {
-    "accepted": EventType.NAVIGATION_ACCEPTED,
-    "rejected": EventType.NAVIGATION_REJECTED,
-    "sent": EventType.NAVIGATION_SENT,
-    "active": EventType.NAVIGATION_PROGRESSED,
-    "succeeded": EventType.NAVIGATION_SUCCEEDED,
-    "failed": EventType.NAVIGATION_FAILED,
-    "canceled": EventType.NAVIGATION_CANCELED,
+    EventType.NAVIGATION_ACCEPTED: {NavigationStatus.REQUESTED},
+    EventType.NAVIGATION_REJECTED: {NavigationStatus.REQUESTED},
+    EventType.NAVIGATION_SENT: {NavigationStatus.REQUESTED},
+    EventType.NAVIGATION_PROGRESSED: _OPEN,
+    EventType.NAVIGATION_SUCCEEDED: _OPEN,
+    EventType.NAVIGATION_FAILED: _OPEN,
+    EventType.NAVIGATION_CANCELED: _OPEN,
 }
 
 
 def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | None) -> NewEvent:
     """Go: the goal is the beacon's pose now; moving the beacon later does not redirect this robot."""
-    payload = {
-        "beacon_id": beacon.id,
-        "robot_id": robot_id,
-        "position": beacon.position.as_dict(),
-        "rotation": beacon.rotation.as_dict(),
-    }
-    return NewEvent(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
+    payload = P.NavigationRequested(beacon_id=beacon.id, robot_id=robot_id, position=beacon.position,
+                                    rotation=beacon.rotation)
+    return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
 
 
 def cancel_navigation(state: NavigationState) -> list[NewEvent]:
@@ -279,13 +247,12 @@ def cancel_navigation(state: NavigationState) -> list[NewEvent]:
         raise Conflict(f"navigation {state.id} is {state.status} already; there is nothing to cancel")
     if state.cancel_requested:
         return []
-    return [NewEvent(state.id, StreamType.NAVIGATION, state.version + 1, EventType.NAVIGATION_CANCEL_REQUESTED, {})]
+    return [new_event(state.id, StreamType.NAVIGATION, state.version + 1, EventType.NAVIGATION_CANCEL_REQUESTED,
+                      P.Nothing())]
 
 
-def report_navigation(state: NavigationState, status: str, details: dict) -> NewEvent:
-    etype = REPORTS.get(status)
-    if etype is None:
-        raise InvalidInput(f"status must be one of {', '.join(REPORTS)}")
+def report_navigation(state: NavigationState, status: NavigationStatus, report: P.NavigationReport) -> NewEvent:
+    etype = REPORTS[status]
     if state.status not in _REPORT_FROM[etype]:
         raise Conflict(f"navigation {state.id} is {state.status}; it cannot become {status}", navigation_status=state.status)
-    return NewEvent(state.id, StreamType.NAVIGATION, state.version + 1, etype, details)
+    return new_event(state.id, StreamType.NAVIGATION, state.version + 1, etype, report)

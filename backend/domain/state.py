@@ -7,10 +7,10 @@ never disagree about what a history means.
 from __future__ import annotations
 
 import unicodedata
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from dataclasses import dataclass, field, replace
-
+from . import payloads as P
 from .events import EventType, RecordedEvent, StreamType
 from .geometry import Quat, Vec3
 
@@ -51,7 +51,7 @@ class NavigationState(Audited):
     robot_id: str | None
     goal_position: Vec3  # the beacon's pose when Go was said, image-target frame
     goal_rotation: Quat
-    status: str
+    status: NavigationStatus
     cancel_requested: bool
     feedback: dict | None
     error_code: int | None
@@ -59,6 +59,7 @@ class NavigationState(Audited):
 
 
 State = LabelState | BeaconState | NavigationState
+
 
 class NavigationStatus(StrEnum):
     REQUESTED = "requested"
@@ -68,20 +69,22 @@ class NavigationStatus(StrEnum):
     SUCCEEDED = "succeeded"
     FAILED = "failed"
     CANCELED = "canceled"
-    SENT = "sent"
+    SENT = "sent"  # goal_pose mode: published, with no word back from the robot
 
 
-# What each robot-side report makes of a navigation's status.
-NAVIGATION_STATUS = {
-    EventType.NAVIGATION_ACCEPTED: "accepted",
-    EventType.NAVIGATION_REJECTED: "rejected",
-    EventType.NAVIGATION_PROGRESSED: "active",
-    EventType.NAVIGATION_SUCCEEDED: "succeeded",
-    EventType.NAVIGATION_FAILED: "failed",
-    EventType.NAVIGATION_CANCELED: "canceled",
-    EventType.NAVIGATION_SENT: "sent",
+# The status each robot-side report gives a navigation; its inverse is the report vocabulary.
+NAVIGATION_STATUS: dict[EventType, NavigationStatus] = {
+    EventType.NAVIGATION_ACCEPTED: NavigationStatus.ACCEPTED,
+    EventType.NAVIGATION_REJECTED: NavigationStatus.REJECTED,
+    EventType.NAVIGATION_PROGRESSED: NavigationStatus.ACTIVE,
+    EventType.NAVIGATION_SUCCEEDED: NavigationStatus.SUCCEEDED,
+    EventType.NAVIGATION_FAILED: NavigationStatus.FAILED,
+    EventType.NAVIGATION_CANCELED: NavigationStatus.CANCELED,
+    EventType.NAVIGATION_SENT: NavigationStatus.SENT,
 }
-TERMINAL_STATUSES = frozenset({"rejected", "succeeded", "failed", "canceled", "sent"})
+REPORTS: dict[NavigationStatus, EventType] = {status: etype for etype, status in NAVIGATION_STATUS.items()}
+TERMINAL_STATUSES = frozenset({NavigationStatus.REJECTED, NavigationStatus.SUCCEEDED, NavigationStatus.FAILED,
+                               NavigationStatus.CANCELED, NavigationStatus.SENT})
 
 
 def name_key(name: str) -> str:
@@ -109,67 +112,54 @@ def _touch(state, ev: RecordedEvent, **changes):
 
 def apply(state: State | None, ev: RecordedEvent) -> State:
     """The state of ``ev``'s stream after ``ev``, given the state before it (None before creation)."""
-    p = ev.payload
-    match ev.type:
-        case EventType.LABEL_CREATED:
-            return LabelState(
-                name=p["name"],
-                aliases=tuple(p.get("aliases", ())),
-                position=Vec3.from_dict(p["position"]),
-                **_created(ev),
-            )
-        case EventType.NAVIGATION_REQUESTED:
+    p = P.decode(ev.type, ev.payload)
+    match p:
+        case P.LabelCreated():
+            return LabelState(name=p.name, aliases=p.aliases, position=p.position, **_created(ev))
+        case P.BeaconCreated():
+            return BeaconState(position=p.position, rotation=p.rotation, label_id=p.label_id, **_created(ev))
+        case P.NavigationRequested():
             return NavigationState(
-                beacon_id=p["beacon_id"],
-                robot_id=p.get("robot_id"),
-                goal_position=Vec3.from_dict(p["position"]),
-                goal_rotation=Quat.from_dict(p["rotation"]),
-                status="requested",
+                beacon_id=p.beacon_id,
+                robot_id=p.robot_id,
+                goal_position=p.position,
+                goal_rotation=p.rotation,
+                status=NavigationStatus.REQUESTED,
                 cancel_requested=False,
                 feedback=None,
                 error_code=None,
                 error_msg=None,
                 **_created(ev),
             )
-        case EventType.BEACON_CREATED:
-            return BeaconState(
-                position=Vec3.from_dict(p["position"]),
-                rotation=Quat.from_dict(p["rotation"]),
-                label_id=p.get("label_id"),
-                **_created(ev),
-            )
     if state is None:
         raise ValueError(f"{ev.type} at seq {ev.seq} precedes the creation of stream {ev.stream_id}")
+    match p:
+        case P.LabelRenamed():
+            return _touch(state, ev, name=p.name)
+        case P.LabelAliasesChanged():
+            return _touch(state, ev, aliases=p.aliases)
+        case P.LabelMoved():
+            return _touch(state, ev, position=p.position)
+        case P.BeaconMoved():
+            return _touch(state, ev, position=p.position, rotation=p.rotation, label_id=p.label_id)
+        case P.NavigationReport():
+            status = NAVIGATION_STATUS[ev.type]
+            # The robot side names itself when it takes a request that named no robot.
+            robot_id = p.robot_id or state.robot_id
+            if status is NavigationStatus.ACTIVE:
+                feedback = {"distance_remaining_m": p.distance_remaining_m, "eta_s": p.eta_s}
+                return _touch(state, ev, status=status, robot_id=robot_id,
+                              feedback={k: v for k, v in feedback.items() if v is not None})
+            if status in (NavigationStatus.FAILED, NavigationStatus.REJECTED):
+                return _touch(state, ev, status=status, robot_id=robot_id, error_code=p.error_code, error_msg=p.error_msg)
+            return _touch(state, ev, status=status, robot_id=robot_id)
     match ev.type:
-        case EventType.LABEL_RENAMED:
-            return _touch(state, ev, name=p["name"])
-        case EventType.LABEL_ALIASES_CHANGED:
-            return _touch(state, ev, aliases=tuple(p["aliases"]))
-        case EventType.LABEL_MOVED:
-            return _touch(state, ev, position=Vec3.from_dict(p["position"]))
-        case EventType.BEACON_MOVED:
-            return _touch(
-                state,
-                ev,
-                position=Vec3.from_dict(p["position"]),
-                rotation=Quat.from_dict(p["rotation"]),
-                label_id=p.get("label_id"),
-            )
         case EventType.LABEL_DELETED | EventType.BEACON_DELETED:
             return _touch(state, ev, deleted=True)
         case EventType.LABEL_RESTORED | EventType.BEACON_RESTORED:
             return _touch(state, ev, deleted=False)
         case EventType.NAVIGATION_CANCEL_REQUESTED:
             return _touch(state, ev, cancel_requested=True)
-        case EventType.NAVIGATION_PROGRESSED:
-            return _touch(state, ev, status="active", feedback=p)
-        case EventType.NAVIGATION_FAILED | EventType.NAVIGATION_REJECTED:
-            return _touch(
-                state, ev, status=NAVIGATION_STATUS[ev.type], error_code=p.get("error_code"), error_msg=p.get("error_msg")
-            )
-        case t if t in NAVIGATION_STATUS:
-            # The robot side names itself when it takes a request that named no robot.
-            return _touch(state, ev, status=NAVIGATION_STATUS[t], robot_id=p.get("robot_id") or state.robot_id)
     raise ValueError(f"unknown event type {ev.type}")
 
 

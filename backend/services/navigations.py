@@ -6,7 +6,8 @@ import uuid
 
 from ..domain import decisions
 from ..domain.errors import InvalidInput, NotFound
-from ..domain.state import NavigationState
+from ..domain.payloads import NavigationReport
+from ..domain.state import NavigationState, NavigationStatus
 from ..store import projector
 from ..store.event_store import Tx
 from . import beacons
@@ -31,9 +32,9 @@ def cancel(tx: Tx, navigation_id: str) -> NavigationState:
     return states[-1] if states else state
 
 
-def report(tx: Tx, navigation_id: str, status: str, details: dict) -> NavigationState:
+def report(tx: Tx, navigation_id: str, status: NavigationStatus, details: NavigationReport) -> NavigationState:
     state = get(tx, navigation_id)
-    if status in ("failed", "rejected") and not details.get("error_msg"):
+    if status in (NavigationStatus.FAILED, NavigationStatus.REJECTED) and not details.error_msg:
         raise InvalidInput(f"a {status} report needs error_msg (and error_code when the robot gave one)")
     [new] = tx.record([decisions.report_navigation(state, status, details)])
     return new

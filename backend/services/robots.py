@@ -7,6 +7,9 @@ import time
 from dataclasses import dataclass
 
 from ..domain.geometry import Quat, Vec3
+from ..domain.state import NavigationState
+from ..store import projector
+from ..store.event_store import Tx
 
 
 @dataclass(frozen=True)
@@ -31,3 +34,18 @@ class RobotRegistry:
     def all(self) -> list[RobotPose]:
         with self._lock:
             return sorted(self._poses.values(), key=lambda p: p.robot_id)
+
+
+@dataclass(frozen=True)
+class RobotView:
+    pose: RobotPose
+    age_s: float
+    navigation: NavigationState | None
+
+
+def robots(tx: Tx, registry: RobotRegistry) -> list[RobotView]:
+    """Every robot that reported a pose, with the age of that pose and its newest navigation."""
+    now = time.monotonic()
+    poses = registry.all()
+    latest = projector.latest_navigations(tx.conn, (p.robot_id for p in poses))
+    return [RobotView(p, now - p.received_at, latest.get(p.robot_id)) for p in poses]

@@ -5,11 +5,12 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
-from sqlalchemy import Connection, bindparam, select
+from sqlalchemy import Connection, bindparam, func, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
-from ..domain.state import Audited, BeaconState, LabelState, NavigationState, State, World, apply, name_key
+from ..domain.state import (Audited, BeaconState, LabelState, NavigationState, NavigationStatus, State, World, apply,
+                            name_key)
 from . import recorder
 from .schema import beacons, labels, navigations
 
@@ -77,7 +78,7 @@ def navigation_from_row(r) -> NavigationState:
         robot_id=r.robot_id,
         goal_position=Vec3(r.x, r.y, r.z),
         goal_rotation=Quat(r.qx, r.qy, r.qz, r.qw),
-        status=r.status,
+        status=NavigationStatus(r.status),
         cancel_requested=bool(r.cancel_requested),
         feedback=json.loads(r.feedback) if r.feedback is not None else None,
         error_code=r.error_code,
@@ -153,6 +154,17 @@ def list_navigations(
     if robot_id is not None:
         q = q.where(navigations.c.robot_id == robot_id)
     return [navigation_from_row(r) for r in conn.execute(q)]
+
+
+def latest_navigations(conn: Connection, robot_ids: Iterable[str]) -> dict[str, NavigationState]:
+    """Each robot's newest navigation, in one query."""
+    ids = list(robot_ids)
+    if not ids:
+        return {}
+    newest = (select(func.max(navigations.c.created_seq)).where(navigations.c.robot_id.in_(ids))
+              .group_by(navigations.c.robot_id))
+    rows = conn.execute(select(navigations).where(navigations.c.created_seq.in_(newest)))
+    return {r.robot_id: navigation_from_row(r) for r in rows}
 
 
 def _store(conn: Connection, state: State) -> None:

@@ -10,14 +10,14 @@ from daemon.config import DaemonSettings, load
 from daemon.cursor import Cursor
 
 
-class RecordingNode:
-    """Stands in for the ROS node: these tests are about which events lead to goals."""
+class RecordingNavigator:
+    """Stands in for a robot backend: these tests are about which events lead to goals."""
 
     def __init__(self):
         self.sent, self.beacons, self.canceled = [], {}, []
 
-    def navigate(self, navigation):
-        self.sent.append(navigation["id"])
+    def navigate(self, goal):
+        self.sent.append(goal.navigation_id)
 
     def cancel(self, navigation_id):
         self.canceled.append(navigation_id)
@@ -44,23 +44,24 @@ def nav(status="requested", robot_id=None, cancel=False):
 
 
 def requested(robot_id=None):
-    return {"seq": 5, "type": "NavigationRequested", "stream_id": "n1", "payload": {"robot_id": robot_id}}
+    payload = {"beacon_id": "b1", "robot_id": robot_id, **nav()["goal"]}
+    return {"seq": 5, "type": "NavigationRequested", "stream_id": "n1", "payload": payload}
 
 
 def daemon(tmp_path, navigations, robot_id="r1"):
     d = Daemon(DaemonSettings(robot_id=robot_id, cursor_file=tmp_path / "c.json"), backend(navigations))
-    d.node = RecordingNode()
+    d.navigator = RecordingNavigator()
     return d
 
 
 def test_a_request_is_sent_once_and_recorded_before_sending(tmp_path):
     d = daemon(tmp_path, {"n1": nav()})
     d.handle(requested())
-    assert d.node.sent == ["n1"]
+    assert d.navigator.sent == ["n1"]
     assert json.loads((tmp_path / "c.json").read_text())["handled"] == ["n1"]  # written ahead of the goal
     again = daemon(tmp_path, {"n1": nav()})  # a restart that replays the same event
     again.handle(requested())
-    assert again.node.sent == []
+    assert again.navigator.sent == []
 
 
 def test_requests_for_other_robots_or_no_longer_pending_are_left_alone(tmp_path):
@@ -71,19 +72,19 @@ def test_requests_for_other_robots_or_no_longer_pending_are_left_alone(tmp_path)
         sub.mkdir()
         other = daemon(sub, {"n1": state})
         other.handle(requested())
-        assert other.node.sent == []
-    assert d.node.sent == []
+        assert other.navigator.sent == []
+    assert d.navigator.sent == []
 
 
 def test_beacon_events_update_the_frames_and_cancel_reaches_the_node(tmp_path):
     d = daemon(tmp_path, {})
     pose = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
     d.handle({"seq": 1, "type": "BeaconCreated", "stream_id": "b1", "payload": pose})
-    assert d.node.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
+    assert d.navigator.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
     d.handle({"seq": 2, "type": "BeaconDeleted", "stream_id": "b1", "payload": {}})
-    assert d.node.beacons == {}
+    assert d.navigator.beacons == {}
     d.handle({"seq": 3, "type": "NavigationCancelRequested", "stream_id": "n9", "payload": {}})
-    assert d.node.canceled == ["n9"]
+    assert d.navigator.canceled == ["n9"]
 
 
 def test_cursor_survives_restart_and_only_moves_forward(tmp_path):
@@ -120,9 +121,9 @@ def test_a_restored_beacon_comes_back_with_its_pose_from_the_backend(tmp_path):
 
     d = Daemon(DaemonSettings(cursor_file=tmp_path / "c.json"),
                BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)))
-    d.node = RecordingNode()
+    d.navigator = RecordingNavigator()
     d.handle({"seq": 3, "type": "BeaconRestored", "stream_id": "b1", "payload": {}})
-    assert d.node.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
+    assert d.navigator.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
 
 
 def test_a_report_survives_a_busy_backend_and_is_sent_under_one_key(tmp_path):
@@ -150,3 +151,27 @@ def test_a_report_the_backend_refuses_is_not_retried(tmp_path):
 
     BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)).report("n1", "canceled")
     assert len(calls) == 1
+
+
+def test_each_backend_is_a_navigator_and_kachaka_needs_no_ros():
+    import subprocess
+    import sys
+
+    from tests.conftest import REPO
+
+    code = (
+        "import sys, inspect\n"
+        "from daemon.config import DaemonSettings\n"
+        "from daemon.navigator import BACKENDS, Navigator, make_navigator\n"
+        "n = make_navigator(DaemonSettings(navigation='kachaka'), print)\n"
+        "assert 'rclpy' not in sys.modules, 'kachaka mode imported rclpy'\n"
+        "import daemon.ros_navigators\n"
+        "wanted = [m for m in dir(Navigator) if not m.startswith('_')]\n"
+        "for name in BACKENDS:\n"
+        "    cls = type(make_navigator(DaemonSettings(navigation=name), print))\n"
+        "    missing = [m for m in wanted if not callable(getattr(cls, m, None))]\n"
+        "    assert not missing, (name, missing)\n"
+        "print('ok', sorted(BACKENDS))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.startswith("ok"), r.stdout + r.stderr

@@ -7,6 +7,7 @@ from uuid import UUID
 
 from fastapi import APIRouter, Depends, Query
 
+from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
 from ...store.tokens import Role
@@ -57,5 +58,5 @@ def cancel(navigation_id: UUID, write: EditorWrite):
 @router.post("/navigations/{navigation_id}/report", response_model=Navigation)
 def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite):
     """The robot side's word on a navigation: accepted, progress (active), and how it ended."""
-    details = body.model_dump(exclude={"status"}, exclude_none=True)
+    details = P.NavigationReport(**body.model_dump(exclude={"status"}))
     return write.run(lambda tx: _answer(svc.report(tx, str(navigation_id), body.status, details)))

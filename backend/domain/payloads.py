@@ -1,0 +1,168 @@
+"""The payload of every event type, written once: what the writers record, what ``apply`` reads,
+what undo swaps, what the projector and the daemon consume, and what the OpenAPI document shows.
+
+Each class is frozen; ``encode``/``decode`` are the one serialiser (a pydantic ``TypeAdapter`` per
+type). A payload carries the previous values of what it changes, so its compensating event is
+derived from the event alone (``reversed``), never from a replay.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, ClassVar
+
+from pydantic import TypeAdapter
+
+from .events import EventType, NewEvent, StreamType
+from .geometry import Quat, Vec3
+
+
+@dataclass(frozen=True, slots=True)
+class LabelCreated:
+    name: str
+    position: Vec3
+    aliases: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class LabelRenamed:
+    SWAPS: ClassVar = (("name", "previous_name"),)
+    name: str
+    previous_name: str
+
+
+@dataclass(frozen=True, slots=True)
+class LabelAliasesChanged:
+    SWAPS: ClassVar = (("aliases", "previous_aliases"),)
+    aliases: tuple[str, ...]
+    previous_aliases: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class LabelMoved:
+    SWAPS: ClassVar = (("position", "previous_position"),)
+    position: Vec3
+    previous_position: Vec3
+
+
+@dataclass(frozen=True, slots=True)
+class Nothing:
+    """The payload of an event whose type says it all (deleted, restored, cancel requested)."""
+
+
+@dataclass(frozen=True, slots=True)
+class BeaconCreated:
+    position: Vec3
+    rotation: Quat
+    label_id: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class BeaconMoved:
+    SWAPS: ClassVar = (
+        ("position", "previous_position"),
+        ("rotation", "previous_rotation"),
+        ("label_id", "previous_label_id"),
+    )
+    position: Vec3
+    rotation: Quat
+    label_id: str | None
+    previous_position: Vec3
+    previous_rotation: Quat
+    previous_label_id: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class NavigationRequested:
+    """Go: the goal is the beacon's pose when it was said (image-target frame)."""
+
+    beacon_id: str
+    position: Vec3
+    rotation: Quat
+    robot_id: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class NavigationReport:
+    """What the robot side said (accepted, sent, active, succeeded, failed, rejected, canceled).
+    Only the fields it gave are recorded."""
+
+    OMIT_NONE: ClassVar = True
+    robot_id: str | None = None
+    distance_remaining_m: float | None = None
+    eta_s: float | None = None
+    error_code: int | None = None
+    error_msg: str | None = None
+
+
+Payload = (
+    LabelCreated | LabelRenamed | LabelAliasesChanged | LabelMoved | Nothing | BeaconCreated | BeaconMoved
+    | NavigationRequested | NavigationReport
+)
+
+PAYLOAD_TYPES: dict[EventType, type] = {
+    EventType.LABEL_CREATED: LabelCreated,
+    EventType.LABEL_RENAMED: LabelRenamed,
+    EventType.LABEL_ALIASES_CHANGED: LabelAliasesChanged,
+    EventType.LABEL_MOVED: LabelMoved,
+    EventType.LABEL_DELETED: Nothing,
+    EventType.LABEL_RESTORED: Nothing,
+    EventType.BEACON_CREATED: BeaconCreated,
+    EventType.BEACON_MOVED: BeaconMoved,
+    EventType.BEACON_DELETED: Nothing,
+    EventType.BEACON_RESTORED: Nothing,
+    EventType.NAVIGATION_REQUESTED: NavigationRequested,
+    EventType.NAVIGATION_CANCEL_REQUESTED: Nothing,
+    EventType.NAVIGATION_ACCEPTED: NavigationReport,
+    EventType.NAVIGATION_REJECTED: NavigationReport,
+    EventType.NAVIGATION_PROGRESSED: NavigationReport,
+    EventType.NAVIGATION_SUCCEEDED: NavigationReport,
+    EventType.NAVIGATION_FAILED: NavigationReport,
+    EventType.NAVIGATION_CANCELED: NavigationReport,
+    EventType.NAVIGATION_SENT: NavigationReport,
+}
+_ADAPTERS: dict[type, TypeAdapter[Any]] = {cls: TypeAdapter(cls) for cls in set(PAYLOAD_TYPES.values())}
+
+
+def encode(payload: Payload) -> dict[str, Any]:
+    """The JSON object recorded (and sent to clients) for ``payload``."""
+    cls = type(payload)
+    return _ADAPTERS[cls].dump_python(payload, mode="json", exclude_none=getattr(cls, "OMIT_NONE", False))
+
+
+def decode(event_type: EventType, data: dict[str, Any]) -> Payload:
+    """``data`` (an event's recorded payload, upcast to the current schema) as its typed payload."""
+    return _ADAPTERS[PAYLOAD_TYPES[event_type]].validate_python(data)
+
+
+def new_event(stream_id: str, stream_type: StreamType, version: int, event_type: EventType, payload: Payload,
+              undoes_seq: int | None = None) -> NewEvent:
+    """An event to record, its payload checked against its type and encoded once."""
+    expected = PAYLOAD_TYPES[event_type]
+    if type(payload) is not expected:
+        raise TypeError(f"{event_type} carries a {expected.__name__}, not a {type(payload).__name__}")
+    return NewEvent(stream_id, stream_type, version, event_type, encode(payload), undoes_seq=undoes_seq)
+
+
+def reversed_change(payload: Payload) -> Payload | None:
+    """The payload that takes a change back (its values and previous values swapped), or None for an
+    event that is not a change of values (created, deleted, restored: undone by the opposite event)."""
+    swaps = getattr(type(payload), "SWAPS", None)
+    if swaps is None:
+        return None
+    return replace(payload, **{k: v for now, before in swaps
+                               for k, v in ((now, getattr(payload, before)), (before, getattr(payload, now)))})
+
+
+def json_schemas(ref_template: str = "#/components/schemas/{model}") -> tuple[dict[str, Any], dict[str, Any]]:
+    """Each payload class's JSON schema by class name, the event types that carry it, and the
+    schemas they refer to (Vec3, Quat), for the OpenAPI document."""
+    schemas: dict[str, Any] = {}
+    shared: dict[str, Any] = {}
+    for cls, adapter in sorted(_ADAPTERS.items(), key=lambda kv: kv[0].__name__):
+        schema = adapter.json_schema(mode="serialization", ref_template=ref_template)
+        shared.update(schema.pop("$defs", {}))
+        carried_by = [t.value for t, c in PAYLOAD_TYPES.items() if c is cls]
+        schema["description"] = (schema.get("description", "") + f" Carried by: {', '.join(carried_by)}.").strip()
+        schemas[cls.__name__] = schema
+    return schemas, shared

@@ -1,0 +1,71 @@
+"""The seam between the daemon and a robot: what any navigation backend offers, and how one is chosen.
+
+A new robot backend is one new module with a class that has these methods, and one line in
+``BACKENDS``. Backends are imported only when chosen, so the Kachaka backend runs without ROS.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from .config import DaemonSettings
+
+Position = tuple[float, float, float]
+Rotation = tuple[float, float, float, float]
+TargetPose = tuple[Position, Rotation]  # image-target frame, Unity axes (the API's frame)
+
+# How a backend tells the backend server what happened: (navigation id, status, **details).
+Report = Callable[..., None]
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A navigation to send: the beacon's pose when Go was said, in the image-target frame."""
+
+    navigation_id: str
+    beacon_id: str
+    position: Position
+    rotation: Rotation
+
+    @classmethod
+    def of(cls, navigation: dict) -> "Goal":
+        """From the API's navigation (GET /v1/navigations/{id})."""
+        p, q = navigation["goal"]["position"], navigation["goal"]["rotation"]
+        return cls(navigation["id"], navigation["beacon_id"], (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+
+
+class Navigator(Protocol):
+    def start(self) -> None:
+        """Connect to the robot (ROS init, a gRPC channel, ...)."""
+
+    def navigate(self, goal: Goal) -> None:
+        """Send the robot; a goal sent while another runs replaces it. Reports come back through Report."""
+
+    def cancel(self, navigation_id: str) -> bool:
+        """Stop that navigation if it is this robot's current one; False if it is not."""
+
+    def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
+        """Every live beacon (e.g. to publish as frames); backends without frames ignore it."""
+
+    def robot_pose(self) -> TargetPose | None:
+        """Where the robot is, in the image-target frame, or None while that is not known."""
+
+    def close(self) -> None:
+        """Let go of the robot."""
+
+
+BACKENDS: dict[str, str] = {
+    "nav2": "daemon.ros_navigators:Nav2Navigator",
+    "goal_pose": "daemon.ros_navigators:GoalPoseNavigator",
+    "kachaka": "daemon.kachaka:KachakaNavigator",
+}
+
+
+def make_navigator(settings: "DaemonSettings", report: Report) -> Navigator:
+    module, _, name = BACKENDS[settings.navigation].partition(":")
+    cls = getattr(importlib.import_module(module), name)
+    return cls(settings, report)

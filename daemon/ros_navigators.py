@@ -1,0 +1,56 @@
+"""ROS 2 backends: Nav2's NavigateToPose action, or a PoseStamped on /goal_pose. Both publish the
+beacons as frames on /tf_static and read the robot's pose from TF."""
+
+from __future__ import annotations
+
+import threading
+
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+
+from .navigator import Goal, Report, TargetPose
+from .ros_node import DaemonNode
+
+
+class _RosNavigator:
+    """Owns ROS for the daemon: init, the node, an executor thread, and shutdown."""
+
+    def __init__(self, settings, report: Report):
+        self.settings, self._report = settings, report
+        self.node: DaemonNode | None = None
+        self._executor: MultiThreadedExecutor | None = None
+
+    def start(self) -> None:
+        rclpy.init()
+        self.node = DaemonNode(self.settings, self._report)
+        self._executor = MultiThreadedExecutor(num_threads=4)
+        self._executor.add_node(self.node)
+        threading.Thread(target=self._executor.spin, daemon=True, name="ros-executor").start()
+
+    def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
+        self.node.set_beacons(beacons)
+
+    def robot_pose(self) -> TargetPose | None:
+        return self.node.robot_pose_in_target()
+
+    def cancel(self, navigation_id: str) -> bool:
+        return self.node.cancel(navigation_id)
+
+    def close(self) -> None:
+        if self._executor is not None:
+            self._executor.shutdown(timeout_sec=1.0)
+            self.node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+class Nav2Navigator(_RosNavigator):
+    def navigate(self, goal: Goal) -> None:
+        self.node.send_goal(goal)
+
+
+class GoalPoseNavigator(_RosNavigator):
+    """For stacks that take a goal on a topic: nothing comes back, so the navigation ends as "sent"."""
+
+    def navigate(self, goal: Goal) -> None:
+        self.node.publish_goal(goal)
