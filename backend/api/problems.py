@@ -69,6 +69,12 @@ def _where(loc: tuple) -> str:
     return ".".join(parts) or "body"
 
 
+def _whole_body(loc: tuple) -> bool:
+    """The body itself is not JSON (FastAPI places that at ("body", offset)); a form field holding bad
+    JSON is a field with an invalid value instead."""
+    return loc[:1] == ("body",) and (len(loc) == 1 or isinstance(loc[1], int))
+
+
 def install(app: FastAPI) -> None:
     @app.exception_handler(Problem)
     async def _problem(request: Request, exc: Problem):
@@ -92,7 +98,7 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError):
         errs = [{"where": _where(tuple(e.get("loc", ()))), "message": e.get("msg", "")} for e in exc.errors()]
-        if any(e.get("type") == "json_invalid" for e in exc.errors()):
+        if any(e.get("type") == "json_invalid" and _whole_body(tuple(e.get("loc", ()))) for e in exc.errors()):
             return problem_response(
                 400, "malformed-json", "the request body is not valid JSON", instance=request.url.path, errors=errs
             )

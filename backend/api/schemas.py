@@ -6,7 +6,7 @@ from typing import Annotated, Any
 from uuid import UUID
 
 from fastapi import Response
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, TypeAdapter
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, TypeAdapter, field_validator
 
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
@@ -201,6 +201,14 @@ class InteractionRequest(_In):
     pointer: list[PointerSample] = Field(default_factory=list, description="floor hits every 0.1 s while voice was active")
     beacon_id: UUID | None = Field(None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)")
     dry_run: StrictBool = Field(False, description="add/edit: return the candidate poses without recording them")
+
+    @field_validator("pointer")
+    @classmethod
+    def _times_increase(cls, pointer: list[PointerSample]) -> list[PointerSample]:
+        for i in range(1, len(pointer)):
+            if pointer[i].t <= pointer[i - 1].t:
+                raise ValueError(f"pointer sample times must increase; sample {i} is not after sample {i - 1}")
+        return pointer
 
 
 class ClusterOut(BaseModel):

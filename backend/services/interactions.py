@@ -19,7 +19,7 @@ from ..domain.pointer import Cluster, Sample, cluster, dwells
 from ..domain.state import BeaconState, LabelState, NavigationState
 from ..inference.audio import Audio
 from ..inference.keywords import Verdict
-from ..inference.listen import Listener
+from ..inference.listen import Listener, Understood
 from ..inference.models import Models
 from ..settings import Settings
 from ..store import projector
@@ -82,21 +82,23 @@ def select_beacon(live: list[BeaconState], beacon_id: str | None, samples: list[
     return nearest
 
 
+@dataclass
+class Plan:
+    """What one interaction decided: an answer now (``result``), or changes to record (``commit``,
+    run by the caller inside its idempotent write transaction, returning the answer)."""
+
+    result: Result | None = None
+    commit: Callable[[Tx], Result] | None = None
+
+
 class Interactions:
+    """The heavy part (speech to text, extraction, clustering) runs in ``decide``, outside any
+    write transaction, so the write lock is held only for the append that ``Plan.commit`` makes."""
+
     def __init__(self, store: EventStore, models: Models, settings: Settings):
         self.store, self.models, self.settings = store, models, settings
 
-    def perform(
-        self,
-        mode: Mode,
-        audio: Audio,
-        samples: list[Sample],
-        beacon_id: str | None,
-        dry_run: bool,
-        write: Callable[[Callable[[Tx], Result]], object],
-        started: float,
-    ):
-        """Run one interaction; ``write`` runs the recording step in a write transaction."""
+    def decide(self, mode: Mode, audio: Audio, samples: list[Sample], beacon_id: str | None, dry_run: bool) -> Plan:
         with self.store.read() as tx:
             labels = projector.list_labels(tx.conn)
             live = projector.list_beacons(tx.conn)
@@ -104,16 +106,15 @@ class Interactions:
             raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
         timing = Timing(voice_s=audio.seconds)
         listener = Listener(self.models, self.settings)
+        if mode in (Mode.ADD, Mode.EDIT):
+            return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing)
+        heard = listener.keyword(mode.value, audio)
+        timing.stt_s = heard.stt_s
+        return self._keyword(mode, heard, live, beacon_id, samples, timing)
 
-        def finish(result: Result) -> Result:
-            result.timing.total_s = time.perf_counter() - started
-            return result
-
-        if mode not in (Mode.ADD, Mode.EDIT):
-            heard = listener.keyword(mode.value, audio)
-            timing.stt_s = heard.stt_s
-            return self._act_on_beacon(mode, heard, live, beacon_id, samples, timing, write, finish)
-
+    def _places(self, mode: Mode, listener: Listener, audio: Audio, labels: list[LabelState], samples: list[Sample],
+                beacon_id: str | None, dry_run: bool, timing: Timing) -> Plan:
+        """Add and Edit: beacons at the pointed spots, facing the places named."""
         t0 = time.perf_counter()
         clusters = cluster(samples, self.settings.d_th)
         timing.clustering_s = time.perf_counter() - t0
@@ -130,7 +131,7 @@ class Interactions:
         if not extraction.labels:
             known = ", ".join(label.name for label in labels) or "none yet"
             why = missing or "which names no known place"
-            return finish(Result(outcome="ignored", reason=f"heard '{text}': {why} (known: {known})", **base))
+            return Plan(Result(outcome="ignored", reason=f"heard '{text}': {why} (known: {known})", **base))
         if mode is Mode.EDIT:
             if beacon_id is None:
                 raise InvalidInput("edit needs the beacon_id that take selected")
@@ -141,48 +142,45 @@ class Interactions:
         candidates = poses.calculate(extraction.labels, clusters, self.settings.floor_y, extraction.spots, extraction.named)
         timing.clustering_s += time.perf_counter() - t0
         if dry_run:
-            return finish(Result(outcome="preview", candidates=candidates, **base))
+            return Plan(Result(outcome="preview", candidates=candidates, **base))
 
-        def record(tx: Tx) -> Result:
-            if mode is Mode.ADD:
-                events = [
-                    decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates
-                ]
-                created = tx.record(events)
-                return finish(Result(outcome="created", beacons=created, candidates=candidates, **base))
+        def create(tx: Tx) -> Result:
+            events = [decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates]
+            return Result(outcome="created", beacons=tx.record(events), candidates=candidates, **base)
+
+        def move(tx: Tx) -> Result:
             [p] = candidates
             try:
                 moved = beacons.move(tx, beacon_id, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
             except NotFound as exc:
                 raise InvalidInput(f"beacon_id: {exc.detail}") from None
-            return finish(Result(outcome="moved", beacons=[moved], candidates=candidates, **base))
+            return Result(outcome="moved", beacons=[moved], candidates=candidates, **base)
 
-        return write(record)
+        return Plan(commit=create if mode is Mode.ADD else move)
 
-    def _act_on_beacon(self, mode, heard, live, beacon_id, samples, timing, write, finish):
-        keyword = mode.value
-        text = heard.transcript
-        judged = heard.judgement
+    def _keyword(self, mode: Mode, heard: Understood, live: list[BeaconState], beacon_id: str | None,
+                 samples: list[Sample], timing: Timing) -> Plan:
+        """Take, Go and Delete: act on the pointed beacon only when the keyword was heard."""
+        keyword, text, judged = mode.value, heard.transcript, heard.judgement
         if judged.verdict is not Verdict.HEARD:
             if judged.verdict is Verdict.DOUBTFUL:
                 why = f"I heard '{text}', not a clear '{keyword}': say '{keyword}' again to {_WHAT[mode]}"
             else:
                 why = f"heard '{text}', not '{keyword}': nothing was done"
-            return finish(Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why,
-                                 notes=[judged.how]))
+            return Plan(Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why, notes=[judged.how]))
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
-            return finish(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
+            return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
 
-        def record(tx: Tx) -> Result:
-            if mode is Mode.GO:
-                nav = navigations.go(tx, target.id)
-                return finish(Result(mode=mode, outcome="navigating", transcript=text, timing=timing,
-                                     beacons=[target], navigation=nav))
+        def go(tx: Tx) -> Result:
+            nav = navigations.go(tx, target.id)
+            return Result(mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav)
+
+        def delete(tx: Tx) -> Result:
             gone = beacons.delete(tx, target.id, None)
-            return finish(Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone]))
+            return Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone])
 
-        return write(record)
+        return Plan(commit=go if mode is Mode.GO else delete)
 
 
 _WHAT = {Mode.TAKE: "select the beacon", Mode.GO: "send the robot", Mode.DELETE: "delete the beacon"}

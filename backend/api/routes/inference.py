@@ -7,7 +7,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends, File, Form, Request, UploadFile
 from fastapi.responses import JSONResponse
-from pydantic import ValidationError
+from pydantic import Json
 
 from ...domain.pointer import Sample
 from ...inference.audio import Audio, UnsupportedAudio, decode_wav
@@ -91,28 +91,13 @@ def _result_body(r: svc.Result) -> dict:
     ).model_dump(mode="json")
 
 
-def _parse_request(raw: str, max_samples: int) -> InteractionRequest:
-    try:
-        req = InteractionRequest.model_validate_json(raw)
-    except ValidationError as exc:
-        errs = [{"where": ".".join(str(p) for p in e["loc"]) or "request", "message": e["msg"]} for e in exc.errors()]
-        summary = "; ".join(f"request.{e['where']}: {e['message']}" for e in errs[:5])
-        raise Problem(422, "invalid-request", summary, errors=errs) from None
-    if len(req.pointer) > max_samples:
-        raise Problem(422, "invalid-request", f"at most {max_samples} pointer samples are accepted; got {len(req.pointer)}")
-    for i in range(1, len(req.pointer)):
-        if req.pointer[i].t <= req.pointer[i - 1].t:
-            raise Problem(422, "invalid-request", f"pointer sample times must increase; sample {i} is not after sample {i - 1}")
-    return req
-
-
 @router.post("/interactions", response_model=InteractionResult)
 def interact(
     request: Request,
     audio: AudioFile,
     write: EditorWrite,
     models: ModelsDep,
-    request_json: Annotated[str, Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}")],
+    req: Annotated[Json[InteractionRequest], Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}")],
 ):
     """One spoken command with its pointer samples, as the hand menu's mode reads it.
 
@@ -125,15 +110,19 @@ def interact(
     if replay is not None:
         return replay
     settings = request.app.state.settings
-    req = _parse_request(request_json, settings.max_pointer_samples)
+    if len(req.pointer) > settings.max_pointer_samples:
+        raise Problem(422, "invalid-request",
+                      f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}")
     clip = _audio(request, audio)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
-    service = svc.Interactions(write.store, models, settings)
+    plan = svc.Interactions(write.store, models, settings).decide(
+        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run)
 
-    def record(step):
-        return write.run(lambda tx: Answer(200, _result_body(step(tx))))
+    def answer(result: svc.Result) -> dict:
+        result.timing.total_s = time.perf_counter() - started
+        return _result_body(result)
 
-    out = service.perform(
-        svc.Mode(req.mode), clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, record, started
-    )
-    return out if isinstance(out, JSONResponse) else JSONResponse(_result_body(out))
+    if plan.commit is None:
+        return JSONResponse(answer(plan.result))
+    commit = plan.commit
+    return write.run(lambda tx: Answer(200, answer(commit(tx))))
