@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench._machine import machine, peak_rss_mb, table  # noqa: E402
 
-from tests.daemon.conftest import make_world, stop_world  # noqa: E402  (enters the network namespace)
+from tests.support.ros import enter_loopback_only_netns, make_world, ros_environment, stop_world  # noqa: E402
 
 
 def percentile(xs: list[float], p: int) -> float:
@@ -37,8 +37,8 @@ def main() -> None:
     args = ap.parse_args()
     import os
 
-    os.environ.setdefault("ROS_DOMAIN_ID", "77")
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    enter_loopback_only_netns()  # DDS discovery stays on this machine (root)
+    os.environ.update(ros_environment())
     tmp = Path(tempfile.mkdtemp())
     world = make_world(tmp, sim_args=["--linear-speed", "50", "--angular-speed", "100"])
     go_latency, tf_latency = [], []

@@ -29,7 +29,7 @@ from backend.store import migrate, projector  # noqa: E402
 from backend.store.engine import make_engine  # noqa: E402
 from backend.store.event_store import EventStore  # noqa: E402
 from backend.store.tokens import TokenRepository  # noqa: E402
-from tests.conftest import start_server  # noqa: E402
+from tests.support.server import start_server  # noqa: E402
 
 ACTOR = Actor("bench", "admin")
 

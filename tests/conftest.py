@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,8 +17,9 @@ from backend.store.engine import make_engine
 from backend.store.event_store import EventStore
 from backend.store.tokens import TokenRepository
 
-from tests.support.corpus import REPO, SHARED, SPEECH, Utterance, load_set  # noqa: F401  (re-exported)
-from tests.support.server import Server, bearer, free_port, start_server  # noqa: F401
+from tests.support import ros
+from tests.support.corpus import REPO
+from tests.support.server import bearer, start_server
 
 
 @pytest.fixture
@@ -78,13 +81,17 @@ def server(db_path: Path, tokens: Tokens):
 # --- speech ---------------------------------------------------------------------------------
 
 
-def utterances() -> list[Utterance]:
-    """The shared corpus: spoken commands with their pointer traces and true beacon poses."""
-    return load_set(SPEECH).utterances
-
-
-def utterance(uid: str) -> Utterance:
-    return next(u for u in utterances() if u.id == uid)
+@pytest.fixture
+def ros_env(monkeypatch):
+    """A loopback-only network namespace for the session and a ROS domain for this test. Without
+    root the test is skipped, saying why; as root (CI) a namespace that cannot be made is an error."""
+    try:
+        ros.enter_loopback_only_netns()
+    except ros.NoNamespace as exc:
+        pytest.skip(str(exc))
+    for key, value in ros.ros_environment().items():
+        monkeypatch.setenv(key, value)
+    return os.environ
 
 
 @pytest.fixture

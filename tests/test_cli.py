@@ -7,7 +7,8 @@ import sys
 import httpx
 import pytest
 
-from tests.conftest import REPO, bearer, start_server
+from tests.support.corpus import REPO
+from tests.support.server import bearer, start_server
 
 MRPOS = [sys.executable, "-m", "backend.cli"]
 

@@ -13,9 +13,9 @@ from typing import Annotated
 from fastapi import Depends, Header, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
-from ..domain.events import Actor
+from ..domain.events import Actor, Role
 from ..store.event_store import EventStore
-from ..store.tokens import Role, TokenRepository
+from ..store.tokens import TokenRepository
 from .problems import Problem
 from .writes import Writer
 
@@ -64,11 +64,10 @@ def require(*roles: Role) -> Callable[..., Actor]:
     return check
 
 
-# Who may do what: viewers read; headsets edit labels and beacons; the daemon reports robot
-# state; admins do everything.
+# Who may do what (see Role).
 Reader = Annotated[Actor, Depends(require(Role.VIEWER, Role.HEADSET, Role.DAEMON, Role.ADMIN))]
 Editor = Annotated[Actor, Depends(require(Role.HEADSET, Role.ADMIN))]
-RobotReporter = Annotated[Actor, Depends(require(Role.DAEMON, Role.ADMIN))]
+RobotSide = Annotated[Actor, Depends(require(Role.DAEMON, Role.ADMIN))]
 
 _ETAG = re.compile(r'^\s*(?:W/)?"?(\d+)"?\s*$')
 
@@ -160,3 +159,4 @@ def writer(*roles: Role) -> Callable[..., Writer]:
 
 
 EditorWrite = Annotated[Writer, Depends(writer(Role.HEADSET, Role.ADMIN))]
+RobotSideWrite = Annotated[Writer, Depends(writer(Role.DAEMON, Role.ADMIN))]

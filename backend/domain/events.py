@@ -61,6 +61,16 @@ class NewEvent:
             object.__setattr__(self, "schema_version", CURRENT_SCHEMA[self.type])
 
 
+class Role(StrEnum):
+    """What a token may do: viewers read; headsets edit labels and beacons; the daemon reports robot
+    state; admins do everything."""
+
+    ADMIN = "admin"
+    HEADSET = "headset"
+    DAEMON = "daemon"
+    VIEWER = "viewer"
+
+
 @dataclass(frozen=True, slots=True)
 class Actor:
     """Who caused a change: a token's name and role (or a local operator for CLI work)."""

@@ -5,24 +5,16 @@ from __future__ import annotations
 import hashlib
 import secrets
 from dataclasses import dataclass
-from enum import StrEnum
 
 from sqlalchemy import Engine, select, update
 from sqlalchemy.exc import IntegrityError
 
 from ..domain.errors import Conflict, InvalidInput, NotFound
-from ..domain.events import Actor
+from ..domain.events import Actor, Role
 from .event_store import utc_now
 from .schema import tokens
 
 TOKEN_PREFIX = "mrpos_"
-
-
-class Role(StrEnum):
-    ADMIN = "admin"
-    HEADSET = "headset"
-    DAEMON = "daemon"
-    VIEWER = "viewer"
 
 
 @dataclass(frozen=True)

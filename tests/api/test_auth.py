@@ -3,7 +3,7 @@ import pytest
 from backend.store.engine import make_engine
 from backend.store.tokens import TokenRepository
 from tests.api.helpers import CHAIR, assert_problem
-from tests.conftest import bearer
+from tests.support.server import bearer
 
 
 def test_healthz_needs_no_token(client):

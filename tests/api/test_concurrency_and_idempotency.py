@@ -3,7 +3,7 @@ import threading
 import httpx
 
 from tests.api.helpers import CHAIR, IDENTITY, assert_problem, at, counts
-from tests.conftest import bearer
+from tests.support.server import bearer
 
 
 def test_stale_if_match_is_412_and_changes_nothing(client):

@@ -6,7 +6,7 @@ import httpx
 from httpx_sse import connect_sse
 
 from tests.api.helpers import CHAIR, IDENTITY, TISSUE_BOX, assert_problem, at
-from tests.conftest import bearer
+from tests.support.server import bearer
 
 
 def test_audit_log_filters_and_pages(client, tokens):
@@ -84,7 +84,7 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
     import subprocess
     import sys
 
-    from tests.conftest import REPO
+    from tests.support.corpus import REPO
 
     def seed_later():
         time.sleep(0.5)

@@ -16,7 +16,8 @@ import sys
 
 from backend.store.engine import make_engine
 from backend.store.tokens import TokenRepository
-from tests.conftest import REPO, start_server
+from tests.support.corpus import REPO
+from tests.support.server import start_server
 
 FUZZ_SECONDS = int(os.environ.get("MRPOS_FUZZ_SECONDS", "110"))
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from tests.api.helpers import TISSUE_BOX, assert_problem, at, counts
-from tests.conftest import bearer
+from tests.support.server import bearer
 
 JSON = {"content-type": "application/json"}
 BIG = 2**63  # one past SQLite's largest integer

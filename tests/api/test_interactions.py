@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tests.api.helpers import assert_problem, counts
-from tests.conftest import utterance
+from tests.support.corpus import utterance
 
 
 def post(client, uid_or_wav, mode=None, pointer=None, **extra):
@@ -183,7 +183,7 @@ def test_bad_interaction_requests_are_problems_and_record_nothing(client, room, 
 
 
 def test_missing_parts_and_wrong_role(client, room, tokens):
-    from tests.conftest import bearer
+    from tests.support.server import bearer
 
     assert_problem(client.post("/v1/interactions", data={"request": json.dumps({"mode": "add"})}), 422)
     assert_problem(client.post("/v1/interactions", files={"audio": ("c.wav", silent_wav(1), "audio/wav")}), 422)
@@ -207,7 +207,7 @@ def test_extract_with_the_llm_chooses_among_the_places_the_words_support(db_path
 
     from backend.api import create_app
     from backend.settings import Settings
-    from tests.conftest import bearer
+    from tests.support.server import bearer
 
     # a generous budget: this is about what the model answers, not how fast a busy machine is
     with TestClient(create_app(Settings(db=db_path, llm_budget_s=60)), headers=bearer(tokens.headset)) as c:
@@ -255,7 +255,7 @@ def test_a_keyword_only_a_steered_reading_hears_asks_again(db_path, tokens, room
 
     from backend.api import create_app
     from backend.settings import Settings
-    from tests.conftest import bearer
+    from tests.support.server import bearer
 
     app = create_app(Settings(db=db_path, stt_second_model=""))  # no second opinion to ask
     with TestClient(app, headers=bearer(tokens.headset)) as c:

@@ -1,5 +1,5 @@
 from tests.api.helpers import IDENTITY, assert_problem, at, counts
-from tests.conftest import bearer
+from tests.support.server import bearer
 
 
 def beacon(client, x=1.0, z=2.0):

@@ -1,5 +1,5 @@
 from tests.api.helpers import CHAIR, IDENTITY, TISSUE_BOX, assert_problem, at, counts
-from tests.conftest import bearer
+from tests.support.server import bearer
 
 
 def undo(client, seq, **kw):

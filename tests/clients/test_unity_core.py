@@ -8,7 +8,8 @@ import xml.etree.ElementTree as ET
 from backend.cli import seed_room
 from backend.store.engine import make_engine
 from backend.store.tokens import TokenRepository
-from tests.conftest import REPO, SPEECH, start_server
+from tests.support.corpus import REPO, SPEECH
+from tests.support.server import start_server
 
 UNITY = REPO / "clients" / "unity"
 

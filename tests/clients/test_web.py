@@ -14,8 +14,8 @@ import time
 
 import pytest
 
-from tests.conftest import REPO, SPEECH, free_port
-from tests.daemon.conftest import ros_env  # noqa: F401  (a loopback-only network and a ROS domain of its own)
+from tests.support.corpus import REPO, SPEECH
+from tests.support.server import free_port
 
 WEB = REPO / "clients" / "web"
 BUDGET_GZ = 400 * 1024
@@ -61,7 +61,7 @@ def test_mrpos_serves_the_page_beside_the_api(client):
     assert client.get("/docs").status_code == 200 and client.get("/v1/labels").status_code == 200
 
 
-def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):  # noqa: F811
+def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
     build = run(["npm", "run", "--silent", "build:test"])
     assert build.returncode == 0, (build.stdout + build.stderr)[-3000:]
     db, port = tmp_path / "web.db", free_port()

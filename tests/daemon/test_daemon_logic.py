@@ -157,7 +157,7 @@ def test_each_backend_is_a_navigator_and_kachaka_needs_no_ros():
     import subprocess
     import sys
 
-    from tests.conftest import REPO
+    from tests.support.corpus import REPO
 
     code = (
         "import sys, inspect\n"

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import httpx
 
-from tests.conftest import REPO, bearer, free_port
+from tests.support.corpus import REPO
+from tests.support.server import bearer, free_port
 
 
 def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, ros_env):

@@ -5,8 +5,8 @@ import time
 
 import pytest
 
-from tests.conftest import start_server
-from tests.daemon.conftest import World
+from tests.support.server import start_server
+from tests.support.ros import World
 from tests.daemon.kachaka_sim import SimKachaka, serve
 from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon, unity_yaw
 
@@ -15,7 +15,7 @@ def kachaka_world(tmp_path, sim: SimKachaka):
     from backend.store import migrate
     from backend.store.engine import make_engine
     from backend.store.tokens import TokenRepository
-    from tests.conftest import bearer
+    from tests.support.server import bearer
 
     grpc_server, port = serve(sim)
     db = tmp_path / "k.db"

@@ -6,7 +6,7 @@ import time
 import pytest
 
 from daemon.frames import Colocalization, Transform, ros_yaw, yaw_quat_ros
-from tests.daemon.conftest import make_world, stop_world
+from tests.support.ros import make_world, stop_world
 
 # A co-localization that is not the identity, so that every conversion is exercised.
 TARGET = {"x": 0.5, "y": -0.25, "yaw_deg": 30.0}
@@ -104,7 +104,7 @@ def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_resumes(world):
 
 
 def test_backend_restart_the_daemon_reconnects(world):
-    from tests.conftest import start_server
+    from tests.support.server import start_server
 
     port = int(world.url.rsplit(":", 1)[1])
     world.server.process.terminate()

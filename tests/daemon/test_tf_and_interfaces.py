@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from daemon.ros_node import beacon_frame
-from tests.conftest import REPO
-from tests.daemon.conftest import make_world, stop_world
+from tests.support.corpus import REPO
+from tests.support.ros import make_world, stop_world
 from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from backend.domain.errors import InvalidInput
 from backend.inference.audio import SAMPLE_RATE, UnsupportedAudio, decode_wav
-from tests.conftest import SPEECH
+from tests.support.corpus import SPEECH
 
 
 def wav_bytes(samples: np.ndarray, rate: int, channels: int = 1, width: int = 2) -> bytes:

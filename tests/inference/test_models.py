@@ -14,7 +14,7 @@ from backend.inference.extract import HybridExtractor, LlmExtractor, MatcherExtr
 from backend.inference.hearing import Hearing
 from backend.inference.keywords import Verdict
 from backend.inference.listen import stt_prompt
-from tests.conftest import utterance
+from tests.support.corpus import utterance
 from tests.inference.test_text import ROOM
 from tests.support.corpus import SPEECH_ROOM2, load_set
 

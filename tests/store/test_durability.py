@@ -10,7 +10,7 @@ import httpx
 from backend.store import projector
 from backend.store.event_store import EventStore
 from backend.domain.events import Actor
-from tests.conftest import bearer, start_server
+from tests.support.server import bearer, start_server
 
 
 def test_every_acknowledged_write_survives_kill_9(db_path, tokens):

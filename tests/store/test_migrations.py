@@ -10,7 +10,7 @@ from sqlalchemy import create_engine
 from backend.store import migrate
 from backend.store.engine import sqlite_url
 from backend.store.schema import metadata
-from tests.conftest import REPO
+from tests.support.corpus import REPO
 
 TABLES = {"events", "labels", "beacons", "navigations", "tokens", "idempotency_keys"}
 

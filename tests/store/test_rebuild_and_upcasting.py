@@ -14,7 +14,7 @@ from backend.domain.events import Actor
 from backend.domain.geometry import Quat, Vec3
 from backend.services import beacons, history, labels
 from backend.store import projector, recorder
-from tests.conftest import REPO
+from tests.support.corpus import REPO
 
 ACTORS = [Actor("hololens-1", "headset"), Actor("hololens-2", "headset"), Actor("ada", "admin")]
 

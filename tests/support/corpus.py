@@ -73,3 +73,12 @@ def load_set(folder: Path, name: str | None = None) -> SpeechSet:
 def generated_sets(root: Path, split: str) -> list[SpeechSet]:
     """The sets tests.support.speechgen wrote under ``root`` for ``split`` (one per room)."""
     return [load_set(d) for d in sorted(root.glob(f"{split}-*")) if (d / "manifest.tsv").exists()]
+
+
+def utterances() -> list[Utterance]:
+    """The shared corpus: spoken commands with their pointer traces and true beacon poses."""
+    return load_set(SPEECH).utterances
+
+
+def utterance(uid: str) -> Utterance:
+    return next(u for u in utterances() if u.id == uid)

@@ -14,7 +14,7 @@ from ...inference.audio import Audio, UnsupportedAudio, decode_wav
 from ...inference.models import Models
 from ...services import interactions as svc
 from ...store import projector
-from ..deps import EditorWrite, StoreDep, require
+from ..deps import Editor, EditorWrite, StoreDep
 from ..problems import Problem
 from ..schemas import (
     Beacon,
@@ -31,10 +31,8 @@ from ..schemas import (
     Vector3,
 )
 from ..writes import Answer
-from ...store.tokens import Role
 
 router = APIRouter(prefix="/v1", tags=["inference"])
-Listener = Annotated[object, Depends(require(Role.HEADSET, Role.ADMIN))]
 AudioFile = Annotated[UploadFile, File(description="the spoken command: WAV, ideally 16 kHz mono 16-bit PCM")]
 
 
@@ -53,13 +51,13 @@ def _audio(request: Request, upload: UploadFile) -> Audio:
 
 
 @router.post("/stt", response_model=Transcription)
-def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, _: Listener):
+def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, _: Editor):
     heard = models.stt.transcribe(_audio(request, audio))
     return Transcription(text=heard.text, audio_s=heard.audio_s, stt_s=heard.stt_s)
 
 
 @router.post("/labels/extract", response_model=ExtractResult)
-def extract_labels(body: ExtractRequest, store: StoreDep, models: ModelsDep, _: Listener):
+def extract_labels(body: ExtractRequest, store: StoreDep, models: ModelsDep, _: Editor):
     with store.read() as tx:
         labels = projector.list_labels(tx.conn)
     got = models.extractor(body.strategy).extract(body.text, labels)

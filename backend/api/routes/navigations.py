@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Annotated
 from uuid import UUID
 
-from fastapi import APIRouter, Depends, Query
+from fastapi import APIRouter, Query
 
 from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
-from ...store.tokens import Role
 from ...store import projector
-from ..deps import EditorWrite, Reader, StoreDep, writer
+from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
 from ..schemas import GoRequest, Navigation, NavigationReport
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1", tags=["navigation"])
-RobotSideWrite = Annotated[object, Depends(writer(Role.DAEMON, Role.ADMIN))]
 
 
 def _answer(state: NavigationState, status: int = 200) -> Answer:

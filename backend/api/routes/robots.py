@@ -4,16 +4,14 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Path, Request
+from fastapi import APIRouter, Path, Request
 
 from ...domain.geometry import normalised
 from ...services import robots as svc
-from ...store.tokens import Role
-from ..deps import Reader, StoreDep, require
+from ..deps import Reader, RobotSide, StoreDep
 from ..schemas import Navigation, Pose, Robot, RobotPoseIn
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
-RobotSide = Annotated[object, Depends(require(Role.DAEMON, Role.ADMIN))]
 RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.-]+$")]
 
 
