@@ -34,19 +34,14 @@ class TfBuffer:
     """
 
     def __init__(self) -> None:
-        self._edges: dict[str, tuple[str, Transform, float]] = {}
+        self._edges: dict[str, tuple[str, Transform]] = {}
         self._lock = threading.Lock()
 
     def add(self, msg) -> None:
-        now = time.monotonic()
         with self._lock:
             for t in msg.transforms:
                 tr, ro = t.transform.translation, t.transform.rotation
-                self._edges[t.child_frame_id] = (
-                    t.header.frame_id,
-                    Transform((tr.x, tr.y, tr.z), (ro.x, ro.y, ro.z, ro.w)),
-                    now,
-                )
+                self._edges[t.child_frame_id] = (t.header.frame_id, Transform((tr.x, tr.y, tr.z), (ro.x, ro.y, ro.z, ro.w)))
 
     def lookup(self, parent: str, child: str) -> Transform | None:
         """parent <- child, if the chain from child up to parent is known."""
@@ -57,7 +52,7 @@ class TfBuffer:
                 edge = self._edges.get(frame)
                 if edge is None or hops > 32:
                     return None
-                up, tf, _ = edge
+                up, tf = edge
                 chain = tf.compose(chain)
                 frame, hops = up, hops + 1
             return chain
