@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from pathlib import Path
@@ -224,12 +223,10 @@ def cmd_daemon(args) -> None:
     from daemon.config import load
 
     logging.basicConfig(level=getattr(logging, args.log_level.upper()), format="%(asctime)s %(name)s %(message)s")
-    settings = load(
-        Path(args.config) if args.config else None,
-        backend=args.backend, token=args.token, robot_id=args.robot_id, navigation=args.navigation,
-        action_name=args.action_name, map_frame=args.map_frame, base_frame=args.base_frame,
-        cursor_file=args.cursor_file, kachaka_target=args.kachaka_target, target_x=args.target_x, target_y=args.target_y, target_yaw_deg=args.target_yaw_deg,
-    )
+    try:
+        settings = load(Path(args.config) if args.config else None, cli=args.settings(parsed_args=args))
+    except FileNotFoundError as exc:
+        sys.exit(f"mrpos daemon: {exc}")
     if not settings.token:
         sys.exit("mrpos daemon: a daemon token is needed (--token or MRPOS_TOKEN); make one with "
                  "mrpos token create --role daemon --name NAME")
@@ -239,14 +236,23 @@ def cmd_daemon(args) -> None:
 def cmd_sim_robot(args) -> None:
     from daemon.sim_robot import SimConfig, run
 
-    run(SimConfig(
-        linear_speed=args.linear_speed, angular_speed=args.angular_speed, x=args.x, y=args.y,
-        yaw=math.radians(args.yaw_deg), action_name=args.action_name, abort_every=args.abort_every,
-        abort_code=args.abort_code, abort_msg=args.abort_msg, goal_log=Path(args.goal_log) if args.goal_log else None,
-    ))
+    run(SimConfig(_cli_settings_source=args.settings(parsed_args=args)))
+
+
+def _settings_flags(parser: argparse.ArgumentParser, settings_cls) -> None:
+    """One flag per field of ``settings_cls`` (--robot-id for robot_id, help from its description),
+    parsed by pydantic-settings' CLI source: the flags are not declared twice."""
+    from pydantic_settings import CliSettingsSource
+
+    source = CliSettingsSource(settings_cls, root_parser=parser, cli_kebab_case=True, cli_avoid_json=True,
+                               cli_hide_none_type=True)
+    parser.set_defaults(settings=source)
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from daemon.config import DaemonSettings
+    from daemon.sim_robot import SimConfig
+
     from .settings import Settings
 
     env = Settings()  # MRPOS_* variables give the defaults; flags override them
@@ -301,28 +307,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     dm = sub.add_parser(
         "daemon",
-        help="follow the backend and drive a ROS 2 robot to beacons",
+        help="follow the backend and drive a robot to beacons (Nav2, /goal_pose or a Kachaka)",
         description="Runs next to the robot: follows the backend's events from a cursor kept on disk, sends "
-        "Nav2 NavigateToPose goals (or /goal_pose) for Go requests, publishes beacon frames on /tf_static, "
-        "reports navigation status and the robot's pose. Settings: --config FILE (TOML or JSON with the "
-        "long option names), then MRPOS_* variables (MRPOS_BACKEND, MRPOS_TOKEN, MRPOS_ROBOT_ID, ...), then flags.",
+        "goals for Go requests (Nav2's NavigateToPose, a /goal_pose message, or a Kachaka's move_to_pose), "
+        "publishes beacon frames on /tf_static, reports navigation status and the robot's pose. Settings: "
+        "these flags, then MRPOS_* variables (MRPOS_BACKEND, MRPOS_TOKEN, MRPOS_ROBOT_ID, ...), then --config "
+        "FILE (TOML or JSON with the field names: robot_id = \"kachaka-1\").",
     )
     dm.add_argument("--config", help="TOML or JSON file with these settings")
-    dm.add_argument("--backend", help="backend base URL (default http://127.0.0.1:8000)")
-    dm.add_argument("--token", help="a daemon-role token: mrpos token create --role daemon --name NAME")
-    dm.add_argument("--robot-id", dest="robot_id", help="this robot's name in the API (default robot-1)")
-    dm.add_argument("--navigation", choices=["nav2", "goal_pose", "kachaka"],
-                    help="nav2: NavigateToPose action with status; goal_pose: publish /goal_pose, status 'sent' "
-                    "only; kachaka: the Kachaka's gRPC API (kachaka-api), no ROS")
-    dm.add_argument("--kachaka-target", dest="kachaka_target", help="the Kachaka's gRPC address host:port (kachaka mode)")
-    dm.add_argument("--action-name", dest="action_name", help="NavigateToPose action (default navigate_to_pose)")
-    dm.add_argument("--map-frame", dest="map_frame", help="the robot's map frame (default map)")
-    dm.add_argument("--base-frame", dest="base_frame", help="the robot's base frame (default base_link)")
-    dm.add_argument("--cursor-file", dest="cursor_file", help="where the stream position is kept")
-    dm.add_argument("--target-x", dest="target_x", type=float, help="image target in the map: x, metres (ROS axes)")
-    dm.add_argument("--target-y", dest="target_y", type=float, help="image target in the map: y, metres")
-    dm.add_argument("--target-yaw-deg", dest="target_yaw_deg", type=float, help="image target in the map: yaw, degrees")
     dm.add_argument("--log-level", default="info", choices=["error", "warning", "info", "debug"])
+    _settings_flags(dm, DaemonSettings)
     dm.set_defaults(func=cmd_daemon)
 
     sr = sub.add_parser(
@@ -332,16 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
         "feedback, cancel and preemption, broadcasting map -> odom -> base_link on /tf. It is not Nav2: "
         "no map, no obstacles, no planner.",
     )
-    sr.add_argument("--linear-speed", type=float, default=0.5, help="m/s (default 0.5)")
-    sr.add_argument("--angular-speed", type=float, default=1.5, help="rad/s (default 1.5)")
-    sr.add_argument("--x", type=float, default=0.0, help="start x in the map, metres")
-    sr.add_argument("--y", type=float, default=0.0, help="start y in the map, metres")
-    sr.add_argument("--yaw-deg", type=float, default=0.0, help="start heading, degrees")
-    sr.add_argument("--action-name", default="navigate_to_pose")
-    sr.add_argument("--abort-every", type=int, default=0, help="abort every k-th goal (tests); 0 never")
-    sr.add_argument("--abort-code", type=int, default=9000, help="error_code of aborted goals (Nav2 UNKNOWN=9000)")
-    sr.add_argument("--abort-msg", default="simulated failure")
-    sr.add_argument("--goal-log", help="append one JSON line per goal received to this file")
+    _settings_flags(sr, SimConfig)
     sr.set_defaults(func=cmd_sim_robot)
 
     t = sub.add_parser("token", help="API tokens", description="API tokens: only their hashes are stored.")

@@ -1,41 +1,70 @@
-"""The daemon's configuration: a file (TOML or JSON), MRPOS_* environment variables, then flags."""
+"""The daemon's configuration, from pydantic-settings' own sources. Highest first: command-line
+flags (``mrpos daemon --robot-id ...``, generated from these fields), MRPOS_* environment
+variables, then a TOML or JSON file (``--config``). A new setting is one field here."""
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
+from contextvars import ContextVar
 from pathlib import Path
+from typing import Any, Literal
 
 from pydantic import Field, field_validator
-from pydantic_settings import BaseSettings, SettingsConfigDict
+from pydantic_settings import (
+    BaseSettings,
+    CliSettingsSource,
+    JsonConfigSettingsSource,
+    PydanticBaseSettingsSource,
+    SettingsConfigDict,
+    TomlConfigSettingsSource,
+)
 
 from .frames import Colocalization, Transform, yaw_quat_ros
+
+# The file named by --config, for the one load that reads it (a source is chosen per class, not per call).
+_CONFIG_FILE: ContextVar[Path | None] = ContextVar("mrpos_daemon_config_file", default=None)
 
 
 class DaemonSettings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="MRPOS_", extra="ignore")
 
     backend: str = Field("http://127.0.0.1:8000", description="the MRPoS backend's base URL")
-    token: str = Field("", description="a daemon-role token (mrpos token create --role daemon)")
+    token: str = Field("", description="a daemon-role token (mrpos token create --role daemon --name NAME)")
     ca_file: str = Field("", description="a certificate to trust for an https backend (mrpos serve --tls makes one)")
-    robot_id: str = Field("robot-1", pattern=r"^[A-Za-z0-9_.-]{1,64}$")
-    navigation: str = Field("nav2", pattern="^(nav2|goal_pose|kachaka)$", description="how goals reach the robot")
-    kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address (kachaka mode)")
-    action_name: str = "navigate_to_pose"
-    goal_topic: str = "/goal_pose"
-    map_frame: str = "map"
-    base_frame: str = "base_link"
-    target_frame: str = "mrpos_target"
+    robot_id: str = Field("robot-1", pattern=r"^[A-Za-z0-9_.-]{1,64}$", description="this robot's name in the API")
+    navigation: Literal["nav2", "goal_pose", "kachaka"] = Field(
+        "nav2", description="nav2: NavigateToPose with status; goal_pose: publish a PoseStamped, status 'sent' only; "
+        "kachaka: the Kachaka's gRPC API, no ROS")
+    kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address host:port (kachaka mode)")
+    action_name: str = Field("navigate_to_pose", description="Nav2's NavigateToPose action")
+    goal_topic: str = Field("/goal_pose", description="the topic of goal_pose mode")
+    map_frame: str = Field("map", description="the robot's map frame")
+    base_frame: str = Field("base_link", description="the robot's base frame")
+    target_frame: str = Field("mrpos_target", description="the image target's frame on /tf_static")
     # Co-localization map <- image target, ROS axes: translation (m) and yaw (degrees) about +z.
-    target_x: float = 0.0
-    target_y: float = 0.0
-    target_z: float = 0.0
-    target_yaw_deg: float = 0.0
+    target_x: float = Field(0.0, description="the image target in the map: x, metres (ROS axes)")
+    target_y: float = Field(0.0, description="the image target in the map: y, metres")
+    target_z: float = Field(0.0, description="the image target in the map: z, metres")
+    target_yaw_deg: float = Field(0.0, description="the image target in the map: yaw about +z, degrees")
     cursor_file: Path = Field(Path("mrpos-daemon.cursor.json"), description="where the stream position is kept")
-    pose_rate_hz: float = Field(5.0, gt=0, le=5.0)
-    progress_rate_hz: float = Field(1.0, gt=0, le=1.0)
-    reconnect_max_s: float = Field(10.0, gt=0)
+    pose_rate_hz: float = Field(5.0, gt=0, le=5.0, description="robot pose reports per second")
+    progress_rate_hz: float = Field(1.0, gt=0, le=1.0, description="progress reports per second while driving")
+    reconnect_max_s: float = Field(10.0, gt=0, description="longest wait between reconnections to the backend")
+
+    @classmethod
+    def settings_customise_sources(
+        cls,
+        settings_cls: type[BaseSettings],
+        init_settings: PydanticBaseSettingsSource,
+        env_settings: PydanticBaseSettingsSource,
+        dotenv_settings: PydanticBaseSettingsSource,
+        file_secret_settings: PydanticBaseSettingsSource,
+    ) -> tuple[PydanticBaseSettingsSource, ...]:
+        path = _CONFIG_FILE.get()
+        if path is None:
+            return init_settings, env_settings
+        file_source = TomlConfigSettingsSource if path.suffix == ".toml" else JsonConfigSettingsSource
+        return init_settings, env_settings, file_source(settings_cls, path)
 
     @field_validator("backend")
     @classmethod
@@ -48,13 +77,13 @@ class DaemonSettings(BaseSettings):
         )
 
 
-def load(config_file: Path | None, **flags) -> DaemonSettings:
-    """File values, overridden by environment variables, overridden by flags that were given."""
-    values: dict = {}
-    if config_file is not None:
-        text = config_file.read_text()
-        values = tomllib.loads(text) if config_file.suffix == ".toml" else json.loads(text)
-    env = DaemonSettings()
-    merged = {**values, **{k: v for k, v in env.model_dump().items() if k in env.model_fields_set}}
-    merged.update({k: v for k, v in flags.items() if v is not None})
-    return DaemonSettings(**merged)
+def load(config_file: Path | None = None, cli: CliSettingsSource[Any] | None = None, **values: Any) -> DaemonSettings:
+    """Settings from the flags ``cli`` parsed (and ``values`` given in code), the environment and
+    ``config_file``, in that order of precedence."""
+    if config_file is not None and not config_file.is_file():
+        raise FileNotFoundError(f"no daemon configuration file {config_file}")
+    reset = _CONFIG_FILE.set(config_file)
+    try:
+        return DaemonSettings(_cli_settings_source=cli, **{k: v for k, v in values.items() if v is not None})
+    finally:
+        _CONFIG_FILE.reset(reset)

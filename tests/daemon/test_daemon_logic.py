@@ -95,13 +95,21 @@ def test_cursor_survives_restart_and_only_moves_forward(tmp_path):
     assert Cursor(tmp_path / "cur.json").seq == 7
 
 
-def test_settings_from_file_env_and_flags(tmp_path, monkeypatch):
+def test_settings_from_flags_then_env_then_file(tmp_path, monkeypatch):
+    from backend.cli import build_parser
+
     f = tmp_path / "daemon.toml"
-    f.write_text('robot_id = "from-file"\nbackend = "http://file:8000/"\ntarget_yaw_deg = 90.0\n')
+    f.write_text('robot_id = "from-file"\nbackend = "http://file:8000/"\ntarget_yaw_deg = 90.0\nnavigation = "kachaka"\n')
     monkeypatch.setenv("MRPOS_BACKEND", "http://env:8000")
     s = load(f, robot_id=None, token="tok")
     assert (s.robot_id, s.backend, s.token, s.target_yaw_deg) == ("from-file", "http://env:8000", "tok", 90.0)
-    assert load(f, robot_id="flag").robot_id == "flag"
+    args = build_parser().parse_args(["daemon", "--config", str(f), "--robot-id", "flag", "--target-x", "1.5"])
+    s = load(f, cli=args.settings(parsed_args=args))
+    assert (s.robot_id, s.target_x, s.backend, s.navigation) == ("flag", 1.5, "http://env:8000", "kachaka")
+    json_file = tmp_path / "daemon.json"
+    json_file.write_text('{"robot_id": "from-json"}')
+    assert load(json_file).robot_id == "from-json"
+    assert load().robot_id == "robot-1"  # no file: the defaults
 
 
 def test_cursor_reset_forgets_the_old_log(tmp_path):
@@ -171,6 +179,8 @@ def test_each_backend_is_a_navigator_and_kachaka_needs_no_ros():
         "    cls = type(make_navigator(DaemonSettings(navigation=name), print))\n"
         "    missing = [m for m in wanted if not callable(getattr(cls, m, None))]\n"
         "    assert not missing, (name, missing)\n"
+        "from typing import get_args\n"
+        "assert set(get_args(DaemonSettings.model_fields['navigation'].annotation)) == set(BACKENDS)\n"
         "print('ok', sorted(BACKENDS))\n"
     )
     r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60)
