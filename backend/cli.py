@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .domain.errors import DomainError
 
-DEMO_ROOM = Path(__file__).resolve().parent.parent / "ops" / "demo-room.json"
+DEMO_ROOM = Path(__file__).resolve().parent / "data" / "demo-room.json"  # package data: in the wheel too
 
 
 def _db(args) -> Path:
@@ -166,7 +166,7 @@ def _start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") 
     if ca_file:
         env["MRPOS_CA_FILE"] = ca_file
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the demo's DDS traffic stays on this machine
-    me = [sys.executable, "-m", "backend.cli"]
+    me = [sys.executable, "-m", "mrpos.backend.cli"]
     cursor = db.with_suffix(".daemon-cursor.json")
     return [
         subprocess.Popen([*me, "sim-robot"], env=env),
@@ -219,8 +219,8 @@ def cmd_demo(args) -> None:
 def cmd_daemon(args) -> None:
     import logging
 
-    from daemon.app import Daemon
-    from daemon.config import load
+    from mrpos.daemon.app import Daemon
+    from mrpos.daemon.config import load
 
     logging.basicConfig(level=getattr(logging, args.log_level.upper()), format="%(asctime)s %(name)s %(message)s")
     try:
@@ -234,7 +234,7 @@ def cmd_daemon(args) -> None:
 
 
 def cmd_sim_robot(args) -> None:
-    from daemon.sim_robot import SimConfig, run
+    from mrpos.daemon.sim_robot import SimConfig, run
 
     run(SimConfig(_cli_settings_source=args.settings(parsed_args=args)))
 
@@ -250,8 +250,8 @@ def _settings_flags(parser: argparse.ArgumentParser, settings_cls) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from daemon.config import DaemonSettings
-    from daemon.sim_robot import SimConfig
+    from mrpos.daemon.config import DaemonSettings
+    from mrpos.daemon.sim_config import SimConfig
 
     from .settings import Settings
 
@@ -286,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "demo tokens, start the simulated Nav2 robot and the daemon, print the URLs and a headset "
                        "token and serve the API. Ctrl-C stops all three.")
     add_server_options(d)
-    d.add_argument("--room", default=str(DEMO_ROOM), help="room file with the labels to seed (default: ops/demo-room.json)")
+    d.add_argument("--room", default=str(DEMO_ROOM), help="room file with the labels to seed (default: the paper's room, shipped with mrpos)")
     d.add_argument("--no-robot", action="store_true", help="serve the API only, without the simulated robot and daemon")
     d.set_defaults(func=cmd_demo)
 

@@ -46,7 +46,7 @@ def main() -> None:
         import rclpy
         from tf2_msgs.msg import TFMessage
 
-        from daemon.ros_common import TF_STATIC_QOS
+        from mrpos.daemon.ros_common import TF_STATIC_QOS
 
         rclpy.init()
         node = rclpy.create_node("mrpos_bench_tf")
@@ -63,7 +63,7 @@ def main() -> None:
         node.create_subscription(TFMessage, "/tf_static", on_static, TF_STATIC_QOS)
         threading.Thread(target=rclpy.spin, args=(node,), daemon=True).start()
 
-        from daemon.ros_node import beacon_frame
+        from mrpos.daemon.ros_node import beacon_frame
 
         with world.client() as c:
             b = c.post("/v1/beacons", json={"position": {"x": 0.1, "y": 0, "z": 0.1},

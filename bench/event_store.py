@@ -22,13 +22,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _machine import cpu_seconds, machine, peak_rss_mb, table  # noqa: E402
 
-from backend.domain import decisions  # noqa: E402
-from backend.domain.events import Actor  # noqa: E402
-from backend.domain.geometry import IDENTITY, Vec3  # noqa: E402
-from backend.store import migrate, projector  # noqa: E402
-from backend.store.engine import make_engine  # noqa: E402
-from backend.store.event_store import EventStore  # noqa: E402
-from backend.store.tokens import TokenRepository  # noqa: E402
+from mrpos.backend.domain import decisions  # noqa: E402
+from mrpos.backend.domain.events import Actor  # noqa: E402
+from mrpos.backend.domain.geometry import IDENTITY, Vec3  # noqa: E402
+from mrpos.backend.store import migrate, projector  # noqa: E402
+from mrpos.backend.store.engine import make_engine  # noqa: E402
+from mrpos.backend.store.event_store import EventStore  # noqa: E402
+from mrpos.backend.store.tokens import TokenRepository  # noqa: E402
 from tests.support.server import start_server  # noqa: E402
 
 ACTOR = Actor("bench", "admin")

@@ -35,9 +35,9 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import cpu_seconds, machine, table  # noqa: E402
 
-from backend.store import migrate  # noqa: E402
-from backend.store.engine import make_engine  # noqa: E402
-from backend.store.tokens import TokenRepository  # noqa: E402
+from mrpos.backend.store import migrate  # noqa: E402
+from mrpos.backend.store.engine import make_engine  # noqa: E402
+from mrpos.backend.store.tokens import TokenRepository  # noqa: E402
 from tests.support.server import bearer, start_server  # noqa: E402
 
 PATCH_LUA = """

@@ -37,20 +37,20 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, peak_rss_mb, table  # noqa: E402
 
-from backend.domain import poses  # noqa: E402
-from backend.domain.geometry import Vec3  # noqa: E402
-from backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
-from backend.domain.state import LabelState  # noqa: E402
-from backend.inference.audio import decode_wav  # noqa: E402
-from backend.inference.hearing import Hearing  # noqa: E402
-from backend.inference.keywords import Verdict  # noqa: E402
-from backend.inference.listen import Listener, stt_prompt  # noqa: E402
-from backend.inference.models import Models  # noqa: E402
-from backend.inference.spans import words  # noqa: E402
-from backend.settings import Settings  # noqa: E402
-from backend.store import migrate  # noqa: E402
-from backend.store.engine import make_engine  # noqa: E402
-from backend.store.tokens import TokenRepository  # noqa: E402
+from mrpos.backend.domain import poses  # noqa: E402
+from mrpos.backend.domain.geometry import Vec3  # noqa: E402
+from mrpos.backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
+from mrpos.backend.domain.state import LabelState  # noqa: E402
+from mrpos.backend.inference.audio import decode_wav  # noqa: E402
+from mrpos.backend.inference.hearing import Hearing  # noqa: E402
+from mrpos.backend.inference.keywords import Verdict  # noqa: E402
+from mrpos.backend.inference.listen import Listener, stt_prompt  # noqa: E402
+from mrpos.backend.inference.models import Models  # noqa: E402
+from mrpos.backend.inference.spans import words  # noqa: E402
+from mrpos.backend.settings import Settings  # noqa: E402
+from mrpos.backend.store import migrate  # noqa: E402
+from mrpos.backend.store.engine import make_engine  # noqa: E402
+from mrpos.backend.store.tokens import TokenRepository  # noqa: E402
 from tests.support import speechgen  # noqa: E402
 from tests.support.corpus import SPEECH, SPEECH_ROOM2, SpeechSet, generated_sets, load_set  # noqa: E402
 from tests.support.server import bearer, start_server  # noqa: E402

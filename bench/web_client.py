@@ -37,7 +37,7 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     port = free_port()
     log = open(tmp / "demo.log", "w+")
-    demo = subprocess.Popen([sys.executable, "-m", "backend.cli", "--db", str(tmp / "bench.db"), "demo", "--no-robot",
+    demo = subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", "--db", str(tmp / "bench.db"), "demo", "--no-robot",
                              "--port", str(port), "--log-level", "warning"], cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 120

@@ -6,8 +6,8 @@ import logging
 import signal
 import threading
 
-from backend.domain import payloads as P
-from backend.domain.events import EventType
+from mrpos.backend.domain import payloads as P
+from mrpos.backend.domain.events import EventType
 
 from .backend import BackendClient
 from .config import DaemonSettings

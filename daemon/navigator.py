@@ -59,9 +59,9 @@ class Navigator(Protocol):
 
 
 BACKENDS: dict[str, str] = {
-    "nav2": "daemon.ros_navigators:Nav2Navigator",
-    "goal_pose": "daemon.ros_navigators:GoalPoseNavigator",
-    "kachaka": "daemon.kachaka:KachakaNavigator",
+    "nav2": "mrpos.daemon.ros_navigators:Nav2Navigator",
+    "goal_pose": "mrpos.daemon.ros_navigators:GoalPoseNavigator",
+    "kachaka": "mrpos.daemon.kachaka:KachakaNavigator",
 }
 
 

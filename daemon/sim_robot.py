@@ -11,10 +11,7 @@ import json
 import math
 import threading
 import time
-from pathlib import Path
 
-from pydantic import Field
-from pydantic_settings import BaseSettings, SettingsConfigDict
 
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -24,36 +21,11 @@ from rclpy.node import Node
 
 from .frames import ros_yaw, yaw_quat_ros
 from .ros_common import TF_QOS, ros_env_summary, transform_stamped
+from .sim_config import SimConfig
 
 POSITION_TOLERANCE_M = 0.005
 YAW_TOLERANCE_RAD = math.radians(0.5)
 HEADING_BEFORE_DRIVING_RAD = math.radians(10)
-
-
-class SimConfig(BaseSettings):
-    """The simulated robot's settings: flags of ``mrpos sim-robot`` (generated from these fields),
-    then MRPOS_SIM_* environment variables."""
-
-    model_config = SettingsConfigDict(env_prefix="MRPOS_SIM_", extra="ignore")
-
-    linear_speed: float = Field(0.5, gt=0, description="m/s")
-    angular_speed: float = Field(1.5, gt=0, description="rad/s")
-    rate_hz: float = Field(20.0, gt=0, description="control and /tf rate")
-    x: float = Field(0.0, description="start x in the map, metres")
-    y: float = Field(0.0, description="start y in the map, metres")
-    yaw_deg: float = Field(0.0, description="start heading, degrees")
-    action_name: str = Field("navigate_to_pose", description="the NavigateToPose action it serves")
-    map_frame: str = "map"
-    odom_frame: str = "odom"
-    base_frame: str = "base_link"
-    abort_every: int = Field(0, ge=0, description="abort every k-th goal (tests); 0 never")
-    abort_code: int = Field(9000, description="error_code of aborted goals (Nav2's UNKNOWN is 9000)")
-    abort_msg: str = Field("simulated failure", description="error_msg of aborted goals")
-    goal_log: Path | None = Field(None, description="append one JSON line per goal received to this file")
-
-    @property
-    def yaw(self) -> float:
-        return math.radians(self.yaw_deg)
 
 
 def _wrap(a: float) -> float:

@@ -1,9 +1,9 @@
-"""Alembic environment: runs on a connection handed in by ``backend.store.migrate``, or on the URL."""
+"""Alembic environment: runs on a connection handed in by ``mrpos.backend.store.migrate``, or on the URL."""
 
 from alembic import context
 from sqlalchemy import create_engine, pool
 
-from backend.store.schema import metadata
+from mrpos.backend.store.schema import metadata
 
 config = context.config
 

@@ -10,12 +10,12 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from backend.api import create_app
-from backend.settings import Settings
-from backend.store import migrate
-from backend.store.engine import make_engine
-from backend.store.event_store import EventStore
-from backend.store.tokens import TokenRepository
+from mrpos.backend.api import create_app
+from mrpos.backend.settings import Settings
+from mrpos.backend.store import migrate
+from mrpos.backend.store.engine import make_engine
+from mrpos.backend.store.event_store import EventStore
+from mrpos.backend.store.tokens import TokenRepository
 
 from tests.support import ros
 from tests.support.corpus import REPO
@@ -98,7 +98,7 @@ def ros_env(monkeypatch):
 def room_labels_json() -> list[dict]:
     import json
 
-    return json.loads((REPO / "ops" / "demo-room.json").read_text())["labels"]
+    return json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())["labels"]
 
 
 @pytest.fixture
@@ -107,7 +107,7 @@ def room(client):
     import json
 
     made = {}
-    for item in json.loads((REPO / "ops" / "demo-room.json").read_text())["labels"]:
+    for item in json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())["labels"]:
         r = client.post("/v1/labels", json=item)
         assert r.status_code == 201, r.text
         made[item["name"]] = r.json()

@@ -10,7 +10,7 @@ import pytest
 from tests.support.corpus import REPO
 from tests.support.server import bearer, start_server
 
-MRPOS = [sys.executable, "-m", "backend.cli"]
+MRPOS = [sys.executable, "-m", "mrpos.backend.cli"]
 
 
 def mrpos(*args, db=None, check=True, env=None) -> subprocess.CompletedProcess:

@@ -9,8 +9,9 @@ from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
 
 NOT_BUILT = """<!doctype html><title>MRPoS</title><h1>MRPoS</h1>
-<p>The browser client is not built here. Run <code>bash ops/setup.sh</code> (it runs
-<code>npm ci &amp;&amp; npm run build</code> in <code>clients/web</code>), then reload.
+<p>The browser client is not built here. In a clone of the repository run <code>bash ops/setup.sh</code>
+(it runs <code>npm ci &amp;&amp; npm run build</code> in <code>clients/web</code>); with mrpos installed from
+a wheel, point <code>MRPOS_WEB_DIR</code> at a built <code>clients/web/dist</code>. Then reload.
 The API is at <a href="/docs">/docs</a>.</p>"""
 
 

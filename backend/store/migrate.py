@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import migrations
+from mrpos import migrations
 from alembic import command
 from alembic.config import Config
 from alembic.runtime.migration import MigrationContext

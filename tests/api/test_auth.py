@@ -1,7 +1,7 @@
 import pytest
 
-from backend.store.engine import make_engine
-from backend.store.tokens import TokenRepository
+from mrpos.backend.store.engine import make_engine
+from mrpos.backend.store.tokens import TokenRepository
 from tests.api.helpers import CHAIR, assert_problem
 from tests.support.server import bearer
 

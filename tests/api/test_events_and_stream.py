@@ -89,8 +89,8 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
     def seed_later():
         time.sleep(0.5)
         subprocess.run(
-            [sys.executable, "-c", f"from backend.cli import seed_room; from pathlib import Path; "
-             f"seed_room(Path({str(server.db)!r}), Path({str(REPO / 'ops' / 'demo-room.json')!r}))"],
+            [sys.executable, "-c", f"from mrpos.backend.cli import seed_room; from pathlib import Path; "
+             f"seed_room(Path({str(server.db)!r}), Path({str(REPO / 'backend' / 'data' / 'demo-room.json')!r}))"],
             cwd=REPO, check=True,
         )
 

@@ -14,8 +14,8 @@ import re
 import subprocess
 import sys
 
-from backend.store.engine import make_engine
-from backend.store.tokens import TokenRepository
+from mrpos.backend.store.engine import make_engine
+from mrpos.backend.store.tokens import TokenRepository
 from tests.support.corpus import REPO
 from tests.support.server import start_server
 

@@ -205,8 +205,8 @@ def test_stt_and_extract_endpoints(client, room):
 def test_extract_with_the_llm_chooses_among_the_places_the_words_support(db_path, tokens, room_labels_json):
     from fastapi.testclient import TestClient
 
-    from backend.api import create_app
-    from backend.settings import Settings
+    from mrpos.backend.api import create_app
+    from mrpos.backend.settings import Settings
     from tests.support.server import bearer
 
     # a generous budget: this is about what the model answers, not how fast a busy machine is
@@ -253,8 +253,8 @@ def test_a_go_the_first_model_mishears_is_heard_by_the_second(client, room):
 def test_a_keyword_only_a_steered_reading_hears_asks_again(db_path, tokens, room_labels_json):
     from fastapi.testclient import TestClient
 
-    from backend.api import create_app
-    from backend.settings import Settings
+    from mrpos.backend.api import create_app
+    from mrpos.backend.settings import Settings
     from tests.support.server import bearer
 
     app = create_app(Settings(db=db_path, stt_second_model=""))  # no second opinion to ask

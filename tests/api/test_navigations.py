@@ -99,8 +99,8 @@ def test_robots_report_poses_and_list_their_navigation(client, tokens):
 def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
     import sqlite3
 
-    from backend.domain.events import Actor
-    from backend.store import projector
+    from mrpos.backend.domain.events import Actor
+    from mrpos.backend.store import projector
 
     daemon = bearer(tokens.daemon)
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()

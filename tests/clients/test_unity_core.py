@@ -5,9 +5,9 @@ import os
 import subprocess
 import xml.etree.ElementTree as ET
 
-from backend.cli import seed_room
-from backend.store.engine import make_engine
-from backend.store.tokens import TokenRepository
+from mrpos.backend.cli import seed_room
+from mrpos.backend.store.engine import make_engine
+from mrpos.backend.store.tokens import TokenRepository
 from tests.support.corpus import REPO, SPEECH
 from tests.support.server import start_server
 
@@ -15,7 +15,7 @@ UNITY = REPO / "clients" / "unity"
 
 
 def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, tmp_path):
-    seed_room(db_path, REPO / "ops" / "demo-room.json")
+    seed_room(db_path, REPO / "backend" / "data" / "demo-room.json")
     token = TokenRepository(make_engine(db_path)).create("hololens-csharp", "headset")
     server = start_server(db_path)
     try:

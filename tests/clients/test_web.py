@@ -67,7 +67,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
     db, port = tmp_path / "web.db", free_port()
     env = {**ros_env, "MRPOS_WEB_DIR": str(WEB / "dist-test")}
     log = open(tmp_path / "demo.log", "w+")
-    demo = subprocess.Popen([sys.executable, "-m", "backend.cli", "--db", str(db), "demo", "--port", str(port),
+    demo = subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "demo", "--port", str(port),
                              "--log-level", "warning"], cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
     try:
         deadline = time.monotonic() + 120

@@ -4,10 +4,10 @@ import json
 
 import httpx
 
-from daemon.app import Daemon
-from daemon.backend import BackendClient
-from daemon.config import DaemonSettings, load
-from daemon.cursor import Cursor
+from mrpos.daemon.app import Daemon
+from mrpos.daemon.backend import BackendClient
+from mrpos.daemon.config import DaemonSettings, load
+from mrpos.daemon.cursor import Cursor
 
 
 class RecordingNavigator:
@@ -96,7 +96,7 @@ def test_cursor_survives_restart_and_only_moves_forward(tmp_path):
 
 
 def test_settings_from_flags_then_env_then_file(tmp_path, monkeypatch):
-    from backend.cli import build_parser
+    from mrpos.backend.cli import build_parser
 
     f = tmp_path / "daemon.toml"
     f.write_text('robot_id = "from-file"\nbackend = "http://file:8000/"\ntarget_yaw_deg = 90.0\nnavigation = "kachaka"\n')
@@ -169,11 +169,11 @@ def test_each_backend_is_a_navigator_and_kachaka_needs_no_ros():
 
     code = (
         "import sys, inspect\n"
-        "from daemon.config import DaemonSettings\n"
-        "from daemon.navigator import BACKENDS, Navigator, make_navigator\n"
+        "from mrpos.daemon.config import DaemonSettings\n"
+        "from mrpos.daemon.navigator import BACKENDS, Navigator, make_navigator\n"
         "n = make_navigator(DaemonSettings(navigation='kachaka'), print)\n"
         "assert 'rclpy' not in sys.modules, 'kachaka mode imported rclpy'\n"
-        "import daemon.ros_navigators\n"
+        "import mrpos.daemon.ros_navigators\n"
         "wanted = [m for m in dir(Navigator) if not m.startswith('_')]\n"
         "for name in BACKENDS:\n"
         "    cls = type(make_navigator(DaemonSettings(navigation=name), print))\n"

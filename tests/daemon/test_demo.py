@@ -16,7 +16,7 @@ from tests.support.server import bearer, free_port
 def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, ros_env):
     db, port = tmp_path / "demo.db", free_port()
     env = {**ros_env, "MRPOS_PRELOAD_MODELS": "false"}
-    proc = subprocess.Popen([sys.executable, "-m", "backend.cli", "--db", str(db), "demo", "--port", str(port),
+    proc = subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "demo", "--port", str(port),
                              "--log-level", "warning"], cwd=REPO, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
@@ -33,7 +33,7 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
                     break
                 except httpx.HTTPError:
                     time.sleep(0.1)
-            room = json.loads((REPO / "ops" / "demo-room.json").read_text())
+            room = json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())
             assert {x["name"] for x in labels} == {x["name"] for x in room["labels"]}
             tv = next(x for x in labels if x["name"] == "television")
             assert tv["aliases"] == ["TV", "telly"] and tv["position"] == {"x": -0.5, "y": 1.0, "z": -1.5}
@@ -51,6 +51,6 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
         proc.send_signal(signal.SIGINT)
         assert proc.wait(20) == 0
     assert not any(Path(f"/proc/{pid}").exists() for pid in children)  # Ctrl-C stopped all three
-    second = subprocess.run([sys.executable, "-m", "backend.cli", "--db", str(db), "token", "list"],
+    second = subprocess.run([sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "token", "list"],
                             cwd=REPO, capture_output=True, text=True).stdout
     assert "demo-headset\theadset" in second and "demo-daemon\tdaemon" in second

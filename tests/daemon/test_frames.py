@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from backend.domain.geometry import yaw_quat
-from daemon.frames import Colocalization, Transform, ros_yaw, unity_to_ros_position, unity_to_ros_rotation, yaw_quat_ros
+from mrpos.backend.domain.geometry import yaw_quat
+from mrpos.daemon.frames import Colocalization, Transform, ros_yaw, unity_to_ros_position, unity_to_ros_rotation, yaw_quat_ros
 
 
 def q_unity(yaw_deg):

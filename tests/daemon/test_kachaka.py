@@ -12,9 +12,9 @@ from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon, unity_yaw
 
 
 def kachaka_world(tmp_path, sim: SimKachaka):
-    from backend.store import migrate
-    from backend.store.engine import make_engine
-    from backend.store.tokens import TokenRepository
+    from mrpos.backend.store import migrate
+    from mrpos.backend.store.engine import make_engine
+    from mrpos.backend.store.tokens import TokenRepository
     from tests.support.server import bearer
 
     grpc_server, port = serve(sim)

@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from daemon.frames import Colocalization, Transform, ros_yaw, yaw_quat_ros
+from mrpos.daemon.frames import Colocalization, Transform, ros_yaw, yaw_quat_ros
 from tests.support.ros import make_world, stop_world
 
 # A co-localization that is not the identity, so that every conversion is exercised.

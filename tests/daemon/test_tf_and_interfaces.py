@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from daemon.ros_node import beacon_frame
+from mrpos.daemon.ros_node import beacon_frame
 from tests.support.corpus import REPO
 from tests.support.ros import make_world, stop_world
 from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon
@@ -77,7 +77,7 @@ def test_interfaces_import_and_build_messages():
 
 
 def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, ros_env):
-    from daemon.frames import ros_yaw
+    from mrpos.daemon.frames import ros_yaw
 
     w = make_world(tmp_path, daemon_args=[*COLO_ARGS, "--navigation", "goal_pose"])
     listener = subprocess.Popen([sys.executable, "-m", "tests.daemon.goal_listener", "20"], cwd=REPO,

@@ -7,7 +7,7 @@ import time
 import rclpy
 from tf2_msgs.msg import TFMessage
 
-from daemon.ros_common import TF_STATIC_QOS
+from mrpos.daemon.ros_common import TF_STATIC_QOS
 
 
 def main(wait_s: float, min_frames: int) -> None:

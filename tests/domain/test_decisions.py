@@ -4,11 +4,11 @@ import itertools
 
 import pytest
 
-from backend.domain import decisions
-from backend.domain.errors import Conflict, InvalidInput
-from backend.domain.events import Actor, EventMeta, EventType, RecordedEvent, StreamType
-from backend.domain.geometry import Quat, Vec3, facing
-from backend.domain.state import World, apply
+from mrpos.backend.domain import decisions
+from mrpos.backend.domain.errors import Conflict, InvalidInput
+from mrpos.backend.domain.events import Actor, EventMeta, EventType, RecordedEvent, StreamType
+from mrpos.backend.domain.geometry import Quat, Vec3, facing
+from mrpos.backend.domain.state import World, apply
 
 META = EventMeta(Actor("t", "headset"), "2026-01-01T00:00:00Z")
 

@@ -4,8 +4,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from backend.domain.errors import InvalidInput
-from backend.domain.geometry import Quat, Vec3, facing, normalised, yaw_of, yaw_quat
+from mrpos.backend.domain.errors import InvalidInput
+from mrpos.backend.domain.geometry import Quat, Vec3, facing, normalised, yaw_of, yaw_quat
 
 finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False, allow_infinity=False)
 

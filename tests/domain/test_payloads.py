@@ -4,9 +4,9 @@ from dataclasses import fields
 
 import pytest
 
-from backend.domain import payloads as P
-from backend.domain.events import EventType, StreamType
-from backend.domain.geometry import Quat, Vec3
+from mrpos.backend.domain import payloads as P
+from mrpos.backend.domain.events import EventType, StreamType
+from mrpos.backend.domain.geometry import Quat, Vec3
 
 HERE, THERE = Vec3(1.0, 0.0, 2.0), Vec3(-0.5, 0.0, 3.0)
 TURN = Quat(0.0, 0.6, 0.0, 0.8)

@@ -4,10 +4,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from backend.domain.geometry import Vec3, yaw_of
-from backend.domain.pointer import D_TH, Cluster, Sample, biggest_in_time_order, cluster
-from backend.domain.poses import NotEnoughPlaces, calculate
-from backend.domain.state import LabelState
+from mrpos.backend.domain.geometry import Vec3, yaw_of
+from mrpos.backend.domain.pointer import D_TH, Cluster, Sample, biggest_in_time_order, cluster
+from mrpos.backend.domain.poses import NotEnoughPlaces, calculate
+from mrpos.backend.domain.state import LabelState
 
 
 def label(name: str, x: float, z: float, y: float = 0.5) -> LabelState:

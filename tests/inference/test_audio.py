@@ -6,8 +6,8 @@ import wave
 import numpy as np
 import pytest
 
-from backend.domain.errors import InvalidInput
-from backend.inference.audio import SAMPLE_RATE, UnsupportedAudio, decode_wav
+from mrpos.backend.domain.errors import InvalidInput
+from mrpos.backend.inference.audio import SAMPLE_RATE, UnsupportedAudio, decode_wav
 from tests.support.corpus import SPEECH
 
 

@@ -6,14 +6,14 @@ from dataclasses import replace
 
 import pytest
 
-from backend.domain.geometry import Vec3
-from backend.domain.state import LabelState
-from backend.inference import keywords, llm, model_files, stt
-from backend.inference.audio import decode_wav
-from backend.inference.extract import HybridExtractor, LlmExtractor, MatcherExtractor, VerifiedExtractor
-from backend.inference.hearing import Hearing
-from backend.inference.keywords import Verdict
-from backend.inference.listen import stt_prompt
+from mrpos.backend.domain.geometry import Vec3
+from mrpos.backend.domain.state import LabelState
+from mrpos.backend.inference import keywords, llm, model_files, stt
+from mrpos.backend.inference.audio import decode_wav
+from mrpos.backend.inference.extract import HybridExtractor, LlmExtractor, MatcherExtractor, VerifiedExtractor
+from mrpos.backend.inference.hearing import Hearing
+from mrpos.backend.inference.keywords import Verdict
+from mrpos.backend.inference.listen import stt_prompt
 from tests.support.corpus import utterance
 from tests.inference.test_text import ROOM
 from tests.support.corpus import SPEECH_ROOM2, load_set

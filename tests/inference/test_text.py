@@ -2,11 +2,11 @@
 
 import pytest
 
-from backend.domain.geometry import Vec3
-from backend.domain.state import LabelState
-from backend.inference import keywords, matcher, spans, verify
-from backend.inference.extract import forms_of
-from backend.inference.spans import Transcript
+from mrpos.backend.domain.geometry import Vec3
+from mrpos.backend.domain.state import LabelState
+from mrpos.backend.inference import keywords, matcher, spans, verify
+from mrpos.backend.inference.extract import forms_of
+from mrpos.backend.inference.spans import Transcript
 
 
 def lab(name, *aliases):

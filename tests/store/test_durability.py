@@ -7,9 +7,9 @@ import time
 
 import httpx
 
-from backend.store import projector
-from backend.store.event_store import EventStore
-from backend.domain.events import Actor
+from mrpos.backend.store import projector
+from mrpos.backend.store.event_store import EventStore
+from mrpos.backend.domain.events import Actor
 from tests.support.server import bearer, start_server
 
 

@@ -7,9 +7,9 @@ from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
 from sqlalchemy import create_engine
 
-from backend.store import migrate
-from backend.store.engine import sqlite_url
-from backend.store.schema import metadata
+from mrpos.backend.store import migrate
+from mrpos.backend.store.engine import sqlite_url
+from mrpos.backend.store.schema import metadata
 from tests.support.corpus import REPO
 
 TABLES = {"events", "labels", "beacons", "navigations", "tokens", "idempotency_keys"}
@@ -47,7 +47,7 @@ def test_empty_database_is_upgraded_and_out_of_date_one_refused_with_the_fix(tmp
     assert migrate.current_revision(db) == migrate.head_revision()
     command.stamp(migrate.alembic_config(db), "base")  # data from before any known revision
     proc = subprocess.run(
-        [sys.executable, "-m", "backend.cli", "--db", str(db), "serve"], cwd=REPO, capture_output=True, text=True,
+        [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "serve"], cwd=REPO, capture_output=True, text=True,
         timeout=60,
     )
     assert proc.returncode != 0

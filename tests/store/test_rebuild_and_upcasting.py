@@ -9,11 +9,11 @@ import uuid
 
 import pytest
 
-from backend.domain.errors import DomainError
-from backend.domain.events import Actor
-from backend.domain.geometry import Quat, Vec3
-from backend.services import beacons, history, labels
-from backend.store import projector, recorder
+from mrpos.backend.domain.errors import DomainError
+from mrpos.backend.domain.events import Actor
+from mrpos.backend.domain.geometry import Quat, Vec3
+from mrpos.backend.services import beacons, history, labels
+from mrpos.backend.store import projector, recorder
 from tests.support.corpus import REPO
 
 ACTORS = [Actor("hololens-1", "headset"), Actor("hololens-2", "headset"), Actor("ada", "admin")]
@@ -87,7 +87,7 @@ def test_rebuild_reproduces_projections_exactly_after_a_long_random_history(db_p
         c.execute("DELETE FROM beacons WHERE rowid % 2 = 0")
         c.execute("UPDATE labels SET name = 'garbage', x = 99")
     proc = subprocess.run(
-        [sys.executable, "-m", "backend.cli", "--db", str(db_path), "db", "rebuild-projections"],
+        [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db_path), "db", "rebuild-projections"],
         cwd=REPO, capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 0, proc.stderr

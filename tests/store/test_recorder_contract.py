@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 from sqlalchemy import text
 
-from backend.domain.errors import ConcurrencyError
-from backend.domain.events import Actor, EventType, NewEvent, StreamType
-from backend.store import migrate, projector, recorder
-from backend.store.event_store import EventStore
+from mrpos.backend.domain.errors import ConcurrencyError
+from mrpos.backend.domain.events import Actor, EventType, NewEvent, StreamType
+from mrpos.backend.store import migrate, projector, recorder
+from mrpos.backend.store.event_store import EventStore
 
 ALICE = Actor("alice", "headset")
 

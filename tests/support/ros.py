@@ -20,9 +20,9 @@ from pathlib import Path
 
 import httpx
 
-from backend.store import migrate
-from backend.store.engine import make_engine
-from backend.store.tokens import TokenRepository
+from mrpos.backend.store import migrate
+from mrpos.backend.store.engine import make_engine
+from mrpos.backend.store.tokens import TokenRepository
 
 from .corpus import REPO
 from .server import Server, bearer, start_server
@@ -75,7 +75,7 @@ class Proc:
 
 def spawn(args: list[str], log: Path) -> Proc:
     f = open(log, "a")
-    return Proc(subprocess.Popen([sys.executable, "-m", "backend.cli", *args], cwd=REPO, stdout=f,
+    return Proc(subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", *args], cwd=REPO, stdout=f,
                                  stderr=subprocess.STDOUT), log)
 
 

@@ -1,0 +1,35 @@
+"""The simulated robot's settings, apart from the robot itself so that reading them needs no ROS."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class SimConfig(BaseSettings):
+    """The simulated robot's settings: flags of ``mrpos sim-robot`` (generated from these fields),
+    then MRPOS_SIM_* environment variables."""
+
+    model_config = SettingsConfigDict(env_prefix="MRPOS_SIM_", extra="ignore")
+
+    linear_speed: float = Field(0.5, gt=0, description="m/s")
+    angular_speed: float = Field(1.5, gt=0, description="rad/s")
+    rate_hz: float = Field(20.0, gt=0, description="control and /tf rate")
+    x: float = Field(0.0, description="start x in the map, metres")
+    y: float = Field(0.0, description="start y in the map, metres")
+    yaw_deg: float = Field(0.0, description="start heading, degrees")
+    action_name: str = Field("navigate_to_pose", description="the NavigateToPose action it serves")
+    map_frame: str = "map"
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    abort_every: int = Field(0, ge=0, description="abort every k-th goal (tests); 0 never")
+    abort_code: int = Field(9000, description="error_code of aborted goals (Nav2's UNKNOWN is 9000)")
+    abort_msg: str = Field("simulated failure", description="error_msg of aborted goals")
+    goal_log: Path | None = Field(None, description="append one JSON line per goal received to this file")
+
+    @property
+    def yaw(self) -> float:
+        return math.radians(self.yaw_deg)

@@ -1,0 +1,75 @@
+"""The wheel as a user installs it: everything under the mrpos namespace, the demo room inside, and
+a working ``mrpos`` in a fresh virtual environment (its dependencies borrowed from the project's
+.venv through a .pth line, so that only the wheel's own files are on trial)."""
+
+from __future__ import annotations
+
+import re
+import site
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import httpx
+
+from tests.support.corpus import REPO
+from tests.support.server import free_port
+
+TOP_LEVEL = re.compile(r"^\s*(from|import) (backend|daemon|migrations)\b", re.M)
+
+
+def test_no_module_imports_the_repository_folders_by_their_own_names():
+    offenders = [str(p.relative_to(REPO)) for folder in ("backend", "daemon", "migrations", "tests", "bench")
+                 for p in (REPO / folder).rglob("*.py") if TOP_LEVEL.search(p.read_text())]
+    assert offenders == [], "import mrpos.backend / mrpos.daemon / mrpos.migrations instead"
+
+
+def test_the_wheel_installs_and_runs_in_a_fresh_environment(tmp_path):
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "dist"),
+                            str(REPO)], capture_output=True, text=True, timeout=600)
+    assert built.returncode == 0, built.stderr[-3000:]
+    [wheel] = (tmp_path / "dist").glob("mrpos-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    tops = {n.split("/")[0] for n in names if not n.startswith("mrpos-")}
+    assert tops == {"mrpos"}, tops
+    assert "mrpos/backend/data/demo-room.json" in names and "mrpos/migrations/script.py.mako" in names
+    assert any(n.startswith("mrpos/migrations/versions/0001") for n in names)
+
+    venv = tmp_path / "venv"
+    subprocess.run([sys._base_executable, "-m", "venv", str(venv)], check=True, timeout=120)
+    [packages] = (venv / "lib").glob("python3*/site-packages")
+    (packages / "mrpos-deps.pth").write_text(site.getsitepackages()[0] + "\n")  # its .pth files stay unread
+    pip = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
+                         capture_output=True, text=True, timeout=300)
+    assert pip.returncode == 0, pip.stderr[-3000:]
+    mrpos = str(venv / "bin" / "mrpos")
+    here = {"cwd": tmp_path, "capture_output": True, "text": True, "timeout": 120}
+
+    where = subprocess.run([str(venv / "bin" / "python"), "-c",
+                            "import mrpos.backend, mrpos.daemon.config as d; print(mrpos.backend.__file__)\n"
+                            "import importlib.util as u; assert u.find_spec('backend') is None"], **here)
+    assert where.returncode == 0 and str(packages) in where.stdout, where.stdout + where.stderr
+    assert "serve" in subprocess.run([mrpos, "--help"], **here).stdout
+    db = tmp_path / "fresh.db"
+    upgraded = subprocess.run([mrpos, "--db", str(db), "db", "upgrade"], **here)
+    assert upgraded.returncode == 0 and "at schema revision" in upgraded.stdout, upgraded.stdout + upgraded.stderr
+
+    port = free_port()
+    log = open(tmp_path / "serve.log", "w+")
+    server = subprocess.Popen([mrpos, "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
+                              cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT,
+                              env={"MRPOS_PRELOAD_MODELS": "false", "PATH": "/usr/bin:/bin"})
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            assert server.poll() is None and time.monotonic() < deadline, Path(log.name).read_text()
+            try:
+                if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.2)
+    finally:
+        server.terminate()
+        server.wait(10)
