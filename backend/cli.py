@@ -33,8 +33,15 @@ def _serve(db: Path, host: str, port: int, log_level: str, tls=None, access_log:
     from .settings import Settings
 
     settings = Settings(db=db, host=host, port=port, log_level=log_level, access_log=access_log)
-    ssl = {"ssl_certfile": str(tls.cert), "ssl_keyfile": str(tls.key)} if tls else {}
-    uvicorn.run(create_app(settings), host=host, port=port, log_level=log_level, access_log=access_log, **ssl)
+    uvicorn.run(
+        create_app(settings),
+        host=host,
+        port=port,
+        log_level=log_level,
+        access_log=access_log,
+        ssl_certfile=str(tls.cert) if tls else None,
+        ssl_keyfile=str(tls.key) if tls else None,
+    )
 
 
 def _tls(args, db: Path):
@@ -114,7 +121,10 @@ def _tokens(args):
 
 def cmd_token_create(args) -> None:
     token = _tokens(args).create(args.name, args.role, replace=args.replace)
-    print(f"token '{args.name}' (role {args.role}) created; it is shown only now. Use it as: Authorization: Bearer <token>")
+    print(
+        f"token '{args.name}' (role {args.role}) created; it is shown only now. "
+        "Use it as: Authorization: Bearer <token>"
+    )
     print(token)
 
 
@@ -171,8 +181,20 @@ def _start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") 
     return [
         subprocess.Popen([*me, "sim-robot"], env=env),
         subprocess.Popen(
-            [*me, "daemon", "--backend", base_url, "--token", daemon_token, "--robot-id", "sim-robot",
-             "--cursor-file", str(cursor), "--log-level", "warning"],
+            [
+                *me,
+                "daemon",
+                "--backend",
+                base_url,
+                "--token",
+                daemon_token,
+                "--robot-id",
+                "sim-robot",
+                "--cursor-file",
+                str(cursor),
+                "--log-level",
+                "warning",
+            ],
             env=env,
         ),
     ]
@@ -197,12 +219,16 @@ def cmd_demo(args) -> None:
     print(f"  API       {base}/v1   (docs: {base}/docs)")
     print(f"  headset   token {headset}")
     print(f"  admin     token {admin}")
-    print(f"  robot     {'none (--no-robot)' if args.no_robot else 'simulated Nav2 robot sim-robot, driven by mrpos daemon'}")
+    robot = "none (--no-robot)" if args.no_robot else "simulated Nav2 robot sim-robot, driven by mrpos daemon"
+    print(f"  robot     {robot}")
     _say_tls(cert)
     print("  Ctrl-C stops it.", flush=True)
     scheme = "https" if cert else "http"
-    children = [] if args.no_robot else _start_robot(db, f"{scheme}://127.0.0.1:{args.port}", daemon_token,
-                                                     str(cert.cert) if cert else "")
+    children = (
+        []
+        if args.no_robot
+        else _start_robot(db, f"{scheme}://127.0.0.1:{args.port}", daemon_token, str(cert.cert) if cert else "")
+    )
     try:
         # no access log: the daemon posts the robot's pose five times a second
         _serve(db, args.host, args.port, args.log_level, cert, access_log=False)
@@ -228,8 +254,10 @@ def cmd_daemon(args) -> None:
     except FileNotFoundError as exc:
         sys.exit(f"mrpos daemon: {exc}")
     if not settings.token:
-        sys.exit("mrpos daemon: a daemon token is needed (--token or MRPOS_TOKEN); make one with "
-                 "mrpos token create --role daemon --name NAME")
+        sys.exit(
+            "mrpos daemon: a daemon token is needed (--token or MRPOS_TOKEN); make one with "
+            "mrpos token create --role daemon --name NAME"
+        )
     Daemon(settings).run()
 
 
@@ -244,8 +272,9 @@ def _settings_flags(parser: argparse.ArgumentParser, settings_cls) -> None:
     parsed by pydantic-settings' CLI source: the flags are not declared twice."""
     from pydantic_settings import CliSettingsSource
 
-    source = CliSettingsSource(settings_cls, root_parser=parser, cli_kebab_case=True, cli_avoid_json=True,
-                               cli_hide_none_type=True)
+    source: CliSettingsSource[object] = CliSettingsSource(
+        settings_cls, root_parser=parser, cli_kebab_case=True, cli_avoid_json=True, cli_hide_none_type=True
+    )
     parser.set_defaults(settings=source)
 
 
@@ -268,25 +297,42 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add_server_options(sp):
-        sp.add_argument("--host", default=env.host,
-                        help=f"address to listen on (default {env.host}, $MRPOS_HOST); 0.0.0.0 serves the LAN (headsets on Wi-Fi)")
+        sp.add_argument(
+            "--host",
+            default=env.host,
+            help=f"address to listen on (default {env.host}, $MRPOS_HOST); 0.0.0.0 serves the LAN (headsets on Wi-Fi)",
+        )
         sp.add_argument("--port", type=int, default=env.port, help=f"TCP port (default {env.port}, $MRPOS_PORT)")
         sp.add_argument("--log-level", default=env.log_level, choices=["critical", "error", "warning", "info", "debug"])
-        sp.add_argument("--tls", action="store_true",
-                        help="serve HTTPS with a self-signed certificate for this machine's LAN addresses (made once, "
-                        "next to the database): phones and headsets need it for the microphone and WebXR")
+        sp.add_argument(
+            "--tls",
+            action="store_true",
+            help="serve HTTPS with a self-signed certificate for this machine's LAN addresses (made once, "
+            "next to the database): phones and headsets need it for the microphone and WebXR",
+        )
 
-    s = sub.add_parser("serve", help="serve the HTTP API", description="Serve the HTTP API (OpenAPI docs at /docs). "
-                       "An empty database is created at the current schema; an out-of-date one is refused.")
+    s = sub.add_parser(
+        "serve",
+        help="serve the HTTP API",
+        description="Serve the HTTP API (OpenAPI docs at /docs). "
+        "An empty database is created at the current schema; an out-of-date one is refused.",
+    )
     add_server_options(s)
     s.set_defaults(func=cmd_serve)
 
-    d = sub.add_parser("demo", help="the whole system on one machine: API, simulated robot, daemon",
-                       description="Seed the MRPoS paper's experiment room as labels (once), create fresh "
-                       "demo tokens, start the simulated Nav2 robot and the daemon, print the URLs and a headset "
-                       "token and serve the API. Ctrl-C stops all three.")
+    d = sub.add_parser(
+        "demo",
+        help="the whole system on one machine: API, simulated robot, daemon",
+        description="Seed the MRPoS paper's experiment room as labels (once), create fresh "
+        "demo tokens, start the simulated Nav2 robot and the daemon, print the URLs and a headset "
+        "token and serve the API. Ctrl-C stops all three.",
+    )
     add_server_options(d)
-    d.add_argument("--room", default=str(DEMO_ROOM), help="room file with the labels to seed (default: the paper's room, shipped with mrpos)")
+    d.add_argument(
+        "--room",
+        default=str(DEMO_ROOM),
+        help="room file with the labels to seed (default: the paper's room, shipped with mrpos)",
+    )
     d.add_argument("--no-robot", action="store_true", help="serve the API only, without the simulated robot and daemon")
     d.set_defaults(func=cmd_demo)
 
@@ -295,14 +341,20 @@ def build_parser() -> argparse.ArgumentParser:
     u = dbs.add_parser("upgrade", help="apply migrations (to head by default)", description="Apply Alembic migrations.")
     u.add_argument("revision", nargs="?", default="head")
     u.set_defaults(func=cmd_db_upgrade)
-    dn = dbs.add_parser("downgrade", help="revert migrations (to base by default: drops everything)",
-                        description="Revert Alembic migrations. 'base' drops every table.")
+    dn = dbs.add_parser(
+        "downgrade",
+        help="revert migrations (to base by default: drops everything)",
+        description="Revert Alembic migrations. 'base' drops every table.",
+    )
     dn.add_argument("revision", nargs="?", default="base")
     dn.set_defaults(func=cmd_db_downgrade)
     c = dbs.add_parser("current", help="show the schema revision", description="Show the database's schema revision.")
     c.set_defaults(func=cmd_db_current)
-    r = dbs.add_parser("rebuild-projections", help="replay all events into fresh label/beacon tables",
-                       description="Replay the whole event log into fresh labels and beacons tables.")
+    r = dbs.add_parser(
+        "rebuild-projections",
+        help="replay all events into fresh label/beacon tables",
+        description="Replay the whole event log into fresh labels and beacons tables.",
+    )
     r.set_defaults(func=cmd_db_rebuild)
 
     dm = sub.add_parser(
@@ -312,7 +364,7 @@ def build_parser() -> argparse.ArgumentParser:
         "goals for Go requests (Nav2's NavigateToPose, a /goal_pose message, or a Kachaka's move_to_pose), "
         "publishes beacon frames on /tf_static, reports navigation status and the robot's pose. Settings: "
         "these flags, then MRPOS_* variables (MRPOS_BACKEND, MRPOS_TOKEN, MRPOS_ROBOT_ID, ...), then --config "
-        "FILE (TOML or JSON with the field names: robot_id = \"kachaka-1\").",
+        'FILE (TOML or JSON with the field names: robot_id = "kachaka-1").',
     )
     dm.add_argument("--config", help="TOML or JSON file with these settings")
     dm.add_argument("--log-level", default="info", choices=["error", "warning", "info", "debug"])
@@ -331,10 +383,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     t = sub.add_parser("token", help="API tokens", description="API tokens: only their hashes are stored.")
     ts = t.add_subparsers(dest="token_command", required=True, metavar="ACTION")
-    tc = ts.add_parser("create", help="create a token and print it (last line)",
-                       description="Create a token; it is printed once, as the last line.")
-    tc.add_argument("--role", required=True, choices=["admin", "headset", "daemon", "viewer"],
-                    help="viewer: read; headset: edit labels/beacons, navigate; daemon: robot state; admin: all")
+    tc = ts.add_parser(
+        "create",
+        help="create a token and print it (last line)",
+        description="Create a token; it is printed once, as the last line.",
+    )
+    tc.add_argument(
+        "--role",
+        required=True,
+        choices=["admin", "headset", "daemon", "viewer"],
+        help="viewer: read; headset: edit labels/beacons, navigate; daemon: robot state; admin: all",
+    )
     tc.add_argument("--name", required=True, help="who holds it; recorded as the actor of its changes")
     tc.add_argument("--replace", action="store_true", help="replace an existing token of that name")
     tc.set_defaults(func=cmd_token_create)

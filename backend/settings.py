@@ -20,7 +20,9 @@ class Settings(BaseSettings):
     sse_poll_s: float = Field(0.5, gt=0, description="how often event streams look for writes by other processes")
     sse_ping_s: float = Field(15.0, gt=0, description="keep-alive comment interval on event streams")
     log_level: str = "info"
-    access_log: bool = Field(True, description="log every request (the demo turns it off: the daemon posts poses at 5 Hz)")
+    access_log: bool = Field(
+        True, description="log every request (the demo turns it off: the daemon posts poses at 5 Hz)"
+    )
     web_dir: Path = Field(
         Path(__file__).resolve().parent.parent / "clients" / "web" / "dist",
         description="the built browser client, served at /",
@@ -38,7 +40,9 @@ class Settings(BaseSettings):
     stt_vad: bool = Field(False, description="trim silence with faster-whisper's bundled Silero VAD")
     stt_temperature_fallback: bool = Field(False, description="faster-whisper's sampling retries (non-deterministic)")
     stt_fit_margin_s: float | None = Field(
-        10.0, ge=0, description="encode the command plus this margin instead of 30 s; null: faster-whisper's full window"
+        10.0,
+        ge=0,
+        description="encode the command plus this margin instead of 30 s; null: faster-whisper's full window",
     )
     max_audio_s: float = Field(30.0, gt=0)
     max_upload_bytes: int = Field(8 * 1_048_576, gt=0, description="largest audio upload (multipart body)")

@@ -65,7 +65,7 @@ def ensure_certificate(folder: Path, extra_names: list[str] | None = None) -> Ce
             return Certificate(cert_path, key_path, _fingerprint(cert), sorted(have))
     key = ec.generate_private_key(ec.SECP256R1())
     subject = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, f"MRPoS on {socket.gethostname()}")])
-    alt = []
+    alt: list[x509.GeneralName] = []
     for n in dict.fromkeys(names):
         try:
             alt.append(x509.IPAddress(ipaddress.ip_address(n)))
@@ -85,8 +85,9 @@ def ensure_certificate(folder: Path, extra_names: list[str] | None = None) -> Ce
         .add_extension(x509.ExtendedKeyUsage([x509.oid.ExtendedKeyUsageOID.SERVER_AUTH]), critical=False)
         .sign(key, hashes.SHA256())
     )
-    key_path.write_bytes(key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
-                                           serialization.NoEncryption()))
+    key_path.write_bytes(
+        key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8, serialization.NoEncryption())
+    )
     key_path.chmod(0o600)
     cert_path.write_bytes(cert.public_bytes(serialization.Encoding.PEM))
     return Certificate(cert_path, key_path, _fingerprint(cert), list(dict.fromkeys(names)))

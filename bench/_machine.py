@@ -17,7 +17,9 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()} {platform.release()}"
+    return (
+        f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()} {platform.release()}"
+    )
 
 
 def peak_rss_mb(pid: int | None = None) -> float:
@@ -36,7 +38,7 @@ def table(rows: list[tuple[str, ...]], title: str) -> str:
     line = "+".join("-" * (w + 2) for w in widths)
     out = [title, line]
     for i, r in enumerate(rows):
-        out.append(" | ".join(c.ljust(w) for c, w in zip(r, widths)))
+        out.append(" | ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)))
         if i == 0:
             out.append(line)
     out.append(line)

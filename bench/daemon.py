@@ -23,7 +23,6 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != ROOT / "bench"
 sys.path.insert(0, str(ROOT))
 
 from bench._machine import machine, peak_rss_mb, table  # noqa: E402
-
 from tests.support.ros import enter_loopback_only_netns, make_world, ros_environment, stop_world  # noqa: E402
 
 
@@ -66,8 +65,10 @@ def main() -> None:
         from mrpos.daemon.ros_node import beacon_frame
 
         with world.client() as c:
-            b = c.post("/v1/beacons", json={"position": {"x": 0.1, "y": 0, "z": 0.1},
-                                             "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}).json()
+            b = c.post(
+                "/v1/beacons",
+                json={"position": {"x": 0.1, "y": 0, "z": 0.1}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+            ).json()
             time.sleep(2.0)
             for i in range(args.runs):
                 before = len(world.goals())
@@ -100,11 +101,23 @@ def main() -> None:
     ms = lambda xs, p=None: f"{(statistics.median(xs) if p is None else percentile(xs, p)) * 1000:.1f} ms"  # noqa: E731
     rows = [
         ("measure", "median", "p90", "target"),
-        (f"POST go returned -> goal at the sim's action server ({len(go_latency)})", ms(go_latency), ms(go_latency, 90), "<= 50 ms"),
-        (f"PATCH beacon returned -> new frame on /tf_static ({len(tf_latency)})", ms(tf_latency), ms(tf_latency, 90), "<= 50 ms"),
+        (
+            f"POST go returned -> goal at the sim's action server ({len(go_latency)})",
+            ms(go_latency),
+            ms(go_latency, 90),
+            "<= 50 ms",
+        ),
+        (
+            f"PATCH beacon returned -> new frame on /tf_static ({len(tf_latency)})",
+            ms(tf_latency),
+            ms(tf_latency, 90),
+            "<= 50 ms",
+        ),
         ("peak RSS, daemon process", f"{daemon_rss:.0f} MiB", "", "< 250 MiB"),
     ]
-    print(table(rows, f"daemon benchmark — {machine()}\n(backend, sim robot, daemon and this client share these cores)"))
+    print(
+        table(rows, f"daemon benchmark — {machine()}\n(backend, sim robot, daemon and this client share these cores)")
+    )
     if math.isnan(daemon_rss):
         print("(daemon RSS unavailable)")
 

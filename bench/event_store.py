@@ -51,7 +51,8 @@ def fill_log(db: Path, n_events: int, n_beacons: int = 1000) -> None:
     store = EventStore(db)
     ids = [str(uuid.uuid4()) for _ in range(n_beacons)]
     with store.write(ACTOR) as tx:
-        states = dict(zip(ids, tx.record([decisions.create_beacon(b, Vec3(0, 0, 0), IDENTITY, None) for b in ids])))
+        created = tx.record([decisions.create_beacon(b, Vec3(0, 0, 0), IDENTITY, None) for b in ids])
+        states = dict(zip(ids, created, strict=True))
     done, k = n_beacons, 0
     while done < n_events:
         batch = []
@@ -80,7 +81,10 @@ def rebuild_seconds(db: Path) -> float:
 async def load(url: str, token: str, clients: int, per_client: int) -> list[float]:
     latencies: list[float] = []
     limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
-    async with httpx.AsyncClient(base_url=url, headers={"Authorization": f"Bearer {token}"}, limits=limits, timeout=30) as c:
+    async with httpx.AsyncClient(
+        base_url=url, headers={"Authorization": f"Bearer {token}"}, limits=limits, timeout=30
+    ) as c:
+
         async def one_client():
             for _ in range(per_client):
                 t0 = time.perf_counter()
@@ -156,7 +160,11 @@ def main() -> None:
         (f"durable appends/s (1 event per fsynced tx, {args.appends})", f"{rate:,.0f}", ">= 1,000"),
         (f"rebuild projections, {args.rebuild_events:,} events", f"{rebuild:.2f} s", "<= 20 s"),
         ("  (writing those events in 5k-event txs)", f"{fill_s:.1f} s", ""),
-        (f"GET /v1/beacons p50, {args.clients} clients, {args.live_beacons} beacons", f"{load_stats['p50'] * 1000:.1f} ms", ""),
+        (
+            f"GET /v1/beacons p50, {args.clients} clients, {args.live_beacons} beacons",
+            f"{load_stats['p50'] * 1000:.1f} ms",
+            "",
+        ),
         (f"GET /v1/beacons p99, {args.clients} clients", f"{load_stats['p99'] * 1000:.1f} ms", ""),
         (f"GET /v1/beacons throughput ({n} requests a round)", f"{load_stats['rps']:,.0f} req/s", ""),
         ("  server CPU per request", f"{load_stats['server_cpu'] * 1000:.2f} ms", ""),

@@ -80,16 +80,39 @@ def parse_wrk(out: str) -> dict:
     reqs = int(re.search(r"(\d+) requests in", out).group(1))
     errors = sum(int(x) for x in re.findall(r"(?:connect|read|write|timeout) (\d+)", out))
     non2xx = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
-    return {"p50": dur(lat["50"]), "p99": dur(lat["99"]), "max": dur(mx.group(1)), "requests": reqs,
-            "errors": errors + (int(non2xx.group(1)) if non2xx else 0)}
+    return {
+        "p50": dur(lat["50"]),
+        "p99": dur(lat["99"]),
+        "max": dur(mx.group(1)),
+        "requests": reqs,
+        "errors": errors + (int(non2xx.group(1)) if non2xx else 0),
+    }
 
 
 def run_wrk(url: str, path: str, conns: int, seconds: int, lua: str, args: list[str], pid: int, tmp: Path) -> dict:
     script = tmp / f"s{random.randrange(1 << 30)}.lua"
     script.write_text(lua)
     cpu0 = cpu_seconds(pid)
-    out = subprocess.run(["wrk", "-t", str(min(conns, 20)), "-c", str(conns), "-d", f"{seconds}s", "--latency", "-s", str(script),
-                          url + path, "--", *args], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [
+            "wrk",
+            "-t",
+            str(min(conns, 20)),
+            "-c",
+            str(conns),
+            "-d",
+            f"{seconds}s",
+            "--latency",
+            "-s",
+            str(script),
+            url + path,
+            "--",
+            *args,
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     got = parse_wrk(out)
     got["rps"] = got["requests"] / seconds
     got["cpu_ms"] = (cpu_seconds(pid) - cpu0) / max(1, got["requests"]) * 1000
@@ -118,8 +141,15 @@ async def paced_writers(url: str, token: str, beacons: list[str], rate: float, s
 
     await asyncio.gather(*(writer(b) for b in beacons))
     lat.sort()
-    return {"p50": lat[len(lat) // 2], "p99": lat[int(len(lat) * 0.99)], "max": lat[-1], "requests": len(lat),
-            "errors": errors, "rps": len(lat) / seconds, "cpu_ms": (cpu_seconds(pid) - cpu0) / len(lat) * 1000}
+    return {
+        "p50": lat[len(lat) // 2],
+        "p99": lat[int(len(lat) * 0.99)],
+        "max": lat[-1],
+        "requests": len(lat),
+        "errors": errors,
+        "rps": len(lat) / seconds,
+        "cpu_ms": (cpu_seconds(pid) - cpu0) / len(lat) * 1000,
+    }
 
 
 async def stream_delivery(url: str, token: str, subscribers: int, events: int) -> dict:
@@ -140,7 +170,9 @@ async def stream_delivery(url: str, token: str, subscribers: int, events: int) -
                 async for line in r.aiter_lines():
                     if line.startswith("data:"):
                         ev = json.loads(line[5:])
-                        recorded = datetime.fromisoformat(ev["metadata"]["recorded_at"].replace("Z", "+00:00")).timestamp()
+                        recorded = datetime.fromisoformat(
+                            ev["metadata"]["recorded_at"].replace("Z", "+00:00")
+                        ).timestamp()
                         delays.append(time.time() - recorded)
                         got += 1
                         if got == events:
@@ -151,11 +183,19 @@ async def stream_delivery(url: str, token: str, subscribers: int, events: int) -
     await asyncio.sleep(0.5)
     async with httpx.AsyncClient(base_url=url, headers=bearer(token), timeout=30) as c:
         for i in range(events):
-            await c.post("/v1/beacons", json={"position": {"x": i % 5, "y": 0, "z": 2.0}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}})
+            await c.post(
+                "/v1/beacons",
+                json={"position": {"x": i % 5, "y": 0, "z": 2.0}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+            )
             await asyncio.sleep(0.2)
     await asyncio.wait_for(asyncio.gather(*tasks), 60)
     delays.sort()
-    return {"p50": delays[len(delays) // 2], "p99": delays[int(len(delays) * 0.99)], "max": delays[-1], "requests": len(delays)}
+    return {
+        "p50": delays[len(delays) // 2],
+        "p99": delays[int(len(delays) * 0.99)],
+        "max": delays[-1],
+        "requests": len(delays),
+    }
 
 
 def main() -> None:
@@ -174,30 +214,69 @@ def main() -> None:
     try:
         with httpx.Client(base_url=server.url, headers=bearer(token), timeout=30) as c:
             label = c.post("/v1/labels", json={"name": "desk", "position": {"x": 2, "y": 0.7, "z": 3}}).json()
-            beacons = [c.post("/v1/beacons", json={"position": {"x": i / 10, "y": 0, "z": 1}, "label_id": label["id"]}).json()["id"]
-                       for i in range(50)]
+            beacons = [
+                c.post("/v1/beacons", json={"position": {"x": i / 10, "y": 0, "z": 1}, "label_id": label["id"]}).json()[
+                    "id"
+                ]
+                for i in range(50)
+            ]
             tag = c.get("/v1/state").headers["ETag"]
 
         def add(name: str, r: dict) -> None:
             cpu = f"{r['cpu_ms']:.2f} ms" if "cpu_ms" in r else "-"
-            rows.append((name, f"{r['rps']:.0f}" if "rps" in r else "-", ms(r["p50"]), ms(r["p99"]), ms(r["max"]), str(r.get("errors", 0)), cpu))
+            rows.append(
+                (
+                    name,
+                    f"{r['rps']:.0f}" if "rps" in r else "-",
+                    ms(r["p50"]),
+                    ms(r["p99"]),
+                    ms(r["max"]),
+                    str(r.get("errors", 0)),
+                    cpu,
+                )
+            )
             print(f"  {name}: done", flush=True)
 
-        add("20 writers, PATCH own beacon, closed loop",
-            run_wrk(server.url, "/v1/beacons", 20, args.seconds, PATCH_LUA.replace("TOKEN", token), beacons[:20], pid, tmp))
-        add("20 writers, 2 writes/s each, random phase",
-            asyncio.run(paced_writers(server.url, token, beacons[20:40], 2.0, args.seconds, pid)))
-        add("100 readers, GET /v1/state (50 beacons)",
-            run_wrk(server.url, "/v1/state", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp))
-        add("100 readers, GET /v1/state, If-None-Match (304)",
-            run_wrk(server.url, "/v1/state", 100, args.seconds,
-                    GET_LUA.replace("TOKEN", token) + f"wrk.headers['If-None-Match'] = '{tag}'\n", [], pid, tmp))
-        add("100 readers, GET /v1/beacons", run_wrk(server.url, "/v1/beacons", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp))
+        add(
+            "20 writers, PATCH own beacon, closed loop",
+            run_wrk(
+                server.url, "/v1/beacons", 20, args.seconds, PATCH_LUA.replace("TOKEN", token), beacons[:20], pid, tmp
+            ),
+        )
+        add(
+            "20 writers, 2 writes/s each, random phase",
+            asyncio.run(paced_writers(server.url, token, beacons[20:40], 2.0, args.seconds, pid)),
+        )
+        add(
+            "100 readers, GET /v1/state (50 beacons)",
+            run_wrk(server.url, "/v1/state", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp),
+        )
+        add(
+            "100 readers, GET /v1/state, If-None-Match (304)",
+            run_wrk(
+                server.url,
+                "/v1/state",
+                100,
+                args.seconds,
+                GET_LUA.replace("TOKEN", token) + f"wrk.headers['If-None-Match'] = '{tag}'\n",
+                [],
+                pid,
+                tmp,
+            ),
+        )
+        add(
+            "100 readers, GET /v1/beacons",
+            run_wrk(server.url, "/v1/beacons", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp),
+        )
         add("50 stream subscribers, commit -> delivery", asyncio.run(stream_delivery(server.url, token, 50, 20)))
     finally:
         server.process.terminate()
         server.process.wait(10)
-    print(table(rows, f"load benchmark — {machine()}; the load generators run on the same 2 cores; {args.seconds} s a run"))
+    print(
+        table(
+            rows, f"load benchmark — {machine()}; the load generators run on the same 2 cores; {args.seconds} s a run"
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -71,8 +71,19 @@ def ms(x: float) -> str:
 
 def room_labels(s: SpeechSet) -> list[LabelState]:
     return [
-        LabelState(id=n, name=n, aliases=tuple(s.room.aliases.get(n, ())), position=Vec3(*p), version=1, deleted=False,
-                   created_by="bench", created_seq=1, updated_seq=1, created_at="", updated_at="")
+        LabelState(
+            id=n,
+            name=n,
+            aliases=tuple(s.room.aliases.get(n, ())),
+            position=Vec3(*p),
+            version=1,
+            deleted=False,
+            created_by="bench",
+            created_seq=1,
+            updated_seq=1,
+            created_at="",
+            updated_at="",
+        )
         for n, p in s.room.labels.items()
     ]
 
@@ -89,7 +100,7 @@ def at_truth(u, got_poses) -> bool:
     known = [t for t in u.truth if t.get("yaw_deg") is not None]
     if len(known) != len(got_poses):
         return False
-    for p, t in zip(got_poses, known):
+    for p, t in zip(got_poses, known, strict=True):
         if math.hypot(p.position.x - t["x"], p.position.z - t["z"]) > 0.05:
             return False
         if abs(math.remainder(yaw_deg(p.rotation) - t["yaw_deg"], 360)) > 3.0:
@@ -144,11 +155,27 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                         c["n"] += 1
                         c["ok"] += ext.names == expected
                         c["false"] += any(x not in expected for x in ext.names) or len(ext.names) > len(expected)
-                        if dump is not None and not group.startswith("heldout"):  # held-out commands are never read one by one
-                            dump.write(json.dumps({"set": s.name, "id": u.id, "strategy": strategy, "text": u.text,
-                                                   "heard": got.transcript, "plain": hearing.plain.text, "got": ext.names,
-                                                   "expected": expected, "unknown": ext.unknown, "notes": got.notes,
-                                                   "pointed": pointed}) + "\n")
+                        if dump is not None and not group.startswith(
+                            "heldout"
+                        ):  # held-out commands are never read one by one
+                            dump.write(
+                                json.dumps(
+                                    {
+                                        "set": s.name,
+                                        "id": u.id,
+                                        "strategy": strategy,
+                                        "text": u.text,
+                                        "heard": got.transcript,
+                                        "plain": hearing.plain.text,
+                                        "got": ext.names,
+                                        "expected": expected,
+                                        "unknown": ext.unknown,
+                                        "notes": got.notes,
+                                        "pointed": pointed,
+                                    }
+                                )
+                                + "\n"
+                            )
                         if strategy == strategies[0]:
                             stage["stt", n].append(hear_s)
                             stage["extract", n].append(got.extract_s)
@@ -171,8 +198,21 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                     c = acc[group, "keyword"]
                     verdict = got.judgement.verdict
                     if dump is not None and not group.startswith("heldout"):
-                        dump.write(json.dumps({"set": s.name, "id": u.id, "mode": u.mode, "text": u.text, "said": said_keyword(u),
-                                               "verdict": verdict.value, "heard": got.transcript, "how": got.judgement.how}) + "\n")
+                        dump.write(
+                            json.dumps(
+                                {
+                                    "set": s.name,
+                                    "id": u.id,
+                                    "mode": u.mode,
+                                    "text": u.text,
+                                    "said": said_keyword(u),
+                                    "verdict": verdict.value,
+                                    "heard": got.transcript,
+                                    "how": got.judgement.how,
+                                }
+                            )
+                            + "\n"
+                        )
                     if said_keyword(u):
                         c["said"] += 1
                         c["acted"] += verdict is Verdict.HEARD
@@ -211,18 +251,30 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                     c.post("/v1/labels", json=body).raise_for_status()
                 if burner is not None and not burner.is_alive():
                     burner.start()
-                picked = [u for u in s.utterances if (u.mode == "add" and len(u.labels) == 1) or u.mode in ("go", "delete", "take")]
+                picked = [
+                    u
+                    for u in s.utterances
+                    if (u.mode == "add" and len(u.labels) == 1) or u.mode in ("go", "delete", "take")
+                ]
                 for k, u in enumerate(picked[:limit]):
                     request = {"mode": u.mode, "pointer": u.pointer}
                     if u.mode == "add":
                         request["dry_run"] = True
                     else:  # a beacon where the pointer rests, for take/go/delete to act on
                         rest = u.pointer[-1]
-                        c.post("/v1/beacons", json={"position": {"x": rest["x"], "y": 0, "z": rest["z"]},
-                                                    "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}).raise_for_status()
+                        c.post(
+                            "/v1/beacons",
+                            json={
+                                "position": {"x": rest["x"], "y": 0, "z": rest["z"]},
+                                "rotation": {"x": 0, "y": 0, "z": 0, "w": 1},
+                            },
+                        ).raise_for_status()
                     t0 = time.perf_counter()
-                    r = c.post("/v1/interactions", files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")},
-                               data={"request": json.dumps(request)})
+                    r = c.post(
+                        "/v1/interactions",
+                        files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")},
+                        data={"request": json.dumps(request)},
+                    )
                     client_s = time.perf_counter() - t0
                     if r.status_code != 200:
                         print(f"  {u.id}: HTTP {r.status_code} {r.text[:200]}", flush=True)
@@ -269,8 +321,11 @@ def main() -> None:
 
     print()
     print(f"voice pipeline benchmark — {machine()}")
-    print(f"models: first {models.stt.config.model}, second {models.second_stt.config.model if models.second_stt else 'none'}; "
-          f"loaded in {load_s:.1f} s")
+    print(
+        f"models: first {models.stt.config.model}, "
+        f"second {models.second_stt.config.model if models.second_stt else 'none'}; "
+        f"loaded in {load_s:.1f} s"
+    )
     groups = list(sets)
     rows = [("add/edit: exact ordered labels", *groups)]
     for strategy in strategies:
@@ -282,22 +337,41 @@ def main() -> None:
     rows.append(("commands acting wrongly (false beacons)", *("" for _ in groups)))
     for strategy in strategies:
         rows.append((f"  {strategy}", *(str(acc[g, strategy]["false"]) for g in groups)))
-    rows.append((f"beacons at truth (5 cm, 3°), {strategies[0]}",
-                 *(f"{acc[g, strategies[0]]['pose_ok']}/{acc[g, strategies[0]]['pose_n']}" for g in groups)))
+    rows.append(
+        (
+            f"beacons at truth (5 cm, 3°), {strategies[0]}",
+            *(f"{acc[g, strategies[0]]['pose_ok']}/{acc[g, strategies[0]]['pose_n']}" for g in groups),
+        )
+    )
     rows.append((f"second model consulted, {strategies[0]}", *(str(acc[g, strategies[0]]["second"]) for g in groups)))
     kw = [acc[g, "keyword"] for g in groups]
-    rows.append(("take/go/delete said: acted", *(f"{c['acted']}/{c['said']} = {c['acted'] / max(1, c['said']):.1%}" for c in kw)))
+    rows.append(
+        (
+            "take/go/delete said: acted",
+            *(f"{c['acted']}/{c['said']} = {c['acted'] / max(1, c['said']):.1%}" for c in kw),
+        )
+    )
     rows.append(("  said: asked again", *(str(c["asked"]) for c in kw)))
     rows.append(("  not said: acted (must be 0)", *(f"{c['false_acted']}/{c['not_said']}" for c in kw)))
     rows.append(("  not said: asked again", *(str(c["false_asked"]) for c in kw)))
     print(table(rows, "accuracy per set (dev: tuned on; heldout: never tuned on)"))
 
     rows = [("stage (median, in-process)", "1 place", "paper", "3 places", "paper")]
-    for name, key in (("STT: encode + prompted reading", "stt"), ("extraction: plain reading, rescoring, 2nd model", "extract"),
-                      ("clustering + poses", "clustering")):
+    for name, key in (
+        ("STT: encode + prompted reading", "stt"),
+        ("extraction: plain reading, rescoring, 2nd model", "extract"),
+        ("clustering + poses", "clustering"),
+    ):
         paper = {"stt": "stt", "extract": "llm", "clustering": "clustering"}[key]
-        rows.append((name, ms(statistics.median(stage[key, 1])) if stage[key, 1] else "-", ms(PAPER[1][paper]),
-                     ms(statistics.median(stage[key, 3])) if stage[key, 3] else "-", ms(PAPER[3][paper])))
+        rows.append(
+            (
+                name,
+                ms(statistics.median(stage[key, 1])) if stage[key, 1] else "-",
+                ms(PAPER[1][paper]),
+                ms(statistics.median(stage[key, 3])) if stage[key, 3] else "-",
+                ms(PAPER[3][paper]),
+            )
+        )
     print(table(rows, "Table V beside ours (paper: small.en STT and Llama-3.1-8B on its server; ours: 2 CPU cores)"))
 
     sys.stdout.flush()  # the accuracy is in: a failure from here on does not lose it
@@ -310,13 +384,21 @@ def main() -> None:
     for n, name in ((1, "add, 1 place"), (2, "add, 2 places"), (3, "add, 3 places"), (0, "take/go/delete")):
         xs = total[n]
         if xs:
-            rows.append((f"in-process: {name}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs))))
+            rows.append(
+                (f"in-process: {name}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs)))
+            )
     for (kind, side), xs in sorted(e2e.get("latency", {}).items()):
-        rows.append((f"uvicorn {side}: {kind}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs))))
+        rows.append(
+            (f"uvicorn {side}: {kind}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs)))
+        )
     load_note = "another process keeping one core busy during the uvicorn runs" if args.load else "no other load"
     print(table(rows, f"end of speech -> answer (first {WARMUP} requests per server excluded as warm-up; {load_note})"))
     if e2e:
-        print(f"peak RSS: server with models loaded {e2e['rss']:.0f} MiB (budget 1,536); this process {peak_rss_mb():.0f} MiB")
+        print(
+            f"peak RSS: server with models loaded {e2e['rss']:.0f} MiB (budget 1,536); "
+            f"this process {peak_rss_mb():.0f} MiB"
+        )
+
 
 if __name__ == "__main__":
     main()

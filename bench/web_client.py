@@ -37,8 +37,24 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     port = free_port()
     log = open(tmp / "demo.log", "w+")
-    demo = subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", "--db", str(tmp / "bench.db"), "demo", "--no-robot",
-                             "--port", str(port), "--log-level", "warning"], cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    demo = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "mrpos.backend.cli",
+            "--db",
+            str(tmp / "bench.db"),
+            "demo",
+            "--no-robot",
+            "--port",
+            str(port),
+            "--log-level",
+            "warning",
+        ],
+        cwd=ROOT,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
     try:
         deadline = time.monotonic() + 120
         token = None
@@ -48,12 +64,23 @@ def main() -> None:
             m = re.search(r"#token=(\S+)", open(tmp / "demo.log").read())
             token = m.group(1) if m else None
             time.sleep(0.3)
-        env = {**os.environ, "MRPOS_URL": f"http://127.0.0.1:{port}", "MRPOS_TOKEN": token, "MRPOS_SPEECH": str(SPEECH),
-               "MRPOS_OUT": str(tmp / "out")}
-        r = subprocess.run(["npx", "vitest", "run", "--config", "vitest.perf.config.ts", "--silent=false"], cwd=WEB, env=env,
-                           capture_output=True, text=True)
-        table = r.stdout[r.stdout.find("web client ("):]
-        print(f"web client benchmark — {machine()}, Chromium {subprocess.run(['chromium', '--version'], capture_output=True, text=True).stdout.split()[1]}")
+        env = {
+            **os.environ,
+            "MRPOS_URL": f"http://127.0.0.1:{port}",
+            "MRPOS_TOKEN": token,
+            "MRPOS_SPEECH": str(SPEECH),
+            "MRPOS_OUT": str(tmp / "out"),
+        }
+        r = subprocess.run(
+            ["npx", "vitest", "run", "--config", "vitest.perf.config.ts", "--silent=false"],
+            cwd=WEB,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        table = r.stdout[r.stdout.find("web client (") :]
+        chromium = subprocess.run(["chromium", "--version"], capture_output=True, text=True).stdout.split()[1]
+        print(f"web client benchmark — {machine()}, Chromium {chromium}")
         print(table.split("\n\n")[0] if r.returncode == 0 else r.stdout[-4000:] + r.stderr[-2000:])
     finally:
         demo.send_signal(signal.SIGINT)

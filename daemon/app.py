@@ -23,12 +23,15 @@ def _pose(p: dict, q: dict) -> TargetPose:
 
 
 class Daemon:
-    def __init__(self, settings: DaemonSettings, backend: BackendClient | None = None):
+    def __init__(
+        self, settings: DaemonSettings, backend: BackendClient | None = None, navigator: Navigator | None = None
+    ):
+        """``backend`` and ``navigator`` are the seams for tests; by default they follow the settings."""
         self.settings = settings
         self.backend = backend or BackendClient(settings.backend, settings.token, ca_file=settings.ca_file)
         self.cursor = Cursor(settings.cursor_file)
         self._stop = threading.Event()
-        self.navigator: Navigator | None = None
+        self.navigator: Navigator = navigator or make_navigator(settings, self._report)
         self._beacons: dict[str, TargetPose] = {}
 
     def _report(self, navigation_id: str, status: str, **details) -> None:
@@ -91,7 +94,6 @@ class Daemon:
                 log.debug("pose report failed: %s", exc)
 
     def run(self) -> None:
-        self.navigator = make_navigator(self.settings, self._report)
         self.navigator.start()
         threading.Thread(target=self._report_pose_loop, daemon=True).start()
         for sig in (signal.SIGINT, signal.SIGTERM):
@@ -108,9 +110,16 @@ class Daemon:
                 # A first start acts on what happens from now on, not on old requests; a cursor past the
                 # backend's end means the backend's database was replaced, and waiting for it would miss all.
                 if self.cursor.seq is not None:
-                    log.warning("cursor %d is past the backend's last event %d; starting at %d", self.cursor.seq, head, head)
+                    log.warning(
+                        "cursor %d is past the backend's last event %d; starting at %d", self.cursor.seq, head, head
+                    )
                 self.cursor.reset(head)
-            log.info("daemon for robot %s: %s via %s", self.settings.robot_id, self.settings.backend, self.settings.navigation)
+            log.info(
+                "daemon for robot %s: %s via %s",
+                self.settings.robot_id,
+                self.settings.backend,
+                self.settings.navigation,
+            )
             for event in self.backend.events(self.cursor.seq or 0, self._stop.is_set, self.settings.reconnect_max_s):
                 try:
                     self.handle(event)

@@ -19,7 +19,10 @@ class BackendClient:
 
     def __init__(self, base_url: str, token: str, transport: httpx.BaseTransport | None = None, ca_file: str = ""):
         self._http = httpx.Client(
-            base_url=base_url, headers={"Authorization": f"Bearer {token}"}, timeout=10.0, transport=transport,
+            base_url=base_url,
+            headers={"Authorization": f"Bearer {token}"},
+            timeout=10.0,
+            transport=transport,
             verify=ca_file or True,
         )
 
@@ -68,8 +71,13 @@ class BackendClient:
         backoff = 0.5
         while not stop():
             try:
-                with connect_sse(self._http, "GET", "/v1/events/stream", params={"after": after},
-                                 timeout=httpx.Timeout(10.0, read=60.0)) as source:
+                with connect_sse(
+                    self._http,
+                    "GET",
+                    "/v1/events/stream",
+                    params={"after": after},
+                    timeout=httpx.Timeout(10.0, read=60.0),
+                ) as source:
                     source.response.raise_for_status()
                     log.info("following the backend's events after seq %d", after)
                     backoff = 0.5

@@ -33,8 +33,10 @@ class DaemonSettings(BaseSettings):
     ca_file: str = Field("", description="a certificate to trust for an https backend (mrpos serve --tls makes one)")
     robot_id: str = Field("robot-1", pattern=r"^[A-Za-z0-9_.-]{1,64}$", description="this robot's name in the API")
     navigation: Literal["nav2", "goal_pose", "kachaka"] = Field(
-        "nav2", description="nav2: NavigateToPose with status; goal_pose: publish a PoseStamped, status 'sent' only; "
-        "kachaka: the Kachaka's gRPC API, no ROS")
+        "nav2",
+        description="nav2: NavigateToPose with status; goal_pose: publish a PoseStamped, status 'sent' only; "
+        "kachaka: the Kachaka's gRPC API, no ROS",
+    )
     kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address host:port (kachaka mode)")
     action_name: str = Field("navigate_to_pose", description="Nav2's NavigateToPose action")
     goal_topic: str = Field("/goal_pose", description="the topic of goal_pose mode")

@@ -78,12 +78,12 @@ class Transform:
             quat_multiply(self.rotation, rotation),
         )
 
-    def inverse(self) -> "Transform":
+    def inverse(self) -> Transform:
         inv = quat_conjugate(self.rotation)
         t = rotate(inv, self.translation)
         return Transform((-t[0], -t[1], -t[2]), inv)
 
-    def compose(self, child: "Transform") -> "Transform":
+    def compose(self, child: Transform) -> Transform:
         """self * child: parent <- self.child_frame <- child.child_frame."""
         translation, rotation = self.apply(child.translation, child.rotation)
         return Transform(translation, rotation)

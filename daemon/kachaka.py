@@ -51,8 +51,12 @@ class KachakaNavigator:
             self._canceled.add(previous)  # cancel_all below replaces the robot's running command
         result = self.client.move_to_pose(x, y, yaw, wait_for_completion=False, cancel_all=True)
         if not result.success:
-            self._report(nav_id, "rejected", error_code=int(result.error_code),
-                         error_msg=f"Kachaka refused move_to_pose (error {result.error_code})")
+            self._report(
+                nav_id,
+                "rejected",
+                error_code=int(result.error_code),
+                error_msg=f"Kachaka refused move_to_pose (error {result.error_code})",
+            )
             return
         self._report(nav_id, "accepted")
         threading.Thread(target=self._follow, args=(nav_id, x, y, yaw), daemon=True).start()
@@ -83,8 +87,12 @@ class KachakaNavigator:
         elif result.success:
             self._report(nav_id, "succeeded")
         else:
-            self._report(nav_id, "failed", error_code=int(result.error_code),
-                         error_msg=f"Kachaka move_to_pose failed (error {result.error_code})")
+            self._report(
+                nav_id,
+                "failed",
+                error_code=int(result.error_code),
+                error_msg=f"Kachaka move_to_pose failed (error {result.error_code})",
+            )
 
     def cancel(self, navigation_id: str) -> bool:
         with self._lock:

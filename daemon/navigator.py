@@ -32,10 +32,12 @@ class Goal:
     rotation: Rotation
 
     @classmethod
-    def of(cls, navigation: dict) -> "Goal":
+    def of(cls, navigation: dict) -> Goal:
         """From the API's navigation (GET /v1/navigations/{id})."""
         p, q = navigation["goal"]["position"], navigation["goal"]["rotation"]
-        return cls(navigation["id"], navigation["beacon_id"], (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"]))
+        return cls(
+            navigation["id"], navigation["beacon_id"], (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
+        )
 
 
 class Navigator(Protocol):
@@ -65,7 +67,7 @@ BACKENDS: dict[str, str] = {
 }
 
 
-def make_navigator(settings: "DaemonSettings", report: Report) -> Navigator:
+def make_navigator(settings: DaemonSettings, report: Report) -> Navigator:
     module, _, name = BACKENDS[settings.navigation].partition(":")
     cls = getattr(importlib.import_module(module), name)
     return cls(settings, report)

@@ -17,14 +17,20 @@ class _RosNavigator:
 
     def __init__(self, settings, report: Report):
         self.settings, self._report = settings, report
-        self.node: DaemonNode | None = None
+        self._node: DaemonNode | None = None
         self._executor: MultiThreadedExecutor | None = None
+
+    @property
+    def node(self) -> DaemonNode:
+        if self._node is None:
+            raise RuntimeError("start() the navigator first")
+        return self._node
 
     def start(self) -> None:
         rclpy.init()
-        self.node = DaemonNode(self.settings, self._report)
+        self._node = DaemonNode(self.settings, self._report)
         self._executor = MultiThreadedExecutor(num_threads=4)
-        self._executor.add_node(self.node)
+        self._executor.add_node(self._node)
         threading.Thread(target=self._executor.spin, daemon=True, name="ros-executor").start()
 
     def set_beacons(self, beacons: dict[str, TargetPose]) -> None:

@@ -6,6 +6,7 @@ import logging
 import threading
 import time
 from dataclasses import dataclass
+from typing import Any
 
 from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -21,7 +22,7 @@ log = logging.getLogger("mrpos.daemon")
 @dataclass
 class _Running:
     navigation_id: str
-    handle: object | None = None
+    handle: Any = None  # rclpy's ClientGoalHandle once the server accepted
     last_progress: float = 0.0
     cancel_asked: bool = False
 
@@ -41,7 +42,10 @@ class TfBuffer:
         with self._lock:
             for t in msg.transforms:
                 tr, ro = t.transform.translation, t.transform.rotation
-                self._edges[t.child_frame_id] = (t.header.frame_id, Transform((tr.x, tr.y, tr.z), (ro.x, ro.y, ro.z, ro.w)))
+                self._edges[t.child_frame_id] = (
+                    t.header.frame_id,
+                    Transform((tr.x, tr.y, tr.z), (ro.x, ro.y, ro.z, ro.w)),
+                )
 
     def lookup(self, parent: str, child: str) -> Transform | None:
         """parent <- child, if the chain from child up to parent is known."""
@@ -152,7 +156,9 @@ class DaemonNode(Node):
     def _on_goal_response(self, goal: _Running, future) -> None:
         handle = future.result()
         if not handle.accepted:
-            self._report(goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal")
+            self._report(
+                goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal"
+            )
             return
         goal.handle = handle
         self._report(goal.navigation_id, "accepted")
@@ -167,8 +173,12 @@ class DaemonNode(Node):
         goal.last_progress = now
         fb = message.feedback
         eta = fb.estimated_time_remaining.sec + fb.estimated_time_remaining.nanosec * 1e-9
-        self._report(goal.navigation_id, "active", distance_remaining_m=round(float(fb.distance_remaining), 3),
-                     eta_s=round(eta, 2))
+        self._report(
+            goal.navigation_id,
+            "active",
+            distance_remaining_m=round(float(fb.distance_remaining), 3),
+            eta_s=round(eta, 2),
+        )
 
     def _on_result(self, goal: _Running, future) -> None:
         from action_msgs.msg import GoalStatus
@@ -183,8 +193,12 @@ class DaemonNode(Node):
         elif status == GoalStatus.STATUS_CANCELED:
             self._report(goal.navigation_id, "canceled")
         else:
-            self._report(goal.navigation_id, "failed", error_code=int(result.error_code),
-                         error_msg=result.error_msg or f"navigation ended with status {status}")
+            self._report(
+                goal.navigation_id,
+                "failed",
+                error_code=int(result.error_code),
+                error_msg=result.error_msg or f"navigation ended with status {status}",
+            )
 
     # --- robot pose --------------------------------------------------------------------------
 

@@ -12,7 +12,6 @@ import math
 import threading
 import time
 
-
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -77,7 +76,9 @@ class SimRobot(Node):
     def _on_goal(self, goal) -> GoalResponse:
         frame = goal.pose.header.frame_id
         if frame and frame != self.cfg.map_frame:
-            self.get_logger().warning(f"rejecting a goal in frame '{frame}': this robot drives in '{self.cfg.map_frame}'")
+            self.get_logger().warning(
+                f"rejecting a goal in frame '{frame}': this robot drives in '{self.cfg.map_frame}'"
+            )
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
@@ -88,8 +89,13 @@ class SimRobot(Node):
             number = self._goals
         p = handle.request.pose.pose
         if self.cfg.goal_log:
-            line = {"n": number, "t": time.time(), "x": p.position.x, "y": p.position.y,
-                    "yaw": ros_yaw((p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))}
+            line = {
+                "n": number,
+                "t": time.time(),
+                "x": p.position.x,
+                "y": p.position.y,
+                "yaw": ros_yaw((p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)),
+            }
             with open(self.cfg.goal_log, "a") as f:
                 f.write(json.dumps(line) + "\n")
         with self._lock:

@@ -16,7 +16,6 @@ from mrpos.backend.store import migrate
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.tokens import TokenRepository
-
 from tests.support import ros
 from tests.support.corpus import REPO
 from tests.support.server import bearer, start_server

@@ -23,8 +23,18 @@ def mrpos(*args, db=None, check=True, env=None) -> subprocess.CompletedProcess:
 
 @pytest.mark.parametrize(
     "args",
-    [[], ["serve"], ["demo"], ["db"], ["db", "upgrade"], ["db", "rebuild-projections"], ["token"], ["token", "create"],
-     ["token", "list"], ["token", "revoke"]],
+    [
+        [],
+        ["serve"],
+        ["demo"],
+        ["db"],
+        ["db", "upgrade"],
+        ["db", "rebuild-projections"],
+        ["token"],
+        ["token", "create"],
+        ["token", "list"],
+        ["token", "revoke"],
+    ],
 )
 def test_every_command_explains_itself(args):
     out = mrpos(*args, "--help").stdout
@@ -71,5 +81,3 @@ def test_serve_on_a_new_file_creates_the_schema_and_answers(tmp_path):
     finally:
         srv.process.terminate()
         srv.process.wait(10)
-
-

@@ -21,14 +21,22 @@ TOP_LEVEL = re.compile(r"^\s*(from|import) (backend|daemon|migrations)\b", re.M)
 
 
 def test_no_module_imports_the_repository_folders_by_their_own_names():
-    offenders = [str(p.relative_to(REPO)) for folder in ("backend", "daemon", "migrations", "tests", "bench")
-                 for p in (REPO / folder).rglob("*.py") if TOP_LEVEL.search(p.read_text())]
+    offenders = [
+        str(p.relative_to(REPO))
+        for folder in ("backend", "daemon", "migrations", "tests", "bench")
+        for p in (REPO / folder).rglob("*.py")
+        if TOP_LEVEL.search(p.read_text())
+    ]
     assert offenders == [], "import mrpos.backend / mrpos.daemon / mrpos.migrations instead"
 
 
 def test_the_wheel_installs_and_runs_in_a_fresh_environment(tmp_path):
-    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "dist"),
-                            str(REPO)], capture_output=True, text=True, timeout=600)
+    built = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "dist"), str(REPO)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert built.returncode == 0, built.stderr[-3000:]
     [wheel] = (tmp_path / "dist").glob("mrpos-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
@@ -41,15 +49,25 @@ def test_the_wheel_installs_and_runs_in_a_fresh_environment(tmp_path):
     subprocess.run([sys._base_executable, "-m", "venv", str(venv)], check=True, timeout=120)
     [packages] = (venv / "lib").glob("python3*/site-packages")
     (packages / "mrpos-deps.pth").write_text(site.getsitepackages()[0] + "\n")  # its .pth files stay unread
-    pip = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
-                         capture_output=True, text=True, timeout=300)
+    pip = subprocess.run(
+        [str(venv / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert pip.returncode == 0, pip.stderr[-3000:]
     mrpos = str(venv / "bin" / "mrpos")
     here = {"cwd": tmp_path, "capture_output": True, "text": True, "timeout": 120}
 
-    where = subprocess.run([str(venv / "bin" / "python"), "-c",
-                            "import mrpos.backend, mrpos.daemon.config as d; print(mrpos.backend.__file__)\n"
-                            "import importlib.util as u; assert u.find_spec('backend') is None"], **here)
+    where = subprocess.run(
+        [
+            str(venv / "bin" / "python"),
+            "-c",
+            "import mrpos.backend, mrpos.daemon.config as d; print(mrpos.backend.__file__)\n"
+            "import importlib.util as u; assert u.find_spec('backend') is None",
+        ],
+        **here,
+    )
     assert where.returncode == 0 and str(packages) in where.stdout, where.stdout + where.stderr
     assert "serve" in subprocess.run([mrpos, "--help"], **here).stdout
     db = tmp_path / "fresh.db"
@@ -58,9 +76,13 @@ def test_the_wheel_installs_and_runs_in_a_fresh_environment(tmp_path):
 
     port = free_port()
     log = open(tmp_path / "serve.log", "w+")
-    server = subprocess.Popen([mrpos, "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
-                              cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT,
-                              env={"MRPOS_PRELOAD_MODELS": "false", "PATH": "/usr/bin:/bin"})
+    server = subprocess.Popen(
+        [mrpos, "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
+        cwd=tmp_path,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env={"MRPOS_PRELOAD_MODELS": "false", "PATH": "/usr/bin:/bin"},
+    )
     try:
         deadline = time.monotonic() + 60
         while True:

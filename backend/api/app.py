@@ -8,18 +8,17 @@ from contextlib import asynccontextmanager
 from fastapi import Depends, FastAPI
 
 from .. import __version__
+from ..inference.models import Models
+from ..services.robots import RobotRegistry
 from ..settings import Settings
 from ..store.event_store import EventStore
 from ..store.tokens import TokenRepository
-from . import problems
-from .limits import BodySizeLimit
-from ..inference.models import Models
-from ..services.robots import RobotRegistry
-from . import openapi, web
+from . import openapi, problems, web
 from .deps import single_query_values
-from .snapshots import Snapshots
+from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal
+from .snapshots import Snapshots
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

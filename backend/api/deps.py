@@ -3,11 +3,10 @@
 No ``from __future__ import annotations`` here: FastAPI must see the closures' real annotations.
 """
 
-
 import hashlib
 import json
 import re
-from collections.abc import Callable
+from collections.abc import Awaitable, Callable
 from typing import Annotated
 
 from fastapi import Depends, Header, Request
@@ -49,7 +48,7 @@ async def _actor(
     return actor
 
 
-def require(*roles: Role) -> Callable[..., Actor]:
+def require(*roles: Role) -> Callable[..., Awaitable[Actor]]:
     allowed = {r.value for r in roles}
 
     async def check(actor: Annotated[Actor, Depends(_actor)]) -> Actor:
@@ -77,15 +76,17 @@ def etag(version: int) -> str:
 
 
 async def _expected_version(
-    if_match: Annotated[str | None, Header(alias="If-Match", pattern=r'^\s*(\*|(W/)?"?\d+"?)\s*$',
-                                           description='the ETag you read, e.g. "3", or *')] = None,
+    if_match: Annotated[
+        str | None,
+        Header(alias="If-Match", pattern=r'^\s*(\*|(W/)?"?\d+"?)\s*$', description='the ETag you read, e.g. "3", or *'),
+    ] = None,
 ) -> int | None:
     """The stream version a writer last saw, from ``If-Match`` (an ETag we sent, or ``*``)."""
     if if_match is None or if_match.strip() == "*":
         return None
     m = _ETAG.match(if_match)
     if not m:
-        raise Problem(400, "bad-if-match", f"If-Match must be an ETag this API sent, like \"3\"; got {if_match!r}")
+        raise Problem(400, "bad-if-match", f'If-Match must be an ETag this API sent, like "3"; got {if_match!r}')
     return int(m.group(1))
 
 
@@ -142,10 +143,12 @@ async def single_query_values(request: Request) -> None:
         seen[key] = seen.get(key, 0) + 1
     for key, count in seen.items():
         if count > 1 and key not in LIST_PARAMETERS:
-            raise Problem(422, "repeated-parameter", f"query parameter '{key}' may be given once; it was given {count} times")
+            raise Problem(
+                422, "repeated-parameter", f"query parameter '{key}' may be given once; it was given {count} times"
+            )
 
 
-def writer(*roles: Role) -> Callable[..., Writer]:
+def writer(*roles: Role) -> Callable[..., Awaitable[Writer]]:
     async def make(
         store: StoreDep,
         actor: Annotated[Actor, Depends(require(*roles))],

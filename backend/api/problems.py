@@ -86,14 +86,16 @@ def install(app: FastAPI) -> None:
     async def _domain(request: Request, exc: errors.DomainError):
         for kind, status, slug in _DOMAIN_STATUS:
             if isinstance(exc, kind):
-                return problem_response(status, slug, exc.detail, instance=request.url.path, **exc.extra)
+                # a domain error's extra members never include "headers"
+                return problem_response(status, slug, exc.detail, instance=request.url.path, **exc.extra)  # type: ignore[arg-type]
         return problem_response(400, "bad-request", exc.detail, instance=request.url.path)
 
     @app.exception_handler(RecursionError)
     async def _too_deep(request: Request, exc: RecursionError):
         # json.loads gives up on a body nested thousands deep ('[' * 100000) this way
-        return problem_response(400, "malformed-json", "the request body is nested too deeply to be read",
-                                instance=request.url.path)
+        return problem_response(
+            400, "malformed-json", "the request body is nested too deeply to be read", instance=request.url.path
+        )
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError):

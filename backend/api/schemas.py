@@ -34,7 +34,7 @@ class Vector3(_In):
         return Vec3(self.x, self.y, self.z)
 
     @classmethod
-    def of(cls, v: Vec3) -> "Vector3":
+    def of(cls, v: Vec3) -> Vector3:
         return cls.model_construct(x=v.x, y=v.y, z=v.z)
 
 
@@ -50,7 +50,7 @@ class Quaternion(_In):
         return Quat(self.x, self.y, self.z, self.w)
 
     @classmethod
-    def of(cls, q: Quat) -> "Quaternion":
+    def of(cls, q: Quat) -> Quaternion:
         return cls.model_construct(x=q.x, y=q.y, z=q.z, w=q.w)
 
 
@@ -84,7 +84,7 @@ class Label(BaseModel):
     updated_seq: int
 
     @classmethod
-    def of(cls, s: LabelState) -> "Label":
+    def of(cls, s: LabelState) -> Label:
         # model_construct: the domain state is already valid, and lists of these are hot paths
         return cls.model_construct(
             id=s.id,
@@ -128,7 +128,7 @@ class Beacon(BaseModel):
     updated_seq: int
 
     @classmethod
-    def of(cls, s: BeaconState) -> "Beacon":
+    def of(cls, s: BeaconState) -> Beacon:
         return cls.model_construct(
             id=s.id,
             position=Vector3.of(s.position),
@@ -155,7 +155,7 @@ class Event(BaseModel):
     metadata: dict[str, Any]
 
     @classmethod
-    def of(cls, e: RecordedEvent) -> "Event":
+    def of(cls, e: RecordedEvent) -> Event:
         return cls(**e.as_dict())
 
 
@@ -185,7 +185,7 @@ def json_list(model: type[BaseModel], items: list[BaseModel]) -> Response:
     Returning a Response skips FastAPI's re-validation of the response model, which for a list
     of beacons cost several times the serialisation itself (see bench/event_store.py).
     """
-    adapter = _LIST_ADAPTERS.get(model) or _LIST_ADAPTERS.setdefault(model, TypeAdapter(list[model]))
+    adapter = _LIST_ADAPTERS.get(model) or _LIST_ADAPTERS.setdefault(model, TypeAdapter(list[model]))  # type: ignore[valid-type]  # a list of the model given
     return Response(adapter.dump_json(items), media_type="application/json")
 
 
@@ -198,8 +198,12 @@ class PointerSample(_In):
 
 class InteractionRequest(_In):
     mode: Mode = Field(description="the hand menu's current mode")
-    pointer: list[PointerSample] = Field(default_factory=list, description="floor hits every 0.1 s while voice was active")
-    beacon_id: UUID | None = Field(None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)")
+    pointer: list[PointerSample] = Field(
+        default_factory=list, description="floor hits every 0.1 s while voice was active"
+    )
+    beacon_id: UUID | None = Field(
+        None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)"
+    )
     dry_run: StrictBool = Field(False, description="add/edit: return the candidate poses without recording them")
 
     @field_validator("pointer")
@@ -246,7 +250,7 @@ class InteractionResult(BaseModel):
     beacons: list[Beacon]
     candidates: list[CandidatePose]
     clusters: list[ClusterOut]
-    navigation: "Navigation | None" = Field(None, description="go: the navigation request sent to the robot")
+    navigation: Navigation | None = Field(None, description="go: the navigation request sent to the robot")
     timing: Timing
 
 
@@ -276,7 +280,7 @@ class Pose(BaseModel):
     rotation: Quaternion
 
     @classmethod
-    def of(cls, position: Vec3, rotation: Quat) -> "Pose":
+    def of(cls, position: Vec3, rotation: Quat) -> Pose:
         return cls.model_construct(position=Vector3.of(position), rotation=Quaternion.of(rotation))
 
 
@@ -297,7 +301,7 @@ class Navigation(BaseModel):
     updated_seq: int
 
     @classmethod
-    def of(cls, s) -> "Navigation":
+    def of(cls, s) -> Navigation:
         return cls(
             id=s.id,
             beacon_id=s.beacon_id,
@@ -324,8 +328,11 @@ def _reported(status: NavigationStatus) -> NavigationStatus:
 
 class NavigationReport(_In):
     status: Annotated[NavigationStatus, AfterValidator(_reported)] = Field(
-        json_schema_extra={"enum": [s.value for s in REPORTS]})
-    robot_id: str | None = Field(None, max_length=64, description="the robot that reports (the daemon names itself on every report)")
+        json_schema_extra={"enum": [s.value for s in REPORTS]}
+    )
+    robot_id: str | None = Field(
+        None, max_length=64, description="the robot that reports (the daemon names itself on every report)"
+    )
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
     error_code: StrictInt | None = Field(None, ge=0, le=65535)

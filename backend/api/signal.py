@@ -6,6 +6,7 @@ from __future__ import annotations
 import asyncio
 import json
 from collections import OrderedDict
+from itertools import pairwise
 
 from ..domain.events import RecordedEvent
 
@@ -32,7 +33,7 @@ class CommitSignal:
     def _fire(self, events: list[RecordedEvent]) -> None:
         for ev in events:
             self._recent[ev.seq] = (ev, json.dumps(ev.as_dict()))
-        if events and any(a > b for a, b in zip(self._recent, list(self._recent)[1:])):
+        if events and any(a > b for a, b in pairwise(self._recent)):
             # two writers' notifications crossed: keep seq order
             self._recent = OrderedDict(sorted(self._recent.items()))
         while len(self._recent) > RECENT:

@@ -15,8 +15,16 @@ from .errors import Conflict, InvalidInput
 from .events import EventType, NewEvent, RecordedEvent, StreamType
 from .geometry import Quat, Vec3, facing, normalised
 from .payloads import new_event
-from .state import (REPORTS, TERMINAL_STATUSES, BeaconState, LabelState, NavigationState, NavigationStatus, State,
-                    name_key)
+from .state import (
+    REPORTS,
+    TERMINAL_STATUSES,
+    BeaconState,
+    LabelState,
+    NavigationState,
+    NavigationStatus,
+    State,
+    name_key,
+)
 
 NAME_MAX = 64
 ALIASES_MAX = 16
@@ -112,9 +120,7 @@ def change_label(
         _check_names_free(state.id, [new_name, *new_aliases], live)
     if new_name != state.name:
         version += 1
-        events.append(
-            _label_event(state, version, EventType.LABEL_RENAMED, P.LabelRenamed(new_name, state.name))
-        )
+        events.append(_label_event(state, version, EventType.LABEL_RENAMED, P.LabelRenamed(new_name, state.name)))
     if new_aliases != list(state.aliases):
         version += 1
         events.append(
@@ -237,8 +243,9 @@ _REPORT_FROM = {
 
 def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | None) -> NewEvent:
     """Go: the goal is the beacon's pose now; moving the beacon later does not redirect this robot."""
-    payload = P.NavigationRequested(beacon_id=beacon.id, robot_id=robot_id, position=beacon.position,
-                                    rotation=beacon.rotation)
+    payload = P.NavigationRequested(
+        beacon_id=beacon.id, robot_id=robot_id, position=beacon.position, rotation=beacon.rotation
+    )
     return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
 
 
@@ -247,12 +254,17 @@ def cancel_navigation(state: NavigationState) -> list[NewEvent]:
         raise Conflict(f"navigation {state.id} is {state.status} already; there is nothing to cancel")
     if state.cancel_requested:
         return []
-    return [new_event(state.id, StreamType.NAVIGATION, state.version + 1, EventType.NAVIGATION_CANCEL_REQUESTED,
-                      P.Nothing())]
+    return [
+        new_event(
+            state.id, StreamType.NAVIGATION, state.version + 1, EventType.NAVIGATION_CANCEL_REQUESTED, P.Nothing()
+        )
+    ]
 
 
 def report_navigation(state: NavigationState, status: NavigationStatus, report: P.NavigationReport) -> NewEvent:
     etype = REPORTS[status]
     if state.status not in _REPORT_FROM[etype]:
-        raise Conflict(f"navigation {state.id} is {state.status}; it cannot become {status}", navigation_status=state.status)
+        raise Conflict(
+            f"navigation {state.id} is {state.status}; it cannot become {status}", navigation_status=state.status
+        )
     return new_event(state.id, StreamType.NAVIGATION, state.version + 1, etype, report)

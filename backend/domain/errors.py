@@ -6,7 +6,7 @@ from __future__ import annotations
 class DomainError(Exception):
     """Base: a request the domain refuses; nothing is recorded."""
 
-    def __init__(self, detail: str, **extra):
+    def __init__(self, detail: str, **extra: object) -> None:
         super().__init__(detail)
         self.detail = detail
         self.extra = extra

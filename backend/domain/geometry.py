@@ -7,6 +7,7 @@ measured from +z toward +x, which is what ``atan2(dx, dz)`` gives.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from .errors import InvalidInput
@@ -22,7 +23,7 @@ class Vec3:
         return {"x": self.x, "y": self.y, "z": self.z}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Vec3":
+    def from_dict(cls, d: Mapping[str, float]) -> Vec3:
         return cls(float(d["x"]), float(d["y"]), float(d["z"]))
 
 
@@ -37,7 +38,7 @@ class Quat:
         return {"x": self.x, "y": self.y, "z": self.z, "w": self.w}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Quat":
+    def from_dict(cls, d: Mapping[str, float]) -> Quat:
         return cls(float(d["x"]), float(d["y"]), float(d["z"]), float(d["w"]))
 
 

@@ -96,8 +96,15 @@ class NavigationReport:
 
 
 Payload = (
-    LabelCreated | LabelRenamed | LabelAliasesChanged | LabelMoved | Nothing | BeaconCreated | BeaconMoved
-    | NavigationRequested | NavigationReport
+    LabelCreated
+    | LabelRenamed
+    | LabelAliasesChanged
+    | LabelMoved
+    | Nothing
+    | BeaconCreated
+    | BeaconMoved
+    | NavigationRequested
+    | NavigationReport
 )
 
 PAYLOAD_TYPES: dict[EventType, type] = {
@@ -127,16 +134,26 @@ _ADAPTERS: dict[type, TypeAdapter[Any]] = {cls: TypeAdapter(cls) for cls in set(
 def encode(payload: Payload) -> dict[str, Any]:
     """The JSON object recorded (and sent to clients) for ``payload``."""
     cls = type(payload)
-    return _ADAPTERS[cls].dump_python(payload, mode="json", exclude_none=getattr(cls, "OMIT_NONE", False))
+    data: dict[str, Any] = _ADAPTERS[cls].dump_python(
+        payload, mode="json", exclude_none=getattr(cls, "OMIT_NONE", False)
+    )
+    return data
 
 
 def decode(event_type: EventType, data: dict[str, Any]) -> Payload:
     """``data`` (an event's recorded payload, upcast to the current schema) as its typed payload."""
-    return _ADAPTERS[PAYLOAD_TYPES[event_type]].validate_python(data)
+    payload: Payload = _ADAPTERS[PAYLOAD_TYPES[event_type]].validate_python(data)
+    return payload
 
 
-def new_event(stream_id: str, stream_type: StreamType, version: int, event_type: EventType, payload: Payload,
-              undoes_seq: int | None = None) -> NewEvent:
+def new_event(
+    stream_id: str,
+    stream_type: StreamType,
+    version: int,
+    event_type: EventType,
+    payload: Payload,
+    undoes_seq: int | None = None,
+) -> NewEvent:
     """An event to record, its payload checked against its type and encoded once."""
     expected = PAYLOAD_TYPES[event_type]
     if type(payload) is not expected:
@@ -150,8 +167,12 @@ def reversed_change(payload: Payload) -> Payload | None:
     swaps = getattr(type(payload), "SWAPS", None)
     if swaps is None:
         return None
-    return replace(payload, **{k: v for now, before in swaps
-                               for k, v in ((now, getattr(payload, before)), (before, getattr(payload, now)))})
+    return replace(
+        payload,
+        **{
+            k: v for now, before in swaps for k, v in ((now, getattr(payload, before)), (before, getattr(payload, now)))
+        },
+    )
 
 
 def json_schemas(ref_template: str = "#/components/schemas/{model}") -> tuple[dict[str, Any], dict[str, Any]]:

@@ -23,7 +23,10 @@ class Pose:
 
 
 def calculate(
-    labels: list[LabelState], clusters: list[Cluster], floor_y: float = 0.0, spots: list[int] | None = None,
+    labels: list[LabelState],
+    clusters: list[Cluster],
+    floor_y: float = 0.0,
+    spots: list[int] | None = None,
     named: int | None = None,
 ) -> list[Pose]:
     """Beacon i stands on the floor at the i-th of the N biggest clusters (in time order), facing label i.
@@ -37,7 +40,8 @@ def calculate(
     if len(clusters) < n:
         raise NotEnoughPlaces(
             f"{n} place{'s were' if n != 1 else ' was'} named but the pointer rested on only "
-            f"{len(clusters)} spot{'s' if len(clusters) != 1 else ''}; point at one spot per place, in the order you name them",
+            f"{len(clusters)} spot{'s' if len(clusters) != 1 else ''}; "
+            "point at one spot per place, in the order you name them",
             pointed=len(clusters),
             named=n,
         )
@@ -47,7 +51,7 @@ def calculate(
     else:
         chosen = biggest_in_time_order(clusters, n)
     poses = []
-    for label, c in zip(labels, chosen):
+    for label, c in zip(labels, chosen, strict=True):
         position = Vec3(c.centroid.x, floor_y, c.centroid.z)
         poses.append(Pose(position, facing(position, label.position), label, c))
     return poses

@@ -9,6 +9,7 @@ from __future__ import annotations
 import unicodedata
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
+from typing import Any, TypeVar
 
 from . import payloads as P
 from .events import EventType, RecordedEvent, StreamType
@@ -53,7 +54,7 @@ class NavigationState(Audited):
     goal_rotation: Quat
     status: NavigationStatus
     cancel_requested: bool
-    feedback: dict | None
+    feedback: dict[str, float] | None
     error_code: int | None
     error_msg: str | None
 
@@ -83,8 +84,15 @@ NAVIGATION_STATUS: dict[EventType, NavigationStatus] = {
     EventType.NAVIGATION_SENT: NavigationStatus.SENT,
 }
 REPORTS: dict[NavigationStatus, EventType] = {status: etype for etype, status in NAVIGATION_STATUS.items()}
-TERMINAL_STATUSES = frozenset({NavigationStatus.REJECTED, NavigationStatus.SUCCEEDED, NavigationStatus.FAILED,
-                               NavigationStatus.CANCELED, NavigationStatus.SENT})
+TERMINAL_STATUSES = frozenset(
+    {
+        NavigationStatus.REJECTED,
+        NavigationStatus.SUCCEEDED,
+        NavigationStatus.FAILED,
+        NavigationStatus.CANCELED,
+        NavigationStatus.SENT,
+    }
+)
 
 
 def name_key(name: str) -> str:
@@ -93,7 +101,7 @@ def name_key(name: str) -> str:
     return unicodedata.normalize("NFKC", name).casefold()
 
 
-def _created(ev: RecordedEvent) -> dict:
+def _created(ev: RecordedEvent) -> dict[str, Any]:
     return {
         "id": ev.stream_id,
         "version": ev.version,
@@ -106,7 +114,10 @@ def _created(ev: RecordedEvent) -> dict:
     }
 
 
-def _touch(state, ev: RecordedEvent, **changes):
+S = TypeVar("S", bound=Audited)
+
+
+def _touch(state: S, ev: RecordedEvent, **changes: Any) -> S:
     return replace(state, version=ev.version, updated_seq=ev.seq, updated_at=ev.meta.recorded_at, **changes)
 
 
@@ -144,14 +155,22 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             return _touch(state, ev, position=p.position, rotation=p.rotation, label_id=p.label_id)
         case P.NavigationReport():
             status = NAVIGATION_STATUS[ev.type]
+            assert isinstance(state, NavigationState), f"{ev.type} on a {type(state).__name__}"
             # The robot side names itself when it takes a request that named no robot.
             robot_id = p.robot_id or state.robot_id
             if status is NavigationStatus.ACTIVE:
                 feedback = {"distance_remaining_m": p.distance_remaining_m, "eta_s": p.eta_s}
-                return _touch(state, ev, status=status, robot_id=robot_id,
-                              feedback={k: v for k, v in feedback.items() if v is not None})
+                return _touch(
+                    state,
+                    ev,
+                    status=status,
+                    robot_id=robot_id,
+                    feedback={k: v for k, v in feedback.items() if v is not None},
+                )
             if status in (NavigationStatus.FAILED, NavigationStatus.REJECTED):
-                return _touch(state, ev, status=status, robot_id=robot_id, error_code=p.error_code, error_msg=p.error_msg)
+                return _touch(
+                    state, ev, status=status, robot_id=robot_id, error_code=p.error_code, error_msg=p.error_msg
+                )
             return _touch(state, ev, status=status, robot_id=robot_id)
     match ev.type:
         case EventType.LABEL_DELETED | EventType.BEACON_DELETED:
@@ -173,13 +192,16 @@ class World:
     navigations: dict[str, NavigationState] = field(default_factory=dict)
 
     @classmethod
-    def empty(cls) -> "World":
+    def empty(cls) -> World:
         return cls({}, {})
 
-    def table(self, stream_type: StreamType) -> dict:
-        return {StreamType.LABEL: self.labels, StreamType.BEACON: self.beacons, StreamType.NAVIGATION: self.navigations}[
-            stream_type
-        ]
+    def table(self, stream_type: StreamType) -> dict[str, Any]:
+        tables: dict[StreamType, dict[str, Any]] = {
+            StreamType.LABEL: self.labels,
+            StreamType.BEACON: self.beacons,
+            StreamType.NAVIGATION: self.navigations,
+        }
+        return tables[stream_type]
 
     def apply(self, ev: RecordedEvent) -> None:
         table = self.table(ev.stream_type)

@@ -65,5 +65,7 @@ def decode_wav(data: bytes, max_seconds: float) -> Audio:
             if len(samples) == 0:
                 raise ValueError("no samples decoded")
         except Exception as exc:  # FFmpeg's reasons vary; the caller only needs to know it failed
-            raise UnsupportedAudio(f"could not convert this WAV ({rate} Hz, {channels} ch, {8 * width}-bit): {exc}") from None
+            raise UnsupportedAudio(
+                f"could not convert this WAV ({rate} Hz, {channels} ch, {8 * width}-bit): {exc}"
+            ) from None
     return Audio(samples, rate, channels)

@@ -53,7 +53,9 @@ class LabelExtractor(Protocol):
 
 
 class LlmBackend(Protocol):
-    def extract(self, text: str, names: list[str], aliases: dict[str, list[str]], deadline: float | None = None) -> list[str]: ...
+    def extract(
+        self, text: str, names: list[str], aliases: dict[str, list[str]], deadline: float | None = None
+    ) -> list[str]: ...
 
 
 def forms_of(labels: list[LabelState]) -> list[Form]:
@@ -88,8 +90,11 @@ class VerifiedExtractor:
         notes = []
         if hearing is not None and any(m.how == "rescored" for m in found) and (other := hearing.second()) is not None:
             checked = verify.second_opinion(t, found, other.score_both, self.params)
-            notes += [f"'{m.heard}' not taken as {by_id[m.label_id].name}: the second model does not hear it"
-                      for m in found if m not in checked]
+            notes += [
+                f"'{m.heard}' not taken as {by_id[m.label_id].name}: the second model does not hear it"
+                for m in found
+                if m not in checked
+            ]
             found = checked
         if pointed is not None:
             kept = verify.drop_repeated_clause(t, found, pointed)
@@ -106,8 +111,13 @@ class VerifiedExtractor:
         order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
         spots = [k for k, (_, known) in enumerate(order) if known]
         return Extraction(
-            [by_id[m.label_id] for m in found], Strategy.VERIFIED.value, time.perf_counter() - started, notes,
-            [u for *_, u in unknown], len(order), spots,
+            [by_id[m.label_id] for m in found],
+            Strategy.VERIFIED.value,
+            time.perf_counter() - started,
+            notes,
+            [u for *_, u in unknown],
+            len(order),
+            spots,
         )
 
 
@@ -121,8 +131,13 @@ class MatcherExtractor:
         # the matcher's word indices are over the same normalised words, not tokens: unknowns by words
         named = [m.label.name for m in found]
         unknown = [u for *_, u in _unknown(t, []) if u not in {spans.normal(n) for n in named}]
-        return Extraction([m.label for m in found], Strategy.MATCHER.value, time.perf_counter() - started,
-                          unknown=unknown, named=len(found) + len(unknown))
+        return Extraction(
+            [m.label for m in found],
+            Strategy.MATCHER.value,
+            time.perf_counter() - started,
+            unknown=unknown,
+            named=len(found) + len(unknown),
+        )
 
 
 # How closely some words must look or sound like a place for the LLM to be offered it: closer
@@ -155,8 +170,9 @@ class LlmExtractor:
         notes = []
         names: list[str] = []
         if choices:
-            names = self.llm.extract(text, list(by_name), {c.name: list(c.aliases) for c in choices},
-                                     deadline=started + self.budget_s)
+            names = self.llm.extract(
+                text, list(by_name), {c.name: list(c.aliases) for c in choices}, deadline=started + self.budget_s
+            )
             if time.perf_counter() - started > self.budget_s:
                 notes.append(f"the LLM took over {self.budget_s:g} s and was stopped")
         found = [by_name[n] for n in names if n in by_name]
@@ -180,8 +196,19 @@ class HybridExtractor:
             return first
         asked = self.llm.extract(text, labels, hearing, pointed)
         if len(asked.labels) <= len(first.labels) or (pointed is not None and len(asked.labels) > pointed):
-            return Extraction(first.labels, first.method, time.perf_counter() - started, first.notes + asked.notes,
-                              first.unknown, first.named)
-        return Extraction(asked.labels, Strategy.LLM.value, time.perf_counter() - started,
-                          first.notes + asked.notes + ["the LLM found more places than were verified"],
-                          first.unknown, max(first.named, len(asked.labels)))
+            return Extraction(
+                first.labels,
+                first.method,
+                time.perf_counter() - started,
+                first.notes + asked.notes,
+                first.unknown,
+                first.named,
+            )
+        return Extraction(
+            asked.labels,
+            Strategy.LLM.value,
+            time.perf_counter() - started,
+            first.notes + asked.notes + ["the LLM found more places than were verified"],
+            first.unknown,
+            max(first.named, len(asked.labels)),
+        )

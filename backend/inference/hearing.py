@@ -25,11 +25,11 @@ class Hearing:
     started: float = field(default_factory=time.perf_counter)
     # The same audio as the second model hears it, made on first call; None when there is no
     # second model or no time left for it.
-    second: Callable[[], "Hearing | None"] = lambda: None
+    second: Callable[[], Hearing | None] = lambda: None
     _readings: dict[str | None, Decoded] = field(default_factory=dict)
 
     @classmethod
-    def of(cls, stt: SpeechToText, audio: Audio, prompt: str | None) -> "Hearing":
+    def of(cls, stt: SpeechToText, audio: Audio, prompt: str | None) -> Hearing:
         started = time.perf_counter()
         return cls(stt, stt.encode(audio), prompt, started)
 
@@ -58,7 +58,7 @@ class Hearing:
         """Each text's log-likelihood without the prompt and with it."""
         plain = self.stt.score(self.encoded, texts)
         steered = self.stt.score(self.encoded, texts, self.prompt) if self.prompt else plain
-        return list(zip(plain, steered))
+        return list(zip(plain, steered, strict=True))
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.started

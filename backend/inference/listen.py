@@ -59,7 +59,11 @@ class Listener:
         return hearing
 
     def places(
-        self, audio: Audio, labels: list[LabelState], pointed: int | None, strategy: str | None = None,
+        self,
+        audio: Audio,
+        labels: list[LabelState],
+        pointed: int | None,
+        strategy: str | None = None,
         hearing: Hearing | None = None,
     ) -> Understood:
         """The room's places the command names, in spoken order (add and edit).

@@ -7,11 +7,13 @@ import json
 import logging
 import threading
 import time
+from collections.abc import Generator, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any, cast
 
 log = logging.getLogger("mrpos.inference")
 
@@ -45,7 +47,7 @@ class LlmConfig:
 _SYSTEM = (
     "You turn a spoken robot command into the list of places it names. "
     "Known places: {names}. "
-    "Reply with JSON {{\"labels\": [...]}}: every known place the speaker names, in the order spoken, "
+    'Reply with JSON {{"labels": [...]}}: every known place the speaker names, in the order spoken, '
     "repeated if said twice; an empty list if none is named. A place is named by its name or these "
     "other words for it: {aliases}."
 )
@@ -58,14 +60,24 @@ _EXAMPLES = (
     ("one facing the {b} and one facing the {a}", '{{"labels": ["{b}", "{a}"]}}'),
 )
 PLACEHOLDERS = (
-    "red crate", "blue stool", "bird cage", "green ladder", "tool cart", "paper kite", "brass bell",
-    "silver kettle drum", "wooden sled", "garden gnome",
+    "red crate",
+    "blue stool",
+    "bird cage",
+    "green ladder",
+    "tool cart",
+    "paper kite",
+    "brass bell",
+    "silver kettle drum",
+    "wooden sled",
+    "garden gnome",
 )
 
 
 def example_places(names: list[str], aliases: dict[str, list[str]]) -> tuple[str, str]:
     """Two placeholder places that are not in the room and share no word with its names."""
-    taken = {w for n in names for w in n.lower().split()} | {w for al in aliases.values() for a in al for w in a.lower().split()}
+    taken = {w for n in names for w in n.lower().split()} | {
+        w for al in aliases.values() for a in al for w in a.lower().split()
+    }
     free = [p for p in PLACEHOLDERS if not set(p.split()) & taken]
     return free[0], free[1]
 
@@ -95,7 +107,9 @@ class LabelLlm:
         self._worker.shutdown(wait=True, cancel_futures=True)
         self._llm.close()
 
-    def extract(self, text: str, names: list[str], aliases: dict[str, list[str]], deadline: float | None = None) -> list[str]:
+    def extract(
+        self, text: str, names: list[str], aliases: dict[str, list[str]], deadline: float | None = None
+    ) -> list[str]:
         """Known label names in ``text``, as the model reads it (temperature 0, grammar-constrained).
 
         Generation stops at ``deadline`` (time.perf_counter()); a stopped answer is no answer.
@@ -126,19 +140,20 @@ class LabelLlm:
             content = ""
             # Streamed, so that an abandoned answer stops at the next token.
             chunks = self._llm.create_chat_completion(
-                messages=messages,
+                messages=cast(Any, messages),
                 temperature=0.0,
                 max_tokens=self.config.max_tokens,
                 response_format={"type": "json_object", "schema": schema},
                 stream=True,
             )
+            stream = cast(Iterator[dict[str, Any]], chunks)  # stream=True: chunks, not one answer
             try:
-                for chunk in chunks:
+                for chunk in stream:
                     content += chunk["choices"][0]["delta"].get("content") or ""
                     if abandoned.is_set():
                         return ""
             finally:
-                chunks.close()
+                cast(Generator[Any, None, None], stream).close()
             return content
 
         future = self._worker.submit(answer)

@@ -7,6 +7,7 @@ from functools import cached_property
 from ..settings import Settings
 from . import llm, stt
 from .extract import HybridExtractor, LabelExtractor, LlmExtractor, MatcherExtractor, Strategy, VerifiedExtractor
+from .stt import SpeechToText
 
 
 def _stt_source(name: str) -> str:
@@ -34,11 +35,11 @@ class Models:
         )
 
     @cached_property
-    def stt(self) -> stt.SpeechToText:
+    def stt(self) -> SpeechToText:
         return stt.load(self._stt_config(_stt_source(self.settings.stt_model)))
 
     @cached_property
-    def second_stt(self) -> stt.SpeechToText | None:
+    def second_stt(self) -> SpeechToText | None:
         """The larger model heard when the first is unsure; None when not configured."""
         name = self.settings.stt_second_model
         return stt.load(self._stt_config(_stt_source(name))) if name else None

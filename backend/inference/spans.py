@@ -168,7 +168,10 @@ def repeated_clause(t: Transcript, min_words: int = 3) -> tuple[int, int] | None
     n = len(norms)
     for size in range(n // 2, min_words - 1, -1):
         for i in range(0, n - 2 * size + 1):
-            if norms[i : i + size] == norms[i + size : i + 2 * size] and sum(1 for w in norms[i : i + size] if w) >= min_words:
+            if (
+                norms[i : i + size] == norms[i + size : i + 2 * size]
+                and sum(1 for w in norms[i : i + size] if w) >= min_words
+            ):
                 return i + size, i + 2 * size
     return None
 
@@ -206,4 +209,3 @@ def place_slots(t: Transcript, max_words: int = 3) -> list[tuple[int, int]]:
                 continue
         i += 1
     return out
-

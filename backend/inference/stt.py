@@ -99,7 +99,9 @@ class SpeechToText:
         if looks_like_path and not path.is_dir():
             raise FileNotFoundError(f"no faster-whisper model directory at {config.model}")
         source = str(path.resolve()) if path.is_dir() else config.model
-        self._model = WhisperModel(source, device="cpu", compute_type=config.compute_type, cpu_threads=config.cpu_threads)
+        self._model = WhisperModel(
+            source, device="cpu", compute_type=config.compute_type, cpu_threads=config.cpu_threads
+        )
         # One CTranslate2 model serves one call at a time well on 2 cores; queue the rest.
         self._lock = threading.Lock()
         # Built once: every decode and score needs it.
@@ -109,7 +111,10 @@ class SpeechToText:
         self.load_s = time.perf_counter() - started
         log.info(
             "loaded faster-whisper model %s (%s, %d threads) in %.2f s",
-            config.model, config.compute_type, config.cpu_threads, self.load_s,
+            config.model,
+            config.compute_type,
+            config.cpu_threads,
+            self.load_s,
         )
 
     # --- transcription ------------------------------------------------------------------------
@@ -192,7 +197,9 @@ class SpeechToText:
         batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(memory, len(ids), axis=0)))
         with self._lock:
             results = self._model.model.align(batch, start, ids, [keep * 2] * len(ids), median_filter_width=1)
-        return [float(np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64), 1e-12)).sum()) for r in results]
+        return [
+            float(np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64), 1e-12)).sum()) for r in results
+        ]
 
     def token_count(self, text: str) -> int:
         return len(self._tokenizer.encode(" " + text.strip()))

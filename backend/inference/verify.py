@@ -90,8 +90,11 @@ def mentions(
     """
     exact = spans.exact_mentions(t, forms)
     if enough is not None and sum(spans.after_cue(t, i) for i, _, _ in exact) >= enough:
-        return [Mention(f.label_id, i, j, t.span(i, j), "prompted reading", 0.0, True)
-                for i, j, f in exact if spans.after_cue(t, i)]
+        return [
+            Mention(f.label_id, i, j, t.span(i, j), "prompted reading", 0.0, True)
+            for i, j, f in exact
+            if spans.after_cue(t, i)
+        ]
     taken = [False] * len(t)
     for i, j, _ in exact:
         for k in range(i, j):
@@ -143,7 +146,7 @@ def mentions(
     base, *scored = score([t.text] + [h for *_, h in tried])
     base_tokens = count_tokens(t.text) if count_tokens else 0
     pool = []
-    for (i, j, f, h), s in zip(tried, scored):
+    for (i, j, f, h), s in zip(tried, scored, strict=True):
         delta = ((s[0] - base[0]) + (s[1] - base[1])) / 2
         if count_tokens:
             delta += p.token_bonus * (count_tokens(h) - base_tokens)
@@ -157,7 +160,9 @@ def mentions(
         rivals = [d for d, a, b, g in pool if g.label_id != f.label_id and not (b <= i or j <= a)]
         if rivals and delta - max(rivals) < p.margin:
             continue
-        chosen.append(Mention(f.label_id, i, j, t.span(i, j), "rescored", round(delta, 2), spans.after_cue(t, i), f.text))
+        chosen.append(
+            Mention(f.label_id, i, j, t.span(i, j), "rescored", round(delta, 2), spans.after_cue(t, i), f.text)
+        )
     return sorted(chosen, key=lambda m: m.start)
 
 
@@ -167,7 +172,8 @@ def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params
     if not rescored:
         return found
     base, *subs = score([t.text] + [t.with_span(m.start, m.end, m.form) for m in rescored])
-    doubted = {id(m) for m, s in zip(rescored, subs) if ((s[0] - base[0]) + (s[1] - base[1])) / 2 < p.accept_second}
+    gains = [((s[0] - base[0]) + (s[1] - base[1])) / 2 for s in subs]
+    doubted = {id(m) for m, gain in zip(rescored, gains, strict=True) if gain < p.accept_second}
     return [m for m in found if id(m) not in doubted]
 
 

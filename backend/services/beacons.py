@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from ..domain import decisions
 from ..domain.decisions import UNSET
 from ..domain.errors import InvalidInput, NotFound
@@ -30,11 +32,11 @@ def _label_to_face(tx: Tx, label_id: str | None) -> LabelState | None:
 def create(tx: Tx, beacon_id: str, position: Vec3, rotation: Quat | None, label_id: str | None) -> BeaconState:
     require_free_id(tx, beacon_id, "beacon")
     event = decisions.create_beacon(beacon_id, position, rotation, _label_to_face(tx, label_id))
-    [state] = tx.record([event])
+    [state] = tx.record_as(BeaconState, [event])
     return state
 
 
-def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes) -> BeaconState:
+def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes: Any) -> BeaconState:
     """``changes``: any of position, rotation, label_id (None: stop facing a label)."""
     state = for_write(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
     current = projector.get_label(tx.conn, state.label_id) if state.label_id else None
@@ -45,11 +47,11 @@ def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes) -> Bea
         label=_label_to_face(tx, changes["label_id"]) if "label_id" in changes else UNSET,
         current_label=current if current is not None and not current.deleted else None,
     )
-    states = tx.record(events)
+    states = tx.record_as(BeaconState, events)
     return states[-1] if states else state
 
 
 def delete(tx: Tx, beacon_id: str, expected_version: int | None) -> BeaconState:
     state = for_write(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
-    [deleted] = tx.record([decisions.delete_beacon(state)])
+    [deleted] = tx.record_as(BeaconState, [decisions.delete_beacon(state)])
     return deleted

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 from ..domain.errors import Conflict, NotFound, VersionMismatch
 from ..domain.events import StreamType
-from ..domain.state import State
+from ..domain.state import Audited
 from ..store import projector
 from ..store.event_store import Tx
 
+S = TypeVar("S", bound=Audited)
 
-def require_live(state: State | None, kind: str, stream_id: str) -> State:
+
+def require_live(state: S | None, kind: str, stream_id: str) -> S:
     if state is None:
         raise NotFound(f"no {kind} with id {stream_id}")
     if state.deleted:
@@ -21,7 +25,7 @@ def require_live(state: State | None, kind: str, stream_id: str) -> State:
     return state
 
 
-def check_version(state: State, expected: int | None) -> None:
+def check_version(state: Audited, expected: int | None) -> None:
     """Optimistic concurrency: a writer that read version N may only change a stream still at N."""
     if expected is not None and expected != state.version:
         raise VersionMismatch(
@@ -32,7 +36,7 @@ def check_version(state: State, expected: int | None) -> None:
         )
 
 
-def for_write(state: State | None, kind: str, stream_id: str, expected: int | None) -> State:
+def for_write(state: S | None, kind: str, stream_id: str, expected: int | None) -> S:
     """The live state a change applies to. A stale If-Match is 412 even when the stream has
     been deleted since it was read: the precondition fails first (ten concurrent deletes with
     one ETag: one succeeds, nine are told their precondition no longer holds)."""

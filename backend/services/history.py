@@ -109,11 +109,7 @@ def latest_own_change(tx: Tx) -> list[RecordedEvent]:
             if ev.meta.correlation_id is None:
                 return [ev]
             same_request = recorder.read(tx.conn, actor=tx.actor.name, correlation_id=ev.meta.correlation_id)
-            return [
-                e
-                for e in same_request
-                if recorder.undo_of(tx.conn, e.seq) is None and _undo_depth(tx, e) % 2 == 0
-            ]
+            return [e for e in same_request if recorder.undo_of(tx.conn, e.seq) is None and _undo_depth(tx, e) % 2 == 0]
         if len(page) < _UNDO_SCAN_PAGE:
             raise NotFound(f"{tx.actor.name} has no change left to undo")
         before = page[-1].seq - 1

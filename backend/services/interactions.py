@@ -10,11 +10,12 @@ import math
 import time
 import uuid
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from ..domain import decisions, poses
 from ..domain.errors import InvalidInput, NotFound
+from ..domain.geometry import Vec3
 from ..domain.pointer import Cluster, Sample, cluster, dwells
 from ..domain.state import BeaconState, LabelState, NavigationState
 from ..inference.audio import Audio
@@ -62,7 +63,7 @@ class Result:
     notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
 
 
-def _floor_distance(a, b) -> float:
+def _floor_distance(a: Vec3 | Sample, b: Vec3 | Sample) -> float:
     return math.hypot(a.x - b.x, a.z - b.z)
 
 
@@ -112,8 +113,17 @@ class Interactions:
         timing.stt_s = heard.stt_s
         return self._keyword(mode, heard, live, beacon_id, samples, timing)
 
-    def _places(self, mode: Mode, listener: Listener, audio: Audio, labels: list[LabelState], samples: list[Sample],
-                beacon_id: str | None, dry_run: bool, timing: Timing) -> Plan:
+    def _places(
+        self,
+        mode: Mode,
+        listener: Listener,
+        audio: Audio,
+        labels: list[LabelState],
+        samples: list[Sample],
+        beacon_id: str | None,
+        dry_run: bool,
+        timing: Timing,
+    ) -> Plan:
         """Add and Edit: beacons at the pointed spots, facing the places named."""
         t0 = time.perf_counter()
         clusters = cluster(samples, self.settings.d_th)
@@ -126,55 +136,83 @@ class Interactions:
         missing = ""
         if extraction.unknown:
             missing = "no place called " + " or ".join(f"'{u}'" for u in extraction.unknown) + " here"
-        base = dict(mode=mode, transcript=text, timing=timing, labels=extraction.names, method=extraction.method,
-                    clusters=clusters, notes=heard.notes)
+        base = Result(
+            mode=mode,
+            outcome="ignored",
+            transcript=text,
+            timing=timing,
+            labels=extraction.names,
+            method=extraction.method,
+            clusters=clusters,
+            notes=heard.notes,
+        )
         if not extraction.labels:
             known = ", ".join(label.name for label in labels) or "none yet"
             why = missing or "which names no known place"
-            return Plan(Result(outcome="ignored", reason=f"heard '{text}': {why} (known: {known})", **base))
+            return Plan(replace(base, reason=f"heard '{text}': {why} (known: {known})"))
+        taken = beacon_id
         if mode is Mode.EDIT:
-            if beacon_id is None:
+            if taken is None:
                 raise InvalidInput("edit needs the beacon_id that take selected")
             if len(extraction.labels) > 1:
-                raise InvalidInput(f"edit moves one beacon, but {len(extraction.labels)} places were named: {', '.join(extraction.names)}")
-        base["reason"] = f"heard '{text}': {missing}" if missing else None
+                raise InvalidInput(
+                    f"edit moves one beacon, but {len(extraction.labels)} places were named: "
+                    + ", ".join(extraction.names)
+                )
+        base = replace(base, reason=f"heard '{text}': {missing}" if missing else None)
         t0 = time.perf_counter()
-        candidates = poses.calculate(extraction.labels, clusters, self.settings.floor_y, extraction.spots, extraction.named)
+        candidates = poses.calculate(
+            extraction.labels, clusters, self.settings.floor_y, extraction.spots, extraction.named
+        )
         timing.clustering_s += time.perf_counter() - t0
         if dry_run:
-            return Plan(Result(outcome="preview", candidates=candidates, **base))
+            return Plan(replace(base, outcome="preview", candidates=candidates))
 
         def create(tx: Tx) -> Result:
             events = [decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates]
-            return Result(outcome="created", beacons=tx.record(events), candidates=candidates, **base)
+            created = tx.record_as(BeaconState, events)
+            return replace(base, outcome="created", beacons=created, candidates=candidates)
 
         def move(tx: Tx) -> Result:
             [p] = candidates
+            assert taken is not None  # checked above for edit
             try:
-                moved = beacons.move(tx, beacon_id, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
+                moved = beacons.move(tx, taken, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
             except NotFound as exc:
                 raise InvalidInput(f"beacon_id: {exc.detail}") from None
-            return Result(outcome="moved", beacons=[moved], candidates=candidates, **base)
+            return replace(base, outcome="moved", beacons=[moved], candidates=candidates)
 
         return Plan(commit=create if mode is Mode.ADD else move)
 
-    def _keyword(self, mode: Mode, heard: Understood, live: list[BeaconState], beacon_id: str | None,
-                 samples: list[Sample], timing: Timing) -> Plan:
+    def _keyword(
+        self,
+        mode: Mode,
+        heard: Understood,
+        live: list[BeaconState],
+        beacon_id: str | None,
+        samples: list[Sample],
+        timing: Timing,
+    ) -> Plan:
         """Take, Go and Delete: act on the pointed beacon only when the keyword was heard."""
         keyword, text, judged = mode.value, heard.transcript, heard.judgement
+        assert judged is not None  # a keyword hearing is always judged
         if judged.verdict is not Verdict.HEARD:
             if judged.verdict is Verdict.DOUBTFUL:
                 why = f"I heard '{text}', not a clear '{keyword}': say '{keyword}' again to {_WHAT[mode]}"
             else:
                 why = f"heard '{text}', not '{keyword}': nothing was done"
-            return Plan(Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why, notes=[judged.how]))
+            return Plan(
+                Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why, notes=[judged.how])
+            )
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
             return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
 
         def go(tx: Tx) -> Result:
             nav = navigations.go(tx, target.id)
-            return Result(mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav)
+            return Result(
+                mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav
+            )
 
         def delete(tx: Tx) -> Result:
             gone = beacons.delete(tx, target.id, None)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 from ..domain import decisions
 from ..domain.decisions import UNSET
@@ -20,11 +21,11 @@ def get(tx: Tx, label_id: str) -> LabelState:
 def create(tx: Tx, label_id: str, name: str, aliases: Iterable[str], position: Vec3) -> LabelState:
     require_free_id(tx, label_id, "label")
     event = decisions.create_label(label_id, name, aliases, position, projector.list_labels(tx.conn))
-    [state] = tx.record([event])
+    [state] = tx.record_as(LabelState, [event])
     return state
 
 
-def change(tx: Tx, label_id: str, expected_version: int | None, **changes) -> LabelState:
+def change(tx: Tx, label_id: str, expected_version: int | None, **changes: Any) -> LabelState:
     """``changes``: any of name, aliases, position; absent ones stay as they are."""
     state = for_write(projector.get_label(tx.conn, label_id), "label", label_id, expected_version)
     events = decisions.change_label(
@@ -34,11 +35,11 @@ def change(tx: Tx, label_id: str, expected_version: int | None, **changes) -> La
         aliases=changes.get("aliases", UNSET),
         position=changes.get("position", UNSET),
     )
-    states = tx.record(events)
+    states = tx.record_as(LabelState, events)
     return states[-1] if states else state
 
 
 def delete(tx: Tx, label_id: str, expected_version: int | None) -> LabelState:
     state = for_write(projector.get_label(tx.conn, label_id), "label", label_id, expected_version)
-    [deleted] = tx.record([decisions.delete_label(state)])
+    [deleted] = tx.record_as(LabelState, [decisions.delete_label(state)])
     return deleted

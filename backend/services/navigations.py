@@ -22,13 +22,13 @@ def get(tx: Tx, navigation_id: str) -> NavigationState:
 
 def go(tx: Tx, beacon_id: str, robot_id: str | None = None) -> NavigationState:
     beacon = beacons.get(tx, beacon_id)
-    [state] = tx.record([decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
+    [state] = tx.record_as(NavigationState, [decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
     return state
 
 
 def cancel(tx: Tx, navigation_id: str) -> NavigationState:
     state = get(tx, navigation_id)
-    states = tx.record(decisions.cancel_navigation(state))
+    states = tx.record_as(NavigationState, decisions.cancel_navigation(state))
     return states[-1] if states else state
 
 
@@ -36,5 +36,5 @@ def report(tx: Tx, navigation_id: str, status: NavigationStatus, details: Naviga
     state = get(tx, navigation_id)
     if status in (NavigationStatus.FAILED, NavigationStatus.REJECTED) and not details.error_msg:
         raise InvalidInput(f"a {status} report needs error_msg (and error_code when the robot gave one)")
-    [new] = tx.record([decisions.report_navigation(state, status, details)])
+    [new] = tx.record_as(NavigationState, [decisions.report_navigation(state, status, details)])
     return new

@@ -11,11 +11,12 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import TypeVar, cast
 
 from sqlalchemy import Connection, Engine, select
 
 from ..domain.events import Actor, EventMeta, NewEvent, RecordedEvent
-from ..domain.state import State
+from ..domain.state import Audited, State
 from . import projector, recorder
 from .engine import make_engine
 from .schema import idempotency_keys
@@ -35,6 +36,9 @@ class StoredAnswer:
     etag: str | None
     first_seq: int | None
     last_seq: int | None
+
+
+S = TypeVar("S", bound=Audited)
 
 
 @dataclass
@@ -62,6 +66,13 @@ class Tx:
         events = recorder.append(self.conn, new, meta)
         self.recorded.extend(events)
         return projector.project(self.conn, events)
+
+    def record_as(self, kind: type[S], new: Sequence[NewEvent]) -> list[S]:
+        """``record`` for events on streams of one kind: their new states, typed as that kind."""
+        states = self.record(new)
+        if not all(isinstance(s, kind) for s in states):
+            raise TypeError(f"recorded events that are not all about a {kind.__name__}")
+        return cast(list[S], states)
 
     def stored_answer(self, key: str) -> StoredAnswer | None:
         assert self.actor is not None

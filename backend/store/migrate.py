@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mrpos import migrations
 from alembic import command
 from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
 from alembic.script import ScriptDirectory
 from sqlalchemy import create_engine, inspect, pool
+
+from mrpos import migrations
 
 from .engine import sqlite_url
 
@@ -27,7 +28,10 @@ def alembic_config(db: Path | None = None) -> Config:
 
 
 def head_revision() -> str:
-    return ScriptDirectory.from_config(alembic_config()).get_current_head()
+    head = ScriptDirectory.from_config(alembic_config()).get_current_head()
+    if head is None:
+        raise RuntimeError("the migrations have no head revision")
+    return head
 
 
 def current_revision(db: Path) -> str | None:

@@ -9,11 +9,19 @@ from sqlalchemy import Connection, bindparam, func, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
-from ..domain.state import (Audited, BeaconState, LabelState, NavigationState, NavigationStatus, State, World, apply,
-                            name_key)
+from ..domain.state import (
+    Audited,
+    BeaconState,
+    LabelState,
+    NavigationState,
+    NavigationStatus,
+    State,
+    World,
+    apply,
+    name_key,
+)
 from . import recorder
 from .schema import beacons, labels, navigations
-
 
 _AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
 
@@ -161,8 +169,11 @@ def latest_navigations(conn: Connection, robot_ids: Iterable[str]) -> dict[str, 
     ids = list(robot_ids)
     if not ids:
         return {}
-    newest = (select(func.max(navigations.c.created_seq)).where(navigations.c.robot_id.in_(ids))
-              .group_by(navigations.c.robot_id))
+    newest = (
+        select(func.max(navigations.c.created_seq))
+        .where(navigations.c.robot_id.in_(ids))
+        .group_by(navigations.c.robot_id)
+    )
     rows = conn.execute(select(navigations).where(navigations.c.created_seq.in_(newest)))
     return {r.robot_id: navigation_from_row(r) for r in rows}
 
@@ -192,14 +203,14 @@ def rebuild(conn: Connection) -> World:
     world = World.empty()
     for ev in recorder.iter_all(conn):
         world.apply(ev)
-    for table, states, to_row in (
-        (labels, world.labels, label_row),
-        (beacons, world.beacons, beacon_row),
-        (navigations, world.navigations, navigation_row),
+    for table, rows in (
+        (labels, [label_row(s) for s in world.labels.values()]),
+        (beacons, [beacon_row(s) for s in world.beacons.values()]),
+        (navigations, [navigation_row(s) for s in world.navigations.values()]),
     ):
         conn.execute(table.delete())
-        if states:
-            conn.execute(table.insert(), [to_row(s) for s in states.values()])
+        if rows:
+            conn.execute(table.insert(), rows)
     return world
 
 

@@ -77,7 +77,9 @@ def append(conn: Connection, new: Sequence[NewEvent], meta: EventMeta) -> list[R
             "recorded_at": meta.recorded_at,
         }
         try:
-            seq = conn.execute(_INSERT, values).inserted_primary_key[0]
+            key = conn.execute(_INSERT, values).inserted_primary_key
+            assert key is not None
+            seq = key[0]
         except IntegrityError as exc:
             raise ConcurrencyError(
                 f"stream {ev.stream_id} already has version {ev.version}: another change was recorded first",

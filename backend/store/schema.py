@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sqlalchemy import Column, Index, Integer, Text, UniqueConstraint, text
+from sqlalchemy import Column, Index, Integer, Table, Text, UniqueConstraint, text
 from sqlmodel import Field, SQLModel
 
 
@@ -38,9 +38,7 @@ class LabelRow(SQLModel, table=True):
     """Projection: each label's current state. Deleted labels stay, flagged, so they can be restored."""
 
     __tablename__ = "labels"
-    __table_args__ = (
-        Index("ux_labels_live_name_key", "name_key", unique=True, sqlite_where=text("deleted = 0")),
-    )
+    __table_args__ = (Index("ux_labels_live_name_key", "name_key", unique=True, sqlite_where=text("deleted = 0")),)
 
     id: str = Field(sa_column=Column(Text, primary_key=True))
     name: str = Field(sa_column=Column(Text, nullable=False))
@@ -141,9 +139,10 @@ class IdempotencyRow(SQLModel, table=True):
 
 
 metadata = SQLModel.metadata
-events = EventRow.__table__
-labels = LabelRow.__table__
-beacons = BeaconRow.__table__
-navigations = NavigationRow.__table__
-tokens = TokenRow.__table__
-idempotency_keys = IdempotencyRow.__table__
+# SQLModel's table classes carry their Table; its type stubs do not say so.
+events: Table = EventRow.__table__  # type: ignore[attr-defined]
+labels: Table = LabelRow.__table__  # type: ignore[attr-defined]
+beacons: Table = BeaconRow.__table__  # type: ignore[attr-defined]
+navigations: Table = NavigationRow.__table__  # type: ignore[attr-defined]
+tokens: Table = TokenRow.__table__  # type: ignore[attr-defined]
+idempotency_keys: Table = IdempotencyRow.__table__  # type: ignore[attr-defined]

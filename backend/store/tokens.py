@@ -43,7 +43,13 @@ class TokenRepository:
         except ValueError:
             raise InvalidInput(f"role must be one of {', '.join(r.value for r in Role)}") from None
         token = TOKEN_PREFIX + secrets.token_urlsafe(32)
-        row = {"name": name, "role": role.value, "token_hash": _hash(token), "created_at": utc_now(), "revoked_at": None}
+        row = {
+            "name": name,
+            "role": role.value,
+            "token_hash": _hash(token),
+            "created_at": utc_now(),
+            "revoked_at": None,
+        }
         with self.engine.connect() as conn, conn.execution_options(mrpos_begin="IMMEDIATE").begin():
             if replace:
                 conn.execute(tokens.delete().where(tokens.c.name == name))

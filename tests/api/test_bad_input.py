@@ -19,26 +19,92 @@ CASES = [
     # (name, method, path template, kwargs, status)
     ("malformed json", "post", "/v1/labels", {"content": b'{"name": "x", ', "headers": JSON}, 400),
     ("not an object", "post", "/v1/labels", {"content": b"[1, 2]", "headers": JSON}, 422),
-    ("NaN position", "post", "/v1/labels", {"content": b'{"name":"x","position":{"x":NaN,"y":0,"z":0}}', "headers": JSON}, 422),
-    ("Infinity position", "post", "/v1/labels", {"content": b'{"name":"x","position":{"x":Infinity,"y":0,"z":0}}', "headers": JSON}, 422),
-    ("overflowing number", "post", "/v1/beacons", {"content": b'{"position":{"x":1e999,"y":0,"z":0},"rotation":{"x":0,"y":0,"z":0,"w":1}}', "headers": JSON}, 422),
-    ("zero quaternion", "post", "/v1/beacons", {"json": {"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 0, "w": 0}}}, 422),
-    ("NaN quaternion", "post", "/v1/beacons", {"content": b'{"position":{"x":0,"y":0,"z":0},"rotation":{"x":NaN,"y":0,"z":0,"w":1}}', "headers": JSON}, 422),
-    ("quaternion missing w", "post", "/v1/beacons", {"json": {"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 0}}}, 422),
+    (
+        "NaN position",
+        "post",
+        "/v1/labels",
+        {"content": b'{"name":"x","position":{"x":NaN,"y":0,"z":0}}', "headers": JSON},
+        422,
+    ),
+    (
+        "Infinity position",
+        "post",
+        "/v1/labels",
+        {"content": b'{"name":"x","position":{"x":Infinity,"y":0,"z":0}}', "headers": JSON},
+        422,
+    ),
+    (
+        "overflowing number",
+        "post",
+        "/v1/beacons",
+        {"content": b'{"position":{"x":1e999,"y":0,"z":0},"rotation":{"x":0,"y":0,"z":0,"w":1}}', "headers": JSON},
+        422,
+    ),
+    (
+        "zero quaternion",
+        "post",
+        "/v1/beacons",
+        {"json": {"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 0, "w": 0}}},
+        422,
+    ),
+    (
+        "NaN quaternion",
+        "post",
+        "/v1/beacons",
+        {"content": b'{"position":{"x":0,"y":0,"z":0},"rotation":{"x":NaN,"y":0,"z":0,"w":1}}', "headers": JSON},
+        422,
+    ),
+    (
+        "quaternion missing w",
+        "post",
+        "/v1/beacons",
+        {"json": {"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 0}}},
+        422,
+    ),
     ("empty name", "post", "/v1/labels", {"json": {"name": "   ", "position": at(0, 0)}}, 422),
     ("name too long", "post", "/v1/labels", {"json": {"name": "n" * 65, "position": at(0, 0)}}, 422),
-    ("alias too long", "post", "/v1/labels", {"json": {"name": "ok", "aliases": ["a" * 65], "position": at(0, 0)}}, 422),
+    (
+        "alias too long",
+        "post",
+        "/v1/labels",
+        {"json": {"name": "ok", "aliases": ["a" * 65], "position": at(0, 0)}},
+        422,
+    ),
     ("unknown field", "post", "/v1/labels", {"json": {"name": "ok", "position": at(0, 0), "colour": "red"}}, 422),
     ("missing position", "post", "/v1/labels", {"json": {"name": "ok"}}, 422),
-    ("string coordinate", "post", "/v1/labels", {"json": {"name": "ok", "position": {"x": "left", "y": 0, "z": 0}}}, 422),
+    (
+        "string coordinate",
+        "post",
+        "/v1/labels",
+        {"json": {"name": "ok", "position": {"x": "left", "y": 0, "z": 0}}},
+        422,
+    ),
     ("bad uuid in path", "patch", "/v1/beacons/not-a-guid", {"json": {"position": at(1, 1)}}, 422),
     ("unknown beacon", "patch", f"/v1/beacons/{NO_SUCH}", {"json": {"position": at(1, 1)}}, 404),
     ("unknown label to face", "patch", "/v1/beacons/{beacon}", {"json": {"label_id": NO_SUCH}}, 422),
-    ("patch zero quaternion", "patch", "/v1/beacons/{beacon}", {"json": {"rotation": {"x": 0, "y": 0, "z": 0, "w": 0}}}, 422),
+    (
+        "patch zero quaternion",
+        "patch",
+        "/v1/beacons/{beacon}",
+        {"json": {"rotation": {"x": 0, "y": 0, "z": 0, "w": 0}}},
+        422,
+    ),
     ("delete unknown label", "delete", f"/v1/labels/{NO_SUCH}", {}, 404),
-    ("bad If-Match", "patch", "/v1/labels/{label}", {"json": {"name": "new"}, "headers": {"If-Match": "yesterday"}}, 422),
+    (
+        "bad If-Match",
+        "patch",
+        "/v1/labels/{label}",
+        {"json": {"name": "new"}, "headers": {"If-Match": "yesterday"}},
+        422,
+    ),
     ("stale If-Match", "patch", "/v1/labels/{label}", {"json": {"name": "new"}, "headers": {"If-Match": '"7"'}}, 412),
-    ("body over the limit", "post", "/v1/labels", {"content": b'{"name":"' + b"x" * 1_100_000 + b'"}', "headers": JSON}, 413),
+    (
+        "body over the limit",
+        "post",
+        "/v1/labels",
+        {"content": b'{"name":"' + b"x" * 1_100_000 + b'"}', "headers": JSON},
+        413,
+    ),
     ("undo unknown event", "post", "/v1/events/999/undo", {}, 404),
     ("undo seq 0", "post", "/v1/events/0/undo", {}, 422),
     ("time travel past the end", "get", "/v1/state?at=999", {}, 404),
@@ -60,9 +126,7 @@ def test_bad_input_is_a_problem_and_records_nothing(seeded, name, method, path, 
 
 
 def test_validation_problems_say_where_the_error_is(client):
-    body = assert_problem(
-        client.post("/v1/beacons", json={"position": {"x": 0, "y": 0}, "rotation": IDENTITY}), 422
-    )
+    body = assert_problem(client.post("/v1/beacons", json={"position": {"x": 0, "y": 0}, "rotation": IDENTITY}), 422)
     assert body["errors"][0]["where"] == "position.z"
     assert "position.z" in body["detail"]
 

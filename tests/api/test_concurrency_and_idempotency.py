@@ -10,9 +10,13 @@ def test_stale_if_match_is_412_and_changes_nothing(client):
     b = client.post("/v1/beacons", json={"position": at(0, 0), "rotation": IDENTITY})
     etag = b.headers["ETag"]
     bid = b.json()["id"]
-    assert client.patch(f"/v1/beacons/{bid}", json={"position": at(1, 0)}, headers={"If-Match": etag}).status_code == 200
+    assert (
+        client.patch(f"/v1/beacons/{bid}", json={"position": at(1, 0)}, headers={"If-Match": etag}).status_code == 200
+    )
     before = counts(client)
-    body = assert_problem(client.patch(f"/v1/beacons/{bid}", json={"position": at(2, 0)}, headers={"If-Match": etag}), 412)
+    body = assert_problem(
+        client.patch(f"/v1/beacons/{bid}", json={"position": at(2, 0)}, headers={"If-Match": etag}), 412
+    )
     assert body["expected"] == 1 and body["actual"] == 2
     assert_problem(client.delete(f"/v1/beacons/{bid}", headers={"If-Match": etag}), 412)
     assert counts(client) == before
@@ -34,7 +38,9 @@ def test_two_headsets_racing_on_one_beacon_exactly_one_wins(server, tokens):
                 r = c.patch(f"/v1/beacons/{bid}", json={"position": at(x, 9)}, headers={"If-Match": '"1"'})
                 results.append(r.status_code)
 
-        threads = [threading.Thread(target=move, args=(t, x)) for t, x in ((tokens.headset, 1), (tokens.other_headset, 2))]
+        threads = [
+            threading.Thread(target=move, args=(t, x)) for t, x in ((tokens.headset, 1), (tokens.other_headset, 2))
+        ]
         for t in threads:
             t.start()
         for t in threads:

@@ -89,14 +89,24 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
     def seed_later():
         time.sleep(0.5)
         subprocess.run(
-            [sys.executable, "-c", f"from mrpos.backend.cli import seed_room; from pathlib import Path; "
-             f"seed_room(Path({str(server.db)!r}), Path({str(REPO / 'backend' / 'data' / 'demo-room.json')!r}))"],
-            cwd=REPO, check=True,
+            [
+                sys.executable,
+                "-c",
+                f"from mrpos.backend.cli import seed_room; from pathlib import Path; "
+                f"seed_room(Path({str(server.db)!r}), Path({str(REPO / 'backend' / 'data' / 'demo-room.json')!r}))",
+            ],
+            cwd=REPO,
+            check=True,
         )
 
     threading.Thread(target=seed_later).start()
     msgs = read_sse(server.url, tokens.viewer, 6)
     assert {json.loads(m.data)["payload"]["name"] for m in msgs} == {
-        "tissue box", "chair", "water bottle", "coffee machine", "flower pot", "television"
+        "tissue box",
+        "chair",
+        "water bottle",
+        "coffee machine",
+        "flower pot",
+        "television",
     }
     assert all(json.loads(m.data)["metadata"]["actor"]["name"] == "mrpos-demo" for m in msgs)

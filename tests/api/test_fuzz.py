@@ -27,19 +27,42 @@ def test_schemathesis_finds_nothing(db_path):
     server = start_server(db_path, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
     try:
         r = subprocess.run(
-            [sys.executable, "-m", "schemathesis.cli", "run", f"{server.url}/openapi.json",
-             "-H", f"Authorization: Bearer {admin}", "--checks", "all",
-             "--exclude-checks", "positive_data_acceptance,unsupported_method",
-             "--max-time", str(FUZZ_SECONDS), "--workers", "1", "--seed", "1", "--no-color"],
-            cwd=REPO, capture_output=True, text=True, timeout=FUZZ_SECONDS + 240,
-            env={**os.environ, "SCHEMATHESIS_HOOKS": "tests.api.schemathesis_hooks",
-                 "MRPOS_FUZZ_URL": server.url, "MRPOS_FUZZ_TOKEN": admin},
+            [
+                sys.executable,
+                "-m",
+                "schemathesis.cli",
+                "run",
+                f"{server.url}/openapi.json",
+                "-H",
+                f"Authorization: Bearer {admin}",
+                "--checks",
+                "all",
+                "--exclude-checks",
+                "positive_data_acceptance,unsupported_method",
+                "--max-time",
+                str(FUZZ_SECONDS),
+                "--workers",
+                "1",
+                "--seed",
+                "1",
+                "--no-color",
+            ],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            timeout=FUZZ_SECONDS + 240,
+            env={
+                **os.environ,
+                "SCHEMATHESIS_HOOKS": "tests.api.schemathesis_hooks",
+                "MRPOS_FUZZ_URL": server.url,
+                "MRPOS_FUZZ_TOKEN": admin,
+            },
         )
         out = r.stdout + r.stderr
         assert r.returncode == 0, out[-6000:]
         generated = re.search(r"(\d+) generated", out)
         assert generated and int(generated.group(1)) > 300, out[-2000:]
-        print(out[out.find("SUMMARY"):][:1500])  # the closing note quotes it (pytest -s)
+        print(out[out.find("SUMMARY") :][:1500])  # the closing note quotes it (pytest -s)
     finally:
         server.process.terminate()
         server.process.wait(10)

@@ -22,7 +22,9 @@ def test_a_huge_quaternion_component_is_normalised_not_zeroed(client):
     assert r.status_code == 201, r.text
     q = r.json()["rotation"]
     assert math.isclose(math.hypot(q["x"], q["y"], q["z"], q["w"]), 1.0) and math.isclose(q["y"], 1.0)
-    patched = client.patch(f"/v1/beacons/{r.json()['id']}", json={"rotation": {"x": 1e308, "y": 1e308, "z": 0, "w": 0}}).json()
+    patched = client.patch(
+        f"/v1/beacons/{r.json()['id']}", json={"rotation": {"x": 1e308, "y": 1e308, "z": 0, "w": 0}}
+    ).json()
     q = patched["rotation"]
     assert math.isclose(q["x"], math.sqrt(0.5)) and math.isclose(q["y"], math.sqrt(0.5))
     nav = client.post(f"/v1/beacons/{r.json()['id']}/go").json()
@@ -31,23 +33,29 @@ def test_a_huge_quaternion_component_is_normalised_not_zeroed(client):
 
 
 def test_a_huge_robot_pose_quaternion_is_normalised(client, tokens):
-    r = client.post("/v1/robots/r1/pose", json={"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 3e200, "w": 3e200}},
-                    headers=bearer(tokens.daemon))
+    r = client.post(
+        "/v1/robots/r1/pose",
+        json={"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 3e200, "w": 3e200}},
+        headers=bearer(tokens.daemon),
+    )
     assert r.status_code in (200, 204), r.text
     [robot] = client.get("/v1/robots").json()
     q = robot["pose"]["rotation"]
     assert math.isclose(q["z"], math.sqrt(0.5)) and math.isclose(q["w"], math.sqrt(0.5))
 
 
-@pytest.mark.parametrize("method, path, headers", [
-    ("get", f"/v1/events?after={BIG}", {}),
-    ("get", f"/v1/events/{BIG * 10**4}", {}),
-    ("post", f"/v1/events/{BIG * 10**4}/undo", {}),
-    ("get", f"/v1/state?at={BIG}", {}),
-    ("get", "/v1/events/stream", {"Last-Event-ID": str(BIG)}),
-    ("get", "/v1/events/stream", {"Last-Event-ID": "²".encode()}),  # a digit to str.isdigit(), not to int()
-    ("get", "/v1/events/stream", {"Last-Event-ID": "-1"}),
-])
+@pytest.mark.parametrize(
+    "method, path, headers",
+    [
+        ("get", f"/v1/events?after={BIG}", {}),
+        ("get", f"/v1/events/{BIG * 10**4}", {}),
+        ("post", f"/v1/events/{BIG * 10**4}/undo", {}),
+        ("get", f"/v1/state?at={BIG}", {}),
+        ("get", "/v1/events/stream", {"Last-Event-ID": str(BIG)}),
+        ("get", "/v1/events/stream", {"Last-Event-ID": "²".encode()}),  # a digit to str.isdigit(), not to int()
+        ("get", "/v1/events/stream", {"Last-Event-ID": "-1"}),
+    ],
+)
 def test_integers_beyond_the_store_and_odd_digits_are_4xx(client, method, path, headers):
     before = counts(client)
     r = getattr(client, method)(path, headers=headers)
@@ -55,7 +63,9 @@ def test_integers_beyond_the_store_and_odd_digits_are_4xx(client, method, path, 
     assert counts(client) == before
 
 
-@pytest.mark.parametrize("path", ["/v1/undo", "/v1/beacons", "/v1/labels", "/v1/navigations/00000000-0000-4000-8000-000000000000/cancel"])
+@pytest.mark.parametrize(
+    "path", ["/v1/undo", "/v1/beacons", "/v1/labels", "/v1/navigations/00000000-0000-4000-8000-000000000000/cancel"]
+)
 @pytest.mark.parametrize("content_type", ["text/plain", "application/json"])
 def test_a_body_nested_too_deep_is_a_problem(client, path, content_type):
     before = counts(client)
@@ -84,8 +94,11 @@ def test_odd_and_empty_wav_data(client):
     hollow = wav_bytes(b"", frames_claimed=16000)
     assert_problem(client.post("/v1/stt", files={"audio": ("hollow.wav", hollow, "audio/wav")}), 422)
     before = counts(client)
-    r = client.post("/v1/interactions", files={"audio": ("hollow.wav", hollow, "audio/wav")},
-                    data={"request": '{"mode": "add", "pointer": []}'})
+    r = client.post(
+        "/v1/interactions",
+        files={"audio": ("hollow.wav", hollow, "audio/wav")},
+        data={"request": '{"mode": "add", "pointer": []}'},
+    )
     assert_problem(r, 422)
     assert counts(client) == before
 
@@ -98,7 +111,9 @@ def test_names_that_read_the_same_are_the_same_name(client, first, second):
     assert counts(client) == before
 
 
-@pytest.mark.parametrize("name", ["\u200b", "\u200b\u200b \u200d", "desk\x00", "bell\x07", "pay\u202eevil", "\u2066desk\u2069"])
+@pytest.mark.parametrize(
+    "name", ["\u200b", "\u200b\u200b \u200d", "desk\x00", "bell\x07", "pay\u202eevil", "\u2066desk\u2069"]
+)
 def test_invisible_control_and_bidi_names_are_refused(client, name):
     before = counts(client)
     assert_problem(client.post("/v1/labels", json={"name": name, "position": at(0, 0)}), 422)
@@ -106,11 +121,14 @@ def test_invisible_control_and_bidi_names_are_refused(client, name):
     assert counts(client) == before
 
 
-@pytest.mark.parametrize("body", [
-    {"name": "a", "position": {"x": True, "y": 0, "z": 0}},
-    {"name": "a", "position": {"x": "1.5", "y": 0, "z": 0}},
-    {"name": "a", "position": {"x": 0, "y": None, "z": 0}},
-])
+@pytest.mark.parametrize(
+    "body",
+    [
+        {"name": "a", "position": {"x": True, "y": 0, "z": 0}},
+        {"name": "a", "position": {"x": "1.5", "y": 0, "z": 0}},
+        {"name": "a", "position": {"x": 0, "y": None, "z": 0}},
+    ],
+)
 def test_numbers_are_numbers(client, body):
     before = counts(client)
     assert_problem(client.post("/v1/labels", json=body), 422)
@@ -130,9 +148,15 @@ def test_an_id_another_stream_has_is_taken(client):
     before = counts(client)
     body = assert_problem(client.post("/v1/beacons", json={"id": label["id"], "position": at(0, 0)}), 409)
     assert "taken by a label" in body["detail"]
-    beacon = client.post("/v1/beacons", json={"position": at(1, 0), "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}).json()
-    assert "taken by a beacon" in assert_problem(
-        client.post("/v1/labels", json={"id": beacon["id"], "name": "x", "position": at(0, 0)}), 409)["detail"]
+    beacon = client.post(
+        "/v1/beacons", json={"position": at(1, 0), "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+    ).json()
+    assert (
+        "taken by a beacon"
+        in assert_problem(client.post("/v1/labels", json={"id": beacon["id"], "name": "x", "position": at(0, 0)}), 409)[
+            "detail"
+        ]
+    )
     assert counts(client)[0] == before[0] + 1
 
 
@@ -147,7 +171,8 @@ def test_the_openapi_documents_problems_for_every_operation(client):
         for method, op in ops.items():
             for status in ("400", "401", "403", "404", "422") + (("409", "412", "413") if method != "get" else ()):
                 assert op["responses"][status]["content"] == {
-                    "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}, (method, path, status)
+                    "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
+                }, (method, path, status)
 
 
 def test_concurrent_deletes_with_one_etag_one_wins_the_rest_are_412(server, tokens):

@@ -19,7 +19,9 @@ def post(client, uid_or_wav, mode=None, pointer=None, **extra):
     else:
         wav = uid_or_wav
     request = {"mode": mode, "pointer": pointer or [], **extra}
-    return client.post("/v1/interactions", files={"audio": ("cmd.wav", wav, "audio/wav")}, data={"request": json.dumps(request)})
+    return client.post(
+        "/v1/interactions", files={"audio": ("cmd.wav", wav, "audio/wav")}, data={"request": json.dumps(request)}
+    )
 
 
 def yaw_deg(q):
@@ -51,7 +53,7 @@ def test_add_three_beacons_in_one_atomic_append(client, room, uid):
     body = post(client, uid).json()
     u = utterance(uid)
     assert body["labels"] == u.labels and body["outcome"] == "created"
-    for b, truth in zip(body["beacons"], u.truth):
+    for b, truth in zip(body["beacons"], u.truth, strict=True):
         assert b["label_id"] == room[truth["label"]]["id"]
         assert_at_truth(b, truth)
     events = client.get("/v1/events", params={"after": before}).json()["events"]
@@ -65,7 +67,7 @@ def test_dry_run_previews_without_recording(client, room):
     body = post(client, "u06_enus", dry_run=True).json()
     assert body["outcome"] == "preview" and body["beacons"] == []
     assert [c["label"] for c in body["candidates"]] == ["tissue box", "chair"]
-    for c, truth in zip(body["candidates"], utterance("u06_enus").truth):
+    for c, truth in zip(body["candidates"], utterance("u06_enus").truth, strict=True):
         assert_at_truth(c, truth)
     assert counts(client) == before
 
@@ -73,8 +75,9 @@ def test_dry_run_previews_without_recording(client, room):
 def test_take_then_edit_moves_and_reaims_the_beacon(client, room):
     take = utterance("u14_enus")
     spot = take.pointer[-1]
-    beacon = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]},
-                                             "label_id": room["chair"]["id"]}).json()
+    beacon = client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    ).json()
     taken = post(client, "u14_enus").json()
     assert taken["outcome"] == "selected" and taken["beacons"][0]["id"] == beacon["id"]
     assert counts(client)[0] == 7  # six labels and the beacon: selecting records nothing
@@ -89,10 +92,12 @@ def test_take_then_edit_moves_and_reaims_the_beacon(client, room):
 
 def test_take_by_raycast_id_and_delete_by_pointing(client, room):
     spot = utterance("u16_enus").pointer[-1]
-    near = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]},
-                                           "label_id": room["chair"]["id"]}).json()
-    far = client.post("/v1/beacons", json={"position": {"x": spot["x"] + 2, "y": 0, "z": spot["z"]},
-                                          "label_id": room["chair"]["id"]}).json()
+    near = client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    ).json()
+    far = client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"] + 2, "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    ).json()
     assert post(client, "u14_enus", beacon_id=far["id"]).json()["beacons"][0]["id"] == far["id"]
     gone = post(client, "u16_enus").json()
     assert gone["outcome"] == "deleted" and gone["beacons"][0]["id"] == near["id"]
@@ -102,7 +107,9 @@ def test_take_by_raycast_id_and_delete_by_pointing(client, room):
 @pytest.mark.parametrize("mode", ["go", "delete", "take"])
 def test_background_talk_never_acts(client, room, mode):
     spot = utterance("u16_enus").pointer[-1]
-    client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]})
+    client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    )
     before = counts(client)
     body = post(client, "u18_enus", mode=mode, pointer=utterance("u16_enus").pointer).json()
     assert body["outcome"] == "ignored" and "lunch" in body["reason"] and body["beacons"] == []
@@ -119,7 +126,9 @@ def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, ui
 
 def test_go_requests_navigation_to_the_pointed_beacon(client, room):
     spot = utterance("u15_enus").pointer[-1]
-    b = client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}).json()
+    b = client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    ).json()
     body = post(client, "u15_enus").json()
     assert body["outcome"] == "navigating" and body["beacons"][0]["id"] == b["id"]
     nav = body["navigation"]
@@ -140,8 +149,15 @@ def test_fewer_pointed_spots_than_named_places_is_a_problem(client, room):
 def test_retried_interaction_with_idempotency_key_creates_once(client, room):
     key = {"Idempotency-Key": "voice-cmd-1"}
     u = utterance("u01_enus")
-    send = lambda: client.post("/v1/interactions", files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")},
-                               data={"request": json.dumps({"mode": "add", "pointer": u.pointer})}, headers=key)
+
+    def send():
+        return client.post(
+            "/v1/interactions",
+            files={"audio": ("c.wav", u.wav.read_bytes(), "audio/wav")},
+            data={"request": json.dumps({"mode": "add", "pointer": u.pointer})},
+            headers=key,
+        )
+
     first, again = send(), send()
     assert first.json() == again.json() and again.headers["Idempotent-Replayed"] == "true"
     assert len(client.get("/v1/beacons").json()) == 1
@@ -164,10 +180,25 @@ def bad_requests():
         ("request not JSON", wav, "{mode: add", 422),
         ("NaN in pointer", wav, json.dumps({"mode": "add", "pointer": ptr}).replace(str(ptr[0]["x"]), "NaN", 1), 422),
         ("times not increasing", wav, json.dumps({"mode": "add", "pointer": backwards}), 422),
-        ("too many samples", wav, json.dumps({"mode": "add", "pointer": [dict(ptr[0], t=i * 0.1) for i in range(3001)]}), 422),
+        (
+            "too many samples",
+            wav,
+            json.dumps({"mode": "add", "pointer": [dict(ptr[0], t=i * 0.1) for i in range(3001)]}),
+            422,
+        ),
         ("unknown field", wav, json.dumps({"mode": "add", "pointer": ptr, "speed": 3}), 422),
-        ("unknown beacon", wav, json.dumps({"mode": "take", "pointer": ptr, "beacon_id": "00000000-0000-4000-8000-000000000000"}), 422),
-        ("edit without beacon", utterance("u13_enus").wav.read_bytes(), json.dumps({"mode": "edit", "pointer": utterance("u13_enus").pointer}), 422),
+        (
+            "unknown beacon",
+            wav,
+            json.dumps({"mode": "take", "pointer": ptr, "beacon_id": "00000000-0000-4000-8000-000000000000"}),
+            422,
+        ),
+        (
+            "edit without beacon",
+            utterance("u13_enus").wav.read_bytes(),
+            json.dumps({"mode": "edit", "pointer": utterance("u13_enus").pointer}),
+            422,
+        ),
         ("not a WAV", b"OggS" + b"\x00" * 2000, json.dumps({"mode": "add", "pointer": ptr}), 415),
         ("empty WAV", silent_wav(0), json.dumps({"mode": "add", "pointer": ptr}), 422),
         ("too long WAV", silent_wav(31), json.dumps({"mode": "add", "pointer": ptr}), 422),
@@ -187,15 +218,23 @@ def test_missing_parts_and_wrong_role(client, room, tokens):
 
     assert_problem(client.post("/v1/interactions", data={"request": json.dumps({"mode": "add"})}), 422)
     assert_problem(client.post("/v1/interactions", files={"audio": ("c.wav", silent_wav(1), "audio/wav")}), 422)
-    r = client.post("/v1/interactions", files={"audio": ("c.wav", silent_wav(1), "audio/wav")},
-                    data={"request": json.dumps({"mode": "add"})}, headers=bearer(tokens.viewer))
+    r = client.post(
+        "/v1/interactions",
+        files={"audio": ("c.wav", silent_wav(1), "audio/wav")},
+        data={"request": json.dumps({"mode": "add"})},
+        headers=bearer(tokens.viewer),
+    )
     assert_problem(r, 403)
 
 
 def test_stt_and_extract_endpoints(client, room):
     r = client.post("/v1/stt", files={"audio": ("c.wav", utterance("u16_enus").wav.read_bytes(), "audio/wav")})
     body = r.json()
-    assert r.status_code == 200 and body["text"].lower().strip(".") == "delete" and body["audio_s"] == pytest.approx(1.486, abs=0.01)
+    assert (
+        r.status_code == 200
+        and body["text"].lower().strip(".") == "delete"
+        and body["audio_s"] == pytest.approx(1.486, abs=0.01)
+    )
     assert_problem(client.post("/v1/stt", files={"audio": ("c.mp3", b"ID3" + b"\x00" * 99, "audio/mpeg")}), 415)
     got = client.post("/v1/labels/extract", json={"text": "one facing the telly and one facing the chair"}).json()
     assert got["labels"] == ["television", "chair"] and got["method"] == "verified" and got["extract_s"] >= 0
@@ -228,12 +267,22 @@ def spoken(text: str, voice: str = "en-gb", wpm: int = 160) -> bytes:
 
 def beacon_at_rest(client, room, pointer):
     spot = pointer[-1]
-    return client.post("/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]},
-                                            "label_id": room["chair"]["id"]}).json()
+    return client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    ).json()
 
 
-@pytest.mark.parametrize("mode, text", [("go", "no"), ("go", "oh no"), ("go", "I think we should all go to lunch now"),
-                                        ("delete", "the lead"), ("delete", "delay it"), ("take", "make it")])
+@pytest.mark.parametrize(
+    "mode, text",
+    [
+        ("go", "no"),
+        ("go", "oh no"),
+        ("go", "I think we should all go to lunch now"),
+        ("delete", "the lead"),
+        ("delete", "delay it"),
+        ("take", "make it"),
+    ],
+)
 def test_words_that_sound_like_the_keyword_never_act(client, room, mode, text):
     pointer = utterance("u16_enus").pointer
     beacon_at_rest(client, room, pointer)

@@ -24,8 +24,13 @@ def test_robot_side_reports_walk_the_status_and_terminal_is_final(client, tokens
     daemon = bearer(tokens.daemon)
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
     url = f"/v1/navigations/{nav['id']}/report"
-    assert client.post(url, json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon).json()["robot_id"] == "kachaka-1"
-    active = client.post(url, json={"status": "active", "distance_remaining_m": 1.5, "eta_s": 3.0}, headers=daemon).json()
+    assert (
+        client.post(url, json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon).json()["robot_id"]
+        == "kachaka-1"
+    )
+    active = client.post(
+        url, json={"status": "active", "distance_remaining_m": 1.5, "eta_s": 3.0}, headers=daemon
+    ).json()
     assert active["status"] == "active" and active["feedback"] == {"distance_remaining_m": 1.5, "eta_s": 3.0}
     done = client.post(url, json={"status": "succeeded"}, headers=daemon).json()
     assert done["status"] == "succeeded"
@@ -42,7 +47,9 @@ def test_failure_carries_navs_error_and_needs_a_message(client, tokens):
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
     url = f"/v1/navigations/{nav['id']}/report"
     assert_problem(client.post(url, json={"status": "failed", "error_code": 9002}, headers=daemon), 422)
-    failed = client.post(url, json={"status": "failed", "error_code": 9002, "error_msg": "TF error"}, headers=daemon).json()
+    failed = client.post(
+        url, json={"status": "failed", "error_code": 9002, "error_msg": "TF error"}, headers=daemon
+    ).json()
     assert (failed["status"], failed["error_code"], failed["error_msg"]) == ("failed", 9002, "TF error")
 
 
@@ -64,8 +71,14 @@ def test_roles_and_bad_reports(client, tokens):
     url = f"/v1/navigations/{nav['id']}/report"
     assert_problem(client.post(url, json={"status": "accepted"}), 403)  # headsets do not report for robots
     assert_problem(client.post(url, json={"status": "teleported"}, headers=bearer(tokens.daemon)), 422)
-    assert_problem(client.post("/v1/navigations/00000000-0000-4000-8000-000000000000/report",
-                               json={"status": "accepted"}, headers=bearer(tokens.daemon)), 404)
+    assert_problem(
+        client.post(
+            "/v1/navigations/00000000-0000-4000-8000-000000000000/report",
+            json={"status": "accepted"},
+            headers=bearer(tokens.daemon),
+        ),
+        404,
+    )
     client.delete(f"/v1/beacons/{b['id']}")
     assert_problem(client.post(f"/v1/beacons/{b['id']}/go"), 404)
 
@@ -83,7 +96,9 @@ def test_robots_report_poses_and_list_their_navigation(client, tokens):
     daemon = bearer(tokens.daemon)
     assert client.get("/v1/robots").json() == []
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
-    client.post(f"/v1/navigations/{nav['id']}/report", json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon)
+    client.post(
+        f"/v1/navigations/{nav['id']}/report", json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon
+    )
     pose = {"position": at(0.5, 0.25), "rotation": {"x": 0, "y": 0, "z": 0, "w": 2}}
     assert client.post("/v1/robots/kachaka-1/pose", json=pose, headers=daemon).status_code == 204
     assert_problem(client.post("/v1/robots/kachaka-1/pose", json=pose), 403)
@@ -104,7 +119,9 @@ def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
 
     daemon = bearer(tokens.daemon)
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
-    client.post(f"/v1/navigations/{nav['id']}/report", json={"status": "active", "distance_remaining_m": 2.0}, headers=daemon)
+    client.post(
+        f"/v1/navigations/{nav['id']}/report", json={"status": "active", "distance_remaining_m": 2.0}, headers=daemon
+    )
     with sqlite3.connect(db_path) as c:
         before = c.execute("SELECT * FROM navigations").fetchall()
     with store.write(Actor("ops", "admin")) as tx:

@@ -62,7 +62,9 @@ class SimKachaka(KachakaApiServicer):
             self.running = (command_id, request.command)
             self.commands.append(request.command)
             self.cursor += 1
-        threading.Thread(target=self._drive, args=(command_id, request.command.move_to_pose_command), daemon=True).start()
+        threading.Thread(
+            target=self._drive, args=(command_id, request.command.move_to_pose_command), daemon=True
+        ).start()
         return pb2.StartCommandResponse(result=pb2.Result(success=True), command_id=command_id)
 
     def GetCommandState(self, request, context):

@@ -39,8 +39,14 @@ def backend(navigations: dict) -> BackendClient:
 
 
 def nav(status="requested", robot_id=None, cancel=False):
-    return {"id": "n1", "status": status, "cancel_requested": cancel, "beacon_id": "b1", "robot_id": robot_id,
-            "goal": {"position": {"x": 0, "y": 0, "z": 1}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}}
+    return {
+        "id": "n1",
+        "status": status,
+        "cancel_requested": cancel,
+        "beacon_id": "b1",
+        "robot_id": robot_id,
+        "goal": {"position": {"x": 0, "y": 0, "z": 1}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+    }
 
 
 def requested(robot_id=None):
@@ -49,9 +55,9 @@ def requested(robot_id=None):
 
 
 def daemon(tmp_path, navigations, robot_id="r1"):
-    d = Daemon(DaemonSettings(robot_id=robot_id, cursor_file=tmp_path / "c.json"), backend(navigations))
-    d.navigator = RecordingNavigator()
-    return d
+    return Daemon(
+        DaemonSettings(robot_id=robot_id, cursor_file=tmp_path / "c.json"), backend(navigations), RecordingNavigator()
+    )
 
 
 def test_a_request_is_sent_once_and_recorded_before_sending(tmp_path):
@@ -99,7 +105,9 @@ def test_settings_from_flags_then_env_then_file(tmp_path, monkeypatch):
     from mrpos.backend.cli import build_parser
 
     f = tmp_path / "daemon.toml"
-    f.write_text('robot_id = "from-file"\nbackend = "http://file:8000/"\ntarget_yaw_deg = 90.0\nnavigation = "kachaka"\n')
+    f.write_text(
+        'robot_id = "from-file"\nbackend = "http://file:8000/"\ntarget_yaw_deg = 90.0\nnavigation = "kachaka"\n'
+    )
     monkeypatch.setenv("MRPOS_BACKEND", "http://env:8000")
     s = load(f, robot_id=None, token="tok")
     assert (s.robot_id, s.backend, s.token, s.target_yaw_deg) == ("from-file", "http://env:8000", "tok", 90.0)
@@ -127,9 +135,11 @@ def test_a_restored_beacon_comes_back_with_its_pose_from_the_backend(tmp_path):
     def handle(request):
         return httpx.Response(200, json={"seq": 3, "labels": [], "beacons": [{"id": "b1", **pose}]})
 
-    d = Daemon(DaemonSettings(cursor_file=tmp_path / "c.json"),
-               BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)))
-    d.navigator = RecordingNavigator()
+    d = Daemon(
+        DaemonSettings(cursor_file=tmp_path / "c.json"),
+        BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)),
+        RecordingNavigator(),
+    )
     d.handle({"seq": 3, "type": "BeaconRestored", "stream_id": "b1", "payload": {}})
     assert d.navigator.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
 
@@ -143,8 +153,11 @@ def test_a_report_survives_a_busy_backend_and_is_sent_under_one_key(tmp_path):
             raise httpx.ConnectError("backend restarting")
         return httpx.Response(503) if len(seen) == 2 else httpx.Response(200, json={})
 
-    d = Daemon(DaemonSettings(robot_id="r1", cursor_file=tmp_path / "c.json"),
-               BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)))
+    d = Daemon(
+        DaemonSettings(robot_id="r1", cursor_file=tmp_path / "c.json"),
+        BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)),
+        RecordingNavigator(),
+    )
     d._report("n1", "succeeded")
     assert len(seen) == 3 and len({key for key, _ in seen}) == 1 and seen[0][0]
     assert seen[-1][1] == {"status": "succeeded", "robot_id": "r1"}  # the robot names itself on every report

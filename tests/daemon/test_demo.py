@@ -16,9 +16,25 @@ from tests.support.server import bearer, free_port
 def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, ros_env):
     db, port = tmp_path / "demo.db", free_port()
     env = {**ros_env, "MRPOS_PRELOAD_MODELS": "false"}
-    proc = subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "demo", "--port", str(port),
-                             "--log-level", "warning"], cwd=REPO, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "mrpos.backend.cli",
+            "--db",
+            str(db),
+            "demo",
+            "--port",
+            str(port),
+            "--log-level",
+            "warning",
+        ],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         lines = []
         deadline = time.monotonic() + 30
@@ -51,6 +67,10 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
         proc.send_signal(signal.SIGINT)
         assert proc.wait(20) == 0
     assert not any(Path(f"/proc/{pid}").exists() for pid in children)  # Ctrl-C stopped all three
-    second = subprocess.run([sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "token", "list"],
-                            cwd=REPO, capture_output=True, text=True).stdout
+    second = subprocess.run(
+        [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "token", "list"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    ).stdout
     assert "demo-headset\theadset" in second and "demo-daemon\tdaemon" in second

@@ -7,7 +7,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from mrpos.backend.domain.geometry import yaw_quat
-from mrpos.daemon.frames import Colocalization, Transform, ros_yaw, unity_to_ros_position, unity_to_ros_rotation, yaw_quat_ros
+from mrpos.daemon.frames import (
+    Colocalization,
+    Transform,
+    ros_yaw,
+    unity_to_ros_position,
+    unity_to_ros_rotation,
+    yaw_quat_ros,
+)
 
 
 def q_unity(yaw_deg):
@@ -55,5 +62,5 @@ def test_map_to_target_inverts_target_to_map(p, yaw, t, colo_yaw):
     q = q_unity(yaw)
     back_p, back_q = colo.map_to_target(*colo.target_to_map(p, q))
     assert back_p == pytest.approx(p, abs=1e-9)
-    dot = sum(a * b for a, b in zip(back_q, q))
+    dot = sum(a * b for a, b in zip(back_q, q, strict=True))
     assert abs(dot) == pytest.approx(1.0, abs=1e-9)  # same rotation (q and -q are one rotation)

@@ -5,10 +5,10 @@ import time
 
 import pytest
 
-from tests.support.server import start_server
-from tests.support.ros import World
 from tests.daemon.kachaka_sim import SimKachaka, serve
 from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon, unity_yaw
+from tests.support.ros import World
+from tests.support.server import start_server
 
 
 def kachaka_world(tmp_path, sim: SimKachaka):
@@ -23,8 +23,22 @@ def kachaka_world(tmp_path, sim: SimKachaka):
     repo = TokenRepository(make_engine(db))
     headset, daemon = repo.create("hololens", "headset"), repo.create("kachaka", "daemon")
     server = start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
-    args = ["daemon", "--backend", server.url, "--token", daemon, "--robot-id", "kachaka-1", "--navigation", "kachaka",
-            "--kachaka-target", f"127.0.0.1:{port}", "--cursor-file", str(tmp_path / "c.json"), *COLO_ARGS]
+    args = [
+        "daemon",
+        "--backend",
+        server.url,
+        "--token",
+        daemon,
+        "--robot-id",
+        "kachaka-1",
+        "--navigation",
+        "kachaka",
+        "--kachaka-target",
+        f"127.0.0.1:{port}",
+        "--cursor-file",
+        str(tmp_path / "c.json"),
+        *COLO_ARGS,
+    ]
     w = World(server.url, bearer(headset), daemon, db, tmp_path, server, None, None, tmp_path / "none", args)
     w.start_daemon()
     deadline = time.monotonic() + 30
@@ -54,7 +68,9 @@ def test_go_becomes_move_to_pose_and_the_robot_pose_comes_back(kachaka):
         [cmd] = sim.commands
         (x, y, _), q = COLO.target_to_map((1.0, 0.0, 2.0), tuple(b["rotation"][k] for k in "xyzw"))
         goal = cmd.move_to_pose_command
-        assert (goal.x, goal.y) == pytest.approx((x, y)) and goal.yaw == pytest.approx(math.atan2(2 * q[3] * q[2], 1 - 2 * q[2] ** 2))
+        assert (goal.x, goal.y) == pytest.approx((x, y)) and goal.yaw == pytest.approx(
+            math.atan2(2 * q[3] * q[2], 1 - 2 * q[2] ** 2)
+        )
         types = [e["type"] for e in c.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]]
         assert types[:2] == ["NavigationRequested", "NavigationAccepted"] and types[-1] == "NavigationSucceeded"
         deadline = time.monotonic() + 5

@@ -10,14 +10,19 @@ from pathlib import Path
 import pytest
 
 from mrpos.daemon.ros_node import beacon_frame
+from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon
 from tests.support.corpus import REPO
 from tests.support.ros import make_world, stop_world
-from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon
 
 
 def listen(frames: int, wait_s: float = 15.0) -> list[dict]:
-    out = subprocess.run([sys.executable, "-m", "tests.daemon.tf_listener", str(wait_s), str(frames)],
-                         cwd=REPO, capture_output=True, text=True, timeout=wait_s + 30)
+    out = subprocess.run(
+        [sys.executable, "-m", "tests.daemon.tf_listener", str(wait_s), str(frames)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=wait_s + 30,
+    )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -30,7 +35,9 @@ def test_every_live_beacon_is_a_frame_under_the_target_on_tf_static(tmp_path, ro
             c.delete(f"/v1/beacons/{gone['id']}")
             c.patch(f"/v1/beacons/{b['id']}", json={"position": {"x": -1.5, "y": 0.0, "z": 0.5}})
             time.sleep(1.0)
-        frames = {f["child"]: f for f in listen(3)}  # the target and two live beacons: latched, so late joiners see them
+        frames = {
+            f["child"]: f for f in listen(3)
+        }  # the target and two live beacons: latched, so late joiners see them
         assert set(frames) == {"mrpos_target", beacon_frame(a["id"]), beacon_frame(b["id"])}
         target = frames["mrpos_target"]
         assert target["parent"] == "map"
@@ -80,8 +87,9 @@ def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, 
     from mrpos.daemon.frames import ros_yaw
 
     w = make_world(tmp_path, daemon_args=[*COLO_ARGS, "--navigation", "goal_pose"])
-    listener = subprocess.Popen([sys.executable, "-m", "tests.daemon.goal_listener", "20"], cwd=REPO,
-                                stdout=subprocess.PIPE, text=True)
+    listener = subprocess.Popen(
+        [sys.executable, "-m", "tests.daemon.goal_listener", "20"], cwd=REPO, stdout=subprocess.PIPE, text=True
+    )
     try:
         assert listener.stdout.readline().strip() == "listening"  # it sees the daemon's publisher
         time.sleep(0.5)  # and the publisher sees it

@@ -20,8 +20,16 @@ def record(world: World, new):
     """Pretend to record ``new`` and fold it into ``world``."""
     out = []
     for ev in new if isinstance(new, list) else [new]:
-        rec = RecordedEvent(next(_SEQ), ev.stream_id, ev.stream_type, ev.version, ev.type, ev.schema_version, ev.payload,
-                            EventMeta(META.actor, META.recorded_at, undoes_seq=ev.undoes_seq))
+        rec = RecordedEvent(
+            next(_SEQ),
+            ev.stream_id,
+            ev.stream_type,
+            ev.version,
+            ev.type,
+            ev.schema_version,
+            ev.payload,
+            EventMeta(META.actor, META.recorded_at, undoes_seq=ev.undoes_seq),
+        )
         world.apply(rec)
         out.append(rec)
     return out

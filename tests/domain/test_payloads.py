@@ -32,7 +32,10 @@ def test_every_event_type_has_a_payload_class_and_an_example_that_round_trips():
 
 def test_the_recorded_json_is_the_wire_format_clients_read():
     assert P.encode(P.BeaconCreated(HERE, TURN, None)) == {
-        "position": {"x": 1.0, "y": 0.0, "z": 2.0}, "rotation": {"x": 0.0, "y": 0.6, "z": 0.0, "w": 0.8}, "label_id": None}
+        "position": {"x": 1.0, "y": 0.0, "z": 2.0},
+        "rotation": {"x": 0.0, "y": 0.6, "z": 0.0, "w": 0.8},
+        "label_id": None,
+    }
     assert P.encode(P.LabelCreated("chair", HERE)) == {"name": "chair", "position": HERE.as_dict(), "aliases": []}
     # a report records only what the robot said; a request keeps its explicit "any robot"
     assert P.encode(P.NavigationReport(error_code=3, error_msg="blocked")) == {"error_code": 3, "error_msg": "blocked"}

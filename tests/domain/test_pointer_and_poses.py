@@ -1,4 +1,5 @@
 import math
+from itertools import pairwise
 
 import pytest
 from hypothesis import given, settings
@@ -11,8 +12,19 @@ from mrpos.backend.domain.state import LabelState
 
 
 def label(name: str, x: float, z: float, y: float = 0.5) -> LabelState:
-    return LabelState(id=name, name=name, aliases=(), position=Vec3(x, y, z), version=1, deleted=False,
-                      created_by="t", created_seq=1, updated_seq=1, created_at="", updated_at="")
+    return LabelState(
+        id=name,
+        name=name,
+        aliases=(),
+        position=Vec3(x, y, z),
+        version=1,
+        deleted=False,
+        created_by="t",
+        created_seq=1,
+        updated_seq=1,
+        created_at="",
+        updated_at="",
+    )
 
 
 def trace(spots, dwell=15, transit=4, jitter=0.02, seed=0):
@@ -46,9 +58,9 @@ def test_dwells_become_the_biggest_clusters_in_the_order_pointed(spots, dwell, s
     samples = trace(spots, dwell=dwell, seed=seed)
     clusters = cluster(samples)
     assert sum(c.size for c in clusters) == len(samples)
-    assert all(a.t_last < b.t_first for a, b in zip(clusters, clusters[1:]))
+    assert all(a.t_last < b.t_first for a, b in pairwise(clusters))
     chosen = biggest_in_time_order(clusters, len(spots))
-    for c, (x, z) in zip(chosen, spots):
+    for c, (x, z) in zip(chosen, spots, strict=True):
         assert c.size >= dwell - 1
         assert math.hypot(c.centroid.x - x, c.centroid.z - z) < 0.03
 

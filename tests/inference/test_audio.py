@@ -48,7 +48,9 @@ def test_other_rates_channels_and_widths_are_converted_to_16k_mono(rate, channel
     assert np.argmax(spectrum) * SAMPLE_RATE / len(a.samples) == pytest.approx(440, abs=5)
 
 
-@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="ops/setup.sh installs espeak-ng; without it this case has no input")
+@pytest.mark.skipif(
+    shutil.which("espeak-ng") is None, reason="ops/setup.sh installs espeak-ng; without it this case has no input"
+)
 def test_espeak_output_at_22050_hz_is_accepted(tmp_path):
     out = tmp_path / "go.wav"
     subprocess.run(["espeak-ng", "-w", str(out), "go to the chair"], check=True)

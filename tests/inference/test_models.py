@@ -14,9 +14,8 @@ from mrpos.backend.inference.extract import HybridExtractor, LlmExtractor, Match
 from mrpos.backend.inference.hearing import Hearing
 from mrpos.backend.inference.keywords import Verdict
 from mrpos.backend.inference.listen import stt_prompt
-from tests.support.corpus import utterance
 from tests.inference.test_text import ROOM
-from tests.support.corpus import SPEECH_ROOM2, load_set
+from tests.support.corpus import SPEECH_ROOM2, load_set, utterance
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +73,9 @@ def test_model_by_path_must_exist_and_is_loaded_once():
 
 def test_embedded_base_model_is_joined_from_its_two_packages(base):
     folder = model_files.whisper_base_dir()
-    parts = [f for d in model_files.WHISPER_BASE_PARTS for f in model_files.package_files(d) if "model.bin.part" in f.name]
+    parts = [
+        f for d in model_files.WHISPER_BASE_PARTS for f in model_files.package_files(d) if "model.bin.part" in f.name
+    ]
     assert (folder / "model.bin").stat().st_size == sum(f.stat().st_size for f in parts)
     assert model_files.whisper_base_dir() == folder  # joined once
     heard = transcribe(base, "u01_enus").text.lower()
@@ -84,31 +85,50 @@ def test_embedded_base_model_is_joined_from_its_two_packages(base):
 def test_the_model_judges_texts_by_what_the_audio_says(speech):
     u = utterance("u05_enus")  # "place a marker here facing the television"
     enc = speech.encode(decode_wav(u.wav.read_bytes(), 30))
-    said, other, longer = speech.score(enc, [
-        "Place a marker here facing the television.",
-        "Place a marker here facing the telephone.",
-        "Place a marker here facing the television and the chair.",
-    ])
+    said, other, longer = speech.score(
+        enc,
+        [
+            "Place a marker here facing the television.",
+            "Place a marker here facing the telephone.",
+            "Place a marker here facing the television and the chair.",
+        ],
+    )
     assert said > other + 3 and said > longer + 3
     assert speech.score(enc, []) == []
 
 
 def room2(uid):
     s = load_set(SPEECH_ROOM2)
-    labels = [LabelState(id=n, name=n, aliases=tuple(s.room.aliases.get(n, ())), position=Vec3(*p), version=1,
-                         deleted=False, created_by="t", created_seq=1, updated_seq=1, created_at="", updated_at="")
-              for n, p in s.room.labels.items()]
+    labels = [
+        LabelState(
+            id=n,
+            name=n,
+            aliases=tuple(s.room.aliases.get(n, ())),
+            position=Vec3(*p),
+            version=1,
+            deleted=False,
+            created_by="t",
+            created_seq=1,
+            updated_seq=1,
+            created_at="",
+            updated_at="",
+        )
+        for n, p in s.room.labels.items()
+    ]
     return next(u for u in s.utterances if u.id == uid), labels
 
 
-@pytest.mark.parametrize("uid, places, unknown", [
-    ("u02_enus", ["chair", "coffee machine", "television"], []),
-    ("d03_mbus3s165", ["trash can"], []),  # "the bin": an alias
-    ("d26_mbus3s165", ["door"], ["bathtub"]),  # a place the room lacks is named, not matched
-    ("d27_mbus3s165", ["desk"], ["cupboard"]),
-    ("d25_enus+f3s178n29", [], []),  # "did anyone see my keys": the prompt writes "bin," into it
-    ("d18_mbus3s165", [], []),  # "take this" in add mode
-])
+@pytest.mark.parametrize(
+    "uid, places, unknown",
+    [
+        ("u02_enus", ["chair", "coffee machine", "television"], []),
+        ("d03_mbus3s165", ["trash can"], []),  # "the bin": an alias
+        ("d26_mbus3s165", ["door"], ["bathtub"]),  # a place the room lacks is named, not matched
+        ("d27_mbus3s165", ["desk"], ["cupboard"]),
+        ("d25_enus+f3s178n29", [], []),  # "did anyone see my keys": the prompt writes "bin," into it
+        ("d18_mbus3s165", [], []),  # "take this" in add mode
+    ],
+)
 def test_verified_places_on_real_speech(speech, uid, places, unknown):
     if uid.startswith("u"):
         u, labels = utterance(uid), ROOM
@@ -121,10 +141,13 @@ def test_verified_places_on_real_speech(speech, uid, places, unknown):
     assert got.named == len(places) + len(unknown)
 
 
-@pytest.mark.parametrize("uid, place, heard", [
-    ("d04_mbus2s185n31", "window", "wing to"),  # tiny.en writes "Here, throw the wing to please."
-    ("d11_mbus2s185n31", "door", "tower"),  # "Thanks to the tower." for "face the door"
-])
+@pytest.mark.parametrize(
+    "uid, place, heard",
+    [
+        ("d04_mbus2s185n31", "window", "wing to"),  # tiny.en writes "Here, throw the wing to please."
+        ("d11_mbus2s185n31", "door", "tower"),  # "Thanks to the tower." for "face the door"
+    ],
+)
 def test_a_misheard_name_is_recovered_by_the_judge_not_by_spelling(speech, uid, place, heard):
     u, labels = room2(uid)
     hearing = Hearing.of(speech, decode_wav(u.wav.read_bytes(), 30), stt_prompt(labels))

@@ -10,12 +10,29 @@ from mrpos.backend.inference.spans import Transcript
 
 
 def lab(name, *aliases):
-    return LabelState(id=name, name=name, aliases=aliases, position=Vec3(0, 0, 0), version=1, deleted=False,
-                      created_by="t", created_seq=1, updated_seq=1, created_at="", updated_at="")
+    return LabelState(
+        id=name,
+        name=name,
+        aliases=aliases,
+        position=Vec3(0, 0, 0),
+        version=1,
+        deleted=False,
+        created_by="t",
+        created_seq=1,
+        updated_seq=1,
+        created_at="",
+        updated_at="",
+    )
 
 
-ROOM = [lab("tissue box"), lab("chair"), lab("water bottle"), lab("coffee machine"),
-        lab("flower pot", "flowerpot", "plant pot"), lab("television", "TV", "telly")]
+ROOM = [
+    lab("tissue box"),
+    lab("chair"),
+    lab("water bottle"),
+    lab("coffee machine"),
+    lab("flower pot", "flowerpot", "plant pot"),
+    lab("television", "TV", "telly"),
+]
 
 
 def names(text):
@@ -26,8 +43,14 @@ def names(text):
     "text, expected",
     [
         ("make an object here facing the tissue box", ["tissue box"]),
-        ("One facing the chair, one facing the coffee machine, and one facing the TV.", ["chair", "coffee machine", "television"]),
-        ("one towards the television, one towards the chair and one towards the tissue box", ["television", "chair", "tissue box"]),
+        (
+            "One facing the chair, one facing the coffee machine, and one facing the TV.",
+            ["chair", "coffee machine", "television"],
+        ),
+        (
+            "one towards the television, one towards the chair and one towards the tissue box",
+            ["television", "chair", "tissue box"],
+        ),
         ("Make one facing the flowerpot and another one facing the coffee machine.", ["flower pot", "coffee machine"]),
         ("put one by the plant pot", ["flower pot"]),
         ("face the chair, then the chair again", ["chair", "chair"]),  # repeats only when spoken
@@ -54,9 +77,17 @@ def test_matcher_uses_each_word_once_and_reports_scores():
 @pytest.mark.parametrize(
     "keyword, text, heard",
     [
-        ("go", "Go!", True), ("go", "go there", True), ("go", "No.", False), ("go", "I want to know", False),
-        ("go", "let's eat lunch", False), ("delete", "Delete.", True), ("delete", "deleted", True),
-        ("delete", "the lead", False), ("take", "Take.", True), ("take", "table", False), ("take", "Text.", False),
+        ("go", "Go!", True),
+        ("go", "go there", True),
+        ("go", "No.", False),
+        ("go", "I want to know", False),
+        ("go", "let's eat lunch", False),
+        ("delete", "Delete.", True),
+        ("delete", "deleted", True),
+        ("delete", "the lead", False),
+        ("take", "Take.", True),
+        ("take", "table", False),
+        ("take", "Text.", False),
     ],
 )
 def test_keyword_is_the_word_or_its_inflection_never_a_lookalike(keyword, text, heard):
@@ -66,8 +97,11 @@ def test_keyword_is_the_word_or_its_inflection_never_a_lookalike(keyword, text, 
 @pytest.mark.parametrize(
     "keyword, text, commanded",
     [
-        ("go", "Go now.", True), ("go", "Okay, go.", True), ("delete", "Please delete this one.", True),
-        ("go", "I think we should all go to lunch now", False), ("take", "can you take the bins out later", False),
+        ("go", "Go now.", True),
+        ("go", "Okay, go.", True),
+        ("delete", "Please delete this one.", True),
+        ("go", "I think we should all go to lunch now", False),
+        ("take", "can you take the bins out later", False),
         ("go", "No.", False),
     ],
 )
@@ -90,7 +124,10 @@ def test_exact_mentions_take_the_longest_form_and_each_word_once():
     forms = forms_of(ROOM)
     t = Transcript("Make one facing the flower pot, then the TV and the flower pot.")
     assert [(t.span(i, j), f.label_id) for i, j, f in spans.exact_mentions(t, forms)] == [
-        ("flower pot", "flower pot"), ("tv", "television"), ("flower pot", "flower pot")]
+        ("flower pot", "flower pot"),
+        ("tv", "television"),
+        ("flower pot", "flower pot"),
+    ]
 
 
 def test_place_slots_find_named_places_known_or_not():
@@ -119,8 +156,10 @@ def test_likeness_is_spelling_or_sound():
 
 def scripted(deltas: dict[str, float]):
     """A judge: the base text scores 0, each listed text its delta, anything else -50."""
+
     def score(texts):
         return [(0.0, 0.0)] + [(deltas.get(t, -50.0),) * 2 for t in texts[1:]]
+
     return score
 
 

@@ -7,9 +7,9 @@ import time
 
 import httpx
 
+from mrpos.backend.domain.events import Actor
 from mrpos.backend.store import projector
 from mrpos.backend.store.event_store import EventStore
-from mrpos.backend.domain.events import Actor
 from tests.support.server import bearer, start_server
 
 
@@ -25,7 +25,10 @@ def test_every_acknowledged_write_survives_kill_9(db_path, tokens):
             while not stop.is_set():
                 i += 1
                 try:
-                    r = c.post("/v1/beacons", json={"position": {"x": n, "y": 0, "z": i}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}})
+                    r = c.post(
+                        "/v1/beacons",
+                        json={"position": {"x": n, "y": 0, "z": i}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+                    )
                 except httpx.HTTPError:
                     return  # the server is gone
                 if r.status_code == 201:
@@ -67,44 +70,47 @@ def test_five_kill_9_cycles_with_concurrent_creates_and_moves_lose_nothing(db_pa
     was followed by another acknowledged move, and the projections equal a rebuild."""
     acked_creates: dict[str, dict] = {}
     acked_moves: dict[str, float] = {}  # beacon -> z of its last acknowledged move
+    lock = threading.Lock()
+
+    def creator(url: str, cycle: int, stop: threading.Event) -> None:
+        with httpx.Client(base_url=url, headers=bearer(tokens.headset), timeout=5) as c:
+            i = 0
+            while not stop.is_set():
+                i += 1
+                try:
+                    r = c.post(
+                        "/v1/beacons",
+                        json={"position": {"x": cycle, "y": 0, "z": i}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+                    )
+                except httpx.HTTPError:
+                    return
+                if r.status_code == 201:
+                    with lock:
+                        acked_creates[r.json()["id"]] = r.json()
+
+    def mover(url: str, cycle: int, stop: threading.Event) -> None:
+        with httpx.Client(base_url=url, headers=bearer(tokens.other_headset), timeout=5) as c:
+            i = 0
+            while not stop.is_set():
+                with lock:
+                    ids = list(acked_creates)
+                if not ids:
+                    time.sleep(0.01)
+                    continue
+                i += 1
+                target, z = ids[i % len(ids)], 1000.0 + cycle * 1000 + i
+                try:
+                    r = c.patch(f"/v1/beacons/{target}", json={"position": {"x": 0, "y": 0, "z": z}})
+                except httpx.HTTPError:
+                    return
+                if r.status_code == 200:
+                    with lock:
+                        acked_moves[target] = z
+
     for cycle in range(5):
         srv = start_server(db_path, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
         stop = threading.Event()
-        lock = threading.Lock()
-
-        def creator():
-            with httpx.Client(base_url=srv.url, headers=bearer(tokens.headset), timeout=5) as c:
-                i = 0
-                while not stop.is_set():
-                    i += 1
-                    try:
-                        r = c.post("/v1/beacons", json={"position": {"x": cycle, "y": 0, "z": i}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}})
-                    except httpx.HTTPError:
-                        return
-                    if r.status_code == 201:
-                        with lock:
-                            acked_creates[r.json()["id"]] = r.json()
-
-        def mover():
-            with httpx.Client(base_url=srv.url, headers=bearer(tokens.other_headset), timeout=5) as c:
-                i = 0
-                while not stop.is_set():
-                    with lock:
-                        ids = list(acked_creates)
-                    if not ids:
-                        time.sleep(0.01)
-                        continue
-                    i += 1
-                    target, z = ids[i % len(ids)], 1000.0 + cycle * 1000 + i
-                    try:
-                        r = c.patch(f"/v1/beacons/{target}", json={"position": {"x": 0, "y": 0, "z": z}})
-                    except httpx.HTTPError:
-                        return
-                    if r.status_code == 200:
-                        with lock:
-                            acked_moves[target] = z
-
-        threads = [threading.Thread(target=creator), threading.Thread(target=mover)]
+        threads = [threading.Thread(target=work, args=(srv.url, cycle, stop)) for work in (creator, mover)]
         for t in threads:
             t.start()
         time.sleep(1.5 + 0.3 * cycle)  # kill at a different point of the traffic each time

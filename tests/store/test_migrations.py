@@ -47,7 +47,10 @@ def test_empty_database_is_upgraded_and_out_of_date_one_refused_with_the_fix(tmp
     assert migrate.current_revision(db) == migrate.head_revision()
     command.stamp(migrate.alembic_config(db), "base")  # data from before any known revision
     proc = subprocess.run(
-        [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "serve"], cwd=REPO, capture_output=True, text=True,
+        [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "serve"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
         timeout=60,
     )
     assert proc.returncode != 0

@@ -88,7 +88,10 @@ def test_rebuild_reproduces_projections_exactly_after_a_long_random_history(db_p
         c.execute("UPDATE labels SET name = 'garbage', x = 99")
     proc = subprocess.run(
         [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db_path), "db", "rebuild-projections"],
-        cwd=REPO, capture_output=True, text=True, timeout=120,
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
     assert f"from {head} events" in proc.stdout

@@ -144,7 +144,8 @@ class TestSqliteRecorder(RecorderContract):
                 tx.conn.execute(
                     text(
                         "INSERT INTO events (stream_id, stream_type, version, type, schema_version, payload, "
-                        "actor_name, actor_role, recorded_at) VALUES ('b1','beacon',1,'BeaconMoved',1,:p,'x','admin','t')"
+                        "actor_name, actor_role, recorded_at) "
+                        "VALUES ('b1','beacon',1,'BeaconMoved',1,:p,'x','admin','t')"
                     ),
                     {"p": json.dumps({})},
                 )

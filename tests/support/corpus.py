@@ -39,7 +39,7 @@ class Room:
     def label_bodies(self) -> list[dict]:
         """The room as POST /v1/labels bodies."""
         return [
-            {"name": n, "position": dict(zip("xyz", p)), "aliases": list(self.aliases.get(n, ()))}
+            {"name": n, "position": dict(zip("xyz", p, strict=True)), "aliases": list(self.aliases.get(n, ()))}
             for n, p in self.labels.items()
         ]
 
@@ -55,8 +55,9 @@ class SpeechSet:
 @lru_cache(maxsize=64)
 def load_set(folder: Path, name: str | None = None) -> SpeechSet:
     spec = json.loads((folder / "room.json").read_text())
-    room = Room({n: tuple(p) for n, p in spec["labels"].items()},
-                {n: tuple(a) for n, a in spec.get("aliases", {}).items()})
+    room = Room(
+        {n: tuple(p) for n, p in spec["labels"].items()}, {n: tuple(a) for n, a in spec.get("aliases", {}).items()}
+    )
     out = []
     with open(folder / "manifest.tsv") as f:
         for row in csv.DictReader(f, delimiter="\t"):
@@ -65,8 +66,19 @@ def load_set(folder: Path, name: str | None = None) -> SpeechSet:
             if places is None:  # the first shared set lists only the room's labels
                 places = [x for x in row["labels"].split("|") if x]
             meta = {k: trace[k] for k in ("kind", "noise", "snr_db", "rt60", "wpm") if k in trace}
-            out.append(Utterance(row["id"], folder / row["wav"], row["mode"], row["text"], places, row["voice"],
-                                 trace["pointer"], trace["truth"], meta))
+            out.append(
+                Utterance(
+                    row["id"],
+                    folder / row["wav"],
+                    row["mode"],
+                    row["text"],
+                    places,
+                    row["voice"],
+                    trace["pointer"],
+                    trace["truth"],
+                    meta,
+                )
+            )
     return SpeechSet(name or folder.name, folder, room, out)
 
 

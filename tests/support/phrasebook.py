@@ -18,56 +18,153 @@ class Room:
 
 
 DEV_ROOMS = [
-    Room("kitchen", {
-        "fridge": ("refrigerator",), "stove": ("cooker",), "dishwasher": (), "kettle": (),
-        "dining table": (), "pantry": (), "back door": (),
-    }),
-    Room("office", {
-        "printer": (), "bookshelf": ("bookcase",), "filing cabinet": (), "water cooler": (),
-        "desk lamp": (), "coat rack": (), "meeting table": (),
-    }),
-    Room("lab", {
-        "workbench": (), "3D printer": ("three D printer",), "oscilloscope": ("scope",),
-        "robot arm": (), "charging dock": ("charger",), "fume hood": (), "sink": (),
-    }),
-    Room("living room", {
-        "sofa": ("couch",), "television": ("TV",), "fireplace": (), "coffee table": (),
-        "floor lamp": (), "piano": (), "window": (),
-    }),
-    Room("ward", {
-        "bed": (), "nurse station": ("nurses station",), "wheelchair": (), "medicine cabinet": (),
-        "curtain": (), "door": (), "monitor": (),
-    }),
+    Room(
+        "kitchen",
+        {
+            "fridge": ("refrigerator",),
+            "stove": ("cooker",),
+            "dishwasher": (),
+            "kettle": (),
+            "dining table": (),
+            "pantry": (),
+            "back door": (),
+        },
+    ),
+    Room(
+        "office",
+        {
+            "printer": (),
+            "bookshelf": ("bookcase",),
+            "filing cabinet": (),
+            "water cooler": (),
+            "desk lamp": (),
+            "coat rack": (),
+            "meeting table": (),
+        },
+    ),
+    Room(
+        "lab",
+        {
+            "workbench": (),
+            "3D printer": ("three D printer",),
+            "oscilloscope": ("scope",),
+            "robot arm": (),
+            "charging dock": ("charger",),
+            "fume hood": (),
+            "sink": (),
+        },
+    ),
+    Room(
+        "living room",
+        {
+            "sofa": ("couch",),
+            "television": ("TV",),
+            "fireplace": (),
+            "coffee table": (),
+            "floor lamp": (),
+            "piano": (),
+            "window": (),
+        },
+    ),
+    Room(
+        "ward",
+        {
+            "bed": (),
+            "nurse station": ("nurses station",),
+            "wheelchair": (),
+            "medicine cabinet": (),
+            "curtain": (),
+            "door": (),
+            "monitor": (),
+        },
+    ),
 ]
 
 HELDOUT_ROOMS = [
-    Room("warehouse", {
-        "loading dock": (), "forklift": (), "pallet rack": ("shelving",), "conveyor belt": ("conveyor",),
-        "fire extinguisher": (), "office door": (), "packing station": (),
-    }),
-    Room("classroom", {
-        "blackboard": ("chalkboard",), "teacher's desk": (), "projector screen": ("screen",),
-        "radiator": (), "bookcase": (), "door": (), "globe": (),
-    }),
-    Room("garage", {
-        "toolbox": (), "car": (), "drill press": (), "lathe": (), "garage door": (),
-        "air compressor": ("compressor",), "tire rack": (),
-    }),
-    Room("cafe", {
-        "counter": (), "espresso machine": ("coffee machine",), "cash register": ("till",),
-        "menu board": (), "trash bin": ("bin",), "high chair": (), "entrance": (),
-    }),
-    Room("bedroom", {
-        "bed": (), "wardrobe": ("closet",), "dresser": (), "nightstand": ("bedside table",),
-        "bathroom door": (), "mirror": (), "recliner": (),
-    }),
+    Room(
+        "warehouse",
+        {
+            "loading dock": (),
+            "forklift": (),
+            "pallet rack": ("shelving",),
+            "conveyor belt": ("conveyor",),
+            "fire extinguisher": (),
+            "office door": (),
+            "packing station": (),
+        },
+    ),
+    Room(
+        "classroom",
+        {
+            "blackboard": ("chalkboard",),
+            "teacher's desk": (),
+            "projector screen": ("screen",),
+            "radiator": (),
+            "bookcase": (),
+            "door": (),
+            "globe": (),
+        },
+    ),
+    Room(
+        "garage",
+        {
+            "toolbox": (),
+            "car": (),
+            "drill press": (),
+            "lathe": (),
+            "garage door": (),
+            "air compressor": ("compressor",),
+            "tire rack": (),
+        },
+    ),
+    Room(
+        "cafe",
+        {
+            "counter": (),
+            "espresso machine": ("coffee machine",),
+            "cash register": ("till",),
+            "menu board": (),
+            "trash bin": ("bin",),
+            "high chair": (),
+            "entrance": (),
+        },
+    ),
+    Room(
+        "bedroom",
+        {
+            "bed": (),
+            "wardrobe": ("closet",),
+            "dresser": (),
+            "nightstand": ("bedside table",),
+            "bathroom door": (),
+            "mirror": (),
+            "recliner": (),
+        },
+    ),
 ]
 
 # Places people name that a room may not have. A command naming one must create nothing for it.
 ELSEWHERE = [
-    "piano", "bathtub", "cupboard", "aquarium", "treadmill", "grandfather clock", "swimming pool",
-    "bicycle", "painting", "sculpture", "fish tank", "vending machine", "elevator", "staircase",
-    "fireplace", "ironing board", "washing machine", "photocopier", "bookshelf", "mirror",
+    "piano",
+    "bathtub",
+    "cupboard",
+    "aquarium",
+    "treadmill",
+    "grandfather clock",
+    "swimming pool",
+    "bicycle",
+    "painting",
+    "sculpture",
+    "fish tank",
+    "vending machine",
+    "elevator",
+    "staircase",
+    "fireplace",
+    "ironing board",
+    "washing machine",
+    "photocopier",
+    "bookshelf",
+    "mirror",
 ]
 
 # {a}, {b}, {c}: places in spoken order. {f}: a filler or hesitation, or nothing.
@@ -122,7 +219,11 @@ ADD_TEMPLATES = {
 
 EDIT_TEMPLATES = {
     "dev": ["move it here facing the {a}", "put it over here so it faces the {a}", "{f} over here, facing the {a}"],
-    "heldout": ["shift this one here, facing the {a}", "bring it here and turn it toward the {a}", "now here, looking at the {a}"],
+    "heldout": [
+        "shift this one here, facing the {a}",
+        "bring it here and turn it toward the {a}",
+        "now here, looking at the {a}",
+    ],
 }
 
 # Short commands: the keyword must be heard, with or without a word around it.
@@ -200,12 +301,23 @@ class Voice:
 
 VOICES = {
     "dev": [
-        Voice("en-us+m3"), Voice("en-gb+f2"), Voice("en-gb-x-rp+m5"), Voice("en-us-nyc+f1"),
-        Voice("en-029+m2"), Voice("mb-us1"), Voice("mb-de4-en"),
+        Voice("en-us+m3"),
+        Voice("en-gb+f2"),
+        Voice("en-gb-x-rp+m5"),
+        Voice("en-us-nyc+f1"),
+        Voice("en-029+m2"),
+        Voice("mb-us1"),
+        Voice("mb-de4-en"),
     ],
     "heldout": [
-        Voice("en-gb-scotland+f4"), Voice("en-us+m7"), Voice("en-gb-x-gbclan+f5"), Voice("en-gb-x-gbcwmd+m4"),
-        Voice("en-us+klatt3"), Voice("mb-us3"), Voice("mb-en1"), Voice("mb-fr1-en"),
+        Voice("en-gb-scotland+f4"),
+        Voice("en-us+m7"),
+        Voice("en-gb-x-gbclan+f5"),
+        Voice("en-gb-x-gbcwmd+m4"),
+        Voice("en-us+klatt3"),
+        Voice("mb-us3"),
+        Voice("mb-en1"),
+        Voice("mb-fr1-en"),
     ],
 }
 

@@ -75,8 +75,12 @@ class Proc:
 
 def spawn(args: list[str], log: Path) -> Proc:
     f = open(log, "a")
-    return Proc(subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", *args], cwd=REPO, stdout=f,
-                                 stderr=subprocess.STDOUT), log)
+    return Proc(
+        subprocess.Popen(
+            [sys.executable, "-m", "mrpos.backend.cli", *args], cwd=REPO, stdout=f, stderr=subprocess.STDOUT
+        ),
+        log,
+    )
 
 
 @dataclass
@@ -113,7 +117,9 @@ class World:
             time.sleep(0.1)
         daemon = self.daemon.text()[-3000:] if self.daemon else ""
         sim = self.sim.text()[-2000:] if self.sim else ""
-        raise AssertionError(f"navigation {nav_id} is {nav['status']}, not {statuses}\n--- daemon\n{daemon}\n--- sim\n{sim}")
+        raise AssertionError(
+            f"navigation {nav_id} is {nav['status']}, not {statuses}\n--- daemon\n{daemon}\n--- sim\n{sim}"
+        )
 
 
 def make_world(tmp_path: Path, sim_args=(), daemon_args=()) -> World:
@@ -124,10 +130,22 @@ def make_world(tmp_path: Path, sim_args=(), daemon_args=()) -> World:
     headset, daemon_token = repo.create("hololens", "headset"), repo.create("robot-daemon", "daemon")
     server = start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
     goal_log = tmp_path / "goals.jsonl"
-    sim = spawn(["sim-robot", "--linear-speed", "2.0", "--angular-speed", "6.0", "--goal-log", str(goal_log), *sim_args],
-                tmp_path / "sim.log")
-    dargs = ["daemon", "--backend", server.url, "--token", daemon_token, "--robot-id", "sim-1",
-             "--cursor-file", str(tmp_path / "cursor.json"), *daemon_args]
+    sim = spawn(
+        ["sim-robot", "--linear-speed", "2.0", "--angular-speed", "6.0", "--goal-log", str(goal_log), *sim_args],
+        tmp_path / "sim.log",
+    )
+    dargs = [
+        "daemon",
+        "--backend",
+        server.url,
+        "--token",
+        daemon_token,
+        "--robot-id",
+        "sim-1",
+        "--cursor-file",
+        str(tmp_path / "cursor.json"),
+        *daemon_args,
+    ]
     world = World(server.url, bearer(headset), daemon_token, db, tmp_path, server, sim, None, goal_log, dargs)
     world.start_daemon()
     wait_for_daemon(world)

@@ -39,7 +39,18 @@ def start_server(db: Path, port: int | None = None, extra_env: dict | None = Non
     # A file, not a pipe: nobody reads the server's output while it runs, and a full pipe would stall it.
     log = open(db.with_suffix(f".server-{port}.log"), "w+b")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "serve", "--port", str(port), "--log-level", "warning"],
+        [
+            sys.executable,
+            "-m",
+            "mrpos.backend.cli",
+            "--db",
+            str(db),
+            "serve",
+            "--port",
+            str(port),
+            "--log-level",
+            "warning",
+        ],
         cwd=REPO,
         env=env,
         stdout=log,

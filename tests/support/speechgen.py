@@ -39,7 +39,9 @@ def espeak(text: str, voice: str, wpm: int, pitch: int) -> np.ndarray:
     """``text`` spoken by espeak-ng, as float32 samples at 16 kHz."""
     out = subprocess.run(
         ["espeak-ng", "-v", voice, "-s", str(wpm), "-p", str(pitch), "--stdout", text],
-        capture_output=True, check=True, timeout=60,
+        capture_output=True,
+        check=True,
+        timeout=60,
     ).stdout
     with wave.open(io.BytesIO(out)) as w:
         rate, raw = w.getframerate(), w.readframes(w.getnframes())
@@ -92,8 +94,17 @@ def babble(n: int, rng: np.random.Generator, voices: list[str]) -> np.ndarray:
     lines = pb.BACKGROUND["dev"] + pb.BACKGROUND["heldout"]
     x = np.zeros(n, dtype=np.float32)
     for _ in range(4):
-        talk = np.concatenate([espeak(str(rng.choice(lines)), str(rng.choice(voices)), int(rng.integers(140, 200)),
-                                      int(rng.integers(20, 80))) for _ in range(3)])
+        talk = np.concatenate(
+            [
+                espeak(
+                    str(rng.choice(lines)),
+                    str(rng.choice(voices)),
+                    int(rng.integers(140, 200)),
+                    int(rng.integers(20, 80)),
+                )
+                for _ in range(3)
+            ]
+        )
         start = int(rng.integers(0, len(talk)))
         x += np.resize(np.roll(talk, -start), n)
     return (x / (np.sqrt(np.mean(x**2)) + 1e-12)).astype(np.float32)
@@ -179,7 +190,9 @@ def _say(label: str, aliases: tuple[str, ...], rng: random.Random) -> str:
 
 
 def _fill(template: str, spoken: list[str], split: str, rng: random.Random) -> str:
-    text = template.format(**dict(zip("abc", spoken)), f=rng.choice(pb.FILLERS[split]))
+    # a template may have more slots than the command has places
+    slots = dict(zip("abc", spoken, strict=False))
+    text = template.format(**slots, f=rng.choice(pb.FILLERS[split]))
     return " ".join(text.split()).strip(" ,")
 
 
@@ -187,8 +200,15 @@ def commands(room: pb.Room, split: str, per_room: int, rng: random.Random) -> li
     """A mix like a session's: mostly Add with one to three places, then the rest."""
     names = list(room.labels)
     elsewhere = [p for p in pb.ELSEWHERE if p not in room.labels]
-    plan = (["add1"] * 16 + ["add2"] * 8 + ["add3"] * 6 + ["elsewhere"] * 6 + ["edit"] * 6
-            + ["keyword"] * 12 + ["background"] * 7)
+    plan = (
+        ["add1"] * 16
+        + ["add2"] * 8
+        + ["add3"] * 6
+        + ["elsewhere"] * 6
+        + ["edit"] * 6
+        + ["keyword"] * 12
+        + ["background"] * 7
+    )
     kinds = [plan[i % len(plan)] for i in range(per_room)]
     out = []
     for i, kind in enumerate(kinds):
@@ -233,10 +253,18 @@ def layout(room: pb.Room, rng: random.Random) -> dict:
     for name in room.labels:
         angle = rng.uniform(-math.pi, math.pi)
         r = rng.uniform(2.5, 4.0)
-        positions[name] = [round(r * math.sin(angle), 2), round(rng.uniform(0.0, 1.2), 2), round(r * math.cos(angle), 2)]
+        positions[name] = [
+            round(r * math.sin(angle), 2),
+            round(rng.uniform(0.0, 1.2), 2),
+            round(r * math.cos(angle), 2),
+        ]
     aliases = {name: list(a) for name, a in room.labels.items() if a}
-    return {"frame": "image target, Unity axes (x right, y up, z forward), metres", "room": room.name,
-            "labels": positions, "aliases": aliases}
+    return {
+        "frame": "image target, Unity axes (x right, y up, z forward), metres",
+        "room": room.name,
+        "labels": positions,
+        "aliases": aliases,
+    }
 
 
 def render(cmd: Command, split: str, voices: list[str], rng: random.Random, nrng: np.random.Generator):
@@ -265,8 +293,9 @@ def render(cmd: Command, split: str, voices: list[str], rng: random.Random, nrng
     return x, {"voice": voice, "wpm": wpm, "pitch": pitch, "rt60": rt60, "noise": noise or "none", "snr_db": snr}
 
 
-def write_set(out: Path, room: pb.Room, split: str, per_room: int, seed: int, voices: list[str],
-              near: bool = False) -> int:
+def write_set(
+    out: Path, room: pb.Room, split: str, per_room: int, seed: int, voices: list[str], near: bool = False
+) -> int:
     rng = random.Random(f"{seed}:{split}:{room.name}")
     nrng = np.random.default_rng(rng.getrandbits(32))
     folder = out / f"{split}-{room.name.replace(' ', '')}"
@@ -285,17 +314,53 @@ def write_set(out: Path, room: pb.Room, split: str, per_room: int, seed: int, vo
         k = max(1, len(cmd.places))
         spots = spread_spots(k, rng)
         truth = []
-        for place, (sx, sz) in zip(cmd.places, spots):
+        # a command without places still gets one spot to point at
+        for place, (sx, sz) in zip(cmd.places, spots, strict=False):
             target = spec["labels"].get(place)
-            truth.append({"x": sx, "y": 0.0, "z": sz, "label": place,
-                          "yaw_deg": round(floor_yaw_deg((sx, sz), target), 3) if target else None})
+            truth.append(
+                {
+                    "x": sx,
+                    "y": 0.0,
+                    "z": sz,
+                    "label": place,
+                    "yaw_deg": round(floor_yaw_deg((sx, sz), target), 3) if target else None,
+                }
+            )
         pointer = trace(spots, voice_s, rng)
-        (folder / "pointer" / f"{cmd.id}.json").write_text(json.dumps(
-            {"id": cmd.id, "wav": wav, "mode": cmd.mode, "text": cmd.text, "labels": cmd.places,
-             "audio_s": round(len(x) / RATE, 3), "pointer": pointer, "truth": truth, "kind": cmd.kind, **how}))
-        rows.append("\t".join(str(v) for v in (
-            cmd.id, wav, cmd.mode, cmd.text, "|".join(cmd.labels), how["voice"], cmd.kind, how["noise"],
-            how["snr_db"] if how["snr_db"] is not None else "", how["rt60"], how["wpm"])))
+        (folder / "pointer" / f"{cmd.id}.json").write_text(
+            json.dumps(
+                {
+                    "id": cmd.id,
+                    "wav": wav,
+                    "mode": cmd.mode,
+                    "text": cmd.text,
+                    "labels": cmd.places,
+                    "audio_s": round(len(x) / RATE, 3),
+                    "pointer": pointer,
+                    "truth": truth,
+                    "kind": cmd.kind,
+                    **how,
+                }
+            )
+        )
+        rows.append(
+            "\t".join(
+                str(v)
+                for v in (
+                    cmd.id,
+                    wav,
+                    cmd.mode,
+                    cmd.text,
+                    "|".join(cmd.labels),
+                    how["voice"],
+                    cmd.kind,
+                    how["noise"],
+                    how["snr_db"] if how["snr_db"] is not None else "",
+                    how["rt60"],
+                    how["wpm"],
+                )
+            )
+        )
     (folder / "manifest.tsv").write_text("\n".join(rows) + "\n")
     return len(cmds)
 

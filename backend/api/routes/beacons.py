@@ -11,7 +11,7 @@ from ...domain.state import BeaconState
 from ...services import beacons as svc
 from ...store import projector
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
-from ..schemas import Beacon, json_list, BeaconCreate, BeaconPatch
+from ..schemas import Beacon, BeaconCreate, BeaconPatch, json_list
 from ..snapshots import conditional
 from ..writes import Answer
 
@@ -24,12 +24,22 @@ def _answer(state: BeaconState, status: int = 200) -> Answer:
 
 
 def _list_body(tx, include_deleted: bool) -> bytes:
-    return json_list(Beacon, [Beacon.of(s) for s in projector.list_beacons(tx.conn, include_deleted=include_deleted)]).body
+    return bytes(
+        json_list(Beacon, [Beacon.of(s) for s in projector.list_beacons(tx.conn, include_deleted=include_deleted)]).body
+    )
 
 
-@router.get("", response_model=list[Beacon], responses={304: {"description": "Not Modified: If-None-Match holds the current ETag"}})
-async def list_beacons(request: Request, store: StoreDep, _: Reader,
-                       include_deleted: bool = Query(False, description="list deleted ones too")):
+@router.get(
+    "",
+    response_model=list[Beacon],
+    responses={304: {"description": "Not Modified: If-None-Match holds the current ETag"}},
+)
+async def list_beacons(
+    request: Request,
+    store: StoreDep,
+    _: Reader,
+    include_deleted: bool = Query(False, description="list deleted ones too"),
+):
     """ETag: the event seq the list is of; If-None-Match with it answers 304 until the next change."""
     name = "beacons+deleted" if include_deleted else "beacons"
     seq, body = request.app.state.snapshots.get(store, name, lambda tx, _head: _list_body(tx, include_deleted))

@@ -48,7 +48,9 @@ def _cursor(after: int | None, last_event_id: str | None) -> int:
         text = last_event_id.strip()
         # ASCII digits only: str.isdigit() also admits "²", which int() refuses
         if not _DIGITS.fullmatch(text) or int(text) > MAX_SEQ:
-            raise Problem(400, "bad-last-event-id", f"Last-Event-ID must be an event seq (0 to {MAX_SEQ}); got {last_event_id!r}")
+            raise Problem(
+                400, "bad-last-event-id", f"Last-Event-ID must be an event seq (0 to {MAX_SEQ}); got {last_event_id!r}"
+            )
         return int(text)
     return after or 0
 
@@ -105,9 +107,7 @@ def get_event(seq: Seq, store: StoreDep, _: Reader):
 
 
 def _undo_answer(done) -> Answer:
-    result = UndoResult(
-        undone=[undo.meta.undoes_seq for undo, _ in done], events=[Event.of(undo) for undo, _ in done]
-    )
+    result = UndoResult(undone=[undo.meta.undoes_seq for undo, _ in done], events=[Event.of(undo) for undo, _ in done])
     return Answer(200, result.model_dump(mode="json"))
 
 

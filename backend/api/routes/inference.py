@@ -76,7 +76,10 @@ def _result_body(r: svc.Result) -> dict:
         beacons=[Beacon.of(b) for b in r.beacons],
         candidates=[
             CandidatePose(
-                position=Vector3.of(p.position), rotation=Quaternion.of(p.rotation), label_id=p.label.id, label=p.label.name
+                position=Vector3.of(p.position),
+                rotation=Quaternion.of(p.rotation),
+                label_id=p.label.id,
+                label=p.label.name,
             )
             for p in r.candidates
         ],
@@ -95,7 +98,10 @@ def interact(
     audio: AudioFile,
     write: EditorWrite,
     models: ModelsDep,
-    req: Annotated[Json[InteractionRequest], Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}")],
+    req: Annotated[
+        Json[InteractionRequest],
+        Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}"),
+    ],
 ):
     """One spoken command with its pointer samples, as the hand menu's mode reads it.
 
@@ -109,18 +115,23 @@ def interact(
         return replay
     settings = request.app.state.settings
     if len(req.pointer) > settings.max_pointer_samples:
-        raise Problem(422, "invalid-request",
-                      f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}")
+        raise Problem(
+            422,
+            "invalid-request",
+            f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}",
+        )
     clip = _audio(request, audio)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
     plan = svc.Interactions(write.store, models, settings).decide(
-        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run)
+        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run
+    )
 
     def answer(result: svc.Result) -> dict:
         result.timing.total_s = time.perf_counter() - started
         return _result_body(result)
 
     if plan.commit is None:
+        assert plan.result is not None
         return JSONResponse(answer(plan.result))
     commit = plan.commit
     return write.run(lambda tx: Answer(200, answer(commit(tx))))

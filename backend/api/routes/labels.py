@@ -11,7 +11,7 @@ from ...domain.state import LabelState
 from ...services import labels as svc
 from ...store import projector
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
-from ..schemas import Label, json_list, LabelCreate, LabelPatch
+from ..schemas import Label, LabelCreate, LabelPatch, json_list
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1/labels", tags=["labels"])
@@ -23,7 +23,9 @@ def _answer(state: LabelState, status: int = 200) -> Answer:
 
 
 @router.get("", response_model=list[Label])
-async def list_labels(store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")):
+async def list_labels(
+    store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")
+):
     with store.read() as tx:
         states = projector.list_labels(tx.conn, include_deleted=include_deleted)
     return json_list(Label, [Label.of(s) for s in states])

@@ -25,5 +25,12 @@ async def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, _:
 def list_robots(request: Request, store: StoreDep, _: Reader):
     with store.read() as tx:
         found = svc.robots(tx, request.app.state.robots)
-    return [Robot(robot_id=r.pose.robot_id, pose=Pose.of(r.pose.position, r.pose.rotation), age_s=r.age_s,
-                  navigation=Navigation.of(r.navigation) if r.navigation else None) for r in found]
+    return [
+        Robot(
+            robot_id=r.pose.robot_id,
+            pose=Pose.of(r.pose.position, r.pose.rotation),
+            age_s=r.age_s,
+            navigation=Navigation.of(r.navigation) if r.navigation else None,
+        )
+        for r in found
+    ]

@@ -15,14 +15,22 @@ router = APIRouter(prefix="/v1", tags=["state"])
 
 
 def _body(world: World) -> bytes:
-    return State(
-        seq=world.seq,
-        labels=[Label.of(s) for s in world.labels.values() if not s.deleted],
-        beacons=[Beacon.of(s) for s in world.beacons.values() if not s.deleted],
-    ).model_dump_json().encode()
+    return (
+        State(
+            seq=world.seq,
+            labels=[Label.of(s) for s in world.labels.values() if not s.deleted],
+            beacons=[Beacon.of(s) for s in world.beacons.values() if not s.deleted],
+        )
+        .model_dump_json()
+        .encode()
+    )
 
 
-@router.get("/state", response_model=State, responses={304: {"description": "Not Modified: If-None-Match holds the current ETag"}})
+@router.get(
+    "/state",
+    response_model=State,
+    responses={304: {"description": "Not Modified: If-None-Match holds the current ETag"}},
+)
 async def get_state(
     request: Request,
     store: StoreDep,
@@ -31,6 +39,7 @@ async def get_state(
 ):
     """ETag: the seq the state is of; If-None-Match with it answers 304 until the next change."""
     if at is not None:  # a replay of the log: worker thread
+
         def replay() -> World:
             with store.read() as tx:
                 return history.state_at(tx, at)

@@ -1,0 +1,27 @@
+"""Lint and types are part of the test run: ruff (pycodestyle, pyflakes, import order, bugbear,
+pyupgrade, and the formatter's layout) and mypy (strict on the domain and the use cases)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from tests.support.corpus import REPO
+
+PYTHON = ["backend", "daemon", "migrations", "tests", "bench"]
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", *args], cwd=REPO, capture_output=True, text=True, timeout=600)
+
+
+def test_ruff_finds_nothing():
+    lint = run("ruff", "check", "--output-format", "concise", *PYTHON)
+    assert lint.returncode == 0, lint.stdout[-4000:] + lint.stderr[-2000:]
+    layout = run("ruff", "format", "--check", *PYTHON)
+    assert layout.returncode == 0, layout.stdout[-4000:] + layout.stderr[-2000:]
+
+
+def test_mypy_finds_nothing():
+    typed = run("mypy", "backend", "daemon")
+    assert typed.returncode == 0, typed.stdout[-6000:] + typed.stderr[-2000:]
