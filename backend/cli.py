@@ -3,14 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import sys
 from pathlib import Path
 
 from .domain.errors import DomainError
-
-DEMO_ROOM = Path(__file__).resolve().parent / "data" / "demo-room.json"  # package data: in the wheel too
 
 
 def _db(args) -> Path:
@@ -26,51 +22,16 @@ def _ready(db: Path) -> None:
         sys.exit(f"mrpos: {exc}")
 
 
-def _serve(db: Path, host: str, port: int, log_level: str, tls=None, access_log: bool = True) -> None:
-    import uvicorn
-
-    from .api import create_app
-    from .settings import Settings
-
-    settings = Settings(db=db, host=host, port=port, log_level=log_level, access_log=access_log)
-    uvicorn.run(
-        create_app(settings),
-        host=host,
-        port=port,
-        log_level=log_level,
-        access_log=access_log,
-        ssl_certfile=str(tls.cert) if tls else None,
-        ssl_keyfile=str(tls.key) if tls else None,
-    )
-
-
-def _tls(args, db: Path):
-    """The self-signed certificate for --tls, and the URLs a phone or headset opens."""
-    from .tls import ensure_certificate, lan_addresses
-
-    if not args.tls:
-        return None, [f"http://{'127.0.0.1' if args.host in ('0.0.0.0', '::') else args.host}:{args.port}"]
-    cert = ensure_certificate(db.resolve().parent / "tls")
-    hosts = lan_addresses() if args.host in ("0.0.0.0", "::") else [args.host]
-    return cert, [f"https://{h}:{args.port}" for h in hosts or ["127.0.0.1"]]
-
-
-def _say_tls(cert) -> None:
-    if cert is not None:
-        print(f"  HTTPS     self-signed certificate {cert.cert}")
-        print(f"            SHA-256 fingerprint {cert.fingerprint}")
-        print("            the browser warns once: check the fingerprint, then accept (README: Quest 3 and Android)")
-
-
 def cmd_serve(args) -> None:
+    from . import launch
+
     db = _db(args)
     _ready(db)
-    cert, urls = _tls(args, db)
+    cert, urls = launch.urls(args.host, args.port, args.tls, db)
     print(f"mrpos: serving {db} at {urls[0]}/ (the page; API docs at /docs)", flush=True)
-    for extra in urls[1:]:
-        print(f"       also {extra}/")
-    _say_tls(cert)
-    _serve(db, args.host, args.port, args.log_level, cert)
+    for line in [f"       also {extra}/" for extra in urls[1:]] + launch.describe_certificate(cert):
+        print(line)
+    launch.serve(db, args.host, args.port, args.log_level, cert)
 
 
 def cmd_db_upgrade(args) -> None:
@@ -142,104 +103,19 @@ def cmd_token_revoke(args) -> None:
     print(f"token '{args.name}' revoked")
 
 
-def seed_room(db: Path, room_file: Path) -> list[str]:
-    """Create the room's labels that are not there yet (by name); returns the names created."""
-    import uuid
-
-    from .domain.events import Actor
-    from .domain.geometry import Vec3
-    from .domain.state import name_key
-    from .services import labels
-    from .store import projector
-    from .store.event_store import EventStore
-
-    room = json.loads(room_file.read_text())
-    store = EventStore(db)
-    created = []
-    with store.write(Actor("mrpos-demo", "admin")) as tx:
-        existing = {name_key(s.name) for s in projector.list_labels(tx.conn)}
-        for item in room["labels"]:
-            if name_key(item["name"]) in existing:
-                continue
-            pos = Vec3.from_dict(item["position"])
-            labels.create(tx, str(uuid.uuid4()), item["name"], item.get("aliases", []), pos)
-            created.append(item["name"])
-    store.dispose()
-    return created
-
-
-def _start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") -> list:
-    """The demo's robot: the simulated Nav2 robot and the daemon that drives it, as child processes."""
-    import subprocess
-
-    env = dict(os.environ)
-    if ca_file:
-        env["MRPOS_CA_FILE"] = ca_file
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the demo's DDS traffic stays on this machine
-    me = [sys.executable, "-m", "mrpos.backend.cli"]
-    cursor = db.with_suffix(".daemon-cursor.json")
-    return [
-        subprocess.Popen([*me, "sim-robot"], env=env),
-        subprocess.Popen(
-            [
-                *me,
-                "daemon",
-                "--backend",
-                base_url,
-                "--token",
-                daemon_token,
-                "--robot-id",
-                "sim-robot",
-                "--cursor-file",
-                str(cursor),
-                "--log-level",
-                "warning",
-            ],
-            env=env,
-        ),
-    ]
-
-
 def cmd_demo(args) -> None:
-    db = _db(args)
-    _ready(db)
-    created = seed_room(db, Path(args.room))
-    repo = _tokens(args)
-    admin = repo.create("demo-admin", "admin", replace=True)
-    headset = repo.create("demo-headset", "headset", replace=True)
-    daemon_token = repo.create("demo-daemon", "daemon", replace=True)
-    cert, urls = _tls(args, db)
-    base = urls[0]
-    seeded = f" ({', '.join(created)})" if created else ""
-    # the token travels in the fragment: browsers never send it to a server or put it in logs
-    print(f"open {base}/#token={headset}", flush=True)
-    for extra in urls[1:]:
-        print(f"  or {extra}/#token={headset}")
-    print(f"mrpos demo on {db}: {len(created)} labels seeded from {args.room}{seeded}")
-    print(f"  API       {base}/v1   (docs: {base}/docs)")
-    print(f"  headset   token {headset}")
-    print(f"  admin     token {admin}")
-    robot = "none (--no-robot)" if args.no_robot else "simulated Nav2 robot sim-robot, driven by mrpos daemon"
-    print(f"  robot     {robot}")
-    _say_tls(cert)
-    print("  Ctrl-C stops it.", flush=True)
-    scheme = "https" if cert else "http"
-    children = (
-        []
-        if args.no_robot
-        else _start_robot(db, f"{scheme}://127.0.0.1:{args.port}", daemon_token, str(cert.cert) if cert else "")
+    from . import demo
+
+    _ready(_db(args))
+    demo.run(
+        _db(args),
+        Path(args.room) if args.room else demo.ROOM,
+        args.host,
+        args.port,
+        args.log_level,
+        args.tls,
+        robot=not args.no_robot,
     )
-    try:
-        # no access log: the daemon posts the robot's pose five times a second
-        _serve(db, args.host, args.port, args.log_level, cert, access_log=False)
-    finally:
-        for child in children:
-            child.terminate()
-        for child in children:
-            try:
-                child.wait(10)
-            except Exception:
-                child.kill()
 
 
 def cmd_daemon(args) -> None:
@@ -330,7 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_server_options(d)
     d.add_argument(
         "--room",
-        default=str(DEMO_ROOM),
+        default=None,
         help="room file with the labels to seed (default: the paper's room, shipped with mrpos)",
     )
     d.add_argument("--no-robot", action="store_true", help="serve the API only, without the simulated robot and daemon")

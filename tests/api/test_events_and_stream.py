@@ -92,7 +92,7 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
             [
                 sys.executable,
                 "-c",
-                f"from mrpos.backend.cli import seed_room; from pathlib import Path; "
+                f"from mrpos.backend.demo import seed_room; from pathlib import Path; "
                 f"seed_room(Path({str(server.db)!r}), Path({str(REPO / 'backend' / 'data' / 'demo-room.json')!r}))",
             ],
             cwd=REPO,

@@ -5,7 +5,7 @@ import os
 import subprocess
 import xml.etree.ElementTree as ET
 
-from mrpos.backend.cli import seed_room
+from mrpos.backend.demo import seed_room
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.tokens import TokenRepository
 from tests.support.corpus import REPO, SPEECH

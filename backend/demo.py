@@ -1,0 +1,101 @@
+"""``mrpos demo``: the whole system on one machine — the paper's room seeded as labels, fresh demo
+tokens, the simulated Nav2 robot and the daemon that drives it, and the server."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import uuid
+from pathlib import Path
+
+from . import launch
+from .domain.events import Actor
+from .domain.geometry import Vec3
+from .domain.state import name_key
+from .services import labels
+from .store import projector
+from .store.engine import make_engine
+from .store.event_store import EventStore
+from .store.tokens import TokenRepository
+
+ROOM = Path(__file__).resolve().parent / "data" / "demo-room.json"  # package data: in the wheel too
+
+
+def seed_room(db: Path, room_file: Path) -> list[str]:
+    """Create the room's labels that are not there yet (by name); returns the names created."""
+    room = json.loads(room_file.read_text())
+    store = EventStore(db)
+    created = []
+    with store.write(Actor("mrpos-demo", "admin")) as tx:
+        existing = {name_key(s.name) for s in projector.list_labels(tx.conn)}
+        for item in room["labels"]:
+            if name_key(item["name"]) in existing:
+                continue
+            pos = Vec3.from_dict(item["position"])
+            labels.create(tx, str(uuid.uuid4()), item["name"], item.get("aliases", []), pos)
+            created.append(item["name"])
+    store.dispose()
+    return created
+
+
+def start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") -> list[subprocess.Popen[bytes]]:
+    """The simulated Nav2 robot and the daemon that drives it, as child processes."""
+    env = dict(os.environ)
+    if ca_file:
+        env["MRPOS_CA_FILE"] = ca_file
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the demo's DDS traffic stays on this machine
+    me = [sys.executable, "-m", "mrpos.backend.cli"]
+    daemon = [
+        "daemon",
+        "--backend",
+        base_url,
+        "--token",
+        daemon_token,
+        "--robot-id",
+        "sim-robot",
+        "--cursor-file",
+        str(db.with_suffix(".daemon-cursor.json")),
+        "--log-level",
+        "warning",
+    ]
+    return [subprocess.Popen([*me, "sim-robot"], env=env), subprocess.Popen([*me, *daemon], env=env)]
+
+
+def run(db: Path, room: Path, host: str, port: int, log_level: str, tls: bool, robot: bool) -> None:
+    created = seed_room(db, room)
+    repo = TokenRepository(make_engine(db))
+    admin = repo.create("demo-admin", "admin", replace=True)
+    headset = repo.create("demo-headset", "headset", replace=True)
+    daemon_token = repo.create("demo-daemon", "daemon", replace=True)
+    cert, urls = launch.urls(host, port, tls, db)
+    base = urls[0]
+    # the token travels in the fragment: browsers never send it to a server or put it in logs
+    print(f"open {base}/#token={headset}", flush=True)
+    for extra in urls[1:]:
+        print(f"  or {extra}/#token={headset}")
+    seeded = f" ({', '.join(created)})" if created else ""
+    print(f"mrpos demo on {db}: {len(created)} labels seeded from {room}{seeded}")
+    print(f"  API       {base}/v1   (docs: {base}/docs)")
+    print(f"  headset   token {headset}")
+    print(f"  admin     token {admin}")
+    print(f"  robot     {'simulated Nav2 robot sim-robot, driven by mrpos daemon' if robot else 'none (--no-robot)'}")
+    for line in launch.describe_certificate(cert):
+        print(line)
+    print("  Ctrl-C stops it.", flush=True)
+    scheme = "https" if cert else "http"
+    children = (
+        start_robot(db, f"{scheme}://127.0.0.1:{port}", daemon_token, str(cert.cert) if cert else "") if robot else []
+    )
+    try:
+        # no access log: the daemon posts the robot's pose five times a second
+        launch.serve(db, host, port, log_level, cert, access_log=False)
+    finally:
+        for child in children:
+            child.terminate()
+        for child in children:
+            try:
+                child.wait(10)
+            except subprocess.TimeoutExpired:
+                child.kill()

@@ -1,0 +1,50 @@
+"""Running the server: the URLs it answers at (with the self-signed certificate of --tls), what a
+person is told about them, and uvicorn."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .tls import Certificate, ensure_certificate, lan_addresses
+
+ANY_ADDRESS = ("0.0.0.0", "::")
+
+
+def urls(host: str, port: int, tls: bool, db: Path) -> tuple[Certificate | None, list[str]]:
+    """The certificate (made once, next to the database) when ``tls``, and the URLs a phone or
+    headset opens: every LAN address when serving on all of them."""
+    if not tls:
+        return None, [f"http://{'127.0.0.1' if host in ANY_ADDRESS else host}:{port}"]
+    cert = ensure_certificate(db.resolve().parent / "tls")
+    hosts = lan_addresses() if host in ANY_ADDRESS else [host]
+    return cert, [f"https://{h}:{port}" for h in hosts or ["127.0.0.1"]]
+
+
+def describe_certificate(cert: Certificate | None) -> list[str]:
+    if cert is None:
+        return []
+    return [
+        f"  HTTPS     self-signed certificate {cert.cert}",
+        f"            SHA-256 fingerprint {cert.fingerprint}",
+        "            the browser warns once: check the fingerprint, then accept (README: Quest 3 and Android)",
+    ]
+
+
+def serve(
+    db: Path, host: str, port: int, log_level: str, cert: Certificate | None = None, access_log: bool = True
+) -> None:
+    import uvicorn
+
+    from .api import create_app
+    from .settings import Settings
+
+    settings = Settings(db=db, host=host, port=port, log_level=log_level, access_log=access_log)
+    uvicorn.run(
+        create_app(settings),
+        host=host,
+        port=port,
+        log_level=log_level,
+        access_log=access_log,
+        ssl_certfile=str(cert.cert) if cert else None,
+        ssl_keyfile=str(cert.key) if cert else None,
+    )
