@@ -9,11 +9,12 @@ from pathlib import Path
 from .domain.errors import DomainError
 
 
-def _db(args) -> Path:
-    return Path(args.db).expanduser()
+def _db(args) -> Path | str:
+    """A SQLite file (~ expanded), or a PostgreSQL URL as given."""
+    return args.db if "://" in args.db else Path(args.db).expanduser()
 
 
-def _ready(db: Path) -> None:
+def _ready(db: Path | str) -> None:
     from .store.migrate import SchemaOutOfDate, ensure_current
 
     try:
@@ -168,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--db",
         default=str(env.db),
-        help="SQLite database file (default: $MRPOS_DB or ./mrpos.db)",
+        help="SQLite database file, or postgresql://user@host/database (default: $MRPOS_DB or ./mrpos.db)",
     )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

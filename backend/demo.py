@@ -16,14 +16,14 @@ from .domain.geometry import Vec3
 from .domain.state import name_key
 from .services import labels
 from .store import projector
-from .store.engine import make_engine
+from .store.engine import is_postgres, make_engine
 from .store.event_store import EventStore
 from .store.tokens import TokenRepository
 
 ROOM = Path(__file__).resolve().parent / "data" / "demo-room.json"  # package data: in the wheel too
 
 
-def seed_room(db: Path, room_file: Path) -> list[str]:
+def seed_room(db: Path | str, room_file: Path) -> list[str]:
     """Create the room's labels that are not there yet (by name); returns the names created."""
     room = json.loads(room_file.read_text())
     store = EventStore(db)
@@ -40,7 +40,16 @@ def seed_room(db: Path, room_file: Path) -> list[str]:
     return created
 
 
-def start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") -> list[subprocess.Popen[bytes]]:
+def _cursor_file(db: Path | str) -> Path:
+    """Beside a SQLite file, named after it, so that two demo databases keep two cursors."""
+    return (
+        launch.state_dir(db) / "mrpos-demo.daemon-cursor.json"
+        if is_postgres(db)
+        else Path(db).with_suffix(".daemon-cursor.json")
+    )
+
+
+def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str = "") -> list[subprocess.Popen[bytes]]:
     """The simulated Nav2 robot and the daemon that drives it, as child processes."""
     env = dict(os.environ)
     if ca_file:
@@ -56,14 +65,14 @@ def start_robot(db: Path, base_url: str, daemon_token: str, ca_file: str = "") -
         "--robot-id",
         "sim-robot",
         "--cursor-file",
-        str(db.with_suffix(".daemon-cursor.json")),
+        str(_cursor_file(db)),
         "--log-level",
         "warning",
     ]
     return [subprocess.Popen([*me, "sim-robot"], env=env), subprocess.Popen([*me, *daemon], env=env)]
 
 
-def run(db: Path, room: Path, host: str, port: int, log_level: str, tls: bool, robot: bool) -> None:
+def run(db: Path | str, room: Path, host: str, port: int, log_level: str, tls: bool, robot: bool) -> None:
     created = seed_room(db, room)
     repo = TokenRepository(make_engine(db))
     admin = repo.create("demo-admin", "admin", replace=True)

@@ -5,17 +5,23 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .store.engine import is_postgres
 from .tls import Certificate, ensure_certificate, lan_addresses
 
 ANY_ADDRESS = ("0.0.0.0", "::")
 
 
-def urls(host: str, port: int, tls: bool, db: Path) -> tuple[Certificate | None, list[str]]:
-    """The certificate (made once, next to the database) when ``tls``, and the URLs a phone or
+def state_dir(db: Path | str) -> Path:
+    """Where this server keeps files of its own: next to a SQLite file, else the working folder."""
+    return Path.cwd() if is_postgres(db) else Path(db).resolve().parent
+
+
+def urls(host: str, port: int, tls: bool, db: Path | str) -> tuple[Certificate | None, list[str]]:
+    """The certificate (made once, in the state folder) when ``tls``, and the URLs a phone or
     headset opens: every LAN address when serving on all of them."""
     if not tls:
         return None, [f"http://{'127.0.0.1' if host in ANY_ADDRESS else host}:{port}"]
-    cert = ensure_certificate(db.resolve().parent / "tls")
+    cert = ensure_certificate(state_dir(db) / "tls")
     hosts = lan_addresses() if host in ANY_ADDRESS else [host]
     return cert, [f"https://{h}:{port}" for h in hosts or ["127.0.0.1"]]
 
@@ -31,7 +37,7 @@ def describe_certificate(cert: Certificate | None) -> list[str]:
 
 
 def serve(
-    db: Path, host: str, port: int, log_level: str, cert: Certificate | None = None, access_log: bool = True
+    db: Path | str, host: str, port: int, log_level: str, cert: Certificate | None = None, access_log: bool = True
 ) -> None:
     import uvicorn
 

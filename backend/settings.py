@@ -13,7 +13,9 @@ from .inference.extract import Strategy
 class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="MRPOS_", extra="ignore")
 
-    db: Path = Field(Path("mrpos.db"), description="SQLite database file")
+    db: Path | str = Field(
+        Path("mrpos.db"), description="a SQLite database file, or a postgresql://user@host/database URL"
+    )
     host: str = Field("127.0.0.1", description="address to serve on; 0.0.0.0 serves the LAN")
     port: int = Field(8000, ge=0, le=65535)
     max_body_bytes: int = Field(1_048_576, gt=0, description="largest JSON request body accepted")

@@ -21,6 +21,8 @@ for deb in mono-mcs mono-runtime nunit-console libnunit-cil-dev libmono-system-n
            libmono-system-runtime-serialization4.0-cil libmono-system-xml4.0-cil; do need_deb "$deb"; done
 # The browser client's end-to-end tests drive Debian's Chromium (Playwright's own download cannot work offline).
 command -v chromium >/dev/null || need_deb chromium
+# PostgreSQL, for sites that outgrow one machine; its tests run a server of their own in a temp dir.
+compgen -G "/usr/lib/postgresql/*/bin/initdb" >/dev/null || need_deb postgresql
 if [ "${#apt_missing[@]}" -gt 0 ]; then
   echo "setup: installing Debian packages: ${apt_missing[*]}"
   $SUDO apt-get update -qq

@@ -16,7 +16,7 @@ from mrpos.backend.store import migrate
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.tokens import TokenRepository
-from tests.support import ros
+from tests.support import postgres, ros
 from tests.support.corpus import REPO
 from tests.support.server import bearer, start_server
 
@@ -91,6 +91,26 @@ def ros_env(monkeypatch):
     for key, value in ros.ros_environment().items():
         monkeypatch.setenv(key, value)
     return os.environ
+
+
+@pytest.fixture(scope="session")
+def postgres_cluster():
+    """One PostgreSQL server for the session. Without its binaries the tests that need it are
+    skipped, saying why; as root (CI, where ops/setup.sh installs it) that is an error."""
+    try:
+        cluster = postgres.Cluster()
+    except postgres.NoPostgres as exc:
+        if os.geteuid() == 0:
+            raise
+        pytest.skip(str(exc))
+    yield cluster
+    cluster.stop()
+
+
+@pytest.fixture
+def pg_url(postgres_cluster) -> str:
+    """A fresh, empty PostgreSQL database of this test's own."""
+    return postgres_cluster.new_database()
 
 
 @pytest.fixture

@@ -12,6 +12,7 @@ from ..inference.models import Models
 from ..services.robots import RobotRegistry
 from ..settings import Settings
 from ..store.event_store import EventStore
+from ..store.notify import CommitListener
 from ..store.tokens import TokenRepository
 from . import openapi, problems, web
 from .deps import single_query_values
@@ -31,11 +32,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         signal = CommitSignal(asyncio.get_running_loop())
         app.state.commit_signal = signal
         store.on_commit(signal.notify)
+        url = store.engine.url.render_as_string(hide_password=False)
+        listener = CommitListener(url, signal.notify_elsewhere, own_origin=store.origin)
+        if store.postgres:  # other replicas' commits, as they happen
+            listener.start()
         if settings.preload_models:
             app.state.models.preload()
         try:
             yield
         finally:
+            if store.postgres:
+                listener.close()
             store.dispose()
 
     app = FastAPI(

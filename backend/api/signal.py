@@ -18,13 +18,23 @@ RECENT = 2000
 class CommitSignal:
     """Writes run in worker threads; readers wait on the event loop. This bridges the two.
 
-    Readers also wake on a timeout, which is how writes by other processes (the CLI) are seen.
+    Commits by other processes come as ``notify_elsewhere`` (PostgreSQL's LISTEN/NOTIFY); on
+    SQLite readers also wake on a timeout, which is how the CLI's writes are seen.
     """
 
     def __init__(self, loop: asyncio.AbstractEventLoop):
         self._loop = loop
         self._event = asyncio.Event()
         self._recent: OrderedDict[int, tuple[RecordedEvent, str]] = OrderedDict()
+        self.elsewhere = 0  # commits heard of from other processes: readers must read the log
+
+    def notify_elsewhere(self) -> None:
+        """Safe from any thread."""
+        self._loop.call_soon_threadsafe(self._fire_elsewhere)
+
+    def _fire_elsewhere(self) -> None:
+        self.elsewhere += 1
+        self._fire([])
 
     def notify(self, events: list[RecordedEvent] | None = None, *_args) -> None:
         """Safe from any thread."""
@@ -58,8 +68,8 @@ class CommitSignal:
         return out
 
 
-async def wait(event: asyncio.Event, timeout: float) -> bool:
-    """True when ``event`` fired, False when ``timeout`` passed first."""
+async def wait(event: asyncio.Event, timeout: float | None) -> bool:
+    """True when ``event`` fired, False when ``timeout`` (None: no limit) passed first."""
     try:
         await asyncio.wait_for(event.wait(), timeout)
         return True

@@ -1,4 +1,5 @@
-"""SQLite connections tuned for an event log: WAL, full fsync on commit, one writer at a time."""
+"""Connections tuned for an event log, on SQLite (a file: WAL, full fsync on commit, one writer at
+a time) or PostgreSQL (a ``postgresql://`` URL: one writer at a time by an advisory lock)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,51 @@ from sqlalchemy import Engine, create_engine, event
 BUSY_TIMEOUT_S = 30.0
 
 
+# The key of the transaction-level advisory lock every PostgreSQL write transaction takes first.
+WRITE_LOCK_KEY = 0x6D72706F73  # "mrpos"
+
+
 def sqlite_url(path: Path | str) -> str:
     return f"sqlite:///{Path(path)}"
 
 
-def make_engine(path: Path | str, *, pool_size: int = 8, max_overflow: int = 56) -> Engine:
+def database_url(db: Path | str) -> str:
+    """A file path is a SQLite database; ``postgresql://...`` is used with the psycopg 3 driver."""
+    text = str(db)
+    if text.startswith(("postgresql://", "postgres://")):
+        return "postgresql+psycopg://" + text.split("://", 1)[1]
+    if "://" in text:
+        return text
+    return sqlite_url(db)
+
+
+def is_postgres(db: Path | str) -> bool:
+    return database_url(db).startswith("postgresql")
+
+
+def make_engine(db: Path | str, *, pool_size: int = 8, max_overflow: int = 56) -> Engine:
+    if is_postgres(db):
+        return _postgres_engine(database_url(db), pool_size, max_overflow)
+    return _sqlite_engine(db, pool_size, max_overflow)
+
+
+def _postgres_engine(url: str, pool_size: int, max_overflow: int) -> Engine:
+    """Writers take one transaction-level advisory lock before anything else and keep it to
+    commit. Sequence numbers are drawn inside the lock, so they are handed out in commit order:
+    a reader can never see seq N+1 committed while N is still to come (with concurrent writers
+    and no lock, a later-drawn number may commit first). Readers take no lock; a read
+    transaction is REPEATABLE READ, one snapshot for all its queries."""
+    engine = create_engine(url, pool_size=pool_size, max_overflow=max_overflow, pool_pre_ping=True)
+
+    @event.listens_for(engine, "begin")
+    def _begin(conn):
+        if conn.get_execution_options().get("mrpos_begin") == "IMMEDIATE":
+            conn.exec_driver_sql(f"SELECT pg_advisory_xact_lock({WRITE_LOCK_KEY})")
+
+    return engine
+
+
+def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engine:
     """An engine whose transactions are real SQLite transactions.
 
     pysqlite's own transaction handling defers BEGIN and cannot take the write lock up front, so

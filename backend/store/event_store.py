@@ -18,7 +18,8 @@ from sqlalchemy import Connection, Engine, select
 from ..domain.events import Actor, EventMeta, NewEvent, RecordedEvent
 from ..domain.state import Audited, State
 from . import projector, recorder
-from .engine import make_engine
+from .engine import is_postgres, make_engine
+from .notify import CHANNEL
 from .schema import idempotency_keys
 
 
@@ -134,11 +135,15 @@ class FairLock:
 
 
 class EventStore:
-    """The SQLite event store of one database file."""
+    """The event store of one database: a SQLite file or a PostgreSQL database."""
 
-    def __init__(self, path: Path | str, engine: Engine | None = None):
-        self.path = Path(path)
-        self.engine = engine or make_engine(self.path)
+    def __init__(self, db: Path | str, engine: Engine | None = None):
+        """``db``: a SQLite file, or a ``postgresql://`` URL."""
+        self.db = db
+        self.engine = engine or make_engine(db)
+        self.postgres = is_postgres(db)
+        self.origin = uuid.uuid4().hex  # names this store's notifications: it hears its own commits directly
+        self._read_options = {"isolation_level": "REPEATABLE READ"} if self.postgres else {}
         self._listeners: list[Callable[[list[RecordedEvent]], None]] = []
         self._writers = FairLock()
 
@@ -148,8 +153,10 @@ class EventStore:
 
     @contextmanager
     def read(self) -> Iterator[Tx]:
-        with self.engine.connect() as conn, conn.begin():
-            yield Tx(conn)
+        with self.engine.connect() as conn:
+            conn = conn.execution_options(**self._read_options)
+            with conn.begin():
+                yield Tx(conn)
 
     @contextmanager
     def write(
@@ -164,6 +171,8 @@ class EventStore:
                     # Every write gets a correlation id: it groups one request's events for undo.
                     tx = Tx(conn, actor, correlation_id or str(uuid.uuid4()), idempotency_key)
                     yield tx
+                    if self.postgres and tx.recorded:  # delivered to every listener at commit
+                        conn.exec_driver_sql(f"SELECT pg_notify('{CHANNEL}', '{self.origin}:{tx.recorded[-1].seq}')")
         finally:
             self._writers.release()
         if tx.recorded:

@@ -12,18 +12,19 @@ from sqlalchemy import create_engine, inspect, pool
 
 from mrpos import migrations
 
-from .engine import sqlite_url
+from .engine import database_url, is_postgres
 
 
 class SchemaOutOfDate(RuntimeError):
     """The database exists but is not at the schema this code needs."""
 
 
-def alembic_config(db: Path | None = None) -> Config:
+def alembic_config(db: Path | str | None = None) -> Config:
     cfg = Config()
     cfg.set_main_option("script_location", str(Path(migrations.__file__).parent))
     if db is not None:
-        cfg.set_main_option("sqlalchemy.url", sqlite_url(db))
+        # ConfigParser would read "%" in a URL (an escaped password) as interpolation
+        cfg.set_main_option("sqlalchemy.url", database_url(db).replace("%", "%%"))
     return cfg
 
 
@@ -34,8 +35,8 @@ def head_revision() -> str:
     return head
 
 
-def current_revision(db: Path) -> str | None:
-    engine = create_engine(sqlite_url(db), poolclass=pool.NullPool)
+def current_revision(db: Path | str) -> str | None:
+    engine = create_engine(database_url(db), poolclass=pool.NullPool)
     try:
         with engine.connect() as conn:
             return MigrationContext.configure(conn).get_current_revision()
@@ -43,10 +44,10 @@ def current_revision(db: Path) -> str | None:
         engine.dispose()
 
 
-def _is_empty(db: Path) -> bool:
-    if not db.exists() or db.stat().st_size == 0:
+def _is_empty(db: Path | str) -> bool:
+    if not is_postgres(db) and (not Path(db).exists() or Path(db).stat().st_size == 0):
         return True
-    engine = create_engine(sqlite_url(db), poolclass=pool.NullPool)
+    engine = create_engine(database_url(db), poolclass=pool.NullPool)
     try:
         with engine.connect() as conn:
             return not inspect(conn).get_table_names()
@@ -54,16 +55,17 @@ def _is_empty(db: Path) -> bool:
         engine.dispose()
 
 
-def upgrade(db: Path, revision: str = "head") -> None:
-    db.parent.mkdir(parents=True, exist_ok=True)
+def upgrade(db: Path | str, revision: str = "head") -> None:
+    if not is_postgres(db):
+        Path(db).parent.mkdir(parents=True, exist_ok=True)
     command.upgrade(alembic_config(db), revision)
 
 
-def downgrade(db: Path, revision: str = "base") -> None:
+def downgrade(db: Path | str, revision: str = "base") -> None:
     command.downgrade(alembic_config(db), revision)
 
 
-def ensure_current(db: Path) -> None:
+def ensure_current(db: Path | str) -> None:
     """Upgrade a new or empty database; refuse one that holds data at another schema version."""
     if _is_empty(db):
         upgrade(db)

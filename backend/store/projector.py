@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
-from sqlalchemy import Connection, bindparam, func, select
+from sqlalchemy import Connection, Insert, Table, bindparam, func, select
+from sqlalchemy.dialects.postgresql import insert as pg_insert
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
@@ -110,12 +111,22 @@ def beacon_from_row(r) -> BeaconState:
     )
 
 
-_UPSERT_LABEL = labels.insert().prefix_with("OR REPLACE")
-_UPSERT_BEACON = beacons.insert().prefix_with("OR REPLACE")
 _LABEL_BY_ID = select(labels).where(labels.c.id == bindparam("id"))
 _BEACON_BY_ID = select(beacons).where(beacons.c.id == bindparam("id"))
 _NAVIGATION_BY_ID = select(navigations).where(navigations.c.id == bindparam("id"))
-_UPSERT_NAVIGATION = navigations.insert().prefix_with("OR REPLACE")
+
+
+def _pg_upsert(table: Table) -> Insert:
+    statement = pg_insert(table)
+    changes = {c.name: statement.excluded[c.name] for c in table.c if c.name != "id"}
+    return statement.on_conflict_do_update(index_elements=[table.c.id], set_=changes)
+
+
+# One row per stream, replaced by each event's new state.
+_UPSERT = {
+    "sqlite": {t.name: t.insert().prefix_with("OR REPLACE") for t in (labels, beacons, navigations)},
+    "postgresql": {t.name: _pg_upsert(t) for t in (labels, beacons, navigations)},
+}
 
 
 def get_label(conn: Connection, label_id: str) -> LabelState | None:
@@ -179,12 +190,13 @@ def latest_navigations(conn: Connection, robot_ids: Iterable[str]) -> dict[str, 
 
 
 def _store(conn: Connection, state: State) -> None:
+    upsert = _UPSERT[conn.dialect.name]
     if isinstance(state, LabelState):
-        conn.execute(_UPSERT_LABEL, label_row(state))
+        conn.execute(upsert["labels"], label_row(state))
     elif isinstance(state, BeaconState):
-        conn.execute(_UPSERT_BEACON, beacon_row(state))
+        conn.execute(upsert["beacons"], beacon_row(state))
     else:
-        conn.execute(_UPSERT_NAVIGATION, navigation_row(state))
+        conn.execute(upsert["navigations"], navigation_row(state))
 
 
 def project(conn: Connection, recorded: Iterable[RecordedEvent]) -> list[State]:

@@ -38,7 +38,15 @@ class LabelRow(SQLModel, table=True):
     """Projection: each label's current state. Deleted labels stay, flagged, so they can be restored."""
 
     __tablename__ = "labels"
-    __table_args__ = (Index("ux_labels_live_name_key", "name_key", unique=True, sqlite_where=text("deleted = 0")),)
+    __table_args__ = (
+        Index(
+            "ux_labels_live_name_key",
+            "name_key",
+            unique=True,
+            sqlite_where=text("deleted = 0"),
+            postgresql_where=text("NOT deleted"),
+        ),
+    )
 
     id: str = Field(sa_column=Column(Text, primary_key=True))
     name: str = Field(sa_column=Column(Text, nullable=False))

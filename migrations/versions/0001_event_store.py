@@ -61,7 +61,12 @@ def upgrade() -> None:
         *_audit_columns(),
     )
     op.create_index(
-        "ux_labels_live_name_key", "labels", ["name_key"], unique=True, sqlite_where=sa.text("deleted = 0")
+        "ux_labels_live_name_key",
+        "labels",
+        ["name_key"],
+        unique=True,
+        sqlite_where=sa.text("deleted = 0"),
+        postgresql_where=sa.text("NOT deleted"),
     )
 
     op.create_table(

@@ -38,7 +38,14 @@ def _rekey(nfkc: bool) -> None:
     op.drop_index("ux_labels_live_name_key", table_name="labels")
     for r in rows:
         conn.execute(sa.text("UPDATE labels SET name_key = :k WHERE id = :id"), {"k": _key(r.name, nfkc), "id": r.id})
-    op.create_index("ux_labels_live_name_key", "labels", ["name_key"], unique=True, sqlite_where=sa.text("deleted = 0"))
+    op.create_index(
+        "ux_labels_live_name_key",
+        "labels",
+        ["name_key"],
+        unique=True,
+        sqlite_where=sa.text("deleted = 0"),
+        postgresql_where=sa.text("NOT deleted"),
+    )
 
 
 def upgrade() -> None:

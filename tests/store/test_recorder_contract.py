@@ -1,20 +1,22 @@
 """Recorder contract, in the manner of the eventsourcing library's recorder tests.
 
-Every event-store backend must pass these; a new backend subclasses ``RecorderContract`` and
-provides ``make_store``. Today the only backend is a SQLite file (WAL).
+Every event-store backend must pass these; a backend subclasses ``RecorderContract`` and provides
+``make_store``. The backends: a SQLite file (WAL) and a PostgreSQL database on a real server.
 """
 
 import json
 import threading
-from pathlib import Path
 
 import pytest
-from sqlalchemy import text
+from sqlalchemy import select, text
+from sqlalchemy.exc import IntegrityError
 
 from mrpos.backend.domain.errors import ConcurrencyError
 from mrpos.backend.domain.events import Actor, EventType, NewEvent, StreamType
 from mrpos.backend.store import migrate, projector, recorder
+from mrpos.backend.store.engine import WRITE_LOCK_KEY
 from mrpos.backend.store.event_store import EventStore
+from mrpos.backend.store.schema import beacons, events, labels
 
 ALICE = Actor("alice", "headset")
 
@@ -43,12 +45,12 @@ def created(stream: str, version: int = 1) -> NewEvent:
 
 
 class RecorderContract:
-    def make_store(self, tmp_path: Path) -> EventStore:
+    def make_store(self, request: pytest.FixtureRequest) -> EventStore:
         raise NotImplementedError
 
     @pytest.fixture
-    def es(self, tmp_path):
-        s = self.make_store(tmp_path)
+    def es(self, request):
+        s = self.make_store(request)
         yield s
         s.dispose()
 
@@ -124,22 +126,10 @@ class RecorderContract:
             assert [e.seq for e in recorder.iter_all(tx.conn, batch=2)] == [1, 2, 3]
             assert [e.seq for e in recorder.iter_all(tx.conn, until=2, batch=1)] == [1, 2]
 
-
-class TestSqliteRecorder(RecorderContract):
-    def make_store(self, tmp_path: Path) -> EventStore:
-        db = tmp_path / "contract.db"
-        migrate.upgrade(db)
-        return EventStore(db)
-
-    def test_wal_and_full_sync_are_on(self, es):
-        with es.read() as tx:
-            assert tx.conn.exec_driver_sql("PRAGMA journal_mode").scalar() == "wal"
-            assert tx.conn.exec_driver_sql("PRAGMA synchronous").scalar() == 2  # FULL
-
     def test_events_table_refuses_a_second_row_for_the_same_stream_version(self, es):
         with es.write(ALICE) as tx:
             tx.record([created("b1")])
-        with pytest.raises(Exception, match="UNIQUE"):
+        with pytest.raises(IntegrityError):
             with es.write(ALICE) as tx:
                 tx.conn.execute(
                     text(
@@ -149,3 +139,112 @@ class TestSqliteRecorder(RecorderContract):
                     ),
                     {"p": json.dumps({})},
                 )
+
+    def test_a_reader_never_sees_a_later_seq_before_an_earlier_one(self, es):
+        """Followers read "everything after my cursor": a gap that fills in later would be lost.
+        The writers are separate stores, as separate server processes are."""
+        stop, seen, problems = threading.Event(), [0], []
+
+        def writer(k: int) -> None:
+            # a store of its own, as another server process would have: only the database orders them
+            own = EventStore(es.db)
+            try:
+                for i in range(25):
+                    with own.write(ALICE) as tx:
+                        tx.record([created(f"w{k}-{i}")])
+            finally:
+                own.dispose()
+
+        def follower() -> None:
+            while not stop.is_set():
+                with es.read() as tx:
+                    got = [e.seq for e in recorder.read(tx.conn, after=seen[0], limit=1000)]
+                if got and got != list(range(seen[0] + 1, seen[0] + 1 + len(got))):
+                    problems.append((seen[0], got[:10]))
+                if got:
+                    seen[0] = got[-1]
+
+        threads = [threading.Thread(target=writer, args=(k,)) for k in range(6)]
+        reader = threading.Thread(target=follower)
+        reader.start()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        stop.set()
+        reader.join()
+        assert problems == [] and self.count(es) == 150
+
+    def test_rebuild_equals_the_projections_after_a_random_history(self, es):
+        from tests.store.test_rebuild_and_upcasting import random_history
+
+        def rows() -> dict[str, list]:
+            with es.read() as tx:
+                return {
+                    t.name: [tuple(r) for r in tx.conn.execute(select(t).order_by(t.c.id))] for t in (labels, beacons)
+                }
+
+        random_history(es, steps=300, seed=11)
+        before = rows()
+        assert before["labels"] and before["beacons"]
+        with es.write(Actor("ops", "admin")) as tx:
+            tx.conn.execute(beacons.delete())
+            tx.conn.execute(labels.update().values(name="garbage"))
+        with es.write(Actor("ops", "admin")) as tx:
+            projector.rebuild(tx.conn)
+        assert rows() == before
+
+    def test_old_payload_versions_are_upcast_on_read_and_never_rewritten(self, es):
+        old = {"position": [1.0, 0.0, 2.0], "yaw_deg": 90.0}  # BeaconCreated v1, the prototype's shape
+        with es.write(ALICE) as tx:
+            tx.conn.execute(
+                events.insert().values(
+                    stream_id="b-old",
+                    stream_type="beacon",
+                    version=1,
+                    type="BeaconCreated",
+                    schema_version=1,
+                    payload=json.dumps(old),
+                    actor_name="prototype",
+                    actor_role="admin",
+                    recorded_at="2025-06-01T12:00:00.000000Z",
+                )
+            )
+        with es.read() as tx:
+            [ev] = recorder.read(tx.conn)
+            stored = tx.conn.execute(select(events.c.schema_version, events.c.payload)).one()
+        assert ev.schema_version == 2 and ev.payload["position"] == {"x": 1.0, "y": 0.0, "z": 2.0}
+        assert ev.payload["rotation"]["y"] == pytest.approx(2**-0.5)
+        assert stored.schema_version == 1 and json.loads(stored.payload) == old
+
+
+class TestSqliteRecorder(RecorderContract):
+    def make_store(self, request: pytest.FixtureRequest) -> EventStore:
+        db = request.getfixturevalue("tmp_path") / "contract.db"
+        migrate.upgrade(db)
+        return EventStore(db)
+
+    def test_wal_and_full_sync_are_on(self, es):
+        with es.read() as tx:
+            assert tx.conn.exec_driver_sql("PRAGMA journal_mode").scalar() == "wal"
+            assert tx.conn.exec_driver_sql("PRAGMA synchronous").scalar() == 2  # FULL
+
+
+class TestPostgresRecorder(RecorderContract):
+    def make_store(self, request: pytest.FixtureRequest) -> EventStore:
+        url = request.getfixturevalue("pg_url")
+        migrate.upgrade(url)
+        return EventStore(url)
+
+    def test_writers_hold_one_transaction_level_advisory_lock_and_readers_none(self, es):
+        def advisory(conn) -> list:
+            return conn.exec_driver_sql(
+                "SELECT objid FROM pg_locks WHERE locktype = 'advisory' AND pid = pg_backend_pid()"
+            ).all()
+
+        with es.read() as tx:
+            assert advisory(tx.conn) == []
+            assert tx.conn.exec_driver_sql("SHOW transaction_isolation").scalar() == "repeatable read"
+        with es.write(ALICE) as tx:
+            [(objid,)] = advisory(tx.conn)
+            assert objid == WRITE_LOCK_KEY & 0xFFFFFFFF

@@ -80,7 +80,7 @@ async def stream_events(
         nonlocal cursor
         read_log = True  # first the history after the cursor; later, what other processes wrote
         while True:
-            woken = signal.waiter()
+            woken, heard = signal.waiter(), signal.elsewhere  # both before reading: nothing slips between
             fresh = signal.since(cursor)
             if fresh:  # this process's commits, already in memory: no read for each subscriber
                 for ev, data in fresh:
@@ -94,8 +94,10 @@ async def stream_events(
                     cursor = ev.seq
                 if len(batch) == _STREAM_BATCH:
                     continue
-            # a commit here wakes it at once; the timeout is how other processes' writes are seen
-            read_log = not await wait(woken, settings.sse_poll_s)
+            # a commit here wakes it at once; so does one elsewhere on PostgreSQL (LISTEN/NOTIFY),
+            # while on SQLite the timeout is how other processes' writes are seen
+            woke = await wait(woken, None if store.postgres else settings.sse_poll_s)
+            read_log = not woke or signal.elsewhere != heard
 
     return EventSourceResponse(messages(), ping=settings.sse_ping_s)
 

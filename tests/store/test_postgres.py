@@ -1,0 +1,126 @@
+"""PostgreSQL end to end: ``mrpos`` commands and ``mrpos serve`` on a real server's database."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import httpx
+import pytest
+
+from tests.support.corpus import REPO
+from tests.support.server import bearer, free_port
+
+MRPOS = [sys.executable, "-m", "mrpos.backend.cli"]
+
+
+def mrpos(url: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([*MRPOS, "--db", url, *args], cwd=REPO, capture_output=True, text=True, timeout=120)
+
+
+def serve(url: str, tmp_path, name: str = "a") -> tuple[subprocess.Popen, str]:
+    port = free_port()
+    log = open(tmp_path / f"serve-{name}.log", "w+")
+    proc = subprocess.Popen(
+        [*MRPOS, "--db", url, "serve", "--port", str(port), "--log-level", "warning"],
+        cwd=REPO,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env={**os.environ, "MRPOS_PRELOAD_MODELS": "false"},
+    )
+    base = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    while True:
+        assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / f"serve-{name}.log").read_text()
+        try:
+            if httpx.get(f"{base}/healthz", timeout=1).status_code == 200:
+                return proc, base
+        except httpx.HTTPError:
+            time.sleep(0.2)
+
+
+def terminate(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    try:
+        proc.wait(10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+def test_the_cli_and_the_server_run_on_postgresql(pg_url, tmp_path):
+    upgraded = mrpos(pg_url, "db", "upgrade")
+    assert upgraded.returncode == 0 and "at schema revision" in upgraded.stdout, upgraded.stderr
+    token = mrpos(pg_url, "token", "create", "--role", "headset", "--name", "hl-1").stdout.strip().splitlines()[-1]
+    proc, base = serve(pg_url, tmp_path)
+    try:
+        with httpx.Client(base_url=base, headers=bearer(token), timeout=10) as c:
+            label = c.post("/v1/labels", json={"name": "chair", "position": {"x": 1, "y": 0, "z": 2}}).json()
+            beacon = c.post("/v1/beacons", json={"position": {"x": 0, "y": 0, "z": 0}, "label_id": label["id"]})
+            assert beacon.status_code == 201, beacon.text
+            assert c.post("/v1/labels", json={"name": "CHAIR", "position": {"x": 0, "y": 0, "z": 0}}).status_code == 409
+            state = c.get("/v1/state").json()
+            assert [x["name"] for x in state["labels"]] == ["chair"] and len(state["beacons"]) == 1
+            assert c.post("/v1/undo").status_code == 200 and c.get("/v1/beacons").json() == []
+    finally:
+        terminate(proc)
+    rebuilt = mrpos(pg_url, "db", "rebuild-projections")
+    assert rebuilt.returncode == 0 and "from 3 events" in rebuilt.stdout, rebuilt.stdout + rebuilt.stderr
+
+
+@pytest.mark.parametrize("revision", ["base"])
+def test_migrations_go_down_and_up_again_on_postgresql(pg_url, revision):
+    assert mrpos(pg_url, "db", "upgrade").returncode == 0
+    down = mrpos(pg_url, "db", "downgrade", revision)
+    assert down.returncode == 0, down.stderr
+    assert "none" in mrpos(pg_url, "db", "current").stdout
+    assert mrpos(pg_url, "db", "upgrade").returncode == 0
+
+
+def follow(base: str, token: str, got: list, ready: threading.Event, stop: threading.Event) -> None:
+    """Every event id of the replica's stream, as they come."""
+    with httpx.Client(base_url=base, headers=bearer(token), timeout=httpx.Timeout(5, read=30)) as c:
+        with c.stream("GET", "/v1/events/stream", params={"after": 0}) as r:
+            ready.set()
+            for line in r.iter_lines():
+                if line.startswith("id:"):
+                    got.append(int(line[3:].strip()))
+                if stop.is_set():
+                    return
+
+
+def test_two_replicas_on_one_database_each_stream_every_event_once_in_order(pg_url, tmp_path):
+    assert mrpos(pg_url, "db", "upgrade").returncode == 0
+    token = mrpos(pg_url, "token", "create", "--role", "headset", "--name", "hl").stdout.strip().splitlines()[-1]
+    replicas = [serve(pg_url, tmp_path, name) for name in ("a", "b")]
+    seen: list[list[int]] = [[], []]
+    stop = threading.Event()
+    try:
+        followers = []
+        for (_, base), got in zip(replicas, seen, strict=True):
+            ready = threading.Event()
+            t = threading.Thread(target=follow, args=(base, token, got, ready, stop), daemon=True)
+            t.start()
+            assert ready.wait(10)
+            followers.append(t)
+        clients = [httpx.Client(base_url=base, headers=bearer(token), timeout=10) for _, base in replicas]
+        lags = []
+        for i in range(30):  # writes through either replica, in turn
+            r = clients[i % 2].post("/v1/labels", json={"name": f"place {i}", "position": {"x": i, "y": 0, "z": 0}})
+            assert r.status_code == 201, r.text
+            seq, t0 = i + 1, time.monotonic()
+            while not all(seq in got for got in seen):  # both followers, the other replica's too
+                assert time.monotonic() - t0 < 5, f"event {seq} not delivered: {seen}"
+                time.sleep(0.002)
+            lags.append(time.monotonic() - t0)
+        stop.set()
+        assert seen[0] == seen[1] == list(range(1, 31))
+        assert max(lags) < 2.0  # pushed (LISTEN/NOTIFY); the SQLite poll interval plays no part
+        for c in clients:
+            c.close()
+    finally:
+        stop.set()
+        for proc, _ in replicas:
+            terminate(proc)
