@@ -63,4 +63,5 @@ class Settings(BaseSettings):
     floor_y: float = Field(0.0, description="height of the floor in the image-target frame")
     select_radius_m: float = Field(0.5, gt=0, description="how near the pointer a beacon must be to be picked")
     max_pointer_samples: int = Field(3000, gt=0)
+    robot_stale_s: float = Field(2.0, gt=0, description="a robot pose older than this is reported as stale")
     preload_models: bool = Field(True, description="load the models at start-up instead of on first use")

@@ -58,7 +58,14 @@ def main() -> None:
     try:
         deadline = time.monotonic() + 120
         token = None
-        while token is None or httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=2).status_code != 200:
+
+        def up() -> bool:  # the token is printed before the models have loaded and the port opens
+            try:
+                return httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=2).status_code == 200
+            except httpx.HTTPError:
+                return False
+
+        while token is None or not up():
             if time.monotonic() > deadline or demo.poll() is not None:
                 sys.exit(open(tmp / "demo.log").read())
             m = re.search(r"#token=(\S+)", open(tmp / "demo.log").read())

@@ -5,6 +5,7 @@ a working ``mrpos`` in a fresh virtual environment (its dependencies borrowed fr
 from __future__ import annotations
 
 import re
+import shutil
 import site
 import subprocess
 import sys
@@ -31,8 +32,22 @@ def test_no_module_imports_the_repository_folders_by_their_own_names():
 
 
 def test_the_wheel_installs_and_runs_in_a_fresh_environment(tmp_path):
+    # from a copy of the tracked files: setuptools' build/ folder in a working tree keeps files
+    # that are gone from the source, and would put them in the wheel
+    source = tmp_path / "source"
+    tracked = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    for name in tracked.stdout.split("\0"):
+        if name and (REPO / name).is_file():
+            (source / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / name, source / name)
     built = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "dist"), str(REPO)],
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "dist"), str(source)],
         capture_output=True,
         text=True,
         timeout=600,

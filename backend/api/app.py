@@ -9,10 +9,11 @@ from fastapi import Depends, FastAPI
 
 from .. import __version__
 from ..inference.models import Models
-from ..services.robots import RobotRegistry
+from ..services.robots import MemoryRobotRegistry
 from ..settings import Settings
 from ..store.event_store import EventStore
 from ..store.notify import CommitListener
+from ..store.robot_poses import TableRobotRegistry
 from ..store.tokens import TokenRepository
 from . import openapi, problems, web
 from .deps import single_query_values
@@ -56,7 +57,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.store = store
     app.state.tokens = TokenRepository(store.engine)
     app.state.models = Models(settings)
-    app.state.robots = RobotRegistry()
+    # replicas of one PostgreSQL database share the robots' poses; one SQLite server keeps them in memory
+    app.state.robots = TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry()
     app.state.snapshots = Snapshots()
     problems.install(app)
     openapi.install(app)

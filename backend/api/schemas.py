@@ -348,4 +348,5 @@ class Robot(BaseModel):
     robot_id: str
     pose: Pose = Field(description="in the image-target frame")
     age_s: float = Field(description="seconds since the daemon reported this pose")
+    stale: bool = Field(description="the pose is older than MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now")
     navigation: Navigation | None = Field(description="the robot's latest navigation")

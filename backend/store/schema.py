@@ -146,6 +146,22 @@ class IdempotencyRow(SQLModel, table=True):
     recorded_at: str = Field(sa_column=Column(Text, nullable=False))
 
 
+class RobotPoseRow(SQLModel, table=True):
+    """Each robot's latest pose (image-target frame) and when it came (Unix time): shared by replicas."""
+
+    __tablename__ = "robot_poses"
+
+    robot_id: str = Field(sa_column=Column(Text, primary_key=True))
+    x: float
+    y: float
+    z: float
+    qx: float
+    qy: float
+    qz: float
+    qw: float
+    reported_at: float
+
+
 metadata = SQLModel.metadata
 # SQLModel's table classes carry their Table; its type stubs do not say so.
 events: Table = EventRow.__table__  # type: ignore[attr-defined]
@@ -154,3 +170,4 @@ beacons: Table = BeaconRow.__table__  # type: ignore[attr-defined]
 navigations: Table = NavigationRow.__table__  # type: ignore[attr-defined]
 tokens: Table = TokenRow.__table__  # type: ignore[attr-defined]
 idempotency_keys: Table = IdempotencyRow.__table__  # type: ignore[attr-defined]
+robot_poses: Table = RobotPoseRow.__table__  # type: ignore[attr-defined]

@@ -12,7 +12,7 @@ from mrpos.backend.store.engine import sqlite_url
 from mrpos.backend.store.schema import metadata
 from tests.support.corpus import REPO
 
-TABLES = {"events", "labels", "beacons", "navigations", "tokens", "idempotency_keys"}
+TABLES = {"events", "labels", "beacons", "navigations", "tokens", "idempotency_keys", "robot_poses"}
 
 
 def tables(db) -> set[str]:

@@ -124,3 +124,25 @@ def test_two_replicas_on_one_database_each_stream_every_event_once_in_order(pg_u
         stop.set()
         for proc, _ in replicas:
             terminate(proc)
+
+
+def test_replicas_share_the_robots_and_an_old_pose_reads_as_stale(pg_url, tmp_path, monkeypatch):
+    monkeypatch.setenv("MRPOS_ROBOT_STALE_S", "1.0")
+    assert mrpos(pg_url, "db", "upgrade").returncode == 0
+    daemon = mrpos(pg_url, "token", "create", "--role", "daemon", "--name", "d").stdout.strip().splitlines()[-1]
+    viewer = mrpos(pg_url, "token", "create", "--role", "viewer", "--name", "v").stdout.strip().splitlines()[-1]
+    (a, url_a), (b, url_b) = serve(pg_url, tmp_path, "a"), serve(pg_url, tmp_path, "b")
+    try:
+        pose = {"position": {"x": 1.0, "y": 0.0, "z": 2.0}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+        r = httpx.post(f"{url_a}/v1/robots/kachaka-1/pose", json=pose, headers=bearer(daemon))
+        assert r.status_code == 204, r.text
+        [on_a] = httpx.get(f"{url_a}/v1/robots", headers=bearer(viewer)).json()
+        [on_b] = httpx.get(f"{url_b}/v1/robots", headers=bearer(viewer)).json()
+        assert on_a["robot_id"] == on_b["robot_id"] == "kachaka-1" and on_b["pose"] == on_a["pose"]
+        assert not on_b["stale"] and on_b["age_s"] < 1.0
+        time.sleep(1.3)
+        [later] = httpx.get(f"{url_b}/v1/robots", headers=bearer(viewer)).json()
+        assert later["stale"] and later["age_s"] > 1.0
+    finally:
+        terminate(a)
+        terminate(b)

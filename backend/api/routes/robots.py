@@ -16,7 +16,7 @@ RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9
 
 
 @router.post("/{robot_id}/pose", status_code=204)
-async def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, _: RobotSide):
+def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, _: RobotSide):
     """Not an event: poses arrive at up to 5 Hz and only the latest matters."""
     request.app.state.robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
 
@@ -24,12 +24,13 @@ async def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, _:
 @router.get("", response_model=list[Robot])
 def list_robots(request: Request, store: StoreDep, _: Reader):
     with store.read() as tx:
-        found = svc.robots(tx, request.app.state.robots)
+        found = svc.robots(tx, request.app.state.robots, request.app.state.settings.robot_stale_s)
     return [
         Robot(
             robot_id=r.pose.robot_id,
             pose=Pose.of(r.pose.position, r.pose.rotation),
             age_s=r.age_s,
+            stale=r.stale,
             navigation=Navigation.of(r.navigation) if r.navigation else None,
         )
         for r in found

@@ -1,0 +1,41 @@
+"""The robot registry that replicas share: one row per robot in ``robot_poses``."""
+
+from __future__ import annotations
+
+import time
+
+from sqlalchemy import Engine, select
+from sqlalchemy.dialects import postgresql, sqlite
+
+from ..domain.geometry import Quat, Vec3
+from ..services.robots import RobotPose
+from .schema import robot_poses
+
+
+class TableRobotRegistry:
+    def __init__(self, engine: Engine):
+        self.engine = engine
+        dialect = postgresql if engine.dialect.name == "postgresql" else sqlite
+        statement = dialect.insert(robot_poses)
+        changes = {c.name: statement.excluded[c.name] for c in robot_poses.c if c.name != "robot_id"}
+        self._upsert = statement.on_conflict_do_update(index_elements=[robot_poses.c.robot_id], set_=changes)
+
+    def report(self, robot_id: str, position: Vec3, rotation: Quat) -> None:
+        row = {
+            "robot_id": robot_id,
+            "x": position.x,
+            "y": position.y,
+            "z": position.z,
+            "qx": rotation.x,
+            "qy": rotation.y,
+            "qz": rotation.z,
+            "qw": rotation.w,
+            "reported_at": time.time(),
+        }
+        with self.engine.begin() as conn:  # its own short transaction: not an event, no write lock
+            conn.execute(self._upsert, row)
+
+    def all(self) -> list[RobotPose]:
+        with self.engine.connect() as conn:
+            rows = conn.execute(select(robot_poses).order_by(robot_poses.c.robot_id)).all()
+        return [RobotPose(r.robot_id, Vec3(r.x, r.y, r.z), Quat(r.qx, r.qy, r.qz, r.qw), r.reported_at) for r in rows]
