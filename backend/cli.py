@@ -10,8 +10,10 @@ from .domain.errors import DomainError
 
 
 def _db(args) -> Path | str:
-    """A SQLite file (~ expanded), or a PostgreSQL URL as given."""
-    return args.db if "://" in args.db else Path(args.db).expanduser()
+    """A SQLite file (~ expanded, or sqlite:///path), or a PostgreSQL URL as given."""
+    from .store.engine import parse_db
+
+    return parse_db(args.db)
 
 
 def _ready(db: Path | str) -> None:
@@ -53,6 +55,16 @@ def cmd_db_current(args) -> None:
     from .store import migrate
 
     print(f"{_db(args)}: revision {migrate.current_revision(_db(args)) or 'none'}; head {migrate.head_revision()}")
+
+
+def cmd_db_copy(args) -> None:
+    from .store.copy import copy_database
+    from .store.engine import parse_db
+
+    report = copy_database(parse_db(args.source), parse_db(args.target))
+    counts = ", ".join(f"{n} {table}" for table, n in report.counts.items())
+    print(f"copied {args.source} to {args.target} in {report.seconds:.1f} s: {counts}")
+    print(f"event log SHA-256 {report.checksum} on both sides; projections rebuilt from the copied log")
 
 
 def cmd_db_rebuild(args) -> None:
@@ -227,6 +239,16 @@ def build_parser() -> argparse.ArgumentParser:
     dn.set_defaults(func=cmd_db_downgrade)
     c = dbs.add_parser("current", help="show the schema revision", description="Show the database's schema revision.")
     c.set_defaults(func=cmd_db_current)
+    cp = dbs.add_parser(
+        "copy",
+        help="copy the whole history into another database (e.g. SQLite into PostgreSQL)",
+        description="Copy every event (as stored), token and idempotency record from --from into --to, which "
+        "must hold no events (it is migrated first), rebuild its projections and compare counts and a SHA-256 "
+        "of the log. Databases: a file path, sqlite:///path or postgresql://user@host/database.",
+    )
+    cp.add_argument("--from", dest="source", required=True, help="the database to copy")
+    cp.add_argument("--to", dest="target", required=True, help="the empty database to copy into")
+    cp.set_defaults(func=cmd_db_copy)
     r = dbs.add_parser(
         "rebuild-projections",
         help="replay all events into fresh label/beacon tables",

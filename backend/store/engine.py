@@ -19,6 +19,15 @@ def sqlite_url(path: Path | str) -> str:
     return f"sqlite:///{Path(path)}"
 
 
+def parse_db(text: str) -> Path | str:
+    """What a person writes for a database: a file path, ``sqlite:///path``, or a PostgreSQL URL."""
+    if text.startswith("sqlite:///"):
+        return Path(text.removeprefix("sqlite:///")).expanduser()
+    if "://" in text:
+        return text
+    return Path(text).expanduser()
+
+
 def database_url(db: Path | str) -> str:
     """A file path is a SQLite database; ``postgresql://...`` is used with the psycopg 3 driver."""
     text = str(db)

@@ -146,3 +146,43 @@ def test_replicas_share_the_robots_and_an_old_pose_reads_as_stale(pg_url, tmp_pa
     finally:
         terminate(a)
         terminate(b)
+
+
+def test_db_copy_moves_a_labs_history_from_sqlite_into_postgresql(tmp_path, pg_url):
+    from mrpos.backend.domain.events import Actor
+    from mrpos.backend.store import migrate, projector, recorder
+    from mrpos.backend.store.event_store import EventStore
+    from tests.store.test_rebuild_and_upcasting import random_history
+    from tests.store.test_recorder_contract import created
+
+    lab = tmp_path / "lab.db"
+    migrate.upgrade(lab)
+    token = mrpos(str(lab), "token", "create", "--role", "headset", "--name", "hl-1").stdout.strip().splitlines()[-1]
+    store = EventStore(lab)
+    random_history(store, steps=250, seed=3)
+    with store.read() as tx:
+        head = recorder.head(tx.conn)
+        want = {s.id: s for s in projector.list_beacons(tx.conn, include_deleted=True)}
+    store.dispose()
+
+    copied = mrpos(str(lab), "db", "copy", "--from", f"sqlite:///{lab}", "--to", pg_url)
+    assert copied.returncode == 0, copied.stdout + copied.stderr
+    assert f"{head} events" in copied.stdout and "SHA-256" in copied.stdout
+    again = mrpos(str(lab), "db", "copy", "--from", str(lab), "--to", pg_url)
+    assert again.returncode != 0 and "already holds events" in again.stderr  # never onto a history
+
+    pg = EventStore(pg_url)
+    try:
+        with pg.read() as tx:
+            assert recorder.head(tx.conn) == head
+            assert {s.id: s for s in projector.list_beacons(tx.conn, include_deleted=True)} == want
+        with pg.write(Actor("after", "admin")) as tx:  # appends continue after the copied sequence
+            [state] = tx.record([created("new")])
+        assert tx.recorded[0].seq == head + 1 and state.id == "new"
+    finally:
+        pg.dispose()
+    proc, base = serve(pg_url, tmp_path)
+    try:  # the lab's tokens came along
+        assert httpx.get(f"{base}/v1/state", headers=bearer(token)).status_code == 200
+    finally:
+        terminate(proc)
