@@ -18,6 +18,8 @@ class Settings(BaseSettings):
     )
     host: str = Field("127.0.0.1", description="address to serve on; 0.0.0.0 serves the LAN")
     port: int = Field(8000, ge=0, le=65535)
+    db_pool_size: int = Field(10, ge=1, description="PostgreSQL: connections each replica keeps open")
+    db_max_overflow: int = Field(10, ge=0, description="PostgreSQL: further connections a replica may open in a burst")
     max_body_bytes: int = Field(1_048_576, gt=0, description="largest JSON request body accepted")
     sse_poll_s: float = Field(0.5, gt=0, description="how often event streams look for writes by other processes")
     sse_ping_s: float = Field(15.0, gt=0, description="keep-alive comment interval on event streams")

@@ -11,6 +11,7 @@ from .. import __version__
 from ..inference.models import Models
 from ..services.robots import MemoryRobotRegistry
 from ..settings import Settings
+from ..store.engine import is_postgres, make_engine
 from ..store.event_store import EventStore
 from ..store.notify import CommitListener
 from ..store.robot_poses import TableRobotRegistry
@@ -26,7 +27,10 @@ from .snapshots import Snapshots
 def create_app(settings: Settings | None = None) -> FastAPI:
     """An app over ``settings.db``, which must already be at the current schema."""
     settings = settings or Settings()
-    store = EventStore(settings.db)
+    engine = None
+    if is_postgres(settings.db):
+        engine = make_engine(settings.db, pool_size=settings.db_pool_size, max_overflow=settings.db_max_overflow)
+    store = EventStore(settings.db, engine)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):

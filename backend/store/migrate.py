@@ -55,10 +55,24 @@ def _is_empty(db: Path | str) -> bool:
         engine.dispose()
 
 
+# Replicas that start together (each runs `mrpos db upgrade` first) migrate one after the other.
+MIGRATION_LOCK_KEY = 0x6D72706F7375  # "mrposu"
+
+
 def upgrade(db: Path | str, revision: str = "head") -> None:
     if not is_postgres(db):
         Path(db).parent.mkdir(parents=True, exist_ok=True)
-    command.upgrade(alembic_config(db), revision)
+        command.upgrade(alembic_config(db), revision)
+        return
+    engine = create_engine(database_url(db), poolclass=pool.NullPool)
+    try:
+        with engine.begin() as conn:
+            conn.exec_driver_sql(f"SELECT pg_advisory_xact_lock({MIGRATION_LOCK_KEY})")
+            cfg = alembic_config(db)
+            cfg.attributes["connection"] = conn  # migrations/env.py runs on it, inside the lock
+            command.upgrade(cfg, revision)
+    finally:
+        engine.dispose()
 
 
 def downgrade(db: Path | str, revision: str = "base") -> None:

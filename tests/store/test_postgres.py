@@ -186,3 +186,19 @@ def test_db_copy_moves_a_labs_history_from_sqlite_into_postgresql(tmp_path, pg_u
         assert httpx.get(f"{base}/v1/state", headers=bearer(token)).status_code == 200
     finally:
         terminate(proc)
+
+
+def test_replicas_starting_together_migrate_one_after_the_other(pg_url):
+    runs = [
+        subprocess.Popen(
+            [*MRPOS, "--db", pg_url, "db", "upgrade"],
+            cwd=REPO,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for _ in range(3)
+    ]
+    outs = [(p.wait(120), p.stdout.read()) for p in runs]
+    assert all(code == 0 for code, _ in outs), outs
+    assert "0004" in mrpos(pg_url, "db", "current").stdout
