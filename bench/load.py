@@ -152,8 +152,9 @@ async def paced_writers(url: str, token: str, beacons: list[str], rate: float, s
     }
 
 
-async def stream_delivery(url: str, token: str, subscribers: int, events: int) -> dict:
-    """Commit -> delivery to each of ``subscribers`` event-stream readers, from recorded_at."""
+async def stream_delivery(url: str, token: str, subscribers: int, events: int, write_url: str | None = None) -> dict:
+    """Commit -> delivery to each of ``subscribers`` event-stream readers, from recorded_at; the
+    writes go to ``write_url`` (another replica) when given."""
     delays: list[float] = []
     ready = asyncio.Event()
     connected = 0
@@ -181,7 +182,7 @@ async def stream_delivery(url: str, token: str, subscribers: int, events: int) -
     tasks = [asyncio.create_task(subscriber()) for _ in range(subscribers)]
     await asyncio.wait_for(ready.wait(), 60)
     await asyncio.sleep(0.5)
-    async with httpx.AsyncClient(base_url=url, headers=bearer(token), timeout=30) as c:
+    async with httpx.AsyncClient(base_url=write_url or url, headers=bearer(token), timeout=30) as c:
         for i in range(events):
             await c.post(
                 "/v1/beacons",

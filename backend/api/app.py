@@ -20,7 +20,7 @@ from . import openapi, problems, web
 from .deps import single_query_values
 from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
-from .signal import CommitSignal
+from .signal import CommitSignal, ElsewhereReader
 from .snapshots import Snapshots
 
 
@@ -38,7 +38,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.commit_signal = signal
         store.on_commit(signal.notify)
         url = store.engine.url.render_as_string(hide_password=False)
-        listener = CommitListener(url, signal.notify_elsewhere, own_origin=store.origin)
+        listener = CommitListener(url, ElsewhereReader(store, signal), own_origin=store.origin)
         if store.postgres:  # other replicas' commits, as they happen
             listener.start()
         if settings.preload_models:

@@ -9,6 +9,8 @@ from collections import OrderedDict
 from itertools import pairwise
 
 from ..domain.events import RecordedEvent
+from ..store import recorder
+from ..store.event_store import EventStore
 
 # How many recent events are kept for subscribers that are up to date; one further behind
 # reads the log, as a reconnecting client does.
@@ -66,6 +68,37 @@ class CommitSignal:
         if not out and self._recent and next(reversed(self._recent)) > cursor:
             return None  # there are later events, but not the next one
         return out
+
+
+class ElsewhereReader:
+    """On another replica's commit (PostgreSQL's NOTIFY), reads the new events once, here, and hands
+    them to the signal like this process's own: fifty followers, one read. When that read fails
+    or there is too much to hold, the followers are told to read the log themselves."""
+
+    def __init__(self, store: EventStore, signal: CommitSignal, batch: int = 500):
+        self.store, self.signal, self.batch = store, signal, batch
+        self._cursor: int | None = None
+
+    def __call__(self) -> None:
+        try:
+            with self.store.read() as tx:
+                if self._cursor is None:  # the first call: what came before is read by the followers
+                    self._cursor = recorder.head(tx.conn)
+                    fresh: list[RecordedEvent] | None = None
+                else:
+                    fresh = recorder.read(tx.conn, after=self._cursor, limit=self.batch)
+        except Exception:  # the database away for a moment: the followers' own reads catch up
+            self._cursor = None
+            self.signal.notify_elsewhere()
+            return
+        if fresh is None or len(fresh) == self.batch:  # first call, or more than one read should hold
+            if fresh is not None:
+                self._cursor = None
+            self.signal.notify_elsewhere()
+            return
+        if fresh:
+            self._cursor = fresh[-1].seq
+            self.signal.notify(fresh)
 
 
 async def wait(event: asyncio.Event, timeout: float | None) -> bool:
