@@ -64,6 +64,13 @@ def test_the_cli_and_the_server_run_on_postgresql(pg_url, tmp_path):
             state = c.get("/v1/state").json()
             assert [x["name"] for x in state["labels"]] == ["chair"] and len(state["beacons"]) == 1
             assert c.post("/v1/undo").status_code == 200 and c.get("/v1/beacons").json() == []
+            then = c.get("/v1/state", params={"at": 2}).json()  # time travel: right after the beacon
+            assert len(then["beacons"]) == 1 and then["seq"] == 2
+            assert [e["type"] for e in c.get("/v1/events").json()["events"]] == [
+                "LabelCreated",
+                "BeaconCreated",
+                "BeaconDeleted",
+            ]
     finally:
         terminate(proc)
     rebuilt = mrpos(pg_url, "db", "rebuild-projections")
