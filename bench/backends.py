@@ -11,17 +11,13 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import os
 import statistics
-import subprocess
 import sys
 import tempfile
 import threading
 import time
 import uuid
 from pathlib import Path
-
-import httpx
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -38,7 +34,7 @@ from mrpos.backend.store.engine import make_engine  # noqa: E402
 from mrpos.backend.store.event_store import EventStore  # noqa: E402
 from mrpos.backend.store.tokens import TokenRepository  # noqa: E402
 from tests.support.postgres import Cluster  # noqa: E402
-from tests.support.server import free_port  # noqa: E402
+from tests.support.server import start_server  # noqa: E402
 
 WARMUP = 20
 
@@ -76,46 +72,19 @@ def appends(db: Path | str, writers: int, each: int) -> dict:
     return {"rate": writers * (WARMUP + each) / wall, "p50": pct(lat, 50), "p99": pct(lat, 99)}
 
 
-def serve(db: Path | str, log: Path) -> tuple[subprocess.Popen, str]:
-    port = free_port()
-    env = {**os.environ, "MRPOS_PRELOAD_MODELS": "false"}
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "mrpos.backend.cli",
-            "--db",
-            str(db),
-            "serve",
-            "--port",
-            str(port),
-            "--log-level",
-            "warning",
-        ],
-        cwd=ROOT,
-        env=env,
-        stdout=open(log, "w"),
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        if proc.poll() is not None or time.monotonic() > deadline:
-            sys.exit(log.read_text())
-        try:
-            if httpx.get(f"{url}/healthz", timeout=1).status_code == 200:
-                return proc, url
-        except httpx.HTTPError:
-            time.sleep(0.2)
-
-
 def served(db: Path | str, replicas: int, seconds: int, tmp: Path) -> dict:
     store = EventStore(db)
     with store.write(ACTOR) as tx:
         tx.record([decisions.create_beacon(str(uuid.uuid4()), Vec3(i, 0, 0), IDENTITY, None) for i in range(50)])
     store.dispose()
     token = TokenRepository(make_engine(db)).create(f"bench-{uuid.uuid4().hex[:6]}", "headset")
-    servers = [serve(db, tmp / f"serve-{i}.log") for i in range(replicas)]
+    servers = [
+        (srv.process, srv.url)
+        for srv in (
+            start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false"}, log_file=tmp / f"serve-{i}.log")
+            for i in range(replicas)
+        )
+    ]
     try:
         results: list[dict] = [{}] * replicas
         lua = GET_LUA.replace("TOKEN", token)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import threading
@@ -12,7 +11,7 @@ import httpx
 import pytest
 
 from tests.support.corpus import REPO
-from tests.support.server import bearer, free_port
+from tests.support.server import bearer, start_server
 
 MRPOS = [sys.executable, "-m", "mrpos.backend.cli"]
 
@@ -22,24 +21,8 @@ def mrpos(url: str, *args: str) -> subprocess.CompletedProcess:
 
 
 def serve(url: str, tmp_path, name: str = "a") -> tuple[subprocess.Popen, str]:
-    port = free_port()
-    log = open(tmp_path / f"serve-{name}.log", "w+")
-    proc = subprocess.Popen(
-        [*MRPOS, "--db", url, "serve", "--port", str(port), "--log-level", "warning"],
-        cwd=REPO,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-        env={**os.environ, "MRPOS_PRELOAD_MODELS": "false"},
-    )
-    base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / f"serve-{name}.log").read_text()
-        try:
-            if httpx.get(f"{base}/healthz", timeout=1).status_code == 200:
-                return proc, base
-        except httpx.HTTPError:
-            time.sleep(0.2)
+    srv = start_server(url, extra_env={"MRPOS_PRELOAD_MODELS": "false"}, log_file=tmp_path / f"serve-{name}.log")
+    return srv.process, srv.url
 
 
 def terminate(proc: subprocess.Popen) -> None:

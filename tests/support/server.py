@@ -29,15 +29,18 @@ def free_port() -> int:
 class Server:
     url: str
     process: subprocess.Popen
-    db: Path
+    db: Path | str
 
 
-def start_server(db: Path, port: int | None = None, extra_env: dict | None = None) -> Server:
-    """``mrpos serve`` in its own process, as a user runs it; returns once /healthz answers."""
+def start_server(
+    db: Path | str, port: int | None = None, extra_env: dict | None = None, log_file: Path | None = None
+) -> Server:
+    """``mrpos serve`` on ``db`` (a SQLite file or a PostgreSQL URL) in its own process, as a user
+    runs it; returns once /healthz answers. Its output goes to ``log_file``, by default beside the file."""
     port = port or free_port()
     env = {**os.environ, **(extra_env or {})}
     # A file, not a pipe: nobody reads the server's output while it runs, and a full pipe would stall it.
-    log = open(db.with_suffix(f".server-{port}.log"), "w+b")
+    log = open(log_file or Path(db).with_suffix(f".server-{port}.log"), "w+b")
     proc = subprocess.Popen(
         [
             sys.executable,
