@@ -38,7 +38,6 @@ sys.path.insert(0, str(ROOT / "bench"))
 from _machine import machine, peak_rss_mb, table  # noqa: E402
 
 from mrpos.backend.domain import poses  # noqa: E402
-from mrpos.backend.domain.geometry import Vec3  # noqa: E402
 from mrpos.backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
 from mrpos.backend.domain.state import LabelState  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
@@ -70,22 +69,7 @@ def ms(x: float) -> str:
 
 
 def room_labels(s: SpeechSet) -> list[LabelState]:
-    return [
-        LabelState(
-            id=n,
-            name=n,
-            aliases=tuple(s.room.aliases.get(n, ())),
-            position=Vec3(*p),
-            version=1,
-            deleted=False,
-            created_by="bench",
-            created_seq=1,
-            updated_seq=1,
-            created_at="",
-            updated_at="",
-        )
-        for n, p in s.room.labels.items()
-    ]
+    return s.room.label_states("bench")
 
 
 def said_keyword(u) -> bool:

@@ -6,8 +6,6 @@ from dataclasses import replace
 
 import pytest
 
-from mrpos.backend.domain.geometry import Vec3
-from mrpos.backend.domain.state import LabelState
 from mrpos.backend.inference import keywords, llm, model_files, stt
 from mrpos.backend.inference.audio import decode_wav
 from mrpos.backend.inference.extract import HybridExtractor, LlmExtractor, MatcherExtractor, VerifiedExtractor
@@ -99,22 +97,7 @@ def test_the_model_judges_texts_by_what_the_audio_says(speech):
 
 def room2(uid):
     s = load_set(SPEECH_ROOM2)
-    labels = [
-        LabelState(
-            id=n,
-            name=n,
-            aliases=tuple(s.room.aliases.get(n, ())),
-            position=Vec3(*p),
-            version=1,
-            deleted=False,
-            created_by="t",
-            created_seq=1,
-            updated_seq=1,
-            created_at="",
-            updated_at="",
-        )
-        for n, p in s.room.labels.items()
-    ]
+    labels = s.room.label_states("t")
     return next(u for u in s.utterances if u.id == uid), labels
 
 

@@ -8,6 +8,9 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
+from mrpos.backend.domain.geometry import Vec3
+from mrpos.backend.domain.state import LabelState
+
 REPO = Path(__file__).resolve().parents[2]
 SHARED = REPO.parent / "shared"
 SPEECH = SHARED / "speech"
@@ -35,6 +38,25 @@ class Utterance:
 class Room:
     labels: dict[str, tuple[float, float, float]]
     aliases: dict[str, tuple[str, ...]]
+
+    def label_states(self, created_by: str = "corpus") -> list[LabelState]:
+        """The room as the domain's label states (ids = names), for code that reads labels directly."""
+        return [
+            LabelState(
+                id=n,
+                name=n,
+                aliases=tuple(self.aliases.get(n, ())),
+                position=Vec3(*p),
+                version=1,
+                deleted=False,
+                created_by=created_by,
+                created_seq=1,
+                updated_seq=1,
+                created_at="",
+                updated_at="",
+            )
+            for n, p in self.labels.items()
+        ]
 
     def label_bodies(self) -> list[dict]:
         """The room as POST /v1/labels bodies."""
