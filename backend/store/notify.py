@@ -30,7 +30,6 @@ class CommitListener:
         self._own = f"{own_origin}:" if own_origin else None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="mrpos-listen", daemon=True)
-        self.listening = threading.Event()
 
     def start(self) -> None:
         self._thread.start()
@@ -44,7 +43,6 @@ class CommitListener:
             try:
                 with psycopg.connect(self._url, autocommit=True) as conn:
                     conn.execute(f"LISTEN {CHANNEL}")
-                    self.listening.set()
                     self._on_commit()
                     while not self._stop.is_set():
                         # wakes at least every second to notice close(); a burst of commits is one call
@@ -52,6 +50,5 @@ class CommitListener:
                         if any(self._own is None or not n.payload.startswith(self._own) for n in heard):
                             self._on_commit()
             except psycopg.Error as exc:
-                self.listening.clear()
                 log.warning("listening for commits failed (%s); retrying", exc)
                 self._stop.wait(self._retry_s)
