@@ -37,16 +37,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         signal = CommitSignal(asyncio.get_running_loop())
         app.state.commit_signal = signal
         store.on_commit(signal.notify)
-        url = store.engine.url.render_as_string(hide_password=False)
-        listener = CommitListener(url, ElsewhereReader(store, signal), own_origin=store.origin)
+        listener = None
         if store.postgres:  # other replicas' commits, as they happen
+            url = store.engine.url.render_as_string(hide_password=False)
+            listener = CommitListener(url, ElsewhereReader(store, signal), own_origin=store.origin)
             listener.start()
         if settings.preload_models:
             app.state.models.preload()
         try:
             yield
         finally:
-            if store.postgres:
+            if listener is not None:
                 listener.close()
             store.dispose()
 

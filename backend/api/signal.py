@@ -80,23 +80,20 @@ class ElsewhereReader:
         self._cursor: int | None = None
 
     def __call__(self) -> None:
+        fresh: list[RecordedEvent] | None = None  # None: the followers read the log themselves
         try:
             with self.store.read() as tx:
-                if self._cursor is None:  # the first call: what came before is read by the followers
+                if self._cursor is None:  # the first call, or after a miss: start from the head
                     self._cursor = recorder.head(tx.conn)
-                    fresh: list[RecordedEvent] | None = None
                 else:
                     fresh = recorder.read(tx.conn, after=self._cursor, limit=self.batch)
         except Exception:  # the database away for a moment: the followers' own reads catch up
             self._cursor = None
-            self.signal.notify_elsewhere()
-            return
-        if fresh is None or len(fresh) == self.batch:  # first call, or more than one read should hold
+        if fresh is None or len(fresh) == self.batch:  # nothing read, or more than one read should hold
             if fresh is not None:
                 self._cursor = None
             self.signal.notify_elsewhere()
-            return
-        if fresh:
+        elif fresh:
             self._cursor = fresh[-1].seq
             self.signal.notify(fresh)
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
-from sqlalchemy import Connection, Insert, Table, bindparam, func, select
-from sqlalchemy.dialects.postgresql import insert as pg_insert
+from sqlalchemy import Connection, bindparam, func, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
@@ -22,7 +21,7 @@ from ..domain.state import (
     name_key,
 )
 from . import recorder
-from .schema import beacons, labels, navigations
+from .schema import beacons, labels, navigations, replace_row
 
 _AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
 
@@ -116,17 +115,8 @@ _BEACON_BY_ID = select(beacons).where(beacons.c.id == bindparam("id"))
 _NAVIGATION_BY_ID = select(navigations).where(navigations.c.id == bindparam("id"))
 
 
-def _pg_upsert(table: Table) -> Insert:
-    statement = pg_insert(table)
-    changes = {c.name: statement.excluded[c.name] for c in table.c if c.name != "id"}
-    return statement.on_conflict_do_update(index_elements=[table.c.id], set_=changes)
-
-
 # One row per stream, replaced by each event's new state.
-_UPSERT = {
-    "sqlite": {t.name: t.insert().prefix_with("OR REPLACE") for t in (labels, beacons, navigations)},
-    "postgresql": {t.name: _pg_upsert(t) for t in (labels, beacons, navigations)},
-}
+_UPSERT = {d: {t.name: replace_row(t, d) for t in (labels, beacons, navigations)} for d in ("sqlite", "postgresql")}
 
 
 def get_label(conn: Connection, label_id: str) -> LabelState | None:

@@ -5,20 +5,16 @@ from __future__ import annotations
 import time
 
 from sqlalchemy import Engine, select
-from sqlalchemy.dialects import postgresql, sqlite
 
 from ..domain.geometry import Quat, Vec3
 from ..services.robots import RobotPose
-from .schema import robot_poses
+from .schema import replace_row, robot_poses
 
 
 class TableRobotRegistry:
     def __init__(self, engine: Engine):
         self.engine = engine
-        dialect = postgresql if engine.dialect.name == "postgresql" else sqlite
-        statement = dialect.insert(robot_poses)
-        changes = {c.name: statement.excluded[c.name] for c in robot_poses.c if c.name != "robot_id"}
-        self._upsert = statement.on_conflict_do_update(index_elements=[robot_poses.c.robot_id], set_=changes)
+        self._upsert = replace_row(robot_poses, engine.dialect.name)
 
     def report(self, robot_id: str, position: Vec3, rotation: Quat) -> None:
         row = {

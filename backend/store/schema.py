@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from sqlalchemy import Column, Index, Integer, Table, Text, UniqueConstraint, text
+from sqlalchemy import Column, Index, Insert, Integer, Table, Text, UniqueConstraint, text
+from sqlalchemy.dialects.postgresql import insert as pg_insert
 from sqlmodel import Field, SQLModel
 
 
@@ -160,6 +161,16 @@ class RobotPoseRow(SQLModel, table=True):
     qz: float
     qw: float
     reported_at: float
+
+
+def replace_row(table: Table, dialect: str) -> Insert:
+    """An insert that replaces the row with the same primary key, in ``dialect``'s words."""
+    if dialect != "postgresql":
+        return table.insert().prefix_with("OR REPLACE")
+    statement = pg_insert(table)
+    key = list(table.primary_key.columns)
+    changes = {c.name: statement.excluded[c.name] for c in table.c if c not in key}
+    return statement.on_conflict_do_update(index_elements=key, set_=changes)
 
 
 metadata = SQLModel.metadata
