@@ -46,11 +46,15 @@ def serve(
 
     settings = Settings(db=db, host=host, port=port, log_level=log_level, access_log=access_log)
     uvicorn.run(
-        create_app(settings),
+        create_app(settings, long_running=True),
         host=host,
         port=port,
         log_level=log_level,
         access_log=access_log,
+        # The standard library's loop, not uvloop: uvloop accepted about one new connection per
+        # loop turn, so under 100 polling headsets a newcomer's first request waited up to 2 s
+        # (bench/load.py: p99 1.0-1.2 s against 72-99 ms, at the same ~2,400 requests/s).
+        loop="asyncio",
         ssl_certfile=str(cert.cert) if cert else None,
         ssl_keyfile=str(cert.key) if cert else None,
     )

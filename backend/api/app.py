@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import gc
 from contextlib import asynccontextmanager
 
 from fastapi import Depends, FastAPI
@@ -24,8 +25,13 @@ from .signal import CommitSignal, ElsewhereReader
 from .snapshots import Snapshots
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
-    """An app over ``settings.db``, which must already be at the current schema."""
+def create_app(settings: Settings | None = None, *, long_running: bool = False) -> FastAPI:
+    """An app over ``settings.db``, which must already be at the current schema.
+
+    ``long_running``: a server process (not a test's client): once started, what exists then is
+    moved out of the garbage collector's sight. A full collection over the models' and libraries'
+    objects took 108 ms, in the middle of somebody's write; a frozen heap is never walked again.
+    """
     settings = settings or Settings()
     engine = None
     if is_postgres(settings.db):
@@ -44,6 +50,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             listener.start()
         if settings.preload_models:
             app.state.models.preload()
+        if long_running:
+            gc.collect()
+            gc.freeze()
         try:
             yield
         finally:
@@ -60,11 +69,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.store = store
-    app.state.tokens = TokenRepository(store.engine)
+    app.state.tokens = TokenRepository(store.engine, store.changes)
     app.state.models = Models(settings)
     # replicas of one PostgreSQL database share the robots' poses; one SQLite server keeps them in memory
     app.state.robots = TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry()
-    app.state.snapshots = Snapshots()
+    app.state.snapshots = Snapshots(store.changes)
     problems.install(app)
     openapi.install(app)
     for module in (health, inference, labels, beacons, navigations, robots, events, state):

@@ -9,29 +9,38 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from typing import cast
 
 from fastapi import Request, Response
 
 from ..store import recorder
+from ..store.changes import ChangeCounter, Memo
 from ..store.event_store import EventStore, Tx
 
 
 class Snapshots:
-    def __init__(self) -> None:
+    def __init__(self, changes: ChangeCounter | None = None) -> None:
         self._lock = threading.Lock()
         self._cache: dict[str, tuple[int, bytes]] = {}
+        self._unchanged = Memo(changes)
 
     def get(self, store: EventStore, name: str, build: Callable[[Tx, int], bytes]) -> tuple[int, bytes]:
         """(head seq, body) of ``name`` as of now; ``build`` runs only when a write came between."""
+        mark = self._unchanged.mark()
+        known = self._unchanged.get(mark, name)
+        if known is not None:
+            return cast(tuple[int, bytes], known)
         with store.read() as tx:
             head = recorder.head(tx.conn)
             with self._lock:
                 hit = self._cache.get(name)
             if hit is not None and hit[0] == head:
+                self._unchanged.put(mark, name, hit)
                 return hit
             body = build(tx, head)  # inside the same read transaction: the body is of exactly `head`
         with self._lock:
             self._cache[name] = (head, body)
+        self._unchanged.put(mark, name, (head, body))
         return head, body
 
 

@@ -18,6 +18,7 @@ from sqlalchemy import Connection, Engine, select
 from ..domain.events import Actor, EventMeta, NewEvent, RecordedEvent
 from ..domain.state import Audited, State
 from . import projector, recorder
+from .changes import ChangeCounter
 from .engine import is_postgres, make_engine
 from .notify import CHANNEL
 from .schema import idempotency_keys
@@ -146,6 +147,7 @@ class EventStore:
         self._read_options = {"isolation_level": "REPEATABLE READ"} if self.postgres else {}
         self._listeners: list[Callable[[list[RecordedEvent]], None]] = []
         self._writers = FairLock()
+        self.changes = None if self.postgres else ChangeCounter(db)
 
     def on_commit(self, listener: Callable[[list[RecordedEvent]], None]) -> None:
         """Call ``listener`` with the events of each write transaction, after it commits."""
@@ -180,4 +182,6 @@ class EventStore:
                 listener(tx.recorded)
 
     def dispose(self) -> None:
+        if self.changes is not None:
+            self.changes.close()
         self.engine.dispose()

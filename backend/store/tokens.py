@@ -5,12 +5,14 @@ from __future__ import annotations
 import hashlib
 import secrets
 from dataclasses import dataclass
+from typing import cast
 
 from sqlalchemy import Engine, select, update
 from sqlalchemy.exc import IntegrityError
 
 from ..domain.errors import Conflict, InvalidInput, NotFound
 from ..domain.events import Actor, Role
+from .changes import ChangeCounter, Memo
 from .event_store import utc_now
 from .schema import tokens
 
@@ -30,8 +32,11 @@ def _hash(token: str) -> str:
 
 
 class TokenRepository:
-    def __init__(self, engine: Engine):
+    def __init__(self, engine: Engine, changes: ChangeCounter | None = None):
+        """``changes``: the database's commit counter, if it has one; then a token's answer is
+        remembered until the next commit (a revocation is one) instead of queried per request."""
         self.engine = engine
+        self._answers = Memo(changes)
 
     def create(self, name: str, role: Role | str, *, replace: bool = False) -> str:
         """A new token for ``name``; with ``replace``, an existing token of that name stops working."""
@@ -73,11 +78,16 @@ class TokenRepository:
                 raise NotFound(f"no live token named '{name}'")
 
     def authenticate(self, token: str) -> Actor | None:
-        """The actor a token stands for, or None if it is unknown or revoked (checked on every call)."""
+        """The actor a token stands for, or None if it is unknown or revoked (as of the last commit)."""
+        digest = _hash(token)
+        mark = self._answers.mark()
+        known = self._answers.get(mark, digest)
+        if known is not None:
+            return cast(tuple[Actor | None], known)[0]
         with self.engine.connect() as conn:
             r = conn.execute(
-                select(tokens.c.name, tokens.c.role).where(
-                    tokens.c.token_hash == _hash(token), tokens.c.revoked_at.is_(None)
-                )
+                select(tokens.c.name, tokens.c.role).where(tokens.c.token_hash == digest, tokens.c.revoked_at.is_(None))
             ).first()
-        return Actor(r.name, r.role) if r else None
+        actor = Actor(r.name, r.role) if r else None
+        self._answers.put(mark, digest, (actor,))
+        return actor
