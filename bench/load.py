@@ -1,9 +1,9 @@
 """Load benchmark: writes and reads from many headsets at once, and the event stream's delivery.
 
 The load generators cost little CPU beside the server (it shares the machine's 2 cores):
-Debian's ``wrk`` (C, with Lua scripts) for the closed-loop runs, and a plain asyncio client for
-the paced writers and the stream subscribers. Each row gives throughput, p50/p99/max latency and
-the server's CPU per request (from /proc).
+Debian's ``wrk`` (C, with Lua scripts) for the closed-loop runs, a raw asyncio HTTP client
+(``_http.RawClient``) for the paced writers, and httpx for the stream subscribers. Each row
+gives throughput, p50/p99/max latency and the server's CPU per request (from /proc).
 
     .venv/bin/python bench/load.py [--seconds 15]
 
@@ -33,6 +33,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
+from _http import RawClient  # noqa: E402
 from _machine import cpu_seconds, machine, table  # noqa: E402
 
 from mrpos.backend.store import migrate  # noqa: E402
@@ -127,16 +128,17 @@ async def paced_writers(url: str, token: str, beacons: list[str], rate: float, s
 
     async def writer(beacon: str) -> None:
         nonlocal errors
-        async with httpx.AsyncClient(base_url=url, headers=bearer(token), timeout=30) as c:
+        async with RawClient(url, bearer(token)) as c:
             await asyncio.sleep(random.random() / rate)
             end = time.monotonic() + seconds
             n = 0
             while time.monotonic() < end:
                 n += 1
                 t0 = time.monotonic()
-                r = await c.patch(f"/v1/beacons/{beacon}", json={"position": {"x": n % 3, "y": 0, "z": 1.0}})
+                move = {"position": {"x": n % 3, "y": 0, "z": 1.0}}
+                status, _ = await c.request("PATCH", f"/v1/beacons/{beacon}", move)
                 lat.append(time.monotonic() - t0)
-                errors += r.status_code != 200
+                errors += status != 200
                 await asyncio.sleep(max(0.0, 1 / rate - (time.monotonic() - t0)))
 
     await asyncio.gather(*(writer(b) for b in beacons))

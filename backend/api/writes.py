@@ -5,10 +5,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
 from ..domain.events import Actor
-from ..store.event_store import EventStore, Tx
+from ..store.event_store import EventStore, Tx, WouldWait
 from .problems import Problem
 
 
@@ -52,10 +53,23 @@ class Writer:
             return None  # a mismatch is refused by run(), inside its transaction
         return _respond(Answer(prior.status_code, prior.body, prior.etag), replayed=True)
 
-    def run(self, work: Callable[[Tx], Answer]) -> JSONResponse:
+    async def submit(self, work: Callable[[Tx], Answer]) -> JSONResponse:
+        """``run`` on the event loop itself when the write lock is free this instant, else in a
+        worker thread that waits its turn.
+
+        A write on SQLite is about 2 ms of work; handing it to a thread cost more than that (the
+        hop, then the GIL passed back and forth at every statement while the loop served other
+        requests), and 20 paced writers' median server time fell from 10-17 ms to 4-5 ms.
+        """
+        try:
+            return self.run(work, wait=False)
+        except WouldWait:
+            return await run_in_threadpool(self.run, work)
+
+    def run(self, work: Callable[[Tx], Answer], *, wait: bool = True) -> JSONResponse:
         """Do ``work`` once per idempotency key; anything it raises rolls the whole write back."""
         key = self.idempotency_key
-        with self.store.write(self.actor, correlation_id=self.correlation_id, idempotency_key=key) as tx:
+        with self.store.write(self.actor, correlation_id=self.correlation_id, idempotency_key=key, wait=wait) as tx:
             if key is not None:
                 prior = tx.stored_answer(key)
                 if prior is not None:

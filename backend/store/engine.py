@@ -11,6 +11,9 @@ from sqlalchemy import Engine, create_engine, event
 BUSY_TIMEOUT_S = 30.0
 
 
+# ``mrpos_begin`` for a write that takes SQLite's write lock only if it is free this instant.
+NOWAIT = "IMMEDIATE NOWAIT"
+
 # The key of the transaction-level advisory lock every PostgreSQL write transaction takes first.
 WRITE_LOCK_KEY = 0x6D72706F73  # "mrpos"
 
@@ -92,6 +95,14 @@ def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engin
     @event.listens_for(engine, "begin")
     def _begin(conn):
         mode = conn.get_execution_options().get("mrpos_begin", "DEFERRED")
-        conn.exec_driver_sql(f"BEGIN {mode}")
+        if mode != NOWAIT:
+            conn.exec_driver_sql(f"BEGIN {mode}")
+            return
+        # The write lock now or SQLITE_BUSY now: the caller must not wait (it is the event loop).
+        conn.exec_driver_sql("PRAGMA busy_timeout = 0")
+        try:
+            conn.exec_driver_sql("BEGIN IMMEDIATE")
+        finally:
+            conn.exec_driver_sql(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
 
     return engine

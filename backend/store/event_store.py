@@ -14,12 +14,13 @@ from pathlib import Path
 from typing import TypeVar, cast
 
 from sqlalchemy import Connection, Engine, select
+from sqlalchemy.exc import OperationalError
 
 from ..domain.events import Actor, EventMeta, NewEvent, RecordedEvent
 from ..domain.state import Audited, State
 from . import projector, recorder
 from .changes import ChangeCounter
-from .engine import is_postgres, make_engine
+from .engine import NOWAIT, is_postgres, make_engine
 from .notify import CHANNEL
 from .schema import idempotency_keys
 
@@ -118,6 +119,14 @@ class FairLock:
         self._waiting: deque[threading.Event] = deque()
         self._held = False
 
+    def try_acquire(self) -> bool:
+        """Take the lock if nobody holds it (then nobody waits for it either); never blocks."""
+        with self._mutex:
+            if self._held:
+                return False
+            self._held = True
+            return True
+
     def acquire(self) -> None:
         with self._mutex:
             if not self._held:
@@ -133,6 +142,20 @@ class FairLock:
                 self._waiting.popleft().set()
             else:
                 self._held = False
+
+
+class WouldWait(Exception):
+    """The write lock is held by another writer; this write was not started."""
+
+
+@contextmanager
+def _busy_is_would_wait() -> Iterator[None]:
+    try:
+        yield
+    except OperationalError as e:
+        if getattr(e.orig, "sqlite_errorname", None) == "SQLITE_BUSY":
+            raise WouldWait from e
+        raise
 
 
 class EventStore:
@@ -162,14 +185,28 @@ class EventStore:
 
     @contextmanager
     def write(
-        self, actor: Actor, *, correlation_id: str | None = None, idempotency_key: str | None = None
+        self,
+        actor: Actor,
+        *,
+        correlation_id: str | None = None,
+        idempotency_key: str | None = None,
+        wait: bool = True,
     ) -> Iterator[Tx]:
-        """A write transaction holding SQLite's write lock from its first statement to commit."""
-        self._writers.acquire()
+        """A write transaction holding SQLite's write lock from its first statement to commit.
+
+        ``wait=False``: raise ``WouldWait`` instead of waiting for the lock (always, on PostgreSQL,
+        where taking it is a round trip to the server), before anything is done.
+        """
+        if wait:
+            self._writers.acquire()
+        elif self.postgres or not self._writers.try_acquire():
+            raise WouldWait
         try:
             with self.engine.connect() as conn:
-                conn = conn.execution_options(mrpos_begin="IMMEDIATE")
-                with conn.begin():
+                conn = conn.execution_options(mrpos_begin="IMMEDIATE" if wait else NOWAIT)
+                with _busy_is_would_wait():
+                    begun = conn.begin()
+                with begun:
                     # Every write gets a correlation id: it groups one request's events for undo.
                     tx = Tx(conn, actor, correlation_id or str(uuid.uuid4()), idempotency_key)
                     yield tx

@@ -92,3 +92,32 @@ def test_a_failed_write_stores_no_answer_so_a_fixed_retry_goes_through(client):
     assert_problem(client.post("/v1/labels", json=CHAIR, headers=key), 409)
     client.patch(f"/v1/labels/{client.get('/v1/labels').json()[0]['id']}", json={"name": "old chair"})
     assert client.post("/v1/labels", json=CHAIR, headers=key).status_code == 201
+
+
+def test_a_write_that_finds_the_lock_taken_waits_off_the_event_loop(server, tokens, db_path):
+    """Writes run on the event loop only when SQLite's lock is free; when another program holds
+    it, the write waits in a worker thread and reads are answered meanwhile."""
+    import sqlite3
+    import time
+
+    with httpx.Client(base_url=server.url, headers=bearer(tokens.headset), timeout=30) as c:
+        bid = c.post("/v1/beacons", json={"position": at(0, 0), "rotation": IDENTITY}).json()["id"]
+        other = sqlite3.connect(db_path, isolation_level=None)
+        other.execute("BEGIN IMMEDIATE")  # e.g. `mrpos db` tools on the same file
+        answers: list[httpx.Response] = []
+        try:
+            writer = threading.Thread(
+                target=lambda: answers.append(c.patch(f"/v1/beacons/{bid}", json={"position": at(1, 0)}))
+            )
+            writer.start()
+            time.sleep(0.3)
+            assert not answers, "the write went through while another program held the lock"
+            t0 = time.monotonic()
+            assert c.get("/v1/state").status_code == 200
+            assert time.monotonic() - t0 < 0.5, "a read waited for the blocked write"
+        finally:
+            other.execute("COMMIT")
+            other.close()
+        writer.join(10)
+        assert [r.status_code for r in answers] == [200]
+        assert c.get(f"/v1/beacons/{bid}").json()["position"] == at(1, 0)

@@ -47,12 +47,12 @@ async def list_beacons(
 
 
 @router.post("", status_code=201, response_model=Beacon)
-def create_beacon(body: BeaconCreate, write: EditorWrite):
+async def create_beacon(body: BeaconCreate, write: EditorWrite):
     beacon_id = str(body.id or uuid.uuid4())
     position = body.position.to_domain()
     rotation = body.rotation.to_domain() if body.rotation else None
     label_id = str(body.label_id) if body.label_id else None
-    return write.run(lambda tx: _answer(svc.create(tx, beacon_id, position, rotation, label_id), 201))
+    return await write.submit(lambda tx: _answer(svc.create(tx, beacon_id, position, rotation, label_id), 201))
 
 
 @router.get("/{beacon_id}", response_model=Beacon)
@@ -64,7 +64,7 @@ def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response):
 
 
 @router.patch("/{beacon_id}", response_model=Beacon)
-def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected: ExpectedVersion):
+async def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected: ExpectedVersion):
     changes: dict = {}
     if body.position is not None:
         changes["position"] = body.position.to_domain()
@@ -72,9 +72,9 @@ def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected
         changes["rotation"] = body.rotation.to_domain()
     if "label_id" in body.model_fields_set:
         changes["label_id"] = str(body.label_id) if body.label_id else None
-    return write.run(lambda tx: _answer(svc.move(tx, str(beacon_id), expected, **changes)))
+    return await write.submit(lambda tx: _answer(svc.move(tx, str(beacon_id), expected, **changes)))
 
 
 @router.delete("/{beacon_id}", response_model=Beacon)
-def delete_beacon(beacon_id: UUID, write: EditorWrite, expected: ExpectedVersion):
-    return write.run(lambda tx: _answer(svc.delete(tx, str(beacon_id), expected)))
+async def delete_beacon(beacon_id: UUID, write: EditorWrite, expected: ExpectedVersion):
+    return await write.submit(lambda tx: _answer(svc.delete(tx, str(beacon_id), expected)))

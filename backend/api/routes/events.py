@@ -114,12 +114,12 @@ def _undo_answer(done) -> Answer:
 
 
 @router.post("/events/{seq}/undo", response_model=UndoResult)
-def undo_event(seq: Seq, write: EditorWrite):
+async def undo_event(seq: Seq, write: EditorWrite):
     """Append the compensating event of event ``seq``; undoing an undo is a redo."""
-    return write.run(lambda tx: _undo_answer(history.undo_events(tx, [history.event(tx, seq)])))
+    return await write.submit(lambda tx: _undo_answer(history.undo_events(tx, [history.event(tx, seq)])))
 
 
 @router.post("/undo", response_model=UndoResult)
-def undo_own_latest(write: EditorWrite):
+async def undo_own_latest(write: EditorWrite):
     """Undo the caller's own most recent change still in effect (every event of that request)."""
-    return write.run(lambda tx: _undo_answer(history.undo_events(tx, history.latest_own_change(tx))))
+    return await write.submit(lambda tx: _undo_answer(history.undo_events(tx, history.latest_own_change(tx))))

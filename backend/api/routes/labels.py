@@ -32,10 +32,10 @@ async def list_labels(
 
 
 @router.post("", status_code=201, response_model=Label)
-def create_label(body: LabelCreate, write: EditorWrite):
+async def create_label(body: LabelCreate, write: EditorWrite):
     label_id = str(body.id or uuid.uuid4())
     position = body.position.to_domain()
-    return write.run(lambda tx: _answer(svc.create(tx, label_id, body.name, body.aliases, position), 201))
+    return await write.submit(lambda tx: _answer(svc.create(tx, label_id, body.name, body.aliases, position), 201))
 
 
 @router.get("/{label_id}", response_model=Label)
@@ -47,7 +47,7 @@ def get_label(label_id: UUID, store: StoreDep, _: Reader, response: Response):
 
 
 @router.patch("/{label_id}", response_model=Label)
-def change_label(label_id: UUID, body: LabelPatch, write: EditorWrite, expected: ExpectedVersion):
+async def change_label(label_id: UUID, body: LabelPatch, write: EditorWrite, expected: ExpectedVersion):
     changes: dict = {}
     if body.name is not None:
         changes["name"] = body.name
@@ -55,9 +55,9 @@ def change_label(label_id: UUID, body: LabelPatch, write: EditorWrite, expected:
         changes["aliases"] = body.aliases
     if body.position is not None:
         changes["position"] = body.position.to_domain()
-    return write.run(lambda tx: _answer(svc.change(tx, str(label_id), expected, **changes)))
+    return await write.submit(lambda tx: _answer(svc.change(tx, str(label_id), expected, **changes)))
 
 
 @router.delete("/{label_id}", response_model=Label)
-def delete_label(label_id: UUID, write: EditorWrite, expected: ExpectedVersion):
-    return write.run(lambda tx: _answer(svc.delete(tx, str(label_id), expected)))
+async def delete_label(label_id: UUID, write: EditorWrite, expected: ExpectedVersion):
+    return await write.submit(lambda tx: _answer(svc.delete(tx, str(label_id), expected)))

@@ -23,10 +23,10 @@ def _answer(state: NavigationState, status: int = 200) -> Answer:
 
 
 @router.post("/beacons/{beacon_id}/go", status_code=202, response_model=Navigation)
-def go(beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
+async def go(beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
     """Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream."""
     robot_id = body.robot_id if body else None
-    return write.run(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id), 202))
+    return await write.submit(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id), 202))
 
 
 @router.get("/navigations", response_model=list[Navigation])
@@ -48,12 +48,12 @@ def get_navigation(navigation_id: UUID, store: StoreDep, _: Reader):
 
 
 @router.post("/navigations/{navigation_id}/cancel", status_code=202, response_model=Navigation)
-def cancel(navigation_id: UUID, write: EditorWrite):
-    return write.run(lambda tx: _answer(svc.cancel(tx, str(navigation_id)), 202))
+async def cancel(navigation_id: UUID, write: EditorWrite):
+    return await write.submit(lambda tx: _answer(svc.cancel(tx, str(navigation_id)), 202))
 
 
 @router.post("/navigations/{navigation_id}/report", response_model=Navigation)
-def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite):
+async def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite):
     """The robot side's word on a navigation: accepted, progress (active), and how it ended."""
     details = P.NavigationReport(**body.model_dump(exclude={"status"}))
-    return write.run(lambda tx: _answer(svc.report(tx, str(navigation_id), body.status, details)))
+    return await write.submit(lambda tx: _answer(svc.report(tx, str(navigation_id), body.status, details)))
