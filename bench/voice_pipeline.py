@@ -46,6 +46,7 @@ from mrpos.backend.inference.keywords import Verdict  # noqa: E402
 from mrpos.backend.inference.listen import Listener, stt_prompt  # noqa: E402
 from mrpos.backend.inference.models import Models  # noqa: E402
 from mrpos.backend.inference.spans import words  # noqa: E402
+from mrpos.backend.services.interactions import LAST_SAMPLES  # noqa: E402
 from mrpos.backend.settings import Settings  # noqa: E402
 from mrpos.backend.store import migrate  # noqa: E402
 from mrpos.backend.store.engine import make_engine  # noqa: E402
@@ -244,8 +245,9 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                     request = {"mode": u.mode, "pointer": u.pointer}
                     if u.mode == "add":
                         request["dry_run"] = True
-                    else:  # a beacon where the pointer rests, for take/go/delete to act on
-                        rest = u.pointer[-1]
+                    else:  # a beacon where the pointer rests as the command ends, for take/go/delete
+                        tail = u.pointer[-LAST_SAMPLES:]
+                        rest = {k: sum(p[k] for p in tail) / len(tail) for k in ("x", "z")}
                         c.post(
                             "/v1/beacons",
                             json={

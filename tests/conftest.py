@@ -20,6 +20,11 @@ from tests.support import postgres, ros
 from tests.support.corpus import REPO
 from tests.support.server import bearer, start_server
 
+# Tests judge what a command is understood as, not how fast: a busy CI machine must not make the
+# time gate skip the second model that a test expects to be asked (the gate has its own tests).
+# Servers the tests start inherit it.
+os.environ.setdefault("MRPOS_ANSWER_BUDGET_S", "30")
+
 
 @pytest.fixture
 def db_path(tmp_path: Path) -> Path:

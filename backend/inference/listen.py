@@ -1,9 +1,10 @@
 """One spoken command understood: the places it names, or whether its keyword was said.
 
 The first model (tiny.en by default) hears every command. The second, larger one is asked only
-when the first leaves something open — fewer places than the pointer rested on, or a keyword
-not heard — and only while the command is young (``second_opinion_until_s``), so that a busy
-machine answers late by a first reading, never by seconds.
+when the first leaves something open — fewer places than the pointer rested on, a name read
+into words that only sound like it, or a keyword not heard — and only when its answer is
+expected within ``answer_budget_s`` of the command's start (``SecondOpinionGate``), so that a
+busy machine answers in time by a first reading, never by seconds.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from .extract import Extraction
 from .hearing import Hearing
 from .keywords import Judgement
 from .models import Models
+
+PLACES, KEYWORD = "places", "keyword"  # kinds of command, whose second readings cost differently
 
 
 def stt_prompt(labels: list[LabelState]) -> str | None:
@@ -41,22 +44,29 @@ class Listener:
     def __init__(self, models: Models, settings: Settings):
         self.models, self.settings = models, settings
 
-    def _with_second(self, hearing: Hearing, audio: Audio, started: float) -> Hearing:
-        """Let ``hearing`` ask the second model, once, while the command is young enough."""
+    def _with_second(self, kind: str, hearing: Hearing, audio: Audio, started: float, asked: list[float]) -> Hearing:
+        """Let ``hearing`` ask the second model, once, if its answer is expected in time; ``asked``
+        gets the moment it was (for the gate to learn what it cost)."""
         made: list[Hearing | None] = []
 
         def second() -> Hearing | None:
             if not made:
                 model = self.models.second_stt
-                late = time.perf_counter() - started > self.settings.second_opinion_until_s
-                other = None if model is None or late else Hearing.of(model, audio, hearing.prompt)
-                if other is not None:
+                now = time.perf_counter()
+                other = None
+                if model is not None and self.models.second_gate.allows(kind, now - started):
+                    asked.append(now)
+                    other = Hearing.of(model, audio, hearing.prompt)
                     other.second = lambda: hearing  # each model checks the other's rescored names
                 made.append(other)
             return made[0]
 
         hearing.second = second
         return hearing
+
+    def _learn(self, kind: str, started: float, asked: list[float]) -> None:
+        if asked:
+            self.models.second_gate.observe(kind, asked[0] - started, time.perf_counter() - asked[0])
 
     def places(
         self,
@@ -76,7 +86,8 @@ class Listener:
         prompt = stt_prompt(labels)
         if hearing is None:
             hearing = Hearing.of(self.models.stt, audio, prompt)
-        self._with_second(hearing, audio, started)
+        asked: list[float] = []
+        self._with_second(PLACES, hearing, audio, started, asked)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
         extractor = self.models.extractor(strategy)
@@ -89,12 +100,15 @@ class Listener:
                 if len(other.labels) > len(got.labels):
                     notes = [*other.notes, f"the second model heard '{second.transcript}'"]
                     got, transcript = other, second.transcript
+        self._learn(PLACES, started, asked)
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
 
     def keyword(self, keyword: str, audio: Audio) -> Understood:
         """Whether ``keyword`` (take, go, delete) was said as a command."""
         started = time.perf_counter()
-        hearing = self._with_second(Hearing.of(self.models.stt, audio, None), audio, started)
+        asked: list[float] = []
+        hearing = self._with_second(KEYWORD, Hearing.of(self.models.stt, audio, None), audio, started, asked)
         judged = keywords.judge(keyword, hearing)
+        self._learn(KEYWORD, started, asked)
         return Understood(judged.heard, time.perf_counter() - started, judgement=judged)

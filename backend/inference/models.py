@@ -6,6 +6,7 @@ from functools import cached_property
 
 from ..settings import Settings
 from . import llm, stt
+from .budget import SecondOpinionGate
 from .extract import HybridExtractor, LabelExtractor, LlmExtractor, MatcherExtractor, Strategy, VerifiedExtractor
 from .stt import SpeechToText
 
@@ -22,6 +23,7 @@ def _stt_source(name: str) -> str:
 class Models:
     def __init__(self, settings: Settings):
         self.settings = settings
+        self.second_gate = SecondOpinionGate(settings.answer_budget_s)  # learns across commands
 
     def _stt_config(self, model: str) -> stt.SttConfig:
         s = self.settings

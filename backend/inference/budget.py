@@ -1,0 +1,37 @@
+"""Time budgets of the speech models: what may still be asked of them for one command."""
+
+from __future__ import annotations
+
+
+class SecondOpinionGate:
+    """Whether the second model's answer would come within the budget.
+
+    What the second model costs depends on the machine's load and on the command, so it is
+    predicted from what this command has cost so far: the second model took ``ratio`` times as
+    long as everything before it (a running average of what was seen, one per kind of command:
+    for a keyword it only reads, for places it also rescores). Measured on 2 cores with one busy,
+    it took 1 to 2.4 times the first's time on places; a fixed "only before 0.5 s" let one command
+    in twenty take 0.85-1.25 s.
+    """
+
+    def __init__(self, budget_s: float, ratio: float = 1.5, weight: float = 0.3):
+        self.budget_s, self.prior, self.weight = budget_s, ratio, weight
+        self.ratios: dict[str, float] = {}
+
+    def ratio(self, kind: str) -> float:
+        return self.ratios.get(kind, self.prior)
+
+    def allows(self, kind: str, elapsed_s: float) -> bool:
+        ratio = self.ratio(kind)
+        if elapsed_s * (1.0 + ratio) <= self.budget_s:
+            return True
+        # A refusal teaches nothing about the cost, so one slow spell must not shut the second
+        # model out for good: each refusal drifts the estimate back toward the prior.
+        self.ratios[kind] = ratio + 0.1 * (self.prior - ratio)
+        return False
+
+    def observe(self, kind: str, before_s: float, cost_s: float) -> None:
+        if before_s > 0:
+            seen = min(max(cost_s / before_s, 0.2), 5.0)  # one stall is not the new normal
+            ratio = self.ratio(kind)
+            self.ratios[kind] = ratio + self.weight * (seen - ratio)

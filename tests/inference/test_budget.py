@@ -1,0 +1,37 @@
+"""The second model's time gate: it learns what the second model costs and keeps to the budget."""
+
+from mrpos.backend.inference.budget import SecondOpinionGate
+
+
+def test_a_young_command_may_ask_and_an_old_one_may_not():
+    gate = SecondOpinionGate(0.8, ratio=1.5)
+    assert gate.allows("places", 0.2)  # 0.2 + 1.5 x 0.2 = 0.5 s
+    assert not gate.allows("places", 0.4)  # 0.4 + 0.6 = 1.0 s: over the budget
+
+
+def test_a_slow_second_model_is_asked_less_and_a_fast_one_more():
+    slow, fast = SecondOpinionGate(0.8, ratio=1.5), SecondOpinionGate(0.8, ratio=1.5)
+    for _ in range(10):
+        slow.observe("places", 0.2, 0.6)  # three times what came before
+        fast.observe("places", 0.2, 0.1)
+    assert not slow.allows("places", 0.25) and fast.allows("places", 0.45)
+
+
+def test_refusals_drift_back_so_one_slow_spell_does_not_shut_it_out():
+    gate = SecondOpinionGate(0.8, ratio=1.5)
+    for _ in range(10):
+        gate.observe("places", 0.1, 10.0)  # a stall: clamped, but the estimate is now pessimistic
+    assert not gate.allows("places", 0.2)
+    refusals = 0
+    while not gate.allows("places", 0.2):
+        refusals += 1
+        assert refusals < 50
+    assert gate.ratio("places") <= 3.0
+
+
+def test_each_kind_of_command_learns_its_own_cost():
+    gate = SecondOpinionGate(0.8, ratio=1.5)
+    for _ in range(10):
+        gate.observe("places", 0.2, 0.8)  # reading and rescoring
+        gate.observe("keyword", 0.2, 0.2)  # one reading
+    assert gate.allows("keyword", 0.3) and not gate.allows("places", 0.3)
