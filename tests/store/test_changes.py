@@ -5,6 +5,8 @@ from __future__ import annotations
 import sqlite3
 import uuid
 
+import pytest
+
 from mrpos.backend.domain.events import Actor
 from mrpos.backend.domain.geometry import Vec3
 from mrpos.backend.services import labels
@@ -21,55 +23,50 @@ def _add_label(store: EventStore, name: str) -> None:
         labels.create(tx, str(uuid.uuid4()), name, [], Vec3(1.0, 0.0, 2.0))
 
 
-def test_the_counter_moves_on_every_commit_by_anyone_and_only_then(db_path):
-    counter = ChangeCounter(db_path)
-    writer = EventStore(db_path)
-    try:
-        first = counter.now()
-        with sqlite3.connect(db_path) as other:  # reads do not count
-            other.execute("SELECT count(*) FROM events").fetchone()
-        assert counter.now() == first
-        _add_label(writer, "chair")  # this process's own writer
-        second = counter.now()
-        assert second != first
-        cli = TokenRepository(make_engine(db_path))  # another program on the same file: `mrpos token`
-        cli.create("wall-display", "viewer")
-        cli.engine.dispose()
-        assert counter.now() != second
-    finally:
-        counter.close()
-        writer.dispose()
+@pytest.fixture
+def counter(db_path):
+    c = ChangeCounter(db_path)
+    yield c
+    c.close()
 
 
-def test_a_memo_forgets_at_the_next_commit(db_path):
-    counter = ChangeCounter(db_path)
-    writer = EventStore(db_path)
+@pytest.fixture
+def writer(db_path):
+    """This process's own writer, as the server's routes use it."""
+    w = EventStore(db_path)
+    yield w
+    w.dispose()
+
+
+def test_the_counter_moves_on_every_commit_by_anyone_and_only_then(db_path, counter, writer):
+    first = counter.now()
+    with sqlite3.connect(db_path) as other:  # reads do not count
+        other.execute("SELECT count(*) FROM events").fetchone()
+    assert counter.now() == first
+    _add_label(writer, "chair")
+    second = counter.now()
+    assert second != first
+    cli = TokenRepository(make_engine(db_path))  # another program on the same file: `mrpos token`
+    cli.create("wall-display", "viewer")
+    cli.engine.dispose()
+    assert counter.now() != second
+
+
+def test_a_memo_forgets_at_the_next_commit(counter, writer):
     memo = Memo(counter)
-    try:
-        mark = memo.mark()
-        memo.put(mark, "state", "before")
-        assert memo.get(memo.mark(), "state") == "before"
-        _add_label(writer, "chair")
-        assert memo.get(memo.mark(), "state") is None
-    finally:
-        counter.close()
-        writer.dispose()
+    memo.put(memo.mark(), "state", "before")
+    assert memo.get(memo.mark(), "state") == "before"
+    _add_label(writer, "chair")
+    assert memo.get(memo.mark(), "state") is None
 
 
-def test_an_answer_computed_before_a_commit_is_not_filed_after_it(db_path):
-    counter = ChangeCounter(db_path)
-    writer = EventStore(db_path)
+def test_an_answer_computed_before_a_commit_is_not_filed_after_it(counter, writer):
     memo = Memo(counter)
-    try:
-        slow = memo.mark()  # a reader starts computing...
-        _add_label(writer, "chair")  # ...a commit lands...
-        fresh = memo.mark()
-        memo.put(fresh, "state", "after")  # ...a later reader files its answer first
-        memo.put(slow, "state", "before")  # the slow one's answer must not replace it
-        assert memo.get(memo.mark(), "state") == "after"
-    finally:
-        counter.close()
-        writer.dispose()
+    slow = memo.mark()  # a reader starts computing...
+    _add_label(writer, "chair")  # ...a commit lands...
+    memo.put(memo.mark(), "state", "after")  # ...a later reader files its answer first
+    memo.put(slow, "state", "before")  # the slow one's answer must not replace it
+    assert memo.get(memo.mark(), "state") == "after"
 
 
 def test_without_a_counter_nothing_is_remembered():
