@@ -10,6 +10,7 @@ busy machine answers in time by a first reading, never by seconds.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..domain.state import LabelState
@@ -44,9 +45,10 @@ class Listener:
     def __init__(self, models: Models, settings: Settings):
         self.models, self.settings = models, settings
 
-    def _with_second(self, kind: str, hearing: Hearing, audio: Audio, started: float, asked: list[float]) -> Hearing:
-        """Let ``hearing`` ask the second model, once, if its answer is expected in time; ``asked``
-        gets the moment it was (for the gate to learn what it cost)."""
+    def _with_second(self, kind: str, hearing: Hearing, audio: Audio, started: float) -> Callable[[], None]:
+        """Let ``hearing`` ask the second model, once, if its answer is expected in time. Call the
+        function returned when the command is answered: the gate learns what the second model cost."""
+        asked: list[float] = []  # when it was asked, if it was
         made: list[Hearing | None] = []
 
         def second() -> Hearing | None:
@@ -61,12 +63,12 @@ class Listener:
                 made.append(other)
             return made[0]
 
-        hearing.second = second
-        return hearing
+        def answered() -> None:
+            if asked:
+                self.models.second_gate.observe(kind, asked[0] - started, time.perf_counter() - asked[0])
 
-    def _learn(self, kind: str, started: float, asked: list[float]) -> None:
-        if asked:
-            self.models.second_gate.observe(kind, asked[0] - started, time.perf_counter() - asked[0])
+        hearing.second = second
+        return answered
 
     def places(
         self,
@@ -86,8 +88,7 @@ class Listener:
         prompt = stt_prompt(labels)
         if hearing is None:
             hearing = Hearing.of(self.models.stt, audio, prompt)
-        asked: list[float] = []
-        self._with_second(PLACES, hearing, audio, started, asked)
+        answered = self._with_second(PLACES, hearing, audio, started)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
         extractor = self.models.extractor(strategy)
@@ -100,15 +101,15 @@ class Listener:
                 if len(other.labels) > len(got.labels):
                     notes = [*other.notes, f"the second model heard '{second.transcript}'"]
                     got, transcript = other, second.transcript
-        self._learn(PLACES, started, asked)
+        answered()
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
 
     def keyword(self, keyword: str, audio: Audio) -> Understood:
         """Whether ``keyword`` (take, go, delete) was said as a command."""
         started = time.perf_counter()
-        asked: list[float] = []
-        hearing = self._with_second(KEYWORD, Hearing.of(self.models.stt, audio, None), audio, started, asked)
+        hearing = Hearing.of(self.models.stt, audio, None)
+        answered = self._with_second(KEYWORD, hearing, audio, started)
         judged = keywords.judge(keyword, hearing)
-        self._learn(KEYWORD, started, asked)
+        answered()
         return Understood(judged.heard, time.perf_counter() - started, judgement=judged)
