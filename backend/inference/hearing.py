@@ -60,5 +60,8 @@ class Hearing:
         steered = self.stt.score(self.encoded, texts, self.prompt) if self.prompt else plain
         return list(zip(plain, steered, strict=True))
 
+    def next_word_logprob(self, prefixes: list[str], spellings: list[str]) -> list[float]:
+        return self.stt.next_word_logprob(self.encoded, prefixes, spellings)
+
     def elapsed(self) -> float:
         return time.perf_counter() - self.started

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from .hearing import Hearing
-from .spans import words
+from .spans import Transcript, words
 
 # The keyword and its inflections: "deleted" for "delete it" is the same command.
 FORMS: dict[str, frozenset[str]] = {
@@ -43,6 +43,25 @@ LEADS_WITHIN = 3
 COMMAND_WORDS = 6
 
 
+# Log-probability (nats) below which the second model's doubt stops an action the first model's
+# reading asked for: about 5 %, calibrated on the generated development split.
+DOUBTED_BELOW = -3.0
+
+
+def spellings(keyword: str) -> list[str]:
+    return [s for form in sorted(FORMS[keyword]) for s in (form, form.capitalize())]
+
+
+def before_keyword(keyword: str, text: str) -> list[str]:
+    """The text before each place where ``keyword`` leads ``text``, as written."""
+    t = Transcript(text)
+    return [
+        " ".join(t.tokens[:i])
+        for i in range(min(LEADS_WITHIN, len(t)))
+        if any(w in FORMS[keyword] for w in words(t.tokens[i]))
+    ]
+
+
 def heard(keyword: str, text: str) -> bool:
     return any(w in FORMS[keyword] for w in words(text))
 
@@ -56,6 +75,11 @@ def judge(keyword: str, hearing: Hearing) -> Judgement:
     """Was ``keyword`` said? The second model (``hearing.second``) is heard only when needed."""
     plain = hearing.plain.text
     if commanded(keyword, plain):
+        other = hearing.second()
+        if other is not None:
+            odds = max(other.next_word_logprob(before_keyword(keyword, plain), spellings(keyword)), default=0.0)
+            if odds < DOUBTED_BELOW:
+                return Judgement(Verdict.DOUBTFUL, plain, f"the second model doubts it ({odds:.1f} nats)")
         return Judgement(Verdict.HEARD, plain, "plain reading")
     if heard(keyword, plain):
         return Judgement(Verdict.DOUBTFUL, plain, "said inside a longer sentence")

@@ -201,6 +201,40 @@ class SpeechToText:
             float(np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64), 1e-12)).sum()) for r in results
         ]
 
+    def next_word_logprob(self, enc: Encoded, prefixes: list[str], spellings: list[str]) -> list[float]:
+        """For each of ``prefixes``, how likely the audio's next word after it is any of ``spellings``.
+
+        Unlike :meth:`score`, this is normalised over every other word the model could write
+        there ("fake", "cake", "make" all take their share), so it is a probability (as a log)
+        and can be held to a fixed threshold. The text after the word does not enter: the
+        decoder only looks back.
+        """
+        if enc.frames == 0:
+            return [float("-inf")] * len(prefixes)
+        import ctranslate2
+
+        tokenizer = self._tokenizer
+        start = [*tokenizer.sot_sequence, tokenizer.no_timestamps]
+        seqs, lengths = [], []
+        for prefix in prefixes:
+            before = tokenizer.encode(" " + prefix.strip()) if prefix.strip() else []
+            for spelling in spellings:
+                word = tokenizer.encode(" " + spelling)
+                seqs.append(before + word)
+                lengths.append(len(word))
+        keep = min(int(np.asarray(enc.memory).shape[1]), enc.frames // 2 + SCORE_MARGIN_FRAMES)
+        memory = np.asarray(enc.memory)[:, :keep]
+        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(memory, len(seqs), axis=0)))
+        with self._lock:
+            results = self._model.model.align(batch, start, seqs, [keep * 2] * len(seqs), median_filter_width=1)
+        each = [
+            float(np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64)[-n:], 1e-12)).sum())
+            for r, n in zip(results, lengths, strict=True)
+        ]
+        k = len(spellings)
+        # A spelling may be another's first tokens (" delete" + "d"): the sum can pass 1.
+        return [min(0.0, float(np.logaddexp.reduce(each[i : i + k]))) for i in range(0, len(each), k)]
+
     def token_count(self, text: str) -> int:
         return len(self._tokenizer.encode(" " + text.strip()))
 

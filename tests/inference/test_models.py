@@ -4,6 +4,7 @@
 import time
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from mrpos.backend.inference import keywords, llm, model_files, stt
@@ -148,13 +149,28 @@ def test_keywords_are_judged_on_unsteered_readings(speech, base):
     hearing.second = lambda: Hearing.of(base, go_as_no, None)
     second = keywords.judge("go", hearing)
     assert second.verdict is Verdict.HEARD and second.how == "second model's plain reading"
-    clear = Hearing.of(speech, decode_wav(utterance("u16_enus").wav.read_bytes(), 30), None)
+    delete = decode_wav(utterance("u16_enus").wav.read_bytes(), 30)
+    clear = Hearing.of(speech, delete, None)
+    assert keywords.judge("delete", clear).verdict is Verdict.HEARD
+    clear.second = lambda: Hearing.of(base, delete, None)  # the second model agrees: no doubt
     assert keywords.judge("delete", clear).verdict is Verdict.HEARD
     talk = decode_wav(utterance("u18_enus").wav.read_bytes(), 30)  # "hmm, I wonder what is for lunch today"
     for mode in ("take", "go", "delete"):
         h = Hearing.of(speech, talk, None)
         h.second = lambda: Hearing.of(base, talk, None)
         assert keywords.judge(mode, h).verdict is Verdict.ABSENT
+
+
+@pytest.mark.parametrize("model", ["speech", "base"])
+def test_the_next_word_is_a_probability_over_every_word_the_model_could_write(model, request):
+    stt_model = request.getfixturevalue(model)
+    heard = Hearing.of(stt_model, decode_wav(utterance("u16_enus").wav.read_bytes(), 30), None)  # "Delete."
+    [delete, take, go] = [heard.next_word_logprob([""], keywords.spellings(k))[0] for k in ("delete", "take", "go")]
+    assert delete > -1.0  # the word said: most of the mass
+    assert take < -5.0 and go < -5.0  # words not said: next to none of it
+    assert float(np.logaddexp.reduce([delete, take, go])) <= 0.0  # shares of one whole
+    [after_please] = heard.next_word_logprob(["Please"], keywords.spellings("delete"))
+    assert after_please < delete  # the audio has no "please" before it: the prefix is part of the question
 
 
 def test_llm_chooses_only_among_places_the_words_support(label_llm):

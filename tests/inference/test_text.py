@@ -109,6 +109,47 @@ def test_a_command_leads_with_its_keyword(keyword, text, commanded):
     assert keywords.commanded(keyword, text) is commanded
 
 
+def test_the_keyword_is_checked_where_it_was_heard():
+    assert keywords.before_keyword("go", "Okay, go.") == ["Okay,"]
+    assert keywords.before_keyword("delete", "Delete this.") == [""]
+    assert keywords.before_keyword("go", "I think we should go") == []  # not leading: not a command
+
+
+class _Read:
+    def __init__(self, text):
+        self.text = text
+
+
+class _Hearing:
+    """A hearing whose readings and word probabilities are given, for the judge's rules alone."""
+
+    def __init__(self, plain, odds=None):
+        self.plain, self._odds = _Read(plain), odds
+        self.asked = []
+
+    def reading(self, prompt):
+        return self.plain
+
+    def second(self):
+        return None if self._odds is None else _Hearing(self.plain.text, None).with_odds(self._odds, self.asked)
+
+    def with_odds(self, odds, asked):
+        self.next_word_logprob = lambda prefixes, spellings: asked.append(prefixes) or [odds] * len(prefixes)
+        return self
+
+
+@pytest.mark.parametrize(
+    "odds, verdict",
+    [(None, keywords.Verdict.HEARD), (-0.5, keywords.Verdict.HEARD), (-4.0, keywords.Verdict.DOUBTFUL)],
+)
+def test_a_keyword_the_second_model_doubts_is_asked_about_not_acted_on(odds, verdict):
+    hearing = _Hearing("Okay, take this one.", odds)
+    judged = keywords.judge("take", hearing)
+    assert judged.verdict is verdict
+    if odds is not None:
+        assert hearing.asked == [["Okay,"]]  # asked about the place where the first model heard it
+
+
 # --- spans ---------------------------------------------------------------------------------
 
 
