@@ -5,7 +5,9 @@ keyword was heard in a reading that nothing steered: whisper's plain reading of 
 when that misses it, a second, larger model's plain reading. A reading steered toward the
 keyword (the keyword as whisper's prompt) hears it far more often but also hears it in words
 that merely sound alike ("the lead" as "delete"); when only that reading has it, the answer is
-to ask again, never to act.
+to ask again, never to act. And when the first model heard it, the second (when there is time
+for it) must not find that word improbable at the same place: one model alone hears "fake" as
+"take" in noise more often than both do.
 """
 
 from __future__ import annotations

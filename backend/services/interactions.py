@@ -18,6 +18,7 @@ from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.pointer import Cluster, Sample, cluster, dwells
 from ..domain.state import BeaconState, LabelState, NavigationState
+from ..inference import keywords
 from ..inference.audio import Audio
 from ..inference.keywords import Verdict
 from ..inference.listen import Listener, Understood
@@ -198,7 +199,12 @@ class Interactions:
         assert judged is not None  # a keyword hearing is always judged
         if judged.verdict is not Verdict.HEARD:
             if judged.verdict is Verdict.DOUBTFUL:
-                why = f"I heard '{text}', not a clear '{keyword}': say '{keyword}' again to {_WHAT[mode]}"
+                doubt = (
+                    f"not sure I heard '{keyword}' ('{text}')"
+                    if keywords.commanded(keyword, text)
+                    else f"I heard '{text}', not a clear '{keyword}'"
+                )
+                why = f"{doubt}: say '{keyword}' again to {_WHAT[mode]}"
             else:
                 why = f"heard '{text}', not '{keyword}': nothing was done"
             return Plan(
