@@ -40,7 +40,7 @@ class Settings(BaseSettings):
         "a CTranslate2 model directory or name, or empty for none",
     )
     stt_threads: int = Field(2, ge=1)
-    stt_beam_size: int = Field(1, ge=1)
+    stt_beam_size: int = Field(1, ge=1, description="whisper's beam width; 1: greedy")
     stt_vad: bool = Field(False, description="trim silence with faster-whisper's bundled Silero VAD")
     stt_temperature_fallback: bool = Field(False, description="faster-whisper's sampling retries (non-deterministic)")
     stt_fit_margin_s: float | None = Field(

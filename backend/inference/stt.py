@@ -184,22 +184,13 @@ class SpeechToText:
             return []
         if enc.frames == 0:
             return [float("-inf")] * len(texts)
-        import ctranslate2
-
         tokenizer = self._tokenizer
         start = list(tokenizer.sot_sequence)
         previous = self._prompt_tokens(prompt)
         if previous:
             start = [tokenizer.sot_prev, *previous, *start]
         ids = [tokenizer.encode(" " + t.strip()) or [tokenizer.eot] for t in texts]
-        keep = min(int(np.asarray(enc.memory).shape[1]), enc.frames // 2 + SCORE_MARGIN_FRAMES)
-        memory = np.asarray(enc.memory)[:, :keep]
-        batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(memory, len(ids), axis=0)))
-        with self._lock:
-            results = self._model.model.align(batch, start, ids, [keep * 2] * len(ids), median_filter_width=1)
-        return [
-            float(np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64), 1e-12)).sum()) for r in results
-        ]
+        return [float(lp.sum()) for lp in self._token_logprobs(enc, start, ids)]
 
     def next_word_logprob(self, enc: Encoded, prefixes: list[str], spellings: list[str]) -> list[float]:
         """For each of ``prefixes``, how likely the audio's next word after it is any of ``spellings``.
@@ -211,8 +202,6 @@ class SpeechToText:
         """
         if enc.frames == 0:
             return [float("-inf")] * len(prefixes)
-        import ctranslate2
-
         tokenizer = self._tokenizer
         start = [*tokenizer.sot_sequence, tokenizer.no_timestamps]
         seqs, lengths = [], []
@@ -222,18 +211,22 @@ class SpeechToText:
                 word = tokenizer.encode(" " + spelling)
                 seqs.append(before + word)
                 lengths.append(len(word))
+        each = [float(lp[-n:].sum()) for lp, n in zip(self._token_logprobs(enc, start, seqs), lengths, strict=True)]
+        k = len(spellings)
+        # A spelling may be another's first tokens (" delete" + "d"): the sum can pass 1.
+        return [min(0.0, float(np.logaddexp.reduce(each[i : i + k]))) for i in range(0, len(each), k)]
+
+    def _token_logprobs(self, enc: Encoded, start: list[int], seqs: list[list[int]]) -> list[np.ndarray]:
+        """Each token's log-probability in each of ``seqs``, teacher-forced after ``start`` in one
+        batch (CTranslate2's ``align``), attending to the audio's own frames and a margin."""
+        import ctranslate2
+
         keep = min(int(np.asarray(enc.memory).shape[1]), enc.frames // 2 + SCORE_MARGIN_FRAMES)
         memory = np.asarray(enc.memory)[:, :keep]
         batch = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(memory, len(seqs), axis=0)))
         with self._lock:
             results = self._model.model.align(batch, start, seqs, [keep * 2] * len(seqs), median_filter_width=1)
-        each = [
-            float(np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64)[-n:], 1e-12)).sum())
-            for r, n in zip(results, lengths, strict=True)
-        ]
-        k = len(spellings)
-        # A spelling may be another's first tokens (" delete" + "d"): the sum can pass 1.
-        return [min(0.0, float(np.logaddexp.reduce(each[i : i + k]))) for i in range(0, len(each), k)]
+        return [np.log(np.maximum(np.asarray(r.text_token_probs, dtype=np.float64), 1e-12)) for r in results]
 
     def token_count(self, text: str) -> int:
         return len(self._tokenizer.encode(" " + text.strip()))
