@@ -57,11 +57,7 @@ def spellings(keyword: str) -> list[str]:
 def before_keyword(keyword: str, text: str) -> list[str]:
     """The text before each place where ``keyword`` leads ``text``, as written."""
     t = Transcript(text)
-    return [
-        " ".join(t.tokens[:i])
-        for i in range(min(LEADS_WITHIN, len(t)))
-        if any(w in FORMS[keyword] for w in words(t.tokens[i]))
-    ]
+    return [" ".join(t.tokens[:i]) for i in range(min(LEADS_WITHIN, len(t))) if heard(keyword, t.tokens[i])]
 
 
 def heard(keyword: str, text: str) -> bool:

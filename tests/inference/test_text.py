@@ -120,22 +120,28 @@ class _Read:
         self.text = text
 
 
-class _Hearing:
-    """A hearing whose readings and word probabilities are given, for the judge's rules alone."""
+class _Second:
+    """The second model's word probability, given, and where it was asked about."""
 
-    def __init__(self, plain, odds=None):
-        self.plain, self._odds = _Read(plain), odds
-        self.asked = []
+    def __init__(self, odds):
+        self.odds, self.asked = odds, []
+
+    def next_word_logprob(self, prefixes, spellings):
+        self.asked.append(prefixes)
+        return [self.odds] * len(prefixes)
+
+
+class _Hearing:
+    """A hearing whose readings and second model are given, for the judge's rules alone."""
+
+    def __init__(self, plain, second):
+        self.plain, self._second = _Read(plain), second
 
     def reading(self, prompt):
         return self.plain
 
     def second(self):
-        return None if self._odds is None else _Hearing(self.plain.text, None).with_odds(self._odds, self.asked)
-
-    def with_odds(self, odds, asked):
-        self.next_word_logprob = lambda prefixes, spellings: asked.append(prefixes) or [odds] * len(prefixes)
-        return self
+        return self._second
 
 
 @pytest.mark.parametrize(
@@ -143,11 +149,11 @@ class _Hearing:
     [(None, keywords.Verdict.HEARD), (-0.5, keywords.Verdict.HEARD), (-4.0, keywords.Verdict.DOUBTFUL)],
 )
 def test_a_keyword_the_second_model_doubts_is_asked_about_not_acted_on(odds, verdict):
-    hearing = _Hearing("Okay, take this one.", odds)
-    judged = keywords.judge("take", hearing)
+    second = None if odds is None else _Second(odds)
+    judged = keywords.judge("take", _Hearing("Okay, take this one.", second))
     assert judged.verdict is verdict
-    if odds is not None:
-        assert hearing.asked == [["Okay,"]]  # asked about the place where the first model heard it
+    if second is not None:
+        assert second.asked == [["Okay,"]]  # asked about the place where the first model heard it
 
 
 # --- spans ---------------------------------------------------------------------------------
