@@ -9,6 +9,7 @@ from .store.engine import is_postgres
 from .tls import Certificate, ensure_certificate, lan_addresses
 
 ANY_ADDRESS = ("0.0.0.0", "::")
+GRACEFUL_SHUTDOWN_S = 3  # what a request in flight still gets when the server is stopped
 
 
 def state_dir(db: Path | str) -> Path:
@@ -55,6 +56,10 @@ def serve(
         # loop turn, so under 100 polling headsets a newcomer's first request waited up to 2 s
         # (bench/load.py: p99 1.0-1.2 s against 72-99 ms, at the same ~2,400 requests/s).
         loop="asyncio",
+        # Without a bound, a stop waits for every open connection to finish; a headset's or the
+        # daemon's request caught mid-flight then held SIGTERM past 10 s (once in a CI run). The
+        # event streams end by themselves within 0.5 s of a stop (sse-starlette).
+        timeout_graceful_shutdown=GRACEFUL_SHUTDOWN_S,
         ssl_certfile=str(cert.cert) if cert else None,
         ssl_keyfile=str(cert.key) if cert else None,
     )
