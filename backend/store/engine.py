@@ -85,7 +85,11 @@ def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engin
     def _configure(dbapi_conn, _record):
         dbapi_conn.isolation_level = None
         cur = dbapi_conn.cursor()
-        cur.execute("PRAGMA journal_mode=WAL")
+        # WAL is kept in the file: only a new file needs it set. Setting it again on every new
+        # connection asks for a lock that SQLite may refuse at once, without its busy handler
+        # ("database is locked" while another connection writes; seen in CI).
+        if cur.execute("PRAGMA journal_mode").fetchone()[0].lower() != "wal":
+            cur.execute("PRAGMA journal_mode=WAL")
         # FULL: the WAL is fsynced at every commit, so an acknowledged write survives a crash of
         # the process (kill -9) and of the machine (power loss) too; NORMAL would only cover the former.
         cur.execute("PRAGMA synchronous=FULL")
