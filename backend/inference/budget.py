@@ -12,6 +12,10 @@ class SecondOpinionGate:
     for a keyword it only reads, for places it also rescores). Measured on 2 cores with one busy,
     it took 1 to 2.4 times the first's time on places; a fixed "only before 0.5 s" let one command
     in twenty take 0.85-1.25 s.
+
+    The budget is per place the pointer rested on: a command naming three places is three times
+    as long to say and to read, and its user waits for three beacons (the paper's own pipeline
+    took 2.1 s for three places against 1.2 s for one).
     """
 
     def __init__(self, budget_s: float, ratio: float = 1.5, weight: float = 0.3):
@@ -21,9 +25,9 @@ class SecondOpinionGate:
     def ratio(self, kind: str) -> float:
         return self.ratios.get(kind, self.prior)
 
-    def allows(self, kind: str, elapsed_s: float) -> bool:
+    def allows(self, kind: str, elapsed_s: float, places: int = 1) -> bool:
         ratio = self.ratio(kind)
-        if elapsed_s * (1.0 + ratio) <= self.budget_s:
+        if elapsed_s * (1.0 + ratio) <= self.budget_s * max(1, places):
             return True
         # A refusal teaches nothing about the cost, so one slow spell must not shut the second
         # model out for good: each refusal drifts the estimate back toward the prior.

@@ -45,9 +45,12 @@ class Listener:
     def __init__(self, models: Models, settings: Settings):
         self.models, self.settings = models, settings
 
-    def _with_second(self, kind: str, hearing: Hearing, audio: Audio, started: float) -> Callable[[], None]:
-        """Let ``hearing`` ask the second model, once, if its answer is expected in time. Call the
-        function returned when the command is answered: the gate learns what the second model cost."""
+    def _with_second(
+        self, kind: str, hearing: Hearing, audio: Audio, started: float, places: int = 1
+    ) -> Callable[[], None]:
+        """Let ``hearing`` ask the second model, once, if its answer is expected in time (the budget
+        is per place pointed at). Call the function returned when the command is answered: the gate
+        learns what the second model cost."""
         asked: list[float] = []  # when it was asked, if it was
         made: list[Hearing | None] = []
 
@@ -56,7 +59,7 @@ class Listener:
                 model = self.models.second_stt
                 now = time.perf_counter()
                 other = None
-                if model is not None and self.models.second_gate.allows(kind, now - started):
+                if model is not None and self.models.second_gate.allows(kind, now - started, places):
                     asked.append(now)
                     other = Hearing.of(model, audio, hearing.prompt)
                     other.second = lambda: hearing  # each model checks the other's rescored names
@@ -88,7 +91,7 @@ class Listener:
         prompt = stt_prompt(labels)
         if hearing is None:
             hearing = Hearing.of(self.models.stt, audio, prompt)
-        answered = self._with_second(PLACES, hearing, audio, started)
+        answered = self._with_second(PLACES, hearing, audio, started, pointed or 1)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
         extractor = self.models.extractor(strategy)

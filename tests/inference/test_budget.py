@@ -35,3 +35,10 @@ def test_each_kind_of_command_learns_its_own_cost():
         gate.observe("places", 0.2, 0.8)  # reading and rescoring
         gate.observe("keyword", 0.2, 0.2)  # one reading
     assert gate.allows("keyword", 0.3) and not gate.allows("places", 0.3)
+
+
+def test_a_command_naming_more_places_has_more_time():
+    gate = SecondOpinionGate(0.8, ratio=1.5)
+    assert not gate.allows("places", 0.4)  # one place: 1.0 s expected, over 0.8
+    assert gate.allows("places", 0.4, places=2)  # two pointed spots: 1.6 s to answer in
+    assert not gate.allows("places", 0.7, places=2)  # 1.75 s: over even that
