@@ -3,8 +3,9 @@
 The first model (tiny.en by default) hears every command. The second, larger one is asked only
 when the first leaves something open — fewer places than the pointer rested on, a name read
 into words that only sound like it, or a keyword not heard — and only when its answer is
-expected within ``answer_budget_s`` of the command's start (``SecondOpinionGate``), so that a
-busy machine answers in time by a first reading, never by seconds.
+expected within ``answer_budget_s`` of the command's start per spot the pointer rested on
+(``SecondOpinionGate``), so that a busy machine answers in time by a first reading, never by
+seconds.
 """
 
 from __future__ import annotations
