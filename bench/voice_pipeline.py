@@ -12,6 +12,11 @@ often the keyword was acted on when said, asked about again, or acted on when no
 time from the end of speech to the answer through uvicorn (warm-up excluded), optionally with
 another process keeping one core busy, the paper's Table V beside ours, and peak RSS.
 
+Accuracy depends on timing too: the second model is asked only when its answer fits the budget
+(MRPOS_ANSWER_BUDGET_S per pointed spot), so the same code scores a few commands apart between
+runs. To compare two versions of the understanding itself, run both with
+MRPOS_ANSWER_BUDGET_S=100 (no limit); ``heldout:11`` draws the held-out split again with seed 11.
+
 Run: .venv/bin/python bench/voice_pipeline.py [--sets shared,room2,dev,heldout] [--strategies ...]
      [--e2e N] [--load] [--corpus DIR]
 """
