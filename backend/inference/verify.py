@@ -12,7 +12,8 @@ place is expected ("facing the _") or in a sentence shaped like a command — th
 whisper write names into talk that is about something else ("bin, anyone see my keys"). Words
 that merely look or sound like a name are tried only when the pointer rested on more spots than
 written names fill, and a name is taken for them when the audio supports it nearly as well as
-what was written, and clearly better than any other place for the same words.
+what was written, and clearly better than any other place of the room put into the same words
+(only a name the words look or sound like is ever taken; the others are its rivals).
 
 The user points at one spot per place, so a command never names more places than the pointer
 rested on: the best-supported ones are kept, in spoken order.
@@ -145,25 +146,81 @@ def mentions(
         return chosen
     base, *scored = score([t.text] + [h for *_, h in tried])
     base_tokens = count_tokens(t.text) if count_tokens else 0
-    pool = []
-    for (i, j, f, h), s in zip(tried, scored, strict=True):
+
+    def gain(h: str, s: tuple[float, float]) -> float:
         delta = ((s[0] - base[0]) + (s[1] - base[1])) / 2
         if count_tokens:
             delta += p.token_bonus * (count_tokens(h) - base_tokens)
-        pool.append((delta, i, j, f))
-    pool.sort(key=lambda x: -x[0])
-    for delta, i, j, f in pool:
-        if delta < p.accept:
+        return delta
+
+    pool = [Tried(gain(h, s), i, j, f, True) for (i, j, f, h), s in zip(tried, scored, strict=True)]
+    # The other places are scored only for spans that would be taken: the common command that
+    # needs no rescoring, or whose rescoring finds nothing, costs no more.
+    challenged: set[tuple[int, int]] = set()
+    while True:
+        taken_now = _taken(t, pool, chosen, p)
+        spans_now = {(m.start, m.end) for m in taken_now} - challenged
+        if not spans_now:
+            return sorted(chosen + taken_now, key=lambda m: m.start)
+        challenged |= spans_now
+        rivals = _rivals(t, [c for c in pool if (c.start, c.end) in spans_now], forms)
+        texts = [t.with_span(i, j, f.text) for i, j, f in rivals]
+        pool += [Tried(gain(h, s), i, j, f, False) for (i, j, f), h, s in zip(rivals, texts, score(texts), strict=True)]
+
+
+@dataclass(frozen=True)
+class Tried:
+    """A place put into a span of the transcript, and how well the audio supports it (nats)."""
+
+    gain: float
+    start: int
+    end: int
+    form: Form
+    candidate: bool  # its spelling gave reason to try it; a rival only competes
+
+
+def _taken(t: Transcript, pool: list[Tried], chosen: list[Mention], p: Params) -> list[Mention]:
+    """The candidates taken: well supported, on words no other name holds, clearly ahead of
+    every other place tried in the same words."""
+    out: list[Mention] = []
+    for c in sorted(pool, key=lambda c: -c.gain):
+        if not c.candidate or c.gain < p.accept:
             continue
-        if any(not (j <= m.start or m.end <= i) for m in chosen):
+        if any(not (c.end <= m.start or m.end <= c.start) for m in chosen + out):
             continue
-        rivals = [d for d, a, b, g in pool if g.label_id != f.label_id and not (b <= i or j <= a)]
-        if rivals and delta - max(rivals) < p.margin:
+        rivals = [
+            r.gain for r in pool if r.form.label_id != c.form.label_id and not (r.end <= c.start or c.end <= r.start)
+        ]
+        if rivals and c.gain - max(rivals) < p.margin:
             continue
-        chosen.append(
-            Mention(f.label_id, i, j, t.span(i, j), "rescored", round(delta, 2), spans.after_cue(t, i), f.text)
+        i, j = c.start, c.end
+        out.append(
+            Mention(
+                c.form.label_id, i, j, t.span(i, j), "rescored", round(c.gain, 2), spans.after_cue(t, i), c.form.text
+            )
         )
-    return sorted(chosen, key=lambda m: m.start)
+    return out
+
+
+def _rivals(t: Transcript, taken: list[Tried], forms: list[Form]) -> list[tuple[int, int, Form]]:
+    """Every other place of the room put into each span of ``taken``, as its likeliest-looking form.
+
+    A rival is never taken itself (its spelling gave no reason to try it: "vron" is no window
+    however the audio scores it), but words the audio fits as well to another place name
+    neither: "un-shirt" (for armchair, in noise) is no window when "door" fits it better.
+    """
+    have = {(c.start, c.end, c.form.label_id) for c in taken}
+    best: dict[tuple[int, int, str], tuple[float, Form]] = {}
+    for i, j in sorted({(c.start, c.end) for c in taken}):
+        text = t.span(i, j)
+        for f in forms:
+            key = (i, j, f.label_id)
+            if key in have:
+                continue
+            like = spans.likeness(text, f)
+            if key not in best or like > best[key][0]:
+                best[key] = (like, f)
+    return [(i, j, f) for (i, j, _), (_, f) in best.items()]
 
 
 def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params = Params()) -> list[Mention]:

@@ -202,10 +202,13 @@ def test_likeness_is_spelling_or_sound():
 
 
 def scripted(deltas: dict[str, float]):
-    """A judge: the base text scores 0, each listed text its delta, anything else -50."""
+    """A judge: the base text (the first one asked about) scores 0, each listed text its delta,
+    anything else -50."""
+    first: list[str] = []
 
     def score(texts):
-        return [(0.0, 0.0)] + [(deltas.get(t, -50.0),) * 2 for t in texts[1:]]
+        first[:] = first or texts[:1]
+        return [(0.0, 0.0) if t in first else (deltas.get(t, -50.0),) * 2 for t in texts]
 
     return score
 
@@ -230,6 +233,20 @@ def test_a_name_is_not_taken_when_another_place_fits_the_words_as_well():
     assert ids(verify.mentions(t, forms, None, close)) == []
     clear = scripted({"one facing the bench": -2.0, "one facing the desk": -9.0})
     assert ids(verify.mentions(t, forms, None, clear)) == ["bench"]
+
+
+def test_every_place_of_the_room_is_a_rival_but_only_lookalikes_are_taken():
+    t = Transcript("right here, facing the un-shirt.")  # looks a little like "window", not like "armchair"
+    forms = forms_of([lab("window"), lab("armchair")])
+    assert spans.likeness("un shirt", forms[0]) >= 50 > spans.likeness("un shirt", forms[1])
+    window, armchair = "right here, facing the window.", "right here, facing the armchair."
+    # the audio fits the words to the armchair as well as to the window: neither is taken
+    assert ids(verify.mentions(t, forms, None, scripted({window: -5.0, armchair: -4.0}))) == []
+    assert ids(verify.mentions(t, forms, None, scripted({window: -5.0, armchair: -6.0}))) == []
+    # ... and when it clearly fits the window best, the window is taken
+    assert ids(verify.mentions(t, forms, None, scripted({window: -5.0, armchair: -12.0}))) == ["window"]
+    # a place whose spelling gave no reason to try it is never taken, however the audio scores it
+    assert ids(verify.mentions(t, forms, None, scripted({window: -20.0, armchair: -1.0}))) == []
 
 
 def test_a_name_only_the_prompt_wrote_into_talk_is_dropped():
