@@ -41,6 +41,11 @@ class Settings(BaseSettings):
     )
     stt_threads: int = Field(2, ge=1)
     stt_beam_size: int = Field(1, ge=1, description="whisper's beam width; 1: greedy")
+    stt_beam_size_several: int = Field(
+        3,
+        ge=1,
+        description="whisper's beam width for a command the pointer says names several places (time is per place)",
+    )
     stt_vad: bool = Field(False, description="trim silence with faster-whisper's bundled Silero VAD")
     stt_temperature_fallback: bool = Field(False, description="faster-whisper's sampling retries (non-deterministic)")
     stt_fit_margin_s: float | None = Field(

@@ -46,9 +46,8 @@ from mrpos.backend.domain import poses  # noqa: E402
 from mrpos.backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
 from mrpos.backend.domain.state import LabelState  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
-from mrpos.backend.inference.hearing import Hearing  # noqa: E402
 from mrpos.backend.inference.keywords import Verdict  # noqa: E402
-from mrpos.backend.inference.listen import Listener, stt_prompt  # noqa: E402
+from mrpos.backend.inference.listen import Listener  # noqa: E402
 from mrpos.backend.inference.models import Models  # noqa: E402
 from mrpos.backend.inference.spans import words  # noqa: E402
 from mrpos.backend.services.interactions import LAST_SAMPLES  # noqa: E402
@@ -123,7 +122,6 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
     for group, group_sets in sets.items():
         for s in group_sets:
             labels = room_labels(s)
-            prompt = stt_prompt(labels)
             for u in s.utterances:
                 audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
                 if u.mode in ("add", "edit"):
@@ -134,7 +132,7 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                     pointed = dwells(clusters)
                     expected = u.expected(s.room)
                     t0 = time.perf_counter()
-                    hearing = Hearing.of(models.stt, audio, prompt)
+                    hearing = listener.hearing(audio, labels, pointed)
                     _ = hearing.prompted
                     hear_s = time.perf_counter() - t0
                     n = len(expected)

@@ -26,16 +26,17 @@ class Hearing:
     # The same audio as the second model hears it, made on first call; None when there is no
     # second model or no time left for it.
     second: Callable[[], Hearing | None] = lambda: None
+    beam_size: int | None = None  # every reading's beam; None: the model's configured one
     _readings: dict[str | None, Decoded] = field(default_factory=dict)
 
     @classmethod
-    def of(cls, stt: SpeechToText, audio: Audio, prompt: str | None) -> Hearing:
+    def of(cls, stt: SpeechToText, audio: Audio, prompt: str | None, beam_size: int | None = None) -> Hearing:
         started = time.perf_counter()
-        return cls(stt, stt.encode(audio), prompt, started)
+        return cls(stt, stt.encode(audio), prompt, started, beam_size=beam_size)
 
     def reading(self, prompt: str | None) -> Decoded:
         if prompt not in self._readings:
-            self._readings[prompt] = self.stt.decode(self.encoded, prompt)
+            self._readings[prompt] = self.stt.decode(self.encoded, prompt, self.beam_size)
         return self._readings[prompt]
 
     @property

@@ -62,7 +62,7 @@ class Listener:
                 other = None
                 if model is not None and self.models.second_gate.allows(kind, now - started, places):
                     asked.append(now)
-                    other = Hearing.of(model, audio, hearing.prompt)
+                    other = Hearing.of(model, audio, hearing.prompt, hearing.beam_size)
                     other.second = lambda: hearing  # each model checks the other's rescored names
                 made.append(other)
             return made[0]
@@ -73,6 +73,14 @@ class Listener:
 
         hearing.second = second
         return answered
+
+    def hearing(self, audio: Audio, labels: list[LabelState], pointed: int | None) -> Hearing:
+        """The first model's hearing of a command naming places: prompted with the room's names,
+        and read with a beam when the pointer says it names several (a beam hears more, at about
+        0.1 s a reading, which a command whose time is per place can afford)."""
+        several = pointed is not None and pointed >= 2
+        beam = self.settings.stt_beam_size_several if several else None
+        return Hearing.of(self.models.stt, audio, stt_prompt(labels), beam)
 
     def places(
         self,
@@ -89,9 +97,8 @@ class Listener:
         extract_s: everything after (the plain reading, scoring, the second model).
         """
         started = time.perf_counter()
-        prompt = stt_prompt(labels)
         if hearing is None:
-            hearing = Hearing.of(self.models.stt, audio, prompt)
+            hearing = self.hearing(audio, labels, pointed)
         answered = self._with_second(PLACES, hearing, audio, started, pointed or 1)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started

@@ -155,8 +155,10 @@ class SpeechToText:
             memory = model.encode(padded)
         return Encoded(memory, min(frames, window), len(samples) / SAMPLE_RATE)
 
-    def decode(self, enc: Encoded, prompt: str | None = None) -> Decoded:
-        """Whisper's reading of the audio, greedy or beam, temperature 0; ``prompt`` steers it."""
+    def decode(self, enc: Encoded, prompt: str | None = None, beam_size: int | None = None) -> Decoded:
+        """Whisper's reading of the audio, greedy or beam, temperature 0; ``prompt`` steers it.
+
+        ``beam_size``: this reading's beam, instead of the configured one."""
         if enc.frames == 0:
             return Decoded("", 1.0)
         model, tokenizer = self._model, self._tokenizer
@@ -166,7 +168,7 @@ class SpeechToText:
             [result] = model.model.generate(
                 enc.memory,
                 [tokens],
-                beam_size=self.config.beam_size,
+                beam_size=beam_size or self.config.beam_size,
                 max_length=min(model.max_length, len(tokens) + budget),
                 suppress_blank=True,
                 suppress_tokens=[-1],

@@ -125,6 +125,26 @@ def test_verified_places_on_real_speech(speech, uid, places, unknown):
     assert got.named == len(places) + len(unknown)
 
 
+def test_a_command_naming_several_places_is_read_with_a_beam():
+    from mrpos.backend.inference.listen import Listener
+    from mrpos.backend.inference.models import Models
+    from mrpos.backend.settings import Settings
+
+    u, labels = room2("d10_mbus2s185n31")  # "a goal here facing the easy chair and a second one ..."
+    audio = decode_wav(u.wav.read_bytes(), 30)
+    heard = {}
+    for beam in (1, 3):
+        settings = Settings(stt_second_model="", stt_beam_size_several=beam)
+        listener = Listener(Models(settings), settings)
+        assert listener.hearing(audio, labels, 1).beam_size is None  # one place: the configured greedy reading
+        assert listener.hearing(audio, labels, 2).beam_size == beam
+        heard[beam] = listener.places(audio, labels, 2).extraction
+    # greedy, the armchair is only a guess at the edge of what the judge accepts ("these chair", -7 nats);
+    # the beam writes it out
+    assert heard[1].names == ["armchair", "microwave"] and "taken as armchair" in " ".join(heard[1].notes)
+    assert heard[3].names == ["armchair", "microwave"] and not heard[3].notes
+
+
 @pytest.mark.parametrize(
     "uid, place, heard",
     [
