@@ -77,7 +77,7 @@ class Listener:
     def hearing(self, audio: Audio, labels: list[LabelState], pointed: int | None) -> Hearing:
         """The first model's hearing of a command naming places: prompted with the room's names,
         and read with a beam when the pointer says it names several (a beam hears more, at about
-        0.1 s a reading, which a command whose time is per place can afford)."""
+        0.15-0.25 s more a reading on 2 cores, which a command whose time is per place can afford)."""
         several = pointed is not None and pointed >= 2
         beam = self.settings.stt_beam_size_several if several else None
         return Hearing.of(self.models.stt, audio, stt_prompt(labels), beam)
