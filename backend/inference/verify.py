@@ -186,11 +186,9 @@ def _taken(t: Transcript, pool: list[Tried], chosen: list[Mention], p: Params) -
     for c in sorted(pool, key=lambda c: -c.gain):
         if not c.candidate or c.gain < p.accept:
             continue
-        if any(not (c.end <= m.start or m.end <= c.start) for m in chosen + out):
+        if any(_overlap(c, m) for m in chosen + out):
             continue
-        rivals = [
-            r.gain for r in pool if r.form.label_id != c.form.label_id and not (r.end <= c.start or c.end <= r.start)
-        ]
+        rivals = [r.gain for r in pool if r.form.label_id != c.form.label_id and _overlap(r, c)]
         if rivals and c.gain - max(rivals) < p.margin:
             continue
         i, j = c.start, c.end
@@ -200,6 +198,11 @@ def _taken(t: Transcript, pool: list[Tried], chosen: list[Mention], p: Params) -
             )
         )
     return out
+
+
+def _overlap(a: Tried | Mention, b: Tried | Mention) -> bool:
+    """Whether two token spans share a token."""
+    return not (a.end <= b.start or b.end <= a.start)
 
 
 def _rivals(t: Transcript, taken: list[Tried], forms: list[Form]) -> list[tuple[int, int, Form]]:
