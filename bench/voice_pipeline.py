@@ -118,7 +118,9 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
     listener = Listener(models, settings)
     acc = defaultdict(lambda: defaultdict(int))  # (group, strategy) -> counters
     stage = defaultdict(list)  # (stage, n places) -> seconds
-    total = defaultdict(list)  # n places (0: keyword) -> in-process seconds, default strategy
+    # in-process seconds, default strategy: ("spots", pointed spots, at most 3), ("named", room
+    # places the command names) or ("keyword", 0)
+    total = defaultdict(list)
     for group, group_sets in sets.items():
         for s in group_sets:
             labels = room_labels(s)
@@ -167,7 +169,9 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                         if strategy == strategies[0]:
                             stage["stt", n].append(hear_s)
                             stage["extract", n].append(got.extract_s)
-                            total[n].append(hear_s + got.extract_s + clustering_s)
+                            took = hear_s + got.extract_s + clustering_s
+                            total["spots", min(3, max(1, pointed))].append(took)
+                            total["named", n].append(took)
                             c["second"] += any("second model" in x for x in got.notes)
                         if ext.names == expected and ext.labels:
                             t0 = time.perf_counter()
@@ -182,7 +186,7 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                 else:
                     t0 = time.perf_counter()
                     got = listener.keyword(u.mode, audio)
-                    total[0].append(time.perf_counter() - t0)
+                    total["keyword", 0].append(time.perf_counter() - t0)
                     c = acc[group, "keyword"]
                     verdict = got.judgement.verdict
                     if dump is not None and not group.startswith("heldout"):
@@ -213,6 +217,13 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
     return acc, stage, total
 
 
+def one_spot(u) -> bool:
+    """Whether the pointer rested on one spot: a one-place command as the user made it (what it
+    names, in the room or not, is the pipeline's to find out)."""
+    samples = [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
+    return dwells(cluster(samples)) == 1
+
+
 def burn(stop) -> None:
     """Keep one core busy (the 'another process' of the latency target)."""
     x = 0
@@ -240,9 +251,7 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                 if burner is not None and not burner.is_alive():
                     burner.start()
                 picked = [
-                    u
-                    for u in s.utterances
-                    if (u.mode == "add" and len(u.labels) == 1) or u.mode in ("go", "delete", "take")
+                    u for u in s.utterances if (u.mode == "add" and one_spot(u)) or u.mode in ("go", "delete", "take")
                 ]
                 for k, u in enumerate(picked[:limit]):
                     request = {"mode": u.mode, "pointer": u.pointer}
@@ -270,7 +279,7 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                         continue
                     if k < WARMUP:
                         continue
-                    kind = "add, 1 place" if u.mode == "add" else "take/go/delete"
+                    kind = "add, pointer on 1 spot" if u.mode == "add" else "take/go/delete"
                     out[kind, "client"].append(client_s)
                     out[kind, "server"].append(r.json()["timing"]["total_s"])
             rss = max(rss, peak_rss_mb(server.process.pid)) if rss == rss else peak_rss_mb(server.process.pid)
@@ -370,8 +379,15 @@ def main() -> None:
         e2e_sets = [s for g in args.e2e_sets.split(",") for s in load_sets([g], args.corpus)[g]]
         e2e = end_to_end(e2e_sets, args.e2e, args.load, {})
     rows = [("pipeline", "n", "p50", "p95", "max")]
-    for n, name in ((1, "add, 1 place"), (2, "add, 2 places"), (3, "add, 3 places"), (0, "take/go/delete")):
-        xs = total[n]
+    # By what the user did (the spots pointed at: what the time budget is per, and what the user
+    # waits for), then by how many of the room's places the command names (background talk and
+    # places not in the room included: a command pointing at two spots may name only one).
+    groups = [
+        (("spots", n), f"add/edit, pointer on {n}{'+' if n == 3 else ''} spot{'s' if n > 1 else ''}") for n in (1, 2, 3)
+    ]
+    groups += [(("named", n), f"add/edit naming {n} room place{'s' if n != 1 else ''}") for n in (0, 1, 2, 3)]
+    for key, name in [*groups, (("keyword", 0), "take/go/delete")]:
+        xs = total[key]
         if xs:
             rows.append(
                 (f"in-process: {name}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs)))
