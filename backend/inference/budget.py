@@ -39,3 +39,28 @@ class SecondOpinionGate:
             seen = min(max(cost_s / before_s, 0.2), 5.0)  # one stall is not the new normal
             ratio = self.ratio(kind)
             self.ratios[kind] = ratio + self.weight * (seen - ratio)
+
+
+class Pace:
+    """What one more item of some work (a text judged by a model) costs on this machine now.
+
+    A running average of timed calls, so that a busy spell raises it within a command or two and
+    a quiet one lowers it again; the prior holds until the first call is timed.
+    """
+
+    def __init__(self, prior_s: float, weight: float = 0.3):
+        self.prior_s, self.per_item_s, self.weight = prior_s, prior_s, weight
+
+    def observe(self, items: int, seconds: float) -> None:
+        if items > 0:
+            seen = min(seconds / items, 3.0 * self.per_item_s)  # one stall is not the new normal
+            self.per_item_s += self.weight * (seen - self.per_item_s)
+
+    def affordable(self, items: int, left_s: float) -> int:
+        """How many of ``items`` fit in ``left_s`` seconds."""
+        fit = max(0, min(items, int(left_s / self.per_item_s)))
+        if fit < items:
+            # Work left undone teaches nothing about its cost: drift back toward the prior, so
+            # that one slow spell does not leave the work undone for good.
+            self.per_item_s += 0.1 * (self.prior_s - self.per_item_s)
+        return fit

@@ -85,7 +85,8 @@ class VerifiedExtractor:
         plain = (lambda: Transcript(hearing.plain.text)) if hearing is not None else None
         score = hearing.score_both if hearing is not None else None
         count = hearing.stt.token_count if hearing is not None else None
-        found = verify.mentions(t, forms_of(labels), plain, score, self.params, count, enough=pointed)
+        affords = hearing.affords if hearing is not None else None
+        found = verify.mentions(t, forms_of(labels), plain, score, self.params, count, pointed, affords)
         heard_at = [(m.start, m.end) for m in found]  # dropped below or not, these words named a place
         notes = []
         if hearing is not None and any(m.how == "rescored" for m in found) and (other := hearing.second()) is not None:
@@ -96,6 +97,8 @@ class VerifiedExtractor:
                 if m not in checked
             ]
             found = checked
+        if hearing is not None and hearing.cut_short:
+            notes.append("no time left to check every word that sounds like a place")
         if pointed is not None:
             kept = verify.drop_repeated_clause(t, found, pointed)
             if len(kept) < len(found):

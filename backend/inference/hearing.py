@@ -26,7 +26,14 @@ class Hearing:
     # The same audio as the second model hears it, made on first call; None when there is no
     # second model or no time left for it.
     second: Callable[[], Hearing | None] = lambda: None
-    beam_size: int | None = None  # every reading's beam; None: the model's configured one
+    # The prompted reading's beam (None: the model's configured one). The plain reading is only
+    # corroboration, and read with a beam it found nothing more on room2 and dev (both 80 and 214
+    # exact, the same false beacons) for 0.1-0.2 s more a reading.
+    beam_size: int | None = None
+    # perf_counter time by which the command must be answered: judging more texts than fit before
+    # it is left undone (None: no limit)
+    deadline: float | None = None
+    cut_short: bool = False  # some judging was left undone for the deadline
     _readings: dict[str | None, Decoded] = field(default_factory=dict)
 
     @classmethod
@@ -36,7 +43,8 @@ class Hearing:
 
     def reading(self, prompt: str | None) -> Decoded:
         if prompt not in self._readings:
-            self._readings[prompt] = self.stt.decode(self.encoded, prompt, self.beam_size)
+            beam = self.beam_size if prompt == self.prompt else None
+            self._readings[prompt] = self.stt.decode(self.encoded, prompt, beam)
         return self._readings[prompt]
 
     @property
@@ -57,9 +65,20 @@ class Hearing:
 
     def score_both(self, texts: list[str]) -> list[tuple[float, float]]:
         """Each text's log-likelihood without the prompt and with it."""
+        started = time.perf_counter()
         plain = self.stt.score(self.encoded, texts)
         steered = self.stt.score(self.encoded, texts, self.prompt) if self.prompt else plain
+        self.stt.judging.observe(len(texts), time.perf_counter() - started)
         return list(zip(plain, steered, strict=True))
+
+    def affords(self, texts: int) -> int:
+        """How many of ``texts`` :meth:`score_both` can judge before the deadline, at what
+        judging costs on this machine now."""
+        if self.deadline is None:
+            return texts
+        fit = self.stt.judging.affordable(texts, self.deadline - time.perf_counter())
+        self.cut_short |= fit < texts
+        return fit
 
     def next_word_logprob(self, prefixes: list[str], spellings: list[str]) -> list[float]:
         return self.stt.next_word_logprob(self.encoded, prefixes, spellings)

@@ -63,6 +63,7 @@ class Listener:
                 if model is not None and self.models.second_gate.allows(kind, now - started, places):
                     asked.append(now)
                     other = Hearing.of(model, audio, hearing.prompt, hearing.beam_size)
+                    other.deadline = hearing.deadline
                     other.second = lambda: hearing  # each model checks the other's rescored names
                 made.append(other)
             return made[0]
@@ -99,6 +100,7 @@ class Listener:
         started = time.perf_counter()
         if hearing is None:
             hearing = self.hearing(audio, labels, pointed)
+        hearing.deadline = hearing.started + self.settings.answer_budget_s * max(1, pointed or 1)
         answered = self._with_second(PLACES, hearing, audio, started, pointed or 1)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .audio import SAMPLE_RATE, Audio
+from .budget import Pace
 from .model_files import whisper_base_dir
 
 log = logging.getLogger("mrpos.inference")
@@ -109,6 +110,9 @@ class SpeechToText:
             self._model.hf_tokenizer, self._model.model.is_multilingual, task="transcribe", language="en"
         )
         self.load_s = time.perf_counter() - started
+        # What judging one text with and without the prompt costs now (Hearing.score_both times
+        # it): tiny.en took about 20 ms a text on 2 cores, base about twice that.
+        self.judging = Pace(0.02)
         log.info(
             "loaded faster-whisper model %s (%s, %d threads) in %.2f s",
             config.model,

@@ -82,12 +82,15 @@ def mentions(
     p: Params = Params(),
     count_tokens: Callable[[str], int] | None = None,
     enough: int | None = None,
+    affords: Callable[[int], int] | None = None,
 ) -> list[Mention]:
     """Places named in ``t`` (spoken order); without ``score`` only names written out in full.
 
     ``plain`` gives the unprompted reading, asked for only when needed. ``enough``: when that many
     names are written out where places are expected (one per pointed spot), nothing else is
     tried: the common, clear command costs neither the plain reading nor any scoring.
+    ``affords``: how many of so many texts ``score`` can still judge in time. The likeliest-looking
+    spans are tried first; a span whose rivals cannot be judged in time is not taken.
     """
     exact = spans.exact_mentions(t, forms)
     if enough is not None and sum(spans.after_cue(t, i) for i, _, _ in exact) >= enough:
@@ -131,7 +134,7 @@ def mentions(
     for m in chosen:
         for k in range(m.start, m.end):
             taken[k] = True
-    tried: list[tuple[int, int, Form, str]] = []
+    looked: list[tuple[float, int, int, Form]] = []
     for f in forms:
         looks = []
         for i, j, text in t.spans(range(max(1, f.n_words - 1), f.n_words + 2)):
@@ -140,8 +143,11 @@ def mentions(
             like = spans.likeness(text, f)
             if like >= p.looks or (like >= p.looks_after_cue and spans.after_cue(t, i)):
                 looks.append((like, i, j))
-        for _, i, j in sorted(looks, reverse=True)[: p.per_form]:
-            tried.append((i, j, f, t.with_span(i, j, f.text)))
+        looked += [(like, i, j, f) for like, i, j in sorted(looks, reverse=True)[: p.per_form]]
+    looked.sort(key=lambda x: -x[0])  # stable: ties keep the room's order
+    if affords is not None:
+        looked = looked[: max(0, affords(1 + len(looked)) - 1)]  # what was written is judged too
+    tried = [(i, j, f, t.with_span(i, j, f.text)) for _, i, j, f in looked]
     if not tried:
         return chosen
     base, *scored = score([t.text] + [h for *_, h in tried])
@@ -165,6 +171,9 @@ def mentions(
         challenged |= spans_now
         rivals = _rivals(t, [c for c in pool if (c.start, c.end) in spans_now], forms)
         texts = [t.with_span(i, j, f.text) for i, j, f in rivals]
+        if affords is not None and affords(len(texts)) < len(texts):
+            pool = [c for c in pool if (c.start, c.end) not in spans_now]  # unchallenged: not taken
+            continue
         pool += [Tried(gain(h, s), i, j, f, False) for (i, j, f), h, s in zip(rivals, texts, score(texts), strict=True)]
 
 

@@ -1,6 +1,7 @@
-"""The second model's time gate: it learns what the second model costs and keeps to the budget."""
+"""The time budgets: the second model's gate and the pace of judging texts learn what the work
+costs and keep to the budget."""
 
-from mrpos.backend.inference.budget import SecondOpinionGate
+from mrpos.backend.inference.budget import Pace, SecondOpinionGate
 
 
 def test_a_young_command_may_ask_and_an_old_one_may_not():
@@ -42,3 +43,25 @@ def test_a_command_naming_more_places_has_more_time():
     assert not gate.allows("places", 0.4)  # one place: 1.0 s expected, over 0.8
     assert gate.allows("places", 0.4, places=2)  # two pointed spots: 1.6 s to answer in
     assert not gate.allows("places", 0.7, places=2)  # 1.75 s: over even that
+
+
+def test_the_pace_says_how_much_work_fits_and_learns_from_each_timed_call():
+    pace = Pace(0.02)
+    assert pace.affordable(30, 1.0) == 30 and pace.affordable(30, 0.3) == 15
+    for _ in range(10):
+        pace.observe(10, 0.5)  # a busy machine: 50 ms a text
+    assert 0.045 < pace.per_item_s <= 0.05
+    assert pace.affordable(30, 0.3) in (5, 6)
+    pace.observe(10, 60.0)  # one stall counts for at most three times the pace
+    assert pace.per_item_s < 0.1
+
+
+def test_work_left_undone_drifts_the_pace_back_so_it_is_tried_again():
+    pace = Pace(0.02)
+    for _ in range(20):
+        pace.observe(1, 1.0)  # a long slow spell
+    assert pace.affordable(10, 0.25) == 0
+    refusals = 0
+    while pace.affordable(10, 0.25) < 10:  # 25 ms a text: near the prior again
+        refusals += 1
+        assert refusals < 100

@@ -161,6 +161,22 @@ def test_a_misheard_name_is_recovered_by_the_judge_not_by_spelling(speech, uid, 
     assert verified.names == [place] and any(f"'{heard}' taken as {place}" in n for n in verified.notes)
 
 
+def test_judging_that_would_miss_the_answer_budget_is_left_undone(speech):
+    from mrpos.backend.inference.listen import Listener
+    from mrpos.backend.inference.models import Models
+    from mrpos.backend.settings import Settings
+
+    u, labels = room2("d04_mbus2s185n31")  # "wing to" for window: found only by judging
+    audio = decode_wav(u.wav.read_bytes(), 30)
+    for budget, names in ((30.0, ["window"]), (0.001, [])):
+        settings = Settings(stt_second_model="base", answer_budget_s=budget)
+        listener = Listener(Models(settings), settings)
+        got = listener.places(audio, labels, 1)
+        assert got.extraction.names == names
+        assert ("no time left to check every word that sounds like a place" in got.notes) == (not names)
+    assert not any("second model" in n for n in got.notes)  # nor asked, with no time for it
+
+
 def test_keywords_are_judged_on_unsteered_readings(speech, base):
     go_as_no = decode_wav(utterance("u15_mbus1").wav.read_bytes(), 30)  # tiny.en writes "No."
     hearing = Hearing.of(speech, go_as_no, None)

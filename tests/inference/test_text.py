@@ -249,6 +249,34 @@ def test_every_place_of_the_room_is_a_rival_but_only_lookalikes_are_taken():
     assert ids(verify.mentions(t, forms, None, scripted({window: -20.0, armchair: -1.0}))) == []
 
 
+def test_rescoring_keeps_to_the_time_left_likeliest_looking_spans_first():
+    t = Transcript("right here, facing the un-shirt.")
+    forms = forms_of([lab("window"), lab("armchair")])
+    window, armchair = "right here, facing the window.", "right here, facing the armchair."
+    judge = scripted({window: -5.0, armchair: -12.0})
+    assert ids(verify.mentions(t, forms, None, judge)) == ["window"]
+    asked: list[list[str]] = []
+
+    def counting(texts):
+        asked.append(texts)
+        return judge(texts)
+
+    # no time for any judging: nothing is scored, nothing taken
+    assert verify.mentions(t, forms, None, counting, affords=lambda n: 0) == [] and asked == []
+    # time for two texts in all: the transcript and the span most like a name, put in ...
+    left = [2]
+
+    def affords(n):
+        fit = min(n, left[0])
+        left[0] -= fit
+        return fit
+
+    tight = verify.mentions(t, forms, None, counting, affords=affords)
+    assert len(asked[0]) == 2 and asked[0][1] == window
+    # ... but no time for the window's rivals: it is not taken unchallenged
+    assert tight == [] and len(asked) == 1
+
+
 def test_a_name_only_the_prompt_wrote_into_talk_is_dropped():
     forms = forms_of([lab("trash can", "bin"), lab("desk")])
     talk = Transcript("bin, anyone see my keys.")
