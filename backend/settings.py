@@ -56,7 +56,7 @@ class Settings(BaseSettings):
     max_audio_s: float = Field(30.0, gt=0)
     max_upload_bytes: int = Field(8 * 1_048_576, gt=0, description="largest audio upload (multipart body)")
     answer_budget_s: float = Field(
-        1.0,
+        0.8,
         gt=0,
         description="answer within this many seconds per pointed spot: the second model is asked only if its "
         "answer should come in time, and judging texts stops where the time is spent",

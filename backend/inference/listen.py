@@ -5,7 +5,8 @@ when the first leaves something open — fewer places than the pointer rested on
 into words that only sound like it, or a keyword not heard — and only when its answer is
 expected within ``answer_budget_s`` of the command's start per spot the pointer rested on
 (``SecondOpinionGate``), so that a busy machine answers in time by a first reading, never by
-seconds.
+seconds. Judging texts (verify.py) stops at the same deadline: what cannot be judged in time is
+not taken.
 """
 
 from __future__ import annotations
