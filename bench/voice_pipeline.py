@@ -9,8 +9,11 @@ tests.support.speechgen into --corpus on first use.
 For each set and extraction strategy: exact ordered label lists on add/edit, commands that would
 have created or moved a beacon wrongly, beacons at their true pose, and for take/go/delete how
 often the keyword was acted on when said, asked about again, or acted on when not said. Then the
-time from the end of speech to the answer through uvicorn (warm-up excluded), optionally with
-another process keeping one core busy, the paper's Table V beside ours, and peak RSS.
+time from the end of speech to the answer, in-process and through uvicorn (warm-up excluded),
+optionally with another process keeping one core busy, by the spots the pointer rested on (what
+the user did and the time budget is per; what the command names, in the room or not, is the
+pipeline's to find) and in-process also by the room's places named; the paper's Table V beside
+ours, and peak RSS.
 
 Accuracy depends on timing too: the second model is asked only when its answer fits the budget
 (MRPOS_ANSWER_BUDGET_S per pointed spot), so the same code scores a few commands apart between

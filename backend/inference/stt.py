@@ -111,7 +111,7 @@ class SpeechToText:
         )
         self.load_s = time.perf_counter() - started
         # What judging one text with and without the prompt costs now (Hearing.score_both times
-        # it): tiny.en took about 20 ms a text on 2 cores, base about twice that.
+        # it): on 2 cores, unloaded, about 20 ms a text for tiny.en and 33 ms for base.
         self.judging = Pace(0.02)
         log.info(
             "loaded faster-whisper model %s (%s, %d threads) in %.2f s",
