@@ -101,7 +101,7 @@ class Listener:
         started = time.perf_counter()
         if hearing is None:
             hearing = self.hearing(audio, labels, pointed)
-        hearing.deadline = hearing.started + self.settings.answer_budget_s * max(1, pointed or 1)
+        hearing.deadline = hearing.started + self.settings.answer_budget_s * (pointed or 1)
         answered = self._with_second(PLACES, hearing, audio, started, pointed or 1)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
