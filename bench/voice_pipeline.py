@@ -80,6 +80,10 @@ def room_labels(s: SpeechSet) -> list[LabelState]:
     return s.room.label_states("bench")
 
 
+def pointer_samples(u) -> list[Sample]:
+    return [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
+
+
 def said_keyword(u) -> bool:
     return u.meta.get("kind") != "background" and u.mode in words(u.text)
 
@@ -130,7 +134,7 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
             for u in s.utterances:
                 audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
                 if u.mode in ("add", "edit"):
-                    samples = [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
+                    samples = pointer_samples(u)
                     t0 = time.perf_counter()
                     clusters = cluster(samples, settings.d_th)
                     clustering_s = time.perf_counter() - t0
@@ -223,8 +227,7 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
 def one_spot(u) -> bool:
     """Whether the pointer rested on one spot: a one-place command as the user made it (what it
     names, in the room or not, is the pipeline's to find out)."""
-    samples = [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
-    return dwells(cluster(samples)) == 1
+    return dwells(cluster(pointer_samples(u))) == 1
 
 
 def burn(stop) -> None:
@@ -385,11 +388,11 @@ def main() -> None:
     # By what the user did (the spots pointed at: what the time budget is per, and what the user
     # waits for), then by how many of the room's places the command names (background talk and
     # places not in the room included: a command pointing at two spots may name only one).
-    groups = [
+    by = [
         (("spots", n), f"add/edit, pointer on {n}{'+' if n == 3 else ''} spot{'s' if n > 1 else ''}") for n in (1, 2, 3)
     ]
-    groups += [(("named", n), f"add/edit naming {n} room place{'s' if n != 1 else ''}") for n in (0, 1, 2, 3)]
-    for key, name in [*groups, (("keyword", 0), "take/go/delete")]:
+    by += [(("named", n), f"add/edit naming {n} room place{'s' if n != 1 else ''}") for n in (0, 1, 2, 3)]
+    for key, name in [*by, (("keyword", 0), "take/go/delete")]:
         xs = total[key]
         if xs:
             rows.append(
