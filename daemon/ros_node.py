@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from rclpy.action import ActionClient
@@ -25,6 +25,10 @@ class _Running:
     handle: Any = None  # rclpy's ClientGoalHandle once the server accepted
     last_progress: float = 0.0
     cancel_asked: bool = False
+    # "accepted" is reported once, before any progress: callbacks run in parallel (a reentrant
+    # group), so the server's first feedback can be handled before its goal response is.
+    accepted: bool = False
+    reporting: threading.Lock = field(default_factory=threading.Lock)
 
 
 class TfBuffer:
@@ -161,12 +165,19 @@ class DaemonNode(Node):
             )
             return
         goal.handle = handle
-        self._report(goal.navigation_id, "accepted")
+        self._report_accepted(goal)
         handle.get_result_async().add_done_callback(lambda f: self._on_result(goal, f))
         if goal.cancel_asked:
             handle.cancel_goal_async()
 
+    def _report_accepted(self, goal: _Running) -> None:
+        with goal.reporting:
+            if not goal.accepted:
+                goal.accepted = True
+                self._report(goal.navigation_id, "accepted")
+
     def _on_feedback(self, goal: _Running, message) -> None:
+        self._report_accepted(goal)  # a server sends feedback only for a goal it accepted
         now = time.monotonic()
         if now - goal.last_progress < 1.0 / self.settings.progress_rate_hz:
             return

@@ -128,3 +128,27 @@ def test_aborting_robot_reports_navigation_failed_with_navs_error(tmp_path, ros_
             assert (failed["status"], failed["error_code"], failed["error_msg"]) == ("failed", 9002, "lost TF")
     finally:
         stop_world(w)
+
+
+def test_feedback_handled_before_the_goal_response_is_reported_after_accepted(ros_env):
+    """The action client's callbacks run in parallel, so the server's first feedback can be handled
+    before its goal response: the navigation must still read accepted, then progressed."""
+    import rclpy
+    from nav2_msgs.action import NavigateToPose
+
+    from mrpos.daemon.config import DaemonSettings
+    from mrpos.daemon.ros_node import DaemonNode, _Running
+
+    reports: list[tuple[str, str]] = []
+    rclpy.init()
+    node = DaemonNode(DaemonSettings(), lambda nav_id, status, **_: reports.append((nav_id, status)))
+    try:
+        goal = _Running("nav-1")
+        message = NavigateToPose.Impl.FeedbackMessage()
+        message.feedback.distance_remaining = 1.5
+        node._on_feedback(goal, message)
+        node._report_accepted(goal)  # the goal response, handled after the feedback
+        assert reports == [("nav-1", "accepted"), ("nav-1", "active")]
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
