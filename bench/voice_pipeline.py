@@ -19,6 +19,9 @@ Accuracy depends on timing too: the second model is asked only when its answer f
 (MRPOS_ANSWER_BUDGET_S per pointed spot), so the same code scores a few commands apart between
 runs. To compare two versions of the understanding itself, run both with
 MRPOS_ANSWER_BUDGET_S=100 (no limit); ``heldout:11`` draws the held-out split again with seed 11.
+A split's draw has only 24 near misses of its keywords ("fake" in take mode), too few to tell
+two keyword rules apart: ``near:dev:20`` (or ``near:heldout:10``) is that split's near-miss set
+alone, drawn 20 (10) times with other voices and noise, as one set.
 
 Run: .venv/bin/python bench/voice_pipeline.py [--sets shared,room2,dev,heldout] [--strategies ...]
      [--e2e N] [--load] [--corpus DIR]
@@ -104,6 +107,14 @@ def at_truth(u, got_poses) -> bool:
     return True
 
 
+NEAR_SEEDS = 101  # the first seed of the near-miss draws (the splits themselves use 7 and 11)
+
+
+def held_out(group: str) -> bool:
+    """Whether a set is of the held-out split, whose commands are never read one by one."""
+    return "heldout" in group.split(":")
+
+
 def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
     out: dict[str, list[SpeechSet]] = {}
     for name in names:
@@ -111,6 +122,14 @@ def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
             out[name] = [load_set(SPEECH, "shared")]
         elif name == "room2":
             out[name] = [load_set(SPEECH_ROOM2, "room2")]
+        elif name.startswith("near:"):  # "near:dev:20": the split's near-miss set, drawn 20 times
+            _, split, draws = name.split(":")
+            out[name] = []
+            for seed in range(NEAR_SEEDS, NEAR_SEEDS + int(draws)):
+                root = corpus / f"near{seed}"
+                if not generated_sets(root, split):
+                    speechgen.main([str(root), "--split", split, "--seed", str(seed), "--near-misses-only"])
+                out[name] += generated_sets(root, split)
         else:  # "dev", "heldout", or "heldout:11": that split drawn again with another seed
             split, _, seed = name.partition(":")
             root = corpus / f"seed{seed}" if seed else corpus
@@ -152,9 +171,7 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                         c["n"] += 1
                         c["ok"] += ext.names == expected
                         c["false"] += any(x not in expected for x in ext.names) or len(ext.names) > len(expected)
-                        if dump is not None and not group.startswith(
-                            "heldout"
-                        ):  # held-out commands are never read one by one
+                        if dump is not None and not held_out(group):
                             dump.write(
                                 json.dumps(
                                     {
@@ -196,7 +213,7 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                     total["keyword", 0].append(time.perf_counter() - t0)
                     c = acc[group, "keyword"]
                     verdict = got.judgement.verdict
-                    if dump is not None and not group.startswith("heldout"):
+                    if dump is not None and not held_out(group):
                         dump.write(
                             json.dumps(
                                 {

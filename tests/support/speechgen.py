@@ -371,6 +371,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--split", choices=["dev", "heldout"], action="append")
     ap.add_argument("--per-room", type=int, default=61)
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--near-misses-only", action="store_true", help="only the keyword near-miss set")
     args = ap.parse_args(argv)
     for split in args.split or ["dev", "heldout"]:
         voices = [v.name for v in pb.VOICES[split] if can_speak(v.name)]
@@ -378,10 +379,11 @@ def main(argv: list[str] | None = None) -> None:
         if missing:
             print(f"{split}: skipping voices espeak-ng cannot speak here: {', '.join(missing)}", file=sys.stderr)
         rooms = pb.DEV_ROOMS if split == "dev" else pb.HELDOUT_ROOMS
-        total = sum(write_set(args.out, room, split, args.per_room, args.seed, voices) for room in rooms)
+        written = [] if args.near_misses_only else rooms
+        total = sum(write_set(args.out, room, split, args.per_room, args.seed, voices) for room in written)
         # keyword near misses ("no" in go mode) in a set of their own, said in a room of the split
         total += write_set(args.out, pb.Room("nearmiss", rooms[0].labels), split, 0, args.seed, voices, near=True)
-        print(f"{split}: {total} commands in {len(rooms)} rooms, voices {', '.join(voices)}")
+        print(f"{split}: {total} commands in {len(written)} rooms and a near-miss set, voices {', '.join(voices)}")
 
 
 if __name__ == "__main__":
