@@ -115,6 +115,14 @@ def held_out(group: str) -> bool:
     return "heldout" in group.split(":")
 
 
+def generated(root: Path, split: str, *options: str) -> list[SpeechSet]:
+    """The sets of ``split`` under ``root``, made there by tests.support.speechgen on first use."""
+    if not generated_sets(root, split):
+        print(f"generating the {split} split into {root} (once) ...", flush=True)
+        speechgen.main([str(root), "--split", split, *options])
+    return generated_sets(root, split)
+
+
 def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
     out: dict[str, list[SpeechSet]] = {}
     for name in names:
@@ -124,19 +132,16 @@ def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
             out[name] = [load_set(SPEECH_ROOM2, "room2")]
         elif name.startswith("near:"):  # "near:dev:20": the split's near-miss set, drawn 20 times
             _, split, draws = name.split(":")
-            out[name] = []
-            for seed in range(NEAR_SEEDS, NEAR_SEEDS + int(draws)):
-                root = corpus / f"near{seed}"
-                if not generated_sets(root, split):
-                    speechgen.main([str(root), "--split", split, "--seed", str(seed), "--near-misses-only"])
-                out[name] += generated_sets(root, split)
+            seeds = range(NEAR_SEEDS, NEAR_SEEDS + int(draws))
+            out[name] = [
+                s
+                for seed in seeds
+                for s in generated(corpus / f"near{seed}", split, "--seed", str(seed), "--near-misses-only")
+            ]
         else:  # "dev", "heldout", or "heldout:11": that split drawn again with another seed
             split, _, seed = name.partition(":")
             root = corpus / f"seed{seed}" if seed else corpus
-            if not generated_sets(root, split):
-                print(f"generating the {name} split into {root} (once) ...", flush=True)
-                speechgen.main([str(root), "--split", split, *(["--seed", seed] if seed else [])])
-            out[name] = generated_sets(root, split)
+            out[name] = generated(root, split, *(["--seed", seed] if seed else []))
     return out
 
 
