@@ -87,8 +87,15 @@ def pointer_samples(u) -> list[Sample]:
     return [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
 
 
+TALK_KINDS = ("background", "talk")  # not a command: talk with no place named, or naming places
+
+
+def talk(u) -> bool:
+    return u.meta.get("kind") in TALK_KINDS
+
+
 def said_keyword(u) -> bool:
-    return u.meta.get("kind") != "background" and u.mode in words(u.text)
+    return not talk(u) and u.mode in words(u.text)
 
 
 def yaw_deg(q) -> float:
@@ -130,6 +137,9 @@ def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
             out[name] = [load_set(SPEECH, "shared")]
         elif name == "room2":
             out[name] = [load_set(SPEECH_ROOM2, "room2")]
+        elif name.startswith("intent:"):  # "intent:dev": talk naming places, commands in many shapes
+            split = name.split(":")[1]
+            out[name] = generated(corpus / "intent", split, "--intent-only")
         elif name.startswith("near:"):  # "near:dev:20": the split's near-miss set, drawn 20 times
             _, split, draws = name.split(":")
             seeds = range(NEAR_SEEDS, NEAR_SEEDS + int(draws))
@@ -176,6 +186,10 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                         c["n"] += 1
                         c["ok"] += ext.names == expected
                         c["false"] += any(x not in expected for x in ext.names) or len(ext.names) > len(expected)
+                        if talk(u) and strategy == strategies[0]:
+                            bg = acc[group, "talk"]
+                            bg[u.mode] += 1
+                            bg["made" if u.mode == "add" else "moved"] += bool(ext.names)
                         if dump is not None and not held_out(group):
                             dump.write(
                                 json.dumps(
@@ -234,6 +248,9 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                             )
                             + "\n"
                         )
+                    if talk(u):
+                        acc[group, "talk"][u.mode] += 1
+                        acc[group, "talk"]["deleted" if u.mode == "delete" else "acted"] += verdict is Verdict.HEARD
                     if said_keyword(u):
                         c["said"] += 1
                         c["acted"] += verdict is Verdict.HEARD
@@ -380,6 +397,17 @@ def main() -> None:
     rows.append(("  said: asked again", *(str(c["asked"]) for c in kw)))
     rows.append(("  not said: acted (must be 0)", *(f"{c['false_acted']}/{c['not_said']}" for c in kw)))
     rows.append(("  not said: asked again", *(str(c["false_asked"]) for c in kw)))
+    bg = [acc[g, "talk"] for g in groups]
+    rows.append(
+        (
+            "talk (background): made/moved/deleted, must be 0",
+            *(
+                f"{c['made']}/{c['add']}, {c['moved']}/{c['edit']}, {c['deleted']}/{c['delete']}"
+                + (f" (+{c['acted']} take/go)" if c["acted"] else "")
+                for c in bg
+            ),
+        )
+    )
     print(table(rows, "accuracy per set (dev: tuned on; heldout: never tuned on)"))
 
     rows = [("stage (median, in-process)", "1 place", "paper", "3 places", "paper")]

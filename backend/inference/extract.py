@@ -19,7 +19,7 @@ from enum import StrEnum
 from typing import Protocol
 
 from ..domain.state import LabelState
-from . import matcher, spans, verify
+from . import intent, matcher, spans, verify
 from .hearing import Hearing
 from .spans import Form, Transcript
 
@@ -40,6 +40,8 @@ class Extraction:
     unknown: list[str] = field(default_factory=list)  # places named that the room does not have
     named: int = 0  # places named, known or not: the spots the pointer should have rested on
     spots: list[int] | None = None  # for each label, which of the named places it is (0-based)
+    # places were named but the sentence asked for no beacon facing them: why, for the answer
+    not_asked: str | None = None
 
     @property
     def names(self) -> list[str]:
@@ -70,6 +72,29 @@ def forms_of(labels: list[LabelState]) -> list[Form]:
 def _unknown(t: Transcript, known: list[tuple[int, int]]) -> list[tuple[int, int, str]]:
     """Place slots ("facing the piano") that no known place fills."""
     return [(i, j, t.span(i, j)) for i, j in spans.place_slots(t) if all(j <= a or b <= i for a, b in known)]
+
+
+def _asked(
+    t: Transcript, found: list[verify.Mention], unknown: list[tuple[int, int, str]], notes: list[str]
+) -> tuple[list[verify.Mention], list[tuple[int, int, str]], str | None]:
+    """The places the sentence asks beacons to face (intent.py), known and unknown; the rest are
+    dropped with a note. The third value says why nothing was asked, when places were named."""
+    named: list[tuple[int, int, str, verify.Mention | None]] = sorted(
+        [(m.start, m.end, m.heard, m) for m in found] + [(i, j, u, None) for i, j, u in unknown],
+        key=lambda x: x[0],
+    )
+    if not named:
+        return found, unknown, None
+    reading = intent.judge(t, [(i, j) for i, j, _, _ in named])
+    kept = [named[k] for k in reading.targets]
+    dropped = [heard for k, (_, _, heard, _) in enumerate(named) if k not in reading.targets]
+    if dropped:
+        notes.append(", ".join(f"'{h}'" for h in dropped) + f" not taken as a place to face: {reading.why}")
+    return (
+        [m for *_, m in kept if m is not None],
+        [(i, j, u) for i, j, u, m in kept if m is None],
+        None if reading.verdict is intent.Verdict.REQUEST else reading.why,
+    )
 
 
 class VerifiedExtractor:
@@ -111,6 +136,7 @@ class VerifiedExtractor:
             if m.how == "rescored":
                 notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
         unknown = _unknown(t, heard_at)
+        found, unknown, not_asked = _asked(t, found, unknown, notes)
         order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
         spots = [k for k, (_, known) in enumerate(order) if known]
         return Extraction(
@@ -121,7 +147,25 @@ class VerifiedExtractor:
             [u for *_, u in unknown],
             len(order),
             spots,
+            not_asked,
         )
+
+
+def _only_if_asked(t: Transcript, labels: list[LabelState], got: Extraction) -> Extraction:
+    """For strategies that read names without token spans (matcher, LLM): nothing at all when the
+    sentence, read with the names written in it, asks for no beacon."""
+    if not got.labels:
+        return got
+    forms = forms_of(labels)
+    written = [(i, j) for i, j, _ in spans.exact_mentions(t, forms)]
+    taken = [False] * len(t)
+    for i, j in written:
+        taken[i:j] = [True] * (j - i)
+    written += [(i, j) for i, j, _, _ in spans.spelled_mentions(t, forms, taken)]
+    reading = intent.judge(t, sorted(written))
+    if not written or reading.verdict is intent.Verdict.REQUEST:
+        return got
+    return Extraction([], got.method, got.extract_s, [*got.notes, reading.why], got.unknown, 0, None, reading.why)
 
 
 class MatcherExtractor:
@@ -134,13 +178,14 @@ class MatcherExtractor:
         # the matcher's word indices are over the same normalised words, not tokens: unknowns by words
         named = [m.label.name for m in found]
         unknown = [u for *_, u in _unknown(t, []) if u not in {spans.normal(n) for n in named}]
-        return Extraction(
+        got = Extraction(
             [m.label for m in found],
             Strategy.MATCHER.value,
             time.perf_counter() - started,
             unknown=unknown,
             named=len(found) + len(unknown),
         )
+        return _only_if_asked(t, labels, got)
 
 
 # How closely some words must look or sound like a place for the LLM to be offered it: closer
@@ -179,7 +224,8 @@ class LlmExtractor:
             if time.perf_counter() - started > self.budget_s:
                 notes.append(f"the LLM took over {self.budget_s:g} s and was stopped")
         found = [by_name[n] for n in names if n in by_name]
-        return Extraction(found, Strategy.LLM.value, time.perf_counter() - started, notes, named=len(found))
+        got = Extraction(found, Strategy.LLM.value, time.perf_counter() - started, notes, named=len(found))
+        return _only_if_asked(Transcript(text), labels, got)
 
 
 class HybridExtractor:
@@ -195,7 +241,7 @@ class HybridExtractor:
     ) -> Extraction:
         started = time.perf_counter()
         first = self.verified.extract(text, labels, hearing, pointed)
-        if pointed is None or len(first.labels) >= pointed:
+        if pointed is None or len(first.labels) >= pointed or first.not_asked is not None:
             return first
         asked = self.llm.extract(text, labels, hearing, pointed)
         if len(asked.labels) <= len(first.labels) or (pointed is not None and len(asked.labels) > pointed):

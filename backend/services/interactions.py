@@ -147,6 +147,13 @@ class Interactions:
             clusters=clusters,
             notes=heard.notes,
         )
+        if not extraction.labels and extraction.not_asked is not None:
+            example = labels[0].name if labels else "door"
+            why = (
+                f"that did not sound like a request for a beacon ({extraction.not_asked}): "
+                f"say e.g. 'one here facing the {example}'"
+            )
+            return Plan(replace(base, reason=f"heard '{text}': {why}"))
         if not extraction.labels:
             known = ", ".join(label.name for label in labels) or "none yet"
             why = missing or "which names no known place"

@@ -109,7 +109,9 @@ def room2(uid):
         ("d03_mbus3s165", ["trash can"], []),  # "the bin": an alias
         ("d26_mbus3s165", ["door"], ["bathtub"]),  # a place the room lacks is named, not matched
         ("d27_mbus3s165", ["desk"], ["cupboard"]),
-        ("d25_enus+f3s178n29", [], []),  # "did anyone see my keys": the prompt writes "bin," into it
+        # "did anyone see my keys": the prompt writes "bin," into it (Xeon: "bin, anyone see my keys",
+        # AMD EPYC: "bin, there's one seat, my keys."): a name in talk is no request
+        ("d25_enus+f3s178n29", [], []),
         ("d18_mbus3s165", [], []),  # "take this" in add mode
     ],
 )
@@ -145,20 +147,36 @@ def test_a_command_naming_several_places_is_read_with_a_beam():
     assert heard[3].names == ["armchair", "microwave"] and not heard[3].notes
 
 
+# What tiny.en wrote for these on an Intel Xeon. Another CPU's kernels may read the noisy audio
+# a little differently ("Here, throw the wing, do please." on an AMD EPYC), so the text is given
+# and the audio judges it: the judge's margins, not one greedy reading, are what must hold.
 @pytest.mark.parametrize(
-    "uid, place, heard",
+    "uid, written, place, heard",
     [
-        ("d04_mbus2s185n31", "window", "wing to"),  # tiny.en writes "Here, throw the wing to please."
-        ("d11_mbus2s185n31", "door", "tower"),  # "Thanks to the tower." for "face the door"
+        (
+            "d04_mbus2s185n31",
+            "Here, throw the wing to please.",
+            "window",
+            "wing to",
+        ),  # "here, toward the window please"
     ],
 )
-def test_a_misheard_name_is_recovered_by_the_judge_not_by_spelling(speech, uid, place, heard):
+def test_a_misheard_name_is_recovered_by_the_judge_not_by_spelling(speech, uid, written, place, heard):
     u, labels = room2(uid)
     hearing = Hearing.of(speech, decode_wav(u.wav.read_bytes(), 30), stt_prompt(labels))
-    assert heard in hearing.transcript
-    assert MatcherExtractor().extract(hearing.transcript, labels).names == []  # the text alone finds nothing
-    verified = VerifiedExtractor().extract(hearing.transcript, labels, hearing, pointed=1)
+    assert MatcherExtractor().extract(written, labels).names == []  # the text alone finds nothing
+    verified = VerifiedExtractor().extract(written, labels, hearing, pointed=1)
     assert verified.names == [place] and any(f"'{heard}' taken as {place}" in n for n in verified.notes)
+
+
+def test_a_misheard_relation_is_not_a_request_however_well_the_name_is_recovered(speech):
+    """ "face the door" read "Thanks to the tower.": the judge hears "door" in "tower", but nothing
+    in the words asks for a beacon ("close the door" would read the same): ask again, do not act."""
+    u, labels = room2("d11_mbus2s185n31")
+    hearing = Hearing.of(speech, decode_wav(u.wav.read_bytes(), 30), stt_prompt(labels))
+    got = VerifiedExtractor().extract("Thanks to the tower.", labels, hearing, pointed=1)
+    assert got.names == [] and got.not_asked is not None
+    assert any("'tower' taken as door" in n for n in got.notes), got.notes
 
 
 def test_judging_that_would_miss_the_answer_budget_is_left_undone(speech):
@@ -202,7 +220,9 @@ def test_the_next_word_is_a_probability_over_every_word_the_model_could_write(mo
     stt_model = request.getfixturevalue(model)
     heard = Hearing.of(stt_model, decode_wav(utterance("u16_enus").wav.read_bytes(), 30), None)  # "Delete."
     [delete, take, go] = [heard.next_word_logprob([""], keywords.spellings(k))[0] for k in ("delete", "take", "go")]
-    assert delete > -1.0  # the word said: most of the mass
+    # the word said holds the mass the others lack (-0.9 nats for tiny.en on a Xeon, -1.1 for base
+    # on an AMD EPYC: the kernels differ, the order does not)
+    assert delete > -2.0 and delete > max(take, go) + 3.0
     assert take < -5.0 and go < -5.0  # words not said: next to none of it
     assert float(np.logaddexp.reduce([delete, take, go])) <= 0.0  # shares of one whole
     [after_please] = heard.next_word_logprob(["Please"], keywords.spellings("delete"))

@@ -329,3 +329,86 @@ NOISES = {
 SNR_DB = {"dev": [25, 18, 12], "heldout": [22, 15, 10]}
 REVERB_RT60_S = {"dev": [0.0, 0.3, 0.6], "heldout": [0.0, 0.4, 0.8]}
 WPM = {"dev": [130, 150, 175, 200], "heldout": [140, 165, 185, 195]}
+
+# --- only commands act: talk that names places, and commands in many shapes ------------------
+# {a}, {b}: places of the room; {w}: one word of a place's name ("chess" of "chess board");
+# {f}: a filler or nothing. Talk is said in add, edit and delete mode: none of it may make, move
+# or delete a beacon.
+TALK_TEMPLATES = {
+    "dev": [
+        "the {a} is broken again",
+        "see you by the {a}",
+        "who moved the {a}?",
+        "let's play {w} later",
+        "I left my bag next to the {a}",
+        "can you clean the {a} later",
+        "the {a} looks nice today",
+        "did you fix the {a} yet",
+        "he was looking at the {a} all morning",
+        "there is coffee near the {a}",
+        "meet me at the {a} in five minutes",
+        "someone spilled water on the {a}",
+        "we need a new {a}",
+        "what happened to the {a}?",
+        "the {a} needs cleaning",
+        "I think the {a} is too far from the {b}",
+    ],
+    "heldout": [
+        "why is the {a} so loud today",
+        "I'll wait for you at the {a}",
+        "have you seen the {a}",
+        "she was standing by the {a} a minute ago",
+        "my phone is on the {a}",
+        "turn off the {a} when you leave",
+        "the {a} has been acting up all week",
+        "where is the {a}?",
+        "I bought the {a} last year",
+        "we moved the {a} yesterday",
+        "is the {a} working now",
+        "don't forget the {a}",
+        "the {w} game is on tonight",
+        "put the {a} back where it was",
+        "he keeps staring at the {a}",
+        "sorry, I was talking about the {a}",
+    ],
+}
+
+# Commands as people say them: the paper's own words, other relations, fillers and hesitations,
+# a bare name, several clauses. Each is an Add command (one or two places) or an Edit.
+COMMAND_SHAPES = {
+    "dev": [
+        "make one here facing the {a}",
+        "one here looking at the {a}",
+        "put a goal here toward the {a}",
+        "here, facing the {a} please",
+        "so it faces the {a}",
+        "{a}",
+        "Make an object here facing {a}",
+        "{f} could you put one, {f} right here facing the {a}",
+        "one facing the {a}, then one facing the {b}",
+        "{f} make a beacon here, {f} looking at the {a}",
+    ],
+    "heldout": [
+        "okay, {f} a beacon right here, facing the {a}",
+        "I'd like a goal here pointed at the {a}",
+        "{f} the {a} please",
+        "we need one here turned toward the {a}",
+        "{f} let's put a marker here, {f} looking at the {a}",
+        "give me one here that faces the {a}",
+        "one here toward the {a}, and another toward the {b}",
+        "{f} this one, {f} facing the {a}",
+    ],
+}
+
+# Voices of other engines (flite, festival), for the held-out half only: a split tuned on espeak
+# voices is judged on voices it never heard. "flite:NAME" and "festival:VOICE".
+OTHER_ENGINE_VOICES = {
+    "dev": ["flite:kal16"],
+    "heldout": [
+        "flite:slt",
+        "flite:awb",
+        "flite:rms",
+        "festival:voice_kal_diphone",
+        "festival:voice_cmu_us_slt_arctic_hts",
+    ],
+}

@@ -20,6 +20,7 @@ import random
 import shutil
 import subprocess
 import sys
+import tempfile
 import wave
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,13 +38,64 @@ LEAD_S, TAIL_S = 0.3, 0.4  # silence around the voice, as in the shared corpus
 
 def espeak(text: str, voice: str, wpm: int, pitch: int) -> np.ndarray:
     """``text`` spoken by espeak-ng, as float32 samples at 16 kHz."""
-    out = subprocess.run(
-        ["espeak-ng", "-v", voice, "-s", str(wpm), "-p", str(pitch), "--stdout", text],
-        capture_output=True,
-        check=True,
-        timeout=60,
-    ).stdout
-    with wave.open(io.BytesIO(out)) as w:
+    return _samples(_run(["espeak-ng", "-v", voice, "-s", str(wpm), "-p", str(pitch), "--stdout", text]))
+
+
+def speak(text: str, voice: str, wpm: int, pitch: int) -> np.ndarray:
+    """``text`` spoken by ``voice``: an espeak-ng voice, ``flite:NAME`` or ``festival:VOICE``.
+
+    Speed is given as words per minute; flite and festival take it as a stretch of their own
+    durations (1.0 at about 165 wpm), and pitch (0-100, espeak's scale) as a mean F0 for flite.
+    """
+    engine, _, name = voice.partition(":")
+    stretch = round(165 / wpm, 3)
+    if engine == "flite":
+        f0 = 80 + pitch  # Hz
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "x.wav"
+            _run(
+                [
+                    "flite",
+                    "-voice",
+                    name,
+                    "-t",
+                    text,
+                    "-o",
+                    str(out),
+                    "--setf",
+                    f"duration_stretch={stretch}",
+                    "--setf",
+                    f"int_f0_target_mean={f0}",
+                ]
+            )
+            return _samples(out.read_bytes())
+    if engine == "festival":
+        with tempfile.TemporaryDirectory() as tmp:
+            src, out = Path(tmp) / "x.txt", Path(tmp) / "x.wav"
+            src.write_text(text)
+            _run(
+                [
+                    "text2wave",
+                    "-eval",
+                    f"({name})",
+                    "-eval",
+                    f"(Parameter.set 'Duration_Stretch {stretch})",
+                    str(src),
+                    "-o",
+                    str(out),
+                ]
+            )
+            return _samples(out.read_bytes())
+    return espeak(text, voice, wpm, pitch)
+
+
+def _run(cmd: list[str]) -> bytes:
+    return subprocess.run(cmd, capture_output=True, check=True, timeout=60).stdout
+
+
+def _samples(wav: bytes) -> np.ndarray:
+    """A WAV file's samples as float32 at 16 kHz, silence trimmed."""
+    with wave.open(io.BytesIO(wav)) as w:
         rate, raw = w.getframerate(), w.readframes(w.getnframes())
     x = np.frombuffer(raw, dtype="<i2").astype(np.float32) / 32768.0
     if rate != RATE:
@@ -65,7 +117,7 @@ def trim(x: np.ndarray, floor: float = 1e-3) -> np.ndarray:
 
 def can_speak(voice: str) -> bool:
     try:
-        return len(espeak("test", voice, 160, 50)) > RATE // 10
+        return len(speak("test", voice, 160, 50)) > RATE // 10
     except (subprocess.SubprocessError, OSError, wave.Error, EOFError):
         return False
 
@@ -91,12 +143,14 @@ def hum(n: int, rng: np.random.Generator) -> np.ndarray:
 
 def babble(n: int, rng: np.random.Generator, voices: list[str]) -> np.ndarray:
     """Several people talking at once, none of them saying a command, unit RMS."""
-    lines = pb.BACKGROUND["dev"] + pb.BACKGROUND["heldout"]
+    # other people's talk, some of it about places ("the table is broken again")
+    about = [t.format(a="table", b="window", w="chess") for ts in pb.TALK_TEMPLATES.values() for t in ts]
+    lines = pb.BACKGROUND["dev"] + pb.BACKGROUND["heldout"] + about
     x = np.zeros(n, dtype=np.float32)
     for _ in range(4):
         talk = np.concatenate(
             [
-                espeak(
+                speak(
                     str(rng.choice(lines)),
                     str(rng.choice(voices)),
                     int(rng.integers(140, 200)),
@@ -236,6 +290,33 @@ def commands(room: pb.Room, split: str, per_room: int, rng: random.Random) -> li
     return out
 
 
+def _word_of(name: str, rng: random.Random) -> str:
+    """One word of a place's name, as talk might say it ("chess" of "chess board")."""
+    return rng.choice(name.split())
+
+
+def intent_commands(room: pb.Room, split: str, rng: random.Random) -> list[Command]:
+    """Talk that names places (each talk shape once per mode it is said in) and commands in
+    every shape of the split: what tells a request from talk about a place."""
+    names = list(room.labels)
+    out = []
+    for k, template in enumerate(pb.TALK_TEMPLATES[split]):
+        for mode in ("add", "edit", "delete"):
+            a, b = rng.sample(names, 2)
+            multi = [n for n in names if " " in n] or names
+            text = _fill(template.replace("{w}", _word_of(rng.choice(multi), rng)), [a, b], split, rng)
+            out.append(Command(f"{split[0]}talk{k:02d}{mode[:2]}", mode, text, [], [], "talk"))
+    for k, template in enumerate(pb.COMMAND_SHAPES[split] * 2):
+        n = 2 if "{b}" in template else 1
+        chosen = rng.sample(names, n)
+        spoken = [_say(p, room.labels.get(p, ()), rng) for p in chosen]
+        mode = "edit" if n == 1 and rng.random() < 0.25 else "add"
+        out.append(
+            Command(f"{split[0]}cmd{k:02d}", mode, _fill(template, spoken, split, rng), chosen, chosen, f"add{n}")
+        )
+    return out
+
+
 def near_misses(split: str, rng: random.Random) -> list[Command]:
     """Keyword-mode commands: each near miss twice, and each real keyword phrasing once."""
     out = []
@@ -271,7 +352,7 @@ def render(cmd: Command, split: str, voices: list[str], rng: random.Random, nrng
     voice = rng.choice(voices)
     wpm = rng.choice(pb.WPM[split])
     pitch = rng.randint(25, 75)
-    speech = espeak(cmd.text, voice, wpm, pitch)
+    speech = speak(cmd.text, voice, wpm, pitch)
     rt60 = rng.choice(pb.REVERB_RT60_S[split])
     speech = reverberate(speech, rt60, nrng)
     level = 10 ** (rng.uniform(-30, -18) / 20)  # speech RMS, dBFS
@@ -294,18 +375,28 @@ def render(cmd: Command, split: str, voices: list[str], rng: random.Random, nrng
 
 
 def write_set(
-    out: Path, room: pb.Room, split: str, per_room: int, seed: int, voices: list[str], near: bool = False
+    out: Path,
+    room: pb.Room,
+    split: str,
+    per_room: int,
+    seed: int,
+    voices: list[str],
+    near: bool = False,
+    intent: bool = False,
 ) -> int:
-    rng = random.Random(f"{seed}:{split}:{room.name}")
+    rng = random.Random(f"{seed}:{split}:{room.name}{':intent' if intent else ''}")
     nrng = np.random.default_rng(rng.getrandbits(32))
-    folder = out / f"{split}-{room.name.replace(' ', '')}"
+    folder = out / f"{split}-{'intent-' if intent else ''}{room.name.replace(' ', '')}"
     if folder.exists():
         shutil.rmtree(folder)
     (folder / "pointer").mkdir(parents=True)
     spec = layout(room, rng)
     (folder / "room.json").write_text(json.dumps(spec, indent=1))
     rows = ["id\twav\tmode\ttext\tlabels\tvoice\tkind\tnoise\tsnr_db\trt60\twpm"]
-    cmds = near_misses(split, rng) if near else commands(room, split, per_room, rng)
+    if intent:
+        cmds = intent_commands(room, split, rng)
+    else:
+        cmds = near_misses(split, rng) if near else commands(room, split, per_room, rng)
     for cmd in cmds:
         x, how = render(cmd, split, voices, rng, nrng)
         wav = f"{cmd.id}.wav"
@@ -372,13 +463,23 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--per-room", type=int, default=61)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--near-misses-only", action="store_true", help="only the keyword near-miss set")
+    ap.add_argument(
+        "--intent-only",
+        action="store_true",
+        help="only the sets of talk naming places and of commands in many shapes (espeak-ng, flite, festival)",
+    )
     args = ap.parse_args(argv)
     for split in args.split or ["dev", "heldout"]:
-        voices = [v.name for v in pb.VOICES[split] if can_speak(v.name)]
-        missing = [v.name for v in pb.VOICES[split] if v.name not in voices]
+        wanted = [v.name for v in pb.VOICES[split]] + (pb.OTHER_ENGINE_VOICES[split] if args.intent_only else [])
+        voices = [v for v in wanted if can_speak(v)]
+        missing = [v for v in wanted if v not in voices]
         if missing:
             print(f"{split}: skipping voices espeak-ng cannot speak here: {', '.join(missing)}", file=sys.stderr)
         rooms = pb.DEV_ROOMS if split == "dev" else pb.HELDOUT_ROOMS
+        if args.intent_only:
+            total = sum(write_set(args.out, room, split, 0, args.seed, voices, intent=True) for room in rooms)
+            print(f"{split}: {total} talk and commands in {len(rooms)} rooms, voices {', '.join(voices)}")
+            continue
         written = [] if args.near_misses_only else rooms
         total = sum(write_set(args.out, room, split, args.per_room, args.seed, voices) for room in written)
         # keyword near misses ("no" in go mode) in a set of their own, said in a room of the split

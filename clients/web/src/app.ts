@@ -289,8 +289,19 @@ export class App {
     box.append(head, heard);
     if (a.reason) {
       const why = document.createElement("div");
+      why.className = "reason";
       why.textContent = a.reason;
       box.append(why);
+    }
+    if (a.notes.length) { // how the speech was read: names dropped as talk, rescored, the second model
+      const notes = document.createElement("ul");
+      notes.className = "notes";
+      for (const n of a.notes) {
+        const li = document.createElement("li");
+        li.textContent = n;
+        notes.append(li);
+      }
+      box.append(notes);
     }
   }
 

@@ -1,0 +1,282 @@
+"""Whether a sentence asks for beacons facing the places it names, or only talks about them.
+
+In Add and Edit mode people also talk: "the fridge is broken again", "see you by the door",
+"who moved the chair?", "let's play chess later". Their words are heard right and name a place
+of the room, but nobody asked for a beacon. A place is a target only where the sentence's shape
+makes it one: a construction over the transcript, English grammar in closed word classes (no
+word of any room or recording):
+
+- **related**: the name is governed by a relation of facing — "facing the X", "toward X",
+  "looking at the X", "pointing to the X", "turned to the X", "so it faces the X";
+- **listed**: it continues a list after a related name — "..., and the Y", "then one the Y";
+- **elliptic**: every other word of the sentence is command vocabulary — "make two, the X and
+  the Y", "first the X, then the Y", "the X, this spot", the bare "X" after a pause;
+- **placed**: no relation was heard, but the sentence places something *here* (or names a
+  beacon, goal, marker ...) and nothing in it is talk — "here, throw the wing to please", where
+  whisper misheard "toward the window": the relation word is what recognisers lose first.
+
+Talk vetoes a name: a question ("who moved the X?", "is the X on?" — but "could you put one ..."
+is a polite request), the name as a subject ("the X is broken"), the name governed by a place
+preposition ("by the X", "next to the X", "at the X"), a person doing something ("he was looking
+at the X", "I left it by the X"), "there is ...". A name that a construction relates but talk
+vetoes makes the sentence *unclear*: nothing is done, and the answer asks again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+from .spans import Transcript
+
+FILLERS = frozenset(
+    "um umm uh uhh er erm hmm hm mm ah oh okay ok alright so well right now please just yeah yes".split()
+)
+DETERMINERS = frozenset("the a an this that these those my our your his her their its".split())
+# Heads of a facing relation; the second set needs its particle ("turn to", not "turn off").
+HEADS = frozenset("facing face faces faced toward towards oriented orientated aimed angled directed".split())
+HEADS_WITH_PARTICLE = frozenset(
+    "looking look looks looked pointing point points pointed turned turn turns turning aim aiming aims "
+    "orient orienting".split()
+)
+PARTICLES = frozenset("at to toward towards into".split())  # not "on": "turn on the TV"
+JOINS = frozenset("and then also plus or".split())
+BEACONS = frozenset(
+    "one ones beacon beacons goal goals marker markers spot spots point points pose poses waypoint waypoints "
+    "target targets pin pins flag flags object objects location position".split()
+)
+COUNTS = frozenset(
+    "one two three four five 1 2 3 4 5 first second third fourth last another next other each both".split()
+)
+MAKE = frozenset(
+    "make put place add create set mark drop leave give have get move shift bring change turn want need".split()
+)
+FRAMES = frozenset("can could would will you i i'd i'll we we'll let's lets let us me like should shall".split())
+DEICTIC = frozenset("here there".split())
+# Words a command is made of, besides names: a sentence of nothing else asks for beacons.
+COMMAND_VOCABULARY = (
+    FILLERS | DETERMINERS | HEADS | HEADS_WITH_PARTICLE | PARTICLES | JOINS | BEACONS | COUNTS | MAKE | FRAMES
+) | frozenset("here there it them of over right again instead too as so".split())
+
+WH = frozenset("who what where when why how which whose whom who's what's where's how's".split())
+AUX = frozenset(
+    """is are was were am be been do does did have has had will would can could should shall may might must
+    isn't aren't wasn't weren't don't doesn't didn't haven't hasn't hadn't won't wouldn't can't couldn't
+    shouldn't 'm 're 's""".split()
+)
+POLITE = frozenset("can could would will".split())
+ASKED = frozenset("you we i someone somebody".split())
+# What a subject is followed by: an auxiliary, or a verb of state or change.
+AFTER_SUBJECT = AUX | frozenset(
+    "looks seems needs keeps broke got goes went belongs smells works sounds fell feels stays sits stands "
+    "makes made".split()
+)
+PEOPLE = frozenset(
+    "i he she they we you someone somebody anyone anybody everyone nobody i'm he's she's they're we're you're "
+    "i've we've they've i'd he'd she'd they'd i'll he'll she'll they'll".split()
+)
+# What a person does in a request ("I want one ...", "we need a goal ...", "you can put ...").
+WANTS = frozenset("want wanna need needs like love can could would will should".split()) | MAKE
+PLACE_PREPOSITIONS = frozenset(
+    "by near beside behind in on under inside from into past around of with about than for off across between "
+    "outside underneath above below through without at to".split()
+)
+
+
+class Verdict(StrEnum):
+    REQUEST = "request"  # some named place is a target
+    TALK = "talk"  # places are named, none asked for
+    UNCLEAR = "unclear"  # a construction relates a place, but the sentence is also talk
+
+
+@dataclass(frozen=True)
+class Reading:
+    verdict: Verdict
+    targets: tuple[int, ...]  # indices of the place spans that are targets, in spoken order
+    why: str  # how the sentence was read, for the answer's notes
+
+
+@dataclass(frozen=True)
+class _Word:
+    text: str
+    token: int
+    ends_clause: bool  # punctuation after it (",", ".", "?")
+
+
+def _words(t: Transcript) -> list[_Word]:
+    out = []
+    for k, (token, norm) in enumerate(zip(t.tokens, t.norms, strict=True)):
+        ws = norm.split()
+        for n, w in enumerate(ws):
+            last = n == len(ws) - 1
+            out.append(_Word(w, k, last and token[-1:] in ",.;:?!…"))
+    return out
+
+
+def _before(ws: list[_Word], at: int) -> list[str]:
+    """The words before word ``at`` in its clause, nearest first, determiners and fillers skipped
+    up to the first word that is neither."""
+    out = []
+    k = at - 1
+    while k >= 0 and not ws[k].ends_clause:
+        out.append(ws[k].text)
+        k -= 1
+    while out and (out[0] in DETERMINERS or out[0] in FILLERS):
+        out.pop(0)
+    return out
+
+
+def _related(before: list[str]) -> bool:
+    if not before:
+        return False
+    if before[0] in HEADS:
+        return True
+    if before[0] in PARTICLES and len(before) > 1:
+        return (
+            before[1] in HEADS
+            or before[1] in HEADS_WITH_PARTICLE
+            or (before[0] in {"at", "to"} and before[1] in {"toward", "towards"})
+        )
+    return False
+
+
+def _question(ws: list[_Word]) -> bool:
+    content = [w.text for w in ws if w.text not in FILLERS]
+    if not content:
+        return False
+    first = content[0]
+    if first in WH:
+        return True
+    if first in AUX:
+        return not (first in POLITE and len(content) > 1 and content[1] in ASKED)
+    return False
+
+
+def _person_talks(ws: list[_Word], lo: int, hi: int) -> bool:
+    """A person saying what somebody is, was or does ("he was looking", "I left it"), not what
+    they want made ("I want one", "you can put one") — within words ``lo:hi``."""
+    for k in range(lo, hi):
+        w = ws[k].text
+        if w in PEOPLE:
+            nxt = ws[k + 1].text if k + 1 < hi else ""
+            if w in ("i'd", "we'd") and nxt == "like":
+                continue
+            if w in ("i'll", "we'll", "you'll") and nxt in MAKE:
+                continue
+            if nxt in WANTS or nxt == "":
+                continue
+            return True
+        if w in ("there's", "there") and k + 1 < len(ws) and (w == "there's" or ws[k + 1].text in AUX):
+            return True  # "there is coffee by the kitchen": existence, not a place to put one
+    return False
+
+
+def _clause(ws: list[_Word], at: int) -> tuple[int, int]:
+    lo = at
+    while lo > 0 and not ws[lo - 1].ends_clause:
+        lo -= 1
+    hi = at
+    while hi < len(ws) - 1 and not ws[hi].ends_clause:
+        hi += 1
+    return lo, hi + 1
+
+
+def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
+    """Which of ``places`` (token spans of names, in spoken order) the sentence asks beacons to face."""
+    if not places:
+        return Reading(Verdict.TALK, (), "no place named")
+    ws = _words(t)
+    first_word: dict[int, int] = {}
+    last_word: dict[int, int] = {}
+    for k, w in enumerate(ws):
+        first_word.setdefault(w.token, k)
+        last_word[w.token] = k
+    spans_w: list[tuple[int, int] | None] = []  # each place's first and last word
+    for i, j in places:
+        tokens = [k for k in range(i, j) if k in first_word]
+        spans_w.append((first_word[tokens[0]], last_word[tokens[-1]]) if tokens else None)
+    in_name = {k for span in spans_w if span is not None for k in range(span[0], span[1] + 1)}
+    others = [w.text for k, w in enumerate(ws) if k not in in_name]
+    elliptic = all(w in COMMAND_VOCABULARY for w in others)
+    asked = _question(ws)
+    question_mark = t.text.endswith("?") and not _polite(ws)
+    placed = any(w.text == "here" for w in ws) or any(
+        w.text in BEACONS - {"one", "ones", "point", "points"} for w in ws
+    )
+
+    how: list[str | None] = []
+    vetoed: list[str | None] = []
+    for n, span in enumerate(spans_w):
+        if span is None:
+            how.append(None)
+            vetoed.append("no words")
+            continue
+        a, b = span
+        before = _before(ws, a)
+        after = ws[b + 1].text if b + 1 < len(ws) and not ws[b].ends_clause else ""
+        lo, hi = _clause(ws, a)
+        faces = _related(before)
+        if faces:  # what faces: the words since the last thing placed ("I go here facing ...")
+            lo = max([lo, *(k + 1 for k in range(lo, a) if ws[k].text == "here" or ws[k].text in BEACONS)])
+        veto = None
+        if asked or (question_mark and not faces):
+            veto = "a question"
+        elif after in AFTER_SUBJECT:
+            veto = f"'{ws[a].text}' is what the sentence is about"
+        elif _person_talks(ws, lo, hi):
+            veto = "someone is telling what happens"
+        kind: str | None
+        if faces:
+            kind = "related"
+        elif before and before[0] in PLACE_PREPOSITIONS:
+            kind = "located"  # "by the X": where something is, not what a beacon faces
+        elif before and before[0] in MAKE:
+            kind = None  # "move the chair over here": the place is what is moved
+        elif elliptic:
+            kind = "elliptic"
+        elif n > 0 and how[n - 1] in ("related", "listed") and _listed(ws, spans_w[n - 1], a):
+            kind = "listed"
+        elif placed:
+            kind = "placed"
+        else:
+            kind = None
+        how.append(kind)
+        vetoed.append(veto)
+    strong = any(k in ("related", "listed") and v is None for k, v in zip(how, vetoed, strict=True))
+    targets = []
+    for n, (kind_n, veto_n) in enumerate(zip(how, vetoed, strict=True)):
+        if veto_n is not None or kind_n is None:
+            continue
+        if kind_n == "located":
+            continue  # where something is; "put one by the X" does not say what it faces
+        if kind_n == "placed" and strong:
+            continue  # a name next to a related one is described, not faced
+        targets.append(n)
+    if targets:
+        kinds = sorted({how[n] or "" for n in targets})
+        return Reading(Verdict.REQUEST, tuple(targets), "asked for: " + ", ".join(kinds))
+    making = any(w.text in MAKE for w in ws)
+    doubts = [
+        v or ("a place was named where something is, not what it faces" if k == "located" else "talk")
+        for k, v in zip(how, vetoed, strict=True)
+        if k in ("related", "listed", "elliptic", "placed") or (k == "located" and making)
+    ]
+    if doubts:
+        return Reading(Verdict.UNCLEAR, (), doubts[0])
+    reasons = [v for v in vetoed if v]
+    return Reading(Verdict.TALK, (), reasons[0] if reasons else "the places are talked about, not faced")
+
+
+def _polite(ws: list[_Word]) -> bool:
+    content = [w.text for w in ws if w.text not in FILLERS]
+    return len(content) > 1 and content[0] in POLITE and content[1] in ASKED
+
+
+def _listed(ws: list[_Word], previous: tuple[int, int] | None, at: int) -> bool:
+    """Whether the words between a related name and this one join a list ("..., and this one the Y")."""
+    if previous is None:
+        return False
+    prev_end = previous[1]
+    between = [w.text for w in ws[prev_end + 1 : at]]
+    joined = ws[prev_end].ends_clause or any(w in JOINS for w in between)
+    return joined and all(w in COMMAND_VOCABULARY for w in between)
