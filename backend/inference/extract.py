@@ -75,17 +75,30 @@ def _unknown(t: Transcript, known: list[tuple[int, int]]) -> list[tuple[int, int
 
 
 def _asked(
-    t: Transcript, found: list[verify.Mention], unknown: list[tuple[int, int, str]], notes: list[str]
+    t: Transcript,
+    found: list[verify.Mention],
+    unknown: list[tuple[int, int, str]],
+    notes: list[str],
+    hearing: Hearing | None = None,
+    params: verify.Params = verify.Params(),
 ) -> tuple[list[verify.Mention], list[tuple[int, int, str]], str | None]:
     """The places the sentence asks beacons to face (intent.py), known and unknown; the rest are
-    dropped with a note. The third value says why nothing was asked, when places were named."""
+    dropped with a note. The third value says why nothing was asked, when places were named.
+
+    With ``hearing``, a name the words do not relate is given one more chance: the words before
+    it that look or sound like a relation ("pacing, but" for "facing the") are tried as one, and
+    taken when the audio supports the sentence with it nearly as well as what was written.
+    """
     named: list[tuple[int, int, str, verify.Mention | None]] = sorted(
         [(m.start, m.end, m.heard, m) for m in found] + [(i, j, u, None) for i, j, u in unknown],
         key=lambda x: x[0],
     )
     if not named:
         return found, unknown, None
-    reading = intent.judge(t, [(i, j) for i, j, _, _ in named])
+    spans_ = [(i, j) for i, j, _, _ in named]
+    reading = intent.judge(t, spans_)
+    if hearing is not None and len(reading.targets) < len(named):
+        reading = _relation_heard(t, spans_, reading, hearing, params, notes)
     kept = [named[k] for k in reading.targets]
     dropped = [heard for k, (_, _, heard, _) in enumerate(named) if k not in reading.targets]
     if dropped:
@@ -95,6 +108,46 @@ def _asked(
         [(i, j, u) for i, j, u, m in kept if m is None],
         None if reading.verdict is intent.Verdict.REQUEST else reading.why,
     )
+
+
+def _relation_heard(
+    t: Transcript,
+    places: list[tuple[int, int]],
+    reading: intent.Reading,
+    hearing: Hearing,
+    params: verify.Params,
+    notes: list[str],
+) -> intent.Reading:
+    """The reading with the best-supported misheard relation put in, if the audio supports one."""
+    guesses = []  # (text, reading with it, words replaced, relation)
+    for k, (i, _) in enumerate(places):
+        if k in reading.targets:
+            continue
+        for s, relation in intent.relation_guesses(t, i):
+            text = t.with_span(s, i, relation)
+            shift = len(relation.split()) - (i - s)
+            moved = [(a + shift, b + shift) if a >= i else (a, b) for a, b in places]
+            again = intent.judge(Transcript(text), moved)
+            if k in again.targets and len(again.targets) > len(reading.targets):
+                guesses.append((text, again, t.span(s, i), relation))
+    if not guesses:
+        return reading
+    guesses = guesses[: max(0, hearing.affords(1 + len(guesses)) - 1)]
+    if not guesses:
+        return reading
+    base, *scored = hearing.score_both([t.text] + [g[0] for g in guesses])
+    tokens = hearing.stt.token_count
+    best = None
+    for (text, again, words, relation), sc in zip(guesses, scored, strict=True):
+        gain = ((sc[0] - base[0]) + (sc[1] - base[1])) / 2
+        gain += params.token_bonus * (tokens(text) - tokens(t.text))
+        if gain >= params.relation_accept and (best is None or gain > best[0]):
+            best = (gain, again, words, relation)
+    if best is None:
+        return reading
+    gain, again, words, relation = best
+    notes.append(f"'{words}' taken as '{relation}' ({gain:+.1f} nats)")
+    return again
 
 
 class VerifiedExtractor:
@@ -136,7 +189,7 @@ class VerifiedExtractor:
             if m.how == "rescored":
                 notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
         unknown = _unknown(t, heard_at)
-        found, unknown, not_asked = _asked(t, found, unknown, notes)
+        found, unknown, not_asked = _asked(t, found, unknown, notes, hearing, self.params)
         order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
         spots = [k for k, (_, known) in enumerate(order) if known]
         return Extraction(

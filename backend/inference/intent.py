@@ -27,7 +27,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from .spans import Transcript
+from rapidfuzz import fuzz
+
+from .spans import Transcript, phonetic
 
 FILLERS = frozenset(
     "um umm uh uhh er erm hmm hm mm ah oh okay ok alright so well right now please just yeah yes".split()
@@ -77,6 +79,9 @@ PEOPLE = frozenset(
 )
 # What a person does in a request ("I want one ...", "we need a goal ...", "you can put ...").
 WANTS = frozenset("want wanna need needs like love can could would will should".split()) | MAKE
+# Telling the robot where to be: "go stand by the X" is a request, "see you by the X" is not.
+MOTION = frozenset("go stand wait park drive stay stop come".split())
+OBJECTS = frozenset("me you us him her them i we he she they".split())
 PLACE_PREPOSITIONS = frozenset(
     "by near beside behind in on under inside from into past around of with about than for off across between "
     "outside underneath above below through without at to".split()
@@ -131,6 +136,8 @@ def _related(before: list[str]) -> bool:
         return False
     if before[0] in HEADS:
         return True
+    if len(before) > 1 and len(before[0]) <= 3 and before[0] not in PARTICLES and before[1] in HEADS:
+        return True  # "facing but the window", "face as the bin": whisper's word for "the"
     if before[0] in PARTICLES and len(before) > 1:
         return (
             before[1] in HEADS
@@ -203,6 +210,14 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
     placed = any(w.text == "here" for w in ws) or any(
         w.text in BEACONS - {"one", "ones", "point", "points"} for w in ws
     )
+    # weak evidence ("placed", "sent") needs a sentence with no talk in it at all
+    clean = not asked and not question_mark and not _person_talks(ws, 0, len(ws))
+    content = [w.text for w in ws if w.text not in FILLERS]
+    sent = bool(content) and content[0] in MOTION and not any(w in OBJECTS for w in others)
+    # "Make free, the door, the window": a list of places in a sentence that makes something and
+    # has no talk in it, with one word misheard (a count, mostly); "we need a new X" is no list
+    unknown = [w for w in others if w not in COMMAND_VOCABULARY]
+    nearly_elliptic = len(unknown) == 1 and len(places) >= 2 and any(w in MAKE or w == "here" for w in others)
 
     how: list[str | None] = []
     vetoed: list[str | None] = []
@@ -229,11 +244,14 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         if faces:
             kind = "related"
         elif before and before[0] in PLACE_PREPOSITIONS:
-            kind = "located"  # "by the X": where something is, not what a beacon faces
+            # "by the X": where something is, not what a beacon faces; unless the robot is sent there
+            kind = "sent" if sent and clean else "located"
         elif before and before[0] in MAKE:
             kind = None  # "move the chair over here": the place is what is moved
         elif elliptic:
             kind = "elliptic"
+        elif nearly_elliptic:
+            kind = "nearly elliptic"
         elif n > 0 and how[n - 1] in ("related", "listed") and _listed(ws, spans_w[n - 1], a):
             kind = "listed"
         elif placed:
@@ -249,8 +267,8 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
             continue
         if kind_n == "located":
             continue  # where something is; "put one by the X" does not say what it faces
-        if kind_n == "placed" and strong:
-            continue  # a name next to a related one is described, not faced
+        if kind_n in ("placed", "sent", "nearly elliptic") and (strong or not clean):
+            continue  # a name next to a related one is described, not faced; talk spoils weak evidence
         targets.append(n)
     if targets:
         kinds = sorted({how[n] or "" for n in targets})
@@ -259,7 +277,7 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
     doubts = [
         v or ("a place was named where something is, not what it faces" if k == "located" else "talk")
         for k, v in zip(how, vetoed, strict=True)
-        if k in ("related", "listed", "elliptic", "placed") or (k == "located" and making)
+        if k in ("related", "listed", "elliptic", "nearly elliptic", "placed", "sent") or (k == "located" and making)
     ]
     if doubts:
         return Reading(Verdict.UNCLEAR, (), doubts[0])
@@ -280,3 +298,31 @@ def _listed(ws: list[_Word], previous: tuple[int, int] | None, at: int) -> bool:
     between = [w.text for w in ws[prev_end + 1 : at]]
     joined = ws[prev_end].ends_clause or any(w in JOINS for w in between)
     return joined and all(w in COMMAND_VOCABULARY for w in between)
+
+
+# --- relations misheard -------------------------------------------------------------------------
+# The relation is what a recogniser loses first ("pacing, but window", "to want the printer"):
+# the words before a name that look or sound like a relation are tried as one, and the audio
+# decides (extract.py scores each guess against what was written).
+RELATIONS = ("facing the", "toward the", "towards the", "looking at the", "face the")
+RELATION_LOOKS = 55.0  # likeness (0-100, spelling or sound) the words need to be tried as a relation
+
+
+def _like(words: str, relation: str) -> float:
+    return max(fuzz.ratio(words, relation), fuzz.ratio(phonetic(words), phonetic(relation)))
+
+
+def relation_guesses(t: Transcript, start: int, limit: int = 4) -> list[tuple[int, str]]:
+    """Misheard relations before the name at token ``start``: (first token replaced, relation),
+    the likeliest-looking first; the tokens replaced run up to the name."""
+    found: dict[int, tuple[float, str]] = {}
+    for s in range(max(0, start - 3), start):
+        words = t.span(s, start)
+        if not words or any(t.tokens[k][-1:] in ".?!;" for k in range(s, start - 1)):
+            continue
+        for relation in RELATIONS:
+            like = _like(words, relation)
+            if words != relation and like >= RELATION_LOOKS and like > found.get(s, (0.0, ""))[0]:
+                found[s] = (like, relation)
+    ranked = sorted(found.items(), key=lambda x: -x[1][0])
+    return [(s, relation) for s, (_, relation) in ranked[:limit]]

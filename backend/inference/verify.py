@@ -42,6 +42,9 @@ class Params:
     looks: float = 60.0  # likeness (0-100) a span needs to be tried as a name
     looks_after_cue: float = 50.0  # ... when it stands where a place is expected ("facing the _")
     per_form: int = 3  # spans tried per name or alias
+    # nats: how much less likely than what was written a sentence with a misheard relation put
+    # in may be ("pacing, but window" -> "facing the window"; intent.py)
+    relation_accept: float = -1.5
 
 
 @dataclass(frozen=True)

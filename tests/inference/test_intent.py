@@ -35,6 +35,7 @@ def targets(text, labels=LAB):
         "the chair facing the window is broken",
         "Bin, there's one seat, my keys.",
         "Fridge?",
+        "There is coffee here, the fridge.",  # placed here, but the sentence is talk
     ],
 )
 def test_talk_about_a_place_asks_for_nothing(text):
@@ -68,6 +69,9 @@ def test_talk_about_a_place_asks_for_nothing(text):
         ("move it here facing the chess board", ["chess board"]),
         ("bring it here and turn it toward the sofa", ["sofa"]),
         ("Here, throw the door, please.", ["door"]),  # "toward" misheard: placed here, nothing talks
+        ("Make free, the door, window and the fridge.", ["door", "window", "fridge"]),  # "three" misheard
+        ("go stand by the sofa", ["sofa"]),  # the paper's room: the robot is sent there
+        ("One facing but window.", ["window"]),  # whisper's "but" for "the"
         ("I go here facing the door and a second one facing the sofa", ["door", "sofa"]),  # "a goal" misheard
     ],
 )

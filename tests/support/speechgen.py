@@ -193,11 +193,18 @@ def floor_yaw_deg(at: tuple[float, float], target: tuple[float, float, float]) -
     return math.degrees(math.atan2(target[0] - at[0], target[2] - at[1]))
 
 
-def trace(spots: list[tuple[float, float]], voice_s: float, rng: random.Random) -> list[dict]:
-    """Samples every 0.1 s over the voice: a transit to each spot, then a dwell with 2 cm jitter."""
+def trace(spots: list[tuple[float, float]], voice_s: float, rng: random.Random, settled: bool = False) -> list[dict]:
+    """Samples every 0.1 s over the voice: a transit to each spot, then a dwell with 2 cm jitter.
+
+    ``settled``: the pointer starts within a few steps of the first spot, as a person who points
+    and then speaks ("fridge", 0.6 s of voice, still rests on its spot).
+    """
     n = max(1, int(voice_s / 0.1))
     per = n / len(spots)
     x, z = rng.uniform(-2, 2), rng.uniform(-2, 2)
+    if settled:
+        reach = 0.45 * max(1.0, per / 3) / 2.83  # a third of the first spot's samples in transit, at most
+        x, z = spots[0][0] + x * reach, spots[0][1] + z * reach
     out = []
     for i in range(n):
         k = min(len(spots) - 1, int(i / per))
@@ -417,7 +424,7 @@ def write_set(
                     "yaw_deg": round(floor_yaw_deg((sx, sz), target), 3) if target else None,
                 }
             )
-        pointer = trace(spots, voice_s, rng)
+        pointer = trace(spots, voice_s, rng, settled=intent)
         (folder / "pointer" / f"{cmd.id}.json").write_text(
             json.dumps(
                 {
