@@ -97,8 +97,13 @@ def _asked(
         return found, unknown, None
     spans_ = [(i, j) for i, j, _, _ in named]
     reading = intent.judge(t, spans_)
-    if hearing is not None and len(reading.targets) < len(named):
-        reading = _relation_heard(t, spans_, reading, hearing, params, notes)
+    # one misheard relation at a time, each guess judged on the sentence with the last one put in
+    text = t
+    while hearing is not None and len(reading.targets) < len(named):
+        better = _relation_heard(text, spans_, reading, hearing, params, notes)
+        if better is None:
+            break
+        text, spans_, reading = better
     kept = [named[k] for k in reading.targets]
     dropped = [heard for k, (_, _, heard, _) in enumerate(named) if k not in reading.targets]
     if dropped:
@@ -117,37 +122,36 @@ def _relation_heard(
     hearing: Hearing,
     params: verify.Params,
     notes: list[str],
-) -> intent.Reading:
-    """The reading with the best-supported misheard relation put in, if the audio supports one."""
-    guesses = []  # (text, reading with it, words replaced, relation)
+) -> tuple[Transcript, list[tuple[int, int]], intent.Reading] | None:
+    """The sentence with the best-supported misheard relation put in, its places' spans and its
+    reading; None when the audio supports none (or there is no time left to ask it)."""
+    guesses = []  # (text, places in it, reading of it, words replaced, relation)
     for k, (i, _) in enumerate(places):
         if k in reading.targets:
             continue
         for s, relation in intent.relation_guesses(t, i):
-            text = t.with_span(s, i, relation)
-            shift = len(relation.split()) - (i - s)
+            text = Transcript(t.with_span(s, i, relation))
+            shift = len(text) - len(t)
             moved = [(a + shift, b + shift) if a >= i else (a, b) for a, b in places]
-            again = intent.judge(Transcript(text), moved)
+            again = intent.judge(text, moved)
             if k in again.targets and len(again.targets) > len(reading.targets):
-                guesses.append((text, again, t.span(s, i), relation))
-    if not guesses:
-        return reading
+                guesses.append((text, moved, again, t.span(s, i), relation))
     guesses = guesses[: max(0, hearing.affords(1 + len(guesses)) - 1)]
     if not guesses:
-        return reading
-    base, *scored = hearing.score_both([t.text] + [g[0] for g in guesses])
+        return None
+    base, *scored = hearing.score_both([t.text] + [g[0].text for g in guesses])
     tokens = hearing.stt.token_count
     best = None
-    for (text, again, words, relation), sc in zip(guesses, scored, strict=True):
+    for guess, sc in zip(guesses, scored, strict=True):
         gain = ((sc[0] - base[0]) + (sc[1] - base[1])) / 2
-        gain += params.token_bonus * (tokens(text) - tokens(t.text))
+        gain += params.token_bonus * (tokens(guess[0].text) - tokens(t.text))
         if gain >= params.relation_accept and (best is None or gain > best[0]):
-            best = (gain, again, words, relation)
+            best = (gain, guess)
     if best is None:
-        return reading
-    gain, again, words, relation = best
+        return None
+    gain, (text, moved, again, words, relation) = best
     notes.append(f"'{words}' taken as '{relation}' ({gain:+.1f} nats)")
-    return again
+    return text, moved, again
 
 
 class VerifiedExtractor:
@@ -164,9 +168,13 @@ class VerifiedExtractor:
         score = hearing.score_both if hearing is not None else None
         count = hearing.stt.token_count if hearing is not None else None
         affords = hearing.affords if hearing is not None else None
+        notes = []
+        asking = intent.asking(t)
+        if asking is not None:  # a question asks for no beacon, whatever it names: nothing to look for
+            score = plain = None
+            notes.append(f"not looked for places: {asking}")
         found = verify.mentions(t, forms_of(labels), plain, score, self.params, count, pointed, affords)
         heard_at = [(m.start, m.end) for m in found]  # dropped below or not, these words named a place
-        notes = []
         if hearing is not None and any(m.how == "rescored" for m in found) and (other := hearing.second()) is not None:
             checked = verify.second_opinion(t, found, other.score_both, self.params)
             notes += [
@@ -190,6 +198,7 @@ class VerifiedExtractor:
                 notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
         unknown = _unknown(t, heard_at)
         found, unknown, not_asked = _asked(t, found, unknown, notes, hearing, self.params)
+        not_asked = not_asked or asking
         order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
         spots = [k for k, (_, known) in enumerate(order) if known]
         return Extraction(

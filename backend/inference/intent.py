@@ -67,6 +67,7 @@ AUX = frozenset(
     shouldn't 'm 're 's""".split()
 )
 POLITE = frozenset("can could would will".split())
+COPULAS = frozenset("is are was were am been be did does do has have had isn't aren't wasn't weren't".split())
 ASKED = frozenset("you we i someone somebody".split())
 # What a subject is followed by: an auxiliary, or a verb of state or change.
 AFTER_SUBJECT = AUX | frozenset(
@@ -123,7 +124,8 @@ def _before(ws: list[_Word], at: int) -> list[str]:
     up to the first word that is neither."""
     out = []
     k = at - 1
-    while k >= 0 and not ws[k].ends_clause:
+    # a comma after a relation does not end it ("looking at, the TV")
+    while k >= 0 and (not ws[k].ends_clause or (k == at - 1 and ws[k].text in HEADS | PARTICLES)):
         out.append(ws[k].text)
         k -= 1
     while out and (out[0] in DETERMINERS or out[0] in FILLERS):
@@ -211,13 +213,16 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         w.text in BEACONS - {"one", "ones", "point", "points"} for w in ws
     )
     # weak evidence ("placed", "sent") needs a sentence with no talk in it at all
-    clean = not asked and not question_mark and not _person_talks(ws, 0, len(ws))
+    clean = (
+        not asked and not question_mark and not _person_talks(ws, 0, len(ws)) and not any(w in COPULAS for w in others)
+    )
     content = [w.text for w in ws if w.text not in FILLERS]
     sent = bool(content) and content[0] in MOTION and not any(w in OBJECTS for w in others)
     # "Make free, the door, the window": a list of places in a sentence that makes something and
     # has no talk in it, with one word misheard (a count, mostly); "we need a new X" is no list
-    unknown = [w for w in others if w not in COMMAND_VOCABULARY]
-    nearly_elliptic = len(unknown) == 1 and len(places) >= 2 and any(w in MAKE or w == "here" for w in others)
+    unknown = {w for w in others if w not in COMMAND_VOCABULARY}
+    listing = any(w in MAKE or w == "here" for w in others) or (bool(content) and content[0] in COUNTS)
+    nearly_elliptic = len(unknown) == 1 and len(places) >= 2 and listing
 
     how: list[str | None] = []
     vetoed: list[str | None] = []
@@ -232,7 +237,11 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         lo, hi = _clause(ws, a)
         faces = _related(before)
         if faces:  # what faces: the words since the last thing placed ("I go here facing ...")
-            lo = max([lo, *(k + 1 for k in range(lo, a) if ws[k].text == "here" or ws[k].text in BEACONS)])
+            placed_at = [k for k in range(lo, a) if ws[k].text == "here" or ws[k].text in BEACONS]
+            lo = max([lo, *(k + 1 for k in placed_at)])
+            placed_before = any(w.text == "here" or w.text in BEACONS for w in ws[:a])
+            if placed_before and lo < a and ws[lo].text == "i'm" and ws[lo + 1].text in HEADS | HEADS_WITH_PARTICLE:
+                lo += 1  # "one here, I'm facing the X": whisper's "I'm" for "um"
         veto = None
         if asked or (question_mark and not faces):
             veto = "a question"
@@ -240,9 +249,15 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
             veto = f"'{ws[a].text}' is what the sentence is about"
         elif _person_talks(ws, lo, hi):
             veto = "someone is telling what happens"
+        elif n == len(spans_w) - 1 and len([w for w in ws[b + 1 :] if w.text not in COMMAND_VOCABULARY]) >= 2:
+            veto = "the sentence goes on about something else"  # "... at the TV all morning"
         kind: str | None
         if faces:
             kind = "related"
+        elif elliptic and len(places) >= 2:
+            kind = "elliptic"  # "make the X, the Y and the Z", "make to (two) the X and the Y": a list
+        elif nearly_elliptic:
+            kind = "nearly elliptic"
         elif before and before[0] in PLACE_PREPOSITIONS:
             # "by the X": where something is, not what a beacon faces; unless the robot is sent there
             kind = "sent" if sent and clean else "located"
@@ -283,6 +298,12 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         return Reading(Verdict.UNCLEAR, (), doubts[0])
     reasons = [v for v in vetoed if v]
     return Reading(Verdict.TALK, (), reasons[0] if reasons else "the places are talked about, not faced")
+
+
+def asking(t: Transcript) -> str | None:
+    """Why no place of ``t`` can be a target, whatever it names, when that is clear from the
+    sentence alone (a question: "who moved the X?"); None otherwise."""
+    return "a question" if _question(_words(t)) else None
 
 
 def _polite(ws: list[_Word]) -> bool:

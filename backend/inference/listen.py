@@ -108,7 +108,8 @@ class Listener:
         extractor = self.models.extractor(strategy)
         got = extractor.extract(transcript, labels, hearing, pointed)
         notes = list(got.notes)
-        if labels and (not got.labels or (pointed is not None and got.named < pointed)):
+        # talk stays talk: the second model is not asked to hear a request in it (nor given the time)
+        if labels and got.not_asked is None and (not got.labels or (pointed is not None and got.named < pointed)):
             second = hearing.second()
             if second is not None:
                 other = extractor.extract(second.transcript, labels, second, pointed)

@@ -317,3 +317,40 @@ def test_a_keyword_only_a_steered_reading_hears_asks_again(db_path, tokens, room
         body = post(c, "u15_mbus1").json()
         assert body["outcome"] == "ignored" and "say 'go' again" in body["reason"], body
         assert counts(c) == before
+
+
+@pytest.mark.parametrize(
+    "mode, text",
+    [
+        ("add", "the chair is broken again"),
+        ("add", "see you by the coffee machine"),
+        ("add", "who moved the flower pot?"),
+        ("add", "I left my bag next to the television"),
+        ("edit", "the water bottle is empty"),
+        ("delete", "did anyone see the tissue box"),
+    ],
+)
+def test_talk_that_names_a_place_makes_moves_and_deletes_nothing(client, room, mode, text):
+    pointer = utterance("u01_enus").pointer
+    b = beacon_at_rest(client, room, pointer)
+    before = counts(client)
+    extra = {"beacon_id": b["id"]} if mode == "edit" else {}
+    body = post(client, spoken(text), mode=mode, pointer=pointer, **extra).json()
+    assert body["outcome"] == "ignored" and body["beacons"] == [], body
+    if mode != "delete":
+        assert "did not sound like a request for a beacon" in body["reason"], body
+        assert any("not taken as a place to face" in n for n in body["notes"]), body
+    assert counts(client) == before
+
+
+@pytest.mark.parametrize(
+    "text, label",
+    [
+        ("so it faces the chair", "chair"),
+        ("one here looking at the coffee machine", "coffee machine"),
+        ("television", "television"),  # a bare name, the pointer resting on a spot
+    ],
+)
+def test_commands_in_other_shapes_still_make_their_beacon(client, room, text, label):
+    body = post(client, spoken(text), mode="add", pointer=utterance("u01_enus").pointer).json()
+    assert body["outcome"] == "created" and body["labels"] == [label], body

@@ -35,6 +35,8 @@ def targets(text, labels=LAB):
         "the chair facing the window is broken",
         "Bin, there's one seat, my keys.",
         "Fridge?",
+        "I'm facing the window.",
+        "Keep us looking at the sofa all morning.",  # the sentence goes on about something else
         "There is coffee here, the fridge.",  # placed here, but the sentence is talk
     ],
 )
@@ -70,6 +72,9 @@ def test_talk_about_a_place_asks_for_nothing(text):
         ("bring it here and turn it toward the sofa", ["sofa"]),
         ("Here, throw the door, please.", ["door"]),  # "toward" misheard: placed here, nothing talks
         ("Make free, the door, window and the fridge.", ["door", "window", "fridge"]),  # "three" misheard
+        ("Make the fridge, the door and the window.", ["fridge", "door", "window"]),  # a list after "make"
+        ("First in the fridge, and the door.", ["fridge", "door"]),  # "first the fridge, then the door"
+        ("Please one here, I'm facing the window.", ["window"]),  # "um" written "I'm"
         ("go stand by the sofa", ["sofa"]),  # the paper's room: the robot is sent there
         ("One facing but window.", ["window"]),  # whisper's "but" for "the"
         ("I go here facing the door and a second one facing the sofa", ["door", "sofa"]),  # "a goal" misheard

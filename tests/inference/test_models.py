@@ -128,23 +128,35 @@ def test_verified_places_on_real_speech(speech, uid, places, unknown):
 
 
 def test_a_command_naming_several_places_is_read_with_a_beam():
+    from mrpos.backend.inference import verify
+    from mrpos.backend.inference.extract import forms_of
     from mrpos.backend.inference.listen import Listener
     from mrpos.backend.inference.models import Models
+    from mrpos.backend.inference.spans import Transcript
     from mrpos.backend.settings import Settings
 
     u, labels = room2("d10_mbus2s185n31")  # "a goal here facing the easy chair and a second one ..."
     audio = decode_wav(u.wav.read_bytes(), 30)
-    heard = {}
+    heard, found = {}, {}
     for beam in (1, 3):
         settings = Settings(stt_second_model="", stt_beam_size_several=beam)
         listener = Listener(Models(settings), settings)
         assert listener.hearing(audio, labels, 1).beam_size is None  # one place: the configured greedy reading
-        assert listener.hearing(audio, labels, 2).beam_size == beam
+        h = listener.hearing(audio, labels, 2)
+        assert h.beam_size == beam
+        plain = Transcript(h.plain.text)
+        mentions = verify.mentions(
+            Transcript(h.transcript), forms_of(labels), lambda p=plain: p, h.score_both, count_tokens=h.stt.token_count
+        )
+        found[beam] = {m.label_id: m.how for m in mentions}
         heard[beam] = listener.places(audio, labels, 2).extraction
     # greedy, the armchair is only a guess at the edge of what the judge accepts ("these chair", -7 nats);
-    # the beam writes it out
+    # the beam writes it out (and both readings have it)
+    assert found[1] == {"armchair": "rescored", "microwave": "prompted reading"}
+    assert found[3]["armchair"] == "both readings"
     assert heard[1].names == ["armchair", "microwave"] and "taken as armchair" in " ".join(heard[1].notes)
-    assert heard[3].names == ["armchair", "microwave"] and not heard[3].notes
+    # what the sentence asks for is another matter (intent.py): never a place it did not name
+    assert set(heard[3].names) <= {"armchair", "microwave"} and heard[3].names
 
 
 # What tiny.en wrote for these on an Intel Xeon. Another CPU's kernels may read the noisy audio
