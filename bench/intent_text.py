@@ -44,13 +44,15 @@ def count(split: str) -> dict[str, int]:
                 for word in {w for name in names for w in name.split()} if "{w}" in template else {""}:
                     c["talk"] += 1
                     c["talk_acted"] += bool(read(template.format(a=a, b=b, w=word), room))
-        for template in pb.COMMAND_SHAPES[split]:
+        shapes = [*pb.COMMAND_SHAPES[split], *pb.EDIT_TEMPLATES[split]]
+        shapes += [t for n in (1, 2, 3) for t in pb.ADD_TEMPLATES[split][n]]
+        for template in shapes:
             for n in range(len(names)):
-                a, b = names[n], names[(n + 3) % len(names)]
-                spoken = [a, b] if "{b}" in template else [a]
+                a, b, c3 = names[n], names[(n + 3) % len(names)], names[(n + 5) % len(names)]
+                spoken = [a, b, c3][: 1 + ("{b}" in template) + ("{c}" in template)]
                 for filler in pb.FILLERS[split]:
                     for say in {(a, b), *((x, b) for x in room.labels[a])}:
-                        text = " ".join(template.format(a=say[0], b=say[1], f=filler).split()).strip(" ,")
+                        text = " ".join(template.format(a=say[0], b=say[1], c=c3, f=filler).split()).strip(" ,")
                         got = read(text, room)
                         c["cmd"] += 1
                         c["cmd_ok"] += got == spoken

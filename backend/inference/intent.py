@@ -55,6 +55,9 @@ MAKE = frozenset(
 )
 FRAMES = frozenset("can could would will you i i'd i'll we we'll let's lets let us me like should shall".split())
 DEICTIC = frozenset("here there".split())
+PLACING = (
+    DEICTIC | BEACONS | HEADS | HEADS_WITH_PARTICLE | frozenset("make put place add create set mark move shift".split())
+)
 # Words a command is made of, besides names: a sentence of nothing else asks for beacons.
 COMMAND_VOCABULARY = (
     FILLERS | DETERMINERS | HEADS | HEADS_WITH_PARTICLE | PARTICLES | JOINS | BEACONS | COUNTS | MAKE | FRAMES
@@ -209,9 +212,9 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
     elliptic = all(w in COMMAND_VOCABULARY for w in others)
     asked = _question(ws)
     question_mark = t.text.endswith("?") and not _polite(ws)
-    placed = any(w.text == "here" for w in ws) or any(
-        w.text in BEACONS - {"one", "ones", "point", "points"} for w in ws
-    )
+    # a command's words anywhere outside the names ("here", "one", "put", "facing", "could you"):
+    # weak evidence that survives a misheard relation ("One casing the monitor")
+    placed = any(w in PLACING for w in others) or _polite(ws)
     # weak evidence ("placed", "sent") needs a sentence with no talk in it at all
     clean = (
         not asked and not question_mark and not _person_talks(ws, 0, len(ws)) and not any(w in COPULAS for w in others)

@@ -92,30 +92,24 @@ def test_unclear_sentences_ask_rather_than_act():
     assert got == [] and reading.verdict is intent.Verdict.UNCLEAR
 
 
-def _rooms_sentences(templates, rooms, fill):
-    for room in rooms:
-        names = list(room.labels)
-        for template in templates:
-            yield room, fill(template, names)
+def dev_rooms():
+    """Each development room's labels and names."""
+    for room in pb.DEV_ROOMS:
+        yield [lab(n, *a) for n, a in room.labels.items()], list(room.labels)
 
 
 def test_every_development_talk_shape_in_every_development_room_asks_for_nothing():
     """The generated corpus's own talk (dev split), with every room's names: what the bench voices."""
-    for room in pb.DEV_ROOMS:
-        labels = [lab(n, *a) for n, a in room.labels.items()]
-        names = list(room.labels)
+    for labels, names in dev_rooms():
         for k, template in enumerate(pb.TALK_TEMPLATES["dev"]):
             a, b = names[k % len(names)], names[(k + 1) % len(names)]
             word = next((n for n in names if " " in n), a).split()[0]
-            text = template.format(a=a, b=b, w=word)
-            got, reading = targets(text, labels)
-            assert got == [], (text, reading)
+            got, reading = targets(template.format(a=a, b=b, w=word), labels)
+            assert got == [], (template, a, reading)
 
 
 def test_every_development_command_shape_in_every_development_room_asks_for_its_places():
-    for room in pb.DEV_ROOMS:
-        labels = [lab(n, *a) for n, a in room.labels.items()]
-        names = list(room.labels)
+    for labels, names in dev_rooms():
         for k, template in enumerate(pb.COMMAND_SHAPES["dev"]):
             a, b = names[k % len(names)], names[(k + 3) % len(names)]
             for filler in pb.FILLERS["dev"]:
