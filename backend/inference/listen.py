@@ -17,12 +17,13 @@ from dataclasses import dataclass, field
 
 from ..domain.state import LabelState
 from ..settings import Settings
-from . import keywords
+from . import intent, keywords
 from .audio import Audio
 from .extract import Extraction
 from .hearing import Hearing
 from .keywords import Judgement
 from .models import Models
+from .spans import Transcript
 
 PLACES, KEYWORD = "places", "keyword"  # kinds of command, whose second readings cost differently
 
@@ -108,8 +109,10 @@ class Listener:
         extractor = self.models.extractor(strategy)
         got = extractor.extract(transcript, labels, hearing, pointed)
         notes = list(got.notes)
-        # talk stays talk: the second model is not asked to hear a request in it (nor given the time)
-        if labels and got.not_asked is None and (not got.labels or (pointed is not None and got.named < pointed)):
+        # a question stays a question: the second model is not asked to hear a request in it; other
+        # talk is, since its reading is judged by the same grammar (and it hears misheard commands)
+        question = got.not_asked is not None and intent.asking(Transcript(transcript)) is not None
+        if labels and not question and (not got.labels or (pointed is not None and got.named < pointed)):
             second = hearing.second()
             if second is not None:
                 other = extractor.extract(second.transcript, labels, second, pointed)
