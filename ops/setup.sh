@@ -14,6 +14,8 @@ python3 -c "import venv, ensurepip" 2>/dev/null || need_deb python3-venv
 command -v cmake >/dev/null || need_deb cmake          # llama-cpp-python builds from source
 command -v g++ >/dev/null || need_deb g++
 command -v espeak-ng >/dev/null || need_deb espeak-ng  # synthetic speech for tests
+# Other speech engines voice the benchmark's held-out talk and commands (tests.support.speechgen).
+for deb in flite festival festvox-kallpc16k festvox-us-slt-hts; do need_deb "$deb"; done
 command -v make >/dev/null || need_deb make
 command -v ip >/dev/null || need_deb iproute2          # ROS tests run in a loopback-only network namespace
 # The HoloLens client's pure-C# core is compiled and unit-tested with Mono and NUnit 2.6.
