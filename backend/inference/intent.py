@@ -55,9 +55,13 @@ MAKE = frozenset(
 )
 FRAMES = frozenset("can could would will you i i'd i'll we we'll let's lets let us me like should shall".split())
 DEICTIC = frozenset("here there".split())
+# ("one" is not among them: "some ones", "this one is broken" are everyday talk)
 PLACING = (
     DEICTIC | BEACONS | HEADS | HEADS_WITH_PARTICLE | frozenset("make put place add create set mark move shift".split())
-)
+) - {
+    "one",
+    "ones",
+}
 # Words a command is made of, besides names: a sentence of nothing else asks for beacons.
 COMMAND_VOCABULARY = (
     FILLERS | DETERMINERS | HEADS | HEADS_WITH_PARTICLE | PARTICLES | JOINS | BEACONS | COUNTS | MAKE | FRAMES
@@ -70,6 +74,12 @@ AUX = frozenset(
     shouldn't 'm 're 's""".split()
 )
 POLITE = frozenset("can could would will".split())
+NEGATIONS = frozenset("don't not never no".split())
+# auxiliaries that open a question ("is the X on?"); not "don't" ("don't forget, facing the X") nor "may"
+INVERTED = frozenset(
+    "is are was were am do does did have has had can could will would should shall isn't aren't wasn't "
+    "weren't doesn't didn't haven't hasn't won't wouldn't can't couldn't".split()
+)
 COPULAS = frozenset("is are was were am been be did does do has have had isn't aren't wasn't weren't".split())
 ASKED = frozenset("you we i someone somebody".split())
 # What a subject is followed by: an auxiliary, or a verb of state or change.
@@ -159,7 +169,7 @@ def _question(ws: list[_Word]) -> bool:
     first = content[0]
     if first in WH:
         return True
-    if first in AUX:
+    if first in INVERTED:
         return not (first in POLITE and len(content) > 1 and content[1] in ASKED)
     return False
 
@@ -215,6 +225,11 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
     # a command's words anywhere outside the names ("here", "one", "put", "facing", "could you"):
     # weak evidence that survives a misheard relation ("One casing the monitor")
     placed = any(w in PLACING for w in others) or _polite(ws)
+    # "don't put one facing the X", "never face the X"
+    negated = any(
+        w.text in NEGATIONS and k + 1 < len(ws) and ws[k + 1].text in MAKE | HEADS | HEADS_WITH_PARTICLE
+        for k, w in enumerate(ws)
+    )
     # weak evidence ("placed", "sent") needs a sentence with no talk in it at all
     clean = (
         not asked and not question_mark and not _person_talks(ws, 0, len(ws)) and not any(w in COPULAS for w in others)
@@ -252,6 +267,8 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
             veto = f"'{ws[a].text}' is what the sentence is about"
         elif _person_talks(ws, lo, hi):
             veto = "someone is telling what happens"
+        elif negated:
+            veto = "it says not to"
         elif n == len(spans_w) - 1 and len([w for w in ws[b + 1 :] if w.text not in COMMAND_VOCABULARY]) >= 2:
             veto = "the sentence goes on about something else"  # "... at the TV all morning"
         kind: str | None

@@ -35,6 +35,8 @@ def targets(text, labels=LAB):
         "the chair facing the window is broken",
         "Bin, there's one seat, my keys.",
         "Fridge?",
+        "don't put one facing the window",
+        "Some ones spilled water on the sofa.",
         "I'm facing the window.",
         "Keep us looking at the sofa all morning.",  # the sentence goes on about something else
         "There is coffee here, the fridge.",  # placed here, but the sentence is talk
@@ -75,6 +77,7 @@ def test_talk_about_a_place_asks_for_nothing(text):
         ("Make the fridge, the door and the window.", ["fridge", "door", "window"]),  # a list after "make"
         ("First in the fridge, and the door.", ["fridge", "door"]),  # "first the fridge, then the door"
         ("Please one here, I'm facing the window.", ["window"]),  # "um" written "I'm"
+        ("Don't be here, facing the window.", ["window"]),  # "over here" misheard: no question
         ("go stand by the sofa", ["sofa"]),  # the paper's room: the robot is sent there
         ("One facing but window.", ["window"]),  # whisper's "but" for "the"
         ("I go here facing the door and a second one facing the sofa", ["door", "sofa"]),  # "a goal" misheard
