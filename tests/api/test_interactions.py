@@ -257,12 +257,9 @@ def test_extract_with_the_llm_chooses_among_the_places_the_words_support(db_path
 
 
 def spoken(text: str, voice: str = "en-gb", wpm: int = 160) -> bytes:
-    """``text`` said by espeak-ng, as the 16 kHz WAV a headset sends."""
     from tests.support import speechgen
 
-    x = speechgen.espeak(text, voice, wpm, 50)
-    pad = np.zeros(int(0.3 * speechgen.RATE), np.float32)
-    return speechgen.to_wav(np.concatenate([pad, x * 0.3 / max(1e-6, float(np.abs(x).max())), pad]))
+    return speechgen.spoken(text, voice, wpm)
 
 
 def beacon_at_rest(client, room, pointer):

@@ -14,6 +14,7 @@ import time
 
 import pytest
 
+from tests.support import speechgen
 from tests.support.corpus import REPO, SPEECH
 from tests.support.server import free_port
 
@@ -90,13 +91,16 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             time.sleep(0.3)
         time.sleep(2.0)  # the daemon subscribes and the sim robot's action server comes up
         out = tmp_path / "screens"
+        talk = tmp_path / "talk.wav"  # talk that names a place of the room, for the page to ignore
+        talk.write_bytes(speechgen.spoken("the chair is broken again"))
         e2e = run(["npx", "vitest", "run", "--config", "vitest.e2e.config.ts"], timeout=1500, env={
             **os.environ, "MRPOS_URL": url, "MRPOS_TOKEN": token, "MRPOS_SPEECH": str(SPEECH), "MRPOS_OUT": str(out),
+            "MRPOS_TALK_WAV": str(talk),
         })
         report = e2e.stdout + e2e.stderr
         assert e2e.returncode == 0, report[-8000:]
         assert passed(report) >= 10, report[-3000:]
-        for shot in ("after-add.png", "after-go.png", "xr-after-add.png"):
+        for shot in ("after-add.png", "after-go.png", "xr-after-add.png", "talk-ignored.png"):
             assert (out / shot).stat().st_size > 10_000, shot
     finally:
         demo.send_signal(signal.SIGINT)

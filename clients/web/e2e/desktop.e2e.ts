@@ -57,6 +57,21 @@ describe("the desktop page", () => {
     await page.screenshot({ path: join(OUT, "after-add.png") });
   });
 
+  test("talk that names a place makes nothing, and the page says why", async () => {
+    // "the chair is broken again", said with the pointer resting on the floor in Add mode
+    const c = { ...command("u01_enus"), wav: process.env.MRPOS_TALK_WAV! };
+    const page = await pageWith(c.wav);
+    await page.getByRole("button", { name: "Beacon" }).click();
+    await page.getByRole("button", { name: "Add" }).click();
+    const answer = await speakPointing(page, c);
+    expect(answer.outcome).toBe("ignored");
+    expect(answer.beacons).toEqual([]);
+    expect((await api<any[]>("GET", "/v1/beacons")).length).toBe(0);
+    await expect.poll(() => page.textContent("#answer .reason")).toContain("did not sound like a request for a beacon");
+    await expect.poll(() => page.textContent("#answer .notes")).toContain("not taken as a place to face");
+    await page.screenshot({ path: join(OUT, "talk-ignored.png") });
+  });
+
   test("Add with three places, in the order named", async () => {
     const c = command("u02_enus");
     const page = await pageWith(c.wav);
