@@ -143,8 +143,7 @@ def _relation_heard(
     tokens = hearing.stt.token_count
     best = None
     for guess, sc in zip(guesses, scored, strict=True):
-        gain = ((sc[0] - base[0]) + (sc[1] - base[1])) / 2
-        gain += params.token_bonus * (tokens(guess[0].text) - tokens(t.text))
+        gain = verify.support(base, sc, tokens(guess[0].text) - tokens(t.text), params)
         if gain >= params.relation_accept and (best is None or gain > best[0]):
             best = (gain, guess)
     if best is None:
@@ -218,13 +217,9 @@ def _only_if_asked(t: Transcript, labels: list[LabelState], got: Extraction) -> 
     sentence, read with the names written in it, asks for no beacon."""
     if not got.labels:
         return got
-    forms = forms_of(labels)
-    written = [(i, j) for i, j, _ in spans.exact_mentions(t, forms)]
-    taken = [False] * len(t)
-    for i, j in written:
-        taken[i:j] = [True] * (j - i)
-    written += [(i, j) for i, j, _, _ in spans.spelled_mentions(t, forms, taken)]
-    reading = intent.judge(t, sorted(written))
+    # without readings or a scorer, mentions() gives the names written out or spelled nearly right
+    written = [(m.start, m.end) for m in verify.mentions(t, forms_of(labels), None, None)]
+    reading = intent.judge(t, written)
     if not written or reading.verdict is intent.Verdict.REQUEST:
         return got
     return Extraction([], got.method, got.extract_s, [*got.notes, reading.why], got.unknown, 0, None, reading.why)

@@ -285,8 +285,6 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
             kind = None  # "move the chair over here": the place is what is moved
         elif elliptic:
             kind = "elliptic"
-        elif nearly_elliptic:
-            kind = "nearly elliptic"
         elif n > 0 and how[n - 1] in ("related", "listed") and _listed(ws, spans_w[n - 1], a):
             kind = "listed"
         elif placed:

@@ -73,6 +73,16 @@ class Mention:
         return self.how == "both readings" or (self.how == "prompted reading" and self.in_slot)
 
 
+def support(
+    base: tuple[float, float], changed: tuple[float, float], added_tokens: int = 0, p: Params = Params()
+) -> float:
+    """How much more likely (nats, < 0: less) the audio finds a changed text than what was written:
+    the differences without the prompt and with it averaged (one argues against every name, the
+    other for it), plus ``token_bonus`` per token the change adds (summed scores favour shorter
+    texts)."""
+    return ((changed[0] - base[0]) + (changed[1] - base[1])) / 2 + p.token_bonus * added_tokens
+
+
 # Texts -> (log-likelihood without the prompt, with it), one pair per text.
 Scorer = Callable[[list[str]], list[tuple[float, float]]]
 
@@ -157,10 +167,7 @@ def mentions(
     base_tokens = count_tokens(t.text) if count_tokens else 0
 
     def gain(h: str, s: tuple[float, float]) -> float:
-        delta = ((s[0] - base[0]) + (s[1] - base[1])) / 2
-        if count_tokens:
-            delta += p.token_bonus * (count_tokens(h) - base_tokens)
-        return delta
+        return support(base, s, count_tokens(h) - base_tokens if count_tokens else 0, p)
 
     pool = [Tried(gain(h, s), i, j, f, True) for (i, j, f, h), s in zip(tried, scored, strict=True)]
     # The other places are scored only for spans that would be taken: the common command that
@@ -244,7 +251,7 @@ def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params
     if not rescored:
         return found
     base, *subs = score([t.text] + [t.with_span(m.start, m.end, m.form) for m in rescored])
-    gains = [((s[0] - base[0]) + (s[1] - base[1])) / 2 for s in subs]
+    gains = [support(base, s) for s in subs]
     doubted = {id(m) for m, gain in zip(rescored, gains, strict=True) if gain < p.accept_second}
     return [m for m in found if id(m) not in doubted]
 
