@@ -100,7 +100,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
         report = e2e.stdout + e2e.stderr
         assert e2e.returncode == 0, report[-8000:]
         assert passed(report) >= 10, report[-3000:]
-        for shot in ("after-add.png", "after-go.png", "xr-after-add.png", "talk-ignored.png"):
+        for shot in ("after-add.png", "after-go.png", "xr-after-add.png", "talk-ignored.png", "talk-ignored-phone.png"):
             assert (out / shot).stat().st_size > 10_000, shot
     finally:
         demo.send_signal(signal.SIGINT)

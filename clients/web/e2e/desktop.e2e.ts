@@ -70,6 +70,8 @@ describe("the desktop page", () => {
     await expect.poll(() => page.textContent("#answer .reason")).toContain("did not sound like a request for a beacon");
     await expect.poll(() => page.textContent("#answer .notes")).toContain("not taken as a place to face");
     await page.screenshot({ path: join(OUT, "talk-ignored.png") });
+    await page.setViewportSize({ width: 375, height: 812 }); // a phone: the reason and notes still read
+    await page.screenshot({ path: join(OUT, "talk-ignored-phone.png") });
   });
 
   test("Add with three places, in the order named", async () => {
