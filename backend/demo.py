@@ -5,9 +5,13 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import subprocess
 import sys
+import threading
+import time
 import uuid
+from collections.abc import Callable
 from pathlib import Path
 
 from . import launch
@@ -20,6 +24,8 @@ from .store.engine import is_postgres, make_engine
 from .store.event_store import EventStore
 from .store.tokens import TokenRepository
 
+DOCK = (-1.0, 0.8)  # the simulated robot's start in the map, metres: 1 m behind the marker, 0.8 m to its left
+DEMO_MAP = Path(__file__).resolve().parent.parent / "daemon" / "data" / "demo-room-map.yaml"
 ROOM = Path(__file__).resolve().parent / "data" / "demo-room.json"  # package data: in the wheel too
 
 
@@ -69,7 +75,21 @@ def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str =
         "--log-level",
         "warning",
     ]
-    return [subprocess.Popen([*me, "sim-robot"], env=env), subprocess.Popen([*me, *daemon], env=env)]
+    # the robot waits beside the printed marker, not on it (map = target frame, ROS axes)
+    sim = ["sim-robot", "-x", str(DOCK[0]), "-y", str(DOCK[1]), "--map-file", str(DEMO_MAP)]
+    return [subprocess.Popen([*me, *sim], env=env), subprocess.Popen([*me, *daemon], env=env)]
+
+
+def _when_listening(host: str, port: int, then: Callable[[], None], timeout_s: float = 600.0) -> None:
+    probe = "127.0.0.1" if host in ("0.0.0.0", "", "::") else host
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            with socket.create_connection((probe, port), timeout=1.0):
+                then()
+                return
+        except OSError:
+            time.sleep(0.1)
 
 
 def run(db: Path | str, room: Path, host: str, port: int, log_level: str, tls: bool, robot: bool) -> None:
@@ -80,19 +100,26 @@ def run(db: Path | str, room: Path, host: str, port: int, log_level: str, tls: b
     daemon_token = repo.create("demo-daemon", "daemon", replace=True)
     cert, urls = launch.urls(host, port, tls, db)
     base = urls[0]
-    # the token travels in the fragment: browsers never send it to a server or put it in logs
-    print(f"open {base}/#token={headset}", flush=True)
-    for extra in urls[1:]:
-        print(f"  or {extra}/#token={headset}")
-    seeded = f" ({', '.join(created)})" if created else ""
-    print(f"mrpos demo on {db}: {len(created)} labels seeded from {room}{seeded}")
-    print(f"  API       {base}/v1   (docs: {base}/docs)")
-    print(f"  headset   token {headset}")
-    print(f"  admin     token {admin}")
-    print(f"  robot     {'simulated Nav2 robot sim-robot, driven by mrpos daemon' if robot else 'none (--no-robot)'}")
-    for line in launch.describe_certificate(cert):
-        print(line)
-    print("  Ctrl-C stops it.", flush=True)
+
+    def announce() -> None:
+        # the token travels in the fragment: browsers never send it to a server or put it in logs
+        print(f"open {base}/#token={headset}", flush=True)
+        for extra in urls[1:]:
+            print(f"  or {extra}/#token={headset}")
+        seeded = f" ({', '.join(created)})" if created else ""
+        print(f"mrpos demo on {db}: {len(created)} labels seeded from {room}{seeded}")
+        print(f"  API       {base}/v1   (docs: {base}/docs)")
+        print(f"  headset   token {headset}")
+        print(f"  admin     token {admin}")
+        print(
+            f"  robot     {'simulated Nav2 robot sim-robot, driven by mrpos daemon' if robot else 'none (--no-robot)'}"
+        )
+        for line in launch.describe_certificate(cert):
+            print(line)
+        print("  Ctrl-C stops it.", flush=True)
+
+    # uvicorn binds its socket only after the models have loaded: the link is printed once it answers
+    threading.Thread(target=_when_listening, args=(host, port, announce), daemon=True).start()
     scheme = "https" if cert else "http"
     children = (
         start_robot(db, f"{scheme}://127.0.0.1:{port}", daemon_token, str(cert.cert) if cert else "") if robot else []

@@ -144,6 +144,19 @@ class Beacon(BaseModel):
         )
 
 
+class EventActor(BaseModel):
+    name: str = Field(description="the token's name (or the local operator's, for CLI work)")
+    role: str
+
+
+class EventMetadata(BaseModel):
+    actor: EventActor
+    recorded_at: str = Field(description="ISO 8601, UTC")
+    correlation_id: str | None = Field(description="events of one request share it")
+    idempotency_key: str | None
+    undoes: int | None = Field(description="the seq this compensating event takes back; null for an original change")
+
+
 class Event(BaseModel):
     seq: int
     stream_id: str
@@ -152,7 +165,7 @@ class Event(BaseModel):
     type: str
     schema_version: int
     payload: dict[str, Any]
-    metadata: dict[str, Any]
+    metadata: EventMetadata
 
     @classmethod
     def of(cls, e: RecordedEvent) -> Event:

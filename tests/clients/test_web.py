@@ -68,8 +68,25 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
     db, port = tmp_path / "web.db", free_port()
     env = {**ros_env, "MRPOS_WEB_DIR": str(WEB / "dist-test")}
     log = open(tmp_path / "demo.log", "w+")
-    demo = subprocess.Popen([sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "demo", "--port", str(port),
-                             "--log-level", "warning"], cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
+    demo = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "mrpos.backend.cli",
+            "--db",
+            str(db),
+            "demo",
+            "--port",
+            str(port),
+            "--log-level",
+            "warning",
+        ],
+        cwd=REPO,
+        env=env,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 120
         token = None
@@ -92,15 +109,42 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
         time.sleep(2.0)  # the daemon subscribes and the sim robot's action server comes up
         out = tmp_path / "screens"
         talk = tmp_path / "talk.wav"  # talk that names a place of the room, for the page to ignore
-        talk.write_bytes(speechgen.spoken("the chair is broken again"))
-        e2e = run(["npx", "vitest", "run", "--config", "vitest.e2e.config.ts"], timeout=1500, env={
-            **os.environ, "MRPOS_URL": url, "MRPOS_TOKEN": token, "MRPOS_SPEECH": str(SPEECH), "MRPOS_OUT": str(out),
-            "MRPOS_TALK_WAV": str(talk),
-        })
+        talk.write_bytes(speechgen.spoken("the television is broken again"))
+        go = tmp_path / "go.wav"  # a crisp "go": 0.20 s of voice to the page's VAD (bench/vad_cutoff.py)
+        go.write_bytes(_after_silence(speechgen.spoken("go", "en-us", 240)))
+        pause = tmp_path / "pause.wav"  # one command with a 1.2 s pause inside, for Space held through it (< 8 s)
+        said = [speechgen.spoken("make one here", "en-us"), speechgen.spoken("facing the television", "en-us")]
+        pause.write_bytes(_after_silence(*said, lead_s=1.0))
+        e2e = run(
+            ["npx", "vitest", "run", "--config", "vitest.e2e.config.ts"],
+            timeout=1500,
+            env={
+                **os.environ,
+                "MRPOS_URL": url,
+                "MRPOS_TOKEN": token,
+                "MRPOS_SPEECH": str(SPEECH),
+                "MRPOS_OUT": str(out),
+                "MRPOS_TALK_WAV": str(talk),
+                "MRPOS_GO_WAV": str(go),
+                "MRPOS_PAUSE_WAV": str(pause),
+            },
+        )
         report = e2e.stdout + e2e.stderr
         assert e2e.returncode == 0, report[-8000:]
         assert passed(report) >= 10, report[-3000:]
-        for shot in ("after-add.png", "after-go.png", "xr-after-add.png", "talk-ignored.png", "talk-ignored-phone.png"):
+        shots = (
+            "after-add.png",
+            "after-go.png",
+            "xr-after-add.png",
+            "talk-ignored.png",
+            "talk-ignored-phone.png",
+            "scene-desktop.png",
+            "scene-phone.png",
+            "scene-top-view.png",
+            "inspector.png",
+            "phone-menu-open.png",
+        )
+        for shot in shots:
             assert (out / shot).stat().st_size > 10_000, shot
     finally:
         demo.send_signal(signal.SIGINT)
@@ -108,6 +152,24 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             demo.wait(30)
         except subprocess.TimeoutExpired:
             demo.kill()
+
+
+def _after_silence(*parts: bytes, lead_s: float = 2.5, gap_s: float = 1.2) -> bytes:
+    """WAVs joined with ``gap_s`` of silence between them, after ``lead_s``: the page opens, the
+    test aims, and only then does the voice start."""
+    import io
+    import wave
+
+    frames = []
+    for p in parts:
+        with wave.open(io.BytesIO(p)) as w:
+            frames.append(w.readframes(w.getnframes()))
+    silence = lambda s: b"\0\0" * int(16000 * s)  # noqa: E731
+    out = io.BytesIO()
+    with wave.open(out, "wb") as w:
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(16000)
+        w.writeframes(silence(lead_s) + silence(gap_s).join(frames) + silence(1.0))
+    return out.getvalue()
 
 
 @pytest.fixture(autouse=True)

@@ -43,12 +43,7 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
         token = next(ln.split("token ")[1].strip() for ln in lines if ln.strip().startswith("headset"))
         url = f"http://127.0.0.1:{port}"
         with httpx.Client(base_url=url, headers=bearer(token), timeout=10) as c:
-            for _ in range(200):
-                try:
-                    labels = c.get("/v1/labels").json()
-                    break
-                except httpx.HTTPError:
-                    time.sleep(0.1)
+            labels = c.get("/v1/labels").json()  # the link is printed once the server answers it
             room = json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())
             assert {x["name"] for x in labels} == {x["name"] for x in room["labels"]}
             tv = next(x for x in labels if x["name"] == "television")
@@ -60,7 +55,8 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
             while c.get(f"/v1/navigations/{nav['id']}").json()["status"] != "succeeded":
                 assert time.monotonic() < deadline, "the demo robot did not reach the beacon"
                 time.sleep(0.2)
-            assert c.get("/v1/robots").json()[0]["robot_id"] == "sim-robot"
+            [robot] = c.get("/v1/robots").json()
+            assert robot["robot_id"] == "sim-robot"
         children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
         assert len(children) == 2  # the sim robot and the daemon
     finally:

@@ -4,28 +4,11 @@
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Browser } from "playwright-core";
-import { OUT, api, atTruth, command, joined, launch, open, ready, speakPointing } from "./harness";
+import { OUT, api, atTruth, beaconAt, clearBeacons, closeAll, command, joined, launch, open, pageWith, ready, speakPointing, warnings } from "./harness";
 
 const browsers: Browser[] = [];
-afterEach(async () => { for (const b of browsers.splice(0)) await b.close(); });
-// every test starts from a room without beacons, so "the beacon nearest the pointer" is the test's own
-beforeEach(async () => {
-  for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
-});
-
-async function pageWith(wav?: string) {
-  const b = await launch(wav);
-  browsers.push(b);
-  const page = await open(b);
-  await ready(page);
-  return page;
-}
-
-async function beaconAt(x: number, z: number, labelName = "chair") {
-  const labels = await api<any[]>("GET", "/v1/labels");
-  const label = labels.find((l) => l.name === labelName);
-  return api<any>("POST", "/v1/beacons", { position: { x, y: 0, z }, label_id: label.id });
-}
+afterEach(async () => { for (const b of browsers.splice(0)) await b.close(); await closeAll(); });
+beforeEach(clearBeacons);
 
 describe("the desktop page", () => {
   test("a wrong token is refused with a message that says what to do", async () => {
@@ -58,7 +41,7 @@ describe("the desktop page", () => {
   });
 
   test("talk that names a place makes nothing, and the page says why", async () => {
-    // "the chair is broken again", said with the pointer resting on the floor in Add mode
+    // "the television is broken again", said with the pointer resting on the floor in Add mode
     const c = { ...command("u01_enus"), wav: process.env.MRPOS_TALK_WAV! };
     const page = await pageWith(c.wav);
     await page.getByRole("button", { name: "Beacon" }).click();
@@ -69,6 +52,9 @@ describe("the desktop page", () => {
     expect((await api<any[]>("GET", "/v1/beacons")).length).toBe(0);
     await expect.poll(() => page.textContent("#answer .reason")).toContain("did not sound like a request for a beacon");
     await expect.poll(() => page.textContent("#answer .notes")).toContain("not taken as a place to face");
+    // what was heard is printed once, in the reason, not again on a line of its own
+    const text = (await page.textContent("#answer"))!;
+    expect(text.split(answer.transcript).length - 1).toBe(1);
     await page.screenshot({ path: join(OUT, "talk-ignored.png") });
     await page.setViewportSize({ width: 375, height: 812 }); // a phone: the reason and notes still read
     await page.screenshot({ path: join(OUT, "talk-ignored-phone.png") });
@@ -123,6 +109,8 @@ describe("the desktop page", () => {
     const c = command("u15_enus");
     const rest = c.pointer[c.pointer.length - 1];
     const beacon = await beaconAt(rest.x, rest.z, "television");
+    const [before] = await api<any[]>("GET", "/v1/robots");
+    const drive = Math.hypot(before.pose.position.x - beacon.position.x, before.pose.position.z - beacon.position.z);
     const page = await pageWith(c.wav);
     await page.getByRole("button", { name: "Beacon" }).click();
     await page.getByRole("button", { name: "Go" }).click();
@@ -130,10 +118,16 @@ describe("the desktop page", () => {
     expect(answer.outcome).toBe("navigating");
     expect(answer.navigation.beacon_id).toBe(beacon.id);
     await page.click("#navs-box summary");
-    await expect.poll(() => page.textContent("#navs"), { timeout: 60_000, interval: 250 }).toContain("succeeded");
+    const status = async () => (await api<any>("GET", `/v1/navigations/${answer.navigation.id}`)).status;
+    await expect.poll(status, { timeout: 60_000, interval: 250 }).toBe("succeeded");
+    await expect.poll(() => page.textContent("#navs li:first-child"), { timeout: 5_000 }).toContain("succeeded");
     const [robot] = await api<any[]>("GET", "/v1/robots");
     expect(Math.hypot(robot.pose.position.x - beacon.position.x, robot.pose.position.z - beacon.position.z)).toBeLessThan(0.1);
     await page.waitForTimeout(500); // the 5 Hz robot poll draws the final pose
+    // the way it drove is drawn as a trail, and three.js had nothing to warn about
+    const trail = (await page.evaluate(() => (window as any).mrpos.drawn().trails))["sim-robot"];
+    expect(trail).toBeGreaterThanOrEqual(Math.min(100, Math.floor(drive / 0.1))); // a point every 2 cm of it, at least one per 10 cm
+    expect(warnings.get(page)!.filter((w) => /Buffer size too small|THREE\./.test(w))).toEqual([]);
     await page.screenshot({ path: join(OUT, "after-go.png") });
   });
 

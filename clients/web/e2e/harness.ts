@@ -57,9 +57,15 @@ export async function launch(wav?: string): Promise<Browser> {
   return chromium.launch({ executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium", headless: true, args });
 }
 
-export async function open(browser: Browser, query = "", token = TOKEN): Promise<Page> {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  page.on("pageerror", (e) => console.error("page error:", e.message));
+/** What the page wrote to its console as warnings and errors (three.js warns there). */
+export const warnings = new WeakMap<Page, string[]>();
+
+export async function open(browser: Browser, query = "", token = TOKEN, viewport = { width: 1280, height: 800 }): Promise<Page> {
+  const page = await browser.newPage({ viewport });
+  const said: string[] = [];
+  warnings.set(page, said);
+  page.on("pageerror", (e) => { console.error("page error:", e.message); said.push(e.message); });
+  page.on("console", (m) => { if (m.type() === "warning" || m.type() === "error") said.push(m.text()); });
   await page.goto(`${URL_}/${query}#token=${token}`);
   return page;
 }
@@ -104,3 +110,32 @@ export function atTruth(b: { position: Sample; rotation: any }, t: Truth): { d: 
   const yaw = Math.abs(((yawDeg(b.rotation) - (t.yaw_deg ?? 0) + 540) % 360) - 180);
   return { d, yaw };
 }
+
+/** Every beacon deleted: a test's "beacon nearest the pointer" is then its own. */
+export async function clearBeacons(): Promise<void> {
+  for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
+}
+
+export async function beaconAt(x: number, z: number, labelName = "chair"): Promise<any> {
+  const labels = await api<any[]>("GET", "/v1/labels");
+  const label = labels.find((l) => l.name === labelName);
+  return api<any>("POST", "/v1/beacons", { position: { x, y: 0, z }, label_id: label.id });
+}
+
+/** A browser (its microphone playing ``wav``) with the page open and signed in; closed by ``closeAll``. */
+const opened: Browser[] = [];
+export async function pageWith(wav?: string, viewport?: { width: number; height: number }): Promise<Page> {
+  const b = await launch(wav);
+  opened.push(b);
+  const page = await open(b, "", TOKEN, viewport);
+  await ready(page);
+  return page;
+}
+export async function closeAll(): Promise<void> { for (const b of opened.splice(0)) await b.close(); }
+
+/** A command made of a WAV and a pointer resting at one floor spot for all of it. */
+export function restingAt(wav: string, x: number, z: number, truth: Truth[] = []): Command {
+  return { id: wav, wav, pointer: [{ t: 0, x, y: 0, z }, { t: 30, x, y: 0, z }], truth };
+}
+
+export const drawnIds = (page: Page) => page.evaluate(() => (window as any).mrpos.drawn().beacons.map((b: any) => b.id) as string[]);

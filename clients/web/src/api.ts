@@ -8,7 +8,7 @@ export interface Beacon { id: string; position: Vec3; rotation: Quat; label_id: 
 export interface State { seq: number; labels: Label[]; beacons: Beacon[] }
 export interface ApiEvent {
   seq: number; stream_id: string; type: string; payload: Record<string, unknown>;
-  metadata: { actor?: string; recorded_at?: string; undoes?: number | null; [k: string]: unknown };
+  metadata: { actor: { name: string; role: string }; recorded_at: string; undoes: number | null; correlation_id: string | null; idempotency_key: string | null };
 }
 export interface Navigation {
   id: string; beacon_id: string; robot_id: string | null; status: string; cancel_requested: boolean;
@@ -20,6 +20,7 @@ export interface InteractionAnswer {
   beacons: Beacon[]; candidates: { position: Vec3; rotation: Quat; label: string }[];
   navigation: Navigation | null; timing: Record<string, number>; notes: string[];
 }
+export interface UndoResult { undone: number[]; events: ApiEvent[] }
 export interface Problem { type: string; title: string; status: number; detail: string }
 
 export class ApiError extends Error {
@@ -60,8 +61,8 @@ export class Api {
   events(after = 0, limit = 100) {
     return this.request<{ events: ApiEvent[]; head: number; next_after: number | null }>("GET", `/v1/events?after=${after}&limit=${limit}`);
   }
-  undoLatest() { return this.request<{ undone: number[] }>("POST", "/v1/undo"); }
-  undoEvent(seq: number) { return this.request<{ undone: number[] }>("POST", `/v1/events/${seq}/undo`); }
+  undoLatest() { return this.request<UndoResult>("POST", "/v1/undo"); }
+  undoEvent(seq: number) { return this.request<UndoResult>("POST", `/v1/events/${seq}/undo`); }
   robots() { return this.request<Robot[]>("GET", "/v1/robots"); }
   navigations() { return this.request<Navigation[]>("GET", "/v1/navigations"); }
   cancel(id: string) { return this.request<Navigation>("POST", `/v1/navigations/${id}/cancel`); }

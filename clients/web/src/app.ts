@@ -1,18 +1,25 @@
-// The page: sign-in, the hand menu, voice and pointer, the live scene, history and navigations.
+// The page's composition: sign-in, the hand menu, the pointer (mouse, touch or arrow keys), the
+// live scene; voice, answers, history and navigations each live in a module of their own.
 
-import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Navigation, type State } from "./api";
-import { Microphone } from "./capture";
+import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Robot, type State } from "./api";
+import { AnswerBox } from "./answers";
 import type { Vec3 } from "./frames";
+import { HistoryPanel } from "./history";
+import { Inspector, inspect, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
-import { PERIOD_S, PointerTrace } from "./sampler";
+import { NavigationsPanel } from "./navigations";
+import type { PointerTrace } from "./sampler";
 import { SceneView } from "./scene";
 import { follow } from "./stream";
-import { Vad, levelDb, thresholdFor } from "./vad";
+import { Voice } from "./voice";
 import { encodeWav } from "./wav";
 import { XrController, arSupported } from "./xr";
 
 const TOKEN_KEY = "mrpos.token";
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+const CLICK_PX = 6; // a press that moves less than this is a click (pick, point), more is a camera drag
+const STEP_M = 0.1, FINE_STEP_M = 0.02; // arrow keys move the floor cursor; Shift for fine steps
+const ARROWS: Record<string, [number, number]> = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
 
 /** What tests (and curious users, from the console) can read: window.mrpos. */
 export interface Hooks {
@@ -28,32 +35,58 @@ export interface Hooks {
   xr: XrController | null;
   pointer(): Vec3 | null;
   onset: number | null; // performance.now() when the current command's voice began
+  tags(): ReturnType<SceneView["tagRects"]>;
+  candidate(): boolean; // whether the preview beacon is shown
+  camera(): Vec3;
 }
 
 export class App {
   readonly menu = new Menu();
   readonly view: SceneView;
-  readonly vad = new Vad();
-  readonly mic = new Microphone();
+  readonly voice: Voice;
   api: Api;
   private state: State = { seq: 0, labels: [], beacons: [] };
   private labelNames = new Map<string, string>();
   private pointer: Vec3 | null = null;
-  private trace: PointerTrace | null = null;
-  private sampling: number | undefined;
+  /** A spot clicked (or tapped, or reached with the arrow keys): hovering does not move it until a command is sent. */
+  private pinned = false;
   private stream: AbortController | null = null;
-  private travelAt: number | null = null;
   private refreshTimer: number | undefined;
   private xr: XrController | null = null;
-  private measuring: Float32Array[] | null = null; // Calibration's 2 s of room noise
+  private answer: AnswerBox;
+  private history: HistoryPanel;
+  private navigations: NavigationsPanel;
+  private inspector = new Inspector($("inspector"));
+  private picked: Picked | null = null;
+  private robots: Robot[] = [];
   readonly hooks: Hooks;
 
   constructor(base = "") {
     this.view = new SceneView($("scene"));
     this.api = new Api(base, "");
+    this.answer = new AnswerBox($("answer"), () => this.signOut());
+    this.history = new HistoryPanel({
+      api: this.api, state: () => this.state, labelNames: () => this.labelNames,
+      say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
+      show: (s) => { this.state = s; this.draw(); },
+    });
+    this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e));
+    this.voice = new Voice({
+      listening: () => this.menu.listening,
+      pointer: () => this.pointer,
+      status: (t) => { $("voice").textContent = t; },
+      speaking: (on, onset) => {
+        this.hooks.speaking = on;
+        if (onset !== null) this.hooks.onset = onset;
+        $("voice").classList.toggle("speaking", on);
+      },
+      command: (audio, trace) => this.send(audio, trace),
+    });
     this.hooks = {
       ready: false, speaking: false, busy: false, mode: "off", answers: [], timings: [], seq: 0, xr: null, onset: null,
       project: (p) => this.view.project(p), drawn: () => this.view.drawn(), pointer: () => this.pointer,
+      tags: () => this.view.tagRects(), candidate: () => this.view.candidateShown,
+      camera: () => ({ ...this.view.camera.position }),
     };
     (window as unknown as { mrpos: Hooks }).mrpos = this.hooks;
   }
@@ -99,8 +132,8 @@ export class App {
     this.draw();
     this.followStream();
     void this.pollRobots();
-    void this.refreshHistory();
-    void this.refreshNavigations();
+    void this.history.load(this.state.seq);
+    void this.navigations.refresh(this.state, this.labelNames);
     if (await arSupported()) $("enter-ar").hidden = false;
     this.paintMenu();
   }
@@ -123,43 +156,78 @@ export class App {
       b.addEventListener("click", () => void this.press(b.dataset.b as Button));
     }
     $("undo").addEventListener("click", () => void this.undo());
-    $("calibrate").addEventListener("click", () => void this.calibrate());
+    $("calibrate").addEventListener("click", () => void this.voice.calibrate());
     $("signout").addEventListener("click", () => this.signOut());
-    $("live").addEventListener("click", () => void this.travel(null));
-    $("travel").addEventListener("input", (e) => void this.travel(Number((e.target as HTMLInputElement).value)));
     $("enter-ar").addEventListener("click", () => void this.enterAr());
+    $("sheet-toggle").addEventListener("click", () => this.toggleSheet());
+    // Talk is held like a walkie-talkie button; the pointer stays where it last rested on the floor
     const talk = $("talk");
-    talk.addEventListener("pointerdown", () => void this.pushToTalk(true));
-    talk.addEventListener("pointerup", () => void this.pushToTalk(false));
+    talk.addEventListener("pointerdown", (e) => { talk.setPointerCapture(e.pointerId); void this.voice.hold(true); });
+    for (const up of ["pointerup", "pointercancel"]) talk.addEventListener(up, () => void this.voice.hold(false));
+    $("top-view").addEventListener("click", () => this.view.topView());
+    $("reset-view").addEventListener("click", () => this.view.resetView());
     const canvas = this.view.canvas;
-    canvas.addEventListener("pointermove", (e) => this.movePointer(this.view.floorAt(e.clientX, e.clientY)));
-    canvas.addEventListener("pointerleave", () => this.movePointer(null));
+    // hovering points; a drag moves the camera (OrbitControls) and leaves the pointer where it was;
+    // a click (or a tap on a phone) picks what is under it, or points at the floor there
+    let down: { x: number; y: number } | null = null;
+    canvas.addEventListener("pointermove", (e) => {
+      if (!e.buttons && e.pointerType === "mouse" && !this.pinned) this.movePointer(this.view.floorAt(e.clientX, e.clientY));
+    });
+    canvas.addEventListener("pointerdown", (e) => { down = { x: e.clientX, y: e.clientY }; });
+    canvas.addEventListener("pointerup", (e) => {
+      if (!down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > CLICK_PX) return;
+      down = null;
+      const hit = this.view.pick(e.clientX, e.clientY);
+      if (hit) this.pick(hit);
+      else this.pin(this.view.floorAt(e.clientX, e.clientY));
+    });
+    canvas.addEventListener("keydown", (e) => { if (e.key === "Tab" && this.tabPick(e.shiftKey ? -1 : 1)) e.preventDefault(); });
     const keys: Record<string, Button> = { b: "Beacon", Escape: "Back", o: "Off", a: "Add", e: "Edit", g: "Go", d: "Delete" };
     addEventListener("keydown", (e) => {
-      if ((e.target as HTMLElement).tagName === "INPUT") return;
-      if (e.key === " ") { e.preventDefault(); if (!e.repeat) void this.pushToTalk(true); return; }
+      const target = e.target as HTMLElement;
+      if (["INPUT", "TEXTAREA", "SELECT"].includes(target.tagName)) return;
+      // a button reached with the keyboard is pressed by Space and Enter, as everywhere else
+      const focusedControl = (target.tagName === "BUTTON" || target.tagName === "SUMMARY") && target.id !== "talk" && target.matches(":focus-visible");
+      if (e.key === " ") {
+        if (focusedControl) return;
+        e.preventDefault();
+        if (!e.repeat) void this.voice.hold(true);
+        return;
+      }
+      if (e.key in ARROWS && !e.altKey && !e.ctrlKey && !e.metaKey) {
+        e.preventDefault();
+        this.stepPointer(ARROWS[e.key], e.shiftKey ? FINE_STEP_M : STEP_M);
+        return;
+      }
+      if (e.ctrlKey || e.metaKey || e.altKey) return;
       if (e.key === "u") { void this.undo(); return; }
-      if (e.key === "c") { void this.calibrate(); return; }
+      if (e.key === "c") { void this.voice.calibrate(); return; }
       const b = keys[e.key];
       if (b) void this.press(b);
     });
-    addEventListener("keyup", (e) => { if (e.key === " ") void this.pushToTalk(false); });
+    addEventListener("keyup", (e) => { if (e.key === " ") void this.voice.hold(false); });
   }
 
   async press(b: Button): Promise<void> {
     this.menu.press(b);
     this.paintMenu();
-    if (this.menu.listening) await this.ensureMic();
+    if (this.menu.mode === "add" || this.menu.mode === "place") {
+      // the preview shows at once where a command would land, before the mouse has moved
+      if (!this.pointer) this.movePointer(this.view.floorAt(innerWidth / 2, innerHeight / 2));
+      else this.movePointer(this.pointer);
+    }
+    if (this.menu.listening) await this.voice.ensureMic();
   }
 
   private paintMenu(): void {
     const offered = new Set(this.menu.buttons);
     for (const b of document.querySelectorAll<HTMLButtonElement>("#menu button")) {
       const name = b.dataset.b as Button;
-      b.disabled = this.menu.busy || !offered.has(name);
       const active = (name === "Add" && this.menu.mode === "add") || (name === "Edit" && ["take", "place"].includes(this.menu.mode))
         || (name === "Go" && this.menu.mode === "go") || (name === "Delete" && this.menu.mode === "delete");
       b.setAttribute("aria-pressed", String(active));
+      b.disabled = this.menu.busy || (!offered.has(name) && !active);
+      b.hidden = !offered.has(name) && !active; // only what can be pressed now, and the mode one is in
     }
     $("undo").toggleAttribute("disabled", this.menu.busy);
     $("mode").textContent = this.menu.label;
@@ -168,161 +236,86 @@ export class App {
     if (this.menu.mode !== "add" && this.menu.mode !== "place") this.view.showCandidate(null);
   }
 
-  // --- voice and pointer ------------------------------------------------------------------
-
-  private async ensureMic(): Promise<void> {
-    if (this.mic.running) return;
-    try {
-      await this.mic.start((x) => this.onAudio(x));
-      $("voice").textContent = "listening";
-    } catch (e) {
-      $("voice").textContent = `no microphone: ${(e as Error).message}`;
-    }
+  private toggleSheet(): void {
+    const open = $("panel").classList.toggle("collapsed") === false;
+    $("sheet-toggle").setAttribute("aria-expanded", String(open));
+    $("sheet-toggle").textContent = open ? "Hide menu" : "Show menu";
   }
 
-  private onAudio(x: Float32Array): void {
-    if (this.measuring) { this.measuring.push(x); return; }
-    for (const ev of this.vad.feed(x)) {
-      if (ev.type === "start") this.voiceStarted();
-      else if (ev.type === "end") void this.voiceEnded(ev.audio, ev.cut);
-      else this.voiceStopped("too short to be a command");
-    }
+  // --- the inspector -------------------------------------------------------------------------
+
+  private pick(p: Picked | null): void {
+    this.picked = p;
+    this.view.highlight(p);
+    this.inspector.show(p ? inspect(p, this.state, this.robots, null) : null);
   }
 
-  private voiceStarted(): void {
-    if (!this.menu.listening) return;
-    this.hooks.speaking = true;
-    $("voice").textContent = "hearing you…";
-    $("voice").classList.add("speaking");
-    const t0 = performance.now() / 1000;
-    this.hooks.onset = t0 * 1000;
-    this.trace = new PointerTrace(t0);
-    this.trace.tick(t0, this.pointer);
-    this.sampling = window.setInterval(() => this.trace?.tick(performance.now() / 1000, this.pointer), (PERIOD_S * 1000) / 2);
+  /** Tab on the focused scene goes through places, beacons and robots, then on out of the scene. */
+  private tabPick(step: 1 | -1): boolean {
+    const all: Picked[] = [
+      ...this.state.labels.map((l) => ({ kind: "label" as const, id: l.id })),
+      ...this.state.beacons.map((b) => ({ kind: "beacon" as const, id: b.id })),
+      ...this.robots.map((r) => ({ kind: "robot" as const, id: r.robot_id })),
+    ];
+    const at = this.picked ? all.findIndex((p) => p.kind === this.picked!.kind && p.id === this.picked!.id) : -1;
+    const next = at === -1 ? (step > 0 ? 0 : all.length - 1) : at + step;
+    if (next < 0 || next >= all.length) { this.pick(null); return false; }
+    this.pick(all[next]);
+    return true;
   }
 
-  private voiceStopped(why: string): void {
-    window.clearInterval(this.sampling);
-    this.hooks.speaking = false;
-    $("voice").classList.remove("speaking");
-    $("voice").textContent = why;
+  // --- pointer and commands -----------------------------------------------------------------
+
+  private pin(at: Vec3 | null): void {
+    if (!at) return;
+    this.pinned = true;
+    this.movePointer(at);
   }
 
-  private async voiceEnded(audio: Float32Array, cut: boolean): Promise<void> {
-    const trace = this.trace;
-    this.trace = null;
-    this.voiceStopped(cut ? "stopped at 8 s" : "listening");
+  movePointer(at: Vec3 | null): void {
+    if (!at) return; // off the floor (the sky, the panel): the pointer stays where it last rested
+    this.pointer = at;
+    this.view.showCursor(at);
+    this.view.showCandidate(this.menu.mode === "add" || this.menu.mode === "place" ? at : null);
+  }
+
+  private stepPointer([dx, dz]: [number, number], step: number): void {
+    // screen-relative: "up" moves away from the camera along the floor
+    const from = this.pointer ?? this.view.floorAt(innerWidth / 2, innerHeight / 2) ?? { x: 0, y: 0, z: 0 };
+    const { right, forward } = this.view.floorAxes();
+    const x = from.x + step * (dx * right.x + dz * forward.x), z = from.z + step * (dx * right.z + dz * forward.z);
+    this.pin({ x: Math.round(x * 1000) / 1000, y: 0, z: Math.round(z * 1000) / 1000 });
+  }
+
+  private async send(audio: Float32Array, trace: PointerTrace): Promise<void> {
     const request = this.menu.request();
-    if (!trace || !request || this.menu.busy) return;
+    if (!request || this.menu.busy) return;
     const endOfSpeech = performance.now();
+    this.pinned = false; // the pin served this command; hovering points again
     this.menu.sent();
     this.paintMenu();
-    $("answer").innerHTML = "<em>working…</em>";
+    this.answer.working();
     let answer: InteractionAnswer | null = null;
     try {
       answer = await this.api.interact(encodeWav(audio), { ...request, pointer: trace.samples }, crypto.randomUUID());
     } catch (e) {
-      this.showError(e as Error);
+      this.answer.error(e as Error);
     }
     const answered = performance.now();
     this.menu.answered(answer);
     this.paintMenu();
     if (!answer) return;
     this.hooks.answers.push(answer);
-    this.showAnswer(answer);
-    if (answer.outcome === "created" || answer.outcome === "moved") {
-      this.mergeBeacons(answer.beacons);
-    }
+    this.answer.show(answer);
+    if (["created", "moved", "deleted"].includes(answer.outcome)) this.history.changed();
+    if (answer.outcome === "created" || answer.outcome === "moved") this.mergeBeacons(answer.beacons);
     if (answer.outcome === "selected") this.view.select(answer.beacons[0]?.id ?? null);
     if (answer.outcome === "moved" || answer.outcome === "deleted") this.view.select(null);
     this.hooks.timings.push({ endOfSpeech, answered, drawn: performance.now(), outcome: answer.outcome });
   }
 
-  async pushToTalk(down: boolean): Promise<void> {
-    if (down) {
-      await this.ensureMic();
-      if (!this.vad.speaking) { this.vad.force(); this.voiceStarted(); }
-    } else {
-      const ev = this.vad.flush();
-      if (ev?.type === "end") await this.voiceEnded(ev.audio, false);
-      else if (ev) this.voiceStopped("too short to be a command");
-    }
-  }
-
-  movePointer(at: Vec3 | null): void {
-    this.pointer = at;
-    if (at && (this.menu.mode === "add" || this.menu.mode === "place")) {
-      this.view.showCandidate(at);
-    } else {
-      this.view.showCandidate(null);
-    }
-  }
-
-  /** Room noise over 2 s sets the voice threshold (10 dB above it). */
-  async calibrate(): Promise<void> {
-    await this.ensureMic();
-    if (!this.mic.running) return;
-    $("voice").textContent = "measuring the room for 2 s — stay quiet";
-    const chunks: Float32Array[] = [];
-    this.measuring = chunks;
-    await new Promise((r) => setTimeout(r, 2000));
-    this.measuring = null;
-    const all = new Float32Array(chunks.reduce((n, c) => n + c.length, 0));
-    let k = 0;
-    for (const c of chunks) { all.set(c, k); k += c.length; }
-    const noise = levelDb(all);
-    const threshold = thresholdFor(noise);
-    this.vad.setThreshold(threshold);
-    $("voice").textContent = `room noise ${noise.toFixed(0)} dBFS: voice threshold ${threshold.toFixed(0)} dBFS`;
-  }
-
-  // --- answers and errors -------------------------------------------------------------------
-
-  private showAnswer(a: InteractionAnswer): void {
-    const box = $("answer");
-    box.replaceChildren();
-    const head = document.createElement("div");
-    head.className = `outcome ${a.outcome}`;
-    head.textContent = `${a.outcome}${a.labels.length ? `: ${a.labels.join(", ")}` : ""}`;
-    const heard = document.createElement("div");
-    heard.textContent = `heard “${a.transcript}” (${Math.round((a.timing.total_s ?? 0) * 1000)} ms)`;
-    box.append(head, heard);
-    if (a.reason) {
-      const why = document.createElement("div");
-      why.className = "reason";
-      why.textContent = a.reason;
-      box.append(why);
-    }
-    if (a.notes.length) { // how the speech was read: names dropped as talk, rescored, the second model
-      const notes = document.createElement("ul");
-      notes.className = "notes";
-      for (const n of a.notes) {
-        const li = document.createElement("li");
-        li.textContent = n;
-        notes.append(li);
-      }
-      box.append(notes);
-    }
-  }
-
-  private showError(e: Error): void {
-    const box = $("answer");
-    box.replaceChildren();
-    const d = document.createElement("div");
-    d.className = "error";
-    d.textContent = e.message;
-    box.append(d);
-    if (e instanceof ApiError && e.status === 401) this.signOut();
-  }
-
   private async undo(): Promise<void> {
-    if (this.menu.busy) return;
-    try {
-      const r = await this.api.undoLatest();
-      $("answer").textContent = r.undone.length ? `undone: event${r.undone.length > 1 ? "s" : ""} ${r.undone.join(", ")}` : "nothing to undo";
-    } catch (e) {
-      this.showError(e as Error);
-    }
+    if (!this.menu.busy) await this.history.undoLast();
   }
 
   // --- the live scene ----------------------------------------------------------------------
@@ -332,10 +325,11 @@ export class App {
     this.view.setLabels(this.state.labels);
     this.view.setBeacons(this.state.beacons, this.labelNames);
     this.hooks.seq = this.state.seq;
+    if (this.picked) this.inspector.show(inspect(this.picked, this.state, this.robots, null));
   }
 
   private mergeBeacons(beacons: Beacon[]): void {
-    if (this.travelAt !== null) return;
+    if (!this.history.live) return;
     const byId = new Map(this.state.beacons.map((b) => [b.id, b]));
     for (const b of beacons) byId.set(b.id, b);
     this.state = { ...this.state, beacons: [...byId.values()] };
@@ -358,10 +352,9 @@ export class App {
 
   private onEvent(e: ApiEvent): void {
     this.hooks.seq = Math.max(this.hooks.seq, e.seq);
-    ($("travel") as HTMLInputElement).max = String(e.seq);
-    if (e.type.startsWith("Navigation")) void this.refreshNavigations();
-    this.addHistory(e);
-    if (this.travelAt !== null) return;
+    if (e.type.startsWith("Navigation")) void this.navigations.refresh(this.state, this.labelNames);
+    this.history.add(e);
+    if (!this.history.live) return;
     // coalesce bursts (an Add of three beacons is three events) into one state read
     window.clearTimeout(this.refreshTimer);
     this.refreshTimer = window.setTimeout(() => void this.refresh(), 15);
@@ -370,7 +363,7 @@ export class App {
   private async refresh(): Promise<void> {
     try {
       const s = await this.api.state();
-      if (this.travelAt === null) { this.state = s; this.draw(); }
+      if (this.history.live) { this.state = s; this.draw(); }
     } catch (e) {
       $("conn").textContent = (e as Error).message;
     }
@@ -378,76 +371,22 @@ export class App {
 
   private async pollRobots(): Promise<void> {
     while (this.hooks.ready) {
-      try { this.view.setRobots(await this.api.robots()); } catch { /* the next poll tries again */ }
+      try {
+        this.robots = await this.api.robots();
+        this.view.setRobots(this.robots);
+        if (this.picked?.kind === "robot") this.inspector.show(inspect(this.picked, this.state, this.robots, null));
+      } catch { /* the next poll tries again */ }
       await new Promise((r) => setTimeout(r, 200));
-    }
-  }
-
-  // --- history, time travel, navigations -----------------------------------------------------
-
-  private async refreshHistory(): Promise<void> {
-    const page = await this.api.events(Math.max(0, this.state.seq - 50), 50);
-    ($("travel") as HTMLInputElement).max = String(page.head);
-    ($("travel") as HTMLInputElement).value = String(page.head);
-    $("history").replaceChildren();
-    for (const e of page.events) this.addHistory(e);
-  }
-
-  private addHistory(e: ApiEvent): void {
-    const li = document.createElement("li");
-    li.value = e.seq;
-    const when = (e.metadata.recorded_at ?? "").slice(11, 19);
-    li.textContent = `${when} ${e.metadata.actor ?? "?"}: ${e.type} `;
-    const undo = document.createElement("button");
-    undo.textContent = "Undo";
-    undo.setAttribute("aria-label", `Undo event ${e.seq}`);
-    undo.addEventListener("click", async () => {
-      try { await this.api.undoEvent(e.seq); } catch (err) { this.showError(err as Error); }
-    });
-    li.append(undo);
-    $("history").prepend(li);
-  }
-
-  private async travel(at: number | null): Promise<void> {
-    this.travelAt = at;
-    $("travel-at").textContent = at === null ? "now" : String(at);
-    try {
-      this.state = await this.api.state(at ?? undefined);
-      if (at === null) ($("travel") as HTMLInputElement).value = String(this.state.seq);
-      this.draw();
-    } catch (e) {
-      this.showError(e as Error);
-    }
-  }
-
-  private async refreshNavigations(): Promise<void> {
-    let navs: Navigation[];
-    try { navs = await this.api.navigations(); } catch { return; }
-    const list = $("navs");
-    list.replaceChildren();
-    for (const n of navs.slice(-10).reverse()) {
-      const li = document.createElement("li");
-      const beacon = this.state.beacons.find((b) => b.id === n.beacon_id);
-      const to = beacon?.label_id ? `beacon facing ${this.labelNames.get(beacon.label_id) ?? "?"}` : `beacon ${n.beacon_id.slice(0, 8)}`;
-      const left = n.feedback?.distance_remaining_m !== undefined ? `, ${n.feedback.distance_remaining_m.toFixed(1)} m to go` : "";
-      li.textContent = `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? left : ""} `;
-      if (!["succeeded", "failed", "canceled", "rejected", "sent"].includes(n.status) && !n.cancel_requested) {
-        const b = document.createElement("button");
-        b.textContent = "Cancel";
-        b.addEventListener("click", () => void this.api.cancel(n.id).catch((e) => this.showError(e)));
-        li.append(b);
-      }
-      list.append(li);
     }
   }
 
   // --- WebXR ---------------------------------------------------------------------------------
 
   private async enterAr(): Promise<void> {
-    await this.ensureMic();
+    await this.voice.ensureMic();
     this.xr = new XrController(this.view, {
       onPointer: (at) => this.movePointer(at),
-      onPress: (down) => void this.pushToTalk(down),
+      onPress: (down) => void this.voice.hold(down),
       onNextMode: () => {
         const order: Button[] = ["Add", "Edit", "Go", "Delete", "Off"];
         const current = { add: "Add", take: "Edit", place: "Edit", go: "Go", delete: "Delete" }[this.menu.mode as string];
@@ -462,7 +401,7 @@ export class App {
     try {
       await this.xr.enter();
     } catch (e) {
-      this.showError(e as Error);
+      this.answer.error(e as Error);
     }
   }
 }

@@ -49,3 +49,50 @@ export function targetToWorld(t: TargetPlacement, u: Vec3): Vec3 {
   const c = Math.cos(t.yaw), s = Math.sin(t.yaw);
   return { x: t.origin.x + c * l.x + s * l.z, y: t.origin.y + l.y, z: t.origin.z - s * l.x + c * l.z };
 }
+
+// --- ROS (REP 103: x forward, y left, z up) ------------------------------------------------------
+
+/** A target-frame pose (Unity axes) in the target frame's ROS axes: (x, y, z) → (z, −x, y), q → (z, −x, y, −w). */
+export function unityToRos(p: Vec3, q: Quat): { position: Vec3; orientation: Quat } {
+  return { position: { x: p.z, y: -p.x, z: p.y }, orientation: { x: q.z, y: -q.x, z: q.y, w: -q.w } };
+}
+
+/** map ← target as the daemon configures it: a translation and a rotation, both in ROS axes. */
+export interface RosTransform { translation: Vec3; rotation: Quat }
+export const IDENTITY: RosTransform = { translation: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 } };
+
+const qmul = (a: Quat, b: Quat): Quat => ({
+  w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+  x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+  y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+  z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+});
+
+function rotate(q: Quat, v: Vec3): Vec3 {
+  const r = qmul(qmul(q, { x: v.x, y: v.y, z: v.z, w: 0 }), { x: -q.x, y: -q.y, z: -q.z, w: q.w });
+  return { x: r.x, y: r.y, z: r.z };
+}
+
+/** A target-frame pose (Unity axes) in the robot's map frame (ROS axes), with w ≥ 0. */
+export function targetToMap(p: Vec3, q: Quat, mapFromTarget: RosTransform = IDENTITY): { position: Vec3; orientation: Quat } {
+  const ros = unityToRos(p, q);
+  const t = rotate(mapFromTarget.rotation, ros.position);
+  let o = qmul(mapFromTarget.rotation, ros.orientation);
+  if (o.w < 0) o = { x: -o.x, y: -o.y, z: -o.z, w: -o.w }; // the same rotation, the usual sign
+  const tr = mapFromTarget.translation;
+  return { position: { x: t.x + tr.x, y: t.y + tr.y, z: t.z + tr.z }, orientation: o };
+}
+
+/** ROS yaw (about +z, counter-clockwise from +x) of a ROS quaternion, degrees. */
+export const rosYawDeg = (q: Quat) => (Math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) * 180) / Math.PI;
+
+/** A pose as a geometry_msgs/PoseStamped in YAML, as `ros2 topic pub` takes it. */
+export function poseStampedYaml(frameId: string, pose: { position: Vec3; orientation: Quat }): string {
+  const n = (v: number) => String(Math.round(v * 1e6) / 1e6 + 0); // +0: no "-0"
+  const { position: p, orientation: o } = pose;
+  return [
+    "header:", `  frame_id: ${frameId}`, "pose:",
+    `  position: {x: ${n(p.x)}, y: ${n(p.y)}, z: ${n(p.z)}}`,
+    `  orientation: {x: ${n(o.x)}, y: ${n(o.y)}, z: ${n(o.z)}, w: ${n(o.w)}}`,
+  ].join("\n");
+}

@@ -67,7 +67,7 @@ export class Menu {
 
   get label(): string {
     const names: Record<Mode, string> = {
-      off: "Off", menu: "Beacon menu", add: "Add: point and say the place", take: "Edit: point at a beacon and say “take”",
+      off: "Off — press Beacon (B) to place, edit, send or delete beacons", menu: "Beacon menu: Add (A), Edit (E), Go (G), Delete (D)", add: "Add: point and say the place", take: "Edit: point at a beacon and say “take”",
       place: "Edit: point at the new spot and say the place", go: "Go: point at a beacon and say “go”",
       delete: "Delete: point at a beacon and say “delete”",
     };

@@ -2,14 +2,18 @@
 // Positions come from the API in Unity axes and go through frames.ts.
 
 import {
-  AmbientLight, BufferGeometry, CanvasTexture, ConeGeometry, DirectionalLight, Group, GridHelper, Line,
+  AmbientLight, BufferAttribute, BufferGeometry, CanvasTexture, ConeGeometry, DirectionalLight, Group, GridHelper, Line,
   LineBasicMaterial, Mesh, MeshStandardMaterial, PerspectiveCamera, Plane, PlaneGeometry, Raycaster,
   Scene as ThreeScene, Sprite, SpriteMaterial, Vector2, Vector3, WebGLRenderer, CylinderGeometry, MeshBasicMaterial,
   Quaternion, Object3D, RingGeometry, DoubleSide,
 } from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Beacon, Label, Robot } from "./api";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
 
+const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay drawn
+const HOME = { position: new Vector3(0, 7.5, 6.5), target: new Vector3(0, 0, -0.5) }; // the default view
+const RAISE_M = 0.3, RAISES = 12; // a tag that would overlap another climbs in these steps
 const BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d39f, ROBOT = 0xe5484d;
 
 function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): Sprite {
@@ -24,6 +28,7 @@ function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): S
   const s = new Sprite(new SpriteMaterial({ map: new CanvasTexture(c), depthTest: false }));
   s.scale.set(w / 160, 44 / 160, 1);
   s.renderOrder = 10;
+  s.userData.text = text;
   return s;
 }
 
@@ -62,13 +67,18 @@ export class SceneView {
   private floor = new Plane(new Vector3(0, 1, 0), 0);
   private pending = false;
   private ray = new Raycaster();
+  private cursor: Mesh;
+  private halo: Mesh;
+  readonly controls: OrbitControls;
+  /** Tags placed in screen space each frame so that none covers another or a beacon. */
+  private tags: { sprite: Sprite; base: number; leader: Line }[] = [];
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new WebGLRenderer({ canvas, antialias: true, alpha: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
     this.camera = new PerspectiveCamera(55, 1, 0.05, 100);
-    this.camera.position.set(0, 7.5, 6.5);
-    this.camera.lookAt(0, 0, -0.5);
+    this.camera.position.copy(HOME.position);
+    this.camera.lookAt(HOME.target);
     this.scene.add(new AmbientLight(0xffffff, 0.8));
     const sun = new DirectionalLight(0xffffff, 1.2); sun.position.set(3, 8, 4); this.scene.add(sun);
     this.scene.add(this.target);
@@ -77,7 +87,76 @@ export class SceneView {
     this.target.add(this.marker());
     this.candidate = arrow(CANDIDATE, 0.45); this.candidate.visible = false;
     this.target.add(this.candidate);
+    this.cursor = new Mesh(new RingGeometry(0.06, 0.09, 32), new MeshBasicMaterial({ color: CANDIDATE, side: DoubleSide }));
+    this.cursor.rotation.x = -Math.PI / 2; this.cursor.position.y = 0.005; this.cursor.visible = false;
+    this.target.add(this.cursor);
+    this.halo = new Mesh(new RingGeometry(0.26, 0.3, 40), new MeshBasicMaterial({ color: SELECTED, side: DoubleSide }));
+    this.halo.rotation.x = -Math.PI / 2; this.halo.visible = false;
+    this.target.add(this.halo);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.target.copy(HOME.target);
+    this.controls.maxPolarAngle = Math.PI / 2 - 0.05; // never under the floor
+    this.controls.minDistance = 1; this.controls.maxDistance = 40;
+    this.controls.addEventListener("change", () => this.invalidate());
+    this.controls.update();
     this.resize();
+  }
+
+  /** The view the page opens with. */
+  resetView(): void { this.moveCamera(HOME.position, HOME.target); }
+
+  /** Straight down on the room, north (Unity +z) up. */
+  topView(): void {
+    const t = this.controls.target.clone();
+    this.moveCamera(new Vector3(t.x, Math.max(8, this.camera.position.distanceTo(t)), t.z + 0.001), t);
+  }
+
+  private moveCamera(position: Vector3, target: Vector3): void {
+    this.camera.position.copy(position);
+    this.controls.target.copy(target);
+    this.controls.update();
+    this.invalidate();
+  }
+
+  /** The floor cursor: where the pointer rests (mouse, touch or arrow keys). */
+  showCursor(at: Vec3 | null): void {
+    this.invalidate();
+    this.cursor.visible = !!at;
+    if (at) place(this.cursor, at);
+  }
+
+  /** Screen right and screen up laid on the floor, in target coordinates (Unity axes), unit length. */
+  floorAxes(): { right: Vec3; forward: Vec3 } {
+    const inv = this.target.matrixWorld.clone().invert();
+    const dir = new Vector3(); this.camera.getWorldDirection(dir);
+    const up = new Vector3(0, 1, 0).applyQuaternion(this.camera.quaternion);
+    // looking straight down, "up" on the screen is the camera's up; otherwise where it looks
+    const ahead = Math.abs(dir.y) > 0.99 ? up : dir;
+    const f = ahead.clone().transformDirection(inv); f.y = 0; f.normalize();
+    const u = threeToUnity({ x: f.x, y: 0, z: f.z });
+    return { forward: u, right: { x: u.z, y: 0, z: -u.x } };
+  }
+
+  /** The beacon, label or robot drawn at canvas pixel (x, y), nearest first. */
+  pick(px: number, py: number): { kind: "beacon" | "label" | "robot"; id: string } | null {
+    const rect = this.canvas.getBoundingClientRect();
+    const ndc = new Vector2(((px - rect.left) / rect.width) * 2 - 1, -((py - rect.top) / rect.height) * 2 + 1);
+    this.ray.setFromCamera(ndc, this.camera);
+    const groups: [Object3D, "beacon" | "label" | "robot", string][] = [
+      ...[...this.beacons].map(([id, g]) => [g, "beacon", id] as [Object3D, "beacon", string]),
+      ...[...this.labels].map(([id, g]) => [g, "label", id] as [Object3D, "label", string]),
+      ...[...this.robots].map(([id, r]) => [r.body, "robot", id] as [Object3D, "robot", string]),
+    ];
+    // the objects themselves first; a name tag (drawn over everything) only where no object is hit
+    for (const tags of [false, true]) {
+      let best: { kind: "beacon" | "label" | "robot"; id: string; d: number } | null = null;
+      for (const [g, kind, id] of groups) {
+        const hit = this.ray.intersectObject(g, true).find((h) => (h.object instanceof Sprite) === tags);
+        if (hit && (!best || hit.distance < best.d)) best = { kind, id, d: hit.distance };
+      }
+      if (best) return { kind: best.kind, id: best.id };
+    }
+    return null;
   }
 
   private marker(): Group {
@@ -112,7 +191,7 @@ export class SceneView {
         const pin = new Mesh(new CylinderGeometry(0.01, 0.01, 1, 6), new MeshBasicMaterial({ color: 0x8a93a6 }));
         pin.position.y = -0.5;
         const tag = textSprite(l.name); tag.position.y = 0.15;
-        g.add(pin, tag);
+        g.add(pin, tag, this.leaderFor(tag, 0.15));
         this.labels.set(l.id, g); this.target.add(g);
       }
       place(g, l.position);
@@ -125,12 +204,12 @@ export class SceneView {
     for (const [id, g] of this.beacons) if (!keep.has(id)) { this.target.remove(g); this.beacons.delete(id); }
     for (const b of beacons) {
       let g = this.beacons.get(b.id);
-      const name = b.label_id ? labelNames.get(b.label_id) ?? "?" : null;
+      const name = b.label_id ? labelNames.get(b.label_id) ?? "(deleted place)" : null;
       if (!g || this.beaconLabels.get(b.id) !== name) {
         if (g) this.target.remove(g);
         g = arrow(b.id === this.selected ? SELECTED : BEACON);
         g.userData.id = b.id;
-        if (name) { const tag = textSprite(`→ ${name}`, "#cfe0ff"); tag.position.set(0, 0.35, 0); g.add(tag); }
+        if (name) { const tag = textSprite(`→ ${name}`, "#cfe0ff"); tag.position.set(0, 0.35, 0); g.add(tag, this.leaderFor(tag, 0.35)); }
         this.beacons.set(b.id, g); this.beaconLabels.set(b.id, name); this.target.add(g);
       }
       place(g, b.position, b.rotation);
@@ -140,6 +219,14 @@ export class SceneView {
 
   select(id: string | null): void { this.selected = id; this.paintSelection(); }
 
+  /** The inspected object drawn with a ring around it (null: none). */
+  highlight(p: { kind: string; id: string } | null): void {
+    this.invalidate();
+    const o = !p ? undefined : p.kind === "beacon" ? this.beacons.get(p.id) : p.kind === "label" ? this.labels.get(p.id) : this.robots.get(p.id)?.body;
+    this.halo.visible = !!o;
+    if (o) this.halo.position.set(o.position.x, 0.006, o.position.z);
+  }
+
   private paintSelection(): void {
     this.invalidate();
     for (const [id, g] of this.beacons) {
@@ -147,6 +234,8 @@ export class SceneView {
       g.traverse((o) => { if (o instanceof Mesh) (o.material as MeshStandardMaterial).color?.setHex(color); });
     }
   }
+
+  get candidateShown(): boolean { return this.candidate.visible; }
 
   /** The semi-transparent beacon that follows the pointer (null hides it). */
   showCandidate(at: Vec3 | null, rotation?: Quat): void {
@@ -166,7 +255,12 @@ export class SceneView {
         const nose = new Mesh(new ConeGeometry(0.07, 0.2, 12), new MeshStandardMaterial({ color: 0xffffff }));
         nose.rotation.x = -Math.PI / 2; nose.position.set(0, 0.22, -0.15);
         body.add(hull, nose);
-        const line = new Line(new BufferGeometry(), new LineBasicMaterial({ color: ROBOT }));
+        // a fixed buffer drawn up to the points so far: setFromPoints cannot grow a drawn line's buffer
+        const geometry = new BufferGeometry();
+        geometry.setAttribute("position", new BufferAttribute(new Float32Array(TRAIL_POINTS * 3), 3));
+        geometry.setDrawRange(0, 0);
+        const line = new Line(geometry, new LineBasicMaterial({ color: ROBOT }));
+        line.frustumCulled = false; // its bounding sphere would be the empty buffer's
         const tag = textSprite(r.robot_id, "#ffd6d6");
         tag.position.y = 0.55; body.add(tag);
         v = { body, trail: [], line, tag, status: "" };
@@ -178,8 +272,11 @@ export class SceneView {
       const p = r.pose.position;
       if (!last || Math.hypot(last.x - p.x, last.z - p.z) > 0.02) {
         v.trail.push({ ...p });
-        if (v.trail.length > 500) v.trail.shift();
-        v.line.geometry.setFromPoints(v.trail.map((q) => { const t = unityToThree(q); return new Vector3(t.x, 0.01, t.z); }));
+        if (v.trail.length > TRAIL_POINTS) v.trail.shift();
+        const buffer = v.line.geometry.getAttribute("position") as BufferAttribute;
+        v.trail.forEach((q, i) => { const t = unityToThree(q); buffer.setXYZ(i, t.x, 0.01, t.z); });
+        buffer.needsUpdate = true;
+        v.line.geometry.setDrawRange(0, v.trail.length);
       }
       const status = r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id;
       if (status !== v.status) {
@@ -230,7 +327,7 @@ export class SceneView {
     this.target.updateMatrixWorld(true);
   }
 
-  drawn(): { beacons: { id: string; position: Vec3; yaw: number }[] } {
+  drawn(): { beacons: { id: string; position: Vec3; yaw: number }[]; trails: Record<string, number> } {
     const out = [];
     for (const [id, g] of this.beacons) {
       const u = threeToUnity(g.position);
@@ -239,10 +336,93 @@ export class SceneView {
       const yaw = (Math.atan2(fwd.x, -fwd.z) * 180) / Math.PI;
       out.push({ id, position: u, yaw });
     }
-    return { beacons: out };
+    const trails: Record<string, number> = {};
+    for (const [id, r] of this.robots) trails[id] = r.line.geometry.drawRange.count;
+    return { beacons: out, trails };
   }
 
-  render(): void { this.renderer.render(this.scene, this.camera); }
+  /** A thin line from where a tag belongs to where the declutter pass put it. */
+  private leaderFor(sprite: Sprite, base: number): Line {
+    const geometry = new BufferGeometry();
+    geometry.setAttribute("position", new BufferAttribute(new Float32Array(6), 3));
+    const leader = new Line(geometry, new LineBasicMaterial({ color: 0x8a93a6, depthTest: false }));
+    leader.visible = false;
+    this.tags.push({ sprite, base, leader });
+    return leader;
+  }
+
+  /**
+   * Greedy screen-space placement: nearest tags first keep their place; a tag that would cover
+   * one already placed, or a beacon's arrow, climbs until it is free, joined to its place by a leader.
+   */
+  private declutter(): void {
+    this.tags = this.tags.filter((t) => t.sprite.parent && this.inScene(t.sprite));
+    const h = this.canvas.clientHeight || 600, w = this.canvas.clientWidth || 800;
+    const perPx = (d: number) => (2 * d * Math.tan((this.camera.fov * Math.PI) / 360)) / h;
+    const rectOf = (o: Object3D, halfW: number, halfH: number) => {
+      const p = o.getWorldPosition(new Vector3());
+      const d = p.distanceTo(this.camera.position);
+      const v = p.clone().project(this.camera);
+      const x = ((v.x + 1) / 2) * w, y = ((1 - v.y) / 2) * h, k = perPx(d);
+      return { x0: x - halfW / k, x1: x + halfW / k, y0: y - halfH / k, y1: y + halfH / k, d };
+    };
+    const taken = [...this.beacons.values()].map((g) => rectOf(g, 0.2, 0.2));
+    const overlaps = (a: { x0: number; x1: number; y0: number; y1: number }) =>
+      taken.some((b) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1);
+    const order = this.tags.map((t) => { t.sprite.position.set(0, t.base, 0); t.sprite.updateMatrixWorld(); return { t, r: rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2) }; })
+      .sort((a, b) => a.r.d - b.r.d);
+    const margin = 4; // px kept from the canvas edges
+    for (const { t } of order) {
+      let r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
+      // a tag past the canvas edge slides along the screen's horizontal until it reads whole
+      const slide = r.x0 < margin ? margin - r.x0 : r.x1 > w - margin ? w - margin - r.x1 : 0;
+      if (slide) {
+        const right = new Vector3(1, 0, 0).applyQuaternion(this.camera.quaternion).multiplyScalar(slide * perPx(r.d));
+        const at = t.sprite.getWorldPosition(new Vector3()).add(right);
+        t.sprite.position.copy(t.sprite.parent!.worldToLocal(at));
+        t.sprite.updateMatrixWorld();
+        r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
+      }
+      const y0 = t.sprite.position.y;
+      for (let k = 1; k <= RAISES && overlaps(r); k++) {
+        t.sprite.position.y = y0 + k * RAISE_M;
+        t.sprite.updateMatrixWorld();
+        r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
+      }
+      taken.push(r);
+      const moved = t.sprite.position.y - t.base > 1e-6 || Math.abs(t.sprite.position.x) + Math.abs(t.sprite.position.z) > 1e-6;
+      t.leader.visible = moved;
+      if (moved) {
+        const a = t.leader.geometry.getAttribute("position") as BufferAttribute;
+        const p = t.sprite.position;
+        a.setXYZ(0, 0, t.base - 0.1, 0); a.setXYZ(1, p.x, p.y - t.sprite.scale.y / 2, p.z);
+        a.needsUpdate = true;
+        t.leader.geometry.computeBoundingSphere();
+      }
+    }
+  }
+
+  private inScene(o: Object3D): boolean {
+    for (let p: Object3D | null = o; p; p = p.parent) if (p === this.scene) return true;
+    return false;
+  }
+
+  /** Where each tag ended up on the screen (tests check that none overlaps another). */
+  tagRects(): { text: string; x0: number; x1: number; y0: number; y1: number }[] {
+    const rect = this.canvas.getBoundingClientRect();
+    return this.tags.map((t) => {
+      const c = this.project(threeToUnity(t.sprite.getWorldPosition(new Vector3()).applyMatrix4(this.target.matrixWorld.clone().invert())));
+      const d = t.sprite.getWorldPosition(new Vector3()).distanceTo(this.camera.position);
+      const k = (2 * d * Math.tan((this.camera.fov * Math.PI) / 360)) / rect.height;
+      const hw = t.sprite.scale.x / 2 / k, hh = t.sprite.scale.y / 2 / k;
+      return { text: String(t.sprite.userData.text ?? ""), x0: c.x - hw, x1: c.x + hw, y0: c.y - hh, y1: c.y + hh };
+    });
+  }
+
+  render(): void {
+    if (!this.renderer.xr.isPresenting) { this.scene.updateMatrixWorld(); this.declutter(); }
+    this.renderer.render(this.scene, this.camera);
+  }
 
   /** Draw once at the next animation frame: the page renders only when something changed. */
   invalidate(): void {

@@ -10,17 +10,17 @@ export interface VadOptions {
   silenceS: number; // silence that ends it
   preRollS: number;
   maxS: number; // longest command (steady noise must not keep it open)
-  minS: number; // shorter bursts (a click, a cough) are dropped
+  minS: number; // shorter bursts (a click, a tap) are dropped; bench/vad_cutoff.py measured it
 }
 
 export const DEFAULTS: VadOptions = {
-  frameS: 0.02, thresholdDb: -45, releaseDb: 6, onsetFrames: 3, silenceS: 0.6, preRollS: 0.3, maxS: 8, minS: 0.25,
+  frameS: 0.02, thresholdDb: -45, releaseDb: 6, onsetFrames: 3, silenceS: 0.6, preRollS: 0.3, maxS: 8, minS: 0.12,
 };
 
 export type VadEvent =
   | { type: "start"; at: number } // seconds since the VAD's first sample
-  | { type: "end"; at: number; audio: Float32Array; cut: boolean } // cut: stopped at maxS
-  | { type: "dropped"; at: number };
+  | { type: "end"; at: number; audio: Float32Array; cut: boolean; voicedS: number } // cut: stopped at maxS
+  | { type: "dropped"; at: number; voicedS: number };
 
 export function levelDb(x: Float32Array, from = 0, to = x.length): number {
   let sum = 0;
@@ -41,7 +41,8 @@ export class Vad {
   private run = 0; // consecutive loud frames (idle) or quiet frames (active)
   private frames = 0; // frames seen
   private startFrame = 0;
-  private ringLength = 0; // pre-roll frames at the head of the current command
+  private lead = 0; // frames at the head of the current command that are pre-roll, not voice
+  private held = false; // push-to-talk: only the release (or maxS) ends the command
 
   constructor(opts: Partial<VadOptions> = {}, rate = 16000) {
     this.opts = { ...DEFAULTS, ...opts };
@@ -68,20 +69,23 @@ export class Vad {
 
   /** End a command now (push-to-talk released); null when none was open. */
   flush(): VadEvent | null {
+    this.held = false;
     if (!this.active) return null;
     return this.finish(false, true);
   }
 
   /** Open a command now, whatever the level (push-to-talk pressed). */
   force(): VadEvent {
-    if (!this.active) this.open();
+    if (!this.active) this.open(0);
+    this.held = true;
     return { type: "start", at: this.startFrame * this.opts.frameS };
   }
 
-  private open(): void {
+  /** ``loud``: the frames at the end of the pre-roll that were already voice (the onset). */
+  private open(loud: number): void {
     this.active = true;
     this.speech = [...this.ring];
-    this.ringLength = this.ring.length;
+    this.lead = this.ring.length - loud;
     this.startFrame = this.frames - this.ring.length;
     this.ring = [];
     this.run = 0;
@@ -97,7 +101,7 @@ export class Vad {
       if (this.ring.length > keep) this.ring.shift();
       this.run = db >= o.thresholdDb ? this.run + 1 : 0;
       if (this.run >= o.onsetFrames) {
-        this.open();
+        this.open(this.run);
         return { type: "start", at: this.startFrame * o.frameS };
       }
       return null;
@@ -106,26 +110,27 @@ export class Vad {
     this.run = db >= o.thresholdDb - o.releaseDb ? 0 : this.run + 1;
     const length = this.speech.length * o.frameS;
     if (length >= o.maxS) return this.finish(true);
-    if (this.run * o.frameS >= o.silenceS) return this.finish(false);
+    if (!this.held && this.run * o.frameS >= o.silenceS) return this.finish(false);
     return null;
   }
 
   private finish(cut: boolean, released = false): VadEvent {
     const o = this.opts;
     this.active = false;
+    this.held = false;
     const quiet = cut || released ? 0 : this.run; // the closing silence is not voice
     this.run = 0;
     const at = this.frames * o.frameS;
     const total = this.speech.reduce((n, f) => n + f.length, 0);
-    const voiced = (this.speech.length - quiet - this.ringLength) * o.frameS;
+    const voiced = (this.speech.length - quiet - this.lead) * o.frameS;
     if (voiced < o.minS) {
       this.speech = [];
-      return { type: "dropped", at };
+      return { type: "dropped", at, voicedS: voiced };
     }
     const audio = new Float32Array(total);
     let k = 0;
     for (const f of this.speech) { audio.set(f, k); k += f.length; }
     this.speech = [];
-    return { type: "end", at, audio, cut };
+    return { type: "end", at, audio, cut, voicedS: voiced };
   }
 }

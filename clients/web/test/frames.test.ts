@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { facing, placeTarget, targetToWorld, unityQuatToThree, unityToThree, worldToTarget, yawDeg } from "../src/frames";
+import { facing, placeTarget, poseStampedYaml, rosYawDeg, targetToMap, targetToWorld, unityQuatToThree, unityToThree, worldToTarget, yawDeg } from "../src/frames";
 
 const close = (a: number, b: number, eps = 1e-9) => expect(Math.abs(a - b)).toBeLessThan(eps);
 
@@ -35,5 +35,29 @@ describe("frames", () => {
     const again = targetToWorld(t, back);
     close(again.x, 0.3); close(again.y, 0.1); close(again.z, -4);
     expect(() => placeTarget({ x: 0, y: 0, z: 0 }, { x: 0.01, y: 0, z: 0 })).toThrow(/5 cm/);
+  });
+});
+
+describe("frames: the map (ROS, REP 103)", () => {
+  it("a Unity pose in ROS axes: position (z, −x, y), ROS yaw = −Unity yaw", () => {
+    const q = facing({ x: 1, y: 0, z: 2 }, { x: 3, y: 0, z: 2 }); // Unity yaw +90: faces +x (right)
+    const m = targetToMap({ x: 1, y: 0, z: 2 }, q);
+    close(m.position.x, 2); close(m.position.y, -1); close(m.position.z, 0);
+    close(rosYawDeg(m.orientation), -90);
+    expect(m.orientation.w).toBeGreaterThanOrEqual(0);
+  });
+
+  it("map ← target moves and turns the pose", () => {
+    const s = Math.SQRT1_2; // 90° about ROS +z
+    const mapFromTarget = { translation: { x: 1, y: 2, z: 0 }, rotation: { x: 0, y: 0, z: s, w: s } };
+    const q = facing({ x: 1, y: 0, z: 2 }, { x: 3, y: 0, z: 2 });
+    const m = targetToMap({ x: 1, y: 0, z: 2 }, q, mapFromTarget);
+    close(m.position.x, 2); close(m.position.y, 4);
+    close(rosYawDeg(m.orientation), 0);
+  });
+
+  it("writes a PoseStamped that ros2 topic pub takes", () => {
+    const yaml = poseStampedYaml("map", { position: { x: 1.5, y: -0, z: 0 }, orientation: { x: 0, y: 0, z: -0.7071068, w: 0.7071068 } });
+    expect(yaml).toBe("header:\n  frame_id: map\npose:\n  position: {x: 1.5, y: 0, z: 0}\n  orientation: {x: 0, y: 0, z: -0.707107, w: 0.707107}");
   });
 });

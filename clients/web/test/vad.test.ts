@@ -58,3 +58,23 @@ describe("vad", () => {
     expect(end?.type).toBe("end");
   });
 });
+
+describe("vad: short commands and a held key", () => {
+  it("keeps a crisp one-syllable command of 0.2 s (the onset frames are voice too)", () => {
+    const events = new Vad().feed(cat(noise(0.5, 0.001), voice(0.2), noise(1.2, 0.001)));
+    expect(events.map((e) => e.type)).toEqual(["start", "end"]);
+  });
+
+  it("push-to-talk held through a pause stays open until it is released", () => {
+    const v = new Vad();
+    v.feed(noise(0.5, 0.001));
+    v.force();
+    const during = v.feed(cat(voice(0.4), noise(2.0, 0.001), voice(0.4)));
+    expect(during).toEqual([]); // 2 s of silence while held ends nothing
+    const end = v.flush();
+    expect(end?.type).toBe("end");
+    expect((end as { audio: Float32Array }).audio.length / RATE).toBeGreaterThan(2.8);
+    // released, the level-driven VAD is back: silence ends the next command
+    expect(v.feed(cat(voice(0.5), noise(1.2, 0.001))).map((e) => e.type)).toEqual(["start", "end"]);
+  });
+});

@@ -1,0 +1,106 @@
+// The inspector: a beacon's, label's or robot's fields — in the target frame (the API's Unity
+// axes) and in the robot's map frame (ROS) — and a beacon's pose as a PoseStamped to copy.
+
+import type { Robot, State } from "./api";
+import { IDENTITY, poseStampedYaml, rosYawDeg, targetToMap, yawDeg, type RosTransform } from "./frames";
+
+export type Picked = { kind: "beacon" | "label" | "robot"; id: string };
+
+const f = (v: number, digits = 3) => (Math.round(v * 10 ** digits) / 10 ** digits + 0).toFixed(digits);
+
+/** The rows shown for a picked object, and the YAML to copy (beacons only). */
+export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget: RosTransform | null):
+  { title: string; rows: [string, string][]; note: string | null; yaml: string | null } | null {
+  const labelName = (id: string | null) => (id ? state.labels.find((l) => l.id === id)?.name ?? "(deleted place)" : "none");
+  const mapNote = "map";
+  const note = mapFromTarget ? null : "map ← target is taken as identity (the default) until the robot's daemon reports its map";
+  const inMap = (position: { x: number; y: number; z: number }, rotation: { x: number; y: number; z: number; w: number }) => {
+    const m = targetToMap(position, rotation, mapFromTarget ?? IDENTITY);
+    return { m, text: `x ${f(m.position.x)}, y ${f(m.position.y)}, yaw ${f(rosYawDeg(m.orientation), 1)}°` };
+  };
+  if (p.kind === "beacon") {
+    const b = state.beacons.find((x) => x.id === p.id);
+    if (!b) return null;
+    const { m, text } = inMap(b.position, b.rotation);
+    return {
+      title: `Beacon facing ${labelName(b.label_id)}`,
+      rows: [
+        ["id", b.id], ["faces", labelName(b.label_id)],
+        ["target", `x ${f(b.position.x)}, z ${f(b.position.z)}, yaw ${f(yawDeg(b.rotation), 1)}°`],
+        [mapNote, text], ["version", String(b.version)], ["made by", b.created_by],
+      ],
+      note,
+      yaml: poseStampedYaml("map", m),
+    };
+  }
+  if (p.kind === "label") {
+    const l = state.labels.find((x) => x.id === p.id);
+    if (!l) return null;
+    const facing = state.beacons.filter((b) => b.label_id === l.id).length;
+    return {
+      title: `Place “${l.name}”`,
+      rows: [
+        ["id", l.id], ["aliases", l.aliases.join(", ") || "none"],
+        ["target", `x ${f(l.position.x)}, y ${f(l.position.y)}, z ${f(l.position.z)}`],
+        ["beacons facing it", String(facing)], ["version", String(l.version)],
+      ],
+      note: null,
+      yaml: null,
+    };
+  }
+  const r = robots.find((x) => x.robot_id === p.id);
+  if (!r) return null;
+  const { text } = inMap(r.pose.position, r.pose.rotation);
+  return {
+    title: `Robot ${r.robot_id}`,
+    rows: [
+      ["target", `x ${f(r.pose.position.x)}, z ${f(r.pose.position.z)}, yaw ${f(yawDeg(r.pose.rotation), 1)}°`],
+      [mapNote, text], ["pose age", `${f(r.age_s, 1)} s`], ["navigation", r.navigation?.status ?? "none"],
+    ],
+    note,
+    yaml: null,
+  };
+}
+
+export class Inspector {
+  constructor(private box: HTMLElement) {}
+
+  show(view: ReturnType<typeof inspect>): void {
+    this.box.hidden = !view;
+    if (!view) return;
+    const h = document.createElement("h2");
+    h.textContent = view.title;
+    const dl = document.createElement("dl");
+    for (const [k, v] of view.rows) {
+      const dt = document.createElement("dt"); dt.textContent = k;
+      const dd = document.createElement("dd"); dd.textContent = v;
+      dl.append(dt, dd);
+    }
+    this.box.replaceChildren(h, dl);
+    if (view.note) {
+      const p = document.createElement("p");
+      p.className = "hint";
+      p.textContent = view.note;
+      this.box.append(p);
+    }
+    if (view.yaml) {
+      const pre = document.createElement("pre");
+      pre.textContent = view.yaml;
+      const copy = document.createElement("button");
+      copy.textContent = "Copy as ROS PoseStamped";
+      copy.addEventListener("click", () => void this.copy(view.yaml!, pre, copy));
+      this.box.append(pre, copy);
+    }
+  }
+
+  private async copy(text: string, pre: HTMLElement, button: HTMLButtonElement): Promise<void> {
+    try {
+      await navigator.clipboard.writeText(text);
+      button.textContent = "Copied";
+    } catch {
+      // no clipboard permission (plain http, some browsers): select the text for Ctrl+C
+      getSelection()?.selectAllChildren(pre);
+      button.textContent = "Selected: press Ctrl+C";
+    }
+  }
+}

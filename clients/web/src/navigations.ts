@@ -1,0 +1,33 @@
+// The Navigations panel: the robot's recent goals, their status, and Cancel while one is open.
+
+import type { Api, Navigation, State } from "./api";
+
+const DONE = new Set(["succeeded", "failed", "canceled", "rejected", "sent"]);
+
+export function describeNavigation(n: Navigation, state: State, labelNames: Map<string, string>): string {
+  const beacon = state.beacons.find((b) => b.id === n.beacon_id);
+  const to = beacon?.label_id ? `beacon facing ${labelNames.get(beacon.label_id) ?? "?"}` : `beacon ${n.beacon_id.slice(0, 8)}`;
+  const left = n.feedback?.distance_remaining_m !== undefined ? `, ${n.feedback.distance_remaining_m.toFixed(1)} m to go` : "";
+  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? left : ""}`;
+}
+
+export class NavigationsPanel {
+  constructor(private list: HTMLElement, private api: Api, private fail: (e: Error) => void) {}
+
+  async refresh(state: State, labelNames: Map<string, string>): Promise<void> {
+    let navs: Navigation[];
+    try { navs = await this.api.navigations(); } catch { return; }
+    this.list.replaceChildren();
+    for (const n of navs.slice(-10).reverse()) {
+      const li = document.createElement("li");
+      li.textContent = `${describeNavigation(n, state, labelNames)} `;
+      if (!DONE.has(n.status) && !n.cancel_requested) {
+        const b = document.createElement("button");
+        b.textContent = "Cancel";
+        b.addEventListener("click", () => void this.api.cancel(n.id).catch((e) => this.fail(e)));
+        li.append(b);
+      }
+      this.list.append(li);
+    }
+  }
+}
