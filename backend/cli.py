@@ -273,9 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     sr = sub.add_parser(
         "sim-robot",
         help="a simulated Nav2 robot (unicycle) for demos and tests",
-        description="A NavigateToPose action server that drives a unicycle model straight to each goal, with "
-        "feedback, cancel and preemption, broadcasting map -> odom -> base_link on /tf. It is not Nav2: "
-        "no map, no obstacles, no planner.",
+        description="A NavigateToPose action server over a unicycle model, with feedback, cancel and "
+        "preemption, broadcasting map -> odom -> base_link on /tf. Given a map (--map-file) it publishes it on "
+        "/map, plans around its obstacles (A*) and publishes the plan on /plan, as Nav2 does; it is not Nav2.",
     )
     _settings_flags(sr, SimConfig)
     sr.set_defaults(func=cmd_sim_robot)

@@ -16,6 +16,14 @@ TF_STATIC_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
 )
 
+# map_server's /map: latched, so a subscriber that comes later still gets the one map
+MAP_QOS = QoSProfile(
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+
 
 def transform_stamped(stamp, parent: str, child: str, translation, rotation):
     from geometry_msgs.msg import TransformStamped

@@ -29,6 +29,12 @@ class SimConfig(BaseSettings):
     abort_code: int = Field(9000, description="error_code of aborted goals (Nav2's UNKNOWN is 9000)")
     abort_msg: str = Field("simulated failure", description="error_msg of aborted goals")
     goal_log: Path | None = Field(None, description="append one JSON line per goal received to this file")
+    map_file: Path | None = Field(
+        None,
+        description="a map_server map (YAML beside its PGM): published on /map, and planned around (A*, "
+        "the plan on /plan); without one it drives straight to each goal",
+    )
+    radius_m: float = Field(0.2, gt=0, description="how far the robot's centre keeps from obstacles, metres")
 
     @property
     def yaw(self) -> float:

@@ -1,8 +1,10 @@
 """A simulated robot for demos and tests: a NavigateToPose action server over a unicycle model.
 
-It is not Nav2: no map, no obstacles, no planner. It turns toward the goal, drives straight to it,
-turns to the goal's heading, sends feedback on the way, honours cancel and preemption, and
-broadcasts map -> odom -> base_link on /tf.
+It is not Nav2, but it behaves like a robot that runs it: given a map it publishes it on /map
+(transient local, as map_server does), plans around the obstacles (A*, daemon/planner.py) and
+publishes the plan on /plan (nav_msgs/Path, as Nav2's planner server does); without a map it
+drives straight. It turns toward each waypoint, drives to it, turns to the goal's heading, sends
+feedback on the way, honours cancel and preemption, and broadcasts map -> odom -> base_link on /tf.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
+from . import occupancy, planner
 from .frames import ros_yaw, yaw_quat_ros
-from .ros_common import TF_QOS, ros_env_summary, transform_stamped
+from .ros_common import MAP_QOS, TF_QOS, ros_env_summary, transform_stamped
 from .sim_config import SimConfig
 
 POSITION_TOLERANCE_M = 0.005
@@ -57,6 +60,17 @@ class SimRobot(Node):
         )
         self._tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self._TFMessage = TFMessage
+        self._grid: occupancy.Grid | None = None
+        if config.map_file:
+            from nav_msgs.msg import OccupancyGrid
+            from nav_msgs.msg import Path as PathMsg
+
+            self._grid = occupancy.load(config.map_file)
+            self._blocked = planner.inflate(self._grid, config.radius_m)
+            self._PathMsg = PathMsg
+            self._map_pub = self.create_publisher(OccupancyGrid, "/map", MAP_QOS)
+            self._map_pub.publish(occupancy.to_message(self._grid, self.get_clock().now().to_msg(), OccupancyGrid))
+            self._plan_pub = self.create_publisher(PathMsg, "/plan", 1)
         self.create_timer(1.0 / config.rate_hz, self._broadcast, callback_group=group)
         self.get_logger().info(
             f"sim robot at ({self.x:.2f}, {self.y:.2f}) serving '{config.action_name}' ({ros_env_summary()})"
@@ -107,6 +121,13 @@ class SimRobot(Node):
         goal = handle.request.pose.pose
         tx, ty = goal.position.x, goal.position.y
         tyaw = ros_yaw((goal.orientation.x, goal.orientation.y, goal.orientation.z, goal.orientation.w))
+        with self._lock:
+            here = (self.x, self.y)
+        try:
+            waypoints = self._plan(here, (tx, ty))
+        except planner.NoPath as no:
+            handle.abort()
+            return Result(error_code=Result.UNKNOWN, error_msg=str(no))  # what NavigateToPose says of a planner failure
         dt = 1.0 / self.cfg.rate_hz
         started = time.monotonic()
         last_feedback = 0.0
@@ -125,17 +146,52 @@ class SimRobot(Node):
                 handle.abort()
                 return Result(error_code=self.cfg.abort_code, error_msg=self.cfg.abort_msg)
             with self._lock:
-                done, remaining, eta = self._step(tx, ty, tyaw, dt)
+                while len(waypoints) > 1 and math.hypot(waypoints[0][0] - self.x, waypoints[0][1] - self.y) < 0.05:
+                    waypoints.pop(0)  # passed: on to the next corner of the plan
+                wx, wy = waypoints[0]
+                if len(waypoints) > 1:  # a corner: drive through it, the heading is the next leg's
+                    done, remaining, eta = self._step(
+                        wx, wy, math.atan2(waypoints[1][1] - wy, waypoints[1][0] - wx), dt
+                    )
+                    done = False
+                    remaining += planner.length(waypoints)
+                else:
+                    done, remaining, eta = self._step(tx, ty, tyaw, dt)
             now = time.monotonic()
             if now - last_feedback >= 0.2 or done:
                 last_feedback = now
                 handle.publish_feedback(self._feedback(remaining, eta, now - started))
             if done:
+                self._publish_plan([])
                 handle.succeed()
                 return Result(error_code=Result.NONE, error_msg="")
             time.sleep(dt)
         handle.abort()
         return Result(error_code=Result.UNKNOWN, error_msg="shutting down")
+
+    def _plan(self, start: tuple[float, float], goal: tuple[float, float]) -> list[tuple[float, float]]:
+        """The corners to drive through, the goal last; published on /plan (map frame) as Nav2 does."""
+        if self._grid is None:
+            return [goal]
+        points = planner.plan(self._grid, self._blocked, start, goal)
+        self._publish_plan(points)
+        return points[1:]
+
+    def _publish_plan(self, points: list[tuple[float, float]]) -> None:
+        if self._grid is None:
+            return
+        msg = self._PathMsg()
+        msg.header.frame_id = self.cfg.map_frame
+        msg.header.stamp = self.get_clock().now().to_msg()
+        from geometry_msgs.msg import PoseStamped
+
+        for x, y in points:
+            p = PoseStamped()
+            p.header = msg.header
+            p.pose.position.x, p.pose.position.y = float(x), float(y)
+            p.pose.orientation.w = 1.0
+            msg.poses.append(p)
+        self._plan_pub.publish(msg)
 
     def _step(self, tx: float, ty: float, tyaw: float, dt: float) -> tuple[bool, float, float]:
         """One control step of the unicycle; returns (arrived, distance remaining, eta)."""
