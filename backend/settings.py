@@ -55,6 +55,7 @@ class Settings(BaseSettings):
     )
     max_audio_s: float = Field(30.0, gt=0)
     max_upload_bytes: int = Field(8 * 1_048_576, gt=0, description="largest audio upload (multipart body)")
+    max_map_bytes: int = Field(16 * 1_048_576, gt=0, description="largest robot map a daemon may send (JSON body)")
     answer_budget_s: float = Field(
         0.8,
         gt=0,

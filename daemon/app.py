@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import signal
 import threading
+import time
 
 from mrpos.backend.domain import payloads as P
 from mrpos.backend.domain.events import EventType
@@ -33,6 +34,11 @@ class Daemon:
         self._stop = threading.Event()
         self.navigator: Navigator = navigator or make_navigator(settings, self._report)
         self._beacons: dict[str, TargetPose] = {}
+        # what the backend was last sent of the robot's map (our digest, and the backend's) and plan
+        self._sent_map: str | None = None
+        self._held_map: str | None = None
+        self._map_checked = 0.0
+        self._sent_plan = 0
 
     def _report(self, navigation_id: str, status: str, **details) -> None:
         try:
@@ -93,9 +99,40 @@ class Daemon:
             except Exception as exc:  # the robot or the backend away for a moment: try again next tick
                 log.debug("pose report failed: %s", exc)
 
+    def _report_map_loop(self) -> None:
+        while not self._stop.wait(1.0 / self.settings.path_rate_hz):
+            try:
+                self.report_map_and_plan(time.monotonic())
+            except Exception as exc:  # the backend away for a moment: the next turn tries again
+                log.debug("map or path report failed: %s", exc)
+
+    def report_map_and_plan(self, now: float) -> None:
+        """The map when it changes, or when the backend no longer holds it (a restart); a new plan once."""
+        s = self.settings
+        grid = self.navigator.robot_map()
+        if grid is not None:
+            digest = grid.digest()
+            recheck = now - self._map_checked >= s.map_check_s
+            if recheck:
+                self._map_checked = now
+            if digest != self._sent_map or (recheck and self.backend.held_map_digest(s.robot_id) != self._held_map):
+                t, q = (c := s.colocalization().map_from_target).translation, c.rotation
+                frame = {
+                    "translation": {"x": t[0], "y": t[1], "z": t[2]},
+                    "rotation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]},
+                }
+                self._held_map = self.backend.robot_map(s.robot_id, {**grid.packed(), "map_from_target": frame})
+                self._sent_map = digest
+                log.info("map of %d x %d cells sent (digest %s)", grid.width, grid.height, self._held_map)
+        plan = self.navigator.robot_plan()
+        if plan is not None and plan.number != self._sent_plan:
+            self.backend.robot_path(s.robot_id, plan.frame_id, plan.points)
+            self._sent_plan = plan.number
+
     def run(self) -> None:
         self.navigator.start()
         threading.Thread(target=self._report_pose_loop, daemon=True).start()
+        threading.Thread(target=self._report_map_loop, daemon=True).start()
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda *_: self.stop())
         try:

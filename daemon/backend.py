@@ -66,6 +66,23 @@ class BackendClient:
         body = {"position": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}}
         self._http.post(f"/v1/robots/{robot_id}/pose", json=body).raise_for_status()
 
+    def robot_map(self, robot_id: str, body: dict) -> str:
+        """PUT the robot's map; the backend's digest of it comes back."""
+        r = self._http.put(f"/v1/robots/{robot_id}/map", json=body, timeout=60.0)
+        r.raise_for_status()
+        return str(r.json()["digest"])
+
+    def held_map_digest(self, robot_id: str) -> str | None:
+        """The digest of the map the backend holds for this robot (None: none), from GET /v1/robots."""
+        r = self._http.get("/v1/robots")
+        r.raise_for_status()
+        mine = next((x for x in r.json() if x["robot_id"] == robot_id), None)
+        return mine["map"]["digest"] if mine and mine.get("map") else None
+
+    def robot_path(self, robot_id: str, frame_id: str, points) -> None:
+        body = {"frame_id": frame_id, "poses": [{"x": x, "y": y} for x, y in points]}
+        self._http.put(f"/v1/robots/{robot_id}/path", json=body).raise_for_status()
+
     def events(self, after: int, stop: Callable[[], bool], max_backoff_s: float = 10.0) -> Iterator[dict]:
         """Every event after ``after``, forever: reconnects with backoff when the backend goes away."""
         backoff = 0.5

@@ -51,6 +51,10 @@ class DaemonSettings(BaseSettings):
     cursor_file: Path = Field(Path("mrpos-daemon.cursor.json"), description="where the stream position is kept")
     pose_rate_hz: float = Field(5.0, gt=0, le=5.0, description="robot pose reports per second")
     progress_rate_hz: float = Field(1.0, gt=0, le=1.0, description="progress reports per second while driving")
+    map_topic: str = Field("/map", description="the robot's map (nav_msgs/OccupancyGrid, transient local); '' for none")
+    plan_topic: str = Field("/plan", description="the robot's planned path (nav_msgs/Path, Nav2's); '' for none")
+    path_rate_hz: float = Field(2.0, gt=0, le=2.0, description="planned-path reports per second at most")
+    map_check_s: float = Field(10.0, gt=0, description="how often to check that the backend still has this map")
     reconnect_max_s: float = Field(10.0, gt=0, description="longest wait between reconnections to the backend")
 
     @classmethod

@@ -102,6 +102,12 @@ class KachakaNavigator:
         self.client.cancel_command()
         return True
 
+    def robot_map(self) -> None:
+        return None  # the Kachaka's own app shows its map; MRPoS draws none for it yet
+
+    def robot_plan(self) -> None:
+        return None
+
     def robot_pose(self) -> TargetPose | None:
         pose = self.client.get_robot_pose()
         return self._colo.map_to_target((pose.x, pose.y, 0.0), yaw_quat_ros(pose.theta))

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
     from .config import DaemonSettings
+    from .occupancy import Grid
 
 Position = tuple[float, float, float]
 Rotation = tuple[float, float, float, float]
@@ -20,6 +21,15 @@ TargetPose = tuple[Position, Rotation]  # image-target frame, Unity axes (the AP
 
 # How a backend tells the backend server what happened: (navigation id, status, **details).
 Report = Callable[..., None]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The robot's latest planned path: ``number`` grows with each new plan."""
+
+    number: int
+    frame_id: str
+    points: tuple[tuple[float, float], ...]
 
 
 @dataclass(frozen=True)
@@ -55,6 +65,12 @@ class Navigator(Protocol):
 
     def robot_pose(self) -> TargetPose | None:
         """Where the robot is, in the image-target frame, or None while that is not known."""
+
+    def robot_map(self) -> Grid | None:
+        """The robot's map (map frame), or None: not known yet, or a backend without maps."""
+
+    def robot_plan(self) -> Plan | None:
+        """The robot's latest planned path (map frame), or None."""
 
     def close(self) -> None:
         """Let go of the robot."""

@@ -8,7 +8,8 @@ import threading
 import rclpy
 from rclpy.executors import MultiThreadedExecutor
 
-from .navigator import Goal, Report, TargetPose
+from .navigator import Goal, Plan, Report, TargetPose
+from .occupancy import Grid
 from .ros_node import DaemonNode
 
 
@@ -38,6 +39,12 @@ class _RosNavigator:
 
     def robot_pose(self) -> TargetPose | None:
         return self.node.robot_pose_in_target()
+
+    def robot_map(self) -> Grid | None:
+        return self.node.robot_map
+
+    def robot_plan(self) -> Plan | None:
+        return self.node.robot_plan
 
     def cancel(self, navigation_id: str) -> bool:
         return self.node.cancel(navigation_id)

@@ -12,9 +12,10 @@ from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
+from . import occupancy
 from .frames import Transform
-from .navigator import Goal, Report, TargetPose
-from .ros_common import TF_QOS, TF_STATIC_QOS, transform_stamped
+from .navigator import Goal, Plan, Report, TargetPose
+from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_QOS, transform_stamped
 
 log = logging.getLogger("mrpos.daemon")
 
@@ -88,6 +89,26 @@ class DaemonNode(Node):
         self._lock = threading.Lock()
         self._current: _Running | None = None
         self._beacons: dict[str, TargetPose] = {}
+        self.robot_map: occupancy.Grid | None = None
+        self.robot_plan: Plan | None = None
+        if settings.map_topic or settings.plan_topic:
+            from nav_msgs.msg import OccupancyGrid
+            from nav_msgs.msg import Path as PathMsg
+
+            if settings.map_topic:
+                self.create_subscription(OccupancyGrid, settings.map_topic, self._on_map, MAP_QOS, callback_group=group)
+            if settings.plan_topic:
+                self.create_subscription(PathMsg, settings.plan_topic, self._on_plan, 10, callback_group=group)
+
+    # --- the robot's map and plan, for the backend to show ------------------------------------
+
+    def _on_map(self, msg) -> None:
+        self.robot_map = occupancy.from_message(msg)
+
+    def _on_plan(self, msg) -> None:
+        number = self.robot_plan.number + 1 if self.robot_plan else 1
+        points = tuple((float(p.pose.position.x), float(p.pose.position.y)) for p in msg.poses)
+        self.robot_plan = Plan(number, msg.header.frame_id or self.settings.map_frame, points)
 
     # --- beacons on /tf_static ---------------------------------------------------------------
 

@@ -78,7 +78,11 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     openapi.install(app)
     for module in (health, inference, labels, beacons, navigations, robots, events, state):
         app.include_router(module.router)
-    uploads = {"/v1/stt": settings.max_upload_bytes, "/v1/interactions": settings.max_upload_bytes}
+    uploads = {
+        "/v1/stt": settings.max_upload_bytes,
+        "/v1/interactions": settings.max_upload_bytes,
+        "/v1/robots/*/map": settings.max_map_bytes,
+    }
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)
     web.install(app, settings.web_dir)  # last: the page answers only what no API route does
     return app

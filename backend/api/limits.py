@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from fnmatch import fnmatchcase
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -10,15 +11,16 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 class BodySizeLimit:
     """Buffers request bodies up to ``limit`` bytes and answers 413 past that.
 
-    ``overrides`` maps path prefixes to their own limits (uploads of audio need more than JSON).
+    ``overrides`` maps path prefixes (or globs, with ``*``) to their own limits: uploads of audio
+    and robots' maps need more than JSON commands.
     """
 
     def __init__(self, app: ASGIApp, limit: int, overrides: dict[str, int] | None = None):
         self.app, self.limit, self.overrides = app, limit, overrides or {}
 
     def _limit_for(self, path: str) -> int:
-        for prefix, limit in self.overrides.items():
-            if path.startswith(prefix):
+        for pattern, limit in self.overrides.items():
+            if fnmatchcase(path, pattern) if "*" in pattern else path.startswith(pattern):
                 return limit
         return self.limit
 

@@ -357,9 +357,81 @@ class RobotPoseIn(_In):
     rotation: Quaternion
 
 
+FrameId = Annotated[str, Field(min_length=1, max_length=128, pattern=r"^[A-Za-z0-9_./-]+$")]
+
+
+class MapOrigin(_In):
+    """Where cell (0, 0)'s outer corner lies in the map, and the grid's turn about z (radians)."""
+
+    x: Finite
+    y: Finite
+    yaw: Finite
+
+
+class RosTransform(_In):
+    """A transform in ROS axes (REP 103): here the robot's map <- image-target frame."""
+
+    translation: Vector3
+    rotation: Quaternion
+
+
+class RobotMapIn(_In):
+    """A nav_msgs/OccupancyGrid: ``data`` is its int8 cells (row 0 at the origin, rows along +y;
+    -1 unknown, 0..100 occupancy) zlib-compressed, base64; with the daemon's map <- target."""
+
+    frame_id: FrameId = "map"
+    resolution: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, strict=True)]
+    width: Annotated[int, Field(ge=1, le=8192, strict=True)]
+    height: Annotated[int, Field(ge=1, le=8192, strict=True)]
+    origin: MapOrigin
+    encoding: str = Field("int8+zlib+base64", description="the only encoding: int8+zlib+base64")
+    data: Annotated[str, Field(min_length=1)]
+    map_from_target: RosTransform
+
+
+class RobotMapInfo(BaseModel):
+    """A robot's map without its cells (GET /v1/robots/{id}/map has them): clients fetch the map
+    again when the digest changes."""
+
+    digest: str
+    frame_id: str
+    resolution: float
+    width: int
+    height: int
+    origin: MapOrigin
+    map_from_target: RosTransform
+    age_s: float
+
+
+class RobotMap(RobotMapInfo):
+    robot_id: str
+    encoding: str
+    data: str
+
+
+class PathPoint(_In):
+    x: Finite
+    y: Finite
+
+
+class RobotPathIn(_In):
+    """A nav_msgs/Path's positions (Nav2's /plan), in ``frame_id``; an empty path: no plan now."""
+
+    frame_id: FrameId = "map"
+    poses: Annotated[list[PathPoint], Field(max_length=10_000)]
+
+
+class RobotPath(BaseModel):
+    frame_id: str
+    poses: list[PathPoint]
+    age_s: float
+
+
 class Robot(BaseModel):
     robot_id: str
     pose: Pose = Field(description="in the image-target frame")
     age_s: float = Field(description="seconds since the daemon reported this pose")
     stale: bool = Field(description="the pose is older than MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now")
     navigation: Navigation | None = Field(description="the robot's latest navigation")
+    map: RobotMapInfo | None = Field(None, description="the robot's map, when its daemon reported one")
+    path: RobotPath | None = Field(None, description="the robot's latest planned path, map frame")

@@ -1,20 +1,44 @@
-"""The robot registry that replicas share: one row per robot in ``robot_poses``."""
+"""The robot registry that replicas share: one row per robot in ``robot_poses``, ``robot_maps``
+and ``robot_paths``."""
 
 from __future__ import annotations
 
+import json
 import time
+from dataclasses import asdict
 
 from sqlalchemy import Engine, select
 
 from ..domain.geometry import Quat, Vec3
-from ..services.robots import RobotPose
-from .schema import replace_row, robot_poses
+from ..services.robots import RobotMap, RobotPath, RobotPose
+from .schema import replace_row, robot_maps, robot_paths, robot_poses
+
+
+def _map_of(meta: str, data: str) -> RobotMap:
+    d = json.loads(meta)
+    (t, r) = d["map_from_target"]
+    x, y, yaw = d["origin"]
+    return RobotMap(
+        d["robot_id"],
+        d["frame_id"],
+        d["resolution"],
+        d["width"],
+        d["height"],
+        (x, y, yaw),
+        data,
+        (Vec3(**t), Quat(**r)),
+        d["digest"],
+        d["reported_at"],
+    )
 
 
 class TableRobotRegistry:
     def __init__(self, engine: Engine):
         self.engine = engine
-        self._upsert = replace_row(robot_poses, engine.dialect.name)
+        dialect = engine.dialect.name
+        self._upsert = replace_row(robot_poses, dialect)
+        self._upsert_map = replace_row(robot_maps, dialect)
+        self._upsert_path = replace_row(robot_paths, dialect)
 
     def report(self, robot_id: str, position: Vec3, rotation: Quat) -> None:
         row = {
@@ -35,3 +59,43 @@ class TableRobotRegistry:
         with self.engine.connect() as conn:
             rows = conn.execute(select(robot_poses).order_by(robot_poses.c.robot_id)).all()
         return [RobotPose(r.robot_id, Vec3(r.x, r.y, r.z), Quat(r.qx, r.qy, r.qz, r.qw), r.reported_at) for r in rows]
+
+    def report_map(self, robot_map: RobotMap) -> None:
+        meta = {k: v for k, v in asdict(robot_map).items() if k != "data"}
+        row = {
+            "robot_id": robot_map.robot_id,
+            "digest": robot_map.digest,
+            "meta": json.dumps(meta),
+            "data": robot_map.data,
+            "reported_at": robot_map.reported_at,
+        }
+        with self.engine.begin() as conn:
+            conn.execute(self._upsert_map, row)
+
+    def map(self, robot_id: str) -> RobotMap | None:
+        with self.engine.connect() as conn:
+            row = conn.execute(
+                select(robot_maps.c.meta, robot_maps.c.data).where(robot_maps.c.robot_id == robot_id)
+            ).first()
+        return _map_of(row.meta, row.data) if row is not None else None
+
+    def map_digests(self) -> dict[str, RobotMap]:
+        with self.engine.connect() as conn:
+            metas = conn.execute(select(robot_maps.c.meta)).scalars().all()
+        return {m.robot_id: m for m in (_map_of(meta, "") for meta in metas)}
+
+    def report_path(self, path: RobotPath) -> None:
+        row = {"robot_id": path.robot_id, "body": json.dumps(asdict(path)), "reported_at": path.reported_at}
+        with self.engine.begin() as conn:
+            conn.execute(self._upsert_path, row)
+
+    def paths(self) -> dict[str, RobotPath]:
+        with self.engine.connect() as conn:
+            bodies = conn.execute(select(robot_paths.c.body)).scalars().all()
+        out = {}
+        for b in bodies:
+            d = json.loads(b)
+            out[d["robot_id"]] = RobotPath(
+                d["robot_id"], d["frame_id"], tuple(map(tuple, d["points"])), d["reported_at"]
+            )
+        return out

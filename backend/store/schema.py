@@ -163,6 +163,29 @@ class RobotPoseRow(SQLModel, table=True):
     reported_at: float
 
 
+class RobotMapRow(SQLModel, table=True):
+    """Each robot's latest map: its fields as JSON (``meta``) apart from its cells (``data``), so that
+    a robot list reads the one without the other. Shared by replicas."""
+
+    __tablename__ = "robot_maps"
+
+    robot_id: str = Field(sa_column=Column(Text, primary_key=True))
+    digest: str = Field(sa_column=Column(Text, nullable=False))
+    meta: str = Field(sa_column=Column(Text, nullable=False))
+    data: str = Field(sa_column=Column(Text, nullable=False))
+    reported_at: float
+
+
+class RobotPathRow(SQLModel, table=True):
+    """Each robot's latest planned path (services.robots.RobotPath as JSON): shared by replicas."""
+
+    __tablename__ = "robot_paths"
+
+    robot_id: str = Field(sa_column=Column(Text, primary_key=True))
+    body: str = Field(sa_column=Column(Text, nullable=False))
+    reported_at: float
+
+
 def replace_row(table: Table, dialect: str) -> Insert:
     """An insert that replaces the row with the same primary key, in ``dialect``'s words."""
     if dialect != "postgresql":
@@ -182,3 +205,5 @@ navigations: Table = NavigationRow.__table__  # type: ignore[attr-defined]
 tokens: Table = TokenRow.__table__  # type: ignore[attr-defined]
 idempotency_keys: Table = IdempotencyRow.__table__  # type: ignore[attr-defined]
 robot_poses: Table = RobotPoseRow.__table__  # type: ignore[attr-defined]
+robot_maps: Table = RobotMapRow.__table__  # type: ignore[attr-defined]
+robot_paths: Table = RobotPathRow.__table__  # type: ignore[attr-defined]

@@ -198,3 +198,70 @@ def test_each_backend_is_a_navigator_and_kachaka_needs_no_ros():
     )
     r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.startswith("ok"), r.stdout + r.stderr
+
+
+class MappingNavigator(RecordingNavigator):
+    """A robot whose stack publishes a map and plans, as Nav2 does on /map and /plan."""
+
+    def __init__(self):
+        super().__init__()
+        import numpy as np
+
+        from mrpos.daemon.occupancy import Grid
+
+        self.grid = Grid(0.05, 4, 3, (0.0, 0.0, 0.0), np.zeros((3, 4), np.int8))
+        self.plan = None
+
+    def robot_map(self):
+        return self.grid
+
+    def robot_plan(self):
+        return self.plan
+
+
+def test_the_map_is_sent_when_it_changes_or_the_backend_lost_it_and_each_plan_once(tmp_path):
+    import numpy as np
+
+    from mrpos.daemon.navigator import Plan
+    from mrpos.daemon.occupancy import Grid
+
+    sent, held = [], {"digest": None}
+
+    def handle(request: httpx.Request) -> httpx.Response:
+        if request.method == "PUT":
+            sent.append((request.url.path, json.loads(request.content)))
+            if request.url.path.endswith("/map"):
+                held["digest"] = f"d{len(sent)}"
+                return httpx.Response(200, json={"digest": held["digest"]})
+            return httpx.Response(204)
+        if request.url.path == "/v1/robots":
+            return httpx.Response(
+                200, json=[{"robot_id": "robot-1", "map": held["digest"] and {"digest": held["digest"]}}]
+            )
+        return httpx.Response(404)
+
+    nav = MappingNavigator()
+    settings = DaemonSettings(cursor_file=tmp_path / "c.json", map_check_s=10.0, target_x=1.5)
+    d = Daemon(settings, BackendClient("http://b", "t", transport=httpx.MockTransport(handle)), nav)
+    d.report_map_and_plan(100.0)
+    assert [p for p, _ in sent] == ["/v1/robots/robot-1/map"]
+    body = sent[0][1]
+    assert body["width"] == 4 and body["map_from_target"]["translation"] == {"x": 1.5, "y": 0.0, "z": 0.0}
+    d.report_map_and_plan(100.5)
+    d.report_map_and_plan(111.0)  # the check: the backend still holds it
+    assert len(sent) == 1
+    changed = np.zeros((3, 4), np.int8)
+    changed[1, 1] = 100
+    nav.grid = Grid(0.05, 4, 3, (0.0, 0.0, 0.0), changed)
+    d.report_map_and_plan(112.0)
+    assert len(sent) == 2
+    held["digest"] = None  # the backend restarted and forgot it
+    d.report_map_and_plan(115.0)
+    assert len(sent) == 2  # not checked again before map_check_s
+    d.report_map_and_plan(122.5)
+    assert len(sent) == 3
+    nav.plan = Plan(1, "map", ((0.0, 0.0), (1.0, 1.0)))
+    d.report_map_and_plan(123.0)
+    d.report_map_and_plan(123.5)
+    paths = [b for p, b in sent if p.endswith("/path")]
+    assert paths == [{"frame_id": "map", "poses": [{"x": 0.0, "y": 0.0}, {"x": 1.0, "y": 1.0}]}]

@@ -12,7 +12,17 @@ from mrpos.backend.store.engine import sqlite_url
 from mrpos.backend.store.schema import metadata
 from tests.support.corpus import REPO
 
-TABLES = {"events", "labels", "beacons", "navigations", "tokens", "idempotency_keys", "robot_poses"}
+TABLES = {
+    "events",
+    "labels",
+    "beacons",
+    "navigations",
+    "tokens",
+    "idempotency_keys",
+    "robot_poses",
+    "robot_maps",
+    "robot_paths",
+}
 
 
 def tables(db) -> set[str]:

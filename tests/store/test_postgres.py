@@ -191,4 +191,4 @@ def test_replicas_starting_together_migrate_one_after_the_other(pg_url):
     ]
     outs = [(p.wait(120), p.stdout.read()) for p in runs]
     assert all(code == 0 for code, _ in outs), outs
-    assert "0004" in mrpos(pg_url, "db", "current").stdout
+    assert "0005" in mrpos(pg_url, "db", "current").stdout

@@ -1,15 +1,33 @@
-"""/v1/robots: each robot's latest pose (image-target frame) and navigation, for headsets to draw."""
+"""/v1/robots: each robot's latest pose (image-target frame), navigation, map and planned path —
+what its daemon reports, for headsets and pages to draw."""
 
 from __future__ import annotations
 
+import time
 from typing import Annotated
 
 from fastapi import APIRouter, Path, Request
 
+from ...domain.errors import NotFound
 from ...domain.geometry import normalised
 from ...services import robots as svc
 from ..deps import Reader, RobotSide, StoreDep
-from ..schemas import Navigation, Pose, Robot, RobotPoseIn
+from ..schemas import (
+    MapOrigin,
+    Navigation,
+    PathPoint,
+    Pose,
+    Quaternion,
+    Robot,
+    RobotMap,
+    RobotMapIn,
+    RobotMapInfo,
+    RobotPath,
+    RobotPathIn,
+    RobotPoseIn,
+    RosTransform,
+    Vector3,
+)
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
 RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.-]+$")]
@@ -21,10 +39,49 @@ def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, _: Robot
     request.app.state.robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
 
 
+@router.put("/{robot_id}/map", response_model=RobotMapInfo)
+def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, _: RobotSide):
+    """The robot's map, when it changes (not an event: only the latest matters). The answer's
+    digest is what GET /v1/robots shows while the server holds this map."""
+    raw = svc.checked_cells(body.encoding, body.data, body.width, body.height)
+    origin = (body.origin.x, body.origin.y, body.origin.yaw)
+    t, r = body.map_from_target.translation.to_domain(), normalised(body.map_from_target.rotation.to_domain())
+    robot_map = svc.RobotMap(
+        robot_id,
+        body.frame_id,
+        body.resolution,
+        body.width,
+        body.height,
+        origin,
+        body.data,
+        (t, r),
+        svc.map_digest(body.frame_id, body.resolution, body.width, body.height, origin, raw),
+        time.time(),
+    )
+    request.app.state.robots.report_map(robot_map)
+    return _map_info(robot_map)
+
+
+@router.get("/{robot_id}/map", response_model=RobotMap)
+def get_map(robot_id: RobotId, request: Request, _: Reader):
+    robot_map = request.app.state.robots.map(robot_id)
+    if robot_map is None:
+        raise NotFound(f"robot {robot_id} has reported no map")
+    return RobotMap(**_map_info(robot_map).model_dump(), robot_id=robot_id, encoding=svc.ENCODING, data=robot_map.data)
+
+
+@router.put("/{robot_id}/path", status_code=204)
+def report_path(robot_id: RobotId, body: RobotPathIn, request: Request, _: RobotSide):
+    """The robot's planned path (Nav2's /plan), at most a few times a second; not an event."""
+    points = tuple((p.x, p.y) for p in body.poses)
+    request.app.state.robots.report_path(svc.RobotPath(robot_id, body.frame_id, points, time.time()))
+
+
 @router.get("", response_model=list[Robot])
 def list_robots(request: Request, store: StoreDep, _: Reader):
     with store.read() as tx:
         found = svc.robots(tx, request.app.state.robots, request.app.state.settings.robot_stale_s)
+    now = time.time()
     return [
         Robot(
             robot_id=r.pose.robot_id,
@@ -32,6 +89,29 @@ def list_robots(request: Request, store: StoreDep, _: Reader):
             age_s=r.age_s,
             stale=r.stale,
             navigation=Navigation.of(r.navigation) if r.navigation else None,
+            map=_map_info(r.map) if r.map else None,
+            path=RobotPath(
+                frame_id=r.path.frame_id,
+                poses=[PathPoint.model_construct(x=x, y=y) for x, y in r.path.points],
+                age_s=max(0.0, now - r.path.reported_at),
+            )
+            if r.path
+            else None,
         )
         for r in found
     ]
+
+
+def _map_info(m: svc.RobotMap) -> RobotMapInfo:
+    x, y, yaw = m.origin
+    t, r = m.map_from_target
+    return RobotMapInfo(
+        digest=m.digest,
+        frame_id=m.frame_id,
+        resolution=m.resolution,
+        width=m.width,
+        height=m.height,
+        origin=MapOrigin.model_construct(x=x, y=y, yaw=yaw),
+        map_from_target=RosTransform.model_construct(translation=Vector3.of(t), rotation=Quaternion.of(r)),
+        age_s=max(0.0, time.time() - m.reported_at),
+    )

@@ -81,6 +81,31 @@ describe("the camera", () => {
   });
 });
 
+describe("the robot's map and plan", () => {
+  test("the map is drawn on the floor, the planned path as a line, both toggleable", async () => {
+    const page = await pageWith();
+    await expect.poll(() => page.evaluate(() => (window as any).mrpos.maps["sim-robot"]?.cells ?? 0), { timeout: 20_000 }).toBe(150 * 140);
+    // a goal behind the stool: the plan bends round it
+    const [robot] = await api<any[]>("GET", "/v1/robots");
+    const far = robot.pose.position.z > 1 ? { x: 0.2, z: -1.0 } : { x: -0.6, z: 2.2 };
+    const beacon = await beaconAt(far.x, far.z, "flower pot");
+    const nav = await api<any>("POST", `/v1/beacons/${beacon.id}/go`);
+    await expect.poll(() => page.evaluate(() => (window as any).mrpos.pathPoints("sim-robot")), { timeout: 20_000 }).toBeGreaterThanOrEqual(2);
+    await page.waitForTimeout(400);
+    await page.screenshot({ path: join(OUT, "map-and-path.png") });
+    await page.setViewportSize({ width: 375, height: 812 });
+    await page.getByRole("button", { name: "Top view" }).click();
+    await page.waitForTimeout(300);
+    await page.screenshot({ path: join(OUT, "map-and-path-phone.png") });
+    await page.setViewportSize({ width: 1280, height: 800 });
+    await page.getByLabel("map").uncheck();
+    await page.getByLabel("path").uncheck();
+    expect((await page.evaluate(() => (window as any).mrpos.drawn())).layers).toEqual({ map: false, path: false });
+    const status = async () => (await api<any>("GET", `/v1/navigations/${nav.id}`)).status;
+    await expect.poll(status, { timeout: 60_000, interval: 250 }).toBe("succeeded");
+  });
+});
+
 describe("the inspector", () => {
   test("a clicked beacon shows its fields, its pose in the map frame, and a PoseStamped to copy", async () => {
     const b = await beaconAt(1.0, 2.0, "chair"); // faces the chair at (1.5, 3.0)

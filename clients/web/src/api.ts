@@ -1,7 +1,7 @@
 // The MRPoS HTTP API, with the token in a header and RFC 9457 problems as errors.
 
 import type { PointerSample } from "./sampler";
-import type { Quat, Vec3 } from "./frames";
+import type { Quat, RosTransform, Vec3 } from "./frames";
 
 export interface Label { id: string; name: string; aliases: string[]; position: Vec3; version: number }
 export interface Beacon { id: string; position: Vec3; rotation: Quat; label_id: string | null; version: number; created_by: string }
@@ -14,7 +14,16 @@ export interface Navigation {
   id: string; beacon_id: string; robot_id: string | null; status: string; cancel_requested: boolean;
   feedback: Record<string, number> | null; error_msg: string | null; updated_seq: number;
 }
-export interface Robot { robot_id: string; pose: { position: Vec3; rotation: Quat }; age_s: number; navigation: Navigation | null }
+export interface RobotMapInfo {
+  digest: string; frame_id: string; resolution: number; width: number; height: number;
+  origin: { x: number; y: number; yaw: number }; map_from_target: RosTransform; age_s: number;
+}
+export interface RobotMap extends RobotMapInfo { robot_id: string; encoding: string; data: string }
+export interface RobotPath { frame_id: string; poses: { x: number; y: number }[]; age_s: number }
+export interface Robot {
+  robot_id: string; pose: { position: Vec3; rotation: Quat }; age_s: number; stale: boolean;
+  navigation: Navigation | null; map: RobotMapInfo | null; path: RobotPath | null;
+}
 export interface InteractionAnswer {
   mode: string; outcome: string; reason: string | null; transcript: string; labels: string[];
   beacons: Beacon[]; candidates: { position: Vec3; rotation: Quat; label: string }[];
@@ -64,6 +73,7 @@ export class Api {
   undoLatest() { return this.request<UndoResult>("POST", "/v1/undo"); }
   undoEvent(seq: number) { return this.request<UndoResult>("POST", `/v1/events/${seq}/undo`); }
   robots() { return this.request<Robot[]>("GET", "/v1/robots"); }
+  robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }
   navigations() { return this.request<Navigation[]>("GET", "/v1/navigations"); }
   cancel(id: string) { return this.request<Navigation>("POST", `/v1/navigations/${id}/cancel`); }
 

@@ -3,12 +3,13 @@
 
 import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Robot, type State } from "./api";
 import { AnswerBox } from "./answers";
-import type { Vec3 } from "./frames";
+import { IDENTITY, type RosTransform, type Vec3 } from "./frames";
 import { HistoryPanel } from "./history";
 import { Inspector, inspect, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
 import { NavigationsPanel } from "./navigations";
 import type { PointerTrace } from "./sampler";
+import { decodeCells } from "./robotmap";
 import { SceneView } from "./scene";
 import { follow } from "./stream";
 import { Voice } from "./voice";
@@ -36,6 +37,8 @@ export interface Hooks {
   pointer(): Vec3 | null;
   onset: number | null; // performance.now() when the current command's voice began
   tags(): ReturnType<SceneView["tagRects"]>;
+  maps: Record<string, { digest: string; cells: number; arrived: number; drawn: number }>; // performance.now() ms
+  pathPoints(robotId: string): number;
   candidate(): boolean; // whether the preview beacon is shown
   camera(): Vec3;
 }
@@ -85,7 +88,8 @@ export class App {
     this.hooks = {
       ready: false, speaking: false, busy: false, mode: "off", answers: [], timings: [], seq: 0, xr: null, onset: null,
       project: (p) => this.view.project(p), drawn: () => this.view.drawn(), pointer: () => this.pointer,
-      tags: () => this.view.tagRects(), candidate: () => this.view.candidateShown,
+      tags: () => this.view.tagRects(), candidate: () => this.view.candidateShown, maps: {},
+      pathPoints: (id) => this.view.maps.pathPoints(id),
       camera: () => ({ ...this.view.camera.position }),
     };
     (window as unknown as { mrpos: Hooks }).mrpos = this.hooks;
@@ -166,6 +170,9 @@ export class App {
     for (const up of ["pointerup", "pointercancel"]) talk.addEventListener(up, () => void this.voice.hold(false));
     $("top-view").addEventListener("click", () => this.view.topView());
     $("reset-view").addEventListener("click", () => this.view.resetView());
+    const layers = () => this.view.showLayers(($("layer-map") as HTMLInputElement).checked, ($("layer-path") as HTMLInputElement).checked);
+    $("layer-map").addEventListener("change", layers);
+    $("layer-path").addEventListener("change", layers);
     const canvas = this.view.canvas;
     // hovering points; a drag moves the camera (OrbitControls) and leaves the pointer where it was;
     // a click (or a tap on a phone) picks what is under it, or points at the floor there
@@ -247,7 +254,7 @@ export class App {
   private pick(p: Picked | null): void {
     this.picked = p;
     this.view.highlight(p);
-    this.inspector.show(p ? inspect(p, this.state, this.robots, null) : null);
+    this.inspector.show(p ? inspect(p, this.state, this.robots, this.mapFromTarget()) : null);
   }
 
   /** Tab on the focused scene goes through places, beacons and robots, then on out of the scene. */
@@ -325,7 +332,7 @@ export class App {
     this.view.setLabels(this.state.labels);
     this.view.setBeacons(this.state.beacons, this.labelNames);
     this.hooks.seq = this.state.seq;
-    if (this.picked) this.inspector.show(inspect(this.picked, this.state, this.robots, null));
+    if (this.picked) this.inspector.show(inspect(this.picked, this.state, this.robots, this.mapFromTarget()));
   }
 
   private mergeBeacons(beacons: Beacon[]): void {
@@ -374,10 +381,47 @@ export class App {
       try {
         this.robots = await this.api.robots();
         this.view.setRobots(this.robots);
-        if (this.picked?.kind === "robot") this.inspector.show(inspect(this.picked, this.state, this.robots, null));
+        this.drawMapsAndPaths();
+        if (this.picked?.kind === "robot") this.inspector.show(inspect(this.picked, this.state, this.robots, this.mapFromTarget()));
       } catch { /* the next poll tries again */ }
       await new Promise((r) => setTimeout(r, 200));
     }
+  }
+
+  // --- the robots' maps and plans -------------------------------------------------------------
+
+  private fetchingMap = new Set<string>();
+
+  /** A map is fetched only when its digest changes; plans come with the robot list. */
+  private drawMapsAndPaths(): void {
+    for (const r of this.robots) {
+      this.view.maps.showPath(r.robot_id, r.path, r.map?.map_from_target ?? IDENTITY);
+      if (r.map && this.view.maps.digest(r.robot_id) !== r.map.digest && !this.fetchingMap.has(r.robot_id)) {
+        void this.fetchMap(r.robot_id);
+      }
+    }
+    this.view.invalidate();
+  }
+
+  private async fetchMap(robotId: string): Promise<void> {
+    this.fetchingMap.add(robotId);
+    try {
+      const m = await this.api.robotMap(robotId);
+      const arrived = performance.now();
+      const cells = await decodeCells(m.data);
+      this.view.maps.showMap(robotId, m, cells);
+      this.view.render(); // now, not at the next frame: the arrival-to-drawn time is the page's own
+      this.hooks.maps[robotId] = { digest: m.digest, cells: cells.length, arrived, drawn: performance.now() };
+    } catch (e) {
+      $("conn").textContent = `the map of ${robotId} could not be drawn: ${(e as Error).message}`;
+    } finally {
+      this.fetchingMap.delete(robotId);
+    }
+  }
+
+  /** map ← target of the first robot that reported a map (null: none did; the inspector says identity). */
+  private mapFromTarget(): RosTransform | null {
+    return this.robots.find((r) => r.map)?.map?.map_from_target ?? null;
   }
 
   // --- WebXR ---------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ import {
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Beacon, Label, Robot } from "./api";
+import { RobotMapLayer } from "./robotmap";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
 
 const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay drawn
@@ -70,6 +71,8 @@ export class SceneView {
   private cursor: Mesh;
   private halo: Mesh;
   readonly controls: OrbitControls;
+  /** The robots' maps and plans, under everything else on the floor. */
+  readonly maps = new RobotMapLayer();
   /** Tags placed in screen space each frame so that none covers another or a beacon. */
   private tags: { sprite: Sprite; base: number; leader: Line }[] = [];
 
@@ -83,7 +86,7 @@ export class SceneView {
     const sun = new DirectionalLight(0xffffff, 1.2); sun.position.set(3, 8, 4); this.scene.add(sun);
     this.scene.add(this.target);
     const grid = new GridHelper(10, 20, 0x56607a, 0x2c3342); grid.name = "floor";
-    this.target.add(grid);
+    this.target.add(grid, this.maps.group, this.maps.paths);
     this.target.add(this.marker());
     this.candidate = arrow(CANDIDATE, 0.45); this.candidate.visible = false;
     this.target.add(this.candidate);
@@ -100,6 +103,13 @@ export class SceneView {
     this.controls.addEventListener("change", () => this.invalidate());
     this.controls.update();
     this.resize();
+  }
+
+  /** Which layers are drawn: the robots' maps, their planned paths. */
+  showLayers(map: boolean, path: boolean): void {
+    this.maps.group.visible = map;
+    this.maps.paths.visible = path;
+    this.invalidate();
   }
 
   /** The view the page opens with. */
@@ -327,7 +337,7 @@ export class SceneView {
     this.target.updateMatrixWorld(true);
   }
 
-  drawn(): { beacons: { id: string; position: Vec3; yaw: number }[]; trails: Record<string, number> } {
+  drawn(): { beacons: { id: string; position: Vec3; yaw: number }[]; trails: Record<string, number>; layers: { map: boolean; path: boolean } } {
     const out = [];
     for (const [id, g] of this.beacons) {
       const u = threeToUnity(g.position);
@@ -338,7 +348,7 @@ export class SceneView {
     }
     const trails: Record<string, number> = {};
     for (const [id, r] of this.robots) trails[id] = r.line.geometry.drawRange.count;
-    return { beacons: out, trails };
+    return { beacons: out, trails, layers: { map: this.maps.group.visible, path: this.maps.paths.visible } };
   }
 
   /** A thin line from where a tag belongs to where the declutter pass put it. */

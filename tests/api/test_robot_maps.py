@@ -1,0 +1,110 @@
+"""The robot's map and planned path through the API: daemons report them (not events), readers
+get them back — the map without its cells on GET /v1/robots, whole on GET /v1/robots/{id}/map —
+and bad maps are refused with a problem that says why, storing nothing."""
+
+import base64
+import zlib
+
+import numpy as np
+import pytest
+
+from tests.api.helpers import IDENTITY, assert_problem, head
+from tests.support.server import bearer
+
+POSE = {"position": {"x": 1.0, "y": 0.0, "z": 2.0}, "rotation": IDENTITY}
+
+
+def grid_body(cells: np.ndarray | None = None, **overrides) -> dict:
+    if cells is None:
+        cells = np.zeros((40, 50), np.int8)
+        cells[10:20, 10:30] = 100
+        cells[0, :] = -1
+    body = {
+        "frame_id": "map",
+        "resolution": 0.05,
+        "width": int(cells.shape[1]),
+        "height": int(cells.shape[0]),
+        "origin": {"x": -1.0, "y": -2.0, "yaw": 0.0},
+        "encoding": "int8+zlib+base64",
+        "data": base64.b64encode(zlib.compress(cells.astype(np.int8).tobytes())).decode(),
+        "map_from_target": {"translation": {"x": 0.5, "y": 0.0, "z": 0.0}, "rotation": IDENTITY},
+    }
+    return {**body, **overrides}
+
+
+def test_a_daemon_reports_its_map_and_readers_get_it_back(client, tokens):
+    daemon = bearer(tokens.daemon)
+    before = head(client)
+    client.post("/v1/robots/kachaka-1/pose", json=POSE, headers=daemon)
+    r = client.put("/v1/robots/kachaka-1/map", json=grid_body(), headers=daemon)
+    assert r.status_code == 200, r.text
+    digest = r.json()["digest"]
+    [robot] = client.get("/v1/robots", headers=bearer(tokens.viewer)).json()
+    assert robot["map"]["digest"] == digest and robot["map"]["width"] == 50 and "data" not in robot["map"]
+    assert robot["map"]["map_from_target"]["translation"] == {"x": 0.5, "y": 0.0, "z": 0.0}
+    whole = client.get("/v1/robots/kachaka-1/map").json()
+    cells = np.frombuffer(zlib.decompress(base64.b64decode(whole["data"])), np.int8).reshape(40, 50)
+    assert cells[15, 20] == 100 and cells[0, 0] == -1 and cells[30, 30] == 0
+    assert head(client) == before  # robot-side data: no event
+    # the same map again keeps its digest; a changed one gets another
+    assert client.put("/v1/robots/kachaka-1/map", json=grid_body(), headers=daemon).json()["digest"] == digest
+    changed = np.zeros((40, 50), np.int8)
+    assert client.put("/v1/robots/kachaka-1/map", json=grid_body(changed), headers=daemon).json()["digest"] != digest
+
+
+def test_a_robot_without_a_map_says_so(client, tokens):
+    client.post("/v1/robots/kachaka-1/pose", json=POSE, headers=bearer(tokens.daemon))
+    assert client.get("/v1/robots").json()[0]["map"] is None
+    assert "reported no map" in assert_problem(client.get("/v1/robots/kachaka-1/map"), 404)["detail"]
+
+
+def _packed(raw: bytes) -> str:
+    return base64.b64encode(zlib.compress(raw)).decode()
+
+
+@pytest.mark.parametrize(
+    ("change", "why"),
+    [
+        ({"data": "not base64!"}, "not int8+zlib+base64"),
+        ({"data": base64.b64encode(b"not zlib").decode()}, "not int8+zlib+base64"),
+        ({"data": _packed(bytes(40 * 50 - 1))}, "not width x height"),
+        ({"data": _packed(bytes(40 * 50 * 1000))}, "not width x height"),  # a zip bomb stops early
+        ({"data": _packed(bytes([101]) * (40 * 50))}, "-1 (unknown) or 0..100"),
+        ({"encoding": "png"}, "encoding must be"),
+        ({"resolution": 0}, "greater than 0"),
+        ({"width": 0}, "greater than or equal to 1"),
+        ({"frame_id": "map with spaces"}, "pattern"),
+    ],
+)
+def test_a_bad_map_is_refused_and_nothing_is_kept(client, tokens, change, why):
+    daemon = bearer(tokens.daemon)
+    client.post("/v1/robots/kachaka-1/pose", json=POSE, headers=daemon)
+    problem = assert_problem(client.put("/v1/robots/kachaka-1/map", json=grid_body(**change), headers=daemon), 422)
+    assert why in str(problem), problem
+    assert client.get("/v1/robots").json()[0]["map"] is None
+
+
+def test_only_the_robot_side_reports_maps_and_paths(client, tokens):
+    assert_problem(client.put("/v1/robots/kachaka-1/map", json=grid_body()), 403)  # a headset's token
+    assert_problem(client.put("/v1/robots/kachaka-1/path", json={"poses": []}), 403)
+    assert_problem(client.put("/v1/robots/kachaka-1/map", json=grid_body(), headers={"Authorization": ""}), 401)
+
+
+def test_a_map_larger_than_the_limit_is_refused_before_it_is_read(client, tokens):
+    huge = grid_body(data="A" * (16 * 1_048_576 + 10))
+    assert_problem(client.put("/v1/robots/kachaka-1/map", json=huge, headers=bearer(tokens.daemon)), 413)
+
+
+def test_the_planned_path_shows_with_the_robot_and_an_empty_one_clears_it(client, tokens):
+    daemon = bearer(tokens.daemon)
+    client.post("/v1/robots/kachaka-1/pose", json=POSE, headers=daemon)
+    plan = {"frame_id": "map", "poses": [{"x": 0.0, "y": 0.0}, {"x": 1.0, "y": 0.5}, {"x": 2.0, "y": 0.5}]}
+    assert client.put("/v1/robots/kachaka-1/path", json=plan, headers=daemon).status_code == 204
+    [robot] = client.get("/v1/robots").json()
+    assert robot["path"]["poses"] == plan["poses"] and robot["path"]["frame_id"] == "map"
+    assert robot["path"]["age_s"] < 5
+    client.put("/v1/robots/kachaka-1/path", json={"poses": []}, headers=daemon)
+    assert client.get("/v1/robots").json()[0]["path"]["poses"] == []
+    too_long = {"poses": [{"x": 0.0, "y": 0.0}] * 10_001}
+    assert_problem(client.put("/v1/robots/kachaka-1/path", json=too_long, headers=daemon), 422)
+    assert_problem(client.put("/v1/robots/kachaka-1/path", json={"poses": [{"x": "1", "y": 0}]}, headers=daemon), 422)
