@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -116,6 +117,25 @@ def cmd_token_revoke(args) -> None:
     print(f"token '{args.name}' revoked")
 
 
+def cmd_openapi(args) -> None:
+    """The API's OpenAPI document, as /openapi.json serves it: clients generate their types from it."""
+    import tempfile
+
+    from .api import create_app
+    from .settings import Settings
+    from .store import migrate
+
+    with tempfile.TemporaryDirectory() as tmp:
+        db = Path(tmp) / "contract.db"  # the document needs an app, the app a database; nothing is kept
+        migrate.upgrade(db)
+        document = create_app(Settings(db=db, preload_models=False)).openapi()
+    text = json.dumps(document, indent=1, sort_keys=True) + "\n"
+    if args.out:
+        Path(args.out).write_text(text)
+    else:
+        sys.stdout.write(text)
+
+
 def cmd_demo(args) -> None:
     from . import demo
 
@@ -224,6 +244,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     d.add_argument("--no-robot", action="store_true", help="serve the API only, without the simulated robot and daemon")
     d.set_defaults(func=cmd_demo)
+
+    oa = sub.add_parser(
+        "openapi",
+        help="print the API's OpenAPI document",
+        description="The OpenAPI document /openapi.json serves, without a server: clients/web generates its "
+        "TypeScript types from it (ops/web-contract.sh).",
+    )
+    oa.add_argument("--out", help="write it to this file instead of standard output")
+    oa.set_defaults(func=cmd_openapi)
 
     db = sub.add_parser("db", help="database schema and projections", description="Database schema and projections.")
     dbs = db.add_subparsers(dest="db_command", required=True, metavar="ACTION")

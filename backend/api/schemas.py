@@ -25,6 +25,12 @@ class _In(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+class _Out(BaseModel):
+    # An answer always carries every field, defaults included: the schema says so, and the
+    # clients' generated types (clients/web/src/contract.ts) need not guard against absent ones.
+    model_config = ConfigDict(json_schema_serialization_defaults_required=True)
+
+
 class Vector3(_In):
     x: Finite
     y: Finite
@@ -250,7 +256,7 @@ class Timing(BaseModel):
     total_s: float = Field(description="server time from receiving the command to answering it")
 
 
-class InteractionResult(BaseModel):
+class InteractionResult(_Out):
     mode: str
     outcome: str = Field(description="created | moved | selected | deleted | navigating | preview | ignored")
     reason: str | None = Field(
@@ -427,7 +433,7 @@ class RobotPath(BaseModel):
     age_s: float
 
 
-class Robot(BaseModel):
+class Robot(_Out):
     robot_id: str
     pose: Pose = Field(description="in the image-target frame")
     age_s: float = Field(description="seconds since the daemon reported this pose")

@@ -39,6 +39,19 @@ def test_unit_tests_of_the_pure_modules_pass():
     assert passed(out) >= 20 and " failed" not in re.sub(r"\x1b\[[0-9;]*m", "", out), out[-2000:]
 
 
+def test_the_pages_api_types_are_generated_from_the_current_contract(tmp_path):
+    """clients/web/src/contract.ts is openapi-typescript's reading of the server's OpenAPI document:
+    a schema changed without regenerating it (ops/web-contract.sh) fails here, not in a browser."""
+    doc = tmp_path / "openapi.json"
+    made = subprocess.run([sys.executable, "-m", "mrpos.backend.cli", "openapi", "--out", str(doc)], cwd=REPO)
+    assert made.returncode == 0
+    fresh = tmp_path / "contract.ts"
+    r = run(["npx", "--no-install", "openapi-typescript", str(doc), "-o", str(fresh)])
+    assert r.returncode == 0, (r.stdout + r.stderr)[-2000:]
+    checked_in = (WEB / "src" / "contract.ts").read_text()
+    assert fresh.read_text() == checked_in, "clients/web/src/contract.ts is out of date: run ops/web-contract.sh"
+
+
 def test_the_production_page_is_small_offline_and_carries_no_emulator():
     r = run(["npm", "run", "--silent", "build"])
     assert r.returncode == 0, (r.stdout + r.stderr)[-3000:]

@@ -1,36 +1,24 @@
 // The MRPoS HTTP API, with the token in a header and RFC 9457 problems as errors.
 
 import type { PointerSample } from "./sampler";
-import type { Quat, RosTransform, Vec3 } from "./frames";
+import type { components } from "./contract";
 
-export interface Label { id: string; name: string; aliases: string[]; position: Vec3; version: number }
-export interface Beacon { id: string; position: Vec3; rotation: Quat; label_id: string | null; version: number; created_by: string }
-export interface State { seq: number; labels: Label[]; beacons: Beacon[] }
-export interface ApiEvent {
-  seq: number; stream_id: string; type: string; payload: Record<string, unknown>;
-  metadata: { actor: { name: string; role: string }; recorded_at: string; undoes: number | null; correlation_id: string | null; idempotency_key: string | null };
-}
-export interface Navigation {
-  id: string; beacon_id: string; robot_id: string | null; status: string; cancel_requested: boolean;
-  feedback: Record<string, number> | null; error_msg: string | null; updated_seq: number;
-}
-export interface RobotMapInfo {
-  digest: string; frame_id: string; resolution: number; width: number; height: number;
-  origin: { x: number; y: number; yaw: number }; map_from_target: RosTransform; age_s: number;
-}
-export interface RobotMap extends RobotMapInfo { robot_id: string; encoding: string; data: string }
-export interface RobotPath { frame_id: string; poses: { x: number; y: number }[]; age_s: number }
-export interface Robot {
-  robot_id: string; pose: { position: Vec3; rotation: Quat }; age_s: number; stale: boolean;
-  navigation: Navigation | null; map: RobotMapInfo | null; path: RobotPath | null;
-}
-export interface InteractionAnswer {
-  mode: string; outcome: string; reason: string | null; transcript: string; labels: string[];
-  beacons: Beacon[]; candidates: { position: Vec3; rotation: Quat; label: string }[];
-  navigation: Navigation | null; timing: Record<string, number>; notes: string[];
-}
-export interface UndoResult { undone: number[]; events: ApiEvent[] }
-export interface Problem { type: string; title: string; status: number; detail: string }
+// The wire types are generated from the server's OpenAPI document (ops/web-contract.sh): one
+// definition, the server's; the tests fail when src/contract.ts is out of date.
+type Schemas = components["schemas"];
+export type Label = Schemas["Label"];
+export type Beacon = Schemas["Beacon"];
+export type State = Schemas["State"];
+export type ApiEvent = Schemas["Event"];
+export type Navigation = Schemas["Navigation"];
+export type Robot = Schemas["Robot"];
+export type RobotMapInfo = Schemas["RobotMapInfo"];
+export type RobotMap = Schemas["RobotMap"];
+export type RobotPath = Schemas["RobotPath"];
+export type InteractionAnswer = Schemas["InteractionResult"];
+export type UndoResult = Schemas["UndoResult"];
+export type EventPage = Schemas["EventPage"];
+export type Problem = Schemas["Problem"];
 
 export class ApiError extends Error {
   constructor(readonly status: number, readonly problem: Problem | null, message: string) { super(message); }
@@ -68,7 +56,7 @@ export class Api {
 
   state(at?: number) { return this.request<State>("GET", at === undefined ? "/v1/state" : `/v1/state?at=${at}`); }
   events(after = 0, limit = 100) {
-    return this.request<{ events: ApiEvent[]; head: number; next_after: number | null }>("GET", `/v1/events?after=${after}&limit=${limit}`);
+    return this.request<EventPage>("GET", `/v1/events?after=${after}&limit=${limit}`);
   }
   undoLatest() { return this.request<UndoResult>("POST", "/v1/undo"); }
   undoEvent(seq: number) { return this.request<UndoResult>("POST", `/v1/events/${seq}/undo`); }

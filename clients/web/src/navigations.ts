@@ -7,7 +7,8 @@ const DONE = new Set(["succeeded", "failed", "canceled", "rejected", "sent"]);
 export function describeNavigation(n: Navigation, state: State, labelNames: Map<string, string>): string {
   const beacon = state.beacons.find((b) => b.id === n.beacon_id);
   const to = beacon?.label_id ? `beacon facing ${labelNames.get(beacon.label_id) ?? "?"}` : `beacon ${n.beacon_id.slice(0, 8)}`;
-  const left = n.feedback?.distance_remaining_m !== undefined ? `, ${n.feedback.distance_remaining_m.toFixed(1)} m to go` : "";
+  const remaining = n.feedback?.distance_remaining_m;
+  const left = typeof remaining === "number" ? `, ${remaining.toFixed(1)} m to go` : "";
   return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? left : ""}`;
 }
 
