@@ -1,8 +1,11 @@
-"""Browser client benchmark: end of speech -> beacon drawn in the page, and page load time.
+"""Browser client benchmark: end of speech -> beacon drawn in the page, page load time, a robot's
+400 x 400 map drawn after it arrives, and the frame time while orbiting 50 beacons.
 
 Starts ``mrpos demo --no-robot`` (models loaded, the paper's room) serving the production build,
 then drives Debian's Chromium over every shared Add command: the recording is the microphone,
-the mouse follows the command's pointer trace. The first two commands are warm-up.
+the mouse follows the command's pointer trace. The first two commands are warm-up. Then the
+scene: maps PUT through the API as a robot's daemon would (admin token), and mouse drags through
+OrbitControls while the page's frames are timed.
 
 Run: .venv/bin/python bench/web_client.py
 """
@@ -65,11 +68,15 @@ def main() -> None:
             except httpx.HTTPError:
                 return False
 
+        admin = None
         while token is None or not up():
             if time.monotonic() > deadline or demo.poll() is not None:
                 sys.exit(open(tmp / "demo.log").read())
-            m = re.search(r"#token=(\S+)", open(tmp / "demo.log").read())
+            printed = open(tmp / "demo.log").read()
+            m = re.search(r"#token=(\S+)", printed)
             token = m.group(1) if m else None
+            a = re.search(r"admin\s+token (\S+)", printed)
+            admin = a.group(1) if a else None
             time.sleep(0.3)
         env = {
             **os.environ,
@@ -77,18 +84,31 @@ def main() -> None:
             "MRPOS_TOKEN": token,
             "MRPOS_SPEECH": str(SPEECH),
             "MRPOS_OUT": str(tmp / "out"),
+            "MRPOS_ADMIN_TOKEN": admin or "",
         }
         r = subprocess.run(
-            ["npx", "vitest", "run", "--config", "vitest.perf.config.ts", "--silent=false"],
+            [
+                "npx",
+                "vitest",
+                "run",
+                "--config",
+                "vitest.perf.config.ts",
+                "--silent=false",
+                "perf/latency.perf.ts",
+                "perf/scene.perf.ts",
+            ],
             cwd=WEB,
             env=env,
             capture_output=True,
             text=True,
         )
-        table = r.stdout[r.stdout.find("web client (") :]
         chromium = subprocess.run(["chromium", "--version"], capture_output=True, text=True).stdout.split()[1]
-        print(f"web client benchmark — {machine()}, Chromium {chromium}")
-        print(table.split("\n\n")[0] if r.returncode == 0 else r.stdout[-4000:] + r.stderr[-2000:])
+        print(f"web client benchmark — {machine()}, Chromium {chromium} (its start-up is not in any figure)")
+        if r.returncode != 0:
+            print(r.stdout[-4000:] + r.stderr[-2000:])
+        # the perf specs print a title line and a markdown table each
+        keep = [ln for ln in r.stdout.splitlines() if ln.startswith(("|", "web client (", "scene ("))]
+        print("\n".join(keep))
     finally:
         demo.send_signal(signal.SIGINT)
         demo.wait(30)

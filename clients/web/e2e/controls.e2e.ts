@@ -134,6 +134,23 @@ describe("the phone", () => {
   });
 });
 
+describe("touch", () => {
+  test("on a phone a tap on the floor points there, and a tap on a beacon inspects it", async () => {
+    const beacon = await beaconAt(0.9, 1.6, "chair");
+    const page = await pageWith(undefined, { width: 375, height: 812 }, true);
+    await page.keyboard.press("b");
+    await page.keyboard.press("a");
+    const spot = { x: -0.5, y: 0, z: 0.8 };
+    const px = await page.evaluate((p) => (window as any).mrpos.project(p), spot);
+    await page.touchscreen.tap(px.x, px.y);
+    const at = await pointer(page);
+    expect(Math.hypot(at.x - spot.x, at.z - spot.z)).toBeLessThan(0.05);
+    const on = await page.evaluate((p) => (window as any).mrpos.project(p), { x: 0.9, y: 0.03, z: 1.6 });
+    await page.touchscreen.tap(on.x, on.y);
+    await expect.poll(() => page.textContent("#inspector")).toContain(beacon.id);
+  });
+});
+
 describe("History", () => {
   test("names who did what, answers an undo, and U takes back that undo, not an older change", async () => {
     const page = await pageWith();

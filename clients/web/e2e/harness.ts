@@ -60,8 +60,8 @@ export async function launch(wav?: string): Promise<Browser> {
 /** What the page wrote to its console as warnings and errors (three.js warns there). */
 export const warnings = new WeakMap<Page, string[]>();
 
-export async function open(browser: Browser, query = "", token = TOKEN, viewport = { width: 1280, height: 800 }): Promise<Page> {
-  const page = await browser.newPage({ viewport });
+export async function open(browser: Browser, query = "", token = TOKEN, viewport = { width: 1280, height: 800 }, touch = false): Promise<Page> {
+  const page = await browser.newPage({ viewport, hasTouch: touch, isMobile: touch });
   const said: string[] = [];
   warnings.set(page, said);
   page.on("pageerror", (e) => { console.error("page error:", e.message); said.push(e.message); });
@@ -124,10 +124,10 @@ export async function beaconAt(x: number, z: number, labelName = "chair"): Promi
 
 /** A browser (its microphone playing ``wav``) with the page open and signed in; closed by ``closeAll``. */
 const opened: Browser[] = [];
-export async function pageWith(wav?: string, viewport?: { width: number; height: number }): Promise<Page> {
+export async function pageWith(wav?: string, viewport?: { width: number; height: number }, touch = false): Promise<Page> {
   const b = await launch(wav);
   opened.push(b);
-  const page = await open(b, "", TOKEN, viewport);
+  const page = await open(b, "", TOKEN, viewport, touch);
   await ready(page);
   return page;
 }

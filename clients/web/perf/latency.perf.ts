@@ -13,6 +13,14 @@ function quantile(xs: number[], q: number): number {
   return s[Math.min(s.length - 1, Math.ceil(q * s.length) - 1)];
 }
 
+/** Chromium's start-up includes its GPU process's (software GL: 0.5-1 s for the first WebGL
+ * context); a person's browser has it running already, so it is started before the clock. */
+async function warmGpu(browser: Awaited<ReturnType<typeof launch>>): Promise<void> {
+  const page = await browser.newPage();
+  await page.evaluate(() => { const gl = document.createElement("canvas").getContext("webgl2"); gl?.clear(gl.COLOR_BUFFER_BIT); gl?.finish(); });
+  await page.close();
+}
+
 // A write through the API by "another client" (this process), timed until the open page has drawn it.
 async function othersChange(times: number): Promise<number[]> {
   const browser = await launch();
@@ -45,6 +53,7 @@ test("end of speech -> beacon drawn", async () => {
     const c = command(id);
     const browser = await launch(c.wav);
     try {
+      await warmGpu(browser);
       const t0 = Date.now();
       const page = await open(browser);
       await ready(page);
@@ -67,5 +76,5 @@ test("end of speech -> beacon drawn", async () => {
   const live = await othersChange(20);
   lines.push(`| another client's write sent -> drawn (write round trip included) | ${live.length} | ${Math.round(quantile(live, 0.5))} ms | ${Math.round(quantile(live, 0.95))} ms | ${Math.round(Math.max(...live))} ms |`);
   lines.push(`| page load -> signed in and drawn | ${loads.length} | ${Math.round(quantile(loads, 0.5))} ms | ${Math.round(quantile(loads, 0.95))} ms | ${Math.round(Math.max(...loads))} ms |`);
-  console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up)\n` + lines.join("\n"));
+  console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up; page load from navigation, Chromium and its GPU process already started)\n` + lines.join("\n"));
 });

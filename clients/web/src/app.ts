@@ -184,9 +184,10 @@ export class App {
     canvas.addEventListener("pointerup", (e) => {
       if (!down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > CLICK_PX) return;
       down = null;
+      // pointing comes first: the spot is pinned even on a beacon or the robot, which is also inspected
+      this.pin(this.view.floorAt(e.clientX, e.clientY));
       const hit = this.view.pick(e.clientX, e.clientY);
       if (hit) this.pick(hit);
-      else this.pin(this.view.floorAt(e.clientX, e.clientY));
     });
     canvas.addEventListener("keydown", (e) => { if (e.key === "Tab" && this.tabPick(e.shiftKey ? -1 : 1)) e.preventDefault(); });
     const keys: Record<string, Button> = { b: "Beacon", Escape: "Back", o: "Off", a: "Add", e: "Edit", g: "Go", d: "Delete" };

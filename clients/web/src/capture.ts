@@ -5,11 +5,18 @@ import { RATE, StreamResampler } from "./wav";
 export class Microphone {
   private ctx: AudioContext | null = null;
   private stream: MediaStream | null = null;
+  private starting: Promise<void> | null = null;
   rate = RATE;
 
-  /** Starts capture; ``onAudio`` receives 16 kHz mono blocks. Needs a user gesture first. */
-  async start(onAudio: (x: Float32Array) => void): Promise<void> {
-    if (this.ctx) return;
+  /** Starts capture; ``onAudio`` receives 16 kHz mono blocks. Needs a user gesture first. A second
+   * call while the first is still waiting for the microphone waits for that one: two captures would
+   * feed the VAD every block twice. */
+  start(onAudio: (x: Float32Array) => void): Promise<void> {
+    this.starting ??= this.open(onAudio).catch((e) => { this.starting = null; throw e; });
+    return this.starting;
+  }
+
+  private async open(onAudio: (x: Float32Array) => void): Promise<void> {
     this.stream = await navigator.mediaDevices.getUserMedia({
       // whisper wants the room as it is; the browser's processing smears short commands
       audio: { channelCount: 1, echoCancellation: false, noiseSuppression: false, autoGainControl: false },
@@ -34,6 +41,6 @@ export class Microphone {
   stop(): void {
     this.stream?.getTracks().forEach((t) => t.stop());
     void this.ctx?.close();
-    this.ctx = null; this.stream = null;
+    this.ctx = null; this.stream = null; this.starting = null;
   }
 }

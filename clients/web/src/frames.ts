@@ -68,8 +68,10 @@ const qmul = (a: Quat, b: Quat): Quat => ({
   z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
 });
 
+const conj = (q: Quat): Quat => ({ x: -q.x, y: -q.y, z: -q.z, w: q.w });
+
 function rotate(q: Quat, v: Vec3): Vec3 {
-  const r = qmul(qmul(q, { x: v.x, y: v.y, z: v.z, w: 0 }), { x: -q.x, y: -q.y, z: -q.z, w: q.w });
+  const r = qmul(qmul(q, { x: v.x, y: v.y, z: v.z, w: 0 }), conj(q));
   return { x: r.x, y: r.y, z: r.z };
 }
 
@@ -81,6 +83,13 @@ export function targetToMap(p: Vec3, q: Quat, mapFromTarget: RosTransform = IDEN
   if (o.w < 0) o = { x: -o.x, y: -o.y, z: -o.z, w: -o.w }; // the same rotation, the usual sign
   const tr = mapFromTarget.translation;
   return { position: { x: t.x + tr.x, y: t.y + tr.y, z: t.z + tr.z }, orientation: o };
+}
+
+/** A map-frame point (ROS axes) in the target frame (Unity axes): target ← map is map ← target inverted. */
+export function mapToTarget(p: Vec3, mapFromTarget: RosTransform = IDENTITY): Vec3 {
+  const t = mapFromTarget.translation;
+  const ros = rotate(conj(mapFromTarget.rotation), { x: p.x - t.x, y: p.y - t.y, z: p.z - t.z });
+  return { x: -ros.y, y: ros.z, z: ros.x }; // ROS (x, y, z) = Unity (z, −x, y)
 }
 
 /** ROS yaw (about +z, counter-clockwise from +x) of a ROS quaternion, degrees. */

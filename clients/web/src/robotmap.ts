@@ -1,28 +1,14 @@
 // The robot's map and planned path on the floor: an occupancy grid (nav_msgs/OccupancyGrid, map
 // frame, ROS axes) laid through map ← target onto the target frame, and the plan as a line.
 
-import { DataTexture, DoubleSide, Group, Line, LineBasicMaterial, BufferGeometry, BufferAttribute, Mesh, MeshBasicMaterial, NearestFilter, PlaneGeometry } from "three";
+import { DataTexture, DoubleSide, LinearFilter, SRGBColorSpace, Group, Line, LineBasicMaterial, BufferGeometry, BufferAttribute, Mesh, MeshBasicMaterial, NearestFilter, PlaneGeometry } from "three";
 import type { RobotMapInfo, RobotPath } from "./api";
-import { unityToThree, type Quat, type RosTransform, type Vec3 } from "./frames";
+import { mapToTarget, unityToThree, type RosTransform } from "./frames";
 
-const FREE = [150, 170, 200, 46], OCCUPIED = [235, 92, 92, 235], UNKNOWN = [0, 0, 0, 0]; // RGBA
+// RGBA, drawn opaque (a blended floor-sized plane costs a software renderer most of a frame);
+// unknown cells are left out (alpha 0 is below the material's alphaTest)
+const FREE = [40, 47, 62, 255], OCCUPIED = [226, 96, 96, 255], UNKNOWN = [0, 0, 0, 0];
 const PATH = 0xffd166;
-
-const qmul = (a: Quat, b: Quat): Quat => ({
-  w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-  x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-  y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-  z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-});
-const conj = (q: Quat): Quat => ({ x: -q.x, y: -q.y, z: -q.z, w: q.w });
-const rotate = (q: Quat, v: Vec3): Vec3 => { const r = qmul(qmul(q, { ...v, w: 0 }), conj(q)); return { x: r.x, y: r.y, z: r.z }; };
-
-/** A map-frame point (ROS axes) in the target frame (Unity axes): target ← map is map ← target inverted. */
-export function mapToTarget(p: Vec3, mapFromTarget: RosTransform): Vec3 {
-  const t = mapFromTarget.translation;
-  const ros = rotate(conj(mapFromTarget.rotation), { x: p.x - t.x, y: p.y - t.y, z: p.z - t.z });
-  return { x: -ros.y, y: ros.z, z: ros.x }; // ROS (x, y, z) = Unity (z, −x, y)
-}
 
 /** The cells of a reported map: base64 → zlib inflate (the browser's own) → int8, row 0 at the origin. */
 export async function decodeCells(data: string): Promise<Int8Array> {
@@ -58,9 +44,13 @@ export class RobotMapLayer {
     const { width, height, resolution, origin, map_from_target: mft } = info;
     const texture = new DataTexture(paint(cells), width, height); // row 0 at v = 0: the grid's own order
     texture.magFilter = NearestFilter; // cells stay cells when the camera comes close
+    // no mipmaps: trilinear sampling of a floor-sized texture is what a software renderer pays most for
+    texture.minFilter = LinearFilter;
+    texture.generateMipmaps = false;
+    texture.colorSpace = SRGBColorSpace; // the colours above are sRGB, as a page's are
     texture.needsUpdate = true;
     const w = width * resolution, h = height * resolution;
-    const plane = new Mesh(new PlaneGeometry(w, h), new MeshBasicMaterial({ map: texture, transparent: true, depthWrite: false, side: DoubleSide }));
+    const plane = new Mesh(new PlaneGeometry(w, h), new MeshBasicMaterial({ map: texture, alphaTest: 0.1, depthWrite: false, side: DoubleSide }));
     plane.rotation.x = -Math.PI / 2; // local +x along the grid's columns, local +y along its rows
     const c = Math.cos(origin.yaw), s = Math.sin(origin.yaw);
     const centre = { x: origin.x + c * (w / 2) - s * (h / 2), y: origin.y + s * (w / 2) + c * (h / 2), z: 0 };

@@ -8,6 +8,7 @@ import {
   Quaternion, Object3D, RingGeometry, DoubleSide,
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { mergeGeometries } from "three/addons/utils/BufferGeometryUtils.js";
 import type { Beacon, Label, Robot } from "./api";
 import { RobotMapLayer } from "./robotmap";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
@@ -34,16 +35,17 @@ function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): S
 }
 
 /** An arrow on the floor pointing along the object's Unity forward (three.js -z). */
+/** Shaft, head and base in one geometry, made once: a beacon is one draw, and fifty share it. */
+const ARROW = (() => {
+  const shaft = new CylinderGeometry(0.04, 0.04, 0.4, 12).rotateX(Math.PI / 2).translate(0, 0.06, -0.1);
+  const head = new ConeGeometry(0.11, 0.2, 16).rotateX(-Math.PI / 2).translate(0, 0.06, -0.38);
+  const base = new CylinderGeometry(0.16, 0.16, 0.03, 24).translate(0, 0.015, 0);
+  return mergeGeometries([shaft, head, base]);
+})();
+
 function arrow(color: number, opacity = 1): Group {
   const g = new Group();
-  const m = new MeshStandardMaterial({ color, transparent: opacity < 1, opacity });
-  const shaft = new Mesh(new CylinderGeometry(0.04, 0.04, 0.4, 12), m);
-  shaft.rotation.x = Math.PI / 2; shaft.position.set(0, 0.06, -0.1);
-  const head = new Mesh(new ConeGeometry(0.11, 0.2, 16), m);
-  head.rotation.x = -Math.PI / 2; head.position.set(0, 0.06, -0.38);
-  const base = new Mesh(new CylinderGeometry(0.16, 0.16, 0.03, 24), m);
-  base.position.y = 0.015;
-  g.add(shaft, head, base);
+  g.add(new Mesh(ARROW, new MeshStandardMaterial({ color, transparent: opacity < 1, opacity })));
   return g;
 }
 
@@ -67,6 +69,12 @@ export class SceneView {
   private selected: string | null = null;
   private floor = new Plane(new Vector3(0, 1, 0), 0);
   private pending = false;
+  private readonly fullRatio = Math.min(2, window.devicePixelRatio || 1);
+  /** While the camera moves on a renderer too slow for 30 frames a second, frames are drawn at
+   * half resolution; the view at rest is always drawn whole. */
+  private moving = false;
+  private lastFrame = 0;
+  private slowFrames = 0;
   private ray = new Raycaster();
   private cursor: Mesh;
   private halo: Mesh;
@@ -78,7 +86,7 @@ export class SceneView {
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new WebGLRenderer({ canvas, antialias: true, alpha: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
+    this.renderer.setPixelRatio(this.fullRatio);
     this.camera = new PerspectiveCamera(55, 1, 0.05, 100);
     this.camera.position.copy(HOME.position);
     this.camera.lookAt(HOME.target);
@@ -101,6 +109,8 @@ export class SceneView {
     this.controls.maxPolarAngle = Math.PI / 2 - 0.05; // never under the floor
     this.controls.minDistance = 1; this.controls.maxDistance = 40;
     this.controls.addEventListener("change", () => this.invalidate());
+    this.controls.addEventListener("start", () => { this.moving = true; this.slowFrames = 0; });
+    this.controls.addEventListener("end", () => { this.moving = false; this.invalidate(); });
     this.controls.update();
     this.resize();
   }
@@ -161,7 +171,8 @@ export class SceneView {
     for (const tags of [false, true]) {
       let best: { kind: "beacon" | "label" | "robot"; id: string; d: number } | null = null;
       for (const [g, kind, id] of groups) {
-        const hit = this.ray.intersectObject(g, true).find((h) => (h.object instanceof Sprite) === tags);
+        // meshes, then tags; never a leader line (three.js tests lines within a whole metre of the ray)
+        const hit = this.ray.intersectObject(g, true).find((h) => (tags ? h.object instanceof Sprite : h.object instanceof Mesh));
         if (hit && (!best || hit.distance < best.d)) best = { kind, id, d: hit.distance };
       }
       if (best) return { kind: best.kind, id: best.id };
@@ -376,7 +387,9 @@ export class SceneView {
       const x = ((v.x + 1) / 2) * w, y = ((1 - v.y) / 2) * h, k = perPx(d);
       return { x0: x - halfW / k, x1: x + halfW / k, y0: y - halfH / k, y1: y + halfH / k, d };
     };
-    const taken = [...this.beacons.values()].map((g) => rectOf(g, 0.2, 0.2));
+    // the beacons' arrows and the printed marker stay uncovered
+    const marker = this.target.getObjectByName("marker");
+    const taken = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) => rectOf(g, 0.2, 0.2));
     const overlaps = (a: { x0: number; x1: number; y0: number; y1: number }) =>
       taken.some((b) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1);
     const order = this.tags.map((t) => { t.sprite.position.set(0, t.base, 0); t.sprite.updateMatrixWorld(); return { t, r: rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2) }; })
@@ -438,6 +451,18 @@ export class SceneView {
   invalidate(): void {
     if (this.pending) return;
     this.pending = true;
-    requestAnimationFrame(() => { this.pending = false; if (!this.renderer.xr.isPresenting) this.render(); });
+    requestAnimationFrame((now) => {
+      this.pending = false;
+      if (this.renderer.xr.isPresenting) return;
+      // consecutive frames of a drag that came later than 30 fps would: the renderer cannot keep up
+      this.slowFrames = this.moving && now - this.lastFrame > 34 ? this.slowFrames + 1 : this.moving ? Math.max(0, this.slowFrames - 1) : 0;
+      this.lastFrame = now;
+      const ratio = this.moving && this.slowFrames >= 3 ? this.fullRatio / 2 : this.fullRatio;
+      if (this.renderer.getPixelRatio() !== ratio) {
+        this.renderer.setPixelRatio(ratio);
+        this.renderer.setSize(this.canvas.clientWidth || 800, this.canvas.clientHeight || 600, false);
+      }
+      this.render();
+    });
   }
 }

@@ -25,7 +25,7 @@ export class Voice {
 
   async ensureMic(): Promise<void> {
     if (this.mic.running) return;
-    try {
+    try { // a second caller waits for the first one's start (Microphone.start)
       await this.mic.start((x) => this.onAudio(x));
       this.host.status("listening");
     } catch (e) {

@@ -1,7 +1,7 @@
 import { describe, expect, it } from "vitest";
 import { deflateSync } from "node:zlib";
-import { decodeCells, mapToTarget, paint } from "../src/robotmap";
-import { IDENTITY, targetToMap } from "../src/frames";
+import { decodeCells, paint } from "../src/robotmap";
+import { IDENTITY, mapToTarget, targetToMap } from "../src/frames";
 
 const close = (a: number, b: number) => expect(Math.abs(a - b)).toBeLessThan(1e-9);
 
@@ -26,14 +26,13 @@ describe("robot map", () => {
     expect([...(await decodeCells(data))]).toEqual([0, 100, -1, 50]);
   });
 
-  it("paints free faint, occupied solid and unknown clear", () => {
+  it("paints free dark, occupied bright and unknown clear", () => {
     const px = paint(Int8Array.from([0, 100, -1, 70, 30]));
-    const alpha = (i: number) => px[i * 4 + 3];
-    expect(alpha(2)).toBe(0);
-    expect(alpha(1)).toBeGreaterThan(200);
-    expect(alpha(3)).toBe(alpha(1)); // 70 is past Nav2's lethal 65
-    expect(alpha(0)).toBeGreaterThan(0);
-    expect(alpha(0)).toBeLessThan(80);
-    expect(alpha(4)).toBe(alpha(0));
+    const rgba = (i: number) => [...px.slice(i * 4, i * 4 + 4)];
+    expect(rgba(2)[3]).toBe(0);
+    expect(rgba(1)[3]).toBe(255);
+    expect(rgba(1)[0]).toBeGreaterThan(rgba(0)[0] + 100); // occupied stands out from free
+    expect(rgba(3)).toEqual(rgba(1)); // 70 is past Nav2's lethal 65
+    expect(rgba(4)).toEqual(rgba(0));
   });
 });

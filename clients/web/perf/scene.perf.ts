@@ -1,0 +1,91 @@
+// Run by bench/web_client.py: how fast the scene draws a robot's map once it arrives (400 x 400
+// cells), and the frame time while the camera orbits a room of 50 beacons, dragged with the mouse
+// through three.js's OrbitControls, in headless Chromium (the renderer is named). Prints tables.
+
+import { test } from "vitest";
+import { deflateSync } from "node:zlib";
+import { TOKEN, URL_, api, launch, open, ready } from "../e2e/harness";
+
+const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
+const MAPS = 12, WARMUP = 2, BEACONS = 50;
+
+function quantile(xs: number[], q: number): number {
+  const s = [...xs].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.ceil(q * s.length) - 1)];
+}
+const row = (name: string, xs: number[], unit = "ms") =>
+  `| ${name} | ${xs.length} | ${quantile(xs, 0.5).toFixed(1)} ${unit} | ${quantile(xs, 0.95).toFixed(1)} ${unit} | ${Math.max(...xs).toFixed(1)} ${unit} |`;
+
+async function asRobot(method: string, path: string, body: unknown): Promise<any> {
+  const r = await fetch(URL_ + path, { method, headers: { Authorization: `Bearer ${ADMIN}`, "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  if (!r.ok) throw new Error(`${method} ${path}: ${r.status} ${await r.text()}`);
+  return r.status === 204 ? null : r.json();
+}
+
+/** A 400 x 400 map at 5 cm: walls round a 20 m room and ``k`` pillars, the rest free. */
+function roomMap(k: number): string {
+  const n = 400, cells = new Int8Array(n * n);
+  for (let r = 0; r < n; r++) for (let c = 0; c < n; c++) {
+    const wall = r < 4 || c < 4 || r >= n - 4 || c >= n - 4;
+    const pillar = ((r + 7 * k) % 60 < 8) && ((c + 11 * k) % 70 < 8);
+    cells[r * n + c] = wall || pillar ? 100 : r > 380 ? -1 : 0;
+  }
+  return Buffer.from(deflateSync(Buffer.from(cells.buffer))).toString("base64");
+}
+
+test("map drawn after its arrival; frame time while orbiting 50 beacons", async () => {
+  const browser = await launch();
+  const lines = ["| measure | n | median | p95 | max |", "|---|---|---|---|---|"];
+  try {
+    const page = await open(browser, "", TOKEN);
+    await ready(page);
+    const renderer = await page.evaluate(() => {
+      const gl = document.createElement("canvas").getContext("webgl2") as WebGL2RenderingContext;
+      const info = gl.getExtension("WEBGL_debug_renderer_info");
+      return info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : String(gl.getParameter(gl.RENDERER));
+    });
+    await asRobot("POST", "/v1/robots/bench-robot/pose", { position: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 } });
+    const drawn: number[] = [], sentToDrawn: number[] = [];
+    for (let i = 0; i < MAPS + WARMUP; i++) {
+      const body = {
+        resolution: 0.05, width: 400, height: 400, origin: { x: -10, y: -10, yaw: 0 }, data: roomMap(i),
+        map_from_target: { translation: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 } },
+      };
+      const sent = Date.now();
+      const { digest } = await asRobot("PUT", "/v1/robots/bench-robot/map", body);
+      await page.waitForFunction((d) => (window as any).mrpos.maps["bench-robot"]?.digest === d, digest, { polling: 5, timeout: 20_000 });
+      const m = await page.evaluate(() => (window as any).mrpos.maps["bench-robot"]);
+      if (i >= WARMUP) { drawn.push(m.drawn - m.arrived); sentToDrawn.push(Date.now() - sent); }
+    }
+    lines.push(row("400 x 400 map: arrived -> decoded, laid and rendered", drawn));
+    lines.push(row("400 x 400 map: sent by the robot side -> drawn (the page polls robots at 5 Hz)", sentToDrawn));
+    for (let i = 0; i < BEACONS; i++) {
+      const labels = await api<any[]>("GET", "/v1/labels");
+      await api("POST", "/v1/beacons", { position: { x: -2.5 + (i % 10) * 0.55, y: 0, z: -1 + Math.floor(i / 10) * 1.0 }, label_id: labels[i % labels.length].id });
+    }
+    await page.waitForFunction((n) => (window as any).mrpos.drawn().beacons.length >= n, BEACONS, { timeout: 20_000 });
+    // frames while the mouse drags the camera round: rAF gaps, as the user sees them
+    await page.evaluate(() => {
+      const w = window as any;
+      w.frames = []; w.recording = true;
+      const tick = (t: number) => { w.frames.push(t); if (w.recording) requestAnimationFrame(tick); };
+      requestAnimationFrame(tick);
+    });
+    for (let k = 0; k < 4; k++) {
+      await page.mouse.move(700, 450);
+      await page.mouse.down();
+      await page.mouse.move(k % 2 ? 500 : 1100, k % 2 ? 420 : 480, { steps: 90 });
+      await page.mouse.up();
+    }
+    const gaps = await page.evaluate(() => {
+      const w = window as any; w.recording = false;
+      const f: number[] = w.frames;
+      return f.slice(1).map((t, i) => t - f[i]);
+    });
+    lines.push(row(`orbiting ${BEACONS} beacons + 6 places + the map: frame time (first 10 frames excluded)`, gaps.slice(10)));
+    console.log(`\nscene (Chromium headless, renderer: ${renderer})\n${lines.join("\n")}`);
+  } finally {
+    await browser.close();
+    for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
+  }
+});
