@@ -10,6 +10,8 @@ import re
 import unicodedata
 from collections.abc import Iterable
 
+from confusable_homoglyphs import categories, confusables
+
 from . import payloads as P
 from .errors import Conflict, InvalidInput
 from .events import EventType, NewEvent, RecordedEvent, StreamType
@@ -41,6 +43,12 @@ class _Unset:
 UNSET = _Unset()
 
 
+# Invisible characters that are not format characters (Cf): the combining grapheme joiner,
+# Hangul fillers, variation selectors and Mongolian free variation selectors.
+_INVISIBLE = frozenset(
+    "\u034f\u115f\u1160\u3164\uffa0\u180b\u180c\u180d\u180f" + "".join(chr(c) for c in range(0xFE00, 0xFE10))
+)
+
 # Characters that reorder or hide text (bidi overrides and isolates): a name must read as it is.
 _BIDI_CONTROLS = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
 
@@ -54,8 +62,21 @@ def clean_name(raw: str, what: str = "name") -> str:
             raise InvalidInput(f"{what} must not hold bidirectional control characters (U+{ord(ch):04X})")
         if unicodedata.category(ch) == "Cc":
             raise InvalidInput(f"{what} must not hold control characters (U+{ord(ch):04X})")
-    if all(unicodedata.category(ch) in ("Cf", "Zs", "Zl", "Zp", "Mn") for ch in name):
-        raise InvalidInput(f"{what} must hold a visible character, not only spaces, marks or zero-width characters")
+        if unicodedata.category(ch) == "Cf" or ch in _INVISIBLE:
+            # "do\u200bor" reads as "door" but is another name: two places nobody can tell apart
+            raise InvalidInput(
+                f"{what} must not hold invisible characters: U+{ord(ch):04X} "
+                f"({unicodedata.name(ch, 'unnamed')}) at position {name.index(ch) + 1}"
+            )
+    if all(unicodedata.category(ch) in ("Zs", "Zl", "Zp", "Mn") for ch in name):
+        raise InvalidInput(f"{what} must hold a visible character, not only spaces or marks")
+    for word in name.split(" "):
+        if confusables.is_dangerous(word):
+            scripts = ", ".join(sorted(categories.unique_aliases(word) - {"COMMON", "INHERITED"}))
+            raise InvalidInput(
+                f"{what} mixes scripts in the word '{word}' ({scripts}) with letters that look alike: "
+                "write each word in one script"
+            )
     return name
 
 

@@ -1,8 +1,11 @@
-"""WAV in, 16 kHz mono float32 out. 16 kHz mono PCM16 is read directly; other WAVs are converted."""
+"""WAV in, 16 kHz mono float32 out. 16 kHz mono PCM16 is read directly; other WAVs — other rates,
+channels and widths, IEEE float, WAVE_FORMAT_EXTENSIBLE, as recorders and browsers write them —
+are decoded and resampled by FFmpeg (PyAV)."""
 
 from __future__ import annotations
 
 import io
+import struct
 import wave
 from dataclasses import dataclass
 
@@ -36,6 +39,45 @@ def _convert(data: bytes) -> np.ndarray:
     return decode_audio(io.BytesIO(data), sampling_rate=SAMPLE_RATE)
 
 
+# fmt chunk format tags the standard library's wave refuses but FFmpeg reads
+_FLOAT, _EXTENSIBLE = 3, 0xFFFE
+
+
+def _fmt(data: bytes) -> tuple[int, int, int, int] | None:
+    """(format tag, channels, rate, bits per sample) from the fmt chunk, or None without one."""
+    at = 12
+    while at + 8 <= len(data):
+        kind, size = data[at : at + 4], struct.unpack_from("<I", data, at + 4)[0]
+        if kind == b"fmt " and size >= 16 and at + 24 <= len(data):
+            tag, channels, rate, _, _, bits = struct.unpack_from("<HHIIHH", data, at + 8)
+            return tag, channels, rate, bits
+        at += 8 + size + (size & 1)
+    return None
+
+
+def _decode_other(data: bytes, max_seconds: float) -> Audio:
+    """Float and extensible WAVs: FFmpeg decodes them; what it cannot decode is not audio to us."""
+    fmt = _fmt(data)
+    if fmt is None or fmt[0] not in (_FLOAT, _EXTENSIBLE) or not fmt[1] or not fmt[2]:
+        raise UnsupportedAudio("unreadable WAV: send PCM or IEEE float WAV, ideally 16 kHz mono 16-bit")
+    _, channels, rate, bits = fmt
+    try:
+        samples = _convert(data)
+    except Exception as exc:  # FFmpeg's reasons vary; the caller only needs to know it failed
+        raise UnsupportedAudio(f"could not decode this WAV ({rate} Hz, {channels} ch, {bits}-bit): {exc}") from None
+    _check_length(len(samples) / SAMPLE_RATE, max_seconds)
+    return Audio(samples.astype(np.float32), rate, channels)
+
+
+def _check_length(seconds: float, max_seconds: float) -> None:
+    if seconds <= 0:
+        raise InvalidInput("the audio is empty: the WAV holds no samples")
+    if seconds > max_seconds:
+        raise InvalidInput(f"the audio is {seconds:.1f} s long; at most {max_seconds:g} s is accepted")
+    if seconds < MIN_AUDIO_S:
+        raise InvalidInput(f"the audio is {seconds * 1000:.0f} ms long, too short to hold a command")
+
+
 def decode_wav(data: bytes, max_seconds: float) -> Audio:
     if len(data) < 12 or data[:4] != b"RIFF" or data[8:12] != b"WAVE":
         raise UnsupportedAudio("audio must be a WAV file (RIFF/WAVE), ideally 16 kHz mono 16-bit PCM")
@@ -43,7 +85,11 @@ def decode_wav(data: bytes, max_seconds: float) -> Audio:
         with wave.open(io.BytesIO(data)) as w:
             rate, channels, width, frames = w.getframerate(), w.getnchannels(), w.getsampwidth(), w.getnframes()
             raw = w.readframes(frames)
-    except (wave.Error, EOFError) as exc:
+    except wave.Error as exc:
+        if "unknown format" in str(exc):  # float or extensible: the standard library reads PCM only
+            return _decode_other(data, max_seconds)
+        raise UnsupportedAudio(f"unreadable WAV ({exc}); send PCM WAV, ideally 16 kHz mono 16-bit") from None
+    except EOFError as exc:
         raise UnsupportedAudio(f"unreadable WAV ({exc}); send PCM WAV, ideally 16 kHz mono 16-bit") from None
     # Trust the samples, not the header: a header may claim frames the file does not hold, and a
     # data chunk may end in half a sample.
@@ -52,11 +98,7 @@ def decode_wav(data: bytes, max_seconds: float) -> Audio:
     frames = len(raw) // frame_bytes
     if frames == 0 or rate <= 0:
         raise InvalidInput("the audio is empty: the WAV holds no samples")
-    seconds = frames / rate
-    if seconds > max_seconds:
-        raise InvalidInput(f"the audio is {seconds:.1f} s long; at most {max_seconds:g} s is accepted")
-    if seconds < MIN_AUDIO_S:
-        raise InvalidInput(f"the audio is {seconds * 1000:.0f} ms long, too short to hold a command")
+    _check_length(frames / rate, max_seconds)
     if (rate, channels, width) == (SAMPLE_RATE, 1, 2):
         samples = np.frombuffer(raw, dtype="<i2").astype(np.float32) / 32768.0
     else:

@@ -63,6 +63,9 @@ CASES = [
     ),
     ("empty name", "post", "/v1/labels", {"json": {"name": "   ", "position": at(0, 0)}}, 422),
     ("name too long", "post", "/v1/labels", {"json": {"name": "n" * 65, "position": at(0, 0)}}, 422),
+    ("invisible char in name", "post", "/v1/labels", {"json": {"name": "do\u200bor2", "position": at(0, 0)}}, 422),
+    ("look-alike letters", "post", "/v1/labels", {"json": {"name": "d\u043e\u043er2", "position": at(0, 0)}}, 422),
+    ("rename to look-alike", "patch", "/v1/labels/{label}", {"json": {"name": "cha\u00adir"}}, 422),
     (
         "alias too long",
         "post",

@@ -110,3 +110,30 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
         "television",
     }
     assert all(json.loads(m.data)["metadata"]["actor"]["name"] == "mrpos-demo" for m in msgs)
+
+
+def test_a_revoked_tokens_open_stream_ends_within_a_second(server, tokens):
+    """`mrpos token revoke` writes to the database from another process; the stream must notice."""
+    from mrpos.backend.store.engine import make_engine
+    from mrpos.backend.store.tokens import TokenRepository
+
+    ended = threading.Event()
+
+    def follow():
+        with httpx.Client(base_url=server.url, headers=bearer(tokens.viewer), timeout=30) as c:
+            with connect_sse(c, "GET", "/v1/events/stream") as source:
+                for _ in source.iter_sse():
+                    pass
+        ended.set()
+
+    threading.Thread(target=follow, daemon=True).start()
+    time.sleep(1.0)  # the stream is open and idle
+    assert not ended.is_set()
+    repo = TokenRepository(make_engine(server.db))
+    repo.revoke("wall-display")
+    revoked = time.monotonic()
+    assert ended.wait(5), "the revoked token's stream stayed open"
+    assert time.monotonic() - revoked < 1.5
+    repo.engine.dispose()
+    with httpx.Client(base_url=server.url, headers=bearer(tokens.viewer)) as c:
+        assert c.get("/v1/events/stream").status_code == 401

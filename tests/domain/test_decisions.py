@@ -1,6 +1,7 @@
 """The domain decides events from state alone; these tests need no database."""
 
 import itertools
+import re
 
 import pytest
 
@@ -47,6 +48,31 @@ def test_label_names_are_trimmed_bounded_and_unique_case_insensitively():
         with pytest.raises(InvalidInput):
             decisions.create_label("c", bad, [], Vec3(0, 0, 0), [])
     assert decisions.create_label("c", "x" * 64, [], Vec3(0, 0, 0), []).payload["name"] == "x" * 64
+
+
+@pytest.mark.parametrize(
+    ("name", "said"),
+    [
+        ("do\u200bor2", "U+200B (ZERO WIDTH SPACE) at position 3"),
+        ("door\u00ad2", "U+00AD (SOFT HYPHEN)"),
+        ("do\u200dor2", "U+200D (ZERO WIDTH JOINER)"),
+        ("do\u034for2", "U+034F (COMBINING GRAPHEME JOINER)"),
+        ("door\U000e0041", "U+E0041 (TAG LATIN CAPITAL LETTER A)"),
+        ("door\ufe0f", "U+FE0F"),
+        ("d\u043e\u043er2", "mixes scripts in the word 'd\u043e\u043er2' (CYRILLIC, LATIN)"),  # Cyrillic o's
+        ("\u0441hair", "mixes scripts"),  # a Cyrillic es for the c
+    ],
+)
+def test_look_alike_names_are_refused_naming_the_character(name, said):
+    with pytest.raises(InvalidInput, match=re.escape(said)):
+        decisions.create_label("x", name, [], Vec3(0, 0, 0), [])
+    with pytest.raises(InvalidInput, match=re.escape(said.replace("name", "alias"))):
+        decisions.create_label("x", "door", [name], Vec3(0, 0, 0), [])
+
+
+@pytest.mark.parametrize("name", ["дверь", "TV тумба", "café", "Straße", "コーヒーメーカー", "chair 2", "ＴＶ"])
+def test_names_in_one_script_per_word_are_taken(name):
+    assert decisions.create_label("x", name, [], Vec3(0, 0, 0), []).payload["name"] == name
 
 
 def test_aliases_are_deduplicated_and_exclude_the_own_name():

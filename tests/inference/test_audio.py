@@ -78,3 +78,57 @@ def test_empty_too_short_and_too_long_audio_are_refused():
         decode_wav(wav_bytes(tone(0.05, 16000), 16000), 30)
     with pytest.raises(InvalidInput, match="at most 2 s"):
         decode_wav(wav_bytes(tone(2.5, 16000), 16000), 2)
+
+
+def riff(tag: int, samples: np.ndarray, rate: int, channels: int, bits: int, extensible_of: int | None = None) -> bytes:
+    """A WAV that the standard library's wave cannot write: IEEE float, or WAVE_FORMAT_EXTENSIBLE."""
+    import struct
+
+    if tag == 3 or extensible_of == 3:
+        body = samples.astype("<f4" if bits == 32 else "<f8").tobytes()
+    elif bits == 24:
+        ints = (samples * (2**23 - 1)).astype("<i4")
+        body = b"".join(int(v).to_bytes(4, "little", signed=True)[:3] for v in ints)
+    else:
+        body = (samples * (2**31 - 1)).astype("<i4").tobytes()
+    block = channels * bits // 8
+    fmt = struct.pack("<HHIIHH", tag, channels, rate, rate * block, block, bits)
+    if tag == 0xFFFE:  # cbSize, valid bits, channel mask, the sub-format GUID (its first two bytes: the tag)
+        guid = struct.pack("<H", extensible_of) + bytes.fromhex("000000001000800000aa00389b71")
+        fmt += struct.pack("<HHI", 22, bits, 0x4 if channels == 1 else 0x3) + guid
+    chunks = b"fmt " + struct.pack("<I", len(fmt)) + fmt + b"data" + struct.pack("<I", len(body)) + body
+    return b"RIFF" + struct.pack("<I", 4 + len(chunks)) + b"WAVE" + chunks
+
+
+@pytest.mark.parametrize(
+    "tag, rate, channels, bits, sub",
+    [
+        (3, 48000, 1, 32, None),  # float32, what browsers' and many recorders' WAVs are
+        (3, 44100, 2, 32, None),
+        (3, 16000, 1, 64, None),
+        (0xFFFE, 48000, 1, 24, 1),  # extensible 24-bit PCM
+        (0xFFFE, 44100, 2, 32, 3),  # extensible float
+        (0xFFFE, 16000, 1, 32, 1),
+    ],
+)
+def test_float_and_extensible_wavs_are_decoded(tag, rate, channels, bits, sub):
+    x = tone(1.0, rate)
+    if channels == 2:
+        x = np.stack([x, x], axis=1).reshape(-1)
+    a = decode_wav(riff(tag, x, rate, channels, bits, sub), 30)
+    assert a.source_rate == rate and a.source_channels == channels
+    assert a.seconds == pytest.approx(1.0, abs=0.02)
+    spectrum = np.abs(np.fft.rfft(a.samples))
+    assert np.argmax(spectrum) * SAMPLE_RATE / len(a.samples) == pytest.approx(440, abs=5)
+    with pytest.raises(InvalidInput, match="at most 0.5 s"):
+        decode_wav(riff(tag, x, rate, channels, bits, sub), 0.5)
+
+
+def test_a_wav_of_what_is_not_audio_is_still_refused():
+    junk = riff(3, np.zeros(100), 16000, 1, 32)
+    junk = junk[:20] + (0x55).to_bytes(2, "little") + junk[22:]  # format tag: MPEG layer 3 inside a WAV
+    with pytest.raises(UnsupportedAudio):
+        decode_wav(junk, 30)
+    broken = riff(3, tone(1.0, 16000), 16000, 1, 32)[:60] + b"\xff" * 10  # float header, no real data
+    with pytest.raises(InvalidInput):
+        decode_wav(broken, 30)

@@ -71,6 +71,9 @@ async def stream_events(
     cursor = _cursor(after, last_event_id)
     signal = request.app.state.commit_signal
     settings = request.app.state.settings
+    tokens, token = request.app.state.tokens, request.headers.get("authorization", "").partition(" ")[2].strip()
+    # a revoked token's stream ends at its next wake-up: within the check period, however quiet the log
+    check_s = settings.sse_poll_s if not store.postgres else max(settings.sse_poll_s, 1.0)
 
     def page(after_seq: int):
         with store.read() as tx:
@@ -96,8 +99,10 @@ async def stream_events(
                     continue
             # a commit here wakes it at once; so does one elsewhere on PostgreSQL (LISTEN/NOTIFY),
             # while on SQLite the timeout is how other processes' writes are seen
-            woke = await wait(woken, None if store.postgres else settings.sse_poll_s)
-            read_log = not woke or signal.elsewhere != heard
+            woke = await wait(woken, check_s)
+            read_log = (not woke and not store.postgres) or signal.elsewhere != heard
+            if tokens.authenticate(token) is None:  # answered from memory until the tokens change
+                return
 
     return EventSourceResponse(messages(), ping=settings.sse_ping_s)
 
