@@ -19,6 +19,7 @@ from ..store.robot_poses import TableRobotRegistry
 from ..store.tokens import TokenRepository
 from . import openapi, problems, web
 from .deps import single_query_values
+from .head import HeadAsGet
 from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal, ElsewhereReader
@@ -84,5 +85,6 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         "/v1/robots/*/map": settings.max_map_bytes,
     }
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)
+    app.add_middleware(HeadAsGet, routes=app)
     web.install(app, settings.web_dir)  # last: the page answers only what no API route does
     return app

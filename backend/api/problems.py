@@ -49,18 +49,31 @@ _DOMAIN_STATUS: list[tuple[type[errors.DomainError], int, str]] = [
 ]
 
 
+_METHODS = ("GET", "POST", "PUT", "PATCH", "DELETE")
+
+
 def _allowed_methods(request: Request) -> list[str]:
-    """Every method some route takes on this path: each FastAPI route knows only its own."""
-    from starlette.routing import Match
+    """Every method some API route takes on this path (HEAD wherever GET), asked of the routes
+    themselves through Starlette's public ``matches``: how a FastAPI version wraps included
+    routers is its own business. A path only the web page's static files answer takes GET and HEAD."""
+    from starlette.routing import Match, Mount
 
     methods: set[str] = set()
+    static = False
+    # a fresh scope: the one at hand may have been rewritten by the static files' mount
+    path = {"type": "http", "path": request.url.path, "root_path": "", "headers": [], "query_string": b""}
     for route in request.app.routes:
-        methods_of = getattr(route, "methods", None)
-        if not methods_of:
-            continue
-        match, _ = route.matches({**request.scope, "method": next(iter(methods_of))})
-        if match is Match.FULL:
-            methods |= set(methods_of)
+        for method in _METHODS:
+            match, _ = route.matches({**path, "method": method})
+            if match is Match.FULL:
+                if isinstance(route, Mount):
+                    static = True
+                else:
+                    methods.add(method)
+    if not methods and static and not request.url.path.startswith("/v1"):
+        methods = {"GET"}
+    if "GET" in methods:
+        methods.add("HEAD")
     return sorted(methods)
 
 
@@ -114,8 +127,21 @@ def install(app: FastAPI) -> None:
         if exc.status_code == 404 and detail == phrase:
             detail = f"there is no {request.url.path} here; the API is listed at /docs"
         headers = getattr(exc, "headers", None)
+        if exc.status_code == 404 and detail.startswith("there is no"):
+            # the static files' 404 for GET on a path the API serves with other methods
+            allowed = _allowed_methods(request)
+            if allowed and request.url.path.startswith("/v1") and request.method not in allowed:
+                exc = StarletteHTTPException(405)
+                phrase = HTTPStatus(405).phrase
         if exc.status_code == 405:
             allowed = _allowed_methods(request)
+            if not allowed:  # the static files' 405 for a path no route has: there is nothing here
+                return problem_response(
+                    404,
+                    "not-found",
+                    f"there is no {request.url.path} here; the API is listed at /docs",
+                    instance=request.url.path,
+                )
             detail = f"{request.method} is not allowed on {request.url.path}; it takes {', '.join(allowed)}"
             headers = {**(headers or {}), "Allow": ", ".join(allowed)}
         return problem_response(

@@ -70,7 +70,7 @@ def clean_name(raw: str, what: str = "name") -> str:
             )
     if all(unicodedata.category(ch) in ("Zs", "Zl", "Zp", "Mn") for ch in name):
         raise InvalidInput(f"{what} must hold a visible character, not only spaces or marks")
-    for word in name.split(" "):
+    for word in unicodedata.normalize("NFC", name).split(" "):  # "Cafe\u0301" is "Café": one script
         if confusables.is_dangerous(word):
             scripts = ", ".join(sorted(categories.unique_aliases(word) - {"COMMON", "INHERITED"}))
             raise InvalidInput(

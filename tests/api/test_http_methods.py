@@ -1,0 +1,55 @@
+"""HTTP details across every path of the OpenAPI document: a method a path does not take is a 405
+whose Allow lists exactly the methods it does take; HEAD is answered wherever GET is, with GET's
+status and headers and no body; a path nothing answers is a 404, whatever the method."""
+
+import pytest
+
+from tests.api.helpers import assert_problem
+from tests.support.server import bearer
+
+METHODS = {"get", "post", "put", "patch", "delete"}
+
+
+def concrete(path: str) -> str:
+    """A path template with each parameter filled in (routing matches before values are checked)."""
+    import re
+
+    return re.sub(r"\{[^}]+\}", lambda m: "1" if m.group(0) == "{seq}" else "a1", path)
+
+
+def paths(client) -> dict[str, set[str]]:
+    doc = client.get("/openapi.json").json()
+    return {p: {m for m in ops if m in METHODS} for p, ops in doc["paths"].items()}
+
+
+def test_every_path_answers_405_with_its_real_allow(client, tokens):
+    import re
+
+    found = paths(client)
+    assert len(found) > 20
+    for path in found:
+        here = concrete(path)
+        # /v1/labels/extract is also /v1/labels/{label_id}: every template the path fits counts
+        declared = set().union(*(ms for p, ms in found.items() if re.fullmatch(re.sub(r"\{[^}]+\}", "[^/]+", p), here)))
+        allow = {m.upper() for m in declared} | ({"HEAD"} if "get" in declared else set())
+        for method in METHODS - declared:
+            r = client.request(method.upper(), concrete(path), headers=bearer(tokens.admin))
+            problem = assert_problem(r, 405)
+            assert set(r.headers["allow"].split(", ")) == allow, (method, path)
+            assert problem["detail"].endswith(", ".join(sorted(allow))), problem
+
+
+def test_head_is_answered_wherever_get_is(client, tokens):
+    assert client.head("/healthz").status_code == 200  # a HEAD probe sees the server up, token or not
+    for path, declared in paths(client).items():
+        if "get" not in declared or "{" in path or path.endswith("/stream"):
+            continue
+        get = client.get(path, headers=bearer(tokens.admin))
+        head = client.head(path, headers=bearer(tokens.admin))
+        assert head.status_code == get.status_code, path
+        assert head.content == b"" and head.headers.get("content-type") == get.headers.get("content-type"), path
+
+
+@pytest.mark.parametrize("method", ["GET", "POST", "PUT", "DELETE"])
+def test_a_path_nothing_answers_is_404_whatever_the_method(client, method):
+    assert "no /v1/nothing-here" in assert_problem(client.request(method, "/v1/nothing-here"), 404)["detail"]
