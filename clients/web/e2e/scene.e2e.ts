@@ -74,6 +74,8 @@ describe("the camera", () => {
     await page.getByRole("button", { name: "Top view" }).click();
     const top = await m(page).camera();
     expect(top.y).toBeGreaterThan(7.9);
+    await page.waitForTimeout(200);
+    expect(overlapping(await m(page).tags())).toEqual([]); // tags climb the screen's up, seen from above too
     await page.screenshot({ path: join(OUT, "scene-top-view.png") });
     await page.getByRole("button", { name: "Reset view" }).click();
     const back = await m(page).camera();

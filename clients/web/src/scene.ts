@@ -64,7 +64,7 @@ export class SceneView {
   private labels = new Map<string, Group>();
   private beacons = new Map<string, Group>();
   private beaconLabels = new Map<string, string | null>();
-  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Sprite; status: string }>();
+  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Sprite; leader: Line; status: string }>();
   private candidate: Group;
   private selected: string | null = null;
   private floor = new Plane(new Vector3(0, 1, 0), 0);
@@ -283,8 +283,10 @@ export class SceneView {
         const line = new Line(geometry, new LineBasicMaterial({ color: ROBOT }));
         line.frustumCulled = false; // its bounding sphere would be the empty buffer's
         const tag = textSprite(r.robot_id, "#ffd6d6");
-        tag.position.y = 0.55; body.add(tag);
-        v = { body, trail: [], line, tag, status: "" };
+        tag.position.y = 0.55;
+        const leader = this.leaderFor(tag, 0.55);
+        body.add(tag, leader);
+        v = { body, trail: [], line, tag, leader, status: "" };
         this.robots.set(r.robot_id, v);
         this.target.add(body, line);
       }
@@ -302,7 +304,10 @@ export class SceneView {
       const status = r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id;
       if (status !== v.status) {
         v.body.remove(v.tag);
-        v.tag = textSprite(status, "#ffd6d6"); v.tag.position.y = 0.55; v.body.add(v.tag);
+        v.body.remove(v.leader);
+        v.tag = textSprite(status, "#ffd6d6"); v.tag.position.y = 0.55;
+        v.leader = this.leaderFor(v.tag, 0.55);
+        v.body.add(v.tag, v.leader);
         v.status = status;
       }
     }
@@ -395,6 +400,7 @@ export class SceneView {
     const order = this.tags.map((t) => { t.sprite.position.set(0, t.base, 0); t.sprite.updateMatrixWorld(); return { t, r: rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2) }; })
       .sort((a, b) => a.r.d - b.r.d);
     const margin = 4; // px kept from the canvas edges
+    const screenUp = new Vector3(0, 1, 0).applyQuaternion(this.camera.quaternion);
     for (const { t } of order) {
       let r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
       // a tag past the canvas edge slides along the screen's horizontal until it reads whole
@@ -406,9 +412,11 @@ export class SceneView {
         t.sprite.updateMatrixWorld();
         r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
       }
-      const y0 = t.sprite.position.y;
+      // climb along the screen's up, which is the world's up only when the camera is level:
+      // from the top view a tag raised toward the camera would only grow where it stands
+      const start = t.sprite.getWorldPosition(new Vector3());
       for (let k = 1; k <= RAISES && overlaps(r); k++) {
-        t.sprite.position.y = y0 + k * RAISE_M;
+        t.sprite.position.copy(t.sprite.parent!.worldToLocal(start.clone().addScaledVector(screenUp, k * RAISE_M)));
         t.sprite.updateMatrixWorld();
         r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
       }
