@@ -20,6 +20,7 @@ from ..store.tokens import TokenRepository
 from . import openapi, problems, web
 from .deps import single_query_values
 from .head import HeadAsGet
+from .headers import SecurityHeaders
 from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal, ElsewhereReader
@@ -86,5 +87,6 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     }
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)
     app.add_middleware(HeadAsGet, routes=app)
+    app.add_middleware(SecurityHeaders)  # outermost: problems, 413s and static files carry them too
     web.install(app, settings.web_dir)  # last: the page answers only what no API route does
     return app
