@@ -111,7 +111,7 @@ class Daemon:
         s = self.settings
         grid = self.navigator.robot_map()
         if grid is not None:
-            digest = grid.digest()
+            digest = grid.digest
             recheck = now - self._map_checked >= s.map_check_s
             if recheck:
                 self._map_checked = now

@@ -9,6 +9,7 @@ import hashlib
 import math
 import zlib
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -51,7 +52,9 @@ class Grid:
             "data": base64.b64encode(zlib.compress(raw, 6)).decode("ascii"),
         }
 
+    @cached_property
     def digest(self) -> str:
+        """Computed once per grid: the daemon asks twice a second, and a large map's cells are megabytes."""
         ox, oy, yaw = self.origin
         h = hashlib.sha256(f"{self.frame_id} {self.resolution} {self.width} {self.height} {ox} {oy} {yaw}".encode())
         h.update(self.cells.astype(np.int8).tobytes())

@@ -67,7 +67,9 @@ class SimRobot(Node):
 
             self._grid = occupancy.load(config.map_file)
             self._blocked = planner.inflate(self._grid, config.radius_m)
-            self._PathMsg = PathMsg
+            from geometry_msgs.msg import PoseStamped
+
+            self._PathMsg, self._PoseStamped = PathMsg, PoseStamped
             self._map_pub = self.create_publisher(OccupancyGrid, "/map", MAP_QOS)
             self._map_pub.publish(occupancy.to_message(self._grid, self.get_clock().now().to_msg(), OccupancyGrid))
             self._plan_pub = self.create_publisher(PathMsg, "/plan", 1)
@@ -183,10 +185,8 @@ class SimRobot(Node):
         msg = self._PathMsg()
         msg.header.frame_id = self.cfg.map_frame
         msg.header.stamp = self.get_clock().now().to_msg()
-        from geometry_msgs.msg import PoseStamped
-
         for x, y in points:
-            p = PoseStamped()
+            p = self._PoseStamped()
             p.header = msg.header
             p.pose.position.x, p.pose.position.y = float(x), float(y)
             p.pose.orientation.w = 1.0

@@ -35,10 +35,11 @@ async def _tokens(request: Request) -> TokenRepository:
 StoreDep = Annotated[EventStore, Depends(_store)]
 
 
-async def _actor(
-    tokens: Annotated[TokenRepository, Depends(_tokens)],
-    creds: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
-) -> Actor:
+# The bearer token as sent (None without one): who is asking, and what a stream re-checks.
+Credentials = Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)]
+
+
+async def _actor(tokens: Annotated[TokenRepository, Depends(_tokens)], creds: Credentials) -> Actor:
     challenge = {"WWW-Authenticate": "Bearer"}
     if creds is None:
         raise Problem(401, "unauthenticated", "send Authorization: Bearer <token>", headers=challenge)

@@ -4,8 +4,26 @@ GET is answered as that GET would be — status and headers — without the body
 
 from __future__ import annotations
 
-from starlette.routing import Match, Mount
+from collections.abc import Iterable
+
+from starlette.routing import BaseRoute, Match, Mount
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+METHODS = ("GET", "POST", "PUT", "PATCH", "DELETE")
+
+
+def api_methods(routes: Iterable[BaseRoute], path: str) -> set[str]:
+    """The methods some API route (not the web page's static files) takes on ``path``, asked of
+    the routes through Starlette's public ``matches``: how a FastAPI version wraps included routers
+    is its own business. A fresh scope: one at hand may have been rewritten by the static mount."""
+    scope = {"type": "http", "path": path, "root_path": "", "headers": [], "query_string": b""}
+    return {
+        method
+        for route in routes
+        if not isinstance(route, Mount)
+        for method in METHODS
+        if route.matches({**scope, "method": method})[0] is Match.FULL
+    }
 
 
 class HeadAsGet:
@@ -13,11 +31,7 @@ class HeadAsGet:
         self.app, self.routes = app, routes  # routes: the FastAPI app, asked for its routes per request
 
     def _api_get(self, scope: Scope) -> bool:
-        as_get = {**scope, "method": "GET"}
-        return any(
-            not isinstance(r, Mount) and r.matches(as_get)[0] is Match.FULL
-            for r in self.routes.routes  # type: ignore[attr-defined]
-        )
+        return "GET" in api_methods(self.routes.routes, scope["path"])  # type: ignore[attr-defined]
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http" or scope["method"] != "HEAD" or not self._api_get(scope):

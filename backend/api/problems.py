@@ -12,6 +12,7 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ..domain import errors
+from .head import api_methods
 
 PROBLEM_JSON = "application/problem+json"
 log = logging.getLogger("mrpos.api")
@@ -49,29 +50,17 @@ _DOMAIN_STATUS: list[tuple[type[errors.DomainError], int, str]] = [
 ]
 
 
-_METHODS = ("GET", "POST", "PUT", "PATCH", "DELETE")
-
-
 def _allowed_methods(request: Request) -> list[str]:
-    """Every method some API route takes on this path (HEAD wherever GET), asked of the routes
-    themselves through Starlette's public ``matches``: how a FastAPI version wraps included
-    routers is its own business. A path only the web page's static files answer takes GET and HEAD."""
+    """Every method some API route takes on this path, HEAD wherever GET; a path only the web
+    page's static files answer takes GET and HEAD."""
     from starlette.routing import Match, Mount
 
-    methods: set[str] = set()
-    static = False
-    # a fresh scope: the one at hand may have been rewritten by the static files' mount
-    path = {"type": "http", "path": request.url.path, "root_path": "", "headers": [], "query_string": b""}
-    for route in request.app.routes:
-        for method in _METHODS:
-            match, _ = route.matches({**path, "method": method})
-            if match is Match.FULL:
-                if isinstance(route, Mount):
-                    static = True
-                else:
-                    methods.add(method)
-    if not methods and static and not request.url.path.startswith("/v1"):
-        methods = {"GET"}
+    path = request.url.path
+    methods = api_methods(request.app.routes, path)
+    if not methods and not path.startswith("/v1"):
+        scope = {"type": "http", "path": path, "root_path": "", "method": "GET", "headers": [], "query_string": b""}
+        if any(isinstance(r, Mount) and r.matches(scope)[0] is Match.FULL for r in request.app.routes):
+            methods = {"GET"}
     if "GET" in methods:
         methods.add("HEAD")
     return sorted(methods)
@@ -122,30 +111,22 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, exc: StarletteHTTPException):
-        phrase = HTTPStatus(exc.status_code).phrase
-        detail = str(exc.detail)
-        if exc.status_code == 404 and detail == phrase:
-            detail = f"there is no {request.url.path} here; the API is listed at /docs"
+        status, detail = exc.status_code, str(exc.detail)
         headers = getattr(exc, "headers", None)
-        if exc.status_code == 404 and detail.startswith("there is no"):
-            # the static files' 404 for GET on a path the API serves with other methods
+        generic = detail == HTTPStatus(status).phrase  # Starlette's own 404 or 405, not one of ours
+        if status == 405 or (status == 404 and generic and request.url.path.startswith("/v1")):
+            # the static files answer what no route matched: a GET on a POST-only API path reads 404
+            # there, any POST 405; what the routes themselves take decides which it is
             allowed = _allowed_methods(request)
-            if allowed and request.url.path.startswith("/v1") and request.method not in allowed:
-                exc = StarletteHTTPException(405)
-                phrase = HTTPStatus(405).phrase
-        if exc.status_code == 405:
-            allowed = _allowed_methods(request)
-            if not allowed:  # the static files' 405 for a path no route has: there is nothing here
-                return problem_response(
-                    404,
-                    "not-found",
-                    f"there is no {request.url.path} here; the API is listed at /docs",
-                    instance=request.url.path,
-                )
+            status = 405 if allowed and request.method not in allowed else 404 if not allowed else status
+        if status == 404 and generic:
+            detail = f"there is no {request.url.path} here; the API is listed at /docs"
+        if status == 405:
             detail = f"{request.method} is not allowed on {request.url.path}; it takes {', '.join(allowed)}"
             headers = {**(headers or {}), "Allow": ", ".join(allowed)}
+        phrase = HTTPStatus(status).phrase
         return problem_response(
-            exc.status_code,
+            status,
             phrase.lower().replace(" ", "-"),
             detail,
             instance=request.url.path,

@@ -58,8 +58,8 @@ def test_packed_for_the_backend_and_a_digest_that_follows_the_cells():
     assert body["encoding"] == "int8+zlib+base64" and body["width"] == 4 and body["height"] == 3
     changed = cells.copy()
     changed[1, 2] = 100
-    assert occupancy.Grid(0.05, 4, 3, (0.0, 0.0, 0.0), changed).digest() != grid.digest()
-    assert occupancy.Grid(0.05, 4, 3, (0.0, 0.0, 0.0), cells.copy()).digest() == grid.digest()
+    assert occupancy.Grid(0.05, 4, 3, (0.0, 0.0, 0.0), changed).digest != grid.digest
+    assert occupancy.Grid(0.05, 4, 3, (0.0, 0.0, 0.0), cells.copy()).digest == grid.digest
 
 
 def wall_grid() -> occupancy.Grid:

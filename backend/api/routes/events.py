@@ -12,7 +12,7 @@ from sse_starlette import EventSourceResponse, ServerSentEvent
 
 from ...services import history
 from ...store import recorder
-from ..deps import EditorWrite, Reader, StoreDep
+from ..deps import Credentials, EditorWrite, Reader, StoreDep
 from ..problems import Problem
 from ..schemas import Event, EventPage, UndoResult
 from ..signal import wait
@@ -60,6 +60,7 @@ async def stream_events(
     request: Request,
     store: StoreDep,
     _: Reader,
+    creds: Credentials,
     after: int | None = Query(None, ge=0, le=MAX_SEQ, description="start after this seq (default: the beginning)"),
     last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
 ):
@@ -71,7 +72,7 @@ async def stream_events(
     cursor = _cursor(after, last_event_id)
     signal = request.app.state.commit_signal
     settings = request.app.state.settings
-    tokens, token = request.app.state.tokens, request.headers.get("authorization", "").partition(" ")[2].strip()
+    tokens, token = request.app.state.tokens, creds.credentials if creds else ""
     # a revoked token's stream ends at its next wake-up: within the check period, however quiet the log
     check_s = settings.sse_poll_s if not store.postgres else max(settings.sse_poll_s, 1.0)
 

@@ -383,15 +383,8 @@ export class SceneView {
    */
   private declutter(): void {
     this.tags = this.tags.filter((t) => t.sprite.parent && this.inScene(t.sprite));
-    const h = this.canvas.clientHeight || 600, w = this.canvas.clientWidth || 800;
-    const perPx = (d: number) => (2 * d * Math.tan((this.camera.fov * Math.PI) / 360)) / h;
-    const rectOf = (o: Object3D, halfW: number, halfH: number) => {
-      const p = o.getWorldPosition(new Vector3());
-      const d = p.distanceTo(this.camera.position);
-      const v = p.clone().project(this.camera);
-      const x = ((v.x + 1) / 2) * w, y = ((1 - v.y) / 2) * h, k = perPx(d);
-      return { x0: x - halfW / k, x1: x + halfW / k, y0: y - halfH / k, y1: y + halfH / k, d };
-    };
+    const w = this.canvas.clientWidth || 800;
+    const rectOf = (o: Object3D, halfW: number, halfH: number) => this.screenRect(o, halfW, halfH);
     // the beacons' arrows and the printed marker stay uncovered
     const marker = this.target.getObjectByName("marker");
     const taken = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) => rectOf(g, 0.2, 0.2));
@@ -401,12 +394,12 @@ export class SceneView {
       .sort((a, b) => a.r.d - b.r.d);
     const margin = 4; // px kept from the canvas edges
     const screenUp = new Vector3(0, 1, 0).applyQuaternion(this.camera.quaternion);
-    for (const { t } of order) {
-      let r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
+    for (const { t, r: first } of order) {
+      let r = first;
       // a tag past the canvas edge slides along the screen's horizontal until it reads whole
       const slide = r.x0 < margin ? margin - r.x0 : r.x1 > w - margin ? w - margin - r.x1 : 0;
       if (slide) {
-        const right = new Vector3(1, 0, 0).applyQuaternion(this.camera.quaternion).multiplyScalar(slide * perPx(r.d));
+        const right = new Vector3(1, 0, 0).applyQuaternion(this.camera.quaternion).multiplyScalar(slide * this.metresPerPx(r.d));
         const at = t.sprite.getWorldPosition(new Vector3()).add(right);
         t.sprite.position.copy(t.sprite.parent!.worldToLocal(at));
         t.sprite.updateMatrixWorld();
@@ -440,14 +433,25 @@ export class SceneView {
 
   /** Where each tag ended up on the screen (tests check that none overlaps another). */
   tagRects(): { text: string; x0: number; x1: number; y0: number; y1: number }[] {
-    const rect = this.canvas.getBoundingClientRect();
     return this.tags.map((t) => {
-      const c = this.project(threeToUnity(t.sprite.getWorldPosition(new Vector3()).applyMatrix4(this.target.matrixWorld.clone().invert())));
-      const d = t.sprite.getWorldPosition(new Vector3()).distanceTo(this.camera.position);
-      const k = (2 * d * Math.tan((this.camera.fov * Math.PI) / 360)) / rect.height;
-      const hw = t.sprite.scale.x / 2 / k, hh = t.sprite.scale.y / 2 / k;
-      return { text: String(t.sprite.userData.text ?? ""), x0: c.x - hw, x1: c.x + hw, y0: c.y - hh, y1: c.y + hh };
+      const { x0, x1, y0, y1 } = this.screenRect(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
+      return { text: String(t.sprite.userData.text ?? ""), x0, x1, y0, y1 };
     });
+  }
+
+  /** Metres per canvas pixel at distance ``d`` from the camera. */
+  private metresPerPx(d: number): number {
+    return (2 * d * Math.tan((this.camera.fov * Math.PI) / 360)) / (this.canvas.clientHeight || 600);
+  }
+
+  /** The canvas-pixel box of a camera-facing rectangle (half sizes in metres) at ``o``, and its distance. */
+  private screenRect(o: Object3D, halfW: number, halfH: number): { x0: number; x1: number; y0: number; y1: number; d: number } {
+    const p = o.getWorldPosition(new Vector3());
+    const d = p.distanceTo(this.camera.position);
+    const v = p.clone().project(this.camera);
+    const x = ((v.x + 1) / 2) * (this.canvas.clientWidth || 800), y = ((1 - v.y) / 2) * (this.canvas.clientHeight || 600);
+    const k = this.metresPerPx(d);
+    return { x0: x - halfW / k, x1: x + halfW / k, y0: y - halfH / k, y1: y + halfH / k, d };
   }
 
   render(): void {
