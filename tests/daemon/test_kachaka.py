@@ -77,7 +77,10 @@ def test_go_becomes_move_to_pose_and_the_robot_pose_comes_back(kachaka):
         while True:
             robots = c.get("/v1/robots").json()
             p = robots[0]["pose"]["position"] if robots else {"x": 9, "z": 9}
-            if math.hypot(p["x"] - 1.0, p["z"] - 2.0) < 0.05 or time.monotonic() > deadline:
+            # the whole pose: a report can catch the robot at its spot while still turning to its heading
+            there = math.hypot(p["x"] - 1.0, p["z"] - 2.0) < 0.05
+            turned = robots and abs(math.remainder(unity_yaw(robots[0]["pose"]["rotation"]) + 45.0, 360)) < 3.0
+            if (there and turned) or time.monotonic() > deadline:
                 break
             time.sleep(0.2)
         assert math.hypot(p["x"] - 1.0, p["z"] - 2.0) < 0.05
