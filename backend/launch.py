@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .api.connections import Guard, accept_backlog, connection_cap, raise_file_limit
 from .store.engine import is_postgres
 from .tls import Certificate, ensure_certificate, lan_addresses
 
@@ -46,6 +47,12 @@ def serve(
     from .settings import Settings
 
     settings = Settings(db=db, host=host, port=port, log_level=log_level, access_log=access_log)
+    files = raise_file_limit()
+    guard = Guard(
+        header_timeout_s=settings.header_timeout_s,
+        max_header_bytes=settings.max_header_bytes,
+        max_connections=settings.max_connections or connection_cap(files),
+    )
     uvicorn.run(
         create_app(settings, long_running=True),
         host=host,
@@ -56,6 +63,8 @@ def serve(
         # loop turn, so under 100 polling headsets a newcomer's first request waited up to 2 s
         # (bench/load.py: p99 1.0-1.2 s against 72-99 ms, at the same ~2,400 requests/s).
         loop="asyncio",
+        http=guard.protocol(),
+        backlog=accept_backlog(files),
         # Without a bound, a stop waits for every open connection to finish; a headset's or the
         # daemon's request caught mid-flight then held SIGTERM past 10 s (once in a CI run). The
         # event streams end by themselves within 0.5 s of a stop (sse-starlette).

@@ -21,6 +21,17 @@ class Settings(BaseSettings):
     db_pool_size: int = Field(10, ge=1, description="PostgreSQL: connections each replica keeps open")
     db_max_overflow: int = Field(10, ge=0, description="PostgreSQL: further connections a replica may open in a burst")
     max_body_bytes: int = Field(1_048_576, gt=0, description="largest JSON request body accepted")
+    body_idle_s: float = Field(
+        10.0, gt=0, description="a request body whose next part takes longer than this is answered 408"
+    )
+    body_total_s: float = Field(120.0, gt=0, description="a request body not all sent within this is answered 408")
+    header_timeout_s: float = Field(
+        10.0, gt=0, description="a connection whose request headers take longer than this is closed"
+    )
+    max_header_bytes: int = Field(16_384, gt=0, description="request line and headers together; more is answered 431")
+    max_connections: int = Field(
+        0, ge=0, description="open connections at most; past it the oldest idle one is closed. 0: from the file limit"
+    )
     sse_poll_s: float = Field(0.5, gt=0, description="how often event streams look for writes by other processes")
     sse_ping_s: float = Field(15.0, gt=0, description="keep-alive comment interval on event streams")
     log_level: str = "info"

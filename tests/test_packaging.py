@@ -110,3 +110,13 @@ def test_the_wheel_installs_and_runs_in_a_fresh_environment(tmp_path):
     finally:
         server.terminate()
         server.wait(10)
+
+
+def test_every_shipped_unit_sets_its_file_limit():
+    """A server's connections are files: at systemd's default 1,024, a thousand half-sent requests
+    left nobody else a way in (tests/api/test_connections.py shows what happens at the limit)."""
+    units = sorted((REPO / "ops").rglob("*.service"))
+    limits = {u.name: re.search(r"^LimitNOFILE=(\d+)$", u.read_text(), re.M) for u in units}
+    assert units and all(limits.values()), limits
+    for name, found in limits.items():
+        assert int(found.group(1)) >= (65536 if "serve" in name else 4096), name

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import gc
+import logging
 from contextlib import asynccontextmanager
 
 from fastapi import Depends, FastAPI
@@ -18,7 +19,9 @@ from ..store.notify import CommitListener
 from ..store.robot_poses import TableRobotRegistry
 from ..store.tokens import TokenRepository
 from . import openapi, problems, web
+from .connections import OncePerCause
 from .deps import single_query_values
+from .gate import TokenGate
 from .head import HeadAsGet
 from .headers import SecurityHeaders
 from .limits import BodySizeLimit
@@ -53,6 +56,10 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         if settings.preload_models:
             app.state.models.preload()
         if long_running:
+            # an accept that fails for want of files: one line a minute, not a traceback a try
+            asyncio.get_running_loop().set_exception_handler(
+                OncePerCause(logging.getLogger("mrpos.connections")).loop_handler
+            )
             gc.collect()
             gc.freeze()
         try:
@@ -85,7 +92,14 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         "/v1/interactions": settings.max_upload_bytes,
         "/v1/robots/*/map": settings.max_map_bytes,
     }
-    app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes, overrides=uploads)
+    app.add_middleware(
+        BodySizeLimit,
+        limit=settings.max_body_bytes,
+        overrides=uploads,
+        idle_s=settings.body_idle_s,
+        total_s=settings.body_total_s,
+    )
+    app.add_middleware(TokenGate, tokens=app.state.tokens)  # outside the body limit: refused before it reads
     app.add_middleware(HeadAsGet, routes=app)
     app.add_middleware(SecurityHeaders)  # outermost: problems, 413s and static files carry them too
     web.install(app, settings.web_dir)  # last: the page answers only what no API route does

@@ -39,14 +39,19 @@ StoreDep = Annotated[EventStore, Depends(_store)]
 Credentials = Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)]
 
 
-async def _actor(tokens: Annotated[TokenRepository, Depends(_tokens)], creds: Credentials) -> Actor:
+def identify(tokens: TokenRepository, token: str | None) -> Actor:
+    """Who a bearer token stands for; a 401 problem when there is none or it is unknown or revoked."""
     challenge = {"WWW-Authenticate": "Bearer"}
-    if creds is None:
+    if token is None:
         raise Problem(401, "unauthenticated", "send Authorization: Bearer <token>", headers=challenge)
-    actor = tokens.authenticate(creds.credentials)
+    actor = tokens.authenticate(token)
     if actor is None:
         raise Problem(401, "unauthenticated", "the token is unknown or revoked", headers=challenge)
     return actor
+
+
+async def _actor(tokens: Annotated[TokenRepository, Depends(_tokens)], creds: Credentials) -> Actor:
+    return identify(tokens, creds.credentials if creds else None)
 
 
 def require(*roles: Role) -> Callable[..., Awaitable[Actor]]:

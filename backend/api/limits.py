@@ -1,9 +1,14 @@
-"""Request body size limit, enforced before the app reads a byte of an oversized body."""
+"""Request bodies: a size limit, enforced before the app reads a byte of an oversized body, and
+read timeouts, so that a body sent in part and then held back does not hold memory and a
+connection for as long as its sender likes."""
 
 from __future__ import annotations
 
+import asyncio
 import json
+import time
 from fnmatch import fnmatchcase
+from http import HTTPStatus
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -12,11 +17,20 @@ class BodySizeLimit:
     """Buffers request bodies up to ``limit`` bytes and answers 413 past that.
 
     ``overrides`` maps path prefixes (or globs, with ``*``) to their own limits: uploads of audio
-    and robots' maps need more than JSON commands.
+    and robots' maps need more than JSON commands. A body whose next part takes longer than
+    ``idle_s`` to come, or that is not all there within ``total_s``, is answered 408.
     """
 
-    def __init__(self, app: ASGIApp, limit: int, overrides: dict[str, int] | None = None):
+    def __init__(
+        self,
+        app: ASGIApp,
+        limit: int,
+        overrides: dict[str, int] | None = None,
+        idle_s: float = 10.0,
+        total_s: float = 120.0,
+    ):
         self.app, self.limit, self.overrides = app, limit, overrides or {}
+        self.idle_s, self.total_s = idle_s, total_s
 
     def _limit_for(self, path: str) -> int:
         for pattern, limit in self.overrides.items():
@@ -34,8 +48,14 @@ class BodySizeLimit:
             await _too_large(send, limit)
             return
         chunks, size, more = [], 0, True
+        deadline = time.monotonic() + self.total_s
         while more:
-            message = await receive()
+            wait_s = min(self.idle_s, deadline - time.monotonic())
+            try:
+                message = await asyncio.wait_for(receive(), max(wait_s, 0.0))
+            except TimeoutError:
+                await _send_problem(send, 408, "body-timeout", _late(size, self.idle_s, self.total_s, wait_s))
+                return
             if message["type"] == "http.disconnect":
                 return
             chunk = message.get("body", b"")
@@ -58,20 +78,26 @@ class BodySizeLimit:
         await self.app(scope, replay, send)
 
 
+def _late(size: int, idle_s: float, total_s: float, wait_s: float) -> str:
+    if wait_s < idle_s:
+        return f"the request body was not all sent within {total_s:g} s ({size} bytes came)"
+    return f"the request body stopped coming: nothing for {idle_s:g} s after {size} bytes"
+
+
 async def _too_large(send: Send, limit: int) -> None:
+    await _send_problem(send, 413, "body-too-large", f"request bodies here are limited to {limit} bytes")
+
+
+async def _send_problem(send: Send, status: int, slug: str, detail: str) -> None:
+    """Written here, not by the app: no route has run. The connection is closed after it, since the
+    rest of the body is never read."""
     body = json.dumps(
-        {
-            "type": "urn:mrpos:problem:body-too-large",
-            "title": "Content Too Large",
-            "status": 413,
-            "detail": f"request bodies here are limited to {limit} bytes",
-        }
+        {"type": f"urn:mrpos:problem:{slug}", "title": HTTPStatus(status).phrase, "status": status, "detail": detail}
     ).encode()
-    await send(
-        {
-            "type": "http.response.start",
-            "status": 413,
-            "headers": [(b"content-type", b"application/problem+json"), (b"content-length", str(len(body)).encode())],
-        }
-    )
+    headers = [
+        (b"content-type", b"application/problem+json"),
+        (b"content-length", str(len(body)).encode()),
+        (b"connection", b"close"),
+    ]
+    await send({"type": "http.response.start", "status": status, "headers": headers})
     await send({"type": "http.response.body", "body": body})

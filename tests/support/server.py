@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import resource
 import socket
 import subprocess
 import sys
@@ -19,6 +20,10 @@ def bearer(token: str) -> dict[str, str]:
     return {"Authorization": f"Bearer {token}"}
 
 
+def _limit_files(limit: int) -> None:
+    resource.setrlimit(resource.RLIMIT_NOFILE, (limit, limit))
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -33,10 +38,15 @@ class Server:
 
 
 def start_server(
-    db: Path | str, port: int | None = None, extra_env: dict | None = None, log_file: Path | None = None
+    db: Path | str,
+    port: int | None = None,
+    extra_env: dict | None = None,
+    log_file: Path | None = None,
+    file_limit: int | None = None,
 ) -> Server:
     """``mrpos serve`` on ``db`` (a SQLite file or a PostgreSQL URL) in its own process, as a user
-    runs it; returns once /healthz answers. Its output goes to ``log_file``, by default beside the file."""
+    runs it; returns once /healthz answers. Its output goes to ``log_file``, by default beside the file.
+    ``file_limit``: the process's soft and hard limit on open files (``ulimit -n``)."""
     port = port or free_port()
     env = {**os.environ, **(extra_env or {})}
     # A file, not a pipe: nobody reads the server's output while it runs, and a full pipe would stall it.
@@ -58,6 +68,7 @@ def start_server(
         env=env,
         stdout=log,
         stderr=subprocess.STDOUT,
+        preexec_fn=None if file_limit is None else lambda: _limit_files(file_limit),
     )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 30

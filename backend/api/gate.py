@@ -1,0 +1,42 @@
+"""Refuses a request that carries a body before a byte of the body is read, when its bearer token
+is missing or unknown: an 8 MB upload without a token costs a header parse, not 8 MB of memory
+held for as long as its sender likes."""
+
+from __future__ import annotations
+
+from fastapi.security.utils import get_authorization_scheme_param
+from starlette.datastructures import Headers
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+from ..store.tokens import TokenRepository
+from .deps import identify
+from .problems import Problem, problem_response
+
+BODY_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
+
+
+def bearer_token(headers: Headers) -> str | None:
+    scheme, token = get_authorization_scheme_param(headers.get("authorization"))
+    return token if scheme.lower() == "bearer" and token else None
+
+
+class TokenGate:
+    """Every API route that takes a body also takes a token, so an unknown token there is a 401
+    whatever the route; which role may do what is still the routes' own check."""
+
+    def __init__(self, app: ASGIApp, tokens: TokenRepository, prefix: str = "/v1/"):
+        self.app, self.tokens, self.prefix = app, tokens, prefix
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["method"] in BODY_METHODS and scope["path"].startswith(self.prefix):
+            try:
+                identify(self.tokens, bearer_token(Headers(scope=scope)))
+            except Problem as refused:
+                # close the connection: the unread body must not be parsed as the next request
+                headers = {**(refused.headers or {}), "Connection": "close"}
+                answer = problem_response(
+                    refused.status, refused.slug, refused.detail, instance=scope["path"], headers=headers
+                )
+                await answer(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
