@@ -32,7 +32,8 @@ class Settings(BaseSettings):
     max_connections: int = Field(
         0, ge=0, description="open connections at most; past it the oldest idle one is closed. 0: from the file limit"
     )
-    sse_poll_s: float = Field(0.5, gt=0, description="how often event streams look for writes by other processes")
+    sse_poll_s: float = Field(0.5, gt=0, description="SQLite: how often the server looks for other processes' commits")
+    max_streams_per_token: int = Field(8, ge=1, description="event streams one token may hold open at once")
     sse_ping_s: float = Field(15.0, gt=0, description="keep-alive comment interval on event streams")
     log_level: str = "info"
     access_log: bool = Field(

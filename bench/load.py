@@ -9,7 +9,10 @@ gives throughput, p50/p99/max latency and the server's CPU per request (from /pr
 
 Runs: 20 writers PATCHing their own beacon back to back; 20 writers at 2 writes/s each, random
 phase; 100 readers of GET /v1/state (full body) and of GET /v1/state with If-None-Match (304);
-100 readers of GET /v1/beacons; 50 subscribers of /v1/events/stream, commit -> delivery.
+100 readers of GET /v1/beacons; 50 subscribers of /v1/events/stream, commit -> delivery; 500
+idle subscribers (the server's CPU with no writes, and /healthz beside them); a flood of 1,100
+half-sent requests (/healthz meanwhile). The subscribers share one token, so the per-token stream
+cap is lifted for this server.
 """
 
 from __future__ import annotations
@@ -201,17 +204,81 @@ async def stream_delivery(url: str, token: str, subscribers: int, events: int, w
     }
 
 
+async def _healthz_probes(url: str, count: int, every_s: float) -> tuple[list[float], int]:
+    """GET /healthz on fresh raw connections: seconds each took, and how many failed (2 s limit)."""
+    host, port = url.removeprefix("http://").split(":")
+    took, failed = [], 0
+    for _ in range(count):
+        started = time.perf_counter()
+        try:
+            reader, writer = await asyncio.wait_for(asyncio.open_connection(host, int(port)), 2)
+            writer.write(b"GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+            answer = await asyncio.wait_for(reader.read(), 2)
+            writer.close()
+            if b" 200 " not in answer.split(b"\r\n", 1)[0]:
+                raise OSError(answer[:60])
+            took.append(time.perf_counter() - started)
+        except (OSError, TimeoutError):
+            failed += 1
+        await asyncio.sleep(every_s)
+    return sorted(took), failed
+
+
+async def idle_subscribers(url: str, token: str, subscribers: int, seconds: int, pid: int) -> dict:
+    """``subscribers`` open event streams and no writes: the server's CPU, and /healthz meanwhile."""
+    host, port = url.removeprefix("http://").split(":")
+    held = []
+    for _ in range(subscribers):
+        reader, writer = await asyncio.open_connection(host, int(port))
+        writer.write(f"GET /v1/events/stream HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {token}\r\n\r\n".encode())
+        await reader.readuntil(b"\r\n\r\n")
+        held.append(writer)
+    await asyncio.sleep(2)
+    cpu0, t0 = cpu_seconds(pid), time.monotonic()
+    await asyncio.sleep(seconds)
+    share = (cpu_seconds(pid) - cpu0) / (time.monotonic() - t0)
+    took, failed = await _healthz_probes(url, 200, 0.01)
+    for w in held:
+        w.close()
+    return {
+        "p50": took[len(took) // 2],
+        "p99": took[int(len(took) * 0.99) - 1],
+        "max": took[-1],
+        "errors": failed,
+        "cpu_share": share,
+    }
+
+
+async def half_sent_flood(url: str, connections: int, seconds: int) -> dict:
+    """``connections`` requests whose headers never end, opened at once; /healthz meanwhile."""
+    host, port = url.removeprefix("http://").split(":")
+    probes = asyncio.create_task(_healthz_probes(url, int(seconds / 0.05), 0.05))
+    held = []
+    for _ in range(connections):
+        try:
+            _, writer = await asyncio.wait_for(asyncio.open_connection(host, int(port)), 30)
+        except (OSError, TimeoutError):
+            continue
+        writer.write(b"GET /healthz HTTP/1.1\r\nHost: x\r\n")
+        held.append(writer)
+    took, failed = await probes
+    for w in held:
+        w.close()
+    return {"p50": took[len(took) // 2], "p99": took[int(len(took) * 0.99) - 1], "max": took[-1], "errors": failed}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=int, default=15)
+    ap.add_argument("--streams-only", action="store_true", help="only the event-stream and flood rows (no wrk)")
     args = ap.parse_args()
-    if not shutil.which("wrk"):
+    if not args.streams_only and not shutil.which("wrk"):
         sys.exit("bench/load.py needs Debian's wrk (apt-get install wrk)")
     tmp = Path(tempfile.mkdtemp())
     db = tmp / "load.db"
     migrate.upgrade(db)
     token = TokenRepository(make_engine(db)).create("load", "admin")
-    server = start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+    server = start_server(db, extra_env={"MRPOS_PRELOAD_MODELS": "false", "MRPOS_MAX_STREAMS_PER_TOKEN": "1000"})
     pid = server.process.pid
     rows = [("run", "requests/s", "p50", "p99", "max", "errors", "server CPU/request")]
     try:
@@ -226,7 +293,13 @@ def main() -> None:
             tag = c.get("/v1/state").headers["ETag"]
 
         def add(name: str, r: dict) -> None:
-            cpu = f"{r['cpu_ms']:.2f} ms" if "cpu_ms" in r else "-"
+            cpu = (
+                f"{r['cpu_ms']:.2f} ms"
+                if "cpu_ms" in r
+                else f"{r['cpu_share']:.1%} of a core"
+                if "cpu_share" in r
+                else "-"
+            )
             rows.append(
                 (
                     name,
@@ -240,38 +313,54 @@ def main() -> None:
             )
             print(f"  {name}: done", flush=True)
 
-        add(
-            "20 writers, PATCH own beacon, closed loop",
-            run_wrk(
-                server.url, "/v1/beacons", 20, args.seconds, PATCH_LUA.replace("TOKEN", token), beacons[:20], pid, tmp
-            ),
-        )
-        add(
-            "20 writers, 2 writes/s each, random phase",
-            asyncio.run(paced_writers(server.url, token, beacons[20:40], 2.0, args.seconds, pid)),
-        )
-        add(
-            "100 readers, GET /v1/state (50 beacons)",
-            run_wrk(server.url, "/v1/state", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp),
-        )
-        add(
-            "100 readers, GET /v1/state, If-None-Match (304)",
-            run_wrk(
-                server.url,
-                "/v1/state",
-                100,
-                args.seconds,
-                GET_LUA.replace("TOKEN", token) + f"wrk.headers['If-None-Match'] = '{tag}'\n",
-                [],
-                pid,
-                tmp,
-            ),
-        )
-        add(
-            "100 readers, GET /v1/beacons",
-            run_wrk(server.url, "/v1/beacons", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp),
-        )
+        if not args.streams_only:
+            add(
+                "20 writers, PATCH own beacon, closed loop",
+                run_wrk(
+                    server.url,
+                    "/v1/beacons",
+                    20,
+                    args.seconds,
+                    PATCH_LUA.replace("TOKEN", token),
+                    beacons[:20],
+                    pid,
+                    tmp,
+                ),
+            )
+            add(
+                "20 writers, 2 writes/s each, random phase",
+                asyncio.run(paced_writers(server.url, token, beacons[20:40], 2.0, args.seconds, pid)),
+            )
+            add(
+                "100 readers, GET /v1/state (50 beacons)",
+                run_wrk(server.url, "/v1/state", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp),
+            )
+            add(
+                "100 readers, GET /v1/state, If-None-Match (304)",
+                run_wrk(
+                    server.url,
+                    "/v1/state",
+                    100,
+                    args.seconds,
+                    GET_LUA.replace("TOKEN", token) + f"wrk.headers['If-None-Match'] = '{tag}'\n",
+                    [],
+                    pid,
+                    tmp,
+                ),
+            )
+            add(
+                "100 readers, GET /v1/beacons",
+                run_wrk(server.url, "/v1/beacons", 100, args.seconds, GET_LUA.replace("TOKEN", token), [], pid, tmp),
+            )
         add("50 stream subscribers, commit -> delivery", asyncio.run(stream_delivery(server.url, token, 50, 20)))
+        add(
+            "500 idle stream subscribers: GET /healthz (server CPU idle)",
+            asyncio.run(idle_subscribers(server.url, token, 500, args.seconds, pid)),
+        )
+        add(
+            "1,100 half-sent requests: GET /healthz meanwhile",
+            asyncio.run(half_sent_flood(server.url, 1100, args.seconds)),
+        )
     finally:
         server.process.terminate()
         server.process.wait(10)

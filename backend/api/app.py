@@ -26,7 +26,7 @@ from .head import HeadAsGet
 from .headers import SecurityHeaders
 from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
-from .signal import CommitSignal, ElsewhereReader
+from .signal import CommitSignal, ElsewhereReader, watch_sqlite
 from .snapshots import Snapshots
 
 
@@ -48,11 +48,14 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         signal = CommitSignal(asyncio.get_running_loop())
         app.state.commit_signal = signal
         store.on_commit(signal.notify)
-        listener = None
+        listener, watcher = None, None
+        reader = ElsewhereReader(store, signal)
         if store.postgres:  # other replicas' commits, as they happen
             url = store.engine.url.render_as_string(hide_password=False)
-            listener = CommitListener(url, ElsewhereReader(store, signal), own_origin=store.origin)
+            listener = CommitListener(url, reader, own_origin=store.origin)
             listener.start()
+        elif store.changes is not None:
+            watcher = asyncio.create_task(watch_sqlite(store.changes, reader, settings.sse_poll_s))
         if settings.preload_models:
             app.state.models.preload()
         if long_running:
@@ -67,6 +70,8 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         finally:
             if listener is not None:
                 listener.close()
+            if watcher is not None:
+                watcher.cancel()
             store.dispose()
 
     app = FastAPI(
@@ -83,6 +88,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     # replicas of one PostgreSQL database share the robots' poses; one SQLite server keeps them in memory
     app.state.robots = TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry()
     app.state.snapshots = Snapshots(store.changes)
+    app.state.streams = events.StreamSlots(settings.max_streams_per_token)
     problems.install(app)
     openapi.install(app)
     for module in (health, inference, labels, beacons, navigations, robots, events, state):

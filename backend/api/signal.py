@@ -8,8 +8,11 @@ import json
 from collections import OrderedDict
 from itertools import pairwise
 
+from starlette.concurrency import run_in_threadpool
+
 from ..domain.events import RecordedEvent
 from ..store import recorder
+from ..store.changes import ChangeCounter
 from ..store.event_store import EventStore
 
 # How many recent events are kept for subscribers that are up to date; one further behind
@@ -20,8 +23,8 @@ RECENT = 2000
 class CommitSignal:
     """Writes run in worker threads; readers wait on the event loop. This bridges the two.
 
-    Commits by other processes come as ``notify_elsewhere`` (PostgreSQL's LISTEN/NOTIFY); on
-    SQLite readers also wake on a timeout, which is how the CLI's writes are seen.
+    Commits by other processes come from one watcher per server (PostgreSQL's LISTEN/NOTIFY, or
+    SQLite's ``PRAGMA data_version`` looked at twice a second), never from each reader polling.
     """
 
     def __init__(self, loop: asyncio.AbstractEventLoop):
@@ -71,9 +74,11 @@ class CommitSignal:
 
 
 class ElsewhereReader:
-    """On another replica's commit (PostgreSQL's NOTIFY), reads the new events once, here, and hands
-    them to the signal like this process's own: fifty followers, one read. When that read fails
-    or there is too much to hold, the followers are told to read the log themselves."""
+    """On a commit by another process (PostgreSQL's NOTIFY, or SQLite's commit counter moving),
+    reads the new events once, here, and hands them to the signal like this process's own: fifty
+    followers, one read. When that read fails or there is too much to hold, the followers are told
+    to read the log themselves. A commit with no events (a token revoked) still wakes them: each
+    re-checks its token at every wake-up."""
 
     def __init__(self, store: EventStore, signal: CommitSignal, batch: int = 500):
         self.store, self.signal, self.batch = store, signal, batch
@@ -93,9 +98,25 @@ class ElsewhereReader:
             if fresh is not None:
                 self._cursor = None
             self.signal.notify_elsewhere()
-        elif fresh:
-            self._cursor = fresh[-1].seq
+        else:
+            if fresh:
+                self._cursor = fresh[-1].seq
             self.signal.notify(fresh)
+
+
+async def watch_sqlite(changes: ChangeCounter, reader: ElsewhereReader, every_s: float) -> None:
+    """The one place a SQLite server looks for other processes' commits (the CLI's, a second
+    server's): the commit counter costs microseconds, so it is read here on the loop, and only a
+    change costs a read of the log, in a worker thread. This process's own commits move the
+    counter too; the reader then finds what the signal already holds."""
+    seen = changes.now()
+    await run_in_threadpool(reader)  # its cursor starts at the head
+    while True:
+        await asyncio.sleep(every_s)
+        now = changes.now()
+        if now != seen:
+            seen = now
+            await run_in_threadpool(reader)
 
 
 async def wait(event: asyncio.Event, timeout: float | None) -> bool:

@@ -83,3 +83,11 @@ def start_server(
             time.sleep(0.1)
     proc.kill()
     raise RuntimeError("server did not come up in 30 s")
+
+
+def stop_server(srv: Server) -> None:
+    srv.process.terminate()
+    try:
+        srv.process.wait(10)
+    except subprocess.TimeoutExpired:
+        srv.process.kill()

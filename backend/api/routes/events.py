@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import AsyncIterator, Callable
 from typing import Annotated
 
 from fastapi import APIRouter, Header, Path, Query, Request
@@ -55,11 +56,67 @@ def _cursor(after: int | None, last_event_id: str | None) -> int:
     return after or 0
 
 
-@router.get("/events/stream", response_class=EventSourceResponse)
+class StreamSlots:
+    """How many event streams each token holds open: a per-token cap, so that one client's
+    reconnect loop cannot take the server's file limit or its loop's time for itself."""
+
+    def __init__(self, per_token: int):
+        self.per_token = per_token
+        self._open: dict[str, int] = {}
+
+    def take(self, who: str) -> Callable[[], None]:
+        held = self._open.get(who, 0)
+        if held >= self.per_token:
+            raise Problem(
+                429,
+                "too-many-streams",
+                f"this token has {held} event streams open, the most it may; close one (or wait for a "
+                "dropped one to be noticed) and retry",
+                headers={"Retry-After": "5"},
+            )
+        self._open[who] = held + 1
+        released = False
+
+        def give_back() -> None:
+            nonlocal released
+            if not released:
+                released = True
+                self._open[who] -= 1
+                if not self._open[who]:
+                    del self._open[who]
+
+        return give_back
+
+
+class _Held:
+    """A stream's messages with its slot, given back however the stream ends (sse-starlette
+    closes its body iterator on every end, a client gone included)."""
+
+    def __init__(self, messages: AsyncIterator[ServerSentEvent], give_back: Callable[[], None]):
+        self._messages, self._give_back = messages, give_back
+
+    def __aiter__(self) -> _Held:
+        return self
+
+    async def __anext__(self) -> ServerSentEvent:
+        return await anext(self._messages)
+
+    async def aclose(self) -> None:
+        try:
+            await self._messages.aclose()  # type: ignore[attr-defined]
+        finally:
+            self._give_back()
+
+
+@router.get(
+    "/events/stream",
+    response_class=EventSourceResponse,
+    responses={429: {"description": "this token already holds its most open streams"}},
+)
 async def stream_events(
     request: Request,
     store: StoreDep,
-    _: Reader,
+    actor: Reader,
     creds: Credentials,
     after: int | None = Query(None, ge=0, le=MAX_SEQ, description="start after this seq (default: the beginning)"),
     last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
@@ -67,14 +124,16 @@ async def stream_events(
     """Server-Sent Events: every event after the cursor, then new ones as they commit.
 
     Each message has ``id`` = seq (so reconnecting with Last-Event-ID resumes), ``event`` = the
-    event type, and ``data`` = the event as JSON (the shape of GET /v1/events items).
+    event type, and ``data`` = the event as JSON (the shape of GET /v1/events items). A token may
+    hold a few streams open at once (``max_streams_per_token``); a revoked token's stream ends.
     """
     cursor = _cursor(after, last_event_id)
     signal = request.app.state.commit_signal
     settings = request.app.state.settings
     tokens, token = request.app.state.tokens, creds.credentials if creds else ""
-    # a revoked token's stream ends at its next wake-up: within the check period, however quiet the log
-    check_s = settings.sse_poll_s if not store.postgres else max(settings.sse_poll_s, 1.0)
+    # Wake-ups come from the server's one commit watcher, a revocation by the CLI included; on
+    # PostgreSQL a revocation is not NOTIFYed, so there the token is also re-checked each second.
+    check_s = 1.0 if store.postgres else None
 
     def page(after_seq: int):
         with store.read() as tx:
@@ -82,11 +141,11 @@ async def stream_events(
 
     async def messages():
         nonlocal cursor
-        read_log = True  # first the history after the cursor; later, what other processes wrote
+        read_log = True  # first the history after the cursor; later, when the signal says so
         while True:
             woken, heard = signal.waiter(), signal.elsewhere  # both before reading: nothing slips between
             fresh = signal.since(cursor)
-            if fresh:  # this process's commits, already in memory: no read for each subscriber
+            if fresh:  # commits already in memory: no read for each subscriber
                 for ev, data in fresh:
                     yield ServerSentEvent(data=data, id=str(ev.seq), event=ev.type.value)
                     cursor = ev.seq
@@ -98,14 +157,13 @@ async def stream_events(
                     cursor = ev.seq
                 if len(batch) == _STREAM_BATCH:
                     continue
-            # a commit here wakes it at once; so does one elsewhere on PostgreSQL (LISTEN/NOTIFY),
-            # while on SQLite the timeout is how other processes' writes are seen
-            woke = await wait(woken, check_s)
-            read_log = (not woke and not store.postgres) or signal.elsewhere != heard
-            if tokens.authenticate(token) is None:  # answered from memory until the tokens change
+            await wait(woken, check_s)
+            read_log = signal.elsewhere != heard  # the watcher could not hand the events over itself
+            if tokens.authenticate(token) is None:  # answered from memory until the database changes
                 return
 
-    return EventSourceResponse(messages(), ping=settings.sse_ping_s)
+    give_back = request.app.state.streams.take(actor.name)
+    return EventSourceResponse(_Held(messages(), give_back), ping=settings.sse_ping_s)
 
 
 @router.get("/events/{seq}", response_model=Event)
