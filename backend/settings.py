@@ -66,6 +66,8 @@ class Settings(BaseSettings):
         description="encode the command plus this margin instead of 30 s; null: faster-whisper's full window",
     )
     max_audio_s: float = Field(30.0, gt=0)
+    max_commands_per_token: int = Field(4, ge=1, description="spoken commands one token may have in progress")
+    max_commands_waiting: int = Field(32, ge=1, description="spoken commands in progress on the server at most")
     max_upload_bytes: int = Field(8 * 1_048_576, gt=0, description="largest audio upload (multipart body)")
     max_map_bytes: int = Field(16 * 1_048_576, gt=0, description="largest robot map a daemon may send (JSON body)")
     answer_budget_s: float = Field(

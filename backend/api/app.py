@@ -28,6 +28,7 @@ from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, navigations, robots, state
 from .signal import CommitSignal, ElsewhereReader, watch_sqlite
 from .snapshots import Snapshots
+from .turns import SpeechTurns
 
 
 def create_app(settings: Settings | None = None, *, long_running: bool = False) -> FastAPI:
@@ -105,7 +106,10 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         idle_s=settings.body_idle_s,
         total_s=settings.body_total_s,
     )
-    app.add_middleware(TokenGate, tokens=app.state.tokens)  # outside the body limit: refused before it reads
+    app.state.speech_turns = SpeechTurns(settings.max_commands_per_token, settings.max_commands_waiting)
+    app.add_middleware(  # outside the body limit: refused before it reads
+        TokenGate, tokens=app.state.tokens, turns=app.state.speech_turns, speech_paths=inference.SPEECH_PATHS
+    )
     app.add_middleware(HeadAsGet, routes=app)
     app.add_middleware(SecurityHeaders)  # outermost: problems, 413s and static files carry them too
     web.install(app, settings.web_dir)  # last: the page answers only what no API route does

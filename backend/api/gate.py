@@ -1,6 +1,7 @@
-"""Refuses a request that carries a body before a byte of the body is read, when its bearer token
-is missing or unknown: an 8 MB upload without a token costs a header parse, not 8 MB of memory
-held for as long as its sender likes."""
+"""Decides on a request that carries a body before a byte of the body is read: refused when its
+bearer token is missing or unknown (an 8 MB upload without a token costs a header parse, not 8 MB
+of memory held for as long as its sender likes), and for a spoken command, when its token already
+has as many in progress as it may."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 from ..store.tokens import TokenRepository
 from .deps import identify
 from .problems import Problem, problem_response
+from .turns import SpeechTurns
 
 BODY_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
 
@@ -24,19 +26,36 @@ class TokenGate:
     """Every API route that takes a body also takes a token, so an unknown token there is a 401
     whatever the route; which role may do what is still the routes' own check."""
 
-    def __init__(self, app: ASGIApp, tokens: TokenRepository, prefix: str = "/v1/"):
+    def __init__(
+        self,
+        app: ASGIApp,
+        tokens: TokenRepository,
+        turns: SpeechTurns,
+        speech_paths: frozenset[str],
+        prefix: str = "/v1/",
+    ):
         self.app, self.tokens, self.prefix = app, tokens, prefix
+        self.turns, self.speech_paths = turns, speech_paths
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] == "http" and scope["method"] in BODY_METHODS and scope["path"].startswith(self.prefix):
-            try:
-                identify(self.tokens, bearer_token(Headers(scope=scope)))
-            except Problem as refused:
-                # close the connection: the unread body must not be parsed as the next request
-                headers = {**(refused.headers or {}), "Connection": "close"}
-                answer = problem_response(
-                    refused.status, refused.slug, refused.detail, instance=scope["path"], headers=headers
-                )
-                await answer(scope, receive, send)
-                return
-        await self.app(scope, receive, send)
+        if scope["type"] != "http" or scope["method"] not in BODY_METHODS or not scope["path"].startswith(self.prefix):
+            await self.app(scope, receive, send)
+            return
+        give_back = None
+        try:
+            actor = identify(self.tokens, bearer_token(Headers(scope=scope)))
+            if scope["path"] in self.speech_paths:
+                give_back = self.turns.admit(actor.name)
+        except Problem as refused:
+            # close the connection: the unread body must not be parsed as the next request
+            headers = {**(refused.headers or {}), "Connection": "close"}
+            answer = problem_response(
+                refused.status, refused.slug, refused.detail, instance=scope["path"], headers=headers
+            )
+            await answer(scope, receive, send)
+            return
+        try:
+            await self.app(scope, receive, send)
+        finally:
+            if give_back is not None:
+                give_back()

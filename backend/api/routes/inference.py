@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import time
-from typing import Annotated
+from collections.abc import Awaitable, Callable
+from typing import Annotated, Any, TypeVar
 
 from fastapi import APIRouter, Depends, File, Form, Request, UploadFile
 from fastapi.responses import JSONResponse
 from pydantic import Json
 
+from ...domain.events import Actor
 from ...domain.pointer import Sample
 from ...inference.audio import Audio, UnsupportedAudio, decode_wav
 from ...inference.models import Models
@@ -30,9 +32,17 @@ from ..schemas import (
     Transcription,
     Vector3,
 )
-from ..writes import Answer
+from ..writes import Answer, Writer
+
+T = TypeVar("T")
 
 router = APIRouter(prefix="/v1", tags=["inference"])
+# What the models hear: each waits its turn (SpeechTurns), a few per token at once.
+SPEECH_PATHS = frozenset({"/v1/stt", "/v1/labels/extract", "/v1/interactions"})
+_BUSY: dict[int | str, dict[str, Any]] = {
+    429: {"description": "this token has as many spoken commands in progress as it may"},
+    503: {"description": "the server's queue of spoken commands is full"},
+}
 AudioFile = Annotated[UploadFile, File(description="the spoken command: WAV, ideally 16 kHz mono 16-bit PCM")]
 
 
@@ -50,18 +60,28 @@ def _audio(request: Request, upload: UploadFile) -> Audio:
         raise Problem(415, "unsupported-audio", exc.detail) from None
 
 
-@router.post("/stt", response_model=Transcription)
-def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, _: Editor):
-    heard = models.stt.transcribe(_audio(request, audio))
-    return Transcription(text=heard.text, audio_s=heard.audio_s, stt_s=heard.stt_s)
+def _turn(request: Request, actor: Actor, work: Callable[[], T]) -> Awaitable[T]:
+    return request.app.state.speech_turns.run(actor.name, work)
 
 
-@router.post("/labels/extract", response_model=ExtractResult)
-def extract_labels(body: ExtractRequest, store: StoreDep, models: ModelsDep, _: Editor):
-    with store.read() as tx:
-        labels = projector.list_labels(tx.conn)
-    got = models.extractor(body.strategy).extract(body.text, labels)
-    return ExtractResult(labels=got.names, method=got.method, extract_s=got.extract_s)
+@router.post("/stt", response_model=Transcription, responses=_BUSY)
+async def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, actor: Editor):
+    def work() -> Transcription:
+        heard = models.stt.transcribe(_audio(request, audio))
+        return Transcription(text=heard.text, audio_s=heard.audio_s, stt_s=heard.stt_s)
+
+    return await _turn(request, actor, work)
+
+
+@router.post("/labels/extract", response_model=ExtractResult, responses=_BUSY)
+async def extract_labels(request: Request, body: ExtractRequest, store: StoreDep, models: ModelsDep, actor: Editor):
+    def work() -> ExtractResult:
+        with store.read() as tx:
+            labels = projector.list_labels(tx.conn)
+        got = models.extractor(body.strategy).extract(body.text, labels)
+        return ExtractResult(labels=got.names, method=got.method, extract_s=got.extract_s)
+
+    return await _turn(request, actor, work)
 
 
 def _result_body(r: svc.Result) -> dict:
@@ -92,8 +112,8 @@ def _result_body(r: svc.Result) -> dict:
     ).model_dump(mode="json")
 
 
-@router.post("/interactions", response_model=InteractionResult)
-def interact(
+@router.post("/interactions", response_model=InteractionResult, responses=_BUSY)
+async def interact(
     request: Request,
     audio: AudioFile,
     write: EditorWrite,
@@ -110,6 +130,12 @@ def interact(
     the pointed beacon only when the keyword was heard (go answers the navigation request).
     """
     started = time.perf_counter()
+    return await _turn(request, write.actor, lambda: _interact(request, audio, write, models, req, started))
+
+
+def _interact(
+    request: Request, audio: UploadFile, write: Writer, models: Models, req: InteractionRequest, started: float
+) -> JSONResponse:
     replay = write.replay()
     if replay is not None:
         return replay
