@@ -95,9 +95,10 @@ def _tokens(args):
 
 
 def cmd_token_create(args) -> None:
-    token = _tokens(args).create(args.name, args.role, replace=args.replace)
+    token = _tokens(args).create(args.name, args.role, replace=args.replace, robot_id=args.robot)
     print(
-        f"token '{args.name}' (role {args.role}) created; it is shown only now. "
+        f"token '{args.name}' (role {args.role}{f', robot {args.robot}' if args.robot else ''}) created; "
+        "it is shown only now. "
         "Use it as: Authorization: Bearer <token>"
     )
     print(token)
@@ -109,7 +110,8 @@ def cmd_token_list(args) -> None:
         print("no tokens; create one with: mrpos token create --role admin --name NAME")
     for t in rows:
         status = f"revoked {t.revoked_at}" if t.revoked_at else "live"
-        print(f"{t.name}\t{t.role.value}\tcreated {t.created_at}\t{status}")
+        robot = f"robot {t.robot_id}" if t.robot_id else "any robot" if t.role.value == "daemon" else "-"
+        print(f"{t.name}\t{t.role.value}\t{robot}\tcreated {t.created_at}\t{status}")
 
 
 def cmd_token_revoke(args) -> None:
@@ -165,7 +167,7 @@ def cmd_daemon(args) -> None:
     if not settings.token:
         sys.exit(
             "mrpos daemon: a daemon token is needed (--token or MRPOS_TOKEN); make one with "
-            "mrpos token create --role daemon --name NAME"
+            "mrpos token create --role daemon --name NAME --robot ID"
         )
     Daemon(settings).run()
 
@@ -324,6 +326,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     tc.add_argument("--name", required=True, help="who holds it; recorded as the actor of its changes")
     tc.add_argument("--replace", action="store_true", help="replace an existing token of that name")
+    tc.add_argument(
+        "--robot",
+        metavar="ID",
+        help="a daemon token for this robot only: its poses, map, path and navigation reports (403 for any other)",
+    )
     tc.set_defaults(func=cmd_token_create)
     tl = ts.add_parser("list", help="list tokens (names, roles, status)", description="List tokens.")
     tl.set_defaults(func=cmd_token_list)

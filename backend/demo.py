@@ -55,6 +55,9 @@ def _cursor_file(db: Path | str) -> Path:
     )
 
 
+DEMO_ROBOT = "sim-robot"
+
+
 def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str = "") -> list[subprocess.Popen[bytes]]:
     """The simulated Nav2 robot and the daemon that drives it, as child processes."""
     env = dict(os.environ)
@@ -66,10 +69,8 @@ def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str =
         "daemon",
         "--backend",
         base_url,
-        "--token",
-        daemon_token,
         "--robot-id",
-        "sim-robot",
+        DEMO_ROBOT,
         "--cursor-file",
         str(_cursor_file(db)),
         "--log-level",
@@ -77,7 +78,9 @@ def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str =
     ]
     # the robot waits beside the printed marker, not on it (map = target frame, ROS axes)
     sim = ["sim-robot", "-x", str(DOCK[0]), "-y", str(DOCK[1]), "--map-file", str(DEMO_MAP)]
-    return [subprocess.Popen([*me, *sim], env=env), subprocess.Popen([*me, *daemon], env=env)]
+    # the token in the daemon's environment, which only its user can read, not in argv, which `ps` shows anyone
+    daemon_env = {**env, "MRPOS_TOKEN": daemon_token}
+    return [subprocess.Popen([*me, *sim], env=env), subprocess.Popen([*me, *daemon], env=daemon_env)]
 
 
 def _when_listening(host: str, port: int, then: Callable[[], None], timeout_s: float = 600.0) -> None:
@@ -97,7 +100,7 @@ def run(db: Path | str, room: Path, host: str, port: int, log_level: str, tls: b
     repo = TokenRepository(make_engine(db))
     admin = repo.create("demo-admin", "admin", replace=True)
     headset = repo.create("demo-headset", "headset", replace=True)
-    daemon_token = repo.create("demo-daemon", "daemon", replace=True)
+    daemon_token = repo.create("demo-daemon", "daemon", replace=True, robot_id=DEMO_ROBOT)
     cert, urls = launch.urls(host, port, tls, db)
     base = urls[0]
 

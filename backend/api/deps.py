@@ -69,6 +69,12 @@ def require(*roles: Role) -> Callable[..., Awaitable[Actor]]:
     return check
 
 
+def speaks_for(actor: Actor, robot_id: str) -> None:
+    """A daemon token bound to a robot reports on that robot only."""
+    if actor.robot is not None and actor.robot != robot_id:
+        raise Problem(403, "forbidden", f"this daemon's token speaks for robot {actor.robot}, not {robot_id}")
+
+
 # Who may do what (see Role).
 Reader = Annotated[Actor, Depends(require(Role.VIEWER, Role.HEADSET, Role.DAEMON, Role.ADMIN))]
 Editor = Annotated[Actor, Depends(require(Role.HEADSET, Role.ADMIN))]

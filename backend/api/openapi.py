@@ -32,7 +32,7 @@ PROBLEM_SCHEMA = {
 }
 
 READ_ERRORS = (400, 401, 403, 404, 422)
-WRITE_ERRORS = (400, 401, 403, 404, 409, 412, 413, 415, 422)
+WRITE_ERRORS = (400, 401, 403, 404, 408, 409, 412, 413, 415, 422)
 
 
 def _problem(status: int) -> dict:
@@ -60,6 +60,9 @@ def install(app: FastAPI) -> None:
                     continue
                 for status in READ_ERRORS if method == "get" else WRITE_ERRORS:
                     responses.setdefault(str(status), _problem(status))
+                for status, answer in responses.items():  # a route's own 429 or 503: a problem too
+                    if status.isdigit() and int(status) >= 400 and "content" not in answer:
+                        answer.update({**_problem(int(status)), "description": answer["description"]})
         app.openapi_schema = doc
         return doc
 

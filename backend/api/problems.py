@@ -46,6 +46,7 @@ _DOMAIN_STATUS: list[tuple[type[errors.DomainError], int, str]] = [
     (errors.ConcurrencyError, 409, "concurrent-change"),
     (errors.Conflict, 409, "conflict"),
     (errors.NotFound, 404, "not-found"),
+    (errors.Forbidden, 403, "forbidden"),
     (errors.InvalidInput, 422, "invalid-input"),
 ]
 

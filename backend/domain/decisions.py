@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from confusable_homoglyphs import categories, confusables
 
 from . import payloads as P
-from .errors import Conflict, InvalidInput
+from .errors import Conflict, Forbidden, InvalidInput
 from .events import EventType, NewEvent, RecordedEvent, StreamType
 from .geometry import Quat, Vec3, facing, normalised
 from .payloads import new_event
@@ -280,6 +280,36 @@ def cancel_navigation(state: NavigationState) -> list[NewEvent]:
             state.id, StreamType.NAVIGATION, state.version + 1, EventType.NAVIGATION_CANCEL_REQUESTED, P.Nothing()
         )
     ]
+
+
+# Progress is recorded at most this often per navigation; reports in between are superseded by
+# the next one (a daemon sends feedback as fast as Nav2 gives it, and each recorded one is an event
+# every headset receives).
+PROGRESS_EVERY_S = 1.0
+
+
+def progress_superseded(state: NavigationState, status: NavigationStatus, seconds_since_update: float) -> bool:
+    """Whether a progress report may be left unrecorded: the last one is still fresh."""
+    return (
+        status is NavigationStatus.ACTIVE
+        and state.status is NavigationStatus.ACTIVE
+        and 0 <= seconds_since_update < PROGRESS_EVERY_S
+    )
+
+
+def reporting_robot(state: NavigationState, named: str | None, bound: str | None) -> str | None:
+    """The robot a report is about: the one its daemon's token is bound to, else the one it names.
+    A navigation a robot has reported on is that robot's; no report may give it to another."""
+    if bound is not None and named not in (None, bound):
+        raise Forbidden(f"this daemon's token speaks for robot {bound}, not {named}")
+    robot = bound or named
+    if state.robot_id is not None and robot is not None and robot != state.robot_id:
+        raise Forbidden(f"navigation {state.id} is robot {state.robot_id}'s; robot {robot} may not report on it")
+    if bound is not None and state.robot_id is None and state.status is not NavigationStatus.REQUESTED:
+        raise Forbidden(
+            f"navigation {state.id} was taken up without naming a robot; robot {bound} may not report on it"
+        )
+    return robot
 
 
 def report_navigation(state: NavigationState, status: NavigationStatus, report: P.NavigationReport) -> NewEvent:

@@ -20,6 +20,10 @@ class NotFound(DomainError):
     """The named label, beacon or event does not exist (or no longer does)."""
 
 
+class Forbidden(DomainError):
+    """The caller may do this kind of thing, but not to this one (a robot's daemon and another robot)."""
+
+
 class Conflict(DomainError):
     """The change clashes with the current state (duplicate name, later events on a stream)."""
 

@@ -73,10 +73,14 @@ class Role(StrEnum):
 
 @dataclass(frozen=True, slots=True)
 class Actor:
-    """Who caused a change: a token's name and role (or a local operator for CLI work)."""
+    """Who caused a change: a token's name and role (or a local operator for CLI work).
+
+    ``robot``: the one robot a daemon token speaks for, or None (any robot); not part of who it
+    is, so not recorded with its events."""
 
     name: str
     role: str
+    robot: str | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True, slots=True)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import uuid
+from dataclasses import dataclass, replace
+from datetime import UTC, datetime
 
 from ..domain import decisions
 from ..domain.errors import InvalidInput, NotFound
@@ -32,9 +34,32 @@ def cancel(tx: Tx, navigation_id: str) -> NavigationState:
     return states[-1] if states else state
 
 
-def report(tx: Tx, navigation_id: str, status: NavigationStatus, details: NavigationReport) -> NavigationState:
+@dataclass(frozen=True)
+class Reported:
+    state: NavigationState
+    recorded: bool  # False: a progress report superseded by the next (decisions.PROGRESS_EVERY_S)
+
+
+def report(
+    tx: Tx,
+    navigation_id: str,
+    status: NavigationStatus,
+    details: NavigationReport,
+    *,
+    bound_robot: str | None = None,
+    now: datetime | None = None,
+) -> Reported:
+    """``bound_robot``: the robot the reporting daemon's token is bound to, if it is."""
     state = get(tx, navigation_id)
     if status in (NavigationStatus.FAILED, NavigationStatus.REJECTED) and not details.error_msg:
         raise InvalidInput(f"a {status} report needs error_msg (and error_code when the robot gave one)")
+    robot = decisions.reporting_robot(state, details.robot_id, bound_robot)
+    if robot != details.robot_id:
+        details = replace(details, robot_id=robot)
+    since = (
+        (now or datetime.now(UTC)) - datetime.fromisoformat(state.updated_at.replace("Z", "+00:00"))
+    ).total_seconds()
+    if decisions.progress_superseded(state, status, since):
+        return Reported(state, recorded=False)
     [new] = tx.record_as(NavigationState, [decisions.report_navigation(state, status, details)])
-    return new
+    return Reported(new, recorded=True)

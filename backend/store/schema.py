@@ -129,6 +129,7 @@ class TokenRow(SQLModel, table=True):
     token_hash: str = Field(sa_column=Column(Text, nullable=False))
     created_at: str = Field(sa_column=Column(Text, nullable=False))
     revoked_at: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    robot_id: str | None = Field(default=None, sa_column=Column(Text, nullable=True))  # a daemon bound to one robot
 
 
 class IdempotencyRow(SQLModel, table=True):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import re
 import secrets
 from dataclasses import dataclass
 from typing import cast
@@ -17,6 +18,7 @@ from .event_store import utc_now
 from .schema import tokens
 
 TOKEN_PREFIX = "mrpos_"
+ROBOT_ID = re.compile(r"[A-Za-z0-9._-]{1,64}")
 
 
 @dataclass(frozen=True)
@@ -25,6 +27,7 @@ class TokenInfo:
     role: Role
     created_at: str
     revoked_at: str | None
+    robot_id: str | None = None
 
 
 def _hash(token: str) -> str:
@@ -38,8 +41,9 @@ class TokenRepository:
         self.engine = engine
         self._answers = Memo(changes)
 
-    def create(self, name: str, role: Role | str, *, replace: bool = False) -> str:
-        """A new token for ``name``; with ``replace``, an existing token of that name stops working."""
+    def create(self, name: str, role: Role | str, *, replace: bool = False, robot_id: str | None = None) -> str:
+        """A new token for ``name``; with ``replace``, an existing token of that name stops working.
+        ``robot_id``: a daemon token that may speak for that robot only."""
         name = name.strip()
         if not 1 <= len(name) <= 64:
             raise InvalidInput("token name must be 1 to 64 characters")
@@ -47,6 +51,11 @@ class TokenRepository:
             role = Role(role)
         except ValueError:
             raise InvalidInput(f"role must be one of {', '.join(r.value for r in Role)}") from None
+        if robot_id is not None and (role is not Role.DAEMON or not ROBOT_ID.fullmatch(robot_id)):
+            raise InvalidInput(
+                "--robot binds a daemon token to one robot: role daemon, and an id of 1 to 64 letters, "
+                "digits, '.', '_' or '-'"
+            )
         token = TOKEN_PREFIX + secrets.token_urlsafe(32)
         row = {
             "name": name,
@@ -54,6 +63,7 @@ class TokenRepository:
             "token_hash": _hash(token),
             "created_at": utc_now(),
             "revoked_at": None,
+            "robot_id": robot_id,
         }
         with self.engine.connect() as conn, conn.execution_options(mrpos_begin="IMMEDIATE").begin():
             if replace:
@@ -67,7 +77,7 @@ class TokenRepository:
     def list(self) -> list[TokenInfo]:
         with self.engine.connect() as conn:
             rows = conn.execute(select(tokens).order_by(tokens.c.created_at)).all()
-        return [TokenInfo(r.name, Role(r.role), r.created_at, r.revoked_at) for r in rows]
+        return [TokenInfo(r.name, Role(r.role), r.created_at, r.revoked_at, r.robot_id) for r in rows]
 
     def revoke(self, name: str) -> None:
         with self.engine.connect() as conn, conn.execution_options(mrpos_begin="IMMEDIATE").begin():
@@ -86,8 +96,10 @@ class TokenRepository:
             return cast(tuple[Actor | None], known)[0]
         with self.engine.connect() as conn:
             r = conn.execute(
-                select(tokens.c.name, tokens.c.role).where(tokens.c.token_hash == digest, tokens.c.revoked_at.is_(None))
+                select(tokens.c.name, tokens.c.role, tokens.c.robot_id).where(
+                    tokens.c.token_hash == digest, tokens.c.revoked_at.is_(None)
+                )
             ).first()
-        actor = Actor(r.name, r.role) if r else None
+        actor = Actor(r.name, r.role, r.robot_id) if r else None
         self._answers.put(mark, digest, (actor,))
         return actor

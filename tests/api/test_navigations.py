@@ -1,4 +1,8 @@
-from tests.api.helpers import IDENTITY, assert_problem, at, counts
+import time
+
+import pytest
+
+from tests.api.helpers import IDENTITY, assert_problem, at, counts, head
 from tests.support.server import bearer
 
 
@@ -128,3 +132,69 @@ def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
         projector.rebuild(tx.conn)
     with sqlite3.connect(db_path) as c:
         assert c.execute("SELECT * FROM navigations").fetchall() == before
+
+
+def _bound_daemon(db_path, robot: str) -> dict:
+    from mrpos.backend.store.engine import make_engine
+    from mrpos.backend.store.tokens import TokenRepository
+
+    return bearer(TokenRepository(make_engine(db_path)).create(f"daemon-{robot}", "daemon", robot_id=robot))
+
+
+def test_a_daemon_token_bound_to_a_robot_reports_on_that_robot_only(client, tokens, db_path):
+    one, two, fleet = _bound_daemon(db_path, "r1"), _bound_daemon(db_path, "r2"), bearer(tokens.daemon)
+    pose = {"position": {"x": 0, "y": 0, "z": 1}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+    assert client.post("/v1/robots/r1/pose", json=pose, headers=one).status_code == 204
+    refused = assert_problem(client.post("/v1/robots/r2/pose", json=pose, headers=one), 403)
+    assert "speaks for robot r1, not r2" in refused["detail"]
+    path = {"frame_id": "map", "poses": []}
+    assert_problem(client.put("/v1/robots/r2/path", json=path, headers=one), 403)
+    assert client.put("/v1/robots/r1/path", json=path, headers=one).status_code == 204
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    url = f"/v1/navigations/{nav['id']}/report"
+    before = head(client)
+    assert_problem(client.post(url, json={"status": "accepted", "robot_id": "r2"}, headers=one), 403)
+    assert head(client) == before
+    taken = client.post(url, json={"status": "accepted"}, headers=one).json()
+    assert taken["robot_id"] == "r1"  # named by its token
+    before = head(client)
+    assert_problem(client.post(url, json={"status": "active"}, headers=two), 403)
+    # an unbound (fleet) daemon cannot give the navigation to another robot either
+    moved = assert_problem(client.post(url, json={"status": "active", "robot_id": "r2"}, headers=fleet), 403)
+    assert "robot r1's" in moved["detail"]
+    assert head(client) == before
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["robot_id"] == "r1"
+
+
+def test_progress_is_recorded_at_most_once_a_second_and_the_end_always(client, tokens):
+    daemon = bearer(tokens.daemon)
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    url = f"/v1/navigations/{nav['id']}/report"
+    client.post(url, json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon)
+    before, started = head(client), time.monotonic()
+    answers = [
+        client.post(url, json={"status": "active", "distance_remaining_m": 3 - i / 100}, headers=daemon)
+        for i in range(200)
+    ]
+    took = time.monotonic() - started
+    recorded = head(client) - before
+    assert {r.status_code for r in answers} <= {200, 202} and answers[0].status_code == 200
+    assert 1 <= recorded <= int(took) + 2, f"{recorded} progress events in {took:.1f} s"
+    skipped = next(r for r in answers if r.status_code == 202)
+    assert skipped.json()["status"] == "active"  # the navigation as recorded
+    done = client.post(url, json={"status": "succeeded"}, headers=daemon)
+    assert done.status_code == 200 and done.json()["status"] == "succeeded"
+    assert head(client) == before + recorded + 1
+
+
+def test_only_a_daemon_token_is_bound_to_a_robot_and_its_id_is_checked(db_path):
+    from mrpos.backend.domain.errors import InvalidInput
+    from mrpos.backend.store.engine import make_engine
+    from mrpos.backend.store.tokens import TokenRepository
+
+    repo = TokenRepository(make_engine(db_path))
+    for role, robot in (("headset", "r1"), ("daemon", "bad id!"), ("daemon", "")):
+        with pytest.raises(InvalidInput):
+            repo.create(f"t-{role}-{len(robot)}", role, robot_id=robot)
+    repo.create("fine", "daemon", robot_id="kachaka-1.lab_2")
+    assert [t.robot_id for t in repo.list()] == ["kachaka-1.lab_2"]

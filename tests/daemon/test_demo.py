@@ -59,6 +59,8 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
             assert robot["robot_id"] == "sim-robot"
         children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
         assert len(children) == 2  # the sim robot and the daemon
+        for pid in children:  # the daemon's token is in its environment, not in argv where `ps` shows it
+            assert b"mrpos_" not in Path(f"/proc/{pid}/cmdline").read_bytes()
     finally:
         proc.send_signal(signal.SIGINT)
         assert proc.wait(20) == 0
@@ -69,4 +71,4 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
         capture_output=True,
         text=True,
     ).stdout
-    assert "demo-headset\theadset" in second and "demo-daemon\tdaemon" in second
+    assert "demo-headset\theadset" in second and "demo-daemon\tdaemon\trobot sim-robot" in second

@@ -52,8 +52,24 @@ async def cancel(navigation_id: UUID, write: EditorWrite):
     return await write.submit(lambda tx: _answer(svc.cancel(tx, str(navigation_id)), 202))
 
 
-@router.post("/navigations/{navigation_id}/report", response_model=Navigation)
+@router.post(
+    "/navigations/{navigation_id}/report",
+    response_model=Navigation,
+    responses={
+        202: {"model": Navigation, "description": "progress superseded by the next report (at most 1 Hz is recorded)"}
+    },
+)
 async def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite):
-    """The robot side's word on a navigation: accepted, progress (active), and how it ended."""
+    """The robot side's word on a navigation: accepted, progress (active), and how it ended.
+
+    Progress is recorded at most once a second per navigation; a report in between is answered
+    202 with the navigation as recorded. A daemon token bound to a robot reports on that robot's
+    navigations only (403 otherwise), and a navigation a robot has reported on stays its own."""
     details = P.NavigationReport(**body.model_dump(exclude={"status"}))
-    return await write.submit(lambda tx: _answer(svc.report(tx, str(navigation_id), body.status, details)))
+    bound = write.actor.robot
+
+    def work(tx):
+        done = svc.report(tx, str(navigation_id), body.status, details, bound_robot=bound)
+        return _answer(done.state, 200 if done.recorded else 202)
+
+    return await write.submit(work)

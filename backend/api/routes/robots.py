@@ -11,7 +11,7 @@ from fastapi import APIRouter, Path, Request
 from ...domain.errors import NotFound
 from ...domain.geometry import normalised
 from ...services import robots as svc
-from ..deps import Reader, RobotSide, StoreDep
+from ..deps import Reader, RobotSide, StoreDep, speaks_for
 from ..schemas import (
     MapOrigin,
     Navigation,
@@ -34,15 +34,17 @@ RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9
 
 
 @router.post("/{robot_id}/pose", status_code=204)
-def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, _: RobotSide):
+def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, actor: RobotSide):
     """Not an event: poses arrive at up to 5 Hz and only the latest matters."""
+    speaks_for(actor, robot_id)
     request.app.state.robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
 
 
 @router.put("/{robot_id}/map", response_model=RobotMapInfo)
-def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, _: RobotSide):
+def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, actor: RobotSide):
     """The robot's map, when it changes (not an event: only the latest matters). The answer's
     digest is what GET /v1/robots shows while the server holds this map."""
+    speaks_for(actor, robot_id)
     raw = svc.checked_cells(body.encoding, body.data, body.width, body.height)
     origin = (body.origin.x, body.origin.y, body.origin.yaw)
     t, r = body.map_from_target.translation.to_domain(), normalised(body.map_from_target.rotation.to_domain())
@@ -71,8 +73,9 @@ def get_map(robot_id: RobotId, request: Request, _: Reader):
 
 
 @router.put("/{robot_id}/path", status_code=204)
-def report_path(robot_id: RobotId, body: RobotPathIn, request: Request, _: RobotSide):
+def report_path(robot_id: RobotId, body: RobotPathIn, request: Request, actor: RobotSide):
     """The robot's planned path (Nav2's /plan), at most a few times a second; not an event."""
+    speaks_for(actor, robot_id)
     points = tuple((p.x, p.y) for p in body.poses)
     request.app.state.robots.report_path(svc.RobotPath(robot_id, body.frame_id, points, time.time()))
 
