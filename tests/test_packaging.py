@@ -4,6 +4,7 @@ a working ``mrpos`` in a fresh virtual environment (its dependencies borrowed fr
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import site
@@ -14,6 +15,7 @@ import zipfile
 from pathlib import Path
 
 import httpx
+import pytest
 
 from tests.support.corpus import REPO
 from tests.support.server import free_port
@@ -120,3 +122,25 @@ def test_every_shipped_unit_sets_its_file_limit():
     assert units and all(limits.values()), limits
     for name, found in limits.items():
         assert int(found.group(1)) >= (65536 if "serve" in name else 4096), name
+
+
+@pytest.mark.skipif(os.environ.get("MRPOS_UNLOCKED") == "1", reason="a run on the newest versions, by choice")
+def test_the_installed_versions_are_the_ones_ops_constraints_pins():
+    """What CI tested is what a fresh set-up installs: ops/setup.sh installs under
+    ops/constraints.txt, and a dependency added since it was written makes this fail until
+    ``bash ops/refresh-constraints.sh`` is run."""
+    from importlib import metadata
+
+    from packaging.utils import canonicalize_name
+
+    pinned = {}
+    for line in (REPO / "ops" / "constraints.txt").read_text().splitlines():
+        if line and not line.startswith("#"):
+            name, version = line.split("==")
+            pinned[canonicalize_name(name)] = version
+    installed = {canonicalize_name(d.metadata["Name"]): d for d in metadata.distributions()}
+    wrong = {n: (v, installed[n].version) for n, v in pinned.items() if n in installed and installed[n].version != v}
+    assert not wrong, f"installed versions differ from ops/constraints.txt: {wrong}"
+    local = {"mrpos", "mrpos-ros-interfaces", "pip", "setuptools", "wheel"}  # this project, a local build, pip's own
+    unpinned = sorted(n for n in installed if n not in pinned and n not in local)
+    assert not unpinned, f"installed but not in ops/constraints.txt (run ops/refresh-constraints.sh): {unpinned}"

@@ -18,7 +18,7 @@ from ..store.event_store import EventStore
 from ..store.notify import CommitListener
 from ..store.robot_poses import TableRobotRegistry
 from ..store.tokens import TokenRepository
-from . import openapi, problems, web
+from . import docs, openapi, problems, web
 from .connections import OncePerCause
 from .deps import single_query_values
 from .gate import TokenGate
@@ -81,6 +81,8 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         version=__version__,
         summary="MR-labels and MR-beacons as events, in the Vuforia image-target frame (Unity axes, metres).",
         lifespan=lifespan,
+        docs_url=None,  # served offline by docs.install
+        redoc_url=None,
     )
     app.state.settings = settings
     app.state.store = store
@@ -92,6 +94,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     app.state.streams = events.StreamSlots(settings.max_streams_per_token)
     problems.install(app)
     openapi.install(app)
+    docs.install(app)
     for module in (health, inference, labels, beacons, navigations, robots, events, state):
         app.include_router(module.router)
     uploads = {

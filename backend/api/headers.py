@@ -1,14 +1,34 @@
 """Headers every answer carries: the browser may not guess a type (nosniff), no other site may
-frame the page or the API (frame-ancestors, X-Frame-Options for older browsers), and no address
-— a token in a fragment, a beacon id — leaves in a Referer."""
+frame the page or the API (frame-ancestors, X-Frame-Options for older browsers), no address — a
+token in a fragment, a beacon id — leaves in a Referer, and a content policy: an API answer may
+run nothing at all; the page (PAGE_POLICY) only its own files."""
 
 from __future__ import annotations
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+# The page: its own scripts and styles (no inline ones), the API on the same origin, textures
+# drawn on canvases (data:, blob:), the microphone's worklet from its own file.
+PAGE_POLICY = "; ".join(
+    [
+        "default-src 'self'",
+        "script-src 'self'",
+        "style-src 'self'",
+        "img-src 'self' data: blob:",
+        "connect-src 'self'",
+        "media-src 'self' blob: mediastream:",
+        "worker-src 'self' blob:",
+        "object-src 'none'",
+        "base-uri 'none'",
+        "form-action 'self'",
+        "frame-ancestors 'none'",
+    ]
+)
+API_POLICY = "default-src 'none'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
+
 SECURITY_HEADERS = [
     (b"x-content-type-options", b"nosniff"),
-    (b"content-security-policy", b"frame-ancestors 'none'"),
+    (b"content-security-policy", API_POLICY.encode()),
     (b"x-frame-options", b"DENY"),
     (b"referrer-policy", b"no-referrer"),
 ]

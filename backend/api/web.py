@@ -10,6 +10,8 @@ from fastapi.staticfiles import StaticFiles
 from starlette.responses import Response
 from starlette.types import Scope
 
+from .headers import PAGE_POLICY
+
 
 class PageFiles(StaticFiles):
     """The page's files with caching a browser can trust: Vite names each asset by its content's
@@ -21,6 +23,7 @@ class PageFiles(StaticFiles):
         if response.status_code == 200 or response.status_code == 304:
             hashed = path.startswith("assets/")
             response.headers["Cache-Control"] = "public, max-age=31536000, immutable" if hashed else "no-cache"
+        response.headers["Content-Security-Policy"] = PAGE_POLICY
         return response
 
 

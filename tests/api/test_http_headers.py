@@ -1,15 +1,20 @@
 """Headers on every answer — the API's, its problems', the page's files' — and the page's caching:
 hashed assets immutable, everything else revalidated."""
 
+import base64
+import hashlib
+import re
+
 from fastapi.testclient import TestClient
 
 from mrpos.backend.api import create_app
+from mrpos.backend.api.headers import API_POLICY, PAGE_POLICY
 from mrpos.backend.settings import Settings
 from tests.support.server import bearer
 
 SECURITY = {
     "x-content-type-options": "nosniff",
-    "content-security-policy": "frame-ancestors 'none'",
+    "content-security-policy": API_POLICY,
     "x-frame-options": "DENY",
     "referrer-policy": "no-referrer",
 }
@@ -41,6 +46,8 @@ def test_the_page_is_revalidated_and_its_hashed_assets_are_immutable(db_path, tm
     with TestClient(create_app(Settings(db=db_path, web_dir=web, preload_models=False))) as c:
         page = c.get("/")
         assert page.status_code == 200 and page.headers["cache-control"] == "no-cache"
+        assert page.headers["content-security-policy"] == PAGE_POLICY
+        assert "script-src 'self';" in PAGE_POLICY and "unsafe" not in PAGE_POLICY
         assert page.headers["x-content-type-options"] == "nosniff"
         assert c.get("/capture-worklet.js").headers["cache-control"] == "no-cache"
         asset = c.get("/assets/index-AbC123.js")
@@ -48,3 +55,21 @@ def test_the_page_is_revalidated_and_its_hashed_assets_are_immutable(db_path, tm
         again = c.get("/", headers={"If-None-Match": page.headers["etag"]})
         assert again.status_code == 304 and again.headers["cache-control"] == "no-cache"
         assert c.head("/").status_code == 200
+
+
+def test_the_api_docs_come_from_this_server_and_name_their_one_inline_script(client):
+    """/docs and /redoc load nothing from another origin (they work offline) and their policy
+    allows exactly the inline script each page has."""
+    for page in ("/docs", "/redoc"):
+        r = client.get(page)
+        assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
+        urls = re.findall(r'(?:src|href)="([^"]+)"', r.text)
+        assert urls and all(u.startswith("/") and not u.startswith("//") for u in urls), urls
+        for url in urls:
+            asset = client.get(url)
+            assert asset.status_code == 200 and len(asset.content) > 1000, url
+        policy = r.headers["content-security-policy"]
+        for script in re.findall(r"<script>(.*?)</script>", r.text, re.S):
+            digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode()
+            assert f"'sha256-{digest}'" in policy
+        assert "frame-ancestors 'none'" in policy and "http" not in policy

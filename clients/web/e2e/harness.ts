@@ -59,13 +59,18 @@ export async function launch(wav?: string): Promise<Browser> {
 
 /** What the page wrote to its console as warnings and errors (three.js warns there). */
 export const warnings = new WeakMap<Page, string[]>();
+/** Every Content-Security-Policy violation any page reported; ``closeAll`` fails on one. */
+export const policyViolations: string[] = [];
 
 export async function open(browser: Browser, query = "", token = TOKEN, viewport = { width: 1280, height: 800 }, touch = false): Promise<Page> {
   const page = await browser.newPage({ viewport, hasTouch: touch, isMobile: touch });
   const said: string[] = [];
   warnings.set(page, said);
   page.on("pageerror", (e) => { console.error("page error:", e.message); said.push(e.message); });
-  page.on("console", (m) => { if (m.type() === "warning" || m.type() === "error") said.push(m.text()); });
+  page.on("console", (m) => {
+    if (m.type() === "warning" || m.type() === "error") said.push(m.text());
+    if (/Content Security Policy/i.test(m.text())) policyViolations.push(`${page.url().split("#")[0]}: ${m.text()}`);
+  });
   await page.goto(`${URL_}/${query}#token=${token}`);
   return page;
 }
@@ -131,7 +136,11 @@ export async function pageWith(wav?: string, viewport?: { width: number; height:
   await ready(page);
   return page;
 }
-export async function closeAll(): Promise<void> { for (const b of opened.splice(0)) await b.close(); }
+export async function closeAll(): Promise<void> {
+  for (const b of opened.splice(0)) await b.close();
+  const seen = policyViolations.splice(0);
+  if (seen.length) throw new Error(`the page broke its Content-Security-Policy:\n${seen.join("\n")}`);
+}
 
 /** A command made of a WAV and a pointer resting at one floor spot for all of it. */
 export function restingAt(wav: string, x: number, z: number, truth: Truth[] = []): Command {

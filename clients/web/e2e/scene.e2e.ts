@@ -3,10 +3,11 @@
 // with a beacon's pose in the map frame, and no accessibility violation (axe-core).
 
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
+import { readFileSync } from "node:fs";
 import { createRequire } from "node:module";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
-import { OUT, api, atTruth, beaconAt, clearBeacons, closeAll, command, pageWith, speakPointing } from "./harness";
+import { OUT, URL_, api, atTruth, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, speakPointing } from "./harness";
 
 afterEach(closeAll);
 beforeEach(clearBeacons);
@@ -140,15 +141,34 @@ describe("the inspector", () => {
   });
 });
 
+describe("the API docs", () => {
+  test("/docs renders from this server's own files, under its policy, with no request elsewhere", async () => {
+    const browser = await launch();
+    try {
+      const page = await open(browser, "docs");
+      const elsewhere: string[] = [];
+      page.on("request", (r) => { if (!r.url().startsWith(URL_)) elsewhere.push(r.url()); });
+      await page.reload();
+      await expect.poll(() => page.locator(".opblock").count(), { timeout: 20_000 }).toBeGreaterThan(20);
+      await page.screenshot({ path: `${OUT}/docs.png` });
+      expect(elsewhere).toEqual([]);
+    } finally {
+      await browser.close();
+    }
+  });
+});
+
 describe("accessibility", () => {
   test("axe-core finds no violation of any impact, signed in, at desktop and phone size", async () => {
-    const axe = createRequire(import.meta.url).resolve("axe-core/axe.min.js");
+    // evaluated through the DevTools protocol: a <script> tag with axe inline would be refused by
+    // the page's policy (script-src 'self'), which is the point of it
+    const axe = readFileSync(createRequire(import.meta.url).resolve("axe-core/axe.min.js"), "utf8");
     const page = await pageWith();
     await page.getByRole("button", { name: "Beacon" }).click();
     await page.click("#history-box summary");
     for (const viewport of [{ width: 1280, height: 800 }, { width: 375, height: 812 }]) {
       await page.setViewportSize(viewport);
-      await page.addScriptTag({ path: axe });
+      await page.evaluate(axe);
       const result = await page.evaluate(() => (window as any).axe.run(document, { resultTypes: ["violations"] }));
       const found = result.violations.map((v: any) => `${v.impact} ${v.id}: ${v.nodes.map((n: any) => n.target.join(" ")).join(", ")}`);
       expect(found, `${viewport.width}x${viewport.height}`).toEqual([]);
