@@ -21,7 +21,7 @@ from ..store.tokens import TokenRepository
 from . import docs, openapi, problems, web
 from .connections import OncePerCause
 from .deps import single_query_values
-from .gate import TokenGate
+from .gate import RedactTokens, TokenGate
 from .head import HeadAsGet
 from .headers import SecurityHeaders
 from .limits import BodySizeLimit
@@ -60,6 +60,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         if settings.preload_models:
             app.state.models.preload()
         if long_running:
+            logging.getLogger("uvicorn.access").addFilter(RedactTokens())
             # an accept that fails for want of files: one line a minute, not a traceback a try
             asyncio.get_running_loop().set_exception_handler(
                 OncePerCause(logging.getLogger("mrpos.connections")).loop_handler

@@ -5,6 +5,10 @@ has as many in progress as it may."""
 
 from __future__ import annotations
 
+import logging
+import re
+from urllib.parse import parse_qsl, unquote_to_bytes
+
 from fastapi.security.utils import get_authorization_scheme_param
 from starlette.datastructures import Headers
 from starlette.types import ASGIApp, Receive, Scope, Send
@@ -15,11 +19,24 @@ from .problems import Problem, problem_response
 from .turns import SpeechTurns
 
 BODY_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
+# Query parameters people put tokens in. A token in a URL lands in access logs, proxies' logs and
+# browser histories: the API takes it only in the Authorization header, and refuses it here.
+TOKEN_PARAMETERS = frozenset({"token", "access_token", "bearer", "auth", "authorization", "api_key", "apikey"})
+SECRET = re.compile(rb"mrpos_[A-Za-z0-9_-]+")
 
 
 def bearer_token(headers: Headers) -> str | None:
     scheme, token = get_authorization_scheme_param(headers.get("authorization"))
     return token if scheme.lower() == "bearer" and token else None
+
+
+def _token_in_url(scope: Scope) -> bool:
+    query: bytes = scope.get("query_string", b"")
+    if not query:
+        return False
+    if SECRET.search(unquote_to_bytes(query)):
+        return True
+    return any(key.lower() in TOKEN_PARAMETERS for key, _ in parse_qsl(query.decode("latin-1"), keep_blank_values=True))
 
 
 class TokenGate:
@@ -38,6 +55,16 @@ class TokenGate:
         self.turns, self.speech_paths = turns, speech_paths
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and _token_in_url(scope):
+            answer = problem_response(
+                400,
+                "token-in-url",
+                "send the token as Authorization: Bearer <token>, never in the URL, where logs and histories "
+                "keep it; this one has been seen in a URL, so revoke it (mrpos token revoke NAME) and make another",
+                instance=scope["path"],
+            )
+            await answer(scope, receive, send)
+            return
         if scope["type"] != "http" or scope["method"] not in BODY_METHODS or not scope["path"].startswith(self.prefix):
             await self.app(scope, receive, send)
             return
@@ -59,3 +86,21 @@ class TokenGate:
         finally:
             if give_back is not None:
                 give_back()
+
+
+def redact(text: str) -> str:
+    """``text`` (a logged URL) with every token, and every token-like parameter's value, blanked."""
+    text = SECRET.sub(b"[redacted]", text.encode("utf-8", "surrogateescape")).decode("utf-8", "surrogateescape")
+    return _PARAMETER_VALUE.sub(lambda m: f"{m.group(1)}=[redacted]", text)
+
+
+_PARAMETER_VALUE = re.compile(r"(?i)\b(" + "|".join(sorted(TOKEN_PARAMETERS)) + r")=[^&\s\"]*")
+
+
+class RedactTokens(logging.Filter):
+    """On uvicorn's access log: a URL somebody put a token in is logged without it."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if isinstance(record.args, tuple):
+            record.args = tuple(redact(a) if isinstance(a, str) else a for a in record.args)
+        return True

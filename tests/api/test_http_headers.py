@@ -5,12 +5,13 @@ import base64
 import hashlib
 import re
 
+import httpx
 from fastapi.testclient import TestClient
 
 from mrpos.backend.api import create_app
 from mrpos.backend.api.headers import API_POLICY, PAGE_POLICY
 from mrpos.backend.settings import Settings
-from tests.support.server import bearer
+from tests.support.server import bearer, start_server, stop_server
 
 SECURITY = {
     "x-content-type-options": "nosniff",
@@ -73,3 +74,25 @@ def test_the_api_docs_come_from_this_server_and_name_their_one_inline_script(cli
             digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode()
             assert f"'sha256-{digest}'" in policy
         assert "frame-ancestors 'none'" in policy and "http" not in policy
+
+
+def test_a_token_in_a_url_is_refused_and_never_logged(db_path, tokens, tmp_path):
+    log = tmp_path / "serve.log"
+    srv = start_server(db_path, extra_env={"MRPOS_PRELOAD_MODELS": "false"}, log_file=log, log_level="info")
+    try:
+        for method, url in (
+            ("GET", f"/v1/labels?token={tokens.headset}"),
+            ("GET", f"/v1/events/stream?access_token={tokens.viewer}"),
+            ("POST", f"/v1/beacons?x=1&key={tokens.admin}"),  # a token under any name
+            ("GET", f"/?token={tokens.headset}"),
+        ):
+            r = httpx.request(method, srv.url + url, json={})
+            assert r.status_code == 400 and r.json()["type"] == "urn:mrpos:problem:token-in-url", (url, r.text)
+            assert "revoke it" in r.json()["detail"]
+        assert httpx.get(f"{srv.url}/v1/labels?limit=5", headers=bearer(tokens.viewer)).status_code in (200, 422)
+    finally:
+        stop_server(srv)
+    text = log.read_text()
+    assert "GET /v1/labels?token=[redacted]" in text, text[-2000:]
+    for token in (tokens.headset, tokens.viewer, tokens.admin):
+        assert token not in text

@@ -43,6 +43,7 @@ def start_server(
     extra_env: dict | None = None,
     log_file: Path | None = None,
     file_limit: int | None = None,
+    log_level: str = "warning",
 ) -> Server:
     """``mrpos serve`` on ``db`` (a SQLite file or a PostgreSQL URL) in its own process, as a user
     runs it; returns once /healthz answers. Its output goes to ``log_file``, by default beside the file.
@@ -62,7 +63,7 @@ def start_server(
             "--port",
             str(port),
             "--log-level",
-            "warning",
+            log_level,
         ],
         cwd=REPO,
         env=env,
