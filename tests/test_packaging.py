@@ -144,3 +144,17 @@ def test_the_installed_versions_are_the_ones_ops_constraints_pins():
     local = {"mrpos", "mrpos-ros-interfaces", "pip", "setuptools", "wheel"}  # this project, a local build, pip's own
     unpinned = sorted(n for n in installed if n not in pinned and n not in local)
     assert not unpinned, f"installed but not in ops/constraints.txt (run ops/refresh-constraints.sh): {unpinned}"
+
+
+def test_the_servers_example_environment_names_real_settings_at_their_defaults():
+    from mrpos.backend.settings import Settings
+
+    fields = Settings.model_fields
+    for line in (REPO / "ops" / "mrpos.env.example").read_text().splitlines():
+        if not line or line.startswith("#"):
+            continue
+        key, value = line.split("=", 1)
+        name = key.removeprefix("MRPOS_").lower()
+        assert name in fields, key
+        if name not in ("db", "host", "log_level"):  # the service's own choices
+            assert str(fields[name].default) in (value, value + ".0"), (key, value, fields[name].default)
