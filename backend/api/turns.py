@@ -13,6 +13,7 @@ from typing import TypeVar
 
 from starlette.concurrency import run_in_threadpool
 
+from .holdings import Holdings
 from .problems import Problem
 
 T = TypeVar("T")
@@ -21,7 +22,7 @@ T = TypeVar("T")
 class SpeechTurns:
     def __init__(self, per_token: int = 4, total: int = 32, at_once: int = 1):
         self.per_token, self.total, self.at_once = per_token, total, at_once
-        self._held: dict[str, int] = {}
+        self._held = Holdings()
         self._waiting: OrderedDict[str, deque[asyncio.Future[None]]] = OrderedDict()
         self._served: dict[str, int] = {}  # when each token last had a turn, in turns handed out
         self._turns = 0
@@ -29,7 +30,7 @@ class SpeechTurns:
 
     def admit(self, who: str) -> Callable[[], None]:
         """A place for one of ``who``'s commands, from its headers to its answer; the callable gives it back."""
-        held = self._held.get(who, 0)
+        held = self._held.of(who)
         if held >= self.per_token:
             raise Problem(
                 429,
@@ -37,25 +38,14 @@ class SpeechTurns:
                 f"this token has {held} spoken commands in progress, the most it may; wait for an answer",
                 headers={"Retry-After": "1"},
             )
-        if sum(self._held.values()) >= self.total:
+        if self._held.total() >= self.total:
             raise Problem(
                 503,
                 "speech-queue-full",
                 f"{self.total} spoken commands are waiting to be heard; try again shortly",
                 headers={"Retry-After": "2"},
             )
-        self._held[who] = held + 1
-        done = False
-
-        def give_back() -> None:
-            nonlocal done
-            if not done:
-                done = True
-                self._held[who] -= 1
-                if not self._held[who]:
-                    del self._held[who]
-
-        return give_back
+        return self._held.take(who)
 
     async def run(self, who: str, work: Callable[[], T]) -> T:
         """``work`` in a worker thread once it is ``who``'s turn."""

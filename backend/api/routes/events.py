@@ -14,6 +14,7 @@ from sse_starlette import EventSourceResponse, ServerSentEvent
 from ...services import history
 from ...store import recorder
 from ..deps import Credentials, EditorWrite, Reader, StoreDep
+from ..holdings import Holdings
 from ..problems import Problem
 from ..schemas import Event, EventPage, UndoResult
 from ..signal import wait
@@ -62,10 +63,10 @@ class StreamSlots:
 
     def __init__(self, per_token: int):
         self.per_token = per_token
-        self._open: dict[str, int] = {}
+        self._open = Holdings()
 
     def take(self, who: str) -> Callable[[], None]:
-        held = self._open.get(who, 0)
+        held = self._open.of(who)
         if held >= self.per_token:
             raise Problem(
                 429,
@@ -74,18 +75,7 @@ class StreamSlots:
                 "dropped one to be noticed) and retry",
                 headers={"Retry-After": "5"},
             )
-        self._open[who] = held + 1
-        released = False
-
-        def give_back() -> None:
-            nonlocal released
-            if not released:
-                released = True
-                self._open[who] -= 1
-                if not self._open[who]:
-                    del self._open[who]
-
-        return give_back
+        return self._open.take(who)
 
 
 class _Held:
