@@ -24,6 +24,19 @@ EXTERNAL_ASSETS = {
 EXTERNAL_ASSEMBLIES = {
     "Unity.TextMeshPro", "Unity.XR.Interaction.Toolkit", "MixedReality.Toolkit.Core", "MixedReality.Toolkit.Input",
     "UnityEngine.TestRunner", "UnityEditor.TestRunner",
+    "UnityEngine.UI",  # com.unity.ugui, which TextMeshPro depends on
+    # XR Plug-in Management and OpenXR, which MRTK3's set-up installs; the Editor code that uses them is
+    # behind versionDefines, so the package compiles without them
+    "Unity.XR.Management", "Unity.XR.Management.Editor", "Unity.XR.OpenXR",
+}
+# The oldest XR Interaction Toolkit the package claims (package.json; MRTK3's own template pins 2.3.x)
+# and API it must not use, each newer than that: what was added later, as the XRI changelogs say.
+XRI_OLDEST = "2.3.2"
+XRI_NEWER_API = {
+    r"\.isTracked\b": "XRControllerState.isTracked (2.4.0); read inputTrackingState",
+    r"\bNearFarInteractor\b": "NearFarInteractor (3.0.0)",
+    r"\bXRInputButtonReader\b|\bXRInputValueReader\b": "input readers (3.0.0)",
+    r"\bXRBaseInputInteractor\b": "XRBaseInputInteractor (3.0.0)",
 }
 
 
@@ -157,3 +170,51 @@ def test_sample_components_use_our_scripts_and_their_fields(path):
         fields = re.findall(r"^  (\w+):", body.split("m_EditorClassIdentifier:", 1)[1], re.M)
         declared = set(re.findall(r"^\s*(?:\[[^\]]*\]\s*)*public [\w.<>\[\]]+ (\w+)(?: = [^;]+)?;", source.read_text(), re.M))
         assert set(fields) <= declared, f"{path.name}: {source.name} has no public field {set(fields) - declared}"
+
+
+def test_the_package_claims_the_oldest_xri_it_supports_and_uses_nothing_newer():
+    manifest = json.loads((PACKAGE / "package.json").read_text())
+    assert manifest["dependencies"]["com.unity.xr.interaction.toolkit"] == XRI_OLDEST
+    found = [
+        f"{cs.relative_to(PACKAGE)}:{n}: {why}"
+        for cs in PACKAGE.rglob("*.cs")
+        for n, line in enumerate(cs.read_text().splitlines(), 1)
+        for pattern, why in XRI_NEWER_API.items()
+        if re.search(pattern, line) and not line.lstrip().startswith("//")
+    ]
+    assert found == [], found
+
+
+def test_mrtk_packages_are_asked_for_at_versions_that_agree():
+    """MRTK input and UX components 3.1.0 need core 3.1.0; asking for core 3.0.1 beside them fails to resolve."""
+    deps = json.loads((PACKAGE / "package.json").read_text())["dependencies"]
+    mrtk = {k: tuple(map(int, v.split("."))) for k, v in deps.items() if k.startswith("org.mixedrealitytoolkit.")}
+    assert mrtk["org.mixedrealitytoolkit.core"] >= max(v for k, v in mrtk.items() if k != "org.mixedrealitytoolkit.core")
+    readme = (PACKAGE / "README.md").read_text()
+    assert readme.index("Mixed Reality Feature Tool") < readme.index("Add package from git URL")
+
+
+def test_the_package_link_xml_reaches_the_linker():
+    """Unity reads link.xml only under Assets/: an IUnityLinkerProcessor must hand the package's to the linker."""
+    guid = re.search(r"^guid: (\S+)$", (PACKAGE / "Runtime" / "link.xml.meta").read_text(), re.M).group(1)
+    processors = [cs for cs in (PACKAGE / "Editor").glob("*.cs") if "IUnityLinkerProcessor" in cs.read_text()]
+    assert len(processors) == 1 and f'"{guid}"' in processors[0].read_text()
+    assert "GenerateAdditionalLinkXmlFile" in processors[0].read_text()
+
+
+def test_the_controller_connects_from_start_not_awake():
+    """Awake is not ordered across objects: a connection begun there showed on a status panel not yet made."""
+    source = (PACKAGE / "Runtime" / "Unity" / "MrposController.cs").read_text()
+    awake = re.search(r"void Awake\(\)\s*\{(.*?)\n        \}", source, re.S).group(1)
+    start = re.search(r"void Start\(\)\s*\{(.*?)\n        \}", source, re.S).group(1)
+    assert "ConnectLoop" not in awake and "Show(" not in awake and "ConnectLoop" in start
+
+
+def test_vuforia_is_optional_behind_a_version_define():
+    asm = json.loads((PACKAGE / "Runtime" / "Unity" / "MRPoS.Unity.asmdef").read_text())
+    defines = {d["name"]: d["define"] for d in asm.get("versionDefines", [])}
+    assert defines.get("com.ptc.vuforia.engine") == "MRPOS_VUFORIA"
+    anchor = (PACKAGE / "Runtime" / "Unity" / "ImageTargetAnchor.cs").read_text()
+    vuforia_lines = [ln for ln in anchor.splitlines() if "Vuforia." in ln and not ln.lstrip().startswith(("//", "///"))]
+    inside = anchor.split("#if MRPOS_VUFORIA", 1)[1].split("#else", 1)[0]
+    assert vuforia_lines and all(ln in inside for ln in vuforia_lines)

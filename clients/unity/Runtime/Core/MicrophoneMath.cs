@@ -17,6 +17,27 @@ namespace MRPoS.Core
         }
     }
 
+    public static class Channels
+    {
+        /// <summary>
+        /// One channel from a clip's interleaved samples: the mean of its channels (a headset's array
+        /// microphone may deliver two or more; taking only the first would drop half of what was said
+        /// toward the other).
+        /// </summary>
+        public static float[] ToMono(float[] interleaved, int channels)
+        {
+            if (channels <= 1) return interleaved;
+            var mono = new float[interleaved.Length / channels];
+            for (int i = 0; i < mono.Length; i++)
+            {
+                float sum = 0;
+                for (int c = 0; c < channels; c++) sum += interleaved[i * channels + c];
+                mono[i] = sum / channels;
+            }
+            return mono;
+        }
+    }
+
     /// <summary>
     /// The Calibration button: measures the room from now on (not the seconds before the press, which
     /// hold the user's own voice pressing it) and then sets the VAD's threshold.

@@ -93,6 +93,15 @@ namespace MRPoS.Core
         [DataMember(Name = "timing")] public Timing Timing;
     }
 
+    /// <summary>GET /v1/state: every live label and beacon, as of event <see cref="Seq"/>.</summary>
+    [DataContract]
+    public class Room
+    {
+        [DataMember(Name = "seq")] public long Seq;
+        [DataMember(Name = "labels")] public List<Label> Labels = new List<Label>();
+        [DataMember(Name = "beacons")] public List<Beacon> Beacons = new List<Beacon>();
+    }
+
     [DataContract]
     public class UndoResult
     {
@@ -112,6 +121,7 @@ namespace MRPoS.Core
         [DataMember(Name = "robot_id")] public string RobotId;
         [DataMember(Name = "pose")] public RobotPose Pose;
         [DataMember(Name = "age_s")] public double AgeS;
+        [DataMember(Name = "stale")] public bool Stale;  // the pose is old: the robot may be elsewhere by now
         [DataMember(Name = "navigation")] public Navigation Navigation;
     }
 

@@ -79,6 +79,12 @@ namespace MRPoS.Core
             return Send(method, path, Encoding.UTF8.GetBytes(Json.Write(body)), "application/json", headers);
         }
 
+        /// <summary>The whole room in one read, with the event it is as of: follow the stream from there.</summary>
+        public async Task<Room> ReadRoomAsync()
+        {
+            return Parse<Room>(await Send("GET", "/v1/state").ConfigureAwait(false));
+        }
+
         public async Task<List<Label>> ListLabelsAsync()
         {
             return Parse<List<Label>>(await Send("GET", "/v1/labels").ConfigureAwait(false));

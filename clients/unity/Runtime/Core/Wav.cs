@@ -36,20 +36,41 @@ namespace MRPoS.Core
             }
         }
 
+        /// <summary>
+        /// Band-limited resampling: each output sample is the input convolved with a Hann-windowed sinc
+        /// whose cut-off is the lower rate's Nyquist frequency (times 0.95), so what a 48 kHz headset
+        /// microphone hears above 8 kHz does not fold back into the speech band as it would with linear
+        /// interpolation.
+        /// </summary>
         public static float[] Resample(float[] samples, int from, int to)
         {
+            if (from == to) return samples;
             int n = (int)((long)samples.Length * to / from);
             var outp = new float[n];
+            double ratio = (double)to / from;
+            double cutoff = 0.95 * Math.Min(1.0, ratio);  // of the input's Nyquist frequency
+            double half = Taps / cutoff;                  // the kernel's half-width, in input samples
             for (int i = 0; i < n; i++)
             {
-                double src = (double)i * from / to;
-                int j = (int)src;
-                double f = src - j;
-                float a = samples[Math.Min(j, samples.Length - 1)], b = samples[Math.Min(j + 1, samples.Length - 1)];
-                outp[i] = (float)(a + (b - a) * f);
+                double centre = i / ratio;
+                int first = Math.Max(0, (int)Math.Ceiling(centre - half)), last = Math.Min(samples.Length - 1, (int)Math.Floor(centre + half));
+                double sum = 0, weight = 0;
+                for (int k = first; k <= last; k++)
+                {
+                    double t = k - centre;
+                    double h = cutoff * Sinc(cutoff * t) * (0.5 + 0.5 * Math.Cos(Math.PI * t / half));
+                    sum += samples[k] * h;
+                    weight += h;
+                }
+                // normalised by the kernel's own sum: a constant stays that constant at the clip's ends too
+                outp[i] = weight != 0 ? (float)(sum / weight) : 0f;
             }
             return outp;
         }
+
+        const int Taps = 16;  // zero crossings of the sinc on each side
+
+        static double Sinc(double x) { return x == 0 ? 1.0 : Math.Sin(Math.PI * x) / (Math.PI * x); }
 
         /// <summary>Read a PCM16 WAV (mono, or the first channel of several). Returns samples and rate.</summary>
         public static float[] Decode(byte[] data, out int rate)

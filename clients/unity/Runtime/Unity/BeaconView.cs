@@ -57,9 +57,36 @@ namespace MRPoS.Unity
         {
             foreach (var r in renderers)
             {
-                var c = r.material.color;
-                r.material.color = new Color(c.r, c.g, c.b, a);
+                var m = r.material;  // this renderer's own copy
+                Blend(m, a < 1f);
+                var c = m.color;
+                m.color = new Color(c.r, c.g, c.b, a);
             }
+        }
+
+        /// <summary>
+        /// Alpha shows only on a material that blends: the default (opaque) one is switched to its shader's
+        /// transparent mode — URP Lit's Surface Type, the built-in Standard and MRTK Graphics Tools Standard's
+        /// Rendering Mode "Fade" — and back.
+        /// </summary>
+        static void Blend(Material m, bool on)
+        {
+            if (m.HasProperty("_Surface"))
+            {
+                m.SetFloat("_Surface", on ? 1f : 0f);
+                if (on) m.EnableKeyword("_SURFACE_TYPE_TRANSPARENT"); else m.DisableKeyword("_SURFACE_TYPE_TRANSPARENT");
+            }
+            else if (m.HasProperty("_Mode"))
+            {
+                m.SetFloat("_Mode", on ? 2f : 0f);
+                if (on) m.EnableKeyword("_ALPHABLEND_ON"); else m.DisableKeyword("_ALPHABLEND_ON");
+            }
+            else return;  // a shader of its own: its own alpha
+            m.SetOverrideTag("RenderType", on ? "Transparent" : "Opaque");
+            if (m.HasProperty("_SrcBlend")) m.SetInt("_SrcBlend", (int)(on ? UnityEngine.Rendering.BlendMode.SrcAlpha : UnityEngine.Rendering.BlendMode.One));
+            if (m.HasProperty("_DstBlend")) m.SetInt("_DstBlend", (int)(on ? UnityEngine.Rendering.BlendMode.OneMinusSrcAlpha : UnityEngine.Rendering.BlendMode.Zero));
+            if (m.HasProperty("_ZWrite")) m.SetInt("_ZWrite", on ? 0 : 1);
+            m.renderQueue = on ? (int)UnityEngine.Rendering.RenderQueue.Transparent : -1;
         }
     }
 }

@@ -36,7 +36,9 @@ namespace MRPoS.Unity
             {
                 if (interactor == null || !interactor.isActiveAndEnabled) return false;
                 var controller = interactor.xrController;  // the hand's XRI controller
-                return controller == null || controller.currentControllerState == null || controller.currentControllerState.isTracked;
+                // inputTrackingState is in every XRI 2.x (isTracked came only with 2.4.0); MRTK reads it this way
+                return controller == null || controller.currentControllerState == null
+                    || controller.currentControllerState.inputTrackingState.HasPositionAndRotation();
             }
         }
 

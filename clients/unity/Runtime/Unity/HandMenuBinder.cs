@@ -18,6 +18,10 @@ namespace MRPoS.Unity
         public MicrophoneCapture microphone;
         [Tooltip("An MRTK3 hand menu (e.g. HandMenuBase); empty: wire OnBack ... OnCalibration yourself")]
         public GameObject handMenu;
+        [Tooltip("Columns of the menu's grid: HandMenuBase's is one column of 32 mm cells, and eight buttons would make it about 26 cm tall")]
+        public int columns = 3;
+        [Tooltip("Width of a cell in the menu canvas's units (HandMenuBase: millimetres); wide enough for 'Calibration'")]
+        public float cellWidth = 56f;
 
         void Start()
         {
@@ -38,6 +42,16 @@ namespace MRPoS.Unity
                 button.OnClicked.AddListener(() => act());
             }
             foreach (var b in existing) b.gameObject.SetActive(false);  // the prefab's placeholders
+            Lay(template.transform.parent);
+        }
+
+        void Lay(Transform content)
+        {
+            var grid = content.GetComponent<UnityEngine.UI.GridLayoutGroup>();
+            if (grid == null) return;  // a menu of another layout: its own
+            grid.constraint = UnityEngine.UI.GridLayoutGroup.Constraint.FixedColumnCount;
+            grid.constraintCount = Mathf.Max(1, columns);
+            grid.cellSize = new Vector2(Mathf.Max(grid.cellSize.x, cellWidth), grid.cellSize.y);
         }
 
         IEnumerable<KeyValuePair<string, Action>> Actions()
@@ -59,7 +73,13 @@ namespace MRPoS.Unity
             {
                 bool isLabel = text.gameObject.name == "Text";
                 text.gameObject.SetActive(isLabel);
-                if (isLabel) text.text = word;
+                if (!isLabel) continue;
+                text.text = word;
+                // a word longer than the cell shrinks to fit instead of running over the button's edge
+                text.enableAutoSizing = true;
+                text.fontSizeMax = text.fontSize;
+                text.fontSizeMin = text.fontSize * 0.5f;
+                text.enableWordWrapping = false;
             }
         }
 

@@ -5,10 +5,61 @@ namespace MRPoS.Unity
 {
     /// <summary>
     /// Put this on the Vuforia ImageTarget (or a child at its origin): all MR content is parented here, so
-    /// positions from the API (image-target frame) are simply local positions under this transform.
+    /// positions from the API (image-target frame) are simply local positions under this transform. It also
+    /// says whether the target is tracked: with Vuforia in the project (MRPOS_VUFORIA, defined by the
+    /// assembly when com.ptc.vuforia.engine is installed) from the ObserverBehaviour above it; without it
+    /// (play mode, a fixed marker) the frame is taken as tracked when <see cref="assumeTrackedWithoutVuforia"/>.
     /// </summary>
     public class ImageTargetAnchor : MonoBehaviour
     {
+        [Tooltip("Without Vuforia in the project: treat the frame as tracked (play mode and fixed set-ups)")]
+        public bool assumeTrackedWithoutVuforia = true;
+
+        public TargetTracking Tracking { get; private set; }
+        /// <summary>The width the tracker takes the marker to be, in metres; 0 when it does not say.</summary>
+        public float TargetWidthMetres { get; private set; }
+        /// <summary>The frame's world scale: 1 unless the target (or a parent) is scaled.</summary>
+        public float FrameScale { get { return transform.lossyScale.x; } }
+
+#if MRPOS_VUFORIA
+        Vuforia.ObserverBehaviour _observer;
+
+        void Awake()
+        {
+            _observer = GetComponentInParent<Vuforia.ObserverBehaviour>();
+            if (_observer == null)
+            {
+                Debug.LogWarning("ImageTargetAnchor: no Vuforia ObserverBehaviour on this object or above it; commands wait for one");
+                return;
+            }
+            _observer.OnTargetStatusChanged += OnTargetStatusChanged;
+            OnTargetStatusChanged(_observer, _observer.TargetStatus);
+            var image = _observer as Vuforia.ImageTargetBehaviour;
+            if (image != null) TargetWidthMetres = image.GetSize().x;
+        }
+
+        void OnDestroy()
+        {
+            if (_observer != null) _observer.OnTargetStatusChanged -= OnTargetStatusChanged;
+        }
+
+        void OnTargetStatusChanged(Vuforia.ObserverBehaviour observer, Vuforia.TargetStatus status)
+        {
+            switch (status.Status)
+            {
+                case Vuforia.Status.TRACKED: Tracking = TargetTracking.Tracked; break;
+                case Vuforia.Status.EXTENDED_TRACKED: Tracking = TargetTracking.ExtendedTracked; break;
+                case Vuforia.Status.LIMITED: Tracking = TargetTracking.Limited; break;
+                default: Tracking = Tracking == TargetTracking.NotSeen ? TargetTracking.NotSeen : TargetTracking.Lost; break;
+            }
+        }
+#else
+        void Awake()
+        {
+            Tracking = assumeTrackedWithoutVuforia ? TargetTracking.Tracked : TargetTracking.NotSeen;
+        }
+#endif
+
         public TargetPose Pose
         {
             get

@@ -6,13 +6,17 @@ namespace MRPoS.Unity
 {
     /// <summary>
     /// Feeds the microphone (or, in the editor, a <see cref="WavReplay"/>) to the voice activity detector and
-    /// raises each finished command as a 16 kHz WAV with the seconds the user actually spoke.
+    /// raises each finished command as a 16 kHz WAV with the seconds the user actually spoke. A clip of
+    /// several channels is mixed to one; no microphone yet (the permission prompt still open, a headset
+    /// that lists its device late) is asked again every few seconds.
     /// </summary>
     public class MicrophoneCapture : MonoBehaviour
     {
         [Tooltip("Asked of the microphone; the clip may run at another rate, which is what is used")]
         public int requestedRate = 16000;
         public float calibrationSeconds = 2f;
+        [Tooltip("Seconds between tries while no microphone is there")]
+        public float retrySeconds = 2f;
         [Tooltip("Replays a WAV instead of the microphone (play mode without a headset)")]
         public WavReplay replay;
 
@@ -24,7 +28,9 @@ namespace MRPoS.Unity
         public VoiceActivityDetector Vad { get; private set; }
         public bool Available { get; private set; }
         AudioClip _clip;
-        int _read, _rate;
+        int _read, _rate, _channels = 1;
+        float _nextTry;
+        string _lastProblem;
         NoiseCalibration _calibration;
 
         void OnEnable()
@@ -41,23 +47,37 @@ namespace MRPoS.Unity
                 Available = true;
                 return;
             }
+            TryStart();
+        }
+
+        void TryStart()
+        {
+            _nextTry = Time.unscaledTime + retrySeconds;
             if (Microphone.devices.Length == 0)
             {
-                Available = false;
-                Say("no microphone: voice commands are off (check the Microphone capability)");
+                Unavailable("no microphone yet: voice commands are off until one answers (allow the microphone, check the Microphone capability)");
                 return;
             }
             _clip = Microphone.Start(null, true, 10, requestedRate);
             if (_clip == null)
             {
-                Available = false;
-                Say("the microphone did not start");
+                Unavailable("the microphone did not start; trying again");
                 return;
             }
             _rate = _clip.frequency;  // what the device delivers, not what was asked for
+            _channels = Mathf.Max(1, _clip.channels);
             Vad = new VoiceActivityDetector(_rate);
             _read = 0;
             Available = true;
+            if (_lastProblem != null) Say("microphone on");
+            _lastProblem = null;
+        }
+
+        void Unavailable(string why)
+        {
+            Available = false;
+            if (why != _lastProblem) Say(why);  // once, not at every retry
+            _lastProblem = why;
         }
 
         void OnDisable()
@@ -76,7 +96,11 @@ namespace MRPoS.Unity
 
         void Update()
         {
-            if (!Available) return;
+            if (!Available)
+            {
+                if (replay == null && enabled && Time.unscaledTime >= _nextTry) TryStart();
+                return;
+            }
             float[] chunk = replay != null ? replay.Next(Time.deltaTime) : ReadClip();
             if (chunk == null || chunk.Length == 0) return;
             if (_calibration != null)
@@ -101,10 +125,10 @@ namespace MRPoS.Unity
             int pos = Microphone.GetPosition(null);
             int count = MicRing.Unread(pos, _read, _clip.samples);
             if (count == 0) return null;
-            var chunk = new float[count];
+            var chunk = new float[count * _channels];  // GetData fills every channel of each frame, interleaved
             _clip.GetData(chunk, _read);  // GetData wraps around the end of a looping clip
             _read = pos;
-            return chunk;
+            return Channels.ToMono(chunk, _channels);
         }
 
         void Say(string text)

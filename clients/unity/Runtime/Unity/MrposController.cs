@@ -10,7 +10,9 @@ namespace MRPoS.Unity
     /// <summary>
     /// Glue: voice onset starts the pointer sampler, the finished command goes to POST /v1/interactions in the
     /// hand menu's mode (one at a time), the answer and the event stream update what is shown. The logic lives
-    /// in MRPoS.Core; failures are shown on the status panel and retried, never thrown into Unity.
+    /// in MRPoS.Core; failures are shown on the status panel and retried, never thrown into Unity. Nothing is
+    /// listened for or sent until the image target is tracked (TrackingGate): before that the frame is the
+    /// head's start frame.
     /// </summary>
     public class MrposController : MonoBehaviour
     {
@@ -29,6 +31,10 @@ namespace MRPoS.Unity
         readonly PointerSampler _sampler = new PointerSampler();
         readonly Dictionary<string, BeaconView> _beacons = new Dictionary<string, BeaconView>();
         readonly Dictionary<string, LabelView> _labels = new Dictionary<string, LabelView>();
+        readonly EventCursor _cursor = new EventCursor();
+        readonly ReloadCoalescer _reloads = new ReloadCoalescer();
+        TrackingGate _gate;
+        string _gateReason;
         SynchronizationContext _main;
         CancellationTokenSource _stop;
 
@@ -37,30 +43,42 @@ namespace MRPoS.Unity
             _main = SynchronizationContext.Current;
             Machine = new InteractionStateMachine();
             Client = new MrposClient(new UnityWebRequestTransport(settings.backendUrl), settings.token);
-            microphone.VoiceStarted += () => { if (Machine.Listening) _sampler.Start(Time.timeAsDouble); };
+            _gate = new TrackingGate(settings.markerWidthMetres);
+            microphone.VoiceStarted += () => { if (Machine.Listening && _gate.Ready) _sampler.Start(Time.timeAsDouble); };
             microphone.CommandFinished += (wav, voiced) => { var _ = OnCommand(wav, voiced); };
             microphone.Status += Show;
+        }
+
+        // Start, not Awake: every object's Awake has run by now (the status panel's among them), and Unity
+        // orders Awake across objects in no particular way.
+        void Start()
+        {
             _stop = new CancellationTokenSource();
-            var __ = ConnectLoop(_stop.Token);
+            var _ = ConnectLoop(_stop.Token);
         }
 
         void OnDestroy() { if (_stop != null) _stop.Cancel(); }
 
-        /// <summary>Load labels and beacons, then follow the event stream; on any failure say why and try again.</summary>
+        /// <summary>
+        /// Read the room once, then follow the event stream from the event it was read at; a reconnect resumes
+        /// after the last event seen (what changed meanwhile comes down the stream), so no history is replayed.
+        /// On any failure say why and try again.
+        /// </summary>
         async Task ConnectLoop(CancellationToken stop)
         {
-            long after = 0;
             while (!stop.IsCancellationRequested)
             {
                 try
                 {
                     Show("connecting to " + settings.backendUrl);
-                    foreach (var label in await Client.ListLabelsAsync()) ShowLabel(label);
-                    foreach (var beacon in await Client.ListBeaconsAsync()) ShowBeacon(beacon);
+                    if (!_cursor.Started)
+                    {
+                        var room = await Client.ReadRoomAsync();
+                        ShowRoom(room);
+                        _cursor.StartAt(room.Seq);
+                    }
                     Show("connected: " + Machine.Mode);
-                    var last = await Client.FollowEventsAsync(after, e => _main.Post(_ => OnEvent(e), null), stop);
-                    long seq;
-                    if (long.TryParse(last, out seq)) after = seq;
+                    await Client.FollowEventsAsync(_cursor.After, e => _main.Post(_ => OnEvent(e), null), stop);
                 }
                 catch (ApiException e)
                 {
@@ -76,25 +94,44 @@ namespace MRPoS.Unity
 
         void OnEvent(ServerSentEvent e)
         {
-            // Another headset, the web page or curl changed something: reload what it touches.
-            if (e.Event.StartsWith("Beacon") || e.Event.StartsWith("Label")) { var _ = Reload(); }
+            if (!_cursor.Saw(e.Id)) return;  // already in what was read
+            // Another headset, the web page or curl changed something: read the room again, once per burst.
+            if (e.Event.StartsWith("Beacon") || e.Event.StartsWith("Label")) RequestReload();
+        }
+
+        void RequestReload()
+        {
+            if (_reloads.Request()) { var _ = Reload(); }
         }
 
         async Task Reload()
         {
-            try
+            do
             {
-                var live = new HashSet<string>();
-                foreach (var b in await Client.ListBeaconsAsync()) { ShowBeacon(b); live.Add(b.Id); }
-                foreach (var id in new List<string>(_beacons.Keys)) if (!live.Contains(id)) HideBeacon(id);
-                foreach (var l in await Client.ListLabelsAsync()) ShowLabel(l);
-            }
-            catch (Exception e) { Show("reload failed: " + e.Message); }
+                try { ShowRoom(await Client.ReadRoomAsync()); }
+                catch (Exception e) { Show("reload failed: " + e.Message); }
+            } while (_reloads.Finished());
+        }
+
+        void ShowRoom(Room room)
+        {
+            var beacons = new HashSet<string>();
+            foreach (var b in room.Beacons) { ShowBeacon(b); beacons.Add(b.Id); }
+            foreach (var id in new List<string>(_beacons.Keys)) if (!beacons.Contains(id)) HideBeacon(id);
+            var labels = new HashSet<string>();
+            foreach (var l in room.Labels) { ShowLabel(l); labels.Add(l.Id); }
+            foreach (var id in new List<string>(_labels.Keys)) if (!labels.Contains(id)) HideLabel(id);
         }
 
         void Update()
         {
-            var hit = pointer.FloorHit();
+            _gate.Update(anchor.Tracking, anchor.FrameScale, anchor.TargetWidthMetres);
+            if (_gate.Reason != _gateReason)
+            {
+                _gateReason = _gate.Reason;
+                Show(_gateReason ?? "the marker is tracked: " + Machine.Mode);
+            }
+            var hit = _gate.Ready ? pointer.FloorHit() : null;
             _sampler.Tick(Time.timeAsDouble, hit, pointer.BeaconUnderRay());
             if (candidate != null)
             {
@@ -108,6 +145,11 @@ namespace MRPoS.Unity
         {
             if (!_sampler.Active) return;
             var samples = _sampler.Stop(voicedSeconds);  // the closing silence is not pointing
+            if (!_gate.Ready)
+            {
+                Show("not sent: " + _gate.Reason);  // the marker was lost while the command was spoken
+                return;
+            }
             var request = Machine.RequestFor(samples, _sampler.BeaconAtEnd);
             if (request == null) return;
             Machine.Sent();
@@ -143,7 +185,7 @@ namespace MRPoS.Unity
             {
                 var r = await Client.UndoAsync();
                 Show(r.Undone.Count == 0 ? "nothing to undo" : "undone");
-                await Reload();
+                RequestReload();
             }
             catch (Exception e) { Show(e.Message); }
         }
@@ -165,6 +207,12 @@ namespace MRPoS.Unity
             BeaconView view;
             if (!_beacons.TryGetValue(b.Id, out view)) _beacons[b.Id] = view = Instantiate(beaconPrefab, anchor.transform);
             view.Show(b);
+        }
+
+        void HideLabel(string id)
+        {
+            LabelView view;
+            if (_labels.TryGetValue(id, out view)) { Destroy(view.gameObject); _labels.Remove(id); }
         }
 
         void HideBeacon(string id)

@@ -12,5 +12,7 @@ namespace MRPoS.Unity
         public string token = "";
         [Tooltip("Seconds between GET /v1/robots polls")]
         public float robotPollSeconds = 0.2f;
+        [Tooltip("The printed marker's width in metres, as measured with a ruler; 0: not checked. Vuforia's Image Target must say the same, or every beacon is off by the ratio")]
+        public float markerWidthMetres = 0f;
     }
 }

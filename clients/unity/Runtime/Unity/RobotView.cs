@@ -36,6 +36,29 @@ namespace MRPoS.Unity
             }
         }
 
+        /// <summary>What the tag above the robot says; an old pose says so instead of passing for the robot's place.</summary>
+        public static string Describe(Robot robot)
+        {
+            var doing = robot.Navigation != null ? robot.Navigation.Status : "idle";
+            return robot.Stale ? "last seen " + robot.AgeS.ToString("0") + " s ago (" + doing + ")" : doing;
+        }
+
+        bool _dimmed;
+        readonly System.Collections.Generic.Dictionary<Renderer, Color> _colours = new System.Collections.Generic.Dictionary<Renderer, Color>();
+
+        void Dim(bool stale)
+        {
+            if (stale == _dimmed) return;
+            _dimmed = stale;
+            foreach (var r in GetComponentsInChildren<Renderer>())
+            {
+                if (r.GetComponent<TMPro.TMP_Text>() != null) continue;  // the tag says why in words
+                Color own;
+                if (!_colours.TryGetValue(r, out own)) _colours[r] = own = r.material.color;
+                r.material.color = stale ? new Color(own.r * 0.4f, own.g * 0.4f, own.b * 0.4f, own.a) : own;
+            }
+        }
+
         IEnumerator Start()
         {
             while (true)
@@ -49,7 +72,8 @@ namespace MRPoS.Unity
                         if (robotId.Length > 0 && robot.RobotId != robotId) continue;
                         transform.localPosition = ImageTargetAnchor.ToUnity(robot.Pose.Position);
                         transform.localRotation = ImageTargetAnchor.ToUnity(robot.Pose.Rotation);
-                        if (status != null) status.text = robot.Navigation != null ? robot.Navigation.Status : "idle";
+                        if (status != null) status.text = Describe(robot);
+                        Dim(robot.Stale);
                         break;
                     }
                 }

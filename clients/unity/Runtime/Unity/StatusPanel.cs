@@ -16,7 +16,10 @@ namespace MRPoS.Unity
         public float slackDegrees = 25f;
         public float followSpeed = 4f;
 
-        void Awake()
+        void Awake() { EnsureText(); }
+
+        // Unity does not order Awake across objects: the controller may show something before this Awake ran.
+        void EnsureText()
         {
             if (text != null) return;
             var t = new GameObject("Text").AddComponent<TMPro.TextMeshPro>();
@@ -27,7 +30,11 @@ namespace MRPoS.Unity
             text = t;
         }
 
-        public void Show(string message) { text.text = message; }
+        public void Show(string message)
+        {
+            EnsureText();
+            text.text = message;
+        }
 
         void LateUpdate()
         {

@@ -30,11 +30,35 @@ namespace MRPoS.Unity
             return www;
         }
 
+        /// <summary>
+        /// Starts <paramref name="www"/>, or disposes it and says why it could not start: a player whose
+        /// "Allow downloads over HTTP" is Development only refuses http:// in a release build by throwing here,
+        /// not by a ConnectionError.
+        /// </summary>
+        static UnityWebRequestAsyncOperation Start(UnityWebRequest www, out string refusal)
+        {
+            refusal = null;
+            try { return www.SendWebRequest(); }
+            catch (InvalidOperationException e)
+            {
+                www.Dispose();
+                refusal = e.Message + " (an http:// backend in a release build needs Player ▸ Allow downloads over HTTP: Always allowed, or use https://)";
+                return null;
+            }
+        }
+
         public Task<TransportResponse> SendAsync(TransportRequest request)
         {
             var done = new TaskCompletionSource<TransportResponse>();
             var www = Make(request, new DownloadHandlerBuffer());
-            www.SendWebRequest().completed += _ =>
+            string refusal;
+            var operation = Start(www, out refusal);
+            if (operation == null)
+            {
+                done.SetResult(new TransportResponse { Status = 0, Body = refusal });
+                return done.Task;
+            }
+            operation.completed += _ =>
             {
                 var response = new TransportResponse { Status = (int)www.responseCode, Body = www.downloadHandler.text ?? "" };
                 var headers = www.GetResponseHeaders();
@@ -56,8 +80,15 @@ namespace MRPoS.Unity
             var done = new TaskCompletionSource<int>();
             var handler = new StreamingHandler(onText);
             var www = Make(request, handler);
+            string refusal;
+            var operation = Start(www, out refusal);
+            if (operation == null)
+            {
+                done.SetResult(0);
+                return done.Task;
+            }
             var registration = cancel.Register(() => { if (!www.isDone) www.Abort(); });
-            www.SendWebRequest().completed += _ =>
+            operation.completed += _ =>
             {
                 registration.Dispose();
                 int status = www.result == UnityWebRequest.Result.ConnectionError ? 0 : (int)www.responseCode;

@@ -112,6 +112,29 @@ namespace MRPoS.Core.Tests
         }
 
         [Test]
+        public void TheStreamFollowedFromTheRoomsSeqBringsOnlyWhatChangedSince()
+        {
+            _client.CreateLabelAsync("contract shelf before", new Vec3(1, 0.5, 1), "old shelf").GetAwaiter().GetResult();
+            var room = _client.ReadRoomAsync().GetAwaiter().GetResult();
+            Assert.IsTrue(room.Labels.Any(l => l.Name == "contract shelf before"));
+            var cursor = new EventCursor();
+            cursor.StartAt(room.Seq);
+            var label = _client.CreateLabelAsync("contract shelf after", new Vec3(1, 0.5, 2), "new shelf").GetAwaiter().GetResult();
+            var fresh = new List<ServerSentEvent>();
+            using (var cancel = new System.Threading.CancellationTokenSource(TimeSpan.FromSeconds(20)))
+            {
+                _client.FollowEventsAsync(cursor.After, e =>
+                {
+                    lock (fresh) if (cursor.Saw(e.Id)) fresh.Add(e);
+                    if (e.Data.Contains(label.Id)) cancel.Cancel();
+                }, cancel.Token).GetAwaiter().GetResult();
+            }
+            Assert.AreEqual(1, fresh.Count, "the history the room already held is not replayed");
+            Assert.AreEqual("LabelCreated", fresh[0].Event);
+            Assert.AreEqual(room.Seq + 1, cursor.After);
+        }
+
+        [Test]
         public void GoModeInteractionAndProblems()
         {
             var trace = ReadTrace("u15_enus");
