@@ -20,8 +20,6 @@ namespace MRPoS.Unity
         public GameObject handMenu;
         [Tooltip("Columns of the menu's grid: HandMenuBase's is one column of 32 mm cells, and eight buttons would make it about 26 cm tall")]
         public int columns = 3;
-        [Tooltip("Width of a cell in the menu canvas's units (HandMenuBase: millimetres); wide enough for 'Calibration'")]
-        public float cellWidth = 56f;
 
         void Start()
         {
@@ -45,13 +43,15 @@ namespace MRPoS.Unity
             Lay(template.transform.parent);
         }
 
+        // HandMenuBase's Buttons-GridLayout: a GridLayoutGroup of one fixed column, sized by a ContentSizeFitter,
+        // so more columns make the backplate wider and shorter by themselves. The cells keep the prefab's
+        // size: the Action Button's own visuals are made for it.
         void Lay(Transform content)
         {
             var grid = content.GetComponent<UnityEngine.UI.GridLayoutGroup>();
             if (grid == null) return;  // a menu of another layout: its own
             grid.constraint = UnityEngine.UI.GridLayoutGroup.Constraint.FixedColumnCount;
             grid.constraintCount = Mathf.Max(1, columns);
-            grid.cellSize = new Vector2(Mathf.Max(grid.cellSize.x, cellWidth), grid.cellSize.y);
         }
 
         IEnumerable<KeyValuePair<string, Action>> Actions()
@@ -78,7 +78,7 @@ namespace MRPoS.Unity
                 // a word longer than the cell shrinks to fit instead of running over the button's edge
                 text.enableAutoSizing = true;
                 text.fontSizeMax = text.fontSize;
-                text.fontSizeMin = text.fontSize * 0.5f;
+                text.fontSizeMin = text.fontSize * 0.4f;
                 text.enableWordWrapping = false;
             }
         }
