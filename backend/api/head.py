@@ -4,34 +4,41 @@ GET is answered as that GET would be — status and headers — without the body
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
-from starlette.routing import BaseRoute, Match, Mount
+from fastapi import FastAPI
+from starlette.routing import Match, Mount
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 METHODS = ("GET", "POST", "PUT", "PATCH", "DELETE")
 
 
-def api_methods(routes: Iterable[BaseRoute], path: str) -> set[str]:
+def api_methods(app: FastAPI, path: str) -> set[str]:
     """The methods some API route (not the web page's static files) takes on ``path``, asked of
     the routes through Starlette's public ``matches``: how a FastAPI version wraps included routers
-    is its own business. A fresh scope: one at hand may have been rewritten by the static mount."""
+    is its own business. A fresh scope: one at hand may have been rewritten by the static mount.
+
+    A path the API names as it is (``/v1/labels/extract``) takes only its own methods, not those of
+    a template it also fits (``/v1/labels/{label_id}``, whose id it is not): the OpenAPI document,
+    made from the same routes, says which paths are named so."""
     scope = {"type": "http", "path": path, "root_path": "", "headers": [], "query_string": b""}
-    return {
+    methods = {
         method
-        for route in routes
+        for route in app.routes
         if not isinstance(route, Mount)
         for method in METHODS
         if route.matches({**scope, "method": method})[0] is Match.FULL
     }
+    named = app.openapi().get("paths", {}).get(path)
+    if named is not None:
+        methods &= {m.upper() for m in named}
+    return methods
 
 
 class HeadAsGet:
-    def __init__(self, app: ASGIApp, routes: object):
+    def __init__(self, app: ASGIApp, routes: FastAPI):
         self.app, self.routes = app, routes  # routes: the FastAPI app, asked for its routes per request
 
     def _api_get(self, scope: Scope) -> bool:
-        return "GET" in api_methods(self.routes.routes, scope["path"])  # type: ignore[attr-defined]
+        return "GET" in api_methods(self.routes, scope["path"])
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http" or scope["method"] != "HEAD" or not self._api_get(scope):

@@ -57,7 +57,7 @@ def _allowed_methods(request: Request) -> list[str]:
     from starlette.routing import Match, Mount
 
     path = request.url.path
-    methods = api_methods(request.app.routes, path)
+    methods = api_methods(request.app, path)
     if not methods and not path.startswith("/v1"):
         scope = {"type": "http", "path": path, "root_path": "", "method": "GET", "headers": [], "query_string": b""}
         if any(isinstance(r, Mount) and r.matches(scope)[0] is Match.FULL for r in request.app.routes):

@@ -29,9 +29,11 @@ def test_every_path_answers_405_with_its_real_allow(client, tokens):
     assert len(found) > 20
     for path in found:
         here = concrete(path)
-        # /v1/labels/extract is also /v1/labels/{label_id}: every template the path fits counts
+        # /v1/labels/extract also fits /v1/labels/{label_id}: those methods are routed there (and refuse the
+        # id), the others are 405 — whose Allow names what the path itself takes, as the document says
         declared = set().union(*(ms for p, ms in found.items() if re.fullmatch(re.sub(r"\{[^}]+\}", "[^/]+", p), here)))
-        allow = {m.upper() for m in declared} | ({"HEAD"} if "get" in declared else set())
+        own = found[path] if "{" not in path else declared
+        allow = {m.upper() for m in own} | ({"HEAD"} if "get" in own else set())
         for method in METHODS - declared:
             r = client.request(method.upper(), concrete(path), headers=bearer(tokens.admin))
             problem = assert_problem(r, 405)

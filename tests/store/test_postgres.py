@@ -10,6 +10,7 @@ import time
 import httpx
 import pytest
 
+from mrpos.backend.store import migrate
 from tests.support.corpus import REPO
 from tests.support.server import bearer, start_server
 
@@ -191,4 +192,4 @@ def test_replicas_starting_together_migrate_one_after_the_other(pg_url):
     ]
     outs = [(p.wait(120), p.stdout.read()) for p in runs]
     assert all(code == 0 for code, _ in outs), outs
-    assert "0005" in mrpos(pg_url, "db", "current").stdout
+    assert f"revision {migrate.head_revision()}" in mrpos(pg_url, "db", "current").stdout
