@@ -169,13 +169,20 @@ def cmd_daemon(args) -> None:
             "mrpos daemon: a daemon token is needed (--token or MRPOS_TOKEN); make one with "
             "mrpos token create --role daemon --name NAME --robot ID"
         )
+    if settings.navigation == "kachaka":
+        if args.ros_args:
+            sys.exit("mrpos daemon: the kachaka mode speaks gRPC, not ROS; --ros-args do not apply")
+    else:
+        from mrpos.daemon import ros_params
+
+        settings = ros_params.resolve(settings, args.ros_args)  # ROS parameters override the rest
     Daemon(settings).run()
 
 
 def cmd_sim_robot(args) -> None:
     from mrpos.daemon.sim_robot import SimConfig, run
 
-    run(SimConfig(_cli_settings_source=args.settings(parsed_args=args)))
+    run(SimConfig(_cli_settings_source=args.settings(parsed_args=args)), args.ros_args)
 
 
 def _settings_flags(parser: argparse.ArgumentParser, settings_cls) -> None:
@@ -340,8 +347,29 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def split_ros_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """(our arguments, ROS's): ROS's run from each ``--ros-args`` to a lone ``--`` or the end, as
+    ``ros2 run`` and launch files pass them (``--ros-args -r __ns:=/robot1 -p robot_id:=r1``)."""
+    ours: list[str] = []
+    ros: list[str] = []
+    inside = False
+    for arg in argv:
+        if arg == "--ros-args":
+            inside = True
+            ros.append(arg)
+        elif inside and arg == "--":
+            inside = False
+        else:
+            (ros if inside else ours).append(arg)
+    return ours, ros
+
+
 def main(argv: list[str] | None = None) -> None:
-    args = build_parser().parse_args(argv)
+    ours, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(ours)
+    args.ros_args = ros_args
+    if ros_args and args.command not in ("daemon", "sim-robot"):
+        sys.exit(f"mrpos {args.command}: --ros-args are for mrpos daemon and mrpos sim-robot")
     try:
         args.func(args)
     except DomainError as exc:

@@ -28,7 +28,8 @@ class _RosNavigator:
         return self._node
 
     def start(self) -> None:
-        rclpy.init()
+        if not rclpy.ok():  # mrpos daemon started ROS already, with its --ros-args, to read the parameters
+            rclpy.init()
         self._node = DaemonNode(self.settings, self._report)
         self._executor = MultiThreadedExecutor(num_threads=4)
         self._executor.add_node(self._node)

@@ -12,7 +12,7 @@ from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
-from . import occupancy
+from . import occupancy, ros_params
 from .frames import Transform
 from .navigator import Goal, Plan, Report, TargetPose
 from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_QOS, transform_stamped
@@ -67,9 +67,21 @@ class TfBuffer:
             return chain
 
 
+def _log_through(node: Node) -> None:
+    """The daemon's log lines go out through the node's logger (console and /rosout), once."""
+    logger = logging.getLogger("mrpos")
+    if not any(isinstance(h, ros_params.RosLogHandler) for h in logger.handlers):
+        logger.addHandler(ros_params.RosLogHandler(node))
+        logger.propagate = False  # not printed a second time by the root handler
+        if logger.getEffectiveLevel() == logging.NOTSET:
+            logger.setLevel(logging.INFO)
+
+
 class DaemonNode(Node):
     def __init__(self, settings, report: Report):
-        super().__init__("mrpos_daemon")
+        super().__init__(ros_params.NODE_NAME)
+        ros_params.declare(self, settings)  # what mrpos daemon resolved; here for ros2 param to read
+        _log_through(self)
         from geometry_msgs.msg import PoseStamped
         from nav2_msgs.action import NavigateToPose
         from tf2_msgs.msg import TFMessage

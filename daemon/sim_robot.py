@@ -70,9 +70,9 @@ class SimRobot(Node):
             from geometry_msgs.msg import PoseStamped
 
             self._PathMsg, self._PoseStamped = PathMsg, PoseStamped
-            self._map_pub = self.create_publisher(OccupancyGrid, "/map", MAP_QOS)
+            self._map_pub = self.create_publisher(OccupancyGrid, "map", MAP_QOS)  # relative: under a namespace
             self._map_pub.publish(occupancy.to_message(self._grid, self.get_clock().now().to_msg(), OccupancyGrid))
-            self._plan_pub = self.create_publisher(PathMsg, "/plan", 1)
+            self._plan_pub = self.create_publisher(PathMsg, "plan", 1)
         self.create_timer(1.0 / config.rate_hz, self._broadcast, callback_group=group)
         self.get_logger().info(
             f"sim robot at ({self.x:.2f}, {self.y:.2f}) serving '{config.action_name}' ({ros_env_summary()})"
@@ -230,8 +230,9 @@ class SimRobot(Node):
         return fb
 
 
-def run(config: SimConfig) -> None:
-    rclpy.init()
+def run(config: SimConfig, ros_args: list[str] | None = None) -> None:
+    """``ros_args``: ``--ros-args …`` (a namespace, remaps) as ``ros2 run`` passes them."""
+    rclpy.init(args=["mrpos", *(ros_args or [])])
     node = SimRobot(config)
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
