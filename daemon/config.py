@@ -9,7 +9,7 @@ from contextvars import ContextVar
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic_settings import (
     BaseSettings,
     CliSettingsSource,
@@ -30,6 +30,9 @@ class DaemonSettings(BaseSettings):
 
     backend: str = Field("http://127.0.0.1:8000", description="the MRPoS backend's base URL")
     token: str = Field("", description="a daemon-role token (mrpos token create --role daemon --name NAME)")
+    token_file: Path | None = Field(
+        None, description="a file holding the token (read when --token and MRPOS_TOKEN are not given); keep it 0600"
+    )
     ca_file: str = Field("", description="a certificate to trust for an https backend (mrpos serve --tls makes one)")
     robot_id: str = Field("robot-1", pattern=r"^[A-Za-z0-9_.-]{1,64}$", description="this robot's name in the API")
     navigation: Literal["nav2", "goal_pose", "kachaka"] = Field(
@@ -71,6 +74,15 @@ class DaemonSettings(BaseSettings):
             return init_settings, env_settings
         file_source = TomlConfigSettingsSource if path.suffix == ".toml" else JsonConfigSettingsSource
         return init_settings, env_settings, file_source(settings_cls, path)
+
+    @model_validator(mode="after")
+    def _token_from_file(self) -> DaemonSettings:
+        if not self.token and self.token_file is not None:
+            try:
+                self.token = self.token_file.read_text().strip()
+            except OSError as exc:
+                raise ValueError(f"token_file {self.token_file}: {exc.strerror}") from None
+        return self
 
     @field_validator("backend")
     @classmethod

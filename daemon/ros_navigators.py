@@ -10,7 +10,7 @@ from rclpy.executors import MultiThreadedExecutor
 
 from .navigator import Goal, Plan, Report, TargetPose
 from .occupancy import Grid
-from .ros_node import DaemonNode
+from .ros_node import DaemonNode, log_through
 
 
 class _RosNavigator:
@@ -31,6 +31,7 @@ class _RosNavigator:
         if not rclpy.ok():  # mrpos daemon started ROS already, with its --ros-args, to read the parameters
             rclpy.init()
         self._node = DaemonNode(self.settings, self._report)
+        log_through(self._node)
         self._executor = MultiThreadedExecutor(num_threads=4)
         self._executor.add_node(self._node)
         threading.Thread(target=self._executor.spin, daemon=True, name="ros-executor").start()

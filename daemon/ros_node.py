@@ -67,9 +67,9 @@ class TfBuffer:
             return chain
 
 
-def _log_through(node: Node) -> None:
-    """The daemon's log lines go out through the node's logger (console and /rosout), once."""
-    logger = logging.getLogger("mrpos")
+def log_through(node: Node) -> None:
+    """The daemon process's log lines go out through its node's logger (console and /rosout), once."""
+    logger = logging.getLogger("mrpos.daemon")
     if not any(isinstance(h, ros_params.RosLogHandler) for h in logger.handlers):
         logger.addHandler(ros_params.RosLogHandler(node))
         logger.propagate = False  # not printed a second time by the root handler
@@ -81,7 +81,6 @@ class DaemonNode(Node):
     def __init__(self, settings, report: Report):
         super().__init__(ros_params.NODE_NAME)
         ros_params.declare(self, settings)  # what mrpos daemon resolved; here for ros2 param to read
-        _log_through(self)
         from geometry_msgs.msg import PoseStamped
         from nav2_msgs.action import NavigateToPose
         from tf2_msgs.msg import TFMessage

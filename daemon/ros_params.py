@@ -18,7 +18,7 @@ from rclpy.node import Node
 from .config import DaemonSettings
 
 NODE_NAME = "mrpos_daemon"
-SECRET = frozenset({"token"})  # from a file or the environment, never the graph
+SECRET = frozenset({"token", "token_file"})  # from a file or the environment, never the graph
 NO_ROS = frozenset({"kachaka_target"})  # the Kachaka mode has no ROS node to hold it
 
 
