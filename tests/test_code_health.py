@@ -8,7 +8,7 @@ import sys
 
 from tests.support.corpus import REPO
 
-PYTHON = ["backend", "daemon", "migrations", "tests", "bench"]
+PYTHON = ["backend", "daemon", "migrations", "tests", "bench", "ros"]
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
