@@ -6,9 +6,11 @@ in one transaction.
 
 from __future__ import annotations
 
+import math
 import re
 import unicodedata
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 from confusable_homoglyphs import categories, confusables
 
@@ -260,6 +262,30 @@ _REPORT_FROM = {
     EventType.NAVIGATION_FAILED: _OPEN,
     EventType.NAVIGATION_CANCELED: _OPEN,
 }
+
+
+@dataclass(frozen=True)
+class FleetRobot:
+    """A robot a Go may be given to: where it is (target frame) and whether it is driving."""
+
+    robot_id: str
+    position: Vec3
+    free: bool
+
+
+def choose_robot(goal: Vec3, fleet: Iterable[FleetRobot]) -> str | None:
+    """Which robot a Go that names none is for, so that exactly one daemon takes it: the nearest
+    free robot; none free, the nearest (it preempts only its own goal); no robot known (none has
+    reported a pose lately), None — any daemon, which is the one-robot set-up before its first pose."""
+    robots = list(fleet)
+    if not robots:
+        return None
+    pool = [r for r in robots if r.free] or robots
+
+    def distance(r: FleetRobot) -> tuple[float, str]:
+        return (math.hypot(r.position.x - goal.x, r.position.z - goal.z), r.robot_id)
+
+    return min(pool, key=distance).robot_id
 
 
 def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | None) -> NewEvent:

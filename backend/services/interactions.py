@@ -26,7 +26,8 @@ from ..inference.models import Models
 from ..settings import Settings
 from ..store import projector
 from ..store.event_store import EventStore, Tx
-from . import beacons, navigations
+from . import beacons, navigations, robots
+from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
 
@@ -97,8 +98,9 @@ class Interactions:
     """The heavy part (speech to text, extraction, clustering) runs in ``decide``, outside any
     write transaction, so the write lock is held only for the append that ``Plan.commit`` makes."""
 
-    def __init__(self, store: EventStore, models: Models, settings: Settings):
-        self.store, self.models, self.settings = store, models, settings
+    def __init__(self, store: EventStore, models: Models, settings: Settings, fleet: RobotRegistry | None = None):
+        """``fleet``: the robots' registry, for a spoken Go (it names no robot: the nearest free one takes it)."""
+        self.store, self.models, self.settings, self.fleet = store, models, settings, fleet
 
     def decide(self, mode: Mode, audio: Audio, samples: list[Sample], beacon_id: str | None, dry_run: bool) -> Plan:
         with self.store.read() as tx:
@@ -222,7 +224,8 @@ class Interactions:
             return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
 
         def go(tx: Tx) -> Result:
-            nav = navigations.go(tx, target.id)
+            fleet = robots.fleet(tx, self.fleet, self.settings.robot_stale_s) if self.fleet is not None else []
+            nav = navigations.go(tx, target.id, None, fleet)
             return Result(
                 mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav
             )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 
@@ -22,8 +23,13 @@ def get(tx: Tx, navigation_id: str) -> NavigationState:
     return state
 
 
-def go(tx: Tx, beacon_id: str, robot_id: str | None = None) -> NavigationState:
+def go(
+    tx: Tx, beacon_id: str, robot_id: str | None = None, fleet: Iterable[decisions.FleetRobot] = ()
+) -> NavigationState:
+    """``fleet``: the robots a Go that names none may be given to (decisions.choose_robot)."""
     beacon = beacons.get(tx, beacon_id)
+    if robot_id is None:
+        robot_id = decisions.choose_robot(beacon.position, fleet)
     [state] = tx.record_as(NavigationState, [decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
     return state
 

@@ -15,9 +15,10 @@ from typing import Protocol
 
 import numpy as np
 
+from ..domain.decisions import FleetRobot
 from ..domain.errors import InvalidInput
 from ..domain.geometry import Quat, Vec3
-from ..domain.state import NavigationState
+from ..domain.state import TERMINAL_STATUSES, NavigationState
 from ..store import projector
 from ..store.event_store import Tx
 
@@ -153,6 +154,15 @@ class RobotView:
     navigation: NavigationState | None
     map: RobotMap | None = None  # without its cells: GET /v1/robots/{id}/map has them
     path: RobotPath | None = None
+
+
+def fleet(tx: Tx, registry: RobotRegistry, stale_after_s: float) -> list[FleetRobot]:
+    """The robots a Go may go to: those whose daemons reported a pose lately, free or driving."""
+    return [
+        FleetRobot(v.pose.robot_id, v.pose.position, v.navigation is None or v.navigation.status in TERMINAL_STATUSES)
+        for v in robots(tx, registry, stale_after_s)
+        if not v.stale
+    ]
 
 
 def robots(tx: Tx, registry: RobotRegistry, stale_after_s: float) -> list[RobotView]:

@@ -148,7 +148,7 @@ def _interact(
         )
     clip = _audio(request, audio)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
-    plan = svc.Interactions(write.store, models, settings).decide(
+    plan = svc.Interactions(write.store, models, settings, request.app.state.robots).decide(
         req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run
     )
 

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from uuid import UUID
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
 
 from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
+from ...services import robots
 from ...store import projector
 from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
 from ..schemas import GoRequest, Navigation, NavigationReport
@@ -23,10 +24,20 @@ def _answer(state: NavigationState, status: int = 200) -> Answer:
 
 
 @router.post("/beacons/{beacon_id}/go", status_code=202, response_model=Navigation)
-async def go(beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
-    """Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream."""
+async def go(request: Request, beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
+    """Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream.
+
+    Without ``robot_id`` the Go is for the nearest free robot (none free: the nearest), among those
+    whose daemons reported a pose lately, so exactly one daemon takes it; with no robot reporting,
+    for any daemon."""
     robot_id = body.robot_id if body else None
-    return await write.submit(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id), 202))
+    registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
+
+    def work(tx):
+        fleet = robots.fleet(tx, registry, stale_s) if robot_id is None else []
+        return _answer(svc.go(tx, str(beacon_id), robot_id, fleet), 202)
+
+    return await write.submit(work)
 
 
 @router.get("/navigations", response_model=list[Navigation])

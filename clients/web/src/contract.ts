@@ -73,6 +73,10 @@ export interface paths {
         /**
          * Go
          * @description Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream.
+         *
+         *     Without ``robot_id`` the Go is for the nearest free robot (none free: the nearest), among those
+         *     whose daemons reported a pose lately, so exactly one daemon takes it; with no robot reporting,
+         *     for any daemon.
          */
         post: operations["go_v1_beacons__beacon_id__go_post"];
         delete?: never;

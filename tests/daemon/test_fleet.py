@@ -1,0 +1,92 @@
+"""Two robots, two daemons, one backend, each robot under its own namespace with its own map <- target
+transform (real rclpy processes): a Go for robot2 moves robot2 alone, and a Go that names no robot
+is taken by exactly one — the nearest free robot."""
+
+import math
+import time
+
+import pytest
+
+from mrpos.backend.store.engine import make_engine
+from mrpos.backend.store.tokens import TokenRepository
+from tests.support.ros import make_world, spawn, stop_world, wait_for_daemon
+
+
+def _namespaced(ns: str) -> list[str]:
+    return ["-r", f"__ns:=/{ns}", "-r", "/tf:=tf", "-r", "/tf_static:=tf_static"]
+
+
+@pytest.fixture
+def fleet(tmp_path, ros_env):
+    world = make_world(
+        tmp_path,
+        sim_args=["--ros-args", *_namespaced("robot1")],
+        daemon_args=["--ros-args", *_namespaced("robot1"), "-p", "robot_id:=robot1"],
+    )
+    token = TokenRepository(make_engine(world.db)).create("robot2-daemon", "daemon", robot_id="robot2")
+    goals2 = tmp_path / "goals2.jsonl"
+    sim2 = spawn(
+        ["sim-robot", "--linear-speed", "2.0", "--angular-speed", "6.0", "--goal-log", str(goals2)]
+        + ["-x", "0.5", "-y", "0.5", "--ros-args", *_namespaced("robot2")],
+        tmp_path / "sim2.log",
+    )
+    daemon2 = spawn(
+        ["daemon", "--backend", world.url, "--token", token, "--cursor-file", str(tmp_path / "cursor2.json")]
+        # robot2's map has the image target 1 m along its x, turned 90 degrees
+        + ["--target-x", "1.0", "--target-yaw-deg", "90", "--ros-args", *_namespaced("robot2")]
+        + ["-p", "robot_id:=robot2"],
+        tmp_path / "daemon2.log",
+    )
+    second = type(world)(**{**vars(world), "sim": sim2, "daemon": daemon2, "goal_log": goals2})
+    try:
+        wait_for_daemon(second)
+        yield world, second
+    finally:
+        for p in (daemon2, sim2):
+            p.stop()
+        stop_world(world)
+
+
+def _robots(c) -> dict[str, dict]:
+    return {r["robot_id"]: r for r in c.get("/v1/robots").json()}
+
+
+def _beacon(c, x: float, z: float) -> dict:
+    return c.post(
+        "/v1/beacons", json={"position": {"x": x, "y": 0.0, "z": z}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+    ).json()
+
+
+def test_each_go_moves_one_robot_the_named_one_or_the_nearest_free(fleet):
+    one, two = fleet
+    with one.client() as c:
+        deadline = time.monotonic() + 20
+        while not {"robot1", "robot2"} <= set(_robots(c)):
+            assert time.monotonic() < deadline, f"both robots should report poses: {list(_robots(c))}"
+            time.sleep(0.2)
+        start1 = _robots(c)["robot1"]["pose"]["position"]
+
+        target = _beacon(c, 0.6, 1.4)
+        nav = c.post(f"/v1/beacons/{target['id']}/go", json={"robot_id": "robot2"}).json()
+        done = one.wait_status(c, nav["id"], {"succeeded", "failed", "rejected"})
+        assert done["status"] == "succeeded" and done["robot_id"] == "robot2"
+        assert len(two.goals()) == 1 and one.goals() == []  # robot1 got nothing
+        deadline = time.monotonic() + 10
+        while True:  # robot2's pose, through its own map <- target, is the beacon's
+            p = _robots(c)["robot2"]["pose"]["position"]
+            off = math.hypot(p["x"] - 0.6, p["z"] - 1.4)
+            if off < 0.05 or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        assert off < 0.05
+        p1 = _robots(c)["robot1"]["pose"]["position"]
+        assert math.hypot(p1["x"] - start1["x"], p1["z"] - start1["z"]) < 0.01, "robot1 moved"
+
+        # A Go naming no robot, on a beacon by robot1 (robot2 is 1.4 m away): robot1's, and only robot1's.
+        near1 = _beacon(c, start1["x"] + 0.3, start1["z"] + 0.2)
+        nav = c.post(f"/v1/beacons/{near1['id']}/go").json()
+        assert nav["robot_id"] == "robot1"
+        done = one.wait_status(c, nav["id"], {"succeeded", "failed", "rejected"})
+        assert done["status"] == "succeeded" and done["robot_id"] == "robot1"
+        time.sleep(1.0)  # a second taker would have sent its goal by now
+        assert len(one.goals()) == 1 and len(two.goals()) == 1
