@@ -17,6 +17,7 @@ from typing import Any
 from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
 from .headers import SECURITY_HEADERS
+from .problems import problem_body
 
 log = logging.getLogger("mrpos.connections")
 
@@ -88,14 +89,8 @@ class Guard:
 
 
 def _raw_problem(status: int, detail: str) -> bytes:
-    body = json.dumps(
-        {
-            "type": f"urn:mrpos:problem:{HTTPStatus(status).phrase.lower().replace(' ', '-')}",
-            "title": HTTPStatus(status).phrase,
-            "status": status,
-            "detail": detail,
-        }
-    ).encode()
+    slug = HTTPStatus(status).phrase.lower().replace(" ", "-")
+    body = json.dumps(problem_body(status, slug, detail)).encode()
     headers = [
         (b"content-type", b"application/problem+json"),
         (b"content-length", str(len(body)).encode()),

@@ -15,7 +15,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from ..store.tokens import TokenRepository
 from .deps import identify
-from .problems import Problem, problem_response
+from .problems import Problem, refuse
 from .turns import SpeechTurns
 
 BODY_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
@@ -23,6 +23,12 @@ BODY_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
 # browser histories: the API takes it only in the Authorization header, and refuses it here.
 TOKEN_PARAMETERS = frozenset({"token", "access_token", "bearer", "auth", "authorization", "api_key", "apikey"})
 SECRET = re.compile(rb"mrpos_[A-Za-z0-9_-]+")
+TOKEN_IN_URL = Problem(
+    400,
+    "token-in-url",
+    "send the token as Authorization: Bearer <token>, never in the URL, where logs and histories "
+    "keep it; this one has been seen in a URL, so revoke it (mrpos token revoke NAME) and make another",
+)
 
 
 def bearer_token(headers: Headers) -> str | None:
@@ -56,14 +62,7 @@ class TokenGate:
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] == "http" and _token_in_url(scope):
-            answer = problem_response(
-                400,
-                "token-in-url",
-                "send the token as Authorization: Bearer <token>, never in the URL, where logs and histories "
-                "keep it; this one has been seen in a URL, so revoke it (mrpos token revoke NAME) and make another",
-                instance=scope["path"],
-            )
-            await answer(scope, receive, send)
+            await refuse(scope, receive, send, TOKEN_IN_URL)
             return
         if scope["type"] != "http" or scope["method"] not in BODY_METHODS or not scope["path"].startswith(self.prefix):
             await self.app(scope, receive, send)
@@ -74,12 +73,7 @@ class TokenGate:
             if scope["path"] in self.speech_paths:
                 give_back = self.turns.admit(actor.name)
         except Problem as refused:
-            # close the connection: the unread body must not be parsed as the next request
-            headers = {**(refused.headers or {}), "Connection": "close"}
-            answer = problem_response(
-                refused.status, refused.slug, refused.detail, instance=scope["path"], headers=headers
-            )
-            await answer(scope, receive, send)
+            await refuse(scope, receive, send, refused)
             return
         try:
             await self.app(scope, receive, send)

@@ -5,12 +5,12 @@ connection for as long as its sender likes."""
 from __future__ import annotations
 
 import asyncio
-import json
 import time
 from fnmatch import fnmatchcase
-from http import HTTPStatus
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from .problems import Problem, refuse
 
 
 class BodySizeLimit:
@@ -45,7 +45,7 @@ class BodySizeLimit:
         limit = self._limit_for(scope["path"])
         declared = dict(scope["headers"]).get(b"content-length")
         if declared is not None and declared.isdigit() and int(declared) > limit:
-            await _too_large(send, limit)
+            await refuse(scope, receive, send, _too_large(limit))
             return
         chunks, size, more = [], 0, True
         deadline = time.monotonic() + self.total_s
@@ -54,14 +54,15 @@ class BodySizeLimit:
             try:
                 message = await asyncio.wait_for(receive(), max(wait_s, 0.0))
             except TimeoutError:
-                await _send_problem(send, 408, "body-timeout", _late(size, self.idle_s, self.total_s, wait_s))
+                late = Problem(408, "body-timeout", _late(size, self.idle_s, self.total_s, wait_s))
+                await refuse(scope, receive, send, late)
                 return
             if message["type"] == "http.disconnect":
                 return
             chunk = message.get("body", b"")
             size += len(chunk)
             if size > limit:
-                await _too_large(send, limit)
+                await refuse(scope, receive, send, _too_large(limit))
                 return
             chunks.append(chunk)
             more = message.get("more_body", False)
@@ -84,20 +85,5 @@ def _late(size: int, idle_s: float, total_s: float, wait_s: float) -> str:
     return f"the request body stopped coming: nothing for {idle_s:g} s after {size} bytes"
 
 
-async def _too_large(send: Send, limit: int) -> None:
-    await _send_problem(send, 413, "body-too-large", f"request bodies here are limited to {limit} bytes")
-
-
-async def _send_problem(send: Send, status: int, slug: str, detail: str) -> None:
-    """Written here, not by the app: no route has run. The connection is closed after it, since the
-    rest of the body is never read."""
-    body = json.dumps(
-        {"type": f"urn:mrpos:problem:{slug}", "title": HTTPStatus(status).phrase, "status": status, "detail": detail}
-    ).encode()
-    headers = [
-        (b"content-type", b"application/problem+json"),
-        (b"content-length", str(len(body)).encode()),
-        (b"connection", b"close"),
-    ]
-    await send({"type": "http.response.start", "status": status, "headers": headers})
-    await send({"type": "http.response.body", "body": body})
+def _too_large(limit: int) -> Problem:
+    return Problem(413, "body-too-large", f"request bodies here are limited to {limit} bytes")

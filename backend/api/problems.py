@@ -10,6 +10,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.types import Receive, Scope, Send
 
 from ..domain import errors
 from .head import api_methods
@@ -26,9 +27,7 @@ class Problem(Exception):
         self.status, self.slug, self.detail, self.headers, self.extra = status, slug, detail, headers, extra
 
 
-def problem_response(
-    status: int, slug: str, detail: str, *, instance: str | None = None, headers: dict | None = None, **extra
-) -> JSONResponse:
+def problem_body(status: int, slug: str, detail: str, *, instance: str | None = None, **extra) -> dict:
     body = {
         "type": f"urn:mrpos:problem:{slug}",
         "title": HTTPStatus(status).phrase,
@@ -38,7 +37,22 @@ def problem_response(
     if instance:
         body["instance"] = instance
     body.update(extra)
+    return body
+
+
+def problem_response(
+    status: int, slug: str, detail: str, *, instance: str | None = None, headers: dict | None = None, **extra
+) -> JSONResponse:
+    body = problem_body(status, slug, detail, instance=instance, **extra)
     return JSONResponse(body, status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+async def refuse(scope: Scope, receive: Receive, send: Send, problem: Problem) -> None:
+    """Answers ``problem`` from a middleware, before any route has run, and closes the connection:
+    the request's body is left unread and must not be parsed as the next request."""
+    headers = {**(problem.headers or {}), "Connection": "close"}
+    answer = problem_response(problem.status, problem.slug, problem.detail, instance=scope["path"], headers=headers)
+    await answer(scope, receive, send)
 
 
 _DOMAIN_STATUS: list[tuple[type[errors.DomainError], int, str]] = [

@@ -26,7 +26,7 @@ from ..inference.models import Models
 from ..settings import Settings
 from ..store import projector
 from ..store.event_store import EventStore, Tx
-from . import beacons, navigations, robots
+from . import beacons, navigations
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
@@ -224,8 +224,7 @@ class Interactions:
             return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
 
         def go(tx: Tx) -> Result:
-            fleet = robots.fleet(tx, self.fleet, self.settings.robot_stale_s) if self.fleet is not None else []
-            nav = navigations.go(tx, target.id, None, fleet)
+            nav = navigations.go(tx, target.id, None, self.fleet, self.settings.robot_stale_s)
             return Result(
                 mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav
             )

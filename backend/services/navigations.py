@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import uuid
-from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 
@@ -13,7 +12,8 @@ from ..domain.payloads import NavigationReport
 from ..domain.state import NavigationState, NavigationStatus
 from ..store import projector
 from ..store.event_store import Tx
-from . import beacons
+from . import beacons, robots
+from .robots import RobotRegistry
 
 
 def get(tx: Tx, navigation_id: str) -> NavigationState:
@@ -24,12 +24,17 @@ def get(tx: Tx, navigation_id: str) -> NavigationState:
 
 
 def go(
-    tx: Tx, beacon_id: str, robot_id: str | None = None, fleet: Iterable[decisions.FleetRobot] = ()
+    tx: Tx,
+    beacon_id: str,
+    robot_id: str | None = None,
+    registry: RobotRegistry | None = None,
+    stale_after_s: float = 0.0,
 ) -> NavigationState:
-    """``fleet``: the robots a Go that names none may be given to (decisions.choose_robot)."""
+    """A Go that names no robot is given to one of the robots ``registry`` has heard from within
+    ``stale_after_s`` (decisions.choose_robot), so that exactly one daemon takes it."""
     beacon = beacons.get(tx, beacon_id)
-    if robot_id is None:
-        robot_id = decisions.choose_robot(beacon.position, fleet)
+    if robot_id is None and registry is not None:
+        robot_id = decisions.choose_robot(beacon.position, robots.fleet(tx, registry, stale_after_s))
     [state] = tx.record_as(NavigationState, [decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
     return state
 

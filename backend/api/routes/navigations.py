@@ -9,7 +9,6 @@ from fastapi import APIRouter, Query, Request
 from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
-from ...services import robots
 from ...store import projector
 from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
 from ..schemas import GoRequest, Navigation, NavigationReport
@@ -32,12 +31,7 @@ async def go(request: Request, beacon_id: UUID, write: EditorWrite, body: GoRequ
     for any daemon."""
     robot_id = body.robot_id if body else None
     registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
-
-    def work(tx):
-        fleet = robots.fleet(tx, registry, stale_s) if robot_id is None else []
-        return _answer(svc.go(tx, str(beacon_id), robot_id, fleet), 202)
-
-    return await write.submit(work)
+    return await write.submit(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id, registry, stale_s), 202))
 
 
 @router.get("/navigations", response_model=list[Navigation])
