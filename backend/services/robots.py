@@ -5,7 +5,6 @@ latest of each per robot, in memory for one server or in tables that replicas sh
 from __future__ import annotations
 
 import base64
-import binascii
 import hashlib
 import threading
 import time
@@ -72,7 +71,7 @@ def checked_cells(encoding: str, data: str, width: int, height: int) -> bytes:
     try:
         packed = base64.b64decode(data, validate=True)
         raw = zlib.decompressobj().decompress(packed, width * height + 1)
-    except (binascii.Error, zlib.error) as exc:
+    except (ValueError, zlib.error) as exc:  # binascii.Error, and a str that is not ASCII at all
         raise InvalidInput(f"data is not {ENCODING}: {exc}") from exc
     if len(raw) != width * height:
         raise InvalidInput(f"data holds {len(raw)} cells, not width x height = {width * height}")

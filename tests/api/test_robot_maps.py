@@ -66,6 +66,8 @@ def _packed(raw: bytes) -> str:
     ("change", "why"),
     [
         ({"data": "not base64!"}, "not int8+zlib+base64"),
+        # not ASCII: base64 raises a plain ValueError for it (a 500, found by schemathesis)
+        ({"data": "eJzt\u00b2\u00dd"}, "not int8+zlib+base64"),
         ({"data": base64.b64encode(b"not zlib").decode()}, "not int8+zlib+base64"),
         ({"data": _packed(bytes(40 * 50 - 1))}, "not width x height"),
         ({"data": _packed(bytes(40 * 50 * 1000))}, "not width x height"),  # a zip bomb stops early
