@@ -7,7 +7,7 @@ from pathlib import Path
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from .inference.extract import Strategy
+from .inference.strategy import Strategy
 
 
 class Settings(BaseSettings):

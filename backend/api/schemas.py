@@ -11,7 +11,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, TypeAdapter, 
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import REPORTS, BeaconState, LabelState, NavigationStatus
-from ..inference.extract import Strategy
+from ..inference.strategy import Strategy
 from ..services.interactions import Mode
 
 # Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).

@@ -15,20 +15,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from enum import StrEnum
 from typing import Protocol
 
 from ..domain.state import LabelState
 from . import intent, matcher, spans, verify
 from .hearing import Hearing
 from .spans import Form, Transcript
-
-
-class Strategy(StrEnum):
-    VERIFIED = "verified"
-    MATCHER = "matcher"
-    LLM = "llm"
-    HYBRID = "hybrid"
+from .strategy import Strategy
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ from functools import cached_property
 from ..settings import Settings
 from . import llm, stt
 from .budget import SecondOpinionGate
-from .extract import HybridExtractor, LabelExtractor, LlmExtractor, MatcherExtractor, Strategy, VerifiedExtractor
+from .extract import HybridExtractor, LabelExtractor, LlmExtractor, MatcherExtractor, VerifiedExtractor
+from .strategy import Strategy
 from .stt import SpeechToText
 
 
