@@ -13,9 +13,9 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
 from . import occupancy, ros_params
-from .frames import Transform
 from .navigator import Goal, Plan, Report, TargetPose
 from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_QOS, transform_stamped
+from .tf_buffer import TfBuffer
 
 log = logging.getLogger("mrpos.daemon")
 
@@ -30,41 +30,6 @@ class _Running:
     # group), so the server's first feedback can be handled before its goal response is.
     accepted: bool = False
     reporting: threading.Lock = field(default_factory=threading.Lock)
-
-
-class TfBuffer:
-    """The latest transform per child frame from /tf and /tf_static, and lookups along the chain.
-
-    tf2_ros has no PyPI wheel; this keeps what MRPoS needs: the newest parent -> child transform of
-    each frame and the composition up to a requested ancestor (no interpolation in time).
-    """
-
-    def __init__(self) -> None:
-        self._edges: dict[str, tuple[str, Transform]] = {}
-        self._lock = threading.Lock()
-
-    def add(self, msg) -> None:
-        with self._lock:
-            for t in msg.transforms:
-                tr, ro = t.transform.translation, t.transform.rotation
-                self._edges[t.child_frame_id] = (
-                    t.header.frame_id,
-                    Transform((tr.x, tr.y, tr.z), (ro.x, ro.y, ro.z, ro.w)),
-                )
-
-    def lookup(self, parent: str, child: str) -> Transform | None:
-        """parent <- child, if the chain from child up to parent is known."""
-        with self._lock:
-            chain = Transform()
-            frame, hops = child, 0
-            while frame != parent:
-                edge = self._edges.get(frame)
-                if edge is None or hops > 32:
-                    return None
-                up, tf = edge
-                chain = tf.compose(chain)
-                frame, hops = up, hops + 1
-            return chain
 
 
 def log_through(node: Node) -> None:
@@ -96,7 +61,7 @@ class DaemonNode(Node):
         self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
         self.tf = TfBuffer()
         self.create_subscription(TFMessage, "/tf", self.tf.add, TF_QOS, callback_group=group)
-        self.create_subscription(TFMessage, "/tf_static", self.tf.add, TF_STATIC_QOS, callback_group=group)
+        self.create_subscription(TFMessage, "/tf_static", self.tf.add_static, TF_STATIC_QOS, callback_group=group)
         self._lock = threading.Lock()
         self._current: _Running | None = None
         self._beacons: dict[str, TargetPose] = {}
@@ -247,10 +212,10 @@ class DaemonNode(Node):
 
     def robot_pose_in_target(self) -> TargetPose | None:
         """The robot's pose as the API speaks it (target frame, Unity axes), or None without TF."""
-        tf = self.tf.lookup(self.settings.map_frame, self.settings.base_frame)
-        if tf is None:
+        found = self.tf.lookup(self.settings.map_frame, self.settings.base_frame)  # at the chain's latest common time
+        if found is None:
             return None
-        return self._colo.map_to_target(tf.translation, tf.rotation)
+        return self._colo.map_to_target(found.transform.translation, found.transform.rotation)
 
 
 def beacon_frame(beacon_id: str) -> str:
