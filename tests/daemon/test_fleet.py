@@ -90,3 +90,34 @@ def test_each_go_moves_one_robot_the_named_one_or_the_nearest_free(fleet):
         assert done["status"] == "succeeded" and done["robot_id"] == "robot1"
         time.sleep(1.0)  # a second taker would have sent its goal by now
         assert len(one.goals()) == 1 and len(two.goals()) == 1
+
+
+def test_a_preemption_or_a_cancel_stops_only_its_own_robot(fleet):
+    one, two = fleet
+    with one.client() as c:
+        deadline = time.monotonic() + 20
+        while not {"robot1", "robot2"} <= set(_robots(c)):
+            assert time.monotonic() < deadline, f"both robots should report poses: {list(_robots(c))}"
+            time.sleep(0.2)
+        # far enough (about 8 m at 2 m/s) that each is still driving while the others are handled
+        nav1 = c.post(f"/v1/beacons/{_beacon(c, -6.0, 5.0)['id']}/go", json={"robot_id": "robot1"}).json()
+        nav2 = c.post(f"/v1/beacons/{_beacon(c, 6.0, 5.0)['id']}/go", json={"robot_id": "robot2"}).json()
+        for nav in (nav1, nav2):
+            assert one.wait_status(c, nav["id"], {"active", "failed", "rejected"})["status"] == "active"
+
+        # robot2's new goal takes the place of robot2's old one; robot1 drives on
+        nav2b = c.post(f"/v1/beacons/{_beacon(c, 6.0, -5.0)['id']}/go", json={"robot_id": "robot2"}).json()
+        assert one.wait_status(c, nav2["id"], {"canceled", "failed", "succeeded"})["status"] != "succeeded"
+        assert one.wait_status(c, nav2b["id"], {"active", "failed", "rejected"})["status"] == "active"
+        assert c.get(f"/v1/navigations/{nav1['id']}").json()["status"] == "active"
+
+        # a cancel of robot2's goal stops robot2, where it is; robot1 still arrives
+        assert c.post(f"/v1/navigations/{nav2b['id']}/cancel").status_code == 202
+        assert one.wait_status(c, nav2b["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
+        stopped = _robots(c)["robot2"]["pose"]["position"]
+        assert c.get(f"/v1/navigations/{nav1['id']}").json()["status"] == "active"
+        done = one.wait_status(c, nav1["id"], {"succeeded", "failed", "canceled"})
+        assert done["status"] == "succeeded" and done["robot_id"] == "robot1"
+        still = _robots(c)["robot2"]["pose"]["position"]
+        assert math.hypot(still["x"] - stopped["x"], still["z"] - stopped["z"]) < 0.1, "robot2 went on after cancel"
+        assert len(one.goals()) == 1 and len(two.goals()) == 2
