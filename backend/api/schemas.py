@@ -8,6 +8,7 @@ from uuid import UUID
 from fastapi import Response
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, TypeAdapter, field_validator
 
+from ..domain.decisions import ROUTE_MAX
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import REPORTS, BeaconState, LabelState, NavigationStatus
@@ -303,14 +304,29 @@ class Pose(BaseModel):
         return cls.model_construct(position=Vector3.of(position), rotation=Quaternion.of(rotation))
 
 
+class RouteRequest(_In):
+    beacon_ids: list[UUID] = Field(
+        min_length=2, max_length=ROUTE_MAX, description="the beacons to drive to, in this order; it ends at the last"
+    )
+    robot_id: str | None = Field(None, max_length=64, description="which robot; default: as for a Go")
+
+
+class Waypoint(BaseModel):
+    beacon_id: str
+    pose: Pose = Field(description="the beacon's pose when the route was asked for, image-target frame")
+
+
 class Navigation(BaseModel):
     id: str
     beacon_id: str
     robot_id: str | None
-    goal: Pose = Field(description="the beacon's pose when Go was said, image-target frame")
+    goal: Pose = Field(description="the beacon's pose when Go was said, image-target frame; a route's last stop")
+    waypoints: list[Waypoint] = Field(description="a route's stops in order; empty for a Go to one beacon")
     status: NavigationStatus
     cancel_requested: bool
-    feedback: dict | None = Field(description="the latest progress report: distance_remaining_m, eta_s, ...")
+    feedback: dict | None = Field(
+        description="the latest progress report: distance_remaining_m, eta_s, and a route's waypoint (from 0)"
+    )
     error_code: int | None
     error_msg: str | None
     version: int
@@ -326,6 +342,7 @@ class Navigation(BaseModel):
             beacon_id=s.beacon_id,
             robot_id=s.robot_id,
             goal=Pose.of(s.goal_position, s.goal_rotation),
+            waypoints=[Waypoint(beacon_id=w.beacon_id, pose=Pose.of(w.position, w.rotation)) for w in s.waypoints],
             status=s.status,
             cancel_requested=s.cancel_requested,
             feedback=s.feedback,
@@ -354,6 +371,7 @@ class NavigationReport(_In):
     )
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
+    waypoint: StrictInt | None = Field(None, ge=0, lt=ROUTE_MAX, description="a route's stop being driven to, from 0")
     error_code: StrictInt | None = Field(None, ge=0, le=65535)
     error_msg: str | None = Field(None, max_length=1000)
 

@@ -296,6 +296,26 @@ def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | 
     return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
 
 
+ROUTE_MAX = 50  # stops in one route
+
+
+def request_route(navigation_id: str, stops: list[BeaconState], robot_id: str | None) -> NewEvent:
+    """A route: the stops' poses now, in the order given; the robot ends at the last one."""
+    if len(stops) < 2:
+        raise InvalidInput("a route has two or more beacons; to send a robot to one, use its Go")
+    if len(stops) > ROUTE_MAX:
+        raise InvalidInput(f"a route has at most {ROUTE_MAX} beacons, not {len(stops)}")
+    repeats = [b.id for a, b in zip(stops, stops[1:], strict=False) if a.id == b.id]
+    if repeats:
+        raise InvalidInput(f"beacon {repeats[0]} follows itself in the route; a robot already there cannot go there")
+    waypoints = tuple(P.Waypoint(b.id, b.position, b.rotation) for b in stops)
+    last = stops[-1]
+    payload = P.NavigationRequested(
+        beacon_id=last.id, robot_id=robot_id, position=last.position, rotation=last.rotation, waypoints=waypoints
+    )
+    return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
+
+
 def cancel_navigation(state: NavigationState) -> list[NewEvent]:
     if state.status in TERMINAL_STATUSES:
         raise Conflict(f"navigation {state.id} is {state.status} already; there is nothing to cancel")

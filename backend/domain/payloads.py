@@ -73,13 +73,24 @@ class BeaconMoved:
 
 
 @dataclass(frozen=True, slots=True)
+class Waypoint:
+    """One stop of a route: a beacon and its pose when the route was asked for."""
+
+    beacon_id: str
+    position: Vec3
+    rotation: Quat
+
+
+@dataclass(frozen=True, slots=True)
 class NavigationRequested:
-    """Go: the goal is the beacon's pose when it was said (image-target frame)."""
+    """Go: the goal is the beacon's pose when it was said (image-target frame). A route also
+    lists every stop in order (``waypoints``, two or more); its goal is the last of them."""
 
     beacon_id: str
     position: Vec3
     rotation: Quat
     robot_id: str | None = None
+    waypoints: tuple[Waypoint, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,6 +102,7 @@ class NavigationReport:
     robot_id: str | None = None
     distance_remaining_m: float | None = None
     eta_s: float | None = None
+    waypoint: int | None = None  # a route's stop being driven to, counted from 0
     error_code: int | None = None
     error_msg: str | None = None
 

@@ -57,6 +57,7 @@ class NavigationState(Audited):
     feedback: dict[str, float] | None
     error_code: int | None
     error_msg: str | None
+    waypoints: tuple[P.Waypoint, ...] = ()  # a route's stops in order; empty for a Go to one beacon
 
 
 State = LabelState | BeaconState | NavigationState
@@ -140,6 +141,7 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 feedback=None,
                 error_code=None,
                 error_msg=None,
+                waypoints=p.waypoints,
                 **_created(ev),
             )
     if state is None:
@@ -159,7 +161,7 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             # The robot side names itself when it takes a request that named no robot.
             robot_id = p.robot_id or state.robot_id
             if status is NavigationStatus.ACTIVE:
-                feedback = {"distance_remaining_m": p.distance_remaining_m, "eta_s": p.eta_s}
+                feedback = {"distance_remaining_m": p.distance_remaining_m, "eta_s": p.eta_s, "waypoint": p.waypoint}
                 return _touch(
                     state,
                     ev,

@@ -39,6 +39,22 @@ def go(
     return state
 
 
+def route(
+    tx: Tx,
+    beacon_ids: list[str],
+    robot_id: str | None = None,
+    registry: RobotRegistry | None = None,
+    stale_after_s: float = 0.0,
+) -> NavigationState:
+    """A drive through several beacons in order; a route naming no robot goes to the one a Go to
+    its first beacon would."""
+    stops = [beacons.get(tx, b) for b in beacon_ids]
+    if robot_id is None and registry is not None and stops:
+        robot_id = decisions.choose_robot(stops[0].position, robots.fleet(tx, registry, stale_after_s))
+    [state] = tx.record_as(NavigationState, [decisions.request_route(str(uuid.uuid4()), stops, robot_id)])
+    return state
+
+
 def cancel(tx: Tx, navigation_id: str) -> NavigationState:
     state = get(tx, navigation_id)
     states = tx.record_as(NavigationState, decisions.cancel_navigation(state))

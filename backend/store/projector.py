@@ -5,10 +5,12 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
+from pydantic import TypeAdapter
 from sqlalchemy import Connection, bindparam, func, select
 
 from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
+from ..domain.payloads import Waypoint
 from ..domain.state import (
     Audited,
     BeaconState,
@@ -23,6 +25,7 @@ from ..domain.state import (
 from . import recorder
 from .schema import beacons, labels, navigations, replace_row
 
+_WAYPOINTS: TypeAdapter[tuple[Waypoint, ...]] = TypeAdapter(tuple[Waypoint, ...])
 _AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
 
 
@@ -77,6 +80,7 @@ def navigation_row(s: NavigationState) -> dict:
         "feedback": json.dumps(s.feedback) if s.feedback is not None else None,
         "error_code": s.error_code,
         "error_msg": s.error_msg,
+        "waypoints": _WAYPOINTS.dump_json(s.waypoints).decode() if s.waypoints else None,
     }
 
 
@@ -91,6 +95,7 @@ def navigation_from_row(r) -> NavigationState:
         feedback=json.loads(r.feedback) if r.feedback is not None else None,
         error_code=r.error_code,
         error_msg=r.error_msg,
+        waypoints=_WAYPOINTS.validate_json(r.waypoints) if r.waypoints else (),
         **_audit_from_row(r),
     )
 

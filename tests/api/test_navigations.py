@@ -198,3 +198,74 @@ def test_only_a_daemon_token_is_bound_to_a_robot_and_its_id_is_checked(db_path):
             repo.create(f"t-{role}-{len(robot)}", role, robot_id=robot)
     repo.create("fine", "daemon", robot_id="kachaka-1.lab_2")
     assert [t.robot_id for t in repo.list()] == ["kachaka-1.lab_2"]
+
+
+def test_a_route_is_a_navigation_through_its_beacons_in_order(client, tokens, db_path, store):
+    import sqlite3
+
+    from mrpos.backend.domain.events import Actor
+    from mrpos.backend.store import projector
+
+    a, b, c = beacon(client, 1, 1), beacon(client, 2, 1), beacon(client, 2, 3)
+    r = client.post("/v1/routes", json={"beacon_ids": [a["id"], b["id"], c["id"], a["id"]], "robot_id": "r1"})
+    assert r.status_code == 202, r.text
+    nav = r.json()
+    assert r.headers["Location"] == f"/v1/navigations/{nav['id']}"
+    assert [w["beacon_id"] for w in nav["waypoints"]] == [a["id"], b["id"], c["id"], a["id"]]
+    assert nav["waypoints"][1]["pose"] == {"position": b["position"], "rotation": b["rotation"]}
+    assert nav["beacon_id"] == a["id"] and nav["goal"]["position"] == a["position"]  # it ends at the last stop
+    assert (nav["status"], nav["robot_id"]) == ("requested", "r1")
+    client.patch(f"/v1/beacons/{b['id']}", json={"position": at(5, 5)})  # the route keeps the poses it was given
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["waypoints"][1]["pose"]["position"] == b["position"]
+    [ev] = client.get("/v1/events", params={"type": "NavigationRequested"}).json()["events"]
+    assert len(ev["payload"]["waypoints"]) == 4
+
+    # progress names the stop being driven to; cancel and the end are a Go's
+    daemon = bearer(tokens.daemon)
+    url = f"/v1/navigations/{nav['id']}/report"
+    client.post(url, json={"status": "accepted", "robot_id": "r1"}, headers=daemon)
+    active = client.post(url, json={"status": "active", "waypoint": 2, "distance_remaining_m": 3.5}, headers=daemon)
+    assert active.json()["feedback"] == {"waypoint": 2, "distance_remaining_m": 3.5}
+    assert_problem(client.post(url, json={"status": "active", "waypoint": -1}, headers=daemon), 422)
+    assert client.post(f"/v1/navigations/{nav['id']}/cancel").json()["cancel_requested"] is True
+
+    with sqlite3.connect(db_path) as conn:
+        before = conn.execute("SELECT * FROM navigations").fetchall()
+    with store.write(Actor("ops", "admin")) as tx:
+        projector.rebuild(tx.conn)
+    with sqlite3.connect(db_path) as conn:
+        assert conn.execute("SELECT * FROM navigations").fetchall() == before
+
+
+@pytest.mark.parametrize(
+    "body, status",
+    [
+        ({"beacon_ids": ["ONE"]}, 422),  # one beacon is a Go
+        ({"beacon_ids": []}, 422),
+        ({"beacon_ids": ["ONE", "ONE"]}, 422),  # a stop that follows itself
+        ({"beacon_ids": ["ONE", "00000000-0000-4000-8000-000000000000"]}, 404),
+        ({"beacon_ids": ["ONE", "DELETED"]}, 404),
+        ({"beacon_ids": ["ONE", "TWO"], "robot_id": "x" * 65}, 422),
+        ({"beacon_ids": ["ONE", "not-a-uuid"]}, 422),
+        ({"beacon_ids": ["ONE", "TWO"], "speed": 2}, 422),
+        ({"beacon_ids": ["ONE", "TWO"] * 26}, 422),  # more than 50 stops
+    ],
+)
+def test_a_bad_route_is_refused_and_changes_nothing(client, body, status):
+    one, two, gone = beacon(client, 1, 1), beacon(client, 2, 2), beacon(client, 3, 3)
+    client.delete(f"/v1/beacons/{gone['id']}")
+    names = {"ONE": one["id"], "TWO": two["id"], "DELETED": gone["id"]}
+    body = {**body, "beacon_ids": [names.get(b, b) for b in body["beacon_ids"]]}
+    before = counts(client)
+    assert_problem(client.post("/v1/routes", json=body), status)
+    assert counts(client) == before
+
+
+def test_a_route_naming_no_robot_goes_where_a_go_to_its_first_stop_would(client, tokens):
+    daemon = bearer(tokens.daemon)
+    for robot, x in (("near", 0.0), ("far", 6.0)):
+        pose = {"position": at(x, 0), "rotation": IDENTITY}
+        assert client.post(f"/v1/robots/{robot}/pose", json=pose, headers=daemon).status_code == 204
+    first, last = beacon(client, 0.5, 0.5), beacon(client, 6, 1)
+    nav = client.post("/v1/routes", json={"beacon_ids": [first["id"], last["id"]]}).json()
+    assert nav["robot_id"] == "near"

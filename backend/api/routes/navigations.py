@@ -1,4 +1,4 @@
-"""/v1/beacons/{id}/go, /v1/navigations: sending robots to beacons, and what they report back."""
+"""/v1/beacons/{id}/go, /v1/routes, /v1/navigations: sending robots to beacons, and what they report back."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
 from ...store import projector
 from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
-from ..schemas import GoRequest, Navigation, NavigationReport
+from ..schemas import GoRequest, Navigation, NavigationReport, RouteRequest
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1", tags=["navigation"])
@@ -32,6 +32,19 @@ async def go(request: Request, beacon_id: UUID, write: EditorWrite, body: GoRequ
     robot_id = body.robot_id if body else None
     registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
     return await write.submit(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id, registry, stale_s), 202))
+
+
+@router.post("/routes", status_code=202, response_model=Navigation)
+async def route(request: Request, body: RouteRequest, write: EditorWrite):
+    """Send a robot through several beacons in order (each beacon's pose now; it ends at the last).
+
+    The route is a navigation: its events, status, cancel and report are a Go's, and its progress
+    names the stop being driven to (``feedback.waypoint``). Without ``robot_id`` it is for the robot
+    a Go to its first beacon would get. Daemons send it as Nav2's NavigateThroughPoses, or one goal
+    after another where the robot has no such action (Kachaka)."""
+    registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
+    ids = [str(b) for b in body.beacon_ids]
+    return await write.submit(lambda tx: _answer(svc.route(tx, ids, body.robot_id, registry, stale_s), 202))
 
 
 @router.get("/navigations", response_model=list[Navigation])

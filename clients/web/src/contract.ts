@@ -395,6 +395,31 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/routes": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Route
+         * @description Send a robot through several beacons in order (each beacon's pose now; it ends at the last).
+         *
+         *     The route is a navigation: its events, status, cancel and report are a Go's, and its progress
+         *     names the stop being driven to (``feedback.waypoint``). Without ``robot_id`` it is for the robot
+         *     a Go to its first beacon would get. Daemons send it as Nav2's NavigateThroughPoses, or one goal
+         *     after another where the robot has no such action (Kachaka).
+         */
+        post: operations["route_v1_routes_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/state": {
         parameters: {
             query?: never;
@@ -844,12 +869,12 @@ export interface components {
             error_msg: string | null;
             /**
              * Feedback
-             * @description the latest progress report: distance_remaining_m, eta_s, ...
+             * @description the latest progress report: distance_remaining_m, eta_s, and a route's waypoint (from 0)
              */
             feedback: {
                 [key: string]: unknown;
             } | null;
-            /** @description the beacon's pose when Go was said, image-target frame */
+            /** @description the beacon's pose when Go was said, image-target frame; a route's last stop */
             goal: components["schemas"]["Pose"];
             /** Id */
             id: string;
@@ -862,6 +887,11 @@ export interface components {
             updated_seq: number;
             /** Version */
             version: number;
+            /**
+             * Waypoints
+             * @description a route's stops in order; empty for a Go to one beacon
+             */
+            waypoints: components["schemas"]["Waypoint"][];
         };
         /** NavigationReport */
         NavigationReport: {
@@ -880,6 +910,11 @@ export interface components {
             robot_id?: string | null;
             /** @enum {unknown} */
             status: components["schemas"]["NavigationStatus"];
+            /**
+             * Waypoint
+             * @description a route's stop being driven to, from 0
+             */
+            waypoint?: number | null;
         };
         /**
          * NavigationReport
@@ -912,10 +947,16 @@ export interface components {
              * @default null
              */
             robot_id: string | null;
+            /**
+             * Waypoint
+             * @default null
+             */
+            waypoint: number | null;
         };
         /**
          * NavigationRequested
-         * @description Go: the goal is the beacon's pose when it was said (image-target frame). Carried by: NavigationRequested.
+         * @description Go: the goal is the beacon's pose when it was said (image-target frame). A route also
+         *     lists every stop in order (``waypoints``, two or more); its goal is the last of them. Carried by: NavigationRequested.
          */
         NavigationRequestedPayload: {
             /** Beacon Id */
@@ -927,6 +968,11 @@ export interface components {
              */
             robot_id: string | null;
             rotation: components["schemas"]["Quat"];
+            /**
+             * Waypoints
+             * @default []
+             */
+            waypoints: components["schemas"]["Waypoint"][];
         };
         /**
          * NavigationStatus
@@ -1139,6 +1185,19 @@ export interface components {
             rotation: components["schemas"]["Quaternion"];
             translation: components["schemas"]["Vector3"];
         };
+        /** RouteRequest */
+        RouteRequest: {
+            /**
+             * Beacon Ids
+             * @description the beacons to drive to, in this order; it ends at the last
+             */
+            beacon_ids: string[];
+            /**
+             * Robot Id
+             * @description which robot; default: as for a Go
+             */
+            robot_id?: string | null;
+        };
         /** State */
         State: {
             /** Beacons */
@@ -1217,6 +1276,16 @@ export interface components {
             y: number;
             /** Z */
             z: number;
+        };
+        /**
+         * Waypoint
+         * @description One stop of a route: a beacon and its pose when the route was asked for.
+         */
+        Waypoint: {
+            /** Beacon Id */
+            beacon_id: string;
+            position: components["schemas"]["Vec3"];
+            rotation: components["schemas"]["Quat"];
         };
     };
     responses: never;
@@ -3746,6 +3815,125 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    route_v1_routes_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RouteRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Navigation"];
+                };
             };
             /** @description Bad Request */
             400: {
