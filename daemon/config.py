@@ -42,6 +42,9 @@ class DaemonSettings(BaseSettings):
     )
     kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address host:port (kachaka mode)")
     action_name: str = Field("navigate_to_pose", description="Nav2's NavigateToPose action")
+    through_poses_action_name: str = Field(
+        "navigate_through_poses", description="Nav2's NavigateThroughPoses action, for routes"
+    )
     goal_topic: str = Field("goal_pose", description="the topic of goal_pose mode (relative: in the node's namespace)")
     map_frame: str = Field("map", description="the robot's map frame")
     base_frame: str = Field("base_link", description="the robot's base frame")

@@ -1,8 +1,8 @@
 """The `kachaka` navigation interface: the kachaka-api gRPC client straight to the robot, no ROS.
 
 For Kachaka users without a ROS 2 bridge. Goals are `move_to_pose` commands in the robot's map
-(x, y, yaw); status comes from the robot's command state and last command result; the robot's pose
-from `get_robot_pose`. There are no TF frames in this mode.
+(x, y, yaw), a route's stops one after another; status comes from the robot's command state and
+last command result; the robot's pose from `get_robot_pose`. There are no TF frames in this mode.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import logging
 import math
 import threading
 import time
+from itertools import pairwise
 
 from .frames import ros_yaw, yaw_quat_ros
 from .navigator import Goal, Report, TargetPose
@@ -42,57 +43,90 @@ class KachakaNavigator:
         """No frames to publish without ROS; the beacons live in the backend and the headset."""
 
     def navigate(self, goal: Goal) -> None:
-        (x, y, _), rot = self._colo.target_to_map(goal.position, goal.rotation)
-        yaw = ros_yaw(rot)
+        """A Go is one move_to_pose; a route is one after another (the Kachaka has no through-poses
+        command), each stop started when the robot reports the one before it done."""
+        stops = []
+        for position, rotation in goal.stops:
+            (x, y, _), rot = self._colo.target_to_map(position, rotation)
+            stops.append((x, y, ros_yaw(rot)))
         nav_id = goal.navigation_id
         with self._lock:
             previous, self._current = self._current, nav_id
         if previous is not None:
             self._canceled.add(previous)  # cancel_all below replaces the robot's running command
-        result = self.client.move_to_pose(x, y, yaw, wait_for_completion=False, cancel_all=True)
-        if not result.success:
+        refused = self._move(stops[0])
+        if refused is not None:
             self._report(
-                nav_id,
-                "rejected",
-                error_code=int(result.error_code),
-                error_msg=f"Kachaka refused move_to_pose (error {result.error_code})",
+                nav_id, "rejected", error_code=refused, error_msg=f"Kachaka refused move_to_pose (error {refused})"
             )
             return
         self._report(nav_id, "accepted")
-        threading.Thread(target=self._follow, args=(nav_id, x, y, yaw), daemon=True).start()
+        threading.Thread(target=self._follow, args=(nav_id, stops), daemon=True).start()
 
-    def _follow(self, nav_id: str, x: float, y: float, yaw: float) -> None:
+    def _move(self, stop: tuple[float, float, float]) -> int | None:
+        """Start a move_to_pose; its error code if the robot refused it."""
+        result = self.client.move_to_pose(*stop, wait_for_completion=False, cancel_all=True)
+        return None if result.success else int(result.error_code)
+
+    def _follow(self, nav_id: str, stops: list[tuple[float, float, float]]) -> None:
         last = 0.0
-        while self.client.is_command_running():
-            with self._lock:
-                if self._current != nav_id:
-                    break
-            now = time.monotonic()
-            if now - last >= 1.0 / self.settings.progress_rate_hz:
-                last = now
-                pose = self.client.get_robot_pose()
-                self._report(nav_id, "active", distance_remaining_m=round(math.hypot(x - pose.x, y - pose.y), 3))
-            time.sleep(POLL_S)
-        if nav_id in self._canceled:
-            self._report(nav_id, "canceled")
+        for index, (x, y, _) in enumerate(stops):
+            if index > 0:
+                with self._lock:
+                    if self._current != nav_id or nav_id in self._canceled:
+                        break
+                refused = self._move(stops[index])
+                if refused is not None:
+                    self._end(nav_id)
+                    self._report(
+                        nav_id,
+                        "failed",
+                        error_code=refused,
+                        error_msg=f"Kachaka refused move_to_pose to stop {index + 1} of {len(stops)} (error {refused})",
+                    )
+                    return
+            beyond = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(stops[index:]))
+            while self.client.is_command_running():
+                with self._lock:
+                    if self._current != nav_id:
+                        break
+                now = time.monotonic()
+                if now - last >= 1.0 / self.settings.progress_rate_hz:
+                    last = now
+                    pose = self.client.get_robot_pose()
+                    details = {"distance_remaining_m": round(math.hypot(x - pose.x, y - pose.y) + beyond, 3)}
+                    if len(stops) > 1:
+                        details["waypoint"] = index
+                    self._report(nav_id, "active", **details)
+                time.sleep(POLL_S)
+            if nav_id in self._canceled:
+                break
+            result, command = self.client.get_last_command_result()
+            target = command.move_to_pose_command
+            ours = command.HasField("move_to_pose_command") and math.isclose(target.x, x) and math.isclose(target.y, y)
+            if not ours:
+                break  # another command took the robot: this navigation is over
+            if not result.success:
+                self._end(nav_id)
+                where = f" at stop {index + 1} of {len(stops)}" if len(stops) > 1 else ""
+                self._report(
+                    nav_id,
+                    "failed",
+                    error_code=int(result.error_code),
+                    error_msg=f"Kachaka move_to_pose failed{where} (error {result.error_code})",
+                )
+                return
+        else:
+            self._end(nav_id)
+            self._report(nav_id, "succeeded")
             return
-        result, command = self.client.get_last_command_result()
-        target = command.move_to_pose_command
-        ours = command.HasField("move_to_pose_command") and math.isclose(target.x, x) and math.isclose(target.y, y)
+        self._end(nav_id)
+        self._report(nav_id, "canceled")
+
+    def _end(self, nav_id: str) -> None:
         with self._lock:
             if self._current == nav_id:
                 self._current = None
-        if not ours:
-            self._report(nav_id, "canceled")
-        elif result.success:
-            self._report(nav_id, "succeeded")
-        else:
-            self._report(
-                nav_id,
-                "failed",
-                error_code=int(result.error_code),
-                error_msg=f"Kachaka move_to_pose failed (error {result.error_code})",
-            )
 
     def cancel(self, navigation_id: str) -> bool:
         with self._lock:

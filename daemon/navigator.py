@@ -32,22 +32,33 @@ class Plan:
     points: tuple[tuple[float, float], ...]
 
 
+def _target_pose(pose: dict) -> TargetPose:
+    p, q = pose["position"], pose["rotation"]
+    return (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
+
+
 @dataclass(frozen=True)
 class Goal:
-    """A navigation to send: the beacon's pose when Go was said, in the image-target frame."""
+    """A navigation to send: the beacon's pose when Go was said, in the image-target frame; for a
+    route, every stop in order too (the last is ``position``/``rotation``)."""
 
     navigation_id: str
     beacon_id: str
     position: Position
     rotation: Rotation
+    waypoints: tuple[TargetPose, ...] = ()
+
+    @property
+    def stops(self) -> tuple[TargetPose, ...]:
+        """Where the robot goes, in order: one pose for a Go, two or more for a route."""
+        return self.waypoints or ((self.position, self.rotation),)
 
     @classmethod
     def of(cls, navigation: dict) -> Goal:
         """From the API's navigation (GET /v1/navigations/{id})."""
-        p, q = navigation["goal"]["position"], navigation["goal"]["rotation"]
-        return cls(
-            navigation["id"], navigation["beacon_id"], (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
-        )
+        position, rotation = _target_pose(navigation["goal"])
+        waypoints = tuple(_target_pose(w["pose"]) for w in navigation.get("waypoints") or ())
+        return cls(navigation["id"], navigation["beacon_id"], position, rotation, waypoints)
 
 
 class Navigator(Protocol):
@@ -55,7 +66,8 @@ class Navigator(Protocol):
         """Connect to the robot (ROS init, a gRPC channel, ...)."""
 
     def navigate(self, goal: Goal) -> None:
-        """Send the robot; a goal sent while another runs replaces it. Reports come back through Report."""
+        """Send the robot (through every stop of a route, in order); a goal sent while another runs
+        replaces it. Reports come back through Report, a route's progress naming its stop (``waypoint``)."""
 
     def cancel(self, navigation_id: str) -> bool:
         """Stop that navigation if it is this robot's current one; False if it is not."""

@@ -1,4 +1,4 @@
-"""The daemon's ROS 2 side: Nav2 goals (or /goal_pose), beacon frames on /tf_static, robot pose from TF."""
+"""The daemon's ROS 2 side: Nav2 goals and routes (or /goal_pose), beacon frames on /tf_static, robot pose from TF."""
 
 from __future__ import annotations
 
@@ -30,6 +30,7 @@ class _Running:
     # group), so the server's first feedback can be handled before its goal response is.
     accepted: bool = False
     reporting: threading.Lock = field(default_factory=threading.Lock)
+    stops: int = 1  # poses of the goal: more than one for a route
 
 
 def log_through(node: Node) -> None:
@@ -47,15 +48,19 @@ class DaemonNode(Node):
         super().__init__(ros_params.NODE_NAME)
         ros_params.declare(self, settings)  # what mrpos daemon resolved; here for ros2 param to read
         from geometry_msgs.msg import PoseStamped
-        from nav2_msgs.action import NavigateToPose
+        from nav2_msgs.action import NavigateThroughPoses, NavigateToPose
         from tf2_msgs.msg import TFMessage
 
         self.settings = settings
         self._report = report
         self._colo = settings.colocalization()
         self._NavigateToPose, self._TFMessage, self._PoseStamped = NavigateToPose, TFMessage, PoseStamped
+        self._NavigateThroughPoses = NavigateThroughPoses
         group = ReentrantCallbackGroup()
         self._action = ActionClient(self, NavigateToPose, settings.action_name, callback_group=group)
+        self._through = ActionClient(
+            self, NavigateThroughPoses, settings.through_poses_action_name, callback_group=group
+        )
         # Both publishers and the client exist in either mode: they cost nothing until used.
         self._goal_pub = self.create_publisher(PoseStamped, settings.goal_topic, 10)
         self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
@@ -114,7 +119,10 @@ class DaemonNode(Node):
     # --- navigation --------------------------------------------------------------------------
 
     def pose_msg(self, goal: Goal):
-        position, rotation = self._colo.target_to_map(goal.position, goal.rotation)
+        return self.stop_msg((goal.position, goal.rotation))
+
+    def stop_msg(self, pose: TargetPose):
+        position, rotation = self._colo.target_to_map(*pose)
         msg = self._PoseStamped()
         msg.header.frame_id = self.settings.map_frame
         msg.header.stamp = self.get_clock().now().to_msg()
@@ -125,6 +133,14 @@ class DaemonNode(Node):
 
     def publish_goal(self, goal: Goal) -> None:
         """goal_pose mode: one PoseStamped on the goal topic; the robot's stack says nothing back."""
+        if goal.waypoints:  # one topic message cannot say "then the next": refuse rather than drop stops
+            self._report(
+                goal.navigation_id,
+                "rejected",
+                error_code=3,
+                error_msg="goal_pose mode sends one pose; a route needs the nav2 or kachaka mode",
+            )
+            return
         self._goal_pub.publish(self.pose_msg(goal))
         self._report(goal.navigation_id, "sent")
 
@@ -132,17 +148,22 @@ class DaemonNode(Node):
         """Nav2's NavigateToPose; a new goal preempts the running one."""
         nav_id = goal.navigation_id
         with self._lock:
-            previous, current = self._current, _Running(nav_id)
+            previous, current = self._current, _Running(nav_id, stops=len(goal.stops))
             self._current = current
         if previous is not None and previous.handle is not None:
             log.info("navigation %s preempts %s", nav_id, previous.navigation_id)
             previous.cancel_asked = True
             previous.handle.cancel_goal_async()
-        if not self._action.wait_for_server(timeout_sec=5.0):
-            self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{self.settings.action_name}'")
+        if goal.waypoints:  # a route: Nav2 drives through the poses in order
+            client, name = self._through, self.settings.through_poses_action_name
+            request = self._NavigateThroughPoses.Goal(poses=[self.stop_msg(stop) for stop in goal.stops])
+        else:
+            client, name = self._action, self.settings.action_name
+            request = self._NavigateToPose.Goal(pose=self.pose_msg(goal))
+        if not client.wait_for_server(timeout_sec=5.0):
+            self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{name}'")
             return
-        request = self._NavigateToPose.Goal(pose=self.pose_msg(goal))
-        future = self._action.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(current, fb))
+        future = client.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(current, fb))
         future.add_done_callback(lambda f: self._on_goal_response(current, f))
 
     def cancel(self, navigation_id: str) -> bool:
@@ -181,12 +202,10 @@ class DaemonNode(Node):
         goal.last_progress = now
         fb = message.feedback
         eta = fb.estimated_time_remaining.sec + fb.estimated_time_remaining.nanosec * 1e-9
-        self._report(
-            goal.navigation_id,
-            "active",
-            distance_remaining_m=round(float(fb.distance_remaining), 3),
-            eta_s=round(eta, 2),
-        )
+        details = {"distance_remaining_m": round(float(fb.distance_remaining), 3), "eta_s": round(eta, 2)}
+        if goal.stops > 1:  # Nav2 counts the poses not yet passed, the one being driven to among them
+            details["waypoint"] = min(goal.stops - 1, max(0, goal.stops - int(fb.number_of_poses_remaining)))
+        self._report(goal.navigation_id, "active", **details)
 
     def _on_result(self, goal: _Running, future) -> None:
         from action_msgs.msg import GoalStatus

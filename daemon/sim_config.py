@@ -22,6 +22,9 @@ class SimConfig(BaseSettings):
     y: float = Field(0.0, description="start y in the map, metres")
     yaw_deg: float = Field(0.0, description="start heading, degrees")
     action_name: str = Field("navigate_to_pose", description="the NavigateToPose action it serves")
+    through_poses_action_name: str = Field(
+        "navigate_through_poses", description="the NavigateThroughPoses action it serves (routes)"
+    )
     map_frame: str = "map"
     odom_frame: str = "odom"
     base_frame: str = "base_link"

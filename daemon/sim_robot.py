@@ -1,10 +1,13 @@
-"""A simulated robot for demos and tests: a NavigateToPose action server over a unicycle model.
+"""A simulated robot for demos and tests: NavigateToPose and NavigateThroughPoses action servers
+over a unicycle model.
 
 It is not Nav2, but it behaves like a robot that runs it: given a map it publishes it on /map
 (transient local, as map_server does), plans around the obstacles (A*, daemon/planner.py) and
 publishes the plan on /plan (nav_msgs/Path, as Nav2's planner server does); without a map it
 drives straight. It turns toward each waypoint, drives to it, turns to the goal's heading, sends
 feedback on the way, honours cancel and preemption, and broadcasts map -> odom -> base_link on /tf.
+Through several poses it passes each but the last without stopping to turn, as Nav2 does, and counts
+the poses not yet passed in its feedback. A goal on either action preempts the one being driven.
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import json
 import math
 import threading
 import time
+from functools import partial
+from itertools import pairwise
 
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -37,7 +42,7 @@ def _wrap(a: float) -> float:
 class SimRobot(Node):
     def __init__(self, config: SimConfig):
         super().__init__("mrpos_sim_robot")
-        from nav2_msgs.action import NavigateToPose
+        from nav2_msgs.action import NavigateThroughPoses, NavigateToPose
         from tf2_msgs.msg import TFMessage
 
         self.cfg = config
@@ -46,18 +51,23 @@ class SimRobot(Node):
         self._current = None  # the goal handle being driven
         self._goals = 0
         self._numbers: dict[bytes, int] = {}  # goal id -> its place in arrival order
-        self._NavigateToPose = NavigateToPose
         group = ReentrantCallbackGroup()
-        self._server = ActionServer(
-            self,
-            NavigateToPose,
-            config.action_name,
-            execute_callback=self._execute,
-            goal_callback=self._on_goal,
-            handle_accepted_callback=self._on_accepted,
-            cancel_callback=lambda _goal: CancelResponse.ACCEPT,
-            callback_group=group,
-        )
+        self._servers = [
+            ActionServer(
+                self,
+                action,
+                name,
+                execute_callback=partial(self._execute, action),
+                goal_callback=self._on_goal,
+                handle_accepted_callback=self._on_accepted,
+                cancel_callback=lambda _goal: CancelResponse.ACCEPT,
+                callback_group=group,
+            )
+            for action, name in (
+                (NavigateToPose, config.action_name),
+                (NavigateThroughPoses, config.through_poses_action_name),
+            )
+        ]
         self._tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self._TFMessage = TFMessage
         self._grid: occupancy.Grid | None = None
@@ -75,7 +85,8 @@ class SimRobot(Node):
             self._plan_pub = self.create_publisher(PathMsg, "plan", 1)
         self.create_timer(1.0 / config.rate_hz, self._broadcast, callback_group=group)
         self.get_logger().info(
-            f"sim robot at ({self.x:.2f}, {self.y:.2f}) serving '{config.action_name}' ({ros_env_summary()})"
+            f"sim robot at ({self.x:.2f}, {self.y:.2f}) serving '{config.action_name}' and "
+            f"'{config.through_poses_action_name}' ({ros_env_summary()})"
         )
 
     def _broadcast(self) -> None:
@@ -89,13 +100,23 @@ class SimRobot(Node):
         ]
         self._tf.publish(msg)
 
+    @staticmethod
+    def _stops(request) -> list:
+        """The poses a goal asks for, in order: one (NavigateToPose) or several (NavigateThroughPoses)."""
+        return list(request.poses) if hasattr(request, "poses") else [request.pose]
+
     def _on_goal(self, goal) -> GoalResponse:
-        frame = goal.pose.header.frame_id
-        if frame and frame != self.cfg.map_frame:
-            self.get_logger().warning(
-                f"rejecting a goal in frame '{frame}': this robot drives in '{self.cfg.map_frame}'"
-            )
+        stops = self._stops(goal)
+        if not stops:
+            self.get_logger().warning("rejecting a goal with no poses")
             return GoalResponse.REJECT
+        for stop in stops:
+            frame = stop.header.frame_id
+            if frame and frame != self.cfg.map_frame:
+                self.get_logger().warning(
+                    f"rejecting a goal in frame '{frame}': this robot drives in '{self.cfg.map_frame}'"
+                )
+                return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
     def _on_accepted(self, handle) -> None:
@@ -103,73 +124,88 @@ class SimRobot(Node):
             self._goals += 1
             self._current = handle  # a newer goal preempts the one being driven
             number = self._goals
-        p = handle.request.pose.pose
+        stops = [stop.pose for stop in self._stops(handle.request)]
         if self.cfg.goal_log:
-            line = {
-                "n": number,
-                "t": time.time(),
-                "x": p.position.x,
-                "y": p.position.y,
-                "yaw": ros_yaw((p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)),
-            }
+
+            def where(p) -> dict:
+                o = p.orientation
+                return {"x": p.position.x, "y": p.position.y, "yaw": ros_yaw((o.x, o.y, o.z, o.w))}
+
+            line = {"n": number, "t": time.time(), **where(stops[-1])}
+            if len(stops) > 1:
+                line["poses"] = [where(p) for p in stops]
             with open(self.cfg.goal_log, "a") as f:
                 f.write(json.dumps(line) + "\n")
         with self._lock:
             self._numbers[bytes(handle.goal_id.uuid)] = number
         handle.execute()
 
-    def _execute(self, handle):
-        Result = self._NavigateToPose.Result
-        goal = handle.request.pose.pose
-        tx, ty = goal.position.x, goal.position.y
-        tyaw = ros_yaw((goal.orientation.x, goal.orientation.y, goal.orientation.z, goal.orientation.w))
-        with self._lock:
-            here = (self.x, self.y)
-        try:
-            waypoints = self._plan(here, (tx, ty))
-        except planner.NoPath as no:
-            handle.abort()
-            return Result(error_code=Result.UNKNOWN, error_msg=str(no))  # what NavigateToPose says of a planner failure
+    def _execute(self, action, handle):
+        Result = action.Result
+        stops = [
+            (p.position.x, p.position.y, ros_yaw((p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)))
+            for p in (stop.pose for stop in self._stops(handle.request))
+        ]
         dt = 1.0 / self.cfg.rate_hz
         started = time.monotonic()
         last_feedback = 0.0
         with self._lock:
             number = self._numbers.get(bytes(handle.goal_id.uuid), 0)
-        while rclpy.ok():
+        for index, (tx, ty, tyaw) in enumerate(stops):
+            last = index == len(stops) - 1
             with self._lock:
-                preempted = self._current is not handle
-            if preempted:
+                here = (self.x, self.y)
+            try:
+                waypoints = self._plan(here, (tx, ty))
+            except planner.NoPath as no:
                 handle.abort()
-                return Result(error_code=Result.UNKNOWN, error_msg="preempted by a newer goal")
-            if handle.is_cancel_requested:
-                handle.canceled()
-                return Result(error_code=Result.NONE, error_msg="canceled")
-            if self.cfg.abort_every and number % self.cfg.abort_every == 0 and time.monotonic() - started > 0.3:
-                handle.abort()
-                return Result(error_code=self.cfg.abort_code, error_msg=self.cfg.abort_msg)
-            with self._lock:
-                while len(waypoints) > 1 and math.hypot(waypoints[0][0] - self.x, waypoints[0][1] - self.y) < 0.05:
-                    waypoints.pop(0)  # passed: on to the next corner of the plan
-                wx, wy = waypoints[0]
-                if len(waypoints) > 1:  # a corner: drive through it, the heading is the next leg's
-                    done, remaining, eta = self._step(
-                        wx, wy, math.atan2(waypoints[1][1] - wy, waypoints[1][0] - wx), dt
-                    )
-                    done = False
-                    remaining += planner.length(waypoints)
-                else:
-                    done, remaining, eta = self._step(tx, ty, tyaw, dt)
-            now = time.monotonic()
-            if now - last_feedback >= 0.2 or done:
-                last_feedback = now
-                handle.publish_feedback(self._feedback(remaining, eta, now - started))
-            if done:
-                self._publish_plan([])
-                handle.succeed()
-                return Result(error_code=Result.NONE, error_msg="")
-            time.sleep(dt)
-        handle.abort()
-        return Result(error_code=Result.UNKNOWN, error_msg="shutting down")
+                return Result(error_code=Result.UNKNOWN, error_msg=str(no))  # what Nav2 says of a planner failure
+            # beyond this stop: the straight legs between the stops still ahead
+            beyond = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(stops[index:]))
+            while True:
+                if not rclpy.ok():
+                    handle.abort()
+                    return Result(error_code=Result.UNKNOWN, error_msg="shutting down")
+                with self._lock:
+                    preempted = self._current is not handle
+                if preempted:
+                    handle.abort()
+                    return Result(error_code=Result.UNKNOWN, error_msg="preempted by a newer goal")
+                if handle.is_cancel_requested:
+                    handle.canceled()
+                    return Result(error_code=Result.NONE, error_msg="canceled")
+                if self.cfg.abort_every and number % self.cfg.abort_every == 0 and time.monotonic() - started > 0.3:
+                    handle.abort()
+                    return Result(error_code=self.cfg.abort_code, error_msg=self.cfg.abort_msg)
+                with self._lock:
+                    while len(waypoints) > 1 and math.hypot(waypoints[0][0] - self.x, waypoints[0][1] - self.y) < 0.05:
+                        waypoints.pop(0)  # passed: on to the next corner of the plan
+                    wx, wy = waypoints[0]
+                    if len(waypoints) > 1:  # a corner: drive through it, the heading is the next leg's
+                        done, remaining, eta = self._step(
+                            wx, wy, math.atan2(waypoints[1][1] - wy, waypoints[1][0] - wx), dt
+                        )
+                        done = False
+                        remaining += planner.length(waypoints)
+                    elif not last:  # a stop on the way: pass through it, as Nav2 passes a route's poses
+                        heading = math.atan2(stops[index + 1][1] - ty, stops[index + 1][0] - tx)
+                        _, remaining, eta = self._step(tx, ty, heading, dt)
+                        done = remaining < 0.05
+                    else:
+                        done, remaining, eta = self._step(tx, ty, tyaw, dt)
+                now = time.monotonic()
+                if now - last_feedback >= 0.2 or (done and last):
+                    last_feedback = now
+                    fb = self._feedback(action, remaining + beyond, eta, now - started)
+                    if hasattr(fb, "number_of_poses_remaining"):
+                        fb.number_of_poses_remaining = len(stops) - index
+                    handle.publish_feedback(fb)
+                if done:
+                    break
+                time.sleep(dt)
+        self._publish_plan([])
+        handle.succeed()
+        return Result(error_code=Result.NONE, error_msg="")
 
     def _plan(self, start: tuple[float, float], goal: tuple[float, float]) -> list[tuple[float, float]]:
         """The corners to drive through, the goal last; published on /plan (map frame) as Nav2 does."""
@@ -214,8 +250,8 @@ class SimRobot(Node):
             return False, dist, abs(err) / w_max
         return True, dist, 0.0
 
-    def _feedback(self, remaining: float, eta: float, elapsed: float):
-        fb = self._NavigateToPose.Feedback()
+    def _feedback(self, action, remaining: float, eta: float, elapsed: float):
+        fb = action.Feedback()
         fb.current_pose.header.frame_id = self.cfg.map_frame
         fb.current_pose.header.stamp = self.get_clock().now().to_msg()
         with self._lock:

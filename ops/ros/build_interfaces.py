@@ -25,7 +25,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ["tf2_msgs", "nav2_msgs"]  # build order: neither depends on the other
-DIST, VERSION = "mrpos_ros_interfaces", "0.1.0"
+DIST, VERSION = "mrpos_ros_interfaces", "0.2.0"  # 0.2.0: NavigateThroughPoses
 # The ROS wheels were built under /opt/python/cp311-cp311; their exported CMake files still say so.
 BUILD_PYTHON = "/opt/python/cp311-cp311"
 
@@ -131,6 +131,8 @@ def main() -> None:
         keep = HERE.parent.parent / ".venv" / "wheels"
         if keep.parent.is_dir():
             keep.mkdir(exist_ok=True)
+            for older in keep.glob(f"{DIST}-*.whl"):  # one wheel to copy to a robot: this version's
+                older.unlink()
             shutil.copy2(wheel, keep / wheel.name)
     print(f"installed mrpos-ros-interfaces {VERSION} into {prefix}")
 

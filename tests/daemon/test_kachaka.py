@@ -119,3 +119,31 @@ def test_failed_command_reports_the_kachaka_error(tmp_path):
         w.server.process.terminate()
         w.server.process.wait(10)
         grpc_server.stop(0)
+
+
+def test_a_route_is_one_move_to_pose_after_another_and_cancel_stops_it(kachaka):
+    w, sim = kachaka
+    with w.client() as c:
+        stops = [add_beacon(c, 1.0, 0.5, 0.0), add_beacon(c, 1.5, 1.5, 90.0), add_beacon(c, 0.5, 2.0, -90.0)]
+        nav = c.post("/v1/routes", json={"beacon_ids": [b["id"] for b in stops]}).json()
+        done = w.wait_status(c, nav["id"], {"succeeded", "failed", "canceled"})
+        assert done["status"] == "succeeded", done
+        assert len(sim.commands) == 3
+        for cmd, b in zip(sim.commands, stops, strict=True):
+            (x, y, _), _q = COLO.target_to_map(
+                (b["position"]["x"], 0.0, b["position"]["z"]), tuple(b["rotation"][k] for k in "xyzw")
+            )
+            assert (cmd.move_to_pose_command.x, cmd.move_to_pose_command.y) == pytest.approx((x, y))
+        events = c.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]
+        seen = [e["payload"].get("waypoint") for e in events if e["type"] == "NavigationProgressed"]
+        assert seen and seen == sorted(seen) and set(seen) <= {0, 1, 2}, seen
+
+        sim.speed = 0.3  # slow enough to be caught on the way
+        far = [add_beacon(c, 3.0, 0.0, 0.0), add_beacon(c, 3.0, 3.0, 0.0)]
+        nav = c.post("/v1/routes", json={"beacon_ids": [b["id"] for b in far]}).json()
+        w.wait_status(c, nav["id"], {"active"})
+        before = len(sim.commands)
+        c.post(f"/v1/navigations/{nav['id']}/cancel")
+        assert w.wait_status(c, nav["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
+        time.sleep(0.6)
+        assert len(sim.commands) == before, "a canceled route must not go on to its next stop"

@@ -81,6 +81,46 @@ def test_a_new_go_preempts_the_running_goal(world):
         assert len(world.goals()) == 2
 
 
+def test_a_route_drives_through_its_beacons_in_one_navigate_through_poses_goal(world):
+    stops = [(0.8, 0.4, 0.0), (1.6, 1.2, 90.0), (0.4, 2.0, -30.0)]
+    with world.client() as c:
+        beacons = [add_beacon(c, x, z, yaw) for x, z, yaw in stops]
+        nav = c.post("/v1/routes", json={"beacon_ids": [b["id"] for b in beacons]}).json()
+        done = world.wait_status(c, nav["id"], {"succeeded", "failed", "rejected"})
+        assert done["status"] == "succeeded" and done["robot_id"] == "sim-1", done
+
+        # one goal, every stop in order, each converted through the co-localization
+        [goal] = world.goals()
+        assert len(goal["poses"]) == 3
+        for sent, b in zip(goal["poses"], beacons, strict=True):
+            p = b["position"]
+            (gx, gy, _), gq = COLO.target_to_map((p["x"], 0.0, p["z"]), tuple(b["rotation"][k] for k in "xyzw"))
+            assert (sent["x"], sent["y"]) == pytest.approx((gx, gy), abs=1e-6)
+            assert sent["yaw"] == pytest.approx(ros_yaw(gq), abs=1e-6)
+
+        # progress names the stop being driven to, from the first to the last
+        events = c.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]
+        seen = [e["payload"]["waypoint"] for e in events if e["type"] == "NavigationProgressed"]
+        assert seen == sorted(seen) and seen[0] == 0 and seen[-1] == 2, seen
+
+        deadline = time.monotonic() + 10
+        while True:  # it ends on the last stop, facing its heading
+            [robot] = c.get("/v1/robots").json()
+            p, q = robot["pose"]["position"], robot["pose"]["rotation"]
+            off_m, off_deg = math.hypot(p["x"] - 0.4, p["z"] - 2.0), abs(math.remainder(unity_yaw(q) + 30.0, 360))
+            if (off_m < 0.05 and off_deg < 3.0) or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        assert off_m < 0.05 and off_deg < 3.0
+
+        # a cancel stops a route on the way
+        far = [add_beacon(c, 6.0, 0.0, 0.0), add_beacon(c, 6.0, 6.0, 0.0)]
+        route = c.post("/v1/routes", json={"beacon_ids": [b["id"] for b in far]}).json()
+        world.wait_status(c, route["id"], {"active"})
+        assert c.post(f"/v1/navigations/{route['id']}/cancel").status_code == 202
+        assert world.wait_status(c, route["id"], {"canceled", "succeeded", "failed"})["status"] == "canceled"
+
+
 def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_resumes(world):
     import signal
 

@@ -83,6 +83,26 @@ def test_interfaces_import_and_build_messages():
     assert NavigateToPose.Result.TIMEOUT == 9003 and TFMessage().transforms == []
 
 
+def test_navigate_through_poses_has_jazzys_fields():
+    """Jazzy's fields (Kilted turned ``poses`` into nav_msgs/Goals); no published hash was at hand to
+    compare, and a type hash covers exactly these fields."""
+    from nav2_msgs.action import NavigateThroughPoses as N
+
+    assert N.Goal.get_fields_and_field_types() == {
+        "poses": "sequence<geometry_msgs/PoseStamped>",
+        "behavior_tree": "string",
+    }
+    assert N.Result.get_fields_and_field_types() == {"error_code": "uint16", "error_msg": "string"}
+    assert N.Feedback.get_fields_and_field_types() == {
+        "current_pose": "geometry_msgs/PoseStamped",
+        "navigation_time": "builtin_interfaces/Duration",
+        "estimated_time_remaining": "builtin_interfaces/Duration",
+        "number_of_recoveries": "int16",
+        "distance_remaining": "float",
+        "number_of_poses_remaining": "int16",
+    }
+
+
 def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, ros_env):
     from mrpos.daemon.frames import ros_yaw
 
@@ -98,6 +118,11 @@ def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, 
             nav = c.post(f"/v1/beacons/{b['id']}/go").json()
             sent = w.wait_status(c, nav["id"], {"sent", "failed", "rejected"})
             assert sent["status"] == "sent" and sent["robot_id"] == "sim-1"
+            # one message on a topic cannot carry a route: refused, with the reason
+            other = add_beacon(c, 2.0, 0.5, 0.0)
+            route = c.post("/v1/routes", json={"beacon_ids": [b["id"], other["id"]]}).json()
+            refused = w.wait_status(c, route["id"], {"sent", "failed", "rejected"})
+            assert refused["status"] == "rejected" and "route" in refused["error_msg"]
         got = json.loads(listener.stdout.readline())
         (x, y, _), q = COLO.target_to_map((1.0, 0.0, 0.5), tuple(b["rotation"][k] for k in "xyzw"))
         assert got["frame"] == "map" and got["p"][:2] == pytest.approx([x, y])

@@ -13,6 +13,8 @@
     navigation: "nav2"
     # Nav2's NavigateToPose action
     action_name: "navigate_to_pose"
+    # Nav2's NavigateThroughPoses action, for routes
+    through_poses_action_name: "navigate_through_poses"
     # the topic of goal_pose mode (relative: in the node's namespace)
     goal_topic: "goal_pose"
     # the robot's map frame

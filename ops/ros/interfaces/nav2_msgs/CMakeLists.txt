@@ -5,7 +5,7 @@ find_package(builtin_interfaces REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(action_msgs REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
-rosidl_generate_interfaces(${PROJECT_NAME} "action/NavigateToPose.action"
+rosidl_generate_interfaces(${PROJECT_NAME} "action/NavigateToPose.action" "action/NavigateThroughPoses.action"
   DEPENDENCIES builtin_interfaces geometry_msgs action_msgs)
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()
