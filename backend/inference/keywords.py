@@ -66,7 +66,39 @@ def heard(keyword: str, text: str) -> bool:
 
 def commanded(keyword: str, text: str) -> bool:
     w = words(text)
+    if keyword == "go" and tour(text):
+        return True
     return len(w) <= COMMAND_WORDS and any(x in FORMS[keyword] for x in w[:LEADS_WITHIN])
+
+
+# A tour — "go through all of them", "visit them in order" — asks for every beacon in turn rather
+# than the one pointed at. It is a Go that says what it covers, so it may run a few words longer,
+# and "visit" leads it as well as "go". It must be about the beacons and nothing else: a tour word
+# (all, each, in order, ...) and, but for one word a recogniser may have garbled, only the words a
+# tour is said with — so "go and get all the chairs from the hall" stays talk.
+TOUR_WORDS = 9
+_TOUR_VERBS = FORMS["go"] | {"visit", "visits", "visiting"}
+_TOUR_CUES = frozenset({"all", "every", "each", "everything", "route", "tour"})
+_TOUR_PHRASES = (("in", "order"), ("in", "turn"), ("one", "by", "one"), ("one", "after"))
+_TOUR_SAID_WITH = (
+    _TOUR_VERBS
+    | _TOUR_CUES
+    | frozenset(
+        "through to round around of them the these those one ones in order turn by after another other "
+        "beacons beacon goals stops points markers please now okay ok so and then robot do start".split()
+    )
+)
+
+
+def tour(text: str) -> bool:
+    """Whether a Go asks for every beacon in order."""
+    w = words(text)
+    if len(w) > TOUR_WORDS or not any(x in _TOUR_VERBS for x in w[:LEADS_WITHIN]):
+        return False
+    if sum(x not in _TOUR_SAID_WITH for x in w) > (1 if len(w) >= 4 else 0):
+        return False
+    runs = {tuple(w[i : i + n]) for n in (2, 3) for i in range(len(w) - n + 1)}
+    return any(x in _TOUR_CUES for x in w) or any(p in runs for p in _TOUR_PHRASES)
 
 
 def judge(keyword: str, hearing: Hearing) -> Judgement:

@@ -219,6 +219,8 @@ class Interactions:
             return Plan(
                 Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why, notes=[judged.how])
             )
+        if mode is Mode.GO and keywords.tour(text):
+            return self._tour(text, live, timing)
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
             return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
@@ -234,6 +236,33 @@ class Interactions:
             return Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone])
 
         return Plan(commit=go if mode is Mode.GO else delete)
+
+    def _tour(self, text: str, live: list[BeaconState], timing: Timing) -> Plan:
+        """ "Go through all of them": a route over every live beacon in the order they were made
+        (the paper's Add makes its beacons in the order they were pointed at)."""
+        stops = sorted(live, key=lambda b: b.created_seq)
+        if len(stops) < 2:
+            why = "there are no beacons" if not stops else "there is one beacon: point at it and say 'go'"
+            reason = f"heard '{text}', a route through every beacon, but {why}"
+            return Plan(Result(mode=Mode.GO, outcome="ignored", transcript=text, timing=timing, reason=reason))
+        made = len(stops)
+        stops = stops[: decisions.ROUTE_MAX]
+        covered = f"all {made} beacons" if made == len(stops) else f"the first {len(stops)} of {made} beacons"
+
+        def route(tx: Tx) -> Result:
+            ids = [b.id for b in stops]
+            nav = navigations.route(tx, ids, None, self.fleet, self.settings.robot_stale_s)
+            return Result(
+                mode=Mode.GO,
+                outcome="navigating",
+                transcript=text,
+                timing=timing,
+                beacons=stops,
+                navigation=nav,
+                notes=[f"a route through {covered}, in the order they were made"],
+            )
+
+        return Plan(commit=route)
 
 
 _WHAT = {Mode.TAKE: "select the beacon", Mode.GO: "send the robot", Mode.DELETE: "delete the beacon"}

@@ -289,6 +289,28 @@ def test_words_that_sound_like_the_keyword_never_act(client, room, mode, text):
     assert counts(client) == before
 
 
+@pytest.mark.parametrize("text", ["Go through all of them.", "Visit them in order."])
+def test_a_spoken_tour_drives_through_every_beacon_in_the_order_they_were_made(client, room, text):
+    made = [
+        client.post("/v1/beacons", json={"position": {"x": x, "y": 0, "z": z}, "label_id": room["chair"]["id"]}).json()
+        for x, z in ((0.5, 0.5), (1.5, 0.5), (1.0, 1.5))
+    ]
+    r = post(client, spoken(text, "flite:slt", 150), mode="go", pointer=[])
+    body = r.json()
+    assert r.status_code == 200 and body["outcome"] == "navigating", body
+    nav = body["navigation"]
+    assert [w["beacon_id"] for w in nav["waypoints"]] == [b["id"] for b in made]
+    assert "route through all 3 beacons" in " ".join(body["notes"])
+
+
+def test_a_spoken_tour_with_one_beacon_says_to_point_at_it(client, room):
+    client.post("/v1/beacons", json={"position": {"x": 0.5, "y": 0, "z": 0.5}, "label_id": room["chair"]["id"]})
+    before = counts(client)
+    body = post(client, spoken("Go through all of them.", "flite:slt", 150), mode="go", pointer=[]).json()
+    assert body["outcome"] == "ignored" and "one beacon" in body["reason"], body
+    assert counts(client) == before
+
+
 def test_a_go_the_first_model_mishears_is_heard_by_the_second(client, room):
     u = utterance("u15_mbus1")  # tiny.en writes "No."; whisper base writes "Go!"
     b = beacon_at_rest(client, room, u.pointer)

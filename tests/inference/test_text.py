@@ -109,6 +109,28 @@ def test_a_command_leads_with_its_keyword(keyword, text, commanded):
     assert keywords.commanded(keyword, text) is commanded
 
 
+@pytest.mark.parametrize(
+    "text, tour",
+    [
+        ("Go through all of them.", True),
+        ("Okay, go through them all.", True),
+        ("Visit them in order.", True),
+        ("Go to each one in turn, please.", True),
+        ("Go.", False),
+        ("Go to this one.", False),
+        ("Let's visit the lab.", False),  # a visit, but no tour word
+        ("Go and get all the chairs from the hall.", False),  # about chairs, not the beacons
+        ("Visit M in order", True),  # one garbled word is forgiven
+        ("I think we should all go to lunch now", False),  # "go" does not lead
+        ("we will visit all of them tomorrow after the meeting with the team", False),  # too long for a command
+    ],
+)
+def test_a_tour_is_a_go_or_visit_that_covers_every_beacon(text, tour):
+    assert keywords.tour(text) is tour
+    if tour:  # the keyword guard lets a tour through as a Go
+        assert keywords.commanded("go", text)
+
+
 def test_the_keyword_is_checked_where_it_was_heard():
     assert keywords.before_keyword("go", "Okay, go.") == ["Okay,"]
     assert keywords.before_keyword("delete", "Delete this.") == [""]

@@ -179,8 +179,9 @@ def reverberate(x: np.ndarray, rt60: float, rng: np.random.Generator) -> np.ndar
 
 
 def spoken(text: str, voice: str = "en-gb", wpm: int = 160) -> bytes:
-    """``text`` said by espeak-ng, as the 16 kHz WAV a headset sends (0.3 s of silence around it)."""
-    x = espeak(text, voice, wpm, 50)
+    """``text`` said by ``voice`` (espeak-ng's, or ``flite:NAME`` / ``festival:VOICE``), as the 16 kHz
+    WAV a headset sends (0.3 s of silence around it)."""
+    x = speak(text, voice, wpm, 50)
     pad = np.zeros(int(0.3 * RATE), np.float32)
     return to_wav(np.concatenate([pad, x * 0.3 / max(1e-6, float(np.abs(x).max())), pad]))
 
