@@ -225,6 +225,9 @@ class InteractionRequest(_In):
         None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)"
     )
     dry_run: StrictBool = Field(False, description="add/edit: return the candidate poses without recording them")
+    robot_id: str | None = Field(
+        None, max_length=64, description="go: which robot; default: the nearest free one, as for POST .../go"
+    )
 
     @field_validator("pointer")
     @classmethod

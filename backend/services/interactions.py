@@ -102,7 +102,16 @@ class Interactions:
         """``fleet``: the robots' registry, for a spoken Go (it names no robot: the nearest free one takes it)."""
         self.store, self.models, self.settings, self.fleet = store, models, settings, fleet
 
-    def decide(self, mode: Mode, audio: Audio, samples: list[Sample], beacon_id: str | None, dry_run: bool) -> Plan:
+    def decide(
+        self,
+        mode: Mode,
+        audio: Audio,
+        samples: list[Sample],
+        beacon_id: str | None,
+        dry_run: bool,
+        robot_id: str | None = None,
+    ) -> Plan:
+        """``robot_id``: the robot a Go is for; None, the fleet's rule (navigations.go)."""
         with self.store.read() as tx:
             labels = projector.list_labels(tx.conn)
             live = projector.list_beacons(tx.conn)
@@ -114,7 +123,7 @@ class Interactions:
             return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing)
         heard = listener.keyword(mode.value, audio)
         timing.stt_s = heard.stt_s
-        return self._keyword(mode, heard, live, beacon_id, samples, timing)
+        return self._keyword(mode, heard, live, beacon_id, samples, timing, robot_id)
 
     def _places(
         self,
@@ -202,6 +211,7 @@ class Interactions:
         beacon_id: str | None,
         samples: list[Sample],
         timing: Timing,
+        robot_id: str | None = None,
     ) -> Plan:
         """Take, Go and Delete: act on the pointed beacon only when the keyword was heard."""
         keyword, text, judged = mode.value, heard.transcript, heard.judgement
@@ -220,13 +230,13 @@ class Interactions:
                 Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why, notes=[judged.how])
             )
         if mode is Mode.GO and keywords.tour(text):
-            return self._tour(text, live, timing)
+            return self._tour(text, live, timing, robot_id)
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
             return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
 
         def go(tx: Tx) -> Result:
-            nav = navigations.go(tx, target.id, None, self.fleet, self.settings.robot_stale_s)
+            nav = navigations.go(tx, target.id, robot_id, self.fleet, self.settings.robot_stale_s)
             return Result(
                 mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav
             )
@@ -237,7 +247,7 @@ class Interactions:
 
         return Plan(commit=go if mode is Mode.GO else delete)
 
-    def _tour(self, text: str, live: list[BeaconState], timing: Timing) -> Plan:
+    def _tour(self, text: str, live: list[BeaconState], timing: Timing, robot_id: str | None) -> Plan:
         """ "Go through all of them": a route over every live beacon in the order they were made
         (the paper's Add makes its beacons in the order they were pointed at)."""
         stops = sorted(live, key=lambda b: b.created_seq)
@@ -251,7 +261,7 @@ class Interactions:
 
         def route(tx: Tx) -> Result:
             ids = [b.id for b in stops]
-            nav = navigations.route(tx, ids, None, self.fleet, self.settings.robot_stale_s)
+            nav = navigations.route(tx, ids, robot_id, self.fleet, self.settings.robot_stale_s)
             return Result(
                 mode=Mode.GO,
                 outcome="navigating",

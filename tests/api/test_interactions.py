@@ -295,10 +295,11 @@ def test_a_spoken_tour_drives_through_every_beacon_in_the_order_they_were_made(c
         client.post("/v1/beacons", json={"position": {"x": x, "y": 0, "z": z}, "label_id": room["chair"]["id"]}).json()
         for x, z in ((0.5, 0.5), (1.5, 0.5), (1.0, 1.5))
     ]
-    r = post(client, spoken(text, "flite:slt", 150), mode="go", pointer=[])
+    r = post(client, spoken(text, "flite:slt", 150), mode="go", pointer=[], robot_id="robot-2")
     body = r.json()
     assert r.status_code == 200 and body["outcome"] == "navigating", body
     nav = body["navigation"]
+    assert nav["robot_id"] == "robot-2"  # the robot the page chose
     assert [w["beacon_id"] for w in nav["waypoints"]] == [b["id"] for b in made]
     assert "route through all 3 beacons" in " ".join(body["notes"])
 

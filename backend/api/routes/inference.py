@@ -120,7 +120,7 @@ async def interact(
     models: ModelsDep,
     req: Annotated[
         Json[InteractionRequest],
-        Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}"),
+        Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?}"),
     ],
 ):
     """One spoken command with its pointer samples, as the hand menu's mode reads it.
@@ -149,7 +149,7 @@ def _interact(
     clip = _audio(request, audio)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
     plan = svc.Interactions(write.store, models, settings, request.app.state.robots).decide(
-        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run
+        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id
     )
 
     def answer(result: svc.Result) -> dict:

@@ -151,6 +151,36 @@ describe("touch", () => {
   });
 });
 
+describe("fleet", () => {
+  test("Go picks a robot, and a route built by clicking beacons drives through them in order", async () => {
+    const stops = [await beaconAt(0.6, 0.6, "chair"), await beaconAt(1.2, 1.0, "television"), await beaconAt(0.4, 1.4, "chair")];
+    const page = await pageWith();
+    const [robot] = await api<any[]>("GET", "/v1/robots");
+    // every robot reporting a pose is offered, after the server's rule
+    await expect.poll(() => page.$$eval("#go-robot option", (os) => os.map((o) => (o as HTMLOptionElement).value)))
+      .toEqual(["", robot.robot_id]);
+    await page.selectOption("#go-robot", robot.robot_id);
+    await page.click("#navs-box summary");
+    for (const b of stops) { // a click on each beacon inspects it; the inspector adds it to the route
+      const at = await page.evaluate((p) => (window as any).mrpos.project(p), { x: b.position.x, y: 0.03, z: b.position.z });
+      await page.mouse.click(at.x, at.y);
+      await expect.poll(() => page.textContent("#inspector")).toContain(b.id);
+      expect(await page.textContent("#inspector")).toContain(`Go: ${robot.robot_id}`);
+      await page.getByRole("button", { name: "Add to route" }).click();
+    }
+    expect(await page.$$eval("#route-stops li", (li) => li.length)).toBe(3);
+    await page.getByRole("button", { name: "Drive route" }).click();
+    await expect.poll(() => page.textContent("#answer")).toContain("route of 3 stops");
+    const [nav] = await api<any[]>("GET", "/v1/navigations?limit=1");
+    expect(nav.robot_id).toBe(robot.robot_id);
+    expect(nav.waypoints.map((w: any) => w.beacon_id)).toEqual(stops.map((b) => b.id));
+    await expect.poll(() => page.textContent("#navs li:first-child"), { timeout: 10_000 }).toMatch(/route of 3 stops.*(stop \d of 3|succeeded)/);
+    await page.screenshot({ path: join(OUT, "route.png") });
+    const status = async () => (await api<any>("GET", `/v1/navigations/${nav.id}`)).status;
+    await expect.poll(status, { timeout: 60_000, interval: 250 }).toBe("succeeded");
+  });
+});
+
 describe("History", () => {
   test("names who did what, answers an undo, and U takes back that undo, not an older change", async () => {
     const page = await pageWith();

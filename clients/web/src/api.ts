@@ -64,8 +64,15 @@ export class Api {
   robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }
   navigations() { return this.request<Navigation[]>("GET", "/v1/navigations"); }
   cancel(id: string) { return this.request<Navigation>("POST", `/v1/navigations/${id}/cancel`); }
+  /** robotId undefined: the server's rule (the nearest free robot). */
+  go(beaconId: string, robotId?: string) {
+    return this.request<Navigation>("POST", `/v1/beacons/${beaconId}/go`, robotId ? { robot_id: robotId } : {});
+  }
+  route(beaconIds: string[], robotId?: string) {
+    return this.request<Navigation>("POST", "/v1/routes", { beacon_ids: beaconIds, ...(robotId ? { robot_id: robotId } : {}) });
+  }
 
-  interact(wav: ArrayBuffer, request: { mode: string; pointer: PointerSample[]; beacon_id?: string; dry_run?: boolean }, key: string) {
+  interact(wav: ArrayBuffer, request: { mode: string; pointer: PointerSample[]; beacon_id?: string; dry_run?: boolean; robot_id?: string }, key: string) {
     const form = new FormData();
     form.append("audio", new Blob([wav], { type: "audio/wav" }), "command.wav");
     form.append("request", JSON.stringify(request));

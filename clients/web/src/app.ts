@@ -5,7 +5,8 @@ import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type
 import { AnswerBox } from "./answers";
 import { IDENTITY, type RosTransform, type Vec3 } from "./frames";
 import { HistoryPanel } from "./history";
-import { Inspector, inspect, type Picked } from "./inspector";
+import { FleetPanel } from "./fleet";
+import { Inspector, inspect, type Action, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
 import { NavigationsPanel } from "./navigations";
 import type { PointerTrace } from "./sampler";
@@ -59,6 +60,7 @@ export class App {
   private answer: AnswerBox;
   private history: HistoryPanel;
   private navigations: NavigationsPanel;
+  private fleet: FleetPanel;
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
   private robots: Robot[] = [];
@@ -74,6 +76,10 @@ export class App {
       show: (s) => { this.state = s; this.draw(); },
     });
     this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e));
+    this.fleet = new FleetPanel($("go-robot"), $("route-stops"), $("route-drive"), {
+      api: this.api, state: () => this.state, labelNames: () => this.labelNames,
+      say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
+    });
     this.voice = new Voice({
       listening: () => this.menu.listening,
       pointer: () => this.pointer,
@@ -168,6 +174,9 @@ export class App {
     const talk = $("talk");
     talk.addEventListener("pointerdown", (e) => { talk.setPointerCapture(e.pointerId); void this.voice.hold(true); });
     for (const up of ["pointerup", "pointercancel"]) talk.addEventListener(up, () => void this.voice.hold(false));
+    $("route-all").addEventListener("click", () => this.fleet.addAll());
+    $("go-robot").addEventListener("change", () => this.showPicked()); // the inspector's Go names the choice
+    $("route-clear").addEventListener("click", () => this.fleet.clear());
     $("top-view").addEventListener("click", () => this.view.topView());
     $("reset-view").addEventListener("click", () => this.view.resetView());
     const layers = () => this.view.showLayers(($("layer-map") as HTMLInputElement).checked, ($("layer-path") as HTMLInputElement).checked);
@@ -255,7 +264,21 @@ export class App {
   private pick(p: Picked | null): void {
     this.picked = p;
     this.view.highlight(p);
-    this.inspector.show(p ? inspect(p, this.state, this.robots, this.mapFromTarget()) : null);
+    this.showPicked();
+  }
+
+  private showPicked(): void {
+    const p = this.picked;
+    this.inspector.show(p ? inspect(p, this.state, this.robots, this.mapFromTarget()) : null, p ? this.actions(p) : []);
+  }
+
+  /** A beacon can be sent to (the robot chosen under "Go sends") or added to the route. */
+  private actions(p: Picked): Action[] {
+    if (p.kind !== "beacon") return [];
+    return [
+      { label: `Go: ${this.fleet.robotId ?? "nearest free robot"}`, run: () => void this.fleet.go(p.id) },
+      { label: "Add to route", run: () => this.fleet.add(p.id) },
+    ];
   }
 
   /** Tab on the focused scene goes through places, beacons and robots, then on out of the scene. */
@@ -305,7 +328,8 @@ export class App {
     this.answer.working();
     let answer: InteractionAnswer | null = null;
     try {
-      answer = await this.api.interact(encodeWav(audio), { ...request, pointer: trace.samples }, crypto.randomUUID());
+      const robot = request.mode === "go" && this.fleet.robotId ? { robot_id: this.fleet.robotId } : {};
+      answer = await this.api.interact(encodeWav(audio), { ...request, ...robot, pointer: trace.samples }, crypto.randomUUID());
     } catch (e) {
       this.answer.error(e as Error);
     }
@@ -333,7 +357,8 @@ export class App {
     this.view.setLabels(this.state.labels);
     this.view.setBeacons(this.state.beacons, this.labelNames);
     this.hooks.seq = this.state.seq;
-    if (this.picked) this.inspector.show(inspect(this.picked, this.state, this.robots, this.mapFromTarget()));
+    this.fleet.sync();
+    if (this.picked) this.showPicked();
   }
 
   private mergeBeacons(beacons: Beacon[]): void {
@@ -382,8 +407,9 @@ export class App {
       try {
         this.robots = await this.api.robots();
         this.view.setRobots(this.robots);
+        this.fleet.setRobots(this.robots);
         this.drawMapsAndPaths();
-        if (this.picked?.kind === "robot") this.inspector.show(inspect(this.picked, this.state, this.robots, this.mapFromTarget()));
+        if (this.picked?.kind === "robot") this.showPicked();
       } catch { /* the next poll tries again */ }
       await new Promise((r) => setTimeout(r, 200));
     }

@@ -567,7 +567,7 @@ export interface components {
             audio: string;
             /**
              * Request
-             * @description JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?}
+             * @description JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?}
              */
             request: string;
         };
@@ -707,6 +707,11 @@ export interface components {
              * @description floor hits every 0.1 s while voice was active
              */
             pointer?: components["schemas"]["PointerSample"][];
+            /**
+             * Robot Id
+             * @description go: which robot; default: the nearest free one, as for POST .../go
+             */
+            robot_id?: string | null;
         };
         /** InteractionResult */
         InteractionResult: {

@@ -62,10 +62,13 @@ export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget:
   };
 }
 
+/** A button under the inspector's rows: what can be done with the picked object. */
+export type Action = { label: string; run: () => void };
+
 export class Inspector {
   constructor(private box: HTMLElement) {}
 
-  show(view: ReturnType<typeof inspect>): void {
+  show(view: ReturnType<typeof inspect>, actions: Action[] = []): void {
     this.box.hidden = !view;
     if (!view) return;
     const h = document.createElement("h2");
@@ -77,6 +80,17 @@ export class Inspector {
       dl.append(dt, dd);
     }
     this.box.replaceChildren(h, dl);
+    if (actions.length) {
+      const row = document.createElement("div");
+      row.className = "actions";
+      for (const a of actions) {
+        const b = document.createElement("button");
+        b.textContent = a.label;
+        b.addEventListener("click", a.run);
+        row.append(b);
+      }
+      this.box.append(row);
+    }
     if (view.note) {
       const p = document.createElement("p");
       p.className = "hint";

@@ -4,12 +4,18 @@ import type { Api, Navigation, State } from "./api";
 
 const DONE = new Set(["succeeded", "failed", "canceled", "rejected", "sent"]);
 
+export function describeBeacon(id: string, state: State, labelNames: Map<string, string>): string {
+  const beacon = state.beacons.find((b) => b.id === id);
+  return beacon?.label_id ? `beacon facing ${labelNames.get(beacon.label_id) ?? "?"}` : `beacon ${id.slice(0, 8)}`;
+}
+
 export function describeNavigation(n: Navigation, state: State, labelNames: Map<string, string>): string {
-  const beacon = state.beacons.find((b) => b.id === n.beacon_id);
-  const to = beacon?.label_id ? `beacon facing ${labelNames.get(beacon.label_id) ?? "?"}` : `beacon ${n.beacon_id.slice(0, 8)}`;
-  const remaining = n.feedback?.distance_remaining_m;
+  const stops = n.waypoints.length;
+  const to = stops ? `route of ${stops} stops, ending at ${describeBeacon(n.beacon_id, state, labelNames)}` : describeBeacon(n.beacon_id, state, labelNames);
+  const remaining = n.feedback?.distance_remaining_m, stop = n.feedback?.waypoint;
+  const at = stops && typeof stop === "number" ? `, stop ${stop + 1} of ${stops}` : "";
   const left = typeof remaining === "number" ? `, ${remaining.toFixed(1)} m to go` : "";
-  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? left : ""}`;
+  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? at + left : ""}`;
 }
 
 export class NavigationsPanel {
@@ -19,7 +25,7 @@ export class NavigationsPanel {
     let navs: Navigation[];
     try { navs = await this.api.navigations(); } catch { return; }
     this.list.replaceChildren();
-    for (const n of navs.slice(-10).reverse()) {
+    for (const n of navs.slice(0, 10)) { // the server lists the newest first
       const li = document.createElement("li");
       li.textContent = `${describeNavigation(n, state, labelNames)} `;
       if (!DONE.has(n.status) && !n.cancel_requested) {
