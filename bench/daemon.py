@@ -1,9 +1,11 @@
-"""Daemon benchmark: Go -> goal at the robot's action server, and beacon move -> /tf_static.
+"""Daemon benchmark: Go -> goal at the robot's action server, and beacon move -> /tf_static; and
+a fleet: Go naming a robot -> goal at that robot, with 2 and 8 robots (--fleet).
 
-Runs the backend, the simulated robot and the daemon as separate processes in a loopback-only
-network namespace (root), like the tests. Prints medians and p90s over --runs goals and moves.
+Runs the backend, the simulated robots and their daemons as separate processes in a loopback-only
+network namespace (root), like the tests. Prints medians and p90s (fleet: p50 and p99) over --runs
+goals and moves.
 
-Run: .venv/bin/python bench/daemon.py [--runs 50]
+Run: .venv/bin/python bench/daemon.py [--runs 50] [--fleet 2,8 --fleet-runs 100]
 """
 
 from __future__ import annotations
@@ -23,21 +25,83 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != ROOT / "bench"
 sys.path.insert(0, str(ROOT))
 
 from bench._machine import machine, peak_rss_mb, table  # noqa: E402
-from tests.support.ros import enter_loopback_only_netns, make_world, ros_environment, stop_world  # noqa: E402
+from tests.support.ros import (  # noqa: E402
+    add_robot,
+    enter_loopback_only_netns,
+    make_world,
+    namespaced,
+    ros_environment,
+    stop_world,
+    wait_for_daemon,
+)
 
 
 def percentile(xs: list[float], p: int) -> float:
     return statistics.quantiles(xs, n=100, method="inclusive")[p - 1]
 
 
+FAST = ["--linear-speed", "50", "--angular-speed", "100"]  # goals end at once: the wire is measured, not driving
+
+
+def fleet(size: int, runs: int) -> tuple[list[float], int, float]:
+    """``size`` robots under /robot1.., one daemon each; Go for robot i % size, timed from the POST's
+    answer to the goal in that robot's log. Returns the latencies, goals that reached any other
+    robot, and the daemons' largest peak RSS (MiB)."""
+    tmp = Path(tempfile.mkdtemp())
+    ros = ["--ros-args", *namespaced("robot1")]
+    first = make_world(tmp, sim_args=[*FAST, *ros], daemon_args=[*ros, "-p", "robot_id:=robot1"])
+    robots = [first] + [add_robot(first, f"robot{k}", FAST) for k in range(2, size + 1)]
+    latency: list[float] = []
+    wrong = 0
+    try:
+        for r in robots[1:]:
+            wait_for_daemon(r, timeout=120)
+        with first.client() as c:
+            deadline = time.monotonic() + 120
+            while len(c.get("/v1/robots").json()) < size:  # every daemon reports its robot's pose
+                assert time.monotonic() < deadline, "not every robot reported a pose"
+                time.sleep(0.2)
+            spots = [
+                c.post(
+                    "/v1/beacons",
+                    json={"position": {"x": x, "y": 0, "z": 0.2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+                ).json()
+                for x in (0.1, -0.1)
+            ]
+            for i in range(runs):
+                k = i % size
+                counts = [len(r.goals()) for r in robots]
+                r = c.post(f"/v1/beacons/{spots[i // size % 2]['id']}/go", json={"robot_id": f"robot{k + 1}"})
+                returned = time.time()
+                nav = r.json()
+                deadline = time.monotonic() + 10
+                while len(robots[k].goals()) == counts[k] and time.monotonic() < deadline:
+                    time.sleep(0.001)
+                latency.append(robots[k].goals()[-1]["t"] - returned)
+                robots[k].wait_status(c, nav["id"], {"succeeded", "failed", "canceled"})
+                wrong += sum(len(r.goals()) - n for j, (r, n) in enumerate(zip(robots, counts, strict=True)) if j != k)
+        rss = max(peak_rss_mb(r.daemon.popen.pid) for r in robots)
+    finally:
+        for r in robots[1:]:
+            for proc in (r.daemon, r.sim):
+                proc.stop()
+        stop_world(first)
+    return latency, wrong, rss
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--runs", type=int, default=50)
+    ap.add_argument("--fleet", default="", help="robot counts to run the fleet with, e.g. 2,8 (none by default)")
+    ap.add_argument("--fleet-runs", type=int, default=100, help="Go requests per fleet size")
     args = ap.parse_args()
     import os
 
     enter_loopback_only_netns()  # DDS discovery stays on this machine (root)
     os.environ.update(ros_environment())
+    if args.fleet:
+        fleet_main([int(n) for n in args.fleet.split(",")], args.fleet_runs)
+        return
     tmp = Path(tempfile.mkdtemp())
     world = make_world(tmp, sim_args=["--linear-speed", "50", "--angular-speed", "100"])
     go_latency, tf_latency = [], []
@@ -120,6 +184,23 @@ def main() -> None:
     )
     if math.isnan(daemon_rss):
         print("(daemon RSS unavailable)")
+
+
+def fleet_main(sizes: list[int], runs: int) -> None:
+    rows = [
+        ("robots", "Go naming a robot -> goal at that robot: p50", "p99", "max", "goals at another robot", "daemon RSS")
+    ]
+    for size in sizes:
+        latency, wrong, rss = fleet(size, runs)
+        ms = [f"{v * 1000:.1f} ms" for v in (statistics.median(latency), percentile(latency, 99), max(latency))]
+        rows.append((f"{size} ({len(latency)} Go)", *ms, str(wrong), f"{rss:.0f} MiB"))
+    print(
+        table(
+            rows,
+            f"daemon benchmark, fleet — {machine()}\n(backend, every sim robot and daemon and this client share these "
+            "cores; no warm-up: each Go is timed)",
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -7,42 +7,23 @@ import time
 
 import pytest
 
-from mrpos.backend.store.engine import make_engine
-from mrpos.backend.store.tokens import TokenRepository
-from tests.support.ros import make_world, spawn, stop_world, wait_for_daemon
-
-
-def _namespaced(ns: str) -> list[str]:
-    return ["-r", f"__ns:=/{ns}", "-r", "/tf:=tf", "-r", "/tf_static:=tf_static"]
+from tests.support.ros import add_robot, make_world, namespaced, stop_world, wait_for_daemon
 
 
 @pytest.fixture
 def fleet(tmp_path, ros_env):
     world = make_world(
         tmp_path,
-        sim_args=["--ros-args", *_namespaced("robot1")],
-        daemon_args=["--ros-args", *_namespaced("robot1"), "-p", "robot_id:=robot1"],
+        sim_args=["--ros-args", *namespaced("robot1")],
+        daemon_args=["--ros-args", *namespaced("robot1"), "-p", "robot_id:=robot1"],
     )
-    token = TokenRepository(make_engine(world.db)).create("robot2-daemon", "daemon", robot_id="robot2")
-    goals2 = tmp_path / "goals2.jsonl"
-    sim2 = spawn(
-        ["sim-robot", "--linear-speed", "2.0", "--angular-speed", "6.0", "--goal-log", str(goals2)]
-        + ["-x", "0.5", "-y", "0.5", "--ros-args", *_namespaced("robot2")],
-        tmp_path / "sim2.log",
-    )
-    daemon2 = spawn(
-        ["daemon", "--backend", world.url, "--token", token, "--cursor-file", str(tmp_path / "cursor2.json")]
-        # robot2's map has the image target 1 m along its x, turned 90 degrees
-        + ["--target-x", "1.0", "--target-yaw-deg", "90", "--ros-args", *_namespaced("robot2")]
-        + ["-p", "robot_id:=robot2"],
-        tmp_path / "daemon2.log",
-    )
-    second = type(world)(**{**vars(world), "sim": sim2, "daemon": daemon2, "goal_log": goals2})
+    # robot2 starts at (0.5, 0.5) in its map, which has the image target 1 m along x, turned 90 degrees
+    second = add_robot(world, "robot2", ["-x", "0.5", "-y", "0.5"], ["--target-x", "1.0", "--target-yaw-deg", "90"])
     try:
         wait_for_daemon(second)
         yield world, second
     finally:
-        for p in (daemon2, sim2):
+        for p in (second.daemon, second.sim):
             p.stop()
         stop_world(world)
 

@@ -152,6 +152,30 @@ def make_world(tmp_path: Path, sim_args=(), daemon_args=()) -> World:
     return world
 
 
+def namespaced(ns: str) -> list[str]:
+    """ROS arguments that put a node under /ns with TF there too, as multi-robot Nav2 does."""
+    return ["-r", f"__ns:=/{ns}", "-r", "/tf:=tf", "-r", "/tf_static:=tf_static"]
+
+
+def add_robot(world: World, robot_id: str, sim_args=(), daemon_args=()) -> World:
+    """Another simulated robot and its daemon (a token bound to it) under /robot_id, on ``world``'s
+    backend; the World returned is that robot's view (its sim, daemon and goal log)."""
+    token = TokenRepository(make_engine(world.db)).create(f"{robot_id}-daemon", "daemon", robot_id=robot_id)
+    goals = world.tmp / f"goals-{robot_id}.jsonl"
+    sim = spawn(
+        ["sim-robot", "--linear-speed", "2.0", "--angular-speed", "6.0", "--goal-log", str(goals), *sim_args]
+        + ["--ros-args", *namespaced(robot_id)],
+        world.tmp / f"sim-{robot_id}.log",
+    )
+    cursor = world.tmp / f"cursor-{robot_id}.json"
+    args = ["daemon", "--backend", world.url, "--token", token, "--cursor-file", str(cursor), *daemon_args]
+    daemon = spawn(
+        [*args, "--ros-args", *namespaced(robot_id), "-p", f"robot_id:={robot_id}"],
+        world.tmp / f"daemon-{robot_id}.log",
+    )
+    return World(**{**vars(world), "sim": sim, "daemon": daemon, "goal_log": goals, "daemon_args": args})
+
+
 def wait_for_daemon(world: World, timeout: float = 30) -> None:
     deadline = time.monotonic() + timeout
     while "following the backend's events" not in world.daemon.text():
