@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import pytest
+from builtin_interfaces.msg import Time
 
 from mrpos.daemon.ros_node import beacon_frame
 from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon
@@ -49,6 +50,41 @@ def test_every_live_beacon_is_a_frame_under_the_target_on_tf_static(tmp_path, ro
         assert yaw == pytest.approx(-45.0, abs=1e-6)  # ROS yaw = -Unity yaw
         assert frames[beacon_frame(b["id"])]["t"] == pytest.approx([0.5, 1.5, 0.0])
     finally:
+        stop_world(w)
+
+
+def test_use_sim_time_stamps_the_daemons_frames_with_the_simulators_clock(tmp_path, ros_env):
+    """``-p use_sim_time:=true``, as under Gazebo or a bag: the daemon's clock is /clock's."""
+    import threading
+
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+
+    w = make_world(tmp_path, daemon_args=[*COLO_ARGS, "--ros-args", "-p", "use_sim_time:=true"])
+    rclpy.init()
+    node = rclpy.create_node("mrpos_test_clock")
+    clock = node.create_publisher(Clock, "/clock", 10)
+    stop = threading.Event()
+
+    def tick() -> None:  # simulated time 4242.5 s on, 10 Hz
+        t = 4242.5
+        while not stop.is_set():
+            clock.publish(Clock(clock=Time(sec=int(t), nanosec=round((t % 1) * 1e9))))
+            t += 0.1
+            stop.wait(0.1)
+
+    threading.Thread(target=tick, daemon=True).start()
+    try:
+        time.sleep(2.0)  # the daemon's time source has heard /clock
+        with w.client() as c:
+            add_beacon(c, 1.0, 2.0, 0.0)
+        frames = listen(2)
+        assert len(frames) == 2
+        assert all(4242.0 < f["stamp"] < 4300.0 for f in frames), [f["stamp"] for f in frames]
+    finally:
+        stop.set()
+        node.destroy_node()
+        rclpy.shutdown()
         stop_world(w)
 
 

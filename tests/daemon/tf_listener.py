@@ -19,6 +19,7 @@ def main(wait_s: float, min_frames: int) -> None:
         latest["frames"] = [
             {
                 "parent": t.header.frame_id,
+                "stamp": t.header.stamp.sec + t.header.stamp.nanosec * 1e-9,
                 "child": t.child_frame_id,
                 "t": [t.transform.translation.x, t.transform.translation.y, t.transform.translation.z],
                 "q": [t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w],
