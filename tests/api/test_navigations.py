@@ -115,23 +115,28 @@ def test_robots_report_poses_and_list_their_navigation(client, tokens):
     assert counts(client) == before  # poses are not events
 
 
-def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
+def assert_rebuild_keeps_navigations(db_path, store) -> None:
+    """Replaying the log gives the navigations table row for row."""
     import sqlite3
 
     from mrpos.backend.domain.events import Actor
     from mrpos.backend.store import projector
 
-    daemon = bearer(tokens.daemon)
-    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
-    client.post(
-        f"/v1/navigations/{nav['id']}/report", json={"status": "active", "distance_remaining_m": 2.0}, headers=daemon
-    )
     with sqlite3.connect(db_path) as c:
         before = c.execute("SELECT * FROM navigations").fetchall()
     with store.write(Actor("ops", "admin")) as tx:
         projector.rebuild(tx.conn)
     with sqlite3.connect(db_path) as c:
         assert c.execute("SELECT * FROM navigations").fetchall() == before
+
+
+def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
+    daemon = bearer(tokens.daemon)
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    client.post(
+        f"/v1/navigations/{nav['id']}/report", json={"status": "active", "distance_remaining_m": 2.0}, headers=daemon
+    )
+    assert_rebuild_keeps_navigations(db_path, store)
 
 
 def _bound_daemon(db_path, robot: str) -> dict:
@@ -201,11 +206,6 @@ def test_only_a_daemon_token_is_bound_to_a_robot_and_its_id_is_checked(db_path):
 
 
 def test_a_route_is_a_navigation_through_its_beacons_in_order(client, tokens, db_path, store):
-    import sqlite3
-
-    from mrpos.backend.domain.events import Actor
-    from mrpos.backend.store import projector
-
     a, b, c = beacon(client, 1, 1), beacon(client, 2, 1), beacon(client, 2, 3)
     r = client.post("/v1/routes", json={"beacon_ids": [a["id"], b["id"], c["id"], a["id"]], "robot_id": "r1"})
     assert r.status_code == 202, r.text
@@ -229,12 +229,7 @@ def test_a_route_is_a_navigation_through_its_beacons_in_order(client, tokens, db
     assert_problem(client.post(url, json={"status": "active", "waypoint": -1}, headers=daemon), 422)
     assert client.post(f"/v1/navigations/{nav['id']}/cancel").json()["cancel_requested"] is True
 
-    with sqlite3.connect(db_path) as conn:
-        before = conn.execute("SELECT * FROM navigations").fetchall()
-    with store.write(Actor("ops", "admin")) as tx:
-        projector.rebuild(tx.conn)
-    with sqlite3.connect(db_path) as conn:
-        assert conn.execute("SELECT * FROM navigations").fetchall() == before
+    assert_rebuild_keeps_navigations(db_path, store)
 
 
 @pytest.mark.parametrize(

@@ -32,6 +32,13 @@ def _robots(c) -> dict[str, dict]:
     return {r["robot_id"]: r for r in c.get("/v1/robots").json()}
 
 
+def _both_report(c) -> None:
+    deadline = time.monotonic() + 20
+    while not {"robot1", "robot2"} <= set(_robots(c)):
+        assert time.monotonic() < deadline, f"both robots should report poses: {list(_robots(c))}"
+        time.sleep(0.2)
+
+
 def _beacon(c, x: float, z: float) -> dict:
     return c.post(
         "/v1/beacons", json={"position": {"x": x, "y": 0.0, "z": z}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
@@ -41,10 +48,7 @@ def _beacon(c, x: float, z: float) -> dict:
 def test_each_go_moves_one_robot_the_named_one_or_the_nearest_free(fleet):
     one, two = fleet
     with one.client() as c:
-        deadline = time.monotonic() + 20
-        while not {"robot1", "robot2"} <= set(_robots(c)):
-            assert time.monotonic() < deadline, f"both robots should report poses: {list(_robots(c))}"
-            time.sleep(0.2)
+        _both_report(c)
         start1 = _robots(c)["robot1"]["pose"]["position"]
 
         target = _beacon(c, 0.6, 1.4)
@@ -76,10 +80,7 @@ def test_each_go_moves_one_robot_the_named_one_or_the_nearest_free(fleet):
 def test_a_preemption_or_a_cancel_stops_only_its_own_robot(fleet):
     one, two = fleet
     with one.client() as c:
-        deadline = time.monotonic() + 20
-        while not {"robot1", "robot2"} <= set(_robots(c)):
-            assert time.monotonic() < deadline, f"both robots should report poses: {list(_robots(c))}"
-            time.sleep(0.2)
+        _both_report(c)
         # far enough (about 8 m at 2 m/s) that each is still driving while the others are handled
         nav1 = c.post(f"/v1/beacons/{_beacon(c, -6.0, 5.0)['id']}/go", json={"robot_id": "robot1"}).json()
         nav2 = c.post(f"/v1/beacons/{_beacon(c, 6.0, 5.0)['id']}/go", json={"robot_id": "robot2"}).json()
