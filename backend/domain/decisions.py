@@ -364,4 +364,12 @@ def report_navigation(state: NavigationState, status: NavigationStatus, report: 
         raise Conflict(
             f"navigation {state.id} is {state.status}; it cannot become {status}", navigation_status=state.status
         )
+    check_waypoint(state, report)
     return new_event(state.id, StreamType.NAVIGATION, state.version + 1, etype, report)
+
+
+def check_waypoint(state: NavigationState, report: P.NavigationReport) -> None:
+    """A report's stop must be one of the navigation's (a Go has one, stop 0)."""
+    stops = len(state.waypoints) or 1
+    if report.waypoint is not None and report.waypoint >= stops:
+        raise InvalidInput(f"waypoint {report.waypoint}: navigation {state.id} has {stops} stop(s), counted from 0")

@@ -80,6 +80,7 @@ def report(
     state = get(tx, navigation_id)
     if status in (NavigationStatus.FAILED, NavigationStatus.REJECTED) and not details.error_msg:
         raise InvalidInput(f"a {status} report needs error_msg (and error_code when the robot gave one)")
+    decisions.check_waypoint(state, details)  # before a superseded progress report is answered
     robot = decisions.reporting_robot(state, details.robot_id, bound_robot)
     if robot != details.robot_id:
         details = replace(details, robot_id=robot)

@@ -226,7 +226,10 @@ def test_a_route_is_a_navigation_through_its_beacons_in_order(client, tokens, db
     client.post(url, json={"status": "accepted", "robot_id": "r1"}, headers=daemon)
     active = client.post(url, json={"status": "active", "waypoint": 2, "distance_remaining_m": 3.5}, headers=daemon)
     assert active.json()["feedback"] == {"waypoint": 2, "distance_remaining_m": 3.5}
-    assert_problem(client.post(url, json={"status": "active", "waypoint": -1}, headers=daemon), 422)
+    for wrong in (-1, 4):  # four stops: 0 to 3
+        before = counts(client)
+        assert_problem(client.post(url, json={"status": "active", "waypoint": wrong}, headers=daemon), 422)
+        assert counts(client) == before
     assert client.post(f"/v1/navigations/{nav['id']}/cancel").json()["cancel_requested"] is True
 
     assert_rebuild_keeps_navigations(db_path, store)
