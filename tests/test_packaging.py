@@ -18,6 +18,7 @@ import httpx
 import pytest
 
 from tests.support.corpus import REPO
+from tests.support.ros import with_host_network
 from tests.support.server import free_port
 
 TOP_LEVEL = re.compile(r"^\s*(from|import) (backend|daemon|migrations)\b", re.M)
@@ -129,7 +130,10 @@ def test_the_robot_side_installs_light(wheel, tmp_path):
     python = str(venv / "bin" / "python")
     install = [python, "-m", "pip", "install", "-q", "--disable-pip-version-check"]
     pinned = ["-c", str(REPO / "ops" / "constraints.txt")]
-    done = subprocess.run([*install, *pinned, f"{wheel}[daemon]"], capture_output=True, text=True, timeout=600)
+    # the ROS tests may have moved this process into a loopback-only network namespace: the
+    # package index is outside it
+    resolve, fds = with_host_network([*install, *pinned, f"{wheel}[daemon]"])
+    done = subprocess.run(resolve, capture_output=True, text=True, timeout=600, pass_fds=fds)
     assert done.returncode == 0, done.stderr[-3000:]
     # tf2_msgs and nav2_msgs, which PyPI lacks, as ops/setup.sh built them (README: "On the robot")
     [interfaces] = (REPO / ".venv" / "wheels").glob("mrpos_ros_interfaces-*.whl")

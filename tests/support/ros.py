@@ -31,6 +31,19 @@ CLONE_NEWNET = 0x40000000
 _DOMAINS = itertools.count(os.getpid() % 50 + 100)
 
 
+# The network namespace this process had before it entered the loopback-only one, kept open for
+# what must still reach out (a package index): see ``with_host_network``.
+_HOST_NET: int | None = None
+
+
+def with_host_network(cmd: list[str]) -> tuple[list[str], tuple[int, ...]]:
+    """``cmd`` to run in the network namespace this process started in, and the file descriptors
+    subprocess must pass it; ``cmd`` itself when this process never left that namespace."""
+    if _HOST_NET is None:
+        return cmd, ()
+    return ["nsenter", f"--net=/proc/self/fd/{_HOST_NET}", "--", *cmd], (_HOST_NET,)
+
+
 class NoNamespace(Exception):
     """The namespace cannot be made here (not root)."""
 
@@ -44,6 +57,8 @@ def enter_loopback_only_netns() -> None:
         return
     if os.geteuid() != 0:
         raise NoNamespace("the ROS tests need root to enter a loopback-only network namespace (unshare)")
+    global _HOST_NET
+    _HOST_NET = os.open("/proc/self/ns/net", os.O_RDONLY)
     if ctypes.CDLL(None, use_errno=True).unshare(CLONE_NEWNET) != 0:
         raise OSError(ctypes.get_errno(), f"unshare(CLONE_NEWNET) failed: {os.strerror(ctypes.get_errno())}")
     subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
