@@ -314,7 +314,9 @@ class RouteRequest(_In):
     robot_id: str | None = Field(None, max_length=64, description="which robot; default: as for a Go")
 
 
-class Waypoint(BaseModel):
+class RouteStop(BaseModel):
+    """One stop of a route, as the API shows it (the event's payload calls it a Waypoint)."""
+
     beacon_id: str
     pose: Pose = Field(description="the beacon's pose when the route was asked for, image-target frame")
 
@@ -324,7 +326,7 @@ class Navigation(BaseModel):
     beacon_id: str
     robot_id: str | None
     goal: Pose = Field(description="the beacon's pose when Go was said, image-target frame; a route's last stop")
-    waypoints: list[Waypoint] = Field(description="a route's stops in order; empty for a Go to one beacon")
+    waypoints: list[RouteStop] = Field(description="a route's stops in order; empty for a Go to one beacon")
     status: NavigationStatus
     cancel_requested: bool
     feedback: dict | None = Field(
@@ -345,7 +347,7 @@ class Navigation(BaseModel):
             beacon_id=s.beacon_id,
             robot_id=s.robot_id,
             goal=Pose.of(s.goal_position, s.goal_rotation),
-            waypoints=[Waypoint(beacon_id=w.beacon_id, pose=Pose.of(w.position, w.rotation)) for w in s.waypoints],
+            waypoints=[RouteStop(beacon_id=w.beacon_id, pose=Pose.of(w.position, w.rotation)) for w in s.waypoints],
             status=s.status,
             cancel_requested=s.cancel_requested,
             feedback=s.feedback,

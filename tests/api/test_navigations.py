@@ -267,3 +267,16 @@ def test_a_route_naming_no_robot_goes_where_a_go_to_its_first_stop_would(client,
     first, last = beacon(client, 0.5, 0.5), beacon(client, 6, 1)
     nav = client.post("/v1/routes", json={"beacon_ids": [first["id"], last["id"]]}).json()
     assert nav["robot_id"] == "near"
+
+
+def test_a_route_answer_is_what_the_openapi_document_says(client):
+    """The API's stop and the event payload's stop are two schemas: one name for both had the
+    document describe the payload's shape where the API answers another."""
+    import jsonschema_rs  # schemathesis' validator, already here
+
+    a, b = beacon(client, 1, 1), beacon(client, 2, 2)
+    nav = client.post("/v1/routes", json={"beacon_ids": [a["id"], b["id"]]}).json()
+    document = client.get("/openapi.json").json()
+    schema = {"$ref": "#/components/schemas/Navigation", "components": document["components"]}
+    errors = [e.message for e in jsonschema_rs.validator_for(schema).iter_errors(nav)]
+    assert errors == []

@@ -169,15 +169,19 @@ describe("fleet", () => {
       await page.getByRole("button", { name: "Add to route" }).click();
     }
     expect(await page.$$eval("#route-stops li", (li) => li.length)).toBe(3);
+    const routes = () => page.evaluate(() => (window as any).mrpos.drawn().routes);
+    expect(await routes()).toEqual({ builder: 3 }); // the route being built is drawn on the floor
     await page.getByRole("button", { name: "Drive route" }).click();
     await expect.poll(() => page.textContent("#answer")).toContain("route of 3 stops");
     const [nav] = await api<any[]>("GET", "/v1/navigations?limit=1");
     expect(nav.robot_id).toBe(robot.robot_id);
     expect(nav.waypoints.map((w: any) => w.beacon_id)).toEqual(stops.map((b) => b.id));
     await expect.poll(() => page.textContent("#navs li:first-child"), { timeout: 10_000 }).toMatch(/route of 3 stops.*(stop \d of 3|succeeded)/);
+    expect((await routes())[nav.id]).toBe(3); // and the one being driven, until it ends
     await page.screenshot({ path: join(OUT, "route.png") });
     const status = async () => (await api<any>("GET", `/v1/navigations/${nav.id}`)).status;
     await expect.poll(status, { timeout: 60_000, interval: 250 }).toBe("succeeded");
+    await expect.poll(async () => (await routes())[nav.id]).toBeUndefined();
   });
 });
 

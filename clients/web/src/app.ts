@@ -1,17 +1,17 @@
 // The page's composition: sign-in, the hand menu, the pointer (mouse, touch or arrow keys), the
 // live scene; voice, answers, history and navigations each live in a module of their own.
 
-import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Robot, type State } from "./api";
+import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Navigation, type Robot, type State } from "./api";
 import { AnswerBox } from "./answers";
 import { IDENTITY, type RosTransform, type Vec3 } from "./frames";
 import { HistoryPanel } from "./history";
 import { FleetPanel } from "./fleet";
 import { Inspector, inspect, type Action, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
-import { NavigationsPanel } from "./navigations";
+import { DONE, NavigationsPanel } from "./navigations";
 import type { PointerTrace } from "./sampler";
 import { decodeCells } from "./robotmap";
-import { SceneView } from "./scene";
+import { ROUTE_DRIVEN, ROUTE_PLANNED, SceneView } from "./scene";
 import { follow } from "./stream";
 import { Voice } from "./voice";
 import { encodeWav } from "./wav";
@@ -75,10 +75,14 @@ export class App {
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
       show: (s) => { this.state = s; this.draw(); },
     });
-    this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e));
+    this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e), (navs) => this.drawRoutes(navs));
     this.fleet = new FleetPanel($("go-robot"), $("route-stops"), $("route-drive"), {
       api: this.api, state: () => this.state, labelNames: () => this.labelNames,
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
+      drawRoute: (ids) => {
+        const at = new Map(this.state.beacons.map((b) => [b.id, b.position]));
+        this.view.showRoute("builder", ids.flatMap((id) => (at.has(id) ? [at.get(id)!] : [])), ROUTE_PLANNED);
+      },
     });
     this.voice = new Voice({
       listening: () => this.menu.listening,
@@ -413,6 +417,16 @@ export class App {
       } catch { /* the next poll tries again */ }
       await new Promise((r) => setTimeout(r, 200));
     }
+  }
+
+  private routesDrawn = new Set<string>();
+
+  /** Routes being driven: their stops (the poses they were given) joined on the floor until they end. */
+  private drawRoutes(navs: Navigation[]): void {
+    const open = navs.filter((n) => n.waypoints.length > 1 && !DONE.has(n.status));
+    for (const id of this.routesDrawn) if (!open.some((n) => n.id === id)) this.view.showRoute(id, [], ROUTE_DRIVEN);
+    for (const n of open) this.view.showRoute(n.id, n.waypoints.map((w) => w.pose.position), ROUTE_DRIVEN);
+    this.routesDrawn = new Set(open.map((n) => n.id));
   }
 
   // --- the robots' maps and plans -------------------------------------------------------------

@@ -896,7 +896,7 @@ export interface components {
              * Waypoints
              * @description a route's stops in order; empty for a Go to one beacon
              */
-            waypoints: components["schemas"]["Waypoint"][];
+            waypoints: components["schemas"]["RouteStop"][];
         };
         /** NavigationReport */
         NavigationReport: {
@@ -1202,6 +1202,16 @@ export interface components {
              * @description which robot; default: as for a Go
              */
             robot_id?: string | null;
+        };
+        /**
+         * RouteStop
+         * @description One stop of a route, as the API shows it (the event's payload calls it a Waypoint).
+         */
+        RouteStop: {
+            /** Beacon Id */
+            beacon_id: string;
+            /** @description the beacon's pose when the route was asked for, image-target frame */
+            pose: components["schemas"]["Pose"];
         };
         /** State */
         State: {

@@ -12,6 +12,8 @@ export interface FleetHooks {
   labelNames: () => Map<string, string>;
   say: (text: string) => void;
   fail: (e: Error) => void;
+  /** The route being built, as beacon ids in order (the scene draws it). */
+  drawRoute: (beaconIds: readonly string[]) => void;
 }
 
 export class FleetPanel {
@@ -105,5 +107,6 @@ export class FleetPanel {
       return li;
     }));
     this.drive.disabled = this.stops.length < 2;
+    this.hooks.drawRoute(this.stops);
   }
 }

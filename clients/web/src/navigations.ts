@@ -2,7 +2,7 @@
 
 import type { Api, Navigation, State } from "./api";
 
-const DONE = new Set(["succeeded", "failed", "canceled", "rejected", "sent"]);
+export const DONE = new Set(["succeeded", "failed", "canceled", "rejected", "sent"]);
 
 export function describeBeacon(id: string, state: State, labelNames: Map<string, string>): string {
   const beacon = state.beacons.find((b) => b.id === id);
@@ -19,11 +19,17 @@ export function describeNavigation(n: Navigation, state: State, labelNames: Map<
 }
 
 export class NavigationsPanel {
-  constructor(private list: HTMLElement, private api: Api, private fail: (e: Error) => void) {}
+  constructor(
+    private list: HTMLElement,
+    private api: Api,
+    private fail: (e: Error) => void,
+    private listed: (navs: Navigation[]) => void = () => {},
+  ) {}
 
   async refresh(state: State, labelNames: Map<string, string>): Promise<void> {
     let navs: Navigation[];
     try { navs = await this.api.navigations(); } catch { return; }
+    this.listed(navs);
     this.list.replaceChildren();
     for (const n of navs.slice(0, 10)) { // the server lists the newest first
       const li = document.createElement("li");

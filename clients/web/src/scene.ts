@@ -5,7 +5,7 @@ import {
   AmbientLight, BufferAttribute, BufferGeometry, CanvasTexture, ConeGeometry, DirectionalLight, Group, GridHelper, Line,
   LineBasicMaterial, Mesh, MeshStandardMaterial, PerspectiveCamera, Plane, PlaneGeometry, Raycaster,
   Scene as ThreeScene, Sprite, SpriteMaterial, Vector2, Vector3, WebGLRenderer, CylinderGeometry, MeshBasicMaterial,
-  Quaternion, Object3D, RingGeometry, DoubleSide,
+  Quaternion, Object3D, RingGeometry, DoubleSide, LineDashedMaterial,
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { mergeGeometries } from "three/addons/utils/BufferGeometryUtils.js";
@@ -17,6 +17,7 @@ const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay dr
 const HOME = { position: new Vector3(0, 7.5, 6.5), target: new Vector3(0, 0, -0.5) }; // the default view
 const RAISE_M = 0.3, RAISES = 12; // a tag that would overlap another climbs in these steps
 const BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d39f, ROBOT = 0xe5484d;
+export const ROUTE_DRIVEN = ROBOT, ROUTE_PLANNED = SELECTED; // a route being driven; one being built
 
 function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): Sprite {
   const c = document.createElement("canvas");
@@ -66,6 +67,7 @@ export class SceneView {
   private beaconLabels = new Map<string, string | null>();
   private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Sprite; leader: Line; status: string }>();
   private candidate: Group;
+  private routes = new Map<string, Line>();
   private selected: string | null = null;
   private floor = new Plane(new Vector3(0, 1, 0), 0);
   private pending = false;
@@ -313,6 +315,20 @@ export class SceneView {
     }
   }
 
+  /** A route's stops joined by a dashed line on the floor, under ``key``; fewer than two points removes it. */
+  showRoute(key: string, stops: Vec3[], color: number): void {
+    this.invalidate();
+    const old = this.routes.get(key);
+    if (old) { this.target.remove(old); old.geometry.dispose(); (old.material as LineDashedMaterial).dispose(); this.routes.delete(key); }
+    if (stops.length < 2) return;
+    const geometry = new BufferGeometry().setFromPoints(stops.map((q) => { const t = unityToThree(q); return new Vector3(t.x, 0.02, t.z); }));
+    const line = new Line(geometry, new LineDashedMaterial({ color, dashSize: 0.12, gapSize: 0.08 }));
+    line.computeLineDistances(); // dashes are measured along the line
+    line.userData.stops = stops.length;
+    this.routes.set(key, line);
+    this.target.add(line);
+  }
+
   /** Where a ray through the canvas pixel (x, y) meets the floor, in target coordinates (Unity axes). */
   floorAt(px: number, py: number): Vec3 | null {
     const rect = this.canvas.getBoundingClientRect();
@@ -353,7 +369,10 @@ export class SceneView {
     this.target.updateMatrixWorld(true);
   }
 
-  drawn(): { beacons: { id: string; position: Vec3; yaw: number }[]; trails: Record<string, number>; layers: { map: boolean; path: boolean } } {
+  drawn(): {
+    beacons: { id: string; position: Vec3; yaw: number }[]; trails: Record<string, number>;
+    layers: { map: boolean; path: boolean }; routes: Record<string, number>;
+  } {
     const out = [];
     for (const [id, g] of this.beacons) {
       const u = threeToUnity(g.position);
@@ -364,7 +383,9 @@ export class SceneView {
     }
     const trails: Record<string, number> = {};
     for (const [id, r] of this.robots) trails[id] = r.line.geometry.drawRange.count;
-    return { beacons: out, trails, layers: { map: this.maps.group.visible, path: this.maps.paths.visible } };
+    const routes: Record<string, number> = {};
+    for (const [key, line] of this.routes) routes[key] = line.userData.stops as number;
+    return { beacons: out, trails, layers: { map: this.maps.group.visible, path: this.maps.paths.visible }, routes };
   }
 
   /** A thin line from where a tag belongs to where the declutter pass put it. */
