@@ -72,6 +72,9 @@ def install(app: FastAPI) -> None:
 def _event_payloads(components: dict) -> None:
     """Each event type's payload, from the classes the server writes and reads them with."""
     schemas, shared = payloads.json_schemas(ref_template="#/components/schemas/{model}")
+    clashes = sorted(n for n in shared if n in components and components[n] != shared[n])
+    if clashes:  # one name for two shapes: the document would describe one where the API sends the other
+        raise RuntimeError(f"event payload schemas reuse API schema names: {', '.join(clashes)}")
     components.update(shared)
     for name, schema in schemas.items():
         components[f"{name}Payload"] = schema
