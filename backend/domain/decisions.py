@@ -11,6 +11,7 @@ import re
 import unicodedata
 from collections.abc import Iterable
 from dataclasses import dataclass
+from itertools import pairwise
 
 from confusable_homoglyphs import categories, confusables
 
@@ -305,7 +306,7 @@ def request_route(navigation_id: str, stops: list[BeaconState], robot_id: str | 
         raise InvalidInput("a route has two or more beacons; to send a robot to one, use its Go")
     if len(stops) > ROUTE_MAX:
         raise InvalidInput(f"a route has at most {ROUTE_MAX} beacons, not {len(stops)}")
-    repeats = [b.id for a, b in zip(stops, stops[1:], strict=False) if a.id == b.id]
+    repeats = [b.id for a, b in pairwise(stops) if a.id == b.id]
     if repeats:
         raise InvalidInput(f"beacon {repeats[0]} follows itself in the route; a robot already there cannot go there")
     waypoints = tuple(P.Waypoint(b.id, b.position, b.rotation) for b in stops)

@@ -8,6 +8,7 @@ from datetime import UTC, datetime
 
 from ..domain import decisions
 from ..domain.errors import InvalidInput, NotFound
+from ..domain.geometry import Vec3
 from ..domain.payloads import NavigationReport
 from ..domain.state import NavigationState, NavigationStatus
 from ..store import projector
@@ -33,10 +34,18 @@ def go(
     """A Go that names no robot is given to one of the robots ``registry`` has heard from within
     ``stale_after_s`` (decisions.choose_robot), so that exactly one daemon takes it."""
     beacon = beacons.get(tx, beacon_id)
-    if robot_id is None and registry is not None:
-        robot_id = decisions.choose_robot(beacon.position, robots.fleet(tx, registry, stale_after_s))
+    robot_id = _robot_for(tx, beacon.position, robot_id, registry, stale_after_s)
     [state] = tx.record_as(NavigationState, [decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
     return state
+
+
+def _robot_for(
+    tx: Tx, first_stop: Vec3, named: str | None, registry: RobotRegistry | None, stale_after_s: float
+) -> str | None:
+    """The robot named, else the one the fleet's rule gives the first stop to."""
+    if named is not None or registry is None:
+        return named
+    return decisions.choose_robot(first_stop, robots.fleet(tx, registry, stale_after_s))
 
 
 def route(
@@ -49,8 +58,8 @@ def route(
     """A drive through several beacons in order; a route naming no robot goes to the one a Go to
     its first beacon would."""
     stops = [beacons.get(tx, b) for b in beacon_ids]
-    if robot_id is None and registry is not None and stops:
-        robot_id = decisions.choose_robot(stops[0].position, robots.fleet(tx, registry, stale_after_s))
+    if stops:
+        robot_id = _robot_for(tx, stops[0].position, robot_id, registry, stale_after_s)
     [state] = tx.record_as(NavigationState, [decisions.request_route(str(uuid.uuid4()), stops, robot_id)])
     return state
 
