@@ -11,8 +11,8 @@ import logging
 import math
 import threading
 import time
-from itertools import pairwise
 
+from . import planner
 from .frames import ros_yaw, yaw_quat_ros
 from .navigator import Goal, Report, TargetPose
 
@@ -85,7 +85,7 @@ class KachakaNavigator:
                         error_msg=f"Kachaka refused move_to_pose to stop {index + 1} of {len(stops)} (error {refused})",
                     )
                     return
-            beyond = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(stops[index:]))
+            beyond = planner.length([stop[:2] for stop in stops[index:]])
             while self.client.is_command_running():
                 with self._lock:
                     if self._current != nav_id:

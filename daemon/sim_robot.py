@@ -17,7 +17,6 @@ import math
 import threading
 import time
 from functools import partial
-from itertools import pairwise
 
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -161,7 +160,7 @@ class SimRobot(Node):
                 handle.abort()
                 return Result(error_code=Result.UNKNOWN, error_msg=str(no))  # what Nav2 says of a planner failure
             # beyond this stop: the straight legs between the stops still ahead
-            beyond = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in pairwise(stops[index:]))
+            beyond = planner.length([stop[:2] for stop in stops[index:]])
             while True:
                 if not rclpy.ok():
                     handle.abort()
