@@ -13,14 +13,9 @@ from mrpos.backend.domain.events import EventType
 from .backend import BackendClient
 from .config import DaemonSettings
 from .cursor import Cursor
-from .navigator import Goal, Navigator, TargetPose, make_navigator
+from .navigator import Goal, Navigator, TargetPose, make_navigator, target_pose
 
 log = logging.getLogger("mrpos.daemon")
-
-
-def _pose(p: dict, q: dict) -> TargetPose:
-    """An API pose (target frame, Unity axes) as navigators take it: ((x, y, z), (x, y, z, w))."""
-    return (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
 
 
 class Daemon:
@@ -49,7 +44,7 @@ class Daemon:
 
     def _load_beacons(self) -> int:
         state = self.backend.state()
-        self._beacons = {b["id"]: _pose(b["position"], b["rotation"]) for b in state["beacons"]}
+        self._beacons = {b["id"]: target_pose(b) for b in state["beacons"]}
         self.navigator.set_beacons(self._beacons)
         return state["seq"]
 

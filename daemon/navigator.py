@@ -32,7 +32,8 @@ class Plan:
     points: tuple[tuple[float, float], ...]
 
 
-def _target_pose(pose: dict) -> TargetPose:
+def target_pose(pose: dict) -> TargetPose:
+    """An API pose, or anything with its position and rotation (a beacon), as navigators take it."""
     p, q = pose["position"], pose["rotation"]
     return (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
 
@@ -56,8 +57,8 @@ class Goal:
     @classmethod
     def of(cls, navigation: dict) -> Goal:
         """From the API's navigation (GET /v1/navigations/{id})."""
-        position, rotation = _target_pose(navigation["goal"])
-        waypoints = tuple(_target_pose(w["pose"]) for w in navigation.get("waypoints") or ())
+        position, rotation = target_pose(navigation["goal"])
+        waypoints = tuple(target_pose(w["pose"]) for w in navigation.get("waypoints") or ())
         return cls(navigation["id"], navigation["beacon_id"], position, rotation, waypoints)
 
 

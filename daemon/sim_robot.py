@@ -100,12 +100,21 @@ class SimRobot(Node):
         self._tf.publish(msg)
 
     @staticmethod
-    def _stops(request) -> list:
+    def _stamped(request) -> list:
         """The poses a goal asks for, in order: one (NavigateToPose) or several (NavigateThroughPoses)."""
         return list(request.poses) if hasattr(request, "poses") else [request.pose]
 
+    @classmethod
+    def _stops(cls, request) -> list[tuple[float, float, float]]:
+        """Those poses as (x, y, yaw) in the map."""
+        stops = []
+        for p in (stamped.pose for stamped in cls._stamped(request)):
+            o = p.orientation
+            stops.append((p.position.x, p.position.y, ros_yaw((o.x, o.y, o.z, o.w))))
+        return stops
+
     def _on_goal(self, goal) -> GoalResponse:
-        stops = self._stops(goal)
+        stops = self._stamped(goal)
         if not stops:
             self.get_logger().warning("rejecting a goal with no poses")
             return GoalResponse.REJECT
@@ -123,16 +132,11 @@ class SimRobot(Node):
             self._goals += 1
             self._current = handle  # a newer goal preempts the one being driven
             number = self._goals
-        stops = [stop.pose for stop in self._stops(handle.request)]
         if self.cfg.goal_log:
-
-            def where(p) -> dict:
-                o = p.orientation
-                return {"x": p.position.x, "y": p.position.y, "yaw": ros_yaw((o.x, o.y, o.z, o.w))}
-
-            line = {"n": number, "t": time.time(), **where(stops[-1])}
+            stops = [dict(zip(("x", "y", "yaw"), stop, strict=True)) for stop in self._stops(handle.request)]
+            line: dict[str, object] = {"n": number, "t": time.time(), **stops[-1]}
             if len(stops) > 1:
-                line["poses"] = [where(p) for p in stops]
+                line["poses"] = stops
             with open(self.cfg.goal_log, "a") as f:
                 f.write(json.dumps(line) + "\n")
         with self._lock:
@@ -141,10 +145,7 @@ class SimRobot(Node):
 
     def _execute(self, action, handle):
         Result = action.Result
-        stops = [
-            (p.position.x, p.position.y, ros_yaw((p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)))
-            for p in (stop.pose for stop in self._stops(handle.request))
-        ]
+        stops = self._stops(handle.request)
         dt = 1.0 / self.cfg.rate_hz
         started = time.monotonic()
         last_feedback = 0.0

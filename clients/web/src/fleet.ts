@@ -33,8 +33,6 @@ export class FleetPanel {
     return this.select.value === RULE ? undefined : this.select.value;
   }
 
-  get route(): readonly string[] { return this.stops; }
-
   /** One option per robot reporting a pose, keeping the choice while that robot is listed. */
   setRobots(robots: Robot[]): void {
     const ids = robots.map((r) => r.robot_id);
