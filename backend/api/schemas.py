@@ -19,6 +19,8 @@ from ..services.interactions import Mode
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
 StrictInt = Annotated[int, Field(strict=True)]
 StrictBool = Annotated[bool, Field(strict=True)]
+# a robot as requests name it (Go, routes, spoken commands, reports); None where any may be meant
+RobotName = Annotated[str, Field(max_length=64)]
 
 
 class _In(BaseModel):
@@ -225,8 +227,8 @@ class InteractionRequest(_In):
         None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)"
     )
     dry_run: StrictBool = Field(False, description="add/edit: return the candidate poses without recording them")
-    robot_id: str | None = Field(
-        None, max_length=64, description="go: which robot; default: the nearest free one, as for POST .../go"
+    robot_id: RobotName | None = Field(
+        None, description="go: which robot; default: the nearest free one, as for POST .../go"
     )
 
     @field_validator("pointer")
@@ -295,7 +297,7 @@ class ExtractResult(BaseModel):
 
 
 class GoRequest(_In):
-    robot_id: str | None = Field(None, max_length=64, description="which robot; default: whichever daemon takes it")
+    robot_id: RobotName | None = Field(None, description="which robot; default: whichever daemon takes it")
 
 
 class Pose(BaseModel):
@@ -311,7 +313,7 @@ class RouteRequest(_In):
     beacon_ids: list[UUID] = Field(
         min_length=2, max_length=ROUTE_MAX, description="the beacons to drive to, in this order; it ends at the last"
     )
-    robot_id: str | None = Field(None, max_length=64, description="which robot; default: as for a Go")
+    robot_id: RobotName | None = Field(None, description="which robot; default: as for a Go")
 
 
 class RouteStop(BaseModel):
@@ -371,8 +373,8 @@ class NavigationReport(_In):
     status: Annotated[NavigationStatus, AfterValidator(_reported)] = Field(
         json_schema_extra={"enum": [s.value for s in REPORTS]}
     )
-    robot_id: str | None = Field(
-        None, max_length=64, description="the robot that reports (the daemon names itself on every report)"
+    robot_id: RobotName | None = Field(
+        None, description="the robot that reports (the daemon names itself on every report)"
     )
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
