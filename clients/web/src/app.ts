@@ -108,7 +108,6 @@ export class App {
   async start(): Promise<void> {
     this.bindUi();
     addEventListener("resize", () => this.view.resize());
-    this.view.invalidate();
     const fromLink = new URLSearchParams(location.hash.slice(1)).get("token");
     if (fromLink) {
       sessionStorage.setItem(TOKEN_KEY, fromLink);
@@ -142,8 +141,9 @@ export class App {
     sessionStorage.setItem(TOKEN_KEY, token);
     $("signin").hidden = true;
     $("panel").hidden = false;
-    this.hooks.ready = true;
     this.draw();
+    this.view.show();
+    this.hooks.ready = true;
     this.followStream();
     void this.pollRobots();
     void this.history.load(this.state.seq);

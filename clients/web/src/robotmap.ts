@@ -1,7 +1,7 @@
 // The robot's map and planned path on the floor: an occupancy grid (nav_msgs/OccupancyGrid, map
 // frame, ROS axes) laid through map ← target onto the target frame, and the plan as a line.
 
-import { DataTexture, DoubleSide, LinearFilter, SRGBColorSpace, Group, Line, LineBasicMaterial, BufferGeometry, BufferAttribute, Mesh, MeshBasicMaterial, NearestFilter, PlaneGeometry } from "three";
+import { DataTexture, DoubleSide, NearestMipmapNearestFilter, SRGBColorSpace, Group, Line, LineBasicMaterial, BufferGeometry, BufferAttribute, Mesh, MeshBasicMaterial, NearestFilter, PlaneGeometry } from "three";
 import type { RobotMapInfo, RobotPath } from "./api";
 import { mapToTarget, unityToThree, type RosTransform } from "./frames";
 
@@ -44,9 +44,10 @@ export class RobotMapLayer {
     const { width, height, resolution, origin, map_from_target: mft } = info;
     const texture = new DataTexture(paint(cells), width, height); // row 0 at v = 0: the grid's own order
     texture.magFilter = NearestFilter; // cells stay cells when the camera comes close
-    // no mipmaps: trilinear sampling of a floor-sized texture is what a software renderer pays most for
-    texture.minFilter = LinearFilter;
-    texture.generateMipmaps = false;
+    // one texel of one mip level per pixel: filtering (bilinear or trilinear) a floor-sized texture
+    // is what a software renderer pays most for, and the mip levels keep a far map from shimmering
+    texture.minFilter = NearestMipmapNearestFilter;
+    texture.generateMipmaps = true;
     texture.colorSpace = SRGBColorSpace; // the colours above are sRGB, as a page's are
     texture.needsUpdate = true;
     const w = width * resolution, h = height * resolution;

@@ -2,23 +2,26 @@
 // Positions come from the API in Unity axes and go through frames.ts.
 
 import {
-  AmbientLight, BufferAttribute, BufferGeometry, CanvasTexture, ConeGeometry, DirectionalLight, Group, GridHelper, Line,
-  LineBasicMaterial, Mesh, MeshStandardMaterial, PerspectiveCamera, Plane, PlaneGeometry, Raycaster,
+  BufferAttribute, BufferGeometry, CanvasTexture, ConeGeometry, Group, GridHelper, Line,
+  LineBasicMaterial, Mesh, PerspectiveCamera, Plane, PlaneGeometry, Raycaster,
   Scene as ThreeScene, Sprite, SpriteMaterial, Vector2, Vector3, WebGLRenderer, CylinderGeometry, MeshBasicMaterial,
-  Quaternion, Object3D, RingGeometry, DoubleSide, LineDashedMaterial,
+  Quaternion, Object3D, RingGeometry, LineDashedMaterial,
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { mergeGeometries } from "three/addons/utils/BufferGeometryUtils.js";
 import type { Beacon, Label, Robot } from "./api";
 import { RobotMapLayer } from "./robotmap";
+import { Instances } from "./instances";
+import { TagLayer, type Rect, type TagItem } from "./tags";
+import type { Picked } from "./inspector";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
 
 const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay drawn
 const HOME = { position: new Vector3(0, 7.5, 6.5), target: new Vector3(0, 0, -0.5) }; // the default view
-const RAISE_M = 0.3, RAISES = 12; // a tag that would overlap another climbs in these steps
-const BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d39f, ROBOT = 0xe5484d;
+const PAGE = 0x12151c, BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d39f, ROBOT = 0xe5484d, PIN = 0x8a93a6;
 export const ROUTE_DRIVEN = ROBOT, ROUTE_PLANNED = SELECTED; // a route being driven; one being built
 
+/** A name in the scene itself, for AR (where no page is drawn over the view); on the page the tag layer draws it. */
 function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): Sprite {
   const c = document.createElement("canvas");
   const ctx = c.getContext("2d")!;
@@ -31,9 +34,34 @@ function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): S
   const s = new Sprite(new SpriteMaterial({ map: new CanvasTexture(c), depthTest: false }));
   s.scale.set(w / 160, 44 / 160, 1);
   s.renderOrder = 10;
-  s.userData.text = text;
+  s.userData.text = text; s.userData.color = color;
+  s.visible = false;
   return s;
 }
+
+/**
+ * Light and shade painted into the vertices once (a light from above, in front and to the side):
+ * the scene is drawn without lights. A lit material costs a software renderer twice the frame
+ * time of an unlit one; the solids still read as solids.
+ */
+function shaded<G extends BufferGeometry>(geometry: G): G {
+  const n = geometry.getAttribute("normal");
+  const light = new Vector3(0.4, 1, 0.5).normalize(), v = new Vector3();
+  const colors = new Float32Array(n.count * 3);
+  for (let i = 0; i < n.count; i++) colors.fill(0.55 + 0.45 * Math.max(0, v.fromBufferAttribute(n, i).dot(light)), 3 * i, 3 * i + 3);
+  geometry.setAttribute("color", new BufferAttribute(colors, 3));
+  return geometry;
+}
+
+/** One colour painted into the vertices, white (the material's colour shows as it is): flat shapes
+ * then share the solids' shader, and every shader compiled costs the first frame ≈ 80 ms in software. */
+function flat<G extends BufferGeometry>(geometry: G): G {
+  geometry.setAttribute("color", new BufferAttribute(new Float32Array(geometry.getAttribute("position").count * 3).fill(1), 3));
+  return geometry;
+}
+
+/** A solid of ``color``, shaded as its vertices say (``shaded`` or ``flat``); seen from above only. */
+const solid = (color: number, opacity = 1) => new MeshBasicMaterial({ color, vertexColors: true, transparent: opacity < 1, opacity });
 
 /** An arrow on the floor pointing along the object's Unity forward (three.js -z). */
 /** Shaft, head and base in one geometry, made once: a beacon is one draw, and fifty share it. */
@@ -41,13 +69,44 @@ const ARROW = (() => {
   const shaft = new CylinderGeometry(0.04, 0.04, 0.4, 12).rotateX(Math.PI / 2).translate(0, 0.06, -0.1);
   const head = new ConeGeometry(0.11, 0.2, 16).rotateX(-Math.PI / 2).translate(0, 0.06, -0.38);
   const base = new CylinderGeometry(0.16, 0.16, 0.03, 24).translate(0, 0.015, 0);
-  return mergeGeometries([shaft, head, base]);
+  return shaded(mergeGeometries([shaft, head, base]));
 })();
+/** A place's pin, hanging from its tag to the floor. */
+const PIN_GEOMETRY = shaded(new CylinderGeometry(0.01, 0.01, 1, 6).translate(0, -0.5, 0));
+/** What beacons and places are picked by: never drawn (Instances draws them), still hit by rays. */
+const UNDRAWN = new MeshBasicMaterial();
+function undrawn(geometry: BufferGeometry): Mesh {
+  const m = new Mesh(geometry, UNDRAWN);
+  m.visible = false;
+  return m;
+}
 
 function arrow(color: number, opacity = 1): Group {
   const g = new Group();
-  g.add(new Mesh(ARROW, new MeshStandardMaterial({ color, transparent: opacity < 1, opacity })));
+  g.add(new Mesh(ARROW, solid(color, opacity)));
   return g;
+}
+
+/** A rasteriser without a GPU behind it (Chromium's SwiftShader, Mesa's llvmpipe, Windows' WARP). */
+const SOFTWARE = /swiftshader|llvmpipe|softpipe|software|warp/i;
+
+/**
+ * The scene's renderer: antialiased on a GPU; on a software rasteriser not, where multisampling
+ * costs about a third of every frame. Which it is shows only once a context exists, and a canvas
+ * keeps its first context's settings, so on a GPU the canvas is swapped for a fresh one.
+ */
+function makeRenderer(canvas: HTMLCanvasElement): WebGLRenderer {
+  // opaque: the canvas fills the page, and a blended full-screen layer costs a software compositor dear
+  const options = { alpha: false, preserveDrawingBuffer: true };
+  const plain = new WebGLRenderer({ canvas, antialias: false, ...options });
+  const gl = plain.getContext();
+  const info = gl.getExtension("WEBGL_debug_renderer_info");
+  if (SOFTWARE.test(String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER)))) return plain;
+  plain.dispose();
+  plain.forceContextLoss();
+  const fresh = canvas.cloneNode() as HTMLCanvasElement; // id, label, tabindex and role go with it
+  canvas.replaceWith(fresh);
+  return new WebGLRenderer({ canvas: fresh, antialias: true, ...options });
 }
 
 function place(o: Object3D, p: Vec3, q?: Quat): void {
@@ -65,53 +124,65 @@ export class SceneView {
   private labels = new Map<string, Group>();
   private beacons = new Map<string, Group>();
   private beaconLabels = new Map<string, string | null>();
-  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Sprite; leader: Line; status: string }>();
+  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Sprite; status: string }>();
   private candidate: Group;
   private routes = new Map<string, Line>();
   private selected: string | null = null;
   private floor = new Plane(new Vector3(0, 1, 0), 0);
   private pending = false;
+  private shown = false;
   private readonly fullRatio = Math.min(2, window.devicePixelRatio || 1);
   /** While the camera moves on a renderer too slow for 30 frames a second, frames are drawn at
    * half resolution; the view at rest is always drawn whole. */
   private moving = false;
   private lastFrame = 0;
   private slowFrames = 0;
+  /** A drag was seen too slow for 30 frames a second: later drags start at half resolution. */
+  private slowRenderer = false;
   private ray = new Raycaster();
   private cursor: Mesh;
   private halo: Mesh;
   readonly controls: OrbitControls;
   /** The robots' maps and plans, under everything else on the floor. */
   readonly maps = new RobotMapLayer();
-  /** Tags placed in screen space each frame so that none covers another or a beacon. */
-  private tags: { sprite: Sprite; base: number; leader: Line }[] = [];
+  /** Every name: a sprite (shown in AR) and, on the page, a tag placed in screen space each frame. */
+  private tags: { sprite: Sprite; base: number; owner: Picked }[] = [];
+  private readonly tagLayer: TagLayer<Picked>;
+  private tagsShown = true;
+  private beaconDraw: Instances;
+  private pinDraw: Instances;
 
-  constructor(readonly canvas: HTMLCanvasElement) {
-    this.renderer = new WebGLRenderer({ canvas, antialias: true, alpha: true, preserveDrawingBuffer: true });
+  readonly canvas: HTMLCanvasElement;
+
+  constructor(given: HTMLCanvasElement) {
+    this.renderer = makeRenderer(given);
+    this.canvas = this.renderer.domElement;
+    this.renderer.setClearColor(PAGE); // the page's own background (style.css), which the canvas covers
     this.renderer.setPixelRatio(this.fullRatio);
     this.camera = new PerspectiveCamera(55, 1, 0.05, 100);
     this.camera.position.copy(HOME.position);
     this.camera.lookAt(HOME.target);
-    this.scene.add(new AmbientLight(0xffffff, 0.8));
-    const sun = new DirectionalLight(0xffffff, 1.2); sun.position.set(3, 8, 4); this.scene.add(sun);
     this.scene.add(this.target);
     const grid = new GridHelper(10, 20, 0x56607a, 0x2c3342); grid.name = "floor";
     this.target.add(grid, this.maps.group, this.maps.paths);
     this.target.add(this.marker());
     this.candidate = arrow(CANDIDATE, 0.45); this.candidate.visible = false;
     this.target.add(this.candidate);
-    this.cursor = new Mesh(new RingGeometry(0.06, 0.09, 32), new MeshBasicMaterial({ color: CANDIDATE, side: DoubleSide }));
+    this.cursor = new Mesh(flat(new RingGeometry(0.06, 0.09, 32)), solid(CANDIDATE));
     this.cursor.rotation.x = -Math.PI / 2; this.cursor.position.y = 0.005; this.cursor.visible = false;
     this.target.add(this.cursor);
-    this.halo = new Mesh(new RingGeometry(0.26, 0.3, 40), new MeshBasicMaterial({ color: SELECTED, side: DoubleSide }));
+    this.halo = new Mesh(flat(new RingGeometry(0.26, 0.3, 40)), solid(SELECTED));
     this.halo.rotation.x = -Math.PI / 2; this.halo.visible = false;
     this.target.add(this.halo);
-    this.controls = new OrbitControls(this.camera, canvas);
+    this.beaconDraw = new Instances(ARROW, solid(0xffffff), this.target);
+    this.pinDraw = new Instances(PIN_GEOMETRY, solid(0xffffff), this.target);
+    this.tagLayer = new TagLayer(this.canvas);
+    this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.target.copy(HOME.target);
     this.controls.maxPolarAngle = Math.PI / 2 - 0.05; // never under the floor
     this.controls.minDistance = 1; this.controls.maxDistance = 40;
     this.controls.addEventListener("change", () => this.invalidate());
-    this.controls.addEventListener("start", () => { this.moving = true; this.slowFrames = 0; });
+    this.controls.addEventListener("start", () => { this.moving = true; this.slowFrames = 0; this.lastFrame = 0; });
     this.controls.addEventListener("end", () => { this.moving = false; this.invalidate(); });
     this.controls.update();
     this.resize();
@@ -160,7 +231,7 @@ export class SceneView {
   }
 
   /** The beacon, label or robot drawn at canvas pixel (x, y), nearest first. */
-  pick(px: number, py: number): { kind: "beacon" | "label" | "robot"; id: string } | null {
+  pick(px: number, py: number): Picked | null {
     const rect = this.canvas.getBoundingClientRect();
     const ndc = new Vector2(((px - rect.left) / rect.width) * 2 - 1, -((py - rect.top) / rect.height) * 2 + 1);
     this.ray.setFromCamera(ndc, this.camera);
@@ -170,24 +241,22 @@ export class SceneView {
       ...[...this.robots].map(([id, r]) => [r.body, "robot", id] as [Object3D, "robot", string]),
     ];
     // the objects themselves first; a name tag (drawn over everything) only where no object is hit
-    for (const tags of [false, true]) {
-      let best: { kind: "beacon" | "label" | "robot"; id: string; d: number } | null = null;
-      for (const [g, kind, id] of groups) {
-        // meshes, then tags; never a leader line (three.js tests lines within a whole metre of the ray)
-        const hit = this.ray.intersectObject(g, true).find((h) => (tags ? h.object instanceof Sprite : h.object instanceof Mesh));
-        if (hit && (!best || hit.distance < best.d)) best = { kind, id, d: hit.distance };
-      }
-      if (best) return { kind: best.kind, id: best.id };
+    let best: (Picked & { d: number }) | null = null;
+    for (const [g, kind, id] of groups) {
+      // meshes only: three.js tests lines within a whole metre of the ray
+      const hit = this.ray.intersectObject(g, true).find((h) => h.object instanceof Mesh);
+      if (hit && (!best || hit.distance < best.d)) best = { kind, id, d: hit.distance };
     }
-    return null;
+    if (best) return { kind: best.kind, id: best.id };
+    return this.tagLayer.at(px - rect.left, py - rect.top)?.item.owner ?? null;
   }
 
   private marker(): Group {
     // the printed image target at the origin: a square with an arrow toward Unity +z
     const g = new Group(); g.name = "marker";
-    const sheet = new Mesh(new PlaneGeometry(0.3, 0.3), new MeshBasicMaterial({ color: 0xf2f2f2, side: DoubleSide }));
+    const sheet = new Mesh(flat(new PlaneGeometry(0.3, 0.3)), solid(0xf2f2f2));
     sheet.rotation.x = -Math.PI / 2; sheet.position.y = 0.002;
-    const ring = new Mesh(new RingGeometry(0.05, 0.07, 32), new MeshBasicMaterial({ color: 0x111111, side: DoubleSide }));
+    const ring = new Mesh(flat(new RingGeometry(0.05, 0.07, 32)), solid(0x111111));
     ring.rotation.x = -Math.PI / 2; ring.position.y = 0.004;
     const tip = arrow(0x111111); tip.scale.set(0.5, 0.2, 0.5); tip.position.z = -0.05;
     g.add(sheet, ring, tip);
@@ -211,10 +280,9 @@ export class SceneView {
       if (!g || g.userData.name !== l.name) {
         if (g) this.target.remove(g);
         g = new Group(); g.userData.name = l.name;
-        const pin = new Mesh(new CylinderGeometry(0.01, 0.01, 1, 6), new MeshBasicMaterial({ color: 0x8a93a6 }));
-        pin.position.y = -0.5;
         const tag = textSprite(l.name); tag.position.y = 0.15;
-        g.add(pin, tag, this.leaderFor(tag, 0.15));
+        g.add(undrawn(PIN_GEOMETRY), tag);
+        this.tagged(tag, 0.15, { kind: "label", id: l.id });
         this.labels.set(l.id, g); this.target.add(g);
       }
       place(g, l.position);
@@ -230,17 +298,17 @@ export class SceneView {
       const name = b.label_id ? labelNames.get(b.label_id) ?? "(deleted place)" : null;
       if (!g || this.beaconLabels.get(b.id) !== name) {
         if (g) this.target.remove(g);
-        g = arrow(b.id === this.selected ? SELECTED : BEACON);
+        g = new Group();
+        g.add(undrawn(ARROW));
         g.userData.id = b.id;
-        if (name) { const tag = textSprite(`→ ${name}`, "#cfe0ff"); tag.position.set(0, 0.35, 0); g.add(tag, this.leaderFor(tag, 0.35)); }
+        if (name) { const tag = textSprite(`→ ${name}`, "#cfe0ff"); tag.position.set(0, 0.35, 0); g.add(tag); this.tagged(tag, 0.35, { kind: "beacon", id: b.id }); }
         this.beacons.set(b.id, g); this.beaconLabels.set(b.id, name); this.target.add(g);
       }
       place(g, b.position, b.rotation);
     }
-    this.paintSelection();
   }
 
-  select(id: string | null): void { this.selected = id; this.paintSelection(); }
+  select(id: string | null): void { this.selected = id; this.invalidate(); }
 
   /** The inspected object drawn with a ring around it (null: none). */
   highlight(p: { kind: string; id: string } | null): void {
@@ -248,14 +316,6 @@ export class SceneView {
     const o = !p ? undefined : p.kind === "beacon" ? this.beacons.get(p.id) : p.kind === "label" ? this.labels.get(p.id) : this.robots.get(p.id)?.body;
     this.halo.visible = !!o;
     if (o) this.halo.position.set(o.position.x, 0.006, o.position.z);
-  }
-
-  private paintSelection(): void {
-    this.invalidate();
-    for (const [id, g] of this.beacons) {
-      const color = id === this.selected ? SELECTED : BEACON;
-      g.traverse((o) => { if (o instanceof Mesh) (o.material as MeshStandardMaterial).color?.setHex(color); });
-    }
   }
 
   get candidateShown(): boolean { return this.candidate.visible; }
@@ -273,9 +333,9 @@ export class SceneView {
       let v = this.robots.get(r.robot_id);
       if (!v) {
         const body = new Group();
-        const hull = new Mesh(new CylinderGeometry(0.18, 0.18, 0.2, 24), new MeshStandardMaterial({ color: ROBOT }));
+        const hull = new Mesh(shaded(new CylinderGeometry(0.18, 0.18, 0.2, 24)), solid(ROBOT));
         hull.position.y = 0.1;
-        const nose = new Mesh(new ConeGeometry(0.07, 0.2, 12), new MeshStandardMaterial({ color: 0xffffff }));
+        const nose = new Mesh(shaded(new ConeGeometry(0.07, 0.2, 12)), solid(0xffffff));
         nose.rotation.x = -Math.PI / 2; nose.position.set(0, 0.22, -0.15);
         body.add(hull, nose);
         // a fixed buffer drawn up to the points so far: setFromPoints cannot grow a drawn line's buffer
@@ -286,9 +346,9 @@ export class SceneView {
         line.frustumCulled = false; // its bounding sphere would be the empty buffer's
         const tag = textSprite(r.robot_id, "#ffd6d6");
         tag.position.y = 0.55;
-        const leader = this.leaderFor(tag, 0.55);
-        body.add(tag, leader);
-        v = { body, trail: [], line, tag, leader, status: "" };
+        body.add(tag);
+        this.tagged(tag, 0.55, { kind: "robot", id: r.robot_id });
+        v = { body, trail: [], line, tag, status: "" };
         this.robots.set(r.robot_id, v);
         this.target.add(body, line);
       }
@@ -306,10 +366,9 @@ export class SceneView {
       const status = r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id;
       if (status !== v.status) {
         v.body.remove(v.tag);
-        v.body.remove(v.leader);
         v.tag = textSprite(status, "#ffd6d6"); v.tag.position.y = 0.55;
-        v.leader = this.leaderFor(v.tag, 0.55);
-        v.body.add(v.tag, v.leader);
+        v.body.add(v.tag);
+        this.tagged(v.tag, 0.55, { kind: "robot", id: r.robot_id });
         v.status = status;
       }
     }
@@ -388,63 +447,28 @@ export class SceneView {
     return { beacons: out, trails, layers: { map: this.maps.group.visible, path: this.maps.paths.visible }, routes };
   }
 
-  /** A thin line from where a tag belongs to where the declutter pass put it. */
-  private leaderFor(sprite: Sprite, base: number): Line {
-    const geometry = new BufferGeometry();
-    geometry.setAttribute("position", new BufferAttribute(new Float32Array(6), 3));
-    const leader = new Line(geometry, new LineBasicMaterial({ color: 0x8a93a6, depthTest: false }));
-    leader.visible = false;
-    this.tags.push({ sprite, base, leader });
-    return leader;
+  /** ``sprite`` (at ``base`` above its object) names ``owner``: drawn as a tag on the page, as itself in AR. */
+  private tagged(sprite: Sprite, base: number, owner: Picked): void {
+    sprite.visible = !this.tagsShown;
+    this.tags.push({ sprite, base, owner });
   }
 
-  /**
-   * Greedy screen-space placement: nearest tags first keep their place; a tag that would cover
-   * one already placed, or a beacon's arrow, climbs until it is free, joined to its place by a leader.
-   */
-  private declutter(): void {
+  /** The page's tags this frame: each where its sprite would be, kept off the beacons' arrows and the marker. */
+  private drawTags(): void {
     this.tags = this.tags.filter((t) => t.sprite.parent && this.inScene(t.sprite));
-    const w = this.canvas.clientWidth || 800;
-    const rectOf = (o: Object3D, halfW: number, halfH: number) => this.screenRect(o, halfW, halfH);
-    // the beacons' arrows and the printed marker stay uncovered
+    const w = this.canvas.clientWidth || 800, h = this.canvas.clientHeight || 600;
     const marker = this.target.getObjectByName("marker");
-    const taken = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) => rectOf(g, 0.2, 0.2));
-    const overlaps = (a: { x0: number; x1: number; y0: number; y1: number }) =>
-      taken.some((b) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1);
-    const order = this.tags.map((t) => { t.sprite.position.set(0, t.base, 0); t.sprite.updateMatrixWorld(); return { t, r: rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2) }; })
-      .sort((a, b) => a.r.d - b.r.d);
-    const margin = 4; // px kept from the canvas edges
-    const screenUp = new Vector3(0, 1, 0).applyQuaternion(this.camera.quaternion);
-    for (const { t, r: first } of order) {
-      let r = first;
-      // a tag past the canvas edge slides along the screen's horizontal until it reads whole
-      const slide = r.x0 < margin ? margin - r.x0 : r.x1 > w - margin ? w - margin - r.x1 : 0;
-      if (slide) {
-        const right = new Vector3(1, 0, 0).applyQuaternion(this.camera.quaternion).multiplyScalar(slide * this.metresPerPx(r.d));
-        const at = t.sprite.getWorldPosition(new Vector3()).add(right);
-        t.sprite.position.copy(t.sprite.parent!.worldToLocal(at));
-        t.sprite.updateMatrixWorld();
-        r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
-      }
-      // climb along the screen's up, which is the world's up only when the camera is level:
-      // from the top view a tag raised toward the camera would only grow where it stands
-      const start = t.sprite.getWorldPosition(new Vector3());
-      for (let k = 1; k <= RAISES && overlaps(r); k++) {
-        t.sprite.position.copy(t.sprite.parent!.worldToLocal(start.clone().addScaledVector(screenUp, k * RAISE_M)));
-        t.sprite.updateMatrixWorld();
-        r = rectOf(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
-      }
-      taken.push(r);
-      const moved = t.sprite.position.y - t.base > 1e-6 || Math.abs(t.sprite.position.x) + Math.abs(t.sprite.position.z) > 1e-6;
-      t.leader.visible = moved;
-      if (moved) {
-        const a = t.leader.geometry.getAttribute("position") as BufferAttribute;
-        const p = t.sprite.position;
-        a.setXYZ(0, 0, t.base - 0.1, 0); a.setXYZ(1, p.x, p.y - t.sprite.scale.y / 2, p.z);
-        a.needsUpdate = true;
-        t.leader.geometry.computeBoundingSphere();
-      }
+    const keepClear: Rect[] = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) => this.screenRect(g, 0.2, 0.2));
+    const items: TagItem<Picked>[] = [];
+    const at = new Vector3();
+    for (const t of this.tags) {
+      t.sprite.parent!.localToWorld(at.set(0, t.base, 0));
+      const d = at.distanceTo(this.camera.position);
+      const v = at.project(this.camera);
+      if (v.z > 1) continue; // behind the camera
+      items.push({ text: String(t.sprite.userData.text), color: String(t.sprite.userData.color), x: ((v.x + 1) / 2) * w, y: ((1 - v.y) / 2) * h, d, owner: t.owner });
     }
+    this.tagLayer.draw(items, keepClear, w);
   }
 
   private inScene(o: Object3D): boolean {
@@ -454,10 +478,7 @@ export class SceneView {
 
   /** Where each tag ended up on the screen (tests check that none overlaps another). */
   tagRects(): { text: string; x0: number; x1: number; y0: number; y1: number }[] {
-    return this.tags.map((t) => {
-      const { x0, x1, y0, y1 } = this.screenRect(t.sprite, t.sprite.scale.x / 2, t.sprite.scale.y / 2);
-      return { text: String(t.sprite.userData.text ?? ""), x0, x1, y0, y1 };
-    });
+    return this.tagLayer.rects.map(({ item, x0, x1, y0, y1 }) => ({ text: item.text, x0, x1, y0, y1 }));
   }
 
   /** Metres per canvas pixel at distance ``d`` from the camera. */
@@ -476,21 +497,42 @@ export class SceneView {
   }
 
   render(): void {
-    if (!this.renderer.xr.isPresenting) { this.scene.updateMatrixWorld(); this.declutter(); }
+    this.beaconDraw.sync(this.beacons.values(), (g) => (g.userData.id === this.selected ? SELECTED : BEACON));
+    this.pinDraw.sync(this.labels.values(), () => PIN);
+    const page = !this.renderer.xr.isPresenting;
+    if (page !== this.tagsShown) {
+      this.tagsShown = page;
+      for (const t of this.tags) t.sprite.visible = !page;
+      if (!page) this.tagLayer.clear();
+    }
+    if (page) { this.scene.updateMatrixWorld(); this.drawTags(); }
     this.renderer.render(this.scene, this.camera);
+  }
+
+  /**
+   * The first frame, once the room is known. Before it nothing is drawn: a frame of the empty
+   * floor would compile half the shaders (a software renderer's costliest work) while the room's
+   * answer waited behind it. (three.js's compileAsync compiles hidden objects' shaders too: slower.)
+   */
+  show(): void {
+    if (this.shown) return;
+    this.shown = true;
+    this.render();
   }
 
   /** Draw once at the next animation frame: the page renders only when something changed. */
   invalidate(): void {
-    if (this.pending) return;
+    if (this.pending || !this.shown) return;
     this.pending = true;
     requestAnimationFrame((now) => {
       this.pending = false;
       if (this.renderer.xr.isPresenting) return;
       // consecutive frames of a drag that came later than 30 fps would: the renderer cannot keep up
-      this.slowFrames = this.moving && now - this.lastFrame > 34 ? this.slowFrames + 1 : this.moving ? Math.max(0, this.slowFrames - 1) : 0;
+      if (this.moving && this.lastFrame && now - this.lastFrame > 34) this.slowFrames++;
       this.lastFrame = now;
-      const ratio = this.moving && this.slowFrames >= 3 ? this.fullRatio / 2 : this.fullRatio;
+      if (this.slowFrames >= 3) this.slowRenderer = true;
+      // once half, half until the drag ends: each change of resolution reallocates the drawing buffer
+      const ratio = this.moving && this.slowRenderer ? this.fullRatio / 2 : this.fullRatio;
       if (this.renderer.getPixelRatio() !== ratio) {
         this.renderer.setPixelRatio(ratio);
         this.renderer.setSize(this.canvas.clientWidth || 800, this.canvas.clientHeight || 600, false);
