@@ -7,11 +7,12 @@ the mouse follows the command's pointer trace. The first two commands are warm-u
 scene: maps PUT through the API as a robot's daemon would (admin token), and mouse drags through
 OrbitControls while the page's frames are timed.
 
-Run: .venv/bin/python bench/web_client.py
+Run: .venv/bin/python bench/web_client.py [--only latency|scene]
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import re
 import signal
@@ -35,7 +36,14 @@ from tests.support.server import free_port  # noqa: E402
 WEB = ROOT / "clients" / "web"
 
 
+SPECS = {"latency": "perf/latency.perf.ts", "scene": "perf/scene.perf.ts"}
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--only", choices=sorted(SPECS), help="run one of the two specs (default: both)")
+    args = ap.parse_args()
+    specs = [SPECS[args.only]] if args.only else list(SPECS.values())
     subprocess.run(["npm", "run", "--silent", "build"], cwd=WEB, check=True)
     tmp = Path(tempfile.mkdtemp())
     port = free_port()
@@ -94,8 +102,7 @@ def main() -> None:
                 "--config",
                 "vitest.perf.config.ts",
                 "--silent=false",
-                "perf/latency.perf.ts",
-                "perf/scene.perf.ts",
+                *specs,
             ],
             cwd=WEB,
             env=env,

@@ -1,6 +1,8 @@
 // Run by bench/web_client.py: how fast the scene draws a robot's map once it arrives (400 x 400
 // cells), and the frame time while the camera orbits a room of 50 beacons, dragged with the mouse
 // through three.js's OrbitControls, in headless Chromium (the renderer is named). Prints tables.
+// (Before 2026-12-18 the drag's every move was a Playwright round trip and its first 10 frames were
+// dropped; the moves are now sent in the page, once a frame, and every frame of a drag counts.)
 
 import { test } from "vitest";
 import { deflateSync } from "node:zlib";
@@ -64,25 +66,26 @@ test("map drawn after its arrival; frame time while orbiting 50 beacons", async 
       await api("POST", "/v1/beacons", { position: { x: -2.5 + (i % 10) * 0.55, y: 0, z: -1 + Math.floor(i / 10) * 1.0 }, label_id: labels[i % labels.length].id });
     }
     await page.waitForFunction((n) => (window as any).mrpos.drawn().beacons.length >= n, BEACONS, { timeout: 20_000 });
-    // frames while the mouse drags the camera round: rAF gaps, as the user sees them
-    await page.evaluate(() => {
-      const w = window as any;
-      w.frames = []; w.recording = true;
-      const tick = (t: number) => { w.frames.push(t); if (w.recording) requestAnimationFrame(tick); };
-      requestAnimationFrame(tick);
-    });
+    // frames while the mouse drags the camera round: rAF gaps, as the user sees them. The button is
+    // pressed through CDP; the moves are sent in the page, one a frame as a 60 Hz mouse sends them:
+    // a round trip from this process per move would load the two cores being measured.
+    const gaps: number[] = [];
     for (let k = 0; k < 4; k++) {
       await page.mouse.move(700, 450);
       await page.mouse.down();
-      await page.mouse.move(k % 2 ? 500 : 1100, k % 2 ? 420 : 480, { steps: 90 });
+      gaps.push(...await page.evaluate(([x1, y1]) => new Promise<number[]>((done) => {
+        const canvas = document.getElementById("scene")!, frames: number[] = [], steps = 90;
+        const tick = (t: number) => {
+          frames.push(t);
+          const i = frames.length, x = 700 + ((x1 - 700) * i) / steps, y = 450 + ((y1 - 450) * i) / steps;
+          canvas.dispatchEvent(new PointerEvent("pointermove", { clientX: x, clientY: y, pointerId: 1, pointerType: "mouse", isPrimary: true, buttons: 1, bubbles: true }));
+          if (i < steps) requestAnimationFrame(tick); else done(frames.slice(1).map((f, j) => f - frames[j]));
+        };
+        requestAnimationFrame(tick);
+      }), [k % 2 ? 500 : 1100, k % 2 ? 420 : 480]));
       await page.mouse.up();
     }
-    const gaps = await page.evaluate(() => {
-      const w = window as any; w.recording = false;
-      const f: number[] = w.frames;
-      return f.slice(1).map((t, i) => t - f[i]);
-    });
-    lines.push(row(`orbiting ${BEACONS} beacons + 6 places + the map: frame time (first 10 frames excluded)`, gaps.slice(10)));
+    lines.push(row(`orbiting ${BEACONS} beacons + 6 places + the map: frame time (4 drags of 90 frames)`, gaps));
     console.log(`\nscene (Chromium headless, renderer: ${renderer})\n${lines.join("\n")}`);
   } finally {
     await browser.close();
