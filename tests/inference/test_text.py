@@ -143,10 +143,10 @@ class _Read:
 
 
 class _Second:
-    """The second model's word probability, given, and where it was asked about."""
+    """The second model's word probability and its own plain reading, given, and where it was asked about."""
 
-    def __init__(self, odds):
-        self.odds, self.asked = odds, []
+    def __init__(self, odds, plain="Okay, fake this one."):
+        self.odds, self.asked, self.plain = odds, [], _Read(plain)
 
     def next_word_logprob(self, prefixes, spellings):
         self.asked.append(prefixes)
@@ -176,6 +176,19 @@ def test_a_keyword_the_second_model_doubts_is_asked_about_not_acted_on(odds, ver
     assert judged.verdict is verdict
     if second is not None:
         assert second.asked == [["Okay,"]]  # asked about the place where the first model heard it
+
+
+@pytest.mark.parametrize(
+    "second_read, verdict",
+    [
+        ("Take this one.", keywords.Verdict.HEARD),  # both unsteered readings lead with it
+        ("Okay, fake this one.", keywords.Verdict.DOUBTFUL),
+        ("I think I'll take this one home with me later.", keywords.Verdict.DOUBTFUL),  # in talk, not leading
+    ],
+)
+def test_a_doubted_keyword_acts_only_when_the_second_model_reads_it_leading_too(second_read, verdict):
+    judged = keywords.judge("take", _Hearing("Okay, take this one.", _Second(-4.0, second_read)))
+    assert judged.verdict is verdict
 
 
 # --- spans ---------------------------------------------------------------------------------
