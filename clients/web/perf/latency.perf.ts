@@ -47,7 +47,7 @@ test("end of speech -> beacon drawn", async () => {
   const known = new Set((await api<any[]>("GET", "/v1/labels")).map((l) => l.name));
   const adds = manifest.filter(([, , mode, , labels]) => mode === "add" && labels && labels.split("|").every((x) => known.has(x)));
   const rows: Record<string, number[]> = {};
-  const loads: number[] = [];
+  const loads: number[] = [], again: number[] = [];
   let k = 0;
   for (const [id, , , , labels] of adds) {
     const c = command(id);
@@ -64,6 +64,12 @@ test("end of speech -> beacon drawn", async () => {
       const t = await page.evaluate(() => { const m = (window as any).mrpos; return m.timings[m.timings.length - 1]; });
       const n = labels.split("|").length;
       if (k++ >= WARMUP && answer.outcome === "created") (rows[`${n} place${n > 1 ? "s" : ""}`] ??= []).push(t.drawn - t.endOfSpeech);
+      // the page opened again in the same browser: its script and shaders in Chromium's caches, as on a return visit
+      await page.close();
+      const t1 = Date.now();
+      const second = await open(browser);
+      await ready(second);
+      again.push(Date.now() - t1);
     } finally {
       await browser.close();
     }
@@ -75,6 +81,8 @@ test("end of speech -> beacon drawn", async () => {
   }
   const live = await othersChange(20);
   lines.push(`| another client's write sent -> drawn (write round trip included) | ${live.length} | ${Math.round(quantile(live, 0.5))} ms | ${Math.round(quantile(live, 0.95))} ms | ${Math.round(Math.max(...live))} ms |`);
-  lines.push(`| page load -> signed in and drawn | ${loads.length} | ${Math.round(quantile(loads, 0.5))} ms | ${Math.round(quantile(loads, 0.95))} ms | ${Math.round(Math.max(...loads))} ms |`);
+  for (const [name, xs] of [["page load -> signed in and drawn, first visit (a new browser profile)", loads], ["page load -> signed in and drawn, again in the same browser", again]] as const) {
+    lines.push(`| ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`);
+  }
   console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up; page load from navigation, Chromium and its GPU process already started)\n` + lines.join("\n"));
 });
