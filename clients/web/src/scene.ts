@@ -34,8 +34,6 @@ function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): S
   const s = new Sprite(new SpriteMaterial({ map: new CanvasTexture(c), depthTest: false }));
   s.scale.set(w / 160, 44 / 160, 1);
   s.renderOrder = 10;
-  s.userData.text = text; s.userData.color = color;
-  s.visible = false;
   return s;
 }
 
@@ -50,14 +48,21 @@ function shaded<G extends BufferGeometry>(geometry: G): G {
   const colors = new Float32Array(n.count * 3);
   for (let i = 0; i < n.count; i++) colors.fill(0.55 + 0.45 * Math.max(0, v.fromBufferAttribute(n, i).dot(light)), 3 * i, 3 * i + 3);
   geometry.setAttribute("color", new BufferAttribute(colors, 3));
+  return withoutNormals(geometry);
+}
+
+/** An unlit material never reads normals, but their presence is another shader to compile: the
+ * solids then share the floor grid's (each costs the first frame ≈ 80 ms on a software renderer). */
+function withoutNormals<G extends BufferGeometry>(geometry: G): G {
+  geometry.deleteAttribute("normal");
   return geometry;
 }
 
 /** One colour painted into the vertices, white (the material's colour shows as it is): flat shapes
- * then share the solids' shader, and every shader compiled costs the first frame ≈ 80 ms in software. */
+ * then share the solids' shader. */
 function flat<G extends BufferGeometry>(geometry: G): G {
   geometry.setAttribute("color", new BufferAttribute(new Float32Array(geometry.getAttribute("position").count * 3).fill(1), 3));
-  return geometry;
+  return withoutNormals(geometry);
 }
 
 /** A solid of ``color``, shaded as its vertices say (``shaded`` or ``flat``); seen from above only. */
@@ -115,6 +120,9 @@ function place(o: Object3D, p: Vec3, q?: Quat): void {
   if (q) { const r = unityQuatToThree(q); o.quaternion.set(r.x, r.y, r.z, r.w); }
 }
 
+/** A name in the scene: what it names, where (``base`` above ``anchor``), and its AR sprite once made. */
+interface Tag { anchor: Object3D; base: number; text: string; color: string; owner: Picked; sprite: Sprite | null }
+
 export class SceneView {
   readonly scene = new ThreeScene();
   readonly camera: PerspectiveCamera;
@@ -124,7 +132,7 @@ export class SceneView {
   private labels = new Map<string, Group>();
   private beacons = new Map<string, Group>();
   private beaconLabels = new Map<string, string | null>();
-  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Sprite; status: string }>();
+  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string }>();
   private candidate: Group;
   private routes = new Map<string, Line>();
   private selected: string | null = null;
@@ -145,8 +153,8 @@ export class SceneView {
   readonly controls: OrbitControls;
   /** The robots' maps and plans, under everything else on the floor. */
   readonly maps = new RobotMapLayer();
-  /** Every name: a sprite (shown in AR) and, on the page, a tag placed in screen space each frame. */
-  private tags: { sprite: Sprite; base: number; owner: Picked }[] = [];
+  /** Every name: on the page a tag placed in screen space each frame; in AR a sprite, made when first needed. */
+  private tags: Tag[] = [];
   private readonly tagLayer: TagLayer<Picked>;
   private tagsShown = true;
   private beaconDraw: Instances;
@@ -280,9 +288,8 @@ export class SceneView {
       if (!g || g.userData.name !== l.name) {
         if (g) this.target.remove(g);
         g = new Group(); g.userData.name = l.name;
-        const tag = textSprite(l.name); tag.position.y = 0.15;
-        g.add(undrawn(PIN_GEOMETRY), tag);
-        this.tagged(tag, 0.15, { kind: "label", id: l.id });
+        g.add(undrawn(PIN_GEOMETRY));
+        this.tagged(g, 0.15, l.name, "#fff", { kind: "label", id: l.id });
         this.labels.set(l.id, g); this.target.add(g);
       }
       place(g, l.position);
@@ -301,7 +308,7 @@ export class SceneView {
         g = new Group();
         g.add(undrawn(ARROW));
         g.userData.id = b.id;
-        if (name) { const tag = textSprite(`→ ${name}`, "#cfe0ff"); tag.position.set(0, 0.35, 0); g.add(tag); this.tagged(tag, 0.35, { kind: "beacon", id: b.id }); }
+        if (name) this.tagged(g, 0.35, `→ ${name}`, "#cfe0ff", { kind: "beacon", id: b.id });
         this.beacons.set(b.id, g); this.beaconLabels.set(b.id, name); this.target.add(g);
       }
       place(g, b.position, b.rotation);
@@ -344,10 +351,7 @@ export class SceneView {
         geometry.setDrawRange(0, 0);
         const line = new Line(geometry, new LineBasicMaterial({ color: ROBOT }));
         line.frustumCulled = false; // its bounding sphere would be the empty buffer's
-        const tag = textSprite(r.robot_id, "#ffd6d6");
-        tag.position.y = 0.55;
-        body.add(tag);
-        this.tagged(tag, 0.55, { kind: "robot", id: r.robot_id });
+        const tag = this.tagged(body, 0.55, r.robot_id, "#ffd6d6", { kind: "robot", id: r.robot_id });
         v = { body, trail: [], line, tag, status: "" };
         this.robots.set(r.robot_id, v);
         this.target.add(body, line);
@@ -365,10 +369,8 @@ export class SceneView {
       }
       const status = r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id;
       if (status !== v.status) {
-        v.body.remove(v.tag);
-        v.tag = textSprite(status, "#ffd6d6"); v.tag.position.y = 0.55;
-        v.body.add(v.tag);
-        this.tagged(v.tag, 0.55, { kind: "robot", id: r.robot_id });
+        this.untag(v.tag);
+        v.tag = this.tagged(v.body, 0.55, status, "#ffd6d6", { kind: "robot", id: r.robot_id });
         v.status = status;
       }
     }
@@ -447,26 +449,42 @@ export class SceneView {
     return { beacons: out, trails, layers: { map: this.maps.group.visible, path: this.maps.paths.visible }, routes };
   }
 
-  /** ``sprite`` (at ``base`` above its object) names ``owner``: drawn as a tag on the page, as itself in AR. */
-  private tagged(sprite: Sprite, base: number, owner: Picked): void {
-    sprite.visible = !this.tagsShown;
-    this.tags.push({ sprite, base, owner });
+  /** ``text`` names ``owner``, ``base`` above ``anchor``: a tag on the page, a sprite in AR. */
+  private tagged(anchor: Object3D, base: number, text: string, color: string, owner: Picked): Tag {
+    const t: Tag = { anchor, base, text, color, owner, sprite: null };
+    this.tags.push(t);
+    if (!this.tagsShown) this.showSprite(t);
+    return t;
+  }
+
+  private untag(t: Tag): void {
+    this.tags = this.tags.filter((x) => x !== t);
+    if (t.sprite) { t.anchor.remove(t.sprite); t.sprite.material.map?.dispose(); t.sprite.material.dispose(); }
+  }
+
+  /** A tag's sprite, made on first use: the page never needs one (each is a canvas and a texture). */
+  private showSprite(t: Tag): void {
+    if (!t.sprite) {
+      t.sprite = textSprite(t.text, t.color);
+      t.sprite.position.y = t.base;
+      t.anchor.add(t.sprite);
+    }
+    t.sprite.visible = true;
   }
 
   /** The page's tags this frame: each where its sprite would be, kept off the beacons' arrows and the marker. */
   private drawTags(): void {
-    this.tags = this.tags.filter((t) => t.sprite.parent && this.inScene(t.sprite));
     const w = this.canvas.clientWidth || 800, h = this.canvas.clientHeight || 600;
     const marker = this.target.getObjectByName("marker");
     const keepClear: Rect[] = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) => this.screenRect(g, 0.2, 0.2));
     const items: TagItem<Picked>[] = [];
     const at = new Vector3();
     for (const t of this.tags) {
-      t.sprite.parent!.localToWorld(at.set(0, t.base, 0));
+      t.anchor.localToWorld(at.set(0, t.base, 0));
       const d = at.distanceTo(this.camera.position);
       const v = at.project(this.camera);
       if (v.z > 1) continue; // behind the camera
-      items.push({ text: String(t.sprite.userData.text), color: String(t.sprite.userData.color), x: ((v.x + 1) / 2) * w, y: ((1 - v.y) / 2) * h, d, owner: t.owner });
+      items.push({ text: t.text, color: t.color, x: ((v.x + 1) / 2) * w, y: ((1 - v.y) / 2) * h, d, owner: t.owner });
     }
     this.tagLayer.draw(items, keepClear, w);
   }
@@ -500,9 +518,10 @@ export class SceneView {
     this.beaconDraw.sync(this.beacons.values(), (g) => (g.userData.id === this.selected ? SELECTED : BEACON));
     this.pinDraw.sync(this.labels.values(), () => PIN);
     const page = !this.renderer.xr.isPresenting;
+    this.tags = this.tags.filter((t) => this.inScene(t.anchor)); // a replaced object's name goes with it
     if (page !== this.tagsShown) {
       this.tagsShown = page;
-      for (const t of this.tags) t.sprite.visible = !page;
+      for (const t of this.tags) if (page) { if (t.sprite) t.sprite.visible = false; } else this.showSprite(t);
       if (!page) this.tagLayer.clear();
     }
     if (page) { this.scene.updateMatrixWorld(); this.drawTags(); }
