@@ -75,9 +75,14 @@ export class TagLayer<T> {
     this.placed = placeTags(items, items.map((t) => this.width(t.text)), keepClear, width);
     this.placed.forEach((p, i) => {
       const el = this.pool[i] ?? this.add(this.pool, "tag");
-      if (el.textContent !== p.item.text) el.textContent = p.item.text;
-      if (el.style.color !== p.item.color) el.style.color = p.item.color;
-      el.style.width = `${p.x1 - p.x0}px`;
+      const key = `${p.item.color} ${p.item.text}`;
+      if (el.dataset.key !== key) {
+        // a pooled element takes another tag: text, colour and width set once, not every frame
+        el.dataset.key = key;
+        el.textContent = p.item.text;
+        el.style.color = p.item.color;
+        el.style.width = `${p.x1 - p.x0}px`;
+      }
       el.style.transform = `translate(${p.x0.toFixed(1)}px, ${p.y0.toFixed(1)}px)`;
       el.hidden = false;
     });
