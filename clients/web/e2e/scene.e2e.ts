@@ -109,6 +109,20 @@ describe("the robot's map and plan", () => {
   });
 });
 
+describe("what a frame costs", () => {
+  test("on a software renderer: no multisampling, and twenty beacons with their places in a handful of draws", async () => {
+    for (let i = 0; i < 20; i++) await beaconAt(-2 + (i % 5) * 0.8, -1 + Math.floor(i / 5) * 0.8, "chair");
+    const page = await pageWith();
+    await expect.poll(async () => (await page.evaluate(() => (window as any).mrpos.drawn())).beacons.length).toBe(20);
+    await page.waitForTimeout(300);
+    const stats = await page.evaluate(() => (window as any).mrpos.renderStats());
+    expect(stats.renderer).toMatch(/SwiftShader/i); // this harness runs Chromium's software GL
+    expect(stats.antialias).toBe(false);
+    // all beacons one draw, all pins one, names page elements: the robot, its trail, map and plan stay a few more
+    expect(stats.calls).toBeLessThan(20);
+  });
+});
+
 describe("the inspector", () => {
   test("a clicked beacon shows its fields, its pose in the map frame, and a PoseStamped to copy", async () => {
     const b = await beaconAt(1.0, 2.0, "chair"); // faces the chair at (1.5, 3.0)

@@ -42,6 +42,7 @@ export interface Hooks {
   pathPoints(robotId: string): number;
   candidate(): boolean; // whether the preview beacon is shown
   camera(): Vec3;
+  renderStats(): ReturnType<SceneView["renderStats"]>;
 }
 
 export class App {
@@ -101,6 +102,7 @@ export class App {
       tags: () => this.view.tagRects(), candidate: () => this.view.candidateShown, maps: {},
       pathPoints: (id) => this.view.maps.pathPoints(id),
       camera: () => ({ ...this.view.camera.position }),
+      renderStats: () => this.view.renderStats(),
     };
     (window as unknown as { mrpos: Hooks }).mrpos = this.hooks;
   }

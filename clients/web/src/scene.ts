@@ -95,6 +95,12 @@ function arrow(color: number, opacity = 1): Group {
 /** A rasteriser without a GPU behind it (Chromium's SwiftShader, Mesa's llvmpipe, Windows' WARP). */
 const SOFTWARE = /swiftshader|llvmpipe|softpipe|software|warp/i;
 
+/** What draws: the GPU (or software rasteriser) as the browser names it. */
+function rendererName(gl: WebGLRenderingContext | WebGL2RenderingContext): string {
+  const info = gl.getExtension("WEBGL_debug_renderer_info");
+  return String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+}
+
 /**
  * The scene's renderer: antialiased on a GPU; on a software rasteriser not, where multisampling
  * costs about a third of every frame. Which it is shows only once a context exists, and a canvas
@@ -104,9 +110,7 @@ function makeRenderer(canvas: HTMLCanvasElement): WebGLRenderer {
   // opaque: the canvas fills the page, and a blended full-screen layer costs a software compositor dear
   const options = { alpha: false, preserveDrawingBuffer: true };
   const plain = new WebGLRenderer({ canvas, antialias: false, ...options });
-  const gl = plain.getContext();
-  const info = gl.getExtension("WEBGL_debug_renderer_info");
-  if (SOFTWARE.test(String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER)))) return plain;
+  if (SOFTWARE.test(rendererName(plain.getContext()))) return plain;
   plain.dispose();
   plain.forceContextLoss();
   const fresh = canvas.cloneNode() as HTMLCanvasElement; // id, label, tabindex and role go with it
@@ -409,6 +413,17 @@ export class SceneView {
     if (o.distanceTo(hit) > 30) return null;
     const u = threeToUnity({ x: hit.x, y: 0, z: hit.z });
     return { x: u.x, y: 0, z: u.z };
+  }
+
+  /** What the last frame cost the renderer: draw calls, shaders compiled so far, whether it multisamples, and the renderer. */
+  renderStats(): { calls: number; programs: number; antialias: boolean; renderer: string } {
+    const gl = this.renderer.getContext();
+    return {
+      calls: this.renderer.info.render.calls,
+      programs: this.renderer.info.programs?.length ?? 0,
+      antialias: !!gl.getContextAttributes()?.antialias,
+      renderer: rendererName(gl),
+    };
   }
 
   /** The canvas pixel a target-frame point (Unity axes) is drawn at (tests move the mouse there). */
