@@ -111,9 +111,9 @@ def judge(keyword: str, hearing: Hearing) -> Judgement:
             # A doubt is the second model's preference at the first model's place; its own plain
             # reading, made only then, may still lead with the keyword: two unsteered readings
             # agreeing is the evidence the doubt asks for.
-            if odds < DOUBTED_BELOW and not commanded(keyword, other.plain.text):
-                return Judgement(Verdict.DOUBTFUL, plain, f"the second model doubts it ({odds:.1f} nats)")
             if odds < DOUBTED_BELOW:
+                if not commanded(keyword, other.plain.text):
+                    return Judgement(Verdict.DOUBTFUL, plain, f"the second model doubts it ({odds:.1f} nats)")
                 return Judgement(Verdict.HEARD, plain, "both models' plain readings")
         return Judgement(Verdict.HEARD, plain, "plain reading")
     if heard(keyword, plain):
