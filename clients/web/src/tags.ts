@@ -74,7 +74,7 @@ export class TagLayer<T> {
   draw(items: TagItem<T>[], keepClear: Rect[], width: number): void {
     this.placed = placeTags(items, items.map((t) => this.width(t.text)), keepClear, width);
     this.placed.forEach((p, i) => {
-      const el = this.pool[i] ?? this.add(this.pool, "tag");
+      const el = this.pool[i] ?? this.newTag();
       const key = `${p.item.color} ${p.item.text}`;
       if (el.dataset.key !== key) {
         // a pooled element takes another tag: text, colour and width set once, not every frame
@@ -113,6 +113,15 @@ export class TagLayer<T> {
     let best: PlacedTag<T> | null = null;
     for (const p of this.placed) if (x >= p.x0 && x <= p.x1 && y >= p.y0 && y <= p.y1 && (!best || p.item.d < best.item.d)) best = p;
     return best;
+  }
+
+  /** A tag element sized by the constants placement reckons with (the style sheet leaves them to this). */
+  private newTag(): HTMLElement {
+    const el = this.add(this.pool, "tag");
+    el.style.font = FONT;
+    el.style.lineHeight = el.style.height = `${HEIGHT}px`;
+    el.style.padding = `0 ${PAD}px`;
+    return el;
   }
 
   private add(pool: HTMLElement[], className: string): HTMLElement {
