@@ -108,15 +108,17 @@ export class App {
   }
 
   async start(): Promise<void> {
-    this.bindUi();
-    addEventListener("resize", () => this.view.resize());
     const fromLink = new URLSearchParams(location.hash.slice(1)).get("token");
     if (fromLink) {
       sessionStorage.setItem(TOKEN_KEY, fromLink);
       history.replaceState(null, "", location.pathname + location.search); // the token leaves the address bar
     }
     const token = sessionStorage.getItem(TOKEN_KEY);
-    if (token) await this.signIn(token);
+    // the room is asked for before the menu is wired: its answer travels while the page sets up
+    const room = token ? this.askRoom(token) : null;
+    this.bindUi();
+    addEventListener("resize", () => this.view.resize());
+    if (token && room) await this.signIn(token, room);
     else this.showSignIn("");
   }
 
@@ -128,10 +130,14 @@ export class App {
     $("signin-error").textContent = error;
   }
 
-  async signIn(token: string): Promise<void> {
+  private askRoom(token: string): Promise<State> {
     this.api.setToken(token);
+    return this.api.state();
+  }
+
+  async signIn(token: string, room: Promise<State> = this.askRoom(token)): Promise<void> {
     try {
-      this.state = await this.api.state();
+      this.state = await room;
     } catch (e) {
       sessionStorage.removeItem(TOKEN_KEY);
       const err = e as ApiError;
@@ -146,6 +152,7 @@ export class App {
     this.draw();
     this.view.show();
     this.hooks.ready = true;
+    performance.mark("mrpos:ready"); // signed in and the room drawn: what page load is timed to
     this.followStream();
     void this.pollRobots();
     void this.history.load(this.state.seq);
