@@ -46,10 +46,17 @@ export async function api<T = any>(method: string, path: string, body?: unknown)
   return (await r.json()) as T;
 }
 
+/**
+ * Debian's Chromium, headless, as on a machine without a GPU: WebGL on SwiftShader (software GL),
+ * the page composited in software. (Forcing ANGLE onto SwiftShader for everything,
+ * ``--use-angle=swiftshader``, also puts Chromium's own compositor on the emulated GPU, which no
+ * browser does by itself: its frames then queue before the page's WebGL work in the GPU process
+ * and page load measured 1.3-2.1 s instead of 1.0-1.5 s on 2 cores.)
+ */
 export async function launch(wav?: string): Promise<Browser> {
   const args = [
     "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--no-first-run", "--disable-quic", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    "--no-first-run", "--disable-quic", "--enable-unsafe-swiftshader",
     "--autoplay-policy=no-user-gesture-required",
     "--use-fake-ui-for-media-stream", "--use-fake-device-for-media-stream",
   ];

@@ -4,6 +4,7 @@
 import { test } from "vitest";
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
+import type { Page } from "playwright-core";
 import { SPEECH, api, command, launch, open, ready, speakPointing } from "../e2e/harness";
 
 const WARMUP = 2;
@@ -42,12 +43,18 @@ async function othersChange(times: number): Promise<number[]> {
   return out;
 }
 
+/** The page's own clock from its navigation's start (Navigation Timing's time origin) to its
+ * "mrpos:ready" mark: the standard measure of a page load, the tab's creation not in it. */
+async function fromNavigation(page: Page): Promise<number> {
+  return page.evaluate(() => performance.getEntriesByName("mrpos:ready")[0].startTime);
+}
+
 test("end of speech -> beacon drawn", async () => {
   const manifest = readFileSync(join(SPEECH, "manifest.tsv"), "utf8").trim().split("\n").slice(1).map((l) => l.split("\t"));
   const known = new Set((await api<any[]>("GET", "/v1/labels")).map((l) => l.name));
   const adds = manifest.filter(([, , mode, , labels]) => mode === "add" && labels && labels.split("|").every((x) => known.has(x)));
   const rows: Record<string, number[]> = {};
-  const loads: number[] = [], again: number[] = [];
+  const loads: number[] = [], again: number[] = [], tabs: number[] = [], againTabs: number[] = [];
   let k = 0;
   for (const [id, , , , labels] of adds) {
     const c = command(id);
@@ -57,7 +64,8 @@ test("end of speech -> beacon drawn", async () => {
       const t0 = Date.now();
       const page = await open(browser);
       await ready(page);
-      loads.push(Date.now() - t0);
+      tabs.push(Date.now() - t0);
+      loads.push(await fromNavigation(page));
       await page.getByRole("button", { name: "Beacon" }).click();
       await page.getByRole("button", { name: "Add" }).click();
       const answer = await speakPointing(page, c);
@@ -69,7 +77,8 @@ test("end of speech -> beacon drawn", async () => {
       const t1 = Date.now();
       const second = await open(browser);
       await ready(second);
-      again.push(Date.now() - t1);
+      againTabs.push(Date.now() - t1);
+      again.push(await fromNavigation(second));
     } finally {
       await browser.close();
     }
@@ -81,8 +90,13 @@ test("end of speech -> beacon drawn", async () => {
   }
   const live = await othersChange(20);
   lines.push(`| another client's write sent -> drawn (write round trip included) | ${live.length} | ${Math.round(quantile(live, 0.5))} ms | ${Math.round(quantile(live, 0.95))} ms | ${Math.round(Math.max(...live))} ms |`);
-  for (const [name, xs] of [["page load -> signed in and drawn, first visit (a new browser profile)", loads], ["page load -> signed in and drawn, again in the same browser", again]] as const) {
+  for (const [name, xs] of [
+    ["page load (navigation start) -> signed in and drawn, first visit (a new browser profile)", loads],
+    ["page load (navigation start) -> signed in and drawn, again in the same browser", again],
+    ["the same with the tab's opening (new tab, its renderer process) before it, first visit", tabs],
+    ["the same with the tab's opening before it, again in the same browser", againTabs],
+  ] as const) {
     lines.push(`| ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`);
   }
-  console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up; page load from navigation, Chromium and its GPU process already started)\n` + lines.join("\n"));
+  console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up; Chromium and its GPU process already started)\n` + lines.join("\n"));
 });
