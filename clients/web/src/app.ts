@@ -115,10 +115,10 @@ export class App {
     }
     const token = sessionStorage.getItem(TOKEN_KEY);
     // the room is asked for before the menu is wired: its answer travels while the page sets up
-    const room = token ? this.askRoom(token) : null;
+    const signingIn = token ? this.signIn(token) : null;
     this.bindUi();
     addEventListener("resize", () => this.view.resize());
-    if (token && room) await this.signIn(token, room);
+    if (signingIn) await signingIn;
     else this.showSignIn("");
   }
 
@@ -130,14 +130,10 @@ export class App {
     $("signin-error").textContent = error;
   }
 
-  private askRoom(token: string): Promise<State> {
+  async signIn(token: string): Promise<void> {
     this.api.setToken(token);
-    return this.api.state();
-  }
-
-  async signIn(token: string, room: Promise<State> = this.askRoom(token)): Promise<void> {
     try {
-      this.state = await room;
+      this.state = await this.api.state();
     } catch (e) {
       sessionStorage.removeItem(TOKEN_KEY);
       const err = e as ApiError;
