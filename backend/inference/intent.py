@@ -18,8 +18,10 @@ word of any room or recording):
 Talk vetoes a name: a question ("who moved the X?", "is the X on?" — but "could you put one ..."
 is a polite request), the name as a subject ("the X is broken"), the name governed by a place
 preposition ("by the X", "next to the X", "at the X"), a person doing something ("he was looking
-at the X", "I left it by the X"), "there is ...". A name that a construction relates but talk
-vetoes makes the sentence *unclear*: nothing is done, and the answer asks again.
+at the X", "I left it by the X"), "there is ...". A head that is also a noun relates nothing
+after an article or a possessive ("take a look at the X", "my turn at the X"). A name that a
+construction relates but talk vetoes makes the sentence *unclear*: nothing is done, and the
+answer asks again.
 """
 
 from __future__ import annotations
@@ -74,6 +76,10 @@ AUX = frozenset(
     shouldn't 'm 're 's""".split()
 )
 POLITE = frozenset("can could would will".split())
+# Heads that are also everyday nouns ("your face", "a look", "my turn"), and the words after which
+# they are nouns, not a relation. ("a point", "the spot" are beacons: BEACONS.)
+NOUN_HEADS = frozenset("face faces look looks turn turns aim aims".split())
+NOUN_MARKERS = frozenset("the a an my our your his her their its".split())
 NEGATIONS = frozenset("don't not never no".split())
 # auxiliaries that open a question ("is the X on?"); not "don't" ("don't forget, facing the X") nor "may"
 INVERTED = frozenset(
@@ -150,16 +156,25 @@ def _related(before: list[str]) -> bool:
     if not before:
         return False
     if before[0] in HEADS:
-        return True
-    if len(before) > 1 and len(before[0]) <= 3 and before[0] not in PARTICLES and before[1] in HEADS:
-        return True  # "facing but the window", "face as the bin": whisper's word for "the"
+        return _verb(before, 0)
+    if len(before) > 1 and len(before[0]) <= 3 and before[0] not in PARTICLES | NEGATIONS and before[1] in HEADS:
+        return _verb(before, 1)  # "facing but the window", "face as the bin": whisper's word for "the"
     if before[0] in PARTICLES and len(before) > 1:
-        return (
-            before[1] in HEADS
-            or before[1] in HEADS_WITH_PARTICLE
-            or (before[0] in {"at", "to"} and before[1] in {"toward", "towards"})
+        return ((before[1] in HEADS or before[1] in HEADS_WITH_PARTICLE) and _verb(before, 1)) or (
+            before[0] in {"at", "to"} and before[1] in {"toward", "towards"}
         )
     return False
+
+
+def _noun(word: str, previous: str | None) -> bool:
+    """Whether a relation's head is a noun here: one that is also a noun, after an article or a
+    possessive ("your face", "a turn")."""
+    return word in NOUN_HEADS and previous in NOUN_MARKERS
+
+
+def _verb(before: list[str], head: int) -> bool:
+    """Whether the head at ``before[head]`` (words nearest first) relates as a verb."""
+    return not _noun(before[head], before[head + 1] if head + 1 < len(before) else None)
 
 
 def _question(ws: list[_Word]) -> bool:
@@ -224,7 +239,11 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
     question_mark = t.text.endswith("?") and not _polite(ws)
     # a command's words anywhere outside the names ("here", "one", "put", "facing", "could you"):
     # weak evidence that survives a misheard relation ("One casing the monitor")
-    placed = any(w in PLACING for w in others) or _polite(ws)
+    placed = any(
+        w.text in PLACING and not _noun(w.text, ws[k - 1].text if k and not ws[k - 1].ends_clause else None)
+        for k, w in enumerate(ws)
+        if k not in in_name
+    ) or _polite(ws)
     # "don't put one facing the X", "never face the X"
     negated = any(
         w.text in NEGATIONS and k + 1 < len(ws) and ws[k + 1].text in MAKE | HEADS | HEADS_WITH_PARTICLE

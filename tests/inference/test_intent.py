@@ -40,6 +40,8 @@ def targets(text, labels=LAB):
         "I'm facing the window.",
         "Keep us looking at the sofa all morning.",  # the sentence goes on about something else
         "There is coffee here, the fridge.",  # placed here, but the sentence is talk
+        "Take a look at the fridge.",  # a head that is also a noun, after an article: no relation
+        "My turn at the door.",
     ],
 )
 def test_talk_about_a_place_asks_for_nothing(text):
@@ -81,6 +83,8 @@ def test_talk_about_a_place_asks_for_nothing(text):
         ("go stand by the sofa", ["sofa"]),  # the paper's room: the robot is sent there
         ("One facing but window.", ["window"]),  # whisper's "but" for "the"
         ("I go here facing the door and a second one facing the sofa", ["door", "sofa"]),  # "a goal" misheard
+        ("turn its face toward the window", ["window"]),  # the noun "face", then the relation
+        ("I want to go get a facing window.", ["window"]),  # "a facing": a participle is no noun
     ],
 )
 def test_commands_in_the_shapes_people_say_them(text, expected):
