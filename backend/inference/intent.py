@@ -157,7 +157,7 @@ def _related(before: list[str]) -> bool:
         return False
     if before[0] in HEADS:
         return _verb(before, 0)
-    if len(before) > 1 and len(before[0]) <= 3 and before[0] not in PARTICLES | NEGATIONS and before[1] in HEADS:
+    if len(before) > 1 and len(before[0]) <= 3 and before[0] not in PARTICLES and before[1] in HEADS:
         return _verb(before, 1)  # "facing but the window", "face as the bin": whisper's word for "the"
     if before[0] in PARTICLES and len(before) > 1:
         return ((before[1] in HEADS or before[1] in HEADS_WITH_PARTICLE) and _verb(before, 1)) or (
