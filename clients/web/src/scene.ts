@@ -286,11 +286,11 @@ export class SceneView {
   setLabels(labels: Label[]): void {
     this.invalidate();
     const keep = new Set(labels.map((l) => l.id));
-    for (const [id, g] of this.labels) if (!keep.has(id)) { this.target.remove(g); this.labels.delete(id); }
+    for (const [id, g] of this.labels) if (!keep.has(id)) { this.drop(g); this.labels.delete(id); }
     for (const l of labels) {
       let g = this.labels.get(l.id);
       if (!g || g.userData.name !== l.name) {
-        if (g) this.target.remove(g);
+        if (g) this.drop(g);
         g = new Group(); g.userData.name = l.name;
         g.add(undrawn(PIN_GEOMETRY));
         this.tagged(g, 0.15, l.name, "#fff", { kind: "label", id: l.id });
@@ -303,12 +303,12 @@ export class SceneView {
   setBeacons(beacons: Beacon[], labelNames: Map<string, string>): void {
     this.invalidate();
     const keep = new Set(beacons.map((b) => b.id));
-    for (const [id, g] of this.beacons) if (!keep.has(id)) { this.target.remove(g); this.beacons.delete(id); }
+    for (const [id, g] of this.beacons) if (!keep.has(id)) { this.drop(g); this.beacons.delete(id); }
     for (const b of beacons) {
       let g = this.beacons.get(b.id);
       const name = b.label_id ? labelNames.get(b.label_id) ?? "(deleted place)" : null;
       if (!g || this.beaconLabels.get(b.id) !== name) {
-        if (g) this.target.remove(g);
+        if (g) this.drop(g);
         g = new Group();
         g.add(undrawn(ARROW));
         g.userData.id = b.id;
@@ -472,6 +472,12 @@ export class SceneView {
     return t;
   }
 
+  /** Takes a label's or beacon's group out of the scene, and its name (with any AR sprite) with it. */
+  private drop(g: Group): void {
+    this.target.remove(g);
+    for (const t of this.tags.filter((x) => x.anchor === g)) this.untag(t);
+  }
+
   private untag(t: Tag): void {
     this.tags = this.tags.filter((x) => x !== t);
     if (t.sprite) { t.anchor.remove(t.sprite); t.sprite.material.map?.dispose(); t.sprite.material.dispose(); }
@@ -504,11 +510,6 @@ export class SceneView {
     this.tagLayer.draw(items, keepClear, w);
   }
 
-  private inScene(o: Object3D): boolean {
-    for (let p: Object3D | null = o; p; p = p.parent) if (p === this.scene) return true;
-    return false;
-  }
-
   /** Where each tag ended up on the screen (tests check that none overlaps another). */
   tagRects(): { text: string; x0: number; x1: number; y0: number; y1: number }[] {
     return this.tagLayer.rects.map(({ item, x0, x1, y0, y1 }) => ({ text: item.text, x0, x1, y0, y1 }));
@@ -533,7 +534,6 @@ export class SceneView {
     this.beaconDraw.sync(this.beacons.values(), (g) => (g.userData.id === this.selected ? SELECTED : BEACON));
     this.pinDraw.sync(this.labels.values(), () => PIN);
     const page = !this.renderer.xr.isPresenting;
-    this.tags = this.tags.filter((t) => this.inScene(t.anchor)); // a replaced object's name goes with it
     if (page !== this.tagsShown) {
       this.tagsShown = page;
       for (const t of this.tags) if (page) { if (t.sprite) t.sprite.visible = false; } else this.showSprite(t);
