@@ -1,14 +1,14 @@
 // The robot's map and planned path on the floor: an occupancy grid (nav_msgs/OccupancyGrid, map
 // frame, ROS axes) laid through map ← target onto the target frame, and the plan as a line.
 
-import { DataTexture, DoubleSide, NearestMipmapNearestFilter, SRGBColorSpace, Group, Line, LineBasicMaterial, BufferGeometry, BufferAttribute, Mesh, MeshBasicMaterial, NearestFilter, PlaneGeometry } from "three";
+import { DoubleSide, Group, Line, LineBasicMaterial, BufferGeometry, BufferAttribute, Mesh, MeshBasicMaterial } from "three";
 import type { RobotMapInfo, RobotPath } from "./api";
 import { mapToTarget, unityToThree, type RosTransform } from "./frames";
 
-// RGBA, drawn opaque (a blended floor-sized plane costs a software renderer most of a frame);
-// unknown cells are left out (alpha 0 is below the material's alphaTest)
-const FREE = [40, 47, 62, 255], OCCUPIED = [226, 96, 96, 255], UNKNOWN = [0, 0, 0, 0];
+// drawn opaque, flat colours (sRGB, as a page's are); unknown cells are left out
+const FREE = 0x282f3e, OCCUPIED = 0xe26060;
 const PATH = 0xffd166;
+const LETHAL = 65; // Nav2's lethal reading: a cell at or past it is an obstacle
 
 /** The cells of a reported map: base64 → zlib inflate (the browser's own) → int8, row 0 at the origin. */
 export async function decodeCells(data: string): Promise<Int8Array> {
@@ -17,14 +17,58 @@ export async function decodeCells(data: string): Promise<Int8Array> {
   return new Int8Array(await new Response(stream).arrayBuffer());
 }
 
-/** The grid as RGBA pixels, row 0 first (a texture's bottom row: v grows with the map's y). */
-export function paint(cells: Int8Array): Uint8Array<ArrayBuffer> {
-  const out = new Uint8Array(cells.length * 4);
-  for (let i = 0; i < cells.length; i++) {
-    const v = cells[i];
-    out.set(v < 0 ? UNKNOWN : v >= 65 ? OCCUPIED : FREE, i * 4); // 65: Nav2's lethal reading
+/** A block of cells of one kind: columns col … col + cols − 1, rows row … row + rows − 1. */
+export interface CellBlock { col: number; row: number; cols: number; rows: number; occupied: boolean }
+
+/**
+ * The known cells of a ``width``-column grid as few rectangles: runs of one kind along each row,
+ * a run stacked onto the one below where both span the same columns. Every known cell lies in
+ * exactly one block; unknown cells (negative) in none.
+ */
+export function blocks(cells: Int8Array, width: number): CellBlock[] {
+  const out: CellBlock[] = [];
+  let below = new Map<number, CellBlock>(); // the previous row's runs, by (first column, length, kind)
+  for (let row = 0; row * width < cells.length; row++) {
+    const here = new Map<number, CellBlock>();
+    for (let col = 0; col < width; ) {
+      const v = cells[row * width + col];
+      const kind = v < 0 ? -1 : v >= LETHAL ? 1 : 0;
+      let end = col + 1;
+      while (end < width) {
+        const w = cells[row * width + end];
+        if ((w < 0 ? -1 : w >= LETHAL ? 1 : 0) !== kind) break;
+        end++;
+      }
+      if (kind >= 0) {
+        const key = (col * (width + 1) + end) * 2 + kind;
+        let block = below.get(key);
+        if (block) block.rows++;
+        else out.push((block = { col, row, cols: end - col, rows: 1, occupied: kind === 1 }));
+        here.set(key, block);
+      }
+      col = end;
+    }
+    below = here;
   }
   return out;
+}
+
+/** The blocks of one kind as two triangles each, in a plane centred on the grid (x along columns, y along rows). */
+function blockGeometry(all: CellBlock[], occupied: boolean, width: number, height: number, resolution: number): BufferGeometry {
+  const mine = all.filter((b) => b.occupied === occupied);
+  const xy = new Float32Array(mine.length * 12);
+  const index = mine.length * 4 > 65535 ? new Uint32Array(mine.length * 6) : new Uint16Array(mine.length * 6);
+  const x0 = (width * resolution) / 2, y0 = (height * resolution) / 2;
+  mine.forEach((b, i) => {
+    const l = b.col * resolution - x0, r = (b.col + b.cols) * resolution - x0;
+    const bottom = b.row * resolution - y0, top = (b.row + b.rows) * resolution - y0;
+    xy.set([l, bottom, 0, r, bottom, 0, r, top, 0, l, top, 0], i * 12);
+    index.set([0, 1, 2, 0, 2, 3].map((k) => k + i * 4), i * 6);
+  });
+  const geometry = new BufferGeometry();
+  geometry.setAttribute("position", new BufferAttribute(xy, 3));
+  geometry.setIndex(new BufferAttribute(index, 1));
+  return geometry;
 }
 
 export class RobotMapLayer {
@@ -42,16 +86,16 @@ export class RobotMapLayer {
     const old = this.grids.get(robotId);
     if (old) { this.group.remove(old.mesh); disposeAll(old.mesh); }
     const { width, height, resolution, origin, map_from_target: mft } = info;
-    const texture = new DataTexture(paint(cells), width, height); // row 0 at v = 0: the grid's own order
-    texture.magFilter = NearestFilter; // cells stay cells when the camera comes close
-    // one texel of one mip level per pixel: filtering (bilinear or trilinear) a floor-sized texture
-    // is what a software renderer pays most for, and the mip levels keep a far map from shimmering
-    texture.minFilter = NearestMipmapNearestFilter;
-    texture.generateMipmaps = true;
-    texture.colorSpace = SRGBColorSpace; // the colours above are sRGB, as a page's are
-    texture.needsUpdate = true;
     const w = width * resolution, h = height * resolution;
-    const plane = new Mesh(new PlaneGeometry(w, h), new MeshBasicMaterial({ map: texture, alphaTest: 0.1, depthWrite: false, side: DoubleSide }));
+    // merged blocks, not a texture: sampling a floor-sized texture is what a software renderer
+    // paid most for each frame (with the map shown a drag's frames took 25 ms of GPU process, 10 without)
+    const found = blocks(cells, width);
+    const plane = new Group();
+    for (const occupied of [false, true]) {
+      const material = new MeshBasicMaterial({ color: occupied ? OCCUPIED : FREE, depthWrite: false, side: DoubleSide });
+      const mesh = new Mesh(blockGeometry(found, occupied, width, height, resolution), material);
+      plane.add(mesh);
+    }
     plane.rotation.x = -Math.PI / 2; // local +x along the grid's columns, local +y along its rows
     const c = Math.cos(origin.yaw), s = Math.sin(origin.yaw);
     const centre = { x: origin.x + c * (w / 2) - s * (h / 2), y: origin.y + s * (w / 2) + c * (h / 2), z: 0 };
@@ -86,6 +130,6 @@ export class RobotMapLayer {
 
 function disposeAll(o: Group): void {
   o.traverse((x) => {
-    if (x instanceof Mesh) { x.geometry.dispose(); const m = x.material as MeshBasicMaterial; m.map?.dispose(); m.dispose(); }
+    if (x instanceof Mesh) { x.geometry.dispose(); (x.material as MeshBasicMaterial).dispose(); }
   });
 }

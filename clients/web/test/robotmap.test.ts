@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { deflateSync } from "node:zlib";
-import { decodeCells, paint } from "../src/robotmap";
+import { blocks, decodeCells } from "../src/robotmap";
 import { IDENTITY, mapToTarget, targetToMap } from "../src/frames";
 
 const close = (a: number, b: number) => expect(Math.abs(a - b)).toBeLessThan(1e-9);
@@ -26,13 +26,37 @@ describe("robot map", () => {
     expect([...(await decodeCells(data))]).toEqual([0, 100, -1, 50]);
   });
 
-  it("paints free dark, occupied bright and unknown clear", () => {
-    const px = paint(Int8Array.from([0, 100, -1, 70, 30]));
-    const rgba = (i: number) => [...px.slice(i * 4, i * 4 + 4)];
-    expect(rgba(2)[3]).toBe(0);
-    expect(rgba(1)[3]).toBe(255);
-    expect(rgba(1)[0]).toBeGreaterThan(rgba(0)[0] + 100); // occupied stands out from free
-    expect(rgba(3)).toEqual(rgba(1)); // 70 is past Nav2's lethal 65
-    expect(rgba(4)).toEqual(rgba(0));
+  it("lays every known cell in exactly one block of its kind and no unknown cell in any", () => {
+    const width = 37, height = 23;
+    let seed = 7;
+    const next = () => ((seed = (seed * 1103515245 + 12345) % 2 ** 31) / 2 ** 31);
+    // rooms as robots map them: free floor, wall runs, unknown outside, and speckle
+    const cells = Int8Array.from({ length: width * height }, (_, i) => {
+      const row = Math.floor(i / width), col = i % width, r = next();
+      if (row > 18 || col > 33) return -1;
+      if (row === 2 || col === 3 || r < 0.05) return 100;
+      return r < 0.1 ? -1 : r < 0.15 ? 70 : r < 0.2 ? 30 : 0;
+    });
+    const cover = new Int8Array(cells.length);
+    const found = blocks(cells, width);
+    for (const b of found)
+      for (let row = b.row; row < b.row + b.rows; row++)
+        for (let col = b.col; col < b.col + b.cols; col++) {
+          const v = cells[row * width + col];
+          expect(v).toBeGreaterThanOrEqual(0);
+          expect(v >= 65).toBe(b.occupied); // 70 is past Nav2's lethal 65, 30 is not
+          cover[row * width + col]++;
+        }
+    cells.forEach((v, i) => expect(cover[i]).toBe(v < 0 ? 0 : 1));
+    expect(found.length).toBeLessThan(cells.length / 2); // merged, not one per cell
+  });
+
+  it("a walled room is a handful of blocks", () => {
+    const n = 400;
+    const cells = Int8Array.from({ length: n * n }, (_, i) => {
+      const row = Math.floor(i / n), col = i % n;
+      return row < 4 || col < 4 || row >= n - 4 || col >= n - 4 ? 100 : row > 380 ? -1 : 0;
+    });
+    expect(blocks(cells, n).length).toBeLessThan(8);
   });
 });
