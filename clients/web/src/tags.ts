@@ -47,7 +47,7 @@ export class TagLayer<T> {
    * compositor pays for every pixel of a layer, however transparent).
    */
   readonly root = document.createElement("div");
-  private pool: HTMLElement[] = [];
+  private tags = new Map<string, HTMLElement>(); // by colour, text and which of the same it is
   private leaders: HTMLElement[] = [];
   private measure = document.createElement("canvas").getContext("2d")!;
   private widths = new Map<string, number>();
@@ -73,27 +73,33 @@ export class TagLayer<T> {
   /** Place and show ``items`` over a canvas of ``width`` CSS px. */
   draw(items: TagItem<T>[], keepClear: Rect[], width: number): void {
     this.placed = placeTags(items, items.map((t) => this.width(t.text)), keepClear, width);
-    this.placed.forEach((p, i) => {
-      const el = this.pool[i] ?? this.newTag();
-      const key = `${p.item.color} ${p.item.text}`;
-      if (el.dataset.key !== key) {
-        // a pooled element takes another tag: text, colour and width set once, not every frame
-        el.dataset.key = key;
-        el.textContent = p.item.text;
-        el.style.color = p.item.color;
-        el.style.width = `${p.x1 - p.x0}px`;
-      }
+    // each tag keeps its own element while it is shown: only its transform changes as the camera
+    // moves (an element handed another tag when the nearest-first order changes is laid out and
+    // painted again, which in a drag was every frame)
+    const shown = new Set<HTMLElement>();
+    const seen = new Map<string, number>();
+    for (const p of this.placed) {
+      const same = `${p.item.color} ${p.item.text}`;
+      const n = seen.get(same) ?? 0;
+      seen.set(same, n + 1);
+      const key = `${same} ${n}`;
+      const el = this.tags.get(key) ?? this.newTag(key, p);
       el.style.transform = `translate(${p.x0.toFixed(1)}px, ${p.y0.toFixed(1)}px)`;
       el.hidden = false;
-    });
-    for (let i = this.placed.length; i < this.pool.length; i++) this.pool[i].hidden = true;
-    // a leader: a one-pixel bar from the tag's place up to the tag, turned to point at it
+      shown.add(el);
+    }
+    for (const [key, el] of this.tags) {
+      if (shown.has(el)) continue;
+      el.hidden = true;
+      if (this.tags.size > 2 * shown.size + 32) { el.remove(); this.tags.delete(key); } // renamed and removed places
+    }
+    // a leader: a one-pixel bar from the tag's place up to the tag, turned to point at it and
+    // stretched to reach it by its transform alone (a new height would lay it out and paint it again)
     const raised = this.placed.filter((p) => p.raised);
     raised.forEach((p, i) => {
-      const el = this.leaders[i] ?? this.add(this.leaders, "leader");
+      const el = this.leaders[i] ?? this.newLeader();
       const dx = (p.x0 + p.x1) / 2 - p.item.x, dy = p.y1 - p.item.y;
-      el.style.height = `${Math.hypot(dx, dy).toFixed(1)}px`;
-      el.style.transform = `translate(${p.item.x.toFixed(1)}px, ${p.item.y.toFixed(1)}px) rotate(${Math.atan2(-dx, dy).toFixed(4)}rad)`;
+      el.style.transform = `translate(${p.item.x.toFixed(1)}px, ${p.item.y.toFixed(1)}px) rotate(${Math.atan2(-dx, dy).toFixed(4)}rad) scaleY(${Math.hypot(dx, dy).toFixed(1)})`;
       el.hidden = false;
     });
     for (let i = raised.length; i < this.leaders.length; i++) this.leaders[i].hidden = true;
@@ -101,7 +107,7 @@ export class TagLayer<T> {
 
   /** Nothing shown (in AR the scene's own sprites carry the names). */
   clear(): void {
-    for (const el of [...this.pool, ...this.leaders]) el.hidden = true;
+    for (const el of [...this.tags.values(), ...this.leaders]) el.hidden = true;
     this.placed = [];
   }
 
@@ -116,19 +122,25 @@ export class TagLayer<T> {
   }
 
   /** A tag element sized by the constants placement reckons with (the style sheet leaves them to this). */
-  private newTag(): HTMLElement {
-    const el = this.add(this.pool, "tag");
+  private newTag(key: string, p: PlacedTag<T>): HTMLElement {
+    const el = document.createElement("span");
+    el.className = "tag";
     el.style.font = FONT;
     el.style.lineHeight = el.style.height = `${HEIGHT}px`;
     el.style.padding = `0 ${PAD}px`;
+    el.textContent = p.item.text;
+    el.style.color = p.item.color;
+    el.style.width = `${p.x1 - p.x0}px`;
+    this.root.append(el);
+    this.tags.set(key, el);
     return el;
   }
 
-  private add(pool: HTMLElement[], className: string): HTMLElement {
+  private newLeader(): HTMLElement {
     const el = document.createElement("span");
-    el.className = className;
+    el.className = "leader";
     this.root.append(el);
-    pool.push(el);
+    this.leaders.push(el);
     return el;
   }
 }
