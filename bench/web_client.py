@@ -113,8 +113,8 @@ def main() -> None:
         print(f"web client benchmark — {machine()}, Chromium {chromium} (its start-up is not in any figure)")
         if r.returncode != 0:
             print(r.stdout[-4000:] + r.stderr[-2000:])
-        # the perf specs print a title line and a markdown table each
-        keep = [ln for ln in r.stdout.splitlines() if ln.startswith(("|", "web client (", "scene ("))]
+        # the perf specs print a title line and a markdown table each (the scene a line after it)
+        keep = [ln for ln in r.stdout.splitlines() if ln.startswith(("|", "web client (", "scene (", "orbit: "))]
         print("\n".join(keep))
     finally:
         demo.send_signal(signal.SIGINT)

@@ -86,6 +86,9 @@ test("map drawn after its arrival; frame time while orbiting 50 beacons", async 
       await page.mouse.up();
     }
     lines.push(row(`orbiting ${BEACONS} beacons + 6 places + the map: frame time (4 drags of 90 frames)`, gaps));
+    // rAF gaps come in whole 60 Hz intervals: the share on time says more than a quantile can
+    const onTime = gaps.filter((g) => g < 20).length, mean = gaps.reduce((a, b) => a + b, 0) / gaps.length;
+    lines.push(`\norbit: ${onTime} of ${gaps.length} frames (${((100 * onTime) / gaps.length).toFixed(0)} %) one interval after the last, mean ${mean.toFixed(1)} ms`);
     console.log(`\nscene (Chromium headless, renderer: ${renderer})\n${lines.join("\n")}`);
   } finally {
     await browser.close();
