@@ -25,6 +25,21 @@ function overlapping(rects: { text: string; x0: number; x1: number; y0: number; 
   return out;
 }
 
+/** How many pixels of a screenshot are near white (the browser decodes it). */
+function brightPixels(page: Page, png: Buffer): Promise<number> {
+  return page.evaluate(async (src) => {
+    const img = new Image();
+    img.src = src;
+    await img.decode();
+    const c = new OffscreenCanvas(img.width, img.height), ctx = c.getContext("2d")!;
+    ctx.drawImage(img, 0, 0);
+    const d = ctx.getImageData(0, 0, img.width, img.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.min(d[i], d[i + 1], d[i + 2]) > 180) n++;
+    return n;
+  }, `data:image/png;base64,${png.toString("base64")}`);
+}
+
 describe("legibility", () => {
   test("the first screen says what to do; no two tags overlap in the demo room, with beacons", async () => {
     for (const [x, z, l] of [[-1.2, 1.8, "tissue box"], [1.0, 2.2, "chair"], [-1.6, 0.9, "water bottle"], [0.2, -0.8, "television"]] as const) {
@@ -34,7 +49,13 @@ describe("legibility", () => {
     expect(await page.textContent("#mode")).toMatch(/press Beacon \(B\)/);
     await expect.poll(async () => (await m(page).tags()).length).toBeGreaterThanOrEqual(6 + 4); // the demo room's six places, four beacons
     await page.waitForTimeout(300);
-    expect(overlapping(await m(page).tags())).toEqual([]);
+    const tags = await m(page).tags();
+    expect(overlapping(tags)).toEqual([]);
+    // and each is drawn where it was placed: its letters are the only near-white pixels there
+    for (const t of tags.filter((t: any) => t.x0 > 380)) { // right of the menu
+      const clip = { x: t.x0, y: t.y0, width: t.x1 - t.x0, height: t.y1 - t.y0 };
+      expect(await brightPixels(page, await page.screenshot({ clip })), t.text).toBeGreaterThan(15);
+    }
     // the robot waits beside the printed marker, not on it
     const [robot] = await api<any[]>("GET", "/v1/robots");
     expect(Math.hypot(robot.pose.position.x, robot.pose.position.z)).toBeGreaterThan(0.5);

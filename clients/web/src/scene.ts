@@ -171,6 +171,7 @@ export class SceneView {
     this.canvas = this.renderer.domElement;
     this.renderer.setClearColor(PAGE); // the page's own background (style.css), which the canvas covers
     this.renderer.setPixelRatio(this.fullRatio);
+    this.renderer.info.autoReset = false;
     this.camera = new PerspectiveCamera(55, 1, 0.05, 100);
     this.camera.position.copy(HOME.position);
     this.camera.lookAt(HOME.target);
@@ -188,7 +189,7 @@ export class SceneView {
     this.target.add(this.halo);
     this.beaconDraw = new Instances(ARROW, solid(0xffffff), this.target);
     this.pinDraw = new Instances(PIN_GEOMETRY, solid(0xffffff), this.target);
-    this.tagLayer = new TagLayer(this.canvas);
+    this.tagLayer = new TagLayer();
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.target.copy(HOME.target);
     this.controls.maxPolarAngle = Math.PI / 2 - 0.05; // never under the floor
@@ -507,7 +508,7 @@ export class SceneView {
       if (v.z > 1) continue; // behind the camera
       items.push({ text: t.text, color: t.color, x: ((v.x + 1) / 2) * w, y: ((1 - v.y) / 2) * h, d, owner: t.owner });
     }
-    this.tagLayer.draw(items, keepClear, w);
+    this.tagLayer.draw(items, keepClear, w, h);
   }
 
   /** Where each tag ended up on the screen (tests check that none overlaps another). */
@@ -540,7 +541,13 @@ export class SceneView {
       if (!page) this.tagLayer.clear();
     }
     if (page) { this.scene.updateMatrixWorld(); this.drawTags(); }
+    this.renderer.info.reset(); // a frame's figures count both draws
     this.renderer.render(this.scene, this.camera);
+    if (page) {
+      this.renderer.autoClear = false; // the tags go over the frame just drawn
+      this.renderer.render(this.tagLayer.scene, this.tagLayer.camera);
+      this.renderer.autoClear = true;
+    }
   }
 
   /**

@@ -1,6 +1,9 @@
-// Name tags in screen space: page elements over the scene, placed each frame, with leader lines.
-// The WebGL renderer draws none of them (a sprite per tag cost a draw call each, and a software
-// renderer pays for every one); tags keep one pixel size, so they read at any zoom.
+import { BufferAttribute, BufferGeometry, CanvasTexture, DynamicDrawUsage, LineBasicMaterial, LineSegments, LinearFilter, Mesh, MeshBasicMaterial, OrthographicCamera, Scene, SRGBColorSpace } from "three";
+
+// Name tags in screen space, placed each frame, with leader lines: drawn by the scene's renderer
+// over its frame in two draws (all tags, all leaders), at one pixel size at any zoom. Not page
+// elements: moving 56 tag layers each frame made a drag late on 15-26 % of its frames under a
+// software compositor (8-18 % so); not a sprite each: a draw call each.
 
 export interface Rect { x0: number; x1: number; y0: number; y1: number }
 
@@ -12,6 +15,8 @@ export interface TagItem<T = unknown> { text: string; color: string; x: number; 
 export interface PlacedTag<T = unknown> extends Rect { item: TagItem<T>; raised: boolean }
 
 const FONT = "14px system-ui, sans-serif";
+const BACKGROUND = "rgba(20,24,32,0.85)", LEADER = 0x8a93a6;
+const ATLAS_WIDTH = 1024, MAX_ATLAS = 4096; // CSS px
 const HEIGHT = 22, PAD = 7; // px: a tag's height, the text's margin left and right
 const STEP = HEIGHT + 2, RAISES = 12; // a tag that would cover another climbs this far, this often
 const MARGIN = 4; // px kept from the canvas edges
@@ -41,73 +46,54 @@ export function placeTags<T>(items: TagItem<T>[], widths: number[], keepClear: R
 }
 
 export class TagLayer<T> {
-  /**
-   * Every tag and leader is a small element of its own layer, moved by the compositor: nothing is
-   * repainted as the camera moves, and nothing full-screen is blended over the scene (a software
-   * compositor pays for every pixel of a layer, however transparent).
-   */
-  readonly root = document.createElement("div");
-  private tags = new Map<string, HTMLElement>(); // by colour, text and which of the same it is
-  private leaders: HTMLElement[] = [];
-  private measure = document.createElement("canvas").getContext("2d")!;
-  private widths = new Map<string, number>();
+  /** Drawn after the scene, in CSS px with y down (the camera is the canvas). */
+  readonly scene = new Scene();
+  readonly camera = new OrthographicCamera(0, 1, 0, -1, -1, 1);
+  private atlas = new TagAtlas();
+  private quads: Mesh<BufferGeometry, MeshBasicMaterial>;
+  private leaders: LineSegments<BufferGeometry, LineBasicMaterial>;
+  private capacity = 0;
   private placed: PlacedTag<T>[] = [];
 
-  constructor(after: HTMLElement) {
-    this.root.id = "tags";
-    this.root.setAttribute("aria-hidden", "true"); // the scene's own label describes the room
-    after.after(this.root);
+  constructor() {
+    this.quads = new Mesh(new BufferGeometry(), new MeshBasicMaterial({ map: this.atlas.texture, transparent: true, depthTest: false, depthWrite: false }));
+    this.leaders = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ color: LEADER, depthTest: false, depthWrite: false }));
+    for (const o of [this.quads, this.leaders]) o.frustumCulled = false; // bounds change every frame
+    this.scene.add(this.leaders, this.quads);
+    this.grow(64);
   }
 
   /** The width in px the tag for ``text`` takes. */
-  width(text: string): number {
-    let w = this.widths.get(text);
-    if (w === undefined) {
-      this.measure.font = FONT;
-      w = Math.ceil(this.measure.measureText(text).width) + 2 * PAD;
-      this.widths.set(text, w);
-    }
-    return w;
-  }
+  width(text: string): number { return this.atlas.width(text); }
 
-  /** Place and show ``items`` over a canvas of ``width`` CSS px. */
-  draw(items: TagItem<T>[], keepClear: Rect[], width: number): void {
+  /** Place ``items`` over a canvas of ``width`` × ``height`` CSS px; the next draw of :attr:`scene` shows them. */
+  draw(items: TagItem<T>[], keepClear: Rect[], width: number, height: number): void {
     this.placed = placeTags(items, items.map((t) => this.width(t.text)), keepClear, width);
-    // each tag keeps its own element while it is shown: only its transform changes as the camera
-    // moves (an element handed another tag when the nearest-first order changes is laid out and
-    // painted again, which in a drag was every frame)
-    const shown = new Set<HTMLElement>();
-    const seen = new Map<string, number>();
-    for (const p of this.placed) {
-      const same = `${p.item.color} ${p.item.text}`;
-      const n = seen.get(same) ?? 0;
-      seen.set(same, n + 1);
-      const key = `${same} ${n}`;
-      const el = this.tags.get(key) ?? this.newTag(key, p);
-      el.style.transform = `translate(${p.x0.toFixed(1)}px, ${p.y0.toFixed(1)}px)`;
-      el.hidden = false;
-      shown.add(el);
-    }
-    for (const [key, el] of this.tags) {
-      if (shown.has(el)) continue;
-      el.hidden = true;
-      if (this.tags.size > 2 * shown.size + 32) { el.remove(); this.tags.delete(key); } // renamed and removed places
-    }
-    // a leader: a one-pixel bar from the tag's place up to the tag, turned to point at it and
-    // stretched to reach it by its transform alone (a new height would lay it out and paint it again)
-    const raised = this.placed.filter((p) => p.raised);
-    raised.forEach((p, i) => {
-      const el = this.leaders[i] ?? this.newLeader();
-      const dx = (p.x0 + p.x1) / 2 - p.item.x, dy = p.y1 - p.item.y;
-      el.style.transform = `translate(${p.item.x.toFixed(1)}px, ${p.item.y.toFixed(1)}px) rotate(${Math.atan2(-dx, dy).toFixed(4)}rad) scaleY(${Math.hypot(dx, dy).toFixed(1)})`;
-      el.hidden = false;
+    if (this.placed.length > this.capacity) this.grow(2 * this.placed.length);
+    Object.assign(this.camera, { left: 0, right: width, top: 0, bottom: -height });
+    this.camera.updateProjectionMatrix();
+    const slots = this.atlas.slots(this.placed.map((p) => p.item));
+    this.quads.material.map = this.atlas.texture; // a taller atlas is a new texture
+    const xyz = this.quads.geometry.getAttribute("position") as BufferAttribute, uv = this.quads.geometry.getAttribute("uv") as BufferAttribute;
+    const line = this.leaders.geometry.getAttribute("position") as BufferAttribute;
+    let raised = 0;
+    this.placed.forEach((p, i) => {
+      // whole pixels: the atlas holds each tag at the canvas's own scale, sampled 1:1
+      const x0 = Math.round(p.x0), y0 = Math.round(p.y0), x1 = x0 + (p.x1 - p.x0), y1 = y0 + HEIGHT;
+      const s = slots[i];
+      xyz.array.set([x0, -y0, 0, x1, -y0, 0, x1, -y1, 0, x0, -y1, 0], i * 12);
+      uv.array.set([s.u0, s.v0, s.u1, s.v0, s.u1, s.v1, s.u0, s.v1], i * 8);
+      if (p.raised) line.array.set([p.item.x, -p.item.y, 0, (x0 + x1) / 2, -y1, 0], 6 * raised++); // from its place up to the tag
     });
-    for (let i = raised.length; i < this.leaders.length; i++) this.leaders[i].hidden = true;
+    this.quads.geometry.setDrawRange(0, this.placed.length * 6);
+    this.leaders.geometry.setDrawRange(0, raised * 2);
+    xyz.needsUpdate = uv.needsUpdate = line.needsUpdate = true;
+    this.scene.visible = true;
   }
 
   /** Nothing shown (in AR the scene's own sprites carry the names). */
   clear(): void {
-    for (const el of [...this.tags.values(), ...this.leaders]) el.hidden = true;
+    this.scene.visible = false;
     this.placed = [];
   }
 
@@ -121,26 +107,91 @@ export class TagLayer<T> {
     return best;
   }
 
-  /** A tag element sized by the constants placement reckons with (the style sheet leaves them to this). */
-  private newTag(key: string, p: PlacedTag<T>): HTMLElement {
-    const el = document.createElement("span");
-    el.className = "tag";
-    el.style.font = FONT;
-    el.style.lineHeight = el.style.height = `${HEIGHT}px`;
-    el.style.padding = `0 ${PAD}px`;
-    el.textContent = p.item.text;
-    el.style.color = p.item.color;
-    el.style.width = `${p.x1 - p.x0}px`;
-    this.root.append(el);
-    this.tags.set(key, el);
-    return el;
+  /** Room for ``n`` tags and their leaders. */
+  private grow(n: number): void {
+    this.capacity = n;
+    const quads = new BufferGeometry();
+    quads.setAttribute("position", new BufferAttribute(new Float32Array(n * 12), 3).setUsage(DynamicDrawUsage));
+    quads.setAttribute("uv", new BufferAttribute(new Float32Array(n * 8), 2).setUsage(DynamicDrawUsage));
+    quads.setIndex(Array.from({ length: n * 6 }, (_, k) => [0, 2, 1, 0, 3, 2][k % 6] + 4 * Math.floor(k / 6))); // facing the camera, y down
+    const lines = new BufferGeometry();
+    lines.setAttribute("position", new BufferAttribute(new Float32Array(n * 6), 3).setUsage(DynamicDrawUsage));
+    this.quads.geometry.dispose(); this.leaders.geometry.dispose();
+    this.quads.geometry = quads; this.leaders.geometry = lines;
+  }
+}
+
+interface Slot { u0: number; v0: number; u1: number; v1: number }
+const NOWHERE: Slot = { u0: 0, v0: 0, u1: 0, v1: 0 };
+
+/**
+ * Every tag shown, painted once into one texture (rows of tags, at the screen's pixel ratio). A
+ * tag not yet in it is painted in where there is room; when there is none, it starts over with
+ * the tags of this frame, twice as tall if they need it.
+ */
+class TagAtlas {
+  private canvas = document.createElement("canvas");
+  private ctx = this.canvas.getContext("2d")!;
+  texture = new CanvasTexture(this.canvas);
+  private widths = new Map<string, number>();
+  private painted = new Map<string, Slot>();
+  private x = 0; private y = 0; // the next free spot, in atlas px
+  private readonly scale = Math.min(2, window.devicePixelRatio || 1);
+
+  constructor() { this.resize(256); }
+
+  width(text: string): number {
+    let w = this.widths.get(text);
+    if (w === undefined) {
+      this.ctx.font = FONT;
+      w = Math.ceil(this.ctx.measureText(text).width) + 2 * PAD;
+      this.widths.set(text, w);
+    }
+    return w;
   }
 
-  private newLeader(): HTMLElement {
-    const el = document.createElement("span");
-    el.className = "leader";
-    this.root.append(el);
-    this.leaders.push(el);
-    return el;
+  /** Each item's place in the texture, painting in those not yet there. */
+  slots(items: { text: string; color: string }[]): Slot[] {
+    const key = (t: { text: string; color: string }) => `${t.color} ${t.text}`;
+    const paintAll = () => items.every((t) => this.painted.has(key(t)) || this.paint(t.text, t.color, key(t)));
+    if (!items.every((t) => this.painted.has(key(t)))) {
+      if (!paintAll()) {
+        let tall = this.canvas.height / this.scale;
+        this.resize(tall); // this frame's tags only
+        while (!paintAll() && tall < MAX_ATLAS) this.resize((tall *= 2));
+      }
+      this.texture.needsUpdate = true;
+    }
+    return items.map((t) => this.painted.get(key(t)) ?? NOWHERE); // a tag past the atlas's room is left undrawn
+  }
+
+  /** Empty, ``tall`` CSS px tall (a new size is a new texture: a texture's storage keeps its size). */
+  private resize(tall: number): void {
+    this.painted.clear(); this.x = this.y = 0;
+    if (this.canvas.height !== tall * this.scale) {
+      this.canvas.width = ATLAS_WIDTH * this.scale; this.canvas.height = tall * this.scale;
+      this.texture.dispose();
+      this.texture = new CanvasTexture(this.canvas);
+      this.texture.colorSpace = SRGBColorSpace; // painted in the page's colours
+      this.texture.generateMipmaps = false; // drawn 1:1
+      this.texture.minFilter = this.texture.magFilter = LinearFilter;
+    } else this.ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+  }
+
+  /** Paint a tag at the next free spot; false when the atlas has no room for it. */
+  private paint(text: string, color: string, key: string): boolean {
+    const w = this.width(text), s = this.scale, W = this.canvas.width, H = this.canvas.height;
+    if (this.x + w * s > W) { this.x = 0; this.y += HEIGHT * s; }
+    if (w * s > W || this.y + HEIGHT * s > H) return false;
+    const ctx = this.ctx, x = this.x, y = this.y;
+    ctx.setTransform(s, 0, 0, s, x, y);
+    ctx.fillStyle = BACKGROUND; ctx.fillRect(0, 0, w, HEIGHT);
+    ctx.font = FONT; ctx.fillStyle = color; ctx.textBaseline = "middle";
+    ctx.fillText(text, PAD, HEIGHT / 2 + 1);
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    // v grows up the texture (it is flipped on upload): a slot's top row is its higher v
+    this.painted.set(key, { u0: x / W, u1: (x + w * s) / W, v0: 1 - y / H, v1: 1 - (y + HEIGHT * s) / H });
+    this.x += w * s;
+    return true;
   }
 }
