@@ -17,6 +17,9 @@ export async function decodeCells(data: string): Promise<Int8Array> {
   return new Int8Array(await new Response(stream).arrayBuffer());
 }
 
+/** A cell's kind: −1 unknown, 0 free, 1 occupied. */
+const kindOf = (v: number) => (v < 0 ? -1 : v >= LETHAL ? 1 : 0);
+
 /** A block of cells of one kind: columns col … col + cols − 1, rows row … row + rows − 1. */
 export interface CellBlock { col: number; row: number; cols: number; rows: number; occupied: boolean }
 
@@ -31,14 +34,9 @@ export function blocks(cells: Int8Array, width: number): CellBlock[] {
   for (let row = 0; row * width < cells.length; row++) {
     const here = new Map<number, CellBlock>();
     for (let col = 0; col < width; ) {
-      const v = cells[row * width + col];
-      const kind = v < 0 ? -1 : v >= LETHAL ? 1 : 0;
+      const kind = kindOf(cells[row * width + col]);
       let end = col + 1;
-      while (end < width) {
-        const w = cells[row * width + end];
-        if ((w < 0 ? -1 : w >= LETHAL ? 1 : 0) !== kind) break;
-        end++;
-      }
+      while (end < width && kindOf(cells[row * width + end]) === kind) end++;
       if (kind >= 0) {
         const key = (col * (width + 1) + end) * 2 + kind;
         let block = below.get(key);

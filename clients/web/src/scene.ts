@@ -12,7 +12,7 @@ import { mergeGeometries } from "three/addons/utils/BufferGeometryUtils.js";
 import type { Beacon, Label, Robot } from "./api";
 import { RobotMapLayer } from "./robotmap";
 import { Instances } from "./instances";
-import { TagLayer, type Rect, type TagItem } from "./tags";
+import { TAG_BACKGROUND, TagLayer, type Rect, type TagItem } from "./tags";
 import type { Picked } from "./inspector";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
 
@@ -22,7 +22,7 @@ const PAGE = 0x12151c, BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d
 export const ROUTE_DRIVEN = ROBOT, ROUTE_PLANNED = SELECTED; // a route being driven; one being built
 
 /** A name in the scene itself, for AR (where no page is drawn over the view); on the page the tag layer draws it. */
-function textSprite(text: string, color = "#fff", bg = "rgba(20,24,32,0.85)"): Sprite {
+function textSprite(text: string, color = "#fff", bg = TAG_BACKGROUND): Sprite {
   const c = document.createElement("canvas");
   const ctx = c.getContext("2d")!;
   ctx.font = "28px system-ui, sans-serif";

@@ -15,7 +15,8 @@ export interface TagItem<T = unknown> { text: string; color: string; x: number; 
 export interface PlacedTag<T = unknown> extends Rect { item: TagItem<T>; raised: boolean }
 
 const FONT = "14px system-ui, sans-serif";
-const BACKGROUND = "rgba(20,24,32,0.85)", LEADER = 0x8a93a6;
+export const TAG_BACKGROUND = "rgba(20,24,32,0.85)"; // AR's sprites are painted on it too
+const LEADER = 0x8a93a6;
 const ATLAS_WIDTH = 1024, MAX_ATLAS = 4096; // CSS px
 const HEIGHT = 22, PAD = 7; // px: a tag's height, the text's margin left and right
 const STEP = HEIGHT + 2, RAISES = 12; // a tag that would cover another climbs this far, this often
@@ -185,7 +186,7 @@ class TagAtlas {
     if (w * s > W || this.y + HEIGHT * s > H) return false;
     const ctx = this.ctx, x = this.x, y = this.y;
     ctx.setTransform(s, 0, 0, s, x, y);
-    ctx.fillStyle = BACKGROUND; ctx.fillRect(0, 0, w, HEIGHT);
+    ctx.fillStyle = TAG_BACKGROUND; ctx.fillRect(0, 0, w, HEIGHT);
     ctx.font = FONT; ctx.fillStyle = color; ctx.textBaseline = "middle";
     ctx.fillText(text, PAD, HEIGHT / 2 + 1);
     ctx.setTransform(1, 0, 0, 1, 0, 0);
