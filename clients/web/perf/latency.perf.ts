@@ -69,6 +69,7 @@ test("end of speech -> beacon drawn", async () => {
       await page.getByRole("button", { name: "Beacon" }).click();
       await page.getByRole("button", { name: "Add" }).click();
       const answer = await speakPointing(page, c);
+      await page.waitForFunction(() => (window as any).mrpos.timings.length > 0); // after the frame that shows it
       const t = await page.evaluate(() => { const m = (window as any).mrpos; return m.timings[m.timings.length - 1]; });
       const n = labels.split("|").length;
       if (k++ >= WARMUP && answer.outcome === "created") (rows[`${n} place${n > 1 ? "s" : ""}`] ??= []).push(t.drawn - t.endOfSpeech);

@@ -352,7 +352,10 @@ export class App {
     if (answer.outcome === "created" || answer.outcome === "moved") this.mergeBeacons(answer.beacons);
     if (answer.outcome === "selected") this.view.select(answer.beacons[0]?.id ?? null);
     if (answer.outcome === "moved" || answer.outcome === "deleted") this.view.select(null);
-    this.hooks.timings.push({ endOfSpeech, answered, drawn: performance.now(), outcome: answer.outcome });
+    // drawn once the frame showing the answer is rendered: the scene draws at the next animation
+    // frame, whose callbacks run in the order asked, the scene's first
+    const outcome = answer.outcome;
+    requestAnimationFrame(() => this.hooks.timings.push({ endOfSpeech, answered, drawn: performance.now(), outcome }));
   }
 
   private async undo(): Promise<void> {
