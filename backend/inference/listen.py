@@ -23,7 +23,7 @@ from .extract import Extraction
 from .hearing import Hearing
 from .keywords import Judgement
 from .models import Models
-from .spans import Transcript
+from .spans import Transcript, words
 
 PLACES, KEYWORD = "places", "keyword"  # kinds of command, whose second readings cost differently
 
@@ -32,6 +32,14 @@ def stt_prompt(labels: list[LabelState]) -> str | None:
     """Naming the room's places in the prompt steers whisper toward spelling them right."""
     names = [n for label in labels for n in (label.name, *label.aliases)]
     return ", ".join(names) + "." if names else None
+
+
+def shortened(first: Extraction, heard: str, second: str) -> bool:
+    """Whether a second reading that would make a request of talk the first reading judged talk
+    writes under half its words: readings that disagree on how much was said, one of them having
+    dropped words ("the water bottle is empty" read "water bottle," by base with a 6 s encoder
+    margin, a beacon moved), get the safe answer."""
+    return first.not_asked is not None and 2 * len(words(second)) < len(words(heard))
 
 
 @dataclass
@@ -116,7 +124,9 @@ class Listener:
             second = hearing.second()
             if second is not None:
                 other = extractor.extract(second.transcript, labels, second, pointed)
-                if len(other.labels) > len(got.labels):
+                if len(other.labels) > len(got.labels) and shortened(got, transcript, second.transcript):
+                    notes.append(f"not taken: the second model's '{second.transcript}' drops words the first heard")
+                elif len(other.labels) > len(got.labels):
                     notes = [*other.notes, f"the second model heard '{second.transcript}'"]
                     got, transcript = other, second.transcript
         answered()

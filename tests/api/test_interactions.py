@@ -363,6 +363,29 @@ def test_talk_that_names_a_place_makes_moves_and_deletes_nothing(client, room, m
     assert counts(client) == before
 
 
+def test_talk_the_first_model_reads_as_talk_is_never_made_a_request_by_the_second(db_path, tokens, room_labels_json):
+    """Readings that disagree on whether a request was made get the safe answer. With a 6 s
+    encoder margin, base (the second model) read "the water bottle is empty" as the bare name
+    "water bottle," and the beacon moved (AMD EPYC): a second reading that drops most of the words
+    the first heard does not make a request of what the first judged talk."""
+    from fastapi.testclient import TestClient
+
+    from mrpos.backend.api import create_app
+    from mrpos.backend.settings import Settings
+    from tests.support.server import bearer
+
+    app = create_app(Settings(db=db_path, stt_fit_margin_s=6.0, answer_budget_s=100))
+    with TestClient(app, headers=bearer(tokens.headset)) as c:
+        made = {item["name"]: c.post("/v1/labels", json=item).json() for item in room_labels_json}
+        pointer = utterance("u01_enus").pointer
+        b = beacon_at_rest(c, made, pointer)
+        before = counts(c)
+        body = post(c, spoken("the water bottle is empty"), mode="edit", pointer=pointer, beacon_id=b["id"]).json()
+        assert body["outcome"] == "ignored" and body["beacons"] == [], body
+        assert not any("the second model heard" in n for n in body["notes"]), body
+        assert counts(c) == before
+
+
 @pytest.mark.parametrize(
     "text, label",
     [
