@@ -124,11 +124,12 @@ class Listener:
             second = hearing.second()
             if second is not None:
                 other = extractor.extract(second.transcript, labels, second, pointed)
-                if len(other.labels) > len(got.labels) and shortened(got, transcript, second.transcript):
-                    notes.append(f"not taken: the second model's '{second.transcript}' drops words the first heard")
-                elif len(other.labels) > len(got.labels):
-                    notes = [*other.notes, f"the second model heard '{second.transcript}'"]
-                    got, transcript = other, second.transcript
+                if len(other.labels) > len(got.labels):
+                    if shortened(got, transcript, second.transcript):
+                        notes.append(f"not taken: the second model's '{second.transcript}' drops words the first heard")
+                    else:
+                        notes = [*other.notes, f"the second model heard '{second.transcript}'"]
+                        got, transcript = other, second.transcript
         answered()
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)

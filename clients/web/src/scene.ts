@@ -189,7 +189,7 @@ export class SceneView {
     this.target.add(this.halo);
     this.beaconDraw = new Instances(ARROW, solid(0xffffff), this.target);
     this.pinDraw = new Instances(PIN_GEOMETRY, solid(0xffffff), this.target);
-    this.tagLayer = new TagLayer();
+    this.tagLayer = new TagLayer(this.fullRatio);
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.target.copy(HOME.target);
     this.controls.maxPolarAngle = Math.PI / 2 - 0.05; // never under the floor

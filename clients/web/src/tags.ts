@@ -50,13 +50,15 @@ export class TagLayer<T> {
   /** Drawn after the scene, in CSS px with y down (the camera is the canvas). */
   readonly scene = new Scene();
   readonly camera = new OrthographicCamera(0, 1, 0, -1, -1, 1);
-  private atlas = new TagAtlas();
+  private atlas: TagAtlas;
   private quads: Mesh<BufferGeometry, MeshBasicMaterial>;
   private leaders: LineSegments<BufferGeometry, LineBasicMaterial>;
   private capacity = 0;
   private placed: PlacedTag<T>[] = [];
 
-  constructor() {
+  /** ``pixelRatio``: the canvas's device pixels per CSS px, at which tags are painted. */
+  constructor(pixelRatio: number) {
+    this.atlas = new TagAtlas(pixelRatio);
     this.quads = new Mesh(new BufferGeometry(), new MeshBasicMaterial({ map: this.atlas.texture, transparent: true, depthTest: false, depthWrite: false }));
     this.leaders = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ color: LEADER, depthTest: false, depthWrite: false }));
     for (const o of [this.quads, this.leaders]) o.frustumCulled = false; // bounds change every frame
@@ -137,9 +139,8 @@ class TagAtlas {
   private widths = new Map<string, number>();
   private painted = new Map<string, Slot>();
   private x = 0; private y = 0; // the next free spot, in atlas px
-  private readonly scale = Math.min(2, window.devicePixelRatio || 1);
 
-  constructor() { this.resize(256); }
+  constructor(private readonly scale: number) { this.resize(256); }
 
   width(text: string): number {
     let w = this.widths.get(text);
