@@ -1,0 +1,211 @@
+"""A study of ways to place robot goals, as the paper ran one: conditions in a counterbalanced
+order per participant, stages with ground-truth targets, and what a trial cost and how close it
+came — a pure function of the events the trial's token caused between its start and its end.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from datetime import datetime
+from enum import StrEnum
+
+from .errors import InvalidInput
+from .events import EventType, RecordedEvent, StreamType
+from .geometry import Vec3, yaw_of
+from .state import BeaconState, apply
+
+
+class Condition(StrEnum):
+    """How beacons are placed in a trial: by speech and pointing, or by hand (the paper's
+    baseline role: point, press, then set the heading)."""
+
+    MRPOS = "mrpos"
+    MANUAL = "manual"
+
+
+@dataclass(frozen=True, slots=True)
+class Target:
+    """Where a stage wants a beacon: on the floor (image-target frame) facing ``yaw_deg`` (Unity
+    yaw: 0 faces +z, 90 faces +x), and optionally the label it should face."""
+
+    position: Vec3
+    yaw_deg: float
+    label_id: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Stage:
+    name: str
+    targets: tuple[Target, ...]
+
+
+def balanced_orders(conditions: Sequence[str]) -> list[tuple[str, ...]]:
+    """The rows of a balanced Latin square (Williams 1949) over ``conditions``: each condition
+    comes first equally often, and each follows each other equally often. Two conditions
+    alternate; an odd number needs the square and its mirror (2n rows)."""
+    n = len(conditions)
+    first = [0]
+    for k in range(1, n):
+        first.append((k + 1) // 2 if k % 2 else n - k // 2)
+    rows = [tuple(conditions[(c + i) % n] for c in first) for i in range(n)]
+    if n % 2:
+        rows += [tuple(reversed(r)) for r in rows]
+    return rows
+
+
+def order_for(conditions: Sequence[str], participant_index: int) -> tuple[str, ...]:
+    """The conditions in the order the ``participant_index``-th participant (from 0) meets them."""
+    rows = balanced_orders(conditions)
+    return rows[participant_index % len(rows)]
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """A spoken command heard in a trial: its mode, what came of it, and the request it was part
+    of (the beacon events it made share that correlation id)."""
+
+    mode: str
+    outcome: str
+    correlation_id: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class TargetResult:
+    target: int  # its index in the stage
+    beacon_id: str | None  # None: missing
+    location_error_m: float | None
+    rotation_error_deg: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class TrialMetrics:
+    duration_s: float
+    adds: int
+    edits: int
+    undos: int
+    deletes: int
+    ignored: int
+    targets: tuple[TargetResult, ...]
+    missing: int
+    extra: int
+
+    @property
+    def location_errors(self) -> list[float]:
+        return [t.location_error_m for t in self.targets if t.location_error_m is not None]
+
+    @property
+    def rotation_errors(self) -> list[float]:
+        return [t.rotation_error_deg for t in self.targets if t.rotation_error_deg is not None]
+
+
+# a spoken command in these modes is one Add or one Edit action, however many beacons it makes
+ADD_MODES = frozenset({"add"})
+EDIT_MODES = frozenset({"edit"})
+
+
+def rotation_error_deg(yaw_deg: float, target_yaw_deg: float) -> float:
+    """The angle between two headings, in [0, 180]."""
+    d = (yaw_deg - target_yaw_deg) % 360.0
+    return min(d, 360.0 - d)
+
+
+def seconds_between(start_iso: str, end_iso: str) -> float:
+    return (datetime.fromisoformat(end_iso) - datetime.fromisoformat(start_iso)).total_seconds()
+
+
+def trial_metrics(
+    actor: str,
+    started_at: str,
+    ended_at: str,
+    events: Iterable[RecordedEvent],
+    commands: Sequence[Command],
+    targets: Sequence[Target],
+) -> TrialMetrics:
+    """What a trial cost and how close it came.
+
+    ``events``: the log between the trial's start and its end (or now, while it runs), in order;
+    only the changes ``actor`` (the trial's token) made count. ``commands``: what it said, in
+    order. A beacon event that shares a command's correlation id was made by that command; any
+    other is a manual action: each beacon placed an Add, each move an Edit. The beacons scored
+    are those the trial created and left standing; each target gets the one of them that a
+    one-to-one assignment by least total floor distance gives it (Hungarian), so a spare beacon
+    near a target never hides a missing one.
+    """
+    spoken = {c.correlation_id for c in commands if c.correlation_id is not None}
+    adds = sum(c.mode in ADD_MODES for c in commands)
+    edits = sum(c.mode in EDIT_MODES for c in commands)
+    undo_requests: set[str | int] = set()
+    deletes = 0
+    made: dict[str, BeaconState] = {}
+    for ev in events:
+        if ev.stream_type is not StreamType.BEACON:
+            continue
+        if ev.stream_id in made:  # a beacon of the trial: whoever changed it, it ends as it was left
+            made[ev.stream_id] = apply(made[ev.stream_id], ev)  # type: ignore[assignment]
+        if ev.meta.actor.name != actor:
+            continue
+        if ev.type is EventType.BEACON_CREATED and ev.stream_id not in made:
+            made[ev.stream_id] = apply(None, ev)  # type: ignore[assignment]
+        if ev.meta.undoes_seq is not None:
+            undo_requests.add(ev.meta.correlation_id or ev.seq)  # one undo may take back several events
+            continue
+        by_hand = ev.meta.correlation_id is None or ev.meta.correlation_id not in spoken
+        if ev.type is EventType.BEACON_CREATED and by_hand:
+            adds += 1
+        elif ev.type is EventType.BEACON_MOVED and by_hand:
+            edits += 1
+        elif ev.type is EventType.BEACON_DELETED:
+            deletes += 1
+    standing = [b for b in made.values() if not b.deleted]
+    results = _assign(targets, standing)
+    matched = sum(r.beacon_id is not None for r in results)
+    return TrialMetrics(
+        duration_s=seconds_between(started_at, ended_at),
+        adds=adds,
+        edits=edits,
+        undos=len(undo_requests),
+        deletes=deletes,
+        ignored=sum(c.outcome == "ignored" for c in commands),
+        targets=tuple(results),
+        missing=len(targets) - matched,
+        extra=len(standing) - matched,
+    )
+
+
+def _assign(targets: Sequence[Target], beacons: Sequence[BeaconState]) -> list[TargetResult]:
+    if not targets:
+        return []
+    if not beacons:
+        return [TargetResult(i, None, None, None) for i in range(len(targets))]
+    # scipy's optimiser is imported when a trial is scored, not with the domain (the CLI's start)
+    import numpy as np
+    from scipy.optimize import linear_sum_assignment
+
+    cost = np.array(
+        [[math.hypot(b.position.x - t.position.x, b.position.z - t.position.z) for b in beacons] for t in targets]
+    )
+    rows, cols = linear_sum_assignment(cost)
+    by_target = dict(zip(rows.tolist(), cols.tolist(), strict=True))
+    out = []
+    for i, t in enumerate(targets):
+        j = by_target.get(i)
+        if j is None:
+            out.append(TargetResult(i, None, None, None))
+            continue
+        b = beacons[j]
+        yaw = math.degrees(yaw_of(b.rotation))
+        out.append(TargetResult(i, b.id, float(cost[i, j]), rotation_error_deg(yaw, t.yaw_deg)))
+    return out
+
+
+def check_stage(stage: Stage) -> None:
+    """A stage's targets stand on the floor and have a finite heading."""
+    if not stage.name.strip():
+        raise InvalidInput("a stage needs a name")
+    if not stage.targets:
+        raise InvalidInput(f"stage {stage.name!r} has no targets")
+    for t in stage.targets:
+        if not all(math.isfinite(v) for v in (t.position.x, t.position.y, t.position.z, t.yaw_deg)):
+            raise InvalidInput(f"stage {stage.name!r}: a target's position and yaw must be finite numbers")
