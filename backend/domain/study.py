@@ -41,6 +41,13 @@ class Stage:
     targets: tuple[Target, ...]
 
 
+def standing_facing(place: Vec3, yaw_deg: float, distance_m: float) -> Vec3:
+    """The floor spot ``distance_m`` from ``place`` from which heading ``yaw_deg`` faces it (a
+    stage's target is written as the place it faces, its heading and how far off it stands)."""
+    yaw = math.radians(yaw_deg)
+    return Vec3(place.x - distance_m * math.sin(yaw), 0.0, place.z - distance_m * math.cos(yaw))
+
+
 def balanced_orders(conditions: Sequence[str]) -> list[tuple[str, ...]]:
     """The rows of a balanced Latin square (Williams 1949) over ``conditions``: each condition
     comes first equally often, and each follows each other equally often. Two conditions
