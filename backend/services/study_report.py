@@ -1,0 +1,282 @@
+"""A study's report: CSV files a statistics package reads, box plots like the paper's, and one HTML
+page that puts them together with the paper's own figures beside the study's.
+
+Everything here is computed from typed rows (a trial's metrics, a sheet's score); where the rows
+come from is the caller's business. matplotlib is imported when figures are drawn, not before.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..domain.questionnaires import Instrument
+from ..domain.statistics import PairedTest, Summary, summary, wilcoxon
+from ..domain.study import TrialMetrics
+
+
+@dataclass(frozen=True, slots=True)
+class TrialRow:
+    participant: str
+    condition: str
+    stage: str
+    order: int  # which of the participant's conditions this was, from 1
+    metrics: TrialMetrics
+
+
+@dataclass(frozen=True, slots=True)
+class SheetRow:
+    participant: str
+    condition: str
+    instrument: Instrument
+    score: float
+
+
+def _mean(xs: Sequence[float]) -> float:
+    return sum(xs) / len(xs) if xs else math.nan
+
+
+# what summary.csv, tests.csv and the figures report of each trial; "actions" is the paper's count
+METRICS: dict[str, tuple[str, Callable[[TrialMetrics], float]]] = {
+    "time_s": ("time to make all beacons (s)", lambda m: m.duration_s),
+    "actions": ("Add and Edit actions", lambda m: m.adds + m.edits),
+    "adds": ("Add actions", lambda m: m.adds),
+    "edits": ("Edit actions", lambda m: m.edits),
+    "undos": ("undos", lambda m: m.undos),
+    "ignored": ("commands ignored", lambda m: m.ignored),
+    "location_error_m": ("location error, mean over targets (m)", lambda m: _mean(m.location_errors)),
+    "rotation_error_deg": ("rotation error, mean over targets (°)", lambda m: _mean(m.rotation_errors)),
+    "missing": ("targets without a beacon", lambda m: m.missing),
+    "extra": ("beacons beyond the targets", lambda m: m.extra),
+}
+FIGURES = ("time_s", "actions", "location_error_m", "rotation_error_deg")
+
+
+def _fmt(x: float | int | None) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return ""
+    return f"{x:.6g}" if isinstance(x, float) else str(x)
+
+
+def _write(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]]) -> Path:
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([_fmt(v) if isinstance(v, (float, int)) and not isinstance(v, bool) else v for v in r])
+    return path
+
+
+def _last_per(trials: Sequence[TrialRow]) -> dict[tuple[str, str, str], TrialRow]:
+    """A stage repeated after a fault counts once: its last trial."""
+    return {(t.participant, t.condition, t.stage): t for t in trials}
+
+
+def _paired(values: dict[tuple[str, str], float], first: str, second: str) -> tuple[list[float], list[float]]:
+    people = sorted({p for p, c in values if c == first} & {p for p, c in values if c == second})
+    pairs = [(values[p, first], values[p, second]) for p in people]
+    pairs = [(a, b) for a, b in pairs if not (math.isnan(a) or math.isnan(b))]
+    return [a for a, _ in pairs], [b for _, b in pairs]
+
+
+@dataclass(frozen=True, slots=True)
+class TestRow:
+    stage: str  # "" for a questionnaire
+    metric: str
+    first: str
+    second: str
+    test: PairedTest | None
+
+
+def write_report(
+    out: Path,
+    name: str,
+    conditions: Sequence[str],
+    stages: Sequence[str],
+    trials: Sequence[TrialRow],
+    sheets: Sequence[SheetRow],
+    paper: dict[str, Any] | None = None,
+) -> list[Path]:
+    """Writes the report's files into ``out`` and returns them. The paired tests compare the first
+    two ``conditions`` over the participants who did both."""
+    out.mkdir(parents=True, exist_ok=True)
+    last = _last_per(trials)
+    written = [
+        _write(
+            out / "trials.csv",
+            ["participant", "condition", "stage", "order", "time_s", "adds", "edits", "undos", "deletes", "ignored"]
+            + ["location_error_mean_m", "location_error_max_m", "rotation_error_mean_deg", "rotation_error_max_deg"]
+            + ["missing", "extra"],
+            [
+                [t.participant, t.condition, t.stage, t.order, m.duration_s, m.adds, m.edits, m.undos, m.deletes]
+                + [m.ignored, _mean(m.location_errors), max(m.location_errors, default=math.nan)]
+                + [_mean(m.rotation_errors), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
+                for t in trials
+                for m in [t.metrics]
+            ],
+        ),
+        _write(
+            out / "targets.csv",
+            ["participant", "condition", "stage", "target", "beacon_id", "location_error_m", "rotation_error_deg"],
+            [
+                [t.participant, t.condition, t.stage, r.target + 1, r.beacon_id or "", r.location_error_m]
+                + [r.rotation_error_deg]
+                for t in trials
+                for r in t.metrics.targets
+            ],
+        ),
+        _write(
+            out / "questionnaires.csv",
+            ["participant", "condition", "instrument", "score"],
+            [[s.participant, s.condition, s.instrument.value, s.score] for s in sheets],
+        ),
+    ]
+    summaries: list[tuple[str, str, str, Summary]] = []
+    for stage in stages:
+        for condition in conditions:
+            rows = [t.metrics for (p, c, s), t in last.items() if c == condition and s == stage]
+            for key, (_, get) in METRICS.items():
+                summaries.append((stage, condition, key, summary([v for m in rows if not math.isnan(v := get(m))])))
+    for instrument in Instrument:
+        for condition in conditions:
+            scores = [s.score for s in sheets if s.instrument is instrument and s.condition == condition]
+            summaries.append(("", condition, instrument.value, summary(scores)))
+    written.append(
+        _write(
+            out / "summary.csv",
+            ["stage", "condition", "metric", "n", "mean", "sd", "median", "q1", "q3", "iqr"],
+            [[st, c, k, s.n, s.mean, s.sd, s.median, s.q1, s.q3, s.iqr] for st, c, k, s in summaries],
+        )
+    )
+    tests: list[TestRow] = []
+    if len(conditions) >= 2:
+        first, second = conditions[0], conditions[1]
+        for stage in stages:
+            for key, (_, get) in METRICS.items():
+                values = {(p, c): get(t.metrics) for (p, c, s), t in last.items() if s == stage}
+                tests.append(TestRow(stage, key, first, second, wilcoxon(*_paired(values, first, second))))
+        for instrument in Instrument:
+            values = {(s.participant, s.condition): s.score for s in sheets if s.instrument is instrument}
+            tests.append(TestRow("", instrument.value, first, second, wilcoxon(*_paired(values, first, second))))
+    written.append(
+        _write(
+            out / "tests.csv",
+            ["stage", "metric", "first", "second", "n", "statistic", "p", "z", "r", "N"],
+            [
+                [r.stage, r.metric, r.first, r.second]
+                + ([r.test.n, r.test.statistic, r.test.p, r.test.z, r.test.r, r.test.n] if r.test else [0] + [""] * 5)
+                for r in tests
+            ],
+        )
+    )
+    figures = _figures(out, conditions, stages, last, sheets)
+    written += figures
+    written.append(_html(out, name, conditions, stages, summaries, tests, figures, paper))
+    return written
+
+
+def _figures(
+    out: Path,
+    conditions: Sequence[str],
+    stages: Sequence[str],
+    last: dict[tuple[str, str, str], TrialRow],
+    sheets: Sequence[SheetRow],
+) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only: no display on a server
+    import matplotlib.pyplot as plt
+
+    paths: list[Path] = []
+
+    def boxes(stem: str, title: str, groups: list[tuple[str, list[float]]]) -> None:
+        fig, ax = plt.subplots(figsize=(4.8, 3.4), layout="constrained")
+        ax.boxplot([g for _, g in groups], tick_labels=[n for n, _ in groups])
+        ax.set_title(title, fontsize=10)
+        for suffix in ("png", "svg"):
+            path = out / f"{stem}.{suffix}"
+            fig.savefig(path, dpi=120)
+            paths.append(path)
+        plt.close(fig)
+
+    for key in FIGURES:
+        label, get = METRICS[key]
+        groups = [
+            (
+                f"{stage}\n{c}",
+                [v for (p, cc, s), t in last.items() if cc == c and s == stage if not math.isnan(v := get(t.metrics))],
+            )
+            for stage in stages
+            for c in conditions
+        ]
+        boxes(key, label, groups)
+    for instrument in Instrument:
+        groups = [(c, [s.score for s in sheets if s.instrument is instrument and s.condition == c]) for c in conditions]
+        boxes(instrument.value, f"{instrument.value.upper()} score", groups)
+    return paths
+
+
+def _html(
+    out: Path,
+    name: str,
+    conditions: Sequence[str],
+    stages: Sequence[str],
+    summaries: list[tuple[str, str, str, Summary]],
+    tests: list[TestRow],
+    figures: list[Path],
+    paper: dict[str, Any] | None,
+) -> Path:
+    e = html.escape
+    mean = {(st, c, k): s for st, c, k, s in summaries}
+    parts = [
+        "<!doctype html><html lang=en><meta charset=utf-8>",
+        f"<title>{e(name)}: study report</title>",
+        "<style>body{font:14px system-ui,sans-serif;margin:2em;max-width:70em}"
+        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.25em .6em;text-align:right}"
+        "th:first-child,td:first-child{text-align:left}img{max-width:32em}</style>",
+        f"<h1>{e(name)}</h1>",
+        "<p>Means of each metric per stage and condition (the study's), with the paper's where it gave one;"
+        " paired Wilcoxon signed-rank tests over participants, effect size r = |Z| / sqrt(N), N the pairs.</p>",
+    ]
+    for stage in stages:
+        parts.append(f"<h2>{e(stage)}</h2><table><tr><th>metric</th>")
+        parts += [f"<th>{e(c)} (n)</th>" for c in conditions]
+        parts += [f"<th>paper: {e(c)}</th>" for c in conditions if paper]
+        parts.append("<th>p</th><th>r</th></tr>")
+        for key, (label, _) in METRICS.items():
+            cells = [f"<td>{e(label)}</td>"]
+            for c in conditions:
+                s = mean[(stage, c, key)]
+                cells.append(f"<td>{_fmt(round(s.mean, 3) if s.n else None)} ({s.n})</td>")
+            if paper:
+                given = paper.get(stage, {}).get(key, {})
+                cells += [f"<td>{_fmt(given.get(c))}</td>" for c in conditions]
+            t = next((r.test for r in tests if r.stage == stage and r.metric == key), None)
+            cells.append(f"<td>{_fmt(t.p) if t else ''}</td><td>{_fmt(t.r) if t else ''}</td>")
+            parts.append("<tr>" + "".join(cells) + "</tr>")
+        parts.append("</table>")
+    parts.append("<h2>Questionnaires</h2><table><tr><th>instrument</th>")
+    parts += [f"<th>{e(c)} (n)</th>" for c in conditions]
+    parts.append("<th>p</th><th>r</th>" + ("<th>paper</th>" if paper else "") + "</tr>")
+    for instrument in Instrument:
+        cells = [f"<td>{e(instrument.value)}</td>"]
+        for c in conditions:
+            s = mean[("", c, instrument.value)]
+            cells.append(f"<td>{_fmt(round(s.mean, 2) if s.n else None)} ({s.n})</td>")
+        t = next((r.test for r in tests if r.stage == "" and r.metric == instrument.value), None)
+        cells.append(f"<td>{_fmt(t.p) if t else ''}</td><td>{_fmt(t.r) if t else ''}</td>")
+        if paper:
+            given = paper.get("questionnaires", {}).get(instrument.value, {})
+            cells.append(f"<td>{e(', '.join(f'{k} {v}' for k, v in given.items()))}</td>")
+        parts.append("<tr>" + "".join(cells) + "</tr>")
+    parts.append("</table><h2>Figures</h2>")
+    parts += [f'<img src="{e(p.name)}" alt="{e(p.stem)}">' for p in figures if p.suffix == ".svg"]
+    parts.append("<p>Data: trials.csv, targets.csv, questionnaires.csv, summary.csv, tests.csv.</p></html>")
+    path = out / "report.html"
+    path.write_text("\n".join(parts))
+    return path

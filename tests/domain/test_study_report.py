@@ -1,0 +1,98 @@
+"""The report's files, read back: a study of six participants whose every figure is known."""
+
+import csv
+import json
+import xml.etree.ElementTree as ET
+from html.parser import HTMLParser
+
+import pytest
+
+from mrpos.backend import demo
+from mrpos.backend.domain.questionnaires import Instrument
+from mrpos.backend.domain.statistics import wilcoxon
+from mrpos.backend.domain.study import TargetResult, TrialMetrics
+from mrpos.backend.services.study_report import SheetRow, TrialRow, write_report
+
+PEOPLE = [f"P{k:02d}" for k in range(1, 7)]
+
+
+def metrics(time_s, adds, errors):
+    targets = tuple(TargetResult(i, f"b{i}", loc, rot) for i, (loc, rot) in enumerate(errors))
+    return TrialMetrics(time_s, adds, 0, 0, 0, 0, targets, 0, 0)
+
+
+def study():
+    trials, sheets = [], []
+    for k, p in enumerate(PEOPLE):
+        first, second = ("mrpos", "manual") if k % 2 == 0 else ("manual", "mrpos")
+        for order, c in enumerate((first, second), start=1):
+            fast = c == "mrpos"
+            trials.append(
+                TrialRow(p, c, "Stage 1", order, metrics(5.0 + k if fast else 17.0 + 2 * k, 1, [(0.05, 8.0)]))
+            )
+            errors = [(0.04 + 0.01 * k, 3.0)] * 3
+            trials.append(
+                TrialRow(p, c, "Stage 2", order, metrics(18.0 + k if fast else 40.0 + k, 1 if fast else 3, errors))
+            )
+        sheets.append(SheetRow(p, "mrpos", Instrument.SUS, 75.0 + k))
+        sheets.append(SheetRow(p, "manual", Instrument.SUS, 70.0 + 2 * k))
+    # a stage repeated after a fault: only its last trial counts
+    trials.append(TrialRow("P01", "mrpos", "Stage 1", 1, metrics(6.5, 2, [(0.07, 9.0)])))
+    return trials, sheets
+
+
+def read(path):
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
+    trials, sheets = study()
+    paper = json.loads((demo.ROOM.parent / "paper-study.json").read_text())["paper"]
+    files = write_report(tmp_path, "pilot", ["manual", "mrpos"], ["Stage 1", "Stage 2"], trials, sheets, paper)
+    names = {f.name for f in files}
+    assert {"trials.csv", "targets.csv", "questionnaires.csv", "summary.csv", "tests.csv", "report.html"} <= names
+    assert {"time_s.png", "time_s.svg", "sus.svg", "nasa-tlx.png"} <= names
+
+    rows = read(tmp_path / "trials.csv")
+    assert len(rows) == 25 and rows[-1]["time_s"] == "6.5" and rows[-1]["location_error_max_m"] == "0.07"
+    assert len(read(tmp_path / "targets.csv")) == 12 * 1 + 12 * 3 + 1
+
+    summary = {(r["stage"], r["condition"], r["metric"]): r for r in read(tmp_path / "summary.csv")}
+    s1 = summary["Stage 1", "mrpos", "time_s"]
+    # P01's last Stage 1 took 6.5 s; the others 5 + k
+    assert int(s1["n"]) == 6 and float(s1["mean"]) == pytest.approx((6.5 + 6 + 7 + 8 + 9 + 10) / 6)
+    assert float(summary["Stage 2", "manual", "actions"]["mean"]) == 3.0
+    assert float(summary["", "mrpos", "sus"]["mean"]) == pytest.approx(77.5)
+
+    tests = {(r["stage"], r["metric"]): r for r in read(tmp_path / "tests.csv")}
+    t = tests["Stage 1", "time_s"]
+    manual = [17.0 + 2 * k for k in range(6)]
+    mrpos = [6.5, 6, 7, 8, 9, 10]
+    expected = wilcoxon(manual, mrpos)
+    assert (t["first"], t["second"], int(t["n"]), int(t["N"])) == ("manual", "mrpos", 6, 6)
+    assert float(t["p"]) == pytest.approx(expected.p, rel=1e-5) and float(t["r"]) == pytest.approx(expected.r, rel=1e-5)
+    assert tests["Stage 2", "rotation_error_deg"]["n"] == "0"  # every pair equal: nothing to test
+    assert tests["", "sus"]["n"] == "5"  # P06 scored both 80: an equal pair is dropped
+
+    for svg in tmp_path.glob("*.svg"):
+        assert ET.parse(svg).getroot().tag.endswith("svg")
+    for png in tmp_path.glob("*.png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    class Page(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.cells, self.images = [], []
+
+        def handle_data(self, data):
+            self.cells.append(data.strip())
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "img":
+                self.images.append(dict(attrs)["src"])
+
+    page = Page()
+    page.feed((tmp_path / "report.html").read_text())
+    assert "17.21" in page.cells and "5.37" in page.cells  # the paper's Stage 1 times beside the study's
+    assert all((tmp_path / src).exists() for src in page.images) and len(page.images) == 6
