@@ -86,6 +86,40 @@ def cmd_db_rebuild(args) -> None:
     )
 
 
+def cmd_study_paper(args) -> None:
+    import uuid
+
+    from .domain.events import Actor
+    from .services import paper_study, studies
+    from .store import projector
+    from .store.event_store import EventStore
+
+    _ready(_db(args))
+    store = EventStore(_db(args))
+    with store.write(Actor("mrpos-cli", "admin")) as tx:
+        stages = paper_study.stages(projector.list_labels(tx.conn))
+        study = studies.create(tx, str(uuid.uuid4()), args.name or paper_study.name(), paper_study.conditions(), stages)
+    print(f"study {study.id}: {study.name}, conditions {', '.join(study.conditions)}")
+    for stage in study.stages:
+        spots = "; ".join(f"({t.position.x:.2f}, {t.position.z:.2f}) at {t.yaw_deg:g}°" for t in stage.targets)
+        print(f"  {stage.name}: {spots}")
+
+
+def cmd_study_report(args) -> None:
+    from .services import paper_study, studies
+    from .services.study_report import write_report
+    from .store.event_store import EventStore
+
+    _ready(_db(args))
+    store = EventStore(_db(args))
+    with store.read() as tx:
+        study, trials, sheets = studies.report_rows(tx, args.study_id)
+    stages = [s.name for s in study.stages]
+    files = write_report(Path(args.out), study.name, study.conditions, stages, trials, sheets, paper_study.figures())
+    print(f"{study.name}: {len(trials)} trials, {len(sheets)} answer sheets -> {len(files)} files in {args.out}")
+    print(f"  open {Path(args.out) / 'report.html'}")
+
+
 def _tokens(args):
     from .store.engine import make_engine
     from .store.tokens import TokenRepository
@@ -293,6 +327,32 @@ def build_parser() -> argparse.ArgumentParser:
         description="Replay the whole event log into fresh labels and beacons tables.",
     )
     r.set_defaults(func=cmd_db_rebuild)
+
+    st = sub.add_parser(
+        "study",
+        help="run the paper's experiment: the preset study, and a study's report",
+        description="Studies of ways to place robot goals (trials, metrics and answer sheets live in the log; "
+        "the API under /v1/studies runs them).",
+    )
+    sts = st.add_subparsers(dest="study_command", required=True, metavar="ACTION")
+    sp = sts.add_parser(
+        "paper",
+        help="create the paper's two-stage study in this room",
+        description="Create the paper's study: Stage 1, one target facing the tissue box at 210°; Stage 2, "
+        "three facing the chair, the coffee machine and the television at 0°, 90° and -90° (the room's "
+        "labels of those names must exist, as in mrpos demo's room). Prints its id.",
+    )
+    sp.add_argument("--name", help="the study's name (default: the preset's)")
+    sp.set_defaults(func=cmd_study_paper)
+    sr = sts.add_parser(
+        "report",
+        help="write a study's report (CSV, box plots, report.html)",
+        description="Write trials.csv, targets.csv, questionnaires.csv, summary.csv, tests.csv (paired "
+        "Wilcoxon between the first two conditions), box plots and report.html for a study's ended trials.",
+    )
+    sr.add_argument("study_id")
+    sr.add_argument("--out", required=True, help="the folder to write into (made if missing)")
+    sr.set_defaults(func=cmd_study_report)
 
     dm = sub.add_parser(
         "daemon",

@@ -174,4 +174,5 @@ def writer(*roles: Role) -> Callable[..., Awaitable[Writer]]:
 
 
 EditorWrite = Annotated[Writer, Depends(writer(Role.HEADSET, Role.ADMIN))]
+AdminWrite = Annotated[Writer, Depends(writer(Role.ADMIN))]
 RobotSideWrite = Annotated[Writer, Depends(writer(Role.DAEMON, Role.ADMIN))]

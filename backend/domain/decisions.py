@@ -17,7 +17,7 @@ from confusable_homoglyphs import categories, confusables
 
 from . import payloads as P
 from .errors import Conflict, Forbidden, InvalidInput
-from .events import EventType, NewEvent, RecordedEvent, StreamType
+from .events import UNDOABLE, EventType, NewEvent, RecordedEvent, StreamType
 from .geometry import Quat, Vec3, facing, normalised
 from .payloads import new_event
 from .state import (
@@ -235,6 +235,8 @@ def compensate(ev: RecordedEvent, state: State, live_labels: list[LabelState]) -
     """
     if ev.stream_type is StreamType.NAVIGATION:
         raise Conflict(f"event {ev.seq} is a navigation report; navigations are cancelled, not undone")
+    if ev.stream_type not in UNDOABLE:
+        raise Conflict(f"event {ev.seq} is part of a study's record, which stays as it happened")
     reverse = P.reversed_change(P.decode(ev.type, ev.payload))
     if reverse is not None:
         etype, payload = ev.type, reverse

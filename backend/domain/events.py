@@ -1,4 +1,4 @@
-"""What can happen to labels and beacons, as recorded facts.
+"""What can happen to labels, beacons, navigations and studies, as recorded facts.
 
 An event is named for what happened. Its payload carries enough (including the previous values)
 that its compensating event can be derived from the event alone, so undo never needs a replay.
@@ -15,6 +15,8 @@ class StreamType(StrEnum):
     LABEL = "label"
     BEACON = "beacon"
     NAVIGATION = "navigation"
+    STUDY = "study"
+    TRIAL = "trial"
 
 
 class EventType(StrEnum):
@@ -37,7 +39,17 @@ class EventType(StrEnum):
     NAVIGATION_FAILED = "NavigationFailed"
     NAVIGATION_CANCELED = "NavigationCanceled"
     NAVIGATION_SENT = "NavigationSent"
+    STUDY_CREATED = "StudyCreated"
+    PARTICIPANT_REGISTERED = "ParticipantRegistered"
+    QUESTIONNAIRE_ANSWERED = "QuestionnaireAnswered"
+    TRIAL_STARTED = "TrialStarted"
+    COMMAND_HEARD = "CommandHeard"
+    TRIAL_ENDED = "TrialEnded"
 
+
+# Streams whose events a person takes back with undo; the others are cancelled (navigations) or
+# are a study's record, which stays as it happened.
+UNDOABLE = frozenset({StreamType.LABEL, StreamType.BEACON})
 
 # The payload schema each event type is written with today; older ones are upcast on read.
 CURRENT_SCHEMA: dict[str, int] = {t.value: 1 for t in EventType}

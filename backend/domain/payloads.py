@@ -107,6 +107,69 @@ class NavigationReport:
     error_msg: str | None = None
 
 
+@dataclass(frozen=True, slots=True)
+class StageTarget:
+    """Where a stage wants a beacon (image-target frame, on the floor), its heading (Unity yaw,
+    degrees) and optionally the label it faces."""
+
+    position: Vec3
+    yaw_deg: float
+    label_id: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class StudyStage:
+    name: str
+    targets: tuple[StageTarget, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class StudyCreated:
+    name: str
+    conditions: tuple[str, ...]
+    stages: tuple[StudyStage, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class ParticipantRegistered:
+    """A participant by code (never a name) and the order of conditions proposed for them."""
+
+    code: str
+    order: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class QuestionnaireAnswered:
+    participant: str
+    condition: str
+    instrument: str  # questionnaires.Instrument
+    answers: tuple[int, ...]
+    score: float
+    pairs: tuple[str, ...] = ()  # a weighted NASA-TLX's 15 choices
+    raw: float | None = None  # a weighted NASA-TLX's unweighted mean
+
+
+@dataclass(frozen=True, slots=True)
+class TrialStarted:
+    study_id: str
+    participant: str
+    condition: str
+    stage: str
+    token_name: str
+
+
+@dataclass(frozen=True, slots=True)
+class CommandHeard:
+    """A spoken command of a running trial, whatever came of it (an ignored one is a cost of the
+    method too). Its request's other events share its correlation id."""
+
+    mode: str
+    outcome: str
+    transcript: str
+    reason: str | None = None
+    beacon_ids: tuple[str, ...] = ()
+
+
 Payload = (
     LabelCreated
     | LabelRenamed
@@ -117,6 +180,11 @@ Payload = (
     | BeaconMoved
     | NavigationRequested
     | NavigationReport
+    | StudyCreated
+    | ParticipantRegistered
+    | QuestionnaireAnswered
+    | TrialStarted
+    | CommandHeard
 )
 
 PAYLOAD_TYPES: dict[EventType, type] = {
@@ -139,6 +207,12 @@ PAYLOAD_TYPES: dict[EventType, type] = {
     EventType.NAVIGATION_FAILED: NavigationReport,
     EventType.NAVIGATION_CANCELED: NavigationReport,
     EventType.NAVIGATION_SENT: NavigationReport,
+    EventType.STUDY_CREATED: StudyCreated,
+    EventType.PARTICIPANT_REGISTERED: ParticipantRegistered,
+    EventType.QUESTIONNAIRE_ANSWERED: QuestionnaireAnswered,
+    EventType.TRIAL_STARTED: TrialStarted,
+    EventType.COMMAND_HEARD: CommandHeard,
+    EventType.TRIAL_ENDED: Nothing,
 }
 _ADAPTERS: dict[type, TypeAdapter[Any]] = {cls: TypeAdapter(cls) for cls in set(PAYLOAD_TYPES.values())}
 

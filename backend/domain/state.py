@@ -60,7 +60,48 @@ class NavigationState(Audited):
     waypoints: tuple[P.Waypoint, ...] = ()  # a route's stops in order; empty for a Go to one beacon
 
 
-State = LabelState | BeaconState | NavigationState
+@dataclass(frozen=True, slots=True, kw_only=True)
+class StudyState(Audited):
+    """A study: its conditions and stages, and the participants and answer sheets it has so far."""
+
+    name: str
+    conditions: tuple[str, ...]
+    stages: tuple[P.StudyStage, ...]
+    participants: tuple[P.ParticipantRegistered, ...] = ()
+    sheets: tuple[P.QuestionnaireAnswered, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class HeardCommand:
+    """A spoken command of a trial: its mode, what came of it, and its request's correlation id
+    (the beacon events it made share it)."""
+
+    mode: str
+    outcome: str
+    correlation_id: str | None
+    transcript: str = ""
+    reason: str | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TrialState(Audited):
+    """One participant, condition and stage, bound to the token they use, from start to end."""
+
+    study_id: str
+    participant: str
+    condition: str
+    stage: str
+    token_name: str
+    ended_seq: int | None = None
+    ended_at: str | None = None
+    commands: tuple[HeardCommand, ...] = ()
+
+    @property
+    def running(self) -> bool:
+        return self.ended_seq is None
+
+
+State = LabelState | BeaconState | NavigationState | StudyState | TrialState
 
 
 class NavigationStatus(StrEnum):
@@ -144,6 +185,17 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 waypoints=p.waypoints,
                 **_created(ev),
             )
+        case P.StudyCreated():
+            return StudyState(name=p.name, conditions=p.conditions, stages=p.stages, **_created(ev))
+        case P.TrialStarted():
+            return TrialState(
+                study_id=p.study_id,
+                participant=p.participant,
+                condition=p.condition,
+                stage=p.stage,
+                token_name=p.token_name,
+                **_created(ev),
+            )
     if state is None:
         raise ValueError(f"{ev.type} at seq {ev.seq} precedes the creation of stream {ev.stream_id}")
     match p:
@@ -155,6 +207,16 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             return _touch(state, ev, position=p.position)
         case P.BeaconMoved():
             return _touch(state, ev, position=p.position, rotation=p.rotation, label_id=p.label_id)
+        case P.ParticipantRegistered():
+            assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
+            return _touch(state, ev, participants=(*state.participants, p))
+        case P.QuestionnaireAnswered():
+            assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
+            return _touch(state, ev, sheets=(*state.sheets, p))
+        case P.CommandHeard():
+            assert isinstance(state, TrialState), f"{ev.type} on a {type(state).__name__}"
+            heard = HeardCommand(p.mode, p.outcome, ev.meta.correlation_id, p.transcript, p.reason)
+            return _touch(state, ev, commands=(*state.commands, heard))
         case P.NavigationReport():
             status = NAVIGATION_STATUS[ev.type]
             assert isinstance(state, NavigationState), f"{ev.type} on a {type(state).__name__}"
@@ -181,6 +243,8 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             return _touch(state, ev, deleted=False)
         case EventType.NAVIGATION_CANCEL_REQUESTED:
             return _touch(state, ev, cancel_requested=True)
+        case EventType.TRIAL_ENDED:
+            return _touch(state, ev, ended_seq=ev.seq, ended_at=ev.meta.recorded_at)
     raise ValueError(f"unknown event type {ev.type}")
 
 
@@ -192,6 +256,8 @@ class World:
     beacons: dict[str, BeaconState]
     seq: int = 0
     navigations: dict[str, NavigationState] = field(default_factory=dict)
+    studies: dict[str, StudyState] = field(default_factory=dict)
+    trials: dict[str, TrialState] = field(default_factory=dict)
 
     @classmethod
     def empty(cls) -> World:
@@ -202,6 +268,8 @@ class World:
             StreamType.LABEL: self.labels,
             StreamType.BEACON: self.beacons,
             StreamType.NAVIGATION: self.navigations,
+            StreamType.STUDY: self.studies,
+            StreamType.TRIAL: self.trials,
         }
         return tables[stream_type]
 

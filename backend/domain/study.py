@@ -14,7 +14,8 @@ from enum import StrEnum
 from .errors import InvalidInput
 from .events import EventType, RecordedEvent, StreamType
 from .geometry import Vec3, yaw_of
-from .state import BeaconState, apply
+from .payloads import StageTarget, StudyStage
+from .state import BeaconState, HeardCommand, apply
 
 
 class Condition(StrEnum):
@@ -23,22 +24,6 @@ class Condition(StrEnum):
 
     MRPOS = "mrpos"
     MANUAL = "manual"
-
-
-@dataclass(frozen=True, slots=True)
-class Target:
-    """Where a stage wants a beacon: on the floor (image-target frame) facing ``yaw_deg`` (Unity
-    yaw: 0 faces +z, 90 faces +x), and optionally the label it should face."""
-
-    position: Vec3
-    yaw_deg: float
-    label_id: str | None = None
-
-
-@dataclass(frozen=True, slots=True)
-class Stage:
-    name: str
-    targets: tuple[Target, ...]
 
 
 def standing_facing(place: Vec3, yaw_deg: float, distance_m: float) -> Vec3:
@@ -66,16 +51,6 @@ def order_for(conditions: Sequence[str], participant_index: int) -> tuple[str, .
     """The conditions in the order the ``participant_index``-th participant (from 0) meets them."""
     rows = balanced_orders(conditions)
     return rows[participant_index % len(rows)]
-
-
-@dataclass(frozen=True, slots=True)
-class Command:
-    """A spoken command heard in a trial: its mode, what came of it, and the request it was part
-    of (the beacon events it made share that correlation id)."""
-
-    mode: str
-    outcome: str
-    correlation_id: str | None
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,8 +102,8 @@ def trial_metrics(
     started_at: str,
     ended_at: str,
     events: Iterable[RecordedEvent],
-    commands: Sequence[Command],
-    targets: Sequence[Target],
+    commands: Sequence[HeardCommand],
+    targets: Sequence[StageTarget],
 ) -> TrialMetrics:
     """What a trial cost and how close it came.
 
@@ -181,7 +156,7 @@ def trial_metrics(
     )
 
 
-def _assign(targets: Sequence[Target], beacons: Sequence[BeaconState]) -> list[TargetResult]:
+def _assign(targets: Sequence[StageTarget], beacons: Sequence[BeaconState]) -> list[TargetResult]:
     if not targets:
         return []
     if not beacons:
@@ -207,7 +182,7 @@ def _assign(targets: Sequence[Target], beacons: Sequence[BeaconState]) -> list[T
     return out
 
 
-def check_stage(stage: Stage) -> None:
+def check_stage(stage: StudyStage) -> None:
     """A stage's targets stand on the floor and have a finite heading."""
     if not stage.name.strip():
         raise InvalidInput("a stage needs a name")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..domain.decisions import compensate
 from ..domain.errors import Conflict, NotFound
-from ..domain.events import RecordedEvent, StreamType
+from ..domain.events import UNDOABLE, RecordedEvent
 from ..domain.state import State, World
 from ..store import projector, recorder
 from ..store.event_store import Tx
@@ -102,14 +102,20 @@ def latest_own_change(tx: Tx) -> list[RecordedEvent]:
     while True:
         page = recorder.read(tx.conn, actor=tx.actor.name, until=before, limit=_UNDO_SCAN_PAGE, descending=True)
         for ev in page:
-            if ev.stream_type is StreamType.NAVIGATION:
-                continue  # "undo" takes back edits; a robot on its way is cancelled instead
+            if ev.stream_type not in UNDOABLE:
+                continue  # "undo" takes back edits; a robot on its way is cancelled, a study's record stays
             if _undo_depth(tx, ev) % 2 == 1 or recorder.undo_of(tx.conn, ev.seq) is not None:
                 continue
             if ev.meta.correlation_id is None:
                 return [ev]
             same_request = recorder.read(tx.conn, actor=tx.actor.name, correlation_id=ev.meta.correlation_id)
-            return [e for e in same_request if recorder.undo_of(tx.conn, e.seq) is None and _undo_depth(tx, e) % 2 == 0]
+            return [
+                e
+                for e in same_request
+                if e.stream_type in UNDOABLE
+                and recorder.undo_of(tx.conn, e.seq) is None
+                and _undo_depth(tx, e) % 2 == 0
+            ]
         if len(page) < _UNDO_SCAN_PAGE:
             raise NotFound(f"{tx.actor.name} has no change left to undo")
         before = page[-1].seq - 1

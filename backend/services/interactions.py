@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from ..domain import decisions, poses
+from ..domain import payloads as P
 from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.pointer import Cluster, Sample, cluster, dwells
@@ -26,7 +27,7 @@ from ..inference.models import Models
 from ..settings import Settings
 from ..store import projector
 from ..store.event_store import EventStore, Tx
-from . import beacons, navigations
+from . import beacons, navigations, studies
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
@@ -273,6 +274,20 @@ class Interactions:
             )
 
         return Plan(commit=route)
+
+
+def heard_in_trial(tx: Tx, result: Result) -> Result:
+    """Records the command in the trial running on the caller's token, if one runs: what was heard
+    and what came of it, ignored ones too (a failed attempt is a cost of the method)."""
+    beacon_ids = tuple(b.id for b in result.beacons)
+    studies.heard(tx, P.CommandHeard(result.mode.value, result.outcome, result.transcript, result.reason, beacon_ids))
+    return result
+
+
+def in_trial(store: EventStore, actor_name: str) -> bool:
+    """Whether a trial runs on this token (then even an answer that changes nothing is recorded)."""
+    with store.read() as tx:
+        return studies.running_on(tx, actor_name)
 
 
 _WHAT = {Mode.TAKE: "select the beacon", Mode.GO: "send the robot", Mode.DELETE: "delete the beacon"}

@@ -1,4 +1,5 @@
-"""Keeps the ``labels`` and ``beacons`` tables equal to the fold of the log, in the append's transaction."""
+"""Keeps the projection tables (labels, beacons, navigations, studies, trials) equal to the fold of
+the log, in the append's transaction."""
 
 from __future__ import annotations
 
@@ -12,34 +13,27 @@ from ..domain.events import RecordedEvent, StreamType
 from ..domain.geometry import Quat, Vec3
 from ..domain.payloads import Waypoint
 from ..domain.state import (
-    Audited,
     BeaconState,
     LabelState,
     NavigationState,
     NavigationStatus,
     State,
+    StudyState,
+    TrialState,
     World,
     apply,
     name_key,
 )
-from . import recorder
-from .schema import beacons, labels, navigations, replace_row
+from . import recorder, study_rows
+from .audit import audit, audit_from_row
+from .schema import beacons, labels, navigations, replace_row, studies, trials
 
 _WAYPOINTS: TypeAdapter[tuple[Waypoint, ...]] = TypeAdapter(tuple[Waypoint, ...])
-_AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
-
-
-def _audit(s: Audited) -> dict:
-    return {f: getattr(s, f) for f in _AUDIT}
-
-
-def _audit_from_row(r) -> dict:
-    return {f: bool(r.deleted) if f == "deleted" else getattr(r, f) for f in _AUDIT}
 
 
 def label_row(s: LabelState) -> dict:
     return {
-        **_audit(s),
+        **audit(s),
         "name": s.name,
         "name_key": name_key(s.name),
         "aliases": json.dumps(list(s.aliases)),
@@ -51,7 +45,7 @@ def label_row(s: LabelState) -> dict:
 
 def beacon_row(s: BeaconState) -> dict:
     return {
-        **_audit(s),
+        **audit(s),
         "x": s.position.x,
         "y": s.position.y,
         "z": s.position.z,
@@ -65,7 +59,7 @@ def beacon_row(s: BeaconState) -> dict:
 
 def navigation_row(s: NavigationState) -> dict:
     return {
-        **_audit(s),
+        **audit(s),
         "beacon_id": s.beacon_id,
         "robot_id": s.robot_id,
         "x": s.goal_position.x,
@@ -96,13 +90,13 @@ def navigation_from_row(r) -> NavigationState:
         error_code=r.error_code,
         error_msg=r.error_msg,
         waypoints=_WAYPOINTS.validate_json(r.waypoints) if r.waypoints else (),
-        **_audit_from_row(r),
+        **audit_from_row(r),
     )
 
 
 def label_from_row(r) -> LabelState:
     return LabelState(
-        name=r.name, aliases=tuple(json.loads(r.aliases)), position=Vec3(r.x, r.y, r.z), **_audit_from_row(r)
+        name=r.name, aliases=tuple(json.loads(r.aliases)), position=Vec3(r.x, r.y, r.z), **audit_from_row(r)
     )
 
 
@@ -111,7 +105,7 @@ def beacon_from_row(r) -> BeaconState:
         position=Vec3(r.x, r.y, r.z),
         rotation=Quat(r.qx, r.qy, r.qz, r.qw),
         label_id=r.label_id,
-        **_audit_from_row(r),
+        **audit_from_row(r),
     )
 
 
@@ -121,7 +115,10 @@ _NAVIGATION_BY_ID = select(navigations).where(navigations.c.id == bindparam("id"
 
 
 # One row per stream, replaced by each event's new state.
-_UPSERT = {d: {t.name: replace_row(t, d) for t in (labels, beacons, navigations)} for d in ("sqlite", "postgresql")}
+_UPSERT = {
+    d: {t.name: replace_row(t, d) for t in (labels, beacons, navigations, studies, trials)}
+    for d in ("sqlite", "postgresql")
+}
 
 
 def get_label(conn: Connection, label_id: str) -> LabelState | None:
@@ -140,8 +137,15 @@ def get_navigation(conn: Connection, navigation_id: str) -> NavigationState | No
 
 
 def get_stream(conn: Connection, stream_type: StreamType, stream_id: str) -> State | None:
-    getter = {StreamType.LABEL: get_label, StreamType.BEACON: get_beacon, StreamType.NAVIGATION: get_navigation}
-    return getter[stream_type](conn, stream_id)
+    getter = {
+        StreamType.LABEL: get_label,
+        StreamType.BEACON: get_beacon,
+        StreamType.NAVIGATION: get_navigation,
+        StreamType.STUDY: study_rows.get_study,
+        StreamType.TRIAL: study_rows.get_trial,
+    }
+    state: State | None = getter[stream_type](conn, stream_id)
+    return state
 
 
 _ALL_LABELS = select(labels).order_by(labels.c.created_seq)
@@ -190,8 +194,12 @@ def _store(conn: Connection, state: State) -> None:
         conn.execute(upsert["labels"], label_row(state))
     elif isinstance(state, BeaconState):
         conn.execute(upsert["beacons"], beacon_row(state))
-    else:
+    elif isinstance(state, NavigationState):
         conn.execute(upsert["navigations"], navigation_row(state))
+    elif isinstance(state, StudyState):
+        conn.execute(upsert["studies"], study_rows.study_row(state))
+    elif isinstance(state, TrialState):
+        conn.execute(upsert["trials"], study_rows.trial_row(state))
 
 
 def project(conn: Connection, recorded: Iterable[RecordedEvent]) -> list[State]:
@@ -214,6 +222,8 @@ def rebuild(conn: Connection) -> World:
         (labels, [label_row(s) for s in world.labels.values()]),
         (beacons, [beacon_row(s) for s in world.beacons.values()]),
         (navigations, [navigation_row(s) for s in world.navigations.values()]),
+        (studies, [study_rows.study_row(s) for s in world.studies.values()]),
+        (trials, [study_rows.trial_row(s) for s in world.trials.values()]),
     ):
         conn.execute(table.delete())
         if rows:

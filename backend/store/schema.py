@@ -120,6 +120,48 @@ class NavigationRow(SQLModel, table=True):
     updated_at: str = Field(sa_column=Column(Text, nullable=False))
 
 
+class StudyRow(SQLModel, table=True):
+    """Projection: each study as it stands — its definition, participants and answer sheets as
+    JSON (``body``; read whole, never queried inside)."""
+
+    __tablename__ = "studies"
+
+    id: str = Field(sa_column=Column(Text, primary_key=True))
+    name: str = Field(sa_column=Column(Text, nullable=False))
+    body: str = Field(sa_column=Column(Text, nullable=False))
+    version: int
+    deleted: bool
+    created_by: str = Field(sa_column=Column(Text, nullable=False))
+    created_seq: int
+    updated_seq: int
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+    updated_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
+class TrialRow(SQLModel, table=True):
+    """Projection: each trial, whether it still runs (``ended_seq`` NULL) and the commands heard in it."""
+
+    __tablename__ = "trials"
+    __table_args__ = (Index("ix_trials_study_id", "study_id"), Index("ix_trials_token_name", "token_name"))
+
+    id: str = Field(sa_column=Column(Text, primary_key=True))
+    study_id: str = Field(sa_column=Column(Text, nullable=False))
+    participant: str = Field(sa_column=Column(Text, nullable=False))
+    condition: str = Field(sa_column=Column(Text, nullable=False))
+    stage: str = Field(sa_column=Column(Text, nullable=False))
+    token_name: str = Field(sa_column=Column(Text, nullable=False))
+    ended_seq: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
+    ended_at: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    commands: str = Field(sa_column=Column(Text, nullable=False))
+    version: int
+    deleted: bool
+    created_by: str = Field(sa_column=Column(Text, nullable=False))
+    created_seq: int
+    updated_seq: int
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+    updated_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
 class TokenRow(SQLModel, table=True):
     """API tokens. Only a SHA-256 of each token is kept: tokens are random, so no slow hash is needed."""
 
@@ -210,3 +252,5 @@ idempotency_keys: Table = IdempotencyRow.__table__  # type: ignore[attr-defined]
 robot_poses: Table = RobotPoseRow.__table__  # type: ignore[attr-defined]
 robot_maps: Table = RobotMapRow.__table__  # type: ignore[attr-defined]
 robot_paths: Table = RobotPathRow.__table__  # type: ignore[attr-defined]
+studies: Table = StudyRow.__table__  # type: ignore[attr-defined]
+trials: Table = TrialRow.__table__  # type: ignore[attr-defined]

@@ -8,7 +8,7 @@ import secrets
 from dataclasses import dataclass
 from typing import cast
 
-from sqlalchemy import Engine, select, update
+from sqlalchemy import Connection, Engine, select, update
 from sqlalchemy.exc import IntegrityError
 
 from ..domain.errors import Conflict, InvalidInput, NotFound
@@ -32,6 +32,12 @@ class TokenInfo:
 
 def _hash(token: str) -> str:
     return hashlib.sha256(token.encode()).hexdigest()
+
+
+def live_role(conn: Connection, name: str) -> Role | None:
+    """The role of the live (unrevoked) token named ``name``, read in the caller's transaction."""
+    r = conn.execute(select(tokens.c.role).where(tokens.c.name == name, tokens.c.revoked_at.is_(None))).first()
+    return Role(r.role) if r else None
 
 
 class TokenRepository:

@@ -23,6 +23,13 @@ def test_every_event_type_has_a_payload_class_and_an_example_that_round_trips():
         P.BeaconMoved: P.BeaconMoved(THERE, TURN, None, HERE, Quat(0, 0, 0, 1), "l1"),
         P.NavigationRequested: P.NavigationRequested("b1", HERE, TURN, None),
         P.NavigationReport: P.NavigationReport(robot_id="r1", distance_remaining_m=1.5),
+        P.StudyCreated: P.StudyCreated(
+            "pilot", ("mrpos", "manual"), (P.StudyStage("Stage 1", (P.StageTarget(HERE, 210.0, "l1"),)),)
+        ),
+        P.ParticipantRegistered: P.ParticipantRegistered("P01", ("manual", "mrpos")),
+        P.QuestionnaireAnswered: P.QuestionnaireAnswered("P01", "mrpos", "sus", (3,) * 10, 50.0),
+        P.TrialStarted: P.TrialStarted("s1", "P01", "mrpos", "Stage 1", "hl2"),
+        P.CommandHeard: P.CommandHeard("add", "ignored", "the chair is broken", "not a request", ()),
     }
     assert set(EventType) == set(P.PAYLOAD_TYPES)
     for etype, cls in P.PAYLOAD_TYPES.items():

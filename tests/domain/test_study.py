@@ -12,7 +12,9 @@ from mrpos.backend.domain import questionnaires as Q
 from mrpos.backend.domain.errors import InvalidInput
 from mrpos.backend.domain.events import Actor, EventMeta, EventType, RecordedEvent, StreamType
 from mrpos.backend.domain.geometry import Vec3, yaw_quat
-from mrpos.backend.domain.study import Command, Target, balanced_orders, order_for, rotation_error_deg, trial_metrics
+from mrpos.backend.domain.payloads import StageTarget as Target
+from mrpos.backend.domain.state import HeardCommand as Command
+from mrpos.backend.domain.study import balanced_orders, order_for, rotation_error_deg, trial_metrics
 
 # --- orders ---------------------------------------------------------------------------------
 

@@ -22,6 +22,8 @@ TABLES = {
     "robot_poses",
     "robot_maps",
     "robot_paths",
+    "studies",
+    "trials",
 }
 
 

@@ -157,7 +157,10 @@ def _interact(
         return _result_body(result)
 
     if plan.commit is None:
-        assert plan.result is not None
-        return JSONResponse(answer(plan.result))
+        result = plan.result
+        assert result is not None
+        if req.dry_run or not svc.in_trial(write.store, write.actor.name):
+            return JSONResponse(answer(result))
+        return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, result))))
     commit = plan.commit
-    return write.run(lambda tx: Answer(200, answer(commit(tx))))
+    return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, commit(tx)))))

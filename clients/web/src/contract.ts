@@ -457,6 +457,127 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/studies": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List Studies */
+        get: operations["list_studies_v1_studies_get"];
+        put?: never;
+        /** Create Study */
+        post: operations["create_study_v1_studies_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/studies/{study_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Get Study */
+        get: operations["get_study_v1_studies__study_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/studies/{study_id}/participants": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Register Participant */
+        post: operations["register_participant_v1_studies__study_id__participants_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/studies/{study_id}/questionnaires": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Answer Questionnaire */
+        post: operations["answer_questionnaire_v1_studies__study_id__questionnaires_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/studies/{study_id}/trials": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List Trials */
+        get: operations["list_trials_v1_studies__study_id__trials_get"];
+        put?: never;
+        /** Start Trial */
+        post: operations["start_trial_v1_studies__study_id__trials_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/trials/{trial_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Get Trial */
+        get: operations["get_trial_v1_trials__trial_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/trials/{trial_id}/end": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** End Trial */
+        post: operations["end_trial_v1_trials__trial_id__end_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/undo": {
         parameters: {
             query?: never;
@@ -599,11 +720,45 @@ export interface components {
             /** T Last */
             t_last: number;
         };
+        /** Command */
+        Command: {
+            /** Mode */
+            mode: string;
+            /** Outcome */
+            outcome: string;
+            /** Reason */
+            reason: string | null;
+            /** Transcript */
+            transcript: string;
+        };
+        /**
+         * CommandHeard
+         * @description A spoken command of a running trial, whatever came of it (an ignored one is a cost of the
+         *     method too). Its request's other events share its correlation id. Carried by: CommandHeard.
+         */
+        CommandHeardPayload: {
+            /**
+             * Beacon Ids
+             * @default []
+             */
+            beacon_ids: string[];
+            /** Mode */
+            mode: string;
+            /** Outcome */
+            outcome: string;
+            /**
+             * Reason
+             * @default null
+             */
+            reason: string | null;
+            /** Transcript */
+            transcript: string;
+        };
         /** Event */
         Event: {
             metadata: components["schemas"]["EventMetadata"];
-            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationSent: NavigationReportPayload */
-            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"];
+            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: NothingPayload */
+            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialStartedPayload"];
             /** Schema Version */
             schema_version: number;
             /** Seq */
@@ -853,6 +1008,31 @@ export interface components {
             /** Yaw */
             yaw: number;
         };
+        /** Metrics */
+        Metrics: {
+            /** Adds */
+            adds: number;
+            /** Deletes */
+            deletes: number;
+            /** Duration S */
+            duration_s: number;
+            /** Edits */
+            edits: number;
+            /** Extra */
+            extra: number;
+            /** Ignored */
+            ignored: number;
+            /** Location Error Mean M */
+            location_error_mean_m: number | null;
+            /** Missing */
+            missing: number;
+            /** Rotation Error Mean Deg */
+            rotation_error_mean_deg: number | null;
+            /** Targets */
+            targets: components["schemas"]["TargetScore"][];
+            /** Undos */
+            undos: number;
+        };
         /**
          * Mode
          * @enum {string}
@@ -986,9 +1166,39 @@ export interface components {
         NavigationStatus: "requested" | "accepted" | "rejected" | "active" | "succeeded" | "failed" | "canceled" | "sent";
         /**
          * Nothing
-         * @description The payload of an event whose type says it all (deleted, restored, cancel requested). Carried by: LabelDeleted, LabelRestored, BeaconDeleted, BeaconRestored, NavigationCancelRequested.
+         * @description The payload of an event whose type says it all (deleted, restored, cancel requested). Carried by: LabelDeleted, LabelRestored, BeaconDeleted, BeaconRestored, NavigationCancelRequested, TrialEnded.
          */
         NothingPayload: Record<string, never>;
+        /** Participant */
+        Participant: {
+            /** Code */
+            code: string;
+            /** Order */
+            order: string[];
+        };
+        /** ParticipantCreate */
+        ParticipantCreate: {
+            /**
+             * Code
+             * @description a participant's code (never a name)
+             */
+            code: string;
+            /**
+             * Order
+             * @description the conditions in the order they meet them; by default the next counterbalanced order
+             */
+            order?: ("mrpos" | "manual")[] | null;
+        };
+        /**
+         * ParticipantRegistered
+         * @description A participant by code (never a name) and the order of conditions proposed for them. Carried by: ParticipantRegistered.
+         */
+        ParticipantRegisteredPayload: {
+            /** Code */
+            code: string;
+            /** Order */
+            order: string[];
+        };
         /** PathPoint */
         PathPoint: {
             /** X */
@@ -1059,6 +1269,60 @@ export interface components {
             y: number;
             /** Z */
             z: number;
+        };
+        /**
+         * QuestionnaireAnswered
+         * @description Carried by: QuestionnaireAnswered.
+         */
+        QuestionnaireAnsweredPayload: {
+            /** Answers */
+            answers: number[];
+            /** Condition */
+            condition: string;
+            /** Instrument */
+            instrument: string;
+            /**
+             * Pairs
+             * @default []
+             */
+            pairs: string[];
+            /** Participant */
+            participant: string;
+            /**
+             * Raw
+             * @default null
+             */
+            raw: number | null;
+            /** Score */
+            score: number;
+        };
+        /** QuestionnaireCreate */
+        QuestionnaireCreate: {
+            /**
+             * Answers
+             * @description SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort and frustration, 0-100 in steps of 5
+             */
+            answers: number[];
+            /**
+             * Condition
+             * @enum {string}
+             */
+            condition: "mrpos" | "manual";
+            /**
+             * Instrument
+             * @enum {string}
+             */
+            instrument: "sus" | "nasa-tlx";
+            /**
+             * Pairs
+             * @description a weighted NASA-TLX: the subscale chosen in each of its 15 pairs
+             */
+            pairs?: string[] | null;
+            /**
+             * Participant
+             * @description a participant's code (never a name)
+             */
+            participant: string;
         };
         /** Robot */
         Robot: {
@@ -1213,6 +1477,55 @@ export interface components {
             /** @description the beacon's pose when the route was asked for, image-target frame */
             pose: components["schemas"]["Pose"];
         };
+        /** Sheet */
+        Sheet: {
+            /** Answers */
+            answers: number[];
+            /** Condition */
+            condition: string;
+            /** Instrument */
+            instrument: string;
+            /** Pairs */
+            pairs: string[];
+            /** Participant */
+            participant: string;
+            /**
+             * Raw
+             * @description a weighted NASA-TLX's unweighted mean
+             */
+            raw: number | null;
+            /** Score */
+            score: number;
+        };
+        /** Stage */
+        Stage: {
+            /** Name */
+            name: string;
+            /** Targets */
+            targets: components["schemas"]["Target"][];
+        };
+        /** StageIn */
+        StageIn: {
+            /** Name */
+            name: string;
+            /** Targets */
+            targets: components["schemas"]["TargetIn"][];
+        };
+        /**
+         * StageTarget
+         * @description Where a stage wants a beacon (image-target frame, on the floor), its heading (Unity yaw,
+         *     degrees) and optionally the label it faces.
+         */
+        StageTarget: {
+            /**
+             * Label Id
+             * @default null
+             */
+            label_id: string | null;
+            position: components["schemas"]["Vec3"];
+            /** Yaw Deg */
+            yaw_deg: number;
+        };
         /** State */
         State: {
             /** Beacons */
@@ -1230,6 +1543,103 @@ export interface components {
          * @enum {string}
          */
         Strategy: "verified" | "matcher" | "llm" | "hybrid";
+        /** Study */
+        Study: {
+            /** Conditions */
+            conditions: string[];
+            /** Created At */
+            created_at: string;
+            /** Created By */
+            created_by: string;
+            /** Id */
+            id: string;
+            /** Name */
+            name: string;
+            /** Participants */
+            participants: components["schemas"]["Participant"][];
+            /** Sheets */
+            sheets: components["schemas"]["Sheet"][];
+            /** Stages */
+            stages: components["schemas"]["Stage"][];
+            /** Version */
+            version: number;
+        };
+        /** StudyCreate */
+        StudyCreate: {
+            /**
+             * Conditions
+             * @description each once
+             */
+            conditions: ("mrpos" | "manual")[];
+            /**
+             * Id
+             * @description client-chosen GUID; generated when absent
+             */
+            id?: string | null;
+            /** Name */
+            name: string;
+            /** Stages */
+            stages: components["schemas"]["StageIn"][];
+        };
+        /**
+         * StudyCreated
+         * @description Carried by: StudyCreated.
+         */
+        StudyCreatedPayload: {
+            /** Conditions */
+            conditions: string[];
+            /** Name */
+            name: string;
+            /** Stages */
+            stages: components["schemas"]["StudyStage"][];
+        };
+        /** StudyStage */
+        StudyStage: {
+            /** Name */
+            name: string;
+            /** Targets */
+            targets: components["schemas"]["StageTarget"][];
+        };
+        /** Target */
+        Target: {
+            /** Label Id */
+            label_id: string | null;
+            position: components["schemas"]["Vector3"];
+            /** Yaw Deg */
+            yaw_deg: number;
+        };
+        /** TargetIn */
+        TargetIn: {
+            /**
+             * Label Id
+             * @description the label it should face, if any
+             */
+            label_id?: string | null;
+            /** @description where the beacon should stand (the floor is y = 0) */
+            position: components["schemas"]["Vector3"];
+            /**
+             * Yaw Deg
+             * @description its heading, Unity yaw: 0 faces +z, 90 faces +x
+             */
+            yaw_deg: number;
+        };
+        /** TargetScore */
+        TargetScore: {
+            /**
+             * Beacon Id
+             * @description the beacon assigned to it; none: missing
+             */
+            beacon_id: string | null;
+            /** Location Error M */
+            location_error_m: number | null;
+            /** Rotation Error Deg */
+            rotation_error_deg: number | null;
+            /**
+             * Target
+             * @description its index in the stage, from 0
+             */
+            target: number;
+        };
         /** Timing */
         Timing: {
             /**
@@ -1260,6 +1670,67 @@ export interface components {
             stt_s: number;
             /** Text */
             text: string;
+        };
+        /** Trial */
+        Trial: {
+            /** Commands */
+            commands: components["schemas"]["Command"][];
+            /** Condition */
+            condition: string;
+            /** Ended At */
+            ended_at: string | null;
+            /** Id */
+            id: string;
+            /** @description so far, while it runs */
+            metrics: components["schemas"]["Metrics"];
+            /** Participant */
+            participant: string;
+            /** Running */
+            running: boolean;
+            /** Stage */
+            stage: string;
+            /** Started At */
+            started_at: string;
+            /** Study Id */
+            study_id: string;
+            /** Token Name */
+            token_name: string;
+        };
+        /** TrialCreate */
+        TrialCreate: {
+            /**
+             * Condition
+             * @enum {string}
+             */
+            condition: "mrpos" | "manual";
+            /**
+             * Participant
+             * @description a participant's code (never a name)
+             */
+            participant: string;
+            /** Stage */
+            stage: string;
+            /**
+             * Token Name
+             * @description the headset token the participant uses
+             */
+            token_name: string;
+        };
+        /**
+         * TrialStarted
+         * @description Carried by: TrialStarted.
+         */
+        TrialStartedPayload: {
+            /** Condition */
+            condition: string;
+            /** Participant */
+            participant: string;
+            /** Stage */
+            stage: string;
+            /** Study Id */
+            study_id: string;
+            /** Token Name */
+            token_name: string;
         };
         /** UndoResult */
         UndoResult: {
@@ -4240,6 +4711,871 @@ export interface operations {
             };
             /** @description the server's queue of spoken commands is full */
             503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    list_studies_v1_studies_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Study"][];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    create_study_v1_studies_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["StudyCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Study"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    get_study_v1_studies__study_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                study_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Study"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    register_participant_v1_studies__study_id__participants_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                study_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ParticipantCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Participant"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    answer_questionnaire_v1_studies__study_id__questionnaires_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                study_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["QuestionnaireCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Sheet"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    list_trials_v1_studies__study_id__trials_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                study_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Trial"][];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    start_trial_v1_studies__study_id__trials_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                study_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["TrialCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Trial"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    get_trial_v1_trials__trial_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                trial_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Trial"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    end_trial_v1_trials__trial_id__end_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                trial_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Trial"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
                 headers: {
                     [name: string]: unknown;
                 };

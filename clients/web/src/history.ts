@@ -5,14 +5,19 @@ import type { Api, ApiEvent, State } from "./api";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
+/** The streams whose events a person takes back (a navigation is cancelled; a study's record stays). */
+const UNDONE = new Set(["label", "beacon"]);
+
 /** One log line: when, who, what, and what it was about. */
 export function describeEvent(e: ApiEvent, labelNames: Map<string, string>): string {
   const when = (e.metadata.recorded_at ?? "").slice(11, 19);
   const actor = e.metadata.actor ? `${e.metadata.actor.name} (${e.metadata.actor.role})` : "?";
-  const p = e.payload as { name?: string; label_id?: string | null };
+  const p = e.payload as { name?: string; label_id?: string | null; participant?: string; condition?: string; stage?: string; code?: string; instrument?: string; mode?: string; outcome?: string; transcript?: string };
   const about = e.type.startsWith("Label")
     ? labelNames.get(e.stream_id) ?? p.name ?? ""
-    : p.label_id ? `→ ${labelNames.get(p.label_id) ?? "?"}` : "";
+    : e.stream_type === "trial" || e.stream_type === "study"
+      ? [p.name, p.code, p.participant, p.condition, p.stage, p.instrument, p.mode && `${p.mode}: ${p.outcome}`, p.transcript && `“${p.transcript}”`].filter(Boolean).join(" ")
+      : p.label_id ? `→ ${labelNames.get(p.label_id) ?? "?"}` : "";
   const undoes = e.metadata.undoes != null ? ` (undo of ${e.metadata.undoes})` : "";
   return `${when} ${actor}: ${e.type}${about ? ` ${about}` : ""}${undoes}`;
 }
@@ -71,6 +76,7 @@ export class HistoryPanel {
     const li = document.createElement("li");
     li.value = e.seq;
     li.append(describeEvent(e, this.host.labelNames()), " ");
+    if (!UNDONE.has(e.stream_type)) { $("history").prepend(li); return; } // cancelled, or a study's record
     const undo = document.createElement("button");
     undo.textContent = "Undo";
     undo.setAttribute("aria-label", `Undo event ${e.seq}`);

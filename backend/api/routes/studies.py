@@ -1,0 +1,107 @@
+"""/v1/studies and /v1/trials: an HRI study run with MRPoS itself — its definition, participants,
+trials on a headset's token, and answer sheets. Admins run studies; a headset enters the answer
+sheets of the participant it just ran."""
+
+from __future__ import annotations
+
+import uuid
+from uuid import UUID
+
+from fastapi import APIRouter
+
+from ...domain.questionnaires import Instrument
+from ...domain.state import TrialState
+from ...services import studies as svc
+from ...store import study_rows
+from ...store.event_store import Tx
+from ..deps import AdminWrite, EditorWrite, Reader, StoreDep, etag
+from ..study_schemas import (
+    Participant,
+    ParticipantCreate,
+    QuestionnaireCreate,
+    Sheet,
+    Study,
+    StudyCreate,
+    Trial,
+    TrialCreate,
+)
+from ..writes import Answer
+
+router = APIRouter(tags=["studies"])
+
+
+def _trial(tx: Tx, trial: TrialState, status: int = 200) -> Answer:
+    body = Trial.of(trial, svc.metrics(tx, trial)).model_dump(mode="json")
+    return Answer(status, body, etag(trial.version), f"/v1/trials/{trial.id}" if status == 201 else None)
+
+
+@router.post("/v1/studies", status_code=201, response_model=Study)
+async def create_study(body: StudyCreate, write: AdminWrite):
+    study_id = str(body.id or uuid.uuid4())
+    stages = [s.to_domain() for s in body.stages]
+
+    def work(tx: Tx) -> Answer:
+        study = svc.create(tx, study_id, body.name, body.conditions, stages)
+        return Answer(201, Study.of(study).model_dump(mode="json"), etag(study.version), f"/v1/studies/{study.id}")
+
+    return await write.submit(work)
+
+
+@router.get("/v1/studies", response_model=list[Study])
+def list_studies(store: StoreDep, _: Reader):
+    with store.read() as tx:
+        return [Study.of(s) for s in study_rows.list_studies(tx.conn)]
+
+
+@router.get("/v1/studies/{study_id}", response_model=Study)
+def get_study(study_id: UUID, store: StoreDep, _: Reader):
+    with store.read() as tx:
+        return Study.of(svc.get(tx, str(study_id)))
+
+
+@router.post("/v1/studies/{study_id}/participants", status_code=201, response_model=Participant)
+async def register_participant(study_id: UUID, body: ParticipantCreate, write: AdminWrite):
+    def work(tx: Tx) -> Answer:
+        p = svc.register(tx, str(study_id), body.code, body.order)
+        return Answer(201, Participant(code=p.code, order=list(p.order)).model_dump(mode="json"))
+
+    return await write.submit(work)
+
+
+@router.post("/v1/studies/{study_id}/trials", status_code=201, response_model=Trial)
+async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
+    def work(tx: Tx) -> Answer:
+        trial = svc.start_trial(tx, str(study_id), body.participant, body.condition, body.stage, body.token_name)
+        return _trial(tx, trial, 201)
+
+    return await write.submit(work)
+
+
+@router.get("/v1/studies/{study_id}/trials", response_model=list[Trial])
+def list_trials(study_id: UUID, store: StoreDep, _: Reader):
+    with store.read() as tx:
+        svc.get(tx, str(study_id))
+        return [Trial.of(t, svc.metrics(tx, t)) for t in study_rows.trials_of(tx.conn, str(study_id))]
+
+
+@router.get("/v1/trials/{trial_id}", response_model=Trial)
+def get_trial(trial_id: UUID, store: StoreDep, _: Reader):
+    with store.read() as tx:
+        trial = svc.get_trial(tx, str(trial_id))
+        return Trial.of(trial, svc.metrics(tx, trial))
+
+
+@router.post("/v1/trials/{trial_id}/end", response_model=Trial)
+async def end_trial(trial_id: UUID, write: AdminWrite):
+    return await write.submit(lambda tx: _trial(tx, svc.end_trial(tx, str(trial_id))))
+
+
+@router.post("/v1/studies/{study_id}/questionnaires", status_code=201, response_model=Sheet)
+async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write: EditorWrite):
+    def work(tx: Tx) -> Answer:
+        sheet = svc.answer(
+            tx, str(study_id), body.participant, body.condition, Instrument(body.instrument), body.answers, body.pairs
+        )
+        return Answer(201, Sheet.of(sheet).model_dump(mode="json"))
+
+    return await write.submit(work)

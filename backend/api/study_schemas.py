@@ -1,0 +1,231 @@
+"""Wire shapes of studies, participants, trials and answer sheets (image-target frame, Unity axes)."""
+
+from __future__ import annotations
+
+from typing import Literal
+from uuid import UUID
+
+from pydantic import Field
+
+from ..domain import payloads as P
+from ..domain.state import HeardCommand, StudyState, TrialState
+from ..domain.study import TrialMetrics
+from .schemas import Finite, Name, StrictInt, Vector3, _In, _Out
+
+ConditionName = Literal["mrpos", "manual"]
+Code = str
+CODE_FIELD = Field(pattern=r"^[A-Za-z0-9_-]{1,32}$", description="a participant's code (never a name)")
+
+
+class TargetIn(_In):
+    position: Vector3 = Field(description="where the beacon should stand (the floor is y = 0)")
+    yaw_deg: Finite = Field(description="its heading, Unity yaw: 0 faces +z, 90 faces +x")
+    label_id: UUID | None = Field(None, description="the label it should face, if any")
+
+    def to_domain(self) -> P.StageTarget:
+        return P.StageTarget(self.position.to_domain(), self.yaw_deg, str(self.label_id) if self.label_id else None)
+
+
+class StageIn(_In):
+    name: Name
+    targets: list[TargetIn] = Field(min_length=1, max_length=32)
+
+    def to_domain(self) -> P.StudyStage:
+        return P.StudyStage(self.name, tuple(t.to_domain() for t in self.targets))
+
+
+class StudyCreate(_In):
+    id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
+    name: Name
+    conditions: list[ConditionName] = Field(min_length=1, max_length=2, description="each once")
+    stages: list[StageIn] = Field(min_length=1, max_length=16)
+
+
+class ParticipantCreate(_In):
+    code: Code = CODE_FIELD
+    order: list[ConditionName] | None = Field(
+        None, description="the conditions in the order they meet them; by default the next counterbalanced order"
+    )
+
+
+class TrialCreate(_In):
+    participant: Code = CODE_FIELD
+    condition: ConditionName
+    stage: Name
+    token_name: str = Field(min_length=1, max_length=64, description="the headset token the participant uses")
+
+
+class QuestionnaireCreate(_In):
+    participant: Code = CODE_FIELD
+    condition: ConditionName
+    instrument: Literal["sus", "nasa-tlx"]
+    answers: list[StrictInt] = Field(
+        max_length=16,
+        description="SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort "
+        "and frustration, 0-100 in steps of 5",
+    )
+    pairs: list[str] | None = Field(
+        None, max_length=16, description="a weighted NASA-TLX: the subscale chosen in each of its 15 pairs"
+    )
+
+
+class Target(_Out):
+    position: Vector3
+    yaw_deg: float
+    label_id: str | None
+
+
+class Stage(_Out):
+    name: str
+    targets: list[Target]
+
+
+class Participant(_Out):
+    code: str
+    order: list[str]
+
+
+class Sheet(_Out):
+    participant: str
+    condition: str
+    instrument: str
+    answers: list[int]
+    pairs: list[str]
+    score: float
+    raw: float | None = Field(description="a weighted NASA-TLX's unweighted mean")
+
+    @classmethod
+    def of(cls, s: P.QuestionnaireAnswered) -> Sheet:
+        return cls(
+            participant=s.participant,
+            condition=s.condition,
+            instrument=s.instrument,
+            answers=list(s.answers),
+            pairs=list(s.pairs),
+            score=s.score,
+            raw=s.raw,
+        )
+
+
+class Study(_Out):
+    id: str
+    name: str
+    conditions: list[str]
+    stages: list[Stage]
+    participants: list[Participant]
+    sheets: list[Sheet]
+    version: int
+    created_by: str
+    created_at: str
+
+    @classmethod
+    def of(cls, s: StudyState) -> Study:
+        return cls(
+            id=s.id,
+            name=s.name,
+            conditions=list(s.conditions),
+            stages=[
+                Stage(
+                    name=st.name,
+                    targets=[
+                        Target(position=Vector3.of(t.position), yaw_deg=t.yaw_deg, label_id=t.label_id)
+                        for t in st.targets
+                    ],
+                )
+                for st in s.stages
+            ],
+            participants=[Participant(code=p.code, order=list(p.order)) for p in s.participants],
+            sheets=[Sheet.of(x) for x in s.sheets],
+            version=s.version,
+            created_by=s.created_by,
+            created_at=s.created_at,
+        )
+
+
+class TargetScore(_Out):
+    target: int = Field(description="its index in the stage, from 0")
+    beacon_id: str | None = Field(description="the beacon assigned to it; none: missing")
+    location_error_m: float | None
+    rotation_error_deg: float | None
+
+
+class Metrics(_Out):
+    duration_s: float
+    adds: int
+    edits: int
+    undos: int
+    deletes: int
+    ignored: int
+    missing: int
+    extra: int
+    location_error_mean_m: float | None
+    rotation_error_mean_deg: float | None
+    targets: list[TargetScore]
+
+    @classmethod
+    def of(cls, m: TrialMetrics) -> Metrics:
+        def mean(xs: list[float]) -> float | None:
+            return sum(xs) / len(xs) if xs else None
+
+        return cls(
+            duration_s=m.duration_s,
+            adds=m.adds,
+            edits=m.edits,
+            undos=m.undos,
+            deletes=m.deletes,
+            ignored=m.ignored,
+            missing=m.missing,
+            extra=m.extra,
+            location_error_mean_m=mean(m.location_errors),
+            rotation_error_mean_deg=mean(m.rotation_errors),
+            targets=[
+                TargetScore(
+                    target=t.target,
+                    beacon_id=t.beacon_id,
+                    location_error_m=t.location_error_m,
+                    rotation_error_deg=t.rotation_error_deg,
+                )
+                for t in m.targets
+            ],
+        )
+
+
+class Command(_Out):
+    mode: str
+    outcome: str
+    transcript: str
+    reason: str | None
+
+    @classmethod
+    def of(cls, c: HeardCommand) -> Command:
+        return cls(mode=c.mode, outcome=c.outcome, transcript=c.transcript, reason=c.reason)
+
+
+class Trial(_Out):
+    id: str
+    study_id: str
+    participant: str
+    condition: str
+    stage: str
+    token_name: str
+    running: bool
+    started_at: str
+    ended_at: str | None
+    commands: list[Command]
+    metrics: Metrics = Field(description="so far, while it runs")
+
+    @classmethod
+    def of(cls, t: TrialState, m: TrialMetrics) -> Trial:
+        return cls(
+            id=t.id,
+            study_id=t.study_id,
+            participant=t.participant,
+            condition=t.condition,
+            stage=t.stage,
+            token_name=t.token_name,
+            running=t.running,
+            started_at=t.created_at,
+            ended_at=t.ended_at,
+            commands=[Command.of(c) for c in t.commands],
+            metrics=Metrics.of(m),
+        )

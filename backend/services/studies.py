@@ -1,0 +1,195 @@
+"""Study use cases: define a study, register participants, run trials on a headset's token, record
+what was said in them, score answer sheets, and work out a trial's metrics from the log."""
+
+from __future__ import annotations
+
+import re
+import uuid
+from collections.abc import Sequence
+
+from ..domain import payloads as P
+from ..domain import questionnaires as Q
+from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
+from ..domain.events import EventType, Role, StreamType
+from ..domain.state import StudyState, TrialState
+from ..domain.study import Condition, TrialMetrics, check_stage, order_for, trial_metrics
+from ..store import projector, recorder, study_rows, tokens
+from ..store.event_store import Tx, utc_now
+from .common import require_free_id
+from .study_report import SheetRow, TrialRow
+
+CODE = re.compile(r"[A-Za-z0-9_-]{1,32}")  # a participant's code: never a name, so no spaces
+_BEACON_EVENTS = [t.value for t in EventType if t.value.startswith("Beacon")]
+
+
+def get(tx: Tx, study_id: str) -> StudyState:
+    study = study_rows.get_study(tx.conn, study_id)
+    if study is None:
+        raise NotFound(f"no study with id {study_id}")
+    return study
+
+
+def get_trial(tx: Tx, trial_id: str) -> TrialState:
+    trial = study_rows.get_trial(tx.conn, trial_id)
+    if trial is None:
+        raise NotFound(f"no trial with id {trial_id}")
+    return trial
+
+
+def create(tx: Tx, study_id: str, name: str, conditions: Sequence[str], stages: Sequence[P.StudyStage]) -> StudyState:
+    require_free_id(tx, study_id, "study")
+    if not name.strip():
+        raise InvalidInput("a study needs a name")
+    known = {c.value for c in Condition}
+    if not conditions or any(c not in known for c in conditions) or len(set(conditions)) != len(conditions):
+        raise InvalidInput(f"conditions: one or more of {', '.join(sorted(known))}, each once")
+    if not stages:
+        raise InvalidInput("a study needs at least one stage")
+    if len({s.name for s in stages}) != len(stages):
+        raise InvalidInput("each stage needs its own name")
+    live = {label.id for label in projector.list_labels(tx.conn)}
+    for stage in stages:
+        check_stage(stage)
+        for t in stage.targets:
+            if t.label_id is not None and t.label_id not in live:
+                raise NotFound(f"stage {stage.name!r}: no label with id {t.label_id}")
+    event = P.new_event(
+        study_id,
+        StreamType.STUDY,
+        1,
+        EventType.STUDY_CREATED,
+        P.StudyCreated(name.strip(), tuple(conditions), tuple(stages)),
+    )
+    [study] = tx.record_as(StudyState, [event])
+    return study
+
+
+def register(tx: Tx, study_id: str, code: str, order: Sequence[str] | None = None) -> P.ParticipantRegistered:
+    """A participant by code; ``order``: the conditions in the order they meet them (by default the
+    next row of the study's balanced Latin square)."""
+    study = get(tx, study_id)
+    if not CODE.fullmatch(code):
+        raise InvalidInput("a participant's code is 1 to 32 letters, digits, '_' or '-' (a code, never a name)")
+    if any(p.code == code for p in study.participants):
+        raise Conflict(f"participant {code} is registered in this study already")
+    if order is None:
+        order = order_for(study.conditions, len(study.participants))
+    if sorted(order) != sorted(study.conditions):
+        raise InvalidInput(f"the order lists each of the study's conditions ({', '.join(study.conditions)}) once")
+    participant = P.ParticipantRegistered(code, tuple(order))
+    event = P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.PARTICIPANT_REGISTERED, participant)
+    tx.record([event])
+    return participant
+
+
+def start_trial(tx: Tx, study_id: str, participant: str, condition: str, stage: str, token_name: str) -> TrialState:
+    study = get(tx, study_id)
+    if not any(p.code == participant for p in study.participants):
+        raise NotFound(f"no participant {participant} in study {study.name!r}; register them first")
+    if condition not in study.conditions:
+        raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
+    if not any(s.name == stage for s in study.stages):
+        raise InvalidInput(f"study {study.name!r} has no stage {stage!r}")
+    role = tokens.live_role(tx.conn, token_name)
+    if role not in (Role.HEADSET, Role.ADMIN):
+        raise InvalidInput(
+            f"a trial runs on a live headset token; {token_name!r} is {'not one' if role else 'unknown'}"
+        )
+    running = study_rows.running_trial(tx.conn, token_name)
+    if running is not None:
+        raise Conflict(
+            f"token {token_name} runs trial {running.id} already; end it first (POST /v1/trials/{running.id}/end)",
+            running_trial=running.id,
+        )
+    trial_id = str(uuid.uuid4())
+    event = P.new_event(
+        trial_id,
+        StreamType.TRIAL,
+        1,
+        EventType.TRIAL_STARTED,
+        P.TrialStarted(study_id, participant, condition, stage, token_name),
+    )
+    [trial] = tx.record_as(TrialState, [event])
+    return trial
+
+
+def end_trial(tx: Tx, trial_id: str) -> TrialState:
+    trial = get_trial(tx, trial_id)
+    if not trial.running:
+        raise Conflict(f"trial {trial_id} ended at event {trial.ended_seq}")
+    event = P.new_event(trial_id, StreamType.TRIAL, trial.version + 1, EventType.TRIAL_ENDED, P.Nothing())
+    [ended] = tx.record_as(TrialState, [event])
+    return ended
+
+
+def running_on(tx: Tx, token_name: str) -> bool:
+    return study_rows.running_trial(tx.conn, token_name) is not None
+
+
+def heard(tx: Tx, command: P.CommandHeard) -> None:
+    """Records a spoken command in the trial running on the caller's token, if one runs."""
+    assert tx.actor is not None
+    trial = study_rows.running_trial(tx.conn, tx.actor.name)
+    if trial is not None:
+        tx.record([P.new_event(trial.id, StreamType.TRIAL, trial.version + 1, EventType.COMMAND_HEARD, command)])
+
+
+def metrics(tx: Tx, trial: TrialState) -> TrialMetrics:
+    """What the trial cost and how close it came, from the log: to its end, or to now while it runs."""
+    study = get(tx, trial.study_id)
+    [stage] = [s for s in study.stages if s.name == trial.stage]
+    until = trial.ended_seq if trial.ended_seq is not None else recorder.head(tx.conn)
+    window = recorder.read(tx.conn, after=trial.created_seq, until=until, types=_BEACON_EVENTS)
+    end = trial.ended_at or utc_now()
+    return trial_metrics(trial.token_name, trial.created_at, end, window, trial.commands, stage.targets)
+
+
+def answer(
+    tx: Tx,
+    study_id: str,
+    participant: str,
+    condition: str,
+    instrument: Q.Instrument,
+    answers: Sequence[int],
+    pairs: Sequence[str] | None = None,
+) -> P.QuestionnaireAnswered:
+    """Scores and records an answer sheet. An admin enters any; a headset only the sheets of the
+    participant whose trial it ran last (they answer where they worked)."""
+    study = get(tx, study_id)
+    if not any(p.code == participant for p in study.participants):
+        raise NotFound(f"no participant {participant} in study {study.name!r}")
+    if condition not in study.conditions:
+        raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
+    assert tx.actor is not None
+    if tx.actor.role != Role.ADMIN:
+        mine = [t for t in study_rows.trials_of(tx.conn, study_id) if t.token_name == tx.actor.name]
+        if not mine or mine[-1].participant != participant:
+            raise Forbidden(
+                f"this headset may enter the answers of the participant whose trial it ran last, not {participant}"
+            )
+    if instrument is Q.Instrument.SUS:
+        if pairs:
+            raise InvalidInput("SUS has no pairwise choices")
+        score = Q.sus(answers)
+    else:
+        score = Q.nasa_tlx(answers, pairs or None)
+    sheet = P.QuestionnaireAnswered(
+        participant, condition, instrument.value, tuple(answers), score.score, tuple(pairs or ()), score.raw
+    )
+    tx.record([P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.QUESTIONNAIRE_ANSWERED, sheet)])
+    return sheet
+
+
+def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list[SheetRow]]:
+    """A study's ended trials with their metrics (and each one's place in its participant's
+    order) and its answer sheets, as the report takes them."""
+    study = get(tx, study_id)
+    orders = {p.code: p.order for p in study.participants}
+    rows = []
+    for t in study_rows.trials_of(tx.conn, study_id):
+        if t.running:
+            continue
+        order = orders.get(t.participant, ())
+        rows.append(TrialRow(t.participant, t.condition, t.stage, order.index(t.condition) + 1, metrics(tx, t)))
+    sheets = [SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score) for s in study.sheets]
+    return study, rows, sheets

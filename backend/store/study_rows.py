@@ -1,0 +1,104 @@
+"""Studies and trials in their projection tables: the rows written from each state, and the reads."""
+
+from __future__ import annotations
+
+import json
+
+from pydantic import TypeAdapter
+from sqlalchemy import Connection, bindparam, select
+
+from ..domain import payloads as P
+from ..domain.state import HeardCommand, StudyState, TrialState
+from .audit import audit, audit_from_row
+from .schema import studies, trials
+
+
+class _Body:
+    """What a study row keeps as JSON: everything but its name and audit fields."""
+
+    stages: TypeAdapter[tuple[P.StudyStage, ...]] = TypeAdapter(tuple[P.StudyStage, ...])
+    participants: TypeAdapter[tuple[P.ParticipantRegistered, ...]] = TypeAdapter(tuple[P.ParticipantRegistered, ...])
+    sheets: TypeAdapter[tuple[P.QuestionnaireAnswered, ...]] = TypeAdapter(tuple[P.QuestionnaireAnswered, ...])
+
+
+_COMMANDS: TypeAdapter[tuple[HeardCommand, ...]] = TypeAdapter(tuple[HeardCommand, ...])
+
+
+def study_row(s: StudyState) -> dict:
+    body = {
+        "conditions": list(s.conditions),
+        "stages": _Body.stages.dump_python(s.stages, mode="json"),
+        "participants": _Body.participants.dump_python(s.participants, mode="json"),
+        "sheets": _Body.sheets.dump_python(s.sheets, mode="json"),
+    }
+    return {**audit(s), "name": s.name, "body": json.dumps(body, separators=(",", ":"))}
+
+
+def study_from_row(r) -> StudyState:
+    body = json.loads(r.body)
+    return StudyState(
+        name=r.name,
+        conditions=tuple(body["conditions"]),
+        stages=_Body.stages.validate_python(body["stages"]),
+        participants=_Body.participants.validate_python(body["participants"]),
+        sheets=_Body.sheets.validate_python(body["sheets"]),
+        **audit_from_row(r),
+    )
+
+
+def trial_row(s: TrialState) -> dict:
+    return {
+        **audit(s),
+        "study_id": s.study_id,
+        "participant": s.participant,
+        "condition": s.condition,
+        "stage": s.stage,
+        "token_name": s.token_name,
+        "ended_seq": s.ended_seq,
+        "ended_at": s.ended_at,
+        "commands": _COMMANDS.dump_json(s.commands).decode(),
+    }
+
+
+def trial_from_row(r) -> TrialState:
+    return TrialState(
+        study_id=r.study_id,
+        participant=r.participant,
+        condition=r.condition,
+        stage=r.stage,
+        token_name=r.token_name,
+        ended_seq=r.ended_seq,
+        ended_at=r.ended_at,
+        commands=_COMMANDS.validate_json(r.commands),
+        **audit_from_row(r),
+    )
+
+
+_STUDY_BY_ID = select(studies).where(studies.c.id == bindparam("id"))
+_TRIAL_BY_ID = select(trials).where(trials.c.id == bindparam("id"))
+_RUNNING_ON = select(trials).where(trials.c.token_name == bindparam("token"), trials.c.ended_seq.is_(None)).limit(1)
+
+
+def get_study(conn: Connection, study_id: str) -> StudyState | None:
+    r = conn.execute(_STUDY_BY_ID, {"id": study_id}).first()
+    return study_from_row(r) if r else None
+
+
+def list_studies(conn: Connection) -> list[StudyState]:
+    return [study_from_row(r) for r in conn.execute(select(studies).order_by(studies.c.created_seq))]
+
+
+def get_trial(conn: Connection, trial_id: str) -> TrialState | None:
+    r = conn.execute(_TRIAL_BY_ID, {"id": trial_id}).first()
+    return trial_from_row(r) if r else None
+
+
+def trials_of(conn: Connection, study_id: str) -> list[TrialState]:
+    q = select(trials).where(trials.c.study_id == study_id).order_by(trials.c.created_seq)
+    return [trial_from_row(r) for r in conn.execute(q)]
+
+
+def running_trial(conn: Connection, token_name: str) -> TrialState | None:
+    """The trial running on a token, if one is (a token runs at most one at a time)."""
+    r = conn.execute(_RUNNING_ON, {"token": token_name}).first()
+    return trial_from_row(r) if r else None

@@ -1,0 +1,24 @@
+import { describe, expect, it } from "vitest";
+import type { ApiEvent } from "../src/api";
+import { describeEvent } from "../src/history";
+
+function event(type: string, stream_type: string, payload: unknown): ApiEvent {
+  return {
+    seq: 7, stream_id: "s1", stream_type, version: 1, type, schema_version: 1, payload,
+    metadata: { actor: { name: "hololens-1", role: "headset" }, recorded_at: "2026-12-18T10:00:05.000Z", correlation_id: null, idempotency_key: null, undoes: null },
+  } as unknown as ApiEvent;
+}
+
+describe("history lines", () => {
+  it("say who said what in a trial, and what came of it", () => {
+    const line = describeEvent(event("CommandHeard", "trial", { mode: "add", outcome: "ignored", transcript: "the chair is broken", reason: "not a request", beacon_ids: [] }), new Map());
+    expect(line).toBe("10:00:05 hololens-1 (headset): CommandHeard add: ignored “the chair is broken”");
+    const started = describeEvent(event("TrialStarted", "trial", { study_id: "x", participant: "P01", condition: "manual", stage: "Stage 2", token_name: "hololens-1" }), new Map());
+    expect(started).toContain("TrialStarted P01 manual Stage 2");
+  });
+
+  it("name the place a beacon faces", () => {
+    const line = describeEvent(event("BeaconCreated", "beacon", { position: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 }, label_id: "l1" }), new Map([["l1", "chair"]]));
+    expect(line).toBe("10:00:05 hololens-1 (headset): BeaconCreated → chair");
+  });
+});
