@@ -139,7 +139,13 @@ def metrics(tx: Tx, trial: TrialState) -> TrialMetrics:
     study = get(tx, trial.study_id)
     [stage] = [s for s in study.stages if s.name == trial.stage]
     until = trial.ended_seq if trial.ended_seq is not None else recorder.head(tx.conn)
-    window = recorder.read(tx.conn, after=trial.created_seq, until=until, types=_BEACON_EVENTS)
+    # only what the metrics read: the token's own beacon events, and any others' on the beacons it
+    # made (a busy lab's log between start and end is mostly neither)
+    after = trial.created_seq
+    mine = recorder.read(tx.conn, after=after, until=until, types=_BEACON_EVENTS, actor=trial.token_name)
+    made = sorted({e.stream_id for e in mine if e.type is EventType.BEACON_CREATED})
+    theirs = recorder.read(tx.conn, after=after, until=until, types=_BEACON_EVENTS, stream_ids=made) if made else []
+    window = sorted({e.seq: e for e in (*mine, *theirs)}.values(), key=lambda e: e.seq)
     end = trial.ended_at or utc_now()
     return trial_metrics(trial.token_name, trial.created_at, end, window, trial.commands, stage.targets)
 

@@ -117,12 +117,15 @@ def read(
     actor: str | None = None,
     correlation_id: str | None = None,
     descending: bool = False,
+    stream_ids: Sequence[str] | None = None,
 ) -> list[RecordedEvent]:
     q = select(*_COLUMNS).where(events.c.seq > after)
     if until is not None:
         q = q.where(events.c.seq <= until)
     if stream_id is not None:
         q = q.where(events.c.stream_id == stream_id)
+    if stream_ids is not None:
+        q = q.where(events.c.stream_id.in_(list(stream_ids)))
     if types:
         q = q.where(events.c.type.in_(list(types)))
     if actor is not None:
