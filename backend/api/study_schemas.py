@@ -53,6 +53,7 @@ class TrialCreate(_In):
     condition: ConditionName
     stage: Name
     token_name: str = Field(min_length=1, max_length=64, description="the headset token the participant uses")
+    participant_ends: bool = Field(False, strict=True, description="the participant may say they are done (ends it)")
 
 
 class QuestionnaireCreate(_In):
@@ -78,6 +79,11 @@ class Target(_Out):
 class Stage(_Out):
     name: str
     targets: list[Target]
+
+    @classmethod
+    def of(cls, s: P.StudyStage) -> Stage:
+        targets = [Target(position=Vector3.of(t.position), yaw_deg=t.yaw_deg, label_id=t.label_id) for t in s.targets]
+        return cls(name=s.name, targets=targets)
 
 
 class Participant(_Out):
@@ -124,22 +130,21 @@ class Study(_Out):
             id=s.id,
             name=s.name,
             conditions=list(s.conditions),
-            stages=[
-                Stage(
-                    name=st.name,
-                    targets=[
-                        Target(position=Vector3.of(t.position), yaw_deg=t.yaw_deg, label_id=t.label_id)
-                        for t in st.targets
-                    ],
-                )
-                for st in s.stages
-            ],
+            stages=[Stage.of(st) for st in s.stages],
             participants=[Participant(code=p.code, order=list(p.order)) for p in s.participants],
             sheets=[Sheet.of(x) for x in s.sheets],
             version=s.version,
             created_by=s.created_by,
             created_at=s.created_at,
         )
+
+
+class Preset(_Out):
+    """A study to create (POST /v1/studies takes it as it is, or edited)."""
+
+    name: str
+    conditions: list[str]
+    stages: list[Stage]
 
 
 class TargetScore(_Out):
@@ -208,6 +213,7 @@ class Trial(_Out):
     condition: str
     stage: str
     token_name: str
+    participant_ends: bool
     running: bool
     started_at: str
     ended_at: str | None
@@ -223,6 +229,7 @@ class Trial(_Out):
             condition=t.condition,
             stage=t.stage,
             token_name=t.token_name,
+            participant_ends=t.participant_ends,
             running=t.running,
             started_at=t.created_at,
             ended_at=t.ended_at,

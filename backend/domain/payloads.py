@@ -156,6 +156,7 @@ class TrialStarted:
     condition: str
     stage: str
     token_name: str
+    participant_ends: bool = False  # the experimenter lets the participant say they are done
 
 
 @dataclass(frozen=True, slots=True)

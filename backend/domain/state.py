@@ -92,6 +92,7 @@ class TrialState(Audited):
     condition: str
     stage: str
     token_name: str
+    participant_ends: bool = False
     ended_seq: int | None = None
     ended_at: str | None = None
     commands: tuple[HeardCommand, ...] = ()
@@ -194,6 +195,7 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 condition=p.condition,
                 stage=p.stage,
                 token_name=p.token_name,
+                participant_ends=p.participant_ends,
                 **_created(ev),
             )
     if state is None:

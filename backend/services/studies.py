@@ -82,7 +82,15 @@ def register(tx: Tx, study_id: str, code: str, order: Sequence[str] | None = Non
     return participant
 
 
-def start_trial(tx: Tx, study_id: str, participant: str, condition: str, stage: str, token_name: str) -> TrialState:
+def start_trial(
+    tx: Tx,
+    study_id: str,
+    participant: str,
+    condition: str,
+    stage: str,
+    token_name: str,
+    participant_ends: bool = False,
+) -> TrialState:
     study = get(tx, study_id)
     if not any(p.code == participant for p in study.participants):
         raise NotFound(f"no participant {participant} in study {study.name!r}; register them first")
@@ -107,14 +115,18 @@ def start_trial(tx: Tx, study_id: str, participant: str, condition: str, stage: 
         StreamType.TRIAL,
         1,
         EventType.TRIAL_STARTED,
-        P.TrialStarted(study_id, participant, condition, stage, token_name),
+        P.TrialStarted(study_id, participant, condition, stage, token_name, participant_ends),
     )
     [trial] = tx.record_as(TrialState, [event])
     return trial
 
 
 def end_trial(tx: Tx, trial_id: str) -> TrialState:
+    """Ended by an admin (the experimenter), or by its own token where the experimenter allowed it."""
     trial = get_trial(tx, trial_id)
+    assert tx.actor is not None
+    if tx.actor.role != Role.ADMIN and not (trial.participant_ends and tx.actor.name == trial.token_name):
+        raise Forbidden("the experimenter ends this trial (it was started without letting the participant end it)")
     if not trial.running:
         raise Conflict(f"trial {trial_id} ended at event {trial.ended_seq}")
     event = P.new_event(trial_id, StreamType.TRIAL, trial.version + 1, EventType.TRIAL_ENDED, P.Nothing())
@@ -124,6 +136,11 @@ def end_trial(tx: Tx, trial_id: str) -> TrialState:
 
 def running_on(tx: Tx, token_name: str) -> bool:
     return study_rows.running_trial(tx.conn, token_name) is not None
+
+
+def current(tx: Tx, token_name: str) -> TrialState | None:
+    """The trial running on a token, if any (what the Stage button shows)."""
+    return study_rows.running_trial(tx.conn, token_name)
 
 
 def heard(tx: Tx, command: P.CommandHeard) -> None:

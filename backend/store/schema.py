@@ -150,6 +150,7 @@ class TrialRow(SQLModel, table=True):
     condition: str = Field(sa_column=Column(Text, nullable=False))
     stage: str = Field(sa_column=Column(Text, nullable=False))
     token_name: str = Field(sa_column=Column(Text, nullable=False))
+    participant_ends: bool
     ended_seq: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
     ended_at: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
     commands: str = Field(sa_column=Column(Text, nullable=False))

@@ -40,6 +40,7 @@ def upgrade() -> None:
         sa.Column("id", sa.Text(), primary_key=True),
         *[sa.Column(c, sa.Text(), nullable=False) for c in ("study_id", "participant", "condition", "stage")],
         sa.Column("token_name", sa.Text(), nullable=False),
+        sa.Column("participant_ends", sa.Boolean(), nullable=False),
         sa.Column("ended_seq", sa.Integer(), nullable=True),
         sa.Column("ended_at", sa.Text(), nullable=True),
         sa.Column("commands", sa.Text(), nullable=False),

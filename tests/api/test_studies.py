@@ -363,3 +363,28 @@ def test_the_paper_study_from_the_command_line_to_its_report(client, admin, room
         summary = {(r["stage"], r["condition"], r["metric"]): r for r in csv.DictReader(f)}
     assert float(summary["", "mrpos", "sus"]["mean"]) == 100.0 and float(summary["", "manual", "sus"]["mean"]) == 50.0
     assert "17.21" in (report / "report.html").read_text()
+
+
+def test_the_stage_button_reads_its_trial_and_ends_it_only_when_allowed(client, admin, room):
+    assert client.get("/v1/trials/current").json() is None
+    preset = client.get("/v1/studies/presets/paper").json()
+    assert [s["name"] for s in preset["stages"]] == ["Stage 1", "Stage 2"]
+    assert preset["stages"][1]["targets"][2]["label_id"] == room["television"]["id"]
+    study = client.post("/v1/studies", json=preset, **admin).json()
+    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    body = {"participant": "P01", "condition": "manual", "stage": "Stage 1", "token_name": "hololens-1"}
+    locked = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
+    shown = client.get("/v1/trials/current").json()
+    assert (shown["id"], shown["condition"], shown["stage"], shown["participant_ends"]) == (
+        locked["id"],
+        "manual",
+        "Stage 1",
+        False,
+    )
+    before = head(client)
+    assert_problem(client.post(f"/v1/trials/{locked['id']}/end"), 403)  # the headset, not allowed
+    assert head(client) == before
+    client.post(f"/v1/trials/{locked['id']}/end", **admin)
+    free = client.post(f"/v1/studies/{study['id']}/trials", json={**body, "participant_ends": True}, **admin).json()
+    assert client.post(f"/v1/trials/{free['id']}/end").status_code == 200  # the participant says they are done
+    assert client.get("/v1/trials/current").json() is None

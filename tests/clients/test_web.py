@@ -109,6 +109,8 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             token = found.group(1) if found else None
             time.sleep(0.2)
         url = f"http://127.0.0.1:{port}"
+        admin = re.search(r"admin\s+token (\S+)", open(tmp_path / "demo.log").read())
+        assert admin, open(tmp_path / "demo.log").read()
         import httpx
 
         while True:  # the models load before the server answers
@@ -135,6 +137,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
                 **os.environ,
                 "MRPOS_URL": url,
                 "MRPOS_TOKEN": token,
+                "MRPOS_ADMIN_TOKEN": admin.group(1),  # the experimenter's, for the Stage button's trial
                 "MRPOS_SPEECH": str(SPEECH),
                 "MRPOS_OUT": str(out),
                 "MRPOS_TALK_WAV": str(talk),
@@ -157,6 +160,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "inspector.png",
             "phone-menu-open.png",
             "docs.png",
+            "stage.png",
         )
         for shot in shots:
             assert (out / shot).stat().st_size > 10_000, shot

@@ -11,15 +11,18 @@ from fastapi import APIRouter
 
 from ...domain.questionnaires import Instrument
 from ...domain.state import TrialState
+from ...services import paper_study
 from ...services import studies as svc
-from ...store import study_rows
+from ...store import projector, study_rows
 from ...store.event_store import Tx
 from ..deps import AdminWrite, EditorWrite, Reader, StoreDep, etag
 from ..study_schemas import (
     Participant,
     ParticipantCreate,
+    Preset,
     QuestionnaireCreate,
     Sheet,
+    Stage,
     Study,
     StudyCreate,
     Trial,
@@ -71,7 +74,9 @@ async def register_participant(study_id: UUID, body: ParticipantCreate, write: A
 @router.post("/v1/studies/{study_id}/trials", status_code=201, response_model=Trial)
 async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
     def work(tx: Tx) -> Answer:
-        trial = svc.start_trial(tx, str(study_id), body.participant, body.condition, body.stage, body.token_name)
+        trial = svc.start_trial(
+            tx, str(study_id), body.participant, body.condition, body.stage, body.token_name, body.participant_ends
+        )
         return _trial(tx, trial, 201)
 
     return await write.submit(work)
@@ -84,6 +89,22 @@ def list_trials(study_id: UUID, store: StoreDep, _: Reader):
         return [Trial.of(t, svc.metrics(tx, t)) for t in study_rows.trials_of(tx.conn, str(study_id))]
 
 
+@router.get("/v1/trials/current", response_model=Trial | None)
+def current_trial(store: StoreDep, actor: Reader):
+    """The trial running on the caller's token (null when none): what a headset's Stage button shows."""
+    with store.read() as tx:
+        trial = svc.current(tx, actor.name)
+        return Trial.of(trial, svc.metrics(tx, trial)) if trial else None
+
+
+@router.get("/v1/studies/presets/paper", response_model=Preset)
+def paper_preset(store: StoreDep, _: Reader):
+    """The paper's two stages in this room (its tissue box, chair, coffee machine and television)."""
+    with store.read() as tx:
+        stages = paper_study.stages(projector.list_labels(tx.conn))
+    return Preset(name=paper_study.name(), conditions=paper_study.conditions(), stages=[Stage.of(s) for s in stages])
+
+
 @router.get("/v1/trials/{trial_id}", response_model=Trial)
 def get_trial(trial_id: UUID, store: StoreDep, _: Reader):
     with store.read() as tx:
@@ -92,7 +113,8 @@ def get_trial(trial_id: UUID, store: StoreDep, _: Reader):
 
 
 @router.post("/v1/trials/{trial_id}/end", response_model=Trial)
-async def end_trial(trial_id: UUID, write: AdminWrite):
+async def end_trial(trial_id: UUID, write: EditorWrite):
+    """By the experimenter (admin), or by the trial's own headset where it was started with participant_ends."""
     return await write.submit(lambda tx: _trial(tx, svc.end_trial(tx, str(trial_id))))
 
 

@@ -37,9 +37,9 @@ export function joined(ids: string[], gapS = 2.5): { wav: string; commands: Comm
   return { wav, commands: ids.map(command) };
 }
 
-export async function api<T = any>(method: string, path: string, body?: unknown): Promise<T> {
+export async function api<T = any>(method: string, path: string, body?: unknown, token = TOKEN): Promise<T> {
   const r = await fetch(URL_ + path, {
-    method, headers: { Authorization: `Bearer ${TOKEN}`, ...(body ? { "Content-Type": "application/json" } : {}) },
+    method, headers: { Authorization: `Bearer ${token}`, ...(body ? { "Content-Type": "application/json" } : {}) },
     body: body ? JSON.stringify(body) : undefined,
   });
   if (!r.ok) throw new Error(`${method} ${path}: ${r.status} ${await r.text()}`);

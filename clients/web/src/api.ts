@@ -19,6 +19,7 @@ export type InteractionAnswer = Schemas["InteractionResult"];
 export type UndoResult = Schemas["UndoResult"];
 export type EventPage = Schemas["EventPage"];
 export type Problem = Schemas["Problem"];
+export type Trial = Schemas["Trial"];
 
 export class ApiError extends Error {
   constructor(readonly status: number, readonly problem: Problem | null, message: string) { super(message); }
@@ -61,6 +62,8 @@ export class Api {
   undoLatest() { return this.request<UndoResult>("POST", "/v1/undo"); }
   undoEvent(seq: number) { return this.request<UndoResult>("POST", `/v1/events/${seq}/undo`); }
   robots() { return this.request<Robot[]>("GET", "/v1/robots"); }
+  currentTrial() { return this.request<Trial | null>("GET", "/v1/trials/current"); }
+  endTrial(id: string) { return this.request<Trial>("POST", `/v1/trials/${id}/end`); }
   robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }
   navigations() { return this.request<Navigation[]>("GET", "/v1/navigations"); }
   cancel(id: string) { return this.request<Navigation>("POST", `/v1/navigations/${id}/cancel`); }

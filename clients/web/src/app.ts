@@ -9,6 +9,7 @@ import { FleetPanel } from "./fleet";
 import { Inspector, inspect, type Action, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
+import { StagePanel } from "./stage";
 import type { PointerTrace } from "./sampler";
 import { decodeCells } from "./robotmap";
 import { ROUTE_DRIVEN, ROUTE_PLANNED, SceneView } from "./scene";
@@ -62,6 +63,7 @@ export class App {
   private history: HistoryPanel;
   private navigations: NavigationsPanel;
   private fleet: FleetPanel;
+  private stage: StagePanel;
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
   private robots: Robot[] = [];
@@ -76,6 +78,7 @@ export class App {
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
       show: (s) => { this.state = s; this.draw(); },
     });
+    this.stage = new StagePanel(this.api, (t) => this.answer.say(t));
     this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e), (navs) => this.drawRoutes(navs));
     this.fleet = new FleetPanel($("go-robot"), $("route-stops"), $("route-drive"), {
       api: this.api, state: () => this.state, labelNames: () => this.labelNames,
@@ -153,6 +156,7 @@ export class App {
     void this.pollRobots();
     void this.history.load(this.state.seq);
     void this.navigations.refresh(this.state, this.labelNames);
+    void this.stage.refresh();
     if (await arSupported()) $("enter-ar").hidden = false;
     this.paintMenu();
   }
@@ -398,6 +402,7 @@ export class App {
   private onEvent(e: ApiEvent): void {
     this.hooks.seq = Math.max(this.hooks.seq, e.seq);
     if (e.type.startsWith("Navigation")) void this.navigations.refresh(this.state, this.labelNames);
+    this.stage.seen(e);
     this.history.add(e);
     if (!this.history.live) return;
     // coalesce bursts (an Add of three beacons is three events) into one state read

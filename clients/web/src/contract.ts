@@ -475,6 +475,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/studies/presets/paper": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Paper Preset
+         * @description The paper's two stages in this room (its tissue box, chair, coffee machine and television).
+         */
+        get: operations["paper_preset_v1_studies_presets_paper_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/studies/{study_id}": {
         parameters: {
             query?: never;
@@ -544,6 +564,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/trials/current": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Current Trial
+         * @description The trial running on the caller's token (null when none): what a headset's Stage button shows.
+         */
+        get: operations["current_trial_v1_trials_current_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/trials/{trial_id}": {
         parameters: {
             query?: never;
@@ -570,7 +610,10 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        /** End Trial */
+        /**
+         * End Trial
+         * @description By the experimenter (admin), or by the trial's own headset where it was started with participant_ends.
+         */
         post: operations["end_trial_v1_trials__trial_id__end_post"];
         delete?: never;
         options?: never;
@@ -1226,6 +1269,18 @@ export interface components {
             rotation: components["schemas"]["Quaternion"];
         };
         /**
+         * Preset
+         * @description A study to create (POST /v1/studies takes it as it is, or edited).
+         */
+        Preset: {
+            /** Conditions */
+            conditions: string[];
+            /** Name */
+            name: string;
+            /** Stages */
+            stages: components["schemas"]["Stage"][];
+        };
+        /**
          * Problem
          * @description RFC 9457 problem details; nothing was recorded.
          */
@@ -1685,6 +1740,8 @@ export interface components {
             metrics: components["schemas"]["Metrics"];
             /** Participant */
             participant: string;
+            /** Participant Ends */
+            participant_ends: boolean;
             /** Running */
             running: boolean;
             /** Stage */
@@ -1708,6 +1765,12 @@ export interface components {
              * @description a participant's code (never a name)
              */
             participant: string;
+            /**
+             * Participant Ends
+             * @description the participant may say they are done (ends it)
+             * @default false
+             */
+            participant_ends: boolean;
             /** Stage */
             stage: string;
             /**
@@ -1725,6 +1788,11 @@ export interface components {
             condition: string;
             /** Participant */
             participant: string;
+            /**
+             * Participant Ends
+             * @default false
+             */
+            participant_ends: boolean;
             /** Stage */
             stage: string;
             /** Study Id */
@@ -4904,6 +4972,71 @@ export interface operations {
             };
         };
     };
+    paper_preset_v1_studies_presets_paper_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Preset"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     get_study_v1_studies__study_id__get: {
         parameters: {
             query?: never;
@@ -5383,6 +5516,71 @@ export interface operations {
             };
             /** @description Unsupported Media Type */
             415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    current_trial_v1_trials_current_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Trial"] | null;
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
                 headers: {
                     [name: string]: unknown;
                 };

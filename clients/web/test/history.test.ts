@@ -22,3 +22,12 @@ describe("history lines", () => {
     expect(line).toBe("10:00:05 hololens-1 (headset): BeaconCreated → chair");
   });
 });
+
+describe("the Stage line", () => {
+  it("names the participant, condition, stage, time and counts, or that none runs", async () => {
+    const { describeTrial } = await import("../src/stage");
+    expect(describeTrial(null, 0)).toBe("no trial running on this headset");
+    const t = { participant: "P03", condition: "manual", stage: "Stage 2", metrics: { adds: 2, edits: 1 } } as any;
+    expect(describeTrial(t, 12.4)).toBe("P03 · manual · Stage 2 · 12 s · 2 add, 1 edit");
+  });
+});
