@@ -161,6 +161,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "phone-menu-open.png",
             "docs.png",
             "stage.png",
+            "manual-placed.png",
         )
         for shot in shots:
             assert (out / shot).stat().st_size > 10_000, shot

@@ -4,7 +4,8 @@
 
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
-import { OUT, api, beaconAt, clearBeacons, closeAll, pageWith } from "./harness";
+import type { Page } from "playwright-core";
+import { OUT, api, beaconAt, clearBeacons, closeAll, pageWith, yawDeg } from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const PAGE_TOKEN = "demo-headset"; // the name of mrpos demo's headset token, which the page signs in with
@@ -12,6 +13,11 @@ const asAdmin = <T = any>(method: string, path: string, body?: unknown) => api<T
 
 afterEach(closeAll);
 beforeEach(clearBeacons);
+afterEach(async () => { // a failed test leaves no trial running on the page's token
+  for (const study of await asAdmin<any[]>("GET", "/v1/studies")) {
+    for (const t of await asAdmin<any[]>("GET", `/v1/studies/${study.id}/trials`)) if (t.running) await asAdmin("POST", `/v1/trials/${t.id}/end`);
+  }
+});
 
 describe("the Stage button", () => {
   test("shows the running trial, its time and counts, and Done ends it when allowed", async () => {
@@ -37,4 +43,66 @@ describe("the Stage button", () => {
     expect(ended.metrics.adds).toBe(1);
     expect(ended.metrics.targets[0].location_error_m).toBeLessThan(0.1);
   });
+
+  test("the manual condition: the menu offers Place only; a drag places a beacon, a drag from it moves it", async () => {
+    const page = await pageWith();
+    const study = await asAdmin("POST", "/v1/studies", await asAdmin("GET", "/v1/studies/presets/paper"));
+    const code = `M${Date.now() % 100000}`;
+    await asAdmin("POST", `/v1/studies/${study.id}/participants`, { code });
+    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, { participant: code, condition: "manual", stage: "Stage 1", token_name: PAGE_TOKEN });
+    await page.click("#stage");
+    await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toContain(`${code} · manual`);
+    await page.keyboard.press("b");
+    const offered = await page.$$eval("#menu button:not([hidden])", (bs) => bs.map((b) => b.textContent!.split(" ")[0]));
+    expect(offered).toEqual(["Back", "Off", "Place"]);
+    await page.keyboard.press("p");
+    expect(await page.textContent("#mode")).toContain("Place: press where it stands");
+    const target = study.stages[0].targets[0];
+    const spot = { x: target.position.x, y: 0, z: target.position.z };
+    // toward the tissue box, which the target faces at 210 degrees: 1 m along that heading
+    const ahead = { x: spot.x + Math.sin((210 * Math.PI) / 180), y: 0, z: spot.z + Math.cos((210 * Math.PI) / 180) };
+    await drag(page, spot, ahead);
+    await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length).toBe(1);
+    const [placed] = await api<any[]>("GET", "/v1/beacons");
+    expect(Math.hypot(placed.position.x - spot.x, placed.position.z - spot.z)).toBeLessThan(0.05);
+    expect(Math.abs(((yawDeg(placed.rotation) - 210 + 540) % 360) - 180)).toBeLessThan(3);
+    expect(await page.textContent("#answer")).toContain("placed a beacon");
+    expect(await page.isHidden("#talk")).toBe(true); // no speech in this condition
+    await expect.poll(() => page.textContent("#stage-status")).toContain("1 add, 0 edit");
+    await page.screenshot({ path: join(OUT, "manual-placed.png") });
+    // a click on the beacon takes it; a press at the new spot, released there, then a click where it
+    // should face: moved (an Edit)
+    const moved = { x: spot.x + 0.3, y: 0, z: spot.z - 0.4 };
+    await drag(page, spot, spot);
+    await expect.poll(() => page.textContent("#answer")).toContain("took the beacon");
+    await drag(page, moved, moved);
+    await expect.poll(() => page.textContent("#answer")).toContain("now point where it faces");
+    await drag(page, { x: moved.x + 1, y: 0, z: moved.z }, { x: moved.x + 1, y: 0, z: moved.z }); // faces +x
+    await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons"))[0].version).toBe(2);
+    const [after] = await api<any[]>("GET", "/v1/beacons");
+    expect(Math.hypot(after.position.x - moved.x, after.position.z - moved.z)).toBeLessThan(0.05);
+    expect(yawDeg(after.rotation)).toBeCloseTo(90, 0);
+    // by keyboard: Enter places at the floor cursor, the arrows move the cursor, Enter faces it
+    await page.focus("#scene");
+    await page.keyboard.press("Enter");
+    for (let k = 0; k < 5; k++) await page.keyboard.press("ArrowRight");
+    await page.keyboard.press("Enter");
+    await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length).toBe(2);
+    const ended = await asAdmin("POST", `/v1/trials/${trial.id}/end`);
+    expect([ended.metrics.adds, ended.metrics.edits]).toEqual([2, 1]);
+    await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toBe("no trial running on this headset");
+    await page.keyboard.press("Escape");
+    const back = await page.$$eval("#menu button:not([hidden])", (bs) => bs.map((b) => b.textContent!.split(" ")[0]));
+    expect(back).toEqual(["Back", "Off", "Add", "Edit", "Go", "Delete", "Place"]); // no trial: every mode
+  });
 });
+
+/** A mouse press at floor point ``from`` (target frame), moved to ``to`` and released there. */
+async function drag(page: Page, from: { x: number; y: number; z: number }, to: { x: number; y: number; z: number }): Promise<void> {
+  const a = await page.evaluate((p) => (window as any).mrpos.project(p), from);
+  const b = await page.evaluate((p) => (window as any).mrpos.project(p), to);
+  await page.mouse.move(a.x, a.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 5; k++) await page.mouse.move(a.x + ((b.x - a.x) * k) / 5, a.y + ((b.y - a.y) * k) / 5);
+  await page.mouse.up();
+}

@@ -1,5 +1,6 @@
 // The MRPoS HTTP API, with the token in a header and RFC 9457 problems as errors.
 
+import type { Quat, Vec3 } from "./frames";
 import type { PointerSample } from "./sampler";
 import type { components } from "./contract";
 
@@ -62,6 +63,8 @@ export class Api {
   undoLatest() { return this.request<UndoResult>("POST", "/v1/undo"); }
   undoEvent(seq: number) { return this.request<UndoResult>("POST", `/v1/events/${seq}/undo`); }
   robots() { return this.request<Robot[]>("GET", "/v1/robots"); }
+  placeBeacon(position: Vec3, rotation: Quat) { return this.request<Beacon>("POST", "/v1/beacons", { position, rotation }); }
+  moveBeacon(id: string, position: Vec3, rotation: Quat) { return this.request<Beacon>("PATCH", `/v1/beacons/${id}`, { position, rotation }); }
   currentTrial() { return this.request<Trial | null>("GET", "/v1/trials/current"); }
   endTrial(id: string) { return this.request<Trial>("POST", `/v1/trials/${id}/end`); }
   robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }

@@ -3,13 +3,14 @@
 
 import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Navigation, type Robot, type State } from "./api";
 import { AnswerBox } from "./answers";
-import { IDENTITY, type RosTransform, type Vec3 } from "./frames";
+import { IDENTITY, yawDeg, type RosTransform, type Vec3 } from "./frames";
 import { HistoryPanel } from "./history";
 import { FleetPanel } from "./fleet";
 import { Inspector, inspect, type Action, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
 import { StagePanel } from "./stage";
+import { HandPlacement } from "./hand";
 import type { PointerTrace } from "./sampler";
 import { decodeCells } from "./robotmap";
 import { ROUTE_DRIVEN, ROUTE_PLANNED, SceneView } from "./scene";
@@ -64,6 +65,7 @@ export class App {
   private navigations: NavigationsPanel;
   private fleet: FleetPanel;
   private stage: StagePanel;
+  private hand = new HandPlacement();
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
   private robots: Robot[] = [];
@@ -78,7 +80,10 @@ export class App {
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
       show: (s) => { this.state = s; this.draw(); },
     });
-    this.stage = new StagePanel(this.api, (t) => this.answer.say(t));
+    this.stage = new StagePanel(this.api, (t) => this.answer.say(t), (condition) => {
+      this.menu.setCondition(condition);
+      this.paintMenu();
+    });
     this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e), (navs) => this.drawRoutes(navs));
     this.fleet = new FleetPanel($("go-robot"), $("route-stops"), $("route-drive"), {
       api: this.api, state: () => this.state, labelNames: () => this.labelNames,
@@ -202,8 +207,12 @@ export class App {
     canvas.addEventListener("pointermove", (e) => {
       if (!e.buttons && e.pointerType === "mouse" && !this.pinned) this.movePointer(this.view.floorAt(e.clientX, e.clientY));
     });
-    canvas.addEventListener("pointerdown", (e) => { down = { x: e.clientX, y: e.clientY }; });
+    canvas.addEventListener("pointerdown", (e) => {
+      down = { x: e.clientX, y: e.clientY };
+      if (this.menu.mode === "hand") this.handPress(e.clientX, e.clientY);
+    });
     canvas.addEventListener("pointerup", (e) => {
+      if (this.menu.mode === "hand") { down = null; void this.handAim(this.view.floorAt(e.clientX, e.clientY)); return; }
       if (!down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > CLICK_PX) return;
       down = null;
       // pointing comes first: the spot is pinned even on a beacon or the robot, which is also inspected
@@ -212,7 +221,7 @@ export class App {
       if (hit) this.pick(hit);
     });
     canvas.addEventListener("keydown", (e) => { if (e.key === "Tab" && this.tabPick(e.shiftKey ? -1 : 1)) e.preventDefault(); });
-    const keys: Record<string, Button> = { b: "Beacon", Escape: "Back", o: "Off", a: "Add", e: "Edit", g: "Go", d: "Delete" };
+    const keys: Record<string, Button> = { b: "Beacon", Escape: "Back", o: "Off", a: "Add", e: "Edit", g: "Go", d: "Delete", p: "Place" };
     addEventListener("keydown", (e) => {
       const target = e.target as HTMLElement;
       if (["INPUT", "TEXTAREA", "SELECT"].includes(target.tagName)) return;
@@ -230,6 +239,7 @@ export class App {
         return;
       }
       if (e.ctrlKey || e.metaKey || e.altKey) return;
+      if (e.key === "Enter" && this.menu.mode === "hand" && target === canvas) { this.handKey(); return; }
       if (e.key === "u") { void this.undo(); return; }
       if (e.key === "c") { void this.voice.calibrate(); return; }
       const b = keys[e.key];
@@ -254,7 +264,8 @@ export class App {
     for (const b of document.querySelectorAll<HTMLButtonElement>("#menu button")) {
       const name = b.dataset.b as Button;
       const active = (name === "Add" && this.menu.mode === "add") || (name === "Edit" && ["take", "place"].includes(this.menu.mode))
-        || (name === "Go" && this.menu.mode === "go") || (name === "Delete" && this.menu.mode === "delete");
+        || (name === "Go" && this.menu.mode === "go") || (name === "Delete" && this.menu.mode === "delete")
+        || (name === "Place" && this.menu.mode === "hand");
       b.setAttribute("aria-pressed", String(active));
       b.disabled = this.menu.busy || (!offered.has(name) && !active);
       b.hidden = !offered.has(name) && !active; // only what can be pressed now, and the mode one is in
@@ -264,6 +275,53 @@ export class App {
     this.hooks.mode = this.menu.mode;
     this.hooks.busy = this.menu.busy;
     if (this.menu.mode !== "add" && this.menu.mode !== "place") this.view.showCandidate(null);
+    // a manual trial uses no speech: the microphone's controls are not offered
+    const spoken = this.menu.condition !== "manual";
+    for (const id of ["talk", "calibrate", "talk-hint"]) $(id).hidden = !spoken;
+    // placing by hand is a press and a drag on the floor: the camera holds still meanwhile
+    this.view.controls.enabled = this.menu.mode !== "hand";
+    if (this.menu.mode !== "hand") this.hand.cancel();
+  }
+
+  // --- placing by hand (the study's manual condition) ----------------------------------------
+
+  private handPress(x: number, y: number): void {
+    const at = this.view.floorAt(x, y);
+    if (!at) return;
+    if (this.hand.pending) return; // the heading is awaited: this press sets it on release
+    const hit = this.view.pick(x, y);
+    if (hit?.kind === "beacon" && !this.hand.taken) {
+      this.hand.take(hit.id);
+      this.answer.say("took the beacon: press where it should stand and drag toward where it faces");
+      return;
+    }
+    this.hand.press(at);
+    this.movePointer(at);
+  }
+
+  /** Enter on the scene: the first places at the cursor, the second faces the cursor. */
+  private handKey(): void {
+    if (!this.pointer) return;
+    if (!this.hand.pending) { this.hand.press(this.pointer); this.answer.say("now move the cursor to where it faces and press Enter"); return; }
+    void this.handAim(this.pointer);
+  }
+
+  private async handAim(to: Vec3 | null): Promise<void> {
+    if (!to) return;
+    const placed = this.hand.aim(to);
+    if (!placed) {
+      if (this.hand.pending) this.answer.say("now point where it faces (click there, or drag from the spot)");
+      return;
+    }
+    try {
+      const b = placed.beaconId
+        ? await this.api.moveBeacon(placed.beaconId, placed.position, placed.rotation)
+        : await this.api.placeBeacon(placed.position, placed.rotation);
+      this.history.changed();
+      this.answer.say(`${placed.beaconId ? "moved" : "placed"} a beacon at (${b.position.x.toFixed(2)}, ${b.position.z.toFixed(2)}) facing ${yawDeg(b.rotation).toFixed(0)}°`);
+    } catch (e) {
+      this.answer.error(e as Error);
+    }
   }
 
   private toggleSheet(): void {

@@ -1,9 +1,14 @@
 // The paper's hand menu: Beacon opens it; Add, Edit (take, then place), Go and Delete are modes;
 // Back closes the menu, Off leaves the mode. One command at a time: while one is in flight the
-// menu is busy and nothing else is sent.
+// menu is busy and nothing else is sent. Place (by hand, no speech) is the study's manual
+// condition; in a trial the menu offers only what its condition allows.
 
-export type Mode = "off" | "menu" | "add" | "take" | "place" | "go" | "delete";
-export type Button = "Beacon" | "Back" | "Off" | "Add" | "Edit" | "Go" | "Delete";
+export type Mode = "off" | "menu" | "add" | "take" | "place" | "go" | "delete" | "hand";
+export type Button = "Beacon" | "Back" | "Off" | "Add" | "Edit" | "Go" | "Delete" | "Place";
+/** The condition of the trial running on this headset, if one runs. */
+export type Condition = "mrpos" | "manual" | null;
+
+const SPOKEN: Button[] = ["Add", "Edit", "Go", "Delete"];
 export type ApiMode = "add" | "take" | "edit" | "go" | "delete";
 
 export interface Answer { outcome: string; beacons: { id: string }[] }
@@ -12,12 +17,21 @@ export class Menu {
   mode: Mode = "off";
   busy = false;
   taken: string | null = null; // the beacon Edit's take selected
+  condition: Condition = null;
 
   /** Which buttons the current state offers. */
   get buttons(): Button[] {
     if (this.mode === "off") return ["Beacon"];
-    if (this.mode === "menu") return ["Back", "Off", "Add", "Edit", "Go", "Delete"];
-    return ["Back", "Off"];
+    if (this.mode !== "menu") return ["Back", "Off"];
+    if (this.condition === "manual") return ["Back", "Off", "Place"];
+    return ["Back", "Off", ...SPOKEN, ...(this.condition === "mrpos" ? [] : ["Place" as const])];
+  }
+
+  /** A trial started or ended: a mode its condition does not allow is left. */
+  setCondition(c: Condition): void {
+    this.condition = c;
+    const spoken = ["add", "take", "place", "go", "delete"].includes(this.mode);
+    if ((c === "manual" && spoken) || (c === "mrpos" && this.mode === "hand")) { this.mode = "menu"; this.taken = null; }
   }
 
   press(b: Button): void {
@@ -30,6 +44,7 @@ export class Menu {
       case "Edit": this.mode = "take"; this.taken = null; break;
       case "Go": this.mode = "go"; break;
       case "Delete": this.mode = "delete"; break;
+      case "Place": this.mode = "hand"; break;
     }
   }
 
@@ -67,9 +82,11 @@ export class Menu {
 
   get label(): string {
     const names: Record<Mode, string> = {
-      off: "Off — press Beacon (B) to place, edit, send or delete beacons", menu: "Beacon menu: Add (A), Edit (E), Go (G), Delete (D)", add: "Add: point and say the place", take: "Edit: point at a beacon and say “take”",
+      off: "Off — press Beacon (B) to place, edit, send or delete beacons",
+      menu: this.condition === "manual" ? "Beacon menu: Place (P)" : `Beacon menu: Add (A), Edit (E), Go (G), Delete (D)${this.condition ? "" : ", Place (P)"}`, add: "Add: point and say the place", take: "Edit: point at a beacon and say “take”",
       place: "Edit: point at the new spot and say the place", go: "Go: point at a beacon and say “go”",
       delete: "Delete: point at a beacon and say “delete”",
+      hand: "Place: press where it stands, drag toward where it faces (the camera holds still)",
     };
     return names[this.mode] + (this.busy ? " (working…)" : "");
   }

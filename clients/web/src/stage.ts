@@ -3,6 +3,7 @@
 // end it. Nothing shows while no trial runs.
 
 import type { Api, ApiEvent, Trial } from "./api";
+import type { Condition } from "./menu";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -18,7 +19,8 @@ export class StagePanel {
   private timer: number | undefined;
   private soon: number | undefined;
 
-  constructor(private api: Api, private say: (text: string) => void) {
+  /** ``onCondition``: the menu offers only what the running trial's condition allows. */
+  constructor(private api: Api, private say: (text: string) => void, private onCondition: (c: Condition) => void) {
     $("stage").addEventListener("click", () => { $("stage-box").hidden = !$("stage-box").hidden; this.paint(); });
     $("stage-done").addEventListener("click", () => void this.done());
   }
@@ -38,6 +40,7 @@ export class StagePanel {
     } catch { return; } // the next event tries again
     window.clearInterval(this.timer);
     if (this.trial?.running) this.timer = window.setInterval(() => this.paint(), 1000);
+    this.onCondition((this.trial?.condition as Condition) ?? null);
     this.paint();
   }
 
@@ -59,6 +62,7 @@ export class StagePanel {
       this.say(`${ended.stage} done in ${ended.metrics.duration_s.toFixed(1)} s`);
       this.trial = null;
       window.clearInterval(this.timer);
+      this.onCondition(null);
       this.paint();
     } catch (e) {
       this.say((e as Error).message);

@@ -17,7 +17,7 @@ describe("hand menu", () => {
     const m = new Menu();
     expect(m.buttons).toEqual(["Beacon"]);
     m.press("Beacon");
-    expect(m.buttons).toEqual(["Back", "Off", "Add", "Edit", "Go", "Delete"]);
+    expect(m.buttons).toEqual(["Back", "Off", "Add", "Edit", "Go", "Delete", "Place"]);
     m.press("Add");
     expect(m.request()).toEqual({ mode: "add" });
     m.press("Back");
@@ -25,6 +25,23 @@ describe("hand menu", () => {
     m.press("Go"); m.press("Off");
     expect(m.mode).toBe("off");
     expect(m.listening).toBe(false);
+  });
+
+  it("in a trial the menu offers only what its condition allows, and a manual one never listens", () => {
+    const m = new Menu();
+    m.press("Beacon"); m.press("Add");
+    m.setCondition("manual");
+    expect(m.mode).toBe("menu"); // a spoken mode is left
+    expect(m.buttons).toEqual(["Back", "Off", "Place"]);
+    m.press("Place");
+    expect(m.mode).toBe("hand");
+    expect(m.listening).toBe(false);
+    expect(m.request()).toBeNull();
+    m.setCondition("mrpos");
+    expect(m.mode).toBe("menu");
+    expect(m.buttons).toEqual(["Back", "Off", "Add", "Edit", "Go", "Delete"]);
+    m.setCondition(null);
+    expect(m.buttons).toContain("Place");
   });
 
   it("Edit takes a beacon, then places it, and is busy while a command is in flight", () => {

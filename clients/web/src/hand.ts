@@ -1,0 +1,41 @@
+// Placing a beacon by hand, the study's manual condition (the role the paper's gesture baseline
+// plays): press on the floor where the robot should stand, drag toward where it should face and
+// release — or release where you pressed and then point (click, or Enter) where it should face.
+// A click on a beacon takes it; the next placement then moves it there (an Edit). No speech.
+
+import { facing, type Quat, type Vec3 } from "./frames";
+
+/** Shorter drags than this set no heading (a hand shakes; a heading from 2 cm is a guess). */
+export const MIN_AIM_M = 0.15;
+
+export interface Placed { position: Vec3; rotation: Quat; beaconId: string | null }
+
+export class HandPlacement {
+  private at: Vec3 | null = null;
+  private beaconId: string | null = null;
+
+  /** Where the beacon will stand while its heading is still to be set, or null. */
+  get pending(): Vec3 | null { return this.at; }
+
+  /** The beacon taken to be moved by the next placement, or null (a new one is placed). */
+  get taken(): string | null { return this.beaconId; }
+
+  take(beaconId: string): void { this.beaconId = beaconId; }
+
+  /** The press: where the beacon will stand. */
+  press(at: Vec3): void {
+    this.at = { x: at.x, y: 0, z: at.z };
+  }
+
+  /** The release, or a click or Enter while the heading is pending: placed when ``to`` is far
+   * enough from the spot to face it; else it keeps waiting for a heading. */
+  aim(to: Vec3): Placed | null {
+    const from = this.at;
+    if (!from || Math.hypot(to.x - from.x, to.z - from.z) < MIN_AIM_M) return null;
+    const placed = { position: from, rotation: facing(from, to), beaconId: this.beaconId };
+    this.cancel();
+    return placed;
+  }
+
+  cancel(): void { this.at = null; this.beaconId = null; }
+}
