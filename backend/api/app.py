@@ -25,7 +25,7 @@ from .gate import RedactTokens, TokenGate
 from .head import HeadAsGet
 from .headers import SecurityHeaders
 from .limits import BodySizeLimit
-from .routes import beacons, events, health, inference, labels, navigations, robots, state, studies
+from .routes import beacons, events, health, inference, labels, me, navigations, robots, state, studies
 from .signal import CommitSignal, ElsewhereReader, watch_sqlite
 from .snapshots import Snapshots
 from .turns import SpeechTurns
@@ -96,7 +96,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     problems.install(app)
     openapi.install(app)
     docs.install(app)
-    for module in (health, inference, labels, beacons, navigations, robots, events, state, studies):
+    for module in (health, me, inference, labels, beacons, navigations, robots, events, state, studies):
         app.include_router(module.router)
     uploads = {
         "/v1/stt": settings.max_upload_bytes,

@@ -388,3 +388,9 @@ def test_the_stage_button_reads_its_trial_and_ends_it_only_when_allowed(client, 
     free = client.post(f"/v1/studies/{study['id']}/trials", json={**body, "participant_ends": True}, **admin).json()
     assert client.post(f"/v1/trials/{free['id']}/end").status_code == 200  # the participant says they are done
     assert client.get("/v1/trials/current").json() is None
+
+
+def test_me_names_the_token_and_its_role(client, admin):
+    assert client.get("/v1/me").json() == {"name": "hololens-1", "role": "headset", "robot_id": None}
+    assert client.get("/v1/me", **admin).json()["role"] == "admin"
+    assert_problem(client.get("/v1/me", headers={"Authorization": "Bearer nope"}), 401)

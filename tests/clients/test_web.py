@@ -162,6 +162,8 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "docs.png",
             "stage.png",
             "manual-placed.png",
+            "experimenter.png",
+            "experimenter-sus.png",
         )
         for shot in shots:
             assert (out / shot).stat().st_size > 10_000, shot

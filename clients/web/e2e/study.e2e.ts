@@ -5,7 +5,7 @@
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
-import { OUT, api, beaconAt, clearBeacons, closeAll, pageWith, yawDeg } from "./harness";
+import { OUT, api, beaconAt, clearBeacons, closeAll, launch, open, pageWith, ready, yawDeg } from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const PAGE_TOKEN = "demo-headset"; // the name of mrpos demo's headset token, which the page signs in with
@@ -94,6 +94,44 @@ describe("the Stage button", () => {
     await page.keyboard.press("Escape");
     const back = await page.$$eval("#menu button:not([hidden])", (bs) => bs.map((b) => b.textContent!.split(" ")[0]));
     expect(back).toEqual(["Back", "Off", "Add", "Edit", "Go", "Delete", "Place"]); // no trial: every mode
+  });
+});
+
+describe("the experimenter's page", () => {
+  test("creates the paper's study, registers a participant, runs their first trial and takes the SUS", async () => {
+    const browser = await launch();
+    try {
+      const page = await open(browser, "", ADMIN);
+      await ready(page);
+      await expect.poll(() => page.isVisible("#study-box")).toBe(true);
+      await page.click("#study-box summary");
+      await page.click("#study-paper");
+      await expect.poll(() => page.textContent("#answer")).toContain("Stage 1 (1 targets), Stage 2 (3 targets)");
+      const code = `E${Date.now() % 100000}`;
+      await page.fill("#participant-code", code);
+      await page.click("#participant-add");
+      await expect.poll(() => page.textContent("#participant-pick")).toContain(`${code} (`);
+      await page.fill("#trial-token", PAGE_TOKEN);
+      const start = (await page.textContent("#trial-start"))!;
+      expect(start).toMatch(new RegExp(`Start (mrpos|manual) · Stage 1 for ${code}`));
+      await page.click("#trial-start");
+      await expect.poll(() => page.textContent("#trial-live")).toContain(`running: ${code}`);
+      await beaconAt(-0.6, 3.5, "tissue box"); // the participant's headset places one
+      await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("1 add");
+      await page.click("#trial-end");
+      await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 1 add, 0 edit, [\d.]+ cm/);
+      await page.locator("#study-box summary").scrollIntoViewIfNeeded();
+      await page.screenshot({ path: join(OUT, "experimenter.png") });
+      expect(await page.textContent("#trial-start")).toContain("Stage 2");
+      // the SUS, by keyboard and mouse: all 4 on positive items, 2 on negative ones -> 75
+      for (let i = 0; i < 10; i++) await page.check(`input[name="sus-${i}"][value="${i % 2 === 0 ? 4 : 2}"]`);
+      await page.locator("#sheet-form").scrollIntoViewIfNeeded();
+      await page.screenshot({ path: join(OUT, "experimenter-sus.png") });
+      await page.click("#sheet-form button[type=submit]");
+      await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s SUS for (mrpos|manual): 75\\.0`));
+    } finally {
+      await browser.close();
+    }
   });
 });
 

@@ -21,6 +21,9 @@ export type UndoResult = Schemas["UndoResult"];
 export type EventPage = Schemas["EventPage"];
 export type Problem = Schemas["Problem"];
 export type Trial = Schemas["Trial"];
+export type Study = Schemas["Study"];
+export type Sheet = Schemas["Sheet"];
+export type Me = Schemas["Me"];
 
 export class ApiError extends Error {
   constructor(readonly status: number, readonly problem: Problem | null, message: string) { super(message); }
@@ -65,6 +68,15 @@ export class Api {
   robots() { return this.request<Robot[]>("GET", "/v1/robots"); }
   placeBeacon(position: Vec3, rotation: Quat) { return this.request<Beacon>("POST", "/v1/beacons", { position, rotation }); }
   moveBeacon(id: string, position: Vec3, rotation: Quat) { return this.request<Beacon>("PATCH", `/v1/beacons/${id}`, { position, rotation }); }
+  me() { return this.request<Me>("GET", "/v1/me"); }
+  studies() { return this.request<Study[]>("GET", "/v1/studies"); }
+  paperStudy() { return this.request<Schemas["Preset"]>("GET", "/v1/studies/presets/paper"); }
+  createStudy(body: Schemas["Preset"]) { return this.request<Study>("POST", "/v1/studies", body); }
+  register(studyId: string, code: string) { return this.request<Schemas["Participant"]>("POST", `/v1/studies/${studyId}/participants`, { code }); }
+  trials(studyId: string) { return this.request<Trial[]>("GET", `/v1/studies/${studyId}/trials`); }
+  startTrial(studyId: string, body: Schemas["TrialCreate"]) { return this.request<Trial>("POST", `/v1/studies/${studyId}/trials`, body); }
+  trial(id: string) { return this.request<Trial>("GET", `/v1/trials/${id}`); }
+  answerSheet(studyId: string, body: Schemas["QuestionnaireCreate"]) { return this.request<Sheet>("POST", `/v1/studies/${studyId}/questionnaires`, body); }
   currentTrial() { return this.request<Trial | null>("GET", "/v1/trials/current"); }
   endTrial(id: string) { return this.request<Trial>("POST", `/v1/trials/${id}/end`); }
   robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }

@@ -11,6 +11,7 @@ import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
 import { StagePanel } from "./stage";
 import { HandPlacement } from "./hand";
+import { ExperimenterPanel } from "./experimenter";
 import type { PointerTrace } from "./sampler";
 import { decodeCells } from "./robotmap";
 import { ROUTE_DRIVEN, ROUTE_PLANNED, SceneView } from "./scene";
@@ -66,6 +67,7 @@ export class App {
   private fleet: FleetPanel;
   private stage: StagePanel;
   private hand = new HandPlacement();
+  private experimenter: ExperimenterPanel;
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
   private robots: Robot[] = [];
@@ -80,6 +82,7 @@ export class App {
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
       show: (s) => { this.state = s; this.draw(); },
     });
+    this.experimenter = new ExperimenterPanel(this.api, (t) => this.answer.say(t), (e) => this.answer.error(e));
     this.stage = new StagePanel(this.api, (t) => this.answer.say(t), (condition) => {
       this.menu.setCondition(condition);
       this.paintMenu();
@@ -162,6 +165,7 @@ export class App {
     void this.history.load(this.state.seq);
     void this.navigations.refresh(this.state, this.labelNames);
     void this.stage.refresh();
+    void this.api.me().then((me) => { if (me.role === "admin") void this.experimenter.open(); }).catch(() => {});
     if (await arSupported()) $("enter-ar").hidden = false;
     this.paintMenu();
   }
@@ -170,6 +174,7 @@ export class App {
     this.stream?.abort();
     sessionStorage.removeItem(TOKEN_KEY);
     this.hooks.ready = false;
+    $("study-box").hidden = true; // the next token may not be an experimenter's
     this.showSignIn("");
   }
 

@@ -31,3 +31,16 @@ describe("the Stage line", () => {
     expect(describeTrial(t, 12.4)).toBe("P03 · manual · Stage 2 · 12 s · 2 add, 1 edit");
   });
 });
+
+describe("the experimenter's next trial", () => {
+  it("walks a participant's conditions in their order, each stage in the study's order", async () => {
+    const { nextUp } = await import("../src/experimenter");
+    const study = { participants: [{ code: "P01", order: ["manual", "mrpos"] }], stages: [{ name: "Stage 1" }, { name: "Stage 2" }] } as any;
+    const trial = (condition: string, stage: string, running = false) => ({ participant: "P01", condition, stage, running }) as any;
+    expect(nextUp(study, "P01", [])).toEqual({ condition: "manual", stage: "Stage 1" });
+    expect(nextUp(study, "P01", [trial("manual", "Stage 1", true)])).toEqual({ condition: "manual", stage: "Stage 1" }); // not ended yet
+    expect(nextUp(study, "P01", [trial("manual", "Stage 1"), trial("manual", "Stage 2")])).toEqual({ condition: "mrpos", stage: "Stage 1" });
+    const all = ["manual", "mrpos"].flatMap((c) => ["Stage 1", "Stage 2"].map((s) => trial(c, s)));
+    expect(nextUp(study, "P01", all)).toBeNull();
+  });
+});
