@@ -3,9 +3,14 @@ nunit-console, the contract tests against a real `mrpos serve` on loopback."""
 
 import os
 import subprocess
+import uuid
 import xml.etree.ElementTree as ET
 
 from mrpos.backend.demo import seed_room
+from mrpos.backend.domain.events import Actor
+from mrpos.backend.services import paper_study, studies
+from mrpos.backend.store import projector
+from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.tokens import TokenRepository
 from tests.support.corpus import REPO, SPEECH
@@ -14,9 +19,21 @@ from tests.support.server import start_server
 UNITY = REPO / "clients" / "unity"
 
 
+def running_trial(db_path, token_name: str) -> None:
+    """The paper's study with participant P01's first trial running on ``token_name``, which may end it."""
+    store = EventStore(db_path)
+    with store.write(Actor("experimenter", "admin")) as tx:
+        stages = paper_study.stages(projector.list_labels(tx.conn))
+        study = studies.create(tx, str(uuid.uuid4()), "contract", ["mrpos", "manual"], stages)
+        studies.register(tx, study.id, "P01")
+        studies.start_trial(tx, study.id, "P01", "mrpos", "Stage 1", token_name, participant_ends=True)
+    store.dispose()
+
+
 def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, tmp_path):
     seed_room(db_path, REPO / "backend" / "data" / "demo-room.json")
     token = TokenRepository(make_engine(db_path)).create("hololens-csharp", "headset")
+    running_trial(db_path, "hololens-csharp")  # what the Stage button's contract test reads and ends
     server = start_server(db_path)
     try:
         env = {**os.environ, "MRPOS_CONTRACT_URL": server.url, "MRPOS_CONTRACT_TOKEN": token, "MRPOS_SPEECH_DIR": str(SPEECH),
@@ -31,7 +48,12 @@ def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, t
     assert int(results.get("total")) >= 30
     assert (results.get("failures"), results.get("errors"), results.get("ignored"), results.get("not-run")) == ("0", "0", "0", "0")
     ran = {c.get("name").split(".")[-1] for c in results.iter("test-case") if c.get("executed") == "True"}
-    assert {"LabelAddInteractionUndoAndGo", "GoModeInteractionAndProblems", "FollowsTheEventStream"} <= ran  # the contract tests really ran
+    assert {
+        "LabelAddInteractionUndoAndGo",
+        "GoModeInteractionAndProblems",
+        "FollowsTheEventStream",
+        "TheStageButtonReadsItsTrialAndEndsIt",
+    } <= ran  # the contract tests really ran
 
 
 def test_without_a_server_the_script_says_the_contract_tests_did_not_run(tmp_path):

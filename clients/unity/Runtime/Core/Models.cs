@@ -93,6 +93,49 @@ namespace MRPoS.Core
         [DataMember(Name = "timing")] public Timing Timing;
     }
 
+    /// <summary>What a study trial cost so far (the server works it out from the log).</summary>
+    [DataContract]
+    public class TrialMetrics
+    {
+        [DataMember(Name = "duration_s")] public double DurationS;
+        [DataMember(Name = "adds")] public int Adds;
+        [DataMember(Name = "edits")] public int Edits;
+        [DataMember(Name = "ignored")] public int Ignored;
+        [DataMember(Name = "missing")] public int Missing;
+    }
+
+    /// <summary>A study trial bound to this headset's token (GET /v1/trials/current): what the Stage button shows.</summary>
+    [DataContract]
+    public class Trial
+    {
+        [DataMember(Name = "id")] public string Id;
+        [DataMember(Name = "participant")] public string Participant;
+        [DataMember(Name = "condition")] public string Condition;
+        [DataMember(Name = "stage")] public string Stage;
+        [DataMember(Name = "participant_ends")] public bool ParticipantEnds;
+        [DataMember(Name = "running")] public bool Running;
+        [DataMember(Name = "started_at")] public string StartedAt;
+        [DataMember(Name = "metrics")] public TrialMetrics Metrics;
+
+        /// <summary>Seconds from the trial's start to <paramref name="nowUtc"/> (the server writes UTC).</summary>
+        public double SecondsSince(System.DateTime nowUtc)
+        {
+            var started = System.DateTime.Parse(StartedAt, System.Globalization.CultureInfo.InvariantCulture,
+                System.Globalization.DateTimeStyles.AdjustToUniversal | System.Globalization.DateTimeStyles.AssumeUniversal);
+            return System.Math.Max(0, (nowUtc - started).TotalSeconds);
+        }
+
+        /// <summary>The Stage button's line, as the web page words it.</summary>
+        public static string Describe(Trial t, double elapsedS)
+        {
+            if (t == null) return "no trial running on this headset";
+            var m = t.Metrics ?? new TrialMetrics();
+            return t.Participant + " \u00b7 " + t.Condition + " \u00b7 " + t.Stage + " \u00b7 " +
+                System.Math.Round(elapsedS, System.MidpointRounding.AwayFromZero).ToString(System.Globalization.CultureInfo.InvariantCulture) + " s \u00b7 " +
+                m.Adds + " add, " + m.Edits + " edit";
+        }
+    }
+
     /// <summary>GET /v1/state: every live label and beacon, as of event <see cref="Seq"/>.</summary>
     [DataContract]
     public class Room

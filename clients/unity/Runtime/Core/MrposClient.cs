@@ -129,6 +129,19 @@ namespace MRPoS.Core
             return Parse<UndoResult>(await Send("POST", "/v1/undo").ConfigureAwait(false));
         }
 
+        /// <summary>The study trial running on this token, or null (the Stage button).</summary>
+        public async Task<Trial> CurrentTrialAsync()
+        {
+            var r = await Send("GET", "/v1/trials/current").ConfigureAwait(false);
+            return r.Body.Trim() == "null" ? null : Parse<Trial>(r);
+        }
+
+        /// <summary>The participant says they are done (allowed when the experimenter started the trial so).</summary>
+        public async Task<Trial> EndTrialAsync(string id)
+        {
+            return Parse<Trial>(await Send("POST", "/v1/trials/" + id + "/end").ConfigureAwait(false));
+        }
+
         /// <summary>One spoken command with its pointer samples (POST /v1/interactions).</summary>
         public async Task<InteractionResult> InteractAsync(InteractionRequest request, byte[] wav, string idempotencyKey = null)
         {

@@ -8,7 +8,7 @@ namespace MRPoS.Unity
 {
     /// <summary>
     /// The paper's hand menu on MRTK3's HandMenuBase: its own button is the template for one button per
-    /// action (Back, Off, Add, Edit, Go, Delete, Undo, Calibration), labelled and wired here, so the sample
+    /// action (Back, Off, Add, Edit, Go, Delete, Undo, Stage, Calibration), labelled and wired here, so the sample
     /// scene needs no references into the prefab. The methods are public so that a menu of your own can
     /// wire its buttons' OnClicked to them in the inspector instead.
     /// </summary>
@@ -18,7 +18,7 @@ namespace MRPoS.Unity
         public MicrophoneCapture microphone;
         [Tooltip("An MRTK3 hand menu (e.g. HandMenuBase); empty: wire OnBack ... OnCalibration yourself")]
         public GameObject handMenu;
-        [Tooltip("Columns of the menu's grid: HandMenuBase's is one column of 32 mm cells, and eight buttons would make it about 26 cm tall")]
+        [Tooltip("Columns of the menu's grid: HandMenuBase's is one column of 32 mm cells, and nine buttons would make it about 29 cm tall")]
         public int columns = 3;
 
         void Start()
@@ -63,6 +63,7 @@ namespace MRPoS.Unity
             yield return new KeyValuePair<string, Action>("Go", OnGo);
             yield return new KeyValuePair<string, Action>("Delete", OnDelete);
             yield return new KeyValuePair<string, Action>("Undo", OnUndo);
+            yield return new KeyValuePair<string, Action>("Stage", OnStage);
             yield return new KeyValuePair<string, Action>("Calibration", OnCalibration);
         }
 
@@ -96,6 +97,7 @@ namespace MRPoS.Unity
         public void OnGo() { Press(MenuButton.Go); }
         public void OnDelete() { Press(MenuButton.Delete); }
         public void OnUndo() { controller.Undo(); }
+        public void OnStage() { controller.Stage(); }
         public void OnCalibration() { microphone.Calibrate(); }
     }
 }

@@ -190,6 +190,39 @@ namespace MRPoS.Unity
             catch (Exception e) { Show(e.Message); }
         }
 
+        Trial _stageShown;  // what the last Stage press showed
+        float _stageShownAt;
+        const float StageConfirmSeconds = 5f;  // a second press this soon says "done", where the experimenter allows it
+
+        /// <summary>
+        /// The hand menu's Stage (the paper's experimental control): shows the trial running on this headset,
+        /// its time and counts; pressed again within a few seconds it ends the trial, if the experimenter
+        /// started it letting the participant say they are done.
+        /// </summary>
+        public async void Stage()
+        {
+            try
+            {
+                if (_stageShown != null && _stageShown.ParticipantEnds && Time.time - _stageShownAt < StageConfirmSeconds)
+                {
+                    var ended = await Client.EndTrialAsync(_stageShown.Id);
+                    _stageShown = null;
+                    Show(ended.Stage + " done in " + ended.Metrics.DurationS.ToString("0.0", System.Globalization.CultureInfo.InvariantCulture) + " s");
+                    return;
+                }
+                var t = await Client.CurrentTrialAsync();
+                _stageShown = t;
+                _stageShownAt = Time.time;
+                var line = Trial.Describe(t, t == null ? 0 : t.SecondsSince(DateTime.UtcNow));
+                Show(t != null && t.ParticipantEnds ? line + "\npress Stage again to say you are done" : line);
+            }
+            catch (Exception e)
+            {
+                _stageShown = null;
+                Show(e.Message);
+            }
+        }
+
         public void Show(string text)
         {
             if (statusPanel != null) statusPanel.Show("MRPoS · " + Machine.Mode + (Machine.Busy ? " (busy)" : "") + "\n" + text);

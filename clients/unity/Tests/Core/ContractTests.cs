@@ -152,5 +152,21 @@ namespace MRPoS.Core.Tests
             Assert.AreEqual(422, problem.Status);
             StringAssert.Contains("increase", problem.Problem.Detail);
         }
+
+        [Test]
+        public void TheStageButtonReadsItsTrialAndEndsIt()
+        {
+            // tests/clients/test_unity_core.py started P01's first trial on this token, letting them end it
+            var trial = _client.CurrentTrialAsync().GetAwaiter().GetResult();
+            Assert.IsNotNull(trial, "no trial runs on the contract token");
+            Assert.AreEqual("P01", trial.Participant);
+            Assert.AreEqual("mrpos", trial.Condition);
+            Assert.AreEqual("Stage 1", trial.Stage);
+            Assert.IsTrue(trial.Running && trial.ParticipantEnds);
+            StringAssert.StartsWith("P01 \u00b7 mrpos \u00b7 Stage 1 \u00b7 ", Trial.Describe(trial, 3.0));
+            var ended = _client.EndTrialAsync(trial.Id).GetAwaiter().GetResult();
+            Assert.IsFalse(ended.Running);
+            Assert.IsNull(_client.CurrentTrialAsync().GetAwaiter().GetResult());
+        }
     }
 }

@@ -23,6 +23,24 @@ namespace MRPoS.Core.Tests
     }
 
     [TestFixture]
+    public class StageTests
+    {
+        [Test]
+        public void TheStageLineNamesTheTrialOrSaysNoneRuns()
+        {
+            Assert.AreEqual("no trial running on this headset", Trial.Describe(null, 0));
+            var json = "{\"id\":\"t1\",\"participant\":\"P03\",\"condition\":\"manual\",\"stage\":\"Stage 2\"," +
+                       "\"participant_ends\":false,\"running\":true,\"started_at\":\"2026-12-18T10:00:00Z\"," +
+                       "\"metrics\":{\"duration_s\":12.4,\"adds\":2,\"edits\":1,\"ignored\":0,\"missing\":1,\"extra\":0}}";
+            var t = Json.Read<Trial>(json);
+            Assert.AreEqual("P03 \u00b7 manual \u00b7 Stage 2 \u00b7 13 s \u00b7 2 add, 1 edit", Trial.Describe(t, 12.5));
+            Assert.IsFalse(t.ParticipantEnds);
+            Assert.AreEqual(1, t.Metrics.Missing);
+            Assert.AreEqual(90.0, t.SecondsSince(new DateTime(2026, 12, 18, 10, 1, 30, DateTimeKind.Utc)), 1e-6);
+        }
+    }
+
+    [TestFixture]
     public class WavTests
     {
         [Test]
