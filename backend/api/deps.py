@@ -79,6 +79,7 @@ def speaks_for(actor: Actor, robot_id: str) -> None:
 Reader = Annotated[Actor, Depends(require(Role.VIEWER, Role.HEADSET, Role.DAEMON, Role.ADMIN))]
 Editor = Annotated[Actor, Depends(require(Role.HEADSET, Role.ADMIN))]
 RobotSide = Annotated[Actor, Depends(require(Role.DAEMON, Role.ADMIN))]
+Admin = Annotated[Actor, Depends(require(Role.ADMIN))]
 
 _ETAG = re.compile(r'^\s*(?:W/)?"?(\d+)"?\s*$')
 

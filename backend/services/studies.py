@@ -216,3 +216,26 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
         rows.append(TrialRow(t.participant, t.condition, t.stage, order.index(t.condition) + 1, metrics(tx, t)))
     sheets = [SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score) for s in study.sheets]
     return study, rows, sheets
+
+
+def report_zip(tx: Tx, study_id: str) -> tuple[str, bytes]:
+    """The study's report (every file ``mrpos study report`` writes) as one zip, and its file name."""
+    import io
+    import re
+    import tempfile
+    import zipfile
+    from pathlib import Path
+
+    from . import paper_study
+    from .study_report import write_report
+
+    study, trials, sheets = report_rows(tx, study_id)
+    buffer = io.BytesIO()
+    with tempfile.TemporaryDirectory() as tmp:
+        stages = [s.name for s in study.stages]
+        files = write_report(Path(tmp), study.name, study.conditions, stages, trials, sheets, paper_study.figures())
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as z:
+            for f in files:
+                z.write(f, f.name)
+    name = re.sub(r"[^A-Za-z0-9_-]+", "-", study.name).strip("-") or "study"
+    return f"{name}-report.zip", buffer.getvalue()

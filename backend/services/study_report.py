@@ -187,22 +187,21 @@ def _figures(
     last: dict[tuple[str, str, str], TrialRow],
     sheets: Sequence[SheetRow],
 ) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")  # files only: no display on a server
-    import matplotlib.pyplot as plt
+    # a Figure of its own, not pyplot's: no global state, so two reports may be drawn at once (the
+    # API draws them on its worker threads), and no display is looked for
+    from matplotlib.figure import Figure
 
     paths: list[Path] = []
 
     def boxes(stem: str, title: str, groups: list[tuple[str, list[float]]]) -> None:
-        fig, ax = plt.subplots(figsize=(4.8, 3.4), layout="constrained")
+        fig = Figure(figsize=(4.8, 3.4), layout="constrained")
+        ax = fig.add_subplot()
         ax.boxplot([g for _, g in groups], tick_labels=[n for n, _ in groups])
         ax.set_title(title, fontsize=10)
         for suffix in ("png", "svg"):
             path = out / f"{stem}.{suffix}"
             fig.savefig(path, dpi=120)
             paths.append(path)
-        plt.close(fig)
 
     for key in FIGURES:
         label, get = METRICS[key]

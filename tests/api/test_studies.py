@@ -394,3 +394,24 @@ def test_me_names_the_token_and_its_role(client, admin):
     assert client.get("/v1/me").json() == {"name": "hololens-1", "role": "headset", "robot_id": None}
     assert client.get("/v1/me", **admin).json()["role"] == "admin"
     assert_problem(client.get("/v1/me", headers={"Authorization": "Bearer nope"}), 401)
+
+
+def test_the_report_downloads_as_a_zip_for_admins_only(client, admin, room):
+    import io
+    import zipfile
+
+    study = client.post("/v1/studies", json=client.get("/v1/studies/presets/paper").json(), **admin).json()
+    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    body = {"participant": "P01", "condition": "mrpos", "stage": "Stage 1", "token_name": "hololens-1"}
+    t = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
+    client.post("/v1/beacons", json={"position": at(-0.6, 3.5), "rotation": yaw_quat(210.0)})
+    client.post(f"/v1/trials/{t['id']}/end", **admin)
+    assert_problem(client.get(f"/v1/studies/{study['id']}/report"), 403)  # a headset
+    r = client.get(f"/v1/studies/{study['id']}/report", **admin)
+    assert r.status_code == 200 and r.headers["content-type"] == "application/zip"
+    assert 'filename="MRPoS-paper-two-stages-report.zip"' in r.headers["content-disposition"]
+    z = zipfile.ZipFile(io.BytesIO(r.content))
+    assert {"report.html", "trials.csv", "tests.csv", "time_s.svg"} <= set(z.namelist())
+    rows = list(csv.DictReader(io.TextIOWrapper(z.open("trials.csv"))))
+    assert [(r["participant"], r["condition"], r["stage"]) for r in rows] == [("P01", "mrpos", "Stage 1")]
+    assert_problem(client.get("/v1/studies/00000000-0000-4000-8000-000000000000/report", **admin), 404)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import uuid
 from uuid import UUID
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Response
 
 from ...domain.questionnaires import Instrument
 from ...domain.state import TrialState
@@ -15,7 +15,7 @@ from ...services import paper_study
 from ...services import studies as svc
 from ...store import projector, study_rows
 from ...store.event_store import Tx
-from ..deps import AdminWrite, EditorWrite, Reader, StoreDep, etag
+from ..deps import Admin, AdminWrite, EditorWrite, Reader, StoreDep, etag
 from ..study_schemas import (
     Participant,
     ParticipantCreate,
@@ -60,6 +60,21 @@ def list_studies(store: StoreDep, _: Reader):
 def get_study(study_id: UUID, store: StoreDep, _: Reader):
     with store.read() as tx:
         return Study.of(svc.get(tx, str(study_id)))
+
+
+@router.get(
+    "/v1/studies/{study_id}/report",
+    response_class=Response,
+    responses={200: {"content": {"application/zip": {}}, "description": "the files mrpos study report writes"}},
+)
+def study_report(study_id: UUID, store: StoreDep, _: Admin) -> Response:
+    """The report of the study's ended trials: trials.csv, targets.csv, questionnaires.csv, summary.csv,
+    tests.csv (paired Wilcoxon), box plots (PNG, SVG) and report.html, in one zip."""
+    with store.read() as tx:
+        name, data = svc.report_zip(tx, str(study_id))
+    return Response(
+        data, media_type="application/zip", headers={"Content-Disposition": f'attachment; filename="{name}"'}
+    )
 
 
 @router.post("/v1/studies/{study_id}/participants", status_code=201, response_model=Participant)

@@ -5,7 +5,7 @@
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
-import { OUT, api, beaconAt, clearBeacons, closeAll, launch, open, pageWith, ready, yawDeg } from "./harness";
+import { OUT, api, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, ready, speakPointing, yawDeg } from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const PAGE_TOKEN = "demo-headset"; // the name of mrpos demo's headset token, which the page signs in with
@@ -98,7 +98,7 @@ describe("the Stage button", () => {
 });
 
 describe("the experimenter's page", () => {
-  test("creates the paper's study, registers a participant, runs their first trial and takes the SUS", async () => {
+  test("creates the paper's study, registers a participant, runs their spoken first trial, takes the SUS and saves the report", async () => {
     const browser = await launch();
     try {
       const page = await open(browser, "", ADMIN);
@@ -112,11 +112,17 @@ describe("the experimenter's page", () => {
       await page.click("#participant-add");
       await expect.poll(() => page.textContent("#participant-pick")).toContain(`${code} (`);
       await page.fill("#trial-token", PAGE_TOKEN);
-      const start = (await page.textContent("#trial-start"))!;
-      expect(start).toMatch(new RegExp(`Start (mrpos|manual) · Stage 1 for ${code}`));
+      // a new study's first participant meets speech and pointing first (the balanced order's first row)
+      expect(await page.textContent("#trial-start")).toBe(`Start mrpos · Stage 1 for ${code}`);
       await page.click("#trial-start");
       await expect.poll(() => page.textContent("#trial-live")).toContain(`running: ${code}`);
-      await beaconAt(-0.6, 3.5, "tissue box"); // the participant's headset places one
+      // the participant's headset: a real recording as its microphone, the pointer following its trace
+      const c = command("u01_enus");
+      const headset = await pageWith(c.wav);
+      await headset.getByRole("button", { name: "Beacon" }).click();
+      await headset.getByRole("button", { name: "Add" }).click();
+      const said = await speakPointing(headset, c);
+      expect(said.outcome).toBe("created");
       await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("1 add");
       await page.click("#trial-end");
       await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 1 add, 0 edit, [\d.]+ cm/);
@@ -129,6 +135,14 @@ describe("the experimenter's page", () => {
       await page.screenshot({ path: join(OUT, "experimenter-sus.png") });
       await page.click("#sheet-form button[type=submit]");
       await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s SUS for (mrpos|manual): 75\\.0`));
+      // the report, from the page alone
+      const [download] = await Promise.all([page.waitForEvent("download"), page.click("#study-report")]);
+      const zip = join(OUT, "report.zip");
+      await download.saveAs(zip);
+      const { execFileSync } = await import("node:child_process");
+      const listing = execFileSync("python3", ["-c", "import sys, zipfile; z = zipfile.ZipFile(sys.argv[1]); print(' '.join(z.namelist())); print(z.read('trials.csv').decode())", zip]).toString();
+      expect(listing).toContain("report.html");
+      expect(listing).toContain(`${code},`); // its trial's row
     } finally {
       await browser.close();
     }

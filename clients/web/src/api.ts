@@ -51,7 +51,7 @@ export class Api {
       throw new ApiError(0, null, `the server at ${this.base || location.origin} cannot be reached (${(e as Error).message})`);
     }
     const type = r.headers.get("content-type") || "";
-    const data = type.includes("json") ? await r.json() : await r.text();
+    const data = type.includes("json") ? await r.json() : type.includes("zip") ? await r.blob() : await r.text();
     if (!r.ok) {
       const p = typeof data === "object" && data && "detail" in data ? (data as Problem) : null;
       throw new ApiError(r.status, p, p ? `${p.title}: ${p.detail}` : `HTTP ${r.status}`);
@@ -77,6 +77,8 @@ export class Api {
   startTrial(studyId: string, body: Schemas["TrialCreate"]) { return this.request<Trial>("POST", `/v1/studies/${studyId}/trials`, body); }
   trial(id: string) { return this.request<Trial>("GET", `/v1/trials/${id}`); }
   answerSheet(studyId: string, body: Schemas["QuestionnaireCreate"]) { return this.request<Sheet>("POST", `/v1/studies/${studyId}/questionnaires`, body); }
+  /** The study's report as a zip (admins). */
+  report(studyId: string) { return this.request<Blob>("GET", `/v1/studies/${studyId}/report`); }
   currentTrial() { return this.request<Trial | null>("GET", "/v1/trials/current"); }
   endTrial(id: string) { return this.request<Trial>("POST", `/v1/trials/${id}/end`); }
   robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }

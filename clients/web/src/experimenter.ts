@@ -38,6 +38,7 @@ export class ExperimenterPanel {
     $("trial-end").addEventListener("click", () => void this.end());
     $("sheet-instrument").addEventListener("change", () => this.showSheet());
     $("sheet-form").addEventListener("submit", (e) => { e.preventDefault(); void this.submitSheet(); });
+    $("study-report").addEventListener("click", () => void this.download());
   }
 
   private get study(): Study | null {
@@ -151,6 +152,19 @@ export class ExperimenterPanel {
     $("trial-live").textContent = t
       ? `running: ${t.participant} · ${t.condition} · ${t.stage} on ${t.token_name} · ${t.metrics.duration_s.toFixed(1)} s · ${t.metrics.adds} add, ${t.metrics.edits} edit, ${t.metrics.ignored} ignored`
       : "no trial running";
+  }
+
+  /** The report of the trials ended so far (CSV files, box plots, report.html), saved as a zip. */
+  private async download(): Promise<void> {
+    const study = this.study;
+    if (!study) return;
+    try {
+      const zip = await this.api.report(study.id);
+      const a = Object.assign(document.createElement("a"), { href: URL.createObjectURL(zip), download: `${study.name.replace(/[^A-Za-z0-9_-]+/g, "-")}-report.zip` });
+      a.click();
+      setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+      this.say(`report of ${this.trials.filter((t) => !t.running).length} ended trials saved: open report.html in the zip`);
+    } catch (e) { this.fail(e as Error); }
   }
 
   private showSheet(): void {
