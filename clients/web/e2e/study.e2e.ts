@@ -135,6 +135,14 @@ describe("the experimenter's page", () => {
       await page.screenshot({ path: join(OUT, "experimenter-sus.png") });
       await page.click("#sheet-form button[type=submit]");
       await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s SUS for (mrpos|manual): 75\\.0`));
+      // the weighted NASA-TLX: mental demand at 80, the rest at 50; each pair's first subscale chosen
+      // (mental 5 times, physical 4, ... frustration never): (80*5 + 50*10)/15 = 60
+      await page.selectOption("#sheet-instrument", "nasa-tlx");
+      await page.$eval('input[name="tlx-0"]', (el: any) => { el.value = "80"; el.dispatchEvent(new Event("input")); });
+      await page.check("#tlx-weighted");
+      for (let k = 0; k < 15; k++) await page.check(`input[name="pair-${k}"] >> nth=0`);
+      await page.click("#sheet-form button[type=submit]");
+      await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s NASA-TLX for (mrpos|manual): 60\\.0`));
       // the report, from the page alone
       const [download] = await Promise.all([page.waitForEvent("download"), page.click("#study-report")]);
       const zip = join(OUT, "report.zip");

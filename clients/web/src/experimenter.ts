@@ -4,7 +4,7 @@
 // after each condition. The participant's page needs nothing but the trial on its token.
 
 import type { Api, Study, Trial } from "./api";
-import { sheet, type Instrument } from "./questionnaire";
+import { sheet, type Filled, type Instrument } from "./questionnaire";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -27,7 +27,7 @@ export class ExperimenterPanel {
   private trials: Trial[] = [];
   private running: Trial | null = null;
   private timer: number | undefined;
-  private answers: () => number[] | null = () => null;
+  private answers: () => Filled | null = () => null;
 
   constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void) {
     $("study-pick").addEventListener("change", () => void this.reload());
@@ -172,12 +172,12 @@ export class ExperimenterPanel {
   }
 
   private async submitSheet(): Promise<void> {
-    const study = this.study, answers = this.answers();
+    const study = this.study, filled = this.answers();
     if (!study || !this.participant) return;
-    if (!answers) { this.say("every statement needs an answer"); return; }
+    if (!filled) { this.say("every statement and choice needs an answer"); return; }
     const instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
     try {
-      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition: $<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual", instrument, answers });
+      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition: $<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual", instrument, ...filled });
       this.say(`${s.participant}'s ${instrument.toUpperCase()} for ${s.condition}: ${s.score.toFixed(1)}`);
       this.showSheet();
     } catch (e) { this.fail(e as Error); }

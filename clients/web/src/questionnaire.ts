@@ -27,8 +27,16 @@ export const TLX_SUBSCALES: [string, string][] = [
   ["Frustration", "How insecure, discouraged, irritated, stressed and annoyed were you?"],
 ];
 
-/** The form's fields for ``instrument``, appended to ``form``; ``answers`` reads them back. */
-export function sheet(form: HTMLElement, instrument: Instrument): () => number[] | null {
+// the server's names of the six subscales, and the 15 pairs a weighted TLX asks about, in its order
+export const TLX_KEYS = ["mental", "physical", "temporal", "performance", "effort", "frustration"];
+export const TLX_PAIRS: [number, number][] = TLX_KEYS.flatMap((_, a) => TLX_KEYS.slice(a + 1).map((__, k) => [a, a + 1 + k] as [number, number]));
+
+/** What a filled sheet sends: the answers, and for a weighted TLX the subscale chosen in each pair. */
+export interface Filled { answers: number[]; pairs?: string[] }
+
+/** The form's fields for ``instrument``, appended to ``form``; the function returned reads them
+ * back (null while a required answer is missing). */
+export function sheet(form: HTMLElement, instrument: Instrument): () => Filled | null {
   form.replaceChildren();
   if (instrument === "sus") {
     const scale = document.createElement("p");
@@ -51,7 +59,7 @@ export function sheet(form: HTMLElement, instrument: Instrument): () => number[]
     });
     return () => {
       const got = SUS_ITEMS.map((_, i) => form.querySelector<HTMLInputElement>(`input[name="sus-${i}"]:checked`)?.value);
-      return got.every((v) => v !== undefined) ? got.map(Number) : null;
+      return got.every((v) => v !== undefined) ? { answers: got.map(Number) } : null;
     };
   }
   TLX_SUBSCALES.forEach(([name, question], i) => {
@@ -65,5 +73,30 @@ export function sheet(form: HTMLElement, instrument: Instrument): () => number[]
     label.append(`${name} — ${question} `, input, out);
     form.append(label);
   });
-  return () => TLX_SUBSCALES.map((_, i) => Number(form.querySelector<HTMLInputElement>(`input[name="tlx-${i}"]`)!.value));
+  // optional: the weights, from "which counted more for this task?" over every pair
+  const weighted = document.createElement("label");
+  const check = Object.assign(document.createElement("input"), { type: "checkbox", id: "tlx-weighted" });
+  weighted.append(check, " weighted: also compare the subscales two at a time (15 choices)");
+  const pairs = document.createElement("div");
+  pairs.hidden = true;
+  TLX_PAIRS.forEach(([a, b], k) => {
+    const set = document.createElement("fieldset");
+    const legend = document.createElement("legend");
+    legend.textContent = `${k + 1}. Which counted more for this task?`;
+    set.append(legend);
+    for (const s of [a, b]) {
+      const label = document.createElement("label");
+      label.append(Object.assign(document.createElement("input"), { type: "radio", name: `pair-${k}`, value: TLX_KEYS[s] }), ` ${TLX_SUBSCALES[s][0]}`);
+      set.append(label);
+    }
+    pairs.append(set);
+  });
+  check.addEventListener("change", () => { pairs.hidden = !check.checked; });
+  form.append(weighted, pairs);
+  return () => {
+    const answers = TLX_SUBSCALES.map((_, i) => Number(form.querySelector<HTMLInputElement>(`input[name="tlx-${i}"]`)!.value));
+    if (!check.checked) return { answers };
+    const chosen = TLX_PAIRS.map((_, k) => form.querySelector<HTMLInputElement>(`input[name="pair-${k}"]:checked`)?.value);
+    return chosen.every((v) => v !== undefined) ? { answers, pairs: chosen as string[] } : null;
+  };
 }

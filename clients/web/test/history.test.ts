@@ -44,3 +44,13 @@ describe("the experimenter's next trial", () => {
     expect(nextUp(study, "P01", all)).toBeNull();
   });
 });
+
+describe("the NASA-TLX sheet", () => {
+  it("asks the 15 pairs in the server's order (each subscale with every later one)", async () => {
+    const { TLX_PAIRS, TLX_KEYS } = await import("../src/questionnaire");
+    expect(TLX_PAIRS).toHaveLength(15);
+    expect(TLX_PAIRS.slice(0, 6)).toEqual([[0, 1], [0, 2], [0, 3], [0, 4], [0, 5], [1, 2]]);
+    expect(TLX_PAIRS.at(-1)).toEqual([4, 5]);
+    expect(TLX_KEYS).toEqual(["mental", "physical", "temporal", "performance", "effort", "frustration"]);
+  });
+});
