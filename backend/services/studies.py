@@ -3,9 +3,13 @@ what was said in them, score answer sheets, and work out a trial's metrics from 
 
 from __future__ import annotations
 
+import io
 import re
+import tempfile
 import uuid
+import zipfile
 from collections.abc import Sequence
+from pathlib import Path
 
 from ..domain import payloads as P
 from ..domain import questionnaires as Q
@@ -15,8 +19,9 @@ from ..domain.state import StudyState, TrialState
 from ..domain.study import Condition, TrialMetrics, check_stage, order_for, trial_metrics
 from ..store import projector, recorder, study_rows, tokens
 from ..store.event_store import Tx, utc_now
+from . import paper_study
 from .common import require_free_id
-from .study_report import SheetRow, TrialRow
+from .study_report import SheetRow, TrialRow, write_report
 
 CODE = re.compile(r"[A-Za-z0-9_-]{1,32}")  # a participant's code: never a name, so no spaces
 _BEACON_EVENTS = [t.value for t in EventType if t.value.startswith("Beacon")]
@@ -220,15 +225,6 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
 
 def report_zip(tx: Tx, study_id: str) -> tuple[str, bytes]:
     """The study's report (every file ``mrpos study report`` writes) as one zip, and its file name."""
-    import io
-    import re
-    import tempfile
-    import zipfile
-    from pathlib import Path
-
-    from . import paper_study
-    from .study_report import write_report
-
     study, trials, sheets = report_rows(tx, study_id)
     buffer = io.BytesIO()
     with tempfile.TemporaryDirectory() as tmp:
