@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+from enum import StrEnum
 from pathlib import Path
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from .inference.strategy import Strategy
+
+class Strategy(StrEnum):
+    """Which extractor decides a command's places: a setting of the server, kept here rather than
+    with the extractors (the CLI reads the settings on a robot computer that has no models)."""
+
+    VERIFIED = "verified"
+    MATCHER = "matcher"
+    LLM = "llm"
+    HYBRID = "hybrid"
 
 
 class Settings(BaseSettings):

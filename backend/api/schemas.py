@@ -12,8 +12,8 @@ from ..domain.decisions import ROUTE_MAX
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import REPORTS, BeaconState, LabelState, NavigationStatus
-from ..inference.strategy import Strategy
 from ..services.interactions import Mode
+from ..settings import Strategy
 
 # Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from ..domain.state import LabelState
+from ..settings import Strategy
 from . import intent, matcher, spans, verify
 from .hearing import Hearing
 from .spans import Form, Transcript
-from .strategy import Strategy
 
 
 @dataclass(frozen=True)

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from functools import cached_property
 
-from ..settings import Settings
+from ..settings import Settings, Strategy
 from . import llm, stt
 from .budget import SecondOpinionGate
 from .extract import HybridExtractor, LabelExtractor, LlmExtractor, MatcherExtractor, VerifiedExtractor
-from .strategy import Strategy
 from .stt import SpeechToText
 
 

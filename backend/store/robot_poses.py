@@ -10,7 +10,7 @@ from dataclasses import asdict
 from sqlalchemy import Engine, select
 
 from ..domain.geometry import Quat, Vec3
-from ..services.robots import RobotMap, RobotPath, RobotPose
+from ..domain.robots import RobotMap, RobotPath, RobotPose
 from .schema import replace_row, robot_maps, robot_paths, robot_poses
 
 

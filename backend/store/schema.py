@@ -223,7 +223,7 @@ class RobotMapRow(SQLModel, table=True):
 
 
 class RobotPathRow(SQLModel, table=True):
-    """Each robot's latest planned path (services.robots.RobotPath as JSON): shared by replicas."""
+    """Each robot's latest planned path (domain.robots.RobotPath as JSON): shared by replicas."""
 
     __tablename__ = "robot_paths"
 

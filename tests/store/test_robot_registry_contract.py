@@ -6,7 +6,8 @@ import time
 import pytest
 
 from mrpos.backend.domain.geometry import Quat, Vec3
-from mrpos.backend.services.robots import MemoryRobotRegistry, RobotMap, RobotPath
+from mrpos.backend.domain.robots import RobotMap, RobotPath
+from mrpos.backend.services.robots import MemoryRobotRegistry
 from mrpos.backend.store import migrate
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.robot_poses import TableRobotRegistry

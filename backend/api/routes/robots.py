@@ -8,6 +8,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path, Request
 
+from ...domain import robots as reported
 from ...domain.errors import NotFound
 from ...domain.geometry import normalised
 from ...services import robots as svc
@@ -45,10 +46,10 @@ def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, actor: Rob
     """The robot's map, when it changes (not an event: only the latest matters). The answer's
     digest is what GET /v1/robots shows while the server holds this map."""
     speaks_for(actor, robot_id)
-    raw = svc.checked_cells(body.encoding, body.data, body.width, body.height)
+    raw = reported.checked_cells(body.encoding, body.data, body.width, body.height)
     origin = (body.origin.x, body.origin.y, body.origin.yaw)
     t, r = body.map_from_target.translation.to_domain(), normalised(body.map_from_target.rotation.to_domain())
-    robot_map = svc.RobotMap(
+    robot_map = reported.RobotMap(
         robot_id,
         body.frame_id,
         body.resolution,
@@ -57,7 +58,7 @@ def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, actor: Rob
         origin,
         body.data,
         (t, r),
-        svc.map_digest(body.frame_id, body.resolution, body.width, body.height, origin, raw),
+        reported.map_digest(body.frame_id, body.resolution, body.width, body.height, origin, raw),
         time.time(),
     )
     request.app.state.robots.report_map(robot_map)
@@ -69,7 +70,9 @@ def get_map(robot_id: RobotId, request: Request, _: Reader):
     robot_map = request.app.state.robots.map(robot_id)
     if robot_map is None:
         raise NotFound(f"robot {robot_id} has reported no map")
-    return RobotMap(**_map_info(robot_map).model_dump(), robot_id=robot_id, encoding=svc.ENCODING, data=robot_map.data)
+    return RobotMap(
+        **_map_info(robot_map).model_dump(), robot_id=robot_id, encoding=reported.ENCODING, data=robot_map.data
+    )
 
 
 @router.put("/{robot_id}/path", status_code=204)
@@ -77,7 +80,7 @@ def report_path(robot_id: RobotId, body: RobotPathIn, request: Request, actor: R
     """The robot's planned path (Nav2's /plan), at most a few times a second; not an event."""
     speaks_for(actor, robot_id)
     points = tuple((p.x, p.y) for p in body.poses)
-    request.app.state.robots.report_path(svc.RobotPath(robot_id, body.frame_id, points, time.time()))
+    request.app.state.robots.report_path(reported.RobotPath(robot_id, body.frame_id, points, time.time()))
 
 
 @router.get("", response_model=list[Robot])
@@ -105,7 +108,7 @@ def list_robots(request: Request, store: StoreDep, _: Reader):
     ]
 
 
-def _map_info(m: svc.RobotMap) -> RobotMapInfo:
+def _map_info(m: reported.RobotMap) -> RobotMapInfo:
     x, y, yaw = m.origin
     t, r = m.map_from_target
     return RobotMapInfo(
