@@ -91,13 +91,13 @@ def cmd_study_paper(args) -> None:
 
     from .domain.events import Actor
     from .services import paper_study, studies
-    from .store import projector
+    from .store import queries
     from .store.event_store import EventStore
 
     _ready(_db(args))
     store = EventStore(_db(args))
     with store.write(Actor("mrpos-cli", "admin")) as tx:
-        stages = paper_study.stages(projector.list_labels(tx.conn))
+        stages = paper_study.stages(queries.list_labels(tx.conn))
         study = studies.create(tx, str(uuid.uuid4()), args.name or paper_study.name(), paper_study.conditions(), stages)
     print(f"study {study.id}: {study.name}, conditions {', '.join(study.conditions)}")
     for stage in study.stages:

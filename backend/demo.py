@@ -19,7 +19,7 @@ from .domain.events import Actor
 from .domain.geometry import Vec3
 from .domain.state import name_key
 from .services import labels
-from .store import projector
+from .store import queries
 from .store.engine import is_postgres, make_engine
 from .store.event_store import EventStore
 from .store.tokens import TokenRepository
@@ -35,7 +35,7 @@ def seed_room(db: Path | str, room_file: Path) -> list[str]:
     store = EventStore(db)
     created = []
     with store.write(Actor("mrpos-demo", "admin")) as tx:
-        existing = {name_key(s.name) for s in projector.list_labels(tx.conn)}
+        existing = {name_key(s.name) for s in queries.list_labels(tx.conn)}
         for item in room["labels"]:
             if name_key(item["name"]) in existing:
                 continue

@@ -37,7 +37,7 @@ from mrpos.backend.domain.questionnaires import Instrument  # noqa: E402
 from mrpos.backend.domain.state import BeaconState  # noqa: E402
 from mrpos.backend.services import labels, paper_study, studies  # noqa: E402
 from mrpos.backend.services.study_report import write_report  # noqa: E402
-from mrpos.backend.store import migrate, projector, recorder  # noqa: E402
+from mrpos.backend.store import migrate, queries, recorder  # noqa: E402
 from mrpos.backend.store.engine import make_engine  # noqa: E402
 from mrpos.backend.store.event_store import EventStore  # noqa: E402
 from mrpos.backend.store.tokens import TokenRepository  # noqa: E402
@@ -86,7 +86,7 @@ def trial(store: EventStore, rng: random.Random, study_id: str, code: str, condi
         studies.end_trial(tx, t.id)
     with store.write(PARTICIPANT) as tx:  # the stage is cleared for the next one
         for b in made:
-            tx.record([decisions.delete_beacon(projector.get_beacon(tx.conn, b.id))])  # type: ignore[arg-type]
+            tx.record([decisions.delete_beacon(queries.get_beacon(tx.conn, b.id))])  # type: ignore[arg-type]
     return t.id
 
 
@@ -125,7 +125,7 @@ def main() -> None:
     with store.write(ADMIN) as tx:
         for place_ in json.loads(demo.ROOM.read_text())["labels"]:
             labels.create(tx, str(uuid.uuid4()), place_["name"], place_["aliases"], Vec3.from_dict(place_["position"]))
-        stages = paper_study.stages(projector.list_labels(tx.conn))
+        stages = paper_study.stages(queries.list_labels(tx.conn))
         study = studies.create(tx, str(uuid.uuid4()), "bench", paper_study.conditions(), stages)
     with store.write(OTHER) as tx:
         pool = tx.record_as(

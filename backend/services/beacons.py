@@ -9,14 +9,14 @@ from ..domain.decisions import UNSET
 from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import BeaconState, LabelState
-from ..store import projector
+from ..store import queries
 from ..store.event_store import Tx
 from . import labels
 from .common import for_write, require_free_id, require_live
 
 
 def get(tx: Tx, beacon_id: str) -> BeaconState:
-    return require_live(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id)
+    return require_live(queries.get_beacon(tx.conn, beacon_id), "beacon", beacon_id)
 
 
 def _label_to_face(tx: Tx, label_id: str | None) -> LabelState | None:
@@ -38,8 +38,8 @@ def create(tx: Tx, beacon_id: str, position: Vec3, rotation: Quat | None, label_
 
 def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes: Any) -> BeaconState:
     """``changes``: any of position, rotation, label_id (None: stop facing a label)."""
-    state = for_write(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
-    current = projector.get_label(tx.conn, state.label_id) if state.label_id else None
+    state = for_write(queries.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
+    current = queries.get_label(tx.conn, state.label_id) if state.label_id else None
     events = decisions.move_beacon(
         state,
         position=changes.get("position", UNSET),
@@ -52,6 +52,6 @@ def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes: Any) -
 
 
 def delete(tx: Tx, beacon_id: str, expected_version: int | None) -> BeaconState:
-    state = for_write(projector.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
+    state = for_write(queries.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
     [deleted] = tx.record_as(BeaconState, [decisions.delete_beacon(state)])
     return deleted

@@ -7,7 +7,7 @@ from typing import TypeVar
 from ..domain.errors import Conflict, NotFound, VersionMismatch
 from ..domain.events import StreamType
 from ..domain.state import Audited
-from ..store import projector
+from ..store import queries
 from ..store.event_store import Tx
 
 S = TypeVar("S", bound=Audited)
@@ -49,7 +49,7 @@ def for_write(state: S | None, kind: str, stream_id: str, expected: int | None) 
 def require_free_id(tx: Tx, stream_id: str, kind: str) -> None:
     """A client-chosen id must not be one any stream already has, of whatever kind."""
     for stream_type in StreamType:
-        if projector.get_stream(tx.conn, stream_type, stream_id) is not None:
+        if queries.get_stream(tx.conn, stream_type, stream_id) is not None:
             raise Conflict(
                 f"the id {stream_id} is taken by a {stream_type.value}; give the new {kind} another id, or none",
                 taken_by=stream_type.value,

@@ -6,7 +6,7 @@ from ..domain.decisions import compensate
 from ..domain.errors import Conflict, NotFound
 from ..domain.events import UNDOABLE, RecordedEvent
 from ..domain.state import State, World
-from ..store import projector, recorder
+from ..store import projector, queries, recorder
 from ..store.event_store import Tx
 
 # How far back POST /v1/undo looks for the caller's latest change, in events of that caller.
@@ -25,8 +25,8 @@ def state_at(tx: Tx, seq: int | None) -> World:
     head = recorder.head(tx.conn)
     if seq is None:
         return World(
-            {s.id: s for s in projector.list_labels(tx.conn)},
-            {s.id: s for s in projector.list_beacons(tx.conn)},
+            {s.id: s for s in queries.list_labels(tx.conn)},
+            {s.id: s for s in queries.list_beacons(tx.conn)},
             head,
         )
     if seq > head:
@@ -83,9 +83,9 @@ def undo_events(tx: Tx, targets: list[RecordedEvent]) -> list[tuple[RecordedEven
                 "must be undone first",
                 later_events=[e.seq for e in later],
             )
-        state = projector.get_stream(tx.conn, ev.stream_type, ev.stream_id)
+        state = queries.get_stream(tx.conn, ev.stream_type, ev.stream_id)
         assert state is not None
-        [new_state] = tx.record([compensate(ev, state, projector.list_labels(tx.conn))])
+        [new_state] = tx.record([compensate(ev, state, queries.list_labels(tx.conn))])
         undo = tx.recorded[-1]
         ours.add(undo.seq)
         done.append((undo, new_state))

@@ -25,7 +25,7 @@ from ..inference.keywords import Verdict
 from ..inference.listen import Listener, Understood
 from ..inference.models import Models
 from ..settings import Settings
-from ..store import projector
+from ..store import queries
 from ..store.event_store import EventStore, Tx
 from . import beacons, navigations, studies
 from .robots import RobotRegistry
@@ -114,8 +114,8 @@ class Interactions:
     ) -> Plan:
         """``robot_id``: the robot a Go is for; None, the fleet's rule (navigations.go)."""
         with self.store.read() as tx:
-            labels = projector.list_labels(tx.conn)
-            live = projector.list_beacons(tx.conn)
+            labels = queries.list_labels(tx.conn)
+            live = queries.list_beacons(tx.conn)
         if beacon_id is not None and all(b.id != beacon_id for b in live):
             raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
         timing = Timing(voice_s=audio.seconds)

@@ -11,14 +11,14 @@ from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.payloads import NavigationReport
 from ..domain.state import NavigationState, NavigationStatus
-from ..store import projector
+from ..store import queries
 from ..store.event_store import Tx
 from . import beacons, robots
 from .robots import RobotRegistry
 
 
 def get(tx: Tx, navigation_id: str) -> NavigationState:
-    state = projector.get_navigation(tx.conn, navigation_id)
+    state = queries.get_navigation(tx.conn, navigation_id)
     if state is None:
         raise NotFound(f"no navigation with id {navigation_id}")
     return state

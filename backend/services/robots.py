@@ -13,7 +13,7 @@ from ..domain.decisions import FleetRobot
 from ..domain.geometry import Quat, Vec3
 from ..domain.robots import RobotMap, RobotPath, RobotPose
 from ..domain.state import TERMINAL_STATUSES, NavigationState
-from ..store import projector
+from ..store import queries
 from ..store.event_store import Tx
 
 
@@ -97,7 +97,7 @@ def robots(tx: Tx, registry: RobotRegistry, stale_after_s: float) -> list[RobotV
     its daemon or its robot has gone quiet) and its newest navigation."""
     now = time.time()
     poses = registry.all()
-    latest = projector.latest_navigations(tx.conn, (p.robot_id for p in poses))
+    latest = queries.latest_navigations(tx.conn, (p.robot_id for p in poses))
     maps, paths = registry.map_digests(), registry.paths()
     views = []
     for p in poses:

@@ -17,7 +17,7 @@ from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from ..domain.events import EventType, Role, StreamType
 from ..domain.state import StudyState, TrialState
 from ..domain.study import Condition, TrialMetrics, check_stage, order_for, trial_metrics
-from ..store import projector, recorder, study_rows, tokens
+from ..store import queries, recorder, study_rows, tokens
 from ..store.event_store import Tx, utc_now
 from . import paper_study
 from .common import require_free_id
@@ -52,7 +52,7 @@ def create(tx: Tx, study_id: str, name: str, conditions: Sequence[str], stages: 
         raise InvalidInput("a study needs at least one stage")
     if len({s.name for s in stages}) != len(stages):
         raise InvalidInput("each stage needs its own name")
-    live = {label.id for label in projector.list_labels(tx.conn)}
+    live = {label.id for label in queries.list_labels(tx.conn)}
     for stage in stages:
         check_stage(stage)
         for t in stage.targets:

@@ -9,7 +9,7 @@ from sqlalchemy import Connection, bindparam, select
 
 from ..domain import payloads as P
 from ..domain.state import HeardCommand, StudyState, TrialState
-from .audit import audit, audit_from_row
+from .rows import audit, audit_from_row
 from .schema import studies, trials
 
 

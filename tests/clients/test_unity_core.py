@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 from mrpos.backend.demo import seed_room
 from mrpos.backend.domain.events import Actor
 from mrpos.backend.services import paper_study, studies
-from mrpos.backend.store import projector
+from mrpos.backend.store import queries
 from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.tokens import TokenRepository
@@ -23,7 +23,7 @@ def running_trial(db_path, token_name: str) -> None:
     """The paper's study with participant P01's first trial running on ``token_name``, which may end it."""
     store = EventStore(db_path)
     with store.write(Actor("experimenter", "admin")) as tx:
-        stages = paper_study.stages(projector.list_labels(tx.conn))
+        stages = paper_study.stages(queries.list_labels(tx.conn))
         study = studies.create(tx, str(uuid.uuid4()), "contract", ["mrpos", "manual"], stages)
         studies.register(tx, study.id, "P01")
         studies.start_trial(tx, study.id, "P01", "mrpos", "Stage 1", token_name, participant_ends=True)

@@ -10,7 +10,7 @@ import time
 import httpx
 import pytest
 
-from mrpos.backend.store import migrate
+from mrpos.backend.store import migrate, queries
 from tests.support.corpus import REPO
 from tests.support.server import bearer, start_server
 
@@ -141,7 +141,7 @@ def test_replicas_share_the_robots_and_an_old_pose_reads_as_stale(pg_url, tmp_pa
 
 def test_db_copy_moves_a_labs_history_from_sqlite_into_postgresql(tmp_path, pg_url):
     from mrpos.backend.domain.events import Actor
-    from mrpos.backend.store import migrate, projector, recorder
+    from mrpos.backend.store import migrate, recorder
     from mrpos.backend.store.event_store import EventStore
     from tests.store.test_rebuild_and_upcasting import random_history
     from tests.store.test_recorder_contract import created
@@ -153,7 +153,7 @@ def test_db_copy_moves_a_labs_history_from_sqlite_into_postgresql(tmp_path, pg_u
     random_history(store, steps=250, seed=3)
     with store.read() as tx:
         head = recorder.head(tx.conn)
-        want = {s.id: s for s in projector.list_beacons(tx.conn, include_deleted=True)}
+        want = {s.id: s for s in queries.list_beacons(tx.conn, include_deleted=True)}
     store.dispose()
 
     copied = mrpos(str(lab), "db", "copy", "--from", f"sqlite:///{lab}", "--to", pg_url)
@@ -166,7 +166,7 @@ def test_db_copy_moves_a_labs_history_from_sqlite_into_postgresql(tmp_path, pg_u
     try:
         with pg.read() as tx:
             assert recorder.head(tx.conn) == head
-            assert {s.id: s for s in projector.list_beacons(tx.conn, include_deleted=True)} == want
+            assert {s.id: s for s in queries.list_beacons(tx.conn, include_deleted=True)} == want
         with pg.write(Actor("after", "admin")) as tx:  # appends continue after the copied sequence
             [state] = tx.record([created("new")])
         assert tx.recorded[0].seq == head + 1 and state.id == "new"

@@ -13,7 +13,7 @@ from mrpos.backend.domain.errors import DomainError
 from mrpos.backend.domain.events import Actor
 from mrpos.backend.domain.geometry import Quat, Vec3
 from mrpos.backend.services import beacons, history, labels
-from mrpos.backend.store import projector, recorder
+from mrpos.backend.store import projector, queries, recorder
 from tests.support.corpus import REPO
 
 ACTORS = [Actor("hololens-1", "headset"), Actor("hololens-2", "headset"), Actor("ada", "admin")]
@@ -36,8 +36,8 @@ def random_history(store, steps: int, seed: int) -> int:
         actor = rng.choice(ACTORS)
         try:
             with store.write(actor) as tx:
-                live_labels = projector.list_labels(tx.conn)
-                live_beacons = projector.list_beacons(tx.conn)
+                live_labels = queries.list_labels(tx.conn)
+                live_beacons = queries.list_beacons(tx.conn)
                 op = rng.random()
                 if op < 0.12 or not live_labels:
                     labels.create(tx, str(uuid.uuid4()), f"place {rng.randrange(60)}", [f"alias {step}"], pos())
@@ -80,7 +80,7 @@ def test_rebuild_reproduces_projections_exactly_after_a_long_random_history(db_p
 
     with store.read() as tx:
         world = history.state_at(tx, head)  # time travel to the head folds the same log in memory
-        projected = {s.id: s for s in projector.list_beacons(tx.conn, include_deleted=True)}
+        projected = {s.id: s for s in queries.list_beacons(tx.conn, include_deleted=True)}
     assert world.beacons == projected
 
     with sqlite3.connect(db_path) as c:  # damage the projections; the log is the truth

@@ -13,7 +13,7 @@ from sqlalchemy.exc import IntegrityError
 
 from mrpos.backend.domain.errors import ConcurrencyError
 from mrpos.backend.domain.events import Actor, EventType, NewEvent, StreamType
-from mrpos.backend.store import migrate, projector, recorder
+from mrpos.backend.store import migrate, projector, queries, recorder
 from mrpos.backend.store.engine import WRITE_LOCK_KEY
 from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.schema import beacons, events, labels
@@ -77,7 +77,7 @@ class RecorderContract:
                 tx.record([created("b1")])  # version 1 of b1 is taken
         with es.read() as tx:
             assert [e.stream_id for e in recorder.read(tx.conn)] == ["b1"]
-            assert projector.get_beacon(tx.conn, "b2") is None  # the projection rolled back too
+            assert queries.get_beacon(tx.conn, "b2") is None  # the projection rolled back too
 
     def test_batch_is_atomic_when_the_caller_fails_mid_way(self, es):
         with pytest.raises(RuntimeError):

@@ -9,7 +9,7 @@ from fastapi import APIRouter, Query, Request, Response
 
 from ...domain.state import BeaconState
 from ...services import beacons as svc
-from ...store import projector
+from ...store import queries
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
 from ..schemas import Beacon, BeaconCreate, BeaconPatch, json_list
 from ..snapshots import conditional
@@ -25,7 +25,7 @@ def _answer(state: BeaconState, status: int = 200) -> Answer:
 
 def _list_body(tx, include_deleted: bool) -> bytes:
     return bytes(
-        json_list(Beacon, [Beacon.of(s) for s in projector.list_beacons(tx.conn, include_deleted=include_deleted)]).body
+        json_list(Beacon, [Beacon.of(s) for s in queries.list_beacons(tx.conn, include_deleted=include_deleted)]).body
     )
 
 

@@ -15,7 +15,7 @@ from ...domain.pointer import Sample
 from ...inference.audio import Audio, UnsupportedAudio, decode_wav
 from ...inference.models import Models
 from ...services import interactions as svc
-from ...store import projector
+from ...store import queries
 from ..deps import Editor, EditorWrite, StoreDep
 from ..problems import Problem
 from ..schemas import (
@@ -77,7 +77,7 @@ async def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, 
 async def extract_labels(request: Request, body: ExtractRequest, store: StoreDep, models: ModelsDep, actor: Editor):
     def work() -> ExtractResult:
         with store.read() as tx:
-            labels = projector.list_labels(tx.conn)
+            labels = queries.list_labels(tx.conn)
         got = models.extractor(body.strategy).extract(body.text, labels)
         return ExtractResult(labels=got.names, method=got.method, extract_s=got.extract_s)
 

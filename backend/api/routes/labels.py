@@ -9,7 +9,7 @@ from fastapi import APIRouter, Query, Response
 
 from ...domain.state import LabelState
 from ...services import labels as svc
-from ...store import projector
+from ...store import queries
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
 from ..schemas import Label, LabelCreate, LabelPatch, json_list
 from ..writes import Answer
@@ -27,7 +27,7 @@ async def list_labels(
     store: StoreDep, _: Reader, include_deleted: bool = Query(False, description="list deleted ones too")
 ):
     with store.read() as tx:
-        states = projector.list_labels(tx.conn, include_deleted=include_deleted)
+        states = queries.list_labels(tx.conn, include_deleted=include_deleted)
     return json_list(Label, [Label.of(s) for s in states])
 
 

@@ -9,7 +9,7 @@ from fastapi import APIRouter, Query, Request
 from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
-from ...store import projector
+from ...store import queries
 from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
 from ..schemas import GoRequest, Navigation, NavigationReport, RouteRequest
 from ..writes import Answer
@@ -55,7 +55,7 @@ def list_navigations(
     limit: int = Query(50, ge=1, le=500),
 ):
     with store.read() as tx:
-        found = projector.list_navigations(tx.conn, statuses=[s.value for s in status] if status else None, limit=limit)
+        found = queries.list_navigations(tx.conn, statuses=[s.value for s in status] if status else None, limit=limit)
     return [Navigation.of(s) for s in found]
 
 

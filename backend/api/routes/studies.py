@@ -13,7 +13,7 @@ from ...domain.questionnaires import Instrument
 from ...domain.state import TrialState
 from ...services import paper_study
 from ...services import studies as svc
-from ...store import projector, study_rows
+from ...store import queries, study_rows
 from ...store.event_store import Tx
 from ..deps import Admin, AdminWrite, EditorWrite, Reader, StoreDep, etag
 from ..study_schemas import (
@@ -116,7 +116,7 @@ def current_trial(store: StoreDep, actor: Reader):
 def paper_preset(store: StoreDep, _: Reader):
     """The paper's two stages in this room (its tissue box, chair, coffee machine and television)."""
     with store.read() as tx:
-        stages = paper_study.stages(projector.list_labels(tx.conn))
+        stages = paper_study.stages(queries.list_labels(tx.conn))
     return Preset(name=paper_study.name(), conditions=paper_study.conditions(), stages=[Stage.of(s) for s in stages])
 
 
