@@ -8,11 +8,16 @@ import sys
 
 from tests.support.corpus import REPO
 
-PYTHON = ["backend", "daemon", "migrations", "tests", "bench", "ros"]
+PYTHON = ["backend", "daemon", "migrations", "tests", "bench", "ros", "ops", "clients/unity/Tools~"]  # every .py
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", *args], cwd=REPO, capture_output=True, text=True, timeout=600)
+
+
+def test_every_python_file_of_the_repository_is_linted():
+    tracked = subprocess.run(["git", "ls-files", "*.py"], cwd=REPO, capture_output=True, text=True).stdout.split()
+    assert tracked and all(any(f.startswith(d + "/") for d in PYTHON) for f in tracked), tracked
 
 
 def test_ruff_finds_nothing():

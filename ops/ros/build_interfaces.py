@@ -62,14 +62,20 @@ def build(prefix: Path, stage: Path, work: Path) -> None:
         b = work / pkg
         b.mkdir(parents=True)
         cmake = [
-            "cmake", str(HERE / "interfaces" / pkg),
-            f"-DCMAKE_PREFIX_PATH={prefix}", f"-DCMAKE_INSTALL_PREFIX={prefix}",
-            f"-DPython3_EXECUTABLE={sys.executable}", "-DBUILD_TESTING=OFF", "-DCMAKE_BUILD_TYPE=Release",
+            "cmake",
+            str(HERE / "interfaces" / pkg),
+            f"-DCMAKE_PREFIX_PATH={prefix}",
+            f"-DCMAKE_INSTALL_PREFIX={prefix}",
+            f"-DPython3_EXECUTABLE={sys.executable}",
+            "-DBUILD_TESTING=OFF",
+            "-DCMAKE_BUILD_TYPE=Release",
         ]
         for step in (cmake, ["make", f"-j{os.cpu_count() or 2}"], ["make", "install", f"DESTDIR={stage}"]):
             done = subprocess.run(step, cwd=b, env=env, capture_output=True, text=True)
             if done.returncode != 0:
-                sys.exit(f"build of {pkg} failed at {' '.join(step[:2])}:\n{done.stdout[-4000:]}\n{done.stderr[-4000:]}")
+                sys.exit(
+                    f"build of {pkg} failed at {' '.join(step[:2])}:\n{done.stdout[-4000:]}\n{done.stderr[-4000:]}"
+                )
         print(f"built {pkg}")
 
 
@@ -94,7 +100,8 @@ def make_wheel(stage_prefix: Path, out_dir: Path) -> Path:
     meta = "Metadata-Version: 2.1\nName: mrpos-ros-interfaces\nVersion: " + VERSION + "\n"
     meta += "Summary: tf2_msgs (TFMessage) and nav2_msgs (NavigateToPose) for ROS 2 Jazzy, built by MRPoS\n"
     meta += "".join(f"Requires-Dist: {r}\n" for r in requires)
-    wheel_txt = f"Wheel-Version: 1.0\nGenerator: mrpos build_interfaces\nRoot-Is-Purelib: false\nTag: {tag}-{tag}-linux_x86_64\n"
+    wheel_txt = "Wheel-Version: 1.0\nGenerator: mrpos build_interfaces\nRoot-Is-Purelib: false\n"
+    wheel_txt += f"Tag: {tag}-{tag}-linux_x86_64\n"
     entries += [(f"{dist_info}/METADATA", meta.encode()), (f"{dist_info}/WHEEL", wheel_txt.encode())]
     record = io.StringIO()
     writer = csv.writer(record, lineterminator="\n")
@@ -127,7 +134,9 @@ def main() -> None:
         stage = tmp / "stage"
         build(prefix, stage, tmp / "build")
         wheel = make_wheel(stage / prefix.relative_to(prefix.anchor), tmp)
-        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--force-reinstall", str(wheel)], check=True)
+        subprocess.run(
+            [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--force-reinstall", str(wheel)], check=True
+        )
         keep = HERE.parent.parent / ".venv" / "wheels"
         if keep.parent.is_dir():
             keep.mkdir(exist_ok=True)

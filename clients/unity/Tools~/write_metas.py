@@ -17,7 +17,7 @@ NAME = "com.mrpos.client"
 TAIL = "  userData: \n  assetBundleName: \n  assetBundleVariant: \n"
 IMPORTERS = {
     ".cs": "MonoImporter:\n  externalObjects: {}\n  serializedVersion: 2\n  defaultReferences: []\n"
-           "  executionOrder: 0\n  icon: {instanceID: 0}\n",
+    "  executionOrder: 0\n  icon: {instanceID: 0}\n",
     ".asmdef": "AssemblyDefinitionImporter:\n  externalObjects: {}\n",
     ".prefab": "PrefabImporter:\n  externalObjects: {}\n",
     ".asset": "NativeFormatImporter:\n  externalObjects: {}\n  mainObjectFileID: 11400000\n",
@@ -40,6 +40,7 @@ def imported(path: Path) -> bool:
     if parts[0] == "Samples~":  # the folder itself is skipped; what a sample copies into Assets is not
         return len(parts) > 1 and not any(p.endswith("~") for p in parts[1:])
     return not any(p.endswith("~") for p in parts)
+
 
 def meta_text(path: Path) -> str:
     relative = path.relative_to(PACKAGE).as_posix()
