@@ -9,10 +9,10 @@ from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
+# Which extractor decides a command's places: a setting of the server, kept here rather than with
+# the extractors (the CLI reads the settings on a robot computer that has no models). A comment,
+# not a docstring: the OpenAPI document would carry it.
 class Strategy(StrEnum):
-    """Which extractor decides a command's places: a setting of the server, kept here rather than
-    with the extractors (the CLI reads the settings on a robot computer that has no models)."""
-
     VERIFIED = "verified"
     MATCHER = "matcher"
     LLM = "llm"
