@@ -167,7 +167,8 @@ class VerifiedExtractor:
             notes.append(f"not looked for places: {asking}")
         found = verify.mentions(t, forms_of(labels), plain, score, self.params, count, pointed, affords)
         heard_at = [(m.start, m.end) for m in found]  # dropped below or not, these words named a place
-        if hearing is not None and any(m.how == "rescored" for m in found) and (other := hearing.second()) is not None:
+        rescored = any(m.how == verify.How.RESCORED for m in found)
+        if hearing is not None and rescored and (other := hearing.second()) is not None:
             checked = verify.second_opinion(t, found, other.score_both, self.params)
             notes += [
                 f"'{m.heard}' not taken as {by_id[m.label_id].name}: the second model does not hear it"
@@ -186,7 +187,7 @@ class VerifiedExtractor:
                 notes.append(f"{len(kept)} places heard for {pointed} pointed spots: kept the {len(capped)} best heard")
             found = capped
         for m in found:
-            if m.how == "rescored":
+            if m.how == verify.How.RESCORED:
                 notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
         unknown = _unknown(t, heard_at)
         found, unknown, not_asked = _asked(t, found, unknown, notes, hearing, self.params)

@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
+from enum import StrEnum
 
 from . import spans
 from .spans import Form, Transcript
@@ -47,13 +48,22 @@ class Params:
     relation_accept: float = -1.5
 
 
+class How(StrEnum):
+    """How a name was found: written by both readings, by the prompted one only, or put in by
+    rescoring what was written (the values are what an answer's notes say)."""
+
+    BOTH = "both readings"
+    PROMPTED = "prompted reading"
+    RESCORED = "rescored"
+
+
 @dataclass(frozen=True)
 class Mention:
     label_id: str
     start: int  # token span in the transcript
     end: int
     heard: str  # the words as written
-    how: str  # "both readings" | "prompted reading" | "rescored"
+    how: How
     support: float  # nats: rescored names, how much less likely than what was written (<= 0)
 
     in_slot: bool = False  # right after a word that announces a place ("facing the", "and")
@@ -61,16 +71,16 @@ class Mention:
 
     @property
     def rank(self) -> float:
-        if self.how == "both readings":
+        if self.how == How.BOTH:
             return 100.0
-        if self.how == "prompted reading":
+        if self.how == How.PROMPTED:
             return 60.0 if self.in_slot else 50.0
         return self.support
 
     @property
     def sure(self) -> bool:
         """So sure that more of these than pointed spots means the user named too many."""
-        return self.how == "both readings" or (self.how == "prompted reading" and self.in_slot)
+        return self.how == How.BOTH or (self.how == How.PROMPTED and self.in_slot)
 
 
 def support(
@@ -108,7 +118,7 @@ def mentions(
     exact = spans.exact_mentions(t, forms)
     if enough is not None and sum(spans.after_cue(t, i) for i, _, _ in exact) >= enough:
         return [
-            Mention(f.label_id, i, j, t.span(i, j), "prompted reading", 0.0, True)
+            Mention(f.label_id, i, j, t.span(i, j), How.PROMPTED, 0.0, True)
             for i, j, f in exact
             if spans.after_cue(t, i)
         ]
@@ -130,12 +140,12 @@ def mentions(
     chosen: list[Mention] = []
     shaped = spans.command_shaped(t)
     for i, j, f in sorted(written, key=lambda m: m[0]):
-        how = "prompted reading"
+        how = How.PROMPTED
         if in_plain[f.label_id] > 0:
             in_plain[f.label_id] -= 1
-            how = "both readings"
+            how = How.BOTH
         slot = spans.after_cue(t, i)
-        if how == "prompted reading" and other is not None and not slot and not shaped:
+        if how == How.PROMPTED and other is not None and not slot and not shaped:
             continue
         chosen.append(Mention(f.label_id, i, j, t.span(i, j), how, 0.0, slot))
     # Words that only look or sound like a name are tried only for a spot the pointer rested on
@@ -213,7 +223,7 @@ def _taken(t: Transcript, pool: list[Tried], chosen: list[Mention], p: Params) -
         i, j = c.start, c.end
         out.append(
             Mention(
-                c.form.label_id, i, j, t.span(i, j), "rescored", round(c.gain, 2), spans.after_cue(t, i), c.form.text
+                c.form.label_id, i, j, t.span(i, j), How.RESCORED, round(c.gain, 2), spans.after_cue(t, i), c.form.text
             )
         )
     return out
@@ -247,7 +257,7 @@ def _rivals(t: Transcript, taken: list[Tried], forms: list[Form]) -> list[tuple[
 
 def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params = Params()) -> list[Mention]:
     """Rescored names the second model also supports; the others are dropped."""
-    rescored = [m for m in found if m.how == "rescored"]
+    rescored = [m for m in found if m.how == How.RESCORED]
     if not rescored:
         return found
     base, *subs = score([t.text] + [t.with_span(m.start, m.end, m.form) for m in rescored])

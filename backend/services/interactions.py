@@ -41,6 +41,18 @@ class Mode(StrEnum):
     DELETE = "delete"
 
 
+class Outcome(StrEnum):
+    """What came of a command (the answer's ``outcome``)."""
+
+    CREATED = "created"
+    MOVED = "moved"
+    SELECTED = "selected"
+    DELETED = "deleted"
+    NAVIGATING = "navigating"
+    PREVIEW = "preview"
+    IGNORED = "ignored"
+
+
 @dataclass
 class Timing:
     voice_s: float = 0.0
@@ -53,7 +65,7 @@ class Timing:
 @dataclass
 class Result:
     mode: Mode
-    outcome: str  # created | moved | selected | deleted | navigating | preview | ignored
+    outcome: Outcome
     transcript: str
     timing: Timing
     reason: str | None = None
@@ -151,7 +163,7 @@ class Interactions:
             missing = "no place called " + " or ".join(f"'{u}'" for u in extraction.unknown) + " here"
         base = Result(
             mode=mode,
-            outcome="ignored",
+            outcome=Outcome.IGNORED,
             transcript=text,
             timing=timing,
             labels=extraction.names,
@@ -186,12 +198,12 @@ class Interactions:
         )
         timing.clustering_s += time.perf_counter() - t0
         if dry_run:
-            return Plan(replace(base, outcome="preview", candidates=candidates))
+            return Plan(replace(base, outcome=Outcome.PREVIEW, candidates=candidates))
 
         def create(tx: Tx) -> Result:
             events = [decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates]
             created = tx.record_as(BeaconState, events)
-            return replace(base, outcome="created", beacons=created, candidates=candidates)
+            return replace(base, outcome=Outcome.CREATED, beacons=created, candidates=candidates)
 
         def move(tx: Tx) -> Result:
             [p] = candidates
@@ -200,7 +212,7 @@ class Interactions:
                 moved = beacons.move(tx, taken, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
             except NotFound as exc:
                 raise InvalidInput(f"beacon_id: {exc.detail}") from None
-            return replace(base, outcome="moved", beacons=[moved], candidates=candidates)
+            return replace(base, outcome=Outcome.MOVED, beacons=[moved], candidates=candidates)
 
         return Plan(commit=create if mode is Mode.ADD else move)
 
@@ -228,23 +240,25 @@ class Interactions:
             else:
                 why = f"heard '{text}', not '{keyword}': nothing was done"
             return Plan(
-                Result(mode=mode, outcome="ignored", transcript=text, timing=timing, reason=why, notes=[judged.how])
+                Result(
+                    mode=mode, outcome=Outcome.IGNORED, transcript=text, timing=timing, reason=why, notes=[judged.how]
+                )
             )
         if mode is Mode.GO and keywords.tour(text):
             return self._tour(text, live, timing, robot_id)
         target = select_beacon(live, beacon_id, samples, self.settings.select_radius_m)
         if mode is Mode.TAKE:
-            return Plan(Result(mode=mode, outcome="selected", transcript=text, timing=timing, beacons=[target]))
+            return Plan(Result(mode=mode, outcome=Outcome.SELECTED, transcript=text, timing=timing, beacons=[target]))
 
         def go(tx: Tx) -> Result:
             nav = navigations.go(tx, target.id, robot_id, self.fleet, self.settings.robot_stale_s)
             return Result(
-                mode=mode, outcome="navigating", transcript=text, timing=timing, beacons=[target], navigation=nav
+                mode=mode, outcome=Outcome.NAVIGATING, transcript=text, timing=timing, beacons=[target], navigation=nav
             )
 
         def delete(tx: Tx) -> Result:
             gone = beacons.delete(tx, target.id, None)
-            return Result(mode=mode, outcome="deleted", transcript=text, timing=timing, beacons=[gone])
+            return Result(mode=mode, outcome=Outcome.DELETED, transcript=text, timing=timing, beacons=[gone])
 
         return Plan(commit=go if mode is Mode.GO else delete)
 
@@ -255,7 +269,7 @@ class Interactions:
         if len(stops) < 2:
             why = "there are no beacons" if not stops else "there is one beacon: point at it and say 'go'"
             reason = f"heard '{text}', a route through every beacon, but {why}"
-            return Plan(Result(mode=Mode.GO, outcome="ignored", transcript=text, timing=timing, reason=reason))
+            return Plan(Result(mode=Mode.GO, outcome=Outcome.IGNORED, transcript=text, timing=timing, reason=reason))
         made = len(stops)
         stops = stops[: decisions.ROUTE_MAX]
         covered = f"all {made} beacons" if made == len(stops) else f"the first {len(stops)} of {made} beacons"
@@ -265,7 +279,7 @@ class Interactions:
             nav = navigations.route(tx, ids, robot_id, self.fleet, self.settings.robot_stale_s)
             return Result(
                 mode=Mode.GO,
-                outcome="navigating",
+                outcome=Outcome.NAVIGATING,
                 transcript=text,
                 timing=timing,
                 beacons=stops,
@@ -280,7 +294,8 @@ def heard_in_trial(tx: Tx, result: Result) -> Result:
     """Records the command in the trial running on the caller's token, if one runs: what was heard
     and what came of it, ignored ones too (a failed attempt is a cost of the method)."""
     beacon_ids = tuple(b.id for b in result.beacons)
-    studies.heard(tx, P.CommandHeard(result.mode.value, result.outcome, result.transcript, result.reason, beacon_ids))
+    heard = P.CommandHeard(result.mode.value, result.outcome.value, result.transcript, result.reason, beacon_ids)
+    studies.heard(tx, heard)
     return result
 
 

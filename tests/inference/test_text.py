@@ -327,10 +327,10 @@ def test_a_name_only_the_prompt_wrote_into_talk_is_dropped():
 
 
 def test_never_more_places_than_spots_pointed_at_unless_all_are_sure():
-    sure = verify.Mention("chair", 0, 1, "chair", "both readings", 0.0)
-    weak = verify.Mention("desk", 3, 4, "desk", "rescored", -5.0)
-    weaker = verify.Mention("door", 6, 7, "door", "rescored", -6.5)
+    sure = verify.Mention("chair", 0, 1, "chair", verify.How.BOTH, 0.0)
+    weak = verify.Mention("desk", 3, 4, "desk", verify.How.RESCORED, -5.0)
+    weaker = verify.Mention("door", 6, 7, "door", verify.How.RESCORED, -6.5)
     assert ids(verify.at_most([sure, weak, weaker], 2)) == ["chair", "desk"]
     assert ids(verify.at_most([sure, weak, weaker], 1)) == ["chair"]
-    twice = verify.Mention("tv", 5, 6, "tv", "both readings", 0.0)
+    twice = verify.Mention("tv", 5, 6, "tv", verify.How.BOTH, 0.0)
     assert ids(verify.at_most([sure, twice], 1)) == ["chair", "tv"]  # the user named too many: say so

@@ -87,7 +87,7 @@ async def extract_labels(request: Request, body: ExtractRequest, store: StoreDep
 def _result_body(r: svc.Result) -> dict:
     return InteractionResult(
         mode=r.mode.value,
-        outcome=r.outcome,
+        outcome=r.outcome.value,
         reason=r.reason,
         transcript=r.transcript,
         labels=r.labels,
