@@ -169,9 +169,6 @@ class Metrics(_Out):
 
     @classmethod
     def of(cls, m: TrialMetrics) -> Metrics:
-        def mean(xs: list[float]) -> float | None:
-            return sum(xs) / len(xs) if xs else None
-
         return cls(
             duration_s=m.duration_s,
             adds=m.adds,
@@ -181,8 +178,8 @@ class Metrics(_Out):
             ignored=m.ignored,
             missing=m.missing,
             extra=m.extra,
-            location_error_mean_m=mean(m.location_errors),
-            rotation_error_mean_deg=mean(m.rotation_errors),
+            location_error_mean_m=m.location_error_mean,
+            rotation_error_mean_deg=m.rotation_error_mean,
             targets=[
                 TargetScore(
                     target=t.target,

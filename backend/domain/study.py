@@ -81,6 +81,17 @@ class TrialMetrics:
     def rotation_errors(self) -> list[float]:
         return [t.rotation_error_deg for t in self.targets if t.rotation_error_deg is not None]
 
+    @property
+    def location_error_mean(self) -> float | None:
+        """Over the targets that have a beacon; None when none has."""
+        errors = self.location_errors
+        return sum(errors) / len(errors) if errors else None
+
+    @property
+    def rotation_error_mean(self) -> float | None:
+        errors = self.rotation_errors
+        return sum(errors) / len(errors) if errors else None
+
 
 # a spoken command in these modes is one Add or one Edit action, however many beacons it makes
 ADD_MODES = frozenset({"add"})

@@ -37,8 +37,9 @@ class SheetRow:
     score: float
 
 
-def _mean(xs: Sequence[float]) -> float:
-    return sum(xs) / len(xs) if xs else math.nan
+def _nan(x: float | None) -> float:
+    """A figure no target gave, as the statistics take it (left out) and the CSV writes it (empty)."""
+    return math.nan if x is None else x
 
 
 # what summary.csv, tests.csv and the figures report of each trial; "actions" is the paper's count
@@ -49,8 +50,8 @@ METRICS: dict[str, tuple[str, Callable[[TrialMetrics], float]]] = {
     "edits": ("Edit actions", lambda m: m.edits),
     "undos": ("undos", lambda m: m.undos),
     "ignored": ("commands ignored", lambda m: m.ignored),
-    "location_error_m": ("location error, mean over targets (m)", lambda m: _mean(m.location_errors)),
-    "rotation_error_deg": ("rotation error, mean over targets (°)", lambda m: _mean(m.rotation_errors)),
+    "location_error_m": ("location error, mean over targets (m)", lambda m: _nan(m.location_error_mean)),
+    "rotation_error_deg": ("rotation error, mean over targets (°)", lambda m: _nan(m.rotation_error_mean)),
     "missing": ("targets without a beacon", lambda m: m.missing),
     "extra": ("beacons beyond the targets", lambda m: m.extra),
 }
@@ -114,8 +115,8 @@ def write_report(
             + ["missing", "extra"],
             [
                 [t.participant, t.condition, t.stage, t.order, m.duration_s, m.adds, m.edits, m.undos, m.deletes]
-                + [m.ignored, _mean(m.location_errors), max(m.location_errors, default=math.nan)]
-                + [_mean(m.rotation_errors), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
+                + [m.ignored, _nan(m.location_error_mean), max(m.location_errors, default=math.nan)]
+                + [_nan(m.rotation_error_mean), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
                 for t in trials
                 for m in [t.metrics]
             ],
