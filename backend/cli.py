@@ -214,7 +214,8 @@ def cmd_daemon(args) -> None:
 
 
 def cmd_sim_robot(args) -> None:
-    from mrpos.daemon.sim_robot import SimConfig, run
+    from mrpos.daemon.sim_config import SimConfig
+    from mrpos.daemon.sim_robot import run
 
     run(SimConfig(_cli_settings_source=args.settings(parsed_args=args)), args.ros_args)
 

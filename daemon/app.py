@@ -57,16 +57,18 @@ class Daemon:
         match kind:
             case EventType.BEACON_CREATED | EventType.BEACON_MOVED:  # they carry the whole pose
                 beacon = P.decode(kind, event["payload"])
-                p, q = beacon.position, beacon.rotation
-                self._beacons[stream_id] = ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
-                self.navigator.set_beacons(self._beacons)
+                if isinstance(beacon, P.BeaconCreated | P.BeaconMoved):
+                    p, q = beacon.position, beacon.rotation
+                    self._beacons[stream_id] = ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+                    self.navigator.set_beacons(self._beacons)
             case EventType.BEACON_DELETED:
                 self._beacons.pop(stream_id, None)
                 self.navigator.set_beacons(self._beacons)
             case EventType.BEACON_RESTORED:
                 self._load_beacons()  # a restore carries no pose; the backend's state has it (and this republishes)
             case EventType.NAVIGATION_REQUESTED:
-                if P.decode(kind, event["payload"]).robot_id in (None, self.settings.robot_id):
+                asked = P.decode(kind, event["payload"])
+                if isinstance(asked, P.NavigationRequested) and asked.robot_id in (None, self.settings.robot_id):
                     self._navigate(stream_id)
             case EventType.NAVIGATION_CANCEL_REQUESTED:
                 if not self.navigator.cancel(stream_id):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import tomllib
 
 from tests.support.corpus import REPO
 
@@ -28,5 +29,16 @@ def test_ruff_finds_nothing():
 
 
 def test_mypy_finds_nothing():
-    typed = run("mypy", "backend", "daemon")
+    typed = run("mypy")  # the packages pyproject names, under the names they run as
     assert typed.returncode == 0, typed.stdout[-6000:] + typed.stderr[-2000:]
+
+
+def test_mypy_sees_each_package_where_setuptools_puts_it():
+    """.typecheck/mrpos/ mirrors pyproject's package-dir, so that mypy knows mrpos.backend.* as
+    the code runs (the daemon's use of the backend's payloads is typed, not Any)."""
+    mapped = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-dir"]
+    links = REPO / ".typecheck"
+    for package, folder in mapped.items():
+        link = links.joinpath(*package.split("."))
+        assert link.is_symlink() and link.resolve() == (REPO / folder).resolve(), package
+    assert sorted(p.name for p in (links / "mrpos").iterdir()) == sorted(p.split(".")[1] for p in mapped)

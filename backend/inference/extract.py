@@ -73,7 +73,7 @@ def _asked(
     unknown: list[tuple[int, int, str]],
     notes: list[str],
     hearing: Hearing | None = None,
-    params: verify.Params = verify.Params(),
+    params: verify.Params = verify.CALIBRATED,
 ) -> tuple[list[verify.Mention], list[tuple[int, int, str]], str | None]:
     """The places the sentence asks beacons to face (intent.py), known and unknown; the rest are
     dropped with a note. The third value says why nothing was asked, when places were named.
@@ -147,7 +147,7 @@ def _relation_heard(
 
 
 class VerifiedExtractor:
-    def __init__(self, params: verify.Params = verify.Params()):
+    def __init__(self, params: verify.Params = verify.CALIBRATED):
         self.params = params
 
     def extract(
@@ -283,7 +283,7 @@ class HybridExtractor:
     """``verified`` decides; the LLM is asked (among supported places) only when fewer places
     were found than the pointer rested on."""
 
-    def __init__(self, llm: LlmExtractor, params: verify.Params = verify.Params()):
+    def __init__(self, llm: LlmExtractor, params: verify.Params = verify.CALIBRATED):
         self.verified = VerifiedExtractor(params)
         self.llm = llm
 

@@ -48,6 +48,9 @@ class Params:
     relation_accept: float = -1.5
 
 
+CALIBRATED = Params()  # the defaults: one shared instance, so that signatures need no call
+
+
 class How(StrEnum):
     """How a name was found: written by both readings, by the prompted one only, or put in by
     rescoring what was written (the values are what an answer's notes say)."""
@@ -84,7 +87,7 @@ class Mention:
 
 
 def support(
-    base: tuple[float, float], changed: tuple[float, float], added_tokens: int = 0, p: Params = Params()
+    base: tuple[float, float], changed: tuple[float, float], added_tokens: int = 0, p: Params = CALIBRATED
 ) -> float:
     """How much more likely (nats, < 0: less) the audio finds a changed text than what was written:
     the differences without the prompt and with it averaged (one argues against every name, the
@@ -102,7 +105,7 @@ def mentions(
     forms: list[Form],
     plain: Callable[[], Transcript] | None,
     score: Scorer | None,
-    p: Params = Params(),
+    p: Params = CALIBRATED,
     count_tokens: Callable[[str], int] | None = None,
     enough: int | None = None,
     affords: Callable[[int], int] | None = None,
@@ -255,7 +258,7 @@ def _rivals(t: Transcript, taken: list[Tried], forms: list[Form]) -> list[tuple[
     return [(i, j, f) for (i, j, _), (_, f) in best.items()]
 
 
-def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params = Params()) -> list[Mention]:
+def second_opinion(t: Transcript, found: list[Mention], score: Scorer, p: Params = CALIBRATED) -> list[Mention]:
     """Rescored names the second model also supports; the others are dropped."""
     rescored = [m for m in found if m.how == How.RESCORED]
     if not rescored:
