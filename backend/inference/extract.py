@@ -20,7 +20,7 @@ from typing import Protocol
 from ..domain.state import LabelState
 from ..settings import Strategy
 from . import intent, matcher, spans, verify
-from .hearing import Hearing
+from .command import Judge
 from .spans import Form, Transcript
 
 
@@ -43,8 +43,10 @@ class Extraction:
 
 class LabelExtractor(Protocol):
     def extract(
-        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
-    ) -> Extraction: ...
+        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
+    ) -> Extraction:
+        """``judge``: the command's hearing that ``text`` was read from (None: the text alone)."""
+        ...
 
 
 class LlmBackend(Protocol):
@@ -72,13 +74,13 @@ def _asked(
     found: list[verify.Mention],
     unknown: list[tuple[int, int, str]],
     notes: list[str],
-    hearing: Hearing | None = None,
+    judge: Judge | None = None,
     params: verify.Params = verify.CALIBRATED,
 ) -> tuple[list[verify.Mention], list[tuple[int, int, str]], str | None]:
     """The places the sentence asks beacons to face (intent.py), known and unknown; the rest are
     dropped with a note. The third value says why nothing was asked, when places were named.
 
-    With ``hearing``, a name the words do not relate is given one more chance: the words before
+    With ``judge``, a name the words do not relate is given one more chance: the words before
     it that look or sound like a relation ("pacing, but" for "facing the") are tried as one, and
     taken when the audio supports the sentence with it nearly as well as what was written.
     """
@@ -92,8 +94,8 @@ def _asked(
     reading = intent.judge(t, spans_)
     # one misheard relation at a time, each guess judged on the sentence with the last one put in
     text = t
-    while hearing is not None and len(reading.targets) < len(named):
-        better = _relation_heard(text, spans_, reading, hearing, params, notes)
+    while judge is not None and len(reading.targets) < len(named):
+        better = _relation_heard(text, spans_, reading, judge, params, notes)
         if better is None:
             break
         text, spans_, reading = better
@@ -112,7 +114,7 @@ def _relation_heard(
     t: Transcript,
     places: list[tuple[int, int]],
     reading: intent.Reading,
-    hearing: Hearing,
+    judge: Judge,
     params: verify.Params,
     notes: list[str],
 ) -> tuple[Transcript, list[tuple[int, int]], intent.Reading] | None:
@@ -129,11 +131,11 @@ def _relation_heard(
             again = intent.judge(text, moved)
             if k in again.targets and len(again.targets) > len(reading.targets):
                 guesses.append((text, moved, again, t.span(s, i), relation))
-    guesses = guesses[: max(0, hearing.affords(1 + len(guesses)) - 1)]
+    guesses = guesses[: max(0, judge.affords(1 + len(guesses)) - 1)]
     if not guesses:
         return None
-    base, *scored = hearing.score_both([t.text] + [g[0].text for g in guesses])
-    tokens = hearing.stt.token_count
+    base, *scored = judge.score([t.text] + [g[0].text for g in guesses])
+    tokens = judge.tokens
     best = None
     for guess, sc in zip(guesses, scored, strict=True):
         gain = verify.support(base, sc, tokens(guess[0].text) - tokens(t.text), params)
@@ -151,24 +153,19 @@ class VerifiedExtractor:
         self.params = params
 
     def extract(
-        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         by_id = {label.id: label for label in labels}
         t = Transcript(text)
-        plain = (lambda: Transcript(hearing.plain.text)) if hearing is not None else None
-        score = hearing.score_both if hearing is not None else None
-        count = hearing.stt.token_count if hearing is not None else None
-        affords = hearing.affords if hearing is not None else None
         notes = []
         asking = intent.asking(t)
         if asking is not None:  # a question asks for no beacon, whatever it names: nothing to look for
-            score = plain = None
             notes.append(f"not looked for places: {asking}")
-        found = verify.mentions(t, forms_of(labels), plain, score, self.params, count, pointed, affords)
+        found = verify.mentions(t, forms_of(labels), judge if asking is None else None, self.params, pointed)
         heard_at = [(m.start, m.end) for m in found]  # dropped below or not, these words named a place
         rescored = any(m.how == verify.How.RESCORED for m in found)
-        if hearing is not None and rescored and (other := hearing.second()) is not None:
+        if judge is not None and rescored and (other := judge.other()) is not None:
             checked = verify.second_opinion(t, found, other.score_both, self.params)
             notes += [
                 f"'{m.heard}' not taken as {by_id[m.label_id].name}: the second model does not hear it"
@@ -176,7 +173,7 @@ class VerifiedExtractor:
                 if m not in checked
             ]
             found = checked
-        if hearing is not None and hearing.cut_short:
+        if judge is not None and judge.cut_short:
             notes.append("no time left to check every word that sounds like a place")
         if pointed is not None:
             kept = verify.drop_repeated_clause(t, found, pointed)
@@ -190,7 +187,7 @@ class VerifiedExtractor:
             if m.how == verify.How.RESCORED:
                 notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
         unknown = _unknown(t, heard_at)
-        found, unknown, not_asked = _asked(t, found, unknown, notes, hearing, self.params)
+        found, unknown, not_asked = _asked(t, found, unknown, notes, judge, self.params)
         not_asked = not_asked or asking
         order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
         spots = [k for k, (_, known) in enumerate(order) if known]
@@ -211,8 +208,7 @@ def _only_if_asked(t: Transcript, labels: list[LabelState], got: Extraction) -> 
     sentence, read with the names written in it, asks for no beacon."""
     if not got.labels:
         return got
-    # without readings or a scorer, mentions() gives the names written out or spelled nearly right
-    written = [(m.start, m.end) for m in verify.mentions(t, forms_of(labels), None, None)]
+    written = [(i, j) for i, j, _ in verify.written(t, forms_of(labels))]
     reading = intent.judge(t, written)
     if not written or reading.verdict is intent.Verdict.REQUEST:
         return got
@@ -221,7 +217,7 @@ def _only_if_asked(t: Transcript, labels: list[LabelState], got: Extraction) -> 
 
 class MatcherExtractor:
     def extract(
-        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         found = matcher.match(text, labels)
@@ -261,7 +257,7 @@ class LlmExtractor:
         self.budget_s = budget_s
 
     def extract(
-        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         choices = supported(Transcript(text), labels)
@@ -288,13 +284,13 @@ class HybridExtractor:
         self.llm = llm
 
     def extract(
-        self, text: str, labels: list[LabelState], hearing: Hearing | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
-        first = self.verified.extract(text, labels, hearing, pointed)
+        first = self.verified.extract(text, labels, judge, pointed)
         if pointed is None or len(first.labels) >= pointed or first.not_asked is not None:
             return first
-        asked = self.llm.extract(text, labels, hearing, pointed)
+        asked = self.llm.extract(text, labels, judge, pointed)
         if len(asked.labels) <= len(first.labels) or (pointed is not None and len(asked.labels) > pointed):
             return Extraction(
                 first.labels,

@@ -4,13 +4,13 @@ The prompted reading (the room's place names in whisper's prompt) hears names be
 prompt also makes whisper write a name where there was none. The plain reading has no prompt.
 Both are decoded only when first asked for: a clear command needs only the prompted one.
 :meth:`Hearing.score` asks the model how likely any text is for this audio; that is what decides
-whether a name was said (see verify.py and keywords.py).
+whether a name was said (see verify.py and keywords.py). What a command may still ask of its
+hearings, and of the second model, is the command's (command.py).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from .audio import Audio
@@ -19,27 +19,27 @@ from .stt import Decoded, Encoded, SpeechToText
 
 @dataclass
 class Hearing:
+    """One model's readings of a command's audio, each decoded on first use and then kept."""
+
     stt: SpeechToText
+    audio: Audio
     encoded: Encoded
     prompt: str | None
     started: float = field(default_factory=time.perf_counter)
-    # The same audio as the second model hears it, made on first call; None when there is no
-    # second model or no time left for it.
-    second: Callable[[], Hearing | None] = lambda: None
     # The prompted reading's beam (None: the model's configured one). The plain reading is only
     # corroboration, and read with a beam it found nothing more on room2 and dev (both 80 and 214
     # exact, the same false beacons) for 0.1-0.2 s more a reading.
     beam_size: int | None = None
-    # perf_counter time by which the command must be answered: judging more texts than fit before
-    # it is left undone (None: no limit)
-    deadline: float | None = None
-    cut_short: bool = False  # some judging was left undone for the deadline
     _readings: dict[str | None, Decoded] = field(default_factory=dict)
 
     @classmethod
     def of(cls, stt: SpeechToText, audio: Audio, prompt: str | None, beam_size: int | None = None) -> Hearing:
         started = time.perf_counter()
-        return cls(stt, stt.encode(audio), prompt, started, beam_size=beam_size)
+        return cls(stt, audio, stt.encode(audio), prompt, started, beam_size=beam_size)
+
+    def heard_by(self, other: SpeechToText) -> Hearing:
+        """The same audio heard by another model, prompted and read with the same beam."""
+        return Hearing.of(other, self.audio, self.prompt, self.beam_size)
 
     def reading(self, prompt: str | None) -> Decoded:
         if prompt not in self._readings:
@@ -71,17 +71,5 @@ class Hearing:
         self.stt.judging.observe(len(texts), time.perf_counter() - started)
         return list(zip(plain, steered, strict=True))
 
-    def affords(self, texts: int) -> int:
-        """How many of ``texts`` :meth:`score_both` can judge before the deadline, at what
-        judging costs on this machine now."""
-        if self.deadline is None:
-            return texts
-        fit = self.stt.judging.affordable(texts, self.deadline - time.perf_counter())
-        self.cut_short |= fit < texts
-        return fit
-
     def next_word_logprob(self, prefixes: list[str], spellings: list[str]) -> list[float]:
         return self.stt.next_word_logprob(self.encoded, prefixes, spellings)
-
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.started

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from .hearing import Hearing
+from .command import Command
 from .spans import Transcript, words
 
 # The keyword and its inflections: "deleted" for "delete it" is the same command.
@@ -101,11 +101,12 @@ def tour(text: str) -> bool:
     return any(x in _TOUR_CUES for x in w) or any(p in runs for p in _TOUR_PHRASES)
 
 
-def judge(keyword: str, hearing: Hearing) -> Judgement:
-    """Was ``keyword`` said? The second model (``hearing.second``) is heard only when needed."""
+def judge(keyword: str, command: Command) -> Judgement:
+    """Was ``keyword`` said? The second model is heard only when needed."""
+    hearing = command.first
     plain = hearing.plain.text
     if commanded(keyword, plain):
-        other = hearing.second()
+        other = command.second()
         if other is not None:
             odds = max(other.next_word_logprob(before_keyword(keyword, plain), spellings(keyword)), default=0.0)
             # A doubt is the second model's preference at the first model's place; its own plain
@@ -118,7 +119,7 @@ def judge(keyword: str, hearing: Hearing) -> Judgement:
         return Judgement(Verdict.HEARD, plain, "plain reading")
     if heard(keyword, plain):
         return Judgement(Verdict.DOUBTFUL, plain, "said inside a longer sentence")
-    other = hearing.second()
+    other = command.second()
     if other is not None and commanded(keyword, other.plain.text):
         return Judgement(Verdict.HEARD, other.plain.text, "second model's plain reading")
     steered = hearing.reading(keyword.capitalize() + ".").text

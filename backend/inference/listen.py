@@ -2,30 +2,24 @@
 
 The first model (tiny.en by default) hears every command. The second, larger one is asked only
 when the first leaves something open — fewer places than the pointer rested on, a name read
-into words that only sound like it, or a keyword not heard — and only when its answer is
-expected within ``answer_budget_s`` of the command's start per spot the pointer rested on
-(``SecondOpinionGate``), so that a busy machine answers in time by a first reading, never by
-seconds. Judging texts (verify.py) stops at the same deadline: what cannot be judged in time is
-not taken.
+into words that only sound like it, or a keyword not heard — and only in time (command.py).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..domain.state import LabelState
 from ..settings import Settings
 from . import intent, keywords
 from .audio import Audio
+from .command import Command, Kind
 from .extract import Extraction
 from .hearing import Hearing
 from .keywords import Judgement
 from .models import Models
 from .spans import Transcript, words
-
-PLACES, KEYWORD = "places", "keyword"  # kinds of command, whose second readings cost differently
 
 
 def stt_prompt(labels: list[LabelState]) -> str | None:
@@ -56,35 +50,6 @@ class Listener:
     def __init__(self, models: Models, settings: Settings):
         self.models, self.settings = models, settings
 
-    def _with_second(
-        self, kind: str, hearing: Hearing, audio: Audio, started: float, places: int = 1
-    ) -> Callable[[], None]:
-        """Let ``hearing`` ask the second model, once, if its answer is expected in time (the budget
-        is per place pointed at). Call the function returned when the command is answered: the gate
-        learns what the second model cost."""
-        asked: list[float] = []  # when it was asked, if it was
-        made: list[Hearing | None] = []
-
-        def second() -> Hearing | None:
-            if not made:
-                model = self.models.second_stt
-                now = time.perf_counter()
-                other = None
-                if model is not None and self.models.second_gate.allows(kind, now - started, places):
-                    asked.append(now)
-                    other = Hearing.of(model, audio, hearing.prompt, hearing.beam_size)
-                    other.deadline = hearing.deadline
-                    other.second = lambda: hearing  # each model checks the other's rescored names
-                made.append(other)
-            return made[0]
-
-        def answered() -> None:
-            if asked:
-                self.models.second_gate.observe(kind, asked[0] - started, time.perf_counter() - asked[0])
-
-        hearing.second = second
-        return answered
-
     def hearing(self, audio: Audio, labels: list[LabelState], pointed: int | None) -> Hearing:
         """The first model's hearing of a command naming places: prompted with the room's names,
         and read with a beam when the pointer says it names several (a beam hears more, at about
@@ -110,35 +75,34 @@ class Listener:
         started = time.perf_counter()
         if hearing is None:
             hearing = self.hearing(audio, labels, pointed)
-        hearing.deadline = hearing.started + self.settings.answer_budget_s * (pointed or 1)
-        answered = self._with_second(PLACES, hearing, audio, started, pointed or 1)
+        budget = self.settings.answer_budget_s
+        command = Command(hearing, Kind.PLACES, self.models, pointed or 1, budget, started)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
         extractor = self.models.extractor(strategy)
-        got = extractor.extract(transcript, labels, hearing, pointed)
+        got = extractor.extract(transcript, labels, command.judge(), pointed)
         notes = list(got.notes)
         # a question stays a question: the second model is not asked to hear a request in it; other
         # talk is, since its reading is judged by the same grammar (and it hears misheard commands)
         question = got.not_asked is not None and intent.asking(Transcript(transcript)) is not None
         if labels and not question and (not got.labels or (pointed is not None and got.named < pointed)):
-            second = hearing.second()
+            second = command.second()
             if second is not None:
-                other = extractor.extract(second.transcript, labels, second, pointed)
+                other = extractor.extract(second.transcript, labels, command.judge(second), pointed)
                 if len(other.labels) > len(got.labels):
                     if shortened(got, transcript, second.transcript):
                         notes.append(f"not taken: the second model's '{second.transcript}' drops words the first heard")
                     else:
                         notes = [*other.notes, f"the second model heard '{second.transcript}'"]
                         got, transcript = other, second.transcript
-        answered()
+        command.answered()
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
 
     def keyword(self, keyword: str, audio: Audio) -> Understood:
         """Whether ``keyword`` (take, go, delete) was said as a command."""
         started = time.perf_counter()
-        hearing = Hearing.of(self.models.stt, audio, None)
-        answered = self._with_second(KEYWORD, hearing, audio, started)
-        judged = keywords.judge(keyword, hearing)
-        answered()
+        command = Command(Hearing.of(self.models.stt, audio, None), Kind.KEYWORD, self.models, started=started)
+        judged = keywords.judge(keyword, command)
+        command.answered()
         return Understood(judged.heard, time.perf_counter() - started, judgement=judged)

@@ -25,6 +25,7 @@ from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Protocol
 
 from . import spans
 from .spans import Form, Transcript
@@ -100,23 +101,34 @@ def support(
 Scorer = Callable[[list[str]], list[tuple[float, float]]]
 
 
-def mentions(
-    t: Transcript,
-    forms: list[Form],
-    plain: Callable[[], Transcript] | None,
-    score: Scorer | None,
-    p: Params = CALIBRATED,
-    count_tokens: Callable[[str], int] | None = None,
-    enough: int | None = None,
-    affords: Callable[[int], int] | None = None,
-) -> list[Mention]:
-    """Places named in ``t`` (spoken order); without ``score`` only names written out in full.
+class Judge(Protocol):
+    """What finding names asks of a command's hearing (command.Judge; tests script it)."""
 
-    ``plain`` gives the unprompted reading, asked for only when needed. ``enough``: when that many
-    names are written out where places are expected (one per pointed spot), nothing else is
-    tried: the common, clear command costs neither the plain reading nor any scoring.
-    ``affords``: how many of so many texts ``score`` can still judge in time. The likeliest-looking
-    spans are tried first; a span whose rivals cannot be judged in time is not taken.
+    def plain(self) -> Transcript | None:
+        """The unprompted reading (None: there is none), decoded when first asked for."""
+        ...
+
+    def score(self, texts: list[str]) -> list[tuple[float, float]]:
+        """Each text's log-likelihood for the audio without the prompt and with it."""
+        ...
+
+    def tokens(self, text: str) -> int: ...
+
+    def affords(self, texts: int) -> int:
+        """How many of so many texts :meth:`score` can still judge in time."""
+        ...
+
+
+def mentions(
+    t: Transcript, forms: list[Form], judge: Judge | None = None, p: Params = CALIBRATED, enough: int | None = None
+) -> list[Mention]:
+    """Places named in ``t`` (spoken order), in three phases: names written, corroborated by the
+    plain reading, and rescored (words that look or sound like a name, judged against the audio).
+    Without ``judge`` only the first, and every name written is kept.
+
+    ``enough``: when that many names are written out where places are expected (one per pointed
+    spot), nothing else is tried: the common, clear command costs neither the plain reading nor
+    any scoring.
     """
     exact = spans.exact_mentions(t, forms)
     if enough is not None and sum(spans.after_cue(t, i) for i, _, _ in exact) >= enough:
@@ -125,37 +137,63 @@ def mentions(
             for i, j, f in exact
             if spans.after_cue(t, i)
         ]
-    taken = [False] * len(t)
-    for i, j, _ in exact:
+    chosen = corroborated(t, written(t, forms, exact), judge.plain() if judge is not None else None, forms)
+    # Words that only look or sound like a name are tried only for a spot the pointer rested on
+    # that no written name fills: recovery where the pointing says a place is missing.
+    if judge is None or not forms or (enough is not None and len(chosen) >= enough):
+        return chosen
+    return rescored(t, forms, chosen, judge, p)
+
+
+def _covered(length: int, found: list[tuple[int, int, Form]]) -> list[bool]:
+    """For each token of a transcript, whether one of ``found`` holds it."""
+    taken = [False] * length
+    for i, j, _ in found:
         for k in range(i, j):
             taken[k] = True
-    written = [(i, j, f) for i, j, f in exact] + [(i, j, f) for i, j, f, _ in spans.spelled_mentions(t, forms, taken)]
-    other = plain() if plain is not None else None
+    return taken
+
+
+def written(
+    t: Transcript, forms: list[Form], exact: list[tuple[int, int, Form]] | None = None
+) -> list[tuple[int, int, Form]]:
+    """Names written out in full, and spelled nearly right ("televison") on the words no full name
+    holds, in spoken order. ``exact``: the full ones, when already found."""
+    exact = spans.exact_mentions(t, forms) if exact is None else exact
+    spelled = [(i, j, f) for i, j, f, _ in spans.spelled_mentions(t, forms, _covered(len(t), exact))]
+    return sorted(exact + spelled, key=lambda m: m[0])
+
+
+def corroborated(
+    t: Transcript, names: list[tuple[int, int, Form]], plain: Transcript | None, forms: list[Form]
+) -> list[Mention]:
+    """The written ``names``, each as both readings wrote it or the prompted one only. With the
+    plain reading at hand, a name only the prompted one wrote is kept where a place is expected
+    or in a sentence shaped like a command: the prompt writes names into talk."""
     in_plain: dict[str, int] = defaultdict(int)
-    if other is not None:
-        plain_exact = spans.exact_mentions(other, forms)
-        plain_taken = [False] * len(other)
-        for i, j, _ in plain_exact:
-            for k in range(i, j):
-                plain_taken[k] = True
-        for *_, f in [*plain_exact, *((i, j, f) for i, j, f, _ in spans.spelled_mentions(other, forms, plain_taken))]:
+    if plain is not None:
+        for *_, f in written(plain, forms):
             in_plain[f.label_id] += 1
     chosen: list[Mention] = []
     shaped = spans.command_shaped(t)
-    for i, j, f in sorted(written, key=lambda m: m[0]):
+    for i, j, f in names:
         how = How.PROMPTED
         if in_plain[f.label_id] > 0:
             in_plain[f.label_id] -= 1
             how = How.BOTH
         slot = spans.after_cue(t, i)
-        if how == How.PROMPTED and other is not None and not slot and not shaped:
+        if how == How.PROMPTED and plain is not None and not slot and not shaped:
             continue
         chosen.append(Mention(f.label_id, i, j, t.span(i, j), how, 0.0, slot))
-    # Words that only look or sound like a name are tried only for a spot the pointer rested on
-    # that no written name fills: recovery where the pointing says a place is missing.
-    if score is None or not forms or (enough is not None and len(chosen) >= enough):
-        return chosen
+    return chosen
 
+
+def rescored(
+    t: Transcript, forms: list[Form], chosen: list[Mention], judge: Judge, p: Params = CALIBRATED
+) -> list[Mention]:
+    """``chosen`` and the names taken for words no chosen name holds that look or sound like one,
+    in spoken order. The likeliest-looking spans are tried first, as many as can be judged in
+    time; a span whose rivals cannot be judged in time is not taken."""
     taken = [False] * len(t)
     for m in chosen:
         for k in range(m.start, m.end):
@@ -171,16 +209,15 @@ def mentions(
                 looks.append((like, i, j))
         looked += [(like, i, j, f) for like, i, j in sorted(looks, reverse=True)[: p.per_form]]
     looked.sort(key=lambda x: -x[0])  # stable: ties keep the room's order
-    if affords is not None:
-        looked = looked[: max(0, affords(1 + len(looked)) - 1)]  # what was written is judged too
+    looked = looked[: max(0, judge.affords(1 + len(looked)) - 1)]  # what was written is judged too
     tried = [(i, j, f, t.with_span(i, j, f.text)) for _, i, j, f in looked]
     if not tried:
         return chosen
-    base, *scored = score([t.text] + [h for *_, h in tried])
-    base_tokens = count_tokens(t.text) if count_tokens else 0
+    base, *scored = judge.score([t.text] + [h for *_, h in tried])
+    base_tokens = judge.tokens(t.text)
 
     def gain(h: str, s: tuple[float, float]) -> float:
-        return support(base, s, count_tokens(h) - base_tokens if count_tokens else 0, p)
+        return support(base, s, judge.tokens(h) - base_tokens, p)
 
     pool = [Tried(gain(h, s), i, j, f, True) for (i, j, f, h), s in zip(tried, scored, strict=True)]
     # The other places are scored only for spans that would be taken: the common command that
@@ -194,10 +231,12 @@ def mentions(
         challenged |= spans_now
         rivals = _rivals(t, [c for c in pool if (c.start, c.end) in spans_now], forms)
         texts = [t.with_span(i, j, f.text) for i, j, f in rivals]
-        if affords is not None and affords(len(texts)) < len(texts):
+        if judge.affords(len(texts)) < len(texts):
             pool = [c for c in pool if (c.start, c.end) not in spans_now]  # unchallenged: not taken
             continue
-        pool += [Tried(gain(h, s), i, j, f, False) for (i, j, f), h, s in zip(rivals, texts, score(texts), strict=True)]
+        pool += [
+            Tried(gain(h, s), i, j, f, False) for (i, j, f), h, s in zip(rivals, texts, judge.score(texts), strict=True)
+        ]
 
 
 @dataclass(frozen=True)

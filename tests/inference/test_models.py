@@ -3,12 +3,15 @@
 
 import time
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from mrpos.backend.inference import keywords, llm, model_files, stt
 from mrpos.backend.inference.audio import decode_wav
+from mrpos.backend.inference.budget import SecondOpinionGate
+from mrpos.backend.inference.command import Command, Kind
 from mrpos.backend.inference.extract import HybridExtractor, LlmExtractor, MatcherExtractor, VerifiedExtractor
 from mrpos.backend.inference.hearing import Hearing
 from mrpos.backend.inference.keywords import Verdict
@@ -121,7 +124,8 @@ def test_verified_places_on_real_speech(speech, uid, places, unknown):
     else:
         u, labels = room2(uid)
     hearing = Hearing.of(speech, decode_wav(u.wav.read_bytes(), 30), stt_prompt(labels))
-    got = VerifiedExtractor().extract(hearing.transcript, labels, hearing, pointed=max(1, len(u.truth)))
+    judge = Command(hearing).judge()
+    got = VerifiedExtractor().extract(hearing.transcript, labels, judge, pointed=max(1, len(u.truth)))
     assert got.names == places, (hearing.transcript, hearing.plain.text, got.notes)
     assert got.unknown == unknown
     assert got.named == len(places) + len(unknown)
@@ -144,10 +148,7 @@ def test_a_command_naming_several_places_is_read_with_a_beam():
         assert listener.hearing(audio, labels, 1).beam_size is None  # one place: the configured greedy reading
         h = listener.hearing(audio, labels, 2)
         assert h.beam_size == beam
-        plain = Transcript(h.plain.text)
-        mentions = verify.mentions(
-            Transcript(h.transcript), forms_of(labels), lambda p=plain: p, h.score_both, count_tokens=h.stt.token_count
-        )
+        mentions = verify.mentions(Transcript(h.transcript), forms_of(labels), Command(h).judge())
         found[beam] = {m.label_id: m.how for m in mentions}
         heard[beam] = listener.places(audio, labels, 2).extraction
     # greedy, the armchair is only a guess at the edge of what the judge accepts ("these chair", -7 nats);
@@ -177,7 +178,7 @@ def test_a_misheard_name_is_recovered_by_the_judge_not_by_spelling(speech, uid, 
     u, labels = room2(uid)
     hearing = Hearing.of(speech, decode_wav(u.wav.read_bytes(), 30), stt_prompt(labels))
     assert MatcherExtractor().extract(written, labels).names == []  # the text alone finds nothing
-    verified = VerifiedExtractor().extract(written, labels, hearing, pointed=1)
+    verified = VerifiedExtractor().extract(written, labels, Command(hearing).judge(), pointed=1)
     assert verified.names == [place] and any(f"'{heard}' taken as {place}" in n for n in verified.notes)
 
 
@@ -186,7 +187,7 @@ def test_a_misheard_relation_is_not_a_request_however_well_the_name_is_recovered
     in the words asks for a beacon ("close the door" would read the same): ask again, do not act."""
     u, labels = room2("d11_mbus2s185n31")
     hearing = Hearing.of(speech, decode_wav(u.wav.read_bytes(), 30), stt_prompt(labels))
-    got = VerifiedExtractor().extract("Thanks to the tower.", labels, hearing, pointed=1)
+    got = VerifiedExtractor().extract("Thanks to the tower.", labels, Command(hearing).judge(), pointed=1)
     assert got.names == [] and got.not_asked is not None
     assert any("'tower' taken as door" in n for n in got.notes), got.notes
 
@@ -208,23 +209,23 @@ def test_judging_that_would_miss_the_answer_budget_is_left_undone(speech):
 
 
 def test_keywords_are_judged_on_unsteered_readings(speech, base):
+    both = SimpleNamespace(second_stt=base, second_gate=SecondOpinionGate(100.0))  # time for the second model
+
+    def command(audio, models=None):
+        return Command(Hearing.of(speech, audio, None), Kind.KEYWORD, models)
+
     go_as_no = decode_wav(utterance("u15_mbus1").wav.read_bytes(), 30)  # tiny.en writes "No."
-    hearing = Hearing.of(speech, go_as_no, None)
-    assert not keywords.heard("go", hearing.plain.text)
-    assert keywords.judge("go", hearing).verdict is Verdict.DOUBTFUL  # no second model: ask again, do not guess
-    hearing.second = lambda: Hearing.of(base, go_as_no, None)
-    second = keywords.judge("go", hearing)
+    alone = command(go_as_no)
+    assert not keywords.heard("go", alone.first.plain.text)
+    assert keywords.judge("go", alone).verdict is Verdict.DOUBTFUL  # no second model: ask again, do not guess
+    second = keywords.judge("go", command(go_as_no, both))
     assert second.verdict is Verdict.HEARD and second.how == "second model's plain reading"
     delete = decode_wav(utterance("u16_enus").wav.read_bytes(), 30)
-    clear = Hearing.of(speech, delete, None)
-    assert keywords.judge("delete", clear).verdict is Verdict.HEARD
-    clear.second = lambda: Hearing.of(base, delete, None)  # the second model agrees: no doubt
-    assert keywords.judge("delete", clear).verdict is Verdict.HEARD
+    assert keywords.judge("delete", command(delete)).verdict is Verdict.HEARD
+    assert keywords.judge("delete", command(delete, both)).verdict is Verdict.HEARD  # the second agrees: no doubt
     talk = decode_wav(utterance("u18_enus").wav.read_bytes(), 30)  # "hmm, I wonder what is for lunch today"
     for mode in ("take", "go", "delete"):
-        h = Hearing.of(speech, talk, None)
-        h.second = lambda: Hearing.of(base, talk, None)
-        assert keywords.judge(mode, h).verdict is Verdict.ABSENT
+        assert keywords.judge(mode, command(talk, both)).verdict is Verdict.ABSENT
 
 
 @pytest.mark.parametrize("model", ["speech", "base"])

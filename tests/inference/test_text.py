@@ -153,14 +153,21 @@ class _Second:
         return [self.odds] * len(prefixes)
 
 
-class _Hearing:
-    """A hearing whose readings and second model are given, for the judge's rules alone."""
+class _Heard:
+    """A first hearing whose readings are given."""
 
-    def __init__(self, plain, second):
-        self.plain, self._second = _Read(plain), second
+    def __init__(self, plain):
+        self.plain = _Read(plain)
 
     def reading(self, prompt):
         return self.plain
+
+
+class _Command:
+    """A command whose first hearing and second model are given, for the judge's rules alone."""
+
+    def __init__(self, plain, second):
+        self.first, self._second = _Heard(plain), second
 
     def second(self):
         return self._second
@@ -172,7 +179,7 @@ class _Hearing:
 )
 def test_a_keyword_the_second_model_doubts_is_asked_about_not_acted_on(odds, verdict):
     second = None if odds is None else _Second(odds)
-    judged = keywords.judge("take", _Hearing("Okay, take this one.", second))
+    judged = keywords.judge("take", _Command("Okay, take this one.", second))
     assert judged.verdict is verdict
     if second is not None:
         assert second.asked == [["Okay,"]]  # asked about the place where the first model heard it
@@ -187,7 +194,7 @@ def test_a_keyword_the_second_model_doubts_is_asked_about_not_acted_on(odds, ver
     ],
 )
 def test_a_doubted_keyword_acts_only_when_the_second_model_reads_it_leading_too(second_read, verdict):
-    judged = keywords.judge("take", _Hearing("Okay, take this one.", _Second(-4.0, second_read)))
+    judged = keywords.judge("take", _Command("Okay, take this one.", _Second(-4.0, second_read)))
     assert judged.verdict is verdict
 
 
@@ -236,16 +243,38 @@ def test_likeness_is_spelling_or_sound():
 # --- verification logic, with a scripted judge (the real one is tested in test_models.py) ----
 
 
-def scripted(deltas: dict[str, float]):
+class Scripted:
     """A judge: the base text (the first one asked about) scores 0, each listed text its delta,
-    anything else -50."""
-    first: list[str] = []
+    anything else -50; ``plain``, the unprompted reading (None: there is none); ``left``, how many
+    texts it has time to judge in all (None: any number)."""
 
-    def score(texts):
-        first[:] = first or texts[:1]
-        return [(0.0, 0.0) if t in first else (deltas.get(t, -50.0),) * 2 for t in texts]
+    def __init__(self, deltas: dict[str, float], plain: str | None = None, left: int | None = None):
+        self.deltas, self._plain, self.left = deltas, plain, left
+        self.first: list[str] = []
+        self.asked: list[list[str]] = []  # each call's texts
+        self.plain_asked = 0
 
-    return score
+    def plain(self):
+        self.plain_asked += 1
+        return None if self._plain is None else Transcript(self._plain)
+
+    def score(self, texts):
+        self.asked.append(texts)
+        self.first[:] = self.first or texts[:1]
+        return [(0.0, 0.0) if t in self.first else (self.deltas.get(t, -50.0),) * 2 for t in texts]
+
+    def tokens(self, text):
+        return 0  # no token bonus: the deltas are the whole of each gain
+
+    def affords(self, texts):
+        if self.left is None:
+            return texts
+        fit = min(texts, self.left)
+        self.left -= fit
+        return fit
+
+
+scripted = Scripted
 
 
 def ids(found):
@@ -256,18 +285,18 @@ def test_a_misheard_name_is_kept_when_the_audio_supports_it_and_no_rival_does():
     t = Transcript("Here, towards the map door please.")
     rooms = forms_of([lab("back door"), lab("desk"), lab("window")])
     ok = scripted({"Here, towards the back door please.": -3.0})
-    assert ids(verify.mentions(t, rooms, None, ok)) == ["back door"]
+    assert ids(verify.mentions(t, rooms, ok)) == ["back door"]
     weak = scripted({"Here, towards the back door please.": -12.0})
-    assert ids(verify.mentions(t, rooms, None, weak)) == []
+    assert ids(verify.mentions(t, rooms, weak)) == []
 
 
 def test_a_name_is_not_taken_when_another_place_fits_the_words_as_well():
     t = Transcript("one facing the bensk")  # looks like both
     forms = forms_of([lab("bench"), lab("desk")])
     close = scripted({"one facing the bench": -2.0, "one facing the desk": -2.5})
-    assert ids(verify.mentions(t, forms, None, close)) == []
+    assert ids(verify.mentions(t, forms, close)) == []
     clear = scripted({"one facing the bench": -2.0, "one facing the desk": -9.0})
-    assert ids(verify.mentions(t, forms, None, clear)) == ["bench"]
+    assert ids(verify.mentions(t, forms, clear)) == ["bench"]
 
 
 def test_every_place_of_the_room_is_a_rival_but_only_lookalikes_are_taken():
@@ -276,54 +305,45 @@ def test_every_place_of_the_room_is_a_rival_but_only_lookalikes_are_taken():
     assert spans.likeness("un shirt", forms[0]) >= 50 > spans.likeness("un shirt", forms[1])
     window, armchair = "right here, facing the window.", "right here, facing the armchair."
     # the audio fits the words to the armchair as well as to the window: neither is taken
-    assert ids(verify.mentions(t, forms, None, scripted({window: -5.0, armchair: -4.0}))) == []
-    assert ids(verify.mentions(t, forms, None, scripted({window: -5.0, armchair: -6.0}))) == []
+    assert ids(verify.mentions(t, forms, scripted({window: -5.0, armchair: -4.0}))) == []
+    assert ids(verify.mentions(t, forms, scripted({window: -5.0, armchair: -6.0}))) == []
     # ... and when it clearly fits the window best, the window is taken
-    assert ids(verify.mentions(t, forms, None, scripted({window: -5.0, armchair: -12.0}))) == ["window"]
+    assert ids(verify.mentions(t, forms, scripted({window: -5.0, armchair: -12.0}))) == ["window"]
     # a place whose spelling gave no reason to try it is never taken, however the audio scores it
-    assert ids(verify.mentions(t, forms, None, scripted({window: -20.0, armchair: -1.0}))) == []
+    assert ids(verify.mentions(t, forms, scripted({window: -20.0, armchair: -1.0}))) == []
 
 
 def test_rescoring_keeps_to_the_time_left_likeliest_looking_spans_first():
     t = Transcript("right here, facing the un-shirt.")
     forms = forms_of([lab("window"), lab("armchair")])
     window, armchair = "right here, facing the window.", "right here, facing the armchair."
-    judge = scripted({window: -5.0, armchair: -12.0})
-    assert ids(verify.mentions(t, forms, None, judge)) == ["window"]
-    asked: list[list[str]] = []
-
-    def counting(texts):
-        asked.append(texts)
-        return judge(texts)
-
+    deltas = {window: -5.0, armchair: -12.0}
+    assert ids(verify.mentions(t, forms, scripted(deltas))) == ["window"]
     # no time for any judging: nothing is scored, nothing taken
-    assert verify.mentions(t, forms, None, counting, affords=lambda n: 0) == [] and asked == []
+    none_left = scripted(deltas, left=0)
+    assert verify.mentions(t, forms, none_left) == [] and none_left.asked == []
     # time for two texts in all: the transcript and the span most like a name, put in ...
-    left = [2]
-
-    def affords(n):
-        fit = min(n, left[0])
-        left[0] -= fit
-        return fit
-
-    tight = verify.mentions(t, forms, None, counting, affords=affords)
-    assert len(asked[0]) == 2 and asked[0][1] == window
+    tight = scripted(deltas, left=2)
+    assert verify.mentions(t, forms, tight) == []
+    assert len(tight.asked[0]) == 2 and tight.asked[0][1] == window
     # ... but no time for the window's rivals: it is not taken unchallenged
-    assert tight == [] and len(asked) == 1
+    assert len(tight.asked) == 1
 
 
 def test_a_name_only_the_prompt_wrote_into_talk_is_dropped():
     forms = forms_of([lab("trash can", "bin"), lab("desk")])
     talk = Transcript("bin, anyone see my keys.")
-    assert verify.mentions(talk, forms, lambda: Transcript("Big only one see my keys."), scripted({})) == []
+    assert verify.mentions(talk, forms, scripted({}, plain="Big only one see my keys.")) == []
     command = Transcript("put one facing the bin")
-    [m] = verify.mentions(command, forms, lambda: Transcript("put one facing the been"), scripted({}))
+    [m] = verify.mentions(command, forms, scripted({}, plain="put one facing the been"))
     assert (m.label_id, m.how, m.in_slot) == ("trash can", "prompted reading", True)
-    both = verify.mentions(command, forms, lambda: Transcript("Put one facing the bin."), scripted({}))
+    both = verify.mentions(command, forms, scripted({}, plain="Put one facing the bin."))
     assert [m.how for m in both] == ["both readings"]
-    asked = []
-    fast = verify.mentions(command, forms, lambda: asked.append(1) or Transcript(""), scripted({}), enough=1)
-    assert ids(fast) == ["trash can"] and asked == []  # one name where a place goes, one spot: done
+    fast_judge = scripted({}, plain="")
+    fast = verify.mentions(command, forms, fast_judge, enough=1)
+    assert ids(fast) == ["trash can"] and fast_judge.plain_asked == 0  # one name where a place goes, one spot: done
+    # without a judge: every name written is kept, as the prompted reading wrote it
+    assert [m.how for m in verify.mentions(talk, forms)] == ["prompted reading"]
 
 
 def test_never_more_places_than_spots_pointed_at_unless_all_are_sure():
