@@ -45,6 +45,20 @@ def table(rows: list[tuple[str, ...]], title: str) -> str:
     return "\n".join(out)
 
 
+def markdown_table(rows: list[tuple[str, ...]], title: str) -> str:
+    """The same table in Markdown (a documentation page includes it); the first row is the header.
+    A cell's leading spaces, which indent a sub-row, become em spaces: Markdown would drop them."""
+
+    def cell(c: str) -> str:
+        body = c.lstrip(" ")
+        return "&emsp;" * ((len(c) - len(body)) // 2) + body.replace("|", "\\|")
+
+    out = [f"**{title}**", "", "| " + " | ".join(cell(c) for c in rows[0]) + " |"]
+    out.append("|" + "|".join(" --- " for _ in rows[0]) + "|")
+    out += ["| " + " | ".join(cell(c) for c in r) + " |" for r in rows[1:]]
+    return "\n".join(out)
+
+
 def cpu_seconds(pid: int | None = None) -> float:
     """User + system CPU time used so far by ``pid`` (this process when None)."""
     if pid is None:

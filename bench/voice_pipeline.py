@@ -24,7 +24,11 @@ two keyword rules apart: ``near:dev:20`` (or ``near:heldout:10``) is that split'
 alone, drawn 20 (10) times with other voices and noise, as one set.
 
 Run: .venv/bin/python bench/voice_pipeline.py [--sets shared,room2,dev,heldout] [--strategies ...]
-     [--e2e N] [--load] [--corpus DIR]
+     [--e2e N] [--load] [--corpus DIR] [--markdown FILE]
+
+``--markdown docs/generated/voice-pipeline.md`` also writes the tables as Markdown, with the run's
+machine, date, models and arguments: the documentation's Speech page includes that file, so its
+results are always a run's, never typed by hand.
 """
 
 from __future__ import annotations
@@ -46,7 +50,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from _machine import machine, peak_rss_mb, table  # noqa: E402
+from _machine import machine, markdown_table, peak_rss_mb, table  # noqa: E402
 
 from mrpos.backend.domain import poses  # noqa: E402
 from mrpos.backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
@@ -346,7 +350,14 @@ def main() -> None:
     ap.add_argument("--e2e-sets", default="room2,heldout")
     ap.add_argument("--load", action="store_true", help="keep one core busy during the end-to-end runs")
     ap.add_argument("--dump", type=Path, help="write each development command's reading here (never held-out ones)")
+    ap.add_argument("--markdown", type=Path, help="also write the tables here as Markdown (the docs' Speech page)")
     args = ap.parse_args()
+    tables: list[tuple[list[tuple[str, ...]], str]] = []
+
+    def show(rows: list[tuple[str, ...]], title: str) -> None:
+        print(table(rows, title))
+        tables.append((rows, title))
+
     strategies = args.strategies.split(",")
     sets = load_sets(args.sets.split(","), args.corpus) if args.sets else {}
 
@@ -408,7 +419,7 @@ def main() -> None:
             ),
         )
     )
-    print(table(rows, "accuracy per set (dev: tuned on; heldout: never tuned on)"))
+    show(rows, "accuracy per set (dev: tuned on; heldout: never tuned on)")
 
     rows = [("stage (median, in-process)", "1 place", "paper", "3 places", "paper")]
     for name, key in (
@@ -426,7 +437,7 @@ def main() -> None:
                 ms(PAPER[3][paper]),
             )
         )
-    print(table(rows, "Table V beside ours (paper: small.en STT and Llama-3.1-8B on its server; ours: 2 CPU cores)"))
+    show(rows, "Table V beside ours (paper: small.en STT and Llama-3.1-8B on its server; ours: 2 CPU cores)")
 
     sys.stdout.flush()  # the accuracy is in: a failure from here on does not lose it
 
@@ -453,12 +464,29 @@ def main() -> None:
             (f"uvicorn {side}: {kind}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs)))
         )
     load_note = "another process keeping one core busy during the uvicorn runs" if args.load else "no other load"
-    print(table(rows, f"end of speech -> answer (first {WARMUP} requests per server excluded as warm-up; {load_note})"))
+    show(rows, f"end of speech -> answer (first {WARMUP} requests per server excluded as warm-up; {load_note})")
+    rss = ""
     if e2e:
-        print(
+        rss = (
             f"peak RSS: server with models loaded {e2e['rss']:.0f} MiB (budget 1,536); "
             f"this process {peak_rss_mb():.0f} MiB"
         )
+        print(rss)
+    if args.markdown is not None:
+        # the settings' names (empty: the embedded tiny.en), not the models' directories
+        models_line = f"first model {settings.stt_model or 'tiny.en'}, second {settings.stt_second_model or 'none'}"
+        write_markdown(args.markdown, tables, models_line, rss)
+
+
+def write_markdown(path: Path, tables: list[tuple[list[tuple[str, ...]], str]], models_line: str, rss: str) -> None:
+    argv = " ".join(sys.argv[1:])
+    head = [
+        "<!-- written by bench/voice_pipeline.py --markdown: rerun it, do not edit by hand -->",
+        "",
+        f"Run {time.strftime('%Y-%m-%d')} on {machine()}: `bench/voice_pipeline.py {argv}`; {models_line}."
+        + (f" {rss}." if rss else ""),
+    ]
+    path.write_text("\n\n".join(["\n".join(head), *(markdown_table(r, t) for r, t in tables)]) + "\n")
 
 
 if __name__ == "__main__":
