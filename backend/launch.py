@@ -34,7 +34,7 @@ def describe_certificate(cert: Certificate | None) -> list[str]:
     return [
         f"  HTTPS     self-signed certificate {cert.cert}",
         f"            SHA-256 fingerprint {cert.fingerprint}",
-        "            the browser warns once: check the fingerprint, then accept (README: Quest 3 and Android)",
+        "            the browser warns once: check the fingerprint, then accept (docs/web.md: Quest 3 and Android)",
     ]
 
 

@@ -8,7 +8,7 @@ link is not combined with a map -> odom from a different moment. Like tf2, it do
 extrapolate: a time outside what a link holds has no answer.
 
 Where the system's ROS has tf2_ros, ``tf2_ros.Buffer`` + ``TransformListener`` do the same and more
-(README, "Robots").
+(docs/robots.md).
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ import tomllib
 
 from tests.support.corpus import REPO
 
-PYTHON = ["backend", "daemon", "migrations", "tests", "bench", "ros", "ops", "clients/unity/Tools~"]  # every .py
+# every .py of the repository
+PYTHON = ["backend", "daemon", "migrations", "tests", "bench", "ros", "ops", "docs", "clients/unity/Tools~"]
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

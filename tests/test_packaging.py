@@ -135,7 +135,7 @@ def test_the_robot_side_installs_light(wheel, tmp_path):
     resolve, fds = with_host_network([*install, *pinned, f"{wheel}[daemon]"])
     done = subprocess.run(resolve, capture_output=True, text=True, timeout=600, pass_fds=fds)
     assert done.returncode == 0, done.stderr[-3000:]
-    # tf2_msgs and nav2_msgs, which PyPI lacks, as ops/setup.sh built them (README: "On the robot")
+    # tf2_msgs and nav2_msgs, which PyPI lacks, as ops/setup.sh built them (docs/robots.md: "On the robot")
     [interfaces] = (REPO / ".venv" / "wheels").glob("mrpos_ros_interfaces-*.whl")
     done = subprocess.run([*install, "--no-deps", str(interfaces)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
