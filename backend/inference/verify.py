@@ -101,8 +101,8 @@ def support(
 Scorer = Callable[[list[str]], list[tuple[float, float]]]
 
 
-class Judge(Protocol):
-    """What finding names asks of a command's hearing (command.Judge; tests script it)."""
+class SupportsJudging(Protocol):
+    """What finding names asks of a command's hearing (command.Judge has it; tests script it)."""
 
     def plain(self) -> Transcript | None:
         """The unprompted reading (None: there is none), decoded when first asked for."""
@@ -120,7 +120,11 @@ class Judge(Protocol):
 
 
 def mentions(
-    t: Transcript, forms: list[Form], judge: Judge | None = None, p: Params = CALIBRATED, enough: int | None = None
+    t: Transcript,
+    forms: list[Form],
+    judge: SupportsJudging | None = None,
+    p: Params = CALIBRATED,
+    enough: int | None = None,
 ) -> list[Mention]:
     """Places named in ``t`` (spoken order), in three phases: names written, corroborated by the
     plain reading, and rescored (words that look or sound like a name, judged against the audio).
@@ -189,7 +193,7 @@ def corroborated(
 
 
 def rescored(
-    t: Transcript, forms: list[Form], chosen: list[Mention], judge: Judge, p: Params = CALIBRATED
+    t: Transcript, forms: list[Form], chosen: list[Mention], judge: SupportsJudging, p: Params = CALIBRATED
 ) -> list[Mention]:
     """``chosen`` and the names taken for words no chosen name holds that look or sound like one,
     in spoken order. The likeliest-looking spans are tried first, as many as can be judged in
