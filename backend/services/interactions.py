@@ -302,7 +302,7 @@ def heard_in_trial(tx: Tx, result: Result) -> Result:
 def in_trial(store: EventStore, actor_name: str) -> bool:
     """Whether a trial runs on this token (then even an answer that changes nothing is recorded)."""
     with store.read() as tx:
-        return studies.running_on(tx, actor_name)
+        return studies.current(tx, actor_name) is not None
 
 
 _WHAT = {Mode.TAKE: "select the beacon", Mode.GO: "send the robot", Mode.DELETE: "delete the beacon"}

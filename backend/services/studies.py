@@ -139,10 +139,6 @@ def end_trial(tx: Tx, trial_id: str) -> TrialState:
     return ended
 
 
-def running_on(tx: Tx, token_name: str) -> bool:
-    return study_rows.running_trial(tx.conn, token_name) is not None
-
-
 def current(tx: Tx, token_name: str) -> TrialState | None:
     """The trial running on a token, if any (what the Stage button shows)."""
     return study_rows.running_trial(tx.conn, token_name)
@@ -156,9 +152,11 @@ def heard(tx: Tx, command: P.CommandHeard) -> None:
         tx.record([P.new_event(trial.id, StreamType.TRIAL, trial.version + 1, EventType.COMMAND_HEARD, command)])
 
 
-def metrics(tx: Tx, trial: TrialState) -> TrialMetrics:
-    """What the trial cost and how close it came, from the log: to its end, or to now while it runs."""
-    study = get(tx, trial.study_id)
+def metrics(tx: Tx, trial: TrialState, study: StudyState | None = None) -> TrialMetrics:
+    """What the trial cost and how close it came, from the log: to its end, or to now while it runs.
+    ``study``: the trial's, when the caller has it already (a list of its trials)."""
+    if study is None:
+        study = get(tx, trial.study_id)
     [stage] = [s for s in study.stages if s.name == trial.stage]
     until = trial.ended_seq if trial.ended_seq is not None else recorder.head(tx.conn)
     # only what the metrics read: the token's own beacon events, and any others' on the beacons it
@@ -218,7 +216,7 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
         if t.running:
             continue
         order = orders.get(t.participant, ())
-        rows.append(TrialRow(t.participant, t.condition, t.stage, order.index(t.condition) + 1, metrics(tx, t)))
+        rows.append(TrialRow(t.participant, t.condition, t.stage, order.index(t.condition) + 1, metrics(tx, t, study)))
     sheets = [SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score) for s in study.sheets]
     return study, rows, sheets
 

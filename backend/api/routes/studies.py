@@ -100,8 +100,8 @@ async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
 @router.get("/v1/studies/{study_id}/trials", response_model=list[Trial])
 def list_trials(study_id: UUID, store: StoreDep, _: Reader):
     with store.read() as tx:
-        svc.get(tx, str(study_id))
-        return [Trial.of(t, svc.metrics(tx, t)) for t in study_rows.trials_of(tx.conn, str(study_id))]
+        study = svc.get(tx, str(study_id))
+        return [Trial.of(t, svc.metrics(tx, t, study)) for t in study_rows.trials_of(tx.conn, study.id)]
 
 
 @router.get("/v1/trials/current", response_model=Trial | None)
