@@ -92,6 +92,12 @@ def undo_events(tx: Tx, targets: list[RecordedEvent]) -> list[tuple[RecordedEven
     return done
 
 
+def _undoable(tx: Tx, ev: RecordedEvent) -> bool:
+    """Whether undo may take ``ev`` back: an edit ("undo" takes back edits; a robot on its way is
+    cancelled, a study's record stays), neither an undo itself nor undone since."""
+    return ev.stream_type in UNDOABLE and _undo_depth(tx, ev) % 2 == 0 and recorder.undo_of(tx.conn, ev.seq) is None
+
+
 def latest_own_change(tx: Tx) -> list[RecordedEvent]:
     """The caller's most recent change still in effect: all its events from that one request.
 
@@ -102,20 +108,12 @@ def latest_own_change(tx: Tx) -> list[RecordedEvent]:
     while True:
         page = recorder.read(tx.conn, actor=tx.actor.name, until=before, limit=_UNDO_SCAN_PAGE, descending=True)
         for ev in page:
-            if ev.stream_type not in UNDOABLE:
-                continue  # "undo" takes back edits; a robot on its way is cancelled, a study's record stays
-            if _undo_depth(tx, ev) % 2 == 1 or recorder.undo_of(tx.conn, ev.seq) is not None:
+            if not _undoable(tx, ev):
                 continue
             if ev.meta.correlation_id is None:
                 return [ev]
             same_request = recorder.read(tx.conn, actor=tx.actor.name, correlation_id=ev.meta.correlation_id)
-            return [
-                e
-                for e in same_request
-                if e.stream_type in UNDOABLE
-                and recorder.undo_of(tx.conn, e.seq) is None
-                and _undo_depth(tx, e) % 2 == 0
-            ]
+            return [e for e in same_request if _undoable(tx, e)]
         if len(page) < _UNDO_SCAN_PAGE:
             raise NotFound(f"{tx.actor.name} has no change left to undo")
         before = page[-1].seq - 1
