@@ -3,7 +3,7 @@
 The prompted reading (the room's place names in whisper's prompt) hears names better, but the
 prompt also makes whisper write a name where there was none. The plain reading has no prompt.
 Both are decoded only when first asked for: a clear command needs only the prompted one.
-:meth:`Hearing.score` asks the model how likely any text is for this audio; that is what decides
+:meth:`Hearing.score_both` asks the model how likely any text is for this audio; that is what decides
 whether a name was said (see verify.py and keywords.py). What a command may still ask of its
 hearings, and of the second model, is the command's (command.py).
 """
@@ -59,9 +59,6 @@ class Hearing:
     def transcript(self) -> str:
         """What the answer shows as heard: the prompted reading (the plain one without a prompt)."""
         return self.prompted.text
-
-    def score(self, texts: list[str]) -> list[float]:
-        return self.stt.score(self.encoded, texts)
 
     def score_both(self, texts: list[str]) -> list[tuple[float, float]]:
         """Each text's log-likelihood without the prompt and with it."""

@@ -3,7 +3,7 @@
 Candidates come from the prompted transcript: names written out in full, and spans that look
 or sound like a name ("lightboard" for whiteboard, "mat door" for back door). Whisper then
 judges each candidate: the transcript with the name put in is scored against the transcript
-as written (:meth:`Hearing.score`), once with the room's names as the prompt and once without,
+as written (:meth:`Hearing.score_both`), once with the room's names as the prompt and once without,
 and the two differences averaged: without the prompt the model's taste for common words
 argues against every name, with it the prompt argues for every name.
 A name written out (exactly, or spelled nearly right: "televison") is kept when the plain
