@@ -14,12 +14,12 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 from ..domain.state import LabelState
 from ..settings import Strategy
-from . import intent, matcher, spans, verify
+from . import intent, matcher, requests, spans, verify
 from .command import Judge
 from .spans import Form, Transcript
 
@@ -35,6 +35,12 @@ class Extraction:
     spots: list[int] | None = None  # for each label, which of the named places it is (0-based)
     # places were named but the sentence asked for no beacon facing them: why, for the answer
     not_asked: str | None = None
+    evidence: requests.Evidence | None = None  # what the request model weighs (None: no place named)
+    # how likely the request model finds it that the sentence asked for beacons (None: no place
+    # named), and, where the grammar took none of the places named, what a request would make
+    # (every place named, in spoken order)
+    p_request: float | None = None
+    as_request: Extraction | None = None
 
     @property
     def names(self) -> list[str]:
@@ -69,6 +75,19 @@ def _unknown(t: Transcript, known: list[tuple[int, int]]) -> list[tuple[int, int
     return [(i, j, t.span(i, j)) for i, j in spans.place_slots(t) if all(j <= a or b <= i for a, b in known)]
 
 
+@dataclass(frozen=True)
+class Asked:
+    """What the grammar took of the places named, and the evidence the request model weighs."""
+
+    found: list[verify.Mention]  # known places the sentence asks beacons to face
+    unknown: list[tuple[int, int, str]]  # places it asks for that the room does not have
+    not_asked: str | None  # why nothing was asked, when places were named
+    evidence: requests.Evidence | None = None  # None: no place named
+    # every place named, in spoken order, had the sentence been a request (the model's reading)
+    all_found: list[verify.Mention] = field(default_factory=list)
+    all_unknown: list[tuple[int, int, str]] = field(default_factory=list)
+
+
 def _asked(
     t: Transcript,
     found: list[verify.Mention],
@@ -76,9 +95,10 @@ def _asked(
     notes: list[str],
     judge: Judge | None = None,
     params: verify.Params = verify.CALIBRATED,
-) -> tuple[list[verify.Mention], list[tuple[int, int, str]], str | None]:
+    pointed: int | None = None,
+) -> Asked:
     """The places the sentence asks beacons to face (intent.py), known and unknown; the rest are
-    dropped with a note. The third value says why nothing was asked, when places were named.
+    dropped with a note.
 
     With ``judge``, a name the words do not relate is given one more chance: the words before
     it that look or sound like a relation ("pacing, but" for "facing the") are tried as one, and
@@ -89,7 +109,7 @@ def _asked(
         key=lambda x: x[0],
     )
     if not named:
-        return found, unknown, None
+        return Asked(found, unknown, None)
     spans_ = [(i, j) for i, j, _, _ in named]
     reading = intent.judge(t, spans_)
     # one misheard relation at a time, each guess judged on the sentence with the last one put in
@@ -103,10 +123,13 @@ def _asked(
     dropped = [heard for k, (_, _, heard, _) in enumerate(named) if k not in reading.targets]
     if dropped:
         notes.append(", ".join(f"'{h}'" for h in dropped) + f" not taken as a place to face: {reading.why}")
-    return (
+    return Asked(
         [m for *_, m in kept if m is not None],
         [(i, j, u) for i, j, u, m in kept if m is None],
         None if reading.verdict is intent.Verdict.REQUEST else reading.why,
+        requests.Evidence(text.text, tuple(spans_), pointed),
+        [m for *_, m in named if m is not None],
+        [(i, j, u) for i, j, u, m in named if m is None],
     )
 
 
@@ -187,20 +210,56 @@ class VerifiedExtractor:
             if m.how == verify.How.RESCORED:
                 notes.append(f"'{m.heard}' taken as {by_id[m.label_id].name} ({m.support:+.1f} nats)")
         unknown = _unknown(t, heard_at)
-        found, unknown, not_asked = _asked(t, found, unknown, notes, judge, self.params)
-        not_asked = not_asked or asking
-        order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
-        spots = [k for k, (_, known) in enumerate(order) if known]
-        return Extraction(
-            [by_id[m.label_id] for m in found],
-            Strategy.VERIFIED.value,
-            time.perf_counter() - started,
-            notes,
-            [u for *_, u in unknown],
-            len(order),
-            spots,
-            not_asked,
-        )
+        asked = _asked(t, found, unknown, notes, judge, self.params, pointed)
+        not_asked = asked.not_asked or asking
+        got = _extraction(by_id, asked.found, asked.unknown, started, notes, not_asked)
+        if asked.evidence is None:
+            return got
+        p = requests.shipped().probability(asked.evidence)
+        if got.labels or not asked.all_found:
+            return replace(got, evidence=asked.evidence, p_request=p)
+        # the grammar took none of the places named: had it been a request, all of them
+        alternative = _extraction(by_id, asked.all_found, asked.all_unknown, started, [], None)
+        return replace(got, evidence=asked.evidence, p_request=p, as_request=alternative)
+
+
+def weighed(got: Extraction, capture: requests.Capture) -> tuple[requests.Decision, Extraction]:
+    """What comes of an extraction: the grammar's places are acted on; where it took none of the
+    places named, the request model's probability decides (by how the voice was captured) whether
+    every place named is acted on, asked about, or nothing is done."""
+    thresholds = requests.shipped().thresholds
+    if got.labels:
+        if capture is requests.Capture.LISTENING and got.p_request is not None and got.p_request < thresholds.doubt:
+            return requests.Decision.ASK, got  # the grammar's request, in words the model finds talk-like
+        return requests.Decision.ACT, got
+    if got.as_request is None or got.p_request is None:
+        return requests.Decision.IGNORE, got
+    decision = thresholds.decide(got.p_request, capture)
+    if decision is requests.Decision.IGNORE:
+        return decision, got
+    return decision, replace(got.as_request, notes=got.notes, p_request=got.p_request, evidence=got.evidence)
+
+
+def _extraction(
+    by_id: dict[str, LabelState],
+    found: list[verify.Mention],
+    unknown: list[tuple[int, int, str]],
+    started: float,
+    notes: list[str],
+    not_asked: str | None,
+) -> Extraction:
+    order = sorted([(m.start, True) for m in found] + [(i, False) for i, _, _ in unknown])
+    spots = [k for k, (_, known) in enumerate(order) if known]
+    return Extraction(
+        [by_id[m.label_id] for m in found],
+        Strategy.VERIFIED.value,
+        time.perf_counter() - started,
+        notes,
+        [u for *_, u in unknown],
+        len(order),
+        spots,
+        not_asked,
+    )
 
 
 def _only_if_asked(t: Transcript, labels: list[LabelState], got: Extraction) -> Extraction:

@@ -119,6 +119,10 @@ class Reading:
     verdict: Verdict
     targets: tuple[int, ...]  # indices of the place spans that are targets, in spoken order
     why: str  # how the sentence was read, for the answer's notes
+    # for each place span: the construction that relates it (None: none) and what vetoes it
+    # (None: nothing); the request model weighs these as evidence (requests.py)
+    kinds: tuple[str | None, ...] = ()
+    vetoes: tuple[str | None, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -312,6 +316,7 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
             kind = None
         how.append(kind)
         vetoed.append(veto)
+    seen_kinds, seen_vetoes = tuple(how), tuple(_veto_kind(v) for v in vetoed)
     strong = any(k in ("related", "listed") and v is None for k, v in zip(how, vetoed, strict=True))
     targets = []
     for n, (kind_n, veto_n) in enumerate(zip(how, vetoed, strict=True)):
@@ -324,7 +329,7 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         targets.append(n)
     if targets:
         kinds = sorted({how[n] or "" for n in targets})
-        return Reading(Verdict.REQUEST, tuple(targets), "asked for: " + ", ".join(kinds))
+        return Reading(Verdict.REQUEST, tuple(targets), "asked for: " + ", ".join(kinds), seen_kinds, seen_vetoes)
     making = any(w.text in MAKE for w in ws)
     doubts = [
         v or ("a place was named where something is, not what it faces" if k == "located" else "talk")
@@ -332,9 +337,18 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         if k in ("related", "listed", "elliptic", "nearly elliptic", "placed", "sent") or (k == "located" and making)
     ]
     if doubts:
-        return Reading(Verdict.UNCLEAR, (), doubts[0])
+        return Reading(Verdict.UNCLEAR, (), doubts[0], seen_kinds, seen_vetoes)
     reasons = [v for v in vetoed if v]
-    return Reading(Verdict.TALK, (), reasons[0] if reasons else "the places are talked about, not faced")
+    return Reading(
+        Verdict.TALK, (), reasons[0] if reasons else "the places are talked about, not faced", seen_kinds, seen_vetoes
+    )
+
+
+def _veto_kind(veto: str | None) -> str | None:
+    """A veto's kind, without the words it quotes ("'fridge' is what the sentence is about")."""
+    if veto is None:
+        return None
+    return "the subject" if veto.endswith("is what the sentence is about") else veto
 
 
 def asking(t: Transcript) -> str | None:

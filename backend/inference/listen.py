@@ -8,7 +8,7 @@ into words that only sound like it, or a keyword not heard — and only in time 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..domain.state import LabelState
 from ..settings import Settings
@@ -89,6 +89,11 @@ class Listener:
             second = command.second()
             if second is not None:
                 other = extractor.extract(second.transcript, labels, command.judge(second), pointed)
+                if not other.labels and not got.labels and got.p_request is not None:
+                    # two readings the grammar found talk in: the request model is only as sure as
+                    # the reading it likes less ("the water bottle is empty" read "water bottle,
+                    # lamp," by base is a list of names, and no request)
+                    got = replace(got, p_request=min(got.p_request, other.p_request or 0.0))
                 if len(other.labels) > len(got.labels):
                     if shortened(got, transcript, second.transcript):
                         notes.append(f"not taken: the second model's '{second.transcript}' drops words the first heard")

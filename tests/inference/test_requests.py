@@ -1,0 +1,124 @@
+"""The request model: its features, its file (what the script makes from the frozen data), and what
+it does with what recognisers really heard."""
+
+import json
+
+import pytest
+
+from mrpos.backend.inference import requests
+from mrpos.backend.inference.requests import Capture, Decision, Evidence, Thresholds
+from tests.support import requestgen
+
+
+def test_names_are_masked_so_no_room_is_learnt():
+    e = Evidence("Make one here facing the tissue box, please.", ((5, 7),), 1)
+    fs = requests.features(e)
+    assert not any("tissue" in f or "box" in f for f in fs)
+    assert "w:<place>" in fs and "b:the_<place>" in fs
+    assert "g:kind=related" in fs and "g:verdict=request" in fs and "p:as_named" in fs
+
+
+def test_the_grammars_vetoes_are_features_not_verdicts():
+    fs = requests.features(Evidence("Is the printer on?", ((2, 3),), 1))
+    assert "g:veto=a question" in fs and "x:question_mark" in fs
+    fs = requests.features(Evidence("The fridge is broken again.", ((1, 2),), 1))
+    assert "g:veto=the subject" in fs  # the quoted word is not part of the feature
+
+
+def test_thresholds_decide_by_capture():
+    t = Thresholds(act_hold=0.6, ask_hold=0.6, act_listening=0.9, ask_listening=0.7)
+    assert t.decide(0.65, Capture.HOLD) is Decision.ACT
+    assert t.decide(0.65, Capture.LISTENING) is Decision.IGNORE
+    assert t.decide(0.75, Capture.LISTENING) is Decision.ASK
+    assert t.decide(0.95, Capture.LISTENING) is Decision.ACT
+    assert t.decide(0.5, Capture.HOLD) is Decision.IGNORE
+
+
+def test_the_shipped_model_is_what_the_script_makes_from_the_frozen_data():
+    shipped = json.loads(requestgen.MODEL.read_text())
+    fitted = json.loads(requestgen.fit().to_json(requestgen.meta()))
+    assert shipped["meta"] == fitted["meta"]
+    assert shipped["thresholds"] == pytest.approx(fitted["thresholds"], abs=1e-3)
+    assert shipped["bias"] == pytest.approx(fitted["bias"], abs=1e-3)
+    assert set(shipped["weights"]) ^ set(fitted["weights"]) <= {
+        k for k, v in {**shipped["weights"], **fitted["weights"]}.items() if abs(v) < 1e-3
+    }
+    for k in set(shipped["weights"]) & set(fitted["weights"]):
+        assert shipped["weights"][k] == pytest.approx(fitted["weights"][k], abs=1e-3), k
+
+
+def test_the_frozen_data_is_what_recognisers_heard_in_both_splits():
+    rows = requestgen.load()
+    assert {r.split for r in rows} == {"train", "val"}
+    for split in ("train", "val"):
+        part = [r for r in rows if r.split == split]
+        assert sum(r.request for r in part) >= 100 and sum(not r.request for r in part) >= 100
+    lines = requestgen.DATA.read_text().splitlines()[1:]
+    said_heard = [(v[8], v[9]) for v in (line.split("\t") for line in lines)]
+    # what the models wrote, not what was said: most sentences were heard differently
+    assert sum(said.lower().strip(".") != heard.lower().strip(".") for said, heard in said_heard) > len(lines) / 2
+
+
+def _validation_scores():
+    model = requests.shipped()
+    val = [r for r in requestgen.load() if r.split == "val"]
+    return [(model.probability(r.evidence), r.request) for r in val]
+
+
+def test_on_the_validation_rooms_requests_score_above_talk():
+    scores = _validation_scores()
+    req = [p for p, ok in scores if ok]
+    talk = [p for p, ok in scores if not ok]
+    # the area under the ROC curve: how often a request outscores a piece of talk
+    auc = sum((a > b) + 0.5 * (a == b) for a in req for b in talk) / (len(req) * len(talk))
+    assert auc > 0.95
+
+
+def test_listening_never_acts_on_validation_talk_the_grammar_left_undecided():
+    from mrpos.backend.inference import intent
+    from mrpos.backend.inference.spans import Transcript
+
+    model = requests.shipped()
+    t = model.thresholds
+    assert t.act_listening >= t.act_hold >= 0.5 and t.ask_listening <= t.act_listening
+    for r in requestgen.load():
+        if r.split != "val" or r.request:
+            continue
+        if intent.judge(Transcript(r.evidence.text), list(r.evidence.places)).targets:
+            continue
+        assert t.decide(model.probability(r.evidence), Capture.LISTENING) is not Decision.ACT, r.evidence.text
+
+
+@pytest.mark.parametrize(
+    "heard, places",
+    [
+        ("An object here facing a Tish box.", ((5, 7),)),  # the paper's own example
+        ("Place be confessing the printer, please.", ((4, 5),)),
+        (
+            "Nick for the printer, the flower pot, the coffee machine and the water bottle.",
+            ((3, 4), (5, 7), (8, 10), (12, 14)),
+        ),
+    ],
+)
+def test_misheard_requests_of_the_kind_the_paper_rescues_act_when_held(heard, places):
+    model = requests.shipped()
+    e = Evidence(heard, places, len(places))
+    p = model.probability(e)
+    assert model.thresholds.decide(p, Capture.HOLD) is Decision.ACT, p
+    assert model.thresholds.decide(p, Capture.LISTENING) is not Decision.IGNORE, p
+
+
+@pytest.mark.parametrize(
+    "heard, places",
+    [
+        ("Is the printer on?", ((2, 3),)),
+        ("The fridge is broken again.", ((1, 2),)),
+        ("Who moved the chair?", ((3, 4),)),
+        ("I left my bag next to the sofa.", ((6, 7),)),
+    ],
+)
+def test_talk_about_a_place_does_not_act_even_when_held(heard, places):
+    model = requests.shipped()
+    p = model.probability(Evidence(heard, places, 1))
+    assert model.thresholds.decide(p, Capture.HOLD) is not Decision.ACT, p
+    assert model.thresholds.decide(p, Capture.LISTENING) is Decision.IGNORE, p
