@@ -11,6 +11,7 @@ from fastapi import Depends, FastAPI
 
 from .. import __version__
 from ..inference.models import Models
+from ..services.asks import Asks
 from ..services.robots import MemoryRobotRegistry
 from ..settings import Settings
 from ..store.engine import is_postgres, make_engine
@@ -92,6 +93,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     # replicas of one PostgreSQL database share the robots' poses; one SQLite server keeps them in memory
     app.state.robots = TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry()
     app.state.snapshots = Snapshots(store.changes)
+    app.state.asks = Asks()  # the questions asked instead of dropping a command, per token
     app.state.streams = events.StreamSlots(settings.max_streams_per_token)
     problems.install(app)
     openapi.install(app)

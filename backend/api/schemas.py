@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 from uuid import UUID
 
 from fastapi import Response
@@ -12,6 +12,7 @@ from ..domain.decisions import ROUTE_MAX
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
 from ..domain.state import REPORTS, BeaconState, LabelState, NavigationStatus
+from ..inference.requests import Capture
 from ..services.interactions import Mode
 from ..settings import Strategy
 
@@ -230,6 +231,11 @@ class InteractionRequest(_In):
     robot_id: RobotName | None = Field(
         None, description="go: which robot; default: the nearest free one, as for POST .../go"
     )
+    capture: Capture = Field(
+        Capture.LISTENING,
+        description="how the voice was cut: 'hold' when the person held Talk (the sentence was addressed to the "
+        "system), 'listening' when voice activity alone cut it",
+    )
 
     @field_validator("pointer")
     @classmethod
@@ -262,9 +268,22 @@ class Timing(BaseModel):
     total_s: float = Field(description="server time from receiving the command to answering it")
 
 
+class Question(_Out):
+    id: UUID = Field(description="answer it with POST /v1/interactions/questions/{id}, or a spoken yes")
+    line: str = Field(description="what to show the person, e.g. 'a beacon facing the printer? say yes'")
+    expires_in_s: float = Field(description="after this the question is dropped and nothing is made")
+
+
+class QuestionAnswer(_In):
+    answer: Literal["yes", "no"]
+
+
 class InteractionResult(_Out):
     mode: str
-    outcome: str = Field(description="created | moved | selected | deleted | navigating | preview | ignored")
+    outcome: str = Field(
+        description="created | moved | selected | deleted | navigating | preview | ignored | asked (the candidates "
+        "are what a yes would make; nothing is recorded until then)"
+    )
     reason: str | None = Field(
         description="why nothing was done (outcome ignored), or what was not (a named place the room lacks)"
     )
@@ -276,6 +295,7 @@ class InteractionResult(_Out):
     candidates: list[CandidatePose]
     clusters: list[ClusterOut]
     navigation: Navigation | None = Field(None, description="go: the navigation request sent to the robot")
+    question: Question | None = Field(None, description="outcome asked: the question, until it expires")
     timing: Timing
 
 

@@ -23,7 +23,19 @@ FORMS: dict[str, frozenset[str]] = {
     "take": frozenset({"take", "takes", "taking", "taken", "took"}),
     "go": frozenset({"go", "goes", "going"}),
     "delete": frozenset({"delete", "deletes", "deleted", "deleting"}),
+    # the answer to "a beacon facing the X? say yes" (not "okay": a filler that leads talk too)
+    "yes": frozenset({"yes", "yeah", "yep", "yup", "sure"}),
 }
+DECLINED = frozenset({"no", "nope", "not", "don't", "cancel", "stop", "wait"})
+CONSENTS = (("do", "it"), ("go", "ahead"), ("please", "do"))
+
+
+def consented(text: str) -> bool:
+    """Whether a plain reading answers yes ("yes please", "do it") and nothing in it says no."""
+    w = words(text)
+    if any(x in DECLINED for x in w) or len(w) > COMMAND_WORDS:
+        return False
+    return commanded("yes", text) or any(tuple(w[i : i + 2]) in CONSENTS for i in range(min(LEADS_WITHIN, len(w))))
 
 
 class Verdict(StrEnum):

@@ -19,15 +19,17 @@ from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.pointer import Cluster, Sample, cluster, dwells
 from ..domain.state import BeaconState, LabelState, NavigationState
-from ..inference import keywords
+from ..inference import extract, keywords
 from ..inference.audio import Audio
 from ..inference.keywords import Verdict
 from ..inference.listen import Listener, Understood
 from ..inference.models import Models
+from ..inference.requests import Capture, Decision
 from ..settings import Settings
 from ..store import queries
 from ..store.event_store import EventStore, Tx
 from . import beacons, navigations, studies
+from .asks import Asks, Question
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
@@ -51,6 +53,7 @@ class Outcome(StrEnum):
     NAVIGATING = "navigating"
     PREVIEW = "preview"
     IGNORED = "ignored"
+    ASKED = "asked"  # the places it believes were meant, previewed: a yes makes them (asks.py)
 
 
 @dataclass
@@ -76,6 +79,7 @@ class Result:
     clusters: list[Cluster] = field(default_factory=list)
     navigation: NavigationState | None = None
     notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
+    question: Question | None = None  # outcome asked: what was asked, until when
 
 
 def _floor_distance(a: Vec3 | Sample, b: Vec3 | Sample) -> float:
@@ -111,9 +115,20 @@ class Interactions:
     """The heavy part (speech to text, extraction, clustering) runs in ``decide``, outside any
     write transaction, so the write lock is held only for the append that ``Plan.commit`` makes."""
 
-    def __init__(self, store: EventStore, models: Models, settings: Settings, fleet: RobotRegistry | None = None):
-        """``fleet``: the robots' registry, for a spoken Go (it names no robot: the nearest free one takes it)."""
+    def __init__(
+        self,
+        store: EventStore,
+        models: Models,
+        settings: Settings,
+        fleet: RobotRegistry | None = None,
+        asks: Asks | None = None,
+        actor: str = "",
+    ):
+        """``fleet``: the robots' registry, for a spoken Go (it names no robot: the nearest free one
+        takes it). ``asks``: the open questions, by token (None: never ask, drop instead);
+        ``actor``: whose command this is."""
         self.store, self.models, self.settings, self.fleet = store, models, settings, fleet
+        self.asks, self.actor = asks, actor
 
     def decide(
         self,
@@ -123,8 +138,10 @@ class Interactions:
         beacon_id: str | None,
         dry_run: bool,
         robot_id: str | None = None,
+        capture: Capture = Capture.LISTENING,
     ) -> Plan:
-        """``robot_id``: the robot a Go is for; None, the fleet's rule (navigations.go)."""
+        """``robot_id``: the robot a Go is for; None, the fleet's rule (navigations.go).
+        ``capture``: how the client cut the voice (held Talk, or voice activity alone)."""
         with self.store.read() as tx:
             labels = queries.list_labels(tx.conn)
             live = queries.list_beacons(tx.conn)
@@ -133,7 +150,11 @@ class Interactions:
         timing = Timing(voice_s=audio.seconds)
         listener = Listener(self.models, self.settings)
         if mode in (Mode.ADD, Mode.EDIT):
-            return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing)
+            if not dry_run and self.asks is not None and self.asks.pending(self.actor) is not None:
+                answered = self._answer(mode, listener, audio, timing)
+                if answered is not None:
+                    return answered
+            return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing, capture)
         heard = listener.keyword(mode.value, audio)
         timing.stt_s = heard.stt_s
         return self._keyword(mode, heard, live, beacon_id, samples, timing, robot_id)
@@ -148,6 +169,7 @@ class Interactions:
         beacon_id: str | None,
         dry_run: bool,
         timing: Timing,
+        capture: Capture = Capture.LISTENING,
     ) -> Plan:
         """Add and Edit: beacons at the pointed spots, facing the places named."""
         t0 = time.perf_counter()
@@ -158,6 +180,17 @@ class Interactions:
         assert extraction is not None
         text = heard.transcript
         timing.stt_s, timing.extract_s = heard.stt_s, heard.extract_s
+        notes = list(heard.notes)
+        decision, weighed = extract.weighed(extraction, capture)
+        if decision is Decision.ASK and (self.asks is None or dry_run):
+            decision = Decision.IGNORE  # nobody to answer a question: the grammar's answer stands
+        elif weighed is not extraction:  # the grammar heard talk; the request model weighs all (requests.py)
+            how = "acted on" if decision is Decision.ACT else "asked about"
+            notes.append(
+                f"read as talk ({extraction.not_asked}), {how} as a request: "
+                f"p = {extraction.p_request:.2f}, {capture.value}"
+            )
+            extraction = weighed
         missing = ""
         if extraction.unknown:
             missing = "no place called " + " or ".join(f"'{u}'" for u in extraction.unknown) + " here"
@@ -169,7 +202,7 @@ class Interactions:
             labels=extraction.names,
             method=extraction.method,
             clusters=clusters,
-            notes=heard.notes,
+            notes=notes,
         )
         if not extraction.labels and extraction.not_asked is not None:
             example = labels[0].name if labels else "door"
@@ -187,6 +220,8 @@ class Interactions:
             if taken is None:
                 raise InvalidInput("edit needs the beacon_id that take selected")
             if len(extraction.labels) > 1:
+                if decision is not Decision.ACT:  # a guess at talk is no reason to refuse the request
+                    return Plan(replace(base, reason=f"heard '{text}': edit moves one beacon, to face one place"))
                 raise InvalidInput(
                     f"edit moves one beacon, but {len(extraction.labels)} places were named: "
                     + ", ".join(extraction.names)
@@ -199,22 +234,30 @@ class Interactions:
         timing.clustering_s += time.perf_counter() - t0
         if dry_run:
             return Plan(replace(base, outcome=Outcome.PREVIEW, candidates=candidates))
+        if decision is Decision.ASK:
+            assert self.asks is not None
+            q = self.asks.ask(self.actor, mode.value, text, candidates, taken)
+            return Plan(replace(base, outcome=Outcome.ASKED, candidates=candidates, question=q, reason=q.line()))
+        return Plan(commit=_recorder(mode, base, candidates, taken))
 
-        def create(tx: Tx) -> Result:
-            events = [decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates]
-            created = tx.record_as(BeaconState, events)
-            return replace(base, outcome=Outcome.CREATED, beacons=created, candidates=candidates)
-
-        def move(tx: Tx) -> Result:
-            [p] = candidates
-            assert taken is not None  # checked above for edit
-            try:
-                moved = beacons.move(tx, taken, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
-            except NotFound as exc:
-                raise InvalidInput(f"beacon_id: {exc.detail}") from None
-            return replace(base, outcome=Outcome.MOVED, beacons=[moved], candidates=candidates)
-
-        return Plan(commit=create if mode is Mode.ADD else move)
+    def _answer(self, mode: Mode, listener: Listener, audio: Audio, timing: Timing) -> Plan | None:
+        """The answer to the open question: a yes records what was asked; anything else drops the
+        question and is heard as a command of its own (None)."""
+        assert self.asks is not None
+        heard = listener.keyword("yes", audio)
+        timing.stt_s = heard.stt_s
+        judged = heard.judgement
+        # a "yes" the second model doubts is no yes ("guess" heard "yes" in noise)
+        doubted = (
+            judged is not None and judged.verdict is Verdict.DOUBTFUL and keywords.commanded("yes", heard.transcript)
+        )
+        if doubted or not keywords.consented(heard.transcript):
+            self.asks.take(self.actor)
+            return None
+        q = self.asks.take(self.actor)
+        if q is None:  # answered twice at once, or timed out meanwhile
+            return None
+        return Plan(commit=confirmed(q, heard.transcript, timing))
 
     def _keyword(
         self,
@@ -288,6 +331,40 @@ class Interactions:
             )
 
         return Plan(commit=route)
+
+
+def _recorder(mode: Mode, base: Result, candidates: list[poses.Pose], taken: str | None) -> Callable[[Tx], Result]:
+    """The write that makes the beacons (add) or moves the taken one (edit)."""
+
+    def create(tx: Tx) -> Result:
+        events = [decisions.create_beacon(str(uuid.uuid4()), p.position, p.rotation, p.label) for p in candidates]
+        created = tx.record_as(BeaconState, events)
+        return replace(base, outcome=Outcome.CREATED, beacons=created, candidates=candidates)
+
+    def move(tx: Tx) -> Result:
+        [p] = candidates
+        assert taken is not None  # checked before asking or deciding
+        try:
+            moved = beacons.move(tx, taken, None, position=p.position, rotation=p.rotation, label_id=p.label.id)
+        except NotFound as exc:
+            raise InvalidInput(f"beacon_id: {exc.detail}") from None
+        return replace(base, outcome=Outcome.MOVED, beacons=[moved], candidates=candidates)
+
+    return create if mode is Mode.ADD else move
+
+
+def confirmed(q: Question, answer: str, timing: Timing) -> Callable[[Tx], Result]:
+    """The write a yes to ``q`` makes: what was asked, as if it had been acted on then."""
+    mode = Mode(q.mode)
+    base = Result(
+        mode=mode,
+        outcome=Outcome.IGNORED,
+        transcript=answer,
+        timing=timing,
+        labels=list(q.labels),
+        notes=[f"'{answer}': yes to '{q.line()}' (heard '{q.transcript}')"],
+    )
+    return _recorder(mode, base, list(q.candidates), q.taken)
 
 
 def heard_in_trial(tx: Tx, result: Result) -> Result:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Awaitable, Callable
 from typing import Annotated, Any, TypeVar
+from uuid import UUID
 
 from fastapi import APIRouter, Depends, File, Form, Request, UploadFile
 from fastapi.responses import JSONResponse
@@ -15,6 +16,7 @@ from ...domain.pointer import Sample
 from ...inference.audio import Audio, UnsupportedAudio, decode_wav
 from ...inference.models import Models
 from ...services import interactions as svc
+from ...services.asks import Asks
 from ...store import queries
 from ..deps import Editor, EditorWrite, StoreDep
 from ..problems import Problem
@@ -28,6 +30,8 @@ from ..schemas import (
     InteractionResult,
     Navigation,
     Quaternion,
+    Question,
+    QuestionAnswer,
     Timing,
     Transcription,
     Vector3,
@@ -51,6 +55,13 @@ def _models(request: Request) -> Models:
 
 
 ModelsDep = Annotated[Models, Depends(_models)]
+
+
+def _asks(request: Request) -> Asks:
+    return request.app.state.asks
+
+
+AsksDep = Annotated[Asks, Depends(_asks)]
 
 
 def _audio(request: Request, upload: UploadFile) -> Audio:
@@ -84,7 +95,8 @@ async def extract_labels(request: Request, body: ExtractRequest, store: StoreDep
     return await _turn(request, actor, work)
 
 
-def _result_body(r: svc.Result) -> dict:
+def _result_body(r: svc.Result, asks: Asks | None = None) -> dict:
+    q = r.question
     return InteractionResult(
         mode=r.mode.value,
         outcome=r.outcome.value,
@@ -108,6 +120,9 @@ def _result_body(r: svc.Result) -> dict:
             for c in r.clusters
         ],
         navigation=Navigation.of(r.navigation) if r.navigation else None,
+        question=Question(id=q.id, line=q.line(), expires_in_s=round(asks.seconds_left(q), 3))
+        if q is not None and asks is not None
+        else None,
         timing=Timing(**vars(r.timing)),
     ).model_dump(mode="json")
 
@@ -118,9 +133,13 @@ async def interact(
     audio: AudioFile,
     write: EditorWrite,
     models: ModelsDep,
+    asks: AsksDep,
     req: Annotated[
         Json[InteractionRequest],
-        Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?}"),
+        Form(
+            alias="request",
+            description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?}",
+        ),
     ],
 ):
     """One spoken command with its pointer samples, as the hand menu's mode reads it.
@@ -128,13 +147,22 @@ async def interact(
     add: beacons at the pointed spots facing the named places. take: selects the pointed beacon.
     edit: moves the taken beacon to the pointed spot, facing the named place. go / delete act on
     the pointed beacon only when the keyword was heard (go answers the navigation request).
+    A command that may have been misheard talk is answered ``asked``: the beacons a yes would make,
+    and the question; a spoken yes in the next 10 s (or POST /v1/interactions/questions/{id}) makes
+    them, anything else drops them.
     """
     started = time.perf_counter()
-    return await _turn(request, write.actor, lambda: _interact(request, audio, write, models, req, started))
+    return await _turn(request, write.actor, lambda: _interact(request, audio, write, models, asks, req, started))
 
 
 def _interact(
-    request: Request, audio: UploadFile, write: Writer, models: Models, req: InteractionRequest, started: float
+    request: Request,
+    audio: UploadFile,
+    write: Writer,
+    models: Models,
+    asks: Asks,
+    req: InteractionRequest,
+    started: float,
 ) -> JSONResponse:
     replay = write.replay()
     if replay is not None:
@@ -148,13 +176,13 @@ def _interact(
         )
     clip = _audio(request, audio)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
-    plan = svc.Interactions(write.store, models, settings, request.app.state.robots).decide(
-        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id
+    plan = svc.Interactions(write.store, models, settings, request.app.state.robots, asks, write.actor.name).decide(
+        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id, req.capture
     )
 
     def answer(result: svc.Result) -> dict:
         result.timing.total_s = time.perf_counter() - started
-        return _result_body(result)
+        return _result_body(result, asks)
 
     if plan.commit is None:
         result = plan.result
@@ -163,4 +191,38 @@ def _interact(
             return JSONResponse(answer(result))
         return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, result))))
     commit = plan.commit
+    return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, commit(tx)))))
+
+
+@router.post(
+    "/interactions/questions/{question_id}",
+    response_model=InteractionResult,
+    responses={404: {"description": "no such question is open for this token (answered, dropped or expired)"}},
+)
+def answer_question(question_id: UUID, body: QuestionAnswer, write: EditorWrite, asks: AsksDep) -> JSONResponse:
+    """The Yes (or No) button of an ``asked`` answer: yes records what was asked, no drops it."""
+    replay = write.replay()
+    if replay is not None:
+        return replay
+    started = time.perf_counter()
+    q = asks.take(write.actor.name, str(question_id))
+    if q is None:
+        raise Problem(404, "not-found", f"no open question {question_id} for this token: it was answered or expired")
+    timing = svc.Timing()
+
+    def answer(result: svc.Result) -> dict:
+        result.timing.total_s = time.perf_counter() - started
+        return _result_body(result)
+
+    if body.answer == "no":
+        dropped = svc.Result(
+            mode=svc.Mode(q.mode),
+            outcome=svc.Outcome.IGNORED,
+            transcript=q.transcript,
+            timing=timing,
+            reason=f"no to '{q.line()}': nothing was made",
+            labels=list(q.labels),
+        )
+        return JSONResponse(answer(dropped))
+    commit = svc.confirmed(q, "yes", timing)
     return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, commit(tx)))))
