@@ -33,6 +33,7 @@ from .asks import Asks, Question
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
+ANSWER_MODE = "yes"  # what a trial records for the yes to a question (neither an Add nor an Edit)
 
 
 class Mode(StrEnum):
@@ -80,6 +81,7 @@ class Result:
     navigation: NavigationState | None = None
     notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
     question: Question | None = None  # outcome asked: what was asked, until when
+    answers: Question | None = None  # the question this yes answered (its command was the Add or Edit)
 
 
 def _floor_distance(a: Vec3 | Sample, b: Vec3 | Sample) -> float:
@@ -363,6 +365,7 @@ def confirmed(q: Question, answer: str, timing: Timing) -> Callable[[Tx], Result
         timing=timing,
         labels=list(q.labels),
         notes=[f"'{answer}': yes to '{q.line()}' (heard '{q.transcript}')"],
+        answers=q,
     )
     return _recorder(mode, base, list(q.candidates), q.taken)
 
@@ -371,7 +374,9 @@ def heard_in_trial(tx: Tx, result: Result) -> Result:
     """Records the command in the trial running on the caller's token, if one runs: what was heard
     and what came of it, ignored ones too (a failed attempt is a cost of the method)."""
     beacon_ids = tuple(b.id for b in result.beacons)
-    heard = P.CommandHeard(result.mode.value, result.outcome.value, result.transcript, result.reason, beacon_ids)
+    # a yes is no command of its own: the one it answers was recorded (and counted) when asked
+    mode = ANSWER_MODE if result.answers is not None else result.mode.value
+    heard = P.CommandHeard(mode, result.outcome.value, result.transcript, result.reason, beacon_ids)
     studies.heard(tx, heard)
     return result
 

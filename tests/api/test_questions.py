@@ -110,3 +110,26 @@ def test_capture_must_be_hold_or_listening(client, room):
     r = post_voice(client, "make one here facing the chair", capture="shouting")
     assert "capture" in assert_problem(r, 422)["detail"]
     assert counts(client) == before
+
+
+def test_in_a_trial_the_yes_is_recorded_but_not_counted_as_another_add(client, room, tokens):
+    from tests.api.helpers import at
+    from tests.support.server import bearer
+
+    admin = {"headers": bearer(tokens.admin)}
+    target = {"position": at(1.0, 0.5), "yaw_deg": 0.0, "label_id": room["chair"]["id"]}
+    study = client.post(
+        "/v1/studies",
+        json={"name": "asked", "conditions": ["mrpos", "manual"], "stages": [{"name": "S1", "targets": [target]}]},
+        **admin,
+    ).json()
+    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    body = {"participant": "P01", "condition": "mrpos", "stage": "S1", "token_name": ACTOR}
+    trial = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
+    q = ask(client, "chair")  # the command that asked was recorded, and counted, when it was asked
+    made = client.post(f"/v1/interactions/questions/{q.id}", json={"answer": "yes"}).json()
+    ended = client.post(f"/v1/trials/{trial['id']}/end", **admin).json()
+    assert [(c["mode"], c["outcome"]) for c in ended["commands"]] == [("yes", "created")]
+    m = ended["metrics"]
+    assert (m["adds"], m["edits"], m["missing"]) == (0, 0, 0)
+    assert m["targets"][0]["beacon_id"] == made["beacons"][0]["id"]
