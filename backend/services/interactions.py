@@ -188,11 +188,15 @@ class Interactions:
             decision = Decision.IGNORE  # nobody to answer a question: the grammar's answer stands
         elif weighed is not extraction:  # the grammar heard talk; the request model weighs all (requests.py)
             how = "acted on" if decision is Decision.ACT else "asked about"
+            held = "Talk held" if capture is Capture.HOLD else "voice activity"
+            notes = [n for n in notes if not n.endswith(f"not taken as a place to face: {extraction.not_asked}")]
             notes.append(
-                f"read as talk ({extraction.not_asked}), {how} as a request: "
-                f"p = {extraction.p_request:.2f}, {capture.value}"
+                f"the grammar read talk ({extraction.not_asked}); {how} as a request: "
+                f"p = {extraction.p_request:.2f}, {held}"
             )
             extraction = weighed
+        elif decision is Decision.ASK:
+            notes.append(f"a request in words that read like talk: p = {extraction.p_request:.2f}, voice activity")
         missing = ""
         if extraction.unknown:
             missing = "no place called " + " or ".join(f"'{u}'" for u in extraction.unknown) + " here"

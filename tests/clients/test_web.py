@@ -130,6 +130,9 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
         pause = tmp_path / "pause.wav"  # one command with a 1.2 s pause inside, for Space held through it (< 8 s)
         said = [speechgen.spoken("make one here", "en-us"), speechgen.spoken("facing the television", "en-us")]
         pause.write_bytes(_after_silence(*said, lead_s=1.0))
+        # a request heard as talk ("Place, be confessing the tissue box"): held Talk makes it act
+        misheard = tmp_path / "misheard.wav"
+        misheard.write_bytes(_after_silence(speechgen.spoken("place be confessing the tissue box please", "flite:slt", 150)))
         e2e = run(
             ["npx", "vitest", "run", "--config", "vitest.e2e.config.ts"],
             timeout=1500,
@@ -143,6 +146,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
                 "MRPOS_TALK_WAV": str(talk),
                 "MRPOS_GO_WAV": str(go),
                 "MRPOS_PAUSE_WAV": str(pause),
+                "MRPOS_MISHEARD_WAV": str(misheard),
             },
         )
         report = e2e.stdout + e2e.stderr
@@ -154,6 +158,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "xr-after-add.png",
             "talk-ignored.png",
             "talk-ignored-phone.png",
+            "misheard-held.png",
             "scene-desktop.png",
             "scene-phone.png",
             "scene-top-view.png",

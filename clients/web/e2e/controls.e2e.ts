@@ -82,6 +82,26 @@ describe("the Talk button and Space", () => {
     expect(answer.labels).toEqual(["television"]);
   });
 
+  test("a request misheard as talk acts when Space is held, and the answer says how it was weighed", async () => {
+    // "place be confessing the tissue box please": the grammar reads talk, the request model a request
+    const wav = process.env.MRPOS_MISHEARD_WAV!;
+    const page = await pageWith(wav);
+    await page.keyboard.press("b");
+    await page.keyboard.press("a");
+    await aimAt(page, { x: 0.4, z: 1.2 });
+    const before = (await hooks(page)).answers;
+    await page.keyboard.down(" ");
+    await page.waitForTimeout(seconds(wav) * 1000 + 300);
+    await page.keyboard.up(" ");
+    const answer = await answerAfter(page, before);
+    expect(answer.outcome, `${answer.transcript}: ${answer.reason} ${answer.notes.join("; ")}`).toBe("created");
+    expect(answer.labels).toEqual(["tissue box"]);
+    expect(answer.notes.join(" ")).toMatch(/as a request: p = [0-9.]+, Talk held/);
+    expect(answer.notes.join(" ")).not.toContain("not taken as a place to face");
+    await expect.poll(() => page.textContent("#answer .notes")).toContain("acted on as a request");
+    await page.screenshot({ path: join(OUT, "misheard-held.png") });
+  });
+
   test("Space on a button reached with Tab presses it and does not start the microphone", async () => {
     const page = await pageWith();
     for (let i = 0; i < 10; i++) {

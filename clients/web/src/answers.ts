@@ -10,7 +10,29 @@ function line(className: string, text: string): HTMLDivElement {
 }
 
 export class AnswerBox {
-  constructor(private box: HTMLElement, private onUnauthorized: () => void) {}
+  /** onAnswer: the person pressed Yes or No on an asked answer. */
+  constructor(
+    private box: HTMLElement,
+    private onUnauthorized: () => void,
+    private onAnswer: (questionId: string, yes: boolean) => void = () => {},
+  ) {}
+
+  /** An asked answer's question: its line (the reason), and Yes and No. */
+  private asking(id: string): HTMLDivElement {
+    const d = line("question", "");
+    const text = document.createElement("span");
+    text.className = "reason";
+    d.append(text);
+    for (const [label, yes] of [["Yes", true], ["No", false]] as const) {
+      const b = document.createElement("button");
+      b.type = "button";
+      b.textContent = label;
+      b.className = `answer-${label.toLowerCase()}`;
+      b.addEventListener("click", () => this.onAnswer(id, yes));
+      d.append(b);
+    }
+    return d;
+  }
 
   say(text: string): void { this.box.replaceChildren(line("said", text)); }
 
@@ -22,7 +44,12 @@ export class AnswerBox {
     const quoted = !!a.reason && !!a.transcript && a.reason.includes(`'${a.transcript}'`);
     this.box.replaceChildren(line(`outcome ${a.outcome}`, `${a.outcome}${a.labels.length ? `: ${a.labels.join(", ")}` : ""} (${ms})`));
     if (!quoted) this.box.append(line("heard", `heard “${a.transcript}”`));
-    if (a.reason) this.box.append(line("reason", a.reason));
+    if (a.question) {
+      const q = this.asking(a.question.id);
+      (q.firstChild as HTMLElement).textContent = a.question.line;
+      this.box.append(q);
+    }
+    else if (a.reason) this.box.append(line("reason", a.reason));
     if (a.notes.length) { // how the speech was read: names dropped as talk, rescored, the second model
       const notes = document.createElement("ul");
       notes.className = "notes";

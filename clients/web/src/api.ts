@@ -24,6 +24,7 @@ export type Trial = Schemas["Trial"];
 export type Study = Schemas["Study"];
 export type Sheet = Schemas["Sheet"];
 export type Me = Schemas["Me"];
+export type Capture = NonNullable<Schemas["InteractionRequest"]["capture"]>;
 
 export class ApiError extends Error {
   constructor(readonly status: number, readonly problem: Problem | null, message: string) { super(message); }
@@ -92,10 +93,14 @@ export class Api {
     return this.request<Navigation>("POST", "/v1/routes", { beacon_ids: beaconIds, ...(robotId ? { robot_id: robotId } : {}) });
   }
 
-  interact(wav: ArrayBuffer, request: { mode: string; pointer: PointerSample[]; beacon_id?: string; dry_run?: boolean; robot_id?: string }, key: string) {
+  interact(wav: ArrayBuffer, request: { mode: string; pointer: PointerSample[]; beacon_id?: string; dry_run?: boolean; robot_id?: string; capture?: Capture }, key: string) {
     const form = new FormData();
     form.append("audio", new Blob([wav], { type: "audio/wav" }), "command.wav");
     form.append("request", JSON.stringify(request));
     return this.request<InteractionAnswer>("POST", "/v1/interactions", form, { "Idempotency-Key": key });
+  }
+  /** The Yes or No of an asked answer. */
+  answerQuestion(id: string, answer: "yes" | "no") {
+    return this.request<InteractionAnswer>("POST", `/v1/interactions/questions/${id}`, { answer }, { "Idempotency-Key": crypto.randomUUID() });
   }
 }

@@ -44,6 +44,7 @@ export interface Hooks {
   maps: Record<string, { digest: string; cells: number; arrived: number; drawn: number }>; // performance.now() ms
   pathPoints(robotId: string): number;
   candidate(): boolean; // whether the preview beacon is shown
+  asked(): number; // beacons an asked answer shows, until it is answered
   camera(): Vec3;
   renderStats(): ReturnType<SceneView["renderStats"]>;
 }
@@ -62,6 +63,7 @@ export class App {
   private refreshTimer: number | undefined;
   private xr: XrController | null = null;
   private answer: AnswerBox;
+  private askedTimer: number | undefined;
   private history: HistoryPanel;
   private navigations: NavigationsPanel;
   private fleet: FleetPanel;
@@ -76,7 +78,7 @@ export class App {
   constructor(base = "") {
     this.view = new SceneView($("scene"));
     this.api = new Api(base, "");
-    this.answer = new AnswerBox($("answer"), () => this.signOut());
+    this.answer = new AnswerBox($("answer"), () => this.signOut(), (id, yes) => void this.answerQuestion(id, yes));
     this.history = new HistoryPanel({
       api: this.api, state: () => this.state, labelNames: () => this.labelNames,
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
@@ -105,12 +107,13 @@ export class App {
         if (onset !== null) this.hooks.onset = onset;
         $("voice").classList.toggle("speaking", on);
       },
-      command: (audio, trace) => this.send(audio, trace),
+      command: (audio, trace, _cut, held) => this.send(audio, trace, held),
     });
     this.hooks = {
       ready: false, speaking: false, busy: false, mode: "off", answers: [], timings: [], seq: 0, xr: null, onset: null,
       project: (p) => this.view.project(p), drawn: () => this.view.drawn(), pointer: () => this.pointer,
       tags: () => this.view.tagRects(), candidate: () => this.view.candidateShown, maps: {},
+      asked: () => this.view.askedShown,
       pathPoints: (id) => this.view.maps.pathPoints(id),
       camera: () => ({ ...this.view.camera.position }),
       renderStats: () => this.view.renderStats(),
@@ -394,7 +397,7 @@ export class App {
     this.pin({ x: Math.round(x * 1000) / 1000, y: 0, z: Math.round(z * 1000) / 1000 });
   }
 
-  private async send(audio: Float32Array, trace: PointerTrace): Promise<void> {
+  private async send(audio: Float32Array, trace: PointerTrace, held: boolean): Promise<void> {
     const request = this.menu.request();
     if (!request || this.menu.busy) return;
     const endOfSpeech = performance.now();
@@ -405,7 +408,8 @@ export class App {
     let answer: InteractionAnswer | null = null;
     try {
       const robot = request.mode === "go" && this.fleet.robotId ? { robot_id: this.fleet.robotId } : {};
-      answer = await this.api.interact(encodeWav(audio), { ...request, ...robot, pointer: trace.samples }, crypto.randomUUID());
+      const capture = held ? "hold" : "listening";
+      answer = await this.api.interact(encodeWav(audio), { ...request, ...robot, capture, pointer: trace.samples }, crypto.randomUUID());
     } catch (e) {
       this.answer.error(e as Error);
     }
@@ -413,16 +417,38 @@ export class App {
     this.menu.answered(answer);
     this.paintMenu();
     if (!answer) return;
-    this.hooks.answers.push(answer);
-    this.answer.show(answer);
-    if (["created", "moved", "deleted"].includes(answer.outcome)) this.history.changed();
-    if (answer.outcome === "created" || answer.outcome === "moved") this.mergeBeacons(answer.beacons);
-    if (answer.outcome === "selected") this.view.select(answer.beacons[0]?.id ?? null);
-    if (answer.outcome === "moved" || answer.outcome === "deleted") this.view.select(null);
+    this.shown(answer);
     // drawn once the frame showing the answer is rendered: the scene draws at the next animation
     // frame, whose callbacks run in the order asked, the scene's first
     const outcome = answer.outcome;
     requestAnimationFrame(() => this.hooks.timings.push({ endOfSpeech, answered, drawn: performance.now(), outcome }));
+  }
+
+  /** An answer, spoken or pressed, in the answer box and the scene. */
+  private shown(answer: InteractionAnswer): void {
+    this.hooks.answers.push(answer);
+    this.answer.show(answer);
+    window.clearTimeout(this.askedTimer);
+    this.view.showAsked(answer.question ? answer.candidates : []);
+    if (answer.question) { // dropped by the server when it expires: drawn no longer than that
+      this.askedTimer = window.setTimeout(() => this.view.showAsked([]), answer.question.expires_in_s * 1000);
+    }
+    if (["created", "moved", "deleted"].includes(answer.outcome)) this.history.changed();
+    if (answer.outcome === "created" || answer.outcome === "moved") this.mergeBeacons(answer.beacons);
+    if (answer.outcome === "selected") this.view.select(answer.beacons[0]?.id ?? null);
+    if (answer.outcome === "moved" || answer.outcome === "deleted") this.view.select(null);
+  }
+
+  private async answerQuestion(id: string, yes: boolean): Promise<void> {
+    try {
+      const answer = await this.api.answerQuestion(id, yes ? "yes" : "no");
+      this.menu.answered(answer);
+      this.paintMenu();
+      this.shown(answer);
+    } catch (e) {
+      this.view.showAsked([]);
+      this.answer.error(e as Error);
+    }
   }
 
   private async undo(): Promise<void> {

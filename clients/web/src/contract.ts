@@ -179,8 +179,31 @@ export interface paths {
          *     add: beacons at the pointed spots facing the named places. take: selects the pointed beacon.
          *     edit: moves the taken beacon to the pointed spot, facing the named place. go / delete act on
          *     the pointed beacon only when the keyword was heard (go answers the navigation request).
+         *     A command that may have been misheard talk is answered ``asked``: the beacons a yes would make,
+         *     and the question; a spoken yes in the next 10 s (or POST /v1/interactions/questions/{id}) makes
+         *     them, anything else drops them.
          */
         post: operations["interact_v1_interactions_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/interactions/questions/{question_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Answer Question
+         * @description The Yes (or No) button of an ``asked`` answer: yes records what was asked, no drops it.
+         */
+        post: operations["answer_question_v1_interactions_questions__question_id__post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -769,7 +792,7 @@ export interface components {
             audio: string;
             /**
              * Request
-             * @description JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?}
+             * @description JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?}
              */
             request: string;
         };
@@ -791,6 +814,12 @@ export interface components {
             position: components["schemas"]["Vector3"];
             rotation: components["schemas"]["Quaternion"];
         };
+        /**
+         * Capture
+         * @description How the client cut the voice: held Talk (addressed to the system) or voice activity alone.
+         * @enum {string}
+         */
+        Capture: "hold" | "listening";
         /** ClusterOut */
         ClusterOut: {
             centroid: components["schemas"]["Vector3"];
@@ -931,6 +960,11 @@ export interface components {
              */
             beacon_id?: string | null;
             /**
+             * @description how the voice was cut: 'hold' when the person held Talk (the sentence was addressed to the system), 'listening' when voice activity alone cut it
+             * @default listening
+             */
+            capture: components["schemas"]["Capture"];
+            /**
              * Dry Run
              * @description add/edit: return the candidate poses without recording them
              * @default false
@@ -975,9 +1009,11 @@ export interface components {
             notes: string[];
             /**
              * Outcome
-             * @description created | moved | selected | deleted | navigating | preview | ignored
+             * @description created | moved | selected | deleted | navigating | preview | ignored | asked (the candidates are what a yes would make; nothing is recorded until then)
              */
             outcome: string;
+            /** @description outcome asked: the question, until it expires */
+            question: components["schemas"]["Question"] | null;
             /**
              * Reason
              * @description why nothing was done (outcome ignored), or what was not (a named place the room lacks)
@@ -1371,6 +1407,33 @@ export interface components {
             y: number;
             /** Z */
             z: number;
+        };
+        /** Question */
+        Question: {
+            /**
+             * Expires In S
+             * @description after this the question is dropped and nothing is made
+             */
+            expires_in_s: number;
+            /**
+             * Id
+             * Format: uuid
+             * @description answer it with POST /v1/interactions/questions/{id}, or a spoken yes
+             */
+            id: string;
+            /**
+             * Line
+             * @description what to show the person, e.g. 'a beacon facing the printer? say yes'
+             */
+            line: string;
+        };
+        /** QuestionAnswer */
+        QuestionAnswer: {
+            /**
+             * Answer
+             * @enum {string}
+             */
+            answer: "yes" | "no";
         };
         /**
          * QuestionnaireAnswered
@@ -3013,6 +3076,127 @@ export interface operations {
             };
             /** @description the server's queue of spoken commands is full */
             503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    answer_question_v1_interactions_questions__question_id__post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                question_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["QuestionAnswer"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["InteractionResult"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description no such question is open for this token (answered, dropped or expired) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -138,6 +138,7 @@ export class SceneView {
   private beaconLabels = new Map<string, string | null>();
   private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string }>();
   private candidate: Group;
+  private asked: Group[] = []; // an asked answer's beacons, until it is answered
   private routes = new Map<string, Line>();
   private selected: string | null = null;
   private floor = new Plane(new Vector3(0, 1, 0), 0);
@@ -338,6 +339,23 @@ export class SceneView {
     this.candidate.visible = !!at;
     if (at) place(this.candidate, at, rotation ?? { x: 0, y: 0, z: 0, w: 1 });
   }
+
+  /** The beacons an asked answer would make, semi-transparent until it is answered (empty: none). */
+  showAsked(poses: { position: Vec3; rotation: Quat }[]): void {
+    this.invalidate();
+    while (this.asked.length < poses.length) {
+      const g = arrow(CANDIDATE, 0.45);
+      this.target.add(g);
+      this.asked.push(g);
+    }
+    this.asked.forEach((g, k) => {
+      const p = poses[k];
+      g.visible = !!p;
+      if (p) place(g, p.position, p.rotation);
+    });
+  }
+
+  get askedShown(): number { return this.asked.filter((g) => g.visible).length; }
 
   setRobots(robots: Robot[]): void {
     this.invalidate();

@@ -11,7 +11,8 @@ export interface VoiceHost {
   pointer(): Vec3 | null;
   status(text: string): void;
   speaking(on: boolean, onsetMs: number | null): void;
-  command(audio: Float32Array, trace: PointerTrace, cut: boolean): Promise<void>;
+  /** held: Talk was held (the sentence was addressed to the system), not cut by voice activity alone. */
+  command(audio: Float32Array, trace: PointerTrace, cut: boolean, held: boolean): Promise<void>;
 }
 
 export class Voice {
@@ -20,6 +21,7 @@ export class Voice {
   private trace: PointerTrace | null = null;
   private sampling: number | undefined;
   private measuring: Float32Array[] | null = null; // Calibration's 2 s of room noise
+  private held = false; // this command was opened by holding Talk
 
   constructor(private host: VoiceHost) {}
 
@@ -54,16 +56,17 @@ export class Voice {
   }
 
   private stopped(why: string): void {
+    this.held = false;
     window.clearInterval(this.sampling);
     this.host.speaking(false, null);
     this.host.status(why);
   }
 
   private async ended(audio: Float32Array, cut: boolean): Promise<void> {
-    const trace = this.trace;
+    const trace = this.trace, held = this.held;
     this.trace = null;
     this.stopped(cut ? "stopped at 8 s" : "listening");
-    if (trace) await this.host.command(audio, trace, cut);
+    if (trace) await this.host.command(audio, trace, cut, held);
   }
 
   /** Push-to-talk: pressed opens a command whatever the level; released ends it. */
@@ -73,6 +76,7 @@ export class Voice {
       if (!this.host.listening()) { this.host.status("choose Add, Edit, Go or Delete first (B, then A, E, G or D)"); return; }
       this.vad.force();
       if (!this.trace) this.started();
+      this.held = true;
     } else {
       const ev = this.vad.flush();
       if (ev?.type === "end") await this.ended(ev.audio, false);
