@@ -11,12 +11,12 @@ import csv
 import html
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from ..domain.questionnaires import Instrument
-from ..domain.statistics import PairedTest, Summary, summary, wilcoxon
+from ..domain.statistics import PAPER, PairedTest, Summary, differences, holm, p_text, paired, significance, summary
 from ..domain.study import TrialMetrics
 
 
@@ -56,6 +56,15 @@ METRICS: dict[str, tuple[str, Callable[[TrialMetrics], float]]] = {
     "extra": ("beacons beyond the targets", lambda m: m.extra),
 }
 FIGURES = ("time_s", "actions", "location_error_m", "rotation_error_deg")
+# the step a measure moves in, to which paired differences are rounded before ranking (None:
+# continuous; only float noise is rounded away)
+RESOLUTION: dict[str, float | None] = {
+    "time_s": None,
+    "location_error_m": None,
+    "rotation_error_deg": None,
+    Instrument.SUS.value: 2.5,  # ten items, 2.5 points each
+    Instrument.NASA_TLX.value: 1 / 6,  # raw: the mean of six ratings in steps of 5; weighted: 5 * weight / 15
+}
 
 
 def _fmt(x: float | int | None) -> str:
@@ -92,6 +101,26 @@ class TestRow:
     first: str
     second: str
     test: PairedTest | None
+    pairs: int = 0  # participants with both conditions (tested or not)
+    differ: int = 0  # of them, those whose values differ at the measure's resolution
+    p_holm: float | None = None
+
+
+def _test(
+    stage: str, metric: str, first: str, second: str, values: dict[tuple[str, str], float], resolution: float | None
+) -> TestRow:
+    a, b = _paired(values, first, second)
+    differ = sum(x != 0 for x in differences(a, b, resolution))
+    return TestRow(stage, metric, first, second, paired(a, b, resolution), len(a), differ)
+
+
+def _test_cells(r: TestRow) -> list[object]:
+    head: list[object] = [r.stage, r.metric, r.first, r.second, r.pairs, r.differ]
+    t = r.test
+    if t is None:
+        return head + [""] * 11 + ["nothing to test: fewer than 3 pairs, or fewer than 2 that differ"]
+    tail: list[object] = [t.shapiro_w, t.shapiro_p, t.procedure.value, t.statistic, t.df, t.p, r.p_holm, t.z]
+    return head + tail + [t.effect, t.effect_name, t.effect_n, PAPER.describe()]
 
 
 def write_report(
@@ -160,22 +189,21 @@ def write_report(
         for stage in stages:
             for key, (_, get) in METRICS.items():
                 values = {(p, c): get(t.metrics) for (p, c, s), t in last.items() if s == stage}
-                tests.append(TestRow(stage, key, first, second, wilcoxon(*_paired(values, first, second))))
+                tests.append(_test(stage, key, first, second, values, RESOLUTION.get(key, 1.0)))
         for instrument in Instrument:
             values = {(s.participant, s.condition): s.score for s in sheets if s.instrument is instrument}
-            tests.append(TestRow("", instrument.value, first, second, wilcoxon(*_paired(values, first, second))))
+            tests.append(_test("", instrument.value, first, second, values, RESOLUTION[instrument.value]))
+    adjusted = holm([r.test.p if r.test else None for r in tests])
+    tests = [replace(r, p_holm=a) for r, a in zip(tests, adjusted, strict=True)]
     written.append(
         _write(
             out / "tests.csv",
-            ["stage", "metric", "first", "second", "n", "statistic", "p", "z", "r", "N"],
-            [
-                [r.stage, r.metric, r.first, r.second]
-                + ([r.test.n, r.test.statistic, r.test.p, r.test.z, r.test.r, r.test.n] if r.test else [0] + [""] * 5)
-                for r in tests
-            ],
+            ["stage", "metric", "first", "second", "pairs", "pairs_differing", "shapiro_w", "shapiro_p"]
+            + ["procedure", "statistic", "df", "p", "p_holm", "z", "effect", "effect_size", "effect_n", "conventions"],
+            [_test_cells(r) for r in tests],
         )
     )
-    figures = _figures(out, conditions, stages, last, sheets)
+    figures = _figures(out, conditions, stages, last, sheets, tests)
     written += figures
     written.append(_html(out, name, conditions, stages, summaries, tests, figures, paper))
     return written
@@ -187,6 +215,7 @@ def _figures(
     stages: Sequence[str],
     last: dict[tuple[str, str, str], TrialRow],
     sheets: Sequence[SheetRow],
+    tests: Sequence[TestRow] = (),
 ) -> list[Path]:
     # a Figure of its own, not pyplot's: no global state, so two reports may be drawn at once (the
     # API draws them on its worker threads), and no display is looked for
@@ -194,11 +223,23 @@ def _figures(
 
     paths: list[Path] = []
 
-    def boxes(stem: str, title: str, groups: list[tuple[str, list[float]]]) -> None:
+    def boxes(stem: str, title: str, groups: list[tuple[str, list[float]]], marks: list[str]) -> None:
+        """``marks``: for each pair of boxes (the two conditions side by side), its significance."""
         fig = Figure(figsize=(4.8, 3.4), layout="constrained")
         ax = fig.add_subplot()
         ax.boxplot([g for _, g in groups], tick_labels=[n for n, _ in groups])
         ax.set_title(title, fontsize=10)
+        values = [v for _, g in groups for v in g]
+        top = max(values, default=1.0)
+        span = (top - min(values, default=0.0)) or 1.0
+        for k, mark in enumerate(marks):  # a bracket over the pair, as the paper's figures mark them
+            if not mark:
+                continue
+            a, b, y = 2 * k + 1, 2 * k + 2, top + 0.06 * span
+            ax.plot([a, a, b, b], [y, y + 0.03 * span, y + 0.03 * span, y], color="black", linewidth=0.8)
+            ax.text((a + b) / 2, y + 0.04 * span, mark, ha="center", va="bottom", fontsize=9)
+        if any(marks):
+            ax.set_ylim(top=top + 0.2 * span)
         for suffix in ("png", "svg"):
             path = out / f"{stem}.{suffix}"
             fig.savefig(path, dpi=120)
@@ -214,11 +255,37 @@ def _figures(
             for stage in stages
             for c in conditions
         ]
-        boxes(key, label, groups)
+        pairs = len(conditions) == 2
+        marks = [_mark(tests, stage, key) for stage in stages] if pairs else []
+        boxes(key, label, groups, marks)
     for instrument in Instrument:
         groups = [(c, [s.score for s in sheets if s.instrument is instrument and s.condition == c]) for c in conditions]
-        boxes(instrument.value, f"{instrument.value.upper()} score", groups)
+        marks = [_mark(tests, "", instrument.value)] if len(conditions) == 2 else []
+        boxes(instrument.value, f"{instrument.value.upper()} score", groups, marks)
     return paths
+
+
+def _test_html(row: TestRow | None) -> list[str]:
+    """A test's cells as a paper's table prints them: n pairs, which test (Shapiro–Wilk's W, p),
+    p to three significant digits, Holm's p, the effect size with its name."""
+    t = row.test if row else None
+    if row is None or t is None:
+        return ["<td></td>"] * 5
+    e = html.escape
+    statistic = f"t({t.df}) = {t.statistic:.2f}" if t.normal else f"T = {t.statistic:g}, Z = {t.z:.2f}"
+    normality = f"W = {t.shapiro_w:.3f}, p = {p_text(t.shapiro_p)}" if not math.isnan(t.shapiro_w) else "constant"
+    return [
+        f"<td>{t.n}</td>",
+        f"<td>{e(t.procedure.value)}: {e(statistic)} (Shapiro–Wilk {e(normality)})</td>",
+        f"<td>{e(p_text(t.p))} {e(significance(t.p))}</td>",
+        f"<td>{e(p_text(row.p_holm))}</td>",
+        f"<td>{e(t.effect_name)} = {t.effect:.3f}</td>",
+    ]
+
+
+def _mark(tests: Sequence[TestRow], stage: str, metric: str) -> str:
+    t = next((r.test for r in tests if r.stage == stage and r.metric == metric), None)
+    return significance(t.p) if t else ""
 
 
 def _html(
@@ -240,14 +307,15 @@ def _html(
         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.25em .6em;text-align:right}"
         "th:first-child,td:first-child{text-align:left}img{max-width:32em}</style>",
         f"<h1>{e(name)}</h1>",
-        "<p>Means of each metric per stage and condition (the study's), with the paper's where it gave one;"
-        " paired Wilcoxon signed-rank tests over participants, effect size r = |Z| / sqrt(N), N the pairs.</p>",
+        "<p>Means of each metric per stage and condition (the study's), with the paper's where it gave one,"
+        " and the paper's paired procedure over the participants who did both conditions.</p>",
+        f"<p>Conventions: {e(PAPER.describe())}. * p &lt; 0.05, ** p &lt; 0.01, *** p &lt; 0.001.</p>",
     ]
     for stage in stages:
         parts.append(f"<h2>{e(stage)}</h2><table><tr><th>metric</th>")
         parts += [f"<th>{e(c)} (n)</th>" for c in conditions]
         parts += [f"<th>paper: {e(c)}</th>" for c in conditions if paper]
-        parts.append("<th>p</th><th>r</th></tr>")
+        parts.append("<th>pairs</th><th>test</th><th>p</th><th>p (Holm)</th><th>effect</th></tr>")
         for key, (label, _) in METRICS.items():
             cells = [f"<td>{e(label)}</td>"]
             for c in conditions:
@@ -256,20 +324,19 @@ def _html(
             if paper:
                 given = paper.get(stage, {}).get(key, {})
                 cells += [f"<td>{_fmt(given.get(c))}</td>" for c in conditions]
-            t = next((r.test for r in tests if r.stage == stage and r.metric == key), None)
-            cells.append(f"<td>{_fmt(t.p) if t else ''}</td><td>{_fmt(t.r) if t else ''}</td>")
+            cells += _test_html(next(r for r in tests if r.stage == stage and r.metric == key) if tests else None)
             parts.append("<tr>" + "".join(cells) + "</tr>")
         parts.append("</table>")
     parts.append("<h2>Questionnaires</h2><table><tr><th>instrument</th>")
     parts += [f"<th>{e(c)} (n)</th>" for c in conditions]
-    parts.append("<th>p</th><th>r</th>" + ("<th>paper</th>" if paper else "") + "</tr>")
+    parts.append("<th>pairs</th><th>test</th><th>p</th><th>p (Holm)</th><th>effect</th>")
+    parts.append(("<th>paper</th>" if paper else "") + "</tr>")
     for instrument in Instrument:
         cells = [f"<td>{e(instrument.value)}</td>"]
         for c in conditions:
             s = mean[("", c, instrument.value)]
             cells.append(f"<td>{_fmt(round(s.mean, 2) if s.n else None)} ({s.n})</td>")
-        t = next((r.test for r in tests if r.stage == "" and r.metric == instrument.value), None)
-        cells.append(f"<td>{_fmt(t.p) if t else ''}</td><td>{_fmt(t.r) if t else ''}</td>")
+        cells += _test_html(next(r for r in tests if r.stage == "" and r.metric == instrument.value) if tests else None)
         if paper:
             given = paper.get("questionnaires", {}).get(instrument.value, {})
             cells.append(f"<td>{e(', '.join(f'{k} {v}' for k, v in given.items()))}</td>")

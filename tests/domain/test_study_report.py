@@ -9,7 +9,7 @@ import pytest
 
 from mrpos.backend import demo
 from mrpos.backend.domain.questionnaires import Instrument
-from mrpos.backend.domain.statistics import wilcoxon
+from mrpos.backend.domain.statistics import holm, paired
 from mrpos.backend.domain.study import TargetResult, TrialMetrics
 from mrpos.backend.services.study_report import SheetRow, TrialRow, write_report
 
@@ -34,8 +34,8 @@ def study():
             trials.append(
                 TrialRow(p, c, "Stage 2", order, metrics(18.0 + k if fast else 40.0 + k, 1 if fast else 3, errors))
             )
-        sheets.append(SheetRow(p, "mrpos", Instrument.SUS, 75.0 + k))
-        sheets.append(SheetRow(p, "manual", Instrument.SUS, 70.0 + 2 * k))
+        sheets.append(SheetRow(p, "mrpos", Instrument.SUS, 75.0 + 2.5 * k))  # SUS moves in steps of 2.5
+        sheets.append(SheetRow(p, "manual", Instrument.SUS, 70.0 + 5 * k))
     # a stage repeated after a fault: only its last trial counts
     trials.append(TrialRow("P01", "mrpos", "Stage 1", 1, metrics(6.5, 2, [(0.07, 9.0)])))
     return trials, sheets
@@ -63,17 +63,30 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
     # P01's last Stage 1 took 6.5 s; the others 5 + k
     assert int(s1["n"]) == 6 and float(s1["mean"]) == pytest.approx((6.5 + 6 + 7 + 8 + 9 + 10) / 6)
     assert float(summary["Stage 2", "manual", "actions"]["mean"]) == 3.0
-    assert float(summary["", "mrpos", "sus"]["mean"]) == pytest.approx(77.5)
+    assert float(summary["", "mrpos", "sus"]["mean"]) == pytest.approx(81.25)
 
-    tests = {(r["stage"], r["metric"]): r for r in read(tmp_path / "tests.csv")}
+    rows = read(tmp_path / "tests.csv")
+    tests = {(r["stage"], r["metric"]): r for r in rows}
     t = tests["Stage 1", "time_s"]
     manual = [17.0 + 2 * k for k in range(6)]
     mrpos = [6.5, 6, 7, 8, 9, 10]
-    expected = wilcoxon(manual, mrpos)
-    assert (t["first"], t["second"], int(t["n"]), int(t["N"])) == ("manual", "mrpos", 6, 6)
-    assert float(t["p"]) == pytest.approx(expected.p, rel=1e-5) and float(t["r"]) == pytest.approx(expected.r, rel=1e-5)
-    assert tests["Stage 2", "rotation_error_deg"]["n"] == "0"  # every pair equal: nothing to test
-    assert tests["", "sus"]["n"] == "5"  # P06 scored both 80: an equal pair is dropped
+    expected = paired(manual, mrpos)
+    assert expected is not None
+    assert (t["first"], t["second"], int(t["pairs"]), int(t["pairs_differing"])) == ("manual", "mrpos", 6, 6)
+    assert t["procedure"] == expected.procedure.value and float(t["shapiro_p"]) == pytest.approx(expected.shapiro_p)
+    assert float(t["p"]) == pytest.approx(expected.p, rel=1e-5)
+    assert float(t["effect"]) == pytest.approx(expected.effect, rel=1e-5) and t["effect_size"] == expected.effect_name
+    assert "Shapiro" in t["conventions"]
+    # Holm over every test the report made (a row without a test is not in the family)
+    family = [float(r["p"]) if r["p"] else None for r in rows]
+    adjusted = holm(family)
+    assert [float(r["p_holm"]) if r["p_holm"] else None for r in rows] == [
+        pytest.approx(a, rel=1e-4) if a is not None else None for a in adjusted
+    ]
+    rot = tests["Stage 2", "rotation_error_deg"]  # every pair equal: nothing to test
+    assert (rot["pairs"], rot["pairs_differing"], rot["p"]) == ("6", "0", "")
+    # SUS: P03 scored both 80, so five of the six pairs differ; N in r is all six pairs
+    assert (tests["", "sus"]["pairs"], tests["", "sus"]["pairs_differing"]) == ("6", "5")
 
     for svg in tmp_path.glob("*.svg"):
         assert ET.parse(svg).getroot().tag.endswith("svg")
