@@ -83,6 +83,18 @@ def test_the_papers_nasa_tlx_pair_is_reproduced_to_its_digits():
     assert stats.wilcoxon(first, second).pvalue == pytest.approx(0.011, abs=5e-4)
 
 
+def test_the_papers_sus_pair_is_reproduced_by_a_constructed_sample_under_the_same_conventions():
+    # 16 SUS differences in steps of 2.5, one of them zero (found by a seeded search): Shapiro-Wilk
+    # rejects normality (p 0.046), and the normal approximation gives the paper's p 0.064, r 0.464
+    d = [20.0, -7.5, 20.0, 12.5, 12.5, 15.0, 0.0, 20.0, -15.0, -10.0, -15.0, 2.5, 5.0, 15.0, 7.5, 20.0]
+    manual = [70.0 - 2.5 * (k % 5) for k in range(16)]
+    mrpos = [m + x for m, x in zip(manual, d, strict=True)]
+    t = paired(mrpos, manual, 2.5)
+    assert t is not None and t.procedure is Procedure.WILCOXON and t.shapiro_p < 0.05
+    assert (t.n, t.differ, t.effect_n) == (16, 15, 16)
+    assert (round(t.p, 3), round(t.effect, 3)) == (0.064, 0.464)
+
+
 def test_normal_differences_get_the_paired_t_test_checked_by_hand_and_by_scipy():
     from scipy import stats
 
