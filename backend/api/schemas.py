@@ -262,6 +262,9 @@ class CandidatePose(BaseModel):
 
 class Timing(BaseModel):
     voice_s: float = Field(description="length of the spoken command")
+    voice_heard_s: float | None = Field(
+        None, description="its voice as the server's voice detection heard it (measured in study trials only)"
+    )
     stt_s: float
     extract_s: float
     clustering_s: float = Field(description="clustering and pose calculation")

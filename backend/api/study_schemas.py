@@ -155,7 +155,11 @@ class TargetScore(_Out):
 
 
 class Metrics(_Out):
-    duration_s: float
+    duration_s: float = Field(description="completion time: the trial's start to its end")
+    generation_s: float | None = Field(
+        description="the paper's time to generate all beacons: each spoken command's voice plus processing, "
+        "summed (None: no command was timed, as in a manual trial)"
+    )
     adds: int
     edits: int
     undos: int
@@ -171,6 +175,7 @@ class Metrics(_Out):
     def of(cls, m: TrialMetrics) -> Metrics:
         return cls(
             duration_s=m.duration_s,
+            generation_s=m.generation_s,
             adds=m.adds,
             edits=m.edits,
             undos=m.undos,
@@ -197,10 +202,19 @@ class Command(_Out):
     outcome: str
     transcript: str
     reason: str | None
+    labels: list[str] = Field(description="the places it named, as taken")
+    timing: P.CommandTiming | None = Field(description="its voice and the server's steps (s); None before timing")
 
     @classmethod
     def of(cls, c: HeardCommand) -> Command:
-        return cls(mode=c.mode, outcome=c.outcome, transcript=c.transcript, reason=c.reason)
+        return cls(
+            mode=c.mode,
+            outcome=c.outcome,
+            transcript=c.transcript,
+            reason=c.reason,
+            labels=list(c.labels),
+            timing=c.timing,
+        )
 
 
 class Trial(_Out):

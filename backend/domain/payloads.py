@@ -160,6 +160,25 @@ class TrialStarted:
 
 
 @dataclass(frozen=True, slots=True)
+class CommandTiming:
+    """How long a spoken command took, in seconds: its voice as the client cut it and as the
+    server's voice detection heard it (Silero; None where it was not measured), and the server's
+    steps — the paper's Table V (voice, STT, LLM, clustering)."""
+
+    voice_s: float
+    voice_heard_s: float | None
+    stt_s: float
+    extract_s: float  # the paper's "LLM": finding the places in what was heard
+    clustering_s: float
+    total_s: float  # the server's, from receiving the command to answering it
+
+    @property
+    def generation_s(self) -> float:
+        """The paper's measure for a spoken command: its voice plus the processing."""
+        return self.voice_s + self.stt_s + self.extract_s + self.clustering_s
+
+
+@dataclass(frozen=True, slots=True)
 class CommandHeard:
     """A spoken command of a running trial, whatever came of it (an ignored one is a cost of the
     method too). Its request's other events share its correlation id."""
@@ -169,6 +188,8 @@ class CommandHeard:
     transcript: str
     reason: str | None = None
     beacon_ids: tuple[str, ...] = ()
+    labels: tuple[str, ...] = ()  # the places it named, as taken (recorded since the timing, too)
+    timing: CommandTiming | None = None  # None: recorded before commands were timed
 
 
 Payload = (

@@ -81,6 +81,8 @@ class HeardCommand:
     correlation_id: str | None
     transcript: str = ""
     reason: str | None = None
+    labels: tuple[str, ...] = ()
+    timing: P.CommandTiming | None = None
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -217,7 +219,7 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             return _touch(state, ev, sheets=(*state.sheets, p))
         case P.CommandHeard():
             assert isinstance(state, TrialState), f"{ev.type} on a {type(state).__name__}"
-            heard = HeardCommand(p.mode, p.outcome, ev.meta.correlation_id, p.transcript, p.reason)
+            heard = HeardCommand(p.mode, p.outcome, ev.meta.correlation_id, p.transcript, p.reason, p.labels, p.timing)
             return _touch(state, ev, commands=(*state.commands, heard))
         case P.NavigationReport():
             status = NAVIGATION_STATUS[ev.type]

@@ -63,7 +63,7 @@ class TargetResult:
 
 @dataclass(frozen=True, slots=True)
 class TrialMetrics:
-    duration_s: float
+    duration_s: float  # completion time: the trial's start to its end
     adds: int
     edits: int
     undos: int
@@ -72,6 +72,11 @@ class TrialMetrics:
     targets: tuple[TargetResult, ...]
     missing: int
     extra: int
+    # the paper's "time required to generate all MR-beacons": for spoken commands, each one's voice
+    # plus processing, summed (ignored ones too: they cost the participant that time); None where
+    # no command was timed (a manual trial: its placements' times are not recorded yet)
+    generation_s: float | None = None
+    breakdown: CommandBreakdown | None = None  # the paper's Table V for this trial's commands
 
     @property
     def location_errors(self) -> list[float]:
@@ -164,7 +169,42 @@ def trial_metrics(
         targets=tuple(results),
         missing=len(targets) - matched,
         extra=len(standing) - matched,
+        generation_s=breakdown.generation_s if (breakdown := CommandBreakdown.of(commands)) else None,
+        breakdown=breakdown,
     )
+
+
+@dataclass(frozen=True, slots=True)
+class CommandBreakdown:
+    """A trial's spoken commands' times summed (s), as the paper's Table V breaks them down."""
+
+    commands: int
+    voice_s: float
+    voice_heard_s: float | None  # None unless every command's was measured
+    stt_s: float
+    extract_s: float
+    clustering_s: float
+    server_s: float
+
+    @property
+    def generation_s(self) -> float:
+        return self.voice_s + self.stt_s + self.extract_s + self.clustering_s
+
+    @classmethod
+    def of(cls, commands: Sequence[HeardCommand]) -> CommandBreakdown | None:
+        timed = [c.timing for c in commands if c.timing is not None]
+        if not timed:
+            return None
+        heard = [t.voice_heard_s for t in timed]
+        return cls(
+            len(timed),
+            sum(t.voice_s for t in timed),
+            None if any(h is None for h in heard) else sum(h for h in heard if h is not None),
+            sum(t.stt_s for t in timed),
+            sum(t.extract_s for t in timed),
+            sum(t.clustering_s for t in timed),
+            sum(t.total_s for t in timed),
+        )
 
 
 def _assign(targets: Sequence[StageTarget], beacons: Sequence[BeaconState]) -> list[TargetResult]:

@@ -111,3 +111,14 @@ def decode_wav(data: bytes, max_seconds: float) -> Audio:
                 f"could not convert this WAV ({rate} Hz, {channels} ch, {8 * width}-bit): {exc}"
             ) from None
     return Audio(samples, rate, channels)
+
+
+def voiced_seconds(audio: Audio) -> float:
+    """From the first voiced moment to the last, as Silero's voice detection (bundled with
+    faster-whisper) hears it; 0 for no voice."""
+    from faster_whisper.vad import VadOptions, get_speech_timestamps
+
+    chunks = get_speech_timestamps(audio.samples, VadOptions(min_silence_duration_ms=300))
+    if not chunks:
+        return 0.0
+    return (chunks[-1]["end"] - chunks[0]["start"]) / SAMPLE_RATE

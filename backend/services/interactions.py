@@ -60,6 +60,7 @@ class Outcome(StrEnum):
 @dataclass
 class Timing:
     voice_s: float = 0.0
+    voice_heard_s: float | None = None  # the voice as the server's detection heard it (in trials)
     stt_s: float = 0.0
     extract_s: float = 0.0
     clustering_s: float = 0.0
@@ -380,7 +381,10 @@ def heard_in_trial(tx: Tx, result: Result) -> Result:
     beacon_ids = tuple(b.id for b in result.beacons)
     # a yes is no command of its own: the one it answers was recorded (and counted) when asked
     mode = ANSWER_MODE if result.answers is not None else result.mode.value
-    heard = P.CommandHeard(mode, result.outcome.value, result.transcript, result.reason, beacon_ids)
+    t = result.timing
+    timing = P.CommandTiming(t.voice_s, t.voice_heard_s, t.stt_s, t.extract_s, t.clustering_s, t.total_s)
+    labels = tuple(result.labels)
+    heard = P.CommandHeard(mode, result.outcome.value, result.transcript, result.reason, beacon_ids, labels, timing)
     studies.heard(tx, heard)
     return result
 

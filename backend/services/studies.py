@@ -216,7 +216,8 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
         if t.running:
             continue
         order = orders.get(t.participant, ())
-        rows.append(TrialRow(t.participant, t.condition, t.stage, order.index(t.condition) + 1, metrics(tx, t, study)))
+        n = order.index(t.condition) + 1
+        rows.append(TrialRow(t.participant, t.condition, t.stage, n, metrics(tx, t, study), t.commands))
     sheets = [SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score) for s in study.sheets]
     return study, rows, sheets
 

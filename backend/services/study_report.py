@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..domain.questionnaires import Instrument
+from ..domain.state import HeardCommand
 from ..domain.statistics import PAPER, PairedTest, Summary, differences, holm, p_text, paired, significance, summary
 from ..domain.study import TrialMetrics
 
@@ -27,6 +28,7 @@ class TrialRow:
     stage: str
     order: int  # which of the participant's conditions this was, from 1
     metrics: TrialMetrics
+    commands: tuple[HeardCommand, ...] = ()  # what was said, in order
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,7 +46,8 @@ def _nan(x: float | None) -> float:
 
 # what summary.csv, tests.csv and the figures report of each trial; "actions" is the paper's count
 METRICS: dict[str, tuple[str, Callable[[TrialMetrics], float]]] = {
-    "time_s": ("time to make all beacons (s)", lambda m: m.duration_s),
+    "generation_s": ("time to generate all beacons: voice + processing (s)", lambda m: _nan(m.generation_s)),
+    "completion_s": ("completion time, trial start to end (s)", lambda m: m.duration_s),
     "actions": ("Add and Edit actions", lambda m: m.adds + m.edits),
     "adds": ("Add actions", lambda m: m.adds),
     "edits": ("Edit actions", lambda m: m.edits),
@@ -55,11 +58,12 @@ METRICS: dict[str, tuple[str, Callable[[TrialMetrics], float]]] = {
     "missing": ("targets without a beacon", lambda m: m.missing),
     "extra": ("beacons beyond the targets", lambda m: m.extra),
 }
-FIGURES = ("time_s", "actions", "location_error_m", "rotation_error_deg")
+FIGURES = ("generation_s", "completion_s", "actions", "location_error_m", "rotation_error_deg")
 # the step a measure moves in, to which paired differences are rounded before ranking (None:
 # continuous; only float noise is rounded away)
 RESOLUTION: dict[str, float | None] = {
-    "time_s": None,
+    "generation_s": None,
+    "completion_s": None,
     "location_error_m": None,
     "rotation_error_deg": None,
     Instrument.SUS.value: 2.5,  # ten items, 2.5 points each
@@ -106,6 +110,42 @@ class TestRow:
     p_holm: float | None = None
 
 
+BREAKDOWN = ("voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "generation_s", "server_s")
+
+
+def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
+    """commands.csv (every spoken command of every trial) and time_breakdown.csv (each trial's
+    commands summed, the paper's Table V per trial)."""
+    commands = _write(
+        out / "commands.csv",
+        ["participant", "condition", "stage", "order", "k", "mode", "outcome", "transcript", "reason", "labels"]
+        + ["voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "server_s"],
+        [
+            [t.participant, t.condition, t.stage, t.order, k, c.mode, c.outcome, c.transcript, c.reason or ""]
+            + ["|".join(c.labels)]
+            + (
+                [c.timing.voice_s, _nan(c.timing.voice_heard_s), c.timing.stt_s, c.timing.extract_s]
+                + [c.timing.clustering_s, c.timing.total_s]
+                if c.timing
+                else [""] * 6
+            )
+            for t in trials
+            for k, c in enumerate(t.commands, start=1)
+        ],
+    )
+    breakdown = _write(
+        out / "time_breakdown.csv",
+        ["participant", "condition", "stage", "order", "commands", *BREAKDOWN],
+        [
+            [t.participant, t.condition, t.stage, t.order, b.commands, b.voice_s, _nan(b.voice_heard_s), b.stt_s]
+            + [b.extract_s, b.clustering_s, b.generation_s, b.server_s]
+            for t in trials
+            if (b := t.metrics.breakdown) is not None
+        ],
+    )
+    return [commands, breakdown]
+
+
 def _test(
     stage: str, metric: str, first: str, second: str, values: dict[tuple[str, str], float], resolution: float | None
 ) -> TestRow:
@@ -139,11 +179,13 @@ def write_report(
     written = [
         _write(
             out / "trials.csv",
-            ["participant", "condition", "stage", "order", "time_s", "adds", "edits", "undos", "deletes", "ignored"]
+            ["participant", "condition", "stage", "order", "generation_s", "completion_s", "adds", "edits", "undos"]
+            + ["deletes", "ignored"]
             + ["location_error_mean_m", "location_error_max_m", "rotation_error_mean_deg", "rotation_error_max_deg"]
             + ["missing", "extra"],
             [
-                [t.participant, t.condition, t.stage, t.order, m.duration_s, m.adds, m.edits, m.undos, m.deletes]
+                [t.participant, t.condition, t.stage, t.order, _nan(m.generation_s), m.duration_s, m.adds, m.edits]
+                + [m.undos, m.deletes]
                 + [m.ignored, _nan(m.location_error_mean), max(m.location_errors, default=math.nan)]
                 + [_nan(m.rotation_error_mean), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
                 for t in trials
@@ -166,6 +208,7 @@ def write_report(
             [[s.participant, s.condition, s.instrument.value, s.score] for s in sheets],
         ),
     ]
+    written += _commands(out, trials)
     summaries: list[tuple[str, str, str, Summary]] = []
     for stage in stages:
         for condition in conditions:
@@ -205,7 +248,8 @@ def write_report(
     )
     figures = _figures(out, conditions, stages, last, sheets, tests)
     written += figures
-    written.append(_html(out, name, conditions, stages, summaries, tests, figures, paper))
+    breakdown = _breakdown_html(conditions, stages, last, paper)
+    written.append(_html(out, name, conditions, stages, summaries, tests, figures, paper, breakdown))
     return written
 
 
@@ -283,6 +327,41 @@ def _test_html(row: TestRow | None) -> list[str]:
     ]
 
 
+def _breakdown_html(
+    conditions: Sequence[str],
+    stages: Sequence[str],
+    last: dict[tuple[str, str, str], TrialRow],
+    paper: dict[str, Any] | None,
+) -> list[str]:
+    """The paper's Table V: each trial's spoken commands summed, averaged per stage and condition."""
+    e = html.escape
+    steps = (
+        ("voice", "voice_s"),
+        ("STT", "stt_s"),
+        ("extraction (the paper's LLM)", "extract_s"),
+        ("clustering", "clustering_s"),
+        ("overall", "generation_s"),
+    )
+    given = (paper or {}).get("time_breakdown", {})
+    parts = ["<h2>Time breakdown (s, the paper's Table V)</h2><table><tr><th>stage</th><th>condition (trials)</th>"]
+    parts += [f"<th>{e(name)}</th>" for name, _ in steps]
+    parts.append("</tr>")
+    for stage in stages:
+        for c in conditions:
+            rows = [b for (_, cc, s), t in last.items() if cc == c and s == stage if (b := t.metrics.breakdown)]
+            if not rows:
+                continue
+            cells = [f"<td>{e(stage)}</td><td>{e(c)} ({len(rows)})</td>"]
+            cells += [f"<td>{sum(getattr(b, key) for b in rows) / len(rows):.2f}</td>" for _, key in steps]
+            parts.append("<tr>" + "".join(cells) + "</tr>")
+        if stage in given:
+            cells = [f"<td>{e(stage)}</td><td>paper: MRPoS</td>"]
+            cells += [f"<td>{given[stage].get(key, ''):.2f}</td>" for _, key in steps]
+            parts.append("<tr>" + "".join(cells) + "</tr>")
+    parts.append("</table>")
+    return parts
+
+
 def _mark(tests: Sequence[TestRow], stage: str, metric: str) -> str:
     t = next((r.test for r in tests if r.stage == stage and r.metric == metric), None)
     return significance(t.p) if t else ""
@@ -297,6 +376,7 @@ def _html(
     tests: list[TestRow],
     figures: list[Path],
     paper: dict[str, Any] | None,
+    breakdown: list[str],
 ) -> Path:
     e = html.escape
     mean = {(st, c, k): s for st, c, k, s in summaries}
@@ -341,7 +421,9 @@ def _html(
             given = paper.get("questionnaires", {}).get(instrument.value, {})
             cells.append(f"<td>{e(', '.join(f'{k} {v}' for k, v in given.items()))}</td>")
         parts.append("<tr>" + "".join(cells) + "</tr>")
-    parts.append("</table><h2>Figures</h2>")
+    parts.append("</table>")
+    parts += breakdown
+    parts.append("<h2>Figures</h2>")
     parts += [f'<img src="{e(p.name)}" alt="{e(p.stem)}">' for p in figures if p.suffix == ".svg"]
     parts.append("<p>Data: trials.csv, targets.csv, questionnaires.csv, summary.csv, tests.csv.</p></html>")
     path = out / "report.html"

@@ -277,6 +277,7 @@ def test_bad_studies_and_trials_are_refused_and_record_nothing(client, admin, to
 def test_a_spoken_trial_records_every_command_and_counts_each_once(client, admin, room):
     """Real speech (shared WAVs, faster-whisper and llama.cpp): one Add that makes a beacon, one
     sentence of talk in Add mode that is ignored but recorded, then the trial's metrics."""
+    from mrpos.backend.inference.audio import decode_wav
     from tests.api.test_interactions import post
     from tests.support.corpus import utterance
 
@@ -305,6 +306,14 @@ def test_a_spoken_trial_records_every_command_and_counts_each_once(client, admin
     assert m["targets"][0]["location_error_m"] < 0.05 and m["targets"][0]["rotation_error_deg"] < 2.0
     heard = [(c["mode"], c["outcome"]) for c in ended["commands"]]
     assert heard == [("add", "created"), ("add", "ignored")]
+    # each command's time as the paper's Table V breaks it down, and their sum: the paper's measure
+    timing = [c["timing"] for c in ended["commands"]]
+    assert ended["commands"][0]["labels"] == ["tissue box"] and ended["commands"][1]["labels"] == []
+    for t, uid in zip(timing, ["u01_enus", "u18_enus"], strict=True):
+        assert t["voice_s"] == pytest.approx(decode_wav(utterance(uid).wav.read_bytes(), 30).seconds, abs=0.01)
+        assert 0 < t["voice_heard_s"] <= t["voice_s"] and t["stt_s"] > 0 and t["total_s"] >= t["stt_s"]
+    parts = ("voice_s", "stt_s", "extract_s", "clustering_s")
+    assert m["generation_s"] == pytest.approx(sum(t[k] for t in timing for k in parts))
     assert ended["commands"][1]["transcript"] == talk["transcript"] and ended["commands"][1]["reason"] == talk["reason"]
     # outside a trial an ignored command still records nothing
     before = head(client)
@@ -411,7 +420,7 @@ def test_the_report_downloads_as_a_zip_for_admins_only(client, admin, room):
     assert r.status_code == 200 and r.headers["content-type"] == "application/zip"
     assert 'filename="MRPoS-paper-two-stages-report.zip"' in r.headers["content-disposition"]
     z = zipfile.ZipFile(io.BytesIO(r.content))
-    assert {"report.html", "trials.csv", "tests.csv", "time_s.svg"} <= set(z.namelist())
+    assert {"report.html", "trials.csv", "tests.csv", "generation_s.svg"} <= set(z.namelist())
     rows = list(csv.DictReader(io.TextIOWrapper(z.open("trials.csv"))))
     assert [(r["participant"], r["condition"], r["stage"]) for r in rows] == [("P01", "mrpos", "Stage 1")]
     assert_problem(client.get("/v1/studies/00000000-0000-4000-8000-000000000000/report", **admin), 404)

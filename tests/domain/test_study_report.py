@@ -8,17 +8,26 @@ from html.parser import HTMLParser
 import pytest
 
 from mrpos.backend import demo
+from mrpos.backend.domain.payloads import CommandTiming
 from mrpos.backend.domain.questionnaires import Instrument
+from mrpos.backend.domain.state import HeardCommand
 from mrpos.backend.domain.statistics import holm, paired
-from mrpos.backend.domain.study import TargetResult, TrialMetrics
+from mrpos.backend.domain.study import CommandBreakdown, TargetResult, TrialMetrics
 from mrpos.backend.services.study_report import SheetRow, TrialRow, write_report
 
 PEOPLE = [f"P{k:02d}" for k in range(1, 7)]
 
 
-def metrics(time_s, adds, errors):
+def metrics(time_s, adds, errors, commands=()):
     targets = tuple(TargetResult(i, f"b{i}", loc, rot) for i, (loc, rot) in enumerate(errors))
-    return TrialMetrics(time_s, adds, 0, 0, 0, 0, targets, 0, 0)
+    b = CommandBreakdown.of(commands)
+    return TrialMetrics(time_s, adds, 0, 0, 0, 0, targets, 0, 0, b.generation_s if b else None, b)
+
+
+def said(k: int) -> tuple[HeardCommand, ...]:
+    """One spoken Stage 1 command: voice 4 + 0.1 k s, STT 0.3, extraction 0.8, clustering 0.01."""
+    timing = CommandTiming(4.0 + 0.1 * k, 3.8, 0.3, 0.8, 0.01, 1.2)
+    return (HeardCommand("add", "created", "c1", "make one here facing the tissue box", None, ("tissue box",), timing),)
 
 
 def study():
@@ -27,9 +36,9 @@ def study():
         first, second = ("mrpos", "manual") if k % 2 == 0 else ("manual", "mrpos")
         for order, c in enumerate((first, second), start=1):
             fast = c == "mrpos"
-            trials.append(
-                TrialRow(p, c, "Stage 1", order, metrics(5.0 + k if fast else 17.0 + 2 * k, 1, [(0.05, 8.0)]))
-            )
+            spoken = said(k) if fast else ()
+            m = metrics(5.0 + k if fast else 17.0 + 2 * k, 1, [(0.05, 8.0)], spoken)
+            trials.append(TrialRow(p, c, "Stage 1", order, m, spoken))
             errors = [(0.04 + 0.01 * k, 3.0)] * 3
             trials.append(
                 TrialRow(p, c, "Stage 2", order, metrics(18.0 + k if fast else 40.0 + k, 1 if fast else 3, errors))
@@ -52,14 +61,15 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
     files = write_report(tmp_path, "pilot", ["manual", "mrpos"], ["Stage 1", "Stage 2"], trials, sheets, paper)
     names = {f.name for f in files}
     assert {"trials.csv", "targets.csv", "questionnaires.csv", "summary.csv", "tests.csv", "report.html"} <= names
-    assert {"time_s.png", "time_s.svg", "sus.svg", "nasa-tlx.png"} <= names
+    assert {"generation_s.png", "completion_s.svg", "sus.svg", "nasa-tlx.png"} <= names
+    assert {"commands.csv", "time_breakdown.csv"} <= names
 
     rows = read(tmp_path / "trials.csv")
-    assert len(rows) == 25 and rows[-1]["time_s"] == "6.5" and rows[-1]["location_error_max_m"] == "0.07"
+    assert len(rows) == 25 and rows[-1]["completion_s"] == "6.5" and rows[-1]["location_error_max_m"] == "0.07"
     assert len(read(tmp_path / "targets.csv")) == 12 * 1 + 12 * 3 + 1
 
     summary = {(r["stage"], r["condition"], r["metric"]): r for r in read(tmp_path / "summary.csv")}
-    s1 = summary["Stage 1", "mrpos", "time_s"]
+    s1 = summary["Stage 1", "mrpos", "completion_s"]
     # P01's last Stage 1 took 6.5 s; the others 5 + k
     assert int(s1["n"]) == 6 and float(s1["mean"]) == pytest.approx((6.5 + 6 + 7 + 8 + 9 + 10) / 6)
     assert float(summary["Stage 2", "manual", "actions"]["mean"]) == 3.0
@@ -67,7 +77,7 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
 
     rows = read(tmp_path / "tests.csv")
     tests = {(r["stage"], r["metric"]): r for r in rows}
-    t = tests["Stage 1", "time_s"]
+    t = tests["Stage 1", "completion_s"]
     manual = [17.0 + 2 * k for k in range(6)]
     mrpos = [6.5, 6, 7, 8, 9, 10]
     expected = paired(manual, mrpos)
@@ -108,4 +118,15 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
     page = Page()
     page.feed((tmp_path / "report.html").read_text())
     assert "17.21" in page.cells and "5.37" in page.cells  # the paper's Stage 1 times beside the study's
-    assert all((tmp_path / src).exists() for src in page.images) and len(page.images) == 6
+    assert all((tmp_path / src).exists() for src in page.images) and len(page.images) == 7
+    # the paper's Table V beside the study's: mean voice of the five timed mrpos Stage 1 trials (P01's
+    # repeat, which counts, recorded no command), 4.1 to 4.5 s
+    assert "4.20" in page.cells and "4.30" in page.cells and "5.37" in page.cells
+
+    commands = read(tmp_path / "commands.csv")
+    assert len(commands) == 6 and commands[0]["labels"] == "tissue box" and commands[0]["stt_s"] == "0.3"
+    breakdown = {r["participant"]: r for r in read(tmp_path / "time_breakdown.csv")}
+    assert float(breakdown["P03"]["generation_s"]) == pytest.approx(4.2 + 0.3 + 0.8 + 0.01)
+    assert breakdown["P03"]["voice_heard_s"] == "3.8" and breakdown["P03"]["commands"] == "1"
+    summary_gen = {(r["stage"], r["condition"], r["metric"]): r for r in read(tmp_path / "summary.csv")}
+    assert int(summary_gen["Stage 1", "manual", "generation_s"]["n"]) == 0  # manual placements are not timed

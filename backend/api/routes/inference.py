@@ -13,7 +13,7 @@ from pydantic import Json
 
 from ...domain.events import Actor
 from ...domain.pointer import Sample
-from ...inference.audio import Audio, UnsupportedAudio, decode_wav
+from ...inference.audio import Audio, UnsupportedAudio, decode_wav, voiced_seconds
 from ...inference.models import Models
 from ...services import interactions as svc
 from ...services.asks import Asks
@@ -180,18 +180,26 @@ def _interact(
         req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id, req.capture
     )
 
-    def answer(result: svc.Result) -> dict:
+    trial = not req.dry_run and svc.in_trial(write.store, write.actor.name)
+    # a study's time breakdown has the voice as the server heard it too (Silero), in trials only
+    voice_heard = voiced_seconds(clip) if trial else None
+
+    def timed(result: svc.Result) -> svc.Result:
         result.timing.total_s = time.perf_counter() - started
-        return _result_body(result, asks)
+        result.timing.voice_heard_s = voice_heard
+        return result
+
+    def answer(result: svc.Result) -> dict:
+        return _result_body(timed(result), asks)
 
     if plan.commit is None:
         result = plan.result
         assert result is not None
-        if req.dry_run or not svc.in_trial(write.store, write.actor.name):
+        if not trial:
             return JSONResponse(answer(result))
-        return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, result))))
+        return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, timed(result)))))
     commit = plan.commit
-    return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, commit(tx)))))
+    return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, timed(commit(tx))))))
 
 
 @router.post(

@@ -832,12 +832,19 @@ export interface components {
         };
         /** Command */
         Command: {
+            /**
+             * Labels
+             * @description the places it named, as taken
+             */
+            labels: string[];
             /** Mode */
             mode: string;
             /** Outcome */
             outcome: string;
             /** Reason */
             reason: string | null;
+            /** @description its voice and the server's steps (s); None before timing */
+            timing: components["schemas"]["CommandTiming"] | null;
             /** Transcript */
             transcript: string;
         };
@@ -852,6 +859,11 @@ export interface components {
              * @default []
              */
             beacon_ids: string[];
+            /**
+             * Labels
+             * @default []
+             */
+            labels: string[];
             /** Mode */
             mode: string;
             /** Outcome */
@@ -861,8 +873,30 @@ export interface components {
              * @default null
              */
             reason: string | null;
+            /** @default null */
+            timing: components["schemas"]["CommandTiming"] | null;
             /** Transcript */
             transcript: string;
+        };
+        /**
+         * CommandTiming
+         * @description How long a spoken command took, in seconds: its voice as the client cut it and as the
+         *     server's voice detection heard it (Silero; None where it was not measured), and the server's
+         *     steps — the paper's Table V (voice, STT, LLM, clustering).
+         */
+        CommandTiming: {
+            /** Clustering S */
+            clustering_s: number;
+            /** Extract S */
+            extract_s: number;
+            /** Stt S */
+            stt_s: number;
+            /** Total S */
+            total_s: number;
+            /** Voice Heard S */
+            voice_heard_s: number | null;
+            /** Voice S */
+            voice_s: number;
         };
         /** Event */
         Event: {
@@ -1140,12 +1174,20 @@ export interface components {
             adds: number;
             /** Deletes */
             deletes: number;
-            /** Duration S */
+            /**
+             * Duration S
+             * @description completion time: the trial's start to its end
+             */
             duration_s: number;
             /** Edits */
             edits: number;
             /** Extra */
             extra: number;
+            /**
+             * Generation S
+             * @description the paper's time to generate all beacons: each spoken command's voice plus processing, summed (None: no command was timed, as in a manual trial)
+             */
+            generation_s: number | null;
             /** Ignored */
             ignored: number;
             /** Location Error Mean M */
@@ -1821,6 +1863,11 @@ export interface components {
              * @description server time from receiving the command to answering it
              */
             total_s: number;
+            /**
+             * Voice Heard S
+             * @description its voice as the server's voice detection heard it (measured in study trials only)
+             */
+            voice_heard_s?: number | null;
             /**
              * Voice S
              * @description length of the spoken command
