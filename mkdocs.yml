@@ -64,5 +64,6 @@ nav:
       - decisions/uvloop.md
       - decisions/fair-writer-lock.md
       - decisions/data-version.md
+      - decisions/request-model.md
   - Architecture: architecture.md
   - Contributing: contributing.md

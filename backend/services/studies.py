@@ -218,7 +218,12 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
         order = orders.get(t.participant, ())
         n = order.index(t.condition) + 1
         rows.append(TrialRow(t.participant, t.condition, t.stage, n, metrics(tx, t, study), t.commands))
-    sheets = [SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score) for s in study.sheets]
+    # one current sheet per participant, condition and instrument: one entered again replaces it
+    current = {(s.participant, s.condition, s.instrument): s for s in study.sheets}
+    sheets = [
+        SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score, s.raw, s.answers, s.pairs)
+        for s in current.values()
+    ]
     return study, rows, sheets
 
 

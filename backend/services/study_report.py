@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ..domain.questionnaires import Instrument
+from ..domain.questionnaires import TLX_PAIRS, TLX_SUBSCALES, Instrument
 from ..domain.state import HeardCommand
 from ..domain.statistics import PAPER, PairedTest, Summary, differences, holm, p_text, paired, significance, summary
 from ..domain.study import TrialMetrics
@@ -33,10 +33,33 @@ class TrialRow:
 
 @dataclass(frozen=True, slots=True)
 class SheetRow:
+    """A participant's current sheet of one instrument after one condition (a sheet entered
+    again replaces the earlier one here; the log keeps both)."""
+
     participant: str
     condition: str
     instrument: Instrument
     score: float
+    raw: float | None = None  # a weighted NASA-TLX's unweighted mean
+    answers: tuple[int, ...] = ()  # the items, in the instrument's order
+    pairs: tuple[str, ...] = ()  # a weighted NASA-TLX's 15 choices
+
+    @property
+    def weighted(self) -> bool:
+        return self.instrument is Instrument.NASA_TLX and bool(self.pairs)
+
+
+# The questionnaire scales the report gives, each from the sheets that have it: SUS; the raw
+# NASA-TLX (every TLX sheet has it: the weighted ones carry it too); the weighted NASA-TLX (the
+# sheets with pairwise choices only). Raw and weighted are never mixed in one column.
+SCALES: dict[str, tuple[str, Callable[[SheetRow], float | None]]] = {
+    "sus": ("SUS score", lambda s: s.score if s.instrument is Instrument.SUS else None),
+    "nasa-tlx-raw": (
+        "NASA-TLX, raw (mean of the six)",
+        lambda s: (s.raw if s.weighted else s.score) if s.instrument is Instrument.NASA_TLX else None,
+    ),
+    "nasa-tlx-weighted": ("NASA-TLX, weighted (15 pairwise choices)", lambda s: s.score if s.weighted else None),
+}
 
 
 def _nan(x: float | None) -> float:
@@ -66,8 +89,9 @@ RESOLUTION: dict[str, float | None] = {
     "completion_s": None,
     "location_error_m": None,
     "rotation_error_deg": None,
-    Instrument.SUS.value: 2.5,  # ten items, 2.5 points each
-    Instrument.NASA_TLX.value: 1 / 6,  # raw: the mean of six ratings in steps of 5; weighted: 5 * weight / 15
+    "sus": 2.5,  # ten items, 2.5 points each
+    "nasa-tlx-raw": 5 / 6,  # the mean of six ratings in steps of 5
+    "nasa-tlx-weighted": 1 / 3,  # ratings in steps of 5 times whole weights, over 15
 }
 
 
@@ -146,6 +170,21 @@ def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
     return [commands, breakdown]
 
 
+def _scheme(s: SheetRow) -> str:
+    if s.instrument is Instrument.SUS:
+        return "SUS (Brooke 1996)"
+    return "NASA-TLX weighted (Hart & Staveland 1988)" if s.weighted else "NASA-TLX raw"
+
+
+def _items(s: SheetRow) -> list[tuple[str, object]]:
+    """A sheet's items as (name, answer): SUS 1-10, the TLX's subscales, and its pairwise choices."""
+    if s.instrument is Instrument.SUS:
+        return [(str(k), a) for k, a in enumerate(s.answers, start=1)]
+    rated = list(zip(TLX_SUBSCALES, s.answers, strict=False))
+    chose = [(f"{a} vs {b}", c) for (a, b), c in zip(TLX_PAIRS, s.pairs, strict=False)]
+    return [*rated, *chose]
+
+
 def _test(
     stage: str, metric: str, first: str, second: str, values: dict[tuple[str, str], float], resolution: float | None
 ) -> TestRow:
@@ -204,8 +243,21 @@ def write_report(
         ),
         _write(
             out / "questionnaires.csv",
-            ["participant", "condition", "instrument", "score"],
-            [[s.participant, s.condition, s.instrument.value, s.score] for s in sheets],
+            ["participant", "condition", "instrument", "scheme", "score", "sus", "nasa_tlx_raw", "nasa_tlx_weighted"],
+            [
+                [s.participant, s.condition, s.instrument.value, _scheme(s), s.score]
+                + [_nan(get(s)) for _, get in SCALES.values()]
+                for s in sheets
+            ],
+        ),
+        _write(
+            out / "questionnaire_items.csv",
+            ["participant", "condition", "instrument", "item", "answer"],
+            [
+                [s.participant, s.condition, s.instrument.value, item, answer]
+                for s in sheets
+                for item, answer in _items(s)
+            ],
         ),
     ]
     written += _commands(out, trials)
@@ -215,10 +267,10 @@ def write_report(
             rows = [t.metrics for (p, c, s), t in last.items() if c == condition and s == stage]
             for key, (_, get) in METRICS.items():
                 summaries.append((stage, condition, key, summary([v for m in rows if not math.isnan(v := get(m))])))
-    for instrument in Instrument:
+    for key, (_, scale) in SCALES.items():
         for condition in conditions:
-            scores = [s.score for s in sheets if s.instrument is instrument and s.condition == condition]
-            summaries.append(("", condition, instrument.value, summary(scores)))
+            scores = [given for s in sheets if s.condition == condition if (given := scale(s)) is not None]
+            summaries.append(("", condition, key, summary(scores)))
     written.append(
         _write(
             out / "summary.csv",
@@ -233,9 +285,9 @@ def write_report(
             for key, (_, get) in METRICS.items():
                 values = {(p, c): get(t.metrics) for (p, c, s), t in last.items() if s == stage}
                 tests.append(_test(stage, key, first, second, values, RESOLUTION.get(key, 1.0)))
-        for instrument in Instrument:
-            values = {(s.participant, s.condition): s.score for s in sheets if s.instrument is instrument}
-            tests.append(_test("", instrument.value, first, second, values, RESOLUTION[instrument.value]))
+        for key, (_, scale) in SCALES.items():
+            values = {(s.participant, s.condition): given for s in sheets if (given := scale(s)) is not None}
+            tests.append(_test("", key, first, second, values, RESOLUTION[key]))
     adjusted = holm([r.test.p if r.test else None for r in tests])
     tests = [replace(r, p_holm=a) for r, a in zip(tests, adjusted, strict=True)]
     written.append(
@@ -302,10 +354,14 @@ def _figures(
         pairs = len(conditions) == 2
         marks = [_mark(tests, stage, key) for stage in stages] if pairs else []
         boxes(key, label, groups, marks)
-    for instrument in Instrument:
-        groups = [(c, [s.score for s in sheets if s.instrument is instrument and s.condition == c]) for c in conditions]
-        marks = [_mark(tests, "", instrument.value)] if len(conditions) == 2 else []
-        boxes(instrument.value, f"{instrument.value.upper()} score", groups, marks)
+    for key, (label, scale) in SCALES.items():
+        groups = [
+            (c, [given for s in sheets if s.condition == c if (given := scale(s)) is not None]) for c in conditions
+        ]
+        if not any(g for _, g in groups):
+            continue  # no sheet has this scale (a study without weighted TLX sheets)
+        marks = [_mark(tests, "", key)] if len(conditions) == 2 else []
+        boxes(key, label, groups, marks)
     return paths
 
 
@@ -411,21 +467,25 @@ def _html(
     parts += [f"<th>{e(c)} (n)</th>" for c in conditions]
     parts.append("<th>pairs</th><th>test</th><th>p</th><th>p (Holm)</th><th>effect</th>")
     parts.append(("<th>paper</th>" if paper else "") + "</tr>")
-    for instrument in Instrument:
-        cells = [f"<td>{e(instrument.value)}</td>"]
+    for key, (label, _) in SCALES.items():
+        cells = [f"<td>{e(label)}</td>"]
         for c in conditions:
-            s = mean[("", c, instrument.value)]
+            s = mean[("", c, key)]
             cells.append(f"<td>{_fmt(round(s.mean, 2) if s.n else None)} ({s.n})</td>")
-        cells += _test_html(next(r for r in tests if r.stage == "" and r.metric == instrument.value) if tests else None)
+        cells += _test_html(next(r for r in tests if r.stage == "" and r.metric == key) if tests else None)
         if paper:
-            given = paper.get("questionnaires", {}).get(instrument.value, {})
+            # the paper's TLX does not say its scheme: its figures stand beside both
+            given = paper.get("questionnaires", {}).get(key.removesuffix("-raw").removesuffix("-weighted"), {})
             cells.append(f"<td>{e(', '.join(f'{k} {v}' for k, v in given.items()))}</td>")
         parts.append("<tr>" + "".join(cells) + "</tr>")
     parts.append("</table>")
     parts += breakdown
     parts.append("<h2>Figures</h2>")
     parts += [f'<img src="{e(p.name)}" alt="{e(p.stem)}">' for p in figures if p.suffix == ".svg"]
-    parts.append("<p>Data: trials.csv, targets.csv, questionnaires.csv, summary.csv, tests.csv.</p></html>")
+    parts.append(
+        "<p>Data: trials.csv, targets.csv, commands.csv, time_breakdown.csv, questionnaires.csv,"
+        " questionnaire_items.csv, summary.csv, tests.csv.</p></html>"
+    )
     path = out / "report.html"
     path.write_text("\n".join(parts))
     return path

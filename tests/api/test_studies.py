@@ -424,3 +424,23 @@ def test_the_report_downloads_as_a_zip_for_admins_only(client, admin, room):
     rows = list(csv.DictReader(io.TextIOWrapper(z.open("trials.csv"))))
     assert [(r["participant"], r["condition"], r["stage"]) for r in rows] == [("P01", "mrpos", "Stage 1")]
     assert_problem(client.get("/v1/studies/00000000-0000-4000-8000-000000000000/report", **admin), 404)
+
+
+def test_a_sheet_entered_again_replaces_the_earlier_one_in_the_report_and_the_log_keeps_both(client, admin):
+    import io
+    import zipfile
+
+    study = make_study(client, admin)
+    sid = study["id"]
+    client.post(f"/v1/studies/{sid}/participants", json={"code": "P01"}, **admin)
+    before = head(client)
+    for answers in ([4, 2, 3, 1, 5, 3, 4, 2, 2, 2], [5, 1, 5, 1, 5, 1, 5, 1, 5, 1]):  # 70, then 100
+        sheet = {"participant": "P01", "condition": "mrpos", "instrument": "sus", "answers": answers}
+        assert client.post(f"/v1/studies/{sid}/questionnaires", json=sheet, **admin).status_code == 201
+    kinds = [e["type"] for e in client.get("/v1/events", params={"after": before}, **admin).json()["events"]]
+    assert kinds == ["QuestionnaireAnswered", "QuestionnaireAnswered"]
+    z = zipfile.ZipFile(io.BytesIO(client.get(f"/v1/studies/{sid}/report", **admin).content))
+    rows = list(csv.DictReader(io.TextIOWrapper(z.open("questionnaires.csv"))))
+    assert [(r["participant"], r["instrument"], r["score"]) for r in rows] == [("P01", "sus", "100")]
+    items = list(csv.DictReader(io.TextIOWrapper(z.open("questionnaire_items.csv"))))
+    assert [r["answer"] for r in items] == ["5", "1"] * 5

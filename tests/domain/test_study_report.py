@@ -9,13 +9,14 @@ import pytest
 
 from mrpos.backend import demo
 from mrpos.backend.domain.payloads import CommandTiming
-from mrpos.backend.domain.questionnaires import Instrument
+from mrpos.backend.domain.questionnaires import TLX_PAIRS, Instrument, nasa_tlx
 from mrpos.backend.domain.state import HeardCommand
 from mrpos.backend.domain.statistics import holm, paired
 from mrpos.backend.domain.study import CommandBreakdown, TargetResult, TrialMetrics
 from mrpos.backend.services.study_report import SheetRow, TrialRow, write_report
 
 PEOPLE = [f"P{k:02d}" for k in range(1, 7)]
+PAIRS = tuple(a for a, _ in TLX_PAIRS)  # each pair's first subscale chosen: weights 5, 4, 3, 2, 1, 0
 
 
 def metrics(time_s, adds, errors, commands=()):
@@ -45,6 +46,10 @@ def study():
             )
         sheets.append(SheetRow(p, "mrpos", Instrument.SUS, 75.0 + 2.5 * k))  # SUS moves in steps of 2.5
         sheets.append(SheetRow(p, "manual", Instrument.SUS, 70.0 + 5 * k))
+        for c, base in (("mrpos", 20), ("manual", 40)):
+            ratings = tuple(base + 5 * ((k + j) % 3) for j in range(6))
+            tlx = nasa_tlx(ratings, PAIRS)
+            sheets.append(SheetRow(p, c, Instrument.NASA_TLX, tlx.score, tlx.raw, ratings, PAIRS))
     # a stage repeated after a fault: only its last trial counts
     trials.append(TrialRow("P01", "mrpos", "Stage 1", 1, metrics(6.5, 2, [(0.07, 9.0)])))
     return trials, sheets
@@ -61,7 +66,7 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
     files = write_report(tmp_path, "pilot", ["manual", "mrpos"], ["Stage 1", "Stage 2"], trials, sheets, paper)
     names = {f.name for f in files}
     assert {"trials.csv", "targets.csv", "questionnaires.csv", "summary.csv", "tests.csv", "report.html"} <= names
-    assert {"generation_s.png", "completion_s.svg", "sus.svg", "nasa-tlx.png"} <= names
+    assert {"generation_s.png", "completion_s.svg", "sus.svg", "nasa-tlx-raw.png", "nasa-tlx-weighted.svg"} <= names
     assert {"commands.csv", "time_breakdown.csv"} <= names
 
     rows = read(tmp_path / "trials.csv")
@@ -118,10 +123,21 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
     page = Page()
     page.feed((tmp_path / "report.html").read_text())
     assert "17.21" in page.cells and "5.37" in page.cells  # the paper's Stage 1 times beside the study's
-    assert all((tmp_path / src).exists() for src in page.images) and len(page.images) == 7
+    assert all((tmp_path / src).exists() for src in page.images) and len(page.images) == 8
     # the paper's Table V beside the study's: mean voice of the five timed mrpos Stage 1 trials (P01's
     # repeat, which counts, recorded no command), 4.1 to 4.5 s
     assert "4.20" in page.cells and "4.30" in page.cells and "5.37" in page.cells
+
+    # raw and weighted TLX in their own columns, each with its scheme; every item in its own row
+    q = [r for r in read(tmp_path / "questionnaires.csv") if r["instrument"] == "nasa-tlx"]
+    assert len(q) == 12 and {r["scheme"] for r in q} == {"NASA-TLX weighted (Hart & Staveland 1988)"}
+    p1 = next(r for r in q if r["participant"] == "P01" and r["condition"] == "mrpos")
+    # ratings 20, 25, 30, 20, 25, 30 weighted 5, 4, 3, 2, 1, 0: (100 + 100 + 90 + 40 + 25) / 15
+    assert float(p1["nasa_tlx_weighted"]) == pytest.approx(355 / 15, abs=1e-4) and float(p1["nasa_tlx_raw"]) == 25.0
+    items = read(tmp_path / "questionnaire_items.csv")
+    assert len(items) == 12 * (6 + 15)  # the TLX sheets: six ratings, 15 choices (these SUS rows carry no items)
+    assert {"item": "mental vs physical", "answer": "mental"}.items() <= items[-15].items()
+    assert summary["", "manual", "nasa-tlx-raw"]["n"] == "6" and summary["", "manual", "nasa-tlx-weighted"]["n"] == "6"
 
     commands = read(tmp_path / "commands.csv")
     assert len(commands) == 6 and commands[0]["labels"] == "tissue box" and commands[0]["stt_s"] == "0.3"

@@ -109,6 +109,16 @@ REQUESTS = {
         "make a beacon, {f} facing the {a}",
         "go here facing the {a}",
         "stand here facing the {a}",
+        "one here, looking toward the {a}",
+        "a goal here that looks at the {a}",
+        "point it at the {a}",
+        "aim it at the {a}",
+        "have it face the {a}",
+        "this spot, facing the {a}",
+        "make it face the {a}",
+        "I'd like one here facing the {a}",
+        "could you add one here toward the {a}",
+        "set a beacon that points to the {a}",
     ],
     2: [
         *pb.ADD_TEMPLATES["dev"][2],
@@ -120,6 +130,8 @@ REQUESTS = {
         "two beacons, facing the {a} and the {b}",
         "{a}, {b}",
         "one here looking at the {a}, {f} one here looking at the {b}",
+        "this one the {a}, that one the {b}",
+        "one to the {a} and one to the {b}",
     ],
     3: [
         *pb.ADD_TEMPLATES["dev"][3],
@@ -127,6 +139,7 @@ REQUESTS = {
         "make three, facing the {a}, the {b} and the {c}",
         "one toward the {a}, one toward the {b}, one toward the {c}",
         "one facing the {a}, then the {b}, {f} then the {c}",
+        "facing the {a}, the {b}, and the {c}",
     ],
     4: [
         "make four: the {a}, the {b}, the {c} and the {d}",
@@ -182,6 +195,31 @@ TALK = [
     "I can't find the {a}",
     "we talked about the {a} yesterday",
     "the kids broke the {a}",
+    "turn on the {a}",
+    "can you bring me the {a}",
+    "I'll put the {a} in the corner",
+    "the {a} goes next to the {b}",
+    "let's move the {a} later",
+    "did you put the {a} back",
+    "we need to clean the {a} and the {b}",
+    "where should the {a} go",
+    "I don't like the {a} there",
+    "the {a} is facing the wrong way",
+    "leave the {a} alone",
+    "is that the new {a}",
+    "the light on the {a} is blinking",
+    "here's the {a} you asked for",
+    "put your bag on the {a}",
+    "look, the {a} is moving",
+    "I'm looking for the {a}",
+    "stop touching the {a}",
+    "oh, the {a} again",
+    "that {a} is so old",
+    "the {a}, the {b}, everything is dusty",
+    "remember to check the {a}",
+    "have a look at the {a} later",
+    "the robot bumped into the {a}",
+    "send me a photo of the {a}",
 ]
 
 
@@ -313,6 +351,9 @@ def load(path: Path = DATA) -> list[Row]:
 TALK_ACTED_HOLD = 0.05
 TALK_ACTED_LISTENING = 0.0
 TALK_ASKED_LISTENING = 0.05
+# Overheard talk that acts costs far more than a question: acting on voice activity alone needs
+# the model to be at least this sure (talk at most 1 in 10 of what acts), whatever the data allow.
+ACT_LISTENING_AT_LEAST = 0.9
 
 
 def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Thresholds:
@@ -334,7 +375,7 @@ def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Threshold
         return round(max(0.5, above + 1e-6), 6)
 
     act_hold = lowest(TALK_ACTED_HOLD)
-    act_listening = max(act_hold, lowest(TALK_ACTED_LISTENING))
+    act_listening = max(act_hold, lowest(TALK_ACTED_LISTENING), ACT_LISTENING_AT_LEAST)
     ask_listening = min(act_listening, lowest(TALK_ASKED_LISTENING))
     # held: what is surer than the listening question's threshold, but not sure enough to act, is asked too
     ask_hold = min(act_hold, ask_listening)
@@ -363,7 +404,7 @@ def main(argv: list[str] | None = None) -> None:
     sub = ap.add_subparsers(dest="what", required=True)
     h = sub.add_parser("hear")
     h.add_argument("--out", type=Path, default=DATA)
-    h.add_argument("--per-room", type=int, default=60)
+    h.add_argument("--per-room", type=int, default=200)
     h.add_argument("--seed", type=int, default=3)
     f = sub.add_parser("fit")
     f.add_argument("--data", type=Path, default=DATA)
