@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Literal
 from uuid import UUID
 
-from pydantic import Field
+from pydantic import Field, StrictBool
 
 from ..domain import payloads as P
 from ..domain.state import HeardCommand, StudyState, TrialState
@@ -39,6 +39,12 @@ class StudyCreate(_In):
     name: Name
     conditions: list[ConditionName] = Field(min_length=1, max_length=2, description="each once")
     stages: list[StageIn] = Field(min_length=1, max_length=16)
+    count_ignored: StrictBool = Field(
+        False,
+        description="whether spoken commands that made or moved nothing (ignored, or asked and not confirmed) count "
+        "as Add and Edit actions; declared here, never changed (default: the paper's count of actions performed, "
+        "ignored commands in a column of their own)",
+    )
 
 
 class ParticipantCreate(_In):
@@ -118,6 +124,7 @@ class Study(_Out):
     name: str
     conditions: list[str]
     stages: list[Stage]
+    count_ignored: bool
     participants: list[Participant]
     sheets: list[Sheet]
     version: int
@@ -131,6 +138,7 @@ class Study(_Out):
             name=s.name,
             conditions=list(s.conditions),
             stages=[Stage.of(st) for st in s.stages],
+            count_ignored=s.count_ignored,
             participants=[Participant(code=p.code, order=list(p.order)) for p in s.participants],
             sheets=[Sheet.of(x) for x in s.sheets],
             version=s.version,

@@ -128,6 +128,10 @@ class StudyCreated:
     name: str
     conditions: tuple[str, ...]
     stages: tuple[StudyStage, ...]
+    # declared when the study is made, never changed: whether a spoken command that made or moved
+    # nothing (ignored, or asked about and not confirmed) counts as an Add or Edit action. The
+    # paper counts the actions performed; ignored commands have a column of their own.
+    count_ignored: bool = False
 
 
 @dataclass(frozen=True, slots=True)

@@ -67,6 +67,7 @@ class StudyState(Audited):
     name: str
     conditions: tuple[str, ...]
     stages: tuple[P.StudyStage, ...]
+    count_ignored: bool = False  # ignored commands count as actions (declared at creation)
     participants: tuple[P.ParticipantRegistered, ...] = ()
     sheets: tuple[P.QuestionnaireAnswered, ...] = ()
 
@@ -189,7 +190,9 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 **_created(ev),
             )
         case P.StudyCreated():
-            return StudyState(name=p.name, conditions=p.conditions, stages=p.stages, **_created(ev))
+            return StudyState(
+                name=p.name, conditions=p.conditions, stages=p.stages, count_ignored=p.count_ignored, **_created(ev)
+            )
         case P.TrialStarted():
             return TrialState(
                 study_id=p.study_id,

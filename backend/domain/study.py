@@ -98,9 +98,22 @@ class TrialMetrics:
         return sum(errors) / len(errors) if errors else None
 
 
-# a spoken command in these modes is one Add or one Edit action, however many beacons it makes
+# a spoken command in these modes is one Add or one Edit action, however many beacons it makes;
+# by the paper's count only when it made or moved them (a yes to a question is the action the
+# question asked about: it counts by what it did)
 ADD_MODES = frozenset({"add"})
 EDIT_MODES = frozenset({"edit"})
+ANSWER_MODE = "yes"  # what a trial records for the yes to a question
+PERFORMED = {"created": ADD_MODES, "moved": EDIT_MODES}
+
+
+def _counts(c: HeardCommand, count_ignored: bool) -> tuple[int, int]:
+    """The (adds, edits) one spoken command counts for."""
+    if count_ignored:  # every attempt counts, and a yes is part of the attempt it answers
+        return int(c.mode in ADD_MODES), int(c.mode in EDIT_MODES)
+    mode = {"created": "add", "moved": "edit"}.get(c.outcome) if c.mode == ANSWER_MODE else c.mode
+    performed = c.outcome in PERFORMED and mode in PERFORMED[c.outcome]
+    return int(performed and mode in ADD_MODES), int(performed and mode in EDIT_MODES)
 
 
 def rotation_error_deg(yaw_deg: float, target_yaw_deg: float) -> float:
@@ -120,8 +133,10 @@ def trial_metrics(
     events: Iterable[RecordedEvent],
     commands: Sequence[HeardCommand],
     targets: Sequence[StageTarget],
+    count_ignored: bool = False,
 ) -> TrialMetrics:
-    """What a trial cost and how close it came.
+    """What a trial cost and how close it came. ``count_ignored``: the study's declared rule,
+    whether spoken commands that made or moved nothing count as actions.
 
     ``events``: the log between the trial's start and its end (or now, while it runs), in order;
     only the changes ``actor`` (the trial's token) made count. ``commands``: what it said, in
@@ -132,8 +147,9 @@ def trial_metrics(
     near a target never hides a missing one.
     """
     spoken = {c.correlation_id for c in commands if c.correlation_id is not None}
-    adds = sum(c.mode in ADD_MODES for c in commands)
-    edits = sum(c.mode in EDIT_MODES for c in commands)
+    counted = [_counts(c, count_ignored) for c in commands]
+    adds = sum(a for a, _ in counted)
+    edits = sum(e for _, e in counted)
     undo_requests: set[str | int] = set()
     deletes = 0
     made: dict[str, BeaconState] = {}

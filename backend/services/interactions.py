@@ -19,6 +19,7 @@ from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.pointer import Cluster, Sample, cluster, dwells
 from ..domain.state import BeaconState, LabelState, NavigationState
+from ..domain.study import ANSWER_MODE
 from ..inference import extract, keywords
 from ..inference.audio import Audio
 from ..inference.keywords import Verdict
@@ -33,7 +34,6 @@ from .asks import Asks, Question
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
-ANSWER_MODE = "yes"  # what a trial records for the yes to a question (neither an Add nor an Edit)
 
 
 class Mode(StrEnum):

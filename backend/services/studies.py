@@ -41,7 +41,14 @@ def get_trial(tx: Tx, trial_id: str) -> TrialState:
     return trial
 
 
-def create(tx: Tx, study_id: str, name: str, conditions: Sequence[str], stages: Sequence[P.StudyStage]) -> StudyState:
+def create(
+    tx: Tx,
+    study_id: str,
+    name: str,
+    conditions: Sequence[str],
+    stages: Sequence[P.StudyStage],
+    count_ignored: bool = False,
+) -> StudyState:
     require_free_id(tx, study_id, "study")
     if not name.strip():
         raise InvalidInput("a study needs a name")
@@ -63,7 +70,7 @@ def create(tx: Tx, study_id: str, name: str, conditions: Sequence[str], stages: 
         StreamType.STUDY,
         1,
         EventType.STUDY_CREATED,
-        P.StudyCreated(name.strip(), tuple(conditions), tuple(stages)),
+        P.StudyCreated(name.strip(), tuple(conditions), tuple(stages), count_ignored),
     )
     [study] = tx.record_as(StudyState, [event])
     return study
@@ -167,7 +174,9 @@ def metrics(tx: Tx, trial: TrialState, study: StudyState | None = None) -> Trial
     theirs = recorder.read(tx.conn, after=after, until=until, types=_BEACON_EVENTS, stream_ids=made) if made else []
     window = sorted({e.seq: e for e in (*mine, *theirs)}.values(), key=lambda e: e.seq)
     end = trial.ended_at or utc_now()
-    return trial_metrics(trial.token_name, trial.created_at, end, window, trial.commands, stage.targets)
+    return trial_metrics(
+        trial.token_name, trial.created_at, end, window, trial.commands, stage.targets, study.count_ignored
+    )
 
 
 def answer(

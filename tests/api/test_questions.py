@@ -112,7 +112,7 @@ def test_capture_must_be_hold_or_listening(client, room):
     assert counts(client) == before
 
 
-def test_in_a_trial_the_yes_is_recorded_but_not_counted_as_another_add(client, room, tokens):
+def test_in_a_trial_the_yes_is_recorded_and_counted_as_the_add_it_made(client, room, tokens):
     from tests.api.helpers import at
     from tests.support.server import bearer
 
@@ -126,10 +126,10 @@ def test_in_a_trial_the_yes_is_recorded_but_not_counted_as_another_add(client, r
     client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
     body = {"participant": "P01", "condition": "mrpos", "stage": "S1", "token_name": ACTOR}
     trial = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
-    q = ask(client, "chair")  # the command that asked was recorded, and counted, when it was asked
+    q = ask(client, "chair")  # the command that asked is recorded when it asks (outcome asked)
     made = client.post(f"/v1/interactions/questions/{q.id}", json={"answer": "yes"}).json()
     ended = client.post(f"/v1/trials/{trial['id']}/end", **admin).json()
     assert [(c["mode"], c["outcome"]) for c in ended["commands"]] == [("yes", "created")]
     m = ended["metrics"]
-    assert (m["adds"], m["edits"], m["missing"]) == (0, 0, 0)
+    assert (m["adds"], m["edits"], m["missing"]) == (1, 0, 0)  # by the paper's count: the Add it performed
     assert m["targets"][0]["beacon_id"] == made["beacons"][0]["id"]

@@ -301,7 +301,8 @@ def test_a_spoken_trial_records_every_command_and_counts_each_once(client, admin
     assert talk["outcome"] == "ignored" and talk["beacons"] == []
     ended = client.post(f"/v1/trials/{trial['id']}/end", **admin).json()
     m = ended["metrics"]
-    assert (m["adds"], m["edits"], m["ignored"], m["missing"], m["extra"]) == (2, 0, 1, 0, 0)
+    # the paper's count (the study declared no other): the Add performed; the ignored one apart
+    assert (m["adds"], m["edits"], m["ignored"], m["missing"], m["extra"]) == (1, 0, 1, 0, 0)
     assert m["targets"][0]["beacon_id"] == made["beacons"][0]["id"]
     assert m["targets"][0]["location_error_m"] < 0.05 and m["targets"][0]["rotation_error_deg"] < 2.0
     heard = [(c["mode"], c["outcome"]) for c in ended["commands"]]
@@ -444,3 +445,16 @@ def test_a_sheet_entered_again_replaces_the_earlier_one_in_the_report_and_the_lo
     assert [(r["participant"], r["instrument"], r["score"]) for r in rows] == [("P01", "sus", "100")]
     items = list(csv.DictReader(io.TextIOWrapper(z.open("questionnaire_items.csv"))))
     assert [r["answer"] for r in items] == ["5", "1"] * 5
+
+
+def test_the_counting_rule_is_declared_at_creation_and_cannot_be_changed(client, admin):
+    body = {"name": "every attempt", "conditions": ["mrpos", "manual"], "count_ignored": True}
+    body["stages"] = [{"name": "S1", "targets": [{"position": at(0.0, 1.0), "yaw_deg": 0.0}]}]
+    study = client.post("/v1/studies", json=body, **admin).json()
+    assert study["count_ignored"] is True
+    assert client.get(f"/v1/studies/{study['id']}", **admin).json()["count_ignored"] is True
+    assert make_study(client, admin)["count_ignored"] is False  # the paper's count by default
+    before = head(client)
+    assert_problem(client.patch(f"/v1/studies/{study['id']}", json={"count_ignored": False}, **admin), 405)
+    assert_problem(client.post("/v1/studies", json={**body, "count_ignored": "yes"}, **admin), 422)
+    assert head(client) == before

@@ -130,7 +130,13 @@ def test_a_spoken_trial_counts_each_command_once_and_scores_the_beacons_it_left(
         "hl2", "2026-12-18T10:00:01.500+00:00", "2026-12-18T10:00:12.000+00:00", log.events, commands, TARGETS
     )
     assert m.duration_s == pytest.approx(10.5)
-    assert (m.adds, m.edits, m.undos, m.deletes, m.ignored) == (2, 1, 0, 0, 1)
+    # the paper's count: the actions performed; the ignored command has its own column
+    assert (m.adds, m.edits, m.undos, m.deletes, m.ignored) == (1, 1, 0, 0, 1)
+    # a study that declared ignored commands actions counts it as an Add
+    every = trial_metrics(
+        "hl2", "2026-12-18T10:00:01.500+00:00", "2026-12-18T10:00:12.000+00:00", log.events, commands, TARGETS, True
+    )
+    assert (every.adds, every.edits, every.ignored) == (2, 1, 1)
     by_target = {r.target: r for r in m.targets}
     assert by_target[0].beacon_id == "b2" and by_target[0].location_error_m == pytest.approx(0.1)
     assert by_target[0].rotation_error_deg == pytest.approx(5.0)
@@ -139,6 +145,17 @@ def test_a_spoken_trial_counts_each_command_once_and_scores_the_beacons_it_left(
     # the third target gets the spare, 4.12 m away: one-to-one, so nothing is missing, nothing extra
     assert by_target[2].beacon_id == "b3" and by_target[2].location_error_m == pytest.approx(math.hypot(3, 4))
     assert (m.missing, m.extra) == (0, 0)
+
+
+def test_a_question_and_its_yes_count_as_one_add_either_way():
+    log = Log()
+    log.add("b1", EventType.BEACON_CREATED, P.BeaconCreated(*pose(1.0, 2.0, 0.0)), t=3.0, corr="c2")
+    commands = [Command("add", "asked", "c1"), Command("yes", "created", "c2"), Command("add", "asked", "c3")]
+    start, end = "2026-12-18T10:00:00+00:00", "2026-12-18T10:00:09+00:00"
+    m = trial_metrics("hl2", start, end, log.events, commands, TARGETS)
+    assert (m.adds, m.edits, m.ignored) == (1, 0, 0)  # the yes made it; the unanswered question made nothing
+    every = trial_metrics("hl2", start, end, log.events, commands, TARGETS, True)
+    assert (every.adds, every.edits) == (2, 0)  # two attempts, the yes part of the first
 
 
 def test_a_manual_trial_counts_placements_and_moves_and_undos_and_what_is_missing():

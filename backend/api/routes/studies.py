@@ -44,7 +44,7 @@ async def create_study(body: StudyCreate, write: AdminWrite):
     stages = [s.to_domain() for s in body.stages]
 
     def work(tx: Tx) -> Answer:
-        study = svc.create(tx, study_id, body.name, body.conditions, stages)
+        study = svc.create(tx, study_id, body.name, body.conditions, stages, body.count_ignored)
         return Answer(201, Study.of(study).model_dump(mode="json"), etag(study.version), f"/v1/studies/{study.id}")
 
     return await write.submit(work)

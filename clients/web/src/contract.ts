@@ -1754,6 +1754,8 @@ export interface components {
         Study: {
             /** Conditions */
             conditions: string[];
+            /** Count Ignored */
+            count_ignored: boolean;
             /** Created At */
             created_at: string;
             /** Created By */
@@ -1779,6 +1781,12 @@ export interface components {
              */
             conditions: ("mrpos" | "manual")[];
             /**
+             * Count Ignored
+             * @description whether spoken commands that made or moved nothing (ignored, or asked and not confirmed) count as Add and Edit actions; declared here, never changed (default: the paper's count of actions performed, ignored commands in a column of their own)
+             * @default false
+             */
+            count_ignored: boolean;
+            /**
              * Id
              * @description client-chosen GUID; generated when absent
              */
@@ -1795,6 +1803,11 @@ export interface components {
         StudyCreatedPayload: {
             /** Conditions */
             conditions: string[];
+            /**
+             * Count Ignored
+             * @default false
+             */
+            count_ignored: boolean;
             /** Name */
             name: string;
             /** Stages */
