@@ -120,6 +120,20 @@ def cmd_study_report(args) -> None:
     print(f"  open {Path(args.out) / 'report.html'}")
 
 
+def cmd_study_forget(args) -> None:
+    from .domain.events import Actor
+    from .services import studies
+    from .store.event_store import EventStore
+
+    _ready(_db(args))
+    store = EventStore(_db(args))
+    with store.write(Actor("mrpos-cli", "admin")) as tx:
+        gone = studies.forget(tx, args.study_id, args.participant)
+    store.scrub()
+    key = "their key destroyed" if gone.key_destroyed else "nothing of theirs was sealed yet"
+    print(f"participant {gone.participant} withdrawn: {key}; {gone.answers_dropped} stored answers dropped")
+
+
 def _tokens(args):
     from .store.engine import make_engine
     from .store.tokens import TokenRepository
@@ -348,12 +362,22 @@ def build_parser() -> argparse.ArgumentParser:
     sr = sts.add_parser(
         "report",
         help="write a study's report (CSV, box plots, report.html)",
-        description="Write trials.csv, targets.csv, questionnaires.csv, summary.csv, tests.csv (paired "
-        "Wilcoxon between the first two conditions), box plots and report.html for a study's ended trials.",
+        description="Write trials.csv, targets.csv, commands.csv, time_breakdown.csv, questionnaires.csv, "
+        "questionnaire_items.csv, summary.csv, tests.csv (the paper's paired procedure between the first two "
+        "conditions), box plots and report.html for a study's ended trials.",
     )
     sr.add_argument("study_id")
     sr.add_argument("--out", required=True, help="the folder to write into (made if missing)")
     sr.set_defaults(func=cmd_study_report)
+    sf = sts.add_parser(
+        "forget",
+        help="a participant withdraws: forget their transcripts and answer sheets",
+        description="Destroy the participant's key: their transcripts and answer sheets become unreadable in "
+        "the log, its copies and replicas (the log stays append-only); the study records the withdrawal.",
+    )
+    sf.add_argument("study_id")
+    sf.add_argument("participant", help="the participant's code")
+    sf.set_defaults(func=cmd_study_forget)
 
     dm = sub.add_parser(
         "daemon",

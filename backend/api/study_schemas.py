@@ -47,6 +47,12 @@ class StudyCreate(_In):
     )
 
 
+class Withdrawal(_Out):
+    participant: str
+    key_destroyed: bool = Field(description="whether a key was destroyed (none: nothing of theirs was sealed yet)")
+    answers_dropped: int = Field(description="stored answers of requests that recorded their words or sheets")
+
+
 class ParticipantCreate(_In):
     code: Code = CODE_FIELD
     order: list[ConditionName] | None = Field(
@@ -126,6 +132,7 @@ class Study(_Out):
     stages: list[Stage]
     count_ignored: bool
     participants: list[Participant]
+    withdrawn: list[str] = Field(description="codes of participants who withdrew; their words and sheets are forgotten")
     sheets: list[Sheet]
     version: int
     created_by: str
@@ -139,6 +146,7 @@ class Study(_Out):
             conditions=list(s.conditions),
             stages=[Stage.of(st) for st in s.stages],
             count_ignored=s.count_ignored,
+            withdrawn=list(s.withdrawn),
             participants=[Participant(code=p.code, order=list(p.order)) for p in s.participants],
             sheets=[Sheet.of(x) for x in s.sheets],
             version=s.version,

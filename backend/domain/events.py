@@ -41,6 +41,7 @@ class EventType(StrEnum):
     NAVIGATION_SENT = "NavigationSent"
     STUDY_CREATED = "StudyCreated"
     PARTICIPANT_REGISTERED = "ParticipantRegistered"
+    PARTICIPANT_WITHDRAWN = "ParticipantWithdrawn"
     QUESTIONNAIRE_ANSWERED = "QuestionnaireAnswered"
     TRIAL_STARTED = "TrialStarted"
     COMMAND_HEARD = "CommandHeard"

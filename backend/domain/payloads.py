@@ -151,6 +151,16 @@ class QuestionnaireAnswered:
     score: float
     pairs: tuple[str, ...] = ()  # a weighted NASA-TLX's 15 choices
     raw: float | None = None  # a weighted NASA-TLX's unweighted mean
+    # answers, pairs, score and raw sealed with the participant's key (personal.py): then the
+    # fields above are empty (answers (), score 0); None for a sheet recorded open
+    sealed: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ParticipantWithdrawn:
+    """A participant withdrew: their key is destroyed, so what was sealed with it is unreadable."""
+
+    code: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -194,6 +204,9 @@ class CommandHeard:
     beacon_ids: tuple[str, ...] = ()
     labels: tuple[str, ...] = ()  # the places it named, as taken (recorded since the timing, too)
     timing: CommandTiming | None = None  # None: recorded before commands were timed
+    # the transcript and the reason (which quotes it) sealed with the participant's key; then
+    # those fields are empty; None for a command recorded open
+    sealed: str | None = None
 
 
 Payload = (
@@ -208,6 +221,7 @@ Payload = (
     | NavigationReport
     | StudyCreated
     | ParticipantRegistered
+    | ParticipantWithdrawn
     | QuestionnaireAnswered
     | TrialStarted
     | CommandHeard
@@ -235,6 +249,7 @@ PAYLOAD_TYPES: dict[EventType, type] = {
     EventType.NAVIGATION_SENT: NavigationReport,
     EventType.STUDY_CREATED: StudyCreated,
     EventType.PARTICIPANT_REGISTERED: ParticipantRegistered,
+    EventType.PARTICIPANT_WITHDRAWN: ParticipantWithdrawn,
     EventType.QUESTIONNAIRE_ANSWERED: QuestionnaireAnswered,
     EventType.TRIAL_STARTED: TrialStarted,
     EventType.COMMAND_HEARD: CommandHeard,

@@ -69,6 +69,7 @@ class StudyState(Audited):
     stages: tuple[P.StudyStage, ...]
     count_ignored: bool = False  # ignored commands count as actions (declared at creation)
     participants: tuple[P.ParticipantRegistered, ...] = ()
+    withdrawn: tuple[str, ...] = ()  # codes of participants who withdrew (their data forgotten)
     sheets: tuple[P.QuestionnaireAnswered, ...] = ()
 
 
@@ -84,6 +85,7 @@ class HeardCommand:
     reason: str | None = None
     labels: tuple[str, ...] = ()
     timing: P.CommandTiming | None = None
+    sealed: str | None = None  # transcript and reason, sealed with the participant's key
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -220,9 +222,14 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
         case P.QuestionnaireAnswered():
             assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
             return _touch(state, ev, sheets=(*state.sheets, p))
+        case P.ParticipantWithdrawn():
+            assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
+            return _touch(state, ev, withdrawn=(*state.withdrawn, p.code))
         case P.CommandHeard():
             assert isinstance(state, TrialState), f"{ev.type} on a {type(state).__name__}"
-            heard = HeardCommand(p.mode, p.outcome, ev.meta.correlation_id, p.transcript, p.reason, p.labels, p.timing)
+            heard = HeardCommand(
+                p.mode, p.outcome, ev.meta.correlation_id, p.transcript, p.reason, p.labels, p.timing, p.sealed
+            )
             return _touch(state, ev, commands=(*state.commands, heard))
         case P.NavigationReport():
             status = NAVIGATION_STATUS[ev.type]

@@ -9,6 +9,7 @@ import tempfile
 import uuid
 import zipfile
 from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..domain import payloads as P
@@ -17,9 +18,9 @@ from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from ..domain.events import EventType, Role, StreamType
 from ..domain.state import StudyState, TrialState
 from ..domain.study import Condition, TrialMetrics, check_stage, order_for, trial_metrics
-from ..store import queries, recorder, study_rows, tokens
+from ..store import idempotency, participant_keys, queries, recorder, study_rows, tokens
 from ..store.event_store import Tx, utc_now
-from . import paper_study
+from . import paper_study, personal
 from .common import require_free_id
 from .study_report import SheetRow, TrialRow, write_report
 
@@ -94,6 +95,11 @@ def register(tx: Tx, study_id: str, code: str, order: Sequence[str] | None = Non
     return participant
 
 
+def _not_withdrawn(study: StudyState, participant: str) -> None:
+    if participant in study.withdrawn:
+        raise Conflict(f"participant {participant} withdrew from study {study.name!r}: nothing more is recorded")
+
+
 def start_trial(
     tx: Tx,
     study_id: str,
@@ -106,6 +112,7 @@ def start_trial(
     study = get(tx, study_id)
     if not any(p.code == participant for p in study.participants):
         raise NotFound(f"no participant {participant} in study {study.name!r}; register them first")
+    _not_withdrawn(study, participant)
     if condition not in study.conditions:
         raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
     if not any(s.name == stage for s in study.stages):
@@ -156,6 +163,10 @@ def heard(tx: Tx, command: P.CommandHeard) -> None:
     assert tx.actor is not None
     trial = study_rows.running_trial(tx.conn, tx.actor.name)
     if trial is not None:
+        # what was said is the participant's: sealed with their key, never recorded open
+        said = {"transcript": command.transcript, "reason": command.reason}
+        sealed = personal.seal(tx.conn, trial.study_id, trial.participant, said)
+        command = replace(command, transcript="", reason=None, sealed=sealed)
         tx.record([P.new_event(trial.id, StreamType.TRIAL, trial.version + 1, EventType.COMMAND_HEARD, command)])
 
 
@@ -195,6 +206,7 @@ def answer(
         raise NotFound(f"no participant {participant} in study {study.name!r}")
     if condition not in study.conditions:
         raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
+    _not_withdrawn(study, participant)
     assert tx.actor is not None
     if tx.actor.role != Role.ADMIN:
         mine = [t for t in study_rows.trials_of(tx.conn, study_id) if t.token_name == tx.actor.name]
@@ -211,14 +223,85 @@ def answer(
     sheet = P.QuestionnaireAnswered(
         participant, condition, instrument.value, tuple(answers), score.score, tuple(pairs or ()), score.raw
     )
-    tx.record([P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.QUESTIONNAIRE_ANSWERED, sheet)])
+    # the answers are the participant's: recorded sealed with their key (personal.py)
+    answered = {"answers": list(answers), "score": score.score, "pairs": list(pairs or ()), "raw": score.raw}
+    sealed = replace(
+        sheet, answers=(), score=0.0, pairs=(), raw=None, sealed=personal.seal(tx.conn, study_id, participant, answered)
+    )
+    tx.record([P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.QUESTIONNAIRE_ANSWERED, sealed)])
     return sheet
+
+
+def opened(tx: Tx, study: StudyState) -> StudyState:
+    """The study with its sheets unsealed; a withdrawn participant's are gone."""
+    sheets = []
+    for s in study.sheets:
+        if s.sealed is None:
+            sheets.append(s)
+            continue
+        fields = personal.unseal(tx.conn, study.id, s.participant, s.sealed)
+        if fields is not None:
+            got = (tuple(fields["answers"]), fields["score"], tuple(fields["pairs"]), fields["raw"])
+            answers, score, pairs, raw = got
+            sheets.append(replace(s, answers=answers, score=score, pairs=pairs, raw=raw, sealed=None))
+    return replace(study, sheets=tuple(sheets))
+
+
+def opened_trial(tx: Tx, trial: TrialState) -> TrialState:
+    """The trial with what was said in it unsealed; a withdrawn participant's words read as forgotten."""
+    commands = []
+    for c in trial.commands:
+        if c.sealed is None:
+            commands.append(c)
+            continue
+        fields = personal.unseal(tx.conn, trial.study_id, trial.participant, c.sealed)
+        if fields is None:
+            commands.append(replace(c, transcript="", reason=personal.FORGOTTEN, sealed=None))
+        else:
+            commands.append(replace(c, transcript=fields["transcript"], reason=fields["reason"], sealed=None))
+    return replace(trial, commands=tuple(commands))
+
+
+@dataclass(frozen=True, slots=True)
+class Forgotten:
+    participant: str
+    key_destroyed: bool
+    answers_dropped: int  # stored answers of requests that recorded the participant's words or sheets
+
+
+def forget(tx: Tx, study_id: str, participant: str) -> Forgotten:
+    """A participant withdraws: their key is destroyed (what was sealed with it is unreadable in
+    the log and every copy of it), the stored answers of the requests that recorded their words or
+    sheets are dropped (those answers quote them), and the study records the withdrawal; their
+    trials' counts and errors stay, under their code."""
+    study = get(tx, study_id)
+    if not any(p.code == participant for p in study.participants):
+        raise NotFound(f"no participant {participant} in study {study.name!r}")
+    _not_withdrawn(study, participant)
+    theirs = [t.id for t in study_rows.trials_of(tx.conn, study_id) if t.participant == participant]
+    spoken = recorder.read(tx.conn, types=[EventType.COMMAND_HEARD.value], stream_ids=theirs) if theirs else []
+    sheets = [
+        e.seq
+        for e in recorder.read(tx.conn, types=[EventType.QUESTIONNAIRE_ANSWERED.value], stream_ids=[study_id])
+        if e.payload.get("participant") == participant
+    ]
+    dropped = idempotency.forget_answers(tx.conn, [e.seq for e in spoken] + sheets)
+    destroyed = participant_keys.destroy(tx.conn, study_id, participant)
+    event = P.new_event(
+        study_id,
+        StreamType.STUDY,
+        study.version + 1,
+        EventType.PARTICIPANT_WITHDRAWN,
+        P.ParticipantWithdrawn(participant),
+    )
+    tx.record([event])
+    return Forgotten(participant, destroyed, dropped)
 
 
 def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list[SheetRow]]:
     """A study's ended trials with their metrics (and each one's place in its participant's
     order) and its answer sheets, as the report takes them."""
-    study = get(tx, study_id)
+    study = opened(tx, get(tx, study_id))
     orders = {p.code: p.order for p in study.participants}
     rows = []
     for t in study_rows.trials_of(tx.conn, study_id):
@@ -226,7 +309,9 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
             continue
         order = orders.get(t.participant, ())
         n = order.index(t.condition) + 1
-        rows.append(TrialRow(t.participant, t.condition, t.stage, n, metrics(tx, t, study), t.commands))
+        rows.append(
+            TrialRow(t.participant, t.condition, t.stage, n, metrics(tx, t, study), opened_trial(tx, t).commands)
+        )
     # one current sheet per participant, condition and instrument: one entered again replaces it
     current = {(s.participant, s.condition, s.instrument): s for s in study.sheets}
     sheets = [

@@ -16,10 +16,10 @@ from sqlalchemy import Connection, Engine, Table, func, select, text
 from ..domain.errors import Conflict
 from . import migrate, projector
 from .engine import make_engine
-from .schema import beacons, events, idempotency_keys, labels, navigations, tokens
+from .schema import beacons, events, idempotency_keys, labels, navigations, participant_keys, tokens
 
 BATCH = 2000
-COPIED = (events, tokens, idempotency_keys)
+COPIED = (events, tokens, idempotency_keys, participant_keys)
 PROJECTED = (labels, beacons, navigations)
 
 

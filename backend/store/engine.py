@@ -94,6 +94,9 @@ def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engin
         # the process (kill -9) and of the machine (power loss) too; NORMAL would only cover the former.
         cur.execute("PRAGMA synchronous=FULL")
         cur.execute("PRAGMA foreign_keys=ON")
+        # a deleted row's bytes are overwritten, not left in a free page: a participant's
+        # destroyed key (participant_keys.py) is then gone from the file, not only unlisted
+        cur.execute("PRAGMA secure_delete=ON")
         cur.close()
 
     @event.listens_for(engine, "begin")

@@ -218,6 +218,18 @@ class EventStore:
             for listener in self._listeners:
                 listener(tx.recorded)
 
+    def scrub(self) -> None:
+        """After a deletion that must leave no trace (a participant's key): SQLite folds its WAL
+        into the file (the deleted pages' old images live in the WAL until then) and truncates
+        it; PostgreSQL vacuums the tables such deletions touch."""
+        with self.engine.connect() as conn:
+            if self.postgres:
+                conn.execution_options(isolation_level="AUTOCOMMIT").exec_driver_sql(
+                    "VACUUM participant_keys, idempotency_keys"
+                )
+            else:
+                conn.exec_driver_sql("PRAGMA wal_checkpoint(TRUNCATE)")
+
     def dispose(self) -> None:
         if self.changes is not None:
             self.changes.close()

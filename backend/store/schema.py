@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sqlalchemy import Column, Index, Insert, Integer, Table, Text, UniqueConstraint, text
+from sqlalchemy import Column, Index, Insert, Integer, LargeBinary, Table, Text, UniqueConstraint, text
 from sqlalchemy.dialects.postgresql import insert as pg_insert
 from sqlmodel import Field, SQLModel
 
@@ -193,6 +193,18 @@ class IdempotencyRow(SQLModel, table=True):
     recorded_at: str = Field(sa_column=Column(Text, nullable=False))
 
 
+class ParticipantKeyRow(SQLModel, table=True):
+    """The key each study participant's personal fields are sealed with, outside the event log:
+    destroying it (a withdrawal) makes them unreadable in the log, its copies and its replicas."""
+
+    __tablename__ = "participant_keys"
+
+    study_id: str = Field(sa_column=Column(Text, primary_key=True))
+    participant: str = Field(sa_column=Column(Text, primary_key=True))
+    key: bytes = Field(sa_column=Column(LargeBinary, nullable=False))
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
 class RobotPoseRow(SQLModel, table=True):
     """Each robot's latest pose (image-target frame) and when it came (Unix time): shared by replicas."""
 
@@ -255,3 +267,4 @@ robot_maps: Table = RobotMapRow.__table__  # type: ignore[attr-defined]
 robot_paths: Table = RobotPathRow.__table__  # type: ignore[attr-defined]
 studies: Table = StudyRow.__table__  # type: ignore[attr-defined]
 trials: Table = TrialRow.__table__  # type: ignore[attr-defined]
+participant_keys: Table = ParticipantKeyRow.__table__  # type: ignore[attr-defined]

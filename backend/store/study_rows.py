@@ -29,6 +29,7 @@ def study_row(s: StudyState) -> dict:
         "conditions": list(s.conditions),
         "stages": _Body.stages.dump_python(s.stages, mode="json"),
         "count_ignored": s.count_ignored,
+        "withdrawn": list(s.withdrawn),
         "participants": _Body.participants.dump_python(s.participants, mode="json"),
         "sheets": _Body.sheets.dump_python(s.sheets, mode="json"),
     }
@@ -42,6 +43,7 @@ def study_from_row(r) -> StudyState:
         conditions=tuple(body["conditions"]),
         stages=_Body.stages.validate_python(body["stages"]),
         count_ignored=body.get("count_ignored", False),  # rows projected before the rule was declared
+        withdrawn=tuple(body.get("withdrawn", ())),
         participants=_Body.participants.validate_python(body["participants"]),
         sheets=_Body.sheets.validate_python(body["sheets"]),
         **audit_from_row(r),

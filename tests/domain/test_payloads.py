@@ -27,6 +27,7 @@ def test_every_event_type_has_a_payload_class_and_an_example_that_round_trips():
             "pilot", ("mrpos", "manual"), (P.StudyStage("Stage 1", (P.StageTarget(HERE, 210.0, "l1"),)),)
         ),
         P.ParticipantRegistered: P.ParticipantRegistered("P01", ("manual", "mrpos")),
+        P.ParticipantWithdrawn: P.ParticipantWithdrawn("P01"),
         P.QuestionnaireAnswered: P.QuestionnaireAnswered("P01", "mrpos", "sus", (3,) * 10, 50.0),
         P.TrialStarted: P.TrialStarted("s1", "P01", "mrpos", "Stage 1", "hl2"),
         P.CommandHeard: P.CommandHeard("add", "ignored", "the chair is broken", "not a request", ()),

@@ -24,6 +24,7 @@ TABLES = {
     "robot_paths",
     "studies",
     "trials",
+    "participant_keys",
 }
 
 

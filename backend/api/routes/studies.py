@@ -5,12 +5,13 @@ sheets of the participant it just ran."""
 from __future__ import annotations
 
 import uuid
+from dataclasses import asdict
 from uuid import UUID
 
 from fastapi import APIRouter, Response
 
 from ...domain.questionnaires import Instrument
-from ...domain.state import TrialState
+from ...domain.state import StudyState, TrialState
 from ...services import paper_study
 from ...services import studies as svc
 from ...store import queries, study_rows
@@ -27,6 +28,7 @@ from ..study_schemas import (
     StudyCreate,
     Trial,
     TrialCreate,
+    Withdrawal,
 )
 from ..writes import Answer
 
@@ -34,8 +36,13 @@ router = APIRouter(tags=["studies"])
 
 
 def _trial(tx: Tx, trial: TrialState, status: int = 200) -> Answer:
-    body = Trial.of(trial, svc.metrics(tx, trial)).model_dump(mode="json")
+    body = _trial_body(tx, trial).model_dump(mode="json")
     return Answer(status, body, etag(trial.version), f"/v1/trials/{trial.id}" if status == 201 else None)
+
+
+def _trial_body(tx: Tx, trial: TrialState, study: StudyState | None = None) -> Trial:
+    """A trial as the wire shows it: its metrics, and what was said in it unsealed."""
+    return Trial.of(svc.opened_trial(tx, trial), svc.metrics(tx, trial, study))
 
 
 @router.post("/v1/studies", status_code=201, response_model=Study)
@@ -59,7 +66,7 @@ def list_studies(store: StoreDep, _: Reader):
 @router.get("/v1/studies/{study_id}", response_model=Study)
 def get_study(study_id: UUID, store: StoreDep, _: Reader):
     with store.read() as tx:
-        return Study.of(svc.get(tx, str(study_id)))
+        return Study.of(svc.opened(tx, svc.get(tx, str(study_id))))
 
 
 @router.get(
@@ -86,6 +93,25 @@ async def register_participant(study_id: UUID, body: ParticipantCreate, write: A
     return await write.submit(work)
 
 
+@router.post(
+    "/v1/studies/{study_id}/participants/{code}/forget",
+    response_model=Withdrawal,
+    responses={409: {"description": "the participant withdrew already"}},
+)
+async def forget_participant(study_id: UUID, code: str, write: AdminWrite):
+    """A participant withdraws: their transcripts and answer sheets become unreadable everywhere
+    (their key is destroyed), the stored answers that quoted them are dropped, and the study
+    records the withdrawal; their trials' counts and errors stay under their code."""
+
+    def work(tx: Tx) -> Answer:
+        gone = svc.forget(tx, str(study_id), code)
+        return Answer(200, Withdrawal(**asdict(gone)).model_dump(mode="json"))
+
+    answer = await write.submit(work)
+    write.store.scrub()  # the destroyed key's old page images leave the WAL too
+    return answer
+
+
 @router.post("/v1/studies/{study_id}/trials", status_code=201, response_model=Trial)
 async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
     def work(tx: Tx) -> Answer:
@@ -101,7 +127,7 @@ async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
 def list_trials(study_id: UUID, store: StoreDep, _: Reader):
     with store.read() as tx:
         study = svc.get(tx, str(study_id))
-        return [Trial.of(t, svc.metrics(tx, t, study)) for t in study_rows.trials_of(tx.conn, study.id)]
+        return [_trial_body(tx, t, study) for t in study_rows.trials_of(tx.conn, study.id)]
 
 
 @router.get("/v1/trials/current", response_model=Trial | None)
@@ -109,7 +135,7 @@ def current_trial(store: StoreDep, actor: Reader):
     """The trial running on the caller's token (null when none): what a headset's Stage button shows."""
     with store.read() as tx:
         trial = svc.current(tx, actor.name)
-        return Trial.of(trial, svc.metrics(tx, trial)) if trial else None
+        return _trial_body(tx, trial) if trial else None
 
 
 @router.get("/v1/studies/presets/paper", response_model=Preset)
@@ -123,8 +149,7 @@ def paper_preset(store: StoreDep, _: Reader):
 @router.get("/v1/trials/{trial_id}", response_model=Trial)
 def get_trial(trial_id: UUID, store: StoreDep, _: Reader):
     with store.read() as tx:
-        trial = svc.get_trial(tx, str(trial_id))
-        return Trial.of(trial, svc.metrics(tx, trial))
+        return _trial_body(tx, svc.get_trial(tx, str(trial_id)))
 
 
 @router.post("/v1/trials/{trial_id}/end", response_model=Trial)

@@ -569,6 +569,28 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/studies/{study_id}/participants/{code}/forget": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Forget Participant
+         * @description A participant withdraws: their transcripts and answer sheets become unreadable everywhere
+         *     (their key is destroyed), the stored answers that quoted them are dropped, and the study
+         *     records the withdrawal; their trials' counts and errors stay under their code.
+         */
+        post: operations["forget_participant_v1_studies__study_id__participants__code__forget_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/studies/{study_id}/questionnaires": {
         parameters: {
             query?: never;
@@ -873,6 +895,11 @@ export interface components {
              * @default null
              */
             reason: string | null;
+            /**
+             * Sealed
+             * @default null
+             */
+            sealed: string | null;
             /** @default null */
             timing: components["schemas"]["CommandTiming"] | null;
             /** Transcript */
@@ -901,8 +928,8 @@ export interface components {
         /** Event */
         Event: {
             metadata: components["schemas"]["EventMetadata"];
-            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: NothingPayload */
-            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialStartedPayload"];
+            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: NothingPayload */
+            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["ParticipantWithdrawnPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialStartedPayload"];
             /** Schema Version */
             schema_version: number;
             /** Seq */
@@ -1367,6 +1394,14 @@ export interface components {
             /** Order */
             order: string[];
         };
+        /**
+         * ParticipantWithdrawn
+         * @description A participant withdrew: their key is destroyed, so what was sealed with it is unreadable. Carried by: ParticipantWithdrawn.
+         */
+        ParticipantWithdrawnPayload: {
+            /** Code */
+            code: string;
+        };
         /** PathPoint */
         PathPoint: {
             /** X */
@@ -1502,6 +1537,11 @@ export interface components {
             raw: number | null;
             /** Score */
             score: number;
+            /**
+             * Sealed
+             * @default null
+             */
+            sealed: string | null;
         };
         /** QuestionnaireCreate */
         QuestionnaireCreate: {
@@ -1772,6 +1812,11 @@ export interface components {
             stages: components["schemas"]["Stage"][];
             /** Version */
             version: number;
+            /**
+             * Withdrawn
+             * @description codes of participants who withdrew; their words and sheets are forgotten
+             */
+            withdrawn: string[];
         };
         /** StudyCreate */
         StudyCreate: {
@@ -2010,6 +2055,21 @@ export interface components {
             beacon_id: string;
             position: components["schemas"]["Vec3"];
             rotation: components["schemas"]["Quat"];
+        };
+        /** Withdrawal */
+        Withdrawal: {
+            /**
+             * Answers Dropped
+             * @description stored answers of requests that recorded their words or sheets
+             */
+            answers_dropped: number;
+            /**
+             * Key Destroyed
+             * @description whether a key was destroyed (none: nothing of theirs was sealed yet)
+             */
+            key_destroyed: boolean;
+            /** Participant */
+            participant: string;
         };
     };
     responses: never;
@@ -5535,6 +5595,124 @@ export interface operations {
                 };
             };
             /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    forget_participant_v1_studies__study_id__participants__code__forget_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                study_id: string;
+                code: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Withdrawal"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description the participant withdrew already */
             409: {
                 headers: {
                     [name: string]: unknown;
