@@ -229,8 +229,11 @@ def weighed(got: Extraction, capture: requests.Capture) -> tuple[requests.Decisi
     every place named is acted on, asked about, or nothing is done."""
     thresholds = requests.shipped().thresholds
     if got.labels:
-        if capture is requests.Capture.LISTENING and got.p_request is not None and got.p_request < thresholds.doubt:
-            return requests.Decision.ASK, got  # the grammar's request, in words the model finds talk-like
+        if got.p_request is not None and got.p_request < thresholds.doubt:
+            # the grammar's request, in words the model finds talk-like ("the coat rack faces the
+            # water cooler"): asked about when held, left alone when only overheard
+            held = capture is requests.Capture.HOLD
+            return (requests.Decision.ASK if held else requests.Decision.IGNORE), got
         return requests.Decision.ACT, got
     if got.as_request is None or got.p_request is None:
         return requests.Decision.IGNORE, got

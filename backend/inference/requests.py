@@ -103,8 +103,8 @@ def features(e: Evidence) -> list[str]:
 @dataclass(frozen=True)
 class Thresholds:
     """Probabilities above which a command the grammar took no place of acts, or is asked about,
-    per capture; and below which a request the grammar took is asked about rather than acted on
-    when the voice was only overheard (``doubt``)."""
+    per capture; and below which a request the grammar took is talk-like (``doubt``): asked about
+    when Talk was held, left alone when the voice was only overheard."""
 
     act_hold: float
     ask_hold: float

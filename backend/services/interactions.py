@@ -185,19 +185,25 @@ class Interactions:
         timing.stt_s, timing.extract_s = heard.stt_s, heard.extract_s
         notes = list(heard.notes)
         decision, weighed = extract.weighed(extraction, capture)
-        if decision is Decision.ASK and (self.asks is None or dry_run):
-            decision = Decision.IGNORE  # nobody to answer a question: the grammar's answer stands
+        held = "Talk held" if capture is Capture.HOLD else "voice activity"
+        if dry_run or (decision is Decision.ASK and self.asks is None):
+            # a preview, or nobody to answer a question: the grammar's answer stands
+            decision = Decision.ACT if extraction.labels else Decision.IGNORE
         elif weighed is not extraction:  # the grammar heard talk; the request model weighs all (requests.py)
             how = "acted on" if decision is Decision.ACT else "asked about"
-            held = "Talk held" if capture is Capture.HOLD else "voice activity"
             notes = [n for n in notes if not n.endswith(f"not taken as a place to face: {extraction.not_asked}")]
             notes.append(
                 f"the grammar read talk ({extraction.not_asked}); {how} as a request: "
                 f"p = {extraction.p_request:.2f}, {held}"
             )
             extraction = weighed
-        elif decision is Decision.ASK:
-            notes.append(f"a request in words that read like talk: p = {extraction.p_request:.2f}, voice activity")
+        elif extraction.labels and decision is not Decision.ACT:  # the grammar's request, in words like talk
+            notes.append(f"the grammar read a request, in words that sound like talk: p = {extraction.p_request:.2f}")
+            if decision is Decision.IGNORE:
+                why = "that sounded like talk about " + ", ".join(f"the {n}" for n in extraction.names)
+                hint = "hold Talk and say it again to place one"
+                result = Result(mode, Outcome.IGNORED, text, timing, f"heard '{text}': {why} ({held}): {hint}")
+                return Plan(replace(result, labels=extraction.names, clusters=clusters, notes=notes))
         missing = ""
         if extraction.unknown:
             missing = "no place called " + " or ".join(f"'{u}'" for u in extraction.unknown) + " here"

@@ -345,9 +345,9 @@ def load(path: Path = DATA) -> list[Row]:
 
 # What the thresholds must hold on the validation split (among sentences the grammar took no
 # place of, where the model decides): talk acted on, and asked about, at most these shares. The
-# doubt (a request the grammar took, asked about when only overheard) is the highest of 0, 0.05,
-# ..., 0.5 at most half the lowest score of a request of the validation split that the grammar
-# took: a margin for sentences the choice never saw.
+# doubt (below it a request the grammar took is talk-like: asked about when held, left alone when
+# overheard) is the highest of 0, 0.05, ..., 0.5 at most half the lowest score of a request of the
+# validation split that the grammar took: a margin for sentences the choice never saw.
 TALK_ACTED_HOLD = 0.05
 TALK_ACTED_LISTENING = 0.0
 TALK_ASKED_LISTENING = 0.05
