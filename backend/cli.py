@@ -115,7 +115,8 @@ def cmd_study_report(args) -> None:
     with store.read() as tx:
         study, trials, sheets = studies.report_rows(tx, args.study_id)
     stages = [s.name for s in study.stages]
-    files = write_report(Path(args.out), study.name, study.conditions, stages, trials, sheets, paper_study.figures())
+    figures, allocation = paper_study.figures(), studies.allocated(study)
+    files = write_report(Path(args.out), study.name, study.conditions, stages, trials, sheets, figures, allocation)
     print(f"{study.name}: {len(trials)} trials, {len(sheets)} answer sheets -> {len(files)} files in {args.out}")
     print(f"  open {Path(args.out) / 'report.html'}")
 

@@ -39,6 +39,13 @@ class StudyCreate(_In):
     name: Name
     conditions: list[ConditionName] = Field(min_length=1, max_length=2, description="each once")
     stages: list[StageIn] = Field(min_length=1, max_length=16)
+    allocation_seed: StrictInt | None = Field(
+        None,
+        ge=0,
+        lt=2**31,
+        description="the seed of the participants' condition orders (permuted blocks of the balanced square); "
+        "recorded, drawn at random when absent",
+    )
     count_ignored: StrictBool = Field(
         False,
         description="whether spoken commands that made or moved nothing (ignored, or asked and not confirmed) count "
@@ -101,6 +108,7 @@ class Stage(_Out):
 class Participant(_Out):
     code: str
     order: list[str]
+    slot: int | None = Field(None, description="the allocation slot its order came from; null: the experimenter's")
 
 
 class Sheet(_Out):
@@ -131,6 +139,7 @@ class Study(_Out):
     conditions: list[str]
     stages: list[Stage]
     count_ignored: bool
+    allocation_seed: int | None = Field(description="the seed the condition orders were drawn with")
     participants: list[Participant]
     withdrawn: list[str] = Field(description="codes of participants who withdrew; their words and sheets are forgotten")
     sheets: list[Sheet]
@@ -146,8 +155,9 @@ class Study(_Out):
             conditions=list(s.conditions),
             stages=[Stage.of(st) for st in s.stages],
             count_ignored=s.count_ignored,
+            allocation_seed=s.allocation_seed,
             withdrawn=list(s.withdrawn),
-            participants=[Participant(code=p.code, order=list(p.order)) for p in s.participants],
+            participants=[Participant(code=p.code, order=list(p.order), slot=p.slot) for p in s.participants],
             sheets=[Sheet.of(x) for x in s.sheets],
             version=s.version,
             created_by=s.created_by,

@@ -132,6 +132,9 @@ class StudyCreated:
     # nothing (ignored, or asked about and not confirmed) counts as an Add or Edit action. The
     # paper counts the actions performed; ignored commands have a column of their own.
     count_ignored: bool = False
+    # the seed of the condition orders' allocation (study.allocation); None: a study made before
+    # allocations were seeded, whose participants took the balanced square's rows in turn
+    allocation_seed: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,6 +143,7 @@ class ParticipantRegistered:
 
     code: str
     order: tuple[str, ...]
+    slot: int | None = None  # the allocation slot the order came from; None: the experimenter chose it
 
 
 @dataclass(frozen=True, slots=True)

@@ -68,6 +68,7 @@ class StudyState(Audited):
     conditions: tuple[str, ...]
     stages: tuple[P.StudyStage, ...]
     count_ignored: bool = False  # ignored commands count as actions (declared at creation)
+    allocation_seed: int | None = None  # the seed its condition orders are drawn with
     participants: tuple[P.ParticipantRegistered, ...] = ()
     withdrawn: tuple[str, ...] = ()  # codes of participants who withdrew (their data forgotten)
     sheets: tuple[P.QuestionnaireAnswered, ...] = ()
@@ -193,7 +194,12 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             )
         case P.StudyCreated():
             return StudyState(
-                name=p.name, conditions=p.conditions, stages=p.stages, count_ignored=p.count_ignored, **_created(ev)
+                name=p.name,
+                conditions=p.conditions,
+                stages=p.stages,
+                count_ignored=p.count_ignored,
+                allocation_seed=p.allocation_seed,
+                **_created(ev),
             )
         case P.TrialStarted():
             return TrialState(

@@ -53,6 +53,26 @@ def order_for(conditions: Sequence[str], participant_index: int) -> tuple[str, .
     return rows[participant_index % len(rows)]
 
 
+def allocation(conditions: Sequence[str], seed: int, slot: int) -> tuple[str, ...]:
+    """The order of allocation ``slot`` (from 0) in a study allocated with ``seed``: permuted
+    blocks, each block every row of the balanced square once in an order drawn from the seed, so
+    that any whole number of blocks is balanced and the next order cannot be guessed."""
+    import random
+
+    rows = balanced_orders(conditions)
+    block, at = divmod(slot, len(rows))
+    shuffled = list(rows)
+    random.Random(f"mrpos allocation {seed} block {block}").shuffle(shuffled)
+    return shuffled[at]
+
+
+def free_slot(taken: Iterable[int]) -> int:
+    """The first allocation slot nobody active holds: a withdrawn participant's slot goes to the
+    next one registered, so the active participants stay balanced."""
+    held = set(taken)
+    return next(k for k in range(len(held) + 1) if k not in held)
+
+
 @dataclass(frozen=True, slots=True)
 class TargetResult:
     target: int  # its index in the stage

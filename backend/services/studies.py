@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import re
+import secrets
 import tempfile
 import uuid
 import zipfile
@@ -17,12 +18,12 @@ from ..domain import questionnaires as Q
 from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from ..domain.events import EventType, Role, StreamType
 from ..domain.state import StudyState, TrialState
-from ..domain.study import Condition, TrialMetrics, check_stage, order_for, trial_metrics
+from ..domain.study import Condition, TrialMetrics, allocation, check_stage, free_slot, order_for, trial_metrics
 from ..store import idempotency, participant_keys, queries, recorder, study_rows, tokens
 from ..store.event_store import Tx, utc_now
 from . import paper_study, personal
 from .common import require_free_id
-from .study_report import SheetRow, TrialRow, write_report
+from .study_report import Allocation, SheetRow, TrialRow, write_report
 
 CODE = re.compile(r"[A-Za-z0-9_-]{1,32}")  # a participant's code: never a name, so no spaces
 _BEACON_EVENTS = [t.value for t in EventType if t.value.startswith("Beacon")]
@@ -49,7 +50,10 @@ def create(
     conditions: Sequence[str],
     stages: Sequence[P.StudyStage],
     count_ignored: bool = False,
+    allocation_seed: int | None = None,
 ) -> StudyState:
+    """``allocation_seed``: the seed of the participants' condition orders (recorded; drawn at
+    random when not given)."""
     require_free_id(tx, study_id, "study")
     if not name.strip():
         raise InvalidInput("a study needs a name")
@@ -71,7 +75,13 @@ def create(
         StreamType.STUDY,
         1,
         EventType.STUDY_CREATED,
-        P.StudyCreated(name.strip(), tuple(conditions), tuple(stages), count_ignored),
+        P.StudyCreated(
+            name.strip(),
+            tuple(conditions),
+            tuple(stages),
+            count_ignored,
+            secrets.randbelow(2**31) if allocation_seed is None else allocation_seed,
+        ),
     )
     [study] = tx.record_as(StudyState, [event])
     return study
@@ -85,11 +95,20 @@ def register(tx: Tx, study_id: str, code: str, order: Sequence[str] | None = Non
         raise InvalidInput("a participant's code is 1 to 32 letters, digits, '_' or '-' (a code, never a name)")
     if any(p.code == code for p in study.participants):
         raise Conflict(f"participant {code} is registered in this study already")
-    if order is None:
-        order = order_for(study.conditions, len(study.participants))
-    if sorted(order) != sorted(study.conditions):
+    slot = None
+    seed = study.allocation_seed
+    chosen: tuple[str, ...]
+    if order is not None:
+        chosen = tuple(order)
+    elif seed is None:  # a study from before seeded allocations: the square's rows in turn
+        chosen = order_for(study.conditions, len(study.participants))
+    else:
+        active = [p.slot for p in study.participants if p.slot is not None and p.code not in study.withdrawn]
+        slot = free_slot(active)
+        chosen = allocation(study.conditions, seed, slot)
+    if sorted(chosen) != sorted(study.conditions):
         raise InvalidInput(f"the order lists each of the study's conditions ({', '.join(study.conditions)}) once")
-    participant = P.ParticipantRegistered(code, tuple(order))
+    participant = P.ParticipantRegistered(code, chosen, slot)
     event = P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.PARTICIPANT_REGISTERED, participant)
     tx.record([event])
     return participant
@@ -321,13 +340,20 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
     return study, rows, sheets
 
 
+def allocated(study: StudyState) -> Allocation:
+    """The study's allocation as the report lists it."""
+    people = tuple((p.code, p.slot, p.order, p.code in study.withdrawn) for p in study.participants)
+    return Allocation(study.allocation_seed, people)
+
+
 def report_zip(tx: Tx, study_id: str) -> tuple[str, bytes]:
     """The study's report (every file ``mrpos study report`` writes) as one zip, and its file name."""
     study, trials, sheets = report_rows(tx, study_id)
     buffer = io.BytesIO()
     with tempfile.TemporaryDirectory() as tmp:
         stages = [s.name for s in study.stages]
-        files = write_report(Path(tmp), study.name, study.conditions, stages, trials, sheets, paper_study.figures())
+        figures = paper_study.figures()
+        files = write_report(Path(tmp), study.name, study.conditions, stages, trials, sheets, figures, allocated(study))
         with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as z:
             for f in files:
                 z.write(f, f.name)

@@ -62,6 +62,22 @@ SCALES: dict[str, tuple[str, Callable[[SheetRow], float | None]]] = {
 }
 
 
+@dataclass(frozen=True, slots=True)
+class Allocation:
+    """How the participants' condition orders were allocated: the seed, and each one's slot."""
+
+    seed: int | None  # None: the balanced square's rows in turn (a study from before seeds)
+    participants: tuple[tuple[str, int | None, tuple[str, ...], bool], ...]  # code, slot, order, withdrawn
+
+
+def _allocation_csv(out: Path, a: Allocation) -> Path:
+    return _write(
+        out / "allocation.csv",
+        ["seed", "participant", "slot", "order", "withdrawn"],
+        [[a.seed, code, slot, " > ".join(order), withdrawn] for code, slot, order, withdrawn in a.participants],
+    )
+
+
 def _nan(x: float | None) -> float:
     """A figure no target gave, as the statistics take it (left out) and the CSV writes it (empty)."""
     return math.nan if x is None else x
@@ -210,12 +226,14 @@ def write_report(
     trials: Sequence[TrialRow],
     sheets: Sequence[SheetRow],
     paper: dict[str, Any] | None = None,
+    allocation: Allocation | None = None,
 ) -> list[Path]:
     """Writes the report's files into ``out`` and returns them. The paired tests compare the first
     two ``conditions`` over the participants who did both."""
     out.mkdir(parents=True, exist_ok=True)
     last = _last_per(trials)
-    written = [
+    written = [] if allocation is None else [_allocation_csv(out, allocation)]
+    written += [
         _write(
             out / "trials.csv",
             ["participant", "condition", "stage", "order", "generation_s", "completion_s", "adds", "edits", "undos"]

@@ -29,6 +29,7 @@ def study_row(s: StudyState) -> dict:
         "conditions": list(s.conditions),
         "stages": _Body.stages.dump_python(s.stages, mode="json"),
         "count_ignored": s.count_ignored,
+        "allocation_seed": s.allocation_seed,
         "withdrawn": list(s.withdrawn),
         "participants": _Body.participants.dump_python(s.participants, mode="json"),
         "sheets": _Body.sheets.dump_python(s.sheets, mode="json"),
@@ -44,6 +45,7 @@ def study_from_row(r) -> StudyState:
         stages=_Body.stages.validate_python(body["stages"]),
         count_ignored=body.get("count_ignored", False),  # rows projected before the rule was declared
         withdrawn=tuple(body.get("withdrawn", ())),
+        allocation_seed=body.get("allocation_seed"),
         participants=_Body.participants.validate_python(body["participants"]),
         sheets=_Body.sheets.validate_python(body["sheets"]),
         **audit_from_row(r),

@@ -45,11 +45,17 @@ def make_study(client, admin, label_id=None):
 
 
 def test_participants_get_the_counterbalanced_order_and_a_code_once(client, admin):
+    from mrpos.backend.domain.study import allocation
+
     study = make_study(client, admin)
+    assert isinstance(study["allocation_seed"], int)  # drawn, and recorded with the study
     orders = [
         client.post(f"/v1/studies/{study['id']}/participants", json={"code": f"P{k}"}, **admin).json() for k in range(3)
     ]
-    assert [o["order"] for o in orders] == [["mrpos", "manual"], ["manual", "mrpos"], ["mrpos", "manual"]]
+    seed, conditions = study["allocation_seed"], study["conditions"]
+    assert [o["order"] for o in orders] == [list(allocation(conditions, seed, k)) for k in range(3)]
+    assert [o["slot"] for o in orders] == [0, 1, 2]
+    assert sorted(map(tuple, (o["order"] for o in orders[:2]))) == [("manual", "mrpos"), ("mrpos", "manual")]
     # the experimenter may choose another order (a participant returning another day)
     chosen = client.post(
         f"/v1/studies/{study['id']}/participants", json={"code": "P9", "order": ["manual", "mrpos"]}, **admin
@@ -361,11 +367,9 @@ def test_the_paper_study_from_the_command_line_to_its_report(client, admin, room
     assert "4 trials, 4 answer sheets" in said
     with (report / "trials.csv").open() as f:
         rows = list(csv.DictReader(f))
+    orders = {p["code"]: p["order"] for p in client.get(f"/v1/studies/{study_id}").json()["participants"]}
     assert [(r["participant"], r["condition"], r["order"]) for r in rows] == [
-        ("P01", "manual", "2"),
-        ("P01", "mrpos", "1"),
-        ("P02", "manual", "1"),
-        ("P02", "mrpos", "2"),
+        (p, c, str(orders[p].index(c) + 1)) for p in ("P01", "P02") for c in ("manual", "mrpos")
     ]
     assert [float(r["location_error_mean_m"]) for r in rows] == pytest.approx([0.1, 0.05, 0.2, 0.05])
     assert all(float(r["rotation_error_mean_deg"]) == pytest.approx(0.0, abs=1e-6) for r in rows)
@@ -424,6 +428,15 @@ def test_the_report_downloads_as_a_zip_for_admins_only(client, admin, room):
     assert {"report.html", "trials.csv", "tests.csv", "generation_s.svg"} <= set(z.namelist())
     rows = list(csv.DictReader(io.TextIOWrapper(z.open("trials.csv"))))
     assert [(r["participant"], r["condition"], r["stage"]) for r in rows] == [("P01", "mrpos", "Stage 1")]
+    [allocated] = list(csv.DictReader(io.TextIOWrapper(z.open("allocation.csv"))))
+    p01 = client.get(f"/v1/studies/{study['id']}").json()["participants"][0]
+    assert allocated == {
+        "seed": str(study["allocation_seed"]),
+        "participant": "P01",
+        "slot": "0",
+        "order": " > ".join(p01["order"]),
+        "withdrawn": "False",
+    }
     assert_problem(client.get("/v1/studies/00000000-0000-4000-8000-000000000000/report", **admin), 404)
 
 

@@ -91,6 +91,10 @@ def test_a_withdrawn_participant_is_forgotten_everywhere_and_the_log_holds(db_pa
         assert_problem(c.post(f"/v1/studies/{sid}/participants/P01/forget", **admin), 409)
         assert_problem(c.post(f"/v1/studies/{sid}/participants/P09/forget", **admin), 404)
         assert_problem(c.post(f"/v1/studies/{sid}/participants/P02/forget"), 403)  # a headset
+        # the next participant registered takes the withdrawn one's allocation slot: balance is kept
+        people = {p["code"]: p for p in c.get(f"/v1/studies/{sid}", **admin).json()["participants"]}
+        p03 = c.post(f"/v1/studies/{sid}/participants", json={"code": "P03"}, **admin).json()
+        assert (p03["slot"], p03["order"]) == (people["P01"]["slot"], people["P01"]["order"])
     # append-only: every event before the withdrawal is byte for byte as it was
     assert events_table(db_path, before) == log_before
     assert files_hold(db_path, heard) == []

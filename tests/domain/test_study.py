@@ -14,7 +14,14 @@ from mrpos.backend.domain.events import Actor, EventMeta, EventType, RecordedEve
 from mrpos.backend.domain.geometry import Vec3, yaw_quat
 from mrpos.backend.domain.payloads import StageTarget as Target
 from mrpos.backend.domain.state import HeardCommand as Command
-from mrpos.backend.domain.study import balanced_orders, order_for, rotation_error_deg, trial_metrics
+from mrpos.backend.domain.study import (
+    allocation,
+    balanced_orders,
+    free_slot,
+    order_for,
+    rotation_error_deg,
+    trial_metrics,
+)
 
 # --- orders ---------------------------------------------------------------------------------
 
@@ -191,3 +198,15 @@ def test_headings_wrap_to_at_most_half_a_turn():
     assert rotation_error_deg(-90.0, 270.0) == pytest.approx(0.0)
     assert rotation_error_deg(0.0, 180.0) == pytest.approx(180.0)
     assert rotation_error_deg(210.0, -150.0) == pytest.approx(0.0)
+
+
+def test_a_seeded_allocation_is_balanced_in_every_block_and_reproducible():
+    conditions = ["mrpos", "manual", "gesture"]
+    rows = balanced_orders(conditions)
+    drawn = [allocation(conditions, 7, k) for k in range(4 * len(rows))]
+    for b in range(4):  # each block holds every row of the square once
+        assert sorted(drawn[b * len(rows) : (b + 1) * len(rows)]) == sorted(rows)
+    assert drawn == [allocation(conditions, 7, k) for k in range(4 * len(rows))]  # the seed says it all
+    assert drawn != [allocation(conditions, 8, k) for k in range(4 * len(rows))]
+    # a withdrawn participant's slot is the next one's
+    assert free_slot([0, 1, 3]) == 2 and free_slot([]) == 0 and free_slot([0, 1, 2]) == 3

@@ -51,7 +51,7 @@ async def create_study(body: StudyCreate, write: AdminWrite):
     stages = [s.to_domain() for s in body.stages]
 
     def work(tx: Tx) -> Answer:
-        study = svc.create(tx, study_id, body.name, body.conditions, stages, body.count_ignored)
+        study = svc.create(tx, study_id, body.name, body.conditions, stages, body.count_ignored, body.allocation_seed)
         return Answer(201, Study.of(study).model_dump(mode="json"), etag(study.version), f"/v1/studies/{study.id}")
 
     return await write.submit(work)
@@ -88,7 +88,7 @@ def study_report(study_id: UUID, store: StoreDep, _: Admin) -> Response:
 async def register_participant(study_id: UUID, body: ParticipantCreate, write: AdminWrite):
     def work(tx: Tx) -> Answer:
         p = svc.register(tx, str(study_id), body.code, body.order)
-        return Answer(201, Participant(code=p.code, order=list(p.order)).model_dump(mode="json"))
+        return Answer(201, Participant(code=p.code, order=list(p.order), slot=p.slot).model_dump(mode="json"))
 
     return await write.submit(work)
 

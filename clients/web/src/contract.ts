@@ -1370,6 +1370,11 @@ export interface components {
             code: string;
             /** Order */
             order: string[];
+            /**
+             * Slot
+             * @description the allocation slot its order came from; null: the experimenter's
+             */
+            slot: number | null;
         };
         /** ParticipantCreate */
         ParticipantCreate: {
@@ -1393,6 +1398,11 @@ export interface components {
             code: string;
             /** Order */
             order: string[];
+            /**
+             * Slot
+             * @default null
+             */
+            slot: number | null;
         };
         /**
          * ParticipantWithdrawn
@@ -1792,6 +1802,11 @@ export interface components {
         Strategy: "verified" | "matcher" | "llm" | "hybrid";
         /** Study */
         Study: {
+            /**
+             * Allocation Seed
+             * @description the seed the condition orders were drawn with
+             */
+            allocation_seed: number | null;
             /** Conditions */
             conditions: string[];
             /** Count Ignored */
@@ -1821,6 +1836,11 @@ export interface components {
         /** StudyCreate */
         StudyCreate: {
             /**
+             * Allocation Seed
+             * @description the seed of the participants' condition orders (permuted blocks of the balanced square); recorded, drawn at random when absent
+             */
+            allocation_seed?: number | null;
+            /**
              * Conditions
              * @description each once
              */
@@ -1846,6 +1866,11 @@ export interface components {
          * @description Carried by: StudyCreated.
          */
         StudyCreatedPayload: {
+            /**
+             * Allocation Seed
+             * @default null
+             */
+            allocation_seed: number | null;
             /** Conditions */
             conditions: string[];
             /**
