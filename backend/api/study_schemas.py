@@ -79,13 +79,16 @@ class QuestionnaireCreate(_In):
     participant: Code = CODE_FIELD
     condition: ConditionName
     instrument: Literal["sus", "nasa-tlx"]
-    answers: list[StrictInt] = Field(
+    answers: list[StrictInt | None] = Field(
         max_length=16,
         description="SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort "
-        "and frustration, 0-100 in steps of 5",
+        "and frustration, 0-100 in steps of 5; null for an item left unanswered, which refuses the sheet "
+        "naming it (there is no default answer)",
     )
-    pairs: list[str] | None = Field(
-        None, max_length=16, description="a weighted NASA-TLX: the subscale chosen in each of its 15 pairs"
+    pairs: list[str | None] | None = Field(
+        None,
+        max_length=16,
+        description="a weighted NASA-TLX: the subscale chosen in each of its 15 pairs (null: not chosen, refused)",
     )
 
 

@@ -37,6 +37,17 @@ class Score:
     raw: float | None = None
 
 
+def answered(instrument: Instrument, answers: Sequence[int | None], pairs: Sequence[str | None] | None) -> None:
+    """Refuses a sheet with an item left unanswered, naming the first one: no item has a default."""
+    names = [f"item {k}" for k in range(1, SUS_ITEMS + 1)] if instrument is Instrument.SUS else list(TLX_SUBSCALES)
+    for name, a in zip(names, answers, strict=False):
+        if a is None:
+            raise InvalidInput(f"{instrument.value}: {name} is unanswered; every item needs an answer")
+    for k, chosen in enumerate(pairs or (), start=1):
+        if chosen is None:
+            raise InvalidInput(f"{instrument.value}: pairwise choice {k} is unanswered; every pair needs a choice")
+
+
 def sus(answers: Sequence[int]) -> Score:
     if len(answers) != SUS_ITEMS:
         raise InvalidInput(f"SUS has {SUS_ITEMS} items; {len(answers)} answers were given")

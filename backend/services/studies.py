@@ -215,11 +215,15 @@ def answer(
     participant: str,
     condition: str,
     instrument: Q.Instrument,
-    answers: Sequence[int],
-    pairs: Sequence[str] | None = None,
+    given: Sequence[int | None],
+    given_pairs: Sequence[str | None] | None = None,
 ) -> P.QuestionnaireAnswered:
     """Scores and records an answer sheet. An admin enters any; a headset only the sheets of the
-    participant whose trial it ran last (they answer where they worked)."""
+    participant whose trial it ran last (they answer where they worked). An item left unanswered
+    (None) refuses the sheet, naming it."""
+    Q.answered(instrument, given, given_pairs)
+    answers = [a for a in given if a is not None]
+    pairs = None if given_pairs is None else [c for c in given_pairs if c is not None]
     study = get(tx, study_id)
     if not any(p.code == participant for p in study.participants):
         raise NotFound(f"no participant {participant} in study {study.name!r}")

@@ -471,3 +471,23 @@ def test_the_counting_rule_is_declared_at_creation_and_cannot_be_changed(client,
     assert_problem(client.patch(f"/v1/studies/{study['id']}", json={"count_ignored": False}, **admin), 405)
     assert_problem(client.post("/v1/studies", json={**body, "count_ignored": "yes"}, **admin), 422)
     assert head(client) == before
+
+
+@pytest.mark.parametrize(
+    "instrument, answers, pairs, named",
+    [
+        ("sus", [4, 2, None, 1, 5, 3, 4, 2, 2, 2], None, "item 3"),
+        ("nasa-tlx", [50, None, 50, 50, 50, 50], None, "physical"),
+        ("nasa-tlx", [50] * 6, ["mental"] * 3 + [None] + ["mental"] * 11, "pairwise choice 4"),
+    ],
+)
+def test_a_sheet_with_an_unanswered_item_is_refused_naming_it(client, admin, instrument, answers, pairs, named):
+    study = make_study(client, admin)
+    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    before = head(client)
+    sheet = {"participant": "P01", "condition": "mrpos", "instrument": instrument, "answers": answers}
+    if pairs is not None:
+        sheet["pairs"] = pairs
+    r = client.post(f"/v1/studies/{study['id']}/questionnaires", json=sheet, **admin)
+    assert f"{named} is unanswered" in assert_problem(r, 422)["detail"]
+    assert head(client) == before

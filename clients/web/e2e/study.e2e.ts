@@ -5,6 +5,7 @@
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
+import { TLX_KEYS, TLX_PAIRS } from "../src/questionnaire";
 import { OUT, api, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, ready, speakPointing, yawDeg } from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
@@ -139,8 +140,17 @@ describe("the experimenter's page", () => {
       // (mental 5 times, physical 4, ... frustration never): (80*5 + 50*10)/15 = 60
       await page.selectOption("#sheet-instrument", "nasa-tlx");
       await page.$eval('input[name="tlx-0"]', (el: any) => { el.value = "80"; el.dispatchEvent(new Event("input")); });
+      // a slider nobody moved is no answer (not 50): the sheet says which one, and nothing is sent
+      await page.click("#sheet-form button[type=submit]");
+      await expect.poll(() => page.textContent("#answer")).toContain("Physical demand is not answered yet");
+      for (let i = 1; i < 6; i++) {
+        await page.$eval(`input[name="tlx-${i}"]`, (el: any) => { el.value = "50"; el.dispatchEvent(new Event("input")); });
+      }
       await page.check("#tlx-weighted");
-      for (let k = 0; k < 15; k++) await page.check(`input[name="pair-${k}"] >> nth=0`);
+      // the pairs come in this participant's own order and sides; choose each pair's first subscale
+      const sides = await page.$$eval("#sheet-fields fieldset", (sets) => sets.map((s) => s.querySelector("input")!.value));
+      expect(new Set(sides).size).toBeGreaterThan(1);
+      for (const [k, [a]] of TLX_PAIRS.entries()) await page.check(`input[name="pair-${k}"][value="${TLX_KEYS[a]}"]`);
       await page.click("#sheet-form button[type=submit]");
       await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s NASA-TLX for (mrpos|manual): 60\\.0`));
       // the report, from the page alone

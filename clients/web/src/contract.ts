@@ -1557,9 +1557,9 @@ export interface components {
         QuestionnaireCreate: {
             /**
              * Answers
-             * @description SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort and frustration, 0-100 in steps of 5
+             * @description SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort and frustration, 0-100 in steps of 5; null for an item left unanswered, which refuses the sheet naming it (there is no default answer)
              */
-            answers: number[];
+            answers: (number | null)[];
             /**
              * Condition
              * @enum {string}
@@ -1572,9 +1572,9 @@ export interface components {
             instrument: "sus" | "nasa-tlx";
             /**
              * Pairs
-             * @description a weighted NASA-TLX: the subscale chosen in each of its 15 pairs
+             * @description a weighted NASA-TLX: the subscale chosen in each of its 15 pairs (null: not chosen, refused)
              */
-            pairs?: string[] | null;
+            pairs?: (string | null)[] | null;
             /**
              * Participant
              * @description a participant's code (never a name)

@@ -4,7 +4,7 @@
 // after each condition. The participant's page needs nothing but the trial on its token.
 
 import type { Api, Study, Trial } from "./api";
-import { sheet, type Filled, type Instrument } from "./questionnaire";
+import { sheet, type Instrument, type Read } from "./questionnaire";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -27,13 +27,13 @@ export class ExperimenterPanel {
   private trials: Trial[] = [];
   private running: Trial | null = null;
   private timer: number | undefined;
-  private answers: () => Filled | null = () => null;
+  private answers: () => Read = () => ({ missing: "the sheet" });
 
   constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void) {
     $("study-pick").addEventListener("change", () => void this.reload());
     $("study-paper").addEventListener("click", () => void this.createPaper());
     $("participant-add").addEventListener("click", () => void this.register());
-    $("participant-pick").addEventListener("change", () => this.paint());
+    $("participant-pick").addEventListener("change", () => { this.paint(); this.showSheet(); }); // their own pair order
     $("trial-start").addEventListener("click", () => void this.start());
     $("trial-end").addEventListener("click", () => void this.end());
     $("sheet-instrument").addEventListener("change", () => this.showSheet());
@@ -143,7 +143,9 @@ export class ExperimenterPanel {
     start.textContent = next ? `Start ${next.condition} · ${next.stage} for ${this.participant}` : "Start";
     $<HTMLButtonElement>("trial-end").disabled = !this.running;
     const conditions = $<HTMLSelectElement>("sheet-condition");
-    conditions.replaceChildren(...(study?.conditions ?? []).map((c) => new Option(c, c)));
+    // the sheet is taken after a condition: by default the one of the participant's last ended trial
+    const last = this.trials.filter((t) => t.participant === this.participant && !t.running).at(-1)?.condition;
+    conditions.replaceChildren(...(study?.conditions ?? []).map((c) => new Option(c, c, false, c === last)));
     this.paintLive();
   }
 
@@ -168,13 +170,13 @@ export class ExperimenterPanel {
   }
 
   private showSheet(): void {
-    this.answers = sheet($("sheet-fields"), $<HTMLSelectElement>("sheet-instrument").value as Instrument);
+    this.answers = sheet($("sheet-fields"), $<HTMLSelectElement>("sheet-instrument").value as Instrument, this.participant);
   }
 
   private async submitSheet(): Promise<void> {
     const study = this.study, filled = this.answers();
     if (!study || !this.participant) return;
-    if (!filled) { this.say("every statement and choice needs an answer"); return; }
+    if ("missing" in filled) { this.say(`${filled.missing} is not answered yet: every item needs an answer`); return; }
     const instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
     try {
       const s = await this.api.answerSheet(study.id, { participant: this.participant, condition: $<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual", instrument, ...filled });

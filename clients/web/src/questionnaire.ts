@@ -33,10 +33,27 @@ export const TLX_PAIRS: [number, number][] = TLX_KEYS.flatMap((_, a) => TLX_KEYS
 
 /** What a filled sheet sends: the answers, and for a weighted TLX the subscale chosen in each pair. */
 export interface Filled { answers: number[]; pairs?: string[] }
+/** A sheet read back: filled, or the first item still unanswered. */
+export type Read = Filled | { missing: string };
+
+/** A participant's own order of the 15 pairs, and for each whether its two sides swap: drawn
+ * from their code, so the same participant sees the same sheet again, and no two alike. */
+export function pairLayout(code: string): { order: number[]; swapped: boolean[] } {
+  let h = 2166136261; // FNV-1a over the code, then a xorshift stream
+  for (const ch of code) h = Math.imul(h ^ ch.charCodeAt(0), 16777619) >>> 0;
+  const next = () => { h ^= h << 13; h >>>= 0; h ^= h >>> 17; h ^= h << 5; h >>>= 0; return h / 2 ** 32; };
+  const order = TLX_PAIRS.map((_, k) => k);
+  for (let i = order.length - 1; i > 0; i--) {
+    const j = Math.floor(next() * (i + 1));
+    [order[i], order[j]] = [order[j], order[i]];
+  }
+  return { order, swapped: TLX_PAIRS.map(() => next() < 0.5) };
+}
 
 /** The form's fields for ``instrument``, appended to ``form``; the function returned reads them
- * back (null while a required answer is missing). */
-export function sheet(form: HTMLElement, instrument: Instrument): () => Filled | null {
+ * back. ``participant``: whose sheet (the pairwise choices come in their own order and sides).
+ * No answer is given until the participant gives it: a slider left untouched is unanswered. */
+export function sheet(form: HTMLElement, instrument: Instrument, participant = ""): () => Read {
   form.replaceChildren();
   if (instrument === "sus") {
     const scale = document.createElement("p");
@@ -59,7 +76,8 @@ export function sheet(form: HTMLElement, instrument: Instrument): () => Filled |
     });
     return () => {
       const got = SUS_ITEMS.map((_, i) => form.querySelector<HTMLInputElement>(`input[name="sus-${i}"]:checked`)?.value);
-      return got.every((v) => v !== undefined) ? { answers: got.map(Number) } : null;
+      const gap = got.findIndex((v) => v === undefined);
+      return gap < 0 ? { answers: got.map(Number) } : { missing: `statement ${gap + 1}` };
     };
   }
   TLX_SUBSCALES.forEach(([name, question], i) => {
@@ -68,8 +86,11 @@ export function sheet(form: HTMLElement, instrument: Instrument): () => Filled |
     const out = document.createElement("output");
     const input = Object.assign(document.createElement("input"), { type: "range", min: "0", max: "100", step: "5", value: "50", name: `tlx-${i}` });
     input.setAttribute("aria-label", `${name}: ${question}`);
-    out.textContent = input.value;
-    input.addEventListener("input", () => { out.textContent = input.value; });
+    input.classList.add("unanswered"); // the thumb's middle is no answer: only a move is one
+    out.textContent = "not answered";
+    const answered = () => { input.classList.remove("unanswered"); input.dataset.answered = "1"; out.textContent = input.value; };
+    input.addEventListener("input", answered);
+    input.addEventListener("change", answered);
     label.append(`${name} — ${question} `, input, out);
     form.append(label);
   });
@@ -79,12 +100,14 @@ export function sheet(form: HTMLElement, instrument: Instrument): () => Filled |
   weighted.append(check, " weighted: also compare the subscales two at a time (15 choices)");
   const pairs = document.createElement("div");
   pairs.hidden = true;
-  TLX_PAIRS.forEach(([a, b], k) => {
+  const layout = pairLayout(participant);
+  layout.order.forEach((k, shown) => {
+    const [a, b] = TLX_PAIRS[k];
     const set = document.createElement("fieldset");
     const legend = document.createElement("legend");
-    legend.textContent = `${k + 1}. Which counted more for this task?`;
+    legend.textContent = `${shown + 1}. Which counted more for this task?`;
     set.append(legend);
-    for (const s of [a, b]) {
+    for (const s of layout.swapped[k] ? [b, a] : [a, b]) {
       const label = document.createElement("label");
       label.append(Object.assign(document.createElement("input"), { type: "radio", name: `pair-${k}`, value: TLX_KEYS[s] }), ` ${TLX_SUBSCALES[s][0]}`);
       set.append(label);
@@ -94,9 +117,15 @@ export function sheet(form: HTMLElement, instrument: Instrument): () => Filled |
   check.addEventListener("change", () => { pairs.hidden = !check.checked; });
   form.append(weighted, pairs);
   return () => {
-    const answers = TLX_SUBSCALES.map((_, i) => Number(form.querySelector<HTMLInputElement>(`input[name="tlx-${i}"]`)!.value));
+    const sliders = TLX_SUBSCALES.map((_, i) => form.querySelector<HTMLInputElement>(`input[name="tlx-${i}"]`)!);
+    const untouched = sliders.findIndex((s) => s.dataset.answered !== "1");
+    if (untouched >= 0) return { missing: TLX_SUBSCALES[untouched][0] };
+    const answers = sliders.map((s) => Number(s.value));
     if (!check.checked) return { answers };
+    // read back in the server's pair order, whatever order and sides they were shown in
     const chosen = TLX_PAIRS.map((_, k) => form.querySelector<HTMLInputElement>(`input[name="pair-${k}"]:checked`)?.value);
-    return chosen.every((v) => v !== undefined) ? { answers, pairs: chosen as string[] } : null;
+    const gap = chosen.findIndex((v) => v === undefined);
+    if (gap >= 0) return { missing: `pairwise choice ${layout.order.indexOf(gap) + 1}` };
+    return { answers, pairs: chosen as string[] };
   };
 }

@@ -53,4 +53,18 @@ describe("the NASA-TLX sheet", () => {
     expect(TLX_PAIRS.at(-1)).toEqual([4, 5]);
     expect(TLX_KEYS).toEqual(["mental", "physical", "temporal", "performance", "effort", "frustration"]);
   });
+
+  it("shows each participant the pairs in an order and on sides of their own, the same every time", async () => {
+    const { pairLayout } = await import("../src/questionnaire");
+    const p01 = pairLayout("P01");
+    expect([...p01.order].sort((a, b) => a - b)).toEqual([...Array(15).keys()]); // every pair once
+    expect(pairLayout("P01")).toEqual(p01);
+    const p02 = pairLayout("P02");
+    expect(p02.order).not.toEqual(p01.order);
+    expect(p01.swapped.some(Boolean) && !p01.swapped.every(Boolean)).toBe(true);
+    // over many participants each pair is shown first about as often as any other
+    const firsts = new Array(15).fill(0);
+    for (let k = 0; k < 1500; k++) firsts[pairLayout(`P${k}`).order[0]]++;
+    expect(Math.min(...firsts)).toBeGreaterThan(50);
+  });
 });
