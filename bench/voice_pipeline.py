@@ -56,9 +56,11 @@ from mrpos.backend.domain import poses  # noqa: E402
 from mrpos.backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
 from mrpos.backend.domain.state import LabelState  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
+from mrpos.backend.inference.extract import weighed  # noqa: E402
 from mrpos.backend.inference.keywords import Verdict  # noqa: E402
 from mrpos.backend.inference.listen import Listener  # noqa: E402
 from mrpos.backend.inference.models import Models  # noqa: E402
+from mrpos.backend.inference.requests import Capture, Decision  # noqa: E402
 from mrpos.backend.inference.spans import words  # noqa: E402
 from mrpos.backend.services.interactions import LAST_SAMPLES  # noqa: E402
 from mrpos.backend.settings import Settings  # noqa: E402
@@ -190,6 +192,10 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                         c["n"] += 1
                         c["ok"] += ext.names == expected
                         c["false"] += any(x not in expected for x in ext.names) or len(ext.names) > len(expected)
+                        if strategy == strategies[0]:
+                            for capture in (*Capture, None):
+                                name = capture.value if capture else "grammar"
+                                count_capture(acc[group, f"capture:{name}"], u, ext, expected, capture)
                         if talk(u) and strategy == strategies[0]:
                             bg = acc[group, "talk"]
                             bg[u.mode] += 1
@@ -265,6 +271,63 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                         c["false_asked"] += verdict is Verdict.DOUBTFUL
             print(f"  {s.name}: {len(s.utterances)} commands done", flush=True)
     return acc, stage, total
+
+
+def count_capture(c: dict, u, ext, expected: list[str], capture: Capture | None) -> None:
+    """What the service would answer for this capture (extract.weighed): acted or asked right,
+    wrong, dropped; and for talk, made / moved / asked. ``capture`` None: the grammar alone, as
+    before the request model (its places act, nothing else does)."""
+    if capture is None:
+        decision, got = (Decision.ACT if ext.labels else Decision.IGNORE), ext
+    else:
+        decision, got = weighed(ext, capture)
+    if talk(u):
+        c["talk"] += 1
+        c["talk_acted"] += decision is Decision.ACT and bool(got.names)
+        c["talk_asked"] += decision is Decision.ASK
+        return
+    # a command (naming only places the room lacks, too: then making nothing is right)
+    c["n"] += 1
+    c["edit_n"] += u.mode == "edit"
+    if not expected:
+        made = decision is not Decision.IGNORE and bool(got.names)
+        c["acted_right" if not made else "wrong"] += 1
+        return
+    right = got.names == expected
+    if decision is Decision.ACT:
+        c["acted_right" if right else "wrong"] += 1
+        c["edit_right"] += right and u.mode == "edit"
+    elif decision is Decision.ASK:
+        c["asked_right" if right else "asked_wrong"] += 1
+    else:
+        c["dropped"] += 1
+
+
+def capture_rows(acc, groups: list[str]) -> list[tuple[str, ...]]:
+    def share(a: int, n: int) -> str:
+        return f"{a}/{n} = {a / max(1, n):.1%}" if n else "-"
+
+    rows: list[tuple[str, ...]] = [("per capture (verified)", *groups)]
+    for name in ("grammar", *(c.value for c in Capture)):
+        cs = [acc[g, f"capture:{name}"] for g in groups]
+        title = "the grammar alone (before)" if name == "grammar" else name
+        rows.append((f"{title}: commands acted right", *(share(c["acted_right"], c["n"]) for c in cs)))
+        rows.append(
+            (
+                "  acted or asked right",
+                *(share(c["acted_right"] + c["asked_right"], c["n"]) for c in cs),
+            )
+        )
+        rows.append(("  edits acted right", *(share(c["edit_right"], c["edit_n"]) for c in cs)))
+        missed = [f"{c['wrong']} / {c['asked_wrong']} / {c['dropped']}" for c in cs]
+        rows.append(("  wrong / asked wrong / dropped", *missed))
+        rows.append(
+            (
+                "  talk: made or moved / asked",
+                *(f"{c['talk_acted']}/{c['talk']}, {c['talk_asked']}/{c['talk']}" for c in cs),
+            )
+        )
+    return rows
 
 
 def one_spot(u) -> bool:
@@ -420,6 +483,10 @@ def main() -> None:
         )
     )
     show(rows, "accuracy per set (dev: tuned on; heldout: never tuned on)")
+    show(
+        capture_rows(acc, groups),
+        "what the service answers, by how the voice was captured (hold: Talk held; listening: voice activity)",
+    )
 
     rows = [("stage (median, in-process)", "1 place", "paper", "3 places", "paper")]
     for name, key in (

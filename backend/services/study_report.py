@@ -316,7 +316,7 @@ def write_report(
             [_test_cells(r) for r in tests],
         )
     )
-    figures = _figures(out, conditions, stages, last, sheets, tests)
+    figures = _figures(out, conditions, stages, last, sheets, tests, paper)
     written += figures
     breakdown = _breakdown_html(conditions, stages, last, paper)
     written.append(_html(out, name, conditions, stages, summaries, tests, figures, paper, breakdown))
@@ -330,6 +330,7 @@ def _figures(
     last: dict[tuple[str, str, str], TrialRow],
     sheets: Sequence[SheetRow],
     tests: Sequence[TestRow] = (),
+    paper: dict[str, Any] | None = None,
 ) -> list[Path]:
     # a Figure of its own, not pyplot's: no global state, so two reports may be drawn at once (the
     # API draws them on its worker threads), and no display is looked for
@@ -337,13 +338,21 @@ def _figures(
 
     paths: list[Path] = []
 
-    def boxes(stem: str, title: str, groups: list[tuple[str, list[float]]], marks: list[str]) -> None:
-        """``marks``: for each pair of boxes (the two conditions side by side), its significance."""
+    def boxes(
+        stem: str, title: str, groups: list[tuple[str, list[float]]], marks: list[str], given: list[float | None]
+    ) -> None:
+        """``marks``: for each pair of boxes (the two conditions side by side), its significance;
+        ``given``: the paper's mean for each box (None: it gave none), drawn beside ours."""
         fig = Figure(figsize=(4.8, 3.4), layout="constrained")
         ax = fig.add_subplot()
         ax.boxplot([g for _, g in groups], tick_labels=[n for n, _ in groups])
         ax.set_title(title, fontsize=10)
-        values = [v for _, g in groups for v in g]
+        spots = [(k + 1, m) for k, m in enumerate(given) if m is not None]
+        if spots:
+            xs, ys = zip(*spots, strict=True)
+            ax.scatter(xs, ys, marker="D", color="tab:red", s=18, zorder=3, label="the paper's mean")
+            ax.legend(fontsize=7, loc="best")
+        values = [v for _, g in groups for v in g] + [m for m in given if m is not None]
         top = max(values, default=1.0)
         span = (top - min(values, default=0.0)) or 1.0
         for k, mark in enumerate(marks):  # a bracket over the pair, as the paper's figures mark them
@@ -371,7 +380,8 @@ def _figures(
         ]
         pairs = len(conditions) == 2
         marks = [_mark(tests, stage, key) for stage in stages] if pairs else []
-        boxes(key, label, groups, marks)
+        means = [(paper or {}).get(stage, {}).get(key, {}).get(c) for stage in stages for c in conditions]
+        boxes(key, label, groups, marks, means)
     for key, (label, scale) in SCALES.items():
         groups = [
             (c, [given for s in sheets if s.condition == c if (given := scale(s)) is not None]) for c in conditions
@@ -379,7 +389,9 @@ def _figures(
         if not any(g for _, g in groups):
             continue  # no sheet has this scale (a study without weighted TLX sheets)
         marks = [_mark(tests, "", key)] if len(conditions) == 2 else []
-        boxes(key, label, groups, marks)
+        # the paper's TLX does not say its scheme: its means stand beside both
+        printed = (paper or {}).get("questionnaires", {}).get(key.removesuffix("-raw").removesuffix("-weighted"), {})
+        boxes(key, label, groups, marks, [printed.get(c) for c in conditions])
     return paths
 
 
