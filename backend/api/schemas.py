@@ -111,17 +111,22 @@ class Label(BaseModel):
         )
 
 
+PLACED_IN = "placed by hand: its gesture's press to release, s (a study's generation time in the manual condition)"
+
+
 class BeaconCreate(_In):
     id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
     position: Vector3
     rotation: Quaternion | None = Field(None, description="omit to face label_id across the floor")
     label_id: UUID | None = Field(None, description="the MR-label this beacon faces")
+    placed_in_s: Finite | None = Field(None, ge=0, le=600, description=PLACED_IN)
 
 
 class BeaconPatch(_In):
     position: Vector3 | None = None
     rotation: Quaternion | None = None
     label_id: UUID | None = Field(None, description="null stops facing a label")
+    placed_in_s: Finite | None = Field(None, ge=0, le=600, description=PLACED_IN)
 
 
 class Beacon(BaseModel):

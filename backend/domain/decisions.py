@@ -172,15 +172,18 @@ def delete_label(state: LabelState) -> NewEvent:
     return _label_event(state, state.version + 1, EventType.LABEL_DELETED, P.Nothing())
 
 
-def create_beacon(beacon_id: str, position: Vec3, rotation: Quat | None, label: LabelState | None) -> NewEvent:
-    """A rotation given wins; without one the beacon faces its label across the floor."""
+def create_beacon(
+    beacon_id: str, position: Vec3, rotation: Quat | None, label: LabelState | None, placed_in_s: float | None = None
+) -> NewEvent:
+    """A rotation given wins; without one the beacon faces its label across the floor.
+    ``placed_in_s``: placed by hand, how long its gesture took (a study's generation time)."""
     if rotation is not None:
         rot = normalised(rotation)
     elif label is not None:
         rot = facing(position, label.position)
     else:
         raise InvalidInput("a beacon needs a rotation, or a label_id to face")
-    payload = P.BeaconCreated(position=position, rotation=rot, label_id=label.id if label else None)
+    payload = P.BeaconCreated(position, rot, label.id if label else None, placed_in_s)
     return new_event(beacon_id, StreamType.BEACON, 1, EventType.BEACON_CREATED, payload)
 
 
@@ -191,6 +194,7 @@ def move_beacon(
     rotation: Quat | _Unset = UNSET,
     label: LabelState | None | _Unset = UNSET,
     current_label: LabelState | None = None,
+    placed_in_s: float | None = None,
 ) -> list[NewEvent]:
     """Re-pose a beacon. One that faces a label keeps facing it when moved, unless a rotation is given.
 
@@ -209,7 +213,7 @@ def move_beacon(
         rot = state.rotation
     if new_pos == state.position and rot == state.rotation and new_label_id == state.label_id:
         return []
-    payload = P.BeaconMoved(new_pos, rot, new_label_id, state.position, state.rotation, state.label_id)
+    payload = P.BeaconMoved(new_pos, rot, new_label_id, state.position, state.rotation, state.label_id, placed_in_s)
     return [new_event(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_MOVED, payload)]
 
 

@@ -52,9 +52,11 @@ class Nothing:
 
 @dataclass(frozen=True, slots=True)
 class BeaconCreated:
+    OMIT_IF_NONE: ClassVar = ("placed_in_s",)
     position: Vec3
     rotation: Quat
     label_id: str | None = None
+    placed_in_s: float | None = None  # placed by hand: its gesture's press to release (s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,6 +72,8 @@ class BeaconMoved:
     previous_position: Vec3
     previous_rotation: Quat
     previous_label_id: str | None
+    OMIT_IF_NONE: ClassVar = ("placed_in_s",)
+    placed_in_s: float | None = None  # moved by hand: its gesture's press to release (s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -268,6 +272,9 @@ def encode(payload: Payload) -> dict[str, Any]:
     data: dict[str, Any] = _ADAPTERS[cls].dump_python(
         payload, mode="json", exclude_none=getattr(cls, "OMIT_NONE", False)
     )
+    for name in getattr(cls, "OMIT_IF_NONE", ()):  # fields added later: left out where unset, as before them
+        if data.get(name, 0) is None:
+            del data[name]
     return data
 
 

@@ -93,8 +93,8 @@ class TrialMetrics:
     missing: int
     extra: int
     # the paper's "time required to generate all MR-beacons": for spoken commands, each one's voice
-    # plus processing, summed (ignored ones too: they cost the participant that time); None where
-    # no command was timed (a manual trial: its placements' times are not recorded yet)
+    # plus processing, summed (ignored ones too: they cost the participant that time); for
+    # placements and moves by hand, each gesture's press to release; None where nothing was timed
     generation_s: float | None = None
     breakdown: CommandBreakdown | None = None  # the paper's Table V for this trial's commands
 
@@ -172,6 +172,7 @@ def trial_metrics(
     edits = sum(e for _, e in counted)
     undo_requests: set[str | int] = set()
     deletes = 0
+    by_hand_s: list[float] = []  # each timed placement or move by hand: press to release
     made: dict[str, BeaconState] = {}
     for ev in events:
         if ev.stream_type is not StreamType.BEACON:
@@ -190,6 +191,8 @@ def trial_metrics(
             adds += 1
         elif ev.type is EventType.BEACON_MOVED and by_hand:
             edits += 1
+        if by_hand and (took := ev.payload.get("placed_in_s")) is not None:
+            by_hand_s.append(float(took))
         elif ev.type is EventType.BEACON_DELETED:
             deletes += 1
     standing = [b for b in made.values() if not b.deleted]
@@ -205,9 +208,15 @@ def trial_metrics(
         targets=tuple(results),
         missing=len(targets) - matched,
         extra=len(standing) - matched,
-        generation_s=breakdown.generation_s if (breakdown := CommandBreakdown.of(commands)) else None,
+        generation_s=_generation(breakdown := CommandBreakdown.of(commands), by_hand_s),
         breakdown=breakdown,
     )
+
+
+def _generation(spoken: CommandBreakdown | None, by_hand_s: Sequence[float]) -> float | None:
+    if spoken is None and not by_hand_s:
+        return None
+    return (spoken.generation_s if spoken else 0.0) + sum(by_hand_s)
 
 
 @dataclass(frozen=True, slots=True)

@@ -29,15 +29,23 @@ def _label_to_face(tx: Tx, label_id: str | None) -> LabelState | None:
         raise InvalidInput(f"label_id: {exc.detail}") from None
 
 
-def create(tx: Tx, beacon_id: str, position: Vec3, rotation: Quat | None, label_id: str | None) -> BeaconState:
+def create(
+    tx: Tx,
+    beacon_id: str,
+    position: Vec3,
+    rotation: Quat | None,
+    label_id: str | None,
+    placed_in_s: float | None = None,
+) -> BeaconState:
     require_free_id(tx, beacon_id, "beacon")
-    event = decisions.create_beacon(beacon_id, position, rotation, _label_to_face(tx, label_id))
+    event = decisions.create_beacon(beacon_id, position, rotation, _label_to_face(tx, label_id), placed_in_s)
     [state] = tx.record_as(BeaconState, [event])
     return state
 
 
 def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes: Any) -> BeaconState:
-    """``changes``: any of position, rotation, label_id (None: stop facing a label)."""
+    """``changes``: any of position, rotation, label_id (None: stop facing a label), and
+    placed_in_s (moved by hand: its gesture's time)."""
     state = for_write(queries.get_beacon(tx.conn, beacon_id), "beacon", beacon_id, expected_version)
     current = queries.get_label(tx.conn, state.label_id) if state.label_id else None
     events = decisions.move_beacon(
@@ -46,6 +54,7 @@ def move(tx: Tx, beacon_id: str, expected_version: int | None, **changes: Any) -
         rotation=changes.get("rotation", UNSET),
         label=_label_to_face(tx, changes["label_id"]) if "label_id" in changes else UNSET,
         current_label=current if current is not None and not current.deleted else None,
+        placed_in_s=changes.get("placed_in_s"),
     )
     states = tx.record_as(BeaconState, events)
     return states[-1] if states else state

@@ -491,3 +491,27 @@ def test_a_sheet_with_an_unanswered_item_is_refused_naming_it(client, admin, ins
     r = client.post(f"/v1/studies/{study['id']}/questionnaires", json=sheet, **admin)
     assert f"{named} is unanswered" in assert_problem(r, 422)["detail"]
     assert head(client) == before
+
+
+def test_a_placement_by_hand_records_its_gesture_time_for_the_trial(client, admin, room):
+    study = make_study(client, admin)
+    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    body = {"participant": "P01", "condition": "manual", "stage": "Stage 1", "token_name": "hololens-1"}
+    trial = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
+    made = client.post("/v1/beacons", json={"position": at(-0.6, 3.5), "rotation": yaw_quat(200.0), "placed_in_s": 1.8})
+    assert made.status_code == 201, made.text
+    moved = client.patch(
+        f"/v1/beacons/{made.json()['id']}",
+        json={"position": at(-0.6, 3.54), "rotation": yaw_quat(210.0), "placed_in_s": 0.9},
+    )
+    assert moved.status_code == 200, moved.text
+    before = head(client)
+    for bad in (-1.0, 1e9, "fast"):
+        assert_problem(
+            client.post("/v1/beacons", json={"position": at(0, 0), "rotation": yaw_quat(0), "placed_in_s": bad}), 422
+        )
+    assert head(client) == before
+    m = client.post(f"/v1/trials/{trial['id']}/end", **admin).json()["metrics"]
+    assert (m["adds"], m["edits"]) == (1, 1) and m["generation_s"] == pytest.approx(2.7)
+    events = client.get("/v1/events", params={"after": 0}, **admin).json()["events"]
+    assert [e["payload"].get("placed_in_s") for e in events if e["type"].startswith("Beacon")] == [1.8, 0.9]

@@ -72,7 +72,11 @@ def test_a_change_reversed_swaps_every_value_with_its_previous_one():
 def test_the_openapi_document_publishes_each_payload(client):
     doc = client.get("/openapi.json").json()
     schemas = doc["components"]["schemas"]
-    assert schemas["BeaconMovedPayload"]["required"] == [f.name for f in fields(P.BeaconMoved)]
+    # every field but those added later, which an event leaves out where unset (placed_in_s)
+    optional = set(P.BeaconMoved.OMIT_IF_NONE)
+    assert schemas["BeaconMovedPayload"]["required"] == [
+        f.name for f in fields(P.BeaconMoved) if f.name not in optional
+    ]
     assert {"Vec3", "Quat"} <= set(schemas)
     refs = {r["$ref"].rsplit("/", 1)[1] for r in schemas["Event"]["properties"]["payload"]["anyOf"]}
     assert refs == {f"{cls.__name__}Payload" for cls in P.PAYLOAD_TYPES.values()}

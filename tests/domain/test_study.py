@@ -167,11 +167,11 @@ def test_a_question_and_its_yes_count_as_one_add_either_way():
 
 def test_a_manual_trial_counts_placements_and_moves_and_undos_and_what_is_missing():
     log = Log()
-    c1 = log.add("b1", EventType.BEACON_CREATED, P.BeaconCreated(*pose(1.0, 2.0, 170.0)), t=2.0, corr="r1")
+    c1 = log.add("b1", EventType.BEACON_CREATED, P.BeaconCreated(*pose(1.0, 2.0, 170.0), None, 1.5), t=2.0, corr="r1")
     log.add(
         "b1",
         EventType.BEACON_MOVED,
-        P.BeaconMoved(*pose(1.0, 2.0, 10.0), None, *pose(1.0, 2.0, 170.0), None),
+        P.BeaconMoved(*pose(1.0, 2.0, 10.0), None, *pose(1.0, 2.0, 170.0), None, 2.25),
         t=3.0,
         corr="r2",
     )
@@ -185,6 +185,8 @@ def test_a_manual_trial_counts_placements_and_moves_and_undos_and_what_is_missin
     assert c1.seq == 1
     m = trial_metrics("hl2", "2026-12-18T10:00:00.000+00:00", "2026-12-18T10:00:10.000+00:00", log.events, [], TARGETS)
     assert (m.adds, m.edits, m.undos, m.deletes, m.ignored) == (4, 1, 1, 1, 0)
+    # the paper's generation time by hand: the timed gestures, press to release (the others untimed)
+    assert m.generation_s == pytest.approx(1.5 + 2.25) and m.breakdown is None
     by_target = {r.target: r for r in m.targets}
     assert by_target[0].beacon_id == "b1" and by_target[0].rotation_error_deg == pytest.approx(10.0)
     assert by_target[1].beacon_id == "b4" and by_target[1].location_error_m == pytest.approx(0.2)

@@ -52,7 +52,8 @@ async def create_beacon(body: BeaconCreate, write: EditorWrite):
     position = body.position.to_domain()
     rotation = body.rotation.to_domain() if body.rotation else None
     label_id = str(body.label_id) if body.label_id else None
-    return await write.submit(lambda tx: _answer(svc.create(tx, beacon_id, position, rotation, label_id), 201))
+    placed = body.placed_in_s
+    return await write.submit(lambda tx: _answer(svc.create(tx, beacon_id, position, rotation, label_id, placed), 201))
 
 
 @router.get("/{beacon_id}", response_model=Beacon)
@@ -72,6 +73,8 @@ async def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, ex
         changes["rotation"] = body.rotation.to_domain()
     if "label_id" in body.model_fields_set:
         changes["label_id"] = str(body.label_id) if body.label_id else None
+    if body.placed_in_s is not None:
+        changes["placed_in_s"] = body.placed_in_s
     return await write.submit(lambda tx: _answer(svc.move(tx, str(beacon_id), expected, **changes)))
 
 

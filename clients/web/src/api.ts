@@ -67,8 +67,13 @@ export class Api {
   undoLatest() { return this.request<UndoResult>("POST", "/v1/undo"); }
   undoEvent(seq: number) { return this.request<UndoResult>("POST", `/v1/events/${seq}/undo`); }
   robots() { return this.request<Robot[]>("GET", "/v1/robots"); }
-  placeBeacon(position: Vec3, rotation: Quat) { return this.request<Beacon>("POST", "/v1/beacons", { position, rotation }); }
-  moveBeacon(id: string, position: Vec3, rotation: Quat) { return this.request<Beacon>("PATCH", `/v1/beacons/${id}`, { position, rotation }); }
+  /** placedIn: placed by hand, the gesture's seconds (a study's generation time). */
+  placeBeacon(position: Vec3, rotation: Quat, placedIn?: number) {
+    return this.request<Beacon>("POST", "/v1/beacons", { position, rotation, ...(placedIn === undefined ? {} : { placed_in_s: placedIn }) });
+  }
+  moveBeacon(id: string, position: Vec3, rotation: Quat, placedIn?: number) {
+    return this.request<Beacon>("PATCH", `/v1/beacons/${id}`, { position, rotation, ...(placedIn === undefined ? {} : { placed_in_s: placedIn }) });
+  }
   me() { return this.request<Me>("GET", "/v1/me"); }
   studies() { return this.request<Study[]>("GET", "/v1/studies"); }
   paperStudy() { return this.request<Schemas["Preset"]>("GET", "/v1/studies/presets/paper"); }

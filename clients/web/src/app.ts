@@ -323,8 +323,8 @@ export class App {
     }
     try {
       const b = placed.beaconId
-        ? await this.api.moveBeacon(placed.beaconId, placed.position, placed.rotation)
-        : await this.api.placeBeacon(placed.position, placed.rotation);
+        ? await this.api.moveBeacon(placed.beaconId, placed.position, placed.rotation, placed.seconds)
+        : await this.api.placeBeacon(placed.position, placed.rotation, placed.seconds);
       this.history.changed();
       this.answer.say(`${placed.beaconId ? "moved" : "placed"} a beacon at (${b.position.x.toFixed(2)}, ${b.position.z.toFixed(2)}) facing ${yawDeg(b.rotation).toFixed(0)}°`);
     } catch (e) {

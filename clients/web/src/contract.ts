@@ -763,6 +763,11 @@ export interface components {
              * @description the MR-label this beacon faces
              */
             label_id?: string | null;
+            /**
+             * Placed In S
+             * @description placed by hand: its gesture's press to release, s (a study's generation time in the manual condition)
+             */
+            placed_in_s?: number | null;
             position: components["schemas"]["Vector3"];
             /** @description omit to face label_id across the floor */
             rotation?: components["schemas"]["Quaternion"] | null;
@@ -777,6 +782,11 @@ export interface components {
              * @default null
              */
             label_id: string | null;
+            /**
+             * Placed In S
+             * @default null
+             */
+            placed_in_s: number | null;
             position: components["schemas"]["Vec3"];
             rotation: components["schemas"]["Quat"];
         };
@@ -787,6 +797,11 @@ export interface components {
         BeaconMovedPayload: {
             /** Label Id */
             label_id: string | null;
+            /**
+             * Placed In S
+             * @default null
+             */
+            placed_in_s: number | null;
             position: components["schemas"]["Vec3"];
             /** Previous Label Id */
             previous_label_id: string | null;
@@ -801,6 +816,11 @@ export interface components {
              * @description null stops facing a label
              */
             label_id?: string | null;
+            /**
+             * Placed In S
+             * @description placed by hand: its gesture's press to release, s (a study's generation time in the manual condition)
+             */
+            placed_in_s?: number | null;
             position?: components["schemas"]["Vector3"] | null;
             rotation?: components["schemas"]["Quaternion"] | null;
         };

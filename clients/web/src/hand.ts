@@ -8,11 +8,16 @@ import { facing, type Quat, type Vec3 } from "./frames";
 /** Shorter drags than this set no heading (a hand shakes; a heading from 2 cm is a guess). */
 export const MIN_AIM_M = 0.15;
 
-export interface Placed { position: Vec3; rotation: Quat; beaconId: string | null }
+/** ``seconds``: the gesture's press to release (or to the click that set the heading): the
+ * manual condition's generation time, as the paper times the gesture baseline. */
+export interface Placed { position: Vec3; rotation: Quat; beaconId: string | null; seconds: number }
 
 export class HandPlacement {
   private at: Vec3 | null = null;
   private beaconId: string | null = null;
+  private pressedAt = 0; // performance.now() at the press, ms
+
+  constructor(private now: () => number = () => performance.now()) {}
 
   /** Where the beacon will stand while its heading is still to be set, or null. */
   get pending(): Vec3 | null { return this.at; }
@@ -25,6 +30,7 @@ export class HandPlacement {
   /** The press: where the beacon will stand. */
   press(at: Vec3): void {
     this.at = { x: at.x, y: 0, z: at.z };
+    this.pressedAt = this.now();
   }
 
   /** The release, or a click or Enter while the heading is pending: placed when ``to`` is far
@@ -32,7 +38,8 @@ export class HandPlacement {
   aim(to: Vec3): Placed | null {
     const from = this.at;
     if (!from || Math.hypot(to.x - from.x, to.z - from.z) < MIN_AIM_M) return null;
-    const placed = { position: from, rotation: facing(from, to), beaconId: this.beaconId };
+    const seconds = Math.round(this.now() - this.pressedAt) / 1000;
+    const placed = { position: from, rotation: facing(from, to), beaconId: this.beaconId, seconds };
     this.cancel();
     return placed;
   }

@@ -25,4 +25,14 @@ describe("placing by hand", () => {
     expect(p.beaconId).toBe("b1");
     expect(h.taken).toBeNull();
   });
+
+  it("times the gesture from the press to the release that set the heading", () => {
+    let now = 1000;
+    const h = new HandPlacement(() => now);
+    h.press({ x: 0, y: 0, z: 0 });
+    now += 400;
+    expect(h.aim({ x: 0.05, y: 0, z: 0 })).toBeNull(); // too short a drag: still waiting
+    now += 850;
+    expect(h.aim({ x: 1, y: 0, z: 0 })!.seconds).toBe(1.25);
+  });
 });
