@@ -155,8 +155,12 @@ def main() -> None:
         t0 = time.perf_counter()
         with store.read() as tx:
             s, rows, sheets = studies.report_rows(tx, study.id)
-        write_report(out, s.name, s.conditions, [x.name for x in s.stages], rows, sheets, paper_study.figures())
+        allocation = studies.allocated(s)
+        stage_names = [x.name for x in s.stages]
+        files = write_report(out, s.name, s.conditions, stage_names, rows, sheets, paper_study.figures(), allocation)
         report_s.append(time.perf_counter() - t0)
+    csvs = sum(f.suffix == ".csv" for f in files)
+    drawn = sum(f.suffix == ".png" for f in files)
     trials_n, sheets_n = len(rows), len(sheets)
 
     # one trial running while the log grows past it
@@ -182,7 +186,7 @@ def main() -> None:
     rows_out = [
         ("measure", "n", "median", "p95", "max", "target"),
         (
-            "report: trials' metrics + 5 CSVs + 12 figures + report.html",
+            f"report: trials' metrics + {csvs} CSVs + {drawn} figures (PNG and SVG) + report.html",
             str(len(report_s) - 1),
             *quantiles(report_s[1:]),
             "< 5 s",
