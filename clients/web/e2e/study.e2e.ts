@@ -108,12 +108,23 @@ describe("the experimenter's page", () => {
       await page.click("#study-box summary");
       await page.click("#study-paper");
       await expect.poll(() => page.textContent("#answer")).toContain("Stage 1 (1 targets), Stage 2 (3 targets)");
-      const code = `E${Date.now() % 100000}`;
-      await page.fill("#participant-code", code);
-      await page.click("#participant-add");
-      await expect.poll(() => page.textContent("#participant-pick")).toContain(`${code} (`);
+      const register = async (code: string) => {
+        await page.fill("#participant-code", code);
+        await page.click("#participant-add");
+        await expect.poll(() => page.textContent("#participant-pick")).toContain(`${code} (`);
+        const studies = await asAdmin<any[]>("GET", "/v1/studies");
+        return studies.flatMap((s) => s.participants).find((p: any) => p.code === code);
+      };
+      let code = `E${Date.now() % 100000}`;
+      // orders come from the study's seeded allocation: the first two slots form a block holding
+      // both orders, so of two participants one meets speech and pointing first
+      const first = await register(code);
+      if (first.order[0] !== "mrpos") {
+        code = `${code}b`;
+        expect((await register(code)).order[0]).toBe("mrpos");
+        await page.selectOption("#participant-pick", code);
+      }
       await page.fill("#trial-token", PAGE_TOKEN);
-      // a new study's first participant meets speech and pointing first (the balanced order's first row)
       expect(await page.textContent("#trial-start")).toBe(`Start mrpos · Stage 1 for ${code}`);
       await page.click("#trial-start");
       await expect.poll(() => page.textContent("#trial-live")).toContain(`running: ${code}`);
