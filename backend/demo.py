@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -80,7 +81,34 @@ def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str =
     sim = ["sim-robot", "-x", str(DOCK[0]), "-y", str(DOCK[1]), "--map-file", str(DEMO_MAP)]
     # the token in the daemon's environment, which only its user can read, not in argv, which `ps` shows anyone
     daemon_env = {**env, "MRPOS_TOKEN": daemon_token}
-    return [subprocess.Popen([*me, *sim], env=env), subprocess.Popen([*me, *daemon], env=daemon_env)]
+    return [
+        subprocess.Popen([*me, *sim], env=env, preexec_fn=_die_with_parent),
+        subprocess.Popen([*me, *daemon], env=daemon_env, preexec_fn=_die_with_parent),
+    ]
+
+
+PR_SET_PDEATHSIG = 1  # prctl(2)
+
+
+def _die_with_parent() -> None:
+    """In the child, before it runs: the kernel sends it SIGTERM when the demo dies, however it
+    dies (kill -9 included), so a robot never drives on for a demo that is gone (Linux only)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _stop_like_ctrl_c(signum: int, _frame: object) -> None:
+    """SIGTERM (systemd, Docker, kill) and SIGHUP (a closed terminal) stop the demo as Ctrl-C does:
+    the server shuts down, then its children. uvicorn handles SIGTERM itself while it serves and
+    raises it again after shutdown, which lands here; SIGHUP it leaves alone, so it is passed on
+    as SIGTERM while the server runs."""
+    if signum == signal.SIGHUP:
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)  # once is enough
+        os.kill(os.getpid(), signal.SIGTERM)
+        return
+    raise KeyboardInterrupt
 
 
 def _when_listening(host: str, port: int, then: Callable[[], None], timeout_s: float = 600.0) -> None:
@@ -122,12 +150,15 @@ def run(db: Path | str, room: Path, host: str, port: int, log_level: str, tls: b
             print(line)
         print("  Ctrl-C stops it.", flush=True)
 
-    # uvicorn binds its socket only after the models have loaded: the link is printed once it answers
-    threading.Thread(target=_when_listening, args=(host, port, announce), daemon=True).start()
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, _stop_like_ctrl_c)
     scheme = "https" if cert else "http"
+    # the children before any thread: a fork with threads running may deadlock in preexec_fn
     children = (
         start_robot(db, f"{scheme}://127.0.0.1:{port}", daemon_token, str(cert.cert) if cert else "") if robot else []
     )
+    # uvicorn binds its socket only after the models have loaded: the link is printed once it answers
+    threading.Thread(target=_when_listening, args=(host, port, announce), daemon=True).start()
     try:
         # no access log: the daemon posts the robot's pose five times a second
         launch.serve(db, host, port, log_level, cert, access_log=False)

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import httpx
+import pytest
 
 from tests.support.corpus import REPO
 from tests.support.server import bearer, free_port
@@ -72,3 +73,33 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
         text=True,
     ).stdout
     assert "demo-headset\theadset" in second and "demo-daemon\tdaemon\trobot sim-robot" in second
+
+
+@pytest.mark.parametrize(
+    "sig, code",
+    [(signal.SIGTERM, 0), (signal.SIGHUP, 0), (signal.SIGKILL, -signal.SIGKILL)],
+    ids=["SIGTERM (systemd, docker, kill)", "SIGHUP (a closed terminal)", "SIGKILL (kill -9)"],
+)
+def test_demo_stops_its_robot_and_daemon_on_every_signal_that_stops_it(tmp_path, ros_env, sig, code):
+    db, port = tmp_path / "demo.db", free_port()
+    env = {**ros_env, "MRPOS_PRELOAD_MODELS": "false"}
+    cmd = [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "demo", "--port", str(port)]
+    proc = subprocess.Popen(
+        [*cmd, "--log-level", "warning"], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    try:
+        lines: list[str] = []
+        deadline = time.monotonic() + 60
+        while not any("Ctrl-C" in ln for ln in lines) and time.monotonic() < deadline:
+            lines.append(proc.stdout.readline())
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+        assert len(children) == 2, lines  # the sim robot and the daemon
+        proc.send_signal(sig)
+        assert proc.wait(20) == code
+        deadline = time.monotonic() + 15  # SIGKILL: the kernel tells the children, which stop in turn
+        while any(Path(f"/proc/{pid}").exists() for pid in children) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(Path(f"/proc/{pid}").exists() for pid in children), "a child outlived the demo"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
