@@ -31,6 +31,8 @@ class _Running:
     accepted: bool = False
     reporting: threading.Lock = field(default_factory=threading.Lock)
     stops: int = 1  # poses of the goal: more than one for a route
+    waypoint: int | None = None  # the stop last reported as being driven to (routes)
+    finished: bool = False  # its result is in: no progress is reported after it
 
 
 def log_through(node: Node) -> None:
@@ -196,16 +198,24 @@ class DaemonNode(Node):
 
     def _on_feedback(self, goal: _Running, message) -> None:
         self._report_accepted(goal)  # a server sends feedback only for a goal it accepted
-        now = time.monotonic()
-        if now - goal.last_progress < 1.0 / self.settings.progress_rate_hz:
-            return
-        goal.last_progress = now
         fb = message.feedback
+        waypoint = None
+        if goal.stops > 1:  # Nav2 counts the poses not yet passed, the one being driven to among them
+            waypoint = min(goal.stops - 1, max(0, goal.stops - int(fb.number_of_poses_remaining)))
+        now = time.monotonic()
+        # progress at its rate, but a route's next stop at once: a short leg must not go unreported
+        if now - goal.last_progress < 1.0 / self.settings.progress_rate_hz and waypoint == goal.waypoint:
+            return
         eta = fb.estimated_time_remaining.sec + fb.estimated_time_remaining.nanosec * 1e-9
         details = {"distance_remaining_m": round(float(fb.distance_remaining), 3), "eta_s": round(eta, 2)}
-        if goal.stops > 1:  # Nav2 counts the poses not yet passed, the one being driven to among them
-            details["waypoint"] = min(goal.stops - 1, max(0, goal.stops - int(fb.number_of_poses_remaining)))
-        self._report(goal.navigation_id, "active", **details)
+        if waypoint is not None:
+            details["waypoint"] = waypoint
+        # callbacks run in parallel: the result's report must not overtake a route's last stop
+        with goal.reporting:
+            if goal.finished:
+                return
+            goal.last_progress, goal.waypoint = now, waypoint
+            self._report(goal.navigation_id, "active", **details)
 
     def _on_result(self, goal: _Running, future) -> None:
         from action_msgs.msg import GoalStatus
@@ -215,6 +225,12 @@ class DaemonNode(Node):
         with self._lock:
             if self._current is goal:
                 self._current = None
+        with goal.reporting:
+            goal.finished = True
+            last = goal.stops - 1
+            if status == GoalStatus.STATUS_SUCCEEDED and goal.stops > 1 and goal.waypoint != last:
+                # a route that succeeded reached its last stop, whether or not a feedback said so in time
+                self._report(goal.navigation_id, "active", distance_remaining_m=0.0, eta_s=0.0, waypoint=last)
         if status == GoalStatus.STATUS_SUCCEEDED:
             self._report(goal.navigation_id, "succeeded")
         elif status == GoalStatus.STATUS_CANCELED:

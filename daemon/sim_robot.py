@@ -149,6 +149,7 @@ class SimRobot(Node):
         dt = 1.0 / self.cfg.rate_hz
         started = time.monotonic()
         last_feedback = 0.0
+        fed_index = -1  # the stop the last feedback was about
         with self._lock:
             number = self._numbers.get(bytes(handle.goal_id.uuid), 0)
         for index, (tx, ty, tyaw) in enumerate(stops):
@@ -194,8 +195,10 @@ class SimRobot(Node):
                     else:
                         done, remaining, eta = self._step(tx, ty, tyaw, dt)
                 now = time.monotonic()
-                if now - last_feedback >= 0.2 or (done and last):
-                    last_feedback = now
+                # at 5 Hz, and at once on a new stop of a route: Nav2's navigator sends feedback every
+                # tick of its tree, so no stop of a route goes by unreported however short its leg
+                if now - last_feedback >= 0.2 or (done and last) or index != fed_index:
+                    last_feedback, fed_index = now, index
                     fb = self._feedback(action, remaining + beyond, eta, now - started)
                     if hasattr(fb, "number_of_poses_remaining"):
                         fb.number_of_poses_remaining = len(stops) - index

@@ -341,12 +341,17 @@ def cancel_navigation(state: NavigationState) -> list[NewEvent]:
 PROGRESS_EVERY_S = 1.0
 
 
-def progress_superseded(state: NavigationState, status: NavigationStatus, seconds_since_update: float) -> bool:
-    """Whether a progress report may be left unrecorded: the last one is still fresh."""
+def progress_superseded(
+    state: NavigationState, status: NavigationStatus, seconds_since_update: float, waypoint: int | None = None
+) -> bool:
+    """Whether a progress report may be left unrecorded: the last one is still fresh, and it names
+    the same stop of a route (a route's next stop is news however soon it comes: a short leg would
+    otherwise go unreported)."""
     return (
         status is NavigationStatus.ACTIVE
         and state.status is NavigationStatus.ACTIVE
         and 0 <= seconds_since_update < PROGRESS_EVERY_S
+        and waypoint == (state.feedback or {}).get("waypoint")
     )
 
 

@@ -96,7 +96,7 @@ def report(
     since = (
         (now or datetime.now(UTC)) - datetime.fromisoformat(state.updated_at.replace("Z", "+00:00"))
     ).total_seconds()
-    if decisions.progress_superseded(state, status, since):
+    if decisions.progress_superseded(state, status, since, details.waypoint):
         return Reported(state, recorded=False)
     [new] = tx.record_as(NavigationState, [decisions.report_navigation(state, status, details)])
     return Reported(new, recorded=True)
