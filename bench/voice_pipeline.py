@@ -18,7 +18,7 @@ ours, and peak RSS.
 Accuracy depends on timing too: the second model is asked only when its answer fits the budget
 (MRPOS_ANSWER_BUDGET_S per pointed spot), so the same code scores a few commands apart between
 runs. To compare two versions of the understanding itself, run both with
-MRPOS_ANSWER_BUDGET_S=100 (no limit); ``heldout:11`` draws the held-out split again with seed 11.
+MRPOS_ANSWER_BUDGET_S=100 (no limit); ``heldout:23`` draws the held-out split again with seed 23 (``intent:heldout:23`` its intent set).
 A split's draw has only 24 near misses of its keywords ("fake" in take mode), too few to tell
 two keyword rules apart: ``near:dev:20`` (or ``near:heldout:10``) is that split's near-miss set
 alone, drawn 20 (10) times with other voices and noise, as one set.
@@ -144,8 +144,9 @@ def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
         elif name == "room2":
             out[name] = [load_set(SPEECH_ROOM2, "room2")]
         elif name.startswith("intent:"):  # "intent:dev": talk naming places, commands in many shapes
-            split = name.split(":")[1]
-            out[name] = generated(corpus / "intent", split, "--intent-only")
+            _, split, *seed = name.split(":")  # "intent:heldout:23": drawn again with seed 23
+            root = corpus / (f"intent-seed{seed[0]}" if seed else "intent")
+            out[name] = generated(root, split, "--intent-only", *(["--seed", seed[0]] if seed else []))
         elif name.startswith("near:"):  # "near:dev:20": the split's near-miss set, drawn 20 times
             _, split, draws = name.split(":")
             seeds = range(NEAR_SEEDS, NEAR_SEEDS + int(draws))
@@ -215,6 +216,9 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
                                         "unknown": ext.unknown,
                                         "notes": got.notes,
                                         "pointed": pointed,
+                                        "p_request": ext.p_request,
+                                        "as_request": ext.as_request.names if ext.as_request else None,
+                                        **{c.value: [d.value, w.names] for c in Capture for d, w in [weighed(ext, c)]},
                                     }
                                 )
                                 + "\n"

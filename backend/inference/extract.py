@@ -37,7 +37,7 @@ class Extraction:
     not_asked: str | None = None
     evidence: requests.Evidence | None = None  # what the request model weighs (None: no place named)
     # how likely the request model finds it that the sentence asked for beacons (None: no place
-    # named), and, where the grammar took none of the places named, what a request would make
+    # named), and, where the grammar took fewer places than were named, what a request would make
     # (every place named, in spoken order)
     p_request: float | None = None
     as_request: Extraction | None = None
@@ -216,9 +216,9 @@ class VerifiedExtractor:
         if asked.evidence is None:
             return got
         p = requests.shipped().probability(asked.evidence)
-        if got.labels or not asked.all_found:
+        if len(asked.all_found) + len(asked.all_unknown) <= len(asked.found) + len(asked.unknown):
             return replace(got, evidence=asked.evidence, p_request=p)
-        # the grammar took none of the places named: had it been a request, all of them
+        # the grammar took fewer places than were named: had it been a request, all of them
         alternative = _extraction(by_id, asked.all_found, asked.all_unknown, started, [], None)
         return replace(got, evidence=asked.evidence, p_request=p, as_request=alternative)
 
@@ -234,13 +234,32 @@ def weighed(got: Extraction, capture: requests.Capture) -> tuple[requests.Decisi
             # water cooler"): asked about when held, left alone when only overheard
             held = capture is requests.Capture.HOLD
             return (requests.Decision.ASK if held else requests.Decision.IGNORE), got
+        if _pointer_names_all(got) and thresholds.decide(got.p_request or 0.0, capture) is requests.Decision.ACT:
+            # the grammar lost a relation word ("one to load the kettle, dinner pantry, dinner
+            # fridge" kept the kettle alone) but the pointer rested on as many spots as places
+            # were named, and the model reads a request for all of them
+            assert got.as_request is not None
+            return requests.Decision.ACT, _as_request(got)
         return requests.Decision.ACT, got
     if got.as_request is None or got.p_request is None:
         return requests.Decision.IGNORE, got
     decision = thresholds.decide(got.p_request, capture)
     if decision is requests.Decision.IGNORE:
         return decision, got
-    return decision, replace(got.as_request, notes=got.notes, p_request=got.p_request, evidence=got.evidence)
+    return decision, _as_request(got)
+
+
+def _pointer_names_all(got: Extraction) -> bool:
+    """Whether the pointer dwelt on one spot per place named, and the grammar took fewer."""
+    other, evidence = got.as_request, got.evidence
+    if other is None or evidence is None or evidence.pointed is None:
+        return False
+    return other.named == evidence.pointed != got.named
+
+
+def _as_request(got: Extraction) -> Extraction:
+    assert got.as_request is not None
+    return replace(got.as_request, notes=got.notes, p_request=got.p_request, evidence=got.evidence)
 
 
 def _extraction(

@@ -36,6 +36,23 @@ def shortened(first: Extraction, heard: str, second: str) -> bool:
     return first.not_asked is not None and 2 * len(words(second)) < len(words(heard))
 
 
+def as_sure_as_both(first: Extraction, second: Extraction) -> float | None:
+    """The request model's score of the first reading, given the second model's reading too.
+
+    Two readings the grammar found talk in: the model is only as sure as the reading it likes
+    less ("the water bottle is empty" read "water bottle, lamp," by base is a list of names, and
+    no request). A second reading that names no place at all doubts that any was said (the first
+    model, prompted with the room's names, can write one into talk): nothing acts on it. A
+    reading the grammar took as a request is not talk.
+
+    Measured, not assumed: letting a placeless second reading leave the score alone rescued held
+    misheard commands but made talk act when overheard (docs/decisions/request-model.md).
+    """
+    if first.labels or second.labels or first.p_request is None:
+        return first.p_request
+    return min(first.p_request, second.p_request or 0.0)
+
+
 @dataclass
 class Understood:
     transcript: str
@@ -89,11 +106,7 @@ class Listener:
             second = command.second()
             if second is not None:
                 other = extractor.extract(second.transcript, labels, command.judge(second), pointed)
-                if not other.labels and not got.labels and got.p_request is not None:
-                    # two readings the grammar found talk in: the request model is only as sure as
-                    # the reading it likes less ("the water bottle is empty" read "water bottle,
-                    # lamp," by base is a list of names, and no request)
-                    got = replace(got, p_request=min(got.p_request, other.p_request or 0.0))
+                got = replace(got, p_request=as_sure_as_both(got, other))
                 if len(other.labels) > len(got.labels):
                     if shortened(got, transcript, second.transcript):
                         notes.append(f"not taken: the second model's '{second.transcript}' drops words the first heard")

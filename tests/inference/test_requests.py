@@ -122,3 +122,43 @@ def test_talk_about_a_place_does_not_act_even_when_held(heard, places):
     p = model.probability(Evidence(heard, places, 1))
     assert model.thresholds.decide(p, Capture.HOLD) is not Decision.ACT, p
     assert model.thresholds.decide(p, Capture.LISTENING) is Decision.IGNORE, p
+
+
+def _weighed(text, pointed, capture):
+    from mrpos.backend.inference.extract import VerifiedExtractor, weighed
+    from tests.inference.test_text import lab
+
+    labels = [lab(n) for n in ("kettle", "pantry", "fridge", "door")]
+    decision, got = weighed(VerifiedExtractor().extract(text, labels, None, pointed), capture)
+    return decision, got.names
+
+
+@pytest.mark.parametrize("capture", list(Capture))
+def test_a_relation_lost_between_names_is_read_from_the_pointer(capture):
+    # "one toward the kettle, then the pantry, then the fridge" as tiny.en heard it: the grammar
+    # keeps the kettle alone; three spots pointed at say all three were meant
+    heard = "One toward the kettle, dinner pantry, dinner fridge."
+    assert _weighed(heard, 3, capture) == (Decision.ACT, ["kettle", "pantry", "fridge"])
+
+
+def test_the_grammars_places_stand_when_the_pointer_does_not_say_otherwise():
+    heard = "One facing the kettle, then to load the pantry."
+    assert _weighed(heard, 1, Capture.HOLD) == (Decision.ACT, ["kettle"])
+    # a third spot is not a third place: the pointer must match the places named, not exceed them
+    assert _weighed(heard, 3, Capture.HOLD) == (Decision.ACT, ["kettle"])
+    assert _weighed(heard, 2, Capture.HOLD) == (Decision.ACT, ["kettle", "pantry"])
+
+
+def test_two_talk_readings_count_as_the_less_sure_and_a_placeless_one_as_none():
+    from mrpos.backend.inference.extract import Extraction
+    from mrpos.backend.inference.listen import as_sure_as_both
+    from tests.inference.test_text import lab
+
+    def reading(p, labels=()):
+        return Extraction([lab(n) for n in labels], "verified", 0.0, p_request=p)
+
+    assert as_sure_as_both(reading(0.9), reading(0.2)) == 0.2  # both talk: the less sure
+    # the second named no place at all: the first's places may be the prompt's, not the voice's
+    assert as_sure_as_both(reading(0.9), reading(None)) == 0.0
+    assert as_sure_as_both(reading(0.9), reading(0.2, ["kettle"])) == 0.9  # the second: a request
+    assert as_sure_as_both(reading(None), reading(0.2)) is None
