@@ -72,6 +72,15 @@ def client(db_path: Path, tokens: Tokens):
 
 
 @pytest.fixture
+def robot(client, tokens: Tokens) -> str:
+    """A robot whose daemon has reported a pose (it is localised): a Go that names no robot goes
+    to it. Without one, such a Go is refused (decisions.choose_robot)."""
+    pose = {"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
+    assert client.post("/v1/robots/robot-1/pose", json=pose, headers=bearer(tokens.daemon)).status_code == 204
+    return "robot-1"
+
+
+@pytest.fixture
 def server(db_path: Path, tokens: Tokens):
     srv = start_server(db_path)
     yield srv

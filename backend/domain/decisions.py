@@ -280,13 +280,20 @@ class FleetRobot:
     free: bool
 
 
-def choose_robot(goal: Vec3, fleet: Iterable[FleetRobot]) -> str | None:
+NO_ROBOT_KNOWN = (
+    "no robot has reported a pose lately (a robot reports one once it is localised: Nav2 needs an "
+    "initial pose first): name the robot to send (robot_id), or wait until one reports"
+)
+
+
+def choose_robot(goal: Vec3, fleet: Iterable[FleetRobot]) -> str:
     """Which robot a Go that names none is for, so that exactly one daemon takes it: the nearest
-    free robot; none free, the nearest (it preempts only its own goal); no robot known (none has
-    reported a pose lately), None — any daemon, which is the one-robot set-up before its first pose."""
+    free robot; none free, the nearest (it preempts only its own goal). With no robot known (none
+    has reported a pose lately) nobody is sent: a Go every daemon took would send every robot.
+    Nearness is the straight line in the target frame, walls or not."""
     robots = list(fleet)
     if not robots:
-        return None
+        raise Conflict(NO_ROBOT_KNOWN)
     pool = [r for r in robots if r.free] or robots
 
     def distance(r: FleetRobot) -> tuple[float, str]:

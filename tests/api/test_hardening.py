@@ -17,7 +17,7 @@ JSON = {"content-type": "application/json"}
 BIG = 2**63  # one past SQLite's largest integer
 
 
-def test_a_huge_quaternion_component_is_normalised_not_zeroed(client):
+def test_a_huge_quaternion_component_is_normalised_not_zeroed(client, robot):
     r = client.post("/v1/beacons", json={"position": at(0, 1), "rotation": {"x": 0, "y": 2e154, "z": 0, "w": 1}})
     assert r.status_code == 201, r.text
     q = r.json()["rotation"]

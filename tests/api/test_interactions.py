@@ -125,7 +125,7 @@ def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, ui
     assert counts(client) == before
 
 
-def test_go_requests_navigation_to_the_pointed_beacon(client, room):
+def test_go_requests_navigation_to_the_pointed_beacon(client, room, robot):
     spot = utterance("u15_enus").pointer[-1]
     b = client.post(
         "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
@@ -313,7 +313,7 @@ def test_a_spoken_tour_with_one_beacon_says_to_point_at_it(client, room):
     assert counts(client) == before
 
 
-def test_a_go_the_first_model_mishears_is_heard_by_the_second(client, room):
+def test_a_go_the_first_model_mishears_is_heard_by_the_second(client, room, robot):
     u = utterance("u15_mbus1")  # tiny.en writes "No."; whisper base writes "Go!"
     b = beacon_at_rest(client, room, u.pointer)
     body = post(client, "u15_mbus1").json()

@@ -10,13 +10,13 @@ def beacon(client, x=1.0, z=2.0):
     return client.post("/v1/beacons", json={"position": at(x, z), "rotation": IDENTITY}).json()
 
 
-def test_go_records_a_request_with_the_beacons_pose_at_that_moment(client):
+def test_go_records_a_request_with_the_beacons_pose_at_that_moment(client, robot):
     b = beacon(client)
     r = client.post(f"/v1/beacons/{b['id']}/go")
     assert r.status_code == 202
     nav = r.json()
     assert r.headers["Location"] == f"/v1/navigations/{nav['id']}"
-    assert nav["status"] == "requested" and nav["beacon_id"] == b["id"] and nav["robot_id"] is None
+    assert nav["status"] == "requested" and nav["beacon_id"] == b["id"] and nav["robot_id"] == robot
     assert nav["goal"] == {"position": b["position"], "rotation": b["rotation"]}
     client.patch(f"/v1/beacons/{b['id']}", json={"position": at(5, 5)})
     assert client.get(f"/v1/navigations/{nav['id']}").json()["goal"]["position"] == b["position"]
@@ -26,7 +26,7 @@ def test_go_records_a_request_with_the_beacons_pose_at_that_moment(client):
 
 def test_robot_side_reports_walk_the_status_and_terminal_is_final(client, tokens):
     daemon = bearer(tokens.daemon)
-    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go", json={"robot_id": "kachaka-1"}).json()
     url = f"/v1/navigations/{nav['id']}/report"
     assert (
         client.post(url, json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon).json()["robot_id"]
@@ -46,7 +46,7 @@ def test_robot_side_reports_walk_the_status_and_terminal_is_final(client, tokens
     assert types == ["NavigationRequested", "NavigationAccepted", "NavigationProgressed", "NavigationSucceeded"]
 
 
-def test_failure_carries_navs_error_and_needs_a_message(client, tokens):
+def test_failure_carries_navs_error_and_needs_a_message(client, tokens, robot):
     daemon = bearer(tokens.daemon)
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
     url = f"/v1/navigations/{nav['id']}/report"
@@ -57,7 +57,7 @@ def test_failure_carries_navs_error_and_needs_a_message(client, tokens):
     assert (failed["status"], failed["error_code"], failed["error_msg"]) == ("failed", 9002, "TF error")
 
 
-def test_cancel_is_requested_once_and_only_headsets_and_admins_may(client, tokens):
+def test_cancel_is_requested_once_and_only_headsets_and_admins_may(client, tokens, robot):
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
     url = f"/v1/navigations/{nav['id']}/cancel"
     assert_problem(client.post(url, headers=bearer(tokens.viewer)), 403)
@@ -68,7 +68,7 @@ def test_cancel_is_requested_once_and_only_headsets_and_admins_may(client, token
     assert counts(client) == before
 
 
-def test_roles_and_bad_reports(client, tokens):
+def test_roles_and_bad_reports(client, tokens, robot):
     b = beacon(client)
     assert_problem(client.post(f"/v1/beacons/{b['id']}/go", headers=bearer(tokens.daemon)), 403)
     nav = client.post(f"/v1/beacons/{b['id']}/go").json()
@@ -87,7 +87,7 @@ def test_roles_and_bad_reports(client, tokens):
     assert_problem(client.post(f"/v1/beacons/{b['id']}/go"), 404)
 
 
-def test_navigation_events_are_not_undone_and_undo_skips_them(client):
+def test_navigation_events_are_not_undone_and_undo_skips_them(client, robot):
     b = beacon(client)  # 1
     nav = client.post(f"/v1/beacons/{b['id']}/go").json()  # 2
     body = assert_problem(client.post("/v1/events/2/undo"), 409)
@@ -99,7 +99,7 @@ def test_navigation_events_are_not_undone_and_undo_skips_them(client):
 def test_robots_report_poses_and_list_their_navigation(client, tokens):
     daemon = bearer(tokens.daemon)
     assert client.get("/v1/robots").json() == []
-    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go", json={"robot_id": "kachaka-1"}).json()
     client.post(
         f"/v1/navigations/{nav['id']}/report", json={"status": "accepted", "robot_id": "kachaka-1"}, headers=daemon
     )
@@ -130,7 +130,7 @@ def assert_rebuild_keeps_navigations(db_path, store) -> None:
         assert c.execute("SELECT * FROM navigations").fetchall() == before
 
 
-def test_rebuild_reproduces_navigations(client, tokens, db_path, store):
+def test_rebuild_reproduces_navigations(client, tokens, db_path, store, robot):
     daemon = bearer(tokens.daemon)
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
     client.post(
@@ -171,7 +171,7 @@ def test_a_daemon_token_bound_to_a_robot_reports_on_that_robot_only(client, toke
     assert client.get(f"/v1/navigations/{nav['id']}").json()["robot_id"] == "r1"
 
 
-def test_progress_is_recorded_at_most_once_a_second_and_the_end_always(client, tokens):
+def test_progress_is_recorded_at_most_once_a_second_and_the_end_always(client, tokens, robot):
     daemon = bearer(tokens.daemon)
     nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
     url = f"/v1/navigations/{nav['id']}/report"
@@ -249,7 +249,7 @@ def test_a_route_is_a_navigation_through_its_beacons_in_order(client, tokens, db
         ({"beacon_ids": ["ONE", "TWO"] * 26}, 422),  # more than 50 stops
     ],
 )
-def test_a_bad_route_is_refused_and_changes_nothing(client, body, status):
+def test_a_bad_route_is_refused_and_changes_nothing(client, body, status, robot):
     one, two, gone = beacon(client, 1, 1), beacon(client, 2, 2), beacon(client, 3, 3)
     client.delete(f"/v1/beacons/{gone['id']}")
     names = {"ONE": one["id"], "TWO": two["id"], "DELETED": gone["id"]}
@@ -269,7 +269,7 @@ def test_a_route_naming_no_robot_goes_where_a_go_to_its_first_stop_would(client,
     assert nav["robot_id"] == "near"
 
 
-def test_a_route_answer_is_what_the_openapi_document_says(client):
+def test_a_route_answer_is_what_the_openapi_document_says(client, robot):
     """The API's stop and the event payload's stop are two schemas: one name for both had the
     document describe the payload's shape where the API answers another."""
     import jsonschema_rs  # schemathesis' validator, already here
@@ -280,3 +280,15 @@ def test_a_route_answer_is_what_the_openapi_document_says(client):
     schema = {"$ref": "#/components/schemas/Navigation", "components": document["components"]}
     errors = [e.message for e in jsonschema_rs.validator_for(schema).iter_errors(nav)]
     assert errors == []
+
+
+def test_a_go_naming_no_robot_before_any_robot_is_localised_sends_nobody(client, tokens):
+    """Before any robot reports a pose (Nav2 waits for an initial pose), a Go that every daemon
+    took would send every robot: it is refused with the reason, and nothing is recorded."""
+    b = beacon(client)
+    before = counts(client)
+    refused = assert_problem(client.post(f"/v1/beacons/{b['id']}/go"), 409)
+    assert "no robot has reported a pose" in refused["detail"] and "robot_id" in refused["detail"]
+    assert counts(client) == before
+    named = client.post(f"/v1/beacons/{b['id']}/go", json={"robot_id": "robot-7"})
+    assert named.status_code == 202 and named.json()["robot_id"] == "robot-7"

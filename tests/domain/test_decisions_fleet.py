@@ -1,6 +1,9 @@
 """Which robot a Go that names none is for: exactly one, the nearest free one."""
 
+import pytest
+
 from mrpos.backend.domain.decisions import FleetRobot, choose_robot
+from mrpos.backend.domain.errors import Conflict
 from mrpos.backend.domain.geometry import Vec3
 
 GOAL = Vec3(1.0, 0.0, 1.0)
@@ -20,5 +23,8 @@ def test_with_every_robot_driving_the_nearest_takes_it_and_ties_go_by_name():
     assert choose_robot(GOAL, [FleetRobot("b", Vec3(2, 0, 1), False), FleetRobot("a", Vec3(0, 0, 1), False)]) == "a"
 
 
-def test_with_no_robot_known_any_daemon_takes_it():
-    assert choose_robot(GOAL, []) is None
+def test_with_no_robot_known_nobody_is_sent_and_the_answer_says_why():
+    # before any robot is localised, a Go every daemon took would send every robot
+    with pytest.raises(Conflict, match="no robot has reported a pose") as refused:
+        choose_robot(GOAL, [])
+    assert "robot_id" in refused.value.detail

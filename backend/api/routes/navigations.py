@@ -28,7 +28,7 @@ async def go(request: Request, beacon_id: UUID, write: EditorWrite, body: GoRequ
 
     Without ``robot_id`` the Go is for the nearest free robot (none free: the nearest), among those
     whose daemons reported a pose lately, so exactly one daemon takes it; with no robot reporting,
-    for any daemon."""
+    409 and nobody is sent (name the robot)."""
     robot_id = body.robot_id if body else None
     registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
     return await write.submit(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id, registry, stale_s), 202))
