@@ -18,7 +18,8 @@ ours, and peak RSS.
 Accuracy depends on timing too: the second model is asked only when its answer fits the budget
 (MRPOS_ANSWER_BUDGET_S per pointed spot), so the same code scores a few commands apart between
 runs. To compare two versions of the understanding itself, run both with
-MRPOS_ANSWER_BUDGET_S=100 (no limit); ``heldout:23`` draws the held-out split again with seed 23 (``intent:heldout:23`` its intent set).
+MRPOS_ANSWER_BUDGET_S=100 (no limit); ``heldout:23`` draws the held-out split again with seed 23
+(``intent:heldout:23``: its intent set).
 A split's draw has only 24 near misses of its keywords ("fake" in take mode), too few to tell
 two keyword rules apart: ``near:dev:20`` (or ``near:heldout:10``) is that split's near-miss set
 alone, drawn 20 (10) times with other voices and noise, as one set.

@@ -10,13 +10,19 @@ from itertools import pairwise
 
 import numpy as np
 
+from . import nav2_codes
 from .occupancy import Grid
 
 OCCUPIED = 65  # Nav2's costmap "lethal" reading of map_server's trinary values
 
 
 class NoPath(Exception):
-    """The goal cannot be reached: off the map, inside an obstacle, or walled off."""
+    """The goal cannot be reached: off the map, inside an obstacle, or walled off. ``code``: the
+    ComputePathToPose error code Nav2 Jazzy's planner server gives for it (nav2_codes)."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
 
 
 def inflate(grid: Grid, radius_m: float) -> np.ndarray:
@@ -68,11 +74,13 @@ def plan(
     """Waypoints (map metres) from ``start`` to ``goal``, both included; raises NoPath."""
     s, g = grid.cell_of(*start), grid.cell_of(*goal)
     if g is None:
-        raise NoPath(f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is off the map")
+        raise NoPath(f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is off the map", nav2_codes.GOAL_OUTSIDE_MAP)
     if blocked[g]:
-        raise NoPath(f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is in an obstacle or too close to one")
+        raise NoPath(
+            f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is in an obstacle or too close to one", nav2_codes.GOAL_OCCUPIED
+        )
     if s is None:
-        raise NoPath(f"the robot ({start[0]:.2f}, {start[1]:.2f}) is off the map")
+        raise NoPath(f"the robot ({start[0]:.2f}, {start[1]:.2f}) is off the map", nav2_codes.START_OUTSIDE_MAP)
     free = ~blocked
     free[s] = True  # a robot that starts grazing an obstacle may still drive away from it
     steps = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
@@ -92,7 +100,7 @@ def plan(
                 cost[nxt], came[nxt] = c, cell
                 heapq.heappush(frontier, (c + math.hypot(g[0] - nxt[0], g[1] - nxt[1]), nxt))
     if g not in cost:
-        raise NoPath(f"no way to ({goal[0]:.2f}, {goal[1]:.2f}): obstacles close it off")
+        raise NoPath(f"no way to ({goal[0]:.2f}, {goal[1]:.2f}): obstacles close it off", nav2_codes.NO_VALID_PATH)
     cells = [g]
     while cells[-1] != s:
         cells.append(came[cells[-1]])

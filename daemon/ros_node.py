@@ -12,7 +12,7 @@ from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
-from . import occupancy, ros_params
+from . import nav2_codes, occupancy, ros_params
 from .navigator import Goal, Plan, Report, TargetPose
 from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_QOS, transform_stamped
 from .tf_buffer import TfBuffer
@@ -33,6 +33,8 @@ class _Running:
     stops: int = 1  # poses of the goal: more than one for a route
     waypoint: int | None = None  # the stop last reported as being driven to (routes)
     finished: bool = False  # its result is in: no progress is reported after it
+    route: bool = False  # sent as NavigateThroughPoses (else NavigateToPose)
+    replaced_by: str | None = None  # a newer navigation took its place on the robot
 
 
 def log_through(node: Node) -> None:
@@ -71,6 +73,8 @@ class DaemonNode(Node):
         self.create_subscription(TFMessage, "/tf_static", self.tf.add_static, TF_STATIC_QOS, callback_group=group)
         self._lock = threading.Lock()
         self._current: _Running | None = None
+        # a goal of the other action than the one running: sent once that one's result is in
+        self._queued: tuple[Goal, _Running] | None = None
         self._beacons: dict[str, TargetPose] = {}
         self.robot_map: occupancy.Grid | None = None
         self.robot_plan: Plan | None = None
@@ -147,15 +151,50 @@ class DaemonNode(Node):
         self._report(goal.navigation_id, "sent")
 
     def send_goal(self, goal: Goal) -> None:
-        """Nav2's NavigateToPose; a new goal preempts the running one."""
+        """Nav2's NavigateToPose (NavigateThroughPoses for a route). A goal replaces the running one
+        as Nav2 Jazzy allows: on the same action it is sent at once and Nav2 preempts (the old goal
+        ends aborted, reported ``replaced``); on the other action Nav2 would refuse it while the
+        first runs ("another navigator is processing"), so the first is cancelled and the new goal
+        sent once its result is in."""
         nav_id = goal.navigation_id
+        current = _Running(nav_id, stops=len(goal.stops), route=bool(goal.waypoints))
+        cancel = None
         with self._lock:
-            previous, current = self._current, _Running(nav_id, stops=len(goal.stops))
-            self._current = current
-        if previous is not None and previous.handle is not None:
-            log.info("navigation %s preempts %s", nav_id, previous.navigation_id)
-            previous.cancel_asked = True
-            previous.handle.cancel_goal_async()
+            queued, self._queued = self._queued, None
+            running = self._current if self._current is not None and not self._current.finished else None
+            if running is not None:
+                running.replaced_by = nav_id
+            if running is not None and running.route != current.route:
+                self._queued = (goal, current)
+                if not running.cancel_asked:
+                    running.cancel_asked = True  # a goal whose response is still coming is cancelled then
+                    cancel = running.handle
+            else:
+                self._current = current
+        if queued is not None:  # it never left: nothing to cancel on the robot
+            self._report(queued[1].navigation_id, "replaced", replaced_by=nav_id)
+        if running is not None and running.route != current.route:
+            log.info("navigation %s waits for %s to end (another navigator)", nav_id, running.navigation_id)
+            if cancel is not None:
+                cancel.cancel_goal_async()
+            return
+        if running is not None:
+            log.info("navigation %s preempts %s", nav_id, running.navigation_id)
+        self._send(goal, current)
+
+    def _ended(self, goal: _Running) -> None:
+        """``goal`` has its result (or was never taken): the goal waiting on it is sent now."""
+        with self._lock:
+            if self._current is goal:
+                self._current = None
+            waiting, self._queued = self._queued, None
+            if waiting is not None:
+                self._current = waiting[1]
+        if waiting is not None:
+            self._send(*waiting)
+
+    def _send(self, goal: Goal, current: _Running) -> None:
+        nav_id = goal.navigation_id
         if goal.waypoints:  # a route: Nav2 drives through the poses in order
             client, name = self._through, self.settings.through_poses_action_name
             request = self._NavigateThroughPoses.Goal(poses=[self.stop_msg(stop) for stop in goal.stops])
@@ -163,7 +202,9 @@ class DaemonNode(Node):
             client, name = self._action, self.settings.action_name
             request = self._NavigateToPose.Goal(pose=self.pose_msg(goal))
         if not client.wait_for_server(timeout_sec=5.0):
+            current.finished = True
             self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{name}'")
+            self._ended(current)
             return
         future = client.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(current, fb))
         future.add_done_callback(lambda f: self._on_goal_response(current, f))
@@ -171,6 +212,12 @@ class DaemonNode(Node):
     def cancel(self, navigation_id: str) -> bool:
         with self._lock:
             goal = self._current if self._current and self._current.navigation_id == navigation_id else None
+            queued = self._queued if self._queued and self._queued[1].navigation_id == navigation_id else None
+            if queued is not None:
+                self._queued = None
+        if queued is not None:  # still waiting for the goal before it to end: it never leaves
+            self._report(navigation_id, "canceled")
+            return True
         if goal is None or goal.handle is None:
             return False
         goal.cancel_asked = True
@@ -180,9 +227,11 @@ class DaemonNode(Node):
     def _on_goal_response(self, goal: _Running, future) -> None:
         handle = future.result()
         if not handle.accepted:
+            goal.finished = True
             self._report(
                 goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal"
             )
+            self._ended(goal)
             return
         goal.handle = handle
         self._report_accepted(goal)
@@ -222,9 +271,6 @@ class DaemonNode(Node):
 
         wrapped = future.result()
         status, result = wrapped.status, wrapped.result
-        with self._lock:
-            if self._current is goal:
-                self._current = None
         with goal.reporting:
             goal.finished = True
             last = goal.stops - 1
@@ -233,15 +279,14 @@ class DaemonNode(Node):
                 self._report(goal.navigation_id, "active", distance_remaining_m=0.0, eta_s=0.0, waypoint=last)
         if status == GoalStatus.STATUS_SUCCEEDED:
             self._report(goal.navigation_id, "succeeded")
+        elif goal.replaced_by is not None:  # aborted by Nav2's preemption, or cancelled by us for it
+            self._report(goal.navigation_id, "replaced", replaced_by=goal.replaced_by)
         elif status == GoalStatus.STATUS_CANCELED:
             self._report(goal.navigation_id, "canceled")
         else:
-            self._report(
-                goal.navigation_id,
-                "failed",
-                error_code=int(result.error_code),
-                error_msg=result.error_msg or f"navigation ended with status {status}",
-            )
+            code = int(result.error_code)
+            self._report(goal.navigation_id, "failed", error_code=code, error_msg=failure_text(code, result.error_msg))
+        self._ended(goal)
 
     # --- robot pose --------------------------------------------------------------------------
 
@@ -251,6 +296,16 @@ class DaemonNode(Node):
         if found is None:
             return None
         return self._colo.map_to_target(found.transform.translation, found.transform.rotation)
+
+
+def failure_text(code: int, message: str) -> str:
+    """What a person reads of a failed navigation: Nav2's message, else its code's meaning."""
+    if message:
+        return message
+    meaning = nav2_codes.describe(code)
+    if meaning is not None:
+        return f"{meaning} (Nav2 error {code})"
+    return "the navigation server aborted the goal" + (f" (error {code})" if code else "")
 
 
 def beacon_frame(beacon_id: str) -> str:

@@ -29,8 +29,10 @@ class SimConfig(BaseSettings):
     odom_frame: str = "odom"
     base_frame: str = "base_link"
     abort_every: int = Field(0, ge=0, description="abort every k-th goal (tests); 0 never")
-    abort_code: int = Field(9000, description="error_code of aborted goals (Nav2's UNKNOWN is 9000)")
-    abort_msg: str = Field("simulated failure", description="error_msg of aborted goals")
+    abort_code: int = Field(
+        105, description="error_code of aborted goals (105: FollowPath's FAILED_TO_MAKE_PROGRESS, as in Jazzy)"
+    )
+    abort_msg: str = Field("", description="error_msg of aborted goals (Nav2 Jazzy leaves it empty)")
     goal_log: Path | None = Field(None, description="append one JSON line per goal received to this file")
     map_file: Path | None = Field(
         None,

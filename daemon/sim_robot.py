@@ -7,7 +7,16 @@ publishes the plan on /plan (nav_msgs/Path, as Nav2's planner server does); with
 drives straight. It turns toward each waypoint, drives to it, turns to the goal's heading, sends
 feedback on the way, honours cancel and preemption, and broadcasts map -> odom -> base_link on /tf.
 Through several poses it passes each but the last without stopping to turn, as Nav2 does, and counts
-the poses not yet passed in its feedback. A goal on either action preempts the one being driven.
+the poses not yet passed in its feedback.
+
+Goals meet Nav2 Jazzy's rules (navigation2, branch jazzy), which the daemon must live with:
+- a new goal on the action being driven preempts it: the old goal ends ABORTED with an empty
+  result (nav2_util's SimpleActionServer: accept_pending_goal aborts the current handle);
+- a goal on the other action while one runs is accepted and then ABORTED at once, and the running
+  one goes on (bt_navigator's navigators share one tree: "Requested navigation from ... while
+  another navigator is processing, rejecting request");
+- a failure carries the tree's error code (a planner's ComputePathToPose code, nav2_codes) and an
+  empty ``error_msg``, as bt_action_server's populateErrorCode leaves it.
 """
 
 from __future__ import annotations
@@ -24,7 +33,7 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
-from . import occupancy, planner
+from . import nav2_codes, occupancy, planner
 from .frames import ros_yaw, yaw_quat_ros
 from .ros_common import MAP_QOS, TF_QOS, ros_env_summary, transform_stamped
 from .sim_config import SimConfig
@@ -48,6 +57,8 @@ class SimRobot(Node):
         self.x, self.y, self.yaw = config.x, config.y, config.yaw
         self._lock = threading.Lock()
         self._current = None  # the goal handle being driven
+        self._current_action = None  # the action it came on
+        self._refused: set[bytes] = set()  # goals of the other action, accepted while one ran
         self._goals = 0
         self._numbers: dict[bytes, int] = {}  # goal id -> its place in arrival order
         group = ReentrantCallbackGroup()
@@ -58,7 +69,7 @@ class SimRobot(Node):
                 name,
                 execute_callback=partial(self._execute, action),
                 goal_callback=self._on_goal,
-                handle_accepted_callback=self._on_accepted,
+                handle_accepted_callback=partial(self._on_accepted, action),
                 cancel_callback=lambda _goal: CancelResponse.ACCEPT,
                 callback_group=group,
             )
@@ -127,11 +138,15 @@ class SimRobot(Node):
                 return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _on_accepted(self, handle) -> None:
+    def _on_accepted(self, action, handle) -> None:
         with self._lock:
             self._goals += 1
-            self._current = handle  # a newer goal preempts the one being driven
             number = self._goals
+            running = self._current is not None and self._current.is_active
+            if running and self._current_action is not action:
+                self._refused.add(bytes(handle.goal_id.uuid))  # the other navigator is processing
+            else:
+                self._current, self._current_action = handle, action  # preempts the one being driven
         if self.cfg.goal_log:
             stops = [dict(zip(("x", "y", "yaw"), stop, strict=True)) for stop in self._stops(handle.request)]
             line: dict[str, object] = {"n": number, "t": time.time(), **stops[-1]}
@@ -152,6 +167,12 @@ class SimRobot(Node):
         fed_index = -1  # the stop the last feedback was about
         with self._lock:
             number = self._numbers.get(bytes(handle.goal_id.uuid), 0)
+            refused = bytes(handle.goal_id.uuid) in self._refused
+            self._refused.discard(bytes(handle.goal_id.uuid))
+        if refused:
+            self.get_logger().error("Requested navigation while another navigator is processing, rejecting request.")
+            handle.abort()
+            return Result()
         for index, (tx, ty, tyaw) in enumerate(stops):
             last = index == len(stops) - 1
             with self._lock:
@@ -159,22 +180,25 @@ class SimRobot(Node):
             try:
                 waypoints = self._plan(here, (tx, ty))
             except planner.NoPath as no:
+                self.get_logger().warning(str(no))
                 handle.abort()
-                return Result(error_code=Result.UNKNOWN, error_msg=str(no))  # what Nav2 says of a planner failure
+                # ComputePathThroughPoses' codes are ComputePathToPose's a hundred higher
+                code = no.code + (nav2_codes.THROUGH_POSES if len(stops) > 1 else 0)
+                return Result(error_code=code, error_msg="")
             # beyond this stop: the straight legs between the stops still ahead
             beyond = planner.length([stop[:2] for stop in stops[index:]])
             while True:
                 if not rclpy.ok():
                     handle.abort()
-                    return Result(error_code=Result.UNKNOWN, error_msg="shutting down")
+                    return Result()
                 with self._lock:
                     preempted = self._current is not handle
                 if preempted:
                     handle.abort()
-                    return Result(error_code=Result.UNKNOWN, error_msg="preempted by a newer goal")
+                    return Result()
                 if handle.is_cancel_requested:
                     handle.canceled()
-                    return Result(error_code=Result.NONE, error_msg="canceled")
+                    return Result()
                 if self.cfg.abort_every and number % self.cfg.abort_every == 0 and time.monotonic() - started > 0.3:
                     handle.abort()
                     return Result(error_code=self.cfg.abort_code, error_msg=self.cfg.abort_msg)
@@ -208,7 +232,7 @@ class SimRobot(Node):
                 time.sleep(dt)
         self._publish_plan([])
         handle.succeed()
-        return Result(error_code=Result.NONE, error_msg="")
+        return Result()
 
     def _plan(self, start: tuple[float, float], goal: tuple[float, float]) -> list[tuple[float, float]]:
         """The corners to drive through, the goal last; published on /plan (map frame) as Nav2 does."""

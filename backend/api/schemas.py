@@ -409,6 +409,7 @@ class NavigationReport(_In):
     waypoint: StrictInt | None = Field(None, ge=0, lt=ROUTE_MAX, description="a route's stop being driven to, from 0")
     error_code: StrictInt | None = Field(None, ge=0, le=65535)
     error_msg: str | None = Field(None, max_length=1000)
+    replaced_by: UUID | None = Field(None, description="replaced: the navigation that took its place on the robot")
 
 
 class RobotPoseIn(_In):

@@ -38,6 +38,7 @@ class EventType(StrEnum):
     NAVIGATION_SUCCEEDED = "NavigationSucceeded"
     NAVIGATION_FAILED = "NavigationFailed"
     NAVIGATION_CANCELED = "NavigationCanceled"
+    NAVIGATION_REPLACED = "NavigationReplaced"  # the robot was given a newer goal before this one ended
     NAVIGATION_SENT = "NavigationSent"
     STUDY_CREATED = "StudyCreated"
     PARTICIPANT_REGISTERED = "ParticipantRegistered"

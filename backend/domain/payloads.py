@@ -99,8 +99,8 @@ class NavigationRequested:
 
 @dataclass(frozen=True, slots=True)
 class NavigationReport:
-    """What the robot side said (accepted, sent, active, succeeded, failed, rejected, canceled).
-    Only the fields it gave are recorded."""
+    """What the robot side said (accepted, sent, active, succeeded, failed, rejected, canceled,
+    replaced). Only the fields it gave are recorded."""
 
     OMIT_NONE: ClassVar = True
     robot_id: str | None = None
@@ -109,6 +109,7 @@ class NavigationReport:
     waypoint: int | None = None  # a route's stop being driven to, counted from 0
     error_code: int | None = None
     error_msg: str | None = None
+    replaced_by: str | None = None  # replaced: the navigation that took its place
 
 
 @dataclass(frozen=True, slots=True)
@@ -254,6 +255,7 @@ PAYLOAD_TYPES: dict[EventType, type] = {
     EventType.NAVIGATION_SUCCEEDED: NavigationReport,
     EventType.NAVIGATION_FAILED: NavigationReport,
     EventType.NAVIGATION_CANCELED: NavigationReport,
+    EventType.NAVIGATION_REPLACED: NavigationReport,
     EventType.NAVIGATION_SENT: NavigationReport,
     EventType.STUDY_CREATED: StudyCreated,
     EventType.PARTICIPANT_REGISTERED: ParticipantRegistered,

@@ -119,6 +119,7 @@ class NavigationStatus(StrEnum):
     SUCCEEDED = "succeeded"
     FAILED = "failed"
     CANCELED = "canceled"
+    REPLACED = "replaced"  # a newer goal for the same robot took its place (Nav2 preempts)
     SENT = "sent"  # goal_pose mode: published, with no word back from the robot
 
 
@@ -130,6 +131,7 @@ NAVIGATION_STATUS: dict[EventType, NavigationStatus] = {
     EventType.NAVIGATION_SUCCEEDED: NavigationStatus.SUCCEEDED,
     EventType.NAVIGATION_FAILED: NavigationStatus.FAILED,
     EventType.NAVIGATION_CANCELED: NavigationStatus.CANCELED,
+    EventType.NAVIGATION_REPLACED: NavigationStatus.REPLACED,
     EventType.NAVIGATION_SENT: NavigationStatus.SENT,
 }
 REPORTS: dict[NavigationStatus, EventType] = {status: etype for etype, status in NAVIGATION_STATUS.items()}
@@ -139,6 +141,7 @@ TERMINAL_STATUSES = frozenset(
         NavigationStatus.SUCCEEDED,
         NavigationStatus.FAILED,
         NavigationStatus.CANCELED,
+        NavigationStatus.REPLACED,
         NavigationStatus.SENT,
     }
 )

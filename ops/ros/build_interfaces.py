@@ -25,7 +25,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ["tf2_msgs", "nav2_msgs"]  # build order: neither depends on the other
-DIST, VERSION = "mrpos_ros_interfaces", "0.2.0"  # 0.2.0: NavigateThroughPoses
+DIST, VERSION = "mrpos_ros_interfaces", "0.3.0"  # 0.2.0: NavigateThroughPoses; 0.3.0: Jazzy's constants exactly
 # The ROS wheels were built under /opt/python/cp311-cp311; their exported CMake files still say so.
 BUILD_PYTHON = "/opt/python/cp311-cp311"
 

@@ -89,7 +89,7 @@ def test_a_preemption_or_a_cancel_stops_only_its_own_robot(fleet):
 
         # robot2's new goal takes the place of robot2's old one; robot1 drives on
         nav2b = c.post(f"/v1/beacons/{_beacon(c, 6.0, -5.0)['id']}/go", json={"robot_id": "robot2"}).json()
-        assert one.wait_status(c, nav2["id"], {"canceled", "failed", "succeeded"})["status"] != "succeeded"
+        assert one.wait_status(c, nav2["id"], {"canceled", "failed", "succeeded", "replaced"})["status"] == "replaced"
         assert one.wait_status(c, nav2b["id"], {"active", "failed", "rejected"})["status"] == "active"
         assert c.get(f"/v1/navigations/{nav1['id']}").json()["status"] == "active"
 

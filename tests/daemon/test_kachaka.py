@@ -7,7 +7,7 @@ import pytest
 
 from tests.daemon.kachaka_sim import SimKachaka, serve
 from tests.daemon.test_robot import COLO, COLO_ARGS, add_beacon, unity_yaw
-from tests.support.ros import World
+from tests.support.ros import World, wait_for_pose
 from tests.support.server import start_server
 
 
@@ -45,6 +45,7 @@ def kachaka_world(tmp_path, sim: SimKachaka):
     while "following the backend's events" not in w.daemon.text():
         assert time.monotonic() < deadline and w.daemon.popen.poll() is None, w.daemon.text()
         time.sleep(0.1)
+    wait_for_pose(w)
     return w, grpc_server
 
 

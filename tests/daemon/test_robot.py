@@ -6,7 +6,7 @@ import time
 import pytest
 
 from mrpos.daemon.frames import Colocalization, Transform, ros_yaw, yaw_quat_ros
-from tests.support.ros import make_world, stop_world
+from tests.support.ros import make_world, stop_world, wait_for_pose
 
 # A co-localization that is not the identity, so that every conversion is exercised.
 TARGET = {"x": 0.5, "y": -0.25, "yaw_deg": 30.0}
@@ -70,15 +70,47 @@ def test_cancel_stops_the_robot(world):
         assert world.wait_status(c, nav["id"], {"canceled", "succeeded", "failed"})["status"] == "canceled"
 
 
-def test_a_new_go_preempts_the_running_goal(world):
+END = {"succeeded", "failed", "canceled", "replaced", "rejected"}
+
+
+def replaced_by(c, old_id):
+    [ev] = c.get("/v1/events", params={"stream_id": old_id, "type": "NavigationReplaced"}).json()["events"]
+    return ev["payload"]["replaced_by"]
+
+
+def test_a_new_go_preempts_the_running_goal_which_reads_replaced_not_failed(world):
+    """Nav2 Jazzy preempts a goal on the same action by aborting it (the sim does as
+    SimpleActionServer does): the daemon sends the new goal without a cancel and reports the old
+    one replaced."""
     with world.client() as c:
         far, near = add_beacon(c, 6.0, 6.0, 0.0), add_beacon(c, 0.3, 0.3, 0.0)
         first = c.post(f"/v1/beacons/{far['id']}/go").json()
         world.wait_status(c, first["id"], {"active"})
         second = c.post(f"/v1/beacons/{near['id']}/go").json()
-        assert world.wait_status(c, second["id"], {"succeeded", "failed"})["status"] == "succeeded"
-        assert world.wait_status(c, first["id"], {"canceled", "failed"})["status"] in ("canceled", "failed")
+        assert world.wait_status(c, second["id"], END)["status"] == "succeeded"
+        assert world.wait_status(c, first["id"], END)["status"] == "replaced"
+        assert replaced_by(c, first["id"]) == second["id"]
         assert len(world.goals()) == 2
+
+
+def test_a_go_during_a_route_waits_for_the_route_to_be_cancelled_then_drives(world):
+    """bt_navigator refuses a NavigateToPose while NavigateThroughPoses runs (one tree for both):
+    sent at once, the Go would be accepted and then aborted. The daemon cancels the route first."""
+    with world.client() as c:
+        far = [add_beacon(c, 6.0, 0.0, 0.0), add_beacon(c, 6.0, 6.0, 0.0)]
+        route = c.post("/v1/routes", json={"beacon_ids": [b["id"] for b in far]}).json()
+        world.wait_status(c, route["id"], {"active"})
+        near = add_beacon(c, 0.3, 0.3, 0.0)
+        go = c.post(f"/v1/beacons/{near['id']}/go").json()
+        assert world.wait_status(c, go["id"], END)["status"] == "succeeded"
+        assert world.wait_status(c, route["id"], END)["status"] == "replaced"
+        assert replaced_by(c, route["id"]) == go["id"]
+        # and back: a route during a Go
+        far_go = c.post(f"/v1/beacons/{far[1]['id']}/go").json()
+        world.wait_status(c, far_go["id"], {"active"})
+        back = c.post("/v1/routes", json={"beacon_ids": [near["id"], far[0]["id"]]}).json()
+        assert world.wait_status(c, back["id"], END, timeout=40)["status"] == "succeeded"
+        assert world.wait_status(c, far_go["id"], END)["status"] == "replaced"
 
 
 def test_a_route_drives_through_its_beacons_in_one_navigate_through_poses_goal(world):
@@ -151,6 +183,7 @@ def test_backend_restart_the_daemon_reconnects(world):
     world.server.process.wait(10)
     time.sleep(1.5)
     world.server = start_server(world.db, port=port, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+    wait_for_pose(world)  # robot poses live in the server's memory: the daemon reports again
     with world.client() as c:
         b = add_beacon(c, 0.4, 0.4, 0.0)
         nav = c.post(f"/v1/beacons/{b['id']}/go").json()
@@ -159,13 +192,15 @@ def test_backend_restart_the_daemon_reconnects(world):
 
 
 def test_aborting_robot_reports_navigation_failed_with_navs_error(tmp_path, ros_env):
-    w = make_world(tmp_path, sim_args=["--abort-every", "1", "--abort-code", "9002", "--abort-msg", "lost TF"])
+    # Jazzy leaves error_msg empty and gives the tree's code (105: FollowPath's FAILED_TO_MAKE_PROGRESS)
+    w = make_world(tmp_path, sim_args=["--abort-every", "1"])
     try:
         with w.client() as c:
             b = add_beacon(c, 5.0, 5.0, 0.0)
             nav = c.post(f"/v1/beacons/{b['id']}/go").json()
             failed = w.wait_status(c, nav["id"], {"failed", "succeeded"})
-            assert (failed["status"], failed["error_code"], failed["error_msg"]) == ("failed", 9002, "lost TF")
+            assert (failed["status"], failed["error_code"]) == ("failed", 105)
+            assert failed["error_msg"] == "the robot made no progress (blocked?) (Nav2 error 105)"
     finally:
         stop_world(w)
 

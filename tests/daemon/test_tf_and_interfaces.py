@@ -116,7 +116,28 @@ def test_interfaces_import_and_build_messages():
 
     goal = NavigateToPose.Goal()
     goal.pose.header.frame_id = "map"
-    assert NavigateToPose.Result.TIMEOUT == 9003 and TFMessage().transforms == []
+    assert NavigateToPose.Result.NONE == 0 and TFMessage().transforms == []
+    # Jazzy's result has no other constant (9000-9003 came later): code that names one fails there
+    assert not hasattr(NavigateToPose.Result, "UNKNOWN") and not hasattr(NavigateToPose.Result, "TIMEOUT")
+
+
+# The .action files are upstream's text: sha256 of ros-navigation/navigation2's files at the jazzy
+# branch's commit f4108e5b1c2bce804a1aa0c7be6673a8eb4a1501 (nav2_msgs 1.3.13), taken with
+# `git show jazzy:nav2_msgs/action/NAME.action | sha256sum`.
+UPSTREAM_JAZZY_SHA256 = {
+    "NavigateToPose": "656fdf8f14c825b0fe6419d8a647793ea78564442c9ca2a026238bbf7f7e8f91",
+    "NavigateThroughPoses": "a39ff53f44082609a8a7864131a9a16086e3af6dd080b6f769a09d8b529adf01",
+}
+
+
+@pytest.mark.parametrize("name", list(UPSTREAM_JAZZY_SHA256))
+def test_action_definitions_are_jazzys_text_byte_for_byte(name):
+    import hashlib
+
+    path = (
+        Path(__file__).resolve().parents[2] / "ops" / "ros" / "interfaces" / "nav2_msgs" / "action" / f"{name}.action"
+    )
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == UPSTREAM_JAZZY_SHA256[name]
 
 
 def test_navigate_through_poses_has_jazzys_fields():

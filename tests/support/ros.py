@@ -164,6 +164,7 @@ def make_world(tmp_path: Path, sim_args=(), daemon_args=()) -> World:
     world = World(server.url, bearer(headset), daemon_token, db, tmp_path, server, sim, None, goal_log, dargs)
     world.start_daemon()
     wait_for_daemon(world)
+    wait_for_pose(world)
     return world
 
 
@@ -197,6 +198,17 @@ def wait_for_daemon(world: World, timeout: float = 30) -> None:
         if time.monotonic() > deadline or world.daemon.popen.poll() is not None:
             raise AssertionError(f"daemon did not start:\n{world.daemon.text()}")
         time.sleep(0.1)
+
+
+def wait_for_pose(world: World, robot_id: str | None = None, timeout: float = 30) -> None:
+    """Until ``robot_id`` (None: any robot) has reported a pose: a Go naming no robot goes only to
+    a localised one."""
+    deadline = time.monotonic() + timeout
+    with world.client() as c:
+        while not [r for r in c.get("/v1/robots").json() if robot_id in (None, r["robot_id"])]:
+            if time.monotonic() > deadline:
+                raise AssertionError(f"{robot_id or 'no robot'} reported no pose:\n{world.daemon.text()}")
+            time.sleep(0.1)
 
 
 def stop_world(world: World) -> None:

@@ -83,7 +83,7 @@ async def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWr
     Progress is recorded at most once a second per navigation; a report in between is answered
     202 with the navigation as recorded. A daemon token bound to a robot reports on that robot's
     navigations only (403 otherwise), and a navigation a robot has reported on stays its own."""
-    details = P.NavigationReport(**body.model_dump(exclude={"status"}))
+    details = P.NavigationReport(**body.model_dump(mode="json", exclude={"status"}))
     bound = write.actor.robot
 
     def work(tx):

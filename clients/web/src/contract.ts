@@ -76,7 +76,7 @@ export interface paths {
          *
          *     Without ``robot_id`` the Go is for the nearest free robot (none free: the nearest), among those
          *     whose daemons reported a pose lately, so exactly one daemon takes it; with no robot reporting,
-         *     for any daemon.
+         *     409 and nobody is sent (name the robot).
          */
         post: operations["go_v1_beacons__beacon_id__go_post"];
         delete?: never;
@@ -948,7 +948,7 @@ export interface components {
         /** Event */
         Event: {
             metadata: components["schemas"]["EventMetadata"];
-            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: NothingPayload */
+            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationReplaced: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: NothingPayload */
             payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["ParticipantWithdrawnPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialStartedPayload"];
             /** Schema Version */
             schema_version: number;
@@ -1304,6 +1304,11 @@ export interface components {
             /** Eta S */
             eta_s?: number | null;
             /**
+             * Replaced By
+             * @description replaced: the navigation that took its place on the robot
+             */
+            replaced_by?: string | null;
+            /**
              * Robot Id
              * @description the robot that reports (the daemon names itself on every report)
              */
@@ -1318,8 +1323,8 @@ export interface components {
         };
         /**
          * NavigationReport
-         * @description What the robot side said (accepted, sent, active, succeeded, failed, rejected, canceled).
-         *     Only the fields it gave are recorded. Carried by: NavigationAccepted, NavigationRejected, NavigationProgressed, NavigationSucceeded, NavigationFailed, NavigationCanceled, NavigationSent.
+         * @description What the robot side said (accepted, sent, active, succeeded, failed, rejected, canceled,
+         *     replaced). Only the fields it gave are recorded. Carried by: NavigationAccepted, NavigationRejected, NavigationProgressed, NavigationSucceeded, NavigationFailed, NavigationCanceled, NavigationReplaced, NavigationSent.
          */
         NavigationReportPayload: {
             /**
@@ -1342,6 +1347,11 @@ export interface components {
              * @default null
              */
             eta_s: number | null;
+            /**
+             * Replaced By
+             * @default null
+             */
+            replaced_by: string | null;
             /**
              * Robot Id
              * @default null
@@ -1378,7 +1388,7 @@ export interface components {
          * NavigationStatus
          * @enum {string}
          */
-        NavigationStatus: "requested" | "accepted" | "rejected" | "active" | "succeeded" | "failed" | "canceled" | "sent";
+        NavigationStatus: "requested" | "accepted" | "rejected" | "active" | "succeeded" | "failed" | "canceled" | "replaced" | "sent";
         /**
          * Nothing
          * @description The payload of an event whose type says it all (deleted, restored, cancel requested). Carried by: LabelDeleted, LabelRestored, BeaconDeleted, BeaconRestored, NavigationCancelRequested, TrialEnded.

@@ -2,7 +2,7 @@
 
 import type { Api, Navigation, State } from "./api";
 
-export const DONE = new Set(["succeeded", "failed", "canceled", "rejected", "sent"]);
+export const DONE = new Set(["succeeded", "failed", "canceled", "replaced", "rejected", "sent"]);
 
 export function describeBeacon(id: string, state: State, labelNames: Map<string, string>): string {
   const beacon = state.beacons.find((b) => b.id === id);
