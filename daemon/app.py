@@ -14,6 +14,7 @@ from .backend import BackendClient
 from .config import DaemonSettings
 from .cursor import Cursor
 from .navigator import Goal, Navigator, TargetPose, make_navigator, target_pose
+from .reports import Reports
 
 log = logging.getLogger("mrpos.daemon")
 
@@ -27,7 +28,8 @@ class Daemon:
         self.backend = backend or BackendClient(settings.backend, settings.token, ca_file=settings.ca_file)
         self.cursor = Cursor(settings.cursor_file)
         self._stop = threading.Event()
-        self.navigator: Navigator = navigator or make_navigator(settings, self._report)
+        self.reports = Reports(self._send_report)
+        self.navigator: Navigator = navigator or make_navigator(settings, self.reports)
         self._beacons: dict[str, TargetPose] = {}
         # what the backend was last sent of the robot's map (our digest, and the backend's) and plan
         self._sent_map: str | None = None
@@ -35,12 +37,9 @@ class Daemon:
         self._map_checked = 0.0
         self._sent_plan = 0
 
-    def _report(self, navigation_id: str, status: str, **details) -> None:
-        try:
-            # every report names the robot, so the navigation knows who drove it even if "accepted" was lost
-            self.backend.report(navigation_id, status, **{"robot_id": self.settings.robot_id, **details})
-        except Exception as exc:  # a lost report must not take the ROS side down
-            log.warning("could not report %s for navigation %s: %s", status, navigation_id, exc)
+    def _send_report(self, navigation_id: str, status: str, details: dict) -> None:
+        # every report names the robot, so the navigation knows who drove it even if "accepted" was lost
+        self.backend.report(navigation_id, status, **{"robot_id": self.settings.robot_id, **details})
 
     def _load_beacons(self) -> int:
         state = self.backend.state()
@@ -162,8 +161,9 @@ class Daemon:
                 self.cursor.advance(event["seq"])
         finally:
             self.navigator.close()
+            self.reports.close(timeout_s=3.0)
             self.backend.close()
 
     def stop(self) -> None:
         self._stop.set()
-        self.backend.close()  # unblocks the stream read
+        self.backend.interrupt()  # unblocks the stream read; the last reports still go out

@@ -25,9 +25,16 @@ class BackendClient:
             transport=transport,
             verify=ca_file or True,
         )
+        self._stream: httpx.Response | None = None  # the event stream being read
 
     def close(self) -> None:
         self._http.close()
+
+    def interrupt(self) -> None:
+        """Unblock the event stream's read (from another thread); reports can still be sent."""
+        stream = self._stream
+        if stream is not None:
+            stream.close()
 
     def state(self) -> dict:
         r = self._http.get("/v1/state")
@@ -96,6 +103,7 @@ class BackendClient:
                     timeout=httpx.Timeout(10.0, read=60.0),
                 ) as source:
                     source.response.raise_for_status()
+                    self._stream = source.response
                     log.info("following the backend's events after seq %d", after)
                     backoff = 0.5
                     for sse in source.iter_sse():

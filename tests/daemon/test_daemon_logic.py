@@ -1,6 +1,7 @@
 """The daemon's decisions about events, with the backend behind httpx's MockTransport seam."""
 
 import json
+import time
 
 import httpx
 
@@ -158,7 +159,8 @@ def test_a_report_survives_a_busy_backend_and_is_sent_under_one_key(tmp_path):
         BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)),
         RecordingNavigator(),
     )
-    d._report("n1", "succeeded")
+    d.reports("n1", "succeeded")
+    assert d.reports.flush(timeout_s=10)
     assert len(seen) == 3 and len({key for key, _ in seen}) == 1 and seen[0][0]
     assert seen[-1][1] == {"status": "succeeded", "robot_id": "r1"}  # the robot names itself on every report
 
@@ -265,3 +267,28 @@ def test_the_map_is_sent_when_it_changes_or_the_backend_lost_it_and_each_plan_on
     d.report_map_and_plan(123.5)
     paths = [b for p, b in sent if p.endswith("/path")]
     assert paths == [{"frame_id": "map", "poses": [{"x": 0.0, "y": 0.0}, {"x": 1.0, "y": 1.0}]}]
+
+
+def test_reports_leave_the_caller_at_once_and_are_sent_in_order(tmp_path):
+    """A ROS callback that reports must not wait on HTTP (it would starve TF): the report is queued
+    and one sender keeps the order, however slow the backend."""
+    import threading
+
+    from mrpos.daemon.reports import Reports
+
+    sent, gate = [], threading.Event()
+
+    def slow(nav_id, status, details):
+        gate.wait(5)
+        sent.append((nav_id, status, details))
+
+    reports = Reports(slow)
+    t0 = time.monotonic()
+    reports("n1", "active", waypoint=2)
+    reports("n1", "succeeded")
+    assert time.monotonic() - t0 < 0.1 and sent == []
+    assert not reports.flush(timeout_s=0.05)
+    gate.set()
+    assert reports.flush(timeout_s=5)
+    assert sent == [("n1", "active", {"waypoint": 2}), ("n1", "succeeded", {})]
+    reports.close(timeout_s=1)
