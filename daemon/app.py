@@ -9,6 +9,7 @@ import time
 
 from mrpos.backend.domain import payloads as P
 from mrpos.backend.domain.events import EventType
+from mrpos.backend.domain.state import TERMINAL_STATUSES, NavigationStatus
 
 from .backend import BackendClient
 from .config import DaemonSettings
@@ -29,13 +30,50 @@ class Daemon:
         self.cursor = Cursor(settings.cursor_file)
         self._stop = threading.Event()
         self.reports = Reports(self._send_report)
-        self.navigator: Navigator = navigator or make_navigator(settings, self.reports)
+        self.navigator: Navigator = navigator or make_navigator(settings, self._report)
         self._beacons: dict[str, TargetPose] = {}
         # what the backend was last sent of the robot's map (our digest, and the backend's) and plan
         self._sent_map: str | None = None
         self._held_map: str | None = None
         self._map_checked = 0.0
         self._sent_plan = 0
+
+    def _report(self, navigation_id: str, status: str, **details) -> None:
+        """What the navigator says of a navigation: queued for the backend, and the goal the robot
+        drives kept in the cursor from when it is taken until it ends (for a restart)."""
+        if status == "accepted":
+            ref = self.navigator.goal_ref(navigation_id)
+            if ref is not None:
+                self.cursor.drive(navigation_id, ref)
+        elif NavigationStatus(status) in TERMINAL_STATUSES:
+            self.cursor.ended(navigation_id)
+        self.reports(navigation_id, status, **details)
+
+    def _reconcile(self) -> None:
+        """After a restart: what the backend holds open for this robot against what the robot
+        drives. The goal the cursor says was driving is followed to its end; any other open
+        navigation of this robot ended with the daemon that sent it, and is reported so."""
+        me, running = self.settings.robot_id, self.cursor.running
+        for nav in self.backend.navigations(["requested", "accepted", "active"]):
+            nav_id = nav["id"]
+            if nav["robot_id"] != me and not (nav["robot_id"] is None and self.cursor.was_handled(nav_id)):
+                continue
+            if nav["status"] == "requested" and not self.cursor.was_handled(nav_id):
+                continue  # not taken yet: the event stream brings it, or it predates this daemon
+            if running is not None and running["navigation_id"] == nav_id:
+                if self.navigator.adopt(nav_id, running["goal"]):
+                    log.info("navigation %s: following the goal the robot was driving before the restart", nav_id)
+                    running = None
+                    continue
+            log.warning("navigation %s was open when the daemon stopped; reporting it failed", nav_id)
+            self._report(
+                nav_id,
+                "failed",
+                error_code=0,
+                error_msg="the robot's daemon restarted during this navigation; say Go again",
+            )
+        if running is not None:  # ended while the daemon was away, or reported failed above
+            self.cursor.ended(running["navigation_id"])
 
     def _send_report(self, navigation_id: str, status: str, details: dict) -> None:
         # every report names the robot, so the navigation knows who drove it even if "accepted" was lost
@@ -139,6 +177,10 @@ class Daemon:
                 except Exception as exc:
                     log.warning("backend unreachable at start (%s); retrying", exc)
                     self._stop.wait(1.0)
+            try:
+                self._reconcile()
+            except Exception as exc:  # the backend gone again: its navigations stay as they were
+                log.warning("could not reconcile open navigations: %s", exc)
             if self.cursor.seq is None or self.cursor.seq > head:
                 # A first start acts on what happens from now on, not on old requests; a cursor past the
                 # backend's end means the backend's database was replaced, and waiting for it would miss all.

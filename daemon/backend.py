@@ -46,6 +46,12 @@ class BackendClient:
         r.raise_for_status()
         return r.json()
 
+    def navigations(self, statuses: list[str]) -> list[dict]:
+        """The newest navigations (up to 500) in these statuses, from GET /v1/navigations."""
+        r = self._http.get("/v1/navigations", params={"status": statuses, "limit": 500})
+        r.raise_for_status()
+        return list(r.json())
+
     def report(self, navigation_id: str, status: str, attempts: int = 4, **details) -> None:
         """A report lost to a busy or restarting backend would leave the navigation stuck, so transient
         failures are retried under one Idempotency-Key: a retry of a write that did land is answered

@@ -1,14 +1,18 @@
 """The daemon's place in the event stream, and the navigations it already sent, kept on disk.
 
 A navigation id is written here *before* its goal is sent: after a crash the daemon would rather
-miss a goal (the user can say Go again) than drive the robot twice.
+miss a goal (the user can say Go again) than drive the robot twice. The goal the robot is driving
+(``running``: the navigation and the robot's own reference to its goal) is written when the robot
+takes it and cleared when it ends, so that a restarted daemon can follow it to its end.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import threading
 from pathlib import Path
+from typing import Any
 
 KEEP_HANDLED = 200  # navigation ids remembered; older ones are long past their stream position
 
@@ -18,14 +22,28 @@ class Cursor:
         self.path = path
         self.seq: int | None = None
         self.handled: list[str] = []
+        self.running: dict[str, Any] | None = None  # {"navigation_id": ..., "goal": the navigator's reference}
+        self._lock = threading.Lock()  # the event thread and the robot's callbacks both write it
         if path.exists():
             data = json.loads(path.read_text())
-            self.seq, self.handled = data.get("seq"), data.get("handled", [])
+            self.seq, self.handled, self.running = data.get("seq"), data.get("handled", []), data.get("running")
 
     def _save(self) -> None:
-        tmp = self.path.with_suffix(self.path.suffix + ".tmp")
-        tmp.write_text(json.dumps({"seq": self.seq, "handled": self.handled[-KEEP_HANDLED:]}))
-        os.replace(tmp, self.path)  # atomic: a crash leaves the old cursor or the new, never half
+        with self._lock:
+            tmp = self.path.with_suffix(self.path.suffix + ".tmp")
+            body = {"seq": self.seq, "handled": self.handled[-KEEP_HANDLED:], "running": self.running}
+            tmp.write_text(json.dumps(body))
+            os.replace(tmp, self.path)  # atomic: a crash leaves the old cursor or the new, never half
+
+    def drive(self, navigation_id: str, goal: dict[str, Any]) -> None:
+        """The robot took ``navigation_id``'s goal (``goal``: how the navigator finds it again)."""
+        self.running = {"navigation_id": navigation_id, "goal": goal}
+        self._save()
+
+    def ended(self, navigation_id: str) -> None:
+        if self.running is not None and self.running["navigation_id"] == navigation_id:
+            self.running = None
+            self._save()
 
     def reset(self, seq: int) -> None:
         """Start over at ``seq``: a first start, or a backend whose log is shorter than our position."""

@@ -37,7 +37,18 @@ class KachakaNavigator:
             self.client = KachakaApiClient(self.settings.kachaka_target)
 
     def close(self) -> None:
-        """The client's channel closes with the process; there is nothing to hand back."""
+        """A command still running is cancelled (its follower reports it); the channel closes
+        with the process."""
+        with self._lock:
+            current = self._current
+        if current is not None and self.client is not None:
+            self.cancel(current)
+
+    def goal_ref(self, navigation_id: str) -> dict | None:
+        return None  # not followed across restarts yet: the command is reported failed then
+
+    def adopt(self, navigation_id: str, ref: dict) -> bool:
+        return False
 
     def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
         """No frames to publish without ROS; the beacons live in the backend and the headset."""

@@ -73,6 +73,13 @@ class Navigator(Protocol):
     def cancel(self, navigation_id: str) -> bool:
         """Stop that navigation if it is this robot's current one; False if it is not."""
 
+    def goal_ref(self, navigation_id: str) -> dict | None:
+        """How to find that navigation's goal on the robot again after a restart (JSON), or None."""
+
+    def adopt(self, navigation_id: str, ref: dict) -> bool:
+        """Follow a goal an earlier run of the daemon sent (``ref`` from goal_ref) to its end and
+        report it; False where this backend cannot."""
+
     def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
         """Every live beacon (e.g. to publish as frames); backends without frames ignore it."""
 
@@ -86,7 +93,7 @@ class Navigator(Protocol):
         """The robot's latest planned path (map frame), or None."""
 
     def close(self) -> None:
-        """Let go of the robot."""
+        """Let go of the robot: a navigation still driving is cancelled (and reported) first."""
 
 
 BACKENDS: dict[str, str] = {

@@ -51,8 +51,15 @@ class _RosNavigator:
     def cancel(self, navigation_id: str) -> bool:
         return self.node.cancel(navigation_id)
 
+    def goal_ref(self, navigation_id: str) -> dict | None:
+        return self.node.goal_ref(navigation_id)
+
+    def adopt(self, navigation_id: str, ref: dict) -> bool:
+        return self.node.adopt(navigation_id, ref)
+
     def close(self) -> None:
         if self._executor is not None:
+            self.node.stop_driving(timeout_s=3.0)
             self._executor.shutdown(timeout_sec=1.0)
             self.node.destroy_node()
         if rclpy.ok():
@@ -69,3 +76,9 @@ class GoalPoseNavigator(_RosNavigator):
 
     def navigate(self, goal: Goal) -> None:
         self.node.publish_goal(goal)
+
+    def goal_ref(self, navigation_id: str) -> dict | None:
+        return None  # a topic's goal has no id and no end
+
+    def adopt(self, navigation_id: str, ref: dict) -> bool:
+        return False

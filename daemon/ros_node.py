@@ -209,6 +209,47 @@ class DaemonNode(Node):
         future = client.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(current, fb))
         future.add_done_callback(lambda f: self._on_goal_response(current, f))
 
+    def goal_ref(self, navigation_id: str) -> dict | None:
+        with self._lock:
+            goal = self._current if self._current and self._current.navigation_id == navigation_id else None
+        if goal is None or goal.handle is None:
+            return None
+        return {"goal_id": bytes(goal.handle.goal_id.uuid).hex(), "route": goal.route, "stops": goal.stops}
+
+    def adopt(self, navigation_id: str, ref: dict) -> bool:
+        """Follow a goal sent by an earlier run of the daemon: any client may ask an action server
+        for a goal's result by its id (and cancel it so), so a goal handle is made for that id."""
+        from rclpy.action.client import ClientGoalHandle
+        from unique_identifier_msgs.msg import UUID
+
+        route = bool(ref.get("route"))
+        client = self._through if route else self._action
+        if not client.wait_for_server(timeout_sec=5.0):
+            return False
+        response = (self._NavigateThroughPoses if route else self._NavigateToPose).Impl.SendGoalService.Response()
+        response.accepted = True
+        handle = ClientGoalHandle(client, UUID(uuid=list(bytes.fromhex(ref["goal_id"]))), response)
+        goal = _Running(navigation_id, handle, stops=int(ref.get("stops", 1)), route=route, accepted=True)
+        with self._lock:
+            self._current = goal
+        handle.get_result_async().add_done_callback(lambda f: self._on_result(goal, f))
+        return True
+
+    def stop_driving(self, timeout_s: float) -> None:
+        """Cancel what the robot is driving and wait (``timeout_s``) for the result to be reported."""
+        with self._lock:
+            goal, queued, self._queued = self._current, self._queued, None
+        if queued is not None:
+            self._report(queued[1].navigation_id, "canceled")
+        if goal is None or goal.finished or goal.handle is None:
+            return
+        log.info("cancelling navigation %s: the daemon stops", goal.navigation_id)
+        goal.cancel_asked, goal.replaced_by = True, None
+        goal.handle.cancel_goal_async()
+        deadline = time.monotonic() + timeout_s
+        while not goal.finished and time.monotonic() < deadline:
+            time.sleep(0.05)
+
     def cancel(self, navigation_id: str) -> bool:
         with self._lock:
             goal = self._current if self._current and self._current.navigation_id == navigation_id else None
@@ -279,6 +320,13 @@ class DaemonNode(Node):
                 self._report(goal.navigation_id, "active", distance_remaining_m=0.0, eta_s=0.0, waypoint=last)
         if status == GoalStatus.STATUS_SUCCEEDED:
             self._report(goal.navigation_id, "succeeded")
+        elif status == GoalStatus.STATUS_UNKNOWN:  # an adopted goal the server no longer knows
+            self._report(
+                goal.navigation_id,
+                "failed",
+                error_code=0,
+                error_msg="the daemon restarted during the drive and the robot no longer knows the goal",
+            )
         elif goal.replaced_by is not None:  # aborted by Nav2's preemption, or cancelled by us for it
             self._report(goal.navigation_id, "replaced", replaced_by=goal.replaced_by)
         elif status == GoalStatus.STATUS_CANCELED:

@@ -27,6 +27,13 @@ class RecordingNavigator:
     def set_beacons(self, beacons):
         self.beacons = dict(beacons)
 
+    def goal_ref(self, navigation_id):
+        return {"goal_id": f"goal-of-{navigation_id}"}
+
+    def adopt(self, navigation_id, ref):
+        self.adopted = (navigation_id, ref)
+        return ref.get("alive", True)
+
 
 def backend(navigations: dict) -> BackendClient:
     def handle(request: httpx.Request) -> httpx.Response:
@@ -292,3 +299,61 @@ def test_reports_leave_the_caller_at_once_and_are_sent_in_order(tmp_path):
     assert reports.flush(timeout_s=5)
     assert sent == [("n1", "active", {"waypoint": 2}), ("n1", "succeeded", {})]
     reports.close(timeout_s=1)
+
+
+def _reconciling(tmp_path, running, alive=True):
+    reports = []
+
+    def handle(request):
+        if request.url.path == "/v1/navigations":
+            assert set(request.url.params.get_list("status")) == {"requested", "accepted", "active"}
+            open_ = [("A", "active", "r1"), ("B", "accepted", "r1"), ("C", "active", "r2")]
+            open_ += [("D", "requested", None), ("E", "requested", "r1"), ("F", "requested", None)]
+            return httpx.Response(200, json=[{"id": i, "status": s, "robot_id": r} for i, s, r in open_])
+        reports.append((request.url.path.split("/")[3], json.loads(request.content)))
+        return httpx.Response(200, json={})
+
+    cursor = tmp_path / "c.json"
+    cursor.write_text(json.dumps({"seq": 5, "handled": ["A", "B", "E", "F"], "running": running}))
+    nav = RecordingNavigator()
+    d = Daemon(
+        DaemonSettings(robot_id="r1", cursor_file=cursor),
+        BackendClient("http://b", "t", httpx.MockTransport(handle)),
+        nav,
+    )
+    d._reconcile()
+    assert d.reports.flush(timeout_s=5)
+    return d, nav, reports
+
+
+def test_a_restart_follows_the_goal_the_robot_drives_and_ends_the_other_open_navigations(tmp_path):
+    d, nav, reports = _reconciling(tmp_path, {"navigation_id": "A", "goal": {"goal_id": "g"}})
+    assert nav.adopted == ("A", {"goal_id": "g"})
+    # B was taken and E sent before the restart, F (no robot named) was this daemon's too; C is
+    # another robot's, D was never taken by this daemon: left alone
+    assert sorted(n for n, _ in reports) == ["B", "E", "F"]
+    assert all(r["status"] == "failed" and "restarted" in r["error_msg"] for _, r in reports)
+    assert d.cursor.running == {"navigation_id": "A", "goal": {"goal_id": "g"}}  # still driving
+
+
+def test_a_goal_the_robot_no_longer_runs_is_reported_and_forgotten(tmp_path):
+    d, nav, reports = _reconciling(tmp_path, {"navigation_id": "A", "goal": {"goal_id": "g", "alive": False}})
+    assert sorted(n for n, _ in reports) == ["A", "B", "E", "F"] and d.cursor.running is None
+
+
+def test_the_goal_the_robot_takes_is_kept_in_the_cursor_until_it_ends(tmp_path):
+    d = Daemon(
+        DaemonSettings(robot_id="r1", cursor_file=tmp_path / "c.json"),
+        BackendClient("http://b", "t", httpx.MockTransport(lambda r: httpx.Response(200, json={}))),
+        RecordingNavigator(),
+    )
+    d._report("n1", "accepted")
+    assert json.loads((tmp_path / "c.json").read_text())["running"] == {
+        "navigation_id": "n1",
+        "goal": {"goal_id": "goal-of-n1"},
+    }
+    d._report("n1", "active", distance_remaining_m=1.0)
+    assert d.cursor.running is not None
+    d._report("n1", "replaced", replaced_by="n2")
+    assert json.loads((tmp_path / "c.json").read_text())["running"] is None
+    assert d.reports.flush(timeout_s=5)

@@ -153,7 +153,9 @@ def test_a_route_drives_through_its_beacons_in_one_navigate_through_poses_goal(w
         assert world.wait_status(c, route["id"], {"canceled", "succeeded", "failed"})["status"] == "canceled"
 
 
-def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_resumes(world):
+def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_follows_the_drive_to_its_end(world):
+    """kill -9 mid-drive: the robot drives on; the restarted daemon finds the goal by the id its
+    cursor kept and reports how it ended, so the navigation is not left active for ever."""
     import signal
 
     with world.client() as c:
@@ -169,10 +171,36 @@ def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_resumes(world):
         assert len(world.goals()) == 1  # nothing was sent twice
         resumed = world.daemon.text().split("following the backend's events after seq ")[2].split()[0]
         assert int(resumed) >= 2  # from the persisted cursor, past the Go, not from the start
+        assert world.wait_status(c, nav["id"], END, timeout=30)["status"] == "succeeded"
+        assert "following the goal the robot was driving before the restart" in world.daemon.text()
         other = add_beacon(c, 0.2, 0.2, 0.0)
         nav2 = c.post(f"/v1/beacons/{other['id']}/go").json()
         assert world.wait_status(c, nav2["id"], {"succeeded", "failed"})["status"] == "succeeded"
         assert len(world.goals()) == 2
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_daemon_stopped_mid_drive_cancels_the_drive_and_says_so(world, sig):
+    import signal
+
+    with world.client() as c:
+        b = add_beacon(c, 6.0, 6.0, 0.0)
+        nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+        world.wait_status(c, nav["id"], {"active"})
+        world.daemon.stop(getattr(signal, sig))
+        assert world.daemon.popen.returncode is not None
+        assert c.get(f"/v1/navigations/{nav['id']}").json()["status"] == "canceled"
+        stopped = c.get("/v1/robots").json()[0]["pose"]["position"]  # the last pose before it stopped
+        time.sleep(1.5)  # still driving, it would be 3 m on by now
+        world.start_daemon()
+        deadline = time.monotonic() + 30
+        while world.daemon.text().count("following the backend's events") < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.5)
+        [robot] = c.get("/v1/robots").json()
+        assert robot["age_s"] < 0.5  # reported by the daemon started again
+        moved = math.hypot(robot["pose"]["position"]["x"] - stopped["x"], robot["pose"]["position"]["z"] - stopped["z"])
+        assert moved < 0.6, moved
 
 
 def test_backend_restart_the_daemon_reconnects(world):
