@@ -123,22 +123,22 @@ class Daemon:
         log.info("navigation %s: sending the robot to beacon %s", nav_id, navigation["beacon_id"])
         self.navigator.navigate(Goal.of(navigation))
 
-    def _report_pose_loop(self) -> None:
-        period = 1.0 / self.settings.pose_rate_hz
-        while not self._stop.wait(period):
+    def _every(self, rate_hz: float, work, what: str) -> None:
+        """``work`` at ``rate_hz`` until stopped. While it fails (the backend gone away) the wait
+        doubles up to reconnect_max_s, so that a daemon whose backend is gone costs next to nothing."""
+        period = wait = 1.0 / rate_hz
+        while not self._stop.wait(wait):
             try:
-                pose = self.navigator.robot_pose()
-                if pose is not None:
-                    self.backend.robot_pose(self.settings.robot_id, *pose)
-            except Exception as exc:  # the robot or the backend away for a moment: try again next tick
-                log.debug("pose report failed: %s", exc)
+                work()
+                wait = period
+            except Exception as exc:  # the robot or the backend away: try again, later each time
+                log.debug("%s failed: %s", what, exc)
+                wait = min(wait * 2, max(period, self.settings.reconnect_max_s))
 
-    def _report_map_loop(self) -> None:
-        while not self._stop.wait(1.0 / self.settings.path_rate_hz):
-            try:
-                self.report_map_and_plan(time.monotonic())
-            except Exception as exc:  # the backend away for a moment: the next turn tries again
-                log.debug("map or path report failed: %s", exc)
+    def _report_pose(self) -> None:
+        pose = self.navigator.robot_pose()
+        if pose is not None:
+            self.backend.robot_pose(self.settings.robot_id, *pose)
 
     def report_map_and_plan(self, now: float) -> None:
         """The map when it changes, or when the backend no longer holds it (a restart); a new plan once."""
@@ -165,8 +165,12 @@ class Daemon:
 
     def run(self) -> None:
         self.navigator.start()
-        threading.Thread(target=self._report_pose_loop, daemon=True).start()
-        threading.Thread(target=self._report_map_loop, daemon=True).start()
+        loops = [
+            (self.settings.pose_rate_hz, self._report_pose, "pose report"),
+            (self.settings.path_rate_hz, lambda: self.report_map_and_plan(time.monotonic()), "map or path report"),
+        ]
+        for loop in loops:
+            threading.Thread(target=self._every, args=loop, daemon=True).start()
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda *_: self.stop())
         try:

@@ -85,6 +85,11 @@ class DaemonSettings(BaseSettings):
                 self.token = self.token_file.read_text().strip()
             except OSError as exc:
                 raise ValueError(f"token_file {self.token_file}: {exc.strerror}") from None
+            if not self.token:
+                raise ValueError(
+                    f"token_file {self.token_file} is empty: put the robot's daemon token in it "
+                    "(mrpos token create --role daemon --name NAME --robot ROBOT_ID)"
+                )
         return self
 
     @field_validator("backend")

@@ -6,11 +6,19 @@ import os
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-# What tf2's broadcasters use: /tf keeps a deep reliable queue; /tf_static is latched (transient
-# local) with depth 1, since each message carries the publisher's whole set of static frames.
+# What tf2_ros uses: /tf keeps a deep reliable queue; /tf_static is latched (transient local). A
+# static broadcaster publishes with depth 1 (each message carries its whole set of static frames);
+# the static listener keeps 100, since every broadcaster's latched message (robot_state_publisher's,
+# ours, a camera driver's) arrives at once when it joins, and depth 1 would keep only one of them.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 TF_STATIC_QOS = QoSProfile(
     depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+TF_STATIC_LISTENER_QOS = QoSProfile(
+    depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,

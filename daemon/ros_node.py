@@ -14,7 +14,7 @@ from rclpy.node import Node
 
 from . import nav2_codes, occupancy, ros_params
 from .navigator import Goal, Plan, Report, TargetPose
-from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_QOS, transform_stamped
+from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_LISTENER_QOS, TF_STATIC_QOS, transform_stamped
 from .tf_buffer import TfBuffer
 
 log = logging.getLogger("mrpos.daemon")
@@ -35,6 +35,7 @@ class _Running:
     finished: bool = False  # its result is in: no progress is reported after it
     route: bool = False  # sent as NavigateThroughPoses (else NavigateToPose)
     replaced_by: str | None = None  # a newer navigation took its place on the robot
+    ended: threading.Event = field(default_factory=threading.Event)  # its last report is made
 
 
 def log_through(node: Node) -> None:
@@ -70,7 +71,9 @@ class DaemonNode(Node):
         self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
         self.tf = TfBuffer()
         self.create_subscription(TFMessage, "/tf", self.tf.add, TF_QOS, callback_group=group)
-        self.create_subscription(TFMessage, "/tf_static", self.tf.add_static, TF_STATIC_QOS, callback_group=group)
+        self.create_subscription(
+            TFMessage, "/tf_static", self.tf.add_static, TF_STATIC_LISTENER_QOS, callback_group=group
+        )
         self._lock = threading.Lock()
         self._current: _Running | None = None
         # a goal of the other action than the one running: sent once that one's result is in
@@ -246,9 +249,7 @@ class DaemonNode(Node):
         log.info("cancelling navigation %s: the daemon stops", goal.navigation_id)
         goal.cancel_asked, goal.replaced_by = True, None
         goal.handle.cancel_goal_async()
-        deadline = time.monotonic() + timeout_s
-        while not goal.finished and time.monotonic() < deadline:
-            time.sleep(0.05)
+        goal.ended.wait(timeout_s)
 
     def cancel(self, navigation_id: str) -> bool:
         with self._lock:
@@ -334,6 +335,7 @@ class DaemonNode(Node):
         else:
             code = int(result.error_code)
             self._report(goal.navigation_id, "failed", error_code=code, error_msg=failure_text(code, result.error_msg))
+        goal.ended.set()
         self._ended(goal)
 
     # --- robot pose --------------------------------------------------------------------------

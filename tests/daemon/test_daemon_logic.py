@@ -357,3 +357,31 @@ def test_the_goal_the_robot_takes_is_kept_in_the_cursor_until_it_ends(tmp_path):
     d._report("n1", "replaced", replaced_by="n2")
     assert json.loads((tmp_path / "c.json").read_text())["running"] is None
     assert d.reports.flush(timeout_s=5)
+
+
+def test_a_backend_gone_away_is_tried_less_and_less_often_and_at_full_rate_once_back(tmp_path):
+    import threading
+
+    d = Daemon(
+        DaemonSettings(robot_id="r1", cursor_file=tmp_path / "c.json", reconnect_max_s=10.0),
+        BackendClient("http://b", "t", httpx.MockTransport(lambda r: httpx.Response(200, json={}))),
+        RecordingNavigator(),
+    )
+    tries, back = [], threading.Event()
+
+    def report():
+        tries.append(time.monotonic())
+        if not back.is_set():
+            raise httpx.ConnectError("backend gone")
+
+    loop = threading.Thread(target=d._every, args=(20.0, report, "pose report"))
+    loop.start()
+    time.sleep(2.0)
+    gone = len(tries)  # at 20 Hz that would be 40; doubling from 0.05 s: about 6
+    back.set()
+    time.sleep(3.0)  # the wait in progress (up to 1.6 s) ends, then 20 Hz again
+    d._stop.set()
+    loop.join(2)
+    assert gone <= 8, gone
+    recent = [t for t in tries if t > tries[-1] - 1.0]
+    assert len(recent) >= 15, len(recent)

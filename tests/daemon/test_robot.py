@@ -196,9 +196,10 @@ def test_a_daemon_stopped_mid_drive_cancels_the_drive_and_says_so(world, sig):
         deadline = time.monotonic() + 30
         while world.daemon.text().count("following the backend's events") < 2 and time.monotonic() < deadline:
             time.sleep(0.1)
-        time.sleep(0.5)
-        [robot] = c.get("/v1/robots").json()
-        assert robot["age_s"] < 0.5  # reported by the daemon started again
+        deadline = time.monotonic() + 15
+        while (robot := c.get("/v1/robots").json()[0])["age_s"] > 0.5 and time.monotonic() < deadline:
+            time.sleep(0.1)  # until the daemon started again has found TF and reports
+        assert robot["age_s"] < 0.5
         moved = math.hypot(robot["pose"]["position"]["x"] - stopped["x"], robot["pose"]["position"]["z"] - stopped["z"])
         assert moved < 0.6, moved
 

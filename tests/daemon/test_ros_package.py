@@ -164,3 +164,63 @@ def test_a_namespaced_daemon_takes_its_parameters_from_ros_and_drives_a_namespac
     assert described[3].floating_point_range[0].to_value == 5.0
     assert not refused.successful
     assert "[robot1.mrpos_daemon]" in world.daemon.text()  # logged through the node's logger
+
+
+@pytest.fixture
+def launching():
+    sys.path.insert(0, str(PACKAGE))
+    try:
+        from mrpos_ros import launching
+
+        yield launching
+    finally:
+        sys.path.remove(str(PACKAGE))
+
+
+def test_launch_files_type_every_daemon_parameter_as_the_daemon_declares_it(launching):
+    """launch_ros reads ``robot_id:=1`` as YAML, an int the daemon's string parameter refuses."""
+    ros = set(DaemonSettings.model_fields) - SECRET - NO_ROS
+    assert set(launching.PARAMETER_TYPES) == ros
+    for name, kind in launching.PARAMETER_TYPES.items():
+        declared = DaemonSettings.model_fields[name].annotation
+        assert kind is (float if declared is float else str), name
+    assert launching.typed({"robot_id": 1, "target_x": 1, "backend": "http://b"}) == {
+        "robot_id": "1",
+        "target_x": 1.0,
+        "backend": "http://b",
+    }
+    with pytest.raises(ValueError, match="'token' is not a daemon parameter"):
+        launching.typed({"token": "secret"})  # never a parameter: the graph can read parameters
+
+
+def test_namespaces_are_derived_safely_from_robot_ids_and_checked_when_given(launching):
+    assert launching.ros_namespace("robot-1") == "robot_1"
+    assert launching.ros_namespace("kachaka.lab-2") == "kachaka_lab_2"
+    assert launching.ros_namespace("1") == "r1"
+    for ok in ("", "robot1", "/lab/robot1"):
+        launching.check_namespace(ok)
+    for bad in ("robot-1", "1robot", "lab//x y"):
+        with pytest.raises(ValueError, match="namespace"):
+            launching.check_namespace(bad)
+
+
+def test_a_missing_or_empty_token_file_stops_the_launch_with_what_to_do(launching, tmp_path):
+    with pytest.raises(ValueError, match="no token_file given"):
+        launching.check_token_file("")
+    with pytest.raises(ValueError, match="does not exist"):
+        launching.check_token_file(str(tmp_path / "nothing"))
+    (tmp_path / "empty").write_text("\n")
+    with pytest.raises(ValueError, match="is empty.*mrpos token create"):
+        launching.check_token_file(str(tmp_path / "empty"))
+    (tmp_path / "t").write_text("abc\n")
+    assert launching.check_token_file(str(tmp_path / "t")) == str(tmp_path / "t")
+    # and the daemon itself says so rather than starting without a token
+    with pytest.raises(ValueError, match="is empty"):
+        DaemonSettings(token_file=tmp_path / "empty")
+
+
+def test_the_example_fleet_launches_as_written(launching):
+    fleet = yaml.safe_load((PACKAGE / "config" / "fleet.yaml").read_text())
+    for robot in fleet["robots"]:
+        launching.typed({k: v for k, v in robot.items() if k not in launching.FLEET_KEYS})
+        launching.check_namespace(robot.get("namespace", launching.ros_namespace(robot["robot_id"])))

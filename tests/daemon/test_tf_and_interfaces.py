@@ -188,3 +188,37 @@ def test_goal_pose_mode_publishes_the_converted_pose_and_reports_sent(tmp_path, 
     finally:
         listener.kill()
         stop_world(w)
+
+
+def test_latched_static_frames_of_several_broadcasters_all_reach_the_daemon(ros_env):
+    """tf2_ros's static listener keeps 100 messages: every broadcaster's latched message arrives
+    at once when the daemon joins (robot_state_publisher's, a driver's), and depth 1 kept one."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from tf2_msgs.msg import TFMessage
+
+    from mrpos.daemon.config import DaemonSettings
+    from mrpos.daemon.ros_common import TF_STATIC_QOS, transform_stamped
+    from mrpos.daemon.ros_node import DaemonNode
+
+    rclpy.init()
+    try:
+        broadcasters = [rclpy.create_node(f"static_{k}") for k in range(3)]
+        chain = [("map", "odom"), ("odom", "base_footprint"), ("base_footprint", "base_link")]
+        for node, (parent, child) in zip(broadcasters, chain, strict=True):
+            pub = node.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+            stamp = node.get_clock().now().to_msg()
+            pub.publish(TFMessage(transforms=[transform_stamped(stamp, parent, child, (1, 0, 0), (0, 0, 0, 1))]))
+        daemon = DaemonNode(DaemonSettings(), lambda *a, **k: None)
+        executor = SingleThreadedExecutor()
+        for node in (*broadcasters, daemon):
+            executor.add_node(node)
+        deadline = time.monotonic() + 10
+        while daemon.tf.lookup("map", "base_link") is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        found = daemon.tf.lookup("map", "base_link")
+        assert found is not None and found.transform.translation[0] == pytest.approx(3.0)
+        for node in (*broadcasters, daemon):
+            node.destroy_node()
+    finally:
+        rclpy.shutdown()

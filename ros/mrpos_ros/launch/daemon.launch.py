@@ -3,13 +3,15 @@ token_file:=/etc/mrpos/kachaka-1.token backend:=https://mrpos.lab.example target
 
 The token is read from token_file (MRPOS_TOKEN_FILE), never passed as a parameter: any node on the
 ROS graph can read parameters. Under a namespace, /tf and /tf_static are the namespace's own, as
-multi-robot Nav2 has them."""
+multi-robot Nav2 has them. Every value is typed as the daemon declares it (robot_id:=1 is the
+string "1"); a bad namespace or a missing or empty token file stops the launch with the reason."""
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
+from mrpos_ros.launching import check_namespace, check_token_file, typed
 
 ARGUMENTS = {
     "backend": ("http://127.0.0.1:8000", "the MRPoS backend's base URL"),
@@ -24,34 +26,44 @@ ARGUMENTS = {
         PathJoinSubstitution([FindPackageShare("mrpos_ros"), "config", "daemon.yaml"]),
         "the daemon's other parameters",
     ),
+    "use_sim_time": ("false", "take time from /clock (a simulator)"),
+    "log_level": ("info", "debug, info, warn, error"),
+    "respawn": ("true", "start the daemon again if it dies"),
 }
 
-
+# the launch arguments that are daemon parameters
 PARAMETERS = ("backend", "robot_id", "target_x", "target_y", "target_yaw_deg", "cursor_file")
 
 
+def _daemon(context):
+    value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    token_file = check_token_file(value["token_file"])
+    return [
+        Node(
+            package="mrpos_ros",
+            executable="daemon",
+            name="mrpos_daemon",
+            namespace=check_namespace(value["namespace"]),
+            parameters=[
+                value["params_file"],
+                typed({name: value[name] for name in PARAMETERS}),
+                {"use_sim_time": value["use_sim_time"].lower() == "true"},
+            ],
+            remappings=[("/tf", "tf"), ("/tf_static", "tf_static")],
+            additional_env={"MRPOS_TOKEN_FILE": token_file},
+            ros_arguments=["--log-level", value["log_level"]],
+            respawn=value["respawn"].lower() == "true",
+            respawn_delay=2.0,
+            output="screen",
+        )
+    ]
+
+
 def generate_launch_description():
-    arg = LaunchConfiguration
-    daemon = Node(
-        package="mrpos_ros",
-        executable="daemon",
-        name="mrpos_daemon",
-        namespace=arg("namespace"),
-        parameters=[
-            arg("params_file"),
-            {
-                name: arg(name)
-                for name in ("backend", "robot_id", "target_x", "target_y", "target_yaw_deg", "cursor_file")
-            },
-        ],
-        remappings=[("/tf", "tf"), ("/tf_static", "tf_static")],
-        additional_env={"MRPOS_TOKEN_FILE": arg("token_file")},
-        output="screen",
-    )
     return LaunchDescription(
         [
             DeclareLaunchArgument(name, default_value=default, description=why)
             for name, (default, why) in ARGUMENTS.items()
         ]
-        + [daemon]
+        + [OpaqueFunction(function=_daemon)]
     )
