@@ -155,7 +155,8 @@ class Daemon:
                     "translation": {"x": t[0], "y": t[1], "z": t[2]},
                     "rotation": {"x": q[0], "y": q[1], "z": q[2], "w": q[3]},
                 }
-                self._held_map = self.backend.robot_map(s.robot_id, {**grid.packed(), "map_from_target": frame})
+                body = {**grid.packed(), "map_from_target": frame, "footprint_radius_m": s.footprint_radius_m}
+                self._held_map = self.backend.robot_map(s.robot_id, body)
                 self._sent_map = digest
                 log.info("map of %d x %d cells sent (digest %s)", grid.width, grid.height, self._held_map)
         plan = self.navigator.robot_plan()

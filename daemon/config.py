@@ -62,6 +62,9 @@ class DaemonSettings(BaseSettings):
     path_rate_hz: float = Field(2.0, gt=0, le=2.0, description="planned-path reports per second at most")
     map_check_s: float = Field(10.0, gt=0, description="how often to check that the backend still has this map")
     reconnect_max_s: float = Field(10.0, gt=0, description="longest wait between reconnections to the backend")
+    footprint_radius_m: float = Field(
+        0.2, ge=0, le=5, description="how far the robot's centre keeps from obstacles: goals closer are refused"
+    )
 
     @classmethod
     def settings_customise_sources(

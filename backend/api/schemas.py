@@ -447,6 +447,9 @@ class RobotMapIn(_In):
     encoding: str = Field("int8+zlib+base64", description="the only encoding: int8+zlib+base64")
     data: Annotated[str, Field(min_length=1)]
     map_from_target: RosTransform
+    footprint_radius_m: Annotated[float, Field(ge=0, le=5, allow_inf_nan=False)] = Field(
+        0.0, description="how far the robot's centre keeps from obstacles: a Go closer to one is refused"
+    )
 
 
 class RobotMapInfo(BaseModel):
@@ -460,6 +463,7 @@ class RobotMapInfo(BaseModel):
     height: int
     origin: MapOrigin
     map_from_target: RosTransform
+    footprint_radius_m: float
     age_s: float
 
 

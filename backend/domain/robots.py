@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import base64
 import hashlib
+import math
 import zlib
 from dataclasses import dataclass
 
@@ -43,6 +44,7 @@ class RobotMap:
     map_from_target: tuple[Vec3, Quat]  # translation and rotation, ROS axes
     digest: str
     reported_at: float
+    footprint_radius_m: float = 0.0  # how far the robot's centre keeps from obstacles (its daemon's setting)
 
 
 @dataclass(frozen=True)
@@ -81,3 +83,43 @@ def map_digest(
     h = hashlib.sha256(f"{frame_id} {resolution!r} {width} {height} {tuple(origin)!r}".encode())
     h.update(raw)
     return h.hexdigest()[:16]
+
+
+OCCUPIED = 65  # map_server's trinary reading: a cell at 65 % or more is an obstacle (Nav2's default)
+
+
+def map_point(robot_map: RobotMap, position: Vec3) -> tuple[float, float]:
+    """Where a point of the image-target frame (Unity axes) lies in the robot's map (ROS axes)."""
+    ros = np.array([position.z, -position.x, position.y])  # Unity -> ROS: (x, y, z) -> (z, -x, y)
+    t, q = robot_map.map_from_target
+    u = np.array([q.x, q.y, q.z])
+    turned = ros + 2.0 * np.cross(u, np.cross(u, ros) + q.w * ros)  # q * v * q^-1
+    return float(turned[0] + t.x), float(turned[1] + t.y)
+
+
+def goal_refusal(robot_map: RobotMap, position: Vec3) -> str | None:
+    """Why the robot cannot be sent to ``position`` by its own map — off the map, in a cell it does
+    not know, in an obstacle, or closer to one than its footprint allows — or None. Nav2's planner
+    would refuse such a goal too (GOAL_OUTSIDE_MAP, GOAL_OCCUPIED), after the robot was sent."""
+    x, y = map_point(robot_map, position)
+    ox, oy, yaw = robot_map.origin
+    c, s = math.cos(-yaw), math.sin(-yaw)
+    col = math.floor((c * (x - ox) - s * (y - oy)) / robot_map.resolution)
+    row = math.floor((s * (x - ox) + c * (y - oy)) / robot_map.resolution)
+    where = f"({x:.2f}, {y:.2f}) in robot {robot_map.robot_id}'s map"
+    if not (0 <= row < robot_map.height and 0 <= col < robot_map.width):
+        return f"{where} is outside it"
+    raw = zlib.decompress(base64.b64decode(robot_map.data))
+    cells = np.frombuffer(raw, np.int8).reshape(robot_map.height, robot_map.width)
+    if cells[row, col] < 0:
+        return f"{where} is a cell the robot has not mapped"
+    if cells[row, col] >= OCCUPIED:
+        return f"{where} is in an obstacle"
+    r = math.ceil(robot_map.footprint_radius_m / robot_map.resolution)
+    top, left = max(0, row - r), max(0, col - r)
+    near = cells[top : row + r + 1, left : col + r + 1]
+    dr, dc = np.ogrid[top - row : top - row + near.shape[0], left - col : left - col + near.shape[1]]
+    radius = robot_map.footprint_radius_m
+    if ((dr * dr + dc * dc) * robot_map.resolution**2 <= radius**2)[near >= OCCUPIED].any():
+        return f"{where} is closer to an obstacle than the robot's footprint ({radius:g} m) allows"
+    return None

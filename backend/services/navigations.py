@@ -7,10 +7,11 @@ from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 
 from ..domain import decisions
+from ..domain import robots as reported
 from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.payloads import NavigationReport
-from ..domain.state import NavigationState, NavigationStatus
+from ..domain.state import BeaconState, NavigationState, NavigationStatus
 from ..store import queries
 from ..store.event_store import Tx
 from . import beacons, robots
@@ -35,6 +36,7 @@ def go(
     ``stale_after_s`` (decisions.choose_robot), so that exactly one daemon takes it."""
     beacon = beacons.get(tx, beacon_id)
     robot_id = _robot_for(tx, beacon.position, robot_id, registry, stale_after_s)
+    _reachable(registry, robot_id, [beacon])
     [state] = tx.record_as(NavigationState, [decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
     return state
 
@@ -46,6 +48,17 @@ def _robot_for(
     if named is not None or registry is None:
         return named
     return decisions.choose_robot(first_stop, robots.fleet(tx, registry, stale_after_s))
+
+
+def _reachable(registry: RobotRegistry | None, robot_id: str | None, stops: list[BeaconState]) -> None:
+    """Refuse a goal the robot's own map rules out (reported.goal_refusal), before it is sent."""
+    robot_map = registry.map(robot_id) if registry is not None and robot_id is not None else None
+    if robot_map is None:
+        return  # no map known: the robot's planner is the judge
+    for stop in stops:
+        refusal = reported.goal_refusal(robot_map, stop.position)
+        if refusal is not None:
+            raise InvalidInput(f"beacon {stop.id} cannot be reached: {refusal}", beacon_id=stop.id)
 
 
 def route(
@@ -60,6 +73,7 @@ def route(
     stops = [beacons.get(tx, b) for b in beacon_ids]
     if stops:
         robot_id = _robot_for(tx, stops[0].position, robot_id, registry, stale_after_s)
+        _reachable(registry, robot_id, stops)
     [state] = tx.record_as(NavigationState, [decisions.request_route(str(uuid.uuid4()), stops, robot_id)])
     return state
 

@@ -29,6 +29,7 @@ def _map_of(meta: str, data: str) -> RobotMap:
         (Vec3(**t), Quat(**r)),
         d["digest"],
         d["reported_at"],
+        d.get("footprint_radius_m", 0.0),  # rows written before the footprint was reported
     )
 
 

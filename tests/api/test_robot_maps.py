@@ -110,3 +110,28 @@ def test_the_planned_path_shows_with_the_robot_and_an_empty_one_clears_it(client
     too_long = {"poses": [{"x": 0.0, "y": 0.0}] * 10_001}
     assert_problem(client.put("/v1/robots/kachaka-1/path", json=too_long, headers=daemon), 422)
     assert_problem(client.put("/v1/robots/kachaka-1/path", json={"poses": [{"x": "1", "y": 0}]}, headers=daemon), 422)
+
+
+def test_a_go_to_a_beacon_the_robots_map_rules_out_is_refused_before_the_robot_is_sent(client, tokens):
+    from tests.api.helpers import counts
+
+    daemon = bearer(tokens.daemon)
+    body = grid_body(footprint_radius_m=0.2)
+    assert client.put("/v1/robots/kachaka-1/map", json=body, headers=daemon).status_code == 200
+    assert client.get("/v1/robots/kachaka-1/map").json()["footprint_radius_m"] == 0.2
+
+    def beacon(x, z):
+        return client.post("/v1/beacons", json={"position": {"x": x, "y": 0, "z": z}, "rotation": IDENTITY}).json()
+
+    # map (0, -1.25) is in the obstacle: ROS target (-0.5, -1.25), Unity x 1.25, z -0.5
+    blocked, free = beacon(1.25, -0.5), beacon(0.5, 0.7)
+    before = counts(client)
+    refused = assert_problem(client.post(f"/v1/beacons/{blocked['id']}/go", json={"robot_id": "kachaka-1"}), 422)
+    assert "cannot be reached" in refused["detail"] and "obstacle" in refused["detail"]
+    assert refused["beacon_id"] == blocked["id"] and counts(client) == before
+    route = client.post("/v1/routes", json={"beacon_ids": [free["id"], blocked["id"]], "robot_id": "kachaka-1"})
+    assert_problem(route, 422)
+    sent = client.post(f"/v1/beacons/{free['id']}/go", json={"robot_id": "kachaka-1"})
+    assert sent.status_code == 202
+    # a robot whose map is not known is the judge itself
+    assert client.post(f"/v1/beacons/{blocked['id']}/go", json={"robot_id": "other"}).status_code == 202

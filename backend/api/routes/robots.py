@@ -60,6 +60,7 @@ def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, actor: Rob
         (t, r),
         reported.map_digest(body.frame_id, body.resolution, body.width, body.height, origin, raw),
         time.time(),
+        body.footprint_radius_m,
     )
     request.app.state.robots.report_map(robot_map)
     return _map_info(robot_map)
@@ -119,5 +120,6 @@ def _map_info(m: reported.RobotMap) -> RobotMapInfo:
         height=m.height,
         origin=MapOrigin.model_construct(x=x, y=y, yaw=yaw),
         map_from_target=RosTransform.model_construct(translation=Vector3.of(t), rotation=Quaternion.of(r)),
+        footprint_radius_m=m.footprint_radius_m,
         age_s=max(0.0, time.time() - m.reported_at),
     )

@@ -1644,6 +1644,8 @@ export interface components {
             digest: string;
             /** Encoding */
             encoding: string;
+            /** Footprint Radius M */
+            footprint_radius_m: number;
             /** Frame Id */
             frame_id: string;
             /** Height */
@@ -1672,6 +1674,12 @@ export interface components {
              */
             encoding: string;
             /**
+             * Footprint Radius M
+             * @description how far the robot's centre keeps from obstacles: a Go closer to one is refused
+             * @default 0
+             */
+            footprint_radius_m: number;
+            /**
              * Frame Id
              * @default map
              */
@@ -1695,6 +1703,8 @@ export interface components {
             age_s: number;
             /** Digest */
             digest: string;
+            /** Footprint Radius M */
+            footprint_radius_m: number;
             /** Frame Id */
             frame_id: string;
             /** Height */

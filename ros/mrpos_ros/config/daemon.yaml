@@ -37,3 +37,5 @@
     map_check_s: 10.0
     # longest wait between reconnections to the backend
     reconnect_max_s: 10.0
+    # how far the robot's centre keeps from obstacles: goals closer are refused
+    footprint_radius_m: 0.2

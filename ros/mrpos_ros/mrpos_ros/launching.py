@@ -36,6 +36,7 @@ PARAMETER_TYPES: dict[str, type] = {
     "path_rate_hz": float,
     "map_check_s": float,
     "reconnect_max_s": float,
+    "footprint_radius_m": float,
 }
 # keys of a fleet entry that are not daemon parameters
 FLEET_KEYS = {"namespace", "token_file"}
