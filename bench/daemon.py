@@ -1,11 +1,14 @@
 """Daemon benchmark: Go -> goal at the robot's action server, and beacon move -> /tf_static; and
-a fleet: Go naming a robot -> goal at that robot, with 2 and 8 robots (--fleet).
+a fleet: Go naming a robot -> goal at that robot, with 2 and 8 robots (--fleet); and replacing and
+reconciling (--replacement N): a Go replacing a running Go (Nav2 preempts), a Go replacing a
+running route (cancelled first), the daemon stopped mid-drive -> the navigation final, and the
+daemon killed mid-drive and started again -> following the robot's goal again.
 
 Runs the backend, the simulated robots and their daemons as separate processes in a loopback-only
 network namespace (root), like the tests. Prints medians and p90s (fleet: p50 and p99) over --runs
 goals and moves.
 
-Run: .venv/bin/python bench/daemon.py [--runs 50] [--fleet 2,8 --fleet-runs 100]
+Run: .venv/bin/python bench/daemon.py [--runs 50] [--fleet 2,8 --fleet-runs 100] [--replacement 10]
 """
 
 from __future__ import annotations
@@ -94,11 +97,15 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=50)
     ap.add_argument("--fleet", default="", help="robot counts to run the fleet with, e.g. 2,8 (none by default)")
     ap.add_argument("--fleet-runs", type=int, default=100, help="Go requests per fleet size")
+    ap.add_argument("--replacement", type=int, default=0, help="runs of the replacing and reconciling measures")
     args = ap.parse_args()
     import os
 
     enter_loopback_only_netns()  # DDS discovery stays on this machine (root)
     os.environ.update(ros_environment())
+    if args.replacement:
+        replacement_main(args.replacement)
+        return
     if args.fleet:
         fleet_main([int(n) for n in args.fleet.split(",")], args.fleet_runs)
         return
@@ -201,6 +208,88 @@ def fleet_main(sizes: list[int], runs: int) -> None:
             "cores; no warm-up: each Go is timed)",
         )
     )
+
+
+def _beacon(c, x: float, z: float) -> str:
+    body = {"position": {"x": x, "y": 0, "z": z}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+    return c.post("/v1/beacons", json=body).json()["id"]
+
+
+def _goal_after(world, before: int, timeout: float = 20) -> float:
+    """When the sim's goal number ``before + 1`` arrived (its goal log's clock)."""
+    deadline = time.monotonic() + timeout
+    while len(world.goals()) <= before and time.monotonic() < deadline:
+        time.sleep(0.001)
+    return world.goals()[before]["t"]
+
+
+def replacement_main(runs: int) -> None:
+    import signal
+
+    end = {"succeeded", "failed", "canceled", "replaced", "rejected"}
+    measures: dict[str, list[float]] = {k: [] for k in ("same", "cross", "stop", "restart")}
+    tmp = Path(tempfile.mkdtemp())
+    world = make_world(tmp)  # 2 m/s: a far beacon is seconds away
+    try:
+        with world.client() as c:
+            far, far2, near = _beacon(c, 6.0, 6.0), _beacon(c, 6.0, 0.0), _beacon(c, 0.3, 0.3)
+            for _ in range(runs):
+                # a Go replacing a running Go: Nav2 preempts on the same action
+                first = c.post(f"/v1/beacons/{far}/go").json()
+                world.wait_status(c, first["id"], {"active"})
+                before = len(world.goals())
+                c.post(f"/v1/beacons/{near}/go")
+                returned = time.time()
+                measures["same"].append(_goal_after(world, before) - returned)
+                world.wait_status(c, first["id"], end)
+                # a Go replacing a running route: the route is cancelled, then the Go sent
+                route = c.post("/v1/routes", json={"beacon_ids": [far2, far]}).json()
+                world.wait_status(c, route["id"], {"active"})
+                before = len(world.goals())
+                go = c.post(f"/v1/beacons/{near}/go").json()
+                returned = time.time()
+                measures["cross"].append(_goal_after(world, before) - returned)
+                world.wait_status(c, go["id"], end)
+                # the daemon stopped mid-drive: until the navigation reads canceled
+                nav = c.post(f"/v1/beacons/{far}/go").json()
+                world.wait_status(c, nav["id"], {"active"})
+                t0 = time.monotonic()
+                world.daemon.stop(signal.SIGTERM)
+                world.wait_status(c, nav["id"], end)
+                measures["stop"].append(time.monotonic() - t0)
+                world.start_daemon()
+                wait_for_daemon(world)
+                # killed mid-drive and started again: until it follows the robot's goal again
+                nav = c.post(f"/v1/beacons/{far2}/go").json()
+                world.wait_status(c, nav["id"], {"active"})
+                world.daemon.stop(signal.SIGKILL)
+                t0 = time.monotonic()
+                world.start_daemon()
+                while world.daemon.text().count("following the goal the robot was driving") < 1:
+                    time.sleep(0.005)
+                    if time.monotonic() - t0 > 30:
+                        raise AssertionError(world.daemon.text())
+                measures["restart"].append(time.monotonic() - t0)
+                world.wait_status(c, nav["id"], end, timeout=30)
+                c.post(f"/v1/beacons/{near}/go")  # back near the start for the next run
+                time.sleep(3.0)
+    finally:
+        stop_world(world)
+
+    def ms(xs, p=None):
+        return f"{(statistics.median(xs) if p is None else percentile(xs, p)) * 1000:.0f} ms"
+
+    rows = [("measure", "n", "p50", "p95", "max")]
+    names = {
+        "same": "Go -> new Go: the robot has the new goal (Nav2 preempts the old)",
+        "cross": "route -> Go: the robot has the Go (route cancelled first)",
+        "stop": "daemon SIGTERM mid-drive -> navigation canceled",
+        "restart": "daemon kill -9 mid-drive, started -> following the robot's goal",
+    }
+    for key, name in names.items():
+        xs = measures[key]
+        rows.append((name, str(len(xs)), ms(xs), ms(xs, 95), f"{max(xs) * 1000:.0f} ms"))
+    print(table(rows, f"daemon benchmark, replacing and reconciling — {machine()}\n(all processes share these cores)"))
 
 
 if __name__ == "__main__":

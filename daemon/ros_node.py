@@ -298,7 +298,12 @@ class DaemonNode(Node):
         if now - goal.last_progress < 1.0 / self.settings.progress_rate_hz and waypoint == goal.waypoint:
             return
         eta = fb.estimated_time_remaining.sec + fb.estimated_time_remaining.nanosec * 1e-9
-        details = {"distance_remaining_m": round(float(fb.distance_remaining), 3), "eta_s": round(eta, 2)}
+        details: dict[str, float | int] = {
+            "distance_remaining_m": round(float(fb.distance_remaining), 3),
+            "eta_s": round(eta, 2),
+        }
+        if fb.number_of_recoveries > 0:  # spinning, backing up, clearing costmaps: a person wants to know
+            details["recoveries"] = int(fb.number_of_recoveries)
         if waypoint is not None:
             details["waypoint"] = waypoint
         # callbacks run in parallel: the result's report must not overtake a route's last stop

@@ -360,7 +360,8 @@ class Navigation(BaseModel):
     status: NavigationStatus
     cancel_requested: bool
     feedback: dict | None = Field(
-        description="the latest progress report: distance_remaining_m, eta_s, and a route's waypoint (from 0)"
+        description="the latest progress report: distance_remaining_m, eta_s, a route's waypoint (from 0), and "
+        "recoveries (Nav2's count of recovery behaviours run so far in this drive)"
     )
     error_code: int | None
     error_msg: str | None
@@ -407,6 +408,9 @@ class NavigationReport(_In):
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
     waypoint: StrictInt | None = Field(None, ge=0, lt=ROUTE_MAX, description="a route's stop being driven to, from 0")
+    recoveries: StrictInt | None = Field(
+        None, ge=0, le=10000, description="recovery behaviours Nav2 ran so far in this drive (its feedback)"
+    )
     error_code: StrictInt | None = Field(None, ge=0, le=65535)
     error_msg: str | None = Field(None, max_length=1000)
     replaced_by: UUID | None = Field(None, description="replaced: the navigation that took its place on the robot")

@@ -107,6 +107,7 @@ class NavigationReport:
     distance_remaining_m: float | None = None
     eta_s: float | None = None
     waypoint: int | None = None  # a route's stop being driven to, counted from 0
+    recoveries: int | None = None  # Nav2's number_of_recoveries so far in this drive
     error_code: int | None = None
     error_msg: str | None = None
     replaced_by: str | None = None  # replaced: the navigation that took its place

@@ -246,7 +246,12 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             # The robot side names itself when it takes a request that named no robot.
             robot_id = p.robot_id or state.robot_id
             if status is NavigationStatus.ACTIVE:
-                feedback = {"distance_remaining_m": p.distance_remaining_m, "eta_s": p.eta_s, "waypoint": p.waypoint}
+                feedback = {
+                    "distance_remaining_m": p.distance_remaining_m,
+                    "eta_s": p.eta_s,
+                    "waypoint": p.waypoint,
+                    "recoveries": p.recoveries,
+                }
                 return _touch(
                     state,
                     ev,

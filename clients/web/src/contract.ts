@@ -1269,7 +1269,7 @@ export interface components {
             error_msg: string | null;
             /**
              * Feedback
-             * @description the latest progress report: distance_remaining_m, eta_s, and a route's waypoint (from 0)
+             * @description the latest progress report: distance_remaining_m, eta_s, a route's waypoint (from 0), and recoveries (Nav2's count of recovery behaviours run so far in this drive)
              */
             feedback: {
                 [key: string]: unknown;
@@ -1303,6 +1303,11 @@ export interface components {
             error_msg?: string | null;
             /** Eta S */
             eta_s?: number | null;
+            /**
+             * Recoveries
+             * @description recovery behaviours Nav2 ran so far in this drive (its feedback)
+             */
+            recoveries?: number | null;
             /**
              * Replaced By
              * @description replaced: the navigation that took its place on the robot
@@ -1347,6 +1352,11 @@ export interface components {
              * @default null
              */
             eta_s: number | null;
+            /**
+             * Recoveries
+             * @default null
+             */
+            recoveries: number | null;
             /**
              * Replaced By
              * @default null

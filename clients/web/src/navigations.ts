@@ -15,7 +15,10 @@ export function describeNavigation(n: Navigation, state: State, labelNames: Map<
   const remaining = n.feedback?.distance_remaining_m, stop = n.feedback?.waypoint;
   const at = stops && typeof stop === "number" ? `, stop ${stop + 1} of ${stops}` : "";
   const left = typeof remaining === "number" ? `, ${remaining.toFixed(1)} m to go` : "";
-  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? at + left : ""}`;
+  const recoveries = n.feedback?.recoveries;
+  const stuck = typeof recoveries === "number" && recoveries > 0 ? `, ${recoveries} recover${recoveries === 1 ? "y" : "ies"}` : "";
+  const why = n.status === "failed" && n.error_msg ? ` (${n.error_msg})` : "";
+  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? at + left + stuck : why}`;
 }
 
 export class NavigationsPanel {
