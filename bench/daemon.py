@@ -263,9 +263,10 @@ def replacement_main(runs: int) -> None:
                 nav = c.post(f"/v1/beacons/{far2}/go").json()
                 world.wait_status(c, nav["id"], {"active"})
                 world.daemon.stop(signal.SIGKILL)
+                followed = world.daemon.text().count("following the goal the robot was driving")  # one log across runs
                 t0 = time.monotonic()
                 world.start_daemon()
-                while world.daemon.text().count("following the goal the robot was driving") < 1:
+                while world.daemon.text().count("following the goal the robot was driving") <= followed:
                     time.sleep(0.005)
                     if time.monotonic() - t0 > 30:
                         raise AssertionError(world.daemon.text())

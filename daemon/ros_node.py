@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+import uuid
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,6 +37,7 @@ class _Running:
     route: bool = False  # sent as NavigateThroughPoses (else NavigateToPose)
     replaced_by: str | None = None  # a newer navigation took its place on the robot
     ended: threading.Event = field(default_factory=threading.Event)  # its last report is made
+    goal_id: bytes | None = None  # the action goal's UUID, set when it is sent
 
 
 def log_through(node: Node) -> None:
@@ -209,15 +211,24 @@ class DaemonNode(Node):
             self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{name}'")
             self._ended(current)
             return
-        future = client.send_goal_async(request, feedback_callback=lambda fb: self._on_feedback(current, fb))
+        from unique_identifier_msgs.msg import UUID
+
+        # the goal's id is ours, so that it is known before the goal response (which a first
+        # feedback can overtake) and a restarted daemon can find the goal by it
+        current.goal_id = uuid.uuid4().bytes
+        future = client.send_goal_async(
+            request,
+            feedback_callback=lambda fb: self._on_feedback(current, fb),
+            goal_uuid=UUID(uuid=list(current.goal_id)),
+        )
         future.add_done_callback(lambda f: self._on_goal_response(current, f))
 
     def goal_ref(self, navigation_id: str) -> dict | None:
         with self._lock:
             goal = self._current if self._current and self._current.navigation_id == navigation_id else None
-        if goal is None or goal.handle is None:
+        if goal is None or goal.goal_id is None:
             return None
-        return {"goal_id": bytes(goal.handle.goal_id.uuid).hex(), "route": goal.route, "stops": goal.stops}
+        return {"goal_id": goal.goal_id.hex(), "route": goal.route, "stops": goal.stops}
 
     def adopt(self, navigation_id: str, ref: dict) -> bool:
         """Follow a goal sent by an earlier run of the daemon: any client may ask an action server
@@ -233,6 +244,7 @@ class DaemonNode(Node):
         response.accepted = True
         handle = ClientGoalHandle(client, UUID(uuid=list(bytes.fromhex(ref["goal_id"]))), response)
         goal = _Running(navigation_id, handle, stops=int(ref.get("stops", 1)), route=route, accepted=True)
+        goal.goal_id = bytes.fromhex(ref["goal_id"])
         with self._lock:
             self._current = goal
         handle.get_result_async().add_done_callback(lambda f: self._on_result(goal, f))
