@@ -135,6 +135,29 @@ describe("keyboard only", () => {
     expect(answer.outcome).toBe("created");
     expect(Math.hypot(answer.beacons[0].position.x - moved.x, answer.beacons[0].position.z - moved.z)).toBeLessThan(0.02);
   });
+
+  test("in Go, Tab picks a beacon at once and a spoken go sends the robot to it", async () => {
+    await beaconAt(-0.6, 0.4, "chair"); // the picks in Go are beacons only, not the room's places first
+    const target = await beaconAt(0.9, 1.3, "television");
+    const { wav } = joined(["u15_enus"], 4.0); // "go", after time to pick
+    const page = await pageWith(wav);
+    await page.keyboard.press("b");
+    await page.keyboard.press("g");
+    await page.focus("#scene");
+    let presses = 0;
+    while (!(await page.textContent("#inspector"))?.includes(target.id) && presses < 2) {
+      await page.keyboard.press("Tab");
+      presses++;
+    }
+    expect(presses).toBeLessThanOrEqual(2); // two beacons, two presses at most: no places, no robots between
+    await expect.poll(() => page.textContent("#inspector")).toContain(target.id);
+    const answer = await answerAfter(page, 0); // the mouse never moved: the pick says which beacon
+    expect(answer.outcome, `${answer.transcript}: ${answer.reason}`).toBe("navigating");
+    expect(answer.beacons[0].id).toBe(target.id);
+    expect(answer.navigation.beacon_id).toBe(target.id);
+    // stopped where it stands: the robot parked on a beacon's spot would take the taps of later tests
+    await api("POST", `/v1/navigations/${answer.navigation.id}/cancel`);
+  });
 });
 
 describe("the phone", () => {

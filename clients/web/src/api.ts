@@ -55,7 +55,8 @@ export class Api {
     const data = type.includes("json") ? await r.json() : type.includes("zip") ? await r.blob() : await r.text();
     if (!r.ok) {
       const p = typeof data === "object" && data && "detail" in data ? (data as Problem) : null;
-      throw new ApiError(r.status, p, p ? `${p.title}: ${p.detail}` : `HTTP ${r.status}`);
+      // the problem's detail is written for people; its title is only HTTP's reason phrase
+      throw new ApiError(r.status, p, p ? String(p.detail || p.title) : `the server answered ${r.status}`);
     }
     return data as T;
   }

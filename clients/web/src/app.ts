@@ -49,6 +49,9 @@ export interface Hooks {
   renderStats(): ReturnType<SceneView["renderStats"]>;
 }
 
+/** The modes whose spoken keyword acts on one beacon (the pointed or picked one). */
+const ACTS_ON_BEACON = new Set(["take", "go", "delete"]);
+
 export class App {
   readonly menu = new Menu();
   readonly view: SceneView;
@@ -72,6 +75,8 @@ export class App {
   private experimenter: ExperimenterPanel;
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
+  // a beacon picked with Tab is what a spoken Take, Go or Delete is for: a keyboard user points with it
+  private pickedByKeyboard = false;
   private robots: Robot[] = [];
   readonly hooks: Hooks;
 
@@ -340,8 +345,9 @@ export class App {
 
   // --- the inspector -------------------------------------------------------------------------
 
-  private pick(p: Picked | null): void {
+  private pick(p: Picked | null, byKeyboard = false): void {
     this.picked = p;
+    this.pickedByKeyboard = byKeyboard && p !== null;
     this.view.highlight(p);
     this.showPicked();
   }
@@ -360,17 +366,19 @@ export class App {
     ];
   }
 
-  /** Tab on the focused scene goes through places, beacons and robots, then on out of the scene. */
+  /** Tab on the focused scene goes through places, beacons and robots, then on out of the scene;
+   * in Take, Go and Delete, through the beacons alone (what those modes act on). */
   private tabPick(step: 1 | -1): boolean {
-    const all: Picked[] = [
+    const beacons = this.state.beacons.map((b) => ({ kind: "beacon" as const, id: b.id }));
+    const all: Picked[] = ACTS_ON_BEACON.has(this.menu.mode) ? beacons : [
       ...this.state.labels.map((l) => ({ kind: "label" as const, id: l.id })),
-      ...this.state.beacons.map((b) => ({ kind: "beacon" as const, id: b.id })),
+      ...beacons,
       ...this.robots.map((r) => ({ kind: "robot" as const, id: r.robot_id })),
     ];
     const at = this.picked ? all.findIndex((p) => p.kind === this.picked!.kind && p.id === this.picked!.id) : -1;
     const next = at === -1 ? (step > 0 ? 0 : all.length - 1) : at + step;
     if (next < 0 || next >= all.length) { this.pick(null); return false; }
-    this.pick(all[next]);
+    this.pick(all[next], true);
     return true;
   }
 
@@ -408,6 +416,8 @@ export class App {
     let answer: InteractionAnswer | null = null;
     try {
       const robot = request.mode === "go" && this.fleet.robotId ? { robot_id: this.fleet.robotId } : {};
+      const tabbed = this.pickedByKeyboard && this.picked?.kind === "beacon" && ACTS_ON_BEACON.has(this.menu.mode);
+      if (tabbed && !request.beacon_id) request.beacon_id = this.picked!.id;
       const capture = held ? "hold" : "listening";
       answer = await this.api.interact(encodeWav(audio), { ...request, ...robot, capture, pointer: trace.samples }, crypto.randomUUID());
     } catch (e) {

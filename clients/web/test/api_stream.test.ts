@@ -16,7 +16,7 @@ describe("api client", () => {
     const err = await api.state().catch((e) => e);
     expect(err).toBeInstanceOf(ApiError);
     expect(err.status).toBe(412);
-    expect(err.message).toContain("stale version");
+    expect(err.message).toBe("stale version"); // the detail alone: "Precondition failed:" is HTTP's reason phrase
     expect((seen[0].headers as Record<string, string>).Authorization).toBe("Bearer tok");
   });
 
