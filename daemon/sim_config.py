@@ -40,6 +40,10 @@ class SimConfig(BaseSettings):
         "the plan on /plan); without one it drives straight to each goal",
     )
     radius_m: float = Field(0.2, gt=0, description="how far the robot's centre keeps from obstacles, metres")
+    needs_initial_pose: bool = Field(
+        False,
+        description="not localised until a pose comes on initialpose (as AMCL): no map -> odom, goals aborted",
+    )
 
     @property
     def yaw(self) -> float:

@@ -16,7 +16,10 @@ Goals meet Nav2 Jazzy's rules (navigation2, branch jazzy), which the daemon must
   one goes on (bt_navigator's navigators share one tree: "Requested navigation from ... while
   another navigator is processing, rejecting request");
 - a failure carries the tree's error code (a planner's ComputePathToPose code, nav2_codes) and an
-  empty ``error_msg``, as bt_action_server's populateErrorCode leaves it.
+  empty ``error_msg``, as bt_action_server's populateErrorCode leaves it;
+- with ``needs_initial_pose`` it is not localised until a pose comes on ``initialpose`` (RViz's
+  "2D Pose Estimate", as AMCL takes it): no map -> odom on /tf, and a goal is aborted at once
+  (navigate_to_pose.cpp's initializeGoalPose: "Initial robot pose is not available").
 """
 
 from __future__ import annotations
@@ -93,21 +96,35 @@ class SimRobot(Node):
             self._map_pub = self.create_publisher(OccupancyGrid, "map", MAP_QOS)  # relative: under a namespace
             self._map_pub.publish(occupancy.to_message(self._grid, self.get_clock().now().to_msg(), OccupancyGrid))
             self._plan_pub = self.create_publisher(PathMsg, "plan", 1)
+        self.localised = not config.needs_initial_pose
+        if config.needs_initial_pose:
+            from geometry_msgs.msg import PoseWithCovarianceStamped
+
+            self.create_subscription(PoseWithCovarianceStamped, "initialpose", self._on_initial_pose, 1)
         self.create_timer(1.0 / config.rate_hz, self._broadcast, callback_group=group)
         self.get_logger().info(
             f"sim robot at ({self.x:.2f}, {self.y:.2f}) serving '{config.action_name}' and "
             f"'{config.through_poses_action_name}' ({ros_env_summary()})"
         )
 
+    def _on_initial_pose(self, msg) -> None:
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
+        with self._lock:
+            self.x, self.y, self.yaw = p.x, p.y, ros_yaw((o.x, o.y, o.z, o.w))
+            self.localised = True
+        self.get_logger().info(f"initial pose ({p.x:.2f}, {p.y:.2f}): localised")
+
     def _broadcast(self) -> None:
         stamp = self.get_clock().now().to_msg()
         with self._lock:
             pose = (self.x, self.y, 0.0), yaw_quat_ros(self.yaw)
+            localised = self.localised
         msg = self._TFMessage()
-        msg.transforms = [
-            transform_stamped(stamp, self.cfg.map_frame, self.cfg.odom_frame, (0, 0, 0), (0, 0, 0, 1)),
-            transform_stamped(stamp, self.cfg.odom_frame, self.cfg.base_frame, *pose),
-        ]
+        msg.transforms = [transform_stamped(stamp, self.cfg.odom_frame, self.cfg.base_frame, *pose)]
+        if localised:  # AMCL publishes map -> odom only once it has a pose to start from
+            msg.transforms.insert(
+                0, transform_stamped(stamp, self.cfg.map_frame, self.cfg.odom_frame, (0, 0, 0), (0, 0, 0, 1))
+            )
         self._tf.publish(msg)
 
     @staticmethod
@@ -171,6 +188,12 @@ class SimRobot(Node):
             self._refused.discard(bytes(handle.goal_id.uuid))
         if refused:
             self.get_logger().error("Requested navigation while another navigator is processing, rejecting request.")
+            handle.abort()
+            return Result()
+        with self._lock:
+            localised = self.localised
+        if not localised:
+            self.get_logger().error("Initial robot pose is not available.")
             handle.abort()
             return Result()
         for index, (tx, ty, tyaw) in enumerate(stops):

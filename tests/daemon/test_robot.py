@@ -256,3 +256,41 @@ def test_feedback_handled_before_the_goal_response_is_reported_after_accepted(ro
     finally:
         node.destroy_node()
         rclpy.shutdown()
+
+
+def test_a_robot_waiting_for_its_initial_pose_is_sent_nowhere_until_it_has_one(tmp_path, ros_env):
+    """Before AMCL has an initial pose there is no map -> odom: no pose reaches the backend, a Go
+    naming no robot is refused, and a goal sent anyway is aborted by Nav2 (the sim does the same)."""
+    import rclpy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    w = make_world(tmp_path, sim_args=["--needs-initial-pose", "true"], localised=False)
+    try:
+        with w.client() as c:
+            b = add_beacon(c, 0.6, 0.6, 0.0)
+            time.sleep(1.0)
+            assert c.get("/v1/robots").json() == []
+            refused = c.post(f"/v1/beacons/{b['id']}/go")
+            assert refused.status_code == 409 and "no robot has reported a pose" in refused.json()["detail"]
+            named = c.post(f"/v1/beacons/{b['id']}/go", json={"robot_id": "sim-1"}).json()
+            failed = w.wait_status(c, named["id"], END)
+            assert failed["status"] == "failed" and failed["error_msg"] == "the navigation server aborted the goal"
+
+            rclpy.init()
+            node = rclpy.create_node("initial_pose_giver")
+            pub = node.create_publisher(PoseWithCovarianceStamped, "initialpose", 1)
+            deadline = time.monotonic() + 20
+            msg = PoseWithCovarianceStamped()
+            msg.header.frame_id = "map"
+            msg.pose.pose.position.x, msg.pose.pose.orientation.w = 1.0, 1.0
+            while not c.get("/v1/robots").json() and time.monotonic() < deadline:
+                pub.publish(msg)  # as RViz's "2D Pose Estimate" does
+                time.sleep(0.2)
+            node.destroy_node()
+            rclpy.shutdown()
+            [robot] = c.get("/v1/robots").json()
+            assert robot["pose"]["position"]["z"] == pytest.approx(1.0, abs=0.01)  # map x is target z here
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            assert w.wait_status(c, nav["id"], END)["status"] == "succeeded" and nav["robot_id"] == "sim-1"
+    finally:
+        stop_world(w)

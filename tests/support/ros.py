@@ -137,8 +137,9 @@ class World:
         )
 
 
-def make_world(tmp_path: Path, sim_args=(), daemon_args=()) -> World:
-    """Backend, simulated robot and daemon, each its own process; returns once the daemon follows."""
+def make_world(tmp_path: Path, sim_args=(), daemon_args=(), localised: bool = True) -> World:
+    """Backend, simulated robot and daemon, each its own process; returns once the daemon follows
+    (and, ``localised``, once the robot has reported a pose)."""
     db = tmp_path / "world.db"
     migrate.upgrade(db)
     repo = TokenRepository(make_engine(db))
@@ -164,7 +165,8 @@ def make_world(tmp_path: Path, sim_args=(), daemon_args=()) -> World:
     world = World(server.url, bearer(headset), daemon_token, db, tmp_path, server, sim, None, goal_log, dargs)
     world.start_daemon()
     wait_for_daemon(world)
-    wait_for_pose(world)
+    if localised:
+        wait_for_pose(world)
     return world
 
 
