@@ -80,6 +80,16 @@ class KachakaNavigator:
         return None if result.success else int(result.error_code)
 
     def _follow(self, nav_id: str, stops: list[tuple[float, float, float]]) -> None:
+        """The navigation to its end; a lost connection ends it too, reported, never left active."""
+        try:
+            self._drive(nav_id, stops)
+        except Exception as exc:  # grpc.RpcError and the like: the robot is out of reach
+            self._end(nav_id)
+            log.warning("navigation %s: lost contact with the Kachaka: %s", nav_id, exc)
+            detail = getattr(exc, "details", lambda: None)() or type(exc).__name__
+            self._report(nav_id, "failed", error_code=0, error_msg=f"lost contact with the Kachaka ({detail})"[:300])
+
+    def _drive(self, nav_id: str, stops: list[tuple[float, float, float]]) -> None:
         last = 0.0
         for index, (x, y, _) in enumerate(stops):
             if index > 0:

@@ -148,3 +148,22 @@ def test_a_route_is_one_move_to_pose_after_another_and_cancel_stops_it(kachaka):
         assert w.wait_status(c, nav["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
         time.sleep(0.6)
         assert len(sim.commands) == before, "a canceled route must not go on to its next stop"
+
+
+def test_a_kachaka_lost_mid_drive_ends_the_navigation_failed_with_the_reason(tmp_path):
+    """A gRPC error used to end the follower thread silently, the navigation active for ever."""
+    sim = SimKachaka(speed=0.2)  # 4 m at 0.2 m/s: still driving when the robot drops out
+    w, grpc_server = kachaka_world(tmp_path, sim)
+    try:
+        with w.client() as c:
+            b = add_beacon(c, 3.0, 3.0, 0.0)
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            w.wait_status(c, nav["id"], {"active"})
+            grpc_server.stop(0)
+            failed = w.wait_status(c, nav["id"], {"failed", "succeeded", "canceled"}, timeout=30)
+            assert failed["status"] == "failed" and failed["error_msg"].startswith("lost contact with the Kachaka")
+    finally:
+        w.daemon.stop()
+        w.server.process.terminate()
+        w.server.process.wait(10)
+        grpc_server.stop(0)
