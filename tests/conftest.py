@@ -66,7 +66,9 @@ def tokens(db_path: Path) -> Tokens:
 @pytest.fixture
 def client(db_path: Path, tokens: Tokens):
     """The real app in-process; requests carry the headset token unless a test says otherwise."""
-    app = create_app(Settings(db=db_path, sse_poll_s=0.05))
+    # robot_stale_s: a pose reported once by the robot fixture must not go stale while a slow
+    # machine hears a spoken Go (staleness itself is tested against real daemons, tests/daemon)
+    app = create_app(Settings(db=db_path, sse_poll_s=0.05, robot_stale_s=3600.0))
     with TestClient(app, headers=bearer(tokens.headset)) as c:
         yield c
 
@@ -74,7 +76,8 @@ def client(db_path: Path, tokens: Tokens):
 @pytest.fixture
 def robot(client, tokens: Tokens) -> str:
     """A robot whose daemon has reported a pose (it is localised): a Go that names no robot goes
-    to it. Without one, such a Go is refused (decisions.choose_robot)."""
+    to it. Without one, such a Go is refused (decisions.choose_robot). Reported once, it stays
+    fresh for the test: the client's server counts a pose stale only after an hour."""
     pose = {"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
     assert client.post("/v1/robots/robot-1/pose", json=pose, headers=bearer(tokens.daemon)).status_code == 204
     return "robot-1"

@@ -6,6 +6,8 @@ import subprocess
 import uuid
 import xml.etree.ElementTree as ET
 
+import httpx
+
 from mrpos.backend.demo import seed_room
 from mrpos.backend.domain.events import Actor
 from mrpos.backend.services import paper_study, studies
@@ -14,7 +16,7 @@ from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.tokens import TokenRepository
 from tests.support.corpus import REPO, SPEECH
-from tests.support.server import start_server
+from tests.support.server import bearer, start_server
 
 UNITY = REPO / "clients" / "unity"
 
@@ -32,10 +34,15 @@ def running_trial(db_path, token_name: str) -> None:
 
 def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, tmp_path):
     seed_room(db_path, REPO / "backend" / "data" / "demo-room.json")
-    token = TokenRepository(make_engine(db_path)).create("hololens-csharp", "headset")
+    tokens = TokenRepository(make_engine(db_path))
+    token, daemon = tokens.create("hololens-csharp", "headset"), tokens.create("robot-daemon", "daemon")
     running_trial(db_path, "hololens-csharp")  # what the Stage button's contract test reads and ends
-    server = start_server(db_path)
+    server = start_server(db_path, extra_env={"MRPOS_ROBOT_STALE_S": "3600"})
     try:
+        # a localised robot, as a headset's Go (naming no robot) needs one: the server sends nobody otherwise
+        pose = {"position": {"x": 0, "y": 0, "z": 0}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+        reported = httpx.post(f"{server.url}/v1/robots/robot-1/pose", json=pose, headers=bearer(daemon))
+        assert reported.status_code == 204
         env = {**os.environ, "MRPOS_CONTRACT_URL": server.url, "MRPOS_CONTRACT_TOKEN": token, "MRPOS_SPEECH_DIR": str(SPEECH),
                "MRPOS_UNITY_BUILD": str(tmp_path / "build")}
         done = subprocess.run(["bash", str(UNITY / "run-tests.sh")], env=env, capture_output=True, text=True, timeout=600)
