@@ -188,13 +188,13 @@ class DaemonNode(Node):
         self._send(goal, current)
 
     def _ended(self, goal: _Running) -> None:
-        """``goal`` has its result (or was never taken): the goal waiting on it is sent now."""
+        """``goal`` has its result (or was never taken): the goal waiting on it is sent now. A goal
+        that was preempted ends after its successor took its place: the queue waits on that one."""
         with self._lock:
-            if self._current is goal:
-                self._current = None
+            if self._current is not goal:
+                return
             waiting, self._queued = self._queued, None
-            if waiting is not None:
-                self._current = waiting[1]
+            self._current = waiting[1] if waiting is not None else None
         if waiting is not None:
             self._send(*waiting)
 

@@ -294,3 +294,30 @@ def test_a_robot_waiting_for_its_initial_pose_is_sent_nowhere_until_it_has_one(t
             assert w.wait_status(c, nav["id"], END)["status"] == "succeeded" and nav["robot_id"] == "sim-1"
     finally:
         stop_world(w)
+
+
+def test_a_late_result_of_a_preempted_goal_does_not_release_a_goal_waiting_on_its_successor(ros_env):
+    """Go A, Go B (preempts A), then a route R (waits for B's cancel): A's aborted result, arriving
+    after that, must not send R while B still runs (bt_navigator would refuse R)."""
+    import rclpy
+
+    from mrpos.daemon.config import DaemonSettings
+    from mrpos.daemon.navigator import Goal
+    from mrpos.daemon.ros_node import DaemonNode, _Running
+
+    rclpy.init()
+    node = DaemonNode(DaemonSettings(), lambda *a, **k: None)
+    sent = []
+    node._send = lambda goal, running: sent.append(goal.navigation_id)  # the robot is not needed
+    try:
+        a, b = _Running("A"), _Running("B")
+        node._current = b  # B took A's place
+        route = Goal("R", "x", (0, 0, 0), (0, 0, 0, 1), waypoints=(((0, 0, 0), (0, 0, 0, 1)),) * 2)
+        node._queued = (route, _Running("R", route=True))
+        node._ended(a)  # A's late result
+        assert sent == [] and node._queued is not None and node._current is b
+        node._ended(b)  # B's result: now R goes
+        assert sent == ["R"] and node._current.navigation_id == "R"
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
