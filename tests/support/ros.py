@@ -163,10 +163,14 @@ def make_world(tmp_path: Path, sim_args=(), daemon_args=(), localised: bool = Tr
         *daemon_args,
     ]
     world = World(server.url, bearer(headset), daemon_token, db, tmp_path, server, sim, None, goal_log, dargs)
-    world.start_daemon()
-    wait_for_daemon(world)
-    if localised:
-        wait_for_pose(world)
+    try:
+        world.start_daemon()
+        wait_for_daemon(world)
+        if localised:
+            wait_for_pose(world)
+    except BaseException:  # a world that never came up must not outlive the test (found: 100 min at half a core)
+        stop_world(world)
+        raise
     return world
 
 
@@ -209,7 +213,7 @@ def wait_for_pose(world: World, robot_id: str | None = None, timeout: float = 30
     with world.client() as c:
         while not [r for r in c.get("/v1/robots").json() if robot_id in (None, r["robot_id"])]:
             if time.monotonic() > deadline:
-                raise AssertionError(f"{robot_id or 'no robot'} reported no pose:\n{world.daemon.text()}")
+                raise AssertionError(f"{robot_id or 'the robot'} reported no pose:\n{world.daemon.text()}")
             time.sleep(0.1)
 
 
