@@ -50,7 +50,11 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
             tv = next(x for x in labels if x["name"] == "television")
             assert tv["aliases"] == ["TV", "telly"] and tv["position"] == {"x": -0.5, "y": 1.0, "z": -1.5}
             b = c.post("/v1/beacons", json={"position": {"x": 0.3, "y": 0, "z": 0.4}, "label_id": tv["id"]}).json()
-            time.sleep(2.0)  # the daemon subscribes and the sim robot's action server comes up
+            # until the sim robot is localised and its daemon reports it: a Go naming no robot goes
+            # only to a robot with a pose (a fixed 2 s was outrun by a busy machine)
+            deadline = time.monotonic() + 30
+            while not c.get("/v1/robots").json() and time.monotonic() < deadline:
+                time.sleep(0.1)
             nav = c.post(f"/v1/beacons/{b['id']}/go").json()
             deadline = time.monotonic() + 40
             while c.get(f"/v1/navigations/{nav['id']}").json()["status"] != "succeeded":
