@@ -137,3 +137,9 @@ def test_a_revoked_tokens_open_stream_ends_within_a_second(server, tokens):
     repo.engine.dispose()
     with httpx.Client(base_url=server.url, headers=bearer(tokens.viewer)) as c:
         assert c.get("/v1/events/stream").status_code == 401
+
+
+def test_an_unknown_event_type_filter_is_refused_not_answered_empty(client):
+    # found by schemathesis: any string was taken and answered with no events
+    assert_problem(client.get("/v1/events", params={"type": "NoSuchEvent"}), 422)
+    assert client.get("/v1/events", params={"type": ["BeaconCreated", "NavigationReplaced"]}).status_code == 200

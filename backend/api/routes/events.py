@@ -11,6 +11,7 @@ from fastapi import APIRouter, Header, Path, Query, Request
 from fastapi.concurrency import run_in_threadpool
 from sse_starlette import EventSourceResponse, ServerSentEvent
 
+from ...domain.events import EventType
 from ...services import history
 from ...store import recorder
 from ..deps import Credentials, EditorWrite, Reader, StoreDep
@@ -35,11 +36,12 @@ def list_events(
     after: int = Query(0, ge=0, le=MAX_SEQ, description="only events with seq greater than this"),
     limit: int = Query(100, ge=1, le=1000),
     stream_id: str | None = Query(None, max_length=64),
-    type: list[str] | None = Query(None, description="event type(s), e.g. BeaconCreated"),
+    type: list[EventType] | None = Query(None, description="event type(s), e.g. BeaconCreated; an unknown one is 422"),
     actor: str | None = Query(None, max_length=64, description="token name that made the change"),
 ):
     with store.read() as tx:
-        events = recorder.read(tx.conn, after=after, limit=limit, stream_id=stream_id, types=type, actor=actor)
+        types = [t.value for t in type] if type else None
+        events = recorder.read(tx.conn, after=after, limit=limit, stream_id=stream_id, types=types, actor=actor)
         head = recorder.head(tx.conn)
     more = len(events) == limit and events[-1].seq < head
     return EventPage(events=[Event.of(e) for e in events], head=head, next_after=events[-1].seq if more else None)

@@ -1009,6 +1009,11 @@ export interface components {
              */
             next_after: number | null;
         };
+        /**
+         * EventType
+         * @enum {string}
+         */
+        EventType: "LabelCreated" | "LabelRenamed" | "LabelAliasesChanged" | "LabelMoved" | "LabelDeleted" | "LabelRestored" | "BeaconCreated" | "BeaconMoved" | "BeaconDeleted" | "BeaconRestored" | "NavigationRequested" | "NavigationCancelRequested" | "NavigationAccepted" | "NavigationRejected" | "NavigationProgressed" | "NavigationSucceeded" | "NavigationFailed" | "NavigationCanceled" | "NavigationReplaced" | "NavigationSent" | "StudyCreated" | "ParticipantRegistered" | "ParticipantWithdrawn" | "QuestionnaireAnswered" | "TrialStarted" | "CommandHeard" | "TrialEnded";
         /** ExtractRequest */
         ExtractRequest: {
             /** @description default: the server's */
@@ -2813,8 +2818,8 @@ export interface operations {
                 after?: number;
                 limit?: number;
                 stream_id?: string | null;
-                /** @description event type(s), e.g. BeaconCreated */
-                type?: string[] | null;
+                /** @description event type(s), e.g. BeaconCreated; an unknown one is 422 */
+                type?: components["schemas"]["EventType"][] | null;
                 /** @description token name that made the change */
                 actor?: string | null;
             };
