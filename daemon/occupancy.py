@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from mrpos.backend.domain import robots as reported
+
 
 @dataclass(frozen=True)
 class Grid:
@@ -27,11 +29,7 @@ class Grid:
 
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """(row, col) of the map point (x, y), or None off the grid."""
-        ox, oy, yaw = self.origin
-        dx, dy = x - ox, y - oy
-        c, s = math.cos(-yaw), math.sin(-yaw)
-        col, row = math.floor((c * dx - s * dy) / self.resolution), math.floor((s * dx + c * dy) / self.resolution)
-        return (row, col) if 0 <= row < self.height and 0 <= col < self.width else None
+        return reported.cell_of(self.origin, self.resolution, self.width, self.height, x, y)
 
     def centre(self, row: int, col: int) -> tuple[float, float]:
         ox, oy, yaw = self.origin

@@ -10,10 +10,12 @@ from itertools import pairwise
 
 import numpy as np
 
+from mrpos.backend.domain import robots as reported
+
 from . import nav2_codes
 from .occupancy import Grid
 
-OCCUPIED = 65  # Nav2's costmap "lethal" reading of map_server's trinary values
+OCCUPIED = reported.OCCUPIED  # Nav2's costmap "lethal" reading of map_server's trinary values
 
 
 class NoPath(Exception):

@@ -169,7 +169,8 @@ class DaemonNode(Node):
             running = self._current if self._current is not None and not self._current.finished else None
             if running is not None:
                 running.replaced_by = nav_id
-            if running is not None and running.route != current.route:
+            other_navigator = running is not None and running.route != current.route
+            if running is not None and other_navigator:
                 self._queued = (goal, current)
                 if not running.cancel_asked:
                     running.cancel_asked = True  # a goal whose response is still coming is cancelled then
@@ -178,7 +179,7 @@ class DaemonNode(Node):
                 self._current = current
         if queued is not None:  # it never left: nothing to cancel on the robot
             self._report(queued[1].navigation_id, "replaced", replaced_by=nav_id)
-        if running is not None and running.route != current.route:
+        if running is not None and other_navigator:
             log.info("navigation %s waits for %s to end (another navigator)", nav_id, running.navigation_id)
             if cancel is not None:
                 cancel.cancel_goal_async()
@@ -242,9 +243,10 @@ class DaemonNode(Node):
             return False
         response = (self._NavigateThroughPoses if route else self._NavigateToPose).Impl.SendGoalService.Response()
         response.accepted = True
-        handle = ClientGoalHandle(client, UUID(uuid=list(bytes.fromhex(ref["goal_id"]))), response)
+        goal_id = bytes.fromhex(ref["goal_id"])
+        handle = ClientGoalHandle(client, UUID(uuid=list(goal_id)), response)
         goal = _Running(navigation_id, handle, stops=int(ref.get("stops", 1)), route=route, accepted=True)
-        goal.goal_id = bytes.fromhex(ref["goal_id"])
+        goal.goal_id = goal_id
         with self._lock:
             self._current = goal
         handle.get_result_async().add_done_callback(lambda f: self._on_result(goal, f))

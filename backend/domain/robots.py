@@ -88,6 +88,17 @@ def map_digest(
 OCCUPIED = 65  # map_server's trinary reading: a cell at 65 % or more is an obstacle (Nav2's default)
 
 
+def cell_of(
+    origin: tuple[float, float, float], resolution: float, width: int, height: int, x: float, y: float
+) -> tuple[int, int] | None:
+    """(row, col) of the map point (x, y) in an OccupancyGrid laid out from ``origin``, or None off it."""
+    ox, oy, yaw = origin
+    c, s = math.cos(-yaw), math.sin(-yaw)
+    col = math.floor((c * (x - ox) - s * (y - oy)) / resolution)
+    row = math.floor((s * (x - ox) + c * (y - oy)) / resolution)
+    return (row, col) if 0 <= row < height and 0 <= col < width else None
+
+
 def map_point(robot_map: RobotMap, position: Vec3) -> tuple[float, float]:
     """Where a point of the image-target frame (Unity axes) lies in the robot's map (ROS axes)."""
     ros = np.array([position.z, -position.x, position.y])  # Unity -> ROS: (x, y, z) -> (z, -x, y)
@@ -102,13 +113,11 @@ def goal_refusal(robot_map: RobotMap, position: Vec3) -> str | None:
     not know, in an obstacle, or closer to one than its footprint allows — or None. Nav2's planner
     would refuse such a goal too (GOAL_OUTSIDE_MAP, GOAL_OCCUPIED), after the robot was sent."""
     x, y = map_point(robot_map, position)
-    ox, oy, yaw = robot_map.origin
-    c, s = math.cos(-yaw), math.sin(-yaw)
-    col = math.floor((c * (x - ox) - s * (y - oy)) / robot_map.resolution)
-    row = math.floor((s * (x - ox) + c * (y - oy)) / robot_map.resolution)
     where = f"({x:.2f}, {y:.2f}) in robot {robot_map.robot_id}'s map"
-    if not (0 <= row < robot_map.height and 0 <= col < robot_map.width):
+    cell = cell_of(robot_map.origin, robot_map.resolution, robot_map.width, robot_map.height, x, y)
+    if cell is None:
         return f"{where} is outside it"
+    row, col = cell
     raw = zlib.decompress(base64.b64decode(robot_map.data))
     cells = np.frombuffer(raw, np.int8).reshape(robot_map.height, robot_map.width)
     if cells[row, col] < 0:
