@@ -11,6 +11,8 @@ from typing import Any
 
 from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.clock import JumpThreshold
+from rclpy.duration import Duration
 from rclpy.node import Node
 
 from . import nav2_codes, occupancy, ros_params
@@ -71,6 +73,12 @@ class DaemonNode(Node):
         # Both publishers and the client exist in either mode: they cost nothing until used.
         self._goal_pub = self.create_publisher(PoseStamped, settings.goal_topic, 10)
         self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+        # Under use_sim_time the clock reads 0 until /clock is heard, and jumps back when a bag
+        # loops: the frames are sent again then, so their stamps follow the simulator's time.
+        self._clock_jumps = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=Duration(seconds=1), min_backward=Duration(nanoseconds=-1)),
+            post_callback=lambda _jump: self.publish_static(),
+        )
         self.tf = TfBuffer()
         self.create_subscription(TFMessage, "/tf", self.tf.add, TF_QOS, callback_group=group)
         self.create_subscription(

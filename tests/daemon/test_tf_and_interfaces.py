@@ -73,14 +73,22 @@ def test_use_sim_time_stamps_the_daemons_frames_with_the_simulators_clock(tmp_pa
             t += 0.1
             stop.wait(0.1)
 
-    threading.Thread(target=tick, daemon=True).start()
     try:
-        time.sleep(2.0)  # the daemon's time source has heard /clock
         with w.client() as c:
             add_beacon(c, 1.0, 2.0, 0.0)
-        frames = listen(2)
-        assert len(frames) == 2
-        assert all(4242.0 < f["stamp"] < 4300.0 for f in frames), [f["stamp"] for f in frames]
+        assert [f["stamp"] for f in listen(2)] == [0.0, 0.0]  # no /clock yet: simulated time 0
+        threading.Thread(target=tick, daemon=True).start()
+        # How soon the daemon hears /clock is discovery's affair (seconds under load); once it
+        # does, it sends its frames again stamped with the simulator's time, not 0 or the wall's.
+        deadline = time.monotonic() + 30.0
+        while True:
+            frames = listen(2)
+            assert len(frames) == 2
+            stamps = [f["stamp"] for f in frames]
+            if all(s > 0.0 for s in stamps) or time.monotonic() > deadline:
+                break
+            time.sleep(0.5)
+        assert all(4242.0 < s < 4300.0 for s in stamps), stamps
     finally:
         stop.set()
         node.destroy_node()
