@@ -137,6 +137,7 @@ def main() -> None:
         code = f"P{i + 1:02d}"
         with store.write(ADMIN) as tx:
             order = studies.register(tx, study.id, code).order
+            studies.record_consent(tx, study.id, code, study.consent[0].version)
         for condition in order:
             for stage in stages:
                 trial(store, rng, study.id, code, condition, stage)

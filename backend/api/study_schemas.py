@@ -8,6 +8,7 @@ from uuid import UUID
 from pydantic import Field, StrictBool
 
 from ..domain import payloads as P
+from ..domain.state import Consent as StudyConsent
 from ..domain.state import HeardCommand, StudyState, TrialState
 from ..domain.study import TrialMetrics
 from .schemas import Finite, Name, StrictInt, Vector3, _In, _Out
@@ -34,11 +35,25 @@ class StageIn(_In):
         return P.StudyStage(self.name, tuple(t.to_domain() for t in self.targets))
 
 
+class ConsentTextIn(_In):
+    version: str = Field(min_length=1, max_length=64, pattern=r"^\S(.*\S)?$", description="e.g. 'ethics-2027-03 v2'")
+    text: str = Field(min_length=1, max_length=20_000, description="what the participant agrees to, as shown")
+
+    def to_domain(self) -> P.ConsentText:
+        return P.ConsentText(self.version, self.text)
+
+
 class StudyCreate(_In):
     id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
     name: Name
     conditions: list[ConditionName] = Field(min_length=1, max_length=2, description="each once")
     stages: list[StageIn] = Field(min_length=1, max_length=16)
+    consent: list[ConsentTextIn] = Field(
+        default_factory=list,
+        max_length=16,
+        description="the consent texts participants agree to, each version once; absent: the kit's template "
+        "(marked TEMPLATE), to be replaced by the text your ethics board approved",
+    )
     allocation_seed: StrictInt | None = Field(
         None,
         ge=0,
@@ -73,6 +88,26 @@ class TrialCreate(_In):
     stage: Name
     token_name: str = Field(min_length=1, max_length=64, description="the headset token the participant uses")
     participant_ends: bool = Field(False, strict=True, description="the participant may say they are done (ends it)")
+    practice: bool = Field(False, strict=True, description="a practice round: never scored, listed apart in the report")
+    clear_room: bool = Field(
+        True,
+        strict=True,
+        description="delete the beacons standing first (as events: undo and history stay true), so the trial "
+        "starts in a clean room; labels stay",
+    )
+
+
+class TrialEnd(_In):
+    restore: bool = Field(
+        False,
+        strict=True,
+        description="the experimenter's: bring back the beacons the trial's start cleared and delete those made since "
+        "(after the end, so the trial's metrics keep them)",
+    )
+
+
+class ConsentCreate(_In):
+    version: str = Field(min_length=1, max_length=64, description="the version of the study's consent text agreed to")
 
 
 class QuestionnaireCreate(_In):
@@ -108,10 +143,17 @@ class Stage(_Out):
         return cls(name=s.name, targets=targets)
 
 
+class Consent(_Out):
+    participant: str
+    version: str
+    at: str = Field(description="when it was recorded (ISO 8601, UTC)")
+
+
 class Participant(_Out):
     code: str
     order: list[str]
     slot: int | None = Field(None, description="the allocation slot its order came from; null: the experimenter's")
+    consent: Consent | None = Field(None, description="their latest recorded consent; null: none yet")
 
 
 class Sheet(_Out):
@@ -146,12 +188,17 @@ class Study(_Out):
     participants: list[Participant]
     withdrawn: list[str] = Field(description="codes of participants who withdrew; their words and sheets are forgotten")
     sheets: list[Sheet]
+    consent: list[P.ConsentText] = Field(description="the consent texts participants agree to, by version")
+    consents: list[Consent] = Field(description="every consent recorded, in order")
     version: int
     created_by: str
     created_at: str
 
     @classmethod
     def of(cls, s: StudyState) -> Study:
+        def agreed(c: StudyConsent | None) -> Consent | None:
+            return None if c is None else Consent(participant=c.participant, version=c.version, at=c.at)
+
         return cls(
             id=s.id,
             name=s.name,
@@ -160,8 +207,13 @@ class Study(_Out):
             count_ignored=s.count_ignored,
             allocation_seed=s.allocation_seed,
             withdrawn=list(s.withdrawn),
-            participants=[Participant(code=p.code, order=list(p.order), slot=p.slot) for p in s.participants],
+            participants=[
+                Participant(code=p.code, order=list(p.order), slot=p.slot, consent=agreed(s.consent_of(p.code)))
+                for p in s.participants
+            ],
             sheets=[Sheet.of(x) for x in s.sheets],
+            consent=list(s.consent),
+            consents=[a for c in s.consents if (a := agreed(c)) is not None],
             version=s.version,
             created_by=s.created_by,
             created_at=s.created_at,
@@ -174,6 +226,7 @@ class Preset(_Out):
     name: str
     conditions: list[str]
     stages: list[Stage]
+    consent: list[P.ConsentText] = Field(description="the kit's template: replace it with your ethics board's text")
 
 
 class TargetScore(_Out):
@@ -194,6 +247,7 @@ class Metrics(_Out):
     undos: int
     deletes: int
     ignored: int
+    refused: int = Field(description="spoken commands refused because the trial is a manual one (attempts)")
     missing: int
     extra: int
     location_error_mean_m: float | None
@@ -210,6 +264,7 @@ class Metrics(_Out):
             undos=m.undos,
             deletes=m.deletes,
             ignored=m.ignored,
+            refused=m.refused,
             missing=m.missing,
             extra=m.extra,
             location_error_mean_m=m.location_error_mean,
@@ -254,6 +309,8 @@ class Trial(_Out):
     stage: str
     token_name: str
     participant_ends: bool
+    practice: bool = Field(description="a practice round: never scored, listed apart in the report")
+    cleared: list[str] = Field(description="the beacons its start cleared from the room")
     running: bool
     started_at: str
     ended_at: str | None
@@ -270,6 +327,8 @@ class Trial(_Out):
             stage=t.stage,
             token_name=t.token_name,
             participant_ends=t.participant_ends,
+            practice=t.practice,
+            cleared=list(t.cleared),
             running=t.running,
             started_at=t.created_at,
             ended_at=t.ended_at,

@@ -10,7 +10,7 @@ from fastapi.responses import JSONResponse
 
 from ..domain.events import Actor
 from ..store.event_store import EventStore, Tx, WouldWait
-from .problems import Problem
+from .problems import PROBLEM_JSON, Problem
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,9 @@ def _respond(answer: Answer, *, replayed: bool = False) -> JSONResponse:
         headers["Location"] = answer.location
     if replayed:
         headers["Idempotent-Replayed"] = "true"
-    return JSONResponse(answer.body, status_code=answer.status_code, headers=headers)
+    # an answer that refuses (and records why, as a manual trial does a spoken command) is a problem
+    media = PROBLEM_JSON if answer.status_code >= 400 else None
+    return JSONResponse(answer.body, status_code=answer.status_code, headers=headers, media_type=media)
 
 
 @dataclass(frozen=True)

@@ -221,6 +221,10 @@ def delete_beacon(state: BeaconState) -> NewEvent:
     return new_event(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_DELETED, P.Nothing())
 
 
+def restore_beacon(state: BeaconState) -> NewEvent:
+    return new_event(state.id, StreamType.BEACON, state.version + 1, EventType.BEACON_RESTORED, P.Nothing())
+
+
 _OPPOSITE = {
     EventType.LABEL_CREATED: EventType.LABEL_DELETED,
     EventType.LABEL_RESTORED: EventType.LABEL_DELETED,

@@ -47,6 +47,7 @@ class EventType(StrEnum):
     TRIAL_STARTED = "TrialStarted"
     COMMAND_HEARD = "CommandHeard"
     TRIAL_ENDED = "TrialEnded"
+    CONSENT_RECORDED = "ConsentRecorded"
 
 
 # Streams whose events a person takes back with undo; the others are cancelled (navigations) or

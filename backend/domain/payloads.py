@@ -130,6 +130,14 @@ class StudyStage:
 
 
 @dataclass(frozen=True, slots=True)
+class ConsentText:
+    """What a participant agrees to, by version: a study keeps each text it ever asked consent to."""
+
+    version: str
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
 class StudyCreated:
     name: str
     conditions: tuple[str, ...]
@@ -141,6 +149,17 @@ class StudyCreated:
     # the seed of the condition orders' allocation (study.allocation); None: a study made before
     # allocations were seeded, whose participants took the balanced square's rows in turn
     allocation_seed: int | None = None
+    # the consent texts participants agree to; () for a study made before consent was recorded,
+    # whose trials start without one
+    consent: tuple[ConsentText, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class ConsentRecorded:
+    """A participant agreed to the study's consent text of ``version`` (the event's time is when)."""
+
+    participant: str
+    version: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -181,6 +200,19 @@ class TrialStarted:
     stage: str
     token_name: str
     participant_ends: bool = False  # the experimenter lets the participant say they are done
+    practice: bool = False  # a practice round: never scored, listed apart in the report
+    # the beacons standing when it started, deleted (events before this one) so that each trial
+    # starts in a clean room; ending it may bring them back
+    cleared: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class TrialEnded:
+    """``restored``: the beacons brought back as they stood before the trial; ``removed``: the trial's
+    own that were deleted to make room for them (events after this one)."""
+
+    restored: tuple[str, ...] = ()
+    removed: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,7 +266,9 @@ Payload = (
     | ParticipantWithdrawn
     | QuestionnaireAnswered
     | TrialStarted
+    | TrialEnded
     | CommandHeard
+    | ConsentRecorded
 )
 
 PAYLOAD_TYPES: dict[EventType, type] = {
@@ -264,7 +298,8 @@ PAYLOAD_TYPES: dict[EventType, type] = {
     EventType.QUESTIONNAIRE_ANSWERED: QuestionnaireAnswered,
     EventType.TRIAL_STARTED: TrialStarted,
     EventType.COMMAND_HEARD: CommandHeard,
-    EventType.TRIAL_ENDED: Nothing,
+    EventType.TRIAL_ENDED: TrialEnded,
+    EventType.CONSENT_RECORDED: ConsentRecorded,
 }
 _ADAPTERS: dict[type, TypeAdapter[Any]] = {cls: TypeAdapter(cls) for cls in set(PAYLOAD_TYPES.values())}
 

@@ -72,6 +72,22 @@ class StudyState(Audited):
     participants: tuple[P.ParticipantRegistered, ...] = ()
     withdrawn: tuple[str, ...] = ()  # codes of participants who withdrew (their data forgotten)
     sheets: tuple[P.QuestionnaireAnswered, ...] = ()
+    consent: tuple[P.ConsentText, ...] = ()  # the texts participants agree to, by version
+    consents: tuple[Consent, ...] = ()  # each agreement as recorded, in order
+
+    def consent_of(self, participant: str) -> Consent | None:
+        """The participant's latest recorded consent, if any."""
+        return next((c for c in reversed(self.consents) if c.participant == participant), None)
+
+
+@dataclass(frozen=True, slots=True)
+class Consent:
+    """A participant's agreement to one version of the study's consent text, and when."""
+
+    participant: str
+    version: str
+    at: str  # the event's time (ISO 8601, UTC)
+    seq: int
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,6 +115,8 @@ class TrialState(Audited):
     stage: str
     token_name: str
     participant_ends: bool = False
+    practice: bool = False  # never scored; the report lists it apart
+    cleared: tuple[str, ...] = ()  # the beacons its start cleared from the room
     ended_seq: int | None = None
     ended_at: str | None = None
     commands: tuple[HeardCommand, ...] = ()
@@ -202,6 +220,7 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 stages=p.stages,
                 count_ignored=p.count_ignored,
                 allocation_seed=p.allocation_seed,
+                consent=p.consent,
                 **_created(ev),
             )
         case P.TrialStarted():
@@ -212,6 +231,8 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 stage=p.stage,
                 token_name=p.token_name,
                 participant_ends=p.participant_ends,
+                practice=p.practice,
+                cleared=p.cleared,
                 **_created(ev),
             )
     if state is None:
@@ -231,6 +252,10 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
         case P.QuestionnaireAnswered():
             assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
             return _touch(state, ev, sheets=(*state.sheets, p))
+        case P.ConsentRecorded():
+            assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
+            agreed = Consent(p.participant, p.version, ev.meta.recorded_at, ev.seq)
+            return _touch(state, ev, consents=(*state.consents, agreed))
         case P.ParticipantWithdrawn():
             assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
             return _touch(state, ev, withdrawn=(*state.withdrawn, p.code))
@@ -240,6 +265,8 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 p.mode, p.outcome, ev.meta.correlation_id, p.transcript, p.reason, p.labels, p.timing, p.sealed
             )
             return _touch(state, ev, commands=(*state.commands, heard))
+        case P.TrialEnded():
+            return _touch(state, ev, ended_seq=ev.seq, ended_at=ev.meta.recorded_at)
         case P.NavigationReport():
             status = NAVIGATION_STATUS[ev.type]
             assert isinstance(state, NavigationState), f"{ev.type} on a {type(state).__name__}"
@@ -271,8 +298,6 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             return _touch(state, ev, deleted=False)
         case EventType.NAVIGATION_CANCEL_REQUESTED:
             return _touch(state, ev, cancel_requested=True)
-        case EventType.TRIAL_ENDED:
-            return _touch(state, ev, ended_seq=ev.seq, ended_at=ev.meta.recorded_at)
     raise ValueError(f"unknown event type {ev.type}")
 
 

@@ -97,6 +97,7 @@ class TrialMetrics:
     # placements and moves by hand, each gesture's press to release; None where nothing was timed
     generation_s: float | None = None
     breakdown: CommandBreakdown | None = None  # the paper's Table V for this trial's commands
+    refused: int = 0  # spoken commands a manual trial refused (attempts: they cost time, change nothing)
 
     @property
     def location_errors(self) -> list[float]:
@@ -124,6 +125,7 @@ class TrialMetrics:
 ADD_MODES = frozenset({"add"})
 EDIT_MODES = frozenset({"edit"})
 ANSWER_MODE = "yes"  # what a trial records for the yes to a question
+REFUSED = "refused"  # the outcome of a spoken command in a manual trial: an attempt the server refused
 PERFORMED = {"created": ADD_MODES, "moved": EDIT_MODES}
 
 
@@ -205,6 +207,7 @@ def trial_metrics(
         undos=len(undo_requests),
         deletes=deletes,
         ignored=sum(c.outcome == "ignored" for c in commands),
+        refused=sum(c.outcome == REFUSED for c in commands),
         targets=tuple(results),
         missing=len(targets) - matched,
         extra=len(standing) - matched,

@@ -18,8 +18,8 @@ from ..domain import payloads as P
 from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.pointer import Cluster, Sample, cluster, dwells
-from ..domain.state import BeaconState, LabelState, NavigationState
-from ..domain.study import ANSWER_MODE
+from ..domain.state import BeaconState, LabelState, NavigationState, TrialState
+from ..domain.study import ANSWER_MODE, REFUSED
 from ..inference import extract, keywords
 from ..inference.audio import Audio
 from ..inference.keywords import Verdict
@@ -395,10 +395,18 @@ def heard_in_trial(tx: Tx, result: Result) -> Result:
     return result
 
 
-def in_trial(store: EventStore, actor_name: str) -> bool:
-    """Whether a trial runs on this token (then even an answer that changes nothing is recorded)."""
+def running_trial(store: EventStore, actor_name: str) -> TrialState | None:
+    """The trial running on this token, if any (then even an answer that changes nothing is recorded)."""
     with store.read() as tx:
-        return studies.current(tx, actor_name) is not None
+        return studies.current(tx, actor_name)
+
+
+SPOKEN_OFF = "this trial is a manual one: place and move beacons by hand; spoken commands are off until it ends"
+
+
+def refused_in_trial(tx: Tx, mode: str) -> None:
+    """Records a spoken command a manual trial refused: an attempt, which costs the participant too."""
+    studies.heard(tx, P.CommandHeard(mode, REFUSED, "", SPOKEN_OFF))
 
 
 _WHAT = {Mode.TAKE: "select the beacon", Mode.GO: "send the robot", Mode.DELETE: "delete the beacon"}

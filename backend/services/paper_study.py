@@ -31,6 +31,12 @@ def conditions() -> list[str]:
     return list(_preset()["conditions"])
 
 
+def consent_template() -> P.ConsentText:
+    """The kit's consent text, for a study that brings none: marked as a template to replace."""
+    c = _preset()["consent"]
+    return P.ConsentText(str(c["version"]), str(c["text"]))
+
+
 def figures() -> dict[str, Any]:
     """The paper's means per stage and its questionnaire results, keyed as the report's metrics."""
     paper: dict[str, Any] = _preset()["paper"]

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from ..domain import decisions
 from ..domain import payloads as P
 from ..domain import questionnaires as Q
 from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
@@ -51,9 +52,11 @@ def create(
     stages: Sequence[P.StudyStage],
     count_ignored: bool = False,
     allocation_seed: int | None = None,
+    consent: Sequence[P.ConsentText] = (),
 ) -> StudyState:
     """``allocation_seed``: the seed of the participants' condition orders (recorded; drawn at
-    random when not given)."""
+    random when not given). ``consent``: the texts participants agree to, one per version (by
+    default the kit's template, which a lab replaces with its ethics board's)."""
     require_free_id(tx, study_id, "study")
     if not name.strip():
         raise InvalidInput("a study needs a name")
@@ -64,6 +67,9 @@ def create(
         raise InvalidInput("a study needs at least one stage")
     if len({s.name for s in stages}) != len(stages):
         raise InvalidInput("each stage needs its own name")
+    consent = tuple(consent) or (paper_study.consent_template(),)
+    if len({c.version for c in consent}) != len(consent) or any(not c.text.strip() for c in consent):
+        raise InvalidInput("each consent text needs its own version and some words")
     live = {label.id for label in queries.list_labels(tx.conn)}
     for stage in stages:
         check_stage(stage)
@@ -81,6 +87,7 @@ def create(
             tuple(stages),
             count_ignored,
             secrets.randbelow(2**31) if allocation_seed is None else allocation_seed,
+            consent,
         ),
     )
     [study] = tx.record_as(StudyState, [event])
@@ -119,6 +126,32 @@ def _not_withdrawn(study: StudyState, participant: str) -> None:
         raise Conflict(f"participant {participant} withdrew from study {study.name!r}: nothing more is recorded")
 
 
+def _registered(study: StudyState, participant: str) -> None:
+    if not any(p.code == participant for p in study.participants):
+        raise NotFound(f"no participant {participant} in study {study.name!r}; register them first")
+    _not_withdrawn(study, participant)
+
+
+def record_consent(tx: Tx, study_id: str, participant: str, version: str) -> StudyState:
+    """The participant agreed to the study's consent text of ``version``; the event's time is when."""
+    study = get(tx, study_id)
+    _registered(study, participant)
+    if not any(c.version == version for c in study.consent):
+        known = ", ".join(repr(c.version) for c in study.consent) or "none"
+        raise InvalidInput(f"study {study.name!r} has no consent text of version {version!r} (it has {known})")
+    agreed = P.ConsentRecorded(participant, version)
+    event = P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.CONSENT_RECORDED, agreed)
+    [recorded] = tx.record_as(StudyState, [event])
+    return recorded
+
+
+def _clear_room(tx: Tx) -> tuple[str, ...]:
+    """Deletes every standing beacon (events, so that undo and history stay true); their ids."""
+    standing = queries.list_beacons(tx.conn)
+    tx.record([decisions.delete_beacon(b) for b in standing])
+    return tuple(b.id for b in standing)
+
+
 def start_trial(
     tx: Tx,
     study_id: str,
@@ -127,11 +160,20 @@ def start_trial(
     stage: str,
     token_name: str,
     participant_ends: bool = False,
+    practice: bool = False,
+    clear_room: bool = True,
 ) -> TrialState:
+    """``practice``: a practice round (never scored); ``clear_room``: the beacons standing are
+    deleted first, so the trial starts in a clean room (labels stay)."""
     study = get(tx, study_id)
-    if not any(p.code == participant for p in study.participants):
-        raise NotFound(f"no participant {participant} in study {study.name!r}; register them first")
-    _not_withdrawn(study, participant)
+    _registered(study, participant)
+    # studies made before consent was recorded have no text to agree to; every other one does
+    if study.consent and study.consent_of(participant) is None:
+        raise Conflict(
+            f"participant {participant} has no recorded consent: record it first "
+            f"(POST /v1/studies/{study_id}/participants/{participant}/consent)",
+            consent_versions=[c.version for c in study.consent],
+        )
     if condition not in study.conditions:
         raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
     if not any(s.name == stage for s in study.stages):
@@ -148,27 +190,40 @@ def start_trial(
             running_trial=running.id,
         )
     trial_id = str(uuid.uuid4())
+    cleared = _clear_room(tx) if clear_room else ()
     event = P.new_event(
         trial_id,
         StreamType.TRIAL,
         1,
         EventType.TRIAL_STARTED,
-        P.TrialStarted(study_id, participant, condition, stage, token_name, participant_ends),
+        P.TrialStarted(study_id, participant, condition, stage, token_name, participant_ends, practice, cleared),
     )
     [trial] = tx.record_as(TrialState, [event])
     return trial
 
 
-def end_trial(tx: Tx, trial_id: str) -> TrialState:
-    """Ended by an admin (the experimenter), or by its own token where the experimenter allowed it."""
+def end_trial(tx: Tx, trial_id: str, restore: bool = False) -> TrialState:
+    """Ended by an admin (the experimenter), or by its own token where the experimenter allowed it.
+    ``restore`` (the experimenter's): the room goes back to how the trial's start found it — the
+    beacons it cleared stand again, the ones made since are deleted (after the end: its metrics
+    keep them)."""
     trial = get_trial(tx, trial_id)
     assert tx.actor is not None
     if tx.actor.role != Role.ADMIN and not (trial.participant_ends and tx.actor.name == trial.token_name):
         raise Forbidden("the experimenter ends this trial (it was started without letting the participant end it)")
+    if restore and tx.actor.role != Role.ADMIN:
+        raise Forbidden("the experimenter restores the room")
     if not trial.running:
         raise Conflict(f"trial {trial_id} ended at event {trial.ended_seq}")
-    event = P.new_event(trial_id, StreamType.TRIAL, trial.version + 1, EventType.TRIAL_ENDED, P.Nothing())
+    removed, back = [], []
+    if restore:
+        removed = [b for b in queries.list_beacons(tx.conn) if b.created_seq > trial.created_seq]
+        cleared = set(trial.cleared)
+        back = [b for b in queries.list_beacons(tx.conn, include_deleted=True) if b.deleted and b.id in cleared]
+    ending = P.TrialEnded(tuple(b.id for b in back), tuple(b.id for b in removed))
+    event = P.new_event(trial_id, StreamType.TRIAL, trial.version + 1, EventType.TRIAL_ENDED, ending)
     [ended] = tx.record_as(TrialState, [event])
+    tx.record([decisions.delete_beacon(b) for b in removed] + [decisions.restore_beacon(b) for b in back])
     return ended
 
 
@@ -332,9 +387,8 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
             continue
         order = orders.get(t.participant, ())
         n = order.index(t.condition) + 1
-        rows.append(
-            TrialRow(t.participant, t.condition, t.stage, n, metrics(tx, t, study), opened_trial(tx, t).commands)
-        )
+        commands = opened_trial(tx, t).commands
+        rows.append(TrialRow(t.participant, t.condition, t.stage, n, metrics(tx, t, study), commands, t.practice))
     # one current sheet per participant, condition and instrument: one entered again replaces it
     current = {(s.participant, s.condition, s.instrument): s for s in study.sheets}
     sheets = [

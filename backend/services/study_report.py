@@ -29,6 +29,7 @@ class TrialRow:
     order: int  # which of the participant's conditions this was, from 1
     metrics: TrialMetrics
     commands: tuple[HeardCommand, ...] = ()  # what was said, in order
+    practice: bool = False  # a practice round: listed in practice.csv, in no statistic
 
 
 @dataclass(frozen=True, slots=True)
@@ -229,24 +230,36 @@ def write_report(
     allocation: Allocation | None = None,
 ) -> list[Path]:
     """Writes the report's files into ``out`` and returns them. The paired tests compare the first
-    two ``conditions`` over the participants who did both."""
+    two ``conditions`` over the participants who did both. Practice rounds are listed apart
+    (practice.csv) and counted nowhere else."""
     out.mkdir(parents=True, exist_ok=True)
+    practice = [t for t in trials if t.practice]
+    trials = [t for t in trials if not t.practice]
     last = _last_per(trials)
     written = [] if allocation is None else [_allocation_csv(out, allocation)]
     written += [
         _write(
             out / "trials.csv",
             ["participant", "condition", "stage", "order", "generation_s", "completion_s", "adds", "edits", "undos"]
-            + ["deletes", "ignored"]
+            + ["deletes", "ignored", "refused"]
             + ["location_error_mean_m", "location_error_max_m", "rotation_error_mean_deg", "rotation_error_max_deg"]
             + ["missing", "extra"],
             [
                 [t.participant, t.condition, t.stage, t.order, _nan(m.generation_s), m.duration_s, m.adds, m.edits]
-                + [m.undos, m.deletes]
-                + [m.ignored, _nan(m.location_error_mean), max(m.location_errors, default=math.nan)]
+                + [m.undos, m.deletes, m.ignored, m.refused]
+                + [_nan(m.location_error_mean), max(m.location_errors, default=math.nan)]
                 + [_nan(m.rotation_error_mean), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
                 for t in trials
                 for m in [t.metrics]
+            ],
+        ),
+        _write(
+            out / "practice.csv",
+            ["participant", "condition", "stage", "completion_s", "adds", "edits", "ignored", "refused", "commands"],
+            [
+                [t.participant, t.condition, t.stage, t.metrics.duration_s, t.metrics.adds, t.metrics.edits]
+                + [t.metrics.ignored, t.metrics.refused, len(t.commands)]
+                for t in practice
             ],
         ),
         _write(

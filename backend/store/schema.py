@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sqlalchemy import Column, Index, Insert, Integer, LargeBinary, Table, Text, UniqueConstraint, text
+from sqlalchemy import Boolean, Column, Index, Insert, Integer, LargeBinary, Table, Text, UniqueConstraint, false, text
 from sqlalchemy.dialects.postgresql import insert as pg_insert
 from sqlmodel import Field, SQLModel
 
@@ -151,6 +151,8 @@ class TrialRow(SQLModel, table=True):
     stage: str = Field(sa_column=Column(Text, nullable=False))
     token_name: str = Field(sa_column=Column(Text, nullable=False))
     participant_ends: bool
+    practice: bool = Field(default=False, sa_column=Column(Boolean, nullable=False, server_default=false()))
+    cleared: str = Field(default="[]", sa_column=Column(Text, nullable=False, server_default="[]"))  # JSON ids
     ended_seq: int | None = Field(default=None, sa_column=Column(Integer, nullable=True))
     ended_at: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
     commands: str = Field(sa_column=Column(Text, nullable=False))

@@ -8,7 +8,7 @@ from pydantic import TypeAdapter
 from sqlalchemy import Connection, bindparam, select
 
 from ..domain import payloads as P
-from ..domain.state import HeardCommand, StudyState, TrialState
+from ..domain.state import Consent, HeardCommand, StudyState, TrialState
 from .rows import audit, audit_from_row
 from .schema import studies, trials
 
@@ -19,6 +19,8 @@ class _Body:
     stages: TypeAdapter[tuple[P.StudyStage, ...]] = TypeAdapter(tuple[P.StudyStage, ...])
     participants: TypeAdapter[tuple[P.ParticipantRegistered, ...]] = TypeAdapter(tuple[P.ParticipantRegistered, ...])
     sheets: TypeAdapter[tuple[P.QuestionnaireAnswered, ...]] = TypeAdapter(tuple[P.QuestionnaireAnswered, ...])
+    consent: TypeAdapter[tuple[P.ConsentText, ...]] = TypeAdapter(tuple[P.ConsentText, ...])
+    consents: TypeAdapter[tuple[Consent, ...]] = TypeAdapter(tuple[Consent, ...])
 
 
 _COMMANDS: TypeAdapter[tuple[HeardCommand, ...]] = TypeAdapter(tuple[HeardCommand, ...])
@@ -33,6 +35,8 @@ def study_row(s: StudyState) -> dict:
         "withdrawn": list(s.withdrawn),
         "participants": _Body.participants.dump_python(s.participants, mode="json"),
         "sheets": _Body.sheets.dump_python(s.sheets, mode="json"),
+        "consent": _Body.consent.dump_python(s.consent, mode="json"),
+        "consents": _Body.consents.dump_python(s.consents, mode="json"),
     }
     return {**audit(s), "name": s.name, "body": json.dumps(body, separators=(",", ":"))}
 
@@ -48,6 +52,8 @@ def study_from_row(r) -> StudyState:
         allocation_seed=body.get("allocation_seed"),
         participants=_Body.participants.validate_python(body["participants"]),
         sheets=_Body.sheets.validate_python(body["sheets"]),
+        consent=_Body.consent.validate_python(body.get("consent", [])),  # rows from before consent
+        consents=_Body.consents.validate_python(body.get("consents", [])),
         **audit_from_row(r),
     )
 
@@ -61,6 +67,8 @@ def trial_row(s: TrialState) -> dict:
         "stage": s.stage,
         "token_name": s.token_name,
         "participant_ends": s.participant_ends,
+        "practice": s.practice,
+        "cleared": json.dumps(list(s.cleared)),
         "ended_seq": s.ended_seq,
         "ended_at": s.ended_at,
         "commands": _COMMANDS.dump_json(s.commands).decode(),
@@ -75,6 +83,8 @@ def trial_from_row(r) -> TrialState:
         stage=r.stage,
         token_name=r.token_name,
         participant_ends=bool(r.participant_ends),
+        practice=bool(r.practice),
+        cleared=tuple(json.loads(r.cleared)),
         ended_seq=r.ended_seq,
         ended_at=r.ended_at,
         commands=_COMMANDS.validate_json(r.commands),

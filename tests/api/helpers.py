@@ -27,3 +27,14 @@ def assert_problem(r, status: int) -> dict:
     assert body["status"] == status and body["type"].startswith("urn:mrpos:problem:")
     assert body["title"] and len(body["detail"]) > 10  # a sentence a person can act on
     return body
+
+
+def enrol(client, study_id: str, code: str, admin: dict, **participant) -> dict:
+    """Registers a participant and records their consent to the study's first consent text (what
+    the experimenter does before a participant's first trial)."""
+    r = client.post(f"/v1/studies/{study_id}/participants", json={"code": code, **participant}, **admin)
+    assert r.status_code == 201, r.text
+    version = client.get(f"/v1/studies/{study_id}", **admin).json()["consent"][0]["version"]
+    agreed = client.post(f"/v1/studies/{study_id}/participants/{code}/consent", json={"version": version}, **admin)
+    assert agreed.status_code == 201, agreed.text
+    return r.json()

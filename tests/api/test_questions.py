@@ -8,7 +8,7 @@ import pytest
 from mrpos.backend.domain import poses
 from mrpos.backend.domain.pointer import Sample, cluster
 from mrpos.backend.store import queries
-from tests.api.helpers import assert_problem, counts
+from tests.api.helpers import assert_problem, counts, enrol
 from tests.support import speechgen
 
 ACTOR = "hololens-1"  # the headset token's name (tests/conftest.py)
@@ -123,7 +123,7 @@ def test_in_a_trial_the_yes_is_recorded_and_counted_as_the_add_it_made(client, r
         json={"name": "asked", "conditions": ["mrpos", "manual"], "stages": [{"name": "S1", "targets": [target]}]},
         **admin,
     ).json()
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     body = {"participant": "P01", "condition": "mrpos", "stage": "S1", "token_name": ACTOR}
     trial = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
     q = ask(client, "chair")  # the command that asked is recorded when it asks (outcome asked)

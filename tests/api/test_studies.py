@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from tests.api.helpers import TISSUE_BOX, assert_problem, at, head
+from tests.api.helpers import TISSUE_BOX, assert_problem, at, enrol, head
 from tests.support.server import bearer
 
 
@@ -73,7 +73,7 @@ def test_a_manual_trial_counts_its_placements_and_scores_them_against_the_stage(
     label = client.post("/v1/labels", json=TISSUE_BOX).json()
     study = make_study(client, admin, label["id"])
     sid = study["id"]
-    client.post(f"/v1/studies/{sid}/participants", json={"code": "P01"}, **admin)
+    enrol(client, sid, "P01", admin)
     r = client.post(
         f"/v1/studies/{sid}/trials",
         json={"participant": "P01", "condition": "manual", "stage": "Stage 2", "token_name": "hololens-1"},
@@ -133,7 +133,7 @@ def test_a_manual_trial_counts_its_placements_and_scores_them_against_the_stage(
 
 def test_metrics_are_the_same_after_the_projections_are_rebuilt(client, admin, db_path):
     study = make_study(client, admin)
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     t = client.post(
         f"/v1/studies/{study['id']}/trials",
         json={"participant": "P01", "condition": "manual", "stage": "Stage 1", "token_name": "hololens-1"},
@@ -157,7 +157,7 @@ def test_answer_sheets_are_scored_and_a_headset_enters_only_its_own_participant(
     study = make_study(client, admin)
     sid = study["id"]
     for code in ("P01", "P02"):
-        client.post(f"/v1/studies/{sid}/participants", json={"code": code}, **admin)
+        enrol(client, sid, code, admin)
     t = client.post(
         f"/v1/studies/{sid}/trials",
         json={"participant": "P01", "condition": "mrpos", "stage": "Stage 1", "token_name": "hololens-1"},
@@ -268,7 +268,7 @@ def test_bad_studies_and_trials_are_refused_and_record_nothing(client, admin, to
     assert_problem(client.post("/v1/studies", json=missing_label, **admin), 404)
     assert head(client) == before
     study = make_study(client, admin)
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     before = head(client)
     trials = f"/v1/studies/{study['id']}/trials"
     base = {"participant": "P01", "condition": "mrpos", "stage": "Stage 1", "token_name": "hololens-1"}
@@ -298,7 +298,7 @@ def test_a_spoken_trial_records_every_command_and_counts_each_once(client, admin
         },
         **admin,
     ).json()
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     body = {"participant": "P01", "condition": "mrpos", "stage": "Stage 1", "token_name": "hololens-1"}
     trial = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
     made = post(client, "u01_enus").json()
@@ -347,7 +347,7 @@ def test_the_paper_study_from_the_command_line_to_its_report(client, admin, room
     stage1 = study["stages"][0]["targets"][0]
     assert stage1["yaw_deg"] == 210.0 and stage1["label_id"] == room["tissue box"]["id"]
     for code in ("P01", "P02"):
-        client.post(f"/v1/studies/{study_id}/participants", json={"code": code}, **admin)
+        enrol(client, study_id, code, admin)
     # each participant does Stage 1 in both conditions, placing the beacon by hand 0.1 m and 0.2 m off
     for k, code in enumerate(("P01", "P02")):
         for condition, off in (("manual", 0.1 + 0.1 * k), ("mrpos", 0.05)):
@@ -385,7 +385,7 @@ def test_the_stage_button_reads_its_trial_and_ends_it_only_when_allowed(client, 
     assert [s["name"] for s in preset["stages"]] == ["Stage 1", "Stage 2"]
     assert preset["stages"][1]["targets"][2]["label_id"] == room["television"]["id"]
     study = client.post("/v1/studies", json=preset, **admin).json()
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     body = {"participant": "P01", "condition": "manual", "stage": "Stage 1", "token_name": "hololens-1"}
     locked = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
     shown = client.get("/v1/trials/current").json()
@@ -415,7 +415,7 @@ def test_the_report_downloads_as_a_zip_for_admins_only(client, admin, room):
     import zipfile
 
     study = client.post("/v1/studies", json=client.get("/v1/studies/presets/paper").json(), **admin).json()
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     body = {"participant": "P01", "condition": "mrpos", "stage": "Stage 1", "token_name": "hololens-1"}
     t = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
     client.post("/v1/beacons", json={"position": at(-0.6, 3.5), "rotation": yaw_quat(210.0)})
@@ -446,7 +446,7 @@ def test_a_sheet_entered_again_replaces_the_earlier_one_in_the_report_and_the_lo
 
     study = make_study(client, admin)
     sid = study["id"]
-    client.post(f"/v1/studies/{sid}/participants", json={"code": "P01"}, **admin)
+    enrol(client, sid, "P01", admin)
     before = head(client)
     for answers in ([4, 2, 3, 1, 5, 3, 4, 2, 2, 2], [5, 1, 5, 1, 5, 1, 5, 1, 5, 1]):  # 70, then 100
         sheet = {"participant": "P01", "condition": "mrpos", "instrument": "sus", "answers": answers}
@@ -483,7 +483,7 @@ def test_the_counting_rule_is_declared_at_creation_and_cannot_be_changed(client,
 )
 def test_a_sheet_with_an_unanswered_item_is_refused_naming_it(client, admin, instrument, answers, pairs, named):
     study = make_study(client, admin)
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     before = head(client)
     sheet = {"participant": "P01", "condition": "mrpos", "instrument": instrument, "answers": answers}
     if pairs is not None:
@@ -495,7 +495,7 @@ def test_a_sheet_with_an_unanswered_item_is_refused_naming_it(client, admin, ins
 
 def test_a_placement_by_hand_records_its_gesture_time_for_the_trial(client, admin, room):
     study = make_study(client, admin)
-    client.post(f"/v1/studies/{study['id']}/participants", json={"code": "P01"}, **admin)
+    enrol(client, study["id"], "P01", admin)
     body = {"participant": "P01", "condition": "manual", "stage": "Stage 1", "token_name": "hololens-1"}
     trial = client.post(f"/v1/studies/{study['id']}/trials", json=body, **admin).json()
     made = client.post("/v1/beacons", json={"position": at(-0.6, 3.5), "rotation": yaw_quat(200.0), "placed_in_s": 1.8})

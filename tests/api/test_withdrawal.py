@@ -12,7 +12,7 @@ from mrpos.backend.api import create_app
 from mrpos.backend.settings import Settings
 from mrpos.backend.store.copy import copy_database
 from mrpos.backend.store.engine import make_engine
-from tests.api.helpers import assert_problem, at, head
+from tests.api.helpers import assert_problem, at, enrol, head
 from tests.support import speechgen
 from tests.support.server import bearer
 
@@ -46,7 +46,7 @@ def test_a_withdrawn_participant_is_forgotten_everywhere_and_the_log_holds(db_pa
         ).json()
         sid = study["id"]
         for code in ("P01", "P02"):
-            c.post(f"/v1/studies/{sid}/participants", json={"code": code}, **admin)
+            enrol(c, sid, code, admin)
         body = {"participant": "P01", "condition": "mrpos", "stage": "S1", "token_name": "hololens-1"}
         trial = c.post(f"/v1/studies/{sid}/trials", json=body, **admin).json()
         wav = speechgen.spoken("make one here facing the chair, please", "en-gb", 150)

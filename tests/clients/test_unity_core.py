@@ -28,6 +28,7 @@ def running_trial(db_path, token_name: str) -> None:
         stages = paper_study.stages(queries.list_labels(tx.conn))
         study = studies.create(tx, str(uuid.uuid4()), "contract", ["mrpos", "manual"], stages)
         studies.register(tx, study.id, "P01")
+        studies.record_consent(tx, study.id, "P01", study.consent[0].version)
         studies.start_trial(tx, study.id, "P01", "mrpos", "Stage 1", token_name, participant_ends=True)
     store.dispose()
 

@@ -24,12 +24,17 @@ def test_every_event_type_has_a_payload_class_and_an_example_that_round_trips():
         P.NavigationRequested: P.NavigationRequested("b1", HERE, TURN, None),
         P.NavigationReport: P.NavigationReport(robot_id="r1", distance_remaining_m=1.5),
         P.StudyCreated: P.StudyCreated(
-            "pilot", ("mrpos", "manual"), (P.StudyStage("Stage 1", (P.StageTarget(HERE, 210.0, "l1"),)),)
+            "pilot",
+            ("mrpos", "manual"),
+            (P.StudyStage("Stage 1", (P.StageTarget(HERE, 210.0, "l1"),)),),
+            consent=(P.ConsentText("v1", "I agree."),),
         ),
         P.ParticipantRegistered: P.ParticipantRegistered("P01", ("manual", "mrpos")),
         P.ParticipantWithdrawn: P.ParticipantWithdrawn("P01"),
         P.QuestionnaireAnswered: P.QuestionnaireAnswered("P01", "mrpos", "sus", (3,) * 10, 50.0),
-        P.TrialStarted: P.TrialStarted("s1", "P01", "mrpos", "Stage 1", "hl2"),
+        P.TrialStarted: P.TrialStarted("s1", "P01", "mrpos", "Stage 1", "hl2", practice=True, cleared=("b1",)),
+        P.TrialEnded: P.TrialEnded(restored=("b1",), removed=("b2",)),
+        P.ConsentRecorded: P.ConsentRecorded("P01", "v1"),
         P.CommandHeard: P.CommandHeard("add", "ignored", "the chair is broken", "not a request", ()),
     }
     assert set(EventType) == set(P.PAYLOAD_TYPES)
@@ -49,6 +54,9 @@ def test_the_recorded_json_is_the_wire_format_clients_read():
     assert P.encode(P.NavigationReport(error_code=3, error_msg="blocked")) == {"error_code": 3, "error_msg": "blocked"}
     assert P.encode(P.NavigationRequested("b1", HERE, TURN))["robot_id"] is None
     assert P.encode(P.Nothing()) == {}
+    # a trial ended before the room could be given back, and a study from before consent, read as they were
+    assert P.decode(EventType.TRIAL_ENDED, {}) == P.TrialEnded()
+    assert P.decode(EventType.STUDY_CREATED, {"name": "s", "conditions": ["manual"], "stages": []}).consent == ()
 
 
 def test_a_payload_of_the_wrong_type_or_shape_is_refused():

@@ -13,13 +13,15 @@ from pydantic import Json
 
 from ...domain.events import Actor
 from ...domain.pointer import Sample
+from ...domain.study import Condition
 from ...inference.audio import Audio, UnsupportedAudio, decode_wav, voiced_seconds
 from ...inference.models import Models
 from ...services import interactions as svc
 from ...services.asks import Asks
 from ...store import queries
+from ...store.event_store import Tx
 from ..deps import Editor, EditorWrite, StoreDep
-from ..problems import Problem
+from ..problems import Problem, problem_body
 from ..schemas import (
     Beacon,
     CandidatePose,
@@ -127,7 +129,14 @@ def _result_body(r: svc.Result, asks: Asks | None = None) -> dict:
     ).model_dump(mode="json")
 
 
-@router.post("/interactions", response_model=InteractionResult, responses=_BUSY)
+@router.post(
+    "/interactions",
+    response_model=InteractionResult,
+    responses={
+        **_BUSY,
+        409: {"description": "a manual trial runs on this token: spoken commands are off (the attempt is recorded)"},
+    },
+)
 async def interact(
     request: Request,
     audio: AudioFile,
@@ -175,12 +184,23 @@ def _interact(
             f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}",
         )
     clip = _audio(request, audio)
+    running = svc.running_trial(write.store, write.actor.name)
+    if running is not None and running.condition == Condition.MANUAL:
+        refusal = problem_body(409, "spoken-commands-off", svc.SPOKEN_OFF, trial_id=running.id)
+        if req.dry_run:
+            raise Problem(409, "spoken-commands-off", svc.SPOKEN_OFF, trial_id=running.id)
+
+        def refuse(tx: Tx) -> Answer:
+            svc.refused_in_trial(tx, req.mode)
+            return Answer(409, refusal)
+
+        return write.run(refuse)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
     plan = svc.Interactions(write.store, models, settings, request.app.state.robots, asks, write.actor.name).decide(
         req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id, req.capture
     )
 
-    trial = not req.dry_run and svc.in_trial(write.store, write.actor.name)
+    trial = not req.dry_run and running is not None
     # a study's time breakdown has the voice as the server heard it too (Silero), in trials only
     voice_heard = voiced_seconds(clip) if trial else None
 

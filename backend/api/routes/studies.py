@@ -18,6 +18,8 @@ from ...store import queries, study_rows
 from ...store.event_store import Tx
 from ..deps import Admin, AdminWrite, EditorWrite, Reader, StoreDep, etag
 from ..study_schemas import (
+    Consent,
+    ConsentCreate,
     Participant,
     ParticipantCreate,
     Preset,
@@ -28,6 +30,7 @@ from ..study_schemas import (
     StudyCreate,
     Trial,
     TrialCreate,
+    TrialEnd,
     Withdrawal,
 )
 from ..writes import Answer
@@ -51,7 +54,10 @@ async def create_study(body: StudyCreate, write: AdminWrite):
     stages = [s.to_domain() for s in body.stages]
 
     def work(tx: Tx) -> Answer:
-        study = svc.create(tx, study_id, body.name, body.conditions, stages, body.count_ignored, body.allocation_seed)
+        consent = [c.to_domain() for c in body.consent]
+        study = svc.create(
+            tx, study_id, body.name, body.conditions, stages, body.count_ignored, body.allocation_seed, consent
+        )
         return Answer(201, Study.of(study).model_dump(mode="json"), etag(study.version), f"/v1/studies/{study.id}")
 
     return await write.submit(work)
@@ -94,6 +100,24 @@ async def register_participant(study_id: UUID, body: ParticipantCreate, write: A
 
 
 @router.post(
+    "/v1/studies/{study_id}/participants/{code}/consent",
+    status_code=201,
+    response_model=Consent,
+    responses={422: {"description": "the study has no consent text of that version"}},
+)
+async def record_consent(study_id: UUID, code: str, body: ConsentCreate, write: AdminWrite):
+    """The participant agreed to the study's consent text of ``version`` (kept with the study), now.
+    A trial starts for a participant only once their consent is recorded."""
+
+    def work(tx: Tx) -> Answer:
+        study = svc.record_consent(tx, str(study_id), code, body.version)
+        agreed = study.consents[-1]
+        return Answer(201, Consent(participant=code, version=agreed.version, at=agreed.at).model_dump(mode="json"))
+
+    return await write.submit(work)
+
+
+@router.post(
     "/v1/studies/{study_id}/participants/{code}/forget",
     response_model=Withdrawal,
     responses={409: {"description": "the participant withdrew already"}},
@@ -116,7 +140,15 @@ async def forget_participant(study_id: UUID, code: str, write: AdminWrite):
 async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
     def work(tx: Tx) -> Answer:
         trial = svc.start_trial(
-            tx, str(study_id), body.participant, body.condition, body.stage, body.token_name, body.participant_ends
+            tx,
+            str(study_id),
+            body.participant,
+            body.condition,
+            body.stage,
+            body.token_name,
+            body.participant_ends,
+            body.practice,
+            body.clear_room,
         )
         return _trial(tx, trial, 201)
 
@@ -143,7 +175,12 @@ def paper_preset(store: StoreDep, _: Reader):
     """The paper's two stages in this room (its tissue box, chair, coffee machine and television)."""
     with store.read() as tx:
         stages = paper_study.stages(queries.list_labels(tx.conn))
-    return Preset(name=paper_study.name(), conditions=paper_study.conditions(), stages=[Stage.of(s) for s in stages])
+    return Preset(
+        name=paper_study.name(),
+        conditions=paper_study.conditions(),
+        stages=[Stage.of(s) for s in stages],
+        consent=[paper_study.consent_template()],
+    )
 
 
 @router.get("/v1/trials/{trial_id}", response_model=Trial)
@@ -153,9 +190,10 @@ def get_trial(trial_id: UUID, store: StoreDep, _: Reader):
 
 
 @router.post("/v1/trials/{trial_id}/end", response_model=Trial)
-async def end_trial(trial_id: UUID, write: EditorWrite):
+async def end_trial(trial_id: UUID, write: EditorWrite, body: TrialEnd | None = None):
     """By the experimenter (admin), or by the trial's own headset where it was started with participant_ends."""
-    return await write.submit(lambda tx: _trial(tx, svc.end_trial(tx, str(trial_id))))
+    restore = body is not None and body.restore
+    return await write.submit(lambda tx: _trial(tx, svc.end_trial(tx, str(trial_id), restore)))
 
 
 @router.post("/v1/studies/{study_id}/questionnaires", status_code=201, response_model=Sheet)

@@ -569,6 +569,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/studies/{study_id}/participants/{code}/consent": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Record Consent
+         * @description The participant agreed to the study's consent text of ``version`` (kept with the study), now.
+         *     A trial starts for a participant only once their consent is recorded.
+         */
+        post: operations["record_consent_v1_studies__study_id__participants__code__consent_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/studies/{study_id}/participants/{code}/forget": {
         parameters: {
             query?: never;
@@ -945,11 +966,64 @@ export interface components {
             /** Voice S */
             voice_s: number;
         };
+        /** Consent */
+        Consent: {
+            /**
+             * At
+             * @description when it was recorded (ISO 8601, UTC)
+             */
+            at: string;
+            /** Participant */
+            participant: string;
+            /** Version */
+            version: string;
+        };
+        /** ConsentCreate */
+        ConsentCreate: {
+            /**
+             * Version
+             * @description the version of the study's consent text agreed to
+             */
+            version: string;
+        };
+        /**
+         * ConsentRecorded
+         * @description A participant agreed to the study's consent text of ``version`` (the event's time is when). Carried by: ConsentRecorded.
+         */
+        ConsentRecordedPayload: {
+            /** Participant */
+            participant: string;
+            /** Version */
+            version: string;
+        };
+        /**
+         * ConsentText
+         * @description What a participant agrees to, by version: a study keeps each text it ever asked consent to.
+         */
+        ConsentText: {
+            /** Text */
+            text: string;
+            /** Version */
+            version: string;
+        };
+        /** ConsentTextIn */
+        ConsentTextIn: {
+            /**
+             * Text
+             * @description what the participant agrees to, as shown
+             */
+            text: string;
+            /**
+             * Version
+             * @description e.g. 'ethics-2027-03 v2'
+             */
+            version: string;
+        };
         /** Event */
         Event: {
             metadata: components["schemas"]["EventMetadata"];
-            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationReplaced: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: NothingPayload */
-            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["ParticipantWithdrawnPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialStartedPayload"];
+            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationReplaced: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: TrialEndedPayload, ConsentRecorded: ConsentRecordedPayload */
+            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["ConsentRecordedPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["ParticipantWithdrawnPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialEndedPayload"] | components["schemas"]["TrialStartedPayload"];
             /** Schema Version */
             schema_version: number;
             /** Seq */
@@ -1013,7 +1087,7 @@ export interface components {
          * EventType
          * @enum {string}
          */
-        EventType: "LabelCreated" | "LabelRenamed" | "LabelAliasesChanged" | "LabelMoved" | "LabelDeleted" | "LabelRestored" | "BeaconCreated" | "BeaconMoved" | "BeaconDeleted" | "BeaconRestored" | "NavigationRequested" | "NavigationCancelRequested" | "NavigationAccepted" | "NavigationRejected" | "NavigationProgressed" | "NavigationSucceeded" | "NavigationFailed" | "NavigationCanceled" | "NavigationReplaced" | "NavigationSent" | "StudyCreated" | "ParticipantRegistered" | "ParticipantWithdrawn" | "QuestionnaireAnswered" | "TrialStarted" | "CommandHeard" | "TrialEnded";
+        EventType: "LabelCreated" | "LabelRenamed" | "LabelAliasesChanged" | "LabelMoved" | "LabelDeleted" | "LabelRestored" | "BeaconCreated" | "BeaconMoved" | "BeaconDeleted" | "BeaconRestored" | "NavigationRequested" | "NavigationCancelRequested" | "NavigationAccepted" | "NavigationRejected" | "NavigationProgressed" | "NavigationSucceeded" | "NavigationFailed" | "NavigationCanceled" | "NavigationReplaced" | "NavigationSent" | "StudyCreated" | "ParticipantRegistered" | "ParticipantWithdrawn" | "QuestionnaireAnswered" | "TrialStarted" | "CommandHeard" | "TrialEnded" | "ConsentRecorded";
         /** ExtractRequest */
         ExtractRequest: {
             /** @description default: the server's */
@@ -1246,6 +1320,11 @@ export interface components {
             location_error_mean_m: number | null;
             /** Missing */
             missing: number;
+            /**
+             * Refused
+             * @description spoken commands refused because the trial is a manual one (attempts)
+             */
+            refused: number;
             /** Rotation Error Mean Deg */
             rotation_error_mean_deg: number | null;
             /** Targets */
@@ -1406,13 +1485,15 @@ export interface components {
         NavigationStatus: "requested" | "accepted" | "rejected" | "active" | "succeeded" | "failed" | "canceled" | "replaced" | "sent";
         /**
          * Nothing
-         * @description The payload of an event whose type says it all (deleted, restored, cancel requested). Carried by: LabelDeleted, LabelRestored, BeaconDeleted, BeaconRestored, NavigationCancelRequested, TrialEnded.
+         * @description The payload of an event whose type says it all (deleted, restored, cancel requested). Carried by: LabelDeleted, LabelRestored, BeaconDeleted, BeaconRestored, NavigationCancelRequested.
          */
         NothingPayload: Record<string, never>;
         /** Participant */
         Participant: {
             /** Code */
             code: string;
+            /** @description their latest recorded consent; null: none yet */
+            consent: components["schemas"]["Consent"] | null;
             /** Order */
             order: string[];
             /**
@@ -1490,6 +1571,11 @@ export interface components {
         Preset: {
             /** Conditions */
             conditions: string[];
+            /**
+             * Consent
+             * @description the kit's template: replace it with your ethics board's text
+             */
+            consent: components["schemas"]["ConsentText"][];
             /** Name */
             name: string;
             /** Stages */
@@ -1864,6 +1950,16 @@ export interface components {
             allocation_seed: number | null;
             /** Conditions */
             conditions: string[];
+            /**
+             * Consent
+             * @description the consent texts participants agree to, by version
+             */
+            consent: components["schemas"]["ConsentText"][];
+            /**
+             * Consents
+             * @description every consent recorded, in order
+             */
+            consents: components["schemas"]["Consent"][];
             /** Count Ignored */
             count_ignored: boolean;
             /** Created At */
@@ -1901,6 +1997,11 @@ export interface components {
              */
             conditions: ("mrpos" | "manual")[];
             /**
+             * Consent
+             * @description the consent texts participants agree to, each version once; absent: the kit's template (marked TEMPLATE), to be replaced by the text your ethics board approved
+             */
+            consent?: components["schemas"]["ConsentTextIn"][];
+            /**
              * Count Ignored
              * @description whether spoken commands that made or moved nothing (ignored, or asked and not confirmed) count as Add and Edit actions; declared here, never changed (default: the paper's count of actions performed, ignored commands in a column of their own)
              * @default false
@@ -1928,6 +2029,11 @@ export interface components {
             allocation_seed: number | null;
             /** Conditions */
             conditions: string[];
+            /**
+             * Consent
+             * @default []
+             */
+            consent: components["schemas"]["ConsentText"][];
             /**
              * Count Ignored
              * @default false
@@ -2023,6 +2129,11 @@ export interface components {
         };
         /** Trial */
         Trial: {
+            /**
+             * Cleared
+             * @description the beacons its start cleared from the room
+             */
+            cleared: string[];
             /** Commands */
             commands: components["schemas"]["Command"][];
             /** Condition */
@@ -2037,6 +2148,11 @@ export interface components {
             participant: string;
             /** Participant Ends */
             participant_ends: boolean;
+            /**
+             * Practice
+             * @description a practice round: never scored, listed apart in the report
+             */
+            practice: boolean;
             /** Running */
             running: boolean;
             /** Stage */
@@ -2050,6 +2166,12 @@ export interface components {
         };
         /** TrialCreate */
         TrialCreate: {
+            /**
+             * Clear Room
+             * @description delete the beacons standing first (as events: undo and history stay true), so the trial starts in a clean room; labels stay
+             * @default true
+             */
+            clear_room: boolean;
             /**
              * Condition
              * @enum {string}
@@ -2066,6 +2188,12 @@ export interface components {
              * @default false
              */
             participant_ends: boolean;
+            /**
+             * Practice
+             * @description a practice round: never scored, listed apart in the report
+             * @default false
+             */
+            practice: boolean;
             /** Stage */
             stage: string;
             /**
@@ -2074,11 +2202,42 @@ export interface components {
              */
             token_name: string;
         };
+        /** TrialEnd */
+        TrialEnd: {
+            /**
+             * Restore
+             * @description the experimenter's: bring back the beacons the trial's start cleared and delete those made since (after the end, so the trial's metrics keep them)
+             * @default false
+             */
+            restore: boolean;
+        };
+        /**
+         * TrialEnded
+         * @description ``restored``: the beacons brought back as they stood before the trial; ``removed``: the trial's
+         *     own that were deleted to make room for them (events after this one). Carried by: TrialEnded.
+         */
+        TrialEndedPayload: {
+            /**
+             * Removed
+             * @default []
+             */
+            removed: string[];
+            /**
+             * Restored
+             * @default []
+             */
+            restored: string[];
+        };
         /**
          * TrialStarted
          * @description Carried by: TrialStarted.
          */
         TrialStartedPayload: {
+            /**
+             * Cleared
+             * @default []
+             */
+            cleared: string[];
             /** Condition */
             condition: string;
             /** Participant */
@@ -2088,6 +2247,11 @@ export interface components {
              * @default false
              */
             participant_ends: boolean;
+            /**
+             * Practice
+             * @default false
+             */
+            practice: boolean;
             /** Stage */
             stage: string;
             /** Study Id */
@@ -3220,7 +3384,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description Conflict */
+            /** @description a manual trial runs on this token: spoken commands are off (the attempt is recorded) */
             409: {
                 headers: {
                     [name: string]: unknown;
@@ -5721,6 +5885,128 @@ export interface operations {
             };
         };
     };
+    record_consent_v1_studies__study_id__participants__code__consent_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                study_id: string;
+                code: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ConsentCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Consent"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     forget_participant_v1_studies__study_id__participants__code__forget_post: {
         parameters: {
             query?: never;
@@ -6361,7 +6647,11 @@ export interface operations {
             };
             cookie?: never;
         };
-        requestBody?: never;
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["TrialEnd"] | null;
+            };
+        };
         responses: {
             /** @description Successful Response */
             200: {
