@@ -142,7 +142,7 @@ def run(db: Path | str, room: Path, host: str, port: int, log_level: str, tls: b
         print(f"  API       {base}/v1   (docs: {base}/docs)")
         print(f"  headset   token {headset}")
         print(f"  admin     token {admin}")
-        print(f"  study     {base}/#token={admin}   (the experimenter's page: run the paper's study)")
+        print(f"  study     {base}/study/#token={admin}   (the experimenter's page: run the paper's study)")
         print(
             f"  robot     {'simulated Nav2 robot sim-robot, driven by mrpos daemon' if robot else 'none (--no-robot)'}"
         )

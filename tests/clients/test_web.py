@@ -70,6 +70,8 @@ def test_mrpos_serves_the_page_beside_the_api(client):
     assert page.status_code == 200 and "text/html" in page.headers["content-type"]
     if (WEB / "dist" / "index.html").is_file():
         assert '<canvas id="scene"' in page.text
+        study = client.get("/study/")  # the experimenter's page, beside the headset's
+        assert study.status_code == 200 and 'id="people-table"' in study.text
     else:
         assert "not built" in page.text
     assert client.get("/docs").status_code == 200 and client.get("/v1/labels").status_code == 200
@@ -167,6 +169,7 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "docs.png",
             "stage.png",
             "manual-placed.png",
+            "experimenter-running.png",
             "experimenter.png",
             "experimenter-sus.png",
         )

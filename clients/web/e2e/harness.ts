@@ -2,6 +2,7 @@
 // signed in, the API beside it, and the shared recordings with their pointer traces.
 
 import { readFileSync, writeFileSync, mkdirSync } from "node:fs";
+import { createRequire } from "node:module";
 import { join } from "node:path";
 import { chromium, type Browser, type Page } from "playwright-core";
 import { decodeWav, encodeWav } from "../src/wav";
@@ -155,3 +156,13 @@ export function restingAt(wav: string, x: number, z: number, truth: Truth[] = []
 }
 
 export const drawnIds = (page: Page) => page.evaluate(() => (window as any).mrpos.drawn().beacons.map((b: any) => b.id) as string[]);
+
+/** axe-core's violations on ``page``, each as "impact id: targets". Evaluated through the DevTools
+ * protocol: a <script> tag with axe inline would be refused by the page's policy (script-src
+ * 'self'), which is the point of it. */
+export async function axeViolations(page: Page): Promise<string[]> {
+  const axe = readFileSync(createRequire(import.meta.url).resolve("axe-core/axe.min.js"), "utf8");
+  await page.evaluate(axe);
+  const result = await page.evaluate(() => (window as any).axe.run(document, { resultTypes: ["violations"] }));
+  return result.violations.map((v: any) => `${v.impact} ${v.id}: ${v.nodes.map((n: any) => n.target.join(" ")).join(", ")}`);
+}

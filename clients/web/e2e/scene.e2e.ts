@@ -3,11 +3,9 @@
 // with a beacon's pose in the map frame, and no accessibility violation (axe-core).
 
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
-import { readFileSync } from "node:fs";
-import { createRequire } from "node:module";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
-import { OUT, URL_, api, atTruth, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, speakPointing } from "./harness";
+import { OUT, URL_, api, atTruth, axeViolations, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, speakPointing } from "./harness";
 
 afterEach(closeAll);
 beforeEach(clearBeacons);
@@ -195,18 +193,12 @@ describe("the API docs", () => {
 
 describe("accessibility", () => {
   test("axe-core finds no violation of any impact, signed in, at desktop and phone size", async () => {
-    // evaluated through the DevTools protocol: a <script> tag with axe inline would be refused by
-    // the page's policy (script-src 'self'), which is the point of it
-    const axe = readFileSync(createRequire(import.meta.url).resolve("axe-core/axe.min.js"), "utf8");
     const page = await pageWith();
     await page.getByRole("button", { name: "Beacon" }).click();
     await page.click("#history-box summary");
     for (const viewport of [{ width: 1280, height: 800 }, { width: 375, height: 812 }]) {
       await page.setViewportSize(viewport);
-      await page.evaluate(axe);
-      const result = await page.evaluate(() => (window as any).axe.run(document, { resultTypes: ["violations"] }));
-      const found = result.violations.map((v: any) => `${v.impact} ${v.id}: ${v.nodes.map((n: any) => n.target.join(" ")).join(", ")}`);
-      expect(found, `${viewport.width}x${viewport.height}`).toEqual([]);
+      expect(await axeViolations(page), `${viewport.width}x${viewport.height}`).toEqual([]);
     }
   });
 });

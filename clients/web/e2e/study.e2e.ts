@@ -6,11 +6,17 @@ import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
 import { TLX_KEYS, TLX_PAIRS } from "../src/questionnaire";
-import { OUT, api, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, ready, speakPointing, yawDeg } from "./harness";
+import { OUT, api, axeViolations, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, speakPointing, yawDeg } from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const PAGE_TOKEN = "demo-headset"; // the name of mrpos demo's headset token, which the page signs in with
 const asAdmin = <T = any>(method: string, path: string, body?: unknown) => api<T>(method, path, body, ADMIN);
+
+/** Registered, with their consent to the study's text recorded (before a first trial). */
+async function enrol(study: any, code: string): Promise<void> {
+  await asAdmin("POST", `/v1/studies/${study.id}/participants`, { code });
+  await asAdmin("POST", `/v1/studies/${study.id}/participants/${code}/consent`, { version: study.consent[0].version });
+}
 
 afterEach(closeAll);
 beforeEach(clearBeacons);
@@ -29,7 +35,7 @@ describe("the Stage button", () => {
 
     const study = await asAdmin("POST", "/v1/studies", await asAdmin("GET", "/v1/studies/presets/paper"));
     const code = `P${Date.now() % 100000}`;
-    await asAdmin("POST", `/v1/studies/${study.id}/participants`, { code });
+    await enrol(study, code);
     const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, { participant: code, condition: "manual", stage: "Stage 1", token_name: PAGE_TOKEN, participant_ends: true });
     await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toContain(`${code} · manual · Stage 1`);
     expect(await page.getAttribute("#stage", "class")).toContain("running");
@@ -49,7 +55,7 @@ describe("the Stage button", () => {
     const page = await pageWith();
     const study = await asAdmin("POST", "/v1/studies", await asAdmin("GET", "/v1/studies/presets/paper"));
     const code = `M${Date.now() % 100000}`;
-    await asAdmin("POST", `/v1/studies/${study.id}/participants`, { code });
+    await enrol(study, code);
     const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, { participant: code, condition: "manual", stage: "Stage 1", token_name: PAGE_TOKEN });
     await page.click("#stage");
     await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toContain(`${code} · manual`);
@@ -99,19 +105,17 @@ describe("the Stage button", () => {
 });
 
 describe("the experimenter's page", () => {
-  test("creates the paper's study, registers a participant, runs their spoken first trial, takes the SUS and saves the report", async () => {
+  test("creates the paper's study, registers a participant, records consent, runs a practice round and their spoken first trial against the marks, takes the sheets and saves the report", async () => {
     const browser = await launch();
     try {
-      const page = await open(browser, "", ADMIN);
-      await ready(page);
-      await expect.poll(() => page.isVisible("#study-box")).toBe(true);
-      await page.click("#study-box summary");
+      const page = await open(browser, "study/", ADMIN, { width: 1440, height: 900 });
+      await page.waitForSelector("body[data-ready=true]", { timeout: 20_000 });
       await page.click("#study-paper");
       await expect.poll(() => page.textContent("#answer")).toContain("Stage 1 (1 targets), Stage 2 (3 targets)");
       const register = async (code: string) => {
         await page.fill("#participant-code", code);
-        await page.click("#participant-add");
-        await expect.poll(() => page.textContent("#participant-pick")).toContain(`${code} (`);
+        await page.keyboard.press("Enter"); // the form submits by keyboard
+        await expect.poll(() => page.textContent("#people-table")).toContain(code);
         const studies = await asAdmin<any[]>("GET", "/v1/studies");
         return studies.flatMap((s) => s.participants).find((p: any) => p.code === code);
       };
@@ -125,7 +129,23 @@ describe("the experimenter's page", () => {
         await page.selectOption("#participant-pick", code);
       }
       await page.fill("#trial-token", PAGE_TOKEN);
-      expect(await page.textContent("#trial-start")).toBe(`Start mrpos · Stage 1 for ${code}`);
+      // no trial before consent: the buttons wait for it
+      expect(await page.isDisabled("#trial-start")).toBe(true);
+      expect(await page.isDisabled("#practice-start")).toBe(true);
+      await page.click("#consent-summary");
+      expect(await page.textContent("#consent-text")).toContain("TEMPLATE");
+      await page.click("#consent-record");
+      await expect.poll(() => page.textContent("#consent-state")).toContain(`${code}: consent version mrpos-template-1`);
+      // a beacon left from before: the practice round starts in a clean room
+      await beaconAt(2.0, 1.0, "television");
+      expect(await page.textContent("#practice-start")).toBe("Practice mrpos · Stage 1");
+      await page.click("#practice-start");
+      await expect.poll(() => page.textContent("#answer")).toContain("1 beacons cleared");
+      await expect.poll(() => page.textContent("#trial-live")).toContain(`running (practice): ${code}`);
+      await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length).toBe(0);
+      await page.click("#trial-end");
+      await expect.poll(() => page.textContent("#answer")).toContain("practice ended");
+      expect(await page.textContent("#trial-start")).toBe(`Start mrpos · Stage 1 for ${code}`); // practice does not count
       await page.click("#trial-start");
       await expect.poll(() => page.textContent("#trial-live")).toContain(`running: ${code}`);
       // the participant's headset: a real recording as its microphone, the pointer following its trace
@@ -136,11 +156,20 @@ describe("the experimenter's page", () => {
       const said = await speakPointing(headset, c);
       expect(said.outcome).toBe("created");
       await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("1 add");
+      // the room from above: the stage's one mark, and the beacon scored against it
+      await expect.poll(() => page.locator("#topview circle.beacon:not(.spare)").count(), { timeout: 10_000 }).toBe(1);
+      expect(await page.locator("#topview circle.mark").count()).toBe(1);
+      expect(await page.textContent("#topview title")).toContain("1 target mark, 1 beacons (1 on a mark, 0 spare)");
+      await page.screenshot({ path: join(OUT, "experimenter-running.png") });
       await page.click("#trial-end");
       await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 1 add, 0 edit, [\d.]+ cm/);
-      await page.locator("#study-box summary").scrollIntoViewIfNeeded();
       await page.screenshot({ path: join(OUT, "experimenter.png") });
       expect(await page.textContent("#trial-start")).toContain("Stage 2");
+      for (const viewport of [{ width: 1440, height: 900 }, { width: 800, height: 900 }]) { // axe-core: laptop, narrow
+        await page.setViewportSize(viewport);
+        expect(await axeViolations(page), `${viewport.width}x${viewport.height}`).toEqual([]);
+      }
+      await page.setViewportSize({ width: 1440, height: 900 });
       // the SUS, by keyboard and mouse: all 4 on positive items, 2 on negative ones -> 75
       for (let i = 0; i < 10; i++) await page.check(`input[name="sus-${i}"][value="${i % 2 === 0 ? 4 : 2}"]`);
       await page.locator("#sheet-form").scrollIntoViewIfNeeded();
@@ -172,6 +201,7 @@ describe("the experimenter's page", () => {
       const listing = execFileSync("python3", ["-c", "import sys, zipfile; z = zipfile.ZipFile(sys.argv[1]); print(' '.join(z.namelist())); print(z.read('trials.csv').decode())", zip]).toString();
       expect(listing).toContain("report.html");
       expect(listing).toContain(`${code},`); // its trial's row
+      expect(listing).toContain("practice.csv");
     } finally {
       await browser.close();
     }

@@ -24,6 +24,7 @@ export type Trial = Schemas["Trial"];
 export type Study = Schemas["Study"];
 export type Sheet = Schemas["Sheet"];
 export type Me = Schemas["Me"];
+export type Participant = Schemas["Participant"];
 export type Capture = NonNullable<Schemas["InteractionRequest"]["capture"]>;
 
 export class ApiError extends Error {
@@ -87,7 +88,11 @@ export class Api {
   /** The study's report as a zip (admins). */
   report(studyId: string) { return this.request<Blob>("GET", `/v1/studies/${studyId}/report`); }
   currentTrial() { return this.request<Trial | null>("GET", "/v1/trials/current"); }
-  endTrial(id: string) { return this.request<Trial>("POST", `/v1/trials/${id}/end`); }
+  /** restore (the experimenter's): the room goes back to how the trial's start found it. */
+  endTrial(id: string, restore = false) { return this.request<Trial>("POST", `/v1/trials/${id}/end`, restore ? { restore } : undefined); }
+  consent(studyId: string, code: string, version: string) {
+    return this.request<Schemas["Consent"]>("POST", `/v1/studies/${studyId}/participants/${encodeURIComponent(code)}/consent`, { version });
+  }
   robotMap(robotId: string) { return this.request<RobotMap>("GET", `/v1/robots/${encodeURIComponent(robotId)}/map`); }
   navigations() { return this.request<Navigation[]>("GET", "/v1/navigations"); }
   cancel(id: string) { return this.request<Navigation>("POST", `/v1/navigations/${id}/cancel`); }

@@ -11,7 +11,6 @@ import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
 import { StagePanel } from "./stage";
 import { HandPlacement } from "./hand";
-import { ExperimenterPanel } from "./experimenter";
 import type { PointerTrace } from "./sampler";
 import { decodeCells } from "./robotmap";
 import { ROUTE_DRIVEN, ROUTE_PLANNED, SceneView } from "./scene";
@@ -72,7 +71,6 @@ export class App {
   private fleet: FleetPanel;
   private stage: StagePanel;
   private hand = new HandPlacement();
-  private experimenter: ExperimenterPanel;
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
   // a beacon picked with Tab is what a spoken Take, Go or Delete is for: a keyboard user points with it
@@ -89,7 +87,6 @@ export class App {
       say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
       show: (s) => { this.state = s; this.draw(); },
     });
-    this.experimenter = new ExperimenterPanel(this.api, (t) => this.answer.say(t), (e) => this.answer.error(e));
     this.stage = new StagePanel(this.api, (t) => this.answer.say(t), (condition) => {
       this.menu.setCondition(condition);
       this.paintMenu();
@@ -173,7 +170,7 @@ export class App {
     void this.history.load(this.state.seq);
     void this.navigations.refresh(this.state, this.labelNames);
     void this.stage.refresh();
-    void this.api.me().then((me) => { if (me.role === "admin") void this.experimenter.open(); }).catch(() => {});
+    void this.api.me().then((me) => { $("study-link").hidden = me.role !== "admin"; }).catch(() => {});
     if (await arSupported()) $("enter-ar").hidden = false;
     this.paintMenu();
   }
@@ -182,7 +179,7 @@ export class App {
     this.stream?.abort();
     sessionStorage.removeItem(TOKEN_KEY);
     this.hooks.ready = false;
-    $("study-box").hidden = true; // the next token may not be an experimenter's
+    $("study-link").hidden = true; // the next token may not be an experimenter's
     this.showSignIn("");
   }
 

@@ -1,40 +1,52 @@
-// The experimenter's side of a study (an admin token's page): pick or create a study, register a
-// participant, see which condition and stage comes next in their counterbalanced order, start the
-// trial on the headset they use and end it, watch its time and counts, and take the answer sheets
-// after each condition. The participant's page needs nothing but the trial on its token.
+// The experimenter's page (/study/, an admin token), made for a laptop beside the participant:
+// the study and its participants in their allocated orders, one button per step of a session
+// (consent, practice, trial, sheets), the running trial's time and counts, and the room from above
+// with the stage's target marks and the trial's beacons scored against them.
 
-import type { Api, Study, Trial } from "./api";
+import type { Api, Beacon, Label, Participant, Study, Trial } from "./api";
+import { drawTopView, plural, topView } from "./marks";
 import { sheet, type Instrument, type Read } from "./questionnaire";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 export interface Next { condition: string; stage: string }
 
-/** The first of a participant's (condition, stage) pairs, in their order, with no ended trial. */
+/** The first of a participant's (condition, stage) pairs, in their order, with no ended scored
+ * trial (a practice round does not count). */
 export function nextUp(study: Study, code: string, trials: Trial[]): Next | null {
   const order = study.participants.find((p) => p.code === code)?.order ?? [];
   for (const condition of order) {
     for (const stage of study.stages) {
-      const done = trials.some((t) => t.participant === code && t.condition === condition && t.stage === stage.name && !t.running);
+      const done = trials.some((t) => t.participant === code && t.condition === condition && t.stage === stage.name && !t.running && !t.practice);
       if (!done) return { condition, stage: stage.name };
     }
   }
   return null;
 }
 
-export class ExperimenterPanel {
+/** How a participant's consent reads in the table. */
+export function consentLine(p: Participant): string {
+  if (!p.consent) return "not yet";
+  return `version ${p.consent.version}, ${p.consent.at.replace("T", " ").slice(0, 16)} UTC`;
+}
+
+export class ExperimenterPage {
   private studies: Study[] = [];
   private trials: Trial[] = [];
   private running: Trial | null = null;
+  private labels: Label[] = [];
+  private beacons: Beacon[] = [];
   private timer: number | undefined;
   private answers: () => Read = () => ({ missing: "the sheet" });
 
   constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void) {
     $("study-pick").addEventListener("change", () => void this.reload());
     $("study-paper").addEventListener("click", () => void this.createPaper());
-    $("participant-add").addEventListener("click", () => void this.register());
-    $("participant-pick").addEventListener("change", () => { this.paint(); this.showSheet(); }); // their own pair order
-    $("trial-start").addEventListener("click", () => void this.start());
+    $("participant-form").addEventListener("submit", (e) => { e.preventDefault(); void this.register(); });
+    $("participant-pick").addEventListener("change", () => { this.paint(); this.showSheet(); });
+    $("consent-record").addEventListener("click", () => void this.recordConsent());
+    $("practice-start").addEventListener("click", () => void this.start(true));
+    $("trial-start").addEventListener("click", () => void this.start(false));
     $("trial-end").addEventListener("click", () => void this.end());
     $("sheet-instrument").addEventListener("change", () => this.showSheet());
     $("sheet-form").addEventListener("submit", (e) => { e.preventDefault(); void this.submitSheet(); });
@@ -49,16 +61,17 @@ export class ExperimenterPanel {
     return $<HTMLSelectElement>("participant-pick").value;
   }
 
-  /** Shown to admins only: the studies, and the one picked. */
   async open(): Promise<void> {
-    $("study-box").hidden = false;
     this.showSheet();
     await this.reload();
   }
 
   private async reload(keep?: string): Promise<void> {
     try {
-      this.studies = await this.api.studies();
+      const [studies, state] = await Promise.all([this.api.studies(), this.api.state()]);
+      this.studies = studies;
+      this.labels = state.labels;
+      this.beacons = state.beacons;
       const pick = $<HTMLSelectElement>("study-pick");
       const chosen = keep ?? pick.value;
       pick.replaceChildren(...this.studies.map((s) => new Option(s.name, s.id, false, s.id === chosen)));
@@ -83,25 +96,37 @@ export class ExperimenterPanel {
     if (!this.study || !input.value.trim()) return;
     try {
       const p = await this.api.register(this.study.id, input.value.trim());
-      this.say(`${p.code} registered: ${p.order.join(" then ")}`);
+      this.say(`${p.code} registered: ${p.order.join(" then ")}; record their consent next`);
       input.value = "";
       await this.reload();
       $<HTMLSelectElement>("participant-pick").value = p.code;
       this.paint();
+      this.showSheet();
     } catch (e) { this.fail(e as Error); }
   }
 
-  private async start(): Promise<void> {
+  private async recordConsent(): Promise<void> {
+    const study = this.study, text = study?.consent.at(-1);
+    if (!study || !text || !this.participant) return;
+    try {
+      const agreed = await this.api.consent(study.id, this.participant, text.version);
+      this.say(`${agreed.participant}'s consent to version ${agreed.version} recorded`);
+      await this.reload();
+    } catch (e) { this.fail(e as Error); }
+  }
+
+  private async start(practice: boolean): Promise<void> {
     const study = this.study, next = study && nextUp(study, this.participant, this.trials);
     const token = $<HTMLInputElement>("trial-token").value.trim();
     if (!study || !next) return;
-    if (!token) { this.say("name the headset token the participant uses"); return; }
+    if (!token) { this.say("name the headset token the participant uses"); $("trial-token").focus(); return; }
     try {
       this.running = await this.api.startTrial(study.id, {
         participant: this.participant, condition: next.condition as "mrpos" | "manual", stage: next.stage, token_name: token,
-        participant_ends: $<HTMLInputElement>("trial-self-end").checked,
+        participant_ends: $<HTMLInputElement>("trial-self-end").checked, practice, clear_room: true,
       });
-      this.say(`started: ${this.participant} · ${next.condition} · ${next.stage} on ${token}`);
+      const cleared = this.running.cleared.length ? `, ${this.running.cleared.length} beacons cleared` : "";
+      this.say(`${practice ? "practice" : "started"}: ${this.participant} · ${next.condition} · ${next.stage} on ${token}${cleared}`);
       await this.reload();
     } catch (e) { this.fail(e as Error); }
   }
@@ -109,21 +134,24 @@ export class ExperimenterPanel {
   private async end(): Promise<void> {
     if (!this.running) return;
     try {
-      const ended = await this.api.endTrial(this.running.id);
+      const ended = await this.api.endTrial(this.running.id, $<HTMLInputElement>("trial-restore").checked);
       const m = ended.metrics;
       const loc = m.location_error_mean_m === null ? "no beacon" : `${(m.location_error_mean_m * 100).toFixed(1)} cm, ${m.rotation_error_mean_deg!.toFixed(1)}°`;
-      this.say(`ended: ${m.duration_s.toFixed(1)} s, ${m.adds} add, ${m.edits} edit, ${loc}, ${m.missing} missing`);
+      const what = ended.practice ? "practice ended" : "ended";
+      this.say(`${what}: ${m.duration_s.toFixed(1)} s, ${m.adds} add, ${m.edits} edit, ${loc}, ${m.missing} missing`);
       await this.reload();
     } catch (e) { this.fail(e as Error); }
   }
 
-  /** While a trial runs its time and counts are read each second (they are the log's, so exact). */
+  /** While a trial runs its time, counts and beacons are read each second (the log's, so exact). */
   private follow(): void {
     window.clearInterval(this.timer);
     if (!this.running) return;
     this.timer = window.setInterval(async () => {
       if (!this.running) return;
-      try { this.running = await this.api.trial(this.running.id); } catch { return; }
+      try {
+        [this.running, this.beacons] = await Promise.all([this.api.trial(this.running.id), this.api.state().then((s) => s.beacons)]);
+      } catch { return; }
       if (!this.running.running) void this.reload(); // the participant said they were done
       this.paintLive();
     }, 1000);
@@ -131,20 +159,40 @@ export class ExperimenterPanel {
 
   private paint(): void {
     const study = this.study;
-    const people = $<HTMLSelectElement>("participant-pick");
-    const chosen = people.value;
-    people.replaceChildren(...(study?.participants ?? []).map((p) => {
+    const pick = $<HTMLSelectElement>("participant-pick");
+    const chosen = pick.value;
+    const people = study?.participants ?? [];
+    pick.replaceChildren(...people.map((p) => new Option(p.code, p.code, false, p.code === chosen)));
+    if (!pick.value && people.length) pick.value = people[people.length - 1].code;
+    const rows = people.map((p) => {
+      const tr = document.createElement("tr");
       const next = nextUp(study!, p.code, this.trials);
-      return new Option(`${p.code} (${p.order.join(" → ")}): ${next ? `next ${next.condition} · ${next.stage}` : "done"}`, p.code, false, p.code === chosen);
-    }));
-    const next = study && this.participant ? nextUp(study, this.participant, this.trials) : null;
-    const start = $<HTMLButtonElement>("trial-start");
-    start.disabled = !next || !!this.running;
-    start.textContent = next ? `Start ${next.condition} · ${next.stage} for ${this.participant}` : "Start";
+      const withdrawn = study!.withdrawn.includes(p.code);
+      const cells = [p.code, p.order.join(" → "), consentLine(p), withdrawn ? "withdrew" : next ? `${next.condition} · ${next.stage}` : "done"];
+      tr.replaceChildren(...cells.map((text, i) => Object.assign(document.createElement(i ? "td" : "th"), { textContent: text, ...(i ? {} : { scope: "row" }) })));
+      tr.classList.toggle("picked", p.code === pick.value);
+      return tr;
+    });
+    document.querySelector("#people-table tbody")!.replaceChildren(...rows);
+    const who = people.find((p) => p.code === pick.value) ?? null;
+    const text = study?.consent.at(-1);
+    $("consent-summary").textContent = text ? `The consent text, version ${text.version}` : "The consent text";
+    $("consent-text").textContent = text?.text ?? "";
+    $("consent-state").textContent = who ? `${who.code}: consent ${consentLine(who)}` : "register a participant first";
+    const consentBtn = $<HTMLButtonElement>("consent-record");
+    consentBtn.disabled = !who || !text || !!who.consent;
+    consentBtn.textContent = who?.consent ? "Consent recorded" : `Record consent${who ? ` of ${who.code}` : ""}`;
+    const next = study && who ? nextUp(study, who.code, this.trials) : null;
+    const ready = !!next && !!who?.consent && !this.running;
+    const start = $<HTMLButtonElement>("trial-start"), practice = $<HTMLButtonElement>("practice-start");
+    start.disabled = !ready;
+    practice.disabled = !ready;
+    start.textContent = next ? `Start ${next.condition} · ${next.stage} for ${who!.code}` : "Start";
+    practice.textContent = next ? `Practice ${next.condition} · ${next.stage}` : "Practice";
     $<HTMLButtonElement>("trial-end").disabled = !this.running;
     const conditions = $<HTMLSelectElement>("sheet-condition");
-    // the sheet is taken after a condition: by default the one of the participant's last ended trial
-    const last = this.trials.filter((t) => t.participant === this.participant && !t.running).at(-1)?.condition;
+    // the sheet is taken after a condition: by default the one of the participant's last scored trial
+    const last = this.trials.filter((t) => t.participant === this.participant && !t.running && !t.practice).at(-1)?.condition;
     conditions.replaceChildren(...(study?.conditions ?? []).map((c) => new Option(c, c, false, c === last)));
     this.paintLive();
   }
@@ -152,8 +200,13 @@ export class ExperimenterPanel {
   private paintLive(): void {
     const t = this.running;
     $("trial-live").textContent = t
-      ? `running: ${t.participant} · ${t.condition} · ${t.stage} on ${t.token_name} · ${t.metrics.duration_s.toFixed(1)} s · ${t.metrics.adds} add, ${t.metrics.edits} edit, ${t.metrics.ignored} ignored`
+      ? `running${t.practice ? " (practice)" : ""}: ${t.participant} · ${t.condition} · ${t.stage} on ${t.token_name} · ${t.metrics.duration_s.toFixed(1)} s · ${t.metrics.adds} add, ${t.metrics.edits} edit, ${t.metrics.ignored} ignored, ${t.metrics.refused} refused`
       : "no trial running";
+    const study = this.study;
+    const stageName = t?.stage ?? (study && this.participant ? nextUp(study, this.participant, this.trials)?.stage : undefined) ?? study?.stages[0]?.name;
+    const stage = study?.stages.find((s) => s.name === stageName);
+    $("room-stage").textContent = stage ? `${stage.name}: ${plural(stage.targets.length, "target mark")}${t ? "; the running trial's beacons" : "; the beacons standing"}` : "no study yet";
+    if (stage) drawTopView($("topview") as unknown as SVGSVGElement, topView(stage, this.beacons, this.labels, t));
   }
 
   /** The report of the trials ended so far (CSV files, box plots, report.html), saved as a zip. */
@@ -165,7 +218,8 @@ export class ExperimenterPanel {
       const a = Object.assign(document.createElement("a"), { href: URL.createObjectURL(zip), download: `${study.name.replace(/[^A-Za-z0-9_-]+/g, "-")}-report.zip` });
       a.click();
       setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
-      this.say(`report of ${this.trials.filter((t) => !t.running).length} ended trials saved: open report.html in the zip`);
+      const scored = this.trials.filter((t) => !t.running && !t.practice).length;
+      this.say(`report of ${scored} ended trials saved (practice rounds listed apart): open report.html in the zip`);
     } catch (e) { this.fail(e as Error); }
   }
 
