@@ -10,6 +10,7 @@ from pydantic import Field, StrictBool
 from ..domain import payloads as P
 from ..domain.state import Consent as StudyConsent
 from ..domain.state import HeardCommand, StudyState, TrialState
+from ..domain.state import Prompt as StudyPrompt
 from ..domain.study import TrialMetrics
 from .schemas import Finite, Name, StrictInt, Vector3, _In, _Out
 
@@ -43,6 +44,66 @@ class ConsentTextIn(_In):
         return P.ConsentText(self.version, self.text)
 
 
+class InstructionIn(_In):
+    condition: ConditionName
+    stage: Name | None = Field(None, description="the stage it is for; null: every stage of the condition")
+    text: str = Field(min_length=1, max_length=4000, description="what the participant's device shows before the trial")
+
+    def to_domain(self) -> P.Instruction:
+        return P.Instruction(self.condition, self.text, self.stage)
+
+
+StepName = Literal["instructions", "calibration", "sus", "nasa-tlx", "demographics", "overall", "none"]
+
+
+class PromptCreate(_In):
+    token_name: str = Field(min_length=1, max_length=64, description="the participant's device (its token's name)")
+    participant: Code = CODE_FIELD
+    step: StepName = Field(
+        description="instructions (the trial's, for condition and stage), calibration (the paper's voice prompts), "
+        "a sheet to answer (sus, nasa-tlx after a condition; demographics, overall once), or none (clear it)"
+    )
+    condition: ConditionName | None = Field(None, description="for instructions, sus and nasa-tlx")
+    stage: Name | None = Field(None, description="for instructions: the stage's own, where the study has one")
+
+
+class Prompt(_Out):
+    study_id: str
+    token_name: str
+    participant: str
+    step: str
+    condition: str | None
+    stage: str | None
+    seq: int = Field(description="the event that sent it: what POST /v1/prompts/{seq}/done names")
+    at: str
+    done: bool
+
+    @classmethod
+    def of(cls, study_id: str, p: StudyPrompt) -> Prompt:
+        return cls(
+            study_id=study_id,
+            token_name=p.token_name,
+            participant=p.participant,
+            step=p.step,
+            condition=p.condition,
+            stage=p.stage,
+            seq=p.seq,
+            at=p.at,
+            done=p.done,
+        )
+
+
+class Shown(_Out):
+    """What the participant's device shows now."""
+
+    prompt: Prompt
+    study_name: str
+    conditions: list[str] = Field(description="the study's conditions (the overall questionnaire's choices)")
+    instruction: str | None = Field(description="the trial's instruction (step instructions)")
+    calibration: list[str] = Field(description="the voice calibration's prompts, each place of the room once")
+    tlx: str | None = Field(description="the study's NASA-TLX: raw, weighted, or null (either)")
+
+
 class StudyCreate(_In):
     id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
     name: Name
@@ -53,6 +114,14 @@ class StudyCreate(_In):
         max_length=16,
         description="the consent texts participants agree to, each version once; absent: the kit's template "
         "(marked TEMPLATE), to be replaced by the text your ethics board approved",
+    )
+    instructions: list[InstructionIn] = Field(
+        default_factory=list,
+        max_length=64,
+        description="what the participant's device shows before a trial, per condition (and stage); absent: the kit's",
+    )
+    tlx: Literal["raw", "weighted"] | None = Field(
+        None, description="the NASA-TLX its participants answer (weighted: with the 15 pairwise choices); null: either"
     )
     allocation_seed: StrictInt | None = Field(
         None,
@@ -112,19 +181,23 @@ class ConsentCreate(_In):
 
 class QuestionnaireCreate(_In):
     participant: Code = CODE_FIELD
-    condition: ConditionName
-    instrument: Literal["sus", "nasa-tlx"]
+    condition: ConditionName | None = Field(
+        None, description="the condition a SUS or NASA-TLX is about; none for demographics and overall"
+    )
+    instrument: Literal["sus", "nasa-tlx", "demographics", "overall"]
     answers: list[StrictInt | None] = Field(
         max_length=16,
         description="SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort "
-        "and frustration, 0-100 in steps of 5; null for an item left unanswered, which refuses the sheet "
-        "naming it (there is no default answer)",
+        "and frustration, 0-100 in steps of 5; demographics: age (years), prior experience with ROS and with "
+        "VR/AR/MR, 1 (none) to 5 (expert); overall: the preferred method's index in the study's conditions; "
+        "null for an item left unanswered, which refuses the sheet naming it (there is no default answer)",
     )
     pairs: list[str | None] | None = Field(
         None,
         max_length=16,
         description="a weighted NASA-TLX: the subscale chosen in each of its 15 pairs (null: not chosen, refused)",
     )
+    text: str = Field("", max_length=4000, description="the overall questionnaire's free answer: why that method")
 
 
 class Target(_Out):
@@ -162,8 +235,9 @@ class Sheet(_Out):
     instrument: str
     answers: list[int]
     pairs: list[str]
-    score: float
+    score: float = Field(description="SUS 0-100, NASA-TLX 0-100; 0 for demographics and overall (no scale)")
     raw: float | None = Field(description="a weighted NASA-TLX's unweighted mean")
+    text: str = Field("", description="the overall questionnaire's free answer")
 
     @classmethod
     def of(cls, s: P.QuestionnaireAnswered) -> Sheet:
@@ -175,6 +249,7 @@ class Sheet(_Out):
             pairs=list(s.pairs),
             score=s.score,
             raw=s.raw,
+            text=s.text,
         )
 
 
@@ -190,6 +265,8 @@ class Study(_Out):
     sheets: list[Sheet]
     consent: list[P.ConsentText] = Field(description="the consent texts participants agree to, by version")
     consents: list[Consent] = Field(description="every consent recorded, in order")
+    instructions: list[P.Instruction] = Field(description="what the participant's device shows before a trial")
+    tlx: str | None = Field(description="the NASA-TLX its participants answer: raw, weighted, or null (either)")
     version: int
     created_by: str
     created_at: str
@@ -214,6 +291,8 @@ class Study(_Out):
             sheets=[Sheet.of(x) for x in s.sheets],
             consent=list(s.consent),
             consents=[a for c in s.consents if (a := agreed(c)) is not None],
+            instructions=list(s.instructions),
+            tlx=s.tlx,
             version=s.version,
             created_by=s.created_by,
             created_at=s.created_at,
@@ -227,6 +306,8 @@ class Preset(_Out):
     conditions: list[str]
     stages: list[Stage]
     consent: list[P.ConsentText] = Field(description="the kit's template: replace it with your ethics board's text")
+    instructions: list[P.Instruction]
+    tlx: Literal["raw", "weighted"] | None
 
 
 class TargetScore(_Out):

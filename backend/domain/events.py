@@ -48,6 +48,8 @@ class EventType(StrEnum):
     COMMAND_HEARD = "CommandHeard"
     TRIAL_ENDED = "TrialEnded"
     CONSENT_RECORDED = "ConsentRecorded"
+    PROMPT_SENT = "PromptSent"
+    PROMPT_DONE = "PromptDone"
 
 
 # Streams whose events a person takes back with undo; the others are cancelled (navigations) or

@@ -138,6 +138,16 @@ class ConsentText:
 
 
 @dataclass(frozen=True, slots=True)
+class Instruction:
+    """What the participant's device shows before a trial: for one condition, and one stage or
+    every stage (None)."""
+
+    condition: str
+    text: str
+    stage: str | None  # written out, never defaulted: the event's schema and the API's are one
+
+
+@dataclass(frozen=True, slots=True)
 class StudyCreated:
     name: str
     conditions: tuple[str, ...]
@@ -152,6 +162,28 @@ class StudyCreated:
     # the consent texts participants agree to; () for a study made before consent was recorded,
     # whose trials start without one
     consent: tuple[ConsentText, ...] = ()
+    instructions: tuple[Instruction, ...] = ()
+    tlx: str | None = None  # "raw" or "weighted": the NASA-TLX the participant answers; None: either
+
+
+@dataclass(frozen=True, slots=True)
+class PromptSent:
+    """The experimenter sent the participant's device (``token_name``) a step to show: the trial's
+    instructions, the voice calibration, or a sheet to answer ("none" clears it)."""
+
+    token_name: str
+    participant: str
+    step: str  # study.Step
+    condition: str | None = None
+    stage: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class PromptDone:
+    """The participant's device finished the step sent at ``prompt_seq``."""
+
+    token_name: str
+    prompt_seq: int
 
 
 @dataclass(frozen=True, slots=True)
@@ -180,6 +212,7 @@ class QuestionnaireAnswered:
     score: float
     pairs: tuple[str, ...] = ()  # a weighted NASA-TLX's 15 choices
     raw: float | None = None  # a weighted NASA-TLX's unweighted mean
+    text: str = ""  # the overall questionnaire's free answer (why that method)
     # answers, pairs, score and raw sealed with the participant's key (personal.py): then the
     # fields above are empty (answers (), score 0); None for a sheet recorded open
     sealed: str | None = None
@@ -269,6 +302,8 @@ Payload = (
     | TrialEnded
     | CommandHeard
     | ConsentRecorded
+    | PromptSent
+    | PromptDone
 )
 
 PAYLOAD_TYPES: dict[EventType, type] = {
@@ -300,6 +335,8 @@ PAYLOAD_TYPES: dict[EventType, type] = {
     EventType.COMMAND_HEARD: CommandHeard,
     EventType.TRIAL_ENDED: TrialEnded,
     EventType.CONSENT_RECORDED: ConsentRecorded,
+    EventType.PROMPT_SENT: PromptSent,
+    EventType.PROMPT_DONE: PromptDone,
 }
 _ADAPTERS: dict[type, TypeAdapter[Any]] = {cls: TypeAdapter(cls) for cls in set(PAYLOAD_TYPES.values())}
 

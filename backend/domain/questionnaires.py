@@ -21,6 +21,16 @@ from .errors import InvalidInput
 class Instrument(StrEnum):
     SUS = "sus"
     NASA_TLX = "nasa-tlx"
+    # answered once per participant (no condition): who they are as the paper reports them, and
+    # which method they preferred at the end, and why
+    DEMOGRAPHICS = "demographics"
+    OVERALL = "overall"
+
+
+PER_PARTICIPANT = frozenset({Instrument.DEMOGRAPHICS, Instrument.OVERALL})
+# demographics: age in years, then prior experience with ROS and with VR/AR/MR, 1 (none) to 5 (expert)
+DEMOGRAPHIC_ITEMS = ("age", "ros experience", "vr/ar/mr experience")
+EXPERIENCE = range(1, 6)
 
 
 SUS_ITEMS = 10
@@ -37,9 +47,21 @@ class Score:
     raw: float | None = None
 
 
+def item_names(instrument: Instrument) -> list[str]:
+    match instrument:
+        case Instrument.SUS:
+            return [f"item {k}" for k in range(1, SUS_ITEMS + 1)]
+        case Instrument.NASA_TLX:
+            return list(TLX_SUBSCALES)
+        case Instrument.DEMOGRAPHICS:
+            return list(DEMOGRAPHIC_ITEMS)
+        case Instrument.OVERALL:
+            return ["preferred method"]
+
+
 def answered(instrument: Instrument, answers: Sequence[int | None], pairs: Sequence[str | None] | None) -> None:
     """Refuses a sheet with an item left unanswered, naming the first one: no item has a default."""
-    names = [f"item {k}" for k in range(1, SUS_ITEMS + 1)] if instrument is Instrument.SUS else list(TLX_SUBSCALES)
+    names = item_names(instrument)
     for name, a in zip(names, answers, strict=False):
         if a is None:
             raise InvalidInput(f"{instrument.value}: {name} is unanswered; every item needs an answer")
@@ -77,3 +99,19 @@ def nasa_tlx(ratings: Sequence[int], pairs: Sequence[str] | None = None) -> Scor
     weights = Counter(pairs)
     weighted = sum(r * weights[s] for r, s in zip(ratings, TLX_SUBSCALES, strict=True)) / len(TLX_PAIRS)
     return Score(weighted, raw=raw)
+
+
+def demographics(answers: Sequence[int]) -> None:
+    if len(answers) != len(DEMOGRAPHIC_ITEMS):
+        raise InvalidInput(f"demographics has {len(DEMOGRAPHIC_ITEMS)} items ({', '.join(DEMOGRAPHIC_ITEMS)})")
+    age, *experience = answers
+    if type(age) is not int or not 18 <= age <= 120:
+        raise InvalidInput("age is a whole number of years, 18 to 120 (participants are adults)")
+    if any(type(e) is not int or e not in EXPERIENCE for e in experience):
+        raise InvalidInput("prior experience is a whole number from 1 (none) to 5 (expert)")
+
+
+def overall(answers: Sequence[int], conditions: Sequence[str]) -> None:
+    """The method preferred, by its index in the study's conditions."""
+    if len(answers) != 1 or type(answers[0]) is not int or not 0 <= answers[0] < len(conditions):
+        raise InvalidInput(f"the overall questionnaire names one preferred method: 0 to {len(conditions) - 1}")

@@ -74,10 +74,30 @@ class StudyState(Audited):
     sheets: tuple[P.QuestionnaireAnswered, ...] = ()
     consent: tuple[P.ConsentText, ...] = ()  # the texts participants agree to, by version
     consents: tuple[Consent, ...] = ()  # each agreement as recorded, in order
+    instructions: tuple[P.Instruction, ...] = ()
+    tlx: str | None = None  # the NASA-TLX its participants answer: "raw", "weighted", None either
+    prompts: tuple[Prompt, ...] = ()  # the latest step sent to each participant's device
+
+    def prompt_for(self, token_name: str) -> Prompt | None:
+        return next((p for p in self.prompts if p.token_name == token_name), None)
 
     def consent_of(self, participant: str) -> Consent | None:
         """The participant's latest recorded consent, if any."""
         return next((c for c in reversed(self.consents) if c.participant == participant), None)
+
+
+@dataclass(frozen=True, slots=True)
+class Prompt:
+    """A step the experimenter sent a participant's device, and whether the device finished it."""
+
+    token_name: str
+    participant: str
+    step: str
+    condition: str | None
+    stage: str | None
+    seq: int
+    at: str
+    done: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -221,6 +241,8 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 count_ignored=p.count_ignored,
                 allocation_seed=p.allocation_seed,
                 consent=p.consent,
+                instructions=p.instructions,
+                tlx=p.tlx,
                 **_created(ev),
             )
         case P.TrialStarted():
@@ -256,6 +278,15 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
             assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
             agreed = Consent(p.participant, p.version, ev.meta.recorded_at, ev.seq)
             return _touch(state, ev, consents=(*state.consents, agreed))
+        case P.PromptSent():
+            assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
+            sent = Prompt(p.token_name, p.participant, p.step, p.condition, p.stage, ev.seq, ev.meta.recorded_at)
+            others = tuple(x for x in state.prompts if x.token_name != p.token_name)
+            return _touch(state, ev, prompts=(*others, sent))
+        case P.PromptDone():
+            assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
+            done = tuple(replace(x, done=True) if x.seq == p.prompt_seq else x for x in state.prompts)
+            return _touch(state, ev, prompts=done)
         case P.ParticipantWithdrawn():
             assert isinstance(state, StudyState), f"{ev.type} on a {type(state).__name__}"
             return _touch(state, ev, withdrawn=(*state.withdrawn, p.code))

@@ -14,7 +14,7 @@ from enum import StrEnum
 from .errors import InvalidInput
 from .events import EventType, RecordedEvent, StreamType
 from .geometry import Vec3, yaw_of
-from .payloads import StageTarget, StudyStage
+from .payloads import Instruction, StageTarget, StudyStage
 from .state import BeaconState, HeardCommand, apply
 
 
@@ -24,6 +24,35 @@ class Condition(StrEnum):
 
     MRPOS = "mrpos"
     MANUAL = "manual"
+
+
+class Step(StrEnum):
+    """What the experimenter sends the participant's device to show."""
+
+    INSTRUCTIONS = "instructions"  # the next trial's, per stage and condition (the study carries them)
+    CALIBRATION = "calibration"  # the paper's voice calibration: "Make an object here facing {place}"
+    SUS = "sus"
+    NASA_TLX = "nasa-tlx"
+    DEMOGRAPHICS = "demographics"
+    OVERALL = "overall"
+    NONE = "none"  # nothing: the device's panel closes
+
+
+SHEET_STEPS = frozenset({Step.SUS, Step.NASA_TLX, Step.DEMOGRAPHICS, Step.OVERALL})
+AFTER_A_CONDITION = frozenset({Step.SUS, Step.NASA_TLX})  # the others are once per participant
+
+
+def calibration_prompts(places: Iterable[str]) -> list[str]:
+    """The paper's voice calibration: each place once, in its form."""
+    return [f"Make an object here facing {p}" for p in dict.fromkeys(places)]
+
+
+def instruction_for(instructions: Sequence[Instruction], condition: str, stage: str | None) -> str | None:
+    """The study's instruction for a trial: the stage's own for the condition, else the condition's."""
+    own = [i for i in instructions if i.condition == condition and i.stage == stage and stage is not None]
+    general = [i for i in instructions if i.condition == condition and i.stage is None]
+    found = own or general
+    return found[0].text if found else None
 
 
 def standing_facing(place: Vec3, yaw_deg: float, distance_m: float) -> Vec3:

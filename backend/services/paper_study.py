@@ -37,6 +37,15 @@ def consent_template() -> P.ConsentText:
     return P.ConsentText(str(c["version"]), str(c["text"]))
 
 
+def instructions() -> list[P.Instruction]:
+    """The kit's instructions per condition, for a study that brings none."""
+    return [P.Instruction(str(i["condition"]), str(i["text"]), None) for i in _preset()["instructions"]]
+
+
+def tlx() -> str:
+    return str(_preset()["tlx"])
+
+
 def figures() -> dict[str, Any]:
     """The paper's means per stage and its questionnaire results, keyed as the report's metrics."""
     paper: dict[str, Any] = _preset()["paper"]

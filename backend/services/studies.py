@@ -18,8 +18,20 @@ from ..domain import payloads as P
 from ..domain import questionnaires as Q
 from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from ..domain.events import EventType, Role, StreamType
-from ..domain.state import StudyState, TrialState
-from ..domain.study import Condition, TrialMetrics, allocation, check_stage, free_slot, order_for, trial_metrics
+from ..domain.state import Prompt, StudyState, TrialState
+from ..domain.study import (
+    AFTER_A_CONDITION,
+    Condition,
+    Step,
+    TrialMetrics,
+    allocation,
+    calibration_prompts,
+    check_stage,
+    free_slot,
+    instruction_for,
+    order_for,
+    trial_metrics,
+)
 from ..store import idempotency, participant_keys, queries, recorder, study_rows, tokens
 from ..store.event_store import Tx, utc_now
 from . import paper_study, personal
@@ -53,6 +65,8 @@ def create(
     count_ignored: bool = False,
     allocation_seed: int | None = None,
     consent: Sequence[P.ConsentText] = (),
+    instructions: Sequence[P.Instruction] = (),
+    tlx: str | None = None,
 ) -> StudyState:
     """``allocation_seed``: the seed of the participants' condition orders (recorded; drawn at
     random when not given). ``consent``: the texts participants agree to, one per version (by
@@ -70,6 +84,13 @@ def create(
     consent = tuple(consent) or (paper_study.consent_template(),)
     if len({c.version for c in consent}) != len(consent) or any(not c.text.strip() for c in consent):
         raise InvalidInput("each consent text needs its own version and some words")
+    instructions = tuple(instructions) or tuple(i for i in paper_study.instructions() if i.condition in conditions)
+    for i in instructions:
+        if i.condition not in conditions or (i.stage is not None and all(s.name != i.stage for s in stages)):
+            where = i.stage or "every stage"
+            raise InvalidInput(f"an instruction for {i.condition!r}, {where}: no such condition or stage")
+    if tlx not in (None, "raw", "weighted"):
+        raise InvalidInput("tlx: 'raw' or 'weighted'")
     live = {label.id for label in queries.list_labels(tx.conn)}
     for stage in stages:
         check_stage(stage)
@@ -88,6 +109,8 @@ def create(
             count_ignored,
             secrets.randbelow(2**31) if allocation_seed is None else allocation_seed,
             consent,
+            instructions,
+            tlx,
         ),
     )
     [study] = tx.record_as(StudyState, [event])
@@ -143,6 +166,82 @@ def record_consent(tx: Tx, study_id: str, participant: str, version: str) -> Stu
     event = P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.CONSENT_RECORDED, agreed)
     [recorded] = tx.record_as(StudyState, [event])
     return recorded
+
+
+@dataclass(frozen=True, slots=True)
+class Shown:
+    """What a participant's device shows for the step sent to it: the study and step, the trial's
+    instruction, the calibration prompts (each place of the room once), the sheet's TLX scheme."""
+
+    study: StudyState
+    prompt: Prompt
+    instruction: str | None
+    calibration: list[str]
+
+
+def send_prompt(
+    tx: Tx, study_id: str, token_name: str, participant: str, step: Step, condition: str | None, stage: str | None
+) -> Prompt:
+    """The experimenter sends a step to the participant's device (their token)."""
+    study = get(tx, study_id)
+    _registered(study, participant)
+    role = tokens.live_role(tx.conn, token_name)
+    if role not in (Role.HEADSET, Role.ADMIN):
+        what = "not one" if role else "unknown"
+        raise InvalidInput(f"a participant's device is a live headset token; {token_name!r} is {what}")
+    if step in AFTER_A_CONDITION or step is Step.INSTRUCTIONS:
+        if condition not in study.conditions:
+            named = ", ".join(study.conditions)
+            raise InvalidInput(f"step {step.value} is for one of the study's conditions ({named})")
+    elif condition is not None:
+        raise InvalidInput(f"step {step.value} is answered once per participant, for no condition")
+    if stage is not None and all(s.name != stage for s in study.stages):
+        raise InvalidInput(f"study {study.name!r} has no stage {stage!r}")
+    event = P.new_event(
+        study_id,
+        StreamType.STUDY,
+        study.version + 1,
+        EventType.PROMPT_SENT,
+        P.PromptSent(token_name, participant, step.value, condition, stage),
+    )
+    [sent] = tx.record_as(StudyState, [event])
+    prompt = sent.prompt_for(token_name)
+    assert prompt is not None
+    return prompt
+
+
+def _open_prompt(tx: Tx, token_name: str) -> tuple[StudyState, Prompt] | None:
+    """The newest step sent to this device that it has not finished, in any study."""
+    found = [(s, p) for s in study_rows.list_studies(tx.conn) if (p := s.prompt_for(token_name)) is not None]
+    found = [(s, p) for s, p in found if not p.done and p.step != Step.NONE and p.participant not in s.withdrawn]
+    return max(found, key=lambda sp: sp[1].seq, default=None)
+
+
+def shown(tx: Tx, token_name: str) -> Shown | None:
+    """What the caller's device is to show now (None: nothing)."""
+    found = _open_prompt(tx, token_name)
+    if found is None:
+        return None
+    study, prompt = found
+    instruction = None
+    if prompt.step == Step.INSTRUCTIONS and prompt.condition is not None:
+        instruction = instruction_for(study.instructions, prompt.condition, prompt.stage)
+    places = [label.name for label in queries.list_labels(tx.conn)] if prompt.step == Step.CALIBRATION else []
+    return Shown(study, prompt, instruction, calibration_prompts(places))
+
+
+def prompt_done(tx: Tx, token_name: str, prompt_seq: int) -> tuple[str, Prompt]:
+    """The device finished the step sent at ``prompt_seq`` (a stale one, long replaced, is refused);
+    the study's id and the step."""
+    found = _open_prompt(tx, token_name)
+    if found is None or found[1].seq != prompt_seq:
+        raise Conflict(f"no open step {prompt_seq} on this device: it was finished or replaced by a newer one")
+    study, prompt = found
+    event = P.new_event(
+        study.id, StreamType.STUDY, study.version + 1, EventType.PROMPT_DONE, P.PromptDone(token_name, prompt.seq)
+    )
+    tx.record([event])
+    return study.id, replace(prompt, done=True)
 
 
 def _clear_room(tx: Tx) -> tuple[str, ...]:
@@ -272,42 +371,76 @@ def answer(
     instrument: Q.Instrument,
     given: Sequence[int | None],
     given_pairs: Sequence[str | None] | None = None,
+    text: str = "",
 ) -> P.QuestionnaireAnswered:
-    """Scores and records an answer sheet. An admin enters any; a headset only the sheets of the
-    participant whose trial it ran last (they answer where they worked). An item left unanswered
-    (None) refuses the sheet, naming it."""
+    """Scores and records an answer sheet. An admin enters any; a participant's device the sheets
+    of the participant whose trial it ran last, or whose step it was sent (they answer where they
+    worked). An item left unanswered (None) refuses the sheet, naming it. ``condition``: the one a
+    SUS or NASA-TLX answers about; "" for the sheets answered once per participant. ``text``: the
+    overall questionnaire's free answer."""
     Q.answered(instrument, given, given_pairs)
     answers = [a for a in given if a is not None]
     pairs = None if given_pairs is None else [c for c in given_pairs if c is not None]
     study = get(tx, study_id)
     if not any(p.code == participant for p in study.participants):
         raise NotFound(f"no participant {participant} in study {study.name!r}")
-    if condition not in study.conditions:
+    once = instrument in Q.PER_PARTICIPANT
+    if once and condition:
+        raise InvalidInput(f"the {instrument.value} sheet is answered once per participant, for no condition")
+    if not once and condition not in study.conditions:
         raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
+    if text and instrument is not Q.Instrument.OVERALL:
+        raise InvalidInput("only the overall questionnaire takes a free answer")
     _not_withdrawn(study, participant)
     assert tx.actor is not None
     if tx.actor.role != Role.ADMIN:
         mine = [t for t in study_rows.trials_of(tx.conn, study_id) if t.token_name == tx.actor.name]
-        if not mine or mine[-1].participant != participant:
+        sent = study.prompt_for(tx.actor.name)
+        if not (mine and mine[-1].participant == participant) and not (sent and sent.participant == participant):
             raise Forbidden(
-                f"this headset may enter the answers of the participant whose trial it ran last, not {participant}"
+                f"this device may enter the answers of the participant whose trial it ran last or whose sheet it was "
+                f"sent, not {participant}"
             )
-    if instrument is Q.Instrument.SUS:
-        if pairs:
-            raise InvalidInput("SUS has no pairwise choices")
-        score = Q.sus(answers)
-    else:
-        score = Q.nasa_tlx(answers, pairs or None)
+    score = _scored(study, instrument, answers, pairs)
     sheet = P.QuestionnaireAnswered(
-        participant, condition, instrument.value, tuple(answers), score.score, tuple(pairs or ()), score.raw
+        participant, condition, instrument.value, tuple(answers), score.score, tuple(pairs or ()), score.raw, text
     )
     # the answers are the participant's: recorded sealed with their key (personal.py)
     answered = {"answers": list(answers), "score": score.score, "pairs": list(pairs or ()), "raw": score.raw}
+    if text:
+        answered["text"] = text
     sealed = replace(
-        sheet, answers=(), score=0.0, pairs=(), raw=None, sealed=personal.seal(tx.conn, study_id, participant, answered)
+        sheet,
+        answers=(),
+        score=0.0,
+        pairs=(),
+        raw=None,
+        text="",
+        sealed=personal.seal(tx.conn, study_id, participant, answered),
     )
     tx.record([P.new_event(study_id, StreamType.STUDY, study.version + 1, EventType.QUESTIONNAIRE_ANSWERED, sealed)])
     return sheet
+
+
+def _scored(study: StudyState, instrument: Q.Instrument, answers: list[int], pairs: list[str] | None) -> Q.Score:
+    """The sheet's score; the once-per-participant sheets are checked and score 0 (no scale)."""
+    match instrument:
+        case Q.Instrument.SUS:
+            if pairs:
+                raise InvalidInput("SUS has no pairwise choices")
+            return Q.sus(answers)
+        case Q.Instrument.NASA_TLX:
+            if study.tlx is not None and (study.tlx == "weighted") != bool(pairs):
+                wanted = "with its 15 pairwise choices" if study.tlx == "weighted" else "without pairwise choices"
+                raise InvalidInput(f"this study's NASA-TLX is {study.tlx}: answer it {wanted}")
+            return Q.nasa_tlx(answers, pairs or None)
+        case Q.Instrument.DEMOGRAPHICS:
+            Q.demographics(answers)
+        case Q.Instrument.OVERALL:
+            Q.overall(answers, study.conditions)
+    if pairs:
+        raise InvalidInput(f"the {instrument.value} sheet has no pairwise choices")
+    return Q.Score(0.0)
 
 
 def opened(tx: Tx, study: StudyState) -> StudyState:
@@ -321,7 +454,8 @@ def opened(tx: Tx, study: StudyState) -> StudyState:
         if fields is not None:
             got = (tuple(fields["answers"]), fields["score"], tuple(fields["pairs"]), fields["raw"])
             answers, score, pairs, raw = got
-            sheets.append(replace(s, answers=answers, score=score, pairs=pairs, raw=raw, sealed=None))
+            text = str(fields.get("text", ""))
+            sheets.append(replace(s, answers=answers, score=score, pairs=pairs, raw=raw, text=text, sealed=None))
     return replace(study, sheets=tuple(sheets))
 
 
@@ -392,7 +526,7 @@ def report_rows(tx: Tx, study_id: str) -> tuple[StudyState, list[TrialRow], list
     # one current sheet per participant, condition and instrument: one entered again replaces it
     current = {(s.participant, s.condition, s.instrument): s for s in study.sheets}
     sheets = [
-        SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score, s.raw, s.answers, s.pairs)
+        SheetRow(s.participant, s.condition, Q.Instrument(s.instrument), s.score, s.raw, s.answers, s.pairs, s.text)
         for s in current.values()
     ]
     return study, rows, sheets

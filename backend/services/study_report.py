@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ..domain.questionnaires import TLX_PAIRS, TLX_SUBSCALES, Instrument
+from ..domain.questionnaires import PER_PARTICIPANT, TLX_PAIRS, TLX_SUBSCALES, Instrument, item_names
 from ..domain.state import HeardCommand
 from ..domain.statistics import PAPER, PairedTest, Summary, differences, holm, p_text, paired, significance, summary
 from ..domain.study import TrialMetrics
@@ -44,6 +44,7 @@ class SheetRow:
     raw: float | None = None  # a weighted NASA-TLX's unweighted mean
     answers: tuple[int, ...] = ()  # the items, in the instrument's order
     pairs: tuple[str, ...] = ()  # a weighted NASA-TLX's 15 choices
+    text: str = ""  # the overall questionnaire's free answer
 
     @property
     def weighted(self) -> bool:
@@ -187,16 +188,36 @@ def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
     return [commands, breakdown]
 
 
+def _participants_csv(out: Path, conditions: Sequence[str], sheets: Sequence[SheetRow]) -> Path:
+    """Who took part, as the paper reports them (age, prior experience with ROS and VR/AR/MR), and
+    the method each preferred at the end, and why: one row per participant who answered either."""
+    people: dict[str, dict[str, object]] = {}
+    for s in sheets:
+        if s.instrument is Instrument.DEMOGRAPHICS:
+            age, ros, xr = s.answers
+            people.setdefault(s.participant, {}).update(age=age, ros_experience=ros, xr_experience=xr)
+        elif s.instrument is Instrument.OVERALL:
+            people.setdefault(s.participant, {}).update(preferred=conditions[s.answers[0]], why=s.text)
+    columns = ["age", "ros_experience", "xr_experience", "preferred", "why"]
+    rows = [[code, *(row.get(c, "") for c in columns)] for code, row in sorted(people.items())]
+    return _write(out / "participants.csv", ["participant", *columns], rows)
+
+
 def _scheme(s: SheetRow) -> str:
-    if s.instrument is Instrument.SUS:
-        return "SUS (Brooke 1996)"
-    return "NASA-TLX weighted (Hart & Staveland 1988)" if s.weighted else "NASA-TLX raw"
+    match s.instrument:
+        case Instrument.SUS:
+            return "SUS (Brooke 1996)"
+        case Instrument.NASA_TLX:
+            return "NASA-TLX weighted (Hart & Staveland 1988)" if s.weighted else "NASA-TLX raw"
+    return f"{s.instrument.value} (no score)"
 
 
 def _items(s: SheetRow) -> list[tuple[str, object]]:
     """A sheet's items as (name, answer): SUS 1-10, the TLX's subscales, and its pairwise choices."""
     if s.instrument is Instrument.SUS:
         return [(str(k), a) for k, a in enumerate(s.answers, start=1)]
+    if s.instrument in PER_PARTICIPANT:
+        return list(zip(item_names(s.instrument), s.answers, strict=False))
     rated = list(zip(TLX_SUBSCALES, s.answers, strict=False))
     chose = [(f"{a} vs {b}", c) for (a, b), c in zip(TLX_PAIRS, s.pairs, strict=False)]
     return [*rated, *chose]
@@ -281,6 +302,7 @@ def write_report(
                 for s in sheets
             ],
         ),
+        _participants_csv(out, conditions, sheets),
         _write(
             out / "questionnaire_items.csv",
             ["participant", "condition", "instrument", "item", "answer"],

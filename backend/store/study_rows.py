@@ -8,7 +8,7 @@ from pydantic import TypeAdapter
 from sqlalchemy import Connection, bindparam, select
 
 from ..domain import payloads as P
-from ..domain.state import Consent, HeardCommand, StudyState, TrialState
+from ..domain.state import Consent, HeardCommand, Prompt, StudyState, TrialState
 from .rows import audit, audit_from_row
 from .schema import studies, trials
 
@@ -21,6 +21,8 @@ class _Body:
     sheets: TypeAdapter[tuple[P.QuestionnaireAnswered, ...]] = TypeAdapter(tuple[P.QuestionnaireAnswered, ...])
     consent: TypeAdapter[tuple[P.ConsentText, ...]] = TypeAdapter(tuple[P.ConsentText, ...])
     consents: TypeAdapter[tuple[Consent, ...]] = TypeAdapter(tuple[Consent, ...])
+    instructions: TypeAdapter[tuple[P.Instruction, ...]] = TypeAdapter(tuple[P.Instruction, ...])
+    prompts: TypeAdapter[tuple[Prompt, ...]] = TypeAdapter(tuple[Prompt, ...])
 
 
 _COMMANDS: TypeAdapter[tuple[HeardCommand, ...]] = TypeAdapter(tuple[HeardCommand, ...])
@@ -37,6 +39,9 @@ def study_row(s: StudyState) -> dict:
         "sheets": _Body.sheets.dump_python(s.sheets, mode="json"),
         "consent": _Body.consent.dump_python(s.consent, mode="json"),
         "consents": _Body.consents.dump_python(s.consents, mode="json"),
+        "instructions": _Body.instructions.dump_python(s.instructions, mode="json"),
+        "tlx": s.tlx,
+        "prompts": _Body.prompts.dump_python(s.prompts, mode="json"),
     }
     return {**audit(s), "name": s.name, "body": json.dumps(body, separators=(",", ":"))}
 
@@ -54,6 +59,9 @@ def study_from_row(r) -> StudyState:
         sheets=_Body.sheets.validate_python(body["sheets"]),
         consent=_Body.consent.validate_python(body.get("consent", [])),  # rows from before consent
         consents=_Body.consents.validate_python(body.get("consents", [])),
+        instructions=_Body.instructions.validate_python(body.get("instructions", [])),
+        tlx=body.get("tlx"),
+        prompts=_Body.prompts.validate_python(body.get("prompts", [])),
         **audit_from_row(r),
     )
 

@@ -157,3 +157,111 @@ def test_a_manual_trial_refuses_spoken_commands_and_counts_each_as_an_attempt(cl
     spoken = start(client, admin, sid, condition="mrpos")
     assert post(client, "u01_enus").json()["outcome"] == "created"
     client.post(f"/v1/trials/{spoken['id']}/end", **admin)
+
+
+def test_the_participant_s_device_shows_each_step_the_experimenter_sends_and_answers_on_its_own_token(
+    client, admin, room
+):
+    study = make_study(client, admin)
+    sid = study["id"]
+    enrol(client, sid, "P01", admin)
+    enrol(client, sid, "P02", admin)
+    assert client.get("/v1/prompts/current").json() is None  # nothing sent to this headset yet
+    prompts = f"/v1/studies/{sid}/prompts"
+
+    def send(**body) -> dict:
+        r = client.post(prompts, json={"token_name": "hololens-1", "participant": "P01", **body}, **admin)
+        assert r.status_code == 201, r.text
+        return r.json()
+
+    sent = send(step="instructions", condition="mrpos", stage="Stage 1")
+    shown = client.get("/v1/prompts/current").json()
+    assert shown["prompt"] == sent and shown["instruction"].startswith("Speech and pointing")
+    assert shown["conditions"] == ["mrpos", "manual"] and shown["calibration"] == []
+    sent = send(step="calibration")  # replaces the instructions on this device
+    shown = client.get("/v1/prompts/current").json()
+    places = [label["name"] for label in client.get("/v1/labels").json()]
+    assert shown["calibration"] == [f"Make an object here facing {p}" for p in places] and len(places) >= 4
+    assert_problem(client.post(f"/v1/prompts/{sent['seq'] - 1}/done"), 409)  # the replaced step
+    done = client.post(f"/v1/prompts/{sent['seq']}/done")
+    assert done.status_code == 200 and done.json()["done"] is True
+    assert client.get("/v1/prompts/current").json() is None
+    assert_problem(client.post(f"/v1/prompts/{sent['seq']}/done"), 409)  # finished already
+    assert client.get(f"/v1/studies/{sid}", **admin).json()["version"] > 0
+
+    # the sheets answered once per participant, on the participant's own device (no trial ran on it)
+    send(step="demographics")
+    sheets = f"/v1/studies/{sid}/questionnaires"
+    before = counts(client)
+    for bad in ([12, 1, 2], [30, 0, 2], [30, 1], [30, 1, None]):
+        assert_problem(
+            client.post(sheets, json={"participant": "P01", "instrument": "demographics", "answers": bad}), 422
+        )
+    refused = client.post(
+        sheets, json={"participant": "P01", "instrument": "demographics", "condition": "mrpos", "answers": [30, 1, 2]}
+    )
+    assert_problem(refused, 422)
+    assert_problem(
+        client.post(sheets, json={"participant": "P02", "instrument": "demographics", "answers": [30, 1, 2]}), 403
+    )
+    assert counts(client) == before
+    r = client.post(sheets, json={"participant": "P01", "instrument": "demographics", "answers": [34, 1, 2]})
+    assert r.status_code == 201, r.text
+    send(step="overall")
+    why = "speaking was quicker than dragging each arrow"
+    r = client.post(sheets, json={"participant": "P01", "instrument": "overall", "answers": [0], "text": why})
+    assert r.status_code == 201 and r.json()["text"] == why, r.text
+    assert_problem(client.post(sheets, json={"participant": "P01", "instrument": "overall", "answers": [2]}), 422)
+    # the free answer is the participant's: sealed in the log, open to the experimenter
+    logged = client.get("/v1/events", params={"type": "QuestionnaireAnswered"}, **admin).json()["events"][-1]
+    assert why not in str(logged["payload"]) and logged["payload"]["sealed"]
+    assert [s["text"] for s in client.get(f"/v1/studies/{sid}", **admin).json()["sheets"]] == ["", why]
+    z = zipfile.ZipFile(io.BytesIO(client.get(f"/v1/studies/{sid}/report", **admin).content))
+    [p01] = list(csv.DictReader(io.TextIOWrapper(z.open("participants.csv"))))
+    assert p01 == {
+        "participant": "P01",
+        "age": "34",
+        "ros_experience": "1",
+        "xr_experience": "2",
+        "preferred": "mrpos",
+        "why": why,
+    }
+
+
+def test_steps_that_make_no_sense_are_refused_and_record_nothing(client, admin):
+    sid = make_study(client, admin)["id"]
+    enrol(client, sid, "P01", admin)
+    before = counts(client)
+    prompts = f"/v1/studies/{sid}/prompts"
+    base = {"token_name": "hololens-1", "participant": "P01"}
+    for body, status in [
+        ({"step": "sus"}, 422),  # after which condition?
+        ({"step": "demographics", "condition": "mrpos"}, 422),  # once per participant
+        ({"step": "instructions", "condition": "mrpos", "stage": "Stage 9"}, 422),
+        ({"step": "calibration", "token_name": "nobody"}, 422),
+        ({"step": "calibration", "participant": "P07"}, 404),
+        ({"step": "dance"}, 422),
+    ]:
+        assert_problem(client.post(prompts, json={**base, **body}, **admin), status)
+    assert_problem(client.post(prompts, json={**base, "step": "calibration"}), 403)  # the experimenter's
+    assert counts(client) == before
+
+
+def test_a_study_that_names_its_nasa_tlx_takes_only_that_one(client, admin):
+    body = {"name": "raw tlx", "conditions": ["manual"], "tlx": "raw"}
+    body["stages"] = [{"name": "A", "targets": [{"position": at(0, 1), "yaw_deg": 0}]}]
+    study = client.post("/v1/studies", json=body, **admin).json()
+    assert study["tlx"] == "raw"
+    enrol(client, study["id"], "P01", admin)
+    sheet = {"participant": "P01", "condition": "manual", "instrument": "nasa-tlx", "answers": [50] * 6}
+    weighted = {
+        **sheet,
+        "pairs": ["mental", "mental", "mental", "mental", "mental"]
+        + ["physical"] * 4
+        + ["temporal"] * 3
+        + ["performance"] * 2
+        + ["effort"],
+    }
+    sheets = f"/v1/studies/{study['id']}/questionnaires"
+    assert "raw" in assert_problem(client.post(sheets, json=weighted, **admin), 422)["detail"]
+    assert client.post(sheets, json=sheet, **admin).status_code == 201

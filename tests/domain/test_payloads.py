@@ -28,6 +28,8 @@ def test_every_event_type_has_a_payload_class_and_an_example_that_round_trips():
             ("mrpos", "manual"),
             (P.StudyStage("Stage 1", (P.StageTarget(HERE, 210.0, "l1"),)),),
             consent=(P.ConsentText("v1", "I agree."),),
+            instructions=(P.Instruction("mrpos", "Speak and point.", "Stage 1"),),
+            tlx="weighted",
         ),
         P.ParticipantRegistered: P.ParticipantRegistered("P01", ("manual", "mrpos")),
         P.ParticipantWithdrawn: P.ParticipantWithdrawn("P01"),
@@ -35,6 +37,8 @@ def test_every_event_type_has_a_payload_class_and_an_example_that_round_trips():
         P.TrialStarted: P.TrialStarted("s1", "P01", "mrpos", "Stage 1", "hl2", practice=True, cleared=("b1",)),
         P.TrialEnded: P.TrialEnded(restored=("b1",), removed=("b2",)),
         P.ConsentRecorded: P.ConsentRecorded("P01", "v1"),
+        P.PromptSent: P.PromptSent("hl2", "P01", "sus", "mrpos"),
+        P.PromptDone: P.PromptDone("hl2", 41),
         P.CommandHeard: P.CommandHeard("add", "ignored", "the chair is broken", "not a request", ()),
     }
     assert set(EventType) == set(P.PAYLOAD_TYPES)

@@ -12,6 +12,7 @@ from fastapi import APIRouter, Response
 
 from ...domain.questionnaires import Instrument
 from ...domain.state import StudyState, TrialState
+from ...domain.study import Step
 from ...services import paper_study
 from ...services import studies as svc
 from ...store import queries, study_rows
@@ -23,8 +24,11 @@ from ..study_schemas import (
     Participant,
     ParticipantCreate,
     Preset,
+    Prompt,
+    PromptCreate,
     QuestionnaireCreate,
     Sheet,
+    Shown,
     Stage,
     Study,
     StudyCreate,
@@ -55,8 +59,18 @@ async def create_study(body: StudyCreate, write: AdminWrite):
 
     def work(tx: Tx) -> Answer:
         consent = [c.to_domain() for c in body.consent]
+        instructions = [i.to_domain() for i in body.instructions]
         study = svc.create(
-            tx, study_id, body.name, body.conditions, stages, body.count_ignored, body.allocation_seed, consent
+            tx,
+            study_id,
+            body.name,
+            body.conditions,
+            stages,
+            body.count_ignored,
+            body.allocation_seed,
+            consent,
+            instructions,
+            body.tlx,
         )
         return Answer(201, Study.of(study).model_dump(mode="json"), etag(study.version), f"/v1/studies/{study.id}")
 
@@ -180,6 +194,8 @@ def paper_preset(store: StoreDep, _: Reader):
         conditions=paper_study.conditions(),
         stages=[Stage.of(s) for s in stages],
         consent=[paper_study.consent_template()],
+        instructions=paper_study.instructions(),
+        tlx="weighted" if paper_study.tlx() == "weighted" else "raw",
     )
 
 
@@ -199,9 +215,56 @@ async def end_trial(trial_id: UUID, write: EditorWrite, body: TrialEnd | None = 
 @router.post("/v1/studies/{study_id}/questionnaires", status_code=201, response_model=Sheet)
 async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write: EditorWrite):
     def work(tx: Tx) -> Answer:
+        instrument = Instrument(body.instrument)
         sheet = svc.answer(
-            tx, str(study_id), body.participant, body.condition, Instrument(body.instrument), body.answers, body.pairs
+            tx, str(study_id), body.participant, body.condition or "", instrument, body.answers, body.pairs, body.text
         )
         return Answer(201, Sheet.of(sheet).model_dump(mode="json"))
+
+    return await write.submit(work)
+
+
+@router.post("/v1/studies/{study_id}/prompts", status_code=201, response_model=Prompt)
+async def send_prompt(study_id: UUID, body: PromptCreate, write: AdminWrite):
+    """The experimenter sends the participant's device a step to show: the next trial's instructions,
+    the voice calibration, or a sheet (they answer it on their own device, on its token)."""
+
+    def work(tx: Tx) -> Answer:
+        step = Step(body.step)
+        p = svc.send_prompt(tx, str(study_id), body.token_name, body.participant, step, body.condition, body.stage)
+        return Answer(201, Prompt.of(str(study_id), p).model_dump(mode="json"))
+
+    return await write.submit(work)
+
+
+@router.get("/v1/prompts/current", response_model=Shown | None)
+def current_prompt(store: StoreDep, actor: Reader):
+    """What the caller's device is to show now (null: nothing): the step the experimenter sent it last."""
+    with store.read() as tx:
+        shown = svc.shown(tx, actor.name)
+    if shown is None:
+        return None
+    return Shown(
+        prompt=Prompt.of(shown.study.id, shown.prompt),
+        study_name=shown.study.name,
+        conditions=list(shown.study.conditions),
+        instruction=shown.instruction,
+        calibration=shown.calibration,
+        tlx=shown.study.tlx,
+    )
+
+
+@router.post(
+    "/v1/prompts/{seq}/done",
+    response_model=Prompt,
+    responses={409: {"description": "no such open step on this device (finished, or replaced by a newer one)"}},
+)
+async def prompt_done(seq: int, write: EditorWrite):
+    """The participant's device finished the step (read the instructions, spoke the calibration
+    prompts, answered the sheet): the experimenter's page sees it."""
+
+    def work(tx: Tx) -> Answer:
+        study_id, p = svc.prompt_done(tx, write.actor.name, seq)
+        return Answer(200, Prompt.of(study_id, p).model_dump(mode="json"))
 
     return await write.submit(work)

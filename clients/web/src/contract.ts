@@ -356,6 +356,47 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/prompts/current": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Current Prompt
+         * @description What the caller's device is to show now (null: nothing): the step the experimenter sent it last.
+         */
+        get: operations["current_prompt_v1_prompts_current_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/prompts/{seq}/done": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Prompt Done
+         * @description The participant's device finished the step (read the instructions, spoke the calibration
+         *     prompts, answered the sheet): the experimenter's page sees it.
+         */
+        post: operations["prompt_done_v1_prompts__seq__done_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/robots": {
         parameters: {
             query?: never;
@@ -606,6 +647,27 @@ export interface paths {
          *     records the withdrawal; their trials' counts and errors stay under their code.
          */
         post: operations["forget_participant_v1_studies__study_id__participants__code__forget_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/studies/{study_id}/prompts": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Send Prompt
+         * @description The experimenter sends the participant's device a step to show: the next trial's instructions,
+         *     the voice calibration, or a sheet (they answer it on their own device, on its token).
+         */
+        post: operations["send_prompt_v1_studies__study_id__prompts_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -1022,8 +1084,8 @@ export interface components {
         /** Event */
         Event: {
             metadata: components["schemas"]["EventMetadata"];
-            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationReplaced: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: TrialEndedPayload, ConsentRecorded: ConsentRecordedPayload */
-            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["ConsentRecordedPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["ParticipantWithdrawnPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialEndedPayload"] | components["schemas"]["TrialStartedPayload"];
+            /** @description what happened, by the event's type: LabelCreated: LabelCreatedPayload, LabelRenamed: LabelRenamedPayload, LabelAliasesChanged: LabelAliasesChangedPayload, LabelMoved: LabelMovedPayload, LabelDeleted: NothingPayload, LabelRestored: NothingPayload, BeaconCreated: BeaconCreatedPayload, BeaconMoved: BeaconMovedPayload, BeaconDeleted: NothingPayload, BeaconRestored: NothingPayload, NavigationRequested: NavigationRequestedPayload, NavigationCancelRequested: NothingPayload, NavigationAccepted: NavigationReportPayload, NavigationRejected: NavigationReportPayload, NavigationProgressed: NavigationReportPayload, NavigationSucceeded: NavigationReportPayload, NavigationFailed: NavigationReportPayload, NavigationCanceled: NavigationReportPayload, NavigationReplaced: NavigationReportPayload, NavigationSent: NavigationReportPayload, StudyCreated: StudyCreatedPayload, ParticipantRegistered: ParticipantRegisteredPayload, ParticipantWithdrawn: ParticipantWithdrawnPayload, QuestionnaireAnswered: QuestionnaireAnsweredPayload, TrialStarted: TrialStartedPayload, CommandHeard: CommandHeardPayload, TrialEnded: TrialEndedPayload, ConsentRecorded: ConsentRecordedPayload, PromptSent: PromptSentPayload, PromptDone: PromptDonePayload */
+            payload: components["schemas"]["BeaconCreatedPayload"] | components["schemas"]["BeaconMovedPayload"] | components["schemas"]["CommandHeardPayload"] | components["schemas"]["ConsentRecordedPayload"] | components["schemas"]["LabelAliasesChangedPayload"] | components["schemas"]["LabelCreatedPayload"] | components["schemas"]["LabelMovedPayload"] | components["schemas"]["LabelRenamedPayload"] | components["schemas"]["NavigationReportPayload"] | components["schemas"]["NavigationRequestedPayload"] | components["schemas"]["NothingPayload"] | components["schemas"]["ParticipantRegisteredPayload"] | components["schemas"]["ParticipantWithdrawnPayload"] | components["schemas"]["PromptDonePayload"] | components["schemas"]["PromptSentPayload"] | components["schemas"]["QuestionnaireAnsweredPayload"] | components["schemas"]["StudyCreatedPayload"] | components["schemas"]["TrialEndedPayload"] | components["schemas"]["TrialStartedPayload"];
             /** Schema Version */
             schema_version: number;
             /** Seq */
@@ -1087,7 +1149,7 @@ export interface components {
          * EventType
          * @enum {string}
          */
-        EventType: "LabelCreated" | "LabelRenamed" | "LabelAliasesChanged" | "LabelMoved" | "LabelDeleted" | "LabelRestored" | "BeaconCreated" | "BeaconMoved" | "BeaconDeleted" | "BeaconRestored" | "NavigationRequested" | "NavigationCancelRequested" | "NavigationAccepted" | "NavigationRejected" | "NavigationProgressed" | "NavigationSucceeded" | "NavigationFailed" | "NavigationCanceled" | "NavigationReplaced" | "NavigationSent" | "StudyCreated" | "ParticipantRegistered" | "ParticipantWithdrawn" | "QuestionnaireAnswered" | "TrialStarted" | "CommandHeard" | "TrialEnded" | "ConsentRecorded";
+        EventType: "LabelCreated" | "LabelRenamed" | "LabelAliasesChanged" | "LabelMoved" | "LabelDeleted" | "LabelRestored" | "BeaconCreated" | "BeaconMoved" | "BeaconDeleted" | "BeaconRestored" | "NavigationRequested" | "NavigationCancelRequested" | "NavigationAccepted" | "NavigationRejected" | "NavigationProgressed" | "NavigationSucceeded" | "NavigationFailed" | "NavigationCanceled" | "NavigationReplaced" | "NavigationSent" | "StudyCreated" | "ParticipantRegistered" | "ParticipantWithdrawn" | "QuestionnaireAnswered" | "TrialStarted" | "CommandHeard" | "TrialEnded" | "ConsentRecorded" | "PromptSent" | "PromptDone";
         /** ExtractRequest */
         ExtractRequest: {
             /** @description default: the server's */
@@ -1111,6 +1173,37 @@ export interface components {
              * @description which robot; default: whichever daemon takes it
              */
             robot_id?: string | null;
+        };
+        /**
+         * Instruction
+         * @description What the participant's device shows before a trial: for one condition, and one stage or
+         *     every stage (None).
+         */
+        Instruction: {
+            /** Condition */
+            condition: string;
+            /** Stage */
+            stage: string | null;
+            /** Text */
+            text: string;
+        };
+        /** InstructionIn */
+        InstructionIn: {
+            /**
+             * Condition
+             * @enum {string}
+             */
+            condition: "mrpos" | "manual";
+            /**
+             * Stage
+             * @description the stage it is for; null: every stage of the condition
+             */
+            stage?: string | null;
+            /**
+             * Text
+             * @description what the participant's device shows before the trial
+             */
+            text: string;
         };
         /** InteractionRequest */
         InteractionRequest: {
@@ -1576,10 +1669,14 @@ export interface components {
              * @description the kit's template: replace it with your ethics board's text
              */
             consent: components["schemas"]["ConsentText"][];
+            /** Instructions */
+            instructions: components["schemas"]["Instruction"][];
             /** Name */
             name: string;
             /** Stages */
             stages: components["schemas"]["Stage"][];
+            /** Tlx */
+            tlx: ("raw" | "weighted") | null;
         };
         /**
          * Problem
@@ -1600,6 +1697,92 @@ export interface components {
             type: string;
         } & {
             [key: string]: unknown;
+        };
+        /** Prompt */
+        Prompt: {
+            /** At */
+            at: string;
+            /** Condition */
+            condition: string | null;
+            /** Done */
+            done: boolean;
+            /** Participant */
+            participant: string;
+            /**
+             * Seq
+             * @description the event that sent it: what POST /v1/prompts/{seq}/done names
+             */
+            seq: number;
+            /** Stage */
+            stage: string | null;
+            /** Step */
+            step: string;
+            /** Study Id */
+            study_id: string;
+            /** Token Name */
+            token_name: string;
+        };
+        /** PromptCreate */
+        PromptCreate: {
+            /**
+             * Condition
+             * @description for instructions, sus and nasa-tlx
+             */
+            condition?: ("mrpos" | "manual") | null;
+            /**
+             * Participant
+             * @description a participant's code (never a name)
+             */
+            participant: string;
+            /**
+             * Stage
+             * @description for instructions: the stage's own, where the study has one
+             */
+            stage?: string | null;
+            /**
+             * Step
+             * @description instructions (the trial's, for condition and stage), calibration (the paper's voice prompts), a sheet to answer (sus, nasa-tlx after a condition; demographics, overall once), or none (clear it)
+             * @enum {string}
+             */
+            step: "instructions" | "calibration" | "sus" | "nasa-tlx" | "demographics" | "overall" | "none";
+            /**
+             * Token Name
+             * @description the participant's device (its token's name)
+             */
+            token_name: string;
+        };
+        /**
+         * PromptDone
+         * @description The participant's device finished the step sent at ``prompt_seq``. Carried by: PromptDone.
+         */
+        PromptDonePayload: {
+            /** Prompt Seq */
+            prompt_seq: number;
+            /** Token Name */
+            token_name: string;
+        };
+        /**
+         * PromptSent
+         * @description The experimenter sent the participant's device (``token_name``) a step to show: the trial's
+         *     instructions, the voice calibration, or a sheet to answer ("none" clears it). Carried by: PromptSent.
+         */
+        PromptSentPayload: {
+            /**
+             * Condition
+             * @default null
+             */
+            condition: string | null;
+            /** Participant */
+            participant: string;
+            /**
+             * Stage
+             * @default null
+             */
+            stage: string | null;
+            /** Step */
+            step: string;
+            /** Token Name */
+            token_name: string;
         };
         /** Quat */
         Quat: {
@@ -1683,24 +1866,29 @@ export interface components {
              * @default null
              */
             sealed: string | null;
+            /**
+             * Text
+             * @default
+             */
+            text: string;
         };
         /** QuestionnaireCreate */
         QuestionnaireCreate: {
             /**
              * Answers
-             * @description SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort and frustration, 0-100 in steps of 5; null for an item left unanswered, which refuses the sheet naming it (there is no default answer)
+             * @description SUS: its 10 items, 1-5; NASA-TLX: mental, physical, temporal, performance, effort and frustration, 0-100 in steps of 5; demographics: age (years), prior experience with ROS and with VR/AR/MR, 1 (none) to 5 (expert); overall: the preferred method's index in the study's conditions; null for an item left unanswered, which refuses the sheet naming it (there is no default answer)
              */
             answers: (number | null)[];
             /**
              * Condition
-             * @enum {string}
+             * @description the condition a SUS or NASA-TLX is about; none for demographics and overall
              */
-            condition: "mrpos" | "manual";
+            condition?: ("mrpos" | "manual") | null;
             /**
              * Instrument
              * @enum {string}
              */
-            instrument: "sus" | "nasa-tlx";
+            instrument: "sus" | "nasa-tlx" | "demographics" | "overall";
             /**
              * Pairs
              * @description a weighted NASA-TLX: the subscale chosen in each of its 15 pairs (null: not chosen, refused)
@@ -1711,6 +1899,12 @@ export interface components {
              * @description a participant's code (never a name)
              */
             participant: string;
+            /**
+             * Text
+             * @description the overall questionnaire's free answer: why that method
+             * @default
+             */
+            text: string;
         };
         /** Robot */
         Robot: {
@@ -1892,8 +2086,46 @@ export interface components {
              * @description a weighted NASA-TLX's unweighted mean
              */
             raw: number | null;
-            /** Score */
+            /**
+             * Score
+             * @description SUS 0-100, NASA-TLX 0-100; 0 for demographics and overall (no scale)
+             */
             score: number;
+            /**
+             * Text
+             * @description the overall questionnaire's free answer
+             * @default
+             */
+            text: string;
+        };
+        /**
+         * Shown
+         * @description What the participant's device shows now.
+         */
+        Shown: {
+            /**
+             * Calibration
+             * @description the voice calibration's prompts, each place of the room once
+             */
+            calibration: string[];
+            /**
+             * Conditions
+             * @description the study's conditions (the overall questionnaire's choices)
+             */
+            conditions: string[];
+            /**
+             * Instruction
+             * @description the trial's instruction (step instructions)
+             */
+            instruction: string | null;
+            prompt: components["schemas"]["Prompt"];
+            /** Study Name */
+            study_name: string;
+            /**
+             * Tlx
+             * @description the study's NASA-TLX: raw, weighted, or null (either)
+             */
+            tlx: string | null;
         };
         /** Stage */
         Stage: {
@@ -1968,6 +2200,11 @@ export interface components {
             created_by: string;
             /** Id */
             id: string;
+            /**
+             * Instructions
+             * @description what the participant's device shows before a trial
+             */
+            instructions: components["schemas"]["Instruction"][];
             /** Name */
             name: string;
             /** Participants */
@@ -1976,6 +2213,11 @@ export interface components {
             sheets: components["schemas"]["Sheet"][];
             /** Stages */
             stages: components["schemas"]["Stage"][];
+            /**
+             * Tlx
+             * @description the NASA-TLX its participants answer: raw, weighted, or null (either)
+             */
+            tlx: string | null;
             /** Version */
             version: number;
             /**
@@ -2012,10 +2254,20 @@ export interface components {
              * @description client-chosen GUID; generated when absent
              */
             id?: string | null;
+            /**
+             * Instructions
+             * @description what the participant's device shows before a trial, per condition (and stage); absent: the kit's
+             */
+            instructions?: components["schemas"]["InstructionIn"][];
             /** Name */
             name: string;
             /** Stages */
             stages: components["schemas"]["StageIn"][];
+            /**
+             * Tlx
+             * @description the NASA-TLX its participants answer (weighted: with the 15 pairwise choices); null: either
+             */
+            tlx?: ("raw" | "weighted") | null;
         };
         /**
          * StudyCreated
@@ -2039,10 +2291,20 @@ export interface components {
              * @default false
              */
             count_ignored: boolean;
+            /**
+             * Instructions
+             * @default []
+             */
+            instructions: components["schemas"]["Instruction"][];
             /** Name */
             name: string;
             /** Stages */
             stages: components["schemas"]["StudyStage"][];
+            /**
+             * Tlx
+             * @default null
+             */
+            tlx: string | null;
         };
         /** StudyStage */
         StudyStage: {
@@ -4646,6 +4908,188 @@ export interface operations {
             };
         };
     };
+    current_prompt_v1_prompts_current_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Shown"] | null;
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    prompt_done_v1_prompts__seq__done_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                seq: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Prompt"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description no such open step on this device (finished, or replaced by a newer one) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     list_robots_v1_robots_get: {
         parameters: {
             query?: never;
@@ -6079,6 +6523,127 @@ export interface operations {
                 };
             };
             /** @description the participant withdrew already */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    send_prompt_v1_studies__study_id__prompts_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description retrying a write with the same key returns the first answer and records nothing more */
+                "Idempotency-Key"?: string | null;
+                /** @description ties the recorded events to a client action */
+                "X-Correlation-ID"?: string | null;
+            };
+            path: {
+                study_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PromptCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Prompt"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
             409: {
                 headers: {
                     [name: string]: unknown;

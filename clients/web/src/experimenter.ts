@@ -233,7 +233,7 @@ export class ExperimenterPage {
     if ("missing" in filled) { this.say(`${filled.missing} is not answered yet: every item needs an answer`); return; }
     const instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
     try {
-      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition: $<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual", instrument, ...filled });
+      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition: $<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual", instrument, text: "", ...filled });
       this.say(`${s.participant}'s ${instrument.toUpperCase()} for ${s.condition}: ${s.score.toFixed(1)}`);
       this.showSheet();
     } catch (e) { this.fail(e as Error); }
