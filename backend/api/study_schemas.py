@@ -267,6 +267,7 @@ class Study(_Out):
     consents: list[Consent] = Field(description="every consent recorded, in order")
     instructions: list[P.Instruction] = Field(description="what the participant's device shows before a trial")
     tlx: str | None = Field(description="the NASA-TLX its participants answer: raw, weighted, or null (either)")
+    prompts: list[Prompt] = Field(description="the step last sent to each participant's device, and whether it is done")
     version: int
     created_by: str
     created_at: str
@@ -293,6 +294,7 @@ class Study(_Out):
             consents=[a for c in s.consents if (a := agreed(c)) is not None],
             instructions=list(s.instructions),
             tlx=s.tlx,
+            prompts=[Prompt.of(s.id, p) for p in s.prompts],
             version=s.version,
             created_by=s.created_by,
             created_at=s.created_at,

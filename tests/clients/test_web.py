@@ -172,6 +172,9 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "experimenter-running.png",
             "experimenter.png",
             "experimenter-sus.png",
+            "participant-demographics.png",
+            "participant-calibration.png",
+            "participant-sus.png",
         )
         for shot in shots:
             assert (out / shot).stat().st_size > 10_000, shot

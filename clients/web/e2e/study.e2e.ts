@@ -136,6 +136,40 @@ describe("the experimenter's page", () => {
       expect(await page.textContent("#consent-text")).toContain("TEMPLATE");
       await page.click("#consent-record");
       await expect.poll(() => page.textContent("#consent-state")).toContain(`${code}: consent version mrpos-template-1`);
+      // the participant's own device (a real recording as its microphone): what the experimenter sends it
+      const device = await pageWith(command("u02_enus").wav);
+      await page.click("#send-demographics");
+      await expect.poll(() => device.textContent("#prompt-title"), { timeout: 10_000 }).toBe("About you");
+      await device.fill("#demo-age", "34");
+      await device.check('input[name="ros"][value="1"]');
+      await device.click("#prompt-submit"); // one item left: the sheet says which, and nothing is sent
+      await expect.poll(() => device.textContent("#answer")).toContain("your experience with VR, AR or MR: not answered yet");
+      await device.check('input[name="xr"][value="2"]');
+      await device.screenshot({ path: join(OUT, "participant-demographics.png") });
+      expect(await axeViolations(device)).toEqual([]); // the sheet as a screen reader and a keyboard meet it
+      await device.click("#prompt-submit");
+      await expect.poll(() => device.textContent("#answer")).toContain("your answers are in");
+      expect(await device.isHidden("#prompt-box")).toBe(true);
+      await expect.poll(() => page.textContent("#device-state"), { timeout: 10_000 }).toContain("about you to");
+      await expect.poll(() => page.textContent("#device-state"), { timeout: 10_000 }).toContain("done");
+      // the paper's voice calibration: each place once, in its form, and what the recogniser heard
+      await page.click("#send-calibration");
+      await expect.poll(() => device.textContent("#prompt-title"), { timeout: 10_000 }).toBe("Voice calibration");
+      expect(await device.textContent("#prompt-text")).toMatch(/^1 of \d+\. .*“Make an object here facing /);
+      await expect.poll(() => device.textContent("#prompt-heard"), { timeout: 30_000 }).toMatch(/Heard: “.*facing/i); // as the recogniser hears it, misheard or not
+      await device.screenshot({ path: join(OUT, "participant-calibration.png") });
+      expect(await api<any[]>("GET", "/v1/beacons")).toHaveLength(0); // calibration makes nothing
+      await device.click("#prompt-submit");
+      await expect.poll(() => device.isHidden("#prompt-box")).toBe(true);
+      // the next trial's instructions, from the study
+      await page.click("#send-instructions");
+      await expect.poll(() => device.textContent("#prompt-title"), { timeout: 10_000 }).toBe("Your next trial, Stage 1: Speech and pointing (MRPoS)");
+      expect(await device.textContent("#prompt-text")).toContain("make one here facing the tissue box");
+      await device.click("#prompt-submit");
+      await expect.poll(() => device.isHidden("#prompt-box")).toBe(true);
+      await device.context().browser()!.close(); // its microphone's recording is spoken: the trial gets its own
+      const c = command("u01_enus");
+      const headset = await pageWith(c.wav);
       // a beacon left from before: the practice round starts in a clean room
       await beaconAt(2.0, 1.0, "television");
       expect(await page.textContent("#practice-start")).toBe("Practice mrpos · Stage 1");
@@ -148,9 +182,7 @@ describe("the experimenter's page", () => {
       expect(await page.textContent("#trial-start")).toBe(`Start mrpos · Stage 1 for ${code}`); // practice does not count
       await page.click("#trial-start");
       await expect.poll(() => page.textContent("#trial-live")).toContain(`running: ${code}`);
-      // the participant's headset: a real recording as its microphone, the pointer following its trace
-      const c = command("u01_enus");
-      const headset = await pageWith(c.wav);
+      // the participant speaks and points on their headset, the pointer following the recording's trace
       await headset.getByRole("button", { name: "Beacon" }).click();
       await headset.getByRole("button", { name: "Add" }).click();
       const said = await speakPointing(headset, c);
@@ -170,7 +202,22 @@ describe("the experimenter's page", () => {
         expect(await axeViolations(page), `${viewport.width}x${viewport.height}`).toEqual([]);
       }
       await page.setViewportSize({ width: 1440, height: 900 });
-      // the SUS, by keyboard and mouse: all 4 on positive items, 2 on negative ones -> 75
+      // the SUS on the participant's own device: all 5 on positive items, 1 on negative ones -> 100
+      await page.click("#send-sus");
+      await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe("System Usability Scale — after: Speech and pointing (MRPoS)");
+      for (let i = 0; i < 10; i++) await headset.check(`#prompt-box input[name="sus-${i}"][value="${i % 2 === 0 ? 5 : 1}"]`);
+      await headset.screenshot({ path: join(OUT, "participant-sus.png") });
+      expect(await axeViolations(headset)).toEqual([]);
+      await headset.click("#prompt-submit");
+      await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
+      // the overall questionnaire at the end, with a free answer (sealed in the log)
+      await page.click("#send-overall");
+      await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe("At the end");
+      await headset.check('#prompt-box input[name="preferred"][value="0"]');
+      await headset.fill("#overall-why", "speaking was quicker");
+      await headset.click("#prompt-submit");
+      await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
+      // the experimenter may enter a sheet too: the SUS, by keyboard and mouse: all 4 on positive items, 2 on negative ones -> 75
       for (let i = 0; i < 10; i++) await page.check(`input[name="sus-${i}"][value="${i % 2 === 0 ? 4 : 2}"]`);
       await page.locator("#sheet-form").scrollIntoViewIfNeeded();
       await page.screenshot({ path: join(OUT, "experimenter-sus.png") });
@@ -202,6 +249,8 @@ describe("the experimenter's page", () => {
       expect(listing).toContain("report.html");
       expect(listing).toContain(`${code},`); // its trial's row
       expect(listing).toContain("practice.csv");
+      const people = execFileSync("python3", ["-c", "import sys, zipfile; print(zipfile.ZipFile(sys.argv[1]).read('participants.csv').decode())", zip]).toString();
+      expect(people).toContain(`${code},34,1,2,mrpos,speaking was quicker`);
     } finally {
       await browser.close();
     }

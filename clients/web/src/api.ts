@@ -6,7 +6,7 @@ import type { components } from "./contract";
 
 // The wire types are generated from the server's OpenAPI document (ops/web-contract.sh): one
 // definition, the server's; the tests fail when src/contract.ts is out of date.
-type Schemas = components["schemas"];
+export type Schemas = components["schemas"];
 export type Label = Schemas["Label"];
 export type Beacon = Schemas["Beacon"];
 export type State = Schemas["State"];
@@ -90,6 +90,17 @@ export class Api {
   currentTrial() { return this.request<Trial | null>("GET", "/v1/trials/current"); }
   /** restore (the experimenter's): the room goes back to how the trial's start found it. */
   endTrial(id: string, restore = false) { return this.request<Trial>("POST", `/v1/trials/${id}/end`, restore ? { restore } : undefined); }
+  /** The experimenter sends a step to the participant's device. */
+  sendPrompt(studyId: string, body: Schemas["PromptCreate"]) { return this.request<Schemas["Prompt"]>("POST", `/v1/studies/${studyId}/prompts`, body); }
+  /** What this device is to show now (null: nothing). */
+  currentPrompt() { return this.request<Schemas["Shown"] | null>("GET", "/v1/prompts/current"); }
+  promptDone(seq: number) { return this.request<Schemas["Prompt"]>("POST", `/v1/prompts/${seq}/done`); }
+  /** What the recogniser hears, and nothing more (the voice calibration). */
+  stt(wav: ArrayBuffer) {
+    const form = new FormData();
+    form.append("audio", new Blob([wav], { type: "audio/wav" }), "say.wav");
+    return this.request<Schemas["Transcription"]>("POST", "/v1/stt", form);
+  }
   consent(studyId: string, code: string, version: string) {
     return this.request<Schemas["Consent"]>("POST", `/v1/studies/${studyId}/participants/${encodeURIComponent(code)}/consent`, { version });
   }

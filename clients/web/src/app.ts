@@ -9,6 +9,7 @@ import { FleetPanel } from "./fleet";
 import { Inspector, inspect, type Action, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
+import { PromptPanel } from "./prompt";
 import { StagePanel } from "./stage";
 import { HandPlacement } from "./hand";
 import type { PointerTrace } from "./sampler";
@@ -70,6 +71,7 @@ export class App {
   private navigations: NavigationsPanel;
   private fleet: FleetPanel;
   private stage: StagePanel;
+  private prompts: PromptPanel;
   private hand = new HandPlacement();
   private inspector = new Inspector($("inspector"));
   private picked: Picked | null = null;
@@ -91,6 +93,9 @@ export class App {
       this.menu.setCondition(condition);
       this.paintMenu();
     });
+    this.prompts = new PromptPanel(this.api, (t) => this.answer.say(t), (e) => this.answer.error(e), () => {
+      if (this.prompts.calibrating) void this.voice.ensureMic(); // the calibration listens in any mode
+    });
     this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e), (navs) => this.drawRoutes(navs));
     this.fleet = new FleetPanel($("go-robot"), $("route-stops"), $("route-drive"), {
       api: this.api, state: () => this.state, labelNames: () => this.labelNames,
@@ -101,7 +106,8 @@ export class App {
       },
     });
     this.voice = new Voice({
-      listening: () => this.menu.listening,
+      // while a sheet or the instructions show, what is said is to the experimenter, not a command
+      listening: () => (this.menu.listening && !this.prompts.open) || this.prompts.calibrating,
       pointer: () => this.pointer,
       status: (t) => { $("voice").textContent = t; },
       speaking: (on, onset) => {
@@ -170,6 +176,7 @@ export class App {
     void this.history.load(this.state.seq);
     void this.navigations.refresh(this.state, this.labelNames);
     void this.stage.refresh();
+    void this.prompts.refresh();
     void this.api.me().then((me) => { $("study-link").hidden = me.role !== "admin"; }).catch(() => {});
     if (await arSupported()) $("enter-ar").hidden = false;
     this.paintMenu();
@@ -403,6 +410,7 @@ export class App {
   }
 
   private async send(audio: Float32Array, trace: PointerTrace, held: boolean): Promise<void> {
+    if (this.prompts.calibrating) { await this.calibrationSaid(audio); return; }
     const request = this.menu.request();
     if (!request || this.menu.busy) return;
     const endOfSpeech = performance.now();
@@ -429,6 +437,13 @@ export class App {
     // frame, whose callbacks run in the order asked, the scene's first
     const outcome = answer.outcome;
     requestAnimationFrame(() => this.hooks.timings.push({ endOfSpeech, answered, drawn: performance.now(), outcome }));
+  }
+
+  /** A calibration sentence: what the recogniser heard of it, shown; nothing is made or recorded. */
+  private async calibrationSaid(audio: Float32Array): Promise<void> {
+    try {
+      this.prompts.heard((await this.api.stt(encodeWav(audio))).text.trim());
+    } catch (e) { this.answer.error(e as Error); }
   }
 
   /** An answer, spoken or pressed, in the answer box and the scene. */
@@ -499,6 +514,7 @@ export class App {
     this.hooks.seq = Math.max(this.hooks.seq, e.seq);
     if (e.type.startsWith("Navigation")) void this.navigations.refresh(this.state, this.labelNames);
     this.stage.seen(e);
+    this.prompts.seen(e);
     this.history.add(e);
     if (!this.history.live) return;
     // coalesce bursts (an Add of three beacons is three events) into one state read

@@ -2209,6 +2209,11 @@ export interface components {
             name: string;
             /** Participants */
             participants: components["schemas"]["Participant"][];
+            /**
+             * Prompts
+             * @description the step last sent to each participant's device, and whether it is done
+             */
+            prompts: components["schemas"]["Prompt"][];
             /** Sheets */
             sheets: components["schemas"]["Sheet"][];
             /** Stages */

@@ -3,13 +3,26 @@
 // (consent, practice, trial, sheets), the running trial's time and counts, and the room from above
 // with the stage's target marks and the trial's beacons scored against them.
 
-import type { Api, Beacon, Label, Participant, Study, Trial } from "./api";
+import type { Api, Beacon, Label, Participant, Schemas, Study, Trial } from "./api";
 import { drawTopView, plural, topView } from "./marks";
 import { sheet, type Instrument, type Read } from "./questionnaire";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 export interface Next { condition: string; stage: string }
+export type Step = Schemas["PromptCreate"]["step"];
+
+const STEP_NAMES: Record<string, string> = {
+  instructions: "the instructions", calibration: "the voice calibration", sus: "the SUS", "nasa-tlx": "the NASA-TLX",
+  demographics: "about you", overall: "at the end", none: "nothing",
+};
+
+/** What the experimenter reads of the step last sent to a device. */
+export function deviceLine(p: Schemas["Prompt"] | undefined): string {
+  if (!p || p.step === "none") return "nothing sent to the participant's device";
+  const what = [STEP_NAMES[p.step] ?? p.step, p.condition && `for ${p.condition}`, p.stage].filter(Boolean).join(" ");
+  return `${p.token_name} shows ${what} to ${p.participant}: ${p.done ? "done" : "waiting for them"}`;
+}
 
 /** The first of a participant's (condition, stage) pairs, in their order, with no ended scored
  * trial (a practice round does not count). */
@@ -37,6 +50,7 @@ export class ExperimenterPage {
   private labels: Label[] = [];
   private beacons: Beacon[] = [];
   private timer: number | undefined;
+  private deviceTimer: number | undefined;
   private answers: () => Read = () => ({ missing: "the sheet" });
 
   constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void) {
@@ -51,6 +65,9 @@ export class ExperimenterPage {
     $("sheet-instrument").addEventListener("change", () => this.showSheet());
     $("sheet-form").addEventListener("submit", (e) => { e.preventDefault(); void this.submitSheet(); });
     $("study-report").addEventListener("click", () => void this.download());
+    for (const step of ["demographics", "instructions", "calibration", "none", "sus", "nasa-tlx", "overall"] as Step[]) {
+      $(`send-${step}`).addEventListener("click", () => void this.send(step));
+    }
   }
 
   private get study(): Study | null {
@@ -80,6 +97,7 @@ export class ExperimenterPage {
       this.running = this.trials.find((t) => t.running) ?? null;
       this.follow();
       this.paint();
+      this.watchDevice();
     } catch (e) { this.fail(e as Error); }
   }
 
@@ -111,6 +129,22 @@ export class ExperimenterPage {
     try {
       const agreed = await this.api.consent(study.id, this.participant, text.version);
       this.say(`${agreed.participant}'s consent to version ${agreed.version} recorded`);
+      await this.reload();
+    } catch (e) { this.fail(e as Error); }
+  }
+
+  /** Sends ``step`` to the participant's device: the next trial's instructions, the calibration,
+   * or a sheet (a SUS or NASA-TLX after the condition the sheet form names). */
+  private async send(step: Step): Promise<void> {
+    const study = this.study, token = $<HTMLInputElement>("trial-token").value.trim();
+    if (!study || !this.participant) return;
+    if (!token) { this.say("name the participant's device (its token) first"); $("trial-token").focus(); return; }
+    const next = nextUp(study, this.participant, this.trials);
+    const sheetCondition = $<HTMLSelectElement>("sheet-condition").value || null;
+    const condition = step === "instructions" ? next?.condition ?? null : step === "sus" || step === "nasa-tlx" ? sheetCondition : null;
+    const stage = step === "instructions" ? next?.stage ?? null : null;
+    try {
+      await this.api.sendPrompt(study.id, { token_name: token, participant: this.participant, step, condition: condition as "mrpos" | "manual" | null, stage });
       await this.reload();
     } catch (e) { this.fail(e as Error); }
   }
@@ -157,6 +191,15 @@ export class ExperimenterPage {
     }, 1000);
   }
 
+  /** While a step waits on the participant's device, the study is read every 2 s (done or not). */
+  private watchDevice(): void {
+    window.clearInterval(this.deviceTimer);
+    const token = $<HTMLInputElement>("trial-token").value.trim();
+    const waiting = this.study?.prompts.some((p) => p.token_name === token && !p.done && p.step !== "none");
+    if (!waiting) return;
+    this.deviceTimer = window.setInterval(() => void this.reload(), 2000);
+  }
+
   private paint(): void {
     const study = this.study;
     const pick = $<HTMLSelectElement>("participant-pick");
@@ -190,6 +233,8 @@ export class ExperimenterPage {
     start.textContent = next ? `Start ${next.condition} · ${next.stage} for ${who!.code}` : "Start";
     practice.textContent = next ? `Practice ${next.condition} · ${next.stage}` : "Practice";
     $<HTMLButtonElement>("trial-end").disabled = !this.running;
+    const token = $<HTMLInputElement>("trial-token").value.trim();
+    $("device-state").textContent = deviceLine(study?.prompts.find((p) => p.token_name === token));
     const conditions = $<HTMLSelectElement>("sheet-condition");
     // the sheet is taken after a condition: by default the one of the participant's last scored trial
     const last = this.trials.filter((t) => t.participant === this.participant && !t.running && !t.practice).at(-1)?.condition;

@@ -2,7 +2,14 @@
 // ten statements (1 strongly disagree - 5 strongly agree) and NASA-TLX's six subscales (0-100 in
 // steps of 5). Plain form controls: large, labelled, and usable by keyboard.
 
-export type Instrument = "sus" | "nasa-tlx";
+export type Instrument = "sus" | "nasa-tlx" | "demographics" | "overall";
+
+/** How the study asks: its NASA-TLX (weighted: the 15 pairwise choices too; null: the one filling
+ * in chooses) and its conditions (the overall questionnaire's choices). */
+export interface Asked { tlx?: "raw" | "weighted" | null; conditions?: string[] }
+
+// what a participant reads for each condition (the server's names are codes)
+export const CONDITION_NAMES: Record<string, string> = { mrpos: "Speech and pointing (MRPoS)", manual: "By hand (press, drag, release)" };
 
 // Brooke's wording, with "system" as he wrote it
 export const SUS_ITEMS = [
@@ -31,8 +38,9 @@ export const TLX_SUBSCALES: [string, string][] = [
 export const TLX_KEYS = ["mental", "physical", "temporal", "performance", "effort", "frustration"];
 export const TLX_PAIRS: [number, number][] = TLX_KEYS.flatMap((_, a) => TLX_KEYS.slice(a + 1).map((__, k) => [a, a + 1 + k] as [number, number]));
 
-/** What a filled sheet sends: the answers, and for a weighted TLX the subscale chosen in each pair. */
-export interface Filled { answers: number[]; pairs?: string[] }
+/** What a filled sheet sends: the answers, for a weighted TLX the subscale chosen in each pair,
+ * and the overall questionnaire's free answer. */
+export interface Filled { answers: number[]; pairs?: string[]; text?: string }
 /** A sheet read back: filled, or the first item still unanswered. */
 export type Read = Filled | { missing: string };
 
@@ -53,8 +61,10 @@ export function pairLayout(code: string): { order: number[]; swapped: boolean[] 
 /** The form's fields for ``instrument``, appended to ``form``; the function returned reads them
  * back. ``participant``: whose sheet (the pairwise choices come in their own order and sides).
  * No answer is given until the participant gives it: a slider left untouched is unanswered. */
-export function sheet(form: HTMLElement, instrument: Instrument, participant = ""): () => Read {
+export function sheet(form: HTMLElement, instrument: Instrument, participant = "", asked: Asked = {}): () => Read {
   form.replaceChildren();
+  if (instrument === "demographics") return demographics(form);
+  if (instrument === "overall") return overall(form, asked.conditions ?? ["mrpos", "manual"]);
   if (instrument === "sus") {
     const scale = document.createElement("p");
     scale.className = "hint";
@@ -115,6 +125,8 @@ export function sheet(form: HTMLElement, instrument: Instrument, participant = "
     pairs.append(set);
   });
   check.addEventListener("change", () => { pairs.hidden = !check.checked; });
+  // a study that names its TLX asks that one: weighted shows the pairs, raw none
+  if (asked.tlx) { check.checked = asked.tlx === "weighted"; pairs.hidden = !check.checked; weighted.hidden = true; }
   form.append(weighted, pairs);
   return () => {
     const sliders = TLX_SUBSCALES.map((_, i) => form.querySelector<HTMLInputElement>(`input[name="tlx-${i}"]`)!);
@@ -127,5 +139,48 @@ export function sheet(form: HTMLElement, instrument: Instrument, participant = "
     const gap = chosen.findIndex((v) => v === undefined);
     if (gap >= 0) return { missing: `pairwise choice ${layout.order.indexOf(gap) + 1}` };
     return { answers, pairs: chosen as string[] };
+  };
+}
+
+function choice(name: string, legendText: string, options: [string, string][]): HTMLFieldSetElement {
+  const set = document.createElement("fieldset");
+  set.append(Object.assign(document.createElement("legend"), { textContent: legendText }));
+  for (const [value, text] of options) {
+    const label = document.createElement("label");
+    label.append(Object.assign(document.createElement("input"), { type: "radio", name, value }), ` ${text}`);
+    set.append(label);
+  }
+  return set;
+}
+
+const checked = (form: HTMLElement, name: string) => form.querySelector<HTMLInputElement>(`input[name="${name}"]:checked`)?.value;
+const EXPERIENCE: [string, string][] = [["1", "1 none"], ["2", "2"], ["3", "3"], ["4", "4"], ["5", "5 expert"]];
+
+/** Who the participant is, as the paper reports them: age, and prior experience with ROS and with VR/AR/MR. */
+function demographics(form: HTMLElement): () => Read {
+  const age = Object.assign(document.createElement("input"), { type: "number", min: "18", max: "120", step: "1", name: "age", id: "demo-age" });
+  const ageLabel = Object.assign(document.createElement("label"), { htmlFor: "demo-age", textContent: "Your age, in years " });
+  form.append(ageLabel, age);
+  form.append(choice("ros", "Your experience with ROS (the Robot Operating System) before today", EXPERIENCE));
+  form.append(choice("xr", "Your experience with VR, AR or MR headsets before today", EXPERIENCE));
+  return () => {
+    const years = Number(age.value);
+    if (!age.value || !Number.isInteger(years) || years < 18 || years > 120) return { missing: "your age (18 to 120)" };
+    const ros = checked(form, "ros"), xr = checked(form, "xr");
+    if (!ros) return { missing: "your experience with ROS" };
+    if (!xr) return { missing: "your experience with VR, AR or MR" };
+    return { answers: [years, Number(ros), Number(xr)] };
+  };
+}
+
+/** At the end: which method the participant preferred, and why (free text). */
+function overall(form: HTMLElement, conditions: string[]): () => Read {
+  form.append(choice("preferred", "Which way of placing the robot's goals did you prefer?", conditions.map((c, i) => [String(i), CONDITION_NAMES[c] ?? c])));
+  const why = Object.assign(document.createElement("textarea"), { id: "overall-why", name: "why", rows: 4, maxLength: 4000 });
+  form.append(Object.assign(document.createElement("label"), { htmlFor: "overall-why", textContent: "Why? (in your own words)" }), why);
+  return () => {
+    const preferred = checked(form, "preferred");
+    if (preferred === undefined) return { missing: "the way you preferred" };
+    return { answers: [Number(preferred)], text: why.value.trim() };
   };
 }
