@@ -11,7 +11,7 @@ import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
 import { PromptPanel } from "./prompt";
 import { StagePanel } from "./stage";
-import { HandPlacement } from "./hand";
+import { HandPlacement, beaconNear, preview } from "./hand";
 import type { PointerTrace } from "./sampler";
 import { decodeCells } from "./robotmap";
 import { ROUTE_DRIVEN, ROUTE_PLANNED, SceneView } from "./scene";
@@ -77,6 +77,7 @@ export class App {
   private picked: Picked | null = null;
   // a beacon picked with Tab is what a spoken Take, Go or Delete is for: a keyboard user points with it
   private pickedByKeyboard = false;
+  private xrSelecting = false; // the trigger press being held selected a beacon (manual, in AR)
   private robots: Robot[] = [];
   readonly hooks: Hooks;
 
@@ -316,6 +317,30 @@ export class App {
     this.movePointer(at);
   }
 
+  /** The controller's trigger (or a pinch) in the manual condition, at the ray's floor point: a
+   * press on a beacon selects it, a press elsewhere is where it stands; the drag turns it; the
+   * release confirms (placed, or the selected beacon moved there). */
+  private async xrHand(down: boolean): Promise<void> {
+    const at = this.pointer;
+    if (down) {
+      this.xrSelecting = false;
+      if (!at || this.hand.pending) return;
+      const near = this.hand.taken ? null : beaconNear(this.state.beacons, at);
+      if (near) {
+        this.hand.take(near.id);
+        this.xrSelecting = true; // this press selected: its release confirms nothing
+        this.view.highlight({ kind: "beacon", id: near.id });
+        this.answer.say("took the beacon: press where it should stand, drag toward where it faces, release");
+        return;
+      }
+      this.hand.press(at);
+      return;
+    }
+    if (this.xrSelecting) { this.xrSelecting = false; return; }
+    await this.handAim(at);
+    this.view.showCandidate(null);
+  }
+
   /** Enter on the scene: the first places at the cursor, the second faces the cursor. */
   private handKey(): void {
     if (!this.pointer) return;
@@ -398,6 +423,11 @@ export class App {
     if (!at) return; // off the floor (the sky, the panel): the pointer stays where it last rested
     this.pointer = at;
     this.view.showCursor(at);
+    if (this.menu.mode === "hand") { // the beacon being placed by hand turns with the drag
+      const turning = preview(this.hand.pending, at);
+      this.view.showCandidate(turning?.position ?? null, turning?.rotation);
+      return;
+    }
     this.view.showCandidate(this.menu.mode === "add" || this.menu.mode === "place" ? at : null);
   }
 
@@ -596,8 +626,14 @@ export class App {
     await this.voice.ensureMic();
     this.xr = new XrController(this.view, {
       onPointer: (at) => this.movePointer(at),
-      onPress: (down) => void this.voice.hold(down),
+      // the manual condition is MRNaB's gesture: press on the floor, drag to turn, release to confirm
+      onPress: (down) => { if (this.menu.mode === "hand") void this.xrHand(down); else void this.voice.hold(down); },
       onNextMode: () => {
+        if (this.menu.condition === "manual") { // the gesture baseline has one mode: Place, or off
+          if (this.menu.mode === "off") this.menu.press("Beacon");
+          void this.press(this.menu.mode === "hand" ? "Back" : "Place");
+          return;
+        }
         const order: Button[] = ["Add", "Edit", "Go", "Delete", "Off"];
         const current = { add: "Add", take: "Edit", place: "Edit", go: "Go", delete: "Delete" }[this.menu.mode as string];
         if (this.menu.mode === "off") this.menu.press("Beacon");

@@ -7,6 +7,25 @@ import { facing, type Quat, type Vec3 } from "./frames";
 
 /** Shorter drags than this set no heading (a hand shakes; a heading from 2 cm is a guess). */
 export const MIN_AIM_M = 0.15;
+/** A press on the floor this close to a beacon selects it (a ray, not a mouse: a hand's width). */
+export const SELECT_M = 0.3;
+
+/** The beacon nearest ``at`` across the floor within ``within`` metres, or null. */
+export function beaconNear<B extends { id: string; position: Vec3 }>(beacons: B[], at: Vec3, within = SELECT_M): B | null {
+  let best: B | null = null, bestD = within;
+  for (const b of beacons) {
+    const d = Math.hypot(b.position.x - at.x, b.position.z - at.z);
+    if (d <= bestD) { best = b; bestD = d; }
+  }
+  return best;
+}
+
+/** The beacon a placement in progress would make: at the pressed spot, facing ``to`` once far
+ * enough (null: nothing pending, or no heading yet). */
+export function preview(from: Vec3 | null, to: Vec3): { position: Vec3; rotation: Quat } | null {
+  if (!from || Math.hypot(to.x - from.x, to.z - from.z) < MIN_AIM_M) return null;
+  return { position: from, rotation: facing(from, to) };
+}
 
 /** ``seconds``: the gesture's press to release (or to the click that set the heading): the
  * manual condition's generation time, as the paper times the gesture baseline. */
