@@ -15,9 +15,9 @@ beforeAll(async () => {
 });
 afterAll(async () => { await browser?.close(); });
 
-/** Point the right controller's ray at ``at`` on the floor, from a hand held at ``hand``. */
-async function aim(page: Page, hand: Vec3, at: Vec3): Promise<void> {
-  await page.evaluate(({ hand, at }) => {
+/** Point the right controller's ray (or the right hand's) at ``at`` on the floor, from a hand held at ``hand``. */
+async function aim(page: Page, hand: Vec3, at: Vec3, input: "controllers" | "hands" = "controllers"): Promise<void> {
+  await page.evaluate(({ hand, at, input }) => {
     const d = { x: at.x - hand.x, y: at.y - hand.y, z: at.z - hand.z };
     const n = Math.hypot(d.x, d.y, d.z);
     const b = { x: d.x / n, y: d.y / n, z: d.z / n };
@@ -26,10 +26,10 @@ async function aim(page: Page, hand: Vec3, at: Vec3): Promise<void> {
     const cross = { x: a.y * b.z - a.z * b.y, y: a.z * b.x - a.x * b.z, z: a.x * b.y - a.y * b.x };
     const w = 1 + (a.x * b.x + a.y * b.y + a.z * b.z);
     const m = Math.hypot(cross.x, cross.y, cross.z, w);
-    const c = (window as any).mrposXr.controllers.right;
+    const c = (window as any).mrposXr[input].right;
     c.position.set(hand.x, hand.y, hand.z);
     c.quaternion.set(cross.x / m, cross.y / m, cross.z / m, w / m);
-  }, { hand, at });
+  }, { hand, at, input });
 }
 
 async function pull(page: Page): Promise<void> {
@@ -64,9 +64,12 @@ async function layMarker(page: Page): Promise<{ hand: Vec3; centre: Vec3; arrowT
   return { hand, centre, arrowTip, floorY };
 }
 
-/** The trigger held (or released): the ray's floor point is where it acts. */
-async function trigger(page: Page, down: boolean): Promise<void> {
-  await page.evaluate((v) => (window as any).mrposXr.controllers.right.updateButtonValue("trigger", v), down ? 1 : 0);
+/** The trigger held (or released), or the hand's pinch: the ray's floor point is where it acts. */
+async function trigger(page: Page, down: boolean, input: "controllers" | "hands" = "controllers"): Promise<void> {
+  await page.evaluate(({ v, input }) => {
+    const right = (window as any).mrposXr[input].right;
+    if (input === "hands") right.updatePinchValue(v); else right.updateButtonValue("trigger", v);
+  }, { v: down ? 1 : 0, input });
   await page.waitForTimeout(200);
 }
 
@@ -108,7 +111,7 @@ describe("immersive-ar (emulated Quest 3)", () => {
     expect(atTruth(stored, c.truth[0]).d).toBeLessThan(0.05);
   });
 
-  test("the manual condition is MRNaB's gesture: press on the floor, drag to turn, release; select a beacon and do the same to move it", async () => {
+  test("the manual condition is MRNaB's gesture: press on the floor, drag to turn, release; select a beacon and do the same to move it; by controller and by hand", async () => {
     const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
     const asAdmin = <T = any>(method: string, path: string, body?: unknown) => api<T>(method, path, body, ADMIN);
     for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
@@ -129,15 +132,15 @@ describe("immersive-ar (emulated Quest 3)", () => {
       await squeeze(page); // grip: Place, the condition's one mode
       await expect.poll(() => page.evaluate(() => (window as any).mrpos.mode)).toBe("hand");
       /** One gesture: the trigger pressed with the ray at ``from``, dragged to ``to``, released. */
-      const gesture = async (from: [number, number], to: [number, number]) => {
-        await aim(page, hand, world(...from));
+      const gesture = async (from: [number, number], to: [number, number], input: "controllers" | "hands" = "controllers") => {
+        await aim(page, hand, world(...from), input);
         await page.waitForTimeout(250);
-        await trigger(page, true);
+        await trigger(page, true, input);
         for (let k = 1; k <= 4; k++) { // the drag, in steps the frame loop follows
-          await aim(page, hand, world(from[0] + ((to[0] - from[0]) * k) / 4, from[1] + ((to[1] - from[1]) * k) / 4));
+          await aim(page, hand, world(from[0] + ((to[0] - from[0]) * k) / 4, from[1] + ((to[1] - from[1]) * k) / 4), input);
           await page.waitForTimeout(120);
         }
-        await trigger(page, false);
+        await trigger(page, false, input);
       };
       await gesture([0.5, 1.0], [0.5, 2.0]); // stands at (0.5, 1), faces +z: yaw 0
       await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(1);
@@ -161,6 +164,14 @@ describe("immersive-ar (emulated Quest 3)", () => {
       expect(Math.hypot(moved.position.x - 1.0, moved.position.z - 1.5)).toBeLessThan(0.05);
       expect(Math.abs(yawDeg(moved.rotation) + 90)).toBeLessThan(3);
       await page.screenshot({ path: join(OUT, "xr-manual-moved.png") });
+      // the same with a hand: its ray and a pinch
+      await page.evaluate(() => { const d = (window as any).mrposXr; d.primaryInputMode = "hand"; d.hands.right.connected = true; });
+      await page.waitForTimeout(500); // the hand's input source joins, and its hit test
+      await gesture([-1.0, 2.0], [-1.0, 1.0], "hands"); // faces -z: yaw 180
+      await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(3);
+      const pinched = (await api<any[]>("GET", "/v1/beacons")).find((b) => b.id !== first.id && b.id !== second.id)!;
+      expect(Math.hypot(pinched.position.x + 1.0, pinched.position.z - 2.0)).toBeLessThan(0.05);
+      expect(180 - Math.abs(yawDeg(pinched.rotation))).toBeLessThan(3);
       // a spoken command in the manual trial: refused, and counted as an attempt
       const form = new FormData();
       form.append("audio", new Blob([readFileSync(command("u01_enus").wav)], { type: "audio/wav" }), "say.wav");
@@ -169,11 +180,12 @@ describe("immersive-ar (emulated Quest 3)", () => {
       expect(spoken.status).toBe(409);
       expect((await spoken.json()).type).toBe("urn:mrpos:problem:spoken-commands-off");
       const ended = await asAdmin("POST", `/v1/trials/${trial.id}/end`);
-      expect([ended.metrics.adds, ended.metrics.edits, ended.metrics.refused]).toEqual([2, 1, 1]);
+      expect([ended.metrics.adds, ended.metrics.edits, ended.metrics.refused]).toEqual([3, 1, 1]);
       expect(ended.commands.map((c: any) => c.outcome)).toEqual(["refused"]);
       expect(ended.metrics.generation_s).toBeGreaterThan(0); // each gesture's press to release
-    } finally {
+    } finally { // a failed run leaves no trial running on the page's token
       await manual.close();
+      if ((await asAdmin("GET", `/v1/trials/${trial.id}`)).running) await asAdmin("POST", `/v1/trials/${trial.id}/end`);
     }
   });
 });

@@ -41,7 +41,7 @@ export class XrController {
   async enter(): Promise<void> {
     const session = await navigator.xr!.requestSession("immersive-ar", {
       requiredFeatures: ["local-floor"],
-      optionalFeatures: ["hit-test", "anchors", "dom-overlay"],
+      optionalFeatures: ["hit-test", "anchors", "dom-overlay", "hand-tracking"], // hands: the ray and pinch of the gesture baseline
       domOverlay: { root: this.overlay },
     } as XRSessionInit);
     this.session = session;
