@@ -170,6 +170,8 @@ def test_the_page_end_to_end_in_chromium(tmp_path, ros_env):
             "stage.png",
             "manual-placed.png",
             "experimenter-running.png",
+            "experimenter-manual.png",
+            "xr-manual-moved.png",
             "experimenter.png",
             "experimenter-sus.png",
             "participant-demographics.png",

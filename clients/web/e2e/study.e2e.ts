@@ -6,7 +6,10 @@ import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
 import { TLX_KEYS, TLX_PAIRS } from "../src/questionnaire";
-import { OUT, api, axeViolations, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, speakPointing, yawDeg } from "./harness";
+import { readFileSync } from "node:fs";
+import { placeTarget, targetToWorld } from "../src/frames";
+import { aim, drag as rayDrag, layMarker, squeeze, trigger } from "./xr-input";
+import { OUT, TOKEN, URL_, api, axeViolations, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, ready, speakPointing, yawDeg } from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const PAGE_TOKEN = "demo-headset"; // the name of mrpos demo's headset token, which the page signs in with
@@ -105,13 +108,21 @@ describe("the Stage button", () => {
 });
 
 describe("the experimenter's page", () => {
-  test("creates the paper's study, registers a participant, records consent, runs a practice round and their spoken first trial against the marks, takes the sheets and saves the report", async () => {
+  test("the paper's procedure for one participant: consent, about you, voice calibration, instructions, practice, a spoken trial against the marks, its sheets on their device, a manual trial by IWER's controller, its sheets, the overall questionnaire, the report", async () => {
     const browser = await launch();
     try {
       const page = await open(browser, "study/", ADMIN, { width: 1440, height: 900 });
       await page.waitForSelector("body[data-ready=true]", { timeout: 20_000 });
       await page.click("#study-paper");
       await expect.poll(() => page.textContent("#answer")).toContain("Stage 1 (1 targets), Stage 2 (3 targets)");
+      // the procedure itself, in a study of the paper's Stage 1 alone (one trial per condition), made
+      // by the API from the same preset and picked on the page
+      const paper = await asAdmin("GET", "/v1/studies/presets/paper");
+      const one = await asAdmin("POST", "/v1/studies", { ...paper, name: `procedure ${Date.now() % 100000}`, stages: [paper.stages[0]] });
+      await page.reload();
+      await page.waitForSelector("body[data-ready=true]", { timeout: 20_000 });
+      await page.selectOption("#study-pick", one.id);
+      await expect.poll(() => page.textContent("#room-stage")).toContain("Stage 1: 1 target mark");
       const register = async (code: string) => {
         await page.fill("#participant-code", code);
         await page.keyboard.press("Enter"); // the form submits by keyboard
@@ -192,24 +203,104 @@ describe("the experimenter's page", () => {
       await expect.poll(() => page.locator("#topview circle.beacon:not(.spare)").count(), { timeout: 10_000 }).toBe(1);
       expect(await page.locator("#topview circle.mark").count()).toBe(1);
       expect(await page.textContent("#topview title")).toContain("1 target mark, 1 beacons (1 on a mark, 0 spare)");
+      await page.evaluate(() => scrollTo(0, 0)); // the whole session at a glance
       await page.screenshot({ path: join(OUT, "experimenter-running.png") });
       await page.click("#trial-end");
       await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 1 add, 0 edit, [\d.]+ cm/);
       await page.screenshot({ path: join(OUT, "experimenter.png") });
-      expect(await page.textContent("#trial-start")).toContain("Stage 2");
+      expect(await page.textContent("#trial-start")).toBe(`Start manual · Stage 1 for ${code}`); // their order's next
       for (const viewport of [{ width: 1440, height: 900 }, { width: 800, height: 900 }]) { // axe-core: laptop, narrow
         await page.setViewportSize(viewport);
         expect(await axeViolations(page), `${viewport.width}x${viewport.height}`).toEqual([]);
       }
       await page.setViewportSize({ width: 1440, height: 900 });
-      // the SUS on the participant's own device: all 5 on positive items, 1 on negative ones -> 100
-      await page.click("#send-sus");
-      await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe("System Usability Scale — after: Speech and pointing (MRPoS)");
-      for (let i = 0; i < 10; i++) await headset.check(`#prompt-box input[name="sus-${i}"][value="${i % 2 === 0 ? 5 : 1}"]`);
-      await headset.screenshot({ path: join(OUT, "participant-sus.png") });
-      expect(await axeViolations(headset)).toEqual([]);
+      // the sheets after speech and pointing, on the participant's own device
+      const sus = async (condition: string, shot?: string) => { // all 5 on positive items, 1 on negative ones: 100
+        await page.click("#send-sus");
+        await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe(`System Usability Scale — after: ${condition}`);
+        for (let i = 0; i < 10; i++) await headset.check(`#prompt-box input[name="sus-${i}"][value="${i % 2 === 0 ? 5 : 1}"]`);
+        if (shot) { await headset.screenshot({ path: join(OUT, shot) }); expect(await axeViolations(headset)).toEqual([]); }
+        await headset.click("#prompt-submit");
+        await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
+      };
+      // the weighted NASA-TLX (the study's): mental demand at 80, the rest at 50; each pair's first
+      // subscale chosen (mental 5 times, physical 4, ... frustration never): (80*5 + 50*10)/15 = 60
+      const tlx = async (condition: string, checkUnanswered = false) => {
+        await page.click("#send-nasa-tlx");
+        await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe(`NASA Task Load Index — after: ${condition}`);
+        const slide = (i: number, v: number) => headset.$eval(`#prompt-box input[name="tlx-${i}"]`, (el: any, v) => { el.value = String(v); el.dispatchEvent(new Event("input")); }, v);
+        await slide(0, 80);
+        if (checkUnanswered) { // a slider nobody moved is no answer (not 50): the sheet says which one, and nothing is sent
+          await headset.click("#prompt-submit");
+          await expect.poll(() => headset.textContent("#answer")).toContain("Physical demand: not answered yet");
+        }
+        for (let i = 1; i < 6; i++) await slide(i, 50);
+        expect(await headset.isHidden("#tlx-weighted")).toBe(true); // the study says weighted: the pairs are asked
+        // the pairs come in this participant's own order and sides; choose each pair's first subscale
+        const sides = await headset.$$eval("#prompt-box fieldset", (sets) => sets.map((s) => s.querySelector("input")!.value));
+        expect(new Set(sides).size).toBeGreaterThan(1);
+        for (const [k, [a]] of TLX_PAIRS.entries()) await headset.check(`#prompt-box input[name="pair-${k}"][value="${TLX_KEYS[a]}"]`);
+        await headset.click("#prompt-submit");
+        await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
+      };
+      const SPOKEN = "Speech and pointing (MRPoS)", BY_HAND = "By hand (press, drag, release)";
+      await sus(SPOKEN, "participant-sus.png");
+      await tlx(SPOKEN, true);
+
+      // the manual condition: its instructions, then MRNaB's gesture on the headset in WebXR, by IWER's controller
+      await page.click("#send-instructions");
+      await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe(`Your next trial, Stage 1: ${BY_HAND}`);
       await headset.click("#prompt-submit");
-      await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
+      await expect.poll(() => headset.isHidden("#prompt-box")).toBe(true);
+      await page.click("#trial-start");
+      await expect.poll(() => page.textContent("#trial-live")).toContain(`running: ${code} · manual · Stage 1`);
+      const xrBrowser = await launch();
+      try {
+        const xr = await open(xrBrowser, "?emulate-xr");
+        await ready(xr);
+        await xr.click("#stage");
+        await expect.poll(() => xr.textContent("#stage-status"), { timeout: 10_000 }).toContain(`${code} · manual`);
+        const { hand, centre, arrowTip } = await layMarker(xr);
+        const placement = placeTarget(centre, arrowTip);
+        const world = (x: number, z: number) => targetToWorld(placement, { x, y: 0, z });
+        await squeeze(xr); // grip: Place, the condition's one mode
+        await expect.poll(() => xr.evaluate(() => (window as any).mrpos.mode)).toBe("hand");
+        const mark = one.stages[0].targets[0].position, yaw = (210 * Math.PI) / 180; // the mark faces the tissue box at 210°
+        await rayDrag(xr, hand, world, [mark.x, mark.z], [mark.x + Math.sin(yaw), mark.z + Math.cos(yaw)]); // on the mark
+        await rayDrag(xr, hand, world, [1.0, 1.0], [1.0, 2.0]); // a second, elsewhere
+        await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(2);
+        const spare = (await api<any[]>("GET", "/v1/beacons")).find((b) => Math.hypot(b.position.x - 1.0, b.position.z - 1.0) < 0.1)!;
+        await aim(xr, hand, world(1.0, 1.0)); // select it (a press and release on it), then the same gesture moves it
+        await xr.waitForTimeout(250);
+        await trigger(xr, true);
+        await trigger(xr, false);
+        await rayDrag(xr, hand, world, [0.5, 0.5], [1.5, 0.5]);
+        await expect.poll(async () => (await api<any>("GET", `/v1/beacons/${spare.id}`)).version, { timeout: 10_000 }).toBe(2);
+        await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("2 add, 1 edit");
+        // a spoken command in the manual trial: refused, and counted as an attempt
+        const form = new FormData();
+        form.append("audio", new Blob([readFileSync(command("u01_enus").wav)], { type: "audio/wav" }), "say.wav");
+        form.append("request", JSON.stringify({ mode: "add", pointer: [] }));
+        const spoken = await fetch(`${URL_}/v1/interactions`, { method: "POST", headers: { Authorization: `Bearer ${TOKEN}` }, body: form });
+        expect(spoken.status).toBe(409);
+        await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("1 refused");
+        await page.evaluate(() => scrollTo(0, 0)); // the whole session at a glance
+        await page.screenshot({ path: join(OUT, "experimenter-manual.png") });
+      } finally {
+        await xrBrowser.close();
+      }
+      await page.click("#trial-end");
+      await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 2 add, 1 edit, [\d.]+ cm/);
+      const manual = (await asAdmin<any[]>("GET", `/v1/studies/${one.id}/trials`)).find((t) => t.condition === "manual")!;
+      expect(manual.metrics.targets[0].location_error_m).toBeLessThan(0.05);
+      expect(manual.metrics.targets[0].rotation_error_deg).toBeLessThan(3);
+      expect(manual.metrics.refused).toBe(1);
+      await sus(BY_HAND);
+      await tlx(BY_HAND);
+      const scored = (await asAdmin<any>("GET", `/v1/studies/${one.id}`)).sheets.filter((x: any) => x.participant === code);
+      expect(scored.map((x: any) => [x.instrument, x.condition, x.score])).toEqual([
+        ["demographics", "", 0], ["sus", "mrpos", 100], ["nasa-tlx", "mrpos", 60], ["sus", "manual", 100], ["nasa-tlx", "manual", 60],
+      ]);
       // the overall questionnaire at the end, with a free answer (sealed in the log)
       await page.click("#send-overall");
       await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe("At the end");
@@ -222,24 +313,7 @@ describe("the experimenter's page", () => {
       await page.locator("#sheet-form").scrollIntoViewIfNeeded();
       await page.screenshot({ path: join(OUT, "experimenter-sus.png") });
       await page.click("#sheet-form button[type=submit]");
-      await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s SUS for (mrpos|manual): 75\\.0`));
-      // the weighted NASA-TLX: mental demand at 80, the rest at 50; each pair's first subscale chosen
-      // (mental 5 times, physical 4, ... frustration never): (80*5 + 50*10)/15 = 60
-      await page.selectOption("#sheet-instrument", "nasa-tlx");
-      await page.$eval('input[name="tlx-0"]', (el: any) => { el.value = "80"; el.dispatchEvent(new Event("input")); });
-      // a slider nobody moved is no answer (not 50): the sheet says which one, and nothing is sent
-      await page.click("#sheet-form button[type=submit]");
-      await expect.poll(() => page.textContent("#answer")).toContain("Physical demand is not answered yet");
-      for (let i = 1; i < 6; i++) {
-        await page.$eval(`input[name="tlx-${i}"]`, (el: any) => { el.value = "50"; el.dispatchEvent(new Event("input")); });
-      }
-      await page.check("#tlx-weighted");
-      // the pairs come in this participant's own order and sides; choose each pair's first subscale
-      const sides = await page.$$eval("#sheet-fields fieldset", (sets) => sets.map((s) => s.querySelector("input")!.value));
-      expect(new Set(sides).size).toBeGreaterThan(1);
-      for (const [k, [a]] of TLX_PAIRS.entries()) await page.check(`input[name="pair-${k}"][value="${TLX_KEYS[a]}"]`);
-      await page.click("#sheet-form button[type=submit]");
-      await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s NASA-TLX for (mrpos|manual): 60\\.0`));
+      await expect.poll(() => page.textContent("#answer")).toMatch(new RegExp(`${code}'s SUS for manual: 75\\.0`));
       // the report, from the page alone
       const [download] = await Promise.all([page.waitForEvent("download"), page.click("#study-report")]);
       const zip = join(OUT, "report.zip");

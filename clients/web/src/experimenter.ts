@@ -10,6 +10,7 @@ import { sheet, type Instrument, type Read } from "./questionnaire";
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 export interface Next { condition: string; stage: string }
+const ONCE = new Set<Instrument>(["demographics", "overall"]); // sheets answered once per participant
 export type Step = Schemas["PromptCreate"]["step"];
 
 const STEP_NAMES: Record<string, string> = {
@@ -51,6 +52,7 @@ export class ExperimenterPage {
   private beacons: Beacon[] = [];
   private timer: number | undefined;
   private deviceTimer: number | undefined;
+  private sheetFor: string | null = null; // the study the sheet form was laid out for
   private answers: () => Read = () => ({ missing: "the sheet" });
 
   constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void) {
@@ -97,6 +99,7 @@ export class ExperimenterPage {
       this.running = this.trials.find((t) => t.running) ?? null;
       this.follow();
       this.paint();
+      if (this.sheetFor !== (this.study?.id ?? null)) this.showSheet(); // the study says which TLX; a reload keeps answers typed
       this.watchDevice();
     } catch (e) { this.fail(e as Error); }
   }
@@ -269,7 +272,11 @@ export class ExperimenterPage {
   }
 
   private showSheet(): void {
-    this.answers = sheet($("sheet-fields"), $<HTMLSelectElement>("sheet-instrument").value as Instrument, this.participant);
+    const study = this.study, instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
+    this.sheetFor = study?.id ?? null;
+    $("sheet-condition").parentElement!.querySelectorAll<HTMLElement>("[for=sheet-condition], #sheet-condition")
+      .forEach((e) => { e.hidden = ONCE.has(instrument); }); // answered once per participant: about no condition
+    this.answers = sheet($("sheet-fields"), instrument, this.participant, { tlx: (study?.tlx ?? null) as "raw" | "weighted" | null, conditions: study?.conditions });
   }
 
   private async submitSheet(): Promise<void> {
@@ -277,9 +284,10 @@ export class ExperimenterPage {
     if (!study || !this.participant) return;
     if ("missing" in filled) { this.say(`${filled.missing} is not answered yet: every item needs an answer`); return; }
     const instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
+    const condition = ONCE.has(instrument) ? null : ($<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual");
     try {
-      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition: $<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual", instrument, text: "", ...filled });
-      this.say(`${s.participant}'s ${instrument.toUpperCase()} for ${s.condition}: ${s.score.toFixed(1)}`);
+      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition, instrument, text: "", ...filled });
+      this.say(ONCE.has(instrument) ? `${s.participant}'s ${instrument} sheet saved` : `${s.participant}'s ${instrument.toUpperCase()} for ${s.condition}: ${s.score.toFixed(1)}`);
       this.showSheet();
     } catch (e) { this.fail(e as Error); }
   }
