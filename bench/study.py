@@ -61,7 +61,8 @@ def place(rng: random.Random, t: P.StageTarget, spread: float) -> tuple[Vec3, fl
 
 def trial(store: EventStore, rng: random.Random, study_id: str, code: str, condition: str, stage: P.StudyStage) -> str:
     with store.write(ADMIN) as tx:
-        t = studies.start_trial(tx, study_id, code, condition, stage.name, PARTICIPANT.name)
+        # the room is not cleared: the other headsets' beacons between trials are a busy lab's, not this room's
+        t = studies.start_trial(tx, study_id, code, condition, stage.name, PARTICIPANT.name, clear_room=False)
     made: list[BeaconState] = []
     if condition == "manual":
         for target in stage.targets:  # each placed, then turned once
@@ -166,7 +167,7 @@ def main() -> None:
 
     # one trial running while the log grows past it
     with store.write(ADMIN) as tx:
-        running = studies.start_trial(tx, study.id, "P01", "manual", stages[1].name, PARTICIPANT.name)
+        running = studies.start_trial(tx, study.id, "P01", "manual", stages[1].name, PARTICIPANT.name, clear_room=False)
     for target in stages[1].targets:
         p, _ = place(rng, target, 0.05)
         with store.write(PARTICIPANT) as tx:
