@@ -6,6 +6,7 @@ and the checks a reported map's cells must pass.
 from __future__ import annotations
 
 import base64
+import functools
 import hashlib
 import math
 import zlib
@@ -108,6 +109,15 @@ def map_point(robot_map: RobotMap, position: Vec3) -> tuple[float, float]:
     return float(turned[0] + t.x), float(turned[1] + t.y)
 
 
+@functools.lru_cache(maxsize=8)
+def _cells(data: str, height: int, width: int) -> np.ndarray:
+    """A map's cells, decoded once per map: every Go to a robot reads the same map until it changes
+    (a 4000 x 4000 map is 16 MB to inflate)."""
+    cells = np.frombuffer(zlib.decompress(base64.b64decode(data)), np.int8).reshape(height, width)
+    cells.flags.writeable = False
+    return cells
+
+
 def goal_refusal(robot_map: RobotMap, position: Vec3) -> str | None:
     """Why the robot cannot be sent to ``position`` by its own map — off the map, in a cell it does
     not know, in an obstacle, or closer to one than its footprint allows — or None. Nav2's planner
@@ -118,8 +128,7 @@ def goal_refusal(robot_map: RobotMap, position: Vec3) -> str | None:
     if cell is None:
         return f"{where} is outside it"
     row, col = cell
-    raw = zlib.decompress(base64.b64decode(robot_map.data))
-    cells = np.frombuffer(raw, np.int8).reshape(robot_map.height, robot_map.width)
+    cells = _cells(robot_map.data, robot_map.height, robot_map.width)
     if cells[row, col] < 0:
         return f"{where} is a cell the robot has not mapped"
     if cells[row, col] >= OCCUPIED:
