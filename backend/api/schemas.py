@@ -357,6 +357,11 @@ class Navigation(BaseModel):
     robot_id: str | None
     goal: Pose = Field(description="the beacon's pose when Go was said, image-target frame; a route's last stop")
     waypoints: list[RouteStop] = Field(description="a route's stops in order; empty for a Go to one beacon")
+    chosen: str | None = Field(
+        None,
+        description="how the server chose the robot where the request named none: the nearest free one, by the "
+        "length of its path on its own map where that map is known, else in a straight line (which, and how far)",
+    )
     status: NavigationStatus
     cancel_requested: bool
     feedback: dict | None = Field(
@@ -379,6 +384,7 @@ class Navigation(BaseModel):
             robot_id=s.robot_id,
             goal=Pose.of(s.goal_position, s.goal_rotation),
             waypoints=[RouteStop(beacon_id=w.beacon_id, pose=Pose.of(w.position, w.rotation)) for w in s.waypoints],
+            chosen=s.chosen,
             status=s.status,
             cancel_requested=s.cancel_requested,
             feedback=s.feedback,

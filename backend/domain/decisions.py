@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import re
 import unicodedata
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -291,26 +291,50 @@ NO_ROBOT_KNOWN = (
 )
 
 
-def choose_robot(goal: Vec3, fleet: Iterable[FleetRobot]) -> str:
+@dataclass(frozen=True)
+class Chosen:
+    """The robot a Go that named none was given to, and how near it was measured."""
+
+    robot_id: str
+    distance_m: float
+    measured: str  # "path on its map" or "straight line"
+    free: bool
+
+    def said(self) -> str:
+        who = "nearest free robot" if self.free else "nearest robot (none is free)"
+        return f"{who}, {self.distance_m:.1f} m by {self.measured}"
+
+
+def choose_robot(
+    goal: Vec3, fleet: Iterable[FleetRobot], path_m: Callable[[FleetRobot], float | None] | None = None
+) -> Chosen:
     """Which robot a Go that names none is for, so that exactly one daemon takes it: the nearest
     free robot; none free, the nearest (it preempts only its own goal). With no robot known (none
     has reported a pose lately) nobody is sent: a Go every daemon took would send every robot.
-    Nearness is the straight line in the target frame, walls or not."""
+    Nearness is the length of the robot's path on its own map where ``path_m`` gives one (walls
+    between straight-line neighbours count), else the straight line in the target frame; the
+    answer says which."""
     robots = list(fleet)
     if not robots:
         raise Conflict(NO_ROBOT_KNOWN)
     pool = [r for r in robots if r.free] or robots
 
-    def distance(r: FleetRobot) -> tuple[float, str]:
-        return (math.hypot(r.position.x - goal.x, r.position.z - goal.z), r.robot_id)
+    def measured(r: FleetRobot) -> Chosen:
+        on_map = path_m(r) if path_m is not None else None
+        if on_map is not None:
+            return Chosen(r.robot_id, on_map, "path on its map", r.free)
+        return Chosen(r.robot_id, math.hypot(r.position.x - goal.x, r.position.z - goal.z), "straight line", r.free)
 
-    return min(pool, key=distance).robot_id
+    return min((measured(r) for r in pool), key=lambda c: (c.distance_m, c.robot_id))
 
 
-def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | None) -> NewEvent:
-    """Go: the goal is the beacon's pose now; moving the beacon later does not redirect this robot."""
+def request_navigation(
+    navigation_id: str, beacon: BeaconState, robot_id: str | None, chosen: str | None = None
+) -> NewEvent:
+    """Go: the goal is the beacon's pose now; moving the beacon later does not redirect this robot.
+    ``chosen``: how the server chose the robot, where the request named none."""
     payload = P.NavigationRequested(
-        beacon_id=beacon.id, robot_id=robot_id, position=beacon.position, rotation=beacon.rotation
+        beacon_id=beacon.id, robot_id=robot_id, position=beacon.position, rotation=beacon.rotation, chosen=chosen
     )
     return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
 
@@ -318,7 +342,9 @@ def request_navigation(navigation_id: str, beacon: BeaconState, robot_id: str | 
 ROUTE_MAX = 50  # stops in one route
 
 
-def request_route(navigation_id: str, stops: list[BeaconState], robot_id: str | None) -> NewEvent:
+def request_route(
+    navigation_id: str, stops: list[BeaconState], robot_id: str | None, chosen: str | None = None
+) -> NewEvent:
     """A route: the stops' poses now, in the order given; the robot ends at the last one."""
     if len(stops) < 2:
         raise InvalidInput("a route has two or more beacons; to send a robot to one, use its Go")
@@ -330,7 +356,12 @@ def request_route(navigation_id: str, stops: list[BeaconState], robot_id: str | 
     waypoints = tuple(P.Waypoint(b.id, b.position, b.rotation) for b in stops)
     last = stops[-1]
     payload = P.NavigationRequested(
-        beacon_id=last.id, robot_id=robot_id, position=last.position, rotation=last.rotation, waypoints=waypoints
+        beacon_id=last.id,
+        robot_id=robot_id,
+        position=last.position,
+        rotation=last.rotation,
+        waypoints=waypoints,
+        chosen=chosen,
     )
     return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
 

@@ -95,6 +95,7 @@ class NavigationRequested:
     rotation: Quat
     robot_id: str | None = None
     waypoints: tuple[Waypoint, ...] = ()
+    chosen: str | None = None  # how the server chose the robot where the request named none
 
 
 @dataclass(frozen=True, slots=True)

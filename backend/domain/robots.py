@@ -110,7 +110,7 @@ def map_point(robot_map: RobotMap, position: Vec3) -> tuple[float, float]:
 
 
 @functools.lru_cache(maxsize=8)
-def _cells(data: str, height: int, width: int) -> np.ndarray:
+def map_cells(data: str, height: int, width: int) -> np.ndarray:
     """A map's cells, decoded once per map: every Go to a robot reads the same map until it changes
     (a 4000 x 4000 map is 16 MB to inflate)."""
     cells = np.frombuffer(zlib.decompress(base64.b64decode(data)), np.int8).reshape(height, width)
@@ -128,7 +128,7 @@ def goal_refusal(robot_map: RobotMap, position: Vec3) -> str | None:
     if cell is None:
         return f"{where} is outside it"
     row, col = cell
-    cells = _cells(robot_map.data, robot_map.height, robot_map.width)
+    cells = map_cells(robot_map.data, robot_map.height, robot_map.width)
     if cells[row, col] < 0:
         return f"{where} is a cell the robot has not mapped"
     if cells[row, col] >= OCCUPIED:

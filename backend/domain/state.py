@@ -58,6 +58,7 @@ class NavigationState(Audited):
     error_code: int | None
     error_msg: str | None
     waypoints: tuple[P.Waypoint, ...] = ()  # a route's stops in order; empty for a Go to one beacon
+    chosen: str | None = None  # how the robot was chosen where the request named none
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -231,6 +232,7 @@ def apply(state: State | None, ev: RecordedEvent) -> State:
                 error_code=None,
                 error_msg=None,
                 waypoints=p.waypoints,
+                chosen=p.chosen,
                 **_created(ev),
             )
         case P.StudyCreated():

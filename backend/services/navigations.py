@@ -6,7 +6,7 @@ import uuid
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 
-from ..domain import decisions
+from ..domain import decisions, paths
 from ..domain import robots as reported
 from ..domain.errors import InvalidInput, NotFound
 from ..domain.geometry import Vec3
@@ -35,19 +35,27 @@ def go(
     """A Go that names no robot is given to one of the robots ``registry`` has heard from within
     ``stale_after_s`` (decisions.choose_robot), so that exactly one daemon takes it."""
     beacon = beacons.get(tx, beacon_id)
-    robot_id = _robot_for(tx, beacon.position, robot_id, registry, stale_after_s)
+    robot_id, chosen = _robot_for(tx, beacon.position, robot_id, registry, stale_after_s)
     _reachable(registry, robot_id, [beacon])
-    [state] = tx.record_as(NavigationState, [decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id)])
+    request = decisions.request_navigation(str(uuid.uuid4()), beacon, robot_id, chosen)
+    [state] = tx.record_as(NavigationState, [request])
     return state
 
 
 def _robot_for(
     tx: Tx, first_stop: Vec3, named: str | None, registry: RobotRegistry | None, stale_after_s: float
-) -> str | None:
-    """The robot named, else the one the fleet's rule gives the first stop to."""
+) -> tuple[str | None, str | None]:
+    """The robot named, else the one the fleet's rule gives the first stop to, and how it was chosen:
+    nearest by its path on its own map where the registry has that map, else in a straight line."""
     if named is not None or registry is None:
-        return named
-    return decisions.choose_robot(first_stop, robots.fleet(tx, registry, stale_after_s))
+        return named, None
+
+    def on_its_map(r: decisions.FleetRobot) -> float | None:
+        robot_map = registry.map(r.robot_id)
+        return None if robot_map is None else paths.path_length_m(robot_map, r.position, first_stop)
+
+    chosen = decisions.choose_robot(first_stop, robots.fleet(tx, registry, stale_after_s), on_its_map)
+    return chosen.robot_id, chosen.said()
 
 
 def _reachable(registry: RobotRegistry | None, robot_id: str | None, stops: list[BeaconState]) -> None:
@@ -71,10 +79,11 @@ def route(
     """A drive through several beacons in order; a route naming no robot goes to the one a Go to
     its first beacon would."""
     stops = [beacons.get(tx, b) for b in beacon_ids]
+    chosen = None
     if stops:
-        robot_id = _robot_for(tx, stops[0].position, robot_id, registry, stale_after_s)
+        robot_id, chosen = _robot_for(tx, stops[0].position, robot_id, registry, stale_after_s)
         _reachable(registry, robot_id, stops)
-    [state] = tx.record_as(NavigationState, [decisions.request_route(str(uuid.uuid4()), stops, robot_id)])
+    [state] = tx.record_as(NavigationState, [decisions.request_route(str(uuid.uuid4()), stops, robot_id, chosen)])
     return state
 
 

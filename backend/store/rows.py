@@ -66,6 +66,7 @@ def navigation_row(s: NavigationState) -> dict:
         "error_code": s.error_code,
         "error_msg": s.error_msg,
         "waypoints": _WAYPOINTS.dump_json(s.waypoints).decode() if s.waypoints else None,
+        "chosen": s.chosen,
     }
 
 
@@ -81,6 +82,7 @@ def navigation_from_row(r) -> NavigationState:
         error_code=r.error_code,
         error_msg=r.error_msg,
         waypoints=_WAYPOINTS.validate_json(r.waypoints) if r.waypoints else (),
+        chosen=r.chosen,
         **audit_from_row(r),
     )
 

@@ -111,6 +111,7 @@ class NavigationRow(SQLModel, table=True):
     error_msg: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
     # a route's stops, JSON [{beacon_id, position, rotation}, ...]; NULL for a Go to one beacon
     waypoints: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
+    chosen: str | None = Field(default=None, sa_column=Column(Text, nullable=True))
     version: int
     deleted: bool
     created_by: str = Field(sa_column=Column(Text, nullable=False))

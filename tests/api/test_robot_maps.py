@@ -135,3 +135,33 @@ def test_a_go_to_a_beacon_the_robots_map_rules_out_is_refused_before_the_robot_i
     assert sent.status_code == 202
     # a robot whose map is not known is the judge itself
     assert client.post(f"/v1/beacons/{blocked['id']}/go", json={"robot_id": "other"}).status_code == 202
+
+
+def test_a_go_naming_no_robot_goes_to_the_nearest_by_its_path_on_its_map_and_says_so(client, tokens):
+    """Two robots, one 2 m from the goal behind a wall (15 m round it), one 5 m off on the goal's
+    side: the second is sent, and the navigation says how it was chosen."""
+    daemon = bearer(tokens.daemon)
+    cells = np.zeros((100, 100), np.int8)  # 10 m x 10 m at 10 cm from the map's origin
+    cells[0:80, 50] = 100  # a wall along map x = 5 m, from y = 0 to 8 m
+    walled = grid_body(
+        cells,
+        resolution=0.1,
+        origin={"x": 0.0, "y": 0.0, "yaw": 0.0},
+        map_from_target={"translation": {"x": 0.0, "y": 0.0, "z": 0.0}, "rotation": IDENTITY},
+    )
+
+    def unity(mx, my):  # map point (mx, my) in the target frame, Unity axes (map <- target: identity)
+        return {"x": -my, "y": 0.0, "z": mx}
+
+    for robot, spot in (("behind-the-wall", unity(4.05, 1.05)), ("same-side", unity(9.05, 5.05))):
+        assert client.post(f"/v1/robots/{robot}/pose", json={"position": spot, "rotation": IDENTITY}, headers=daemon)
+        assert client.put(f"/v1/robots/{robot}/map", json=walled, headers=daemon).status_code == 200
+    goal = client.post("/v1/beacons", json={"position": unity(6.05, 1.05), "rotation": IDENTITY}).json()
+    sent = client.post(f"/v1/beacons/{goal['id']}/go", json={})
+    assert sent.status_code == 202, sent.text
+    nav = sent.json()
+    assert nav["robot_id"] == "same-side"
+    assert nav["chosen"] == "nearest free robot, 5.2 m by path on its map"
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["chosen"] == nav["chosen"]
+    # named, nothing is chosen
+    assert client.post(f"/v1/beacons/{goal['id']}/go", json={"robot_id": "behind-the-wall"}).json()["chosen"] is None

@@ -1436,6 +1436,11 @@ export interface components {
             beacon_id: string;
             /** Cancel Requested */
             cancel_requested: boolean;
+            /**
+             * Chosen
+             * @description how the server chose the robot where the request named none: the nearest free one, by the length of its path on its own map where that map is known, else in a straight line (which, and how far)
+             */
+            chosen?: string | null;
             /** Created At */
             created_at: string;
             /** Created By */
@@ -1558,6 +1563,11 @@ export interface components {
         NavigationRequestedPayload: {
             /** Beacon Id */
             beacon_id: string;
+            /**
+             * Chosen
+             * @default null
+             */
+            chosen: string | null;
             position: components["schemas"]["Vec3"];
             /**
              * Robot Id

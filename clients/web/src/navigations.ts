@@ -18,7 +18,8 @@ export function describeNavigation(n: Navigation, state: State, labelNames: Map<
   const recoveries = n.feedback?.recoveries;
   const stuck = typeof recoveries === "number" && recoveries > 0 ? `, ${recoveries} recover${recoveries === 1 ? "y" : "ies"}` : "";
   const why = n.status === "failed" && n.error_msg ? ` (${n.error_msg})` : "";
-  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? at + left + stuck : why}`;
+  const chosen = n.chosen ? ` — ${n.chosen}` : ""; // the server's choice, where the Go named no robot
+  return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? at + left + stuck : why}${chosen}`;
 }
 
 export class NavigationsPanel {

@@ -21,4 +21,9 @@ describe("a navigation as a person reads it", () => {
     expect(describeNavigation(nav("replaced"), state, labels)).toBe("robot-1 → beacon facing printer: replaced");
     expect(DONE.has("replaced")).toBe(true);
   });
+
+  it("says how the server chose the robot where the Go named none", () => {
+    const chosen = nav("accepted", { chosen: "nearest free robot, 5.2 m by path on its map" });
+    expect(describeNavigation(chosen, state, labels)).toBe("robot-1 → beacon facing printer: accepted — nearest free robot, 5.2 m by path on its map");
+  });
 });
