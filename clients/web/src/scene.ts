@@ -136,7 +136,7 @@ export class SceneView {
   private labels = new Map<string, Group>();
   private beacons = new Map<string, Group>();
   private beaconLabels = new Map<string, string | null>();
-  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string }>();
+  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string; footprint: Mesh | null; radius: number }>();
   private candidate: Group;
   private asked: Group[] = []; // an asked answer's beacons, until it is answered
   private routes = new Map<string, Line>();
@@ -375,11 +375,23 @@ export class SceneView {
         const line = new Line(geometry, new LineBasicMaterial({ color: ROBOT }));
         line.frustumCulled = false; // its bounding sphere would be the empty buffer's
         const tag = this.tagged(body, 0.55, r.robot_id, "#ffd6d6", { kind: "robot", id: r.robot_id });
-        v = { body, trail: [], line, tag, status: "" };
+        v = { body, trail: [], line, tag, status: "", footprint: null, radius: 0 };
         this.robots.set(r.robot_id, v);
         this.target.add(body, line);
       }
       place(v.body, r.pose.position, r.pose.rotation);
+      // the footprint its daemon keeps from obstacles (a goal nearer one is refused): a ring on the floor
+      const radius = r.map?.footprint_radius_m ?? 0;
+      if (radius !== v.radius) {
+        if (v.footprint) { v.body.remove(v.footprint); v.footprint.geometry.dispose(); v.footprint = null; }
+        if (radius > 0) {
+          v.footprint = new Mesh(flat(new RingGeometry(Math.max(0, radius - 0.015), radius, 48)), solid(ROBOT));
+          v.footprint.rotation.x = -Math.PI / 2; v.footprint.position.y = 0.006;
+          v.footprint.name = "footprint";
+          v.body.add(v.footprint);
+        }
+        v.radius = radius;
+      }
       const last = v.trail[v.trail.length - 1];
       const p = r.pose.position;
       if (!last || Math.hypot(last.x - p.x, last.z - p.z) > 0.02) {
