@@ -501,6 +501,11 @@ class RobotPath(BaseModel):
     age_s: float
 
 
+class Unreachable(_Out):
+    beacon_id: str
+    why: str
+
+
 class Robot(_Out):
     robot_id: str
     pose: Pose = Field(description="in the image-target frame")
@@ -509,3 +514,8 @@ class Robot(_Out):
     navigation: Navigation | None = Field(description="the robot's latest navigation")
     map: RobotMapInfo | None = Field(None, description="the robot's map, when its daemon reported one")
     path: RobotPath | None = Field(None, description="the robot's latest planned path, map frame")
+    unreachable: list[Unreachable] = Field(
+        default_factory=list,
+        description="the live beacons its map rules out, and why (a Go sending it there is refused): "
+        "empty without a map",
+    )

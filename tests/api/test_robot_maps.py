@@ -125,6 +125,11 @@ def test_a_go_to_a_beacon_the_robots_map_rules_out_is_refused_before_the_robot_i
 
     # map (0, -1.25) is in the obstacle: ROS target (-0.5, -1.25), Unity x 1.25, z -0.5
     blocked, free = beacon(1.25, -0.5), beacon(0.5, 0.7)
+    client.post("/v1/robots/kachaka-1/pose", json=POSE, headers=daemon)
+    # the page marks what the robot's map rules out before anyone says Go
+    [robot] = [r for r in client.get("/v1/robots").json() if r["robot_id"] == "kachaka-1"]
+    assert [u["beacon_id"] for u in robot["unreachable"]] == [blocked["id"]]
+    assert "obstacle" in robot["unreachable"][0]["why"]
     before = counts(client)
     refused = assert_problem(client.post(f"/v1/beacons/{blocked['id']}/go", json={"robot_id": "kachaka-1"}), 422)
     assert "cannot be reached" in refused["detail"] and "obstacle" in refused["detail"]

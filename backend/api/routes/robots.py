@@ -12,6 +12,7 @@ from ...domain import robots as reported
 from ...domain.errors import NotFound
 from ...domain.geometry import normalised
 from ...services import robots as svc
+from ...store import queries
 from ..deps import Reader, RobotSide, StoreDep, speaks_for
 from ..schemas import (
     MapOrigin,
@@ -27,6 +28,7 @@ from ..schemas import (
     RobotPathIn,
     RobotPoseIn,
     RosTransform,
+    Unreachable,
     Vector3,
 )
 
@@ -88,7 +90,17 @@ def report_path(robot_id: RobotId, body: RobotPathIn, request: Request, actor: R
 def list_robots(request: Request, store: StoreDep, _: Reader):
     with store.read() as tx:
         found = svc.robots(tx, request.app.state.robots, request.app.state.settings.robot_stale_s)
+        beacons = queries.list_beacons(tx.conn) if any(r.map for r in found) else []
     now = time.time()
+    registry = request.app.state.robots
+
+    def ruled_out(robot_id: str) -> list[Unreachable]:
+        robot_map = registry.map(robot_id)  # with its cells: the view's map has none
+        if robot_map is None:
+            return []
+        refusals = ((b.id, reported.goal_refusal(robot_map, b.position)) for b in beacons)
+        return [Unreachable(beacon_id=b, why=why) for b, why in refusals if why is not None]
+
     return [
         Robot(
             robot_id=r.pose.robot_id,
@@ -104,6 +116,7 @@ def list_robots(request: Request, store: StoreDep, _: Reader):
             )
             if r.path
             else None,
+            unreachable=ruled_out(r.pose.robot_id) if r.map else [],
         )
         for r in found
     ]

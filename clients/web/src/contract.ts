@@ -1938,6 +1938,11 @@ export interface components {
              * @description the pose is older than MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now
              */
             stale: boolean;
+            /**
+             * Unreachable
+             * @description the live beacons its map rules out, and why (a Go sending it there is refused): empty without a map
+             */
+            unreachable: components["schemas"]["Unreachable"][];
         };
         /** RobotMap */
         RobotMap: {
@@ -2548,6 +2553,13 @@ export interface components {
              * @description seqs of the events taken back
              */
             undone: number[];
+        };
+        /** Unreachable */
+        Unreachable: {
+            /** Beacon Id */
+            beacon_id: string;
+            /** Why */
+            why: string;
         };
         /** Vec3 */
         Vec3: {

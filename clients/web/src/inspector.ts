@@ -28,6 +28,7 @@ export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget:
         ["id", b.id], ["faces", labelName(b.label_id)],
         ["target", `x ${f(b.position.x)}, z ${f(b.position.z)}, yaw ${f(yawDeg(b.rotation), 1)}°`],
         [mapNote, text], ["version", String(b.version)], ["made by", b.created_by],
+        ...robots.flatMap((r) => r.unreachable.filter((u) => u.beacon_id === b.id).map((u) => [`${r.robot_id} cannot go`, u.why] as [string, string])),
       ],
       note,
       yaml: poseStampedYaml("map", m),

@@ -18,6 +18,8 @@ import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } fr
 
 const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay drawn
 const HOME = { position: new Vector3(0, 7.5, 6.5), target: new Vector3(0, 0, -0.5) }; // the default view
+// UNREACHABLE: a beacon some robot's own map rules out (a Go sending that robot there is refused)
+const UNREACHABLE = 0x6b7280;
 const PAGE = 0x12151c, BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d39f, ROBOT = 0xe5484d, PIN = 0x8a93a6;
 export const ROUTE_DRIVEN = ROBOT, ROUTE_PLANNED = SELECTED; // a route being driven; one being built
 
@@ -136,6 +138,7 @@ export class SceneView {
   private labels = new Map<string, Group>();
   private beacons = new Map<string, Group>();
   private beaconLabels = new Map<string, string | null>();
+  private unreachable = new Set<string>(); // beacons some robot's map rules out, drawn greyed
   private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string; footprint: Mesh | null; radius: number }>();
   private candidate: Group;
   private asked: Group[] = []; // an asked answer's beacons, until it is answered
@@ -359,6 +362,7 @@ export class SceneView {
 
   setRobots(robots: Robot[]): void {
     this.invalidate();
+    this.unreachable = new Set(robots.flatMap((r) => r.unreachable.map((u) => u.beacon_id)));
     for (const r of robots) {
       let v = this.robots.get(r.robot_id);
       if (!v) {
@@ -562,7 +566,8 @@ export class SceneView {
   }
 
   render(): void {
-    this.beaconDraw.sync(this.beacons.values(), (g) => (g.userData.id === this.selected ? SELECTED : BEACON));
+    const colour = (id: string) => (id === this.selected ? SELECTED : this.unreachable.has(id) ? UNREACHABLE : BEACON);
+    this.beaconDraw.sync(this.beacons.values(), (g) => colour(g.userData.id));
     this.pinDraw.sync(this.labels.values(), () => PIN);
     const page = !this.renderer.xr.isPresenting;
     if (page !== this.tagsShown) {
