@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from typing import Literal
 from uuid import UUID
 
@@ -80,17 +81,7 @@ class Prompt(_Out):
 
     @classmethod
     def of(cls, study_id: str, p: StudyPrompt) -> Prompt:
-        return cls(
-            study_id=study_id,
-            token_name=p.token_name,
-            participant=p.participant,
-            step=p.step,
-            condition=p.condition,
-            stage=p.stage,
-            seq=p.seq,
-            at=p.at,
-            done=p.done,
-        )
+        return cls(study_id=study_id, **asdict(p))
 
 
 class Shown(_Out):
