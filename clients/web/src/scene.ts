@@ -389,7 +389,7 @@ export class SceneView {
       if (radius !== v.radius) {
         if (v.footprint) { v.body.remove(v.footprint); v.footprint.geometry.dispose(); v.footprint = null; }
         if (radius > 0) {
-          v.footprint = new Mesh(flat(new RingGeometry(Math.max(0, radius - 0.015), radius, 48)), solid(ROBOT));
+          v.footprint = new Mesh(flat(new RingGeometry(Math.max(0, radius - 0.015), radius, 48)), solid(0xffd6d6)); // lighter than the hull it circles
           v.footprint.rotation.x = -Math.PI / 2; v.footprint.position.y = 0.006;
           v.footprint.name = "footprint";
           v.body.add(v.footprint);
