@@ -77,6 +77,21 @@ def test_each_go_moves_one_robot_the_named_one_or_the_nearest_free(fleet):
         assert len(one.goals()) == 1 and len(two.goals()) == 1
 
 
+def _standing(c, robot_id: str, within_s: float = 10.0) -> dict:
+    """The robot's position once two reports 0.5 s apart agree (it stands). The pose read at the
+    moment its cancel is reported can be a report older than the stop (the report period at 2 m/s:
+    0.4 m seen once); a robot that drove on would never agree with itself."""
+    deadline = time.monotonic() + within_s
+    before = _robots(c)[robot_id]["pose"]["position"]
+    while True:
+        time.sleep(0.5)
+        now = _robots(c)[robot_id]["pose"]["position"]
+        if math.hypot(now["x"] - before["x"], now["z"] - before["z"]) < 0.02:
+            return now
+        assert time.monotonic() < deadline, f"{robot_id} does not stand: {before} then {now}"
+        before = now
+
+
 def test_a_preemption_or_a_cancel_stops_only_its_own_robot(fleet):
     one, two = fleet
     with one.client() as c:
@@ -96,8 +111,8 @@ def test_a_preemption_or_a_cancel_stops_only_its_own_robot(fleet):
         # a cancel of robot2's goal stops robot2, where it is; robot1 still arrives
         assert c.post(f"/v1/navigations/{nav2b['id']}/cancel").status_code == 202
         assert one.wait_status(c, nav2b["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
-        stopped = _robots(c)["robot2"]["pose"]["position"]
         assert c.get(f"/v1/navigations/{nav1['id']}").json()["status"] == "active"
+        stopped = _standing(c, "robot2")
         done = one.wait_status(c, nav1["id"], {"succeeded", "failed", "canceled"})
         assert done["status"] == "succeeded" and done["robot_id"] == "robot1"
         still = _robots(c)["robot2"]["pose"]["position"]
