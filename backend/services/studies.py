@@ -149,6 +149,18 @@ def _not_withdrawn(study: StudyState, participant: str) -> None:
         raise Conflict(f"participant {participant} withdrew from study {study.name!r}: nothing more is recorded")
 
 
+def _device(tx: Tx, token_name: str, what: str) -> None:
+    """``token_name`` is a live headset (or admin) token: what a participant's trials and steps run on."""
+    role = tokens.live_role(tx.conn, token_name)
+    if role not in (Role.HEADSET, Role.ADMIN):
+        raise InvalidInput(f"{what} a live headset token; {token_name!r} is {'not one' if role else 'unknown'}")
+
+
+def _has_stage(study: StudyState, stage: str) -> None:
+    if not any(s.name == stage for s in study.stages):
+        raise InvalidInput(f"study {study.name!r} has no stage {stage!r}")
+
+
 def _registered(study: StudyState, participant: str) -> None:
     if not any(p.code == participant for p in study.participants):
         raise NotFound(f"no participant {participant} in study {study.name!r}; register them first")
@@ -170,8 +182,8 @@ def record_consent(tx: Tx, study_id: str, participant: str, version: str) -> Stu
 
 @dataclass(frozen=True, slots=True)
 class Shown:
-    """What a participant's device shows for the step sent to it: the study and step, the trial's
-    instruction, the calibration prompts (each place of the room once), the sheet's TLX scheme."""
+    """What a participant's device shows for the step sent to it: the study (its TLX scheme, its
+    conditions) and step, the trial's instruction, the calibration prompts (each place once)."""
 
     study: StudyState
     prompt: Prompt
@@ -185,18 +197,15 @@ def send_prompt(
     """The experimenter sends a step to the participant's device (their token)."""
     study = get(tx, study_id)
     _registered(study, participant)
-    role = tokens.live_role(tx.conn, token_name)
-    if role not in (Role.HEADSET, Role.ADMIN):
-        what = "not one" if role else "unknown"
-        raise InvalidInput(f"a participant's device is a live headset token; {token_name!r} is {what}")
+    _device(tx, token_name, "a participant's device is")
     if step in AFTER_A_CONDITION or step is Step.INSTRUCTIONS:
         if condition not in study.conditions:
             named = ", ".join(study.conditions)
             raise InvalidInput(f"step {step.value} is for one of the study's conditions ({named})")
     elif condition is not None:
         raise InvalidInput(f"step {step.value} is answered once per participant, for no condition")
-    if stage is not None and all(s.name != stage for s in study.stages):
-        raise InvalidInput(f"study {study.name!r} has no stage {stage!r}")
+    if stage is not None:
+        _has_stage(study, stage)
     event = P.new_event(
         study_id,
         StreamType.STUDY,
@@ -275,13 +284,8 @@ def start_trial(
         )
     if condition not in study.conditions:
         raise InvalidInput(f"study {study.name!r} has the conditions {', '.join(study.conditions)}, not {condition!r}")
-    if not any(s.name == stage for s in study.stages):
-        raise InvalidInput(f"study {study.name!r} has no stage {stage!r}")
-    role = tokens.live_role(tx.conn, token_name)
-    if role not in (Role.HEADSET, Role.ADMIN):
-        raise InvalidInput(
-            f"a trial runs on a live headset token; {token_name!r} is {'not one' if role else 'unknown'}"
-        )
+    _has_stage(study, stage)
+    _device(tx, token_name, "a trial runs on")
     running = study_rows.running_trial(tx.conn, token_name)
     if running is not None:
         raise Conflict(
