@@ -9,6 +9,7 @@ import { FleetPanel } from "./fleet";
 import { Inspector, inspect, type Action, type Picked } from "./inspector";
 import { Menu, type Button } from "./menu";
 import { DONE, NavigationsPanel } from "./navigations";
+import { sessionToken } from "./link";
 import { PromptPanel } from "./prompt";
 import { StagePanel } from "./stage";
 import { HandPlacement, beaconNear, preview } from "./hand";
@@ -131,12 +132,7 @@ export class App {
   }
 
   async start(): Promise<void> {
-    const fromLink = new URLSearchParams(location.hash.slice(1)).get("token");
-    if (fromLink) {
-      sessionStorage.setItem(TOKEN_KEY, fromLink);
-      history.replaceState(null, "", location.pathname + location.search); // the token leaves the address bar
-    }
-    const token = sessionStorage.getItem(TOKEN_KEY);
+    const token = sessionToken(TOKEN_KEY);
     // the room is asked for before the menu is wired: its answer travels while the page sets up
     const signingIn = token ? this.signIn(token) : null;
     this.bindUi();

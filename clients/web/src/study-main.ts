@@ -4,6 +4,7 @@
 import "./style.css";
 import { Api, ApiError } from "./api";
 import { ExperimenterPage } from "./experimenter";
+import { sessionToken } from "./link";
 
 const TOKEN_KEY = "mrpos.study.token"; // not the headset page's: one browser may run both
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -38,17 +39,12 @@ async function signIn(api: Api, token: string): Promise<void> {
 }
 
 async function boot(): Promise<void> {
-  const fromLink = new URLSearchParams(location.hash.slice(1)).get("token");
-  if (fromLink) {
-    sessionStorage.setItem(TOKEN_KEY, fromLink);
-    history.replaceState(null, "", location.pathname + location.search); // the token leaves the address bar
-  }
+  const token = sessionToken(TOKEN_KEY);
   const api = new Api("", "");
   $("signin-form").addEventListener("submit", (e) => {
     e.preventDefault();
     void signIn(api, $<HTMLInputElement>("token").value.trim());
   });
-  const token = sessionStorage.getItem(TOKEN_KEY);
   if (token) await signIn(api, token);
   else $("signin").hidden = false;
 }
