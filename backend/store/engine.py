@@ -3,6 +3,8 @@ a time) or PostgreSQL (a ``postgresql://`` URL: one writer at a time by an advis
 
 from __future__ import annotations
 
+import sqlite3
+import time
 from pathlib import Path
 
 from sqlalchemy import Engine, create_engine, event
@@ -67,6 +69,28 @@ def _postgres_engine(url: str, pool_size: int, max_overflow: int) -> Engine:
     return engine
 
 
+def _ensure_wal(cur: sqlite3.Cursor) -> None:
+    """Put the file in WAL mode, once: the mode is kept in the file.
+
+    Setting it again on every connection asks for a lock SQLite may refuse at once, without its
+    busy handler. Asking for the mode before the connection has read the file's header can answer
+    the default ("delete") while another connection holds the file (seen in CI, 6 writers
+    opening at once), so the header is read first, under the busy handler; a refusal that still
+    comes is retried until the busy timeout, as any other lock wait.
+    """
+    deadline = time.monotonic() + BUSY_TIMEOUT_S
+    while True:
+        try:
+            cur.execute("PRAGMA schema_version").fetchone()
+            if cur.execute("PRAGMA journal_mode").fetchone()[0].lower() != "wal":
+                cur.execute("PRAGMA journal_mode=WAL")
+            return
+        except sqlite3.OperationalError as e:
+            if "locked" not in str(e) or time.monotonic() > deadline:
+                raise
+            time.sleep(0.02)
+
+
 def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engine:
     """An engine whose transactions are real SQLite transactions.
 
@@ -85,11 +109,7 @@ def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engin
     def _configure(dbapi_conn, _record):
         dbapi_conn.isolation_level = None
         cur = dbapi_conn.cursor()
-        # WAL is kept in the file: only a new file needs it set. Setting it again on every new
-        # connection asks for a lock that SQLite may refuse at once, without its busy handler
-        # ("database is locked" while another connection writes; seen in CI).
-        if cur.execute("PRAGMA journal_mode").fetchone()[0].lower() != "wal":
-            cur.execute("PRAGMA journal_mode=WAL")
+        _ensure_wal(cur)
         # FULL: the WAL is fsynced at every commit, so an acknowledged write survives a crash of
         # the process (kill -9) and of the machine (power loss) too; NORMAL would only cover the former.
         cur.execute("PRAGMA synchronous=FULL")

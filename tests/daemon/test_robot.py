@@ -174,8 +174,14 @@ def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_follows_the_dri
         assert world.wait_status(c, nav["id"], END, timeout=30)["status"] == "succeeded"
         assert "following the goal the robot was driving before the restart" in world.daemon.text()
         other = add_beacon(c, 0.2, 0.2, 0.0)
-        nav2 = c.post(f"/v1/beacons/{other['id']}/go").json()
-        assert world.wait_status(c, nav2["id"], {"succeeded", "failed"})["status"] == "succeeded"
+        # a Go naming no robot goes to one heard from lately (else 409): under load the restarted
+        # daemon's first pose report can come after the drive's end (seen once in CI)
+        deadline = time.monotonic() + 15
+        while c.get("/v1/robots").json()[0]["age_s"] > 0.5 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        answer = c.post(f"/v1/beacons/{other['id']}/go")
+        assert answer.status_code == 202, answer.text
+        assert world.wait_status(c, answer.json()["id"], {"succeeded", "failed"})["status"] == "succeeded"
         assert len(world.goals()) == 2
 
 
