@@ -6,12 +6,13 @@ import logging
 import signal
 import threading
 import time
+from datetime import datetime
 
 from mrpos.backend.domain import payloads as P
 from mrpos.backend.domain.events import EventType
 from mrpos.backend.domain.state import TERMINAL_STATUSES, NavigationStatus
 
-from .backend import BackendClient
+from .backend import BackendClient, LogStartedOver
 from .config import DaemonSettings
 from .cursor import Cursor
 from .navigator import Goal, Navigator, TargetPose, make_navigator, target_pose
@@ -37,6 +38,7 @@ class Daemon:
         self._held_map: str | None = None
         self._map_checked = 0.0
         self._sent_plan = 0
+        self._requests_after: float | None = None  # set when the backend's log started over (run)
 
     def _report(self, navigation_id: str, status: str, **details) -> None:
         """What the navigator says of a navigation: queued for the backend, and the goal the robot
@@ -79,11 +81,33 @@ class Daemon:
         # every report names the robot, so the navigation knows who drove it even if "accepted" was lost
         self.backend.report(navigation_id, status, **{"robot_id": self.settings.robot_id, **details})
 
-    def _load_beacons(self) -> int:
+    def _load_beacons(self) -> tuple[str | None, int]:
+        """The beacons as the backend holds them now; returns its log and the seq they are of."""
         state = self.backend.state()
         self._beacons = {b["id"]: target_pose(b) for b in state["beacons"]}
         self.navigator.set_beacons(self._beacons)
-        return state["seq"]
+        return state.get("log"), state["seq"]
+
+    def _follow_from(self, log_id: str | None, head: int) -> None:
+        """Resume at the persisted cursor where it is of the backend's log; else start at its end.
+        A first start acts on what happens from now on, not on old requests; a cursor of another log
+        (the backend's database made anew) names nothing there, and following it would skip events."""
+        if log_id is None:  # a backend from before logs had ids
+            if self.cursor.seq is None or self.cursor.seq > head:
+                self.cursor.reset(head)
+            return
+        if self.cursor.of_another_log(log_id, head):
+            if self.cursor.seq is not None:
+                log.warning(
+                    "cursor %d is of another event log than the backend's (%s, last event %d); starting at %d",
+                    self.cursor.seq,
+                    log_id,
+                    head,
+                    head,
+                )
+            self.cursor.reset(head, log_id)
+        elif self.cursor.log is None:
+            self.cursor.reset(self.cursor.seq or 0, log_id)  # an old cursor learns its log
 
     def handle(self, event: dict) -> None:
         try:
@@ -106,10 +130,19 @@ class Daemon:
             case EventType.NAVIGATION_REQUESTED:
                 asked = P.decode(kind, event["payload"])
                 if isinstance(asked, P.NavigationRequested) and asked.robot_id in (None, self.settings.robot_id):
+                    if self._before_we_lost_the_old_log(event):
+                        log.info("navigation %s is older than this daemon's last word from the old log", stream_id)
+                        return
                     self._navigate(stream_id)
             case EventType.NAVIGATION_CANCEL_REQUESTED:
                 if not self.navigator.cancel(stream_id):
                     log.info("cancel of %s: not this robot's current goal", stream_id)
+
+    def _before_we_lost_the_old_log(self, event: dict) -> bool:
+        if self._requests_after is None:
+            return False
+        recorded = datetime.fromisoformat(event["metadata"]["recorded_at"].replace("Z", "+00:00")).timestamp()
+        return recorded < self._requests_after
 
     def _navigate(self, nav_id: str) -> None:
         if self.cursor.was_handled(nav_id):
@@ -177,39 +210,57 @@ class Daemon:
         try:
             while not self._stop.is_set():
                 try:
-                    head = self._load_beacons()
+                    log_id, head = self._load_beacons()
                     break
                 except Exception as exc:
                     log.warning("backend unreachable at start (%s); retrying", exc)
                     self._stop.wait(1.0)
+            if self._stop.is_set():
+                return
             try:
                 self._reconcile()
             except Exception as exc:  # the backend gone again: its navigations stay as they were
                 log.warning("could not reconcile open navigations: %s", exc)
-            if self.cursor.seq is None or self.cursor.seq > head:
-                # A first start acts on what happens from now on, not on old requests; a cursor past the
-                # backend's end means the backend's database was replaced, and waiting for it would miss all.
-                if self.cursor.seq is not None:
-                    log.warning(
-                        "cursor %d is past the backend's last event %d; starting at %d", self.cursor.seq, head, head
-                    )
-                self.cursor.reset(head)
+            self._follow_from(log_id, head)
             log.info(
                 "daemon for robot %s: %s via %s",
                 self.settings.robot_id,
                 self.settings.backend,
                 self.settings.navigation,
             )
-            for event in self.backend.events(self.cursor.seq or 0, self._stop.is_set, self.settings.reconnect_max_s):
+            while not self._stop.is_set():
                 try:
-                    self.handle(event)
-                except Exception:
-                    log.exception("handling event %s failed", event.get("seq"))
-                self.cursor.advance(event["seq"])
+                    self._follow()
+                except LogStartedOver as new:
+                    # Met while following: its events came while this daemon was away from the old
+                    # log, as missed events of one log do, so it is read from its start; a Go
+                    # recorded before the old log was last heard is history, not a request to us.
+                    log.warning("%s: its beacons read anew, following it from its start", new)
+                    self._requests_after = self.backend.last_heard
+                    self._start_over()
         finally:
             self.navigator.close()
             self.reports.close(timeout_s=3.0)
             self.backend.close()
+
+    def _start_over(self) -> None:
+        while not self._stop.is_set():
+            try:
+                log_id, _head = self._load_beacons()
+                self.cursor.reset(0, log_id)
+                return
+            except Exception as exc:
+                log.warning("backend unreachable (%s); retrying", exc)
+                self._stop.wait(1.0)
+
+    def _follow(self) -> None:
+        after, log_id = self.cursor.seq or 0, self.cursor.log
+        for event in self.backend.events(after, self._stop.is_set, self.settings.reconnect_max_s, log_id):
+            try:
+                self.handle(event)
+            except Exception:
+                log.exception("handling event %s failed", event.get("seq"))
+            self.cursor.advance(event["seq"])
 
     def stop(self) -> None:
         self._stop.set()

@@ -14,6 +14,15 @@ from httpx_sse import connect_sse
 log = logging.getLogger("mrpos.daemon")
 
 
+class LogStartedOver(Exception):
+    """The backend now holds another event log (a database made anew): a cursor into the old one
+    names nothing there, and following it would skip every event up to that seq."""
+
+    def __init__(self, log_id: str, head: int):
+        super().__init__(f"the backend holds another event log now ({log_id}, {head} events)")
+        self.log_id, self.head = log_id, head
+
+
 class BackendClient:
     """``transport`` is the test seam: any httpx transport (e.g. httpx.MockTransport) may stand in."""
 
@@ -26,6 +35,7 @@ class BackendClient:
             verify=ca_file or True,
         )
         self._stream: httpx.Response | None = None  # the event stream being read
+        self.last_heard: float | None = None  # time.time() of the stream's last message, pings included
 
     def close(self) -> None:
         self._http.close()
@@ -96,11 +106,19 @@ class BackendClient:
         body = {"frame_id": frame_id, "poses": [{"x": x, "y": y} for x, y in points]}
         self._http.put(f"/v1/robots/{robot_id}/path", json=body).raise_for_status()
 
-    def events(self, after: int, stop: Callable[[], bool], max_backoff_s: float = 10.0) -> Iterator[dict]:
-        """Every event after ``after``, forever: reconnects with backoff when the backend goes away."""
+    def events(
+        self, after: int, stop: Callable[[], bool], max_backoff_s: float = 10.0, log_id: str | None = None
+    ) -> Iterator[dict]:
+        """Every event after ``after`` of log ``log_id``, forever: reconnects with backoff when the
+        backend goes away, and raises LogStartedOver when it comes back with another log."""
         backoff = 0.5
         while not stop():
             try:
+                if log_id is not None:
+                    page = self._http.get("/v1/events", params={"after": after, "limit": 1})
+                    page.raise_for_status()
+                    if page.json()["log"] != log_id:
+                        raise LogStartedOver(page.json()["log"], page.json()["head"])
                 with connect_sse(
                     self._http,
                     "GET",
@@ -115,6 +133,7 @@ class BackendClient:
                     for sse in source.iter_sse():
                         if stop():
                             return
+                        self.last_heard = time.time()
                         if not sse.data or sse.event in ("ping", ""):
                             continue
                         event = json.loads(sse.data)

@@ -21,17 +21,19 @@ class Cursor:
     def __init__(self, path: Path):
         self.path = path
         self.seq: int | None = None
+        self.log: str | None = None  # the backend's log the seq is of (None: a cursor from before logs had ids)
         self.handled: list[str] = []
         self.running: dict[str, Any] | None = None  # {"navigation_id": ..., "goal": the navigator's reference}
         self._lock = threading.Lock()  # the event thread and the robot's callbacks both write it
         if path.exists():
             data = json.loads(path.read_text())
             self.seq, self.handled, self.running = data.get("seq"), data.get("handled", []), data.get("running")
+            self.log = data.get("log")
 
     def _save(self) -> None:
         with self._lock:
             tmp = self.path.with_suffix(self.path.suffix + ".tmp")
-            body = {"seq": self.seq, "handled": self.handled[-KEEP_HANDLED:], "running": self.running}
+            body = {"log": self.log, "seq": self.seq, "handled": self.handled[-KEEP_HANDLED:], "running": self.running}
             tmp.write_text(json.dumps(body))
             os.replace(tmp, self.path)  # atomic: a crash leaves the old cursor or the new, never half
 
@@ -45,10 +47,18 @@ class Cursor:
             self.running = None
             self._save()
 
-    def reset(self, seq: int) -> None:
-        """Start over at ``seq``: a first start, or a backend whose log is shorter than our position."""
-        self.seq, self.handled = seq, []
+    def reset(self, seq: int, log: str | None = None) -> None:
+        """Start over at ``seq`` of ``log``: a first start, or a backend that holds another log."""
+        self.seq, self.handled, self.log = seq, [], log
         self._save()
+
+    def of_another_log(self, log: str, head: int) -> bool:
+        """Whether this cursor cannot be followed on the backend's ``log`` (whose last event is ``head``)."""
+        if self.seq is None:
+            return True
+        if self.log is None:  # kept before logs had ids: only a seq past the end tells
+            return self.seq > head
+        return self.log != log
 
     def advance(self, seq: int) -> None:
         if self.seq is None or seq > self.seq:

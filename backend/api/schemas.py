@@ -187,13 +187,21 @@ class Event(BaseModel):
         return cls(**e.as_dict())
 
 
+LOG_DESCRIPTION = (
+    "the id of the event log: a database made anew starts a new log whose seqs begin again at 1, "
+    "so a cursor kept from another log id must be dropped and the state read again"
+)
+
+
 class EventPage(BaseModel):
+    log: str = Field(description=LOG_DESCRIPTION)
     events: list[Event]
     head: int = Field(description="seq of the latest event in the log")
     next_after: int | None = Field(description="pass as ?after= for the next page; null when this page is the end")
 
 
 class State(BaseModel):
+    log: str = Field(description=LOG_DESCRIPTION)
     seq: int = Field(description="the state is as it was right after this event")
     labels: list[Label]
     beacons: list[Beacon]

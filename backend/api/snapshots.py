@@ -44,6 +44,12 @@ class Snapshots:
         return head, body
 
 
+def log_tag(log_id: str, seq: int, variant: str = "") -> str:
+    """The ETag of a read as of ``seq`` of log ``log_id``: a seq alone would match the same seq of
+    a database made anew, and a client would keep its copy of another log's state."""
+    return f'"{log_id[:12]}.{seq}{variant}"'
+
+
 def conditional(request: Request, tag: str, body: bytes) -> Response:
     """200 with the body and its ETag, or 304 when the client already has this version."""
     headers = {"ETag": tag, "Cache-Control": "no-cache"}

@@ -16,10 +16,10 @@ from sqlalchemy import Connection, Engine, Table, func, select, text
 from ..domain.errors import Conflict
 from . import migrate, projector
 from .engine import make_engine
-from .schema import beacons, events, idempotency_keys, labels, navigations, participant_keys, tokens
+from .schema import beacons, events, idempotency_keys, labels, log, navigations, participant_keys, tokens
 
 BATCH = 2000
-COPIED = (events, tokens, idempotency_keys, participant_keys)
+COPIED = (log, events, tokens, idempotency_keys, participant_keys)
 PROJECTED = (labels, beacons, navigations)
 
 
@@ -66,8 +66,10 @@ def copy_database(source_db: Path | str, target_db: Path | str) -> CopyReport:
                 with dst.begin():
                     if dst.execute(select(func.count()).select_from(events)).scalar_one():
                         raise Conflict(f"{target_db} already holds events; copy into an empty database")
-                    for table in (tokens, idempotency_keys):
-                        dst.execute(table.delete())  # e.g. a token made before the copy
+                    # e.g. a token made before the copy; and the target's own log id: a copy is
+                    # the source's log, so followers' cursors stay good on it
+                    for table in (log, tokens, idempotency_keys):
+                        dst.execute(table.delete())
                     for table in COPIED:
                         _copy_table(src, dst, table)
                     if dst.dialect.name == "postgresql":  # the next append continues after the copied seqs

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import threading
 import uuid
@@ -171,6 +172,12 @@ class EventStore:
         self._listeners: list[Callable[[list[RecordedEvent]], None]] = []
         self._writers = FairLock()
         self.changes = None if self.postgres else ChangeCounter(db)
+
+    @functools.cached_property
+    def log_id(self) -> str:
+        """The id of the log this database holds; it never changes while the database exists."""
+        with self.read() as tx:
+            return recorder.log_id(tx.conn)
 
     def on_commit(self, listener: Callable[[list[RecordedEvent]], None]) -> None:
         """Call ``listener`` with the events of each write transaction, after it commits."""

@@ -11,7 +11,7 @@ from sqlalchemy.exc import IntegrityError
 from ..domain.errors import ConcurrencyError
 from ..domain.events import Actor, EventMeta, EventType, NewEvent, RecordedEvent, StreamType
 from ..domain.upcasting import upcast
-from .schema import events
+from .schema import events, log
 
 _COLUMNS = (
     events.c.seq,
@@ -158,6 +158,11 @@ def undo_of(conn: Connection, seq: int) -> RecordedEvent | None:
     """The event that took ``seq`` back, if any."""
     row = conn.execute(select(*_COLUMNS).where(events.c.undoes_seq == seq)).first()
     return _from_row(row) if row else None
+
+
+def log_id(conn: Connection) -> str:
+    """The id of the log this database holds (schema.LogRow)."""
+    return conn.execute(select(log.c.id)).scalar_one()
 
 
 def head(conn: Connection) -> int:

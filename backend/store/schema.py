@@ -35,6 +35,17 @@ class EventRow(SQLModel, table=True):
     recorded_at: str = Field(sa_column=Column(Text, nullable=False))
 
 
+class LogRow(SQLModel, table=True):
+    """Which event log this database holds: one row, made with the database. A new database starts
+    a new log whose seqs begin again at 1, so a follower's cursor from another log means nothing
+    here; a copy (``db copy``) is the same log and keeps the id."""
+
+    __tablename__ = "log"
+
+    id: str = Field(sa_column=Column(Text, primary_key=True))
+    created_at: str = Field(sa_column=Column(Text, nullable=False))
+
+
 class LabelRow(SQLModel, table=True):
     """Projection: each label's current state. Deleted labels stay, flagged, so they can be restored."""
 
@@ -260,6 +271,7 @@ def replace_row(table: Table, dialect: str) -> Insert:
 metadata = SQLModel.metadata
 # SQLModel's table classes carry their Table; its type stubs do not say so.
 events: Table = EventRow.__table__  # type: ignore[attr-defined]
+log: Table = LogRow.__table__  # type: ignore[attr-defined]
 labels: Table = LabelRow.__table__  # type: ignore[attr-defined]
 beacons: Table = BeaconRow.__table__  # type: ignore[attr-defined]
 navigations: Table = NavigationRow.__table__  # type: ignore[attr-defined]

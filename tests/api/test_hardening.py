@@ -198,7 +198,7 @@ def test_concurrent_deletes_with_one_etag_one_wins_the_rest_are_412(server, toke
 def test_reads_answer_an_etag_and_304_until_the_next_change(client):
     r = client.get("/v1/state")
     tag = r.headers["ETag"]
-    assert tag == f'"{r.json()["seq"]}"'
+    assert tag == f'"{r.json()["log"][:12]}.{r.json()["seq"]}"'
     again = client.get("/v1/state", headers={"If-None-Match": tag})
     assert again.status_code == 304 and again.content == b""
     beacons = client.get("/v1/beacons")
@@ -207,3 +207,39 @@ def test_reads_answer_an_etag_and_304_until_the_next_change(client):
     fresh = client.get("/v1/state", headers={"If-None-Match": tag})
     assert fresh.status_code == 200 and len(fresh.json()["beacons"]) == 1 and fresh.headers["ETag"] != tag
     assert len(client.get("/v1/beacons", headers={"If-None-Match": beacons.headers["ETag"]}).json()) == 1
+
+
+def test_a_database_made_anew_is_another_log_and_no_tag_of_the_old_one_matches(tmp_path):
+    """A follower's cursor and a client's ETag are of one log: the same seq in a new database is
+    another state, so it answers 200 (not 304) with another log id; a copy is the same log."""
+    from fastapi.testclient import TestClient
+
+    from mrpos.backend.api.app import create_app
+    from mrpos.backend.settings import Settings
+    from mrpos.backend.store import migrate
+    from mrpos.backend.store.copy import copy_database
+    from mrpos.backend.store.engine import make_engine
+    from mrpos.backend.store.tokens import TokenRepository
+
+    tokens: dict[str, str] = {}
+
+    def room(db, token=None):
+        migrate.upgrade(db)
+        if token is None:
+            repo = TokenRepository(make_engine(db))
+            token = tokens.setdefault(str(db), repo.create("ada", "admin"))
+            repo.engine.dispose()
+        return TestClient(create_app(Settings(db=db)), headers=bearer(token))
+
+    with room(tmp_path / "a.db") as a:
+        first = a.get("/v1/state")
+        log = first.json()["log"]
+        assert len(log) == 32 and a.get("/v1/events").json()["log"] == log
+    copy_database(tmp_path / "a.db", tmp_path / "copy.db")
+    with room(tmp_path / "copy.db", tokens[str(tmp_path / "a.db")]) as copied:
+        assert copied.get("/v1/state", headers={"If-None-Match": first.headers["ETag"]}).status_code == 304
+        assert copied.get("/v1/events").json()["log"] == log
+    with room(tmp_path / "b.db") as b:
+        again = b.get("/v1/state", headers={"If-None-Match": first.headers["ETag"]})
+        assert again.status_code == 200 and again.json()["seq"] == first.json()["seq"]
+        assert again.json()["log"] != log and b.get("/v1/events").json()["log"] == again.json()["log"]

@@ -90,6 +90,10 @@ def test_undo_own_latest_refuses_when_someone_changed_the_thing_since(client, to
     assert counts(client) == before
 
 
+def now_log(client) -> str:
+    return client.get("/v1/events", params={"limit": 1}).json()["log"]
+
+
 def test_time_travel_shows_the_state_after_any_event(client):
     chair = client.post("/v1/labels", json=CHAIR).json()  # 1
     b = client.post("/v1/beacons", json={"position": at(0, 0), "label_id": chair["id"]}).json()  # 2
@@ -97,7 +101,7 @@ def test_time_travel_shows_the_state_after_any_event(client):
     client.delete(f"/v1/labels/{chair['id']}")  # 4
 
     s0 = client.get("/v1/state", params={"at": 0}).json()
-    assert s0 == {"seq": 0, "labels": [], "beacons": []}
+    assert s0 == {"log": now_log(client), "seq": 0, "labels": [], "beacons": []}
     s2 = client.get("/v1/state", params={"at": 2}).json()
     assert [x["name"] for x in s2["labels"]] == ["chair"] and s2["beacons"][0]["position"] == at(0, 0)
     s3 = client.get("/v1/state", params={"at": 3}).json()

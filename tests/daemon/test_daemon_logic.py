@@ -137,6 +137,31 @@ def test_cursor_reset_forgets_the_old_log(tmp_path):
     assert again.seq == 3 and not again.was_handled("n1")
 
 
+def test_a_cursor_is_of_one_log_and_one_kept_before_logs_had_ids_is_judged_by_its_seq(tmp_path):
+    c = Cursor(tmp_path / "cur.json")
+    assert c.of_another_log("L1", 10)  # nothing followed yet
+    c.reset(12, "L1")
+    again = Cursor(tmp_path / "cur.json")
+    assert (again.log, again.seq) == ("L1", 12)
+    assert not again.of_another_log("L1", 12) and again.of_another_log("L2", 50)  # a higher head is no excuse
+    legacy = Cursor(tmp_path / "legacy.json")
+    legacy.advance(30)  # no log recorded
+    assert not legacy.of_another_log("L1", 40) and legacy.of_another_log("L1", 20)
+
+
+def test_after_the_log_started_over_a_go_older_than_the_old_logs_last_word_is_history(tmp_path):
+    """The new log is read from its start; a request in it recorded before this daemon last heard
+    the old log was not made to it (a database with a past swapped in), one recorded after was."""
+    d = daemon(tmp_path, {"n1": nav()})
+    d._requests_after = time.time()
+    old = {**requested(), "metadata": {"recorded_at": "2026-01-01T10:00:00.000Z"}}
+    d.handle(old)
+    assert d.navigator.sent == []
+    new = {**requested(), "metadata": {"recorded_at": "2099-01-01T10:00:00.000Z"}}
+    d.handle(new)
+    assert d.navigator.sent == ["n1"]
+
+
 def test_a_restored_beacon_comes_back_with_its_pose_from_the_backend(tmp_path):
     pose = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
 

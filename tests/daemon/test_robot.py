@@ -1,5 +1,6 @@
 """The daemon and the simulated robot as separate rclpy processes, with a real backend."""
 
+import json
 import math
 import time
 
@@ -229,6 +230,41 @@ def test_backend_restart_the_daemon_reconnects(world):
         nav = c.post(f"/v1/beacons/{b['id']}/go").json()
         assert world.wait_status(c, nav["id"], {"succeeded", "failed"}, timeout=40)["status"] == "succeeded"
     assert "backend unreachable" in world.daemon.text()
+
+
+def test_a_backend_on_a_database_made_anew_is_followed_from_its_own_start(world):
+    """The backend comes back on a new database: another log, whose seqs start again at 1. The
+    daemon's cursor is past them; following it would skip every event up to it (the Go below)."""
+    from sqlalchemy import select
+
+    from mrpos.backend.store import migrate
+    from mrpos.backend.store.engine import make_engine
+    from mrpos.backend.store.schema import tokens
+    from tests.support.server import start_server
+
+    with world.client() as c:
+        for i in range(8):  # the old log runs ahead of where the new one will be
+            add_beacon(c, 0.2 * i, 0.5, 0.0)
+        old_head = c.get("/v1/state").json()["seq"]
+    deadline = time.monotonic() + 15
+    while json.loads((world.tmp / "cursor.json").read_text())["seq"] < old_head and time.monotonic() < deadline:
+        time.sleep(0.1)
+    port = int(world.url.rsplit(":", 1)[1])
+    world.server.process.terminate()
+    world.server.process.wait(10)
+    fresh = world.tmp / "fresh.db"
+    migrate.upgrade(fresh)
+    with make_engine(world.db).connect() as old, make_engine(fresh).begin() as new:
+        new.execute(tokens.insert(), [dict(r) for r in old.execute(select(tokens)).mappings()])  # same credentials
+    world.server = start_server(fresh, port=port, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
+    wait_for_pose(world)
+    with world.client() as c:
+        b = add_beacon(c, 0.4, 0.4, 0.0)
+        answer = c.post(f"/v1/beacons/{b['id']}/go")
+        assert answer.status_code == 202, answer.text
+        assert c.get("/v1/state").json()["seq"] < old_head  # the Go is behind the old cursor
+        assert world.wait_status(c, answer.json()["id"], {"succeeded", "failed"}, timeout=40)["status"] == "succeeded"
+    assert "holds another event log now" in world.daemon.text()
 
 
 def test_aborting_robot_reports_navigation_failed_with_navs_error(tmp_path, ros_env):

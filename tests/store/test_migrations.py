@@ -13,6 +13,7 @@ from mrpos.backend.store.schema import metadata
 from tests.support.corpus import REPO
 
 TABLES = {
+    "log",
     "events",
     "labels",
     "beacons",

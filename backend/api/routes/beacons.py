@@ -12,7 +12,7 @@ from ...services import beacons as svc
 from ...store import queries
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
 from ..schemas import Beacon, BeaconCreate, BeaconPatch, json_list
-from ..snapshots import conditional
+from ..snapshots import conditional, log_tag
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1/beacons", tags=["beacons"])
@@ -40,10 +40,10 @@ async def list_beacons(
     _: Reader,
     include_deleted: bool = Query(False, description="list deleted ones too"),
 ):
-    """ETag: the event seq the list is of; If-None-Match with it answers 304 until the next change."""
+    """ETag: the log and the event seq the list is of; If-None-Match with it answers 304 until the next change."""
     name = "beacons+deleted" if include_deleted else "beacons"
     seq, body = request.app.state.snapshots.get(store, name, lambda tx, _head: _list_body(tx, include_deleted))
-    return conditional(request, f'"{seq}{"-all" if include_deleted else ""}"', body)
+    return conditional(request, log_tag(store.log_id, seq, "-all" if include_deleted else ""), body)
 
 
 @router.post("", status_code=201, response_model=Beacon)

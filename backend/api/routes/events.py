@@ -44,7 +44,9 @@ def list_events(
         events = recorder.read(tx.conn, after=after, limit=limit, stream_id=stream_id, types=types, actor=actor)
         head = recorder.head(tx.conn)
     more = len(events) == limit and events[-1].seq < head
-    return EventPage(events=[Event.of(e) for e in events], head=head, next_after=events[-1].seq if more else None)
+    return EventPage(
+        log=store.log_id, events=[Event.of(e) for e in events], head=head, next_after=events[-1].seq if more else None
+    )
 
 
 def _cursor(after: int | None, last_event_id: str | None) -> int:

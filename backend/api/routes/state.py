@@ -9,14 +9,15 @@ from ...domain.state import World
 from ...services import history
 from ..deps import Reader, StoreDep
 from ..schemas import Beacon, Label, State
-from ..snapshots import conditional
+from ..snapshots import conditional, log_tag
 
 router = APIRouter(prefix="/v1", tags=["state"])
 
 
-def _body(world: World) -> bytes:
+def _body(world: World, log_id: str) -> bytes:
     return (
         State(
+            log=log_id,
             seq=world.seq,
             labels=[Label.of(s) for s in world.labels.values() if not s.deleted],
             beacons=[Beacon.of(s) for s in world.beacons.values() if not s.deleted],
@@ -37,7 +38,7 @@ async def get_state(
     _: Reader,
     at: int | None = Query(None, ge=0, le=2**63 - 1, description="the state right after this event seq; omit for now"),
 ):
-    """ETag: the seq the state is of; If-None-Match with it answers 304 until the next change."""
+    """ETag: the log and the seq the state is of; If-None-Match with it answers 304 until the next change."""
     if at is not None:  # a replay of the log: worker thread
 
         def replay() -> World:
@@ -45,8 +46,10 @@ async def get_state(
                 return history.state_at(tx, at)
 
         world = await run_in_threadpool(replay)
-        return conditional(request, f'"{world.seq}"', _body(world))
+        return conditional(request, log_tag(store.log_id, world.seq), _body(world, store.log_id))
     # now: one indexed read of the head seq, and the body built once per seq (async: a thread hop
     # per request cost more than this work)
-    seq, body = request.app.state.snapshots.get(store, "state", lambda tx, _head: _body(history.state_at(tx, None)))
-    return conditional(request, f'"{seq}"', body)
+    seq, body = request.app.state.snapshots.get(
+        store, "state", lambda tx, _head: _body(history.state_at(tx, None), store.log_id)
+    )
+    return conditional(request, log_tag(store.log_id, seq), body)

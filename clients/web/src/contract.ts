@@ -30,7 +30,7 @@ export interface paths {
         };
         /**
          * List Beacons
-         * @description ETag: the event seq the list is of; If-None-Match with it answers 304 until the next change.
+         * @description ETag: the log and the event seq the list is of; If-None-Match with it answers 304 until the next change.
          */
         get: operations["list_beacons_v1_beacons_get"];
         put?: never;
@@ -510,7 +510,7 @@ export interface paths {
         };
         /**
          * Get State
-         * @description ETag: the seq the state is of; If-None-Match with it answers 304 until the next change.
+         * @description ETag: the log and the seq the state is of; If-None-Match with it answers 304 until the next change.
          */
         get: operations["get_state_v1_state_get"];
         put?: never;
@@ -1139,6 +1139,11 @@ export interface components {
              * @description seq of the latest event in the log
              */
             head: number;
+            /**
+             * Log
+             * @description the id of the event log: a database made anew starts a new log whose seqs begin again at 1, so a cursor kept from another log id must be dropped and the state read again
+             */
+            log: string;
             /**
              * Next After
              * @description pass as ?after= for the next page; null when this page is the end
@@ -2177,6 +2182,11 @@ export interface components {
             beacons: components["schemas"]["Beacon"][];
             /** Labels */
             labels: components["schemas"]["Label"][];
+            /**
+             * Log
+             * @description the id of the event log: a database made anew starts a new log whose seqs begin again at 1, so a cursor kept from another log id must be dropped and the state read again
+             */
+            log: string;
             /**
              * Seq
              * @description the state is as it was right after this event
