@@ -38,7 +38,8 @@ def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, t
     tokens = TokenRepository(make_engine(db_path))
     token, daemon = tokens.create("hololens-csharp", "headset"), tokens.create("robot-daemon", "daemon")
     running_trial(db_path, "hololens-csharp")  # what the Stage button's contract test reads and ends
-    server = start_server(db_path, extra_env={"MRPOS_ROBOT_STALE_S": "3600"})
+    # pings every 0.5 s: the contract test of the stream's watchdog hears them instead of waiting 15 s
+    server = start_server(db_path, extra_env={"MRPOS_ROBOT_STALE_S": "3600", "MRPOS_SSE_PING_S": "0.5"})
     try:
         # a localised robot, as a headset's Go (naming no robot) needs one: the server sends nobody otherwise
         pose = {"position": {"x": 0, "y": 0, "z": 0}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}

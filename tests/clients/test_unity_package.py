@@ -19,6 +19,7 @@ EXTERNAL_ASSETS = {
     "4d7e2f87fefe0ba468719b15288b46e7": "MRTK3 input: Assets/Prefabs/MRTK XR Rig.prefab",
     "ad5b753b73e311143a85055b15cea562": "MRTK3 input: Simulation/Prefabs/MRTKInputSimulator.prefab",
     "506cbd034c7d76f45b0ef11fe23b8e53": "MRTK3 UX components: HandMenu/HandMenuBase.prefab",
+    "0000000000000000f000000000000000": "Unity's built-in resources: the Standard shader (fileID 46)",
 }
 # Assemblies of Unity and of the packages package.json depends on.
 EXTERNAL_ASSEMBLIES = {
@@ -133,7 +134,7 @@ def yaml_blocks(path: Path) -> dict[int, tuple[str, str]]:
     return blocks
 
 
-SAMPLE_FILES = sorted(p for p in SAMPLES.rglob("*") if p.suffix in (".unity", ".prefab", ".asset"))
+SAMPLE_FILES = sorted(p for p in SAMPLES.rglob("*") if p.suffix in (".unity", ".prefab", ".asset", ".mat"))
 
 
 def test_the_sample_has_a_scene_and_the_beacon_label_and_robot_prefabs():
@@ -152,7 +153,7 @@ def test_sample_references_resolve(path):
             assert file_id == 0 or file_id in blocks, f"{path.name}: fileID {file_id} is not in the file"
         elif guid in guids:
             target = guids[guid]
-            if target.suffix in (".prefab", ".asset", ".unity") and file_id != 100100000:
+            if target.suffix in (".prefab", ".asset", ".unity", ".mat") and file_id != 100100000:
                 assert file_id in yaml_blocks(target), f"{path.name}: no object {file_id} in {target.name}"
         else:
             assert guid in EXTERNAL_ASSETS, f"{path.name}: guid {guid} is neither this package's nor a known dependency's"

@@ -63,15 +63,15 @@ namespace MRPoS.Editor
 
         static IEnumerable<Finding> Findings()
         {
-            if (PlayerSettings.insecureHttpOption == InsecureHttpOption.NotAllowed)
-                yield return new Finding { Problem = "Plain HTTP is refused (Player ▸ Other Settings ▸ Allow downloads over HTTP). Serve the backend over " +
-                    "HTTPS (mrpos serve --tls, or the Caddy/nginx proxy) and use an https:// URL, or allow HTTP for a closed lab network." };
+            // Only an http:// backend needs the insecure-HTTP setting: an https:// set-up validates clean as it is.
             var http = HttpBackends().ToList();
             if (http.Count > 0 && PlayerSettings.insecureHttpOption != InsecureHttpOption.AlwaysAllowed)
                 yield return new Finding
                 {
                     Problem = "A release build refuses " + http[0] + ": 'Allow downloads over HTTP' is " + PlayerSettings.insecureHttpOption +
-                        " (Development only passes a development build, not a release one). Use https://, or set it to Always allowed.",
+                        (PlayerSettings.insecureHttpOption == InsecureHttpOption.NotAllowed ? "" : " (Development only passes a development build, not a release one)") +
+                        ". Serve the backend over HTTPS (mrpos serve --tls, or the Caddy/nginx proxy) and put its https:// URL in MrposSettings, " +
+                        "or, on a closed lab network, set it to Always allowed.",
                     Fix = () => PlayerSettings.insecureHttpOption = InsecureHttpOption.AlwaysAllowed,
                 };
             foreach (var c in Capabilities)
@@ -96,15 +96,74 @@ namespace MRPoS.Editor
                     Problem = "The UWP architecture is " + EditorUserBuildSettings.wsaArchitecture + ", not ARM64 (File ▸ Build Settings): HoloLens 2 is ARM64.",
                     Fix = () => EditorUserBuildSettings.wsaArchitecture = "ARM64",
                 };
+            foreach (var f in ManifestFindings()) yield return f;
             foreach (var f in SceneFindings()) yield return f;
             foreach (var f in XrFindings()) yield return f;
-            if (MixedReality.Toolkit.MRTKProfile.Instance == null)
-                yield return new Finding { Problem = "No MRTK profile for the build target (Project Settings ▸ MRTK3 ▸ UWP ▸ Profile: the default MRTKProfile), so MRTK's subsystems (hands, speech) do not start." };
+            foreach (var f in VuforiaFindings()) yield return f;
+            // the UWP profile is what a HoloLens build starts with; MRTKProfile.Instance is the Standalone one
+            // (and null until MRTK's settings asset has loaded), so it says nothing about the device
+            if (MixedReality.Toolkit.MRTKSettings.ProfileForBuildTarget(BuildTargetGroup.WSA) == null)
+                yield return new Finding { Problem = "No MRTK profile for UWP (Project Settings ▸ MRTK3 ▸ the UWP tab ▸ Profile: the default MRTKProfile), so on the HoloLens MRTK's subsystems (hands, speech) do not start." };
             if (Resources.Load<TMPro.TMP_Settings>("TMP Settings") == null)
                 yield return new Finding { Problem = "TextMeshPro's essentials are not imported (Window ▸ TextMeshPro ▸ Import TMP Essential Resources)." };
             if (LayerMask.NameToLayer(BeaconLayer) < 0)
                 yield return new Finding { Problem = "There is no '" + BeaconLayer + "' layer for beacon colliders (Project Settings ▸ Tags and Layers); " +
                     "put the beacon prefab on it so that Take, Go and Delete find the beacon under the hand ray." };
+        }
+
+        // What each capability is called in Package.appxmanifest (Unity writes it at the first build only).
+        static readonly Dictionary<PlayerSettings.WSACapability, string> ManifestNames = new Dictionary<PlayerSettings.WSACapability, string>
+        {
+            { PlayerSettings.WSACapability.InternetClientServer, "internetClientServer" },
+            { PlayerSettings.WSACapability.PrivateNetworkClientServer, "privateNetworkClientServer" },
+            { PlayerSettings.WSACapability.Microphone, "microphone" },
+            { PlayerSettings.WSACapability.WebCam, "webcam" },
+            { PlayerSettings.WSACapability.SpatialPerception, "spatialPerception" },
+            { PlayerSettings.WSACapability.GazeInput, "gazeInput" },
+        };
+
+        /// <summary>
+        /// Unity keeps an existing Visual Studio solution's Package.appxmanifest, so a capability turned on
+        /// after the first build never reaches the app: the manifest on disk is checked too.
+        /// </summary>
+        static IEnumerable<Finding> ManifestFindings()
+        {
+            var build = EditorUserBuildSettings.GetBuildLocation(BuildTarget.WSAPlayer);
+            if (string.IsNullOrEmpty(build) || !System.IO.Directory.Exists(build)) yield break;
+            foreach (var manifest in System.IO.Directory.GetFiles(build, "Package.appxmanifest", System.IO.SearchOption.AllDirectories))
+            {
+                var text = System.IO.File.ReadAllText(manifest);
+                var missing = Capabilities.Where(c => !text.Contains("Name=\"" + ManifestNames[c] + "\"")).Select(c => ManifestNames[c]).ToList();
+                if (missing.Count > 0)
+                    yield return new Finding
+                    {
+                        Problem = "The built app's " + manifest + " lacks " + string.Join(", ", missing) + ": Unity keeps a manifest that exists, so " +
+                            "capabilities turned on since the first build are not in it. Delete that file (Unity writes it anew at the next build) " +
+                            "or add them in Visual Studio (Package.appxmanifest ▸ Capabilities).",
+                    };
+            }
+        }
+
+        static IEnumerable<Finding> VuforiaFindings()
+        {
+#if MRPOS_VUFORIA
+            foreach (var anchor in UnityEngine.Object.FindObjectsOfType<ImageTargetAnchor>(true))
+                if (anchor.GetComponentInParent<Vuforia.ObserverBehaviour>(true) == null)
+                    yield return new Finding
+                    {
+                        Problem = "ImageTargetAnchor on '" + anchor.name + "' is not under a Vuforia Image Target, so it is never tracked and nothing is sent. " +
+                            "GameObject ▸ Vuforia Engine ▸ Image Target makes one; drag '" + anchor.name + "' (with its children) onto it and zero its local position and rotation (README, section 5).",
+                    };
+#else
+            bool fixedRig = UnityEngine.Object.FindObjectsOfType<ImageTargetAnchor>(true).Any(a => a.fixedMarkerOnDevice);
+            if (!fixedRig)
+                yield return new Finding
+                {
+                    Problem = "Vuforia Engine is not in the project: on the HoloLens the marker cannot be tracked, so MRPoS sends nothing (beacons would land in the frame the app started in). " +
+                        "Install Vuforia Engine 10 (README, section 5), or, for a rig whose app always starts at the marker, tick ImageTargetAnchor ▸ Fixed Marker On Device.",
+                };
+#endif
+            yield break;
         }
 
         static IEnumerable<string> HttpBackends()

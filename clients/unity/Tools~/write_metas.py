@@ -21,6 +21,7 @@ IMPORTERS = {
     ".asmdef": "AssemblyDefinitionImporter:\n  externalObjects: {}\n",
     ".prefab": "PrefabImporter:\n  externalObjects: {}\n",
     ".asset": "NativeFormatImporter:\n  externalObjects: {}\n  mainObjectFileID: 11400000\n",
+    ".mat": "NativeFormatImporter:\n  externalObjects: {}\n  mainObjectFileID: 2100000\n",
     ".md": "TextScriptImporter:\n  externalObjects: {}\n",
     ".xml": "TextScriptImporter:\n  externalObjects: {}\n",
 }

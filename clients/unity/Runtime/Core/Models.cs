@@ -45,6 +45,8 @@ namespace MRPoS.Core
         [DataMember(Name = "pointer", Order = 1)] public List<PointerSample> Pointer = new List<PointerSample>();
         [DataMember(Name = "beacon_id", Order = 2, EmitDefaultValue = false)] public string BeaconId;
         [DataMember(Name = "dry_run", Order = 3)] public bool DryRun;
+        /// <summary>"hold" (Talk was held: addressed to the system) or "listening" (voice activity cut it).</summary>
+        [DataMember(Name = "capture", Order = 4)] public string Capture = "listening";
     }
 
     [DataContract]
@@ -140,15 +142,24 @@ namespace MRPoS.Core
     [DataContract]
     public class Room
     {
+        [DataMember(Name = "log")] public string Log;
         [DataMember(Name = "seq")] public long Seq;
         [DataMember(Name = "labels")] public List<Label> Labels = new List<Label>();
         [DataMember(Name = "beacons")] public List<Beacon> Beacons = new List<Beacon>();
     }
 
+    /// <summary>GET /v1/events: only the log and its head are read here.</summary>
+    [DataContract]
+    public class EventPage
+    {
+        [DataMember(Name = "log")] public string Log;
+        [DataMember(Name = "head")] public long Head;
+    }
+
     [DataContract]
     public class UndoResult
     {
-        [DataMember(Name = "undone")] public List<int> Undone = new List<int>();
+        [DataMember(Name = "undone")] public List<long> Undone = new List<long>();  // seqs: 64-bit on the server
     }
 
     [DataContract]

@@ -34,6 +34,8 @@ namespace MRPoS.Core
     {
         readonly ITransport _transport;
         readonly string _token;
+        /// <summary>How long each request may go unanswered (the event stream is watched instead).</summary>
+        public RequestTimeouts Timeouts = new RequestTimeouts();
 
         public MrposClient(ITransport transport, string token)
         {
@@ -45,6 +47,7 @@ namespace MRPoS.Core
                                            Dictionary<string, string> headers = null)
         {
             var request = new TransportRequest { Method = method, Path = path, Body = body, ContentType = contentType };
+            request.TimeoutS = Timeouts.For(request);
             request.Headers["Authorization"] = "Bearer " + _token;
             if (headers != null) foreach (var h in headers) request.Headers[h.Key] = h.Value;
             var response = await _transport.SendAsync(request).ConfigureAwait(false);
@@ -83,6 +86,12 @@ namespace MRPoS.Core
         public async Task<Room> ReadRoomAsync()
         {
             return Parse<Room>(await Send("GET", "/v1/state").ConfigureAwait(false));
+        }
+
+        /// <summary>Which log the server holds and its last event, cheaply (GET /v1/events, one event at most).</summary>
+        public async Task<EventPage> LogAsync(long after)
+        {
+            return Parse<EventPage>(await Send("GET", "/v1/events?limit=1&after=" + after).ConfigureAwait(false));
         }
 
         public async Task<List<Label>> ListLabelsAsync()
@@ -170,9 +179,11 @@ namespace MRPoS.Core
         /// <summary>
         /// Follow GET /v1/events/stream from <paramref name="after"/> until cancelled, calling
         /// <paramref name="onEvent"/> with each event (data is the event's JSON). Returns the last id seen,
-        /// to pass as <paramref name="after"/> when reconnecting.
+        /// to pass as <paramref name="after"/> when reconnecting. With a <paramref name="watchdog"/>, a stream
+        /// that goes silent past the server's pings is dropped with an ApiException saying so.
         /// </summary>
-        public async Task<string> FollowEventsAsync(long after, Action<ServerSentEvent> onEvent, System.Threading.CancellationToken cancel)
+        public async Task<string> FollowEventsAsync(long after, Action<ServerSentEvent> onEvent, System.Threading.CancellationToken cancel,
+                                                    StreamWatchdog watchdog = null, Func<double> clock = null)
         {
             var streaming = _transport as IStreamingTransport;
             if (streaming == null) throw new NotSupportedException("this transport cannot stream; poll GET /v1/events instead");
@@ -180,10 +191,48 @@ namespace MRPoS.Core
             var request = new TransportRequest { Path = "/v1/events/stream?after=" + after };
             request.Headers["Authorization"] = "Bearer " + _token;
             request.Headers["Accept"] = "text/event-stream";
-            int status = await streaming.StreamAsync(request, text => { foreach (var e in parser.Feed(text)) onEvent(e); }, cancel).ConfigureAwait(false);
-            if (status == 0) throw new ApiException(0, null, "the event stream could not connect");
-            if (status >= 400) throw new ApiException(status, null, "event stream refused");
-            return parser.LastEventId;
+            var now = clock ?? Seconds;
+            using (var linked = System.Threading.CancellationTokenSource.CreateLinkedTokenSource(cancel))
+            {
+                bool silent = false;
+                Task watch = null;
+                if (watchdog != null)
+                {
+                    watchdog.Heard(now());
+                    watch = Watch(watchdog, now, linked, () => silent = true);
+                }
+                int status = await streaming.StreamAsync(request, text =>
+                {
+                    if (watchdog != null) watchdog.Heard(now());
+                    foreach (var e in parser.Feed(text)) onEvent(e);
+                }, linked.Token).ConfigureAwait(false);
+                linked.Cancel();  // stops the watch
+                if (watch != null) await watch.ConfigureAwait(false);
+                if (silent)
+                    throw new ApiException(0, null, "the event stream went silent (nothing for " + watchdog.SilentAfterS + " s, not even the server's ping); reconnecting");
+                if (status == 0 && !cancel.IsCancellationRequested) throw new ApiException(0, null, "the event stream could not connect");
+                if (status >= 400) throw new ApiException(status, null, "event stream refused");
+                return parser.LastEventId;
+            }
+        }
+
+        static readonly System.Diagnostics.Stopwatch Clock = System.Diagnostics.Stopwatch.StartNew();
+
+        static double Seconds() { return Clock.Elapsed.TotalSeconds; }
+
+        static async Task Watch(StreamWatchdog watchdog, Func<double> now, System.Threading.CancellationTokenSource stream, Action barked)
+        {
+            while (!stream.IsCancellationRequested)
+            {
+                try { await Task.Delay(TimeSpan.FromSeconds(watchdog.CheckEveryS), stream.Token).ConfigureAwait(false); }
+                catch (OperationCanceledException) { return; }
+                if (watchdog.Silent(now()))
+                {
+                    barked();
+                    stream.Cancel();
+                    return;
+                }
+            }
         }
 
         public async Task<List<Robot>> ListRobotsAsync()

@@ -2,7 +2,21 @@
 namespace MRPoS.Core
 {
     /// <summary>What the tracker says of the image target (Vuforia's TargetStatus, in our words).</summary>
-    public enum TargetTracking { NotSeen, Tracked, ExtendedTracked, Limited, Lost }
+    public enum TargetTracking { NotSeen, Tracked, ExtendedTracked, Limited, Lost, NoTracker }
+
+    /// <summary>
+    /// A build without an image tracker (Vuforia not in the project) has only the head's start frame.
+    /// That is the frame in the editor's play mode, where there is no marker at all; on a device it puts
+    /// every beacon wherever the app happened to start, so it is refused there unless the set-up says its
+    /// marker is fixed to that frame (a lab rig that starts the app at the marker, on purpose).
+    /// </summary>
+    public static class TrackerlessPolicy
+    {
+        public static TargetTracking Status(bool inEditor, bool fixedMarkerOnDevice)
+        {
+            return inEditor || fixedMarkerOnDevice ? TargetTracking.Tracked : TargetTracking.NoTracker;
+        }
+    }
 
     /// <summary>
     /// Listening and the preview wait for the image target: before its first detection the target
@@ -67,6 +81,10 @@ namespace MRPoS.Core
                 if (WidthOff)
                     return "Vuforia takes the marker to be " + (TargetWidthM * 100).ToString("0.0") + " cm wide, but it is printed "
                         + (_printedWidthM * 100).ToString("0.0") + " cm wide: set the Image Target's width to the printed size";
+                if (Status == TargetTracking.NoTracker)
+                    return "this build has no image tracker (Vuforia is not in the project): beacons would be placed in the frame the app "
+                        + "started in, not at the marker. Add Vuforia (README: Vuforia), or tick ImageTargetAnchor's "
+                        + "'Fixed Marker On Device' for a rig whose app always starts at the marker";
                 if (!EverTracked) return "look at the printed marker: commands are placed relative to it, and it has not been seen yet";
                 return "the marker's position is uncertain (" + Status + "): look at it again before speaking";
             }

@@ -13,6 +13,30 @@ namespace MRPoS.Core
         public byte[] Body;
         public string ContentType;
         public Dictionary<string, string> Headers = new Dictionary<string, string>();
+        /// <summary>Seconds to wait for the whole answer; 0: no limit (the event stream has its watchdog instead).</summary>
+        public double TimeoutS;
+    }
+
+    /// <summary>
+    /// How long a request may take before it counts as unanswered: a Wi-Fi that drops silently must not
+    /// leave the headset waiting for ever. A spoken command is audio up and two speech models on the
+    /// server, so it gets longer than a read.
+    /// </summary>
+    public sealed class RequestTimeouts
+    {
+        public double DefaultS = 10;
+        public double InteractionS = 30;
+
+        public double For(TransportRequest request)
+        {
+            return request.Path.StartsWith("/v1/interactions", System.StringComparison.Ordinal) ? InteractionS : DefaultS;
+        }
+
+        /// <summary>The body of the status-0 answer a timed-out request gets.</summary>
+        public static string Unanswered(double seconds)
+        {
+            return "no answer within " + seconds.ToString("0.#", System.Globalization.CultureInfo.InvariantCulture) + " s";
+        }
     }
 
     public class TransportResponse
@@ -83,7 +107,20 @@ namespace MRPoS.Core
         public async Task<TransportResponse> SendAsync(TransportRequest request)
         {
             var message = Message(request);
-            using (var response = await _http.SendAsync(message).ConfigureAwait(false))
+            using (var deadline = new System.Threading.CancellationTokenSource())
+            {
+                if (request.TimeoutS > 0) deadline.CancelAfter(System.TimeSpan.FromSeconds(request.TimeoutS));
+                try { return await Answer(message, deadline.Token).ConfigureAwait(false); }
+                catch (System.OperationCanceledException)
+                {
+                    return new TransportResponse { Status = 0, Body = RequestTimeouts.Unanswered(request.TimeoutS) };
+                }
+            }
+        }
+
+        async Task<TransportResponse> Answer(HttpRequestMessage message, System.Threading.CancellationToken deadline)
+        {
+            using (var response = await _http.SendAsync(message, deadline).ConfigureAwait(false))
             {
                 var result = new TransportResponse
                 {

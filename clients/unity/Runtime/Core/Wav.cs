@@ -9,10 +9,17 @@ namespace MRPoS.Core
     {
         public const int SampleRate = 16000;
 
-        /// <summary>Encode samples in [-1, 1] at <paramref name="rate"/> Hz as 16 kHz mono PCM16 (linear resampling).</summary>
+        /// <summary>
+        /// Encode samples in [-1, 1] at <paramref name="rate"/> Hz as 16 kHz mono PCM16: a rate that is a
+        /// whole multiple of 16 kHz (48 kHz, the HoloLens 2's) is decimated with a precomputed kernel
+        /// (<see cref="Decimator"/>), any other rate resampled band-limited (<see cref="Resample"/>).
+        /// Seconds of audio cost milliseconds either way, but call it off the main thread all the same.
+        /// </summary>
         public static byte[] Encode(float[] samples, int rate)
         {
-            var pcm = rate == SampleRate ? samples : Resample(samples, rate, SampleRate);
+            var pcm = rate == SampleRate ? samples
+                : rate % SampleRate == 0 ? Decimator.For(rate / SampleRate).Apply(samples)
+                : Resample(samples, rate, SampleRate);
             using (var s = new MemoryStream())
             using (var w = new BinaryWriter(s))
             {
@@ -68,9 +75,9 @@ namespace MRPoS.Core
             return outp;
         }
 
-        const int Taps = 16;  // zero crossings of the sinc on each side
+        internal const int Taps = 16;  // zero crossings of the sinc on each side
 
-        static double Sinc(double x) { return x == 0 ? 1.0 : Math.Sin(Math.PI * x) / (Math.PI * x); }
+        internal static double Sinc(double x) { return x == 0 ? 1.0 : Math.Sin(Math.PI * x) / (Math.PI * x); }
 
         /// <summary>Read a PCM16 WAV (mono, or the first channel of several). Returns samples and rate.</summary>
         public static float[] Decode(byte[] data, out int rate)
@@ -112,6 +119,68 @@ namespace MRPoS.Core
                 }
                 throw new FormatException("no data chunk");
             }
+        }
+    }
+
+    /// <summary>
+    /// Decimation by a whole factor (48 kHz to 16 kHz is exactly 3:1): the same Hann-windowed sinc as
+    /// <see cref="Wav.Resample"/>, but computed once, since every output sample sits on an input sample
+    /// and so sees the same kernel. Each output is a dot product of 2·16·factor+1 taps, with no sine or
+    /// cosine per tap (the general resampler's cost: a frame stall on a headset for a long command).
+    /// </summary>
+    public sealed class Decimator
+    {
+        static readonly System.Collections.Generic.Dictionary<int, Decimator> Made = new System.Collections.Generic.Dictionary<int, Decimator>();
+
+        public readonly int Factor;
+        readonly double[] _kernel;  // centred: index Half is the output sample's own input sample
+        readonly int _half;
+
+        Decimator(int factor)
+        {
+            Factor = factor;
+            double cutoff = 0.95 / factor;  // of the input's Nyquist frequency: the output's, less a margin
+            double half = Wav.Taps / cutoff;
+            _half = (int)Math.Floor(half);
+            _kernel = new double[2 * _half + 1];
+            for (int k = -_half; k <= _half; k++)
+                _kernel[k + _half] = cutoff * Wav.Sinc(cutoff * k) * (0.5 + 0.5 * Math.Cos(Math.PI * k / half));
+        }
+
+        /// <summary>The decimator for <paramref name="factor"/>, made on first use and kept (thread-safe).</summary>
+        public static Decimator For(int factor)
+        {
+            if (factor < 1) throw new ArgumentOutOfRangeException("factor");
+            lock (Made)
+            {
+                Decimator d;
+                if (!Made.TryGetValue(factor, out d)) Made[factor] = d = new Decimator(factor);
+                return d;
+            }
+        }
+
+        public int KernelLength { get { return _kernel.Length; } }
+
+        public float[] Apply(float[] samples)
+        {
+            if (Factor == 1) return samples;
+            int n = samples.Length / Factor;
+            var outp = new float[n];
+            for (int i = 0; i < n; i++)
+            {
+                int centre = i * Factor;
+                int first = Math.Max(0, centre - _half), last = Math.Min(samples.Length - 1, centre + _half);
+                double sum = 0, weight = 0;
+                for (int k = first; k <= last; k++)
+                {
+                    double h = _kernel[k - centre + _half];
+                    sum += samples[k] * h;
+                    weight += h;
+                }
+                // normalised by the taps used: a constant stays that constant at the clip's ends too
+                outp[i] = weight != 0 ? (float)(sum / weight) : 0f;
+            }
+            return outp;
         }
     }
 }

@@ -12,6 +12,9 @@ namespace MRPoS.Unity
         public string BeaconId { get; private set; }
         public Renderer[] renderers;
         [Range(0, 1)] public float candidateAlpha = 0.35f;
+        [Tooltip("A material already in its transparent mode (the sample's BeaconPreview): a player build keeps only the shader variants some material uses, so switching an opaque one to Fade at run time can stay opaque on the device")]
+        public Material candidateMaterial;
+        bool? _asCandidate;  // what the colliders and materials are set up for; null: not yet
 
         void Awake()
         {
@@ -34,16 +37,23 @@ namespace MRPoS.Unity
         {
             BeaconId = beacon.Id;
             Place(beacon.Position, beacon.Rotation);
-            SetAlpha(1f);
+            if (_asCandidate != false) SetAlpha(1f);
+            _asCandidate = false;
         }
 
+        /// <summary>Called every frame while the preview follows the pointer: only the pose changes per frame.</summary>
         public void ShowCandidate(Vec3 position, Quat rotation)
         {
             BeaconId = null;
+            Place(position, rotation);
+            if (_asCandidate == true) return;
+            _asCandidate = true;
             // The preview follows the floor hit; were it hit by the ray itself it would creep toward the user.
             foreach (var c in GetComponentsInChildren<Collider>()) c.enabled = false;
-            Place(position, rotation);
-            SetAlpha(candidateAlpha);
+            if (candidateMaterial != null)
+                foreach (var r in renderers) r.sharedMaterial = candidateMaterial;
+            else
+                SetAlpha(candidateAlpha);
         }
 
         void Place(Vec3 position, Quat rotation)

@@ -8,9 +8,11 @@ namespace MRPoS.Unity
 {
     /// <summary>
     /// The paper's hand menu on MRTK3's HandMenuBase: its own button is the template for one button per
-    /// action (Back, Off, Add, Edit, Go, Delete, Undo, Stage, Calibration), labelled and wired here, so the sample
-    /// scene needs no references into the prefab. The methods are public so that a menu of your own can
-    /// wire its buttons' OnClicked to them in the inspector instead.
+    /// action (Talk, Back, Off, Add, Edit, Go, Delete, Undo, Stage, Calibration), labelled and wired here, so the
+    /// sample scene needs no references into the prefab. Talk is held, not clicked: pinch it and speak, let
+    /// go when done; the command is then sent as addressed to the system (capture "hold"), which the
+    /// server trusts further than a sentence voice activity alone caught. The methods are public so that a
+    /// menu of your own can wire its buttons to them in the inspector instead (Talk: select entered/exited).
     /// </summary>
     public class HandMenuBinder : MonoBehaviour
     {
@@ -31,6 +33,12 @@ namespace MRPoS.Unity
                 return;
             }
             var template = existing[0];
+            var talk = Instantiate(template, template.transform.parent);
+            talk.name = "Talk";
+            Caption(talk.gameObject, "Talk");
+            // XRI's select: pinch (or a poke) down is entered, its release exited; a hand tracked away exits too
+            talk.firstSelectEntered.AddListener(_ => OnTalkPressed());
+            talk.lastSelectExited.AddListener(_ => OnTalkReleased());
             foreach (var action in Actions())
             {
                 var button = Instantiate(template, template.transform.parent);
@@ -99,5 +107,7 @@ namespace MRPoS.Unity
         public void OnUndo() { controller.Undo(); }
         public void OnStage() { controller.Stage(); }
         public void OnCalibration() { microphone.Calibrate(); }
+        public void OnTalkPressed() { microphone.HoldTalk(); }
+        public void OnTalkReleased() { microphone.ReleaseTalk(); }
     }
 }

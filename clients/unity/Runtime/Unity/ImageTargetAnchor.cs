@@ -7,13 +7,14 @@ namespace MRPoS.Unity
     /// Put this on the Vuforia ImageTarget (or a child at its origin): all MR content is parented here, so
     /// positions from the API (image-target frame) are simply local positions under this transform. It also
     /// says whether the target is tracked: with Vuforia in the project (MRPOS_VUFORIA, defined by the
-    /// assembly when com.ptc.vuforia.engine is installed) from the ObserverBehaviour above it; without it
-    /// (play mode, a fixed marker) the frame is taken as tracked when <see cref="assumeTrackedWithoutVuforia"/>.
+    /// assembly when com.ptc.vuforia.engine is installed) from the ObserverBehaviour above it. Without it
+    /// the frame is the head's start frame: taken as tracked in the editor's play mode, refused on a device
+    /// (TrackerlessPolicy) unless <see cref="fixedMarkerOnDevice"/> says the rig starts the app at the marker.
     /// </summary>
     public class ImageTargetAnchor : MonoBehaviour
     {
-        [Tooltip("Without Vuforia in the project: treat the frame as tracked (play mode and fixed set-ups)")]
-        public bool assumeTrackedWithoutVuforia = true;
+        [Tooltip("Without Vuforia in the project, on a device: the app always starts at the marker, so the start frame is the marker's. Off: nothing is sent (the usual case: add Vuforia)")]
+        public bool fixedMarkerOnDevice = false;
 
         public TargetTracking Tracking { get; private set; }
         /// <summary>The width the tracker takes the marker to be, in metres; 0 when it does not say.</summary>
@@ -56,7 +57,7 @@ namespace MRPoS.Unity
 #else
         void Awake()
         {
-            Tracking = assumeTrackedWithoutVuforia ? TargetTracking.Tracked : TargetTracking.NotSeen;
+            Tracking = TrackerlessPolicy.Status(Application.isEditor, fixedMarkerOnDevice);
         }
 #endif
 

@@ -1,4 +1,6 @@
 using System;
+using System.Threading;
+using System.Threading.Tasks;
 using MRPoS.Core;
 using UnityEngine;
 
@@ -8,7 +10,9 @@ namespace MRPoS.Unity
     /// Feeds the microphone (or, in the editor, a <see cref="WavReplay"/>) to the voice activity detector and
     /// raises each finished command as a 16 kHz WAV with the seconds the user actually spoke. A clip of
     /// several channels is mixed to one; no microphone yet (the permission prompt still open, a headset
-    /// that lists its device late) is asked again every few seconds.
+    /// that lists its device late) is asked again every few seconds. The hand menu's Talk, held, cuts a
+    /// command by its press and release instead of by voice activity (<see cref="HoldTalk"/>). The WAV is
+    /// made off the main thread: 48 kHz to 16 kHz for a long command is more than a frame's work.
     /// </summary>
     public class MicrophoneCapture : MonoBehaviour
     {
@@ -21,8 +25,8 @@ namespace MRPoS.Unity
         public WavReplay replay;
 
         public event Action VoiceStarted;
-        /// <summary>The command's WAV and how long the user spoke (the closing silence excluded).</summary>
-        public event Action<byte[], double> CommandFinished;
+        /// <summary>The command's WAV, how long the user spoke (the closing silence excluded) and how it was cut.</summary>
+        public event Action<byte[], double, Capture> CommandFinished;
         public event Action<string> Status;
 
         public VoiceActivityDetector Vad { get; private set; }
@@ -32,6 +36,37 @@ namespace MRPoS.Unity
         float _nextTry;
         string _lastProblem;
         NoiseCalibration _calibration;
+        SynchronizationContext _main;
+
+        void Awake() { _main = SynchronizationContext.Current; }
+
+        /// <summary>Talk pressed (pinch-and-hold on the hand menu's Talk): a command starts now and lasts until <see cref="ReleaseTalk"/>.</summary>
+        public void HoldTalk()
+        {
+            if (!Available || _calibration != null) return;
+            Raise(Vad.Hold());
+        }
+
+        public void ReleaseTalk()
+        {
+            if (!Available) return;
+            Raise(Vad.Release());
+        }
+
+        void Raise(VadEvent e)
+        {
+            if (e == VadEvent.VoiceStarted && VoiceStarted != null) VoiceStarted();
+            if (e != VadEvent.VoiceEnded || CommandFinished == null) return;
+            var samples = Vad.TakeCommand();
+            int rate = _rate;
+            double voiced = Vad.LastVoicedSeconds;
+            var capture = Vad.LastCapture;
+            Task.Run(() => Wav.Encode(samples, rate)).ContinueWith(t => _main.Post(_ =>
+            {
+                if (t.IsFaulted) Say("the command could not be encoded: " + t.Exception.GetBaseException().Message);
+                else if (CommandFinished != null) CommandFinished(t.Result, voiced, capture);
+            }, null));
+        }
 
         void OnEnable()
         {
@@ -112,12 +147,7 @@ namespace MRPoS.Unity
                 }
                 return;
             }
-            foreach (var e in Vad.Feed(chunk))
-            {
-                if (e == VadEvent.VoiceStarted && VoiceStarted != null) VoiceStarted();
-                if (e == VadEvent.VoiceEnded && CommandFinished != null)
-                    CommandFinished(Wav.Encode(Vad.TakeCommand(), _rate), Vad.LastVoicedSeconds);
-            }
+            foreach (var e in Vad.Feed(chunk)) Raise(e);
         }
 
         float[] ReadClip()

@@ -45,7 +45,7 @@ namespace MRPoS.Unity
             Client = new MrposClient(new UnityWebRequestTransport(settings.backendUrl), settings.token);
             _gate = new TrackingGate(settings.markerWidthMetres);
             microphone.VoiceStarted += () => { if (Machine.Listening && _gate.Ready) _sampler.Start(Time.timeAsDouble); };
-            microphone.CommandFinished += (wav, voiced) => { var _ = OnCommand(wav, voiced); };
+            microphone.CommandFinished += (wav, voiced, capture) => { var _ = OnCommand(wav, voiced, capture); };
             microphone.Status += Show;
         }
 
@@ -61,8 +61,10 @@ namespace MRPoS.Unity
 
         /// <summary>
         /// Read the room once, then follow the event stream from the event it was read at; a reconnect resumes
-        /// after the last event seen (what changed meanwhile comes down the stream), so no history is replayed.
-        /// On any failure say why and try again.
+        /// after the last event seen (what changed meanwhile comes down the stream), so no history is replayed,
+        /// unless the server now holds another log (a database made anew): then the room is read again. A
+        /// stream that goes silent past the server's pings is dropped and followed again. On any failure say
+        /// why and try again.
         /// </summary>
         async Task ConnectLoop(CancellationToken stop)
         {
@@ -71,14 +73,24 @@ namespace MRPoS.Unity
                 try
                 {
                     Show("connecting to " + settings.backendUrl);
+                    if (_cursor.Started)
+                    {
+                        var page = await Client.LogAsync(_cursor.After);
+                        if (_cursor.OfAnotherLog(page.Log, page.Head))
+                        {
+                            Show("the server holds another event log now: reading the room again");
+                            _cursor.Forget();
+                        }
+                    }
                     if (!_cursor.Started)
                     {
                         var room = await Client.ReadRoomAsync();
                         ShowRoom(room);
-                        _cursor.StartAt(room.Seq);
+                        _cursor.StartAt(room.Seq, room.Log);
                     }
                     Show("connected: " + Machine.Mode);
-                    await Client.FollowEventsAsync(_cursor.After, e => _main.Post(_ => OnEvent(e), null), stop);
+                    var watchdog = new StreamWatchdog(settings.streamPingSeconds);
+                    await Client.FollowEventsAsync(_cursor.After, e => _main.Post(_ => OnEvent(e), null), stop, watchdog);
                 }
                 catch (ApiException e)
                 {
@@ -141,7 +153,7 @@ namespace MRPoS.Unity
             }
         }
 
-        async Task OnCommand(byte[] wav, double voicedSeconds)
+        async Task OnCommand(byte[] wav, double voicedSeconds, Capture capture)
         {
             if (!_sampler.Active) return;
             var samples = _sampler.Stop(voicedSeconds);  // the closing silence is not pointing
@@ -152,6 +164,7 @@ namespace MRPoS.Unity
             }
             var request = Machine.RequestFor(samples, _sampler.BeaconAtEnd);
             if (request == null) return;
+            request.Capture = Captures.Wire(capture);  // held Talk: addressed to the system
             Machine.Sent();
             Show("…");
             try

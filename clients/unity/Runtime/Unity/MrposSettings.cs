@@ -14,5 +14,7 @@ namespace MRPoS.Unity
         public float robotPollSeconds = 0.2f;
         [Tooltip("The printed marker's width in metres, as measured with a ruler; 0: not checked. Vuforia's Image Target must say the same, or every beacon is off by the ratio")]
         public float markerWidthMetres = 0f;
+        [Tooltip("The server's keep-alive interval on the event stream (mrpos serve --sse-ping-s, 15 by default): a stream silent for two of them and 5 s is reconnected")]
+        public float streamPingSeconds = 15f;
     }
 }

@@ -11,7 +11,21 @@ namespace MRPoS.Unity
         public string robotId = "";  // empty: the first robot listed
         public TMPro.TMP_Text status;
 
+        bool _placed;  // drawn only once a pose came: before that it would stand at the marker, a robot that is not there
+
         void Awake()
+        {
+            Build();
+            Visible(false);
+        }
+
+        void Visible(bool on)
+        {
+            foreach (var r in GetComponentsInChildren<Renderer>(true))
+                if (r.GetComponent<TMPro.TMP_Text>() == null) r.enabled = on;
+        }
+
+        void Build()
         {
             if (GetComponentInChildren<Renderer>() != null) return;
             // No model assigned: a Kachaka-sized body with a nose along +z (the robot's heading) and its status above.
@@ -65,17 +79,27 @@ namespace MRPoS.Unity
             {
                 var task = controller.Client.ListRobotsAsync();
                 while (!task.IsCompleted) yield return null;
-                if (!task.IsFaulted)
+                if (task.IsFaulted)
                 {
+                    // the server unreachable: where the robot was is no longer known, and the tag says so
+                    var why = task.Exception.GetBaseException().Message;
+                    if (status != null) status.text = _placed ? "offline: " + why : "";
+                    Dim(true);
+                }
+                else
+                {
+                    Robot seen = null;
                     foreach (var robot in task.Result)
+                        if (robotId.Length == 0 || robot.RobotId == robotId) { seen = robot; break; }
+                    if (seen != null)
                     {
-                        if (robotId.Length > 0 && robot.RobotId != robotId) continue;
-                        transform.localPosition = ImageTargetAnchor.ToUnity(robot.Pose.Position);
-                        transform.localRotation = ImageTargetAnchor.ToUnity(robot.Pose.Rotation);
-                        if (status != null) status.text = Describe(robot);
-                        Dim(robot.Stale);
-                        break;
+                        transform.localPosition = ImageTargetAnchor.ToUnity(seen.Pose.Position);
+                        transform.localRotation = ImageTargetAnchor.ToUnity(seen.Pose.Rotation);
+                        if (!_placed) Visible(_placed = true);
+                        if (status != null) status.text = Describe(seen);
+                        Dim(seen.Stale);
                     }
+                    else if (status != null && !_placed) status.text = "";
                 }
                 yield return new WaitForSeconds(controller.settings.robotPollSeconds);
             }

@@ -21,6 +21,8 @@ namespace MRPoS.Unity
         UnityWebRequest Make(TransportRequest request, DownloadHandler download)
         {
             var www = new UnityWebRequest(_baseUrl + request.Path, request.Method) { downloadHandler = download };
+            // whole seconds (UnityWebRequest's unit); 0 is its "no limit", which the event stream keeps
+            if (request.TimeoutS > 0) www.timeout = Math.Max(1, (int)Math.Ceiling(request.TimeoutS));
             if (request.Body != null)
             {
                 www.uploadHandler = new UploadHandlerRaw(request.Body);
@@ -67,6 +69,8 @@ namespace MRPoS.Unity
                 {
                     response.Status = 0;
                     response.Body = www.error ?? "connection error";  // e.g. "Insecure connection not allowed"
+                    if (request.TimeoutS > 0 && response.Body.IndexOf("timeout", StringComparison.OrdinalIgnoreCase) >= 0)
+                        response.Body = RequestTimeouts.Unanswered(request.TimeoutS);
                 }
                 www.Dispose();
                 done.SetResult(response);

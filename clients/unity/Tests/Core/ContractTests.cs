@@ -112,6 +112,42 @@ namespace MRPoS.Core.Tests
         }
 
         [Test]
+        public void TheServerNamesItsLogAndItsPingsKeepTheWatchdogQuiet()
+        {
+            var room = _client.ReadRoomAsync().GetAwaiter().GetResult();
+            Assert.AreEqual(32, room.Log.Length);
+            var page = _client.LogAsync(room.Seq).GetAwaiter().GetResult();
+            Assert.AreEqual(room.Log, page.Log);
+            Assert.That(page.Head, Is.GreaterThanOrEqualTo(room.Seq));
+            var cursor = new EventCursor();
+            cursor.StartAt(room.Seq, room.Log);
+            Assert.IsFalse(cursor.OfAnotherLog(page.Log, page.Head));
+            // the contract server pings every 0.5 s: a watchdog that barks after 1.5 s of silence stays quiet
+            // for 4 s with no event at all, and the follow ends only when the caller stops it
+            using (var stop = new System.Threading.CancellationTokenSource(TimeSpan.FromSeconds(4)))
+            {
+                var started = DateTime.UtcNow;
+                _client.FollowEventsAsync(page.Head + 1000000, _ => { }, stop.Token, new StreamWatchdog(0.5, 0.5)).GetAwaiter().GetResult();
+                Assert.That((DateTime.UtcNow - started).TotalSeconds, Is.GreaterThan(3.5));
+            }
+        }
+
+        [Test]
+        public void AHeldCommandIsSentAsHeld()
+        {
+            var trace = ReadTrace("u01_enus");
+            var wav = File.ReadAllBytes(Path.Combine(Speech.Dir, "u01_enus.wav"));
+            var request = new InteractionRequest { Mode = "add", Pointer = trace.Pointer, DryRun = true, Capture = Captures.Wire(Capture.Hold) };
+            var heard = _client.InteractAsync(request, wav).GetAwaiter().GetResult();
+            CollectionAssert.AreEqual(new[] { "tissue box" }, heard.Labels);
+            // the field and its values are the server's: one it does not know is refused, naming the field
+            request.Capture = "shouted";
+            var refused = Assert.Throws<ApiException>(() => _client.InteractAsync(request, wav).GetAwaiter().GetResult());
+            Assert.AreEqual(422, refused.Status);
+            StringAssert.Contains("capture", refused.Message + " " + refused.Problem.Detail);
+        }
+
+        [Test]
         public void TheStreamFollowedFromTheRoomsSeqBringsOnlyWhatChangedSince()
         {
             _client.CreateLabelAsync("contract shelf before", new Vec3(1, 0.5, 1), "old shelf").GetAwaiter().GetResult();

@@ -128,6 +128,54 @@ namespace MRPoS.Core.Tests
         }
 
         [Test]
+        public void AHeldTalkSpansItsPausesAndEndsOnlyAtTheRelease()
+        {
+            var vad = new VoiceActivityDetector(16000);
+            Run(vad, Tone(0.5, 0.001));
+            Assert.AreEqual(VadEvent.VoiceStarted, vad.Hold());  // at the press, before any voice
+            Assert.IsTrue(vad.Held && vad.Speaking);
+            // a word, a pause far longer than the silence that ends a listened command, another word
+            var events = Run(vad, Tone(0.6, 0.3).Concat(Tone(1.5, 0.001)).Concat(Tone(0.6, 0.3)).Concat(Tone(0.4, 0.001)).ToArray());
+            Assert.AreEqual(0, events.Count);
+            Assert.AreEqual(VadEvent.VoiceEnded, vad.Release());
+            Assert.AreEqual(Capture.Hold, vad.LastCapture);
+            Assert.IsFalse(vad.LastWasCut || vad.Held);
+            Assert.That(vad.LastVoicedSeconds, Is.EqualTo(2.7).Within(0.05));  // the quiet before the release is not speech
+            Assert.That(vad.TakeCommand().Length / 16000.0, Is.EqualTo(vad.PreRollSeconds + vad.OnsetSeconds + 3.1).Within(0.03));  // pre-roll, the whole hold
+            Assert.AreEqual("hold", Captures.Wire(vad.LastCapture));
+            Assert.AreEqual(VadEvent.None, vad.Release());  // a second release ends nothing
+        }
+
+        [Test]
+        public void TalkHeldDuringAListenedCommandMakesItHeldAndAListenedOneStaysListening()
+        {
+            var vad = new VoiceActivityDetector(16000);
+            var started = Run(vad, Tone(0.3, 0.3));
+            Assert.AreEqual(VadEvent.VoiceStarted, started.Single().Item2);
+            Assert.AreEqual(VadEvent.None, vad.Hold());  // already a command: it becomes the held one
+            Run(vad, Tone(1.0, 0.001));
+            Assert.AreEqual(VadEvent.VoiceEnded, vad.Release());
+            Assert.AreEqual(Capture.Hold, vad.LastCapture);
+            var listened = Run(vad, Tone(0.5, 0.3).Concat(Tone(1.0, 0.001)).ToArray());
+            Assert.AreEqual(VadEvent.VoiceEnded, listened.Last().Item2);
+            Assert.AreEqual(Capture.Listening, vad.LastCapture);
+            Assert.AreEqual("listening", Captures.Wire(vad.LastCapture));
+        }
+
+        [Test]
+        public void AHandThatNeverLetsGoIsCutAtTheHeldMaximum()
+        {
+            var vad = new VoiceActivityDetector(16000) { MaxHeldSeconds = 5 };
+            vad.Hold();
+            var events = Run(vad, Tone(7, 0.001));
+            Assert.AreEqual(VadEvent.VoiceEnded, events.Single().Item2);
+            Assert.That(events[0].Item1, Is.EqualTo(5.0).Within(0.05));
+            Assert.IsTrue(vad.LastWasCut);
+            Assert.AreEqual(Capture.Hold, vad.LastCapture);
+            Assert.AreEqual(VadEvent.None, vad.Release());
+        }
+
+        [Test]
         public void ShortClicksDoNotStartACommand()
         {
             var vad = new VoiceActivityDetector(16000);

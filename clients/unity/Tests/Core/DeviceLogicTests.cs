@@ -44,6 +44,42 @@ namespace MRPoS.Core.Tests
         }
 
         [Test]
+        public void ThreeToOneDecimationIsTheResamplersFilterPrecomputed()
+        {
+            var d = Decimator.For(3);
+            Assert.AreSame(d, Decimator.For(3));  // made once, kept
+            Assert.AreEqual(2 * 50 + 1, d.KernelLength);  // 16 zero crossings at 0.95/3 of the input's Nyquist
+            var voice = Sine(1000, 48000, 0.5).Zip(Sine(2700, 48000, 0.5, 0.2), (a, b) => a + b).ToArray();
+            var fast = d.Apply(voice);
+            var general = Wav.Resample(voice, 48000, 16000);
+            Assert.AreEqual(general.Length, fast.Length);
+            for (int i = 0; i < fast.Length; i++) Assert.That(fast[i], Is.EqualTo(general[i]).Within(2e-3), "sample " + i);
+        }
+
+        [Test]
+        public void DecimationPassesSpeechStopsWhatWouldFoldAndKeepsConstants()
+        {
+            var d = Decimator.For(3);
+            Assert.That(Rms(d.Apply(Sine(1000, 48000, 0.5)), 200), Is.EqualTo(0.5 / Math.Sqrt(2)).Within(0.01));
+            Assert.That(Rms(d.Apply(Sine(12000, 48000, 0.5)), 200), Is.LessThan(0.02 * 0.5));
+            var flat = d.Apply(Enumerable.Repeat(0.25f, 4800).ToArray());
+            Assert.AreEqual(1600, flat.Length);
+            Assert.That(flat.Min(), Is.EqualTo(0.25f).Within(1e-5));
+            Assert.That(flat.Max(), Is.EqualTo(0.25f).Within(1e-5));
+        }
+
+        [Test]
+        public void A48kCommandIsEncodedThroughTheDecimator()
+        {
+            var x = Sine(440, 48000, 0.25);
+            int rate;
+            var back = Wav.Decode(Wav.Encode(x, 48000), out rate);
+            var want = Decimator.For(3).Apply(x);
+            Assert.AreEqual(want.Length, back.Length);
+            for (int i = 0; i < back.Length; i++) Assert.That(back[i], Is.EqualTo(want[i]).Within(1.0 / 32767 + 1e-6));
+        }
+
+        [Test]
         public void ChannelsAreMixedNotDropped()
         {
             // the voice is on the second channel only: keeping the first would keep silence
@@ -91,6 +127,19 @@ namespace MRPoS.Core.Tests
     [TestFixture]
     public class TrackingGateTests
     {
+        [Test]
+        public void ABuildWithoutATrackerIsRefusedOnADeviceUnlessItsRigSaysTheMarkerIsFixed()
+        {
+            Assert.AreEqual(TargetTracking.Tracked, TrackerlessPolicy.Status(true, false), "play mode: no marker at all");
+            Assert.AreEqual(TargetTracking.NoTracker, TrackerlessPolicy.Status(false, false));
+            Assert.AreEqual(TargetTracking.Tracked, TrackerlessPolicy.Status(false, true));
+            var gate = new TrackingGate();
+            gate.Update(TrackerlessPolicy.Status(false, false));
+            Assert.IsFalse(gate.Ready);
+            StringAssert.Contains("no image tracker", gate.Reason);
+            StringAssert.Contains("Vuforia", gate.Reason);
+        }
+
         [Test]
         public void NothingIsSentBeforeTheMarkerIsSeen()
         {
