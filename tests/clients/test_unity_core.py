@@ -21,15 +21,19 @@ from tests.support.server import bearer, start_server
 UNITY = REPO / "clients" / "unity"
 
 
-def running_trial(db_path, token_name: str) -> None:
-    """The paper's study with participant P01's first trial running on ``token_name``, which may end it."""
+def running_trial(db_path, token_name: str, manual_token: str) -> None:
+    """The paper's study with participant P01's first trial running on ``token_name``, which may end it,
+    and P02's manual trial on ``manual_token``, with the voice calibration sent to that device."""
     store = EventStore(db_path)
     with store.write(Actor("experimenter", "admin")) as tx:
         stages = paper_study.stages(queries.list_labels(tx.conn))
         study = studies.create(tx, str(uuid.uuid4()), "contract", ["mrpos", "manual"], stages)
-        studies.register(tx, study.id, "P01")
-        studies.record_consent(tx, study.id, "P01", study.consent[0].version)
+        for code in ("P01", "P02"):
+            studies.register(tx, study.id, code)
+            studies.record_consent(tx, study.id, code, study.consent[0].version)
         studies.start_trial(tx, study.id, "P01", "mrpos", "Stage 1", token_name, participant_ends=True)
+        studies.start_trial(tx, study.id, "P02", "manual", "Stage 1", manual_token)
+        studies.send_prompt(tx, study.id, manual_token, "P02", studies.Step.CALIBRATION, None, None)
     store.dispose()
 
 
@@ -37,7 +41,8 @@ def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, t
     seed_room(db_path, REPO / "backend" / "data" / "demo-room.json")
     tokens = TokenRepository(make_engine(db_path))
     token, daemon = tokens.create("hololens-csharp", "headset"), tokens.create("robot-daemon", "daemon")
-    running_trial(db_path, "hololens-csharp")  # what the Stage button's contract test reads and ends
+    manual = tokens.create("hololens-manual", "headset")
+    running_trial(db_path, "hololens-csharp", "hololens-manual")  # what the study's contract tests read
     # pings every 0.5 s: the contract test of the stream's watchdog hears them instead of waiting 15 s
     server = start_server(db_path, extra_env={"MRPOS_ROBOT_STALE_S": "3600", "MRPOS_SSE_PING_S": "0.5"})
     try:
@@ -46,6 +51,7 @@ def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, t
         reported = httpx.post(f"{server.url}/v1/robots/robot-1/pose", json=pose, headers=bearer(daemon))
         assert reported.status_code == 204
         env = {**os.environ, "MRPOS_CONTRACT_URL": server.url, "MRPOS_CONTRACT_TOKEN": token, "MRPOS_SPEECH_DIR": str(SPEECH),
+               "MRPOS_CONTRACT_MANUAL_TOKEN": manual,
                "MRPOS_UNITY_BUILD": str(tmp_path / "build")}
         done = subprocess.run(["bash", str(UNITY / "run-tests.sh")], env=env, capture_output=True, text=True, timeout=600)
     finally:
@@ -62,6 +68,8 @@ def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, t
         "GoModeInteractionAndProblems",
         "FollowsTheEventStream",
         "TheStageButtonReadsItsTrialAndEndsIt",
+        "AManualTrialRefusesSpeechAndRecordsTheAirTappedBeacon",
+        "TheVoiceCalibrationIsHeardAndFinished",
     } <= ran  # the contract tests really ran
 
 

@@ -3,7 +3,8 @@ namespace MRPoS.Core
 {
     public enum MenuButton { Back, Off, Add, Edit, Go, Delete }
 
-    public enum Mode { Off, Add, EditTake, EditPlace, Go, Delete }
+    /// <summary>Place: the manual condition's air-tap placement, the only mode while a manual trial runs.</summary>
+    public enum Mode { Off, Add, EditTake, EditPlace, Go, Delete, Place }
 
     public sealed class InteractionStateMachine
     {
@@ -15,11 +16,29 @@ namespace MRPoS.Core
         public bool Busy { get; private set; }
 
         /// <summary>Listen for commands only in a mode that uses them, and one at a time: "Off" must never act on talk.</summary>
-        public bool Listening { get { return Mode != Mode.Off && !Busy; } }
+        public bool Listening { get { return Mode != Mode.Off && Mode != Mode.Place && !Busy; } }
+
+        /// <summary>A manual trial runs (StudyCondition.SpokenCommandsOn is false): placement by hand only.</summary>
+        public bool Manual { get; private set; }
+
+        /// <summary>The trial's condition changed: a manual trial puts the menu in Place; its end, in Off.</summary>
+        public void SetManual(bool manual)
+        {
+            if (manual == Manual) return;
+            Manual = manual;
+            Mode = manual ? Mode.Place : Mode.Off;
+            TakenBeaconId = null;
+        }
 
         public void Press(MenuButton button)
         {
             if (Busy) return;  // the answer to the command in flight belongs to the mode it was said in
+            if (Manual)
+            {
+                // the spoken modes are not this trial's method: Off pauses, anything else is placing by hand
+                Mode = button == MenuButton.Off ? Mode.Off : Mode.Place;
+                return;
+            }
             switch (button)
             {
                 case MenuButton.Back:

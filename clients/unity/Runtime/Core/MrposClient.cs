@@ -127,6 +127,40 @@ namespace MRPoS.Core
             return Parse<Beacon>(await SendJson("PATCH", "/v1/beacons/" + id, body, headers).ConfigureAwait(false));
         }
 
+        /// <summary>A beacon placed by hand (the manual condition): <paramref name="placedInS"/> is the gesture's time.</summary>
+        public async Task<Beacon> PlaceBeaconAsync(Vec3 position, Quat rotation, double? placedInS = null)
+        {
+            var body = new BeaconPlace { Position = position, Rotation = rotation, PlacedInS = placedInS };
+            return Parse<Beacon>(await SendJson("POST", "/v1/beacons", body).ConfigureAwait(false));
+        }
+
+        /// <summary>A beacon moved by hand (the manual condition's Edit).</summary>
+        public async Task<Beacon> MoveBeaconByHandAsync(string id, Vec3 position, Quat rotation, double placedInS)
+        {
+            var body = new BeaconPlace { Position = position, Rotation = rotation, PlacedInS = placedInS };
+            return Parse<Beacon>(await SendJson("PATCH", "/v1/beacons/" + id, body).ConfigureAwait(false));
+        }
+
+        /// <summary>What the experimenter sent this device to show now, or null.</summary>
+        public async Task<ShownPrompt> CurrentPromptAsync()
+        {
+            var r = await Send("GET", "/v1/prompts/current").ConfigureAwait(false);
+            return r.Body.Trim() == "null" ? null : Parse<ShownPrompt>(r);
+        }
+
+        /// <summary>This device finished the step (read the instructions, said the calibration prompts).</summary>
+        public async Task<Prompt> PromptDoneAsync(long seq)
+        {
+            return Parse<Prompt>(await Send("POST", "/v1/prompts/" + seq + "/done").ConfigureAwait(false));
+        }
+
+        /// <summary>What the recogniser hears in <paramref name="wav"/> (the voice calibration; nothing is placed).</summary>
+        public async Task<Transcription> SttAsync(byte[] wav)
+        {
+            var body = new MultipartBody().File("audio", "command.wav", "audio/wav", wav);
+            return Parse<Transcription>(await Send("POST", "/v1/stt", body.ToArray(), body.ContentType).ConfigureAwait(false));
+        }
+
         public async Task DeleteBeaconAsync(string id)
         {
             await Send("DELETE", "/v1/beacons/" + id).ConfigureAwait(false);

@@ -29,7 +29,9 @@ namespace MRPoS.Core
 
         public double For(TransportRequest request)
         {
-            return request.Path.StartsWith("/v1/interactions", System.StringComparison.Ordinal) ? InteractionS : DefaultS;
+            // speech goes through the recognisers: /v1/interactions, and /v1/stt (the voice calibration)
+            return request.Path.StartsWith("/v1/interactions", System.StringComparison.Ordinal)
+                || request.Path.StartsWith("/v1/stt", System.StringComparison.Ordinal) ? InteractionS : DefaultS;
         }
 
         /// <summary>The body of the status-0 answer a timed-out request gets.</summary>

@@ -55,6 +55,15 @@ namespace MRPoS.Unity
             return new Vec3(local.X, 0, local.Z);
         }
 
+        /// <summary>
+        /// The hand's air tap is held (the pinch that selects), aimed at nothing the ray can select: a pinch on
+        /// a hand-menu button is that button's, not a placement on the floor behind it.
+        /// </summary>
+        public bool Pinched
+        {
+            get { return Tracked && interactor.isSelectActive && !interactor.hasSelection; }
+        }
+
         /// <summary>The beacon the ray is on now (from the interactor's own 3D raycast), for Take, Go and Delete.</summary>
         public string BeaconUnderRay()
         {

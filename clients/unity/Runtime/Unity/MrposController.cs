@@ -35,6 +35,10 @@ namespace MRPoS.Unity
         readonly ReloadCoalescer _reloads = new ReloadCoalescer();
         TrackingGate _gate;
         string _gateReason;
+        readonly HandPlacement _hand = new HandPlacement();
+        ShownPrompt _prompt;  // the experimenter's step on this device, or null
+        CalibrationRound _calibration;
+        public float studyPollSeconds = 2f;
         SynchronizationContext _main;
         CancellationTokenSource _stop;
 
@@ -55,6 +59,43 @@ namespace MRPoS.Unity
         {
             _stop = new CancellationTokenSource();
             var _ = ConnectLoop(_stop.Token);
+            var __ = StudyLoop(_stop.Token);
+        }
+
+        /// <summary>
+        /// The study, read every few seconds: a manual trial turns the spoken modes off and the air-tap
+        /// placement on (the server refuses speech in it too); a step the experimenter sent this device shows
+        /// on the panel. A headset with no study sees nothing of this.
+        /// </summary>
+        async Task StudyLoop(CancellationToken stop)
+        {
+            while (!stop.IsCancellationRequested)
+            {
+                try
+                {
+                    var trial = await Client.CurrentTrialAsync();
+                    bool manual = !StudyCondition.SpokenCommandsOn(trial);
+                    if (manual != Machine.Manual)
+                    {
+                        Machine.SetManual(manual);
+                        _hand.Cancel();
+                        Show(manual ? StudyCondition.ManualHint : "the manual trial ended: spoken commands are on again");
+                    }
+                    var shown = await Client.CurrentPromptAsync();
+                    if ((shown == null ? -1 : shown.Prompt.Seq) != (_prompt == null ? -1 : _prompt.Prompt.Seq))
+                    {
+                        _prompt = shown;
+                        _calibration = shown != null && shown.Prompt.Step == "calibration" ? new CalibrationRound(shown.Calibration) : null;
+                        var line = PromptPanel.Describe(shown);
+                        if (line != null) Show(_calibration != null ? line + "\n" + _calibration.Describe() : line);
+                    }
+                }
+                catch (Exception)
+                {
+                    // the connection loop says what is wrong with the server; the study is read again next time
+                }
+                await Task.Delay(TimeSpan.FromSeconds(studyPollSeconds));
+            }
         }
 
         void OnDestroy() { if (_stop != null) _stop.Cancel(); }
@@ -145,16 +186,63 @@ namespace MRPoS.Unity
             }
             var hit = _gate.Ready ? pointer.FloorHit() : null;
             _sampler.Tick(Time.timeAsDouble, hit, pointer.BeaconUnderRay());
+            if (Machine.Mode == Mode.Place && _gate.Ready) Manual(hit);
             if (candidate != null)
             {
-                bool preview = (Machine.Mode == Mode.Add || Machine.Mode == Mode.EditPlace) && hit.HasValue;
+                // the manual gesture's preview faces where the ray is dragged; the spoken modes' faces nothing yet
+                var byHand = Machine.Mode == Mode.Place && hit.HasValue ? _hand.Preview(hit.Value) : null;
+                bool preview = byHand != null || (Machine.Mode == Mode.Add || Machine.Mode == Mode.EditPlace) && hit.HasValue;
                 candidate.gameObject.SetActive(preview);
-                if (preview) candidate.ShowCandidate(hit.Value, Quat.Identity);
+                if (byHand != null) candidate.ShowCandidate(byHand.Position, byHand.Rotation);
+                else if (preview) candidate.ShowCandidate(hit.Value, Quat.Identity);
             }
+        }
+
+        /// <summary>MRNaB's air tap, a frame of it: pinch on the floor, drag toward the facing, let go.</summary>
+        void Manual(Vec3? hit)
+        {
+            switch (_hand.Tick(Time.timeAsDouble, pointer.Pinched, hit, pointer.BeaconUnderRay()))
+            {
+                case Gesture.Taken: Show("beacon taken: air-tap where it should stand now"); break;
+                case Gesture.AwaitingHeading: Show("now air-tap where it should face"); break;
+                case Gesture.Placed: var _ = SendPlaced(_hand.Last); break;
+            }
+        }
+
+        async Task SendPlaced(HandPlaced placed)
+        {
+            try
+            {
+                var b = placed.BeaconId != null
+                    ? await Client.MoveBeaconByHandAsync(placed.BeaconId, placed.Position, placed.Rotation, placed.Seconds)
+                    : await Client.PlaceBeaconAsync(placed.Position, placed.Rotation, placed.Seconds);
+                ShowBeacon(b);
+                Show((placed.BeaconId != null ? "moved" : "placed") + " a beacon facing " + b.Rotation.UnityYaw().ToString("0") + "\u00b0");
+            }
+            catch (Exception e) { Show(e.Message); }
+        }
+
+        /// <summary>A sentence said for the voice calibration: only heard (POST /v1/stt), nothing placed.</summary>
+        async Task Calibrate(byte[] wav)
+        {
+            try
+            {
+                var heard = await Client.SttAsync(wav);
+                _calibration.Heard(heard.Text);
+                Show(_calibration.Describe());
+                if (_calibration.Finished && _prompt != null) await Client.PromptDoneAsync(_prompt.Prompt.Seq);
+            }
+            catch (Exception e) { Show(e.Message); }
         }
 
         async Task OnCommand(byte[] wav, double voicedSeconds, Capture capture)
         {
+            if (_calibration != null && !_calibration.Finished)  // heard in any mode, as the web page's calibration is
+            {
+                if (_sampler.Active) _sampler.Stop(voicedSeconds);
+                await Calibrate(wav);
+                return;
+            }
             if (!_sampler.Active) return;
             var samples = _sampler.Stop(voicedSeconds);  // the closing silence is not pointing
             if (!_gate.Ready)
@@ -216,6 +304,13 @@ namespace MRPoS.Unity
         {
             try
             {
+                if (_prompt != null && _prompt.Prompt.Step == "instructions")
+                {
+                    await Client.PromptDoneAsync(_prompt.Prompt.Seq);  // the participant read the trial's instructions
+                    _prompt = null;
+                    Show("ready: the experimenter starts the trial");
+                    return;
+                }
                 if (_stageShown != null && _stageShown.ParticipantEnds && Time.time - _stageShownAt < StageConfirmSeconds)
                 {
                     var ended = await Client.EndTrialAsync(_stageShown.Id);

@@ -204,5 +204,59 @@ namespace MRPoS.Core.Tests
             Assert.IsFalse(ended.Running);
             Assert.IsNull(_client.CurrentTrialAsync().GetAwaiter().GetResult());
         }
+
+        MrposClient ManualHeadset()
+        {
+            var token = Environment.GetEnvironmentVariable("MRPOS_CONTRACT_MANUAL_TOKEN");
+            if (string.IsNullOrEmpty(token)) Assert.Ignore("set MRPOS_CONTRACT_MANUAL_TOKEN to a headset running a manual trial (tests/clients does)");
+            return new MrposClient(new HttpClientTransport(Environment.GetEnvironmentVariable("MRPOS_CONTRACT_URL")), token);
+        }
+
+        [Test]
+        public void AManualTrialRefusesSpeechAndRecordsTheAirTappedBeacon()
+        {
+            // tests/clients/test_unity_core.py started P02's manual trial on this token
+            var headset = ManualHeadset();
+            var trial = headset.CurrentTrialAsync().GetAwaiter().GetResult();
+            Assert.AreEqual("manual", trial.Condition);
+            Assert.IsFalse(StudyCondition.SpokenCommandsOn(trial));
+            var trace = ReadTrace("u01_enus");
+            var spoken = new InteractionRequest { Mode = "add", Pointer = trace.Pointer };
+            var refused = Assert.Throws<ApiException>(() =>
+                headset.InteractAsync(spoken, File.ReadAllBytes(Path.Combine(Speech.Dir, "u01_enus.wav"))).GetAwaiter().GetResult());
+            Assert.AreEqual(409, refused.Status);
+
+            // the air tap, as the headset's gesture makes it: pinch at (0.5, 1.0), drag toward +x, let go 1.8 s later
+            var hand = new HandPlacement();
+            hand.Tick(100.0, true, new Vec3(0.5, 0, 1.0), null);
+            Assert.AreEqual(Gesture.Placed, hand.Tick(101.8, false, new Vec3(1.5, 0, 1.0), null));
+            var placed = hand.Last;
+            var beacon = headset.PlaceBeaconAsync(placed.Position, placed.Rotation, placed.Seconds).GetAwaiter().GetResult();
+            Assert.That(beacon.Rotation.UnityYaw(), Is.EqualTo(90).Within(1e-6));
+            var moved = headset.MoveBeaconByHandAsync(beacon.Id, new Vec3(0.7, 0, 1.2), beacon.Rotation, 2.2).GetAwaiter().GetResult();
+            Assert.AreEqual(2, moved.Version);
+            var after = headset.CurrentTrialAsync().GetAwaiter().GetResult();
+            Assert.AreEqual(1, after.Metrics.Adds, "the same Add the web's manual placement records");
+            Assert.AreEqual(1, after.Metrics.Edits);
+        }
+
+        [Test]
+        public void TheVoiceCalibrationIsHeardAndFinished()
+        {
+            var headset = ManualHeadset();
+            var shown = headset.CurrentPromptAsync().GetAwaiter().GetResult();
+            Assert.IsNotNull(shown, "the experimenter sent the calibration to this device");
+            Assert.AreEqual("calibration", shown.Prompt.Step);
+            Assert.That(shown.Calibration.Count, Is.GreaterThan(1));
+            StringAssert.StartsWith("Make an object here facing", shown.Calibration[0]);
+            var round = new CalibrationRound(shown.Calibration);
+            var heard = headset.SttAsync(File.ReadAllBytes(Path.Combine(Speech.Dir, "u01_enus.wav"))).GetAwaiter().GetResult();
+            StringAssert.Contains("tissue", heard.Text.ToLowerInvariant());
+            round.Heard(heard.Text);
+            Assert.AreEqual(1, round.Index);
+            var done = headset.PromptDoneAsync(shown.Prompt.Seq).GetAwaiter().GetResult();
+            Assert.IsTrue(done.Done);
+            Assert.IsNull(headset.CurrentPromptAsync().GetAwaiter().GetResult());
+        }
     }
 }
