@@ -21,6 +21,10 @@ from .reports import Reports
 log = logging.getLogger("mrpos.daemon")
 
 
+CONDITION_EVERY_S = 2.0  # how often the robot's condition is read (it changes slowly)
+CONDITION_RESEND_S = 10.0  # sent unchanged this often all the same
+
+
 class Daemon:
     def __init__(
         self, settings: DaemonSettings, backend: BackendClient | None = None, navigator: Navigator | None = None
@@ -39,6 +43,8 @@ class Daemon:
         self._map_checked = 0.0
         self._sent_plan = 0
         self._requests_after: float | None = None  # set when the backend's log started over (run)
+        self._sent_condition: dict | None = None
+        self._condition_sent_at = float("-inf")
 
     def _report(self, navigation_id: str, status: str, **details) -> None:
         """What the navigator says of a navigation: queued for the backend, and the goal the robot
@@ -173,6 +179,16 @@ class Daemon:
         if pose is not None:
             self.backend.robot_pose(self.settings.robot_id, *pose)
 
+    def report_condition(self, now: float) -> None:
+        """Localised, Nav2 ready, battery: sent when it changes, and again every CONDITION_RESEND_S
+        so that a restarted backend hears it (it keeps conditions in memory)."""
+        condition = self.navigator.condition()
+        if condition is None:
+            return
+        if condition != self._sent_condition or now - self._condition_sent_at >= CONDITION_RESEND_S:
+            self.backend.robot_condition(self.settings.robot_id, condition)
+            self._sent_condition, self._condition_sent_at = condition, now
+
     def report_map_and_plan(self, now: float) -> None:
         """The map when it changes, or when the backend no longer holds it (a restart); a new plan once."""
         s = self.settings
@@ -202,6 +218,7 @@ class Daemon:
         loops = [
             (self.settings.pose_rate_hz, self._report_pose, "pose report"),
             (self.settings.path_rate_hz, lambda: self.report_map_and_plan(time.monotonic()), "map or path report"),
+            (1.0 / CONDITION_EVERY_S, lambda: self.report_condition(time.monotonic()), "condition report"),
         ]
         for loop in loops:
             threading.Thread(target=self._every, args=loop, daemon=True).start()

@@ -89,6 +89,9 @@ class BackendClient:
         body = {"position": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}}
         self._http.post(f"/v1/robots/{robot_id}/pose", json=body).raise_for_status()
 
+    def robot_condition(self, robot_id: str, body: dict) -> None:
+        self._http.put(f"/v1/robots/{robot_id}/condition", json=body).raise_for_status()
+
     def robot_map(self, robot_id: str, body: dict) -> str:
         """PUT the robot's map; the backend's digest of it comes back."""
         r = self._http.put(f"/v1/robots/{robot_id}/map", json=body, timeout=60.0)

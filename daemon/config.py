@@ -41,6 +41,9 @@ class DaemonSettings(BaseSettings):
         "kachaka: the Kachaka's gRPC API, no ROS",
     )
     kachaka_target: str = Field("100.94.1.1:26400", description="the Kachaka's gRPC address host:port (kachaka mode)")
+    kachaka_pass_m: float = Field(
+        0.3, ge=0, le=2, description="a route's stop counts as passed this near (kachaka mode); 0: halt at each"
+    )
     action_name: str = Field("navigate_to_pose", description="Nav2's NavigateToPose action")
     through_poses_action_name: str = Field(
         "navigate_through_poses", description="Nav2's NavigateThroughPoses action, for routes"
@@ -60,6 +63,12 @@ class DaemonSettings(BaseSettings):
     map_topic: str = Field("map", description="the robot's map (nav_msgs/OccupancyGrid, transient local); '' for none")
     plan_topic: str = Field("plan", description="the robot's planned path (nav_msgs/Path, Nav2's); '' for none")
     path_rate_hz: float = Field(2.0, gt=0, le=2.0, description="planned-path reports per second at most")
+    battery_topic: str = Field(
+        "battery_state", description="the robot's battery (sensor_msgs/BatteryState); '' for none"
+    )
+    lifecycle_node: str = Field(
+        "bt_navigator", description="the Nav2 node whose lifecycle state says Nav2 is active (nav2 mode); '' for none"
+    )
     map_check_s: float = Field(10.0, gt=0, description="how often to check that the backend still has this map")
     reconnect_max_s: float = Field(10.0, gt=0, description="longest wait between reconnections to the backend")
     footprint_radius_m: float = Field(

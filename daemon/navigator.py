@@ -92,6 +92,10 @@ class Navigator(Protocol):
     def robot_plan(self) -> Plan | None:
         """The robot's latest planned path (map frame), or None."""
 
+    def condition(self) -> dict | None:
+        """Localised, navigation ready, battery, charging, docked: what the robot says of each (a
+        field left out where it does not), or None where this backend knows none of it."""
+
     def close(self) -> None:
         """Let go of the robot: a navigation still driving is cancelled (and reported) first."""
 

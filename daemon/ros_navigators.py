@@ -48,6 +48,10 @@ class _RosNavigator:
     def robot_plan(self) -> Plan | None:
         return self.node.robot_plan
 
+    def condition(self) -> dict | None:
+        self.node.ask_lifecycle()  # answered by the time of the next report
+        return self.node.condition()
+
     def cancel(self, navigation_id: str) -> bool:
         return self.node.cancel(navigation_id)
 

@@ -99,6 +99,57 @@ class DaemonNode(Node):
                 self.create_subscription(OccupancyGrid, settings.map_topic, self._on_map, MAP_QOS, callback_group=group)
             if settings.plan_topic:
                 self.create_subscription(PathMsg, settings.plan_topic, self._on_plan, 10, callback_group=group)
+        self._battery = None  # the latest sensor_msgs/BatteryState
+        if settings.battery_topic:
+            from sensor_msgs.msg import BatteryState
+
+            self._charging = BatteryState.POWER_SUPPLY_STATUS_CHARGING
+            self.create_subscription(BatteryState, settings.battery_topic, self._on_battery, 10, callback_group=group)
+        # Nav2's lifecycle: bt_navigator (a lifecycle node) answers get_state; only "active" takes goals.
+        # Asked now and then without waiting on the executor: a Nav2 not up yet must not stall TF.
+        self._lifecycle = None
+        self._active: bool | None = None
+        if settings.lifecycle_node and settings.navigation == "nav2":
+            from lifecycle_msgs.srv import GetState
+
+            self._lifecycle = self.create_client(GetState, f"{settings.lifecycle_node}/get_state", callback_group=group)
+            self._GetState = GetState
+
+    # --- the robot's condition: localised, Nav2 active, battery ------------------------------
+
+    def _on_battery(self, msg) -> None:
+        self._battery = msg
+
+    def ask_lifecycle(self) -> None:
+        """Ask bt_navigator its lifecycle state; the answer lands in ``condition`` later. No service
+        (Nav2 not started, or its node named otherwise): not active, as far as anyone can tell."""
+        if self._lifecycle is None:
+            return
+        if not self._lifecycle.service_is_ready():
+            self._active = False
+            return
+        future = self._lifecycle.call_async(self._GetState.Request())
+        future.add_done_callback(self._on_lifecycle)
+
+    def _on_lifecycle(self, future) -> None:
+        from lifecycle_msgs.msg import State
+
+        answer = future.result()
+        self._active = answer is not None and answer.current_state.id == State.PRIMARY_STATE_ACTIVE
+
+    def condition(self) -> dict:
+        """What the backend shows of the robot besides its pose; a field is left out where the
+        robot's stack does not say it."""
+        out: dict = {"localised": self.robot_pose_in_target() is not None}
+        if self._active is not None:
+            out["navigation_ready"] = self._active
+        b = self._battery
+        if b is not None:
+            # BatteryState.percentage is 0..1, NaN where the driver does not know it
+            if b.percentage == b.percentage:
+                out["battery_pct"] = round(max(0.0, min(1.0, float(b.percentage))) * 100, 1)
+            out["charging"] = b.power_supply_status == self._charging
+        return out
 
     # --- the robot's map and plan, for the backend to show ------------------------------------
 

@@ -19,7 +19,7 @@ from .config import DaemonSettings
 
 NODE_NAME = "mrpos_daemon"
 SECRET = frozenset({"token", "token_file"})  # from a file or the environment, never the graph
-NO_ROS = frozenset({"kachaka_target"})  # the Kachaka mode has no ROS node to hold it
+NO_ROS = frozenset({"kachaka_target", "kachaka_pass_m"})  # the Kachaka mode has no ROS node to hold it
 
 
 _LOW = (annotated_types.Gt, annotated_types.Ge)

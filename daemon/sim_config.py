@@ -44,6 +44,12 @@ class SimConfig(BaseSettings):
         False,
         description="not localised until a pose comes on initialpose (as AMCL): no map -> odom, goals aborted",
     )
+    battery_pct: float = Field(
+        80.0, ge=0, le=100, description="what it publishes on battery_state (sensor_msgs/BatteryState), discharging"
+    )
+    lifecycle_active: bool = Field(
+        True, description="what bt_navigator/get_state answers: active (Nav2 up) or inactive (goals rejected)"
+    )
 
     @property
     def yaw(self) -> float:

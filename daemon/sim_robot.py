@@ -102,10 +102,36 @@ class SimRobot(Node):
 
             self.create_subscription(PoseWithCovarianceStamped, "initialpose", self._on_initial_pose, 1)
         self.create_timer(1.0 / config.rate_hz, self._broadcast, callback_group=group)
+        # What Nav2 and a robot driver also offer: bt_navigator's lifecycle state (a lifecycle node's
+        # get_state service) and the battery (sensor_msgs/BatteryState, percentage 0..1), relative
+        # names so that they follow a namespace as Nav2's multi-robot bringup does.
+        from lifecycle_msgs.srv import GetState
+        from sensor_msgs.msg import BatteryState
+
+        self.create_service(GetState, "bt_navigator/get_state", self._get_state, callback_group=group)
+        self._battery_pub = self.create_publisher(BatteryState, "battery_state", 10)
+        self._BatteryState = BatteryState
+        self.create_timer(1.0, self._publish_battery, callback_group=group)
         self.get_logger().info(
             f"sim robot at ({self.x:.2f}, {self.y:.2f}) serving '{config.action_name}' and "
             f"'{config.through_poses_action_name}' ({ros_env_summary()})"
         )
+
+    def _get_state(self, request, response):
+        from lifecycle_msgs.msg import State
+
+        active = self.cfg.lifecycle_active
+        response.current_state.id = State.PRIMARY_STATE_ACTIVE if active else State.PRIMARY_STATE_INACTIVE
+        response.current_state.label = "active" if active else "inactive"
+        return response
+
+    def _publish_battery(self) -> None:
+        msg = self._BatteryState()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.percentage = self.cfg.battery_pct / 100.0
+        msg.power_supply_status = self._BatteryState.POWER_SUPPLY_STATUS_DISCHARGING
+        msg.present = True
+        self._battery_pub.publish(msg)
 
     def _on_initial_pose(self, msg) -> None:
         p, o = msg.pose.pose.position, msg.pose.pose.orientation
@@ -142,6 +168,9 @@ class SimRobot(Node):
         return stops
 
     def _on_goal(self, goal) -> GoalResponse:
+        if not self.cfg.lifecycle_active:  # nav2_util's SimpleActionServer: "Action server is inactive"
+            self.get_logger().warning("Action server is inactive. Rejecting the goal.")
+            return GoalResponse.REJECT
         stops = self._stamped(goal)
         if not stops:
             self.get_logger().warning("rejecting a goal with no poses")

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from typing import Annotated, Any, Literal
 from uuid import UUID
 
 from fastapi import Response
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, TypeAdapter, field_validator
 
+from ..domain import robots as reported
 from ..domain.decisions import ROUTE_MAX
 from ..domain.events import RecordedEvent
 from ..domain.geometry import Quat, Vec3
@@ -514,11 +516,40 @@ class Unreachable(_Out):
     why: str
 
 
+class RobotConditionIn(_In):
+    """What the robot's stack says of itself; leave out what it does not say."""
+
+    localised: bool | None = Field(None, description="it knows where it is on its map (Nav2: AMCL's map -> odom)")
+    navigation_ready: bool | None = Field(None, description="Nav2's bt_navigator lifecycle node is active")
+    battery_pct: float | None = Field(None, ge=0, le=100)
+    charging: bool | None = None
+    docked: bool | None = None
+
+
+class RobotCondition(_Out):
+    localised: bool | None = Field(description="null: its stack does not say")
+    navigation_ready: bool | None = Field(description="Nav2 active: a goal sent now would be taken")
+    battery_pct: float | None
+    charging: bool | None
+    docked: bool | None
+    age_s: float = Field(description="seconds since the daemon said so")
+
+    @classmethod
+    def of(cls, c: reported.RobotCondition, now: float) -> RobotCondition:
+        fields = {k: v for k, v in asdict(c).items() if k not in ("robot_id", "reported_at")}
+        return cls(**fields, age_s=max(0.0, now - c.reported_at))
+
+
 class Robot(_Out):
     robot_id: str
-    pose: Pose = Field(description="in the image-target frame")
-    age_s: float = Field(description="seconds since the daemon reported this pose")
-    stale: bool = Field(description="the pose is older than MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now")
+    pose: Pose | None = Field(description="in the image-target frame; null: no pose yet (not localised)")
+    age_s: float | None = Field(description="seconds since the daemon reported this pose; null: none yet")
+    stale: bool = Field(
+        description="no pose within MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now (or nowhere known)"
+    )
+    condition: RobotCondition | None = Field(
+        None, description="localised, Nav2 ready, battery, charging, docked, as its daemon last said"
+    )
     navigation: Navigation | None = Field(description="the robot's latest navigation")
     map: RobotMapInfo | None = Field(None, description="the robot's map, when its daemon reported one")
     path: RobotPath | None = Field(None, description="the robot's latest planned path, map frame")

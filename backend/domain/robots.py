@@ -26,6 +26,21 @@ class RobotPose:
     reported_at: float  # Unix time: replicas on several machines compare it
 
 
+@dataclass(frozen=True)
+class RobotCondition:
+    """What a person needs to know of a robot besides where it is, as its daemon last said; None:
+    its stack does not say. A robot that is not localised has no pose in the target frame, so this
+    is reported on its own and may be all that is known of it."""
+
+    robot_id: str
+    reported_at: float  # Unix time
+    localised: bool | None = None  # the stack knows where it is on its map (Nav2: map -> base from AMCL)
+    navigation_ready: bool | None = None  # Nav2's bt_navigator lifecycle is active (a goal would be taken)
+    battery_pct: float | None = None
+    charging: bool | None = None
+    docked: bool | None = None
+
+
 ENCODING = "int8+zlib+base64"  # the cells as nav_msgs/OccupancyGrid's int8 data, zlib-compressed, base64
 MAX_CELLS = 16_000_000  # 4000 x 4000: a 200 m square building at 5 cm
 

@@ -10,8 +10,8 @@ from dataclasses import asdict
 from sqlalchemy import Engine, select
 
 from ..domain.geometry import Quat, Vec3
-from ..domain.robots import RobotMap, RobotPath, RobotPose
-from .schema import replace_row, robot_maps, robot_paths, robot_poses
+from ..domain.robots import RobotCondition, RobotMap, RobotPath, RobotPose
+from .schema import replace_row, robot_conditions, robot_maps, robot_paths, robot_poses
 
 
 def _map_of(meta: str, data: str) -> RobotMap:
@@ -40,6 +40,7 @@ class TableRobotRegistry:
         self._upsert = replace_row(robot_poses, dialect)
         self._upsert_map = replace_row(robot_maps, dialect)
         self._upsert_path = replace_row(robot_paths, dialect)
+        self._upsert_condition = replace_row(robot_conditions, dialect)
 
     def report(self, robot_id: str, position: Vec3, rotation: Quat) -> None:
         row = {
@@ -100,3 +101,17 @@ class TableRobotRegistry:
                 d["robot_id"], d["frame_id"], tuple(map(tuple, d["points"])), d["reported_at"]
             )
         return out
+
+    def report_condition(self, condition: RobotCondition) -> None:
+        row = {
+            "robot_id": condition.robot_id,
+            "body": json.dumps(asdict(condition)),
+            "reported_at": condition.reported_at,
+        }
+        with self.engine.begin() as conn:
+            conn.execute(self._upsert_condition, row)
+
+    def conditions(self) -> dict[str, RobotCondition]:
+        with self.engine.connect() as conn:
+            bodies = conn.execute(select(robot_conditions.c.body)).scalars().all()
+        return {c.robot_id: c for c in (RobotCondition(**json.loads(b)) for b in bodies)}

@@ -258,6 +258,16 @@ class RobotPathRow(SQLModel, table=True):
     reported_at: float
 
 
+class RobotConditionRow(SQLModel, table=True):
+    """Each robot's latest condition (domain.robots.RobotCondition as JSON): shared by replicas."""
+
+    __tablename__ = "robot_conditions"
+
+    robot_id: str = Field(sa_column=Column(Text, primary_key=True))
+    body: str = Field(sa_column=Column(Text, nullable=False))
+    reported_at: float
+
+
 def replace_row(table: Table, dialect: str) -> Insert:
     """An insert that replaces the row with the same primary key, in ``dialect``'s words."""
     if dialect != "postgresql":
@@ -280,6 +290,7 @@ idempotency_keys: Table = IdempotencyRow.__table__  # type: ignore[attr-defined]
 robot_poses: Table = RobotPoseRow.__table__  # type: ignore[attr-defined]
 robot_maps: Table = RobotMapRow.__table__  # type: ignore[attr-defined]
 robot_paths: Table = RobotPathRow.__table__  # type: ignore[attr-defined]
+robot_conditions: Table = RobotConditionRow.__table__  # type: ignore[attr-defined]
 studies: Table = StudyRow.__table__  # type: ignore[attr-defined]
 trials: Table = TrialRow.__table__  # type: ignore[attr-defined]
 participant_keys: Table = ParticipantKeyRow.__table__  # type: ignore[attr-defined]

@@ -292,3 +292,28 @@ def test_a_go_naming_no_robot_before_any_robot_is_localised_sends_nobody(client,
     assert counts(client) == before
     named = client.post(f"/v1/beacons/{b['id']}/go", json={"robot_id": "robot-7"})
     assert named.status_code == 202 and named.json()["robot_id"] == "robot-7"
+
+
+def test_a_robot_says_whether_it_is_localised_nav2_ready_and_its_battery(client, tokens, db_path):
+    """A robot that is not localised has no pose, so its condition comes on its own: it is listed
+    without a pose, a Go naming no robot still sends nobody, and once it reports a pose it carries both."""
+    r1, r2 = _bound_daemon(db_path, "r1"), _bound_daemon(db_path, "r2")
+    lost = {"localised": False, "navigation_ready": True, "battery_pct": 41.5, "charging": False}
+    assert client.put("/v1/robots/r1/condition", json=lost, headers=r1).status_code == 204
+    [listed] = client.get("/v1/robots").json()
+    assert (listed["robot_id"], listed["pose"], listed["age_s"], listed["stale"]) == ("r1", None, None, True)
+    condition = listed["condition"]
+    assert {k: condition[k] for k in lost} == lost and condition["docked"] is None and condition["age_s"] < 5
+    b = beacon(client)
+    assert "no robot has reported a pose" in assert_problem(client.post(f"/v1/beacons/{b['id']}/go"), 409)["detail"]
+    pose = {"position": at(0, 0), "rotation": IDENTITY}
+    assert client.post("/v1/robots/r1/pose", json=pose, headers=r1).status_code == 204
+    found = {"localised": True, "navigation_ready": True, "battery_pct": 41.0, "charging": True, "docked": True}
+    assert client.put("/v1/robots/r1/condition", json=found, headers=r1).status_code == 204
+    [listed] = client.get("/v1/robots").json()
+    assert listed["pose"] is not None and listed["condition"]["docked"] is True and not listed["stale"]
+    # a daemon speaks for its own robot only, and what it says is checked; neither changes anything
+    assert_problem(client.put("/v1/robots/r1/condition", json=lost, headers=r2), 403)
+    assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": 140}, headers=r1), 422)
+    assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": 40}, headers=bearer(tokens.headset)), 403)
+    assert client.get("/v1/robots").json()[0]["condition"]["docked"] is True

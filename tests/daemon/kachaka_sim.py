@@ -28,10 +28,13 @@ class SimKachaka(KachakaApiServicer):
         self.last = (pb2.Result(success=True), pb2.Command(), "")
         self.cursor = 0
         self.commands: list[pb2.Command] = []
+        self.battery_pct = 64.0
+        self.outcomes: dict[str, pb2.Result] = {}  # each command's result, by its id
 
     def _finish(self, result: pb2.Result) -> None:
         command_id, command = self.running
         self.last = (result, command, command_id)
+        self.outcomes[command_id] = result
         self.running = None
         self.cursor += 1
 
@@ -90,6 +93,13 @@ class SimKachaka(KachakaApiServicer):
             if self.running is not None:
                 self._finish(pb2.Result(success=False, error_code=CANCELED_ERROR))
         return pb2.CancelCommandResponse(result=pb2.Result(success=True), command=command)
+
+    def GetBatteryInfo(self, request, context):
+        return pb2.GetBatteryInfoResponse(
+            metadata=pb2.Metadata(cursor=self.cursor),
+            remaining_percentage=self.battery_pct,
+            power_supply_status=pb2.PowerSupplyStatus.POWER_SUPPLY_STATUS_DISCHARGING,
+        )
 
     def GetRobotPose(self, request, context):
         with self.lock:

@@ -124,6 +124,7 @@ def test_failed_command_reports_the_kachaka_error(tmp_path):
 
 def test_a_route_is_one_move_to_pose_after_another_and_cancel_stops_it(kachaka):
     w, sim = kachaka
+    sim.speed = 0.6  # about a Kachaka's top speed: 0.12 m between the daemon's looks at it
     with w.client() as c:
         stops = [add_beacon(c, 1.0, 0.5, 0.0), add_beacon(c, 1.5, 1.5, 90.0), add_beacon(c, 0.5, 2.0, -90.0)]
         nav = c.post("/v1/routes", json={"beacon_ids": [b["id"] for b in stops]}).json()
@@ -138,6 +139,10 @@ def test_a_route_is_one_move_to_pose_after_another_and_cancel_stops_it(kachaka):
         events = c.get("/v1/events", params={"stream_id": nav["id"]}).json()["events"]
         seen = [e["payload"].get("waypoint") for e in events if e["type"] == "NavigationProgressed"]
         assert seen and seen == sorted(seen) and set(seen) <= {0, 1, 2}, seen
+        # through the stops without halting: each stop's command was replaced by the next one's
+        # within kachaka_pass_m of it (cancel_all), not driven to its end and its heading
+        outcomes = list(sim.outcomes.values())[-3:]
+        assert [o.success for o in outcomes] == [False, False, True], outcomes
 
         sim.speed = 0.3  # slow enough to be caught on the way
         far = [add_beacon(c, 3.0, 0.0, 0.0), add_beacon(c, 3.0, 3.0, 0.0)]
@@ -148,6 +153,37 @@ def test_a_route_is_one_move_to_pose_after_another_and_cancel_stops_it(kachaka):
         assert w.wait_status(c, nav["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
         time.sleep(0.6)
         assert len(sim.commands) == before, "a canceled route must not go on to its next stop"
+
+
+def test_results_are_known_by_command_id_and_the_robots_condition_comes_back(kachaka):
+    """A second Go to the spot the robot stands on reads its own command's result, not the first's
+    (kachaka-api's own wait matches by id); a command someone else starts ends ours as canceled;
+    the battery and the dock as the Kachaka reports them reach GET /v1/robots."""
+    from kachaka_api import KachakaApiClient
+    from kachaka_api.generated import kachaka_api_pb2 as pb2
+
+    w, sim = kachaka
+    with w.client() as c:
+        deadline = time.monotonic() + 10
+        while not (c.get("/v1/robots").json()[0].get("condition")) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        condition = c.get("/v1/robots").json()[0]["condition"]
+        assert (condition["battery_pct"], condition["charging"], condition["docked"]) == (64.0, False, False)
+        assert condition["localised"] is True and condition["navigation_ready"] is True
+        b = add_beacon(c, 0.8, 0.8, 0.0)
+        for _ in range(2):
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            assert w.wait_status(c, nav["id"], {"succeeded", "failed", "canceled"})["status"] == "succeeded"
+        assert len(sim.outcomes) == 2 and all(o.success for o in sim.outcomes.values())
+
+        sim.speed = 0.3
+        far = add_beacon(c, 3.0, 3.0, 0.0)
+        nav = c.post(f"/v1/beacons/{far['id']}/go").json()
+        w.wait_status(c, nav["id"], {"active"})
+        other = KachakaApiClient(w.daemon_args[w.daemon_args.index("--kachaka-target") + 1])
+        other.move_to_pose(0.0, 0.0, 0.0, wait_for_completion=False)  # the Kachaka app, say
+        assert w.wait_status(c, nav["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
+        assert pb2  # the generated module the stand-in serves
 
 
 def test_a_kachaka_lost_mid_drive_ends_the_navigation_failed_with_the_reason(tmp_path):

@@ -306,17 +306,27 @@ def test_feedback_handled_before_the_goal_response_is_reported_after_accepted(ro
 
 
 def test_a_robot_waiting_for_its_initial_pose_is_sent_nowhere_until_it_has_one(tmp_path, ros_env):
-    """Before AMCL has an initial pose there is no map -> odom: no pose reaches the backend, a Go
-    naming no robot is refused, and a goal sent anyway is aborted by Nav2 (the sim does the same)."""
+    """Before AMCL has an initial pose there is no map -> odom: no pose reaches the backend (the
+    robot is listed as not localised, with its battery), a Go naming no robot is refused, and a goal
+    sent anyway is aborted by Nav2 (the sim does the same)."""
     import rclpy
     from geometry_msgs.msg import PoseWithCovarianceStamped
 
-    w = make_world(tmp_path, sim_args=["--needs-initial-pose", "true"], localised=False)
+    w = make_world(tmp_path, sim_args=["--needs-initial-pose", "true", "--battery-pct", "37"], localised=False)
     try:
         with w.client() as c:
             b = add_beacon(c, 0.6, 0.6, 0.0)
-            time.sleep(1.0)
-            assert c.get("/v1/robots").json() == []
+            deadline = time.monotonic() + 20
+            # the lifecycle's answer comes with the report after the one that asked it
+            while time.monotonic() < deadline:
+                listed = c.get("/v1/robots").json()
+                if listed and (listed[0]["condition"] or {}).get("navigation_ready") is not None:
+                    break
+                time.sleep(0.2)
+            [lost] = listed
+            assert lost["pose"] is None and lost["stale"]
+            assert lost["condition"]["localised"] is False and lost["condition"]["navigation_ready"] is True
+            assert lost["condition"]["battery_pct"] == 37.0 and lost["condition"]["charging"] is False
             refused = c.post(f"/v1/beacons/{b['id']}/go")
             assert refused.status_code == 409 and "no robot has reported a pose" in refused.json()["detail"]
             named = c.post(f"/v1/beacons/{b['id']}/go", json={"robot_id": "sim-1"}).json()
@@ -330,7 +340,7 @@ def test_a_robot_waiting_for_its_initial_pose_is_sent_nowhere_until_it_has_one(t
             msg = PoseWithCovarianceStamped()
             msg.header.frame_id = "map"
             msg.pose.pose.position.x, msg.pose.pose.orientation.w = 1.0, 1.0
-            while not c.get("/v1/robots").json() and time.monotonic() < deadline:
+            while c.get("/v1/robots").json()[0]["pose"] is None and time.monotonic() < deadline:
                 pub.publish(msg)  # as RViz's "2D Pose Estimate" does
                 time.sleep(0.2)
             node.destroy_node()
@@ -368,3 +378,21 @@ def test_a_late_result_of_a_preempted_goal_does_not_release_a_goal_waiting_on_it
     finally:
         node.destroy_node()
         rclpy.shutdown()
+
+
+def test_a_nav2_whose_lifecycle_is_not_active_is_shown_so_and_its_goals_are_rejected(tmp_path, ros_env):
+    """bt_navigator's lifecycle state (get_state) is what says Nav2 would take a goal: inactive,
+    the robot reads "Nav2 not active" and a Go ends rejected, as nav2_util's action server does."""
+    w = make_world(tmp_path, sim_args=["--lifecycle-active", "false"])
+    try:
+        with w.client() as c:
+            deadline = time.monotonic() + 20
+            while (c.get("/v1/robots").json()[0].get("condition") or {}).get("navigation_ready") is not False:
+                assert time.monotonic() < deadline, c.get("/v1/robots").json()
+                time.sleep(0.2)
+            assert c.get("/v1/robots").json()[0]["condition"]["localised"] is True
+            b = add_beacon(c, 0.6, 0.6, 0.0)
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            assert w.wait_status(c, nav["id"], END)["status"] == "rejected"
+    finally:
+        stop_world(w)

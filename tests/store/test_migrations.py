@@ -23,6 +23,7 @@ TABLES = {
     "robot_poses",
     "robot_maps",
     "robot_paths",
+    "robot_conditions",
     "studies",
     "trials",
     "participant_keys",

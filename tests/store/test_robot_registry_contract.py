@@ -1,12 +1,12 @@
 """Every robot registry keeps the same promises — one server's memory, the shared table on SQLite
-and on PostgreSQL: the latest pose, map and path per robot, a map listed without its cells."""
+and on PostgreSQL: the latest pose, map, path and condition per robot, a map listed without its cells."""
 
 import time
 
 import pytest
 
 from mrpos.backend.domain.geometry import Quat, Vec3
-from mrpos.backend.domain.robots import RobotMap, RobotPath
+from mrpos.backend.domain.robots import RobotCondition, RobotMap, RobotPath
 from mrpos.backend.services.robots import MemoryRobotRegistry
 from mrpos.backend.store import migrate
 from mrpos.backend.store.engine import make_engine
@@ -60,3 +60,13 @@ def test_the_latest_path_per_robot(registry):
     registry.report_path(RobotPath("r1", "map", ((0.0, 0.0), (1.0, 2.0)), time.time()))
     registry.report_path(RobotPath("r1", "map", ((5.0, 5.0),), time.time()))
     assert registry.paths()["r1"].points == ((5.0, 5.0),)
+
+
+def test_the_latest_condition_per_robot_with_what_it_did_not_say_left_unknown(registry):
+    assert registry.conditions() == {}
+    registry.report_condition(RobotCondition("r1", 100.0, localised=False, battery_pct=50.0))
+    registry.report_condition(RobotCondition("r1", 101.0, localised=True, navigation_ready=True, charging=True))
+    registry.report_condition(RobotCondition("r2", 102.0, docked=True))
+    got = registry.conditions()
+    assert got["r1"] == RobotCondition("r1", 101.0, localised=True, navigation_ready=True, charging=True)
+    assert got["r2"].docked is True and got["r2"].battery_pct is None

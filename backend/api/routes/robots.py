@@ -21,6 +21,8 @@ from ..schemas import (
     Pose,
     Quaternion,
     Robot,
+    RobotCondition,
+    RobotConditionIn,
     RobotMap,
     RobotMapIn,
     RobotMapInfo,
@@ -41,6 +43,15 @@ def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, actor: R
     """Not an event: poses arrive at up to 5 Hz and only the latest matters."""
     speaks_for(actor, robot_id)
     request.app.state.robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
+
+
+@router.put("/{robot_id}/condition", status_code=204)
+def report_condition(robot_id: RobotId, body: RobotConditionIn, request: Request, actor: RobotSide):
+    """Localised or not, Nav2 ready, battery: what the robot's stack says, when it changes or every
+    few seconds; not an event. A robot that is not localised reports this and no pose."""
+    speaks_for(actor, robot_id)
+    condition = reported.RobotCondition(robot_id, time.time(), **body.model_dump())
+    request.app.state.robots.report_condition(condition)
 
 
 @router.put("/{robot_id}/map", response_model=RobotMapInfo)
@@ -103,10 +114,11 @@ def list_robots(request: Request, store: StoreDep, _: Reader):
 
     return [
         Robot(
-            robot_id=r.pose.robot_id,
-            pose=Pose.of(r.pose.position, r.pose.rotation),
+            robot_id=r.robot_id,
+            pose=Pose.of(r.pose.position, r.pose.rotation) if r.pose else None,
             age_s=r.age_s,
             stale=r.stale,
+            condition=RobotCondition.of(r.condition, now) if r.condition else None,
             navigation=Navigation.of(r.navigation) if r.navigation else None,
             map=_map_info(r.map) if r.map else None,
             path=RobotPath(
@@ -116,7 +128,7 @@ def list_robots(request: Request, store: StoreDep, _: Reader):
             )
             if r.path
             else None,
-            unreachable=ruled_out(r.pose.robot_id) if r.map else [],
+            unreachable=ruled_out(r.robot_id) if r.map else [],
         )
         for r in found
     ]

@@ -58,7 +58,7 @@ export class App {
   readonly view: SceneView;
   readonly voice: Voice;
   api: Api;
-  private state: State = { seq: 0, labels: [], beacons: [] };
+  private state: State = { log: "", seq: 0, labels: [], beacons: [] };
   private labelNames = new Map<string, string>();
   private pointer: Vec3 | null = null;
   /** A spot clicked (or tapped, or reached with the arrow keys): hovering does not move it until a command is sent. */

@@ -414,6 +414,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/robots/{robot_id}/condition": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /**
+         * Report Condition
+         * @description Localised or not, Nav2 ready, battery: what the robot's stack says, when it changes or every
+         *     few seconds; not an event. A robot that is not localised reports this and no pose.
+         */
+        put: operations["report_condition_v1_robots__robot_id__condition_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/robots/{robot_id}/map": {
         parameters: {
             query?: never;
@@ -1925,22 +1946,24 @@ export interface components {
         Robot: {
             /**
              * Age S
-             * @description seconds since the daemon reported this pose
+             * @description seconds since the daemon reported this pose; null: none yet
              */
-            age_s: number;
+            age_s: number | null;
+            /** @description localised, Nav2 ready, battery, charging, docked, as its daemon last said */
+            condition: components["schemas"]["RobotCondition"] | null;
             /** @description the robot's map, when its daemon reported one */
             map: components["schemas"]["RobotMapInfo"] | null;
             /** @description the robot's latest navigation */
             navigation: components["schemas"]["Navigation"] | null;
             /** @description the robot's latest planned path, map frame */
             path: components["schemas"]["RobotPath"] | null;
-            /** @description in the image-target frame */
-            pose: components["schemas"]["Pose"];
+            /** @description in the image-target frame; null: no pose yet (not localised) */
+            pose: components["schemas"]["Pose"] | null;
             /** Robot Id */
             robot_id: string;
             /**
              * Stale
-             * @description the pose is older than MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now
+             * @description no pose within MRPOS_ROBOT_STALE_S: the robot may be elsewhere by now (or nowhere known)
              */
             stale: boolean;
             /**
@@ -1948,6 +1971,52 @@ export interface components {
              * @description the live beacons its map rules out, and why (a Go sending it there is refused): empty without a map
              */
             unreachable: components["schemas"]["Unreachable"][];
+        };
+        /** RobotCondition */
+        RobotCondition: {
+            /**
+             * Age S
+             * @description seconds since the daemon said so
+             */
+            age_s: number;
+            /** Battery Pct */
+            battery_pct: number | null;
+            /** Charging */
+            charging: boolean | null;
+            /** Docked */
+            docked: boolean | null;
+            /**
+             * Localised
+             * @description null: its stack does not say
+             */
+            localised: boolean | null;
+            /**
+             * Navigation Ready
+             * @description Nav2 active: a goal sent now would be taken
+             */
+            navigation_ready: boolean | null;
+        };
+        /**
+         * RobotConditionIn
+         * @description What the robot's stack says of itself; leave out what it does not say.
+         */
+        RobotConditionIn: {
+            /** Battery Pct */
+            battery_pct?: number | null;
+            /** Charging */
+            charging?: boolean | null;
+            /** Docked */
+            docked?: boolean | null;
+            /**
+             * Localised
+             * @description it knows where it is on its map (Nav2: AMCL's map -> odom)
+             */
+            localised?: boolean | null;
+            /**
+             * Navigation Ready
+             * @description Nav2's bt_navigator lifecycle node is active
+             */
+            navigation_ready?: boolean | null;
         };
         /** RobotMap */
         RobotMap: {
@@ -5174,6 +5243,120 @@ export interface operations {
             };
             /** @description Not Found */
             404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    report_condition_v1_robots__robot_id__condition_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                robot_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RobotConditionIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -36,11 +36,12 @@ export class FleetPanel {
   /** One option per robot reporting a pose, keeping the choice while that robot is listed. */
   setRobots(robots: Robot[]): void {
     const ids = robots.map((r) => r.robot_id);
-    const shown = [...this.select.options].slice(1).map((o) => o.value);
-    if (ids.join("\n") === shown.join("\n")) return;
+    const texts = robots.map((r) => (r.pose ? r.robot_id : `${r.robot_id} (not localised)`));
+    const shown = [...this.select.options].slice(1).map((o) => o.text);
+    if (texts.join("\n") === shown.join("\n")) return;
     const keep = this.select.value;
     const rule = new Option("nearest free robot (the server's rule)", RULE);
-    this.select.replaceChildren(rule, ...ids.map((id) => new Option(id, id)));
+    this.select.replaceChildren(rule, ...ids.map((id, i) => new Option(texts[i], id)));
     this.select.value = ids.includes(keep) ? keep : RULE;
   }
 

@@ -3,6 +3,7 @@
 
 import type { Robot, State } from "./api";
 import { IDENTITY, poseStampedYaml, rosYawDeg, targetToMap, yawDeg, type RosTransform } from "./frames";
+import { conditionText } from "./robotstatus";
 
 export type Picked = { kind: "beacon" | "label" | "robot"; id: string };
 
@@ -51,13 +52,16 @@ export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget:
   }
   const r = robots.find((x) => x.robot_id === p.id);
   if (!r) return null;
-  const { text } = inMap(r.pose.position, r.pose.rotation);
+  const condition = conditionText(r);
+  const where: [string, string][] = r.pose
+    ? [
+      ["target", `x ${f(r.pose.position.x)}, z ${f(r.pose.position.z)}, yaw ${f(yawDeg(r.pose.rotation), 1)}°`],
+      [mapNote, inMap(r.pose.position, r.pose.rotation).text], ["pose age", `${f(r.age_s ?? 0, 1)} s`],
+    ]
+    : [["pose", "none yet"]];
   return {
     title: `Robot ${r.robot_id}`,
-    rows: [
-      ["target", `x ${f(r.pose.position.x)}, z ${f(r.pose.position.z)}, yaw ${f(yawDeg(r.pose.rotation), 1)}°`],
-      [mapNote, text], ["pose age", `${f(r.age_s, 1)} s`], ["navigation", r.navigation?.status ?? "none"],
-    ],
+    rows: [...where, ["navigation", r.navigation?.status ?? "none"], ...(condition ? [["condition", condition] as [string, string]] : [])],
     note,
     yaml: null,
   };

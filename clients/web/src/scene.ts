@@ -14,6 +14,7 @@ import { RobotMapLayer } from "./robotmap";
 import { Instances } from "./instances";
 import { TAG_BACKGROUND, TagLayer, type Rect, type TagItem } from "./tags";
 import type { Picked } from "./inspector";
+import { conditionText } from "./robotstatus";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
 
 const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay drawn
@@ -365,6 +366,11 @@ export class SceneView {
     this.unreachable = new Set(robots.flatMap((r) => r.unreachable.map((u) => u.beacon_id)));
     for (const r of robots) {
       let v = this.robots.get(r.robot_id);
+      const pose = r.pose;
+      if (!pose) { // not localised: nowhere to draw it (the fleet panel and the inspector say so)
+        if (v) v.body.visible = false;
+        continue;
+      }
       if (!v) {
         const body = new Group();
         const hull = new Mesh(shaded(new CylinderGeometry(0.18, 0.18, 0.2, 24)), solid(ROBOT));
@@ -383,7 +389,8 @@ export class SceneView {
         this.robots.set(r.robot_id, v);
         this.target.add(body, line);
       }
-      place(v.body, r.pose.position, r.pose.rotation);
+      v.body.visible = true;
+      place(v.body, pose.position, pose.rotation);
       // the footprint its daemon keeps from obstacles (a goal nearer one is refused): a ring on the floor
       const radius = r.map?.footprint_radius_m ?? 0;
       if (radius !== v.radius) {
@@ -397,7 +404,7 @@ export class SceneView {
         v.radius = radius;
       }
       const last = v.trail[v.trail.length - 1];
-      const p = r.pose.position;
+      const p = pose.position;
       if (!last || Math.hypot(last.x - p.x, last.z - p.z) > 0.02) {
         v.trail.push({ ...p });
         if (v.trail.length > TRAIL_POINTS) v.trail.shift();
@@ -406,7 +413,8 @@ export class SceneView {
         buffer.needsUpdate = true;
         v.line.geometry.setDrawRange(0, v.trail.length);
       }
-      const status = r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id;
+      const condition = conditionText(r);
+      const status = (r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id) + (condition ? ` · ${condition}` : "");
       if (status !== v.status) {
         this.untag(v.tag);
         v.tag = this.tagged(v.body, 0.55, status, "#ffd6d6", { kind: "robot", id: r.robot_id });

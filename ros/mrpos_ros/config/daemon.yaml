@@ -33,6 +33,10 @@
     plan_topic: "plan"
     # planned-path reports per second at most
     path_rate_hz: 2.0
+    # the robot's battery (sensor_msgs/BatteryState); '' for none
+    battery_topic: "battery_state"
+    # the Nav2 node whose lifecycle state says Nav2 is active (nav2 mode); '' for none
+    lifecycle_node: "bt_navigator"
     # how often to check that the backend still has this map
     map_check_s: 10.0
     # longest wait between reconnections to the backend

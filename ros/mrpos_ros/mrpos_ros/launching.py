@@ -30,6 +30,8 @@ PARAMETER_TYPES: dict[str, type] = {
     "base_frame": str,
     "map_topic": str,
     "plan_topic": str,
+    "battery_topic": str,
+    "lifecycle_node": str,
     "ca_file": str,
     "pose_rate_hz": float,
     "progress_rate_hz": float,

@@ -173,10 +173,36 @@ namespace MRPoS.Core
     public class Robot
     {
         [DataMember(Name = "robot_id")] public string RobotId;
-        [DataMember(Name = "pose")] public RobotPose Pose;
-        [DataMember(Name = "age_s")] public double AgeS;
+        [DataMember(Name = "pose")] public RobotPose Pose;  // null: not localised, no pose yet
+        [DataMember(Name = "age_s")] public double? AgeS;
         [DataMember(Name = "stale")] public bool Stale;  // the pose is old: the robot may be elsewhere by now
         [DataMember(Name = "navigation")] public Navigation Navigation;
+        [DataMember(Name = "condition")] public RobotCondition Condition;
+    }
+
+    /// <summary>Localised, Nav2 ready, battery, as the robot's daemon last said; a null field: not said.</summary>
+    [DataContract]
+    public class RobotCondition
+    {
+        [DataMember(Name = "localised")] public bool? Localised;
+        [DataMember(Name = "navigation_ready")] public bool? NavigationReady;
+        [DataMember(Name = "battery_pct")] public double? BatteryPct;
+        [DataMember(Name = "charging")] public bool? Charging;
+        [DataMember(Name = "docked")] public bool? Docked;
+
+        /// <summary>Only what is wrong or worth knowing, as the web page words it (robotstatus.ts).</summary>
+        public static string Describe(Robot r)
+        {
+            var c = r.Condition;
+            var parts = new List<string>();
+            if (r.Pose == null || (c != null && c.Localised == false)) parts.Add("not localised: give it its initial pose");
+            if (c != null && c.NavigationReady == false) parts.Add("Nav2 not active");
+            if (c != null && c.BatteryPct.HasValue)
+                parts.Add("battery " + System.Math.Round(c.BatteryPct.Value, System.MidpointRounding.AwayFromZero).ToString(System.Globalization.CultureInfo.InvariantCulture) + " %" + (c.Charging == true ? ", charging" : ""));
+            else if (c != null && c.Charging == true) parts.Add("charging");
+            if (c != null && c.Docked == true) parts.Add("docked");
+            return string.Join(" \u00b7 ", parts);
+        }
     }
 
     /// <summary>An RFC 9457 problem document, as every error answer of the API carries.</summary>

@@ -54,7 +54,9 @@ namespace MRPoS.Unity
         public static string Describe(Robot robot)
         {
             var doing = robot.Navigation != null ? robot.Navigation.Status : "idle";
-            return robot.Stale ? "last seen " + robot.AgeS.ToString("0") + " s ago (" + doing + ")" : doing;
+            var condition = RobotCondition.Describe(robot);
+            var line = robot.Stale && robot.AgeS.HasValue ? "last seen " + robot.AgeS.Value.ToString("0") + " s ago (" + doing + ")" : doing;
+            return condition.Length > 0 ? line + "\n" + condition : line;
         }
 
         bool _dimmed;
@@ -91,7 +93,8 @@ namespace MRPoS.Unity
                     Robot seen = null;
                     foreach (var robot in task.Result)
                         if (robotId.Length == 0 || robot.RobotId == robotId) { seen = robot; break; }
-                    if (seen != null)
+                    if (seen != null && seen.Pose == null && status != null) status.text = Describe(seen);  // not localised: no place to draw it
+                    else if (seen != null)
                     {
                         transform.localPosition = ImageTargetAnchor.ToUnity(seen.Pose.Position);
                         transform.localRotation = ImageTargetAnchor.ToUnity(seen.Pose.Rotation);

@@ -127,6 +127,20 @@ namespace MRPoS.Core.Tests
         }
 
         [Test]
+        public void ARobotThatIsNotLocalisedHasNoPoseAndSaysSo()
+        {
+            var robots = Json.Read<List<Robot>>("[{\"robot_id\":\"r1\",\"pose\":null,\"age_s\":null,\"stale\":true,\"navigation\":null," +
+                "\"condition\":{\"localised\":false,\"navigation_ready\":false,\"battery_pct\":41.6,\"charging\":true,\"docked\":null,\"age_s\":0.4}}]");
+            var r = robots[0];
+            Assert.IsNull(r.Pose);
+            Assert.IsFalse(r.AgeS.HasValue);
+            Assert.AreEqual("not localised: give it its initial pose \u00b7 Nav2 not active \u00b7 battery 42 %, charging", RobotCondition.Describe(r));
+            var fine = Json.Read<Robot>("{\"robot_id\":\"r2\",\"pose\":{\"position\":{\"x\":0,\"y\":0,\"z\":0},\"rotation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}}," +
+                "\"age_s\":0.2,\"stale\":false,\"navigation\":null}");
+            Assert.AreEqual("", RobotCondition.Describe(fine));
+        }
+
+        [Test]
         public void TheWireShapesOfTheLogTheCaptureAndA64BitUndo()
         {
             var room = Json.Read<Room>("{\"log\":\"abc\",\"seq\":3,\"labels\":[],\"beacons\":[]}");
