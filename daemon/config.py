@@ -66,6 +66,9 @@ class DaemonSettings(BaseSettings):
     battery_topic: str = Field(
         "battery_state", description="the robot's battery (sensor_msgs/BatteryState); '' for none"
     )
+    markers_topic: str = Field(
+        "mrpos_beacons", description="the live beacons for RViz (visualization_msgs/MarkerArray, latched); '' for none"
+    )
     lifecycle_node: str = Field(
         "bt_navigator", description="the Nav2 node whose lifecycle state says Nav2 is active (nav2 mode); '' for none"
     )

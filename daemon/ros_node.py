@@ -73,6 +73,15 @@ class DaemonNode(Node):
         # Both publishers and the client exist in either mode: they cost nothing until used.
         self._goal_pub = self.create_publisher(PoseStamped, settings.goal_topic, 10)
         self._static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+        # tf2 cannot forget a static frame: a deleted beacon's stays in every running buffer (until
+        # that node restarts), though the next latched message no longer carries it. Markers can be
+        # deleted, so RViz shows exactly the live beacons from this topic.
+        self._markers = None
+        if settings.markers_topic:
+            from visualization_msgs.msg import Marker, MarkerArray
+
+            self._Marker, self._MarkerArray = Marker, MarkerArray
+            self._markers = self.create_publisher(MarkerArray, settings.markers_topic, TF_STATIC_QOS)
         # Under use_sim_time the clock reads 0 until /clock is heard, and jumps back when a bag
         # loops: the frames are sent again then, so their stamps follow the simulator's time.
         self._clock_jumps = self.get_clock().create_jump_callback(
@@ -185,6 +194,32 @@ class DaemonNode(Node):
                 )
             )
         self._static.publish(msg)
+        self._publish_markers(stamp, beacons)
+
+    def _publish_markers(self, stamp, beacons: list[tuple[str, TargetPose]]) -> None:
+        """Every live beacon as an arrow along its facing and its frame's name above it, after a
+        DELETEALL: one latched message is the whole set, so a deleted beacon disappears in RViz."""
+        if self._markers is None:
+            return
+        from .frames import unity_to_ros_position, unity_to_ros_rotation
+
+        Marker = self._Marker
+        clear = Marker(action=Marker.DELETEALL, ns="mrpos_beacons")
+        clear.header.frame_id = self.settings.target_frame
+        out = [clear]
+        for k, (beacon_id, (p, q)) in enumerate(beacons):
+            (x, y, z), (qx, qy, qz, qw) = unity_to_ros_position(p), unity_to_ros_rotation(q)
+            for shape, offset in ((Marker.ARROW, 0.0), (Marker.TEXT_VIEW_FACING, 0.3)):
+                m = Marker(ns="mrpos_beacons", id=2 * k + (shape == Marker.TEXT_VIEW_FACING), type=shape)
+                m.header.frame_id, m.header.stamp, m.action = self.settings.target_frame, stamp, Marker.ADD
+                m.pose.position.x, m.pose.position.y, m.pose.position.z = x, y, z + offset
+                o = m.pose.orientation
+                o.x, o.y, o.z, o.w = qx, qy, qz, qw
+                m.scale.x, m.scale.y, m.scale.z = (0.4, 0.05, 0.05) if shape == Marker.ARROW else (0.1, 0.1, 0.1)
+                m.color.r, m.color.g, m.color.b, m.color.a = 0.18, 0.49, 0.96, 1.0
+                m.text = beacon_frame(beacon_id) if shape == Marker.TEXT_VIEW_FACING else ""
+                out.append(m)
+        self._markers.publish(self._MarkerArray(markers=out))
 
     # --- navigation --------------------------------------------------------------------------
 

@@ -16,9 +16,9 @@ from tests.support.corpus import REPO
 from tests.support.ros import make_world, stop_world
 
 
-def listen(frames: int, wait_s: float = 15.0) -> list[dict]:
+def listen(frames: int, wait_s: float = 15.0, what: tuple[str, ...] = ()) -> list[dict]:
     out = subprocess.run(
-        [sys.executable, "-m", "tests.daemon.tf_listener", str(wait_s), str(frames)],
+        [sys.executable, "-m", "tests.daemon.tf_listener", *what, str(wait_s), str(frames)],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -49,6 +49,16 @@ def test_every_live_beacon_is_a_frame_under_the_target_on_tf_static(tmp_path, ro
         yaw = math.degrees(math.atan2(2 * (fa["q"][3] * fa["q"][2]), 1 - 2 * fa["q"][2] ** 2))
         assert yaw == pytest.approx(-45.0, abs=1e-6)  # ROS yaw = -Unity yaw
         assert frames[beacon_frame(b["id"])]["t"] == pytest.approx([0.5, 1.5, 0.0])
+        # tf2 keeps a static frame once heard (the deleted one stays in a buffer that heard it);
+        # the markers for RViz are the live set exactly: DELETEALL, then an arrow and a name per beacon
+        from visualization_msgs.msg import Marker
+
+        shown = listen(5, what=("markers",))
+        assert shown[0]["action"] == Marker.DELETEALL
+        arrows = {m["t"][0]: m for m in shown[1:] if m["type"] == Marker.ARROW}
+        names = sorted(m["text"] for m in shown[1:] if m["type"] == Marker.TEXT_VIEW_FACING)
+        assert names == sorted([beacon_frame(a["id"]), beacon_frame(b["id"])])
+        assert sorted(arrows) == pytest.approx([0.5, 2.0]) and all(m["frame"] == "mrpos_target" for m in shown)
     finally:
         stop_world(w)
 

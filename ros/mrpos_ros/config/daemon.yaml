@@ -35,6 +35,8 @@
     path_rate_hz: 2.0
     # the robot's battery (sensor_msgs/BatteryState); '' for none
     battery_topic: "battery_state"
+    # the live beacons for RViz (visualization_msgs/MarkerArray, latched); '' for none
+    markers_topic: "mrpos_beacons"
     # the Nav2 node whose lifecycle state says Nav2 is active (nav2 mode); '' for none
     lifecycle_node: "bt_navigator"
     # how often to check that the backend still has this map

@@ -31,6 +31,7 @@ PARAMETER_TYPES: dict[str, type] = {
     "map_topic": str,
     "plan_topic": str,
     "battery_topic": str,
+    "markers_topic": str,
     "lifecycle_node": str,
     "ca_file": str,
     "pose_rate_hz": float,
