@@ -291,7 +291,9 @@ class DaemonNode(Node):
             waiting, self._queued = self._queued, None
             self._current = waiting[1] if waiting is not None else None
         if waiting is not None:
-            self._send(*waiting)
+            # _ended runs in an action client's callback: sending waits for the server (up to 5 s),
+            # which must not hold one of the executor's threads, those that keep TF coming
+            threading.Thread(target=self._send, args=waiting, name="mrpos-send", daemon=True).start()
 
     def _send(self, goal: Goal, current: _Running) -> None:
         nav_id = goal.navigation_id
