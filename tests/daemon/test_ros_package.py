@@ -50,6 +50,24 @@ def test_colcon_builds_the_package_and_its_entry_points_run(tmp_path):
             [str(installed / "lib" / "mrpos_ros" / executable), "--help"], env=env, capture_output=True, text=True
         )
         assert run.returncode == 0 and words in run.stdout, run.stdout + run.stderr
+    # ros2 run starts the script with the interpreter colcon ran under (its shebang): that one must
+    # import mrpos, which is why a system Jazzy builds from the venv's colcon (docs/robots.md)
+    script = installed / "lib" / "mrpos_ros" / "daemon"
+    assert script.read_text().splitlines()[0] == f"#!{sys.executable}"
+    # an interpreter without mrpos says what to install instead of a traceback
+    bare = subprocess.run(
+        [
+            sys._base_executable,
+            "-I",
+            "-c",
+            f"import sys; sys.path.insert(0, {str(site)!r}); "
+            "sys.argv = ['daemon', '--help']; from mrpos_ros.entry import daemon; daemon()",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert bare.returncode != 0 and "pip install mrpos" in bare.stderr and "Traceback" not in bare.stderr, bare.stderr
 
 
 def test_package_xml_is_format_3_with_the_robot_sides_dependencies():
