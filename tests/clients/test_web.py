@@ -39,6 +39,15 @@ def test_unit_tests_of_the_pure_modules_pass():
     assert passed(out) >= 20 and " failed" not in re.sub(r"\x1b\[[0-9;]*m", "", out), out[-2000:]
 
 
+def test_the_typescript_passes_eslint_strict_and_prettier():
+    """As ruff checks and formats the Python: typescript-eslint's strict rules (no `any`, no `!`
+    in the page's code; no empty catch without a comment saying why) and Prettier's format."""
+    linted = run(["npx", "--no-install", "eslint", "."])
+    assert linted.returncode == 0, (linted.stdout + linted.stderr)[-4000:]
+    formatted = run(["npx", "--no-install", "prettier", "--check", "."])
+    assert formatted.returncode == 0, (formatted.stdout + formatted.stderr)[-4000:]
+
+
 def test_the_pages_api_types_are_generated_from_the_current_contract(tmp_path):
     """clients/web/src/contract.ts is openapi-typescript's reading of the server's OpenAPI document:
     a schema changed without regenerating it (ops/web-contract.sh) fails here, not in a browser."""

@@ -12,10 +12,17 @@ import { OUT, api, beaconAt, clearBeacons, closeAll, hooks, joined, pageWith } f
 afterEach(closeAll);
 beforeEach(clearBeacons);
 
-const seconds = (wav: string) => { const w = decodeWav(readFileSync(wav).buffer as ArrayBuffer); return w.samples.length / w.rate; };
+const seconds = (wav: string) => {
+  const w = decodeWav(readFileSync(wav).buffer as ArrayBuffer);
+  return w.samples.length / w.rate;
+};
 const pointer = (page: Page) => page.evaluate(() => (window as any).mrpos.pointer());
 const live = async (beaconId: string) => (await api<any[]>("GET", "/v1/beacons")).some((b) => b.id === beaconId);
-const lastAnswer = (page: Page) => page.evaluate(() => { const m = (window as any).mrpos; return m.answers[m.answers.length - 1]; });
+const lastAnswer = (page: Page) =>
+  page.evaluate(() => {
+    const m = (window as any).mrpos;
+    return m.answers[m.answers.length - 1];
+  });
 
 /** The mouse on the floor at ``spot`` (target frame). */
 async function aimAt(page: Page, spot: { x: number; z: number }): Promise<void> {
@@ -74,7 +81,9 @@ describe("the Talk button and Space", () => {
     const before = (await hooks(page)).answers;
     await page.keyboard.down(" ");
     await page.waitForTimeout(seconds(wav) * 1000 + 300);
-    const during = await page.evaluate(() => (window as any).mrpos.answers.map((a: any) => `${a.outcome} '${a.transcript}'`));
+    const during = await page.evaluate(() =>
+      (window as any).mrpos.answers.map((a: any) => `${a.outcome} '${a.transcript}'`),
+    );
     expect(during.length, during.join("; ")).toBe(before); // nothing was sent while the key was down
     await page.keyboard.up(" ");
     const answer = await answerAfter(page, before);
@@ -133,7 +142,9 @@ describe("keyboard only", () => {
     expect(Math.hypot(moved.x - start.x, moved.z - start.z)).toBeLessThan(0.17); // 0.1 right, 0.12 up
     const answer = await answerAfter(page, 0); // the mouse never moved
     expect(answer.outcome).toBe("created");
-    expect(Math.hypot(answer.beacons[0].position.x - moved.x, answer.beacons[0].position.z - moved.z)).toBeLessThan(0.02);
+    expect(Math.hypot(answer.beacons[0].position.x - moved.x, answer.beacons[0].position.z - moved.z)).toBeLessThan(
+      0.02,
+    );
   });
 
   test("in Go, Tab picks a beacon at once and a spoken go sends the robot to it", async () => {
@@ -196,16 +207,26 @@ describe("touch", () => {
 
 describe("fleet", () => {
   test("Go picks a robot, and a route built by clicking beacons drives through them in order", async () => {
-    const stops = [await beaconAt(0.6, 0.6, "chair"), await beaconAt(1.2, 1.0, "television"), await beaconAt(0.4, 1.4, "chair")];
+    const stops = [
+      await beaconAt(0.6, 0.6, "chair"),
+      await beaconAt(1.2, 1.0, "television"),
+      await beaconAt(0.4, 1.4, "chair"),
+    ];
     const page = await pageWith();
     const [robot] = await api<any[]>("GET", "/v1/robots");
     // every robot reporting a pose is offered, after the server's rule
-    await expect.poll(() => page.$$eval("#go-robot option", (os) => os.map((o) => (o as HTMLOptionElement).value)))
+    await expect
+      .poll(() => page.$$eval("#go-robot option", (os) => os.map((o) => (o as HTMLOptionElement).value)))
       .toEqual(["", robot.robot_id]);
     await page.selectOption("#go-robot", robot.robot_id);
     await page.click("#navs-box summary");
-    for (const b of stops) { // a click on each beacon inspects it; the inspector adds it to the route
-      const at = await page.evaluate((p) => (window as any).mrpos.project(p), { x: b.position.x, y: 0.03, z: b.position.z });
+    for (const b of stops) {
+      // a click on each beacon inspects it; the inspector adds it to the route
+      const at = await page.evaluate((p) => (window as any).mrpos.project(p), {
+        x: b.position.x,
+        y: 0.03,
+        z: b.position.z,
+      });
       await page.mouse.click(at.x, at.y);
       await expect.poll(() => page.textContent("#inspector")).toContain(b.id);
       expect(await page.textContent("#inspector")).toContain(`Go: ${robot.robot_id}`);
@@ -219,7 +240,9 @@ describe("fleet", () => {
     const [nav] = await api<any[]>("GET", "/v1/navigations?limit=1");
     expect(nav.robot_id).toBe(robot.robot_id);
     expect(nav.waypoints.map((w: any) => w.beacon_id)).toEqual(stops.map((b) => b.id));
-    await expect.poll(() => page.textContent("#navs li:first-child"), { timeout: 10_000 }).toMatch(/route of 3 stops.*(stop \d of 3|succeeded)/);
+    await expect
+      .poll(() => page.textContent("#navs li:first-child"), { timeout: 10_000 })
+      .toMatch(/route of 3 stops.*(stop \d of 3|succeeded)/);
     expect((await routes())[nav.id]).toBe(3); // and the one being driven, until it ends
     await page.screenshot({ path: join(OUT, "route.png") });
     const status = async () => (await api<any>("GET", `/v1/navigations/${nav.id}`)).status;
@@ -252,7 +275,10 @@ describe("History", () => {
 
   test("undoing a place's creation while beacons face it asks first", async () => {
     const page = await pageWith();
-    const name = `stool ${Math.random().toString(36).replace(/[^a-z]/g, "").slice(0, 6)}`;
+    const name = `stool ${Math.random()
+      .toString(36)
+      .replace(/[^a-z]/g, "")
+      .slice(0, 6)}`;
     const stool = await api<any>("POST", "/v1/labels", { name, position: { x: 2.5, y: 0, z: 2.5 } });
     await beaconAt(1.5, 1.5, name);
     const events = await api<any>("GET", `/v1/events?after=${(await api<any>("GET", "/v1/state")).seq - 5}`);
@@ -266,6 +292,8 @@ describe("History", () => {
     await undo.click();
     await expect.poll(exists).toBe(false);
     // the beacon that faced it says so, instead of "→ ?"
-    await expect.poll(() => page.evaluate(() => (window as any).mrpos.tags().map((t: any) => t.text))).toContain("→ (deleted place)");
+    await expect
+      .poll(() => page.evaluate(() => (window as any).mrpos.tags().map((t: any) => t.text)))
+      .toContain("→ (deleted place)");
   });
 });

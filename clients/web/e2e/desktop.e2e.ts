@@ -4,10 +4,28 @@
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Browser } from "playwright-core";
-import { OUT, api, atTruth, beaconAt, clearBeacons, closeAll, command, joined, launch, open, pageWith, ready, speakPointing, warnings } from "./harness";
+import {
+  OUT,
+  api,
+  atTruth,
+  beaconAt,
+  clearBeacons,
+  closeAll,
+  command,
+  joined,
+  launch,
+  open,
+  pageWith,
+  ready,
+  speakPointing,
+  warnings,
+} from "./harness";
 
 const browsers: Browser[] = [];
-afterEach(async () => { for (const b of browsers.splice(0)) await b.close(); await closeAll(); });
+afterEach(async () => {
+  for (const b of browsers.splice(0)) await b.close();
+  await closeAll();
+});
 beforeEach(clearBeacons);
 
 describe("the desktop page", () => {
@@ -35,7 +53,14 @@ describe("the desktop page", () => {
     const { d, yaw } = atTruth(answer.beacons[0], c.truth[0]);
     expect(d).toBeLessThan(0.05);
     expect(yaw).toBeLessThan(3);
-    await expect.poll(() => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), answer.beacons[0].id)).toBe(true);
+    await expect
+      .poll(() =>
+        page.evaluate(
+          (id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id),
+          answer.beacons[0].id,
+        ),
+      )
+      .toBe(true);
     await expect.poll(() => page.textContent("#answer")).toContain("tissue box");
     await page.screenshot({ path: join(OUT, "after-add.png") });
   });
@@ -87,7 +112,10 @@ describe("the desktop page", () => {
   });
 
   test("Edit: take a beacon, point somewhere else, name a new place", async () => {
-    const { wav, commands: [take, edit] } = joined(["u14_enus", "u13_enus"]);
+    const {
+      wav,
+      commands: [take, edit],
+    } = joined(["u14_enus", "u13_enus"]);
     const rest = take.pointer[take.pointer.length - 1];
     const beacon = await beaconAt(rest.x, rest.z);
     const page = await pageWith(wav);
@@ -122,7 +150,9 @@ describe("the desktop page", () => {
     await expect.poll(status, { timeout: 60_000, interval: 250 }).toBe("succeeded");
     await expect.poll(() => page.textContent("#navs li:first-child"), { timeout: 5_000 }).toContain("succeeded");
     const [robot] = await api<any[]>("GET", "/v1/robots");
-    expect(Math.hypot(robot.pose.position.x - beacon.position.x, robot.pose.position.z - beacon.position.z)).toBeLessThan(0.1);
+    expect(
+      Math.hypot(robot.pose.position.x - beacon.position.x, robot.pose.position.z - beacon.position.z),
+    ).toBeLessThan(0.1);
     await page.waitForTimeout(500); // the 5 Hz robot poll draws the final pose
     // the way it drove is drawn as a trail, and three.js had nothing to warn about
     const trail = (await page.evaluate(() => (window as any).mrpos.drawn().trails))["sim-robot"];
@@ -142,7 +172,8 @@ describe("the desktop page", () => {
     const answer = await speakPointing(page, c);
     expect(answer.outcome).toBe("deleted");
     expect(answer.beacons[0].id).toBe(beacon.id);
-    const drawn = () => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), beacon.id);
+    const drawn = () =>
+      page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), beacon.id);
     await expect.poll(drawn).toBe(false);
     await page.getByRole("button", { name: "Undo", exact: true }).click();
     await expect.poll(drawn).toBe(true);
@@ -156,7 +187,9 @@ describe("the desktop page", () => {
     const page = await pageWith();
     const t0 = Date.now();
     const beacon = await beaconAt(-2.5, -2.5, "water bottle");
-    await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), beacon.id, { polling: 10 });
+    await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), beacon.id, {
+      polling: 10,
+    });
     expect(Date.now() - t0).toBeLessThan(1000);
   });
 
@@ -166,9 +199,20 @@ describe("the desktop page", () => {
     const extra = await beaconAt(2.5, -2.5);
     await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), extra.id);
     await page.click("#history-box summary");
-    await page.$eval("#travel", (el: HTMLInputElement, seq) => { el.value = String(seq); el.dispatchEvent(new Event("input")); }, before.seq);
-    await expect.poll(() => page.evaluate(() => (window as any).mrpos.drawn().beacons.length)).toBe(before.beacons.length);
+    await page.$eval(
+      "#travel",
+      (el: HTMLInputElement, seq) => {
+        el.value = String(seq);
+        el.dispatchEvent(new Event("input"));
+      },
+      before.seq,
+    );
+    await expect
+      .poll(() => page.evaluate(() => (window as any).mrpos.drawn().beacons.length))
+      .toBe(before.beacons.length);
     await page.getByRole("button", { name: "Live" }).click();
-    await expect.poll(() => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), extra.id)).toBe(true);
+    await expect
+      .poll(() => page.evaluate((id) => (window as any).mrpos.drawn().beacons.some((b: any) => b.id === id), extra.id))
+      .toBe(true);
   });
 });

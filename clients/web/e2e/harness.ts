@@ -13,9 +13,25 @@ export const SPEECH = process.env.MRPOS_SPEECH ?? "../../../shared/speech";
 export const OUT = process.env.MRPOS_OUT ?? "e2e-output";
 mkdirSync(OUT, { recursive: true });
 
-export interface Sample { t: number; x: number; y: number; z: number }
-export interface Truth { x: number; y: number; z: number; label: string; yaw_deg: number | null }
-export interface Command { id: string; wav: string; pointer: Sample[]; truth: Truth[] }
+export interface Sample {
+  t: number;
+  x: number;
+  y: number;
+  z: number;
+}
+export interface Truth {
+  x: number;
+  y: number;
+  z: number;
+  label: string;
+  yaw_deg: number | null;
+}
+export interface Command {
+  id: string;
+  wav: string;
+  pointer: Sample[];
+  truth: Truth[];
+}
 
 export function command(id: string): Command {
   const trace = JSON.parse(readFileSync(join(SPEECH, "pointer", `${id}.json`), "utf8"));
@@ -32,7 +48,10 @@ export function joined(ids: string[], gapS = 2.5): { wav: string; commands: Comm
   parts.push(new Float32Array(16000 * 2));
   const all = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
   let k = 0;
-  for (const p of parts) { all.set(p, k); k += p.length; }
+  for (const p of parts) {
+    all.set(p, k);
+    k += p.length;
+  }
   const wav = join(OUT, `${ids.join("+")}.wav`);
   writeFileSync(wav, Buffer.from(encodeWav(all)));
   return { wav, commands: ids.map(command) };
@@ -40,7 +59,8 @@ export function joined(ids: string[], gapS = 2.5): { wav: string; commands: Comm
 
 export async function api<T = any>(method: string, path: string, body?: unknown, token = TOKEN): Promise<T> {
   const r = await fetch(URL_ + path, {
-    method, headers: { Authorization: `Bearer ${token}`, ...(body ? { "Content-Type": "application/json" } : {}) },
+    method,
+    headers: { Authorization: `Bearer ${token}`, ...(body ? { "Content-Type": "application/json" } : {}) },
     body: body ? JSON.stringify(body) : undefined,
   });
   if (!r.ok) throw new Error(`${method} ${path}: ${r.status} ${await r.text()}`);
@@ -56,10 +76,16 @@ export async function api<T = any>(method: string, path: string, body?: unknown,
  */
 export async function launch(wav?: string): Promise<Browser> {
   const args = [
-    "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--no-first-run", "--disable-quic", "--enable-unsafe-swiftshader",
+    "--no-sandbox",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+    "--enable-unsafe-swiftshader",
     "--autoplay-policy=no-user-gesture-required",
-    "--use-fake-ui-for-media-stream", "--use-fake-device-for-media-stream",
+    "--use-fake-ui-for-media-stream",
+    "--use-fake-device-for-media-stream",
   ];
   if (wav) args.push(`--use-file-for-fake-audio-capture=${wav}%noloop`);
   return chromium.launch({ executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium", headless: true, args });
@@ -70,11 +96,20 @@ export const warnings = new WeakMap<Page, string[]>();
 /** Every Content-Security-Policy violation any page reported; ``closeAll`` fails on one. */
 export const policyViolations: string[] = [];
 
-export async function open(browser: Browser, query = "", token = TOKEN, viewport = { width: 1280, height: 800 }, touch = false): Promise<Page> {
+export async function open(
+  browser: Browser,
+  query = "",
+  token = TOKEN,
+  viewport = { width: 1280, height: 800 },
+  touch = false,
+): Promise<Page> {
   const page = await browser.newPage({ viewport, hasTouch: touch, isMobile: touch });
   const said: string[] = [];
   warnings.set(page, said);
-  page.on("pageerror", (e) => { console.error("page error:", e.message); said.push(e.message); });
+  page.on("pageerror", (e) => {
+    console.error("page error:", e.message);
+    said.push(e.message);
+  });
   page.on("console", (m) => {
     if (m.type() === "warning" || m.type() === "error") said.push(m.text());
     if (/Content Security Policy/i.test(m.text())) policyViolations.push(`${page.url().split("#")[0]}: ${m.text()}`);
@@ -87,10 +122,11 @@ export async function ready(page: Page): Promise<void> {
   await page.waitForFunction(() => (window as any).mrpos?.ready === true, null, { timeout: 20_000 });
 }
 
-export const hooks = (page: Page) => page.evaluate(() => {
-  const m = (window as any).mrpos;
-  return { speaking: m.speaking, busy: m.busy, mode: m.mode, answers: m.answers.length, seq: m.seq };
-});
+export const hooks = (page: Page) =>
+  page.evaluate(() => {
+    const m = (window as any).mrpos;
+    return { speaking: m.speaking, busy: m.busy, mode: m.mode, answers: m.answers.length, seq: m.seq };
+  });
 
 /**
  * Wait until the VAD hears the command, then keep the mouse on the trace sample for the page's
@@ -99,11 +135,19 @@ export const hooks = (page: Page) => page.evaluate(() => {
  */
 export async function speakPointing(page: Page, c: Command, timeoutS = 20): Promise<any> {
   const before = (await hooks(page)).answers;
-  await page.waitForFunction(() => (window as any).mrpos.speaking === true, null, { timeout: timeoutS * 1000, polling: 10 });
-  const screen = await page.evaluate((pts) => pts.map((p) => (window as any).mrpos.project(p)),
-    c.pointer.map((s) => ({ x: s.x, y: 0, z: s.z })));
+  await page.waitForFunction(() => (window as any).mrpos.speaking === true, null, {
+    timeout: timeoutS * 1000,
+    polling: 10,
+  });
+  const screen = await page.evaluate(
+    (pts) => pts.map((p) => (window as any).mrpos.project(p)),
+    c.pointer.map((s) => ({ x: s.x, y: 0, z: s.z })),
+  );
   for (;;) {
-    const now = await page.evaluate(() => { const m = (window as any).mrpos; return m.speaking ? (performance.now() - m.onset) / 1000 : -1; });
+    const now = await page.evaluate(() => {
+      const m = (window as any).mrpos;
+      return m.speaking ? (performance.now() - m.onset) / 1000 : -1;
+    });
     if (now < 0) break;
     let k = 0;
     while (k + 1 < c.pointer.length && c.pointer[k + 1].t <= now) k++;
@@ -111,7 +155,10 @@ export async function speakPointing(page: Page, c: Command, timeoutS = 20): Prom
     await page.waitForTimeout(15);
   }
   await page.waitForFunction((n) => (window as any).mrpos.answers.length > n, before, { timeout: 60_000 });
-  return page.evaluate(() => { const m = (window as any).mrpos; return m.answers[m.answers.length - 1]; });
+  return page.evaluate(() => {
+    const m = (window as any).mrpos;
+    return m.answers[m.answers.length - 1];
+  });
 }
 
 export function yawDeg(q: { x: number; y: number; z: number; w: number }): number {
@@ -137,7 +184,11 @@ export async function beaconAt(x: number, z: number, labelName = "chair"): Promi
 
 /** A browser (its microphone playing ``wav``) with the page open and signed in; closed by ``closeAll``. */
 const opened: Browser[] = [];
-export async function pageWith(wav?: string, viewport?: { width: number; height: number }, touch = false): Promise<Page> {
+export async function pageWith(
+  wav?: string,
+  viewport?: { width: number; height: number },
+  touch = false,
+): Promise<Page> {
   const b = await launch(wav);
   opened.push(b);
   const page = await open(b, "", TOKEN, viewport, touch);
@@ -152,10 +203,19 @@ export async function closeAll(): Promise<void> {
 
 /** A command made of a WAV and a pointer resting at one floor spot for all of it. */
 export function restingAt(wav: string, x: number, z: number, truth: Truth[] = []): Command {
-  return { id: wav, wav, pointer: [{ t: 0, x, y: 0, z }, { t: 30, x, y: 0, z }], truth };
+  return {
+    id: wav,
+    wav,
+    pointer: [
+      { t: 0, x, y: 0, z },
+      { t: 30, x, y: 0, z },
+    ],
+    truth,
+  };
 }
 
-export const drawnIds = (page: Page) => page.evaluate(() => (window as any).mrpos.drawn().beacons.map((b: any) => b.id) as string[]);
+export const drawnIds = (page: Page) =>
+  page.evaluate(() => (window as any).mrpos.drawn().beacons.map((b: any) => b.id) as string[]);
 
 /** axe-core's violations on ``page``, each as "impact id: targets". Evaluated through the DevTools
  * protocol: a <script> tag with axe inline would be refused by the page's policy (script-src
@@ -164,5 +224,7 @@ export async function axeViolations(page: Page): Promise<string[]> {
   const axe = readFileSync(createRequire(import.meta.url).resolve("axe-core/axe.min.js"), "utf8");
   await page.evaluate(axe);
   const result = await page.evaluate(() => (window as any).axe.run(document, { resultTypes: ["violations"] }));
-  return result.violations.map((v: any) => `${v.impact} ${v.id}: ${v.nodes.map((n: any) => n.target.join(" ")).join(", ")}`);
+  return result.violations.map(
+    (v: any) => `${v.impact} ${v.id}: ${v.nodes.map((n: any) => n.target.join(" ")).join(", ")}`,
+  );
 }

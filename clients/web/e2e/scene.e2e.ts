@@ -5,7 +5,21 @@
 import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
-import { OUT, URL_, api, atTruth, axeViolations, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, speakPointing } from "./harness";
+import {
+  OUT,
+  URL_,
+  api,
+  atTruth,
+  axeViolations,
+  beaconAt,
+  clearBeacons,
+  closeAll,
+  command,
+  launch,
+  open,
+  pageWith,
+  speakPointing,
+} from "./harness";
 
 afterEach(closeAll);
 beforeEach(clearBeacons);
@@ -17,30 +31,41 @@ const m = (page: Page) => ({
 
 function overlapping(rects: { text: string; x0: number; x1: number; y0: number; y1: number }[]): string[] {
   const out: string[] = [];
-  rects.forEach((a, i) => rects.slice(i + 1).forEach((b) => {
-    if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) out.push(`${a.text} / ${b.text}`);
-  }));
+  rects.forEach((a, i) =>
+    rects.slice(i + 1).forEach((b) => {
+      if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) out.push(`${a.text} / ${b.text}`);
+    }),
+  );
   return out;
 }
 
 /** How many pixels of a screenshot are near white (the browser decodes it). */
 function brightPixels(page: Page, png: Buffer): Promise<number> {
-  return page.evaluate(async (src) => {
-    const img = new Image();
-    img.src = src;
-    await img.decode();
-    const c = new OffscreenCanvas(img.width, img.height), ctx = c.getContext("2d")!;
-    ctx.drawImage(img, 0, 0);
-    const d = ctx.getImageData(0, 0, img.width, img.height).data;
-    let n = 0;
-    for (let i = 0; i < d.length; i += 4) if (Math.min(d[i], d[i + 1], d[i + 2]) > 180) n++;
-    return n;
-  }, `data:image/png;base64,${png.toString("base64")}`);
+  return page.evaluate(
+    async (src) => {
+      const img = new Image();
+      img.src = src;
+      await img.decode();
+      const c = new OffscreenCanvas(img.width, img.height),
+        ctx = c.getContext("2d")!;
+      ctx.drawImage(img, 0, 0);
+      const d = ctx.getImageData(0, 0, img.width, img.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (Math.min(d[i], d[i + 1], d[i + 2]) > 180) n++;
+      return n;
+    },
+    `data:image/png;base64,${png.toString("base64")}`,
+  );
 }
 
 describe("legibility", () => {
   test("the first screen says what to do; no two tags overlap in the demo room, with beacons", async () => {
-    for (const [x, z, l] of [[-1.2, 1.8, "tissue box"], [1.0, 2.2, "chair"], [-1.6, 0.9, "water bottle"], [0.2, -0.8, "television"]] as const) {
+    for (const [x, z, l] of [
+      [-1.2, 1.8, "tissue box"],
+      [1.0, 2.2, "chair"],
+      [-1.6, 0.9, "water bottle"],
+      [0.2, -0.8, "television"],
+    ] as const) {
       await beaconAt(x, z, l);
     }
     const page = await pageWith();
@@ -50,7 +75,8 @@ describe("legibility", () => {
     const tags = await m(page).tags();
     expect(overlapping(tags)).toEqual([]);
     // and each is drawn where it was placed: its letters are the only near-white pixels there
-    for (const t of tags.filter((t: any) => t.x0 > 380)) { // right of the menu
+    for (const t of tags.filter((t: any) => t.x0 > 380)) {
+      // right of the menu
       const clip = { x: t.x0, y: t.y0, width: t.x1 - t.x0, height: t.y1 - t.y0 };
       expect(await brightPixels(page, await page.screenshot({ clip })), t.text).toBeGreaterThan(15);
     }
@@ -106,13 +132,17 @@ describe("the camera", () => {
 describe("the robot's map and plan", () => {
   test("the map is drawn on the floor, the planned path as a line, both toggleable", async () => {
     const page = await pageWith();
-    await expect.poll(() => page.evaluate(() => (window as any).mrpos.maps["sim-robot"]?.cells ?? 0), { timeout: 20_000 }).toBe(150 * 140);
+    await expect
+      .poll(() => page.evaluate(() => (window as any).mrpos.maps["sim-robot"]?.cells ?? 0), { timeout: 20_000 })
+      .toBe(150 * 140);
     // a goal behind the stool: the plan bends round it
     const [robot] = await api<any[]>("GET", "/v1/robots");
     const far = robot.pose.position.z > 1 ? { x: 0.2, z: -1.0 } : { x: -0.6, z: 2.2 };
     const beacon = await beaconAt(far.x, far.z, "flower pot");
     const nav = await api<any>("POST", `/v1/beacons/${beacon.id}/go`);
-    await expect.poll(() => page.evaluate(() => (window as any).mrpos.pathPoints("sim-robot")), { timeout: 20_000 }).toBeGreaterThanOrEqual(2);
+    await expect
+      .poll(() => page.evaluate(() => (window as any).mrpos.pathPoints("sim-robot")), { timeout: 20_000 })
+      .toBeGreaterThanOrEqual(2);
     await page.waitForTimeout(400);
     await page.screenshot({ path: join(OUT, "map-and-path.png") });
     await page.setViewportSize({ width: 375, height: 812 });
@@ -180,7 +210,9 @@ describe("the API docs", () => {
     try {
       const page = await open(browser, "docs");
       const elsewhere: string[] = [];
-      page.on("request", (r) => { if (!r.url().startsWith(URL_)) elsewhere.push(r.url()); });
+      page.on("request", (r) => {
+        if (!r.url().startsWith(URL_)) elsewhere.push(r.url());
+      });
       await page.reload();
       await expect.poll(() => page.locator(".opblock").count(), { timeout: 20_000 }).toBeGreaterThan(20);
       await page.screenshot({ path: `${OUT}/docs.png` });
@@ -196,7 +228,10 @@ describe("accessibility", () => {
     const page = await pageWith();
     await page.getByRole("button", { name: "Beacon" }).click();
     await page.click("#history-box summary");
-    for (const viewport of [{ width: 1280, height: 800 }, { width: 375, height: 812 }]) {
+    for (const viewport of [
+      { width: 1280, height: 800 },
+      { width: 375, height: 812 },
+    ]) {
       await page.setViewportSize(viewport);
       expect(await axeViolations(page), `${viewport.width}x${viewport.height}`).toEqual([]);
     }

@@ -9,7 +9,23 @@ import { TLX_KEYS, TLX_PAIRS } from "../src/questionnaire";
 import { readFileSync } from "node:fs";
 import { placeTarget, targetToWorld } from "../src/frames";
 import { aim, drag as rayDrag, layMarker, squeeze, trigger } from "./xr-input";
-import { OUT, TOKEN, URL_, api, axeViolations, beaconAt, clearBeacons, closeAll, command, launch, open, pageWith, ready, speakPointing, yawDeg } from "./harness";
+import {
+  OUT,
+  TOKEN,
+  URL_,
+  api,
+  axeViolations,
+  beaconAt,
+  clearBeacons,
+  closeAll,
+  command,
+  launch,
+  open,
+  pageWith,
+  ready,
+  speakPointing,
+  yawDeg,
+} from "./harness";
 
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const PAGE_TOKEN = "demo-headset"; // the name of mrpos demo's headset token, which the page signs in with
@@ -23,9 +39,11 @@ async function enrol(study: any, code: string): Promise<void> {
 
 afterEach(closeAll);
 beforeEach(clearBeacons);
-afterEach(async () => { // a failed test leaves no trial running on the page's token
+afterEach(async () => {
+  // a failed test leaves no trial running on the page's token
   for (const study of await asAdmin<any[]>("GET", "/v1/studies")) {
-    for (const t of await asAdmin<any[]>("GET", `/v1/studies/${study.id}/trials`)) if (t.running) await asAdmin("POST", `/v1/trials/${t.id}/end`);
+    for (const t of await asAdmin<any[]>("GET", `/v1/studies/${study.id}/trials`))
+      if (t.running) await asAdmin("POST", `/v1/trials/${t.id}/end`);
   }
 });
 
@@ -39,8 +57,16 @@ describe("the Stage button", () => {
     const study = await asAdmin("POST", "/v1/studies", await asAdmin("GET", "/v1/studies/presets/paper"));
     const code = `P${Date.now() % 100000}`;
     await enrol(study, code);
-    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, { participant: code, condition: "manual", stage: "Stage 1", token_name: PAGE_TOKEN, participant_ends: true });
-    await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toContain(`${code} · manual · Stage 1`);
+    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, {
+      participant: code,
+      condition: "manual",
+      stage: "Stage 1",
+      token_name: PAGE_TOKEN,
+      participant_ends: true,
+    });
+    await expect
+      .poll(() => page.textContent("#stage-status"), { timeout: 10_000 })
+      .toContain(`${code} · manual · Stage 1`);
     expect(await page.getAttribute("#stage", "class")).toContain("running");
     await beaconAt(-0.6, 3.5, "tissue box"); // a placement by the participant's token
     await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toContain("1 add, 0 edit");
@@ -59,11 +85,18 @@ describe("the Stage button", () => {
     const study = await asAdmin("POST", "/v1/studies", await asAdmin("GET", "/v1/studies/presets/paper"));
     const code = `M${Date.now() % 100000}`;
     await enrol(study, code);
-    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, { participant: code, condition: "manual", stage: "Stage 1", token_name: PAGE_TOKEN });
+    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, {
+      participant: code,
+      condition: "manual",
+      stage: "Stage 1",
+      token_name: PAGE_TOKEN,
+    });
     await page.click("#stage");
     await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toContain(`${code} · manual`);
     await page.keyboard.press("b");
-    const offered = await page.$$eval("#menu button:not([hidden])", (bs) => bs.map((b) => b.textContent!.split(" ")[0]));
+    const offered = await page.$$eval("#menu button:not([hidden])", (bs) =>
+      bs.map((b) => b.textContent!.split(" ")[0]),
+    );
     expect(offered).toEqual(["Back", "Off", "Place"]);
     await page.keyboard.press("p");
     expect(await page.textContent("#mode")).toContain("Place: press where it stands");
@@ -100,7 +133,9 @@ describe("the Stage button", () => {
     await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length).toBe(2);
     const ended = await asAdmin("POST", `/v1/trials/${trial.id}/end`);
     expect([ended.metrics.adds, ended.metrics.edits]).toEqual([2, 1]);
-    await expect.poll(() => page.textContent("#stage-status"), { timeout: 10_000 }).toBe("no trial running on this headset");
+    await expect
+      .poll(() => page.textContent("#stage-status"), { timeout: 10_000 })
+      .toBe("no trial running on this headset");
     await page.keyboard.press("Escape");
     const back = await page.$$eval("#menu button:not([hidden])", (bs) => bs.map((b) => b.textContent!.split(" ")[0]));
     expect(back).toEqual(["Back", "Off", "Add", "Edit", "Go", "Delete", "Place"]); // no trial: every mode
@@ -118,7 +153,11 @@ describe("the experimenter's page", () => {
       // the procedure itself, in a study of the paper's Stage 1 alone (one trial per condition), made
       // by the API from the same preset and picked on the page
       const paper = await asAdmin("GET", "/v1/studies/presets/paper");
-      const one = await asAdmin("POST", "/v1/studies", { ...paper, name: `procedure ${Date.now() % 100000}`, stages: [paper.stages[0]] });
+      const one = await asAdmin("POST", "/v1/studies", {
+        ...paper,
+        name: `procedure ${Date.now() % 100000}`,
+        stages: [paper.stages[0]],
+      });
       await page.reload();
       await page.waitForSelector("body[data-ready=true]", { timeout: 20_000 });
       await page.selectOption("#study-pick", one.id);
@@ -146,7 +185,9 @@ describe("the experimenter's page", () => {
       await page.click("#consent-summary");
       expect(await page.textContent("#consent-text")).toContain("TEMPLATE");
       await page.click("#consent-record");
-      await expect.poll(() => page.textContent("#consent-state")).toContain(`${code}: consent version mrpos-template-1`);
+      await expect
+        .poll(() => page.textContent("#consent-state"))
+        .toContain(`${code}: consent version mrpos-template-1`);
       // the participant's own device (a real recording as its microphone): what the experimenter sends it
       const device = await pageWith(command("u02_enus").wav);
       await page.click("#send-demographics");
@@ -154,7 +195,9 @@ describe("the experimenter's page", () => {
       await device.fill("#demo-age", "34");
       await device.check('input[name="ros"][value="1"]');
       await device.click("#prompt-submit"); // one item left: the sheet says which, and nothing is sent
-      await expect.poll(() => device.textContent("#answer")).toContain("your experience with VR, AR or MR: not answered yet");
+      await expect
+        .poll(() => device.textContent("#answer"))
+        .toContain("your experience with VR, AR or MR: not answered yet");
       await device.check('input[name="xr"][value="2"]');
       await device.screenshot({ path: join(OUT, "participant-demographics.png") });
       expect(await axeViolations(device)).toEqual([]); // the sheet as a screen reader and a keyboard meet it
@@ -174,7 +217,9 @@ describe("the experimenter's page", () => {
       await expect.poll(() => device.isHidden("#prompt-box")).toBe(true);
       // the next trial's instructions, from the study
       await page.click("#send-instructions");
-      await expect.poll(() => device.textContent("#prompt-title"), { timeout: 10_000 }).toBe("Your next trial, Stage 1: Speech and pointing (MRPoS)");
+      await expect
+        .poll(() => device.textContent("#prompt-title"), { timeout: 10_000 })
+        .toBe("Your next trial, Stage 1: Speech and pointing (MRPoS)");
       expect(await device.textContent("#prompt-text")).toContain("make one here facing the tissue box");
       await device.click("#prompt-submit");
       await expect.poll(() => device.isHidden("#prompt-box")).toBe(true);
@@ -209,17 +254,28 @@ describe("the experimenter's page", () => {
       await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 1 add, 0 edit, [\d.]+ cm/);
       await page.screenshot({ path: join(OUT, "experimenter.png") });
       expect(await page.textContent("#trial-start")).toBe(`Start manual · Stage 1 for ${code}`); // their order's next
-      for (const viewport of [{ width: 1440, height: 900 }, { width: 800, height: 900 }]) { // axe-core: laptop, narrow
+      for (const viewport of [
+        { width: 1440, height: 900 },
+        { width: 800, height: 900 },
+      ]) {
+        // axe-core: laptop, narrow
         await page.setViewportSize(viewport);
         expect(await axeViolations(page), `${viewport.width}x${viewport.height}`).toEqual([]);
       }
       await page.setViewportSize({ width: 1440, height: 900 });
       // the sheets after speech and pointing, on the participant's own device
-      const sus = async (condition: string, shot?: string) => { // all 5 on positive items, 1 on negative ones: 100
+      const sus = async (condition: string, shot?: string) => {
+        // all 5 on positive items, 1 on negative ones: 100
         await page.click("#send-sus");
-        await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe(`System Usability Scale — after: ${condition}`);
-        for (let i = 0; i < 10; i++) await headset.check(`#prompt-box input[name="sus-${i}"][value="${i % 2 === 0 ? 5 : 1}"]`);
-        if (shot) { await headset.screenshot({ path: join(OUT, shot) }); expect(await axeViolations(headset)).toEqual([]); }
+        await expect
+          .poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 })
+          .toBe(`System Usability Scale — after: ${condition}`);
+        for (let i = 0; i < 10; i++)
+          await headset.check(`#prompt-box input[name="sus-${i}"][value="${i % 2 === 0 ? 5 : 1}"]`);
+        if (shot) {
+          await headset.screenshot({ path: join(OUT, shot) });
+          expect(await axeViolations(headset)).toEqual([]);
+        }
         await headset.click("#prompt-submit");
         await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
       };
@@ -227,29 +283,46 @@ describe("the experimenter's page", () => {
       // subscale chosen (mental 5 times, physical 4, ... frustration never): (80*5 + 50*10)/15 = 60
       const tlx = async (condition: string, checkUnanswered = false) => {
         await page.click("#send-nasa-tlx");
-        await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe(`NASA Task Load Index — after: ${condition}`);
-        const slide = (i: number, v: number) => headset.$eval(`#prompt-box input[name="tlx-${i}"]`, (el: any, v) => { el.value = String(v); el.dispatchEvent(new Event("input")); }, v);
+        await expect
+          .poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 })
+          .toBe(`NASA Task Load Index — after: ${condition}`);
+        const slide = (i: number, v: number) =>
+          headset.$eval(
+            `#prompt-box input[name="tlx-${i}"]`,
+            (el: any, v) => {
+              el.value = String(v);
+              el.dispatchEvent(new Event("input"));
+            },
+            v,
+          );
         await slide(0, 80);
-        if (checkUnanswered) { // a slider nobody moved is no answer (not 50): the sheet says which one, and nothing is sent
+        if (checkUnanswered) {
+          // a slider nobody moved is no answer (not 50): the sheet says which one, and nothing is sent
           await headset.click("#prompt-submit");
           await expect.poll(() => headset.textContent("#answer")).toContain("Physical demand: not answered yet");
         }
         for (let i = 1; i < 6; i++) await slide(i, 50);
         expect(await headset.isHidden("#tlx-weighted")).toBe(true); // the study says weighted: the pairs are asked
         // the pairs come in this participant's own order and sides; choose each pair's first subscale
-        const sides = await headset.$$eval("#prompt-box fieldset", (sets) => sets.map((s) => s.querySelector("input")!.value));
+        const sides = await headset.$$eval("#prompt-box fieldset", (sets) =>
+          sets.map((s) => s.querySelector("input")!.value),
+        );
         expect(new Set(sides).size).toBeGreaterThan(1);
-        for (const [k, [a]] of TLX_PAIRS.entries()) await headset.check(`#prompt-box input[name="pair-${k}"][value="${TLX_KEYS[a]}"]`);
+        for (const [k, [a]] of TLX_PAIRS.entries())
+          await headset.check(`#prompt-box input[name="pair-${k}"][value="${TLX_KEYS[a]}"]`);
         await headset.click("#prompt-submit");
         await expect.poll(() => headset.textContent("#answer")).toContain("your answers are in");
       };
-      const SPOKEN = "Speech and pointing (MRPoS)", BY_HAND = "By hand (press, drag, release)";
+      const SPOKEN = "Speech and pointing (MRPoS)",
+        BY_HAND = "By hand (press, drag, release)";
       await sus(SPOKEN, "participant-sus.png");
       await tlx(SPOKEN, true);
 
       // the manual condition: its instructions, then MRNaB's gesture on the headset in WebXR, by IWER's controller
       await page.click("#send-instructions");
-      await expect.poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 }).toBe(`Your next trial, Stage 1: ${BY_HAND}`);
+      await expect
+        .poll(() => headset.textContent("#prompt-title"), { timeout: 10_000 })
+        .toBe(`Your next trial, Stage 1: ${BY_HAND}`);
       await headset.click("#prompt-submit");
       await expect.poll(() => headset.isHidden("#prompt-box")).toBe(true);
       await page.click("#trial-start");
@@ -265,23 +338,32 @@ describe("the experimenter's page", () => {
         const world = (x: number, z: number) => targetToWorld(placement, { x, y: 0, z });
         await squeeze(xr); // grip: Place, the condition's one mode
         await expect.poll(() => xr.evaluate(() => (window as any).mrpos.mode)).toBe("hand");
-        const mark = one.stages[0].targets[0].position, yaw = (210 * Math.PI) / 180; // the mark faces the tissue box at 210°
+        const mark = one.stages[0].targets[0].position,
+          yaw = (210 * Math.PI) / 180; // the mark faces the tissue box at 210°
         await rayDrag(xr, hand, world, [mark.x, mark.z], [mark.x + Math.sin(yaw), mark.z + Math.cos(yaw)]); // on the mark
         await rayDrag(xr, hand, world, [1.0, 1.0], [1.0, 2.0]); // a second, elsewhere
         await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(2);
-        const spare = (await api<any[]>("GET", "/v1/beacons")).find((b) => Math.hypot(b.position.x - 1.0, b.position.z - 1.0) < 0.1)!;
+        const spare = (await api<any[]>("GET", "/v1/beacons")).find(
+          (b) => Math.hypot(b.position.x - 1.0, b.position.z - 1.0) < 0.1,
+        )!;
         await aim(xr, hand, world(1.0, 1.0)); // select it (a press and release on it), then the same gesture moves it
         await xr.waitForTimeout(250);
         await trigger(xr, true);
         await trigger(xr, false);
         await rayDrag(xr, hand, world, [0.5, 0.5], [1.5, 0.5]);
-        await expect.poll(async () => (await api<any>("GET", `/v1/beacons/${spare.id}`)).version, { timeout: 10_000 }).toBe(2);
+        await expect
+          .poll(async () => (await api<any>("GET", `/v1/beacons/${spare.id}`)).version, { timeout: 10_000 })
+          .toBe(2);
         await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("2 add, 1 edit");
         // a spoken command in the manual trial: refused, and counted as an attempt
         const form = new FormData();
         form.append("audio", new Blob([readFileSync(command("u01_enus").wav)], { type: "audio/wav" }), "say.wav");
         form.append("request", JSON.stringify({ mode: "add", pointer: [] }));
-        const spoken = await fetch(`${URL_}/v1/interactions`, { method: "POST", headers: { Authorization: `Bearer ${TOKEN}` }, body: form });
+        const spoken = await fetch(`${URL_}/v1/interactions`, {
+          method: "POST",
+          headers: { Authorization: `Bearer ${TOKEN}` },
+          body: form,
+        });
         expect(spoken.status).toBe(409);
         await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("1 refused");
         await page.evaluate(() => scrollTo(0, 0)); // the whole session at a glance
@@ -291,15 +373,23 @@ describe("the experimenter's page", () => {
       }
       await page.click("#trial-end");
       await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 2 add, 1 edit, [\d.]+ cm/);
-      const manual = (await asAdmin<any[]>("GET", `/v1/studies/${one.id}/trials`)).find((t) => t.condition === "manual")!;
+      const manual = (await asAdmin<any[]>("GET", `/v1/studies/${one.id}/trials`)).find(
+        (t) => t.condition === "manual",
+      )!;
       expect(manual.metrics.targets[0].location_error_m).toBeLessThan(0.05);
       expect(manual.metrics.targets[0].rotation_error_deg).toBeLessThan(3);
       expect(manual.metrics.refused).toBe(1);
       await sus(BY_HAND);
       await tlx(BY_HAND);
-      const scored = (await asAdmin<any>("GET", `/v1/studies/${one.id}`)).sheets.filter((x: any) => x.participant === code);
+      const scored = (await asAdmin<any>("GET", `/v1/studies/${one.id}`)).sheets.filter(
+        (x: any) => x.participant === code,
+      );
       expect(scored.map((x: any) => [x.instrument, x.condition, x.score])).toEqual([
-        ["demographics", "", 0], ["sus", "mrpos", 100], ["nasa-tlx", "mrpos", 60], ["sus", "manual", 100], ["nasa-tlx", "manual", 60],
+        ["demographics", "", 0],
+        ["sus", "mrpos", 100],
+        ["nasa-tlx", "mrpos", 60],
+        ["sus", "manual", 100],
+        ["nasa-tlx", "manual", 60],
       ]);
       // the overall questionnaire at the end, with a free answer (sealed in the log)
       await page.click("#send-overall");
@@ -319,11 +409,19 @@ describe("the experimenter's page", () => {
       const zip = join(OUT, "report.zip");
       await download.saveAs(zip);
       const { execFileSync } = await import("node:child_process");
-      const listing = execFileSync("python3", ["-c", "import sys, zipfile; z = zipfile.ZipFile(sys.argv[1]); print(' '.join(z.namelist())); print(z.read('trials.csv').decode())", zip]).toString();
+      const listing = execFileSync("python3", [
+        "-c",
+        "import sys, zipfile; z = zipfile.ZipFile(sys.argv[1]); print(' '.join(z.namelist())); print(z.read('trials.csv').decode())",
+        zip,
+      ]).toString();
       expect(listing).toContain("report.html");
       expect(listing).toContain(`${code},`); // its trial's row
       expect(listing).toContain("practice.csv");
-      const people = execFileSync("python3", ["-c", "import sys, zipfile; print(zipfile.ZipFile(sys.argv[1]).read('participants.csv').decode())", zip]).toString();
+      const people = execFileSync("python3", [
+        "-c",
+        "import sys, zipfile; print(zipfile.ZipFile(sys.argv[1]).read('participants.csv').decode())",
+        zip,
+      ]).toString();
       expect(people).toContain(`${code},34,1,2,mrpos,speaking was quicker`);
     } finally {
       await browser.close();
@@ -332,7 +430,11 @@ describe("the experimenter's page", () => {
 });
 
 /** A mouse press at floor point ``from`` (target frame), moved to ``to`` and released there. */
-async function drag(page: Page, from: { x: number; y: number; z: number }, to: { x: number; y: number; z: number }): Promise<void> {
+async function drag(
+  page: Page,
+  from: { x: number; y: number; z: number },
+  to: { x: number; y: number; z: number },
+): Promise<void> {
   const a = await page.evaluate((p) => (window as any).mrpos.project(p), from);
   const b = await page.evaluate((p) => (window as any).mrpos.project(p), to);
   await page.mouse.move(a.x, a.y);

@@ -14,12 +14,17 @@ let browser: Browser;
 beforeAll(async () => {
   for (const b of await api<any[]>("GET", "/v1/beacons")) await api("DELETE", `/v1/beacons/${b.id}`);
 });
-afterAll(async () => { await browser?.close(); });
+afterAll(async () => {
+  await browser?.close();
+});
 
 describe("immersive-ar (emulated Quest 3)", () => {
   test("calibrate on the marker, point the controller along the trace, and the beacon lands at the truth", async () => {
     // 10 s of silence first: time to enter AR and lay the marker before the command is heard
-    const { wav, commands: [c] } = joined(["u01_enus"], 10);
+    const {
+      wav,
+      commands: [c],
+    } = joined(["u01_enus"], 10);
     browser = await launch(wav);
     const page = await open(browser, "?emulate-xr");
     await ready(page);
@@ -42,7 +47,10 @@ describe("immersive-ar (emulated Quest 3)", () => {
     expect(answer.outcome).toBe("created");
     expect(answer.labels).toEqual(["tissue box"]);
     const { d, yaw } = atTruth(answer.beacons[0], c.truth[0]);
-    expect(d, JSON.stringify({ clusters: answer.clusters, truth: c.truth, floorY, beacon: answer.beacons[0].position })).toBeLessThan(0.05);
+    expect(
+      d,
+      JSON.stringify({ clusters: answer.clusters, truth: c.truth, floorY, beacon: answer.beacons[0].position }),
+    ).toBeLessThan(0.05);
     expect(yaw).toBeLessThan(3);
     const stored = await api<any>("GET", `/v1/beacons/${answer.beacons[0].id}`);
     expect(atTruth(stored, c.truth[0]).d).toBeLessThan(0.05);
@@ -55,8 +63,15 @@ describe("immersive-ar (emulated Quest 3)", () => {
     const study = await asAdmin("POST", "/v1/studies", await asAdmin("GET", "/v1/studies/presets/paper"));
     const code = `X${Date.now() % 100000}`;
     await asAdmin("POST", `/v1/studies/${study.id}/participants`, { code });
-    await asAdmin("POST", `/v1/studies/${study.id}/participants/${code}/consent`, { version: study.consent[0].version });
-    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, { participant: code, condition: "manual", stage: "Stage 2", token_name: "demo-headset" });
+    await asAdmin("POST", `/v1/studies/${study.id}/participants/${code}/consent`, {
+      version: study.consent[0].version,
+    });
+    const trial = await asAdmin("POST", `/v1/studies/${study.id}/trials`, {
+      participant: code,
+      condition: "manual",
+      stage: "Stage 2",
+      token_name: "demo-headset",
+    });
     const manual = await launch();
     try {
       const page = await open(manual, "?emulate-xr");
@@ -68,13 +83,15 @@ describe("immersive-ar (emulated Quest 3)", () => {
       const world = (x: number, z: number) => targetToWorld(placement, { x, y: 0, z });
       await squeeze(page); // grip: Place, the condition's one mode
       await expect.poll(() => page.evaluate(() => (window as any).mrpos.mode)).toBe("hand");
-      const gesture = (from: [number, number], to: [number, number], input: Input = "controllers") => drag(page, hand, world, from, to, input);
+      const gesture = (from: [number, number], to: [number, number], input: Input = "controllers") =>
+        drag(page, hand, world, from, to, input);
       await gesture([0.5, 1.0], [0.5, 2.0]); // stands at (0.5, 1), faces +z: yaw 0
       await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(1);
       await gesture([-0.5, 0.5], [0.5, 0.5]); // faces +x: yaw 90
       await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(2);
       const made = await api<any[]>("GET", "/v1/beacons");
-      const first = made.find((b) => Math.abs(b.position.z - 1.0) < 0.1)!, second = made.find((b) => b !== first)!;
+      const first = made.find((b) => Math.abs(b.position.z - 1.0) < 0.1)!,
+        second = made.find((b) => b !== first)!;
       expect(Math.hypot(first.position.x - 0.5, first.position.z - 1.0)).toBeLessThan(0.05);
       expect(Math.abs(yawDeg(first.rotation))).toBeLessThan(3);
       expect(Math.hypot(second.position.x + 0.5, second.position.z - 0.5)).toBeLessThan(0.05);
@@ -86,13 +103,19 @@ describe("immersive-ar (emulated Quest 3)", () => {
       await trigger(page, false);
       await expect.poll(() => page.textContent("#answer")).toContain("took the beacon");
       await gesture([1.0, 1.5], [0.0, 1.5]); // faces -x: yaw -90
-      await expect.poll(async () => (await api<any>("GET", `/v1/beacons/${first.id}`)).version, { timeout: 10_000 }).toBe(2);
+      await expect
+        .poll(async () => (await api<any>("GET", `/v1/beacons/${first.id}`)).version, { timeout: 10_000 })
+        .toBe(2);
       const moved = await api<any>("GET", `/v1/beacons/${first.id}`);
       expect(Math.hypot(moved.position.x - 1.0, moved.position.z - 1.5)).toBeLessThan(0.05);
       expect(Math.abs(yawDeg(moved.rotation) + 90)).toBeLessThan(3);
       await page.screenshot({ path: join(OUT, "xr-manual-moved.png") });
       // the same with a hand: its ray and a pinch
-      await page.evaluate(() => { const d = (window as any).mrposXr; d.primaryInputMode = "hand"; d.hands.right.connected = true; });
+      await page.evaluate(() => {
+        const d = (window as any).mrposXr;
+        d.primaryInputMode = "hand";
+        d.hands.right.connected = true;
+      });
       await page.waitForTimeout(500); // the hand's input source joins, and its hit test
       await gesture([-1.0, 2.0], [-1.0, 1.0], "hands"); // faces -z: yaw 180
       await expect.poll(async () => (await api<any[]>("GET", "/v1/beacons")).length, { timeout: 10_000 }).toBe(3);
@@ -103,14 +126,19 @@ describe("immersive-ar (emulated Quest 3)", () => {
       const form = new FormData();
       form.append("audio", new Blob([readFileSync(command("u01_enus").wav)], { type: "audio/wav" }), "say.wav");
       form.append("request", JSON.stringify({ mode: "add", pointer: [] }));
-      const spoken = await fetch(`${URL_}/v1/interactions`, { method: "POST", headers: { Authorization: `Bearer ${TOKEN}` }, body: form });
+      const spoken = await fetch(`${URL_}/v1/interactions`, {
+        method: "POST",
+        headers: { Authorization: `Bearer ${TOKEN}` },
+        body: form,
+      });
       expect(spoken.status).toBe(409);
       expect((await spoken.json()).type).toBe("urn:mrpos:problem:spoken-commands-off");
       const ended = await asAdmin("POST", `/v1/trials/${trial.id}/end`);
       expect([ended.metrics.adds, ended.metrics.edits, ended.metrics.refused]).toEqual([3, 1, 1]);
       expect(ended.commands.map((c: any) => c.outcome)).toEqual(["refused"]);
       expect(ended.metrics.generation_s).toBeGreaterThan(0); // each gesture's press to release
-    } finally { // a failed run leaves no trial running on the page's token
+    } finally {
+      // a failed run leaves no trial running on the page's token
       await manual.close();
       if ((await asAdmin("GET", `/v1/trials/${trial.id}`)).running) await asAdmin("POST", `/v1/trials/${trial.id}/end`);
     }

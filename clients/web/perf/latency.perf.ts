@@ -18,7 +18,11 @@ function quantile(xs: number[], q: number): number {
  * context); a person's browser has it running already, so it is started before the clock. */
 async function warmGpu(browser: Awaited<ReturnType<typeof launch>>): Promise<void> {
   const page = await browser.newPage();
-  await page.evaluate(() => { const gl = document.createElement("canvas").getContext("webgl2"); gl?.clear(gl.COLOR_BUFFER_BIT); gl?.finish(); });
+  await page.evaluate(() => {
+    const gl = document.createElement("canvas").getContext("webgl2");
+    gl?.clear(gl.COLOR_BUFFER_BIT);
+    gl?.finish();
+  });
   await page.close();
 }
 
@@ -32,8 +36,13 @@ async function othersChange(times: number): Promise<number[]> {
     const [label] = await api<any[]>("GET", "/v1/labels");
     for (let i = 0; i < times + WARMUP; i++) {
       const t0 = Date.now();
-      const b = await api<any>("POST", "/v1/beacons", { position: { x: -2 + 0.1 * i, y: 0, z: -2 }, label_id: label.id });
-      await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((x: any) => x.id === id), b.id, { polling: 5 });
+      const b = await api<any>("POST", "/v1/beacons", {
+        position: { x: -2 + 0.1 * i, y: 0, z: -2 },
+        label_id: label.id,
+      });
+      await page.waitForFunction((id) => (window as any).mrpos.drawn().beacons.some((x: any) => x.id === id), b.id, {
+        polling: 5,
+      });
       if (i >= WARMUP) out.push(Date.now() - t0);
       await api("DELETE", `/v1/beacons/${b.id}`);
     }
@@ -50,11 +59,20 @@ async function fromNavigation(page: Page): Promise<number> {
 }
 
 test("end of speech -> beacon drawn", async () => {
-  const manifest = readFileSync(join(SPEECH, "manifest.tsv"), "utf8").trim().split("\n").slice(1).map((l) => l.split("\t"));
+  const manifest = readFileSync(join(SPEECH, "manifest.tsv"), "utf8")
+    .trim()
+    .split("\n")
+    .slice(1)
+    .map((l) => l.split("\t"));
   const known = new Set((await api<any[]>("GET", "/v1/labels")).map((l) => l.name));
-  const adds = manifest.filter(([, , mode, , labels]) => mode === "add" && labels && labels.split("|").every((x) => known.has(x)));
+  const adds = manifest.filter(
+    ([, , mode, , labels]) => mode === "add" && labels && labels.split("|").every((x) => known.has(x)),
+  );
   const rows: Record<string, number[]> = {};
-  const loads: number[] = [], again: number[] = [], tabs: number[] = [], againTabs: number[] = [];
+  const loads: number[] = [],
+    again: number[] = [],
+    tabs: number[] = [],
+    againTabs: number[] = [];
   let k = 0;
   for (const [id, , , , labels] of adds) {
     const c = command(id);
@@ -70,9 +88,13 @@ test("end of speech -> beacon drawn", async () => {
       await page.getByRole("button", { name: "Add" }).click();
       const answer = await speakPointing(page, c);
       await page.waitForFunction(() => (window as any).mrpos.timings.length > 0); // after the frame that shows it
-      const t = await page.evaluate(() => { const m = (window as any).mrpos; return m.timings[m.timings.length - 1]; });
+      const t = await page.evaluate(() => {
+        const m = (window as any).mrpos;
+        return m.timings[m.timings.length - 1];
+      });
       const n = labels.split("|").length;
-      if (k++ >= WARMUP && answer.outcome === "created") (rows[`${n} place${n > 1 ? "s" : ""}`] ??= []).push(t.drawn - t.endOfSpeech);
+      if (k++ >= WARMUP && answer.outcome === "created")
+        (rows[`${n} place${n > 1 ? "s" : ""}`] ??= []).push(t.drawn - t.endOfSpeech);
       // the page opened again in the same browser: its script and shaders in Chromium's caches, as on a return visit
       await page.close();
       const t1 = Date.now();
@@ -87,17 +109,26 @@ test("end of speech -> beacon drawn", async () => {
   }
   const lines = ["| measure | n | median | p95 | max |", "|---|---|---|---|---|"];
   for (const [name, xs] of Object.entries(rows).sort()) {
-    lines.push(`| end of speech -> beacon drawn, ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`);
+    lines.push(
+      `| end of speech -> beacon drawn, ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`,
+    );
   }
   const live = await othersChange(20);
-  lines.push(`| another client's write sent -> drawn (write round trip included) | ${live.length} | ${Math.round(quantile(live, 0.5))} ms | ${Math.round(quantile(live, 0.95))} ms | ${Math.round(Math.max(...live))} ms |`);
+  lines.push(
+    `| another client's write sent -> drawn (write round trip included) | ${live.length} | ${Math.round(quantile(live, 0.5))} ms | ${Math.round(quantile(live, 0.95))} ms | ${Math.round(Math.max(...live))} ms |`,
+  );
   for (const [name, xs] of [
     ["page load (navigation start) -> signed in and drawn, first visit (a new browser profile)", loads],
     ["page load (navigation start) -> signed in and drawn, again in the same browser", again],
     ["the same with the tab's opening (new tab, its renderer process) before it, first visit", tabs],
     ["the same with the tab's opening before it, again in the same browser", againTabs],
   ] as const) {
-    lines.push(`| ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`);
+    lines.push(
+      `| ${name} | ${xs.length} | ${Math.round(quantile(xs, 0.5))} ms | ${Math.round(quantile(xs, 0.95))} ms | ${Math.round(Math.max(...xs))} ms |`,
+    );
   }
-  console.log(`\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up; Chromium and its GPU process already started)\n` + lines.join("\n"));
+  console.log(
+    `\nweb client (${adds.length} shared Add commands, first ${WARMUP} excluded as warm-up; Chromium and its GPU process already started)\n` +
+      lines.join("\n"),
+  );
 });

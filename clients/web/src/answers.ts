@@ -23,7 +23,10 @@ export class AnswerBox {
     const text = document.createElement("span");
     text.className = "reason";
     d.append(text);
-    for (const [label, yes] of [["Yes", true], ["No", false]] as const) {
+    for (const [label, yes] of [
+      ["Yes", true],
+      ["No", false],
+    ] as const) {
       const b = document.createElement("button");
       b.type = "button";
       b.textContent = label;
@@ -34,23 +37,29 @@ export class AnswerBox {
     return d;
   }
 
-  say(text: string): void { this.box.replaceChildren(line("said", text)); }
+  say(text: string): void {
+    this.box.replaceChildren(line("said", text));
+  }
 
-  working(): void { this.box.replaceChildren(line("working", "working…")); }
+  working(): void {
+    this.box.replaceChildren(line("working", "working…"));
+  }
 
   show(a: InteractionAnswer): void {
     const ms = `${Math.round((a.timing.total_s ?? 0) * 1000)} ms`;
     // the server's reason quotes what it heard: the transcript is then not printed twice
     const quoted = !!a.reason && !!a.transcript && a.reason.includes(`'${a.transcript}'`);
-    this.box.replaceChildren(line(`outcome ${a.outcome}`, `${a.outcome}${a.labels.length ? `: ${a.labels.join(", ")}` : ""} (${ms})`));
+    this.box.replaceChildren(
+      line(`outcome ${a.outcome}`, `${a.outcome}${a.labels.length ? `: ${a.labels.join(", ")}` : ""} (${ms})`),
+    );
     if (!quoted) this.box.append(line("heard", `heard “${a.transcript}”`));
     if (a.question) {
       const q = this.asking(a.question.id);
       (q.firstChild as HTMLElement).textContent = a.question.line;
       this.box.append(q);
-    }
-    else if (a.reason) this.box.append(line("reason", a.reason));
-    if (a.notes.length) { // how the speech was read: names dropped as talk, rescored, the second model
+    } else if (a.reason) this.box.append(line("reason", a.reason));
+    if (a.notes.length) {
+      // how the speech was read: names dropped as talk, rescored, the second model
       const notes = document.createElement("ul");
       notes.className = "notes";
       for (const n of a.notes) {

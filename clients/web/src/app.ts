@@ -1,7 +1,17 @@
 // The page's composition: sign-in, the hand menu, the pointer (mouse, touch or arrow keys), the
 // live scene; voice, answers, history and navigations each live in a module of their own.
 
-import { Api, ApiError, type ApiEvent, type Beacon, type InteractionAnswer, type Label, type Navigation, type Robot, type State } from "./api";
+import {
+  Api,
+  ApiError,
+  type ApiEvent,
+  type Beacon,
+  type InteractionAnswer,
+  type Label,
+  type Navigation,
+  type Robot,
+  type State,
+} from "./api";
 import { AnswerBox } from "./answers";
 import { IDENTITY, yawDeg, type RosTransform, type Vec3 } from "./frames";
 import { HistoryPanel } from "./history";
@@ -24,8 +34,14 @@ import { XrController, arSupported } from "./xr";
 const TOKEN_KEY = "mrpos.token";
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const CLICK_PX = 6; // a press that moves less than this is a click (pick, point), more is a camera drag
-const STEP_M = 0.1, FINE_STEP_M = 0.02; // arrow keys move the floor cursor; Shift for fine steps
-const ARROWS: Record<string, [number, number]> = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
+const STEP_M = 0.1,
+  FINE_STEP_M = 0.02; // arrow keys move the floor cursor; Shift for fine steps
+const ARROWS: Record<string, [number, number]> = {
+  ArrowLeft: [-1, 0],
+  ArrowRight: [1, 0],
+  ArrowUp: [0, 1],
+  ArrowDown: [0, -1],
+};
 
 /** What tests (and curious users, from the console) can read: window.mrpos. */
 export interface Hooks {
@@ -85,33 +101,66 @@ export class App {
   constructor(base = "") {
     this.view = new SceneView($("scene"));
     this.api = new Api(base, "");
-    this.answer = new AnswerBox($("answer"), () => this.signOut(), (id, yes) => void this.answerQuestion(id, yes));
+    this.answer = new AnswerBox(
+      $("answer"),
+      () => this.signOut(),
+      (id, yes) => void this.answerQuestion(id, yes),
+    );
     this.history = new HistoryPanel({
-      api: this.api, state: () => this.state, labelNames: () => this.labelNames,
-      say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
-      show: (s) => { this.state = s; this.draw(); },
+      api: this.api,
+      state: () => this.state,
+      labelNames: () => this.labelNames,
+      say: (t) => this.answer.say(t),
+      fail: (e) => this.answer.error(e),
+      show: (s) => {
+        this.state = s;
+        this.draw();
+      },
     });
-    this.stage = new StagePanel(this.api, (t) => this.answer.say(t), (condition) => {
-      this.menu.setCondition(condition);
-      this.paintMenu();
-    });
-    this.prompts = new PromptPanel(this.api, (t) => this.answer.say(t), (e) => this.answer.error(e), () => {
-      if (this.prompts.calibrating) void this.voice.ensureMic(); // the calibration listens in any mode
-    });
-    this.navigations = new NavigationsPanel($("navs"), this.api, (e) => this.answer.error(e), (navs) => this.drawRoutes(navs));
+    this.stage = new StagePanel(
+      this.api,
+      (t) => this.answer.say(t),
+      (condition) => {
+        this.menu.setCondition(condition);
+        this.paintMenu();
+      },
+    );
+    this.prompts = new PromptPanel(
+      this.api,
+      (t) => this.answer.say(t),
+      (e) => this.answer.error(e),
+      () => {
+        if (this.prompts.calibrating) void this.voice.ensureMic(); // the calibration listens in any mode
+      },
+    );
+    this.navigations = new NavigationsPanel(
+      $("navs"),
+      this.api,
+      (e) => this.answer.error(e),
+      (navs) => this.drawRoutes(navs),
+    );
     this.fleet = new FleetPanel($("go-robot"), $("route-stops"), $("route-drive"), {
-      api: this.api, state: () => this.state, labelNames: () => this.labelNames,
-      say: (t) => this.answer.say(t), fail: (e) => this.answer.error(e),
+      api: this.api,
+      state: () => this.state,
+      labelNames: () => this.labelNames,
+      say: (t) => this.answer.say(t),
+      fail: (e) => this.answer.error(e),
       drawRoute: (ids) => {
         const at = new Map(this.state.beacons.map((b) => [b.id, b.position]));
-        this.view.showRoute("builder", ids.flatMap((id) => (at.has(id) ? [at.get(id)!] : [])), ROUTE_PLANNED);
+        this.view.showRoute(
+          "builder",
+          ids.flatMap((id) => at.get(id) ?? []),
+          ROUTE_PLANNED,
+        );
       },
     });
     this.voice = new Voice({
       // while a sheet or the instructions show, what is said is to the experimenter, not a command
       listening: () => (this.menu.listening && !this.prompts.open) || this.prompts.calibrating,
       pointer: () => this.pointer,
-      status: (t) => { $("voice").textContent = t; },
+      status: (t) => {
+        $("voice").textContent = t;
+      },
       speaking: (on, onset) => {
         this.hooks.speaking = on;
         if (onset !== null) this.hooks.onset = onset;
@@ -120,9 +169,21 @@ export class App {
       command: (audio, trace, _cut, held) => this.send(audio, trace, held),
     });
     this.hooks = {
-      ready: false, speaking: false, busy: false, mode: "off", answers: [], timings: [], seq: 0, xr: null, onset: null,
-      project: (p) => this.view.project(p), drawn: () => this.view.drawn(), pointer: () => this.pointer,
-      tags: () => this.view.tagRects(), candidate: () => this.view.candidateShown, maps: {},
+      ready: false,
+      speaking: false,
+      busy: false,
+      mode: "off",
+      answers: [],
+      timings: [],
+      seq: 0,
+      xr: null,
+      onset: null,
+      project: (p) => this.view.project(p),
+      drawn: () => this.view.drawn(),
+      pointer: () => this.pointer,
+      tags: () => this.view.tagRects(),
+      candidate: () => this.view.candidateShown,
+      maps: {},
       asked: () => this.view.askedShown,
       pathPoints: (id) => this.view.maps.pathPoints(id),
       camera: () => ({ ...this.view.camera.position }),
@@ -156,9 +217,11 @@ export class App {
     } catch (e) {
       sessionStorage.removeItem(TOKEN_KEY);
       const err = e as ApiError;
-      this.showSignIn(err.status === 401 || err.status === 403
-        ? "That token was refused: it is wrong, revoked or expired. Ask for a new one (mrpos token create --role headset)."
-        : err.message);
+      this.showSignIn(
+        err.status === 401 || err.status === 403
+          ? "That token was refused: it is wrong, revoked or expired. Ask for a new one (mrpos token create --role headset)."
+          : err.message,
+      );
       return;
     }
     sessionStorage.setItem(TOKEN_KEY, token);
@@ -174,7 +237,12 @@ export class App {
     void this.navigations.refresh(this.state, this.labelNames);
     void this.stage.refresh();
     void this.prompts.refresh();
-    void this.api.me().then((me) => { $("study-link").hidden = me.role !== "admin"; }).catch(() => {});
+    void this.api
+      .me()
+      .then((me) => {
+        $("study-link").hidden = me.role !== "admin";
+      })
+      .catch(() => {});
     if (await arSupported()) $("enter-ar").hidden = false;
     this.paintMenu();
   }
@@ -204,14 +272,18 @@ export class App {
     $("sheet-toggle").addEventListener("click", () => this.toggleSheet());
     // Talk is held like a walkie-talkie button; the pointer stays where it last rested on the floor
     const talk = $("talk");
-    talk.addEventListener("pointerdown", (e) => { talk.setPointerCapture(e.pointerId); void this.voice.hold(true); });
+    talk.addEventListener("pointerdown", (e) => {
+      talk.setPointerCapture(e.pointerId);
+      void this.voice.hold(true);
+    });
     for (const up of ["pointerup", "pointercancel"]) talk.addEventListener(up, () => void this.voice.hold(false));
     $("route-all").addEventListener("click", () => this.fleet.addAll());
     $("go-robot").addEventListener("change", () => this.showPicked()); // the inspector's Go names the choice
     $("route-clear").addEventListener("click", () => this.fleet.clear());
     $("top-view").addEventListener("click", () => this.view.topView());
     $("reset-view").addEventListener("click", () => this.view.resetView());
-    const layers = () => this.view.showLayers(($("layer-map") as HTMLInputElement).checked, ($("layer-path") as HTMLInputElement).checked);
+    const layers = () =>
+      this.view.showLayers(($("layer-map") as HTMLInputElement).checked, ($("layer-path") as HTMLInputElement).checked);
     $("layer-map").addEventListener("change", layers);
     $("layer-path").addEventListener("change", layers);
     const canvas = this.view.canvas;
@@ -219,14 +291,19 @@ export class App {
     // a click (or a tap on a phone) picks what is under it, or points at the floor there
     let down: { x: number; y: number } | null = null;
     canvas.addEventListener("pointermove", (e) => {
-      if (!e.buttons && e.pointerType === "mouse" && !this.pinned) this.movePointer(this.view.floorAt(e.clientX, e.clientY));
+      if (!e.buttons && e.pointerType === "mouse" && !this.pinned)
+        this.movePointer(this.view.floorAt(e.clientX, e.clientY));
     });
     canvas.addEventListener("pointerdown", (e) => {
       down = { x: e.clientX, y: e.clientY };
       if (this.menu.mode === "hand") this.handPress(e.clientX, e.clientY);
     });
     canvas.addEventListener("pointerup", (e) => {
-      if (this.menu.mode === "hand") { down = null; void this.handAim(this.view.floorAt(e.clientX, e.clientY)); return; }
+      if (this.menu.mode === "hand") {
+        down = null;
+        void this.handAim(this.view.floorAt(e.clientX, e.clientY));
+        return;
+      }
       if (!down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > CLICK_PX) return;
       down = null;
       // pointing comes first: the spot is pinned even on a beacon or the robot, which is also inspected
@@ -234,13 +311,27 @@ export class App {
       const hit = this.view.pick(e.clientX, e.clientY);
       if (hit) this.pick(hit);
     });
-    canvas.addEventListener("keydown", (e) => { if (e.key === "Tab" && this.tabPick(e.shiftKey ? -1 : 1)) e.preventDefault(); });
-    const keys: Record<string, Button> = { b: "Beacon", Escape: "Back", o: "Off", a: "Add", e: "Edit", g: "Go", d: "Delete", p: "Place" };
+    canvas.addEventListener("keydown", (e) => {
+      if (e.key === "Tab" && this.tabPick(e.shiftKey ? -1 : 1)) e.preventDefault();
+    });
+    const keys: Record<string, Button> = {
+      b: "Beacon",
+      Escape: "Back",
+      o: "Off",
+      a: "Add",
+      e: "Edit",
+      g: "Go",
+      d: "Delete",
+      p: "Place",
+    };
     addEventListener("keydown", (e) => {
       const target = e.target as HTMLElement;
       if (["INPUT", "TEXTAREA", "SELECT"].includes(target.tagName)) return;
       // a button reached with the keyboard is pressed by Space and Enter, as everywhere else
-      const focusedControl = (target.tagName === "BUTTON" || target.tagName === "SUMMARY") && target.id !== "talk" && target.matches(":focus-visible");
+      const focusedControl =
+        (target.tagName === "BUTTON" || target.tagName === "SUMMARY") &&
+        target.id !== "talk" &&
+        target.matches(":focus-visible");
       if (e.key === " ") {
         if (focusedControl) return;
         e.preventDefault();
@@ -253,13 +344,24 @@ export class App {
         return;
       }
       if (e.ctrlKey || e.metaKey || e.altKey) return;
-      if (e.key === "Enter" && this.menu.mode === "hand" && target === canvas) { this.handKey(); return; }
-      if (e.key === "u") { void this.undo(); return; }
-      if (e.key === "c") { void this.voice.calibrate(); return; }
+      if (e.key === "Enter" && this.menu.mode === "hand" && target === canvas) {
+        this.handKey();
+        return;
+      }
+      if (e.key === "u") {
+        void this.undo();
+        return;
+      }
+      if (e.key === "c") {
+        void this.voice.calibrate();
+        return;
+      }
       const b = keys[e.key];
       if (b) void this.press(b);
     });
-    addEventListener("keyup", (e) => { if (e.key === " ") void this.voice.hold(false); });
+    addEventListener("keyup", (e) => {
+      if (e.key === " ") void this.voice.hold(false);
+    });
   }
 
   async press(b: Button): Promise<void> {
@@ -277,9 +379,12 @@ export class App {
     const offered = new Set(this.menu.buttons);
     for (const b of document.querySelectorAll<HTMLButtonElement>("#menu button")) {
       const name = b.dataset.b as Button;
-      const active = (name === "Add" && this.menu.mode === "add") || (name === "Edit" && ["take", "place"].includes(this.menu.mode))
-        || (name === "Go" && this.menu.mode === "go") || (name === "Delete" && this.menu.mode === "delete")
-        || (name === "Place" && this.menu.mode === "hand");
+      const active =
+        (name === "Add" && this.menu.mode === "add") ||
+        (name === "Edit" && ["take", "place"].includes(this.menu.mode)) ||
+        (name === "Go" && this.menu.mode === "go") ||
+        (name === "Delete" && this.menu.mode === "delete") ||
+        (name === "Place" && this.menu.mode === "hand");
       b.setAttribute("aria-pressed", String(active));
       b.disabled = this.menu.busy || (!offered.has(name) && !active);
       b.hidden = !offered.has(name) && !active; // only what can be pressed now, and the mode one is in
@@ -332,7 +437,10 @@ export class App {
       this.hand.press(at);
       return;
     }
-    if (this.xrSelecting) { this.xrSelecting = false; return; }
+    if (this.xrSelecting) {
+      this.xrSelecting = false;
+      return;
+    }
     await this.handAim(at);
     this.view.showCandidate(null);
   }
@@ -340,7 +448,11 @@ export class App {
   /** Enter on the scene: the first places at the cursor, the second faces the cursor. */
   private handKey(): void {
     if (!this.pointer) return;
-    if (!this.hand.pending) { this.hand.press(this.pointer); this.answer.say("now move the cursor to where it faces and press Enter"); return; }
+    if (!this.hand.pending) {
+      this.hand.press(this.pointer);
+      this.answer.say("now move the cursor to where it faces and press Enter");
+      return;
+    }
     void this.handAim(this.pointer);
   }
 
@@ -356,7 +468,9 @@ export class App {
         ? await this.api.moveBeacon(placed.beaconId, placed.position, placed.rotation, placed.seconds)
         : await this.api.placeBeacon(placed.position, placed.rotation, placed.seconds);
       this.history.changed();
-      this.answer.say(`${placed.beaconId ? "moved" : "placed"} a beacon at (${b.position.x.toFixed(2)}, ${b.position.z.toFixed(2)}) facing ${yawDeg(b.rotation).toFixed(0)}°`);
+      this.answer.say(
+        `${placed.beaconId ? "moved" : "placed"} a beacon at (${b.position.x.toFixed(2)}, ${b.position.z.toFixed(2)}) facing ${yawDeg(b.rotation).toFixed(0)}°`,
+      );
     } catch (e) {
       this.answer.error(e as Error);
     }
@@ -395,14 +509,20 @@ export class App {
    * in Take, Go and Delete, through the beacons alone (what those modes act on). */
   private tabPick(step: 1 | -1): boolean {
     const beacons = this.state.beacons.map((b) => ({ kind: "beacon" as const, id: b.id }));
-    const all: Picked[] = ACTS_ON_BEACON.has(this.menu.mode) ? beacons : [
-      ...this.state.labels.map((l) => ({ kind: "label" as const, id: l.id })),
-      ...beacons,
-      ...this.robots.map((r) => ({ kind: "robot" as const, id: r.robot_id })),
-    ];
-    const at = this.picked ? all.findIndex((p) => p.kind === this.picked!.kind && p.id === this.picked!.id) : -1;
+    const all: Picked[] = ACTS_ON_BEACON.has(this.menu.mode)
+      ? beacons
+      : [
+          ...this.state.labels.map((l) => ({ kind: "label" as const, id: l.id })),
+          ...beacons,
+          ...this.robots.map((r) => ({ kind: "robot" as const, id: r.robot_id })),
+        ];
+    const picked = this.picked;
+    const at = picked ? all.findIndex((p) => p.kind === picked.kind && p.id === picked.id) : -1;
     const next = at === -1 ? (step > 0 ? 0 : all.length - 1) : at + step;
-    if (next < 0 || next >= all.length) { this.pick(null); return false; }
+    if (next < 0 || next >= all.length) {
+      this.pick(null);
+      return false;
+    }
     this.pick(all[next], true);
     return true;
   }
@@ -419,7 +539,8 @@ export class App {
     if (!at) return; // off the floor (the sky, the panel): the pointer stays where it last rested
     this.pointer = at;
     this.view.showCursor(at);
-    if (this.menu.mode === "hand") { // the beacon being placed by hand turns with the drag
+    if (this.menu.mode === "hand") {
+      // the beacon being placed by hand turns with the drag
       const turning = preview(this.hand.pending, at);
       this.view.showCandidate(turning?.position ?? null, turning?.rotation);
       return;
@@ -431,12 +552,16 @@ export class App {
     // screen-relative: "up" moves away from the camera along the floor
     const from = this.pointer ?? this.view.floorAt(innerWidth / 2, innerHeight / 2) ?? { x: 0, y: 0, z: 0 };
     const { right, forward } = this.view.floorAxes();
-    const x = from.x + step * (dx * right.x + dz * forward.x), z = from.z + step * (dx * right.z + dz * forward.z);
+    const x = from.x + step * (dx * right.x + dz * forward.x),
+      z = from.z + step * (dx * right.z + dz * forward.z);
     this.pin({ x: Math.round(x * 1000) / 1000, y: 0, z: Math.round(z * 1000) / 1000 });
   }
 
   private async send(audio: Float32Array, trace: PointerTrace, held: boolean): Promise<void> {
-    if (this.prompts.calibrating) { await this.calibrationSaid(audio); return; }
+    if (this.prompts.calibrating) {
+      await this.calibrationSaid(audio);
+      return;
+    }
     const request = this.menu.request();
     if (!request || this.menu.busy) return;
     const endOfSpeech = performance.now();
@@ -448,9 +573,13 @@ export class App {
     try {
       const robot = request.mode === "go" && this.fleet.robotId ? { robot_id: this.fleet.robotId } : {};
       const tabbed = this.pickedByKeyboard && this.picked?.kind === "beacon" && ACTS_ON_BEACON.has(this.menu.mode);
-      if (tabbed && !request.beacon_id) request.beacon_id = this.picked!.id;
+      if (tabbed && this.picked && !request.beacon_id) request.beacon_id = this.picked.id;
       const capture = held ? "hold" : "listening";
-      answer = await this.api.interact(encodeWav(audio), { ...request, ...robot, capture, pointer: trace.samples }, crypto.randomUUID());
+      answer = await this.api.interact(
+        encodeWav(audio),
+        { ...request, ...robot, capture, pointer: trace.samples },
+        crypto.randomUUID(),
+      );
     } catch (e) {
       this.answer.error(e as Error);
     }
@@ -469,7 +598,9 @@ export class App {
   private async calibrationSaid(audio: Float32Array): Promise<void> {
     try {
       this.prompts.heard((await this.api.stt(encodeWav(audio))).text.trim());
-    } catch (e) { this.answer.error(e as Error); }
+    } catch (e) {
+      this.answer.error(e as Error);
+    }
   }
 
   /** An answer, spoken or pressed, in the answer box and the scene. */
@@ -478,7 +609,8 @@ export class App {
     this.answer.show(answer);
     window.clearTimeout(this.askedTimer);
     this.view.showAsked(answer.question ? answer.candidates : []);
-    if (answer.question) { // dropped by the server when it expires: drawn no longer than that
+    if (answer.question) {
+      // dropped by the server when it expires: drawn no longer than that
       this.askedTimer = window.setTimeout(() => this.view.showAsked([]), answer.question.expires_in_s * 1000);
     }
     if (["created", "moved", "deleted"].includes(answer.outcome)) this.history.changed();
@@ -551,7 +683,10 @@ export class App {
   private async refresh(): Promise<void> {
     try {
       const s = await this.api.state();
-      if (this.history.live) { this.state = s; this.draw(); }
+      if (this.history.live) {
+        this.state = s;
+        this.draw();
+      }
     } catch (e) {
       $("conn").textContent = (e as Error).message;
     }
@@ -565,7 +700,9 @@ export class App {
         this.fleet.setRobots(this.robots);
         this.drawMapsAndPaths();
         if (this.picked?.kind === "robot") this.showPicked();
-      } catch { /* the next poll tries again */ }
+      } catch {
+        /* the next poll tries again */
+      }
       await new Promise((r) => setTimeout(r, 200));
     }
   }
@@ -576,7 +713,12 @@ export class App {
   private drawRoutes(navs: Navigation[]): void {
     const open = navs.filter((n) => n.waypoints.length > 1 && !DONE.has(n.status));
     for (const id of this.routesDrawn) if (!open.some((n) => n.id === id)) this.view.showRoute(id, [], ROUTE_DRIVEN);
-    for (const n of open) this.view.showRoute(n.id, n.waypoints.map((w) => w.pose.position), ROUTE_DRIVEN);
+    for (const n of open)
+      this.view.showRoute(
+        n.id,
+        n.waypoints.map((w) => w.pose.position),
+        ROUTE_DRIVEN,
+      );
     this.routesDrawn = new Set(open.map((n) => n.id));
   }
 
@@ -620,25 +762,40 @@ export class App {
 
   private async enterAr(): Promise<void> {
     await this.voice.ensureMic();
-    this.xr = new XrController(this.view, {
-      onPointer: (at) => this.movePointer(at),
-      // the manual condition is MRNaB's gesture: press on the floor, drag to turn, release to confirm
-      onPress: (down) => { if (this.menu.mode === "hand") void this.xrHand(down); else void this.voice.hold(down); },
-      onNextMode: () => {
-        if (this.menu.condition === "manual") { // the gesture baseline has one mode: Place, or off
+    this.xr = new XrController(
+      this.view,
+      {
+        onPointer: (at) => this.movePointer(at),
+        // the manual condition is MRNaB's gesture: press on the floor, drag to turn, release to confirm
+        onPress: (down) => {
+          if (this.menu.mode === "hand") void this.xrHand(down);
+          else void this.voice.hold(down);
+        },
+        onNextMode: () => {
+          if (this.menu.condition === "manual") {
+            // the gesture baseline has one mode: Place, or off
+            if (this.menu.mode === "off") this.menu.press("Beacon");
+            void this.press(this.menu.mode === "hand" ? "Back" : "Place");
+            return;
+          }
+          const order: Button[] = ["Add", "Edit", "Go", "Delete", "Off"];
+          const current = { add: "Add", take: "Edit", place: "Edit", go: "Go", delete: "Delete" }[
+            this.menu.mode as string
+          ];
           if (this.menu.mode === "off") this.menu.press("Beacon");
-          void this.press(this.menu.mode === "hand" ? "Back" : "Place");
-          return;
-        }
-        const order: Button[] = ["Add", "Edit", "Go", "Delete", "Off"];
-        const current = { add: "Add", take: "Edit", place: "Edit", go: "Go", delete: "Delete" }[this.menu.mode as string];
-        if (this.menu.mode === "off") this.menu.press("Beacon");
-        else if (this.menu.mode !== "menu") this.menu.press("Back");
-        void this.press(order[(order.indexOf(current as Button) + 1) % order.length]);
+          else if (this.menu.mode !== "menu") this.menu.press("Back");
+          void this.press(order[(order.indexOf(current as Button) + 1) % order.length]);
+        },
+        onStep: (_step, note) => {
+          $("voice").textContent = note;
+        },
+        onEnd: () => {
+          this.view.placeTarget({ x: 0, y: 0, z: 0 }, 0);
+          this.view.resize();
+        },
       },
-      onStep: (_step, note) => { $("voice").textContent = note; },
-      onEnd: () => { this.view.placeTarget({ x: 0, y: 0, z: 0 }, 0); this.view.resize(); },
-    }, $("overlay"));
+      $("overlay"),
+    );
     this.hooks.xr = this.xr;
     try {
       await this.xr.enter();

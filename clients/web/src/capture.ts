@@ -12,7 +12,10 @@ export class Microphone {
    * call while the first is still waiting for the microphone waits for that one: two captures would
    * feed the VAD every block twice. */
   start(onAudio: (x: Float32Array) => void): Promise<void> {
-    this.starting ??= this.open(onAudio).catch((e) => { this.starting = null; throw e; });
+    this.starting ??= this.open(onAudio).catch((e) => {
+      this.starting = null;
+      throw e;
+    });
     return this.starting;
   }
 
@@ -31,16 +34,21 @@ export class Microphone {
     node.port.onmessage = (e: MessageEvent<Float32Array>) => onAudio(resampler.push(e.data));
     source.connect(node);
     // the graph must reach a destination for the worklet to run; a muted gain keeps it silent
-    const mute = ctx.createGain(); mute.gain.value = 0;
+    const mute = ctx.createGain();
+    mute.gain.value = 0;
     node.connect(mute).connect(ctx.destination);
     if (ctx.state === "suspended") await ctx.resume();
   }
 
-  get running(): boolean { return this.ctx !== null; }
+  get running(): boolean {
+    return this.ctx !== null;
+  }
 
   stop(): void {
     this.stream?.getTracks().forEach((t) => t.stop());
     void this.ctx?.close();
-    this.ctx = null; this.stream = null; this.starting = null;
+    this.ctx = null;
+    this.stream = null;
+    this.starting = null;
   }
 }

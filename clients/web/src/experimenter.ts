@@ -9,13 +9,21 @@ import { sheet, type Instrument, type Read } from "./questionnaire";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
-export interface Next { condition: string; stage: string }
+export interface Next {
+  condition: string;
+  stage: string;
+}
 const ONCE = new Set<Instrument>(["demographics", "overall"]); // sheets answered once per participant
 export type Step = Schemas["PromptCreate"]["step"];
 
 const STEP_NAMES: Record<string, string> = {
-  instructions: "the instructions", calibration: "the voice calibration", sus: "the SUS", "nasa-tlx": "the NASA-TLX",
-  demographics: "about you", overall: "at the end", none: "nothing",
+  instructions: "the instructions",
+  calibration: "the voice calibration",
+  sus: "the SUS",
+  "nasa-tlx": "the NASA-TLX",
+  demographics: "about you",
+  overall: "at the end",
+  none: "nothing",
 };
 
 /** What the experimenter reads of the step last sent to a device. */
@@ -31,7 +39,10 @@ export function nextUp(study: Study, code: string, trials: Trial[]): Next | null
   const order = study.participants.find((p) => p.code === code)?.order ?? [];
   for (const condition of order) {
     for (const stage of study.stages) {
-      const done = trials.some((t) => t.participant === code && t.condition === condition && t.stage === stage.name && !t.running && !t.practice);
+      const done = trials.some(
+        (t) =>
+          t.participant === code && t.condition === condition && t.stage === stage.name && !t.running && !t.practice,
+      );
       if (!done) return { condition, stage: stage.name };
     }
   }
@@ -55,19 +66,40 @@ export class ExperimenterPage {
   private sheetFor: string | null = null; // the study the sheet form was laid out for
   private answers: () => Read = () => ({ missing: "the sheet" });
 
-  constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void) {
+  constructor(
+    private api: Api,
+    private say: (text: string) => void,
+    private fail: (e: Error) => void,
+  ) {
     $("study-pick").addEventListener("change", () => void this.reload());
     $("study-paper").addEventListener("click", () => void this.createPaper());
-    $("participant-form").addEventListener("submit", (e) => { e.preventDefault(); void this.register(); });
-    $("participant-pick").addEventListener("change", () => { this.paint(); this.showSheet(); });
+    $("participant-form").addEventListener("submit", (e) => {
+      e.preventDefault();
+      void this.register();
+    });
+    $("participant-pick").addEventListener("change", () => {
+      this.paint();
+      this.showSheet();
+    });
     $("consent-record").addEventListener("click", () => void this.recordConsent());
     $("practice-start").addEventListener("click", () => void this.start(true));
     $("trial-start").addEventListener("click", () => void this.start(false));
     $("trial-end").addEventListener("click", () => void this.end());
     $("sheet-instrument").addEventListener("change", () => this.showSheet());
-    $("sheet-form").addEventListener("submit", (e) => { e.preventDefault(); void this.submitSheet(); });
+    $("sheet-form").addEventListener("submit", (e) => {
+      e.preventDefault();
+      void this.submitSheet();
+    });
     $("study-report").addEventListener("click", () => void this.download());
-    for (const step of ["demographics", "instructions", "calibration", "none", "sus", "nasa-tlx", "overall"] as Step[]) {
+    for (const step of [
+      "demographics",
+      "instructions",
+      "calibration",
+      "none",
+      "sus",
+      "nasa-tlx",
+      "overall",
+    ] as Step[]) {
       $(`send-${step}`).addEventListener("click", () => void this.send(step));
     }
   }
@@ -101,15 +133,21 @@ export class ExperimenterPage {
       this.paint();
       if (this.sheetFor !== (this.study?.id ?? null)) this.showSheet(); // the study says which TLX; a reload keeps answers typed
       this.watchDevice();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   private async createPaper(): Promise<void> {
     try {
       const created = await this.api.createStudy(await this.api.paperStudy());
-      this.say(`study “${created.name}” created: ${created.stages.map((s) => `${s.name} (${s.targets.length} targets)`).join(", ")}`);
+      this.say(
+        `study “${created.name}” created: ${created.stages.map((s) => `${s.name} (${s.targets.length} targets)`).join(", ")}`,
+      );
       await this.reload(created.id);
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   private async register(): Promise<void> {
@@ -123,49 +161,86 @@ export class ExperimenterPage {
       $<HTMLSelectElement>("participant-pick").value = p.code;
       this.paint();
       this.showSheet();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   private async recordConsent(): Promise<void> {
-    const study = this.study, text = study?.consent.at(-1);
+    const study = this.study,
+      text = study?.consent.at(-1);
     if (!study || !text || !this.participant) return;
     try {
       const agreed = await this.api.consent(study.id, this.participant, text.version);
       this.say(`${agreed.participant}'s consent to version ${agreed.version} recorded`);
       await this.reload();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   /** Sends ``step`` to the participant's device: the next trial's instructions, the calibration,
    * or a sheet (a SUS or NASA-TLX after the condition the sheet form names). */
   private async send(step: Step): Promise<void> {
-    const study = this.study, token = $<HTMLInputElement>("trial-token").value.trim();
+    const study = this.study,
+      token = $<HTMLInputElement>("trial-token").value.trim();
     if (!study || !this.participant) return;
-    if (!token) { this.say("name the participant's device (its token) first"); $("trial-token").focus(); return; }
+    if (!token) {
+      this.say("name the participant's device (its token) first");
+      $("trial-token").focus();
+      return;
+    }
     const next = nextUp(study, this.participant, this.trials);
     const sheetCondition = $<HTMLSelectElement>("sheet-condition").value || null;
-    const condition = step === "instructions" ? next?.condition ?? null : step === "sus" || step === "nasa-tlx" ? sheetCondition : null;
-    const stage = step === "instructions" ? next?.stage ?? null : null;
+    const condition =
+      step === "instructions"
+        ? (next?.condition ?? null)
+        : step === "sus" || step === "nasa-tlx"
+          ? sheetCondition
+          : null;
+    const stage = step === "instructions" ? (next?.stage ?? null) : null;
     try {
-      await this.api.sendPrompt(study.id, { token_name: token, participant: this.participant, step, condition: condition as "mrpos" | "manual" | null, stage });
+      await this.api.sendPrompt(study.id, {
+        token_name: token,
+        participant: this.participant,
+        step,
+        condition: condition as "mrpos" | "manual" | null,
+        stage,
+      });
       await this.reload();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   private async start(practice: boolean): Promise<void> {
-    const study = this.study, next = study && nextUp(study, this.participant, this.trials);
+    const study = this.study,
+      next = study && nextUp(study, this.participant, this.trials);
     const token = $<HTMLInputElement>("trial-token").value.trim();
     if (!study || !next) return;
-    if (!token) { this.say("name the headset token the participant uses"); $("trial-token").focus(); return; }
+    if (!token) {
+      this.say("name the headset token the participant uses");
+      $("trial-token").focus();
+      return;
+    }
     try {
       this.running = await this.api.startTrial(study.id, {
-        participant: this.participant, condition: next.condition as "mrpos" | "manual", stage: next.stage, token_name: token,
-        participant_ends: $<HTMLInputElement>("trial-self-end").checked, practice, clear_room: true,
+        participant: this.participant,
+        condition: next.condition as "mrpos" | "manual",
+        stage: next.stage,
+        token_name: token,
+        participant_ends: $<HTMLInputElement>("trial-self-end").checked,
+        practice,
+        clear_room: true,
       });
       const cleared = this.running.cleared.length ? `, ${this.running.cleared.length} beacons cleared` : "";
-      this.say(`${practice ? "practice" : "started"}: ${this.participant} · ${next.condition} · ${next.stage} on ${token}${cleared}`);
+      this.say(
+        `${practice ? "practice" : "started"}: ${this.participant} · ${next.condition} · ${next.stage} on ${token}${cleared}`,
+      );
       await this.reload();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   private async end(): Promise<void> {
@@ -173,11 +248,16 @@ export class ExperimenterPage {
     try {
       const ended = await this.api.endTrial(this.running.id, $<HTMLInputElement>("trial-restore").checked);
       const m = ended.metrics;
-      const loc = m.location_error_mean_m === null ? "no beacon" : `${(m.location_error_mean_m * 100).toFixed(1)} cm, ${m.rotation_error_mean_deg!.toFixed(1)}°`;
+      const loc =
+        m.location_error_mean_m === null
+          ? "no beacon"
+          : `${(m.location_error_mean_m * 100).toFixed(1)} cm, ${(m.rotation_error_mean_deg ?? 0).toFixed(1)}°`;
       const what = ended.practice ? "practice ended" : "ended";
       this.say(`${what}: ${m.duration_s.toFixed(1)} s, ${m.adds} add, ${m.edits} edit, ${loc}, ${m.missing} missing`);
       await this.reload();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   /** While a trial runs its time, counts and beacons are read each second (the log's, so exact). */
@@ -187,8 +267,13 @@ export class ExperimenterPage {
     this.timer = window.setInterval(async () => {
       if (!this.running) return;
       try {
-        [this.running, this.beacons] = await Promise.all([this.api.trial(this.running.id), this.api.state().then((s) => s.beacons)]);
-      } catch { return; }
+        [this.running, this.beacons] = await Promise.all([
+          this.api.trial(this.running.id),
+          this.api.state().then((s) => s.beacons),
+        ]);
+      } catch {
+        return;
+      } // the next tick (a second later) asks again; a failed poll shows nothing new
       if (!this.running.running) void this.reload(); // the participant said they were done
       this.paintLive();
     }, 1000);
@@ -210,16 +295,32 @@ export class ExperimenterPage {
     const people = study?.participants ?? [];
     pick.replaceChildren(...people.map((p) => new Option(p.code, p.code, false, p.code === chosen)));
     if (!pick.value && people.length) pick.value = people[people.length - 1].code;
-    const rows = people.map((p) => {
-      const tr = document.createElement("tr");
-      const next = nextUp(study!, p.code, this.trials);
-      const withdrawn = study!.withdrawn.includes(p.code);
-      const cells = [p.code, p.order.join(" → "), consentLine(p), withdrawn ? "withdrew" : next ? `${next.condition} · ${next.stage}` : "done"];
-      tr.replaceChildren(...cells.map((text, i) => Object.assign(document.createElement(i ? "td" : "th"), { textContent: text, ...(i ? {} : { scope: "row" }) })));
-      tr.classList.toggle("picked", p.code === pick.value);
-      return tr;
-    });
-    document.querySelector("#people-table tbody")!.replaceChildren(...rows);
+    const rows = !study
+      ? []
+      : people.map((p) => {
+          const tr = document.createElement("tr");
+          const next = nextUp(study, p.code, this.trials);
+          const withdrawn = study.withdrawn.includes(p.code);
+          const cells = [
+            p.code,
+            p.order.join(" → "),
+            consentLine(p),
+            withdrawn ? "withdrew" : next ? `${next.condition} · ${next.stage}` : "done",
+          ];
+          tr.replaceChildren(
+            ...cells.map((text, i) =>
+              Object.assign(document.createElement(i ? "td" : "th"), {
+                textContent: text,
+                ...(i ? {} : { scope: "row" }),
+              }),
+            ),
+          );
+          tr.classList.toggle("picked", p.code === pick.value);
+          return tr;
+        });
+    $("people-table")
+      .querySelector("tbody")
+      ?.replaceChildren(...rows);
     const who = people.find((p) => p.code === pick.value) ?? null;
     const text = study?.consent.at(-1);
     $("consent-summary").textContent = text ? `The consent text, version ${text.version}` : "The consent text";
@@ -230,17 +331,20 @@ export class ExperimenterPage {
     consentBtn.textContent = who?.consent ? "Consent recorded" : `Record consent${who ? ` of ${who.code}` : ""}`;
     const next = study && who ? nextUp(study, who.code, this.trials) : null;
     const ready = !!next && !!who?.consent && !this.running;
-    const start = $<HTMLButtonElement>("trial-start"), practice = $<HTMLButtonElement>("practice-start");
+    const start = $<HTMLButtonElement>("trial-start"),
+      practice = $<HTMLButtonElement>("practice-start");
     start.disabled = !ready;
     practice.disabled = !ready;
-    start.textContent = next ? `Start ${next.condition} · ${next.stage} for ${who!.code}` : "Start";
+    start.textContent = next && who ? `Start ${next.condition} · ${next.stage} for ${who.code}` : "Start";
     practice.textContent = next ? `Practice ${next.condition} · ${next.stage}` : "Practice";
     $<HTMLButtonElement>("trial-end").disabled = !this.running;
     const token = $<HTMLInputElement>("trial-token").value.trim();
     $("device-state").textContent = deviceLine(study?.prompts.find((p) => p.token_name === token));
     const conditions = $<HTMLSelectElement>("sheet-condition");
     // the sheet is taken after a condition: by default the one of the participant's last scored trial
-    const last = this.trials.filter((t) => t.participant === this.participant && !t.running && !t.practice).at(-1)?.condition;
+    const last = this.trials
+      .filter((t) => t.participant === this.participant && !t.running && !t.practice)
+      .at(-1)?.condition;
     conditions.replaceChildren(...(study?.conditions ?? []).map((c) => new Option(c, c, false, c === last)));
     this.paintLive();
   }
@@ -251,9 +355,14 @@ export class ExperimenterPage {
       ? `running${t.practice ? " (practice)" : ""}: ${t.participant} · ${t.condition} · ${t.stage} on ${t.token_name} · ${t.metrics.duration_s.toFixed(1)} s · ${t.metrics.adds} add, ${t.metrics.edits} edit, ${t.metrics.ignored} ignored, ${t.metrics.refused} refused`
       : "no trial running";
     const study = this.study;
-    const stageName = t?.stage ?? (study && this.participant ? nextUp(study, this.participant, this.trials)?.stage : undefined) ?? study?.stages[0]?.name;
+    const stageName =
+      t?.stage ??
+      (study && this.participant ? nextUp(study, this.participant, this.trials)?.stage : undefined) ??
+      study?.stages[0]?.name;
     const stage = study?.stages.find((s) => s.name === stageName);
-    $("room-stage").textContent = stage ? `${stage.name}: ${plural(stage.targets.length, "target mark")}${t ? "; the running trial's beacons" : "; the beacons standing"}` : "no study yet";
+    $("room-stage").textContent = stage
+      ? `${stage.name}: ${plural(stage.targets.length, "target mark")}${t ? "; the running trial's beacons" : "; the beacons standing"}`
+      : "no study yet";
     if (stage) drawTopView($("topview") as unknown as SVGSVGElement, topView(stage, this.beacons, this.labels, t));
   }
 
@@ -263,32 +372,60 @@ export class ExperimenterPage {
     if (!study) return;
     try {
       const zip = await this.api.report(study.id);
-      const a = Object.assign(document.createElement("a"), { href: URL.createObjectURL(zip), download: `${study.name.replace(/[^A-Za-z0-9_-]+/g, "-")}-report.zip` });
+      const a = Object.assign(document.createElement("a"), {
+        href: URL.createObjectURL(zip),
+        download: `${study.name.replace(/[^A-Za-z0-9_-]+/g, "-")}-report.zip`,
+      });
       a.click();
       setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
       const scored = this.trials.filter((t) => !t.running && !t.practice).length;
       this.say(`report of ${scored} ended trials saved (practice rounds listed apart): open report.html in the zip`);
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 
   private showSheet(): void {
-    const study = this.study, instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
+    const study = this.study,
+      instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
     this.sheetFor = study?.id ?? null;
-    $("sheet-condition").parentElement!.querySelectorAll<HTMLElement>("[for=sheet-condition], #sheet-condition")
-      .forEach((e) => { e.hidden = ONCE.has(instrument); }); // answered once per participant: about no condition
-    this.answers = sheet($("sheet-fields"), instrument, this.participant, { tlx: (study?.tlx ?? null) as "raw" | "weighted" | null, conditions: study?.conditions });
+    document.querySelectorAll<HTMLElement>("[for=sheet-condition], #sheet-condition").forEach((e) => {
+      e.hidden = ONCE.has(instrument);
+    }); // answered once per participant: about no condition
+    this.answers = sheet($("sheet-fields"), instrument, this.participant, {
+      tlx: (study?.tlx ?? null) as "raw" | "weighted" | null,
+      conditions: study?.conditions,
+    });
   }
 
   private async submitSheet(): Promise<void> {
-    const study = this.study, filled = this.answers();
+    const study = this.study,
+      filled = this.answers();
     if (!study || !this.participant) return;
-    if ("missing" in filled) { this.say(`${filled.missing} is not answered yet: every item needs an answer`); return; }
+    if ("missing" in filled) {
+      this.say(`${filled.missing} is not answered yet: every item needs an answer`);
+      return;
+    }
     const instrument = $<HTMLSelectElement>("sheet-instrument").value as Instrument;
-    const condition = ONCE.has(instrument) ? null : ($<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual");
+    const condition = ONCE.has(instrument)
+      ? null
+      : ($<HTMLSelectElement>("sheet-condition").value as "mrpos" | "manual");
     try {
-      const s = await this.api.answerSheet(study.id, { participant: this.participant, condition, instrument, text: "", ...filled });
-      this.say(ONCE.has(instrument) ? `${s.participant}'s ${instrument} sheet saved` : `${s.participant}'s ${instrument.toUpperCase()} for ${s.condition}: ${s.score.toFixed(1)}`);
+      const s = await this.api.answerSheet(study.id, {
+        participant: this.participant,
+        condition,
+        instrument,
+        text: "",
+        ...filled,
+      });
+      this.say(
+        ONCE.has(instrument)
+          ? `${s.participant}'s ${instrument} sheet saved`
+          : `${s.participant}'s ${instrument.toUpperCase()} for ${s.condition}: ${s.score.toFixed(1)}`,
+      );
       this.showSheet();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 }

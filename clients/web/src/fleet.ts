@@ -69,13 +69,18 @@ export class FleetPanel {
   sync(): void {
     const live = new Set(this.hooks.state().beacons.map((b) => b.id));
     const kept = this.stops.filter((id) => live.has(id));
-    if (kept.length !== this.stops.length) { this.stops = kept; this.paint(); }
+    if (kept.length !== this.stops.length) {
+      this.stops = kept;
+      this.paint();
+    }
   }
 
   async go(beaconId: string): Promise<Navigation | null> {
     try {
       const nav = await this.hooks.api.go(beaconId, this.robotId);
-      this.hooks.say(`sending ${nav.robot_id ?? "a robot"} to the ${describeBeacon(beaconId, this.hooks.state(), this.hooks.labelNames())}`);
+      this.hooks.say(
+        `sending ${nav.robot_id ?? "a robot"} to the ${describeBeacon(beaconId, this.hooks.state(), this.hooks.labelNames())}`,
+      );
       return nav;
     } catch (e) {
       this.hooks.fail(e as Error);
@@ -84,7 +89,10 @@ export class FleetPanel {
   }
 
   private async driveRoute(): Promise<void> {
-    if (this.stops.length < 2) { this.hooks.say("a route needs two or more stops"); return; }
+    if (this.stops.length < 2) {
+      this.hooks.say("a route needs two or more stops");
+      return;
+    }
     try {
       const nav = await this.hooks.api.route(this.stops, this.robotId);
       this.hooks.say(`${nav.robot_id ?? "a robot"} drives the route of ${nav.waypoints.length} stops`);
@@ -94,17 +102,23 @@ export class FleetPanel {
   }
 
   private paint(): void {
-    const state = this.hooks.state(), names = this.hooks.labelNames();
-    this.list.replaceChildren(...this.stops.map((id, i) => {
-      const li = document.createElement("li");
-      li.textContent = `${describeBeacon(id, state, names)} `;
-      const remove = document.createElement("button");
-      remove.textContent = "Remove";
-      remove.setAttribute("aria-label", `Remove stop ${i + 1} from the route`);
-      remove.addEventListener("click", () => { this.stops.splice(i, 1); this.paint(); });
-      li.append(remove);
-      return li;
-    }));
+    const state = this.hooks.state(),
+      names = this.hooks.labelNames();
+    this.list.replaceChildren(
+      ...this.stops.map((id, i) => {
+        const li = document.createElement("li");
+        li.textContent = `${describeBeacon(id, state, names)} `;
+        const remove = document.createElement("button");
+        remove.textContent = "Remove";
+        remove.setAttribute("aria-label", `Remove stop ${i + 1} from the route`);
+        remove.addEventListener("click", () => {
+          this.stops.splice(i, 1);
+          this.paint();
+        });
+        li.append(remove);
+        return li;
+      }),
+    );
     this.drive.disabled = this.stops.length < 2;
     this.hooks.drawRoute(this.stops);
   }

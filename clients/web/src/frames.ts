@@ -1,8 +1,17 @@
 // The API speaks the image-target frame in Unity axes (x right, y up, z forward, left-handed);
 // three.js is right-handed with z toward the viewer. Everything drawn goes through here.
 
-export interface Vec3 { x: number; y: number; z: number }
-export interface Quat { x: number; y: number; z: number; w: number }
+export interface Vec3 {
+  x: number;
+  y: number;
+  z: number;
+}
+export interface Quat {
+  x: number;
+  y: number;
+  z: number;
+  w: number;
+}
 
 export const unityToThree = (p: Vec3): Vec3 => ({ x: p.x, y: p.y, z: -p.z });
 export const threeToUnity = unityToThree; // the mirror is its own inverse
@@ -25,10 +34,14 @@ export function facing(from: Vec3, to: Vec3): Quat {
  * The image target laid on the real floor, found by pointing at its centre and then at its
  * forward arrow (both in the XR space's three.js coordinates, floor height y).
  */
-export interface TargetPlacement { origin: Vec3; yaw: number } // yaw: three.js rotation about +y
+export interface TargetPlacement {
+  origin: Vec3;
+  yaw: number;
+} // yaw: three.js rotation about +y
 
 export function placeTarget(centre: Vec3, ahead: Vec3): TargetPlacement {
-  const dx = ahead.x - centre.x, dz = ahead.z - centre.z;
+  const dx = ahead.x - centre.x,
+    dz = ahead.z - centre.z;
   if (Math.hypot(dx, dz) < 0.05) throw new Error("point at the arrow, at least 5 cm from the centre");
   // The target's forward (Unity +z) is three.js -z in its own frame; rotate that onto the arrow.
   return { origin: { x: centre.x, y: centre.y, z: centre.z }, yaw: Math.atan2(-dx, -dz) };
@@ -36,17 +49,22 @@ export function placeTarget(centre: Vec3, ahead: Vec3): TargetPlacement {
 
 /** A point of the XR space (three.js) in the target frame (Unity axes). */
 export function worldToTarget(t: TargetPlacement, p: Vec3): Vec3 {
-  const dx = p.x - t.origin.x, dy = p.y - t.origin.y, dz = p.z - t.origin.z;
-  const c = Math.cos(-t.yaw), s = Math.sin(-t.yaw);
+  const dx = p.x - t.origin.x,
+    dy = p.y - t.origin.y,
+    dz = p.z - t.origin.z;
+  const c = Math.cos(-t.yaw),
+    s = Math.sin(-t.yaw);
   // rotate by -yaw about +y (three.js), then mirror into Unity axes
-  const lx = c * dx + s * dz, lz = -s * dx + c * dz;
+  const lx = c * dx + s * dz,
+    lz = -s * dx + c * dz;
   return threeToUnity({ x: lx, y: dy, z: lz });
 }
 
 /** A target-frame point (Unity axes) in the XR space (three.js). */
 export function targetToWorld(t: TargetPlacement, u: Vec3): Vec3 {
   const l = unityToThree(u);
-  const c = Math.cos(t.yaw), s = Math.sin(t.yaw);
+  const c = Math.cos(t.yaw),
+    s = Math.sin(t.yaw);
   return { x: t.origin.x + c * l.x + s * l.z, y: t.origin.y + l.y, z: t.origin.z - s * l.x + c * l.z };
 }
 
@@ -58,7 +76,10 @@ export function unityToRos(p: Vec3, q: Quat): { position: Vec3; orientation: Qua
 }
 
 /** map ← target as the daemon configures it: a translation and a rotation, both in ROS axes. */
-export interface RosTransform { translation: Vec3; rotation: Quat }
+export interface RosTransform {
+  translation: Vec3;
+  rotation: Quat;
+}
 export const IDENTITY: RosTransform = { translation: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 } };
 
 const qmul = (a: Quat, b: Quat): Quat => ({
@@ -76,7 +97,11 @@ function rotate(q: Quat, v: Vec3): Vec3 {
 }
 
 /** A target-frame pose (Unity axes) in the robot's map frame (ROS axes), with w ≥ 0. */
-export function targetToMap(p: Vec3, q: Quat, mapFromTarget: RosTransform = IDENTITY): { position: Vec3; orientation: Quat } {
+export function targetToMap(
+  p: Vec3,
+  q: Quat,
+  mapFromTarget: RosTransform = IDENTITY,
+): { position: Vec3; orientation: Quat } {
   const ros = unityToRos(p, q);
   const t = rotate(mapFromTarget.rotation, ros.position);
   let o = qmul(mapFromTarget.rotation, ros.orientation);
@@ -93,14 +118,17 @@ export function mapToTarget(p: Vec3, mapFromTarget: RosTransform = IDENTITY): Ve
 }
 
 /** ROS yaw (about +z, counter-clockwise from +x) of a ROS quaternion, degrees. */
-export const rosYawDeg = (q: Quat) => (Math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) * 180) / Math.PI;
+export const rosYawDeg = (q: Quat) =>
+  (Math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)) * 180) / Math.PI;
 
 /** A pose as a geometry_msgs/PoseStamped in YAML, as `ros2 topic pub` takes it. */
 export function poseStampedYaml(frameId: string, pose: { position: Vec3; orientation: Quat }): string {
   const n = (v: number) => String(Math.round(v * 1e6) / 1e6 + 0); // +0: no "-0"
   const { position: p, orientation: o } = pose;
   return [
-    "header:", `  frame_id: ${frameId}`, "pose:",
+    "header:",
+    `  frame_id: ${frameId}`,
+    "pose:",
     `  position: {x: ${n(p.x)}, y: ${n(p.y)}, z: ${n(p.z)}}`,
     `  orientation: {x: ${n(o.x)}, y: ${n(o.y)}, z: ${n(o.z)}, w: ${n(o.w)}}`,
   ].join("\n");

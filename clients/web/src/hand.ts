@@ -11,11 +11,19 @@ export const MIN_AIM_M = 0.15;
 export const SELECT_M = 0.3;
 
 /** The beacon nearest ``at`` across the floor within ``within`` metres, or null. */
-export function beaconNear<B extends { id: string; position: Vec3 }>(beacons: B[], at: Vec3, within = SELECT_M): B | null {
-  let best: B | null = null, bestD = within;
+export function beaconNear<B extends { id: string; position: Vec3 }>(
+  beacons: B[],
+  at: Vec3,
+  within = SELECT_M,
+): B | null {
+  let best: B | null = null,
+    bestD = within;
   for (const b of beacons) {
     const d = Math.hypot(b.position.x - at.x, b.position.z - at.z);
-    if (d <= bestD) { best = b; bestD = d; }
+    if (d <= bestD) {
+      best = b;
+      bestD = d;
+    }
   }
   return best;
 }
@@ -29,7 +37,12 @@ export function preview(from: Vec3 | null, to: Vec3): { position: Vec3; rotation
 
 /** ``seconds``: the gesture's press to release (or to the click that set the heading): the
  * manual condition's generation time, as the paper times the gesture baseline. */
-export interface Placed { position: Vec3; rotation: Quat; beaconId: string | null; seconds: number }
+export interface Placed {
+  position: Vec3;
+  rotation: Quat;
+  beaconId: string | null;
+  seconds: number;
+}
 
 export class HandPlacement {
   private at: Vec3 | null = null;
@@ -39,12 +52,18 @@ export class HandPlacement {
   constructor(private now: () => number = () => performance.now()) {}
 
   /** Where the beacon will stand while its heading is still to be set, or null. */
-  get pending(): Vec3 | null { return this.at; }
+  get pending(): Vec3 | null {
+    return this.at;
+  }
 
   /** The beacon taken to be moved by the next placement, or null (a new one is placed). */
-  get taken(): string | null { return this.beaconId; }
+  get taken(): string | null {
+    return this.beaconId;
+  }
 
-  take(beaconId: string): void { this.beaconId = beaconId; }
+  take(beaconId: string): void {
+    this.beaconId = beaconId;
+  }
 
   /** The press: where the beacon will stand. */
   press(at: Vec3): void {
@@ -63,5 +82,8 @@ export class HandPlacement {
     return placed;
   }
 
-  cancel(): void { this.at = null; this.beaconId = null; }
+  cancel(): void {
+    this.at = null;
+    this.beaconId = null;
+  }
 }

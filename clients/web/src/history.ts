@@ -12,12 +12,36 @@ const UNDONE = new Set(["label", "beacon"]);
 export function describeEvent(e: ApiEvent, labelNames: Map<string, string>): string {
   const when = (e.metadata.recorded_at ?? "").slice(11, 19);
   const actor = e.metadata.actor ? `${e.metadata.actor.name} (${e.metadata.actor.role})` : "?";
-  const p = e.payload as { name?: string; label_id?: string | null; participant?: string; condition?: string; stage?: string; code?: string; instrument?: string; mode?: string; outcome?: string; transcript?: string };
+  const p = e.payload as {
+    name?: string;
+    label_id?: string | null;
+    participant?: string;
+    condition?: string;
+    stage?: string;
+    code?: string;
+    instrument?: string;
+    mode?: string;
+    outcome?: string;
+    transcript?: string;
+  };
   const about = e.type.startsWith("Label")
-    ? labelNames.get(e.stream_id) ?? p.name ?? ""
+    ? (labelNames.get(e.stream_id) ?? p.name ?? "")
     : e.stream_type === "trial" || e.stream_type === "study"
-      ? [p.name, p.code, p.participant, p.condition, p.stage, p.instrument, p.mode && `${p.mode}: ${p.outcome}`, p.transcript && `“${p.transcript}”`].filter(Boolean).join(" ")
-      : p.label_id ? `→ ${labelNames.get(p.label_id) ?? "?"}` : "";
+      ? [
+          p.name,
+          p.code,
+          p.participant,
+          p.condition,
+          p.stage,
+          p.instrument,
+          p.mode && `${p.mode}: ${p.outcome}`,
+          p.transcript && `“${p.transcript}”`,
+        ]
+          .filter(Boolean)
+          .join(" ")
+      : p.label_id
+        ? `→ ${labelNames.get(p.label_id) ?? "?"}`
+        : "";
   const undoes = e.metadata.undoes != null ? ` (undo of ${e.metadata.undoes})` : "";
   return `${when} ${actor}: ${e.type}${about ? ` ${about}` : ""}${undoes}`;
 }
@@ -51,7 +75,9 @@ export class HistoryPanel {
     $("travel").addEventListener("input", (e) => void this.travel(Number((e.target as HTMLInputElement).value)));
   }
 
-  get live(): boolean { return this.travelAt === null; }
+  get live(): boolean {
+    return this.travelAt === null;
+  }
 
   async load(seq: number): Promise<void> {
     this.early = [];
@@ -76,7 +102,10 @@ export class HistoryPanel {
     const li = document.createElement("li");
     li.value = e.seq;
     li.append(describeEvent(e, this.host.labelNames()), " ");
-    if (!UNDONE.has(e.stream_type)) { $("history").prepend(li); return; } // cancelled, or a study's record
+    if (!UNDONE.has(e.stream_type)) {
+      $("history").prepend(li);
+      return;
+    } // cancelled, or a study's record
     const undo = document.createElement("button");
     undo.textContent = "Undo";
     undo.setAttribute("aria-label", `Undo event ${e.seq}`);
@@ -105,7 +134,9 @@ export class HistoryPanel {
   }
 
   /** A change made from this page by voice: U now takes that back, not an earlier list undo. */
-  changed(): void { this.lastListUndo = null; }
+  changed(): void {
+    this.lastListUndo = null;
+  }
 
   /** U: take back the last change made here — a History undo is a change too. */
   async undoLast(): Promise<void> {
@@ -118,7 +149,9 @@ export class HistoryPanel {
         return;
       }
       const r = await this.host.api.undoLatest();
-      this.host.say(r.undone.length ? `undone: event${r.undone.length > 1 ? "s" : ""} ${r.undone.join(", ")}` : "nothing to undo");
+      this.host.say(
+        r.undone.length ? `undone: event${r.undone.length > 1 ? "s" : ""} ${r.undone.join(", ")}` : "nothing to undo",
+      );
     } catch (err) {
       this.host.fail(err as Error);
     }

@@ -10,12 +10,22 @@ export type Picked = { kind: "beacon" | "label" | "robot"; id: string };
 const f = (v: number, digits = 3) => (Math.round(v * 10 ** digits) / 10 ** digits + 0).toFixed(digits);
 
 /** The rows shown for a picked object, and the YAML to copy (beacons only). */
-export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget: RosTransform | null):
-  { title: string; rows: [string, string][]; note: string | null; yaml: string | null } | null {
-  const labelName = (id: string | null) => (id ? state.labels.find((l) => l.id === id)?.name ?? "(deleted place)" : "none");
+export function inspect(
+  p: Picked,
+  state: State,
+  robots: Robot[],
+  mapFromTarget: RosTransform | null,
+): { title: string; rows: [string, string][]; note: string | null; yaml: string | null } | null {
+  const labelName = (id: string | null) =>
+    id ? (state.labels.find((l) => l.id === id)?.name ?? "(deleted place)") : "none";
   const mapNote = "map";
-  const note = mapFromTarget ? null : "map ← target is taken as identity (the default) until the robot's daemon reports its map";
-  const inMap = (position: { x: number; y: number; z: number }, rotation: { x: number; y: number; z: number; w: number }) => {
+  const note = mapFromTarget
+    ? null
+    : "map ← target is taken as identity (the default) until the robot's daemon reports its map";
+  const inMap = (
+    position: { x: number; y: number; z: number },
+    rotation: { x: number; y: number; z: number; w: number },
+  ) => {
     const m = targetToMap(position, rotation, mapFromTarget ?? IDENTITY);
     return { m, text: `x ${f(m.position.x)}, y ${f(m.position.y)}, yaw ${f(rosYawDeg(m.orientation), 1)}°` };
   };
@@ -26,10 +36,17 @@ export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget:
     return {
       title: `Beacon facing ${labelName(b.label_id)}`,
       rows: [
-        ["id", b.id], ["faces", labelName(b.label_id)],
+        ["id", b.id],
+        ["faces", labelName(b.label_id)],
         ["target", `x ${f(b.position.x)}, z ${f(b.position.z)}, yaw ${f(yawDeg(b.rotation), 1)}°`],
-        [mapNote, text], ["version", String(b.version)], ["made by", b.created_by],
-        ...robots.flatMap((r) => r.unreachable.filter((u) => u.beacon_id === b.id).map((u) => [`${r.robot_id} cannot go`, u.why] as [string, string])),
+        [mapNote, text],
+        ["version", String(b.version)],
+        ["made by", b.created_by],
+        ...robots.flatMap((r) =>
+          r.unreachable
+            .filter((u) => u.beacon_id === b.id)
+            .map((u) => [`${r.robot_id} cannot go`, u.why] as [string, string]),
+        ),
       ],
       note,
       yaml: poseStampedYaml("map", m),
@@ -42,9 +59,11 @@ export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget:
     return {
       title: `Place “${l.name}”`,
       rows: [
-        ["id", l.id], ["aliases", l.aliases.join(", ") || "none"],
+        ["id", l.id],
+        ["aliases", l.aliases.join(", ") || "none"],
         ["target", `x ${f(l.position.x)}, y ${f(l.position.y)}, z ${f(l.position.z)}`],
-        ["beacons facing it", String(facing)], ["version", String(l.version)],
+        ["beacons facing it", String(facing)],
+        ["version", String(l.version)],
       ],
       note: null,
       yaml: null,
@@ -55,13 +74,18 @@ export function inspect(p: Picked, state: State, robots: Robot[], mapFromTarget:
   const condition = conditionText(r);
   const where: [string, string][] = r.pose
     ? [
-      ["target", `x ${f(r.pose.position.x)}, z ${f(r.pose.position.z)}, yaw ${f(yawDeg(r.pose.rotation), 1)}°`],
-      [mapNote, inMap(r.pose.position, r.pose.rotation).text], ["pose age", `${f(r.age_s ?? 0, 1)} s`],
-    ]
+        ["target", `x ${f(r.pose.position.x)}, z ${f(r.pose.position.z)}, yaw ${f(yawDeg(r.pose.rotation), 1)}°`],
+        [mapNote, inMap(r.pose.position, r.pose.rotation).text],
+        ["pose age", `${f(r.age_s ?? 0, 1)} s`],
+      ]
     : [["pose", "none yet"]];
   return {
     title: `Robot ${r.robot_id}`,
-    rows: [...where, ["navigation", r.navigation?.status ?? "none"], ...(condition ? [["condition", condition] as [string, string]] : [])],
+    rows: [
+      ...where,
+      ["navigation", r.navigation?.status ?? "none"],
+      ...(condition ? [["condition", condition] as [string, string]] : []),
+    ],
     note,
     yaml: null,
   };
@@ -80,8 +104,10 @@ export class Inspector {
     h.textContent = view.title;
     const dl = document.createElement("dl");
     for (const [k, v] of view.rows) {
-      const dt = document.createElement("dt"); dt.textContent = k;
-      const dd = document.createElement("dd"); dd.textContent = v;
+      const dt = document.createElement("dt");
+      dt.textContent = k;
+      const dd = document.createElement("dd");
+      dd.textContent = v;
       dl.append(dt, dd);
     }
     this.box.replaceChildren(h, dl);
@@ -102,12 +128,13 @@ export class Inspector {
       p.textContent = view.note;
       this.box.append(p);
     }
-    if (view.yaml) {
+    const yaml = view.yaml;
+    if (yaml) {
       const pre = document.createElement("pre");
-      pre.textContent = view.yaml;
+      pre.textContent = yaml;
       const copy = document.createElement("button");
       copy.textContent = "Copy as ROS PoseStamped";
-      copy.addEventListener("click", () => void this.copy(view.yaml!, pre, copy));
+      copy.addEventListener("click", () => void this.copy(yaml, pre, copy));
       this.box.append(pre, copy);
     }
   }

@@ -9,7 +9,12 @@ export class Instances {
   private readonly color = new Color();
 
   /** Copies of ``geometry`` drawn with ``material`` (its colour white: each copy has its own) under ``parent``. */
-  constructor(private readonly geometry: BufferGeometry, private readonly material: Material, private readonly parent: Object3D, capacity = 64) {
+  constructor(
+    private readonly geometry: BufferGeometry,
+    private readonly material: Material,
+    private readonly parent: Object3D,
+    capacity = 64,
+  ) {
     this.mesh = this.make(capacity);
   }
 

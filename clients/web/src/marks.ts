@@ -8,10 +8,30 @@ import { yawDeg } from "./frames";
 
 type Stage = Study["stages"][number];
 
-export interface Mark { x: number; z: number; yawDeg: number; index: number }
-export interface Spot { x: number; z: number; yawDeg: number; id: string; target: number | null }
-export interface Place { x: number; z: number; name: string }
-export interface TopView { viewBox: [number, number, number, number]; marks: Mark[]; beacons: Spot[]; places: Place[] }
+export interface Mark {
+  x: number;
+  z: number;
+  yawDeg: number;
+  index: number;
+}
+export interface Spot {
+  x: number;
+  z: number;
+  yawDeg: number;
+  id: string;
+  target: number | null;
+}
+export interface Place {
+  x: number;
+  z: number;
+  name: string;
+}
+export interface TopView {
+  viewBox: [number, number, number, number];
+  marks: Mark[];
+  beacons: Spot[];
+  places: Place[];
+}
 
 const MARGIN_M = 0.6;
 const NAME_M = 1.2; // room right of the rightmost place for its name
@@ -19,12 +39,19 @@ const NAME_M = 1.2; // room right of the rightmost place for its name
 /** What the top view draws: ``trial``'s scoring pairs a beacon with its mark (null: spare). */
 export function topView(stage: Stage, beacons: Beacon[], labels: Label[], trial: Trial | null): TopView {
   const marks = stage.targets.map((t, index) => ({ x: t.position.x, z: t.position.z, yawDeg: t.yaw_deg, index }));
-  const scored = new Map((trial?.metrics.targets ?? []).flatMap((t) => (t.beacon_id ? [[t.beacon_id, t.target] as const] : [])));
+  const scored = new Map(
+    (trial?.metrics.targets ?? []).flatMap((t) => (t.beacon_id ? [[t.beacon_id, t.target] as const] : [])),
+  );
   const spots = beacons.map((b) => ({
-    x: b.position.x, z: b.position.z, yawDeg: yawDeg(b.rotation), id: b.id, target: scored.get(b.id) ?? null,
+    x: b.position.x,
+    z: b.position.z,
+    yawDeg: yawDeg(b.rotation),
+    id: b.id,
+    target: scored.get(b.id) ?? null,
   }));
   const places = labels.map((l) => ({ x: l.position.x, z: l.position.z, name: l.name }));
-  const xs = [...marks, ...spots, ...places].map((p) => p.x), zs = [...marks, ...spots, ...places].map((p) => p.z);
+  const xs = [...marks, ...spots, ...places].map((p) => p.x),
+    zs = [...marks, ...spots, ...places].map((p) => p.z);
   const names = places.length ? Math.max(...places.map((p) => p.x)) + NAME_M : -Infinity;
   const [x0, x1] = [Math.min(0, ...xs) - MARGIN_M, Math.max(Math.max(0, ...xs) + MARGIN_M, names)];
   const [z0, z1] = [Math.min(0, ...zs) - MARGIN_M, Math.max(0, ...zs) + MARGIN_M];

@@ -11,7 +11,10 @@ export type Condition = "mrpos" | "manual" | null;
 const SPOKEN: Button[] = ["Add", "Edit", "Go", "Delete"];
 export type ApiMode = "add" | "take" | "edit" | "go" | "delete";
 
-export interface Answer { outcome: string; beacons: { id: string }[] }
+export interface Answer {
+  outcome: string;
+  beacons: { id: string }[];
+}
 
 export class Menu {
   mode: Mode = "off";
@@ -31,20 +34,42 @@ export class Menu {
   setCondition(c: Condition): void {
     this.condition = c;
     const spoken = ["add", "take", "place", "go", "delete"].includes(this.mode);
-    if ((c === "manual" && spoken) || (c === "mrpos" && this.mode === "hand")) { this.mode = "menu"; this.taken = null; }
+    if ((c === "manual" && spoken) || (c === "mrpos" && this.mode === "hand")) {
+      this.mode = "menu";
+      this.taken = null;
+    }
   }
 
   press(b: Button): void {
     if (this.busy) return;
     switch (b) {
-      case "Beacon": this.mode = "menu"; break;
-      case "Back": this.mode = this.mode === "menu" ? "off" : "menu"; this.taken = null; break;
-      case "Off": this.mode = "off"; this.taken = null; break;
-      case "Add": this.mode = "add"; break;
-      case "Edit": this.mode = "take"; this.taken = null; break;
-      case "Go": this.mode = "go"; break;
-      case "Delete": this.mode = "delete"; break;
-      case "Place": this.mode = "hand"; break;
+      case "Beacon":
+        this.mode = "menu";
+        break;
+      case "Back":
+        this.mode = this.mode === "menu" ? "off" : "menu";
+        this.taken = null;
+        break;
+      case "Off":
+        this.mode = "off";
+        this.taken = null;
+        break;
+      case "Add":
+        this.mode = "add";
+        break;
+      case "Edit":
+        this.mode = "take";
+        this.taken = null;
+        break;
+      case "Go":
+        this.mode = "go";
+        break;
+      case "Delete":
+        this.mode = "delete";
+        break;
+      case "Place":
+        this.mode = "hand";
+        break;
     }
   }
 
@@ -56,16 +81,24 @@ export class Menu {
   /** What a spoken command in this state asks of the server. */
   request(): { mode: ApiMode; beacon_id?: string } | null {
     switch (this.mode) {
-      case "add": return { mode: "add" };
-      case "take": return { mode: "take" };
-      case "place": return this.taken ? { mode: "edit", beacon_id: this.taken } : null;
-      case "go": return { mode: "go" };
-      case "delete": return { mode: "delete" };
-      default: return null;
+      case "add":
+        return { mode: "add" };
+      case "take":
+        return { mode: "take" };
+      case "place":
+        return this.taken ? { mode: "edit", beacon_id: this.taken } : null;
+      case "go":
+        return { mode: "go" };
+      case "delete":
+        return { mode: "delete" };
+      default:
+        return null;
     }
   }
 
-  sent(): void { this.busy = true; }
+  sent(): void {
+    this.busy = true;
+  }
 
   /** The server's answer (or null when the command failed): take selects, edit places once. */
   answered(a: Answer | null): void {
@@ -83,8 +116,14 @@ export class Menu {
   get label(): string {
     const names: Record<Mode, string> = {
       off: "Off — press Beacon (B) to place, edit, send or delete beacons",
-      menu: this.condition === "manual" ? "Beacon menu: Place (P)" : `Beacon menu: Add (A), Edit (E), Go (G), Delete (D)${this.condition ? "" : ", Place (P)"}`, add: "Add: point and say the place", take: "Edit: point at a beacon and say “take”",
-      place: "Edit: point at the new spot and say the place", go: "Go: point at a beacon and say “go”",
+      menu:
+        this.condition === "manual"
+          ? "Beacon menu: Place (P)"
+          : `Beacon menu: Add (A), Edit (E), Go (G), Delete (D)${this.condition ? "" : ", Place (P)"}`,
+      add: "Add: point and say the place",
+      take: "Edit: point at a beacon and say “take”",
+      place: "Edit: point at the new spot and say the place",
+      go: "Go: point at a beacon and say “go”",
       delete: "Delete: point at a beacon and say “delete”",
       hand: "Place: press where it stands, drag toward where it faces (the camera holds still)",
     };

@@ -11,12 +11,16 @@ export function describeBeacon(id: string, state: State, labelNames: Map<string,
 
 export function describeNavigation(n: Navigation, state: State, labelNames: Map<string, string>): string {
   const stops = n.waypoints.length;
-  const to = stops ? `route of ${stops} stops, ending at ${describeBeacon(n.beacon_id, state, labelNames)}` : describeBeacon(n.beacon_id, state, labelNames);
-  const remaining = n.feedback?.distance_remaining_m, stop = n.feedback?.waypoint;
+  const to = stops
+    ? `route of ${stops} stops, ending at ${describeBeacon(n.beacon_id, state, labelNames)}`
+    : describeBeacon(n.beacon_id, state, labelNames);
+  const remaining = n.feedback?.distance_remaining_m,
+    stop = n.feedback?.waypoint;
   const at = stops && typeof stop === "number" ? `, stop ${stop + 1} of ${stops}` : "";
   const left = typeof remaining === "number" ? `, ${remaining.toFixed(1)} m to go` : "";
   const recoveries = n.feedback?.recoveries;
-  const stuck = typeof recoveries === "number" && recoveries > 0 ? `, ${recoveries} recover${recoveries === 1 ? "y" : "ies"}` : "";
+  const stuck =
+    typeof recoveries === "number" && recoveries > 0 ? `, ${recoveries} recover${recoveries === 1 ? "y" : "ies"}` : "";
   const why = n.status === "failed" && n.error_msg ? ` (${n.error_msg})` : "";
   const chosen = n.chosen ? ` — ${n.chosen}` : ""; // the server's choice, where the Go named no robot
   return `${n.robot_id ?? "robot"} → ${to}: ${n.status}${n.status === "active" ? at + left + stuck : why}${chosen}`;
@@ -32,10 +36,15 @@ export class NavigationsPanel {
 
   async refresh(state: State, labelNames: Map<string, string>): Promise<void> {
     let navs: Navigation[];
-    try { navs = await this.api.navigations(); } catch { return; }
+    try {
+      navs = await this.api.navigations();
+    } catch {
+      return;
+    } // kept as shown: the next event refreshes it
     this.listed(navs);
     this.list.replaceChildren();
-    for (const n of navs.slice(0, 10)) { // the server lists the newest first
+    for (const n of navs.slice(0, 10)) {
+      // the server lists the newest first
       const li = document.createElement("li");
       li.textContent = `${describeNavigation(n, state, labelNames)} `;
       if (!DONE.has(n.status) && !n.cancel_requested) {

@@ -11,16 +11,23 @@ const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as 
 type Shown = NonNullable<Awaited<ReturnType<Api["currentPrompt"]>>>;
 
 const SHEET_TITLES: Record<string, string> = {
-  sus: "System Usability Scale", "nasa-tlx": "NASA Task Load Index", demographics: "About you", overall: "At the end",
+  sus: "System Usability Scale",
+  "nasa-tlx": "NASA Task Load Index",
+  demographics: "About you",
+  overall: "At the end",
 };
 
 /** The panel's heading for a step. */
 export function stepTitle(s: Shown): string {
-  const p = s.prompt, condition = p.condition ? (CONDITION_NAMES[p.condition] ?? p.condition) : "";
+  const p = s.prompt,
+    condition = p.condition ? (CONDITION_NAMES[p.condition] ?? p.condition) : "";
   switch (p.step) {
-    case "instructions": return `Your next trial${p.stage ? `, ${p.stage}` : ""}: ${condition}`;
-    case "calibration": return "Voice calibration";
-    default: return `${SHEET_TITLES[p.step] ?? p.step}${condition ? ` — after: ${condition}` : ""}`;
+    case "instructions":
+      return `Your next trial${p.stage ? `, ${p.stage}` : ""}: ${condition}`;
+    case "calibration":
+      return "Voice calibration";
+    default:
+      return `${SHEET_TITLES[p.step] ?? p.step}${condition ? ` — after: ${condition}` : ""}`;
   }
 }
 
@@ -30,16 +37,28 @@ export class PromptPanel {
   private read: () => Read = () => ({ missing: "the sheet" });
   private soon: number | undefined;
 
-  constructor(private api: Api, private say: (text: string) => void, private fail: (e: Error) => void, private changed: () => void) {
-    $("prompt-form").addEventListener("submit", (e) => { e.preventDefault(); void this.submit(); });
+  constructor(
+    private api: Api,
+    private say: (text: string) => void,
+    private fail: (e: Error) => void,
+    private changed: () => void,
+  ) {
+    $("prompt-form").addEventListener("submit", (e) => {
+      e.preventDefault();
+      void this.submit();
+    });
     $("prompt-next").addEventListener("click", () => this.next());
   }
 
   /** Whether a step shows on this device now. */
-  get open(): boolean { return this.shown !== null; }
+  get open(): boolean {
+    return this.shown !== null;
+  }
 
   /** Whether the microphone's commands go to the calibration (the recogniser only) now. */
-  get calibrating(): boolean { return this.shown?.prompt.step === "calibration"; }
+  get calibrating(): boolean {
+    return this.shown?.prompt.step === "calibration";
+  }
 
   /** A study event may be a step sent to this device, or its end: read again, once for a burst. */
   seen(e: ApiEvent): void {
@@ -51,8 +70,15 @@ export class PromptPanel {
   async refresh(): Promise<void> {
     try {
       const shown = await this.api.currentPrompt();
-      if (shown?.prompt.seq !== this.shown?.prompt.seq) { this.shown = shown; this.said = 0; this.paint(); this.changed(); }
-    } catch { /* the next event tries again */ }
+      if (shown?.prompt.seq !== this.shown?.prompt.seq) {
+        this.shown = shown;
+        this.said = 0;
+        this.paint();
+        this.changed();
+      }
+    } catch {
+      /* the next event tries again */
+    }
   }
 
   /** What the recogniser heard for the calibration prompt being spoken. */
@@ -62,28 +88,35 @@ export class PromptPanel {
   }
 
   private paint(): void {
-    const s = this.shown, box = $("prompt-box");
+    const s = this.shown,
+      box = $("prompt-box");
     box.hidden = !s;
     if (!s) return;
     $("prompt-title").textContent = stepTitle(s);
-    const step = s.prompt.step, form = $("prompt-fields");
+    const step = s.prompt.step,
+      form = $("prompt-fields");
     $("prompt-text").textContent = "";
     $("prompt-heard").textContent = "";
     $("prompt-next").hidden = step !== "calibration";
-    $("prompt-submit").textContent = step === "instructions" ? "I have read this" : step === "calibration" ? "Done" : "Send my answers";
+    $("prompt-submit").textContent =
+      step === "instructions" ? "I have read this" : step === "calibration" ? "Done" : "Send my answers";
     form.replaceChildren();
     if (step === "instructions") {
       $("prompt-text").textContent = s.instruction ?? "The experimenter will explain this trial.";
     } else if (step === "calibration") {
       this.paintCalibration();
     } else {
-      this.read = sheet(form, step as Instrument, s.prompt.participant, { tlx: s.tlx as "raw" | "weighted" | null, conditions: s.conditions });
+      this.read = sheet(form, step as Instrument, s.prompt.participant, {
+        tlx: s.tlx as "raw" | "weighted" | null,
+        conditions: s.conditions,
+      });
     }
     $("prompt-title").focus();
   }
 
   private paintCalibration(): void {
-    const prompts = this.shown!.calibration, k = Math.min(this.said, prompts.length - 1);
+    const prompts = this.shown?.calibration ?? [],
+      k = Math.min(this.said, prompts.length - 1);
     $("prompt-text").textContent = prompts.length
       ? `${k + 1} of ${prompts.length}. Hold Talk (or Space), point at the floor and say, in your own words if you like: “${prompts[k]}”`
       : "This room has no places yet.";
@@ -93,7 +126,7 @@ export class PromptPanel {
   }
 
   private next(): void {
-    this.said = (this.said + 1) % Math.max(1, this.shown!.calibration.length);
+    this.said = (this.said + 1) % Math.max(1, this.shown?.calibration.length ?? 0);
     $("prompt-heard").textContent = "";
     this.paintCalibration();
   }
@@ -105,17 +138,30 @@ export class PromptPanel {
     try {
       if (p.step !== "instructions" && p.step !== "calibration") {
         const filled = this.read();
-        if ("missing" in filled) { this.say(`${filled.missing}: not answered yet (every item needs an answer)`); return; }
+        if ("missing" in filled) {
+          this.say(`${filled.missing}: not answered yet (every item needs an answer)`);
+          return;
+        }
         await this.api.answerSheet(p.study_id, {
-          participant: p.participant, condition: (p.condition ?? null) as "mrpos" | "manual" | null,
-          instrument: p.step as Instrument, answers: filled.answers, pairs: filled.pairs ?? null, text: filled.text ?? "",
+          participant: p.participant,
+          condition: (p.condition ?? null) as "mrpos" | "manual" | null,
+          instrument: p.step as Instrument,
+          answers: filled.answers,
+          pairs: filled.pairs ?? null,
+          text: filled.text ?? "",
         });
       }
       await this.api.promptDone(p.seq);
-      this.say(p.step === "instructions" || p.step === "calibration" ? "Thank you: the experimenter sees you are ready" : "Thank you: your answers are in");
+      this.say(
+        p.step === "instructions" || p.step === "calibration"
+          ? "Thank you: the experimenter sees you are ready"
+          : "Thank you: your answers are in",
+      );
       this.shown = null;
       this.paint();
       this.changed();
-    } catch (e) { this.fail(e as Error); }
+    } catch (e) {
+      this.fail(e as Error);
+    }
   }
 }

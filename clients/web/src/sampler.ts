@@ -2,7 +2,12 @@
 
 import type { Vec3 } from "./frames";
 
-export interface PointerSample { t: number; x: number; y: number; z: number }
+export interface PointerSample {
+  t: number;
+  x: number;
+  y: number;
+  z: number;
+}
 
 export const PERIOD_S = 0.1;
 

@@ -2,17 +2,38 @@
 // Positions come from the API in Unity axes and go through frames.ts.
 
 import {
-  BufferAttribute, BufferGeometry, CanvasTexture, ConeGeometry, Group, GridHelper, Line,
-  LineBasicMaterial, Mesh, PerspectiveCamera, Plane, PlaneGeometry, Raycaster,
-  Scene as ThreeScene, Sprite, SpriteMaterial, Vector2, Vector3, WebGLRenderer, CylinderGeometry, MeshBasicMaterial,
-  Quaternion, Object3D, RingGeometry, LineDashedMaterial,
+  BufferAttribute,
+  BufferGeometry,
+  CanvasTexture,
+  ConeGeometry,
+  Group,
+  GridHelper,
+  Line,
+  LineBasicMaterial,
+  Mesh,
+  PerspectiveCamera,
+  Plane,
+  PlaneGeometry,
+  Raycaster,
+  Scene as ThreeScene,
+  Sprite,
+  SpriteMaterial,
+  Vector2,
+  Vector3,
+  WebGLRenderer,
+  CylinderGeometry,
+  MeshBasicMaterial,
+  Quaternion,
+  Object3D,
+  RingGeometry,
+  LineDashedMaterial,
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { mergeGeometries } from "three/addons/utils/BufferGeometryUtils.js";
 import type { Beacon, Label, Robot } from "./api";
 import { RobotMapLayer } from "./robotmap";
 import { Instances } from "./instances";
-import { TAG_BACKGROUND, TagLayer, type Rect, type TagItem } from "./tags";
+import { TAG_BACKGROUND, TagLayer, canvas2d, type Rect, type TagItem } from "./tags";
 import type { Picked } from "./inspector";
 import { conditionText } from "./robotstatus";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
@@ -21,19 +42,29 @@ const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay dr
 const HOME = { position: new Vector3(0, 7.5, 6.5), target: new Vector3(0, 0, -0.5) }; // the default view
 // UNREACHABLE: a beacon some robot's own map rules out (a Go sending that robot there is refused)
 const UNREACHABLE = 0x6b7280;
-const PAGE = 0x12151c, BEACON = 0x2f7df6, SELECTED = 0xffb020, CANDIDATE = 0x38d39f, ROBOT = 0xe5484d, PIN = 0x8a93a6;
-export const ROUTE_DRIVEN = ROBOT, ROUTE_PLANNED = SELECTED; // a route being driven; one being built
+const PAGE = 0x12151c,
+  BEACON = 0x2f7df6,
+  SELECTED = 0xffb020,
+  CANDIDATE = 0x38d39f,
+  ROBOT = 0xe5484d,
+  PIN = 0x8a93a6;
+export const ROUTE_DRIVEN = ROBOT,
+  ROUTE_PLANNED = SELECTED; // a route being driven; one being built
 
 /** A name in the scene itself, for AR (where no page is drawn over the view); on the page the tag layer draws it. */
 function textSprite(text: string, color = "#fff", bg = TAG_BACKGROUND): Sprite {
   const c = document.createElement("canvas");
-  const ctx = c.getContext("2d")!;
+  const ctx = canvas2d(c);
   ctx.font = "28px system-ui, sans-serif";
   const w = Math.ceil(ctx.measureText(text).width) + 24;
-  c.width = w; c.height = 44;
+  c.width = w;
+  c.height = 44;
   ctx.font = "28px system-ui, sans-serif";
-  ctx.fillStyle = bg; ctx.fillRect(0, 0, w, 44);
-  ctx.fillStyle = color; ctx.textBaseline = "middle"; ctx.fillText(text, 12, 23);
+  ctx.fillStyle = bg;
+  ctx.fillRect(0, 0, w, 44);
+  ctx.fillStyle = color;
+  ctx.textBaseline = "middle";
+  ctx.fillText(text, 12, 23);
   const s = new Sprite(new SpriteMaterial({ map: new CanvasTexture(c), depthTest: false }));
   s.scale.set(w / 160, 44 / 160, 1);
   s.renderOrder = 10;
@@ -47,9 +78,11 @@ function textSprite(text: string, color = "#fff", bg = TAG_BACKGROUND): Sprite {
  */
 function shaded<G extends BufferGeometry>(geometry: G): G {
   const n = geometry.getAttribute("normal");
-  const light = new Vector3(0.4, 1, 0.5).normalize(), v = new Vector3();
+  const light = new Vector3(0.4, 1, 0.5).normalize(),
+    v = new Vector3();
   const colors = new Float32Array(n.count * 3);
-  for (let i = 0; i < n.count; i++) colors.fill(0.55 + 0.45 * Math.max(0, v.fromBufferAttribute(n, i).dot(light)), 3 * i, 3 * i + 3);
+  for (let i = 0; i < n.count; i++)
+    colors.fill(0.55 + 0.45 * Math.max(0, v.fromBufferAttribute(n, i).dot(light)), 3 * i, 3 * i + 3);
   geometry.setAttribute("color", new BufferAttribute(colors, 3));
   return withoutNormals(geometry);
 }
@@ -64,12 +97,16 @@ function withoutNormals<G extends BufferGeometry>(geometry: G): G {
 /** One colour painted into the vertices, white (the material's colour shows as it is): flat shapes
  * then share the solids' shader. */
 function flat<G extends BufferGeometry>(geometry: G): G {
-  geometry.setAttribute("color", new BufferAttribute(new Float32Array(geometry.getAttribute("position").count * 3).fill(1), 3));
+  geometry.setAttribute(
+    "color",
+    new BufferAttribute(new Float32Array(geometry.getAttribute("position").count * 3).fill(1), 3),
+  );
   return withoutNormals(geometry);
 }
 
 /** A solid of ``color``, shaded as its vertices say (``shaded`` or ``flat``); seen from above only. */
-const solid = (color: number, opacity = 1) => new MeshBasicMaterial({ color, vertexColors: true, transparent: opacity < 1, opacity });
+const solid = (color: number, opacity = 1) =>
+  new MeshBasicMaterial({ color, vertexColors: true, transparent: opacity < 1, opacity });
 
 /** An arrow on the floor pointing along the object's Unity forward (three.js -z). */
 /** Shaft, head and base in one geometry, made once: a beacon is one draw, and fifty share it. */
@@ -124,11 +161,21 @@ function makeRenderer(canvas: HTMLCanvasElement): WebGLRenderer {
 function place(o: Object3D, p: Vec3, q?: Quat): void {
   const t = unityToThree(p);
   o.position.set(t.x, t.y, t.z);
-  if (q) { const r = unityQuatToThree(q); o.quaternion.set(r.x, r.y, r.z, r.w); }
+  if (q) {
+    const r = unityQuatToThree(q);
+    o.quaternion.set(r.x, r.y, r.z, r.w);
+  }
 }
 
 /** A name in the scene: what it names, where (``base`` above ``anchor``), and its AR sprite once made. */
-interface Tag { anchor: Object3D; base: number; text: string; color: string; owner: Picked; sprite: Sprite | null }
+interface Tag {
+  anchor: Object3D;
+  base: number;
+  text: string;
+  color: string;
+  owner: Picked;
+  sprite: Sprite | null;
+}
 
 export class SceneView {
   readonly scene = new ThreeScene();
@@ -140,7 +187,10 @@ export class SceneView {
   private beacons = new Map<string, Group>();
   private beaconLabels = new Map<string, string | null>();
   private unreachable = new Set<string>(); // beacons some robot's map rules out, drawn greyed
-  private robots = new Map<string, { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string; footprint: Mesh | null; radius: number }>();
+  private robots = new Map<
+    string,
+    { body: Group; trail: Vec3[]; line: Line; tag: Tag; status: string; footprint: Mesh | null; radius: number }
+  >();
   private candidate: Group;
   private asked: Group[] = []; // an asked answer's beacons, until it is answered
   private routes = new Map<string, Line>();
@@ -181,16 +231,21 @@ export class SceneView {
     this.camera.position.copy(HOME.position);
     this.camera.lookAt(HOME.target);
     this.scene.add(this.target);
-    const grid = new GridHelper(10, 20, 0x56607a, 0x2c3342); grid.name = "floor";
+    const grid = new GridHelper(10, 20, 0x56607a, 0x2c3342);
+    grid.name = "floor";
     this.target.add(grid, this.maps.group, this.maps.paths);
     this.target.add(this.marker());
-    this.candidate = arrow(CANDIDATE, 0.45); this.candidate.visible = false;
+    this.candidate = arrow(CANDIDATE, 0.45);
+    this.candidate.visible = false;
     this.target.add(this.candidate);
     this.cursor = new Mesh(flat(new RingGeometry(0.06, 0.09, 32)), solid(CANDIDATE));
-    this.cursor.rotation.x = -Math.PI / 2; this.cursor.position.y = 0.005; this.cursor.visible = false;
+    this.cursor.rotation.x = -Math.PI / 2;
+    this.cursor.position.y = 0.005;
+    this.cursor.visible = false;
     this.target.add(this.cursor);
     this.halo = new Mesh(flat(new RingGeometry(0.26, 0.3, 40)), solid(SELECTED));
-    this.halo.rotation.x = -Math.PI / 2; this.halo.visible = false;
+    this.halo.rotation.x = -Math.PI / 2;
+    this.halo.visible = false;
     this.target.add(this.halo);
     this.beaconDraw = new Instances(ARROW, solid(0xffffff), this.target);
     this.pinDraw = new Instances(PIN_GEOMETRY, solid(0xffffff), this.target);
@@ -198,10 +253,18 @@ export class SceneView {
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.target.copy(HOME.target);
     this.controls.maxPolarAngle = Math.PI / 2 - 0.05; // never under the floor
-    this.controls.minDistance = 1; this.controls.maxDistance = 40;
+    this.controls.minDistance = 1;
+    this.controls.maxDistance = 40;
     this.controls.addEventListener("change", () => this.invalidate());
-    this.controls.addEventListener("start", () => { this.moving = true; this.slowFrames = 0; this.lastFrame = 0; });
-    this.controls.addEventListener("end", () => { this.moving = false; this.invalidate(); });
+    this.controls.addEventListener("start", () => {
+      this.moving = true;
+      this.slowFrames = 0;
+      this.lastFrame = 0;
+    });
+    this.controls.addEventListener("end", () => {
+      this.moving = false;
+      this.invalidate();
+    });
     this.controls.update();
     this.resize();
   }
@@ -214,7 +277,9 @@ export class SceneView {
   }
 
   /** The view the page opens with. */
-  resetView(): void { this.moveCamera(HOME.position, HOME.target); }
+  resetView(): void {
+    this.moveCamera(HOME.position, HOME.target);
+  }
 
   /** Straight down on the room, north (Unity +z) up. */
   topView(): void {
@@ -239,11 +304,14 @@ export class SceneView {
   /** Screen right and screen up laid on the floor, in target coordinates (Unity axes), unit length. */
   floorAxes(): { right: Vec3; forward: Vec3 } {
     const inv = this.target.matrixWorld.clone().invert();
-    const dir = new Vector3(); this.camera.getWorldDirection(dir);
+    const dir = new Vector3();
+    this.camera.getWorldDirection(dir);
     const up = new Vector3(0, 1, 0).applyQuaternion(this.camera.quaternion);
     // looking straight down, "up" on the screen is the camera's up; otherwise where it looks
     const ahead = Math.abs(dir.y) > 0.99 ? up : dir;
-    const f = ahead.clone().transformDirection(inv); f.y = 0; f.normalize();
+    const f = ahead.clone().transformDirection(inv);
+    f.y = 0;
+    f.normalize();
     const u = threeToUnity({ x: f.x, y: 0, z: f.z });
     return { forward: u, right: { x: u.z, y: 0, z: -u.x } };
   }
@@ -271,19 +339,25 @@ export class SceneView {
 
   private marker(): Group {
     // the printed image target at the origin: a square with an arrow toward Unity +z
-    const g = new Group(); g.name = "marker";
+    const g = new Group();
+    g.name = "marker";
     const sheet = new Mesh(flat(new PlaneGeometry(0.3, 0.3)), solid(0xf2f2f2));
-    sheet.rotation.x = -Math.PI / 2; sheet.position.y = 0.002;
+    sheet.rotation.x = -Math.PI / 2;
+    sheet.position.y = 0.002;
     const ring = new Mesh(flat(new RingGeometry(0.05, 0.07, 32)), solid(0x111111));
-    ring.rotation.x = -Math.PI / 2; ring.position.y = 0.004;
-    const tip = arrow(0x111111); tip.scale.set(0.5, 0.2, 0.5); tip.position.z = -0.05;
+    ring.rotation.x = -Math.PI / 2;
+    ring.position.y = 0.004;
+    const tip = arrow(0x111111);
+    tip.scale.set(0.5, 0.2, 0.5);
+    tip.position.z = -0.05;
     g.add(sheet, ring, tip);
     return g;
   }
 
   resize(): void {
     this.invalidate();
-    const w = this.canvas.clientWidth || 800, h = this.canvas.clientHeight || 600;
+    const w = this.canvas.clientWidth || 800,
+      h = this.canvas.clientHeight || 600;
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
@@ -292,15 +366,21 @@ export class SceneView {
   setLabels(labels: Label[]): void {
     this.invalidate();
     const keep = new Set(labels.map((l) => l.id));
-    for (const [id, g] of this.labels) if (!keep.has(id)) { this.drop(g); this.labels.delete(id); }
+    for (const [id, g] of this.labels)
+      if (!keep.has(id)) {
+        this.drop(g);
+        this.labels.delete(id);
+      }
     for (const l of labels) {
       let g = this.labels.get(l.id);
       if (!g || g.userData.name !== l.name) {
         if (g) this.drop(g);
-        g = new Group(); g.userData.name = l.name;
+        g = new Group();
+        g.userData.name = l.name;
         g.add(undrawn(PIN_GEOMETRY));
         this.tagged(g, 0.15, l.name, "#fff", { kind: "label", id: l.id });
-        this.labels.set(l.id, g); this.target.add(g);
+        this.labels.set(l.id, g);
+        this.target.add(g);
       }
       place(g, l.position);
     }
@@ -309,33 +389,50 @@ export class SceneView {
   setBeacons(beacons: Beacon[], labelNames: Map<string, string>): void {
     this.invalidate();
     const keep = new Set(beacons.map((b) => b.id));
-    for (const [id, g] of this.beacons) if (!keep.has(id)) { this.drop(g); this.beacons.delete(id); }
+    for (const [id, g] of this.beacons)
+      if (!keep.has(id)) {
+        this.drop(g);
+        this.beacons.delete(id);
+      }
     for (const b of beacons) {
       let g = this.beacons.get(b.id);
-      const name = b.label_id ? labelNames.get(b.label_id) ?? "(deleted place)" : null;
+      const name = b.label_id ? (labelNames.get(b.label_id) ?? "(deleted place)") : null;
       if (!g || this.beaconLabels.get(b.id) !== name) {
         if (g) this.drop(g);
         g = new Group();
         g.add(undrawn(ARROW));
         g.userData.id = b.id;
         if (name) this.tagged(g, 0.35, `→ ${name}`, "#cfe0ff", { kind: "beacon", id: b.id });
-        this.beacons.set(b.id, g); this.beaconLabels.set(b.id, name); this.target.add(g);
+        this.beacons.set(b.id, g);
+        this.beaconLabels.set(b.id, name);
+        this.target.add(g);
       }
       place(g, b.position, b.rotation);
     }
   }
 
-  select(id: string | null): void { this.selected = id; this.invalidate(); }
+  select(id: string | null): void {
+    this.selected = id;
+    this.invalidate();
+  }
 
   /** The inspected object drawn with a ring around it (null: none). */
   highlight(p: { kind: string; id: string } | null): void {
     this.invalidate();
-    const o = !p ? undefined : p.kind === "beacon" ? this.beacons.get(p.id) : p.kind === "label" ? this.labels.get(p.id) : this.robots.get(p.id)?.body;
+    const o = !p
+      ? undefined
+      : p.kind === "beacon"
+        ? this.beacons.get(p.id)
+        : p.kind === "label"
+          ? this.labels.get(p.id)
+          : this.robots.get(p.id)?.body;
     this.halo.visible = !!o;
     if (o) this.halo.position.set(o.position.x, 0.006, o.position.z);
   }
 
-  get candidateShown(): boolean { return this.candidate.visible; }
+  get candidateShown(): boolean {
+    return this.candidate.visible;
+  }
 
   /** The semi-transparent beacon that follows the pointer (null hides it). */
   showCandidate(at: Vec3 | null, rotation?: Quat): void {
@@ -359,7 +456,9 @@ export class SceneView {
     });
   }
 
-  get askedShown(): number { return this.asked.filter((g) => g.visible).length; }
+  get askedShown(): number {
+    return this.asked.filter((g) => g.visible).length;
+  }
 
   setRobots(robots: Robot[]): void {
     this.invalidate();
@@ -367,7 +466,8 @@ export class SceneView {
     for (const r of robots) {
       let v = this.robots.get(r.robot_id);
       const pose = r.pose;
-      if (!pose) { // not localised: nowhere to draw it (the fleet panel and the inspector say so)
+      if (!pose) {
+        // not localised: nowhere to draw it (the fleet panel and the inspector say so)
         if (v) v.body.visible = false;
         continue;
       }
@@ -376,7 +476,8 @@ export class SceneView {
         const hull = new Mesh(shaded(new CylinderGeometry(0.18, 0.18, 0.2, 24)), solid(ROBOT));
         hull.position.y = 0.1;
         const nose = new Mesh(shaded(new ConeGeometry(0.07, 0.2, 12)), solid(0xffffff));
-        nose.rotation.x = -Math.PI / 2; nose.position.set(0, 0.22, -0.15);
+        nose.rotation.x = -Math.PI / 2;
+        nose.position.set(0, 0.22, -0.15);
         body.add(hull, nose);
         // a fixed buffer drawn up to the points so far: setFromPoints cannot grow a drawn line's buffer
         const geometry = new BufferGeometry();
@@ -394,10 +495,15 @@ export class SceneView {
       // the footprint its daemon keeps from obstacles (a goal nearer one is refused): a ring on the floor
       const radius = r.map?.footprint_radius_m ?? 0;
       if (radius !== v.radius) {
-        if (v.footprint) { v.body.remove(v.footprint); v.footprint.geometry.dispose(); v.footprint = null; }
+        if (v.footprint) {
+          v.body.remove(v.footprint);
+          v.footprint.geometry.dispose();
+          v.footprint = null;
+        }
         if (radius > 0) {
           v.footprint = new Mesh(flat(new RingGeometry(Math.max(0, radius - 0.015), radius, 48)), solid(0xffd6d6)); // lighter than the hull it circles
-          v.footprint.rotation.x = -Math.PI / 2; v.footprint.position.y = 0.006;
+          v.footprint.rotation.x = -Math.PI / 2;
+          v.footprint.position.y = 0.006;
           v.footprint.name = "footprint";
           v.body.add(v.footprint);
         }
@@ -409,12 +515,16 @@ export class SceneView {
         v.trail.push({ ...p });
         if (v.trail.length > TRAIL_POINTS) v.trail.shift();
         const buffer = v.line.geometry.getAttribute("position") as BufferAttribute;
-        v.trail.forEach((q, i) => { const t = unityToThree(q); buffer.setXYZ(i, t.x, 0.01, t.z); });
+        v.trail.forEach((q, i) => {
+          const t = unityToThree(q);
+          buffer.setXYZ(i, t.x, 0.01, t.z);
+        });
         buffer.needsUpdate = true;
         v.line.geometry.setDrawRange(0, v.trail.length);
       }
       const condition = conditionText(r);
-      const status = (r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id) + (condition ? ` · ${condition}` : "");
+      const status =
+        (r.navigation ? `${r.robot_id}: ${r.navigation.status}` : r.robot_id) + (condition ? ` · ${condition}` : "");
       if (status !== v.status) {
         this.untag(v.tag);
         v.tag = this.tagged(v.body, 0.55, status, "#ffd6d6", { kind: "robot", id: r.robot_id });
@@ -427,9 +537,19 @@ export class SceneView {
   showRoute(key: string, stops: Vec3[], color: number): void {
     this.invalidate();
     const old = this.routes.get(key);
-    if (old) { this.target.remove(old); old.geometry.dispose(); (old.material as LineDashedMaterial).dispose(); this.routes.delete(key); }
+    if (old) {
+      this.target.remove(old);
+      old.geometry.dispose();
+      (old.material as LineDashedMaterial).dispose();
+      this.routes.delete(key);
+    }
     if (stops.length < 2) return;
-    const geometry = new BufferGeometry().setFromPoints(stops.map((q) => { const t = unityToThree(q); return new Vector3(t.x, 0.02, t.z); }));
+    const geometry = new BufferGeometry().setFromPoints(
+      stops.map((q) => {
+        const t = unityToThree(q);
+        return new Vector3(t.x, 0.02, t.z);
+      }),
+    );
     const line = new Line(geometry, new LineDashedMaterial({ color, dashSize: 0.12, gapSize: 0.08 }));
     line.computeLineDistances(); // dashes are measured along the line
     line.userData.stops = stops.length;
@@ -451,7 +571,8 @@ export class SceneView {
     const o = origin.clone().applyMatrix4(inv);
     const d = direction.clone().transformDirection(inv);
     const hit = new Vector3();
-    this.ray.ray.origin.copy(o); this.ray.ray.direction.copy(d);
+    this.ray.ray.origin.copy(o);
+    this.ray.ray.direction.copy(d);
     if (!this.ray.ray.intersectPlane(this.floor, hit)) return null;
     if (o.distanceTo(hit) > 30) return null;
     const u = threeToUnity({ x: hit.x, y: 0, z: hit.z });
@@ -489,8 +610,10 @@ export class SceneView {
   }
 
   drawn(): {
-    beacons: { id: string; position: Vec3; yaw: number }[]; trails: Record<string, number>;
-    layers: { map: boolean; path: boolean }; routes: Record<string, number>;
+    beacons: { id: string; position: Vec3; yaw: number }[];
+    trails: Record<string, number>;
+    layers: { map: boolean; path: boolean };
+    routes: Record<string, number>;
   } {
     const out = [];
     for (const [id, g] of this.beacons) {
@@ -523,7 +646,11 @@ export class SceneView {
 
   private untag(t: Tag): void {
     this.tags = this.tags.filter((x) => x !== t);
-    if (t.sprite) { t.anchor.remove(t.sprite); t.sprite.material.map?.dispose(); t.sprite.material.dispose(); }
+    if (t.sprite) {
+      t.anchor.remove(t.sprite);
+      t.sprite.material.map?.dispose();
+      t.sprite.material.dispose();
+    }
   }
 
   /** A tag's sprite, made on first use: the page never needs one (each is a canvas and a texture). */
@@ -538,9 +665,12 @@ export class SceneView {
 
   /** The page's tags this frame: each where its sprite would be, kept off the beacons' arrows and the marker. */
   private drawTags(): void {
-    const w = this.canvas.clientWidth || 800, h = this.canvas.clientHeight || 600;
+    const w = this.canvas.clientWidth || 800,
+      h = this.canvas.clientHeight || 600;
     const marker = this.target.getObjectByName("marker");
-    const keepClear: Rect[] = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) => this.screenRect(g, 0.2, 0.2));
+    const keepClear: Rect[] = [...this.beacons.values(), ...(marker ? [marker] : [])].map((g) =>
+      this.screenRect(g, 0.2, 0.2),
+    );
     const items: TagItem<Picked>[] = [];
     const at = new Vector3();
     for (const t of this.tags) {
@@ -564,11 +694,16 @@ export class SceneView {
   }
 
   /** The canvas-pixel box of a camera-facing rectangle (half sizes in metres) at ``o``, and its distance. */
-  private screenRect(o: Object3D, halfW: number, halfH: number): { x0: number; x1: number; y0: number; y1: number; d: number } {
+  private screenRect(
+    o: Object3D,
+    halfW: number,
+    halfH: number,
+  ): { x0: number; x1: number; y0: number; y1: number; d: number } {
     const p = o.getWorldPosition(new Vector3());
     const d = p.distanceTo(this.camera.position);
     const v = p.clone().project(this.camera);
-    const x = ((v.x + 1) / 2) * (this.canvas.clientWidth || 800), y = ((1 - v.y) / 2) * (this.canvas.clientHeight || 600);
+    const x = ((v.x + 1) / 2) * (this.canvas.clientWidth || 800),
+      y = ((1 - v.y) / 2) * (this.canvas.clientHeight || 600);
     const k = this.metresPerPx(d);
     return { x0: x - halfW / k, x1: x + halfW / k, y0: y - halfH / k, y1: y + halfH / k, d };
   }
@@ -580,10 +715,16 @@ export class SceneView {
     const page = !this.renderer.xr.isPresenting;
     if (page !== this.tagsShown) {
       this.tagsShown = page;
-      for (const t of this.tags) if (page) { if (t.sprite) t.sprite.visible = false; } else this.showSprite(t);
+      for (const t of this.tags)
+        if (page) {
+          if (t.sprite) t.sprite.visible = false;
+        } else this.showSprite(t);
       if (!page) this.tagLayer.clear();
     }
-    if (page) { this.scene.updateMatrixWorld(); this.drawTags(); }
+    if (page) {
+      this.scene.updateMatrixWorld();
+      this.drawTags();
+    }
     this.renderer.info.reset(); // a frame's figures count both draws
     this.renderer.render(this.scene, this.camera);
     if (page) {

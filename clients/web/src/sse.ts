@@ -1,6 +1,10 @@
 // Server-Sent Events from a fetch stream (EventSource cannot send an Authorization header).
 
-export interface SseEvent { id: string | null; event: string; data: string }
+export interface SseEvent {
+  id: string | null;
+  event: string;
+  data: string;
+}
 
 export class SseParser {
   private buffer = "";

@@ -20,8 +20,15 @@ export class StagePanel {
   private soon: number | undefined;
 
   /** ``onCondition``: the menu offers only what the running trial's condition allows. */
-  constructor(private api: Api, private say: (text: string) => void, private onCondition: (c: Condition) => void) {
-    $("stage").addEventListener("click", () => { $("stage-box").hidden = !$("stage-box").hidden; this.paint(); });
+  constructor(
+    private api: Api,
+    private say: (text: string) => void,
+    private onCondition: (c: Condition) => void,
+  ) {
+    $("stage").addEventListener("click", () => {
+      $("stage-box").hidden = !$("stage-box").hidden;
+      this.paint();
+    });
     $("stage-done").addEventListener("click", () => void this.done());
   }
 
@@ -37,7 +44,9 @@ export class StagePanel {
   async refresh(): Promise<void> {
     try {
       this.trial = await this.api.currentTrial();
-    } catch { return; } // the next event tries again
+    } catch {
+      return;
+    } // the next event tries again
     window.clearInterval(this.timer);
     if (this.trial?.running) this.timer = window.setInterval(() => this.paint(), 1000);
     this.onCondition((this.trial?.condition as Condition) ?? null);

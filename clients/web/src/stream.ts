@@ -20,9 +20,13 @@ export async function follow(api: Api, o: FollowOptions): Promise<void> {
   while (!o.signal.aborted) {
     try {
       const r = await get(`${api.base}/v1/events/stream?after=${after}`, {
-        headers: { Authorization: api.authorization, Accept: "text/event-stream" }, signal: o.signal,
+        headers: { Authorization: api.authorization, Accept: "text/event-stream" },
+        signal: o.signal,
       });
-      if (r.status === 401 || r.status === 403) { o.onStatus?.(false, `the token was refused (${r.status})`); return; }
+      if (r.status === 401 || r.status === 403) {
+        o.onStatus?.(false, `the token was refused (${r.status})`);
+        return;
+      }
       if (!r.ok || !r.body) throw new Error(`HTTP ${r.status}`);
       o.onStatus?.(true);
       wait = o.retryS ?? 0.5;

@@ -20,10 +20,14 @@ async function signIn(api: Api, token: string): Promise<void> {
   let refused = "";
   try {
     const me = await api.me();
-    if (me.role !== "admin") refused = `that is a ${me.role} token: the experimenter's page needs an admin token (mrpos token create --role admin)`;
+    if (me.role !== "admin")
+      refused = `that is a ${me.role} token: the experimenter's page needs an admin token (mrpos token create --role admin)`;
   } catch (e) {
     const err = e as ApiError;
-    refused = err.status === 401 || err.status === 403 ? "That token was refused: it is wrong, revoked or expired." : err.message;
+    refused =
+      err.status === 401 || err.status === 403
+        ? "That token was refused: it is wrong, revoked or expired."
+        : err.message;
   }
   if (refused) {
     sessionStorage.removeItem(TOKEN_KEY);
@@ -34,7 +38,11 @@ async function signIn(api: Api, token: string): Promise<void> {
   sessionStorage.setItem(TOKEN_KEY, token);
   $("signin").hidden = true;
   $("study-main").hidden = false;
-  await new ExperimenterPage(api, (t) => answer(t), (e) => answer(e.message, true)).open();
+  await new ExperimenterPage(
+    api,
+    (t) => answer(t),
+    (e) => answer(e.message, true),
+  ).open();
   document.body.dataset.ready = "true"; // what the tests wait for
 }
 

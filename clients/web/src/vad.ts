@@ -14,7 +14,14 @@ export interface VadOptions {
 }
 
 export const DEFAULTS: VadOptions = {
-  frameS: 0.02, thresholdDb: -45, releaseDb: 6, onsetFrames: 3, silenceS: 0.6, preRollS: 0.3, maxS: 8, minS: 0.12,
+  frameS: 0.02,
+  thresholdDb: -45,
+  releaseDb: 6,
+  onsetFrames: 3,
+  silenceS: 0.6,
+  preRollS: 0.3,
+  maxS: 8,
+  minS: 0.12,
 };
 
 export type VadEvent =
@@ -49,14 +56,19 @@ export class Vad {
     this.frame = Math.round(this.opts.frameS * rate);
   }
 
-  get speaking(): boolean { return this.active; }
+  get speaking(): boolean {
+    return this.active;
+  }
 
-  setThreshold(db: number): void { (this.opts as VadOptions).thresholdDb = db; }
+  setThreshold(db: number): void {
+    (this.opts as VadOptions).thresholdDb = db;
+  }
 
   /** Feed any amount of audio; every event it completes comes back, in order. */
   feed(chunk: Float32Array): VadEvent[] {
     const all = new Float32Array(this.pending.length + chunk.length);
-    all.set(this.pending); all.set(chunk, this.pending.length);
+    all.set(this.pending);
+    all.set(chunk, this.pending.length);
     const events: VadEvent[] = [];
     let at = 0;
     for (; at + this.frame <= all.length; at += this.frame) {
@@ -129,7 +141,10 @@ export class Vad {
     }
     const audio = new Float32Array(total);
     let k = 0;
-    for (const f of this.speech) { audio.set(f, k); k += f.length; }
+    for (const f of this.speech) {
+      audio.set(f, k);
+      k += f.length;
+    }
     this.speech = [];
     return { type: "end", at, audio, cut, voicedS: voiced };
   }

@@ -27,7 +27,8 @@ export class Voice {
 
   async ensureMic(): Promise<void> {
     if (this.mic.running) return;
-    try { // a second caller waits for the first one's start (Microphone.start)
+    try {
+      // a second caller waits for the first one's start (Microphone.start)
       await this.mic.start((x) => this.onAudio(x));
       this.host.status("listening");
     } catch (e) {
@@ -36,7 +37,10 @@ export class Voice {
   }
 
   private onAudio(x: Float32Array): void {
-    if (this.measuring) { this.measuring.push(x); return; }
+    if (this.measuring) {
+      this.measuring.push(x);
+      return;
+    }
     for (const ev of this.vad.feed(x)) {
       if (ev.type === "start") this.started();
       else if (ev.type === "end") void this.ended(ev.audio, ev.cut);
@@ -52,7 +56,10 @@ export class Voice {
     this.trace = new PointerTrace(t0);
     this.trace.tick(t0, this.host.pointer());
     window.clearInterval(this.sampling);
-    this.sampling = window.setInterval(() => this.trace?.tick(performance.now() / 1000, this.host.pointer()), (PERIOD_S * 1000) / 2);
+    this.sampling = window.setInterval(
+      () => this.trace?.tick(performance.now() / 1000, this.host.pointer()),
+      (PERIOD_S * 1000) / 2,
+    );
   }
 
   private stopped(why: string): void {
@@ -63,7 +70,8 @@ export class Voice {
   }
 
   private async ended(audio: Float32Array, cut: boolean): Promise<void> {
-    const trace = this.trace, held = this.held;
+    const trace = this.trace,
+      held = this.held;
     this.trace = null;
     this.stopped(cut ? "stopped at 8 s" : "listening");
     if (trace) await this.host.command(audio, trace, cut, held);
@@ -73,7 +81,10 @@ export class Voice {
   async hold(down: boolean): Promise<void> {
     if (down) {
       await this.ensureMic();
-      if (!this.host.listening()) { this.host.status("choose Add, Edit, Go or Delete first (B, then A, E, G or D)"); return; }
+      if (!this.host.listening()) {
+        this.host.status("choose Add, Edit, Go or Delete first (B, then A, E, G or D)");
+        return;
+      }
       this.vad.force();
       if (!this.trace) this.started();
       this.held = true;
@@ -95,7 +106,10 @@ export class Voice {
     this.measuring = null;
     const all = new Float32Array(chunks.reduce((n, c) => n + c.length, 0));
     let k = 0;
-    for (const c of chunks) { all.set(c, k); k += c.length; }
+    for (const c of chunks) {
+      all.set(c, k);
+      k += c.length;
+    }
     const noise = levelDb(all);
     const threshold = thresholdFor(noise);
     this.vad.setThreshold(threshold);

@@ -23,8 +23,11 @@ export function resample(input: Float32Array, from: number, to: number = RATE): 
   const n = Math.floor(src.length / ratio);
   const out = new Float32Array(n);
   for (let i = 0; i < n; i++) {
-    const pos = i * ratio, k = Math.floor(pos), f = pos - k;
-    const a = src[k], b = k + 1 < src.length ? src[k + 1] : a;
+    const pos = i * ratio,
+      k = Math.floor(pos),
+      f = pos - k;
+    const a = src[k],
+      b = k + 1 < src.length ? src[k + 1] : a;
     out[i] = a + (b - a) * f;
   }
   return out;
@@ -34,11 +37,22 @@ export function resample(input: Float32Array, from: number, to: number = RATE): 
 export function encodeWav(samples: Float32Array, rate: number = RATE): ArrayBuffer {
   const buf = new ArrayBuffer(44 + samples.length * 2);
   const v = new DataView(buf);
-  const text = (at: number, s: string) => { for (let i = 0; i < s.length; i++) v.setUint8(at + i, s.charCodeAt(i)); };
-  text(0, "RIFF"); v.setUint32(4, 36 + samples.length * 2, true); text(8, "WAVE");
-  text(12, "fmt "); v.setUint32(16, 16, true); v.setUint16(20, 1, true); v.setUint16(22, 1, true);
-  v.setUint32(24, rate, true); v.setUint32(28, rate * 2, true); v.setUint16(32, 2, true); v.setUint16(34, 16, true);
-  text(36, "data"); v.setUint32(40, samples.length * 2, true);
+  const text = (at: number, s: string) => {
+    for (let i = 0; i < s.length; i++) v.setUint8(at + i, s.charCodeAt(i));
+  };
+  text(0, "RIFF");
+  v.setUint32(4, 36 + samples.length * 2, true);
+  text(8, "WAVE");
+  text(12, "fmt ");
+  v.setUint32(16, 16, true);
+  v.setUint16(20, 1, true);
+  v.setUint16(22, 1, true);
+  v.setUint32(24, rate, true);
+  v.setUint32(28, rate * 2, true);
+  v.setUint16(32, 2, true);
+  v.setUint16(34, 16, true);
+  text(36, "data");
+  v.setUint32(40, samples.length * 2, true);
   for (let i = 0; i < samples.length; i++) {
     const s = Math.max(-1, Math.min(1, samples[i]));
     v.setInt16(44 + i * 2, s < 0 ? s * 0x8000 : s * 0x7fff, true);
@@ -49,13 +63,15 @@ export function encodeWav(samples: Float32Array, rate: number = RATE): ArrayBuff
 /** Samples of a 16-bit PCM mono WAV (the inverse of encodeWav, for tests and replay). */
 export function decodeWav(buf: ArrayBuffer): { rate: number; samples: Float32Array } {
   const v = new DataView(buf);
-  let at = 12, rate = RATE;
+  let at = 12,
+    rate = RATE;
   while (at + 8 <= v.byteLength) {
     const id = String.fromCharCode(v.getUint8(at), v.getUint8(at + 1), v.getUint8(at + 2), v.getUint8(at + 3));
     const size = v.getUint32(at + 4, true);
     if (id === "fmt ") rate = v.getUint32(at + 12, true);
     if (id === "data") {
-      const n = Math.floor(size / 2), out = new Float32Array(n);
+      const n = Math.floor(size / 2),
+        out = new Float32Array(n);
       for (let i = 0; i < n; i++) out[i] = v.getInt16(at + 8 + i * 2, true) / 0x8000;
       return { rate, samples: out };
     }
@@ -72,7 +88,10 @@ export class StreamResampler {
   private pos = 0; // next output position, in input samples from the current block's start
   private last = 0; // the previous block's last filtered sample (position -1)
 
-  constructor(readonly from: number, readonly to: number = RATE) {
+  constructor(
+    readonly from: number,
+    readonly to: number = RATE,
+  ) {
     this.ratio = from / to;
     this.box = Math.max(1, Math.floor(this.ratio));
   }
@@ -86,13 +105,14 @@ export class StreamResampler {
     for (let i = 0; i < n; i++) {
       window.push(input[i]);
       acc += input[i];
-      if (window.length > this.box) acc -= window.shift()!;
+      if (window.length > this.box) acc -= window.shift() ?? 0;
       filtered[i] = acc / window.length;
     }
     this.tail = this.box > 1 ? window.slice(-(this.box - 1)) : [];
     const out: number[] = [];
     for (;;) {
-      const k = Math.floor(this.pos), f = this.pos - k;
+      const k = Math.floor(this.pos),
+        f = this.pos - k;
       if (k > n - 1 || (k === n - 1 && f > 0)) break; // needs the next block's first sample
       const a = k < 0 ? this.last : filtered[k];
       const b = k + 1 < n ? filtered[k + 1] : a;

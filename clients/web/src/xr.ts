@@ -36,10 +36,15 @@ export class XrController {
   worldHit: Vector3 | null = null;
   private active: XRInputSource | null = null;
 
-  constructor(private view: SceneView, private cb: XrCallbacks, private overlay: HTMLElement) {}
+  constructor(
+    private view: SceneView,
+    private cb: XrCallbacks,
+    private overlay: HTMLElement,
+  ) {}
 
   async enter(): Promise<void> {
-    const session = await navigator.xr!.requestSession("immersive-ar", {
+    if (!navigator.xr) throw new Error("this browser has no WebXR");
+    const session = await navigator.xr.requestSession("immersive-ar", {
       requiredFeatures: ["local-floor"],
       optionalFeatures: ["hit-test", "anchors", "dom-overlay", "hand-tracking"], // hands: the ray and pinch of the gesture baseline
       domOverlay: { root: this.overlay },
@@ -52,9 +57,14 @@ export class XrController {
     this.floorSpace = await session.requestReferenceSpace("local-floor");
     session.addEventListener("selectstart", (e) => this.select(e as XRInputSourceEvent, true));
     session.addEventListener("selectend", (e) => this.select(e as XRInputSourceEvent, false));
-    session.addEventListener("squeezestart", () => { if (this.step === "ready") this.cb.onNextMode(); });
+    session.addEventListener("squeezestart", () => {
+      if (this.step === "ready") this.cb.onNextMode();
+    });
     session.addEventListener("end", () => {
-      this.session = null; r.setAnimationLoop(null); r.xr.enabled = false; this.cb.onEnd();
+      this.session = null;
+      r.setAnimationLoop(null);
+      r.xr.enabled = false;
+      this.cb.onEnd();
     });
     session.addEventListener("inputsourceschange", () => void this.watchInputs());
     await this.watchInputs();
@@ -64,28 +74,37 @@ export class XrController {
     r.setAnimationLoop((_t, frame) => this.frame(frame as XRFrame));
   }
 
-  exit(): void { void this.session?.end(); }
+  exit(): void {
+    void this.session?.end();
+  }
 
   /** Forget where the marker is and point at it again. */
   recalibrate(): void {
-    this.step = "centre"; this.centre = null; this.placement = null; this.anchor = null;
+    this.step = "centre";
+    this.centre = null;
+    this.placement = null;
+    this.anchor = null;
     localStorage.removeItem(ANCHOR_KEY);
     this.cb.onStep(this.step, "point at the marker's centre and press");
   }
 
   private async watchInputs(): Promise<void> {
     const s = this.session;
-    if (!s?.requestHitTestSource) return;
+    const request = s?.requestHitTestSource?.bind(s);
+    if (!s || !request) return;
     for (const src of s.inputSources) {
       if (this.hitSources.has(src) || src.targetRayMode === "gaze") continue;
-      const hit = await s.requestHitTestSource!({ space: src.targetRaySpace })?.catch(() => undefined);
+      const hit = await request({ space: src.targetRaySpace })?.catch(() => undefined);
       if (hit) this.hitSources.set(src, hit);
     }
   }
 
   private select(e: XRInputSourceEvent, down: boolean): void {
     this.active = e.inputSource; // the hand that pressed is the one that points
-    if (this.step === "ready") { this.cb.onPress(down); return; }
+    if (this.step === "ready") {
+      this.cb.onPress(down);
+      return;
+    }
     if (!down || !this.worldHit) return;
     const p = { x: this.worldHit.x, y: this.worldHit.y, z: this.worldHit.z };
     if (this.step === "centre") {
@@ -94,8 +113,9 @@ export class XrController {
       this.cb.onStep(this.step, "now point at the tip of the marker's arrow and press");
       return;
     }
+    if (!this.centre) return;
     try {
-      this.placement = placeTarget(this.centre!, p);
+      this.placement = placeTarget(this.centre, p);
     } catch (err) {
       this.cb.onStep(this.step, (err as Error).message);
       return;
@@ -118,7 +138,9 @@ export class XrController {
       }
     }
     this.worldHit = this.pointerHit(frame);
-    const local = this.worldHit ? this.view.rayToFloor(this.worldHit.clone().add(new Vector3(0, 0.5, 0)), new Vector3(0, -1, 0)) : null;
+    const local = this.worldHit
+      ? this.view.rayToFloor(this.worldHit.clone().add(new Vector3(0, 0.5, 0)), new Vector3(0, -1, 0))
+      : null;
     this.cb.onPointer(this.step === "ready" ? local : null);
     this.view.render();
   }
@@ -126,8 +148,10 @@ export class XrController {
   /** Where the controller's ray (or the tapping finger) meets the floor, XR space coordinates. */
   private pointerHit(frame: XRFrame): Vector3 | null {
     const sources = [...(this.session?.inputSources ?? [])].filter((s) => s.targetRayMode !== "gaze");
-    const src = (this.active && sources.includes(this.active) ? this.active : null)
-      ?? sources.find((s) => s.handedness === "right") ?? sources[0];
+    const src =
+      (this.active && sources.includes(this.active) ? this.active : null) ??
+      sources.find((s) => s.handedness === "right") ??
+      sources[0];
     if (!src || !this.floorSpace) return null;
     const hits = this.hitSources.get(src);
     if (hits) {
@@ -153,11 +177,15 @@ export class XrController {
   private async saveAnchor(frame: XRFrame | undefined): Promise<void> {
     if (!frame?.createAnchor || !this.placement || !this.floorSpace) return;
     try {
-      const o = this.placement.origin, half = this.placement.yaw / 2;
+      const o = this.placement.origin,
+        half = this.placement.yaw / 2;
       const anchor = await frame.createAnchor(
-        new XRRigidTransform(o, { x: 0, y: Math.sin(half), z: 0, w: Math.cos(half) }), this.floorSpace);
+        new XRRigidTransform(o, { x: 0, y: Math.sin(half), z: 0, w: Math.cos(half) }),
+        this.floorSpace,
+      );
       this.anchor = anchor ?? null;
-      const persist = (anchor as unknown as { requestPersistentHandle?: () => Promise<string> })?.requestPersistentHandle;
+      const persist = (anchor as unknown as { requestPersistentHandle?: () => Promise<string> })
+        ?.requestPersistentHandle;
       if (persist) localStorage.setItem(ANCHOR_KEY, await persist.call(anchor));
     } catch {
       // anchors are optional: without them the marker is pointed at again next time
@@ -166,7 +194,8 @@ export class XrController {
 
   private async restoreAnchor(): Promise<boolean> {
     const uuid = localStorage.getItem(ANCHOR_KEY);
-    const restore = (this.session as unknown as { restorePersistentAnchor?: (id: string) => Promise<XRAnchor> })?.restorePersistentAnchor;
+    const restore = (this.session as unknown as { restorePersistentAnchor?: (id: string) => Promise<XRAnchor> })
+      ?.restorePersistentAnchor;
     if (!uuid || !restore) return false;
     try {
       this.anchor = await restore.call(this.session, uuid);

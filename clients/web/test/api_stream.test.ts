@@ -3,7 +3,10 @@ import { Api, ApiError } from "../src/api";
 import { follow } from "../src/stream";
 
 function reply(status: number, body: unknown, type = "application/json") {
-  return new Response(typeof body === "string" ? body : JSON.stringify(body), { status, headers: { "content-type": type } });
+  return new Response(typeof body === "string" ? body : JSON.stringify(body), {
+    status,
+    headers: { "content-type": type },
+  });
 }
 
 describe("api client", () => {
@@ -11,7 +14,16 @@ describe("api client", () => {
     const seen: RequestInit[] = [];
     const api = new Api("http://x", "tok", async (_url, init) => {
       seen.push(init!);
-      return reply(412, { type: "urn:mrpos:problem:precondition-failed", title: "Precondition failed", status: 412, detail: "stale version" }, "application/problem+json");
+      return reply(
+        412,
+        {
+          type: "urn:mrpos:problem:precondition-failed",
+          title: "Precondition failed",
+          status: 412,
+          detail: "stale version",
+        },
+        "application/problem+json",
+      );
     });
     const err = await api.state().catch((e) => e);
     expect(err).toBeInstanceOf(ApiError);
@@ -21,7 +33,8 @@ describe("api client", () => {
   });
 
   it("an interaction is multipart with the WAV, the request JSON and an Idempotency-Key", async () => {
-    let form: FormData | null = null, key = "";
+    let form: FormData | null = null,
+      key = "";
     const api = new Api("", "t", async (_u, init) => {
       form = init!.body as FormData;
       key = (init!.headers as Record<string, string>)["Idempotency-Key"];
@@ -34,7 +47,9 @@ describe("api client", () => {
   });
 
   it("an unreachable server is an error that says so", async () => {
-    const api = new Api("http://nowhere", "t", async () => { throw new TypeError("Failed to fetch"); });
+    const api = new Api("http://nowhere", "t", async () => {
+      throw new TypeError("Failed to fetch");
+    });
     await expect(api.state()).rejects.toThrow(/cannot be reached/);
   });
 });
@@ -43,8 +58,8 @@ describe("event stream follower", () => {
   it("resumes after the last event it saw and never delivers one twice", async () => {
     const urls: string[] = [];
     const chunks = [
-      ["id: 3\nevent: A\ndata: {\"seq\":3}\n\n", "id: 4\nevent: B\ndata: {\"seq\":4}\n\n"],
-      ["id: 4\nevent: B\ndata: {\"seq\":4}\n\nid: 5\nevent: C\ndata: {\"seq\":5}\n\n"],
+      ['id: 3\nevent: A\ndata: {"seq":3}\n\n', 'id: 4\nevent: B\ndata: {"seq":4}\n\n'],
+      ['id: 4\nevent: B\ndata: {"seq":4}\n\nid: 5\nevent: C\ndata: {"seq":5}\n\n'],
     ];
     const ctrl = new AbortController();
     const got: number[] = [];
@@ -52,11 +67,25 @@ describe("event stream follower", () => {
     const fetcher = (async (url: string) => {
       urls.push(url);
       const parts = chunks[call++];
-      if (!parts) { ctrl.abort(); throw new Error("done"); }
-      const body = new ReadableStream({ start(c) { for (const p of parts) c.enqueue(new TextEncoder().encode(p)); c.close(); } });
+      if (!parts) {
+        ctrl.abort();
+        throw new Error("done");
+      }
+      const body = new ReadableStream({
+        start(c) {
+          for (const p of parts) c.enqueue(new TextEncoder().encode(p));
+          c.close();
+        },
+      });
       return new Response(body, { status: 200 });
     }) as unknown as typeof fetch;
-    await follow(new Api("http://x", "t"), { after: 2, onEvent: (e) => got.push(e.seq), signal: ctrl.signal, fetcher, retryS: 0.01 });
+    await follow(new Api("http://x", "t"), {
+      after: 2,
+      onEvent: (e) => got.push(e.seq),
+      signal: ctrl.signal,
+      fetcher,
+      retryS: 0.01,
+    });
     expect(got).toEqual([3, 4, 5]);
     expect(urls[0]).toContain("after=2");
     expect(urls[1]).toContain("after=4");
@@ -65,7 +94,13 @@ describe("event stream follower", () => {
   it("stops on a refused token", async () => {
     const statuses: string[] = [];
     const fetcher = (async () => new Response("", { status: 401 })) as unknown as typeof fetch;
-    await follow(new Api("", "bad"), { after: 0, onEvent: () => {}, onStatus: (_ok, why) => statuses.push(why ?? ""), signal: new AbortController().signal, fetcher });
+    await follow(new Api("", "bad"), {
+      after: 0,
+      onEvent: () => {},
+      onStatus: (_ok, why) => statuses.push(why ?? ""),
+      signal: new AbortController().signal,
+      fetcher,
+    });
     expect(statuses[0]).toMatch(/refused/);
   });
 });

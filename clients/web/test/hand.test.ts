@@ -38,7 +38,10 @@ describe("placing by hand", () => {
 });
 
 describe("the gesture in AR (a ray on the floor)", () => {
-  const beacons = [{ id: "a", position: { x: 0, y: 0, z: 0 } }, { id: "b", position: { x: 0.2, y: 0, z: 0 } }];
+  const beacons = [
+    { id: "a", position: { x: 0, y: 0, z: 0 } },
+    { id: "b", position: { x: 0.2, y: 0, z: 0 } },
+  ];
 
   it("a press selects the nearest beacon within a hand's width, and none farther", () => {
     expect(beaconNear(beacons, { x: 0.15, y: 0, z: 0.05 })?.id).toBe("b");

@@ -4,21 +4,58 @@ import { describeEvent } from "../src/history";
 
 function event(type: string, stream_type: string, payload: unknown): ApiEvent {
   return {
-    seq: 7, stream_id: "s1", stream_type, version: 1, type, schema_version: 1, payload,
-    metadata: { actor: { name: "hololens-1", role: "headset" }, recorded_at: "2026-12-18T10:00:05.000Z", correlation_id: null, idempotency_key: null, undoes: null },
+    seq: 7,
+    stream_id: "s1",
+    stream_type,
+    version: 1,
+    type,
+    schema_version: 1,
+    payload,
+    metadata: {
+      actor: { name: "hololens-1", role: "headset" },
+      recorded_at: "2026-12-18T10:00:05.000Z",
+      correlation_id: null,
+      idempotency_key: null,
+      undoes: null,
+    },
   } as unknown as ApiEvent;
 }
 
 describe("history lines", () => {
   it("say who said what in a trial, and what came of it", () => {
-    const line = describeEvent(event("CommandHeard", "trial", { mode: "add", outcome: "ignored", transcript: "the chair is broken", reason: "not a request", beacon_ids: [] }), new Map());
+    const line = describeEvent(
+      event("CommandHeard", "trial", {
+        mode: "add",
+        outcome: "ignored",
+        transcript: "the chair is broken",
+        reason: "not a request",
+        beacon_ids: [],
+      }),
+      new Map(),
+    );
     expect(line).toBe("10:00:05 hololens-1 (headset): CommandHeard add: ignored “the chair is broken”");
-    const started = describeEvent(event("TrialStarted", "trial", { study_id: "x", participant: "P01", condition: "manual", stage: "Stage 2", token_name: "hololens-1" }), new Map());
+    const started = describeEvent(
+      event("TrialStarted", "trial", {
+        study_id: "x",
+        participant: "P01",
+        condition: "manual",
+        stage: "Stage 2",
+        token_name: "hololens-1",
+      }),
+      new Map(),
+    );
     expect(started).toContain("TrialStarted P01 manual Stage 2");
   });
 
   it("name the place a beacon faces", () => {
-    const line = describeEvent(event("BeaconCreated", "beacon", { position: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 }, label_id: "l1" }), new Map([["l1", "chair"]]));
+    const line = describeEvent(
+      event("BeaconCreated", "beacon", {
+        position: { x: 0, y: 0, z: 0 },
+        rotation: { x: 0, y: 0, z: 0, w: 1 },
+        label_id: "l1",
+      }),
+      new Map([["l1", "chair"]]),
+    );
     expect(line).toBe("10:00:05 hololens-1 (headset): BeaconCreated → chair");
   });
 });
@@ -35,11 +72,18 @@ describe("the Stage line", () => {
 describe("the experimenter's next trial", () => {
   it("walks a participant's conditions in their order, each stage in the study's order", async () => {
     const { nextUp } = await import("../src/experimenter");
-    const study = { participants: [{ code: "P01", order: ["manual", "mrpos"] }], stages: [{ name: "Stage 1" }, { name: "Stage 2" }] } as any;
-    const trial = (condition: string, stage: string, running = false) => ({ participant: "P01", condition, stage, running }) as any;
+    const study = {
+      participants: [{ code: "P01", order: ["manual", "mrpos"] }],
+      stages: [{ name: "Stage 1" }, { name: "Stage 2" }],
+    } as any;
+    const trial = (condition: string, stage: string, running = false) =>
+      ({ participant: "P01", condition, stage, running }) as any;
     expect(nextUp(study, "P01", [])).toEqual({ condition: "manual", stage: "Stage 1" });
     expect(nextUp(study, "P01", [trial("manual", "Stage 1", true)])).toEqual({ condition: "manual", stage: "Stage 1" }); // not ended yet
-    expect(nextUp(study, "P01", [trial("manual", "Stage 1"), trial("manual", "Stage 2")])).toEqual({ condition: "mrpos", stage: "Stage 1" });
+    expect(nextUp(study, "P01", [trial("manual", "Stage 1"), trial("manual", "Stage 2")])).toEqual({
+      condition: "mrpos",
+      stage: "Stage 1",
+    });
     const all = ["manual", "mrpos"].flatMap((c) => ["Stage 1", "Stage 2"].map((s) => trial(c, s)));
     expect(nextUp(study, "P01", all)).toBeNull();
   });
@@ -49,7 +93,14 @@ describe("the NASA-TLX sheet", () => {
   it("asks the 15 pairs in the server's order (each subscale with every later one)", async () => {
     const { TLX_PAIRS, TLX_KEYS } = await import("../src/questionnaire");
     expect(TLX_PAIRS).toHaveLength(15);
-    expect(TLX_PAIRS.slice(0, 6)).toEqual([[0, 1], [0, 2], [0, 3], [0, 4], [0, 5], [1, 2]]);
+    expect(TLX_PAIRS.slice(0, 6)).toEqual([
+      [0, 1],
+      [0, 2],
+      [0, 3],
+      [0, 4],
+      [0, 5],
+      [1, 2],
+    ]);
     expect(TLX_PAIRS.at(-1)).toEqual([4, 5]);
     expect(TLX_KEYS).toEqual(["mental", "physical", "temporal", "performance", "effort", "frustration"]);
   });

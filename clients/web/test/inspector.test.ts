@@ -2,7 +2,14 @@ import { describe, expect, it } from "vitest";
 import type { Robot, State } from "../src/api";
 import { inspect } from "../src/inspector";
 
-const beacon = { id: "b1", label_id: null, position: { x: 1, y: 0, z: 2 }, rotation: { x: 0, y: 0, z: 0, w: 1 }, version: 1, created_by: "hl2" };
+const beacon = {
+  id: "b1",
+  label_id: null,
+  position: { x: 1, y: 0, z: 2 },
+  rotation: { x: 0, y: 0, z: 0, w: 1 },
+  version: 1,
+  created_by: "hl2",
+};
 const state = { beacons: [beacon], labels: [] } as unknown as State;
 
 describe("the inspector", () => {

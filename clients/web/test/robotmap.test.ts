@@ -8,16 +8,20 @@ const close = (a: number, b: number) => expect(Math.abs(a - b)).toBeLessThan(1e-
 describe("robot map", () => {
   it("a map point lands in the target frame as map ← target says (identity: Unity (−y, z, x))", () => {
     const u = mapToTarget({ x: 2, y: -1, z: 0 }, IDENTITY);
-    close(u.x, 1); close(u.y, 0); close(u.z, 2);
+    close(u.x, 1);
+    close(u.y, 0);
+    close(u.z, 2);
   });
 
   it("map → target undoes target → map for any map ← target", () => {
-    const s = Math.sin(0.35), c = Math.cos(0.35);
+    const s = Math.sin(0.35),
+      c = Math.cos(0.35);
     const mft = { translation: { x: 1.5, y: -0.5, z: 0 }, rotation: { x: 0, y: 0, z: s, w: c } };
     const target = { x: 0.7, y: 0, z: -1.9 };
     const inMap = targetToMap(target, { x: 0, y: 0, z: 0, w: 1 }, mft).position;
     const back = mapToTarget(inMap, mft);
-    close(back.x, target.x); close(back.z, target.z);
+    close(back.x, target.x);
+    close(back.z, target.z);
   });
 
   it("decodes the API's int8+zlib+base64 cells with the browser's own inflate", async () => {
@@ -27,12 +31,15 @@ describe("robot map", () => {
   });
 
   it("lays every known cell in exactly one block of its kind and no unknown cell in any", () => {
-    const width = 37, height = 23;
+    const width = 37,
+      height = 23;
     let seed = 7;
-    const next = () => ((seed = (seed * 1103515245 + 12345) % 2 ** 31) / 2 ** 31);
+    const next = () => (seed = (seed * 1103515245 + 12345) % 2 ** 31) / 2 ** 31;
     // rooms as robots map them: free floor, wall runs, unknown outside, and speckle
     const cells = Int8Array.from({ length: width * height }, (_, i) => {
-      const row = Math.floor(i / width), col = i % width, r = next();
+      const row = Math.floor(i / width),
+        col = i % width,
+        r = next();
       if (row > 18 || col > 33) return -1;
       if (row === 2 || col === 3 || r < 0.05) return 100;
       return r < 0.1 ? -1 : r < 0.15 ? 70 : r < 0.2 ? 30 : 0;
@@ -54,7 +61,8 @@ describe("robot map", () => {
   it("a walled room is a handful of blocks", () => {
     const n = 400;
     const cells = Int8Array.from({ length: n * n }, (_, i) => {
-      const row = Math.floor(i / n), col = i % n;
+      const row = Math.floor(i / n),
+        col = i % n;
       return row < 4 || col < 4 || row >= n - 4 || col >= n - 4 ? 100 : row > 380 ? -1 : 0;
     });
     expect(blocks(cells, n).length).toBeLessThan(8);

@@ -1,13 +1,21 @@
 import { describe, expect, it } from "vitest";
 import { placeTags, type Rect, type TagItem } from "../src/tags";
 
-const item = (text: string, x: number, y: number, d: number): TagItem<string> => ({ text, color: "#fff", x, y, d, owner: text });
+const item = (text: string, x: number, y: number, d: number): TagItem<string> => ({
+  text,
+  color: "#fff",
+  x,
+  y,
+  d,
+  owner: text,
+});
 const overlap = (a: Rect, b: Rect) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 
 describe("tag placement", () => {
   it("keeps the nearest tag in place and raises the one behind it clear of it", () => {
     const placed = placeTags([item("far", 400, 300, 9), item("near", 405, 302, 4)], [80, 80], [], 800);
-    const near = placed.find((p) => p.item.text === "near")!, far = placed.find((p) => p.item.text === "far")!;
+    const near = placed.find((p) => p.item.text === "near")!,
+      far = placed.find((p) => p.item.text === "far")!;
     expect(near.raised).toBe(false);
     expect((near.x0 + near.x1) / 2).toBe(405);
     expect(far.raised).toBe(true);
@@ -30,9 +38,17 @@ describe("tag placement", () => {
   });
 
   it("never draws two tags over each other: in a crowd the nearest are placed, those with no room left out", () => {
-    const items = Array.from({ length: 30 }, (_, i) => item(`t${i}`, 300 + (i % 5) * 30, 500 + Math.floor(i / 5) * 10, i));
-    const placed = placeTags(items, items.map(() => 70), [], 1280);
-    for (let i = 0; i < placed.length; i++) for (let j = i + 1; j < placed.length; j++) expect(overlap(placed[i], placed[j])).toBe(false);
+    const items = Array.from({ length: 30 }, (_, i) =>
+      item(`t${i}`, 300 + (i % 5) * 30, 500 + Math.floor(i / 5) * 10, i),
+    );
+    const placed = placeTags(
+      items,
+      items.map(() => 70),
+      [],
+      1280,
+    );
+    for (let i = 0; i < placed.length; i++)
+      for (let j = i + 1; j < placed.length; j++) expect(overlap(placed[i], placed[j])).toBe(false);
     expect(placed.length).toBeGreaterThan(10);
     expect(placed.length).toBeLessThan(30);
     expect(placed.slice(0, 10).map((p) => p.item.text)).toEqual(items.slice(0, 10).map((t) => t.text)); // nearest first, all of them

@@ -2,9 +2,22 @@ import { describe, expect, it } from "vitest";
 import { Vad, levelDb, thresholdFor } from "../src/vad";
 
 const RATE = 16000;
-const noise = (s: number, amp: number) => Float32Array.from({ length: Math.round(RATE * s) }, () => (Math.random() * 2 - 1) * amp);
-const voice = (s: number, amp = 0.2) => Float32Array.from({ length: Math.round(RATE * s) }, (_, i) => amp * Math.sin((2 * Math.PI * 220 * i) / RATE) * (0.6 + 0.4 * Math.sin(i / 400)));
-const cat = (...xs: Float32Array[]) => { const out = new Float32Array(xs.reduce((n, x) => n + x.length, 0)); let k = 0; for (const x of xs) { out.set(x, k); k += x.length; } return out; };
+const noise = (s: number, amp: number) =>
+  Float32Array.from({ length: Math.round(RATE * s) }, () => (Math.random() * 2 - 1) * amp);
+const voice = (s: number, amp = 0.2) =>
+  Float32Array.from(
+    { length: Math.round(RATE * s) },
+    (_, i) => amp * Math.sin((2 * Math.PI * 220 * i) / RATE) * (0.6 + 0.4 * Math.sin(i / 400)),
+  );
+const cat = (...xs: Float32Array[]) => {
+  const out = new Float32Array(xs.reduce((n, x) => n + x.length, 0));
+  let k = 0;
+  for (const x of xs) {
+    out.set(x, k);
+    k += x.length;
+  }
+  return out;
+};
 
 describe("vad", () => {
   it("finds one command in quiet, with pre-roll, ending after the silence", () => {
@@ -36,7 +49,10 @@ describe("vad", () => {
 
   it("drops a click and keeps the hysteresis through a soft syllable", () => {
     const v = new Vad();
-    expect(v.feed(cat(noise(0.5, 0.001), voice(0.08), noise(1.2, 0.001))).map((e) => e.type)).toEqual(["start", "dropped"]);
+    expect(v.feed(cat(noise(0.5, 0.001), voice(0.08), noise(1.2, 0.001))).map((e) => e.type)).toEqual([
+      "start",
+      "dropped",
+    ]);
     const soft = cat(voice(0.5), voice(0.3, 0.006), voice(0.5), noise(1, 0.001)); // -47 dBFS dip, above release
     expect(new Vad().feed(soft).filter((e) => e.type === "end").length).toBe(1);
   });

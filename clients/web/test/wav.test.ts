@@ -1,7 +1,8 @@
 import { describe, expect, it } from "vitest";
 import { StreamResampler, decodeWav, encodeWav, resample } from "../src/wav";
 
-const tone = (hz: number, rate: number, s: number) => Float32Array.from({ length: Math.round(rate * s) }, (_, i) => 0.5 * Math.sin((2 * Math.PI * hz * i) / rate));
+const tone = (hz: number, rate: number, s: number) =>
+  Float32Array.from({ length: Math.round(rate * s) }, (_, i) => 0.5 * Math.sin((2 * Math.PI * hz * i) / rate));
 
 describe("wav", () => {
   it("encodes 16 kHz mono PCM16 that reads back", () => {
@@ -28,7 +29,7 @@ describe("wav", () => {
       expect(Math.abs(y.length - 16000)).toBeLessThanOrEqual(1);
       // zero crossings of a 440 Hz tone: 880 a second
       let crossings = 0;
-      for (let i = 1; i < y.length; i++) if ((y[i - 1] < 0) !== (y[i] < 0)) crossings++;
+      for (let i = 1; i < y.length; i++) if (y[i - 1] < 0 !== y[i] < 0) crossings++;
       expect(Math.abs(crossings - 880)).toBeLessThan(6);
     }
   });
@@ -40,6 +41,7 @@ describe("wav", () => {
     const parts: number[] = [];
     for (let i = 0; i < x.length; i += 882) parts.push(...s.push(x.slice(i, i + 882)));
     expect(Math.abs(parts.length - whole.length)).toBeLessThanOrEqual(1);
-    for (let i = 50; i < Math.min(parts.length, whole.length) - 1; i += 113) expect(Math.abs(parts[i] - whole[i])).toBeLessThan(1e-3);
+    for (let i = 50; i < Math.min(parts.length, whole.length) - 1; i += 113)
+      expect(Math.abs(parts[i] - whole[i])).toBeLessThan(1e-3);
   });
 });
