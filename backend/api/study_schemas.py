@@ -292,14 +292,23 @@ class Study(_Out):
         )
 
 
+class PresetInstruction(_Out):
+    """An instruction as POST /v1/studies takes it back (InstructionIn's fields, typed alike)."""
+
+    condition: ConditionName
+    stage: str | None
+    text: str
+
+
 class Preset(_Out):
-    """A study to create (POST /v1/studies takes it as it is, or edited)."""
+    """A study to create (POST /v1/studies takes it as it is, or edited): typed as StudyCreate is,
+    so a client passes it on without retyping it."""
 
     name: str
-    conditions: list[str]
+    conditions: list[ConditionName]
     stages: list[Stage]
     consent: list[P.ConsentText] = Field(description="the kit's template: replace it with your ethics board's text")
-    instructions: list[P.Instruction]
+    instructions: list[PresetInstruction]
     tlx: Literal["raw", "weighted"] | None
 
 

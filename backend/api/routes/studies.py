@@ -24,6 +24,7 @@ from ..study_schemas import (
     Participant,
     ParticipantCreate,
     Preset,
+    PresetInstruction,
     Prompt,
     PromptCreate,
     QuestionnaireCreate,
@@ -194,7 +195,9 @@ def paper_preset(store: StoreDep, _: Reader):
         conditions=paper_study.conditions(),
         stages=[Stage.of(s) for s in stages],
         consent=[paper_study.consent_template()],
-        instructions=paper_study.instructions(),
+        instructions=[
+            PresetInstruction(condition=i.condition, stage=i.stage, text=i.text) for i in paper_study.instructions()
+        ],
         tlx="weighted" if paper_study.tlx() == "weighted" else "raw",
     )
 

@@ -577,7 +577,7 @@ export class App {
       const capture = held ? "hold" : "listening";
       answer = await this.api.interact(
         encodeWav(audio),
-        { ...request, ...robot, capture, pointer: trace.samples },
+        { ...request, ...robot, capture, dry_run: false, pointer: trace.samples },
         crypto.randomUUID(),
       );
     } catch (e) {

@@ -1695,24 +1695,40 @@ export interface components {
         };
         /**
          * Preset
-         * @description A study to create (POST /v1/studies takes it as it is, or edited).
+         * @description A study to create (POST /v1/studies takes it as it is, or edited): typed as StudyCreate is,
+         *     so a client passes it on without retyping it.
          */
         Preset: {
             /** Conditions */
-            conditions: string[];
+            conditions: ("mrpos" | "manual")[];
             /**
              * Consent
              * @description the kit's template: replace it with your ethics board's text
              */
             consent: components["schemas"]["ConsentText"][];
             /** Instructions */
-            instructions: components["schemas"]["Instruction"][];
+            instructions: components["schemas"]["PresetInstruction"][];
             /** Name */
             name: string;
             /** Stages */
             stages: components["schemas"]["Stage"][];
             /** Tlx */
             tlx: ("raw" | "weighted") | null;
+        };
+        /**
+         * PresetInstruction
+         * @description An instruction as POST /v1/studies takes it back (InstructionIn's fields, typed alike).
+         */
+        PresetInstruction: {
+            /**
+             * Condition
+             * @enum {string}
+             */
+            condition: "mrpos" | "manual";
+            /** Stage */
+            stage: string | null;
+            /** Text */
+            text: string;
         };
         /**
          * Problem

@@ -140,7 +140,8 @@ export class ExperimenterPage {
 
   private async createPaper(): Promise<void> {
     try {
-      const created = await this.api.createStudy(await this.api.paperStudy());
+      // the paper's counting rule: ignored commands in their own column, not as actions
+      const created = await this.api.createStudy({ ...(await this.api.paperStudy()), count_ignored: false });
       this.say(
         `study “${created.name}” created: ${created.stages.map((s) => `${s.name} (${s.targets.length} targets)`).join(", ")}`,
       );

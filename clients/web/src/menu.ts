@@ -3,13 +3,16 @@
 // menu is busy and nothing else is sent. Place (by hand, no speech) is the study's manual
 // condition; in a trial the menu offers only what its condition allows.
 
+import type { Schemas } from "./api";
+
 export type Mode = "off" | "menu" | "add" | "take" | "place" | "go" | "delete" | "hand";
 export type Button = "Beacon" | "Back" | "Off" | "Add" | "Edit" | "Go" | "Delete" | "Place";
 /** The condition of the trial running on this headset, if one runs. */
 export type Condition = "mrpos" | "manual" | null;
 
 const SPOKEN: Button[] = ["Add", "Edit", "Go", "Delete"];
-export type ApiMode = "add" | "take" | "edit" | "go" | "delete";
+/** What a spoken command asks for: the server's type. */
+export type ApiMode = Schemas["Mode"];
 
 export interface Answer {
   outcome: string;

@@ -1,13 +1,10 @@
 // The paper samples the pointer every 0.1 s while the voice is active; t counts from voice onset.
 
+import type { Schemas } from "./api";
 import type { Vec3 } from "./frames";
 
-export interface PointerSample {
-  t: number;
-  x: number;
-  y: number;
-  z: number;
-}
+/** A floor hit at ``t`` seconds since voice onset: the server's type. */
+export type PointerSample = Schemas["PointerSample"];
 
 export const PERIOD_S = 0.1;
 

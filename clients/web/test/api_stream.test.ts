@@ -11,9 +11,9 @@ function reply(status: number, body: unknown, type = "application/json") {
 
 describe("api client", () => {
   it("sends the token in a header and turns problems into ApiError", async () => {
-    const seen: RequestInit[] = [];
-    const api = new Api("http://x", "tok", async (_url, init) => {
-      seen.push(init!);
+    const seen: Request[] = [];
+    const api = new Api("http://x", "tok", async (request) => {
+      seen.push(request);
       return reply(
         412,
         {
@@ -29,21 +29,24 @@ describe("api client", () => {
     expect(err).toBeInstanceOf(ApiError);
     expect(err.status).toBe(412);
     expect(err.message).toBe("stale version"); // the detail alone: "Precondition failed:" is HTTP's reason phrase
-    expect((seen[0].headers as Record<string, string>).Authorization).toBe("Bearer tok");
+    expect(seen[0].headers.get("Authorization")).toBe("Bearer tok");
+    expect(seen[0].url).toBe("http://x/v1/state");
   });
 
   it("an interaction is multipart with the WAV, the request JSON and an Idempotency-Key", async () => {
     let form: FormData | null = null,
       key = "";
-    const api = new Api("", "t", async (_u, init) => {
-      form = init!.body as FormData;
-      key = (init!.headers as Record<string, string>)["Idempotency-Key"];
+    const api = new Api("http://x", "t", async (request) => {
+      form = await request.formData();
+      key = request.headers.get("Idempotency-Key") ?? "";
       return reply(200, { outcome: "created" });
     });
-    await api.interact(new ArrayBuffer(8), { mode: "add", pointer: [{ t: 0, x: 1, y: 0, z: 2 }] }, "k1");
+    const request = { mode: "add", capture: "hold", dry_run: false, pointer: [{ t: 0, x: 1, y: 0, z: 2 }] } as const;
+    await api.interact(new ArrayBuffer(8), { ...request, pointer: [...request.pointer] }, "k1");
     expect(key).toBe("k1");
-    expect(JSON.parse(form!.get("request") as string)).toEqual({ mode: "add", pointer: [{ t: 0, x: 1, y: 0, z: 2 }] });
-    expect((form!.get("audio") as File).type).toBe("audio/wav");
+    expect(JSON.parse(form!.get("request") as string)).toEqual(request);
+    const audio = form!.get("audio") as File;
+    expect([audio.type, audio.name, audio.size]).toEqual(["audio/wav", "command.wav", 8]);
   });
 
   it("an unreachable server is an error that says so", async () => {
