@@ -187,6 +187,7 @@ describe("the inspector", () => {
     const yaml = (await box.locator("pre").textContent())!;
     expect(yaml).toMatch(/^header:\n {2}frame_id: map\npose:\n {2}position: \{x: 2, y: -1, z: 0\}/);
     await page.screenshot({ path: join(OUT, "inspector.png") });
+    expect(await axeViolations(page), "the open inspector").toEqual([]);
   });
 
   test("Tab on the focused scene goes through places, beacons and the robot", async () => {

@@ -1,6 +1,8 @@
 // Run by bench/web_client.py: how fast the scene draws a robot's map once it arrives (400 x 400
-// cells), and the frame time while the camera orbits a room of 50 beacons, dragged with the mouse
-// through three.js's OrbitControls, in headless Chromium (the renderer is named). Prints tables.
+// cells), and, while the camera orbits a room of 50, 200 and 1,000 beacons (dragged with the mouse
+// through three.js's OrbitControls, in headless Chromium; the renderer is named), the page's own
+// JavaScript per frame (the instances' sync and the tags' layout: User Timing measures the page
+// makes under ?frame-timing), three.js's draw calls apart, and the frame time. Prints tables.
 // (Before 2026-12-18 the drag's every move was a Playwright round trip and its first 10 frames were
 // dropped; the moves are now sent in the page, once a frame, and every frame of a drag counts.)
 
@@ -11,7 +13,7 @@ import { TOKEN, URL_, api, launch, open, ready } from "../e2e/harness";
 const ADMIN = process.env.MRPOS_ADMIN_TOKEN ?? "";
 const MAPS = 12,
   WARMUP = 2,
-  BEACONS = 50;
+  ROOMS = [50, 200, 1000]; // beacons orbited
 
 function quantile(xs: number[], q: number): number {
   const s = [...xs].sort((a, b) => a - b);
@@ -43,11 +45,11 @@ function roomMap(k: number): string {
   return Buffer.from(deflateSync(Buffer.from(cells.buffer))).toString("base64");
 }
 
-test("map drawn after its arrival; frame time while orbiting 50 beacons", async () => {
+test("map drawn after its arrival; the page's work per frame while orbiting 50, 200 and 1,000 beacons", async () => {
   const browser = await launch();
   const lines = ["| measure | n | median | p95 | max |", "|---|---|---|---|---|"];
   try {
-    const page = await open(browser, "", TOKEN);
+    const page = await open(browser, "?frame-timing", TOKEN);
     await ready(page);
     const renderer = await page.evaluate(() => {
       const gl = document.createElement("canvas").getContext("webgl2") as WebGL2RenderingContext;
@@ -83,61 +85,72 @@ test("map drawn after its arrival; frame time while orbiting 50 beacons", async 
     }
     lines.push(row("400 x 400 map: arrived -> decoded, laid and rendered", drawn));
     lines.push(row("400 x 400 map: sent by the robot side -> drawn (the page polls robots at 5 Hz)", sentToDrawn));
-    for (let i = 0; i < BEACONS; i++) {
-      const labels = await api<any[]>("GET", "/v1/labels");
-      await api("POST", "/v1/beacons", {
-        position: { x: -2.5 + (i % 10) * 0.55, y: 0, z: -1 + Math.floor(i / 10) * 1.0 },
-        label_id: labels[i % labels.length].id,
-      });
-    }
-    await page.waitForFunction((n) => (window as any).mrpos.drawn().beacons.length >= n, BEACONS, { timeout: 20_000 });
-    // frames while the mouse drags the camera round: rAF gaps, as the user sees them. The button is
-    // pressed through CDP; the moves are sent in the page, one a frame as a 60 Hz mouse sends them:
-    // a round trip from this process per move would load the two cores being measured.
-    const gaps: number[] = [];
-    for (let k = 0; k < 4; k++) {
-      await page.mouse.move(700, 450);
-      await page.mouse.down();
-      gaps.push(
-        ...(await page.evaluate(
-          ([x1, y1]) =>
-            new Promise<number[]>((done) => {
-              const canvas = document.getElementById("scene")!,
-                frames: number[] = [],
-                steps = 90;
-              const tick = (t: number) => {
-                frames.push(t);
-                const i = frames.length,
-                  x = 700 + ((x1 - 700) * i) / steps,
-                  y = 450 + ((y1 - 450) * i) / steps;
-                canvas.dispatchEvent(
-                  new PointerEvent("pointermove", {
-                    clientX: x,
-                    clientY: y,
-                    pointerId: 1,
-                    pointerType: "mouse",
-                    isPrimary: true,
-                    buttons: 1,
-                    bubbles: true,
-                  }),
-                );
-                if (i < steps) requestAnimationFrame(tick);
-                else done(frames.slice(1).map((f, j) => f - frames[j]));
-              };
-              requestAnimationFrame(tick);
-            }),
-          [k % 2 ? 500 : 1100, k % 2 ? 420 : 480],
-        )),
+    const labels = await api<any[]>("GET", "/v1/labels");
+    let made = 0;
+    for (const room of ROOMS) {
+      for (; made < room; made++) {
+        // a grid filling the demo room's floor, 0.2 m apart at 1,000
+        const side = Math.ceil(Math.sqrt(room));
+        await api("POST", "/v1/beacons", {
+          position: { x: -2.8 + (made % side) * (5.6 / side), y: 0, z: -1.5 + Math.floor(made / side) * (4.5 / side) },
+          label_id: labels[made % labels.length].id,
+        });
+      }
+      await page.waitForFunction((n) => (window as any).mrpos.drawn().beacons.length >= n, room, { timeout: 60_000 });
+      await page.evaluate(() => performance.clearMeasures());
+      // frames while the mouse drags the camera round: rAF gaps, as the user sees them. The button is
+      // pressed through CDP; the moves are sent in the page, one a frame as a 60 Hz mouse sends them:
+      // a round trip from this process per move would load the two cores being measured.
+      const gaps: number[] = [];
+      for (let k = 0; k < 4; k++) {
+        await page.mouse.move(700, 450);
+        await page.mouse.down();
+        gaps.push(
+          ...(await page.evaluate(
+            ([x1, y1]) =>
+              new Promise<number[]>((done) => {
+                const canvas = document.getElementById("scene")!,
+                  frames: number[] = [],
+                  steps = 90;
+                const tick = (t: number) => {
+                  frames.push(t);
+                  const i = frames.length,
+                    x = 700 + ((x1 - 700) * i) / steps,
+                    y = 450 + ((y1 - 450) * i) / steps;
+                  canvas.dispatchEvent(
+                    new PointerEvent("pointermove", {
+                      clientX: x,
+                      clientY: y,
+                      pointerId: 1,
+                      pointerType: "mouse",
+                      isPrimary: true,
+                      buttons: 1,
+                      bubbles: true,
+                    }),
+                  );
+                  if (i < steps) requestAnimationFrame(tick);
+                  else done(frames.slice(1).map((f, j) => f - frames[j]));
+                };
+                requestAnimationFrame(tick);
+              }),
+            [k % 2 ? 500 : 1100, k % 2 ? 420 : 480],
+          )),
+        );
+        await page.mouse.up();
+      }
+      const [ours, draw] = await page.evaluate(() =>
+        ["mrpos:frame-ours", "mrpos:frame-draw"].map((n) => performance.getEntriesByName(n).map((e) => e.duration)),
       );
-      await page.mouse.up();
+      const what = `orbiting ${room} beacons + 6 places + the map`;
+      lines.push(row(`${what}: the page's own JS per frame (sync + tag layout)`, ours));
+      lines.push(row(`${what}: three.js's draw calls per frame (rasteriser behind them)`, draw));
+      lines.push(row(`${what}: frame time (4 drags of 90 frames)`, gaps));
+      // rAF gaps come in whole 60 Hz intervals: the share on time says more than a quantile can
+      const onTime = gaps.filter((g) => g < 20).length;
+      lines.push(
+        `| ${what}: frames one interval after the last | ${gaps.length} | ${((100 * onTime) / gaps.length).toFixed(0)} % | | |`,
+      );
     }
-    lines.push(row(`orbiting ${BEACONS} beacons + 6 places + the map: frame time (4 drags of 90 frames)`, gaps));
-    // rAF gaps come in whole 60 Hz intervals: the share on time says more than a quantile can
-    const onTime = gaps.filter((g) => g < 20).length,
-      mean = gaps.reduce((a, b) => a + b, 0) / gaps.length;
-    lines.push(
-      `\norbit: ${onTime} of ${gaps.length} frames (${((100 * onTime) / gaps.length).toFixed(0)} %) one interval after the last, mean ${mean.toFixed(1)} ms`,
-    );
     console.log(`\nscene (Chromium headless, renderer: ${renderer})\n${lines.join("\n")}`);
   } finally {
     await browser.close();

@@ -38,6 +38,10 @@ import type { Picked } from "./inspector";
 import { conditionText } from "./robotstatus";
 import { unityQuatToThree, unityToThree, threeToUnity, type Vec3, type Quat } from "./frames";
 
+/** ``?frame-timing`` in the page's address: each frame's own work is measured (User Timing), for
+ * bench/web_client.py; off, nothing is kept (a measure a frame would grow without end). */
+const FRAME_TIMING = typeof location !== "undefined" && new URLSearchParams(location.search).has("frame-timing");
+
 const TRAIL_POINTS = 500; // the robot's last 500 positions (2 cm apart) stay drawn
 const HOME = { position: new Vector3(0, 7.5, 6.5), target: new Vector3(0, 0, -0.5) }; // the default view
 // UNREACHABLE: a beacon some robot's own map rules out (a Go sending that robot there is refused)
@@ -709,6 +713,7 @@ export class SceneView {
   }
 
   render(): void {
+    const started = performance.now();
     const colour = (id: string) => (id === this.selected ? SELECTED : this.unreachable.has(id) ? UNREACHABLE : BEACON);
     this.beaconDraw.sync(this.beacons.values(), (g) => colour(g.userData.id));
     this.pinDraw.sync(this.labels.values(), () => PIN);
@@ -725,12 +730,19 @@ export class SceneView {
       this.scene.updateMatrixWorld();
       this.drawTags();
     }
+    const laidOut = performance.now();
     this.renderer.info.reset(); // a frame's figures count both draws
     this.renderer.render(this.scene, this.camera);
     if (page) {
       this.renderer.autoClear = false; // the tags go over the frame just drawn
       this.renderer.render(this.tagLayer.scene, this.tagLayer.camera);
       this.renderer.autoClear = true;
+    }
+    if (FRAME_TIMING) {
+      // ours: the instances' sync and the tags' layout; three.js's draw calls (and, under a
+      // software renderer, the rasteriser behind them) apart
+      performance.measure("mrpos:frame-ours", { start: started, end: laidOut });
+      performance.measure("mrpos:frame-draw", { start: laidOut, end: performance.now() });
     }
   }
 

@@ -69,20 +69,50 @@ const overlaps = (a: Rect, b: Rect) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1
  * names it). ``widths`` are the tags' widths in px.
  */
 export function placeTags<T>(items: TagItem<T>[], widths: number[], keepClear: Rect[], width: number): PlacedTag<T>[] {
-  const taken = [...keepClear];
+  const taken = new RectGrid();
+  for (const r of keepClear) taken.add(r);
   const order = items.map((item, i) => ({ item, w: widths[i] })).sort((a, b) => a.item.d - b.item.d);
   const out: PlacedTag<T>[] = [];
   for (const { item, w } of order) {
     const x0 = Math.min(Math.max(item.x - w / 2, MARGIN), Math.max(MARGIN, width - MARGIN - w));
     let r: Rect = { x0, x1: x0 + w, y0: item.y - HEIGHT / 2, y1: item.y + HEIGHT / 2 };
     const at = r;
-    for (let k = 1; k <= RAISES && taken.some((t) => overlaps(r, t)); k++)
-      r = { ...at, y0: at.y0 - k * STEP, y1: at.y1 - k * STEP };
-    if (taken.some((t) => overlaps(r, t))) continue; // no room left near its place: a name over another reads as neither
-    taken.push(r);
+    for (let k = 1; k <= RAISES && taken.hits(r); k++) r = { ...at, y0: at.y0 - k * STEP, y1: at.y1 - k * STEP };
+    if (taken.hits(r)) continue; // no room left near its place: a name over another reads as neither
+    taken.add(r);
     out.push({ ...r, item, raised: r.y0 !== at.y0 });
   }
   return out;
+}
+
+/**
+ * The rectangles taken so far, bucketed by the screen cells they cover: a tag is tested against
+ * those near it only, so laying out n tags costs about n, not n² (1,000 beacons took 13 ms a frame
+ * with every tag tested against every rectangle).
+ */
+export class RectGrid {
+  private readonly cells = new Map<number, Rect[]>();
+  constructor(private readonly size = 64) {}
+
+  private *keys(r: Rect): Generator<number> {
+    const s = this.size;
+    for (let cx = Math.floor(r.x0 / s); cx <= Math.floor(r.x1 / s); cx++)
+      for (let cy = Math.floor(r.y0 / s); cy <= Math.floor(r.y1 / s); cy++) yield (cx + 32768) * 65536 + (cy + 32768);
+  }
+
+  add(r: Rect): void {
+    for (const k of this.keys(r)) {
+      const bucket = this.cells.get(k);
+      if (bucket) bucket.push(r);
+      else this.cells.set(k, [r]);
+    }
+  }
+
+  /** Whether ``r`` overlaps any rectangle added. */
+  hits(r: Rect): boolean {
+    for (const k of this.keys(r)) for (const t of this.cells.get(k) ?? []) if (overlaps(r, t)) return true;
+    return false;
+  }
 }
 
 export class TagLayer<T> {

@@ -54,3 +54,41 @@ describe("tag placement", () => {
     expect(placed.slice(0, 10).map((p) => p.item.text)).toEqual(items.slice(0, 10).map((t) => t.text)); // nearest first, all of them
   });
 });
+
+describe("the taken-rectangle grid", () => {
+  it("places exactly as testing every tag against every rectangle does", () => {
+    // a reference placement, the quadratic way the grid replaced
+    const brute = (items: TagItem<string>[], widths: number[], keep: Rect[], width: number) => {
+      const taken = [...keep];
+      const out: Rect[] = [];
+      const order = items.map((it, i) => ({ it, w: widths[i] })).sort((a, b) => a.it.d - b.it.d);
+      for (const { it, w } of order) {
+        const x0 = Math.min(Math.max(it.x - w / 2, 4), Math.max(4, width - 4 - w));
+        let r: Rect = { x0, x1: x0 + w, y0: it.y - 11, y1: it.y + 11 };
+        const at = r;
+        for (let k = 1; k <= 12 && taken.some((t) => overlap(r, t)); k++)
+          r = { ...at, y0: at.y0 - k * 24, y1: at.y1 - k * 24 };
+        if (taken.some((t) => overlap(r, t))) continue;
+        taken.push(r);
+        out.push(r);
+      }
+      return out;
+    };
+    let seed = 7;
+    const rand = () => (seed = (seed * 1103515245 + 12345) % 2 ** 31) / 2 ** 31;
+    for (let round = 0; round < 20; round++) {
+      const n = 50 + round * 20;
+      const items = Array.from({ length: n }, (_, i) =>
+        item(`t${i}`, rand() * 900 - 50, rand() * 700 - 50, rand() * 10),
+      );
+      const widths = items.map(() => 30 + rand() * 90);
+      const keep = Array.from({ length: n }, () => {
+        const x = rand() * 800,
+          y = rand() * 600;
+        return { x0: x - 8, x1: x + 8, y0: y - 8, y1: y + 8 };
+      });
+      const got = placeTags(items, widths, keep, 800).map(({ x0, x1, y0, y1 }) => ({ x0, x1, y0, y1 }));
+      expect(got).toEqual(brute(items, widths, keep, 800));
+    }
+  });
+});
