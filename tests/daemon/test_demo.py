@@ -11,6 +11,7 @@ import httpx
 import pytest
 
 from tests.support.corpus import REPO
+from tests.support.ros import posed
 from tests.support.server import bearer, free_port
 
 
@@ -53,7 +54,7 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
             # until the sim robot is localised and its daemon reports it: a Go naming no robot goes
             # only to a robot with a pose (a fixed 2 s was outrun by a busy machine)
             deadline = time.monotonic() + 30
-            while not c.get("/v1/robots").json() and time.monotonic() < deadline:
+            while not posed(c) and time.monotonic() < deadline:
                 time.sleep(0.1)
             nav = c.post(f"/v1/beacons/{b['id']}/go").json()
             deadline = time.monotonic() + 40

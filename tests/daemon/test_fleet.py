@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from tests.support.ros import add_robot, make_world, namespaced, stop_world, wait_for_daemon
+from tests.support.ros import add_robot, make_world, namespaced, posed, stop_world, wait_for_daemon
 
 
 @pytest.fixture
@@ -29,7 +29,7 @@ def fleet(tmp_path, ros_env):
 
 
 def _robots(c) -> dict[str, dict]:
-    return {r["robot_id"]: r for r in c.get("/v1/robots").json()}
+    return {r["robot_id"]: r for r in posed(c)}
 
 
 def _both_report(c) -> None:

@@ -7,7 +7,7 @@ import time
 import pytest
 
 from mrpos.daemon.frames import Colocalization, Transform, ros_yaw, yaw_quat_ros
-from tests.support.ros import make_world, stop_world, wait_for_pose
+from tests.support.ros import make_world, posed, stop_world, wait_for_pose
 
 # A co-localization that is not the identity, so that every conversion is exercised.
 TARGET = {"x": 0.5, "y": -0.25, "yaw_deg": 30.0}
@@ -178,7 +178,7 @@ def test_daemon_killed_and_restarted_sends_no_duplicate_goal_and_follows_the_dri
         # a Go naming no robot goes to one heard from lately (else 409): under load the restarted
         # daemon's first pose report can come after the drive's end (seen once in CI)
         deadline = time.monotonic() + 15
-        while c.get("/v1/robots").json()[0]["age_s"] > 0.5 and time.monotonic() < deadline:
+        while not [r for r in posed(c) if r["age_s"] < 0.5] and time.monotonic() < deadline:
             time.sleep(0.1)
         answer = c.post(f"/v1/beacons/{other['id']}/go")
         assert answer.status_code == 202, answer.text
@@ -205,9 +205,9 @@ def test_a_daemon_stopped_mid_drive_cancels_the_drive_and_says_so(world, sig):
         while world.daemon.text().count("following the backend's events") < 2 and time.monotonic() < deadline:
             time.sleep(0.1)
         deadline = time.monotonic() + 15
-        while (robot := c.get("/v1/robots").json()[0])["age_s"] > 0.5 and time.monotonic() < deadline:
+        while not (fresh := [r for r in posed(c) if r["age_s"] < 0.5]) and time.monotonic() < deadline:
             time.sleep(0.1)  # until the daemon started again has found TF and reports
-        assert robot["age_s"] < 0.5
+        [robot] = fresh
         first = robot["pose"]["position"]
         time.sleep(1.0)
         then = c.get("/v1/robots").json()[0]["pose"]["position"]

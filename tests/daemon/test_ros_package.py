@@ -20,7 +20,7 @@ import yaml
 from mrpos.daemon.config import DaemonSettings
 from mrpos.daemon.ros_params import NO_ROS, SECRET
 from tests.support.corpus import REPO
-from tests.support.ros import make_world, stop_world
+from tests.support.ros import make_world, posed, stop_world
 
 PACKAGE = REPO / "ros" / "mrpos_ros"
 FROM_LAUNCH = {"backend", "robot_id", "target_x", "target_y", "target_z", "target_yaw_deg", "cursor_file"}
@@ -160,7 +160,7 @@ def test_a_namespaced_daemon_takes_its_parameters_from_ros_and_drives_a_namespac
         [goal] = world.goals()
         assert goal["x"] == pytest.approx(0.5 + 0.9 * math.cos(math.radians(30)) + 0.4 * math.sin(math.radians(30)))
         deadline = time.monotonic() + 10
-        while not [r for r in c.get("/v1/robots").json() if r["robot_id"] == "fleet-1"]:
+        while not [r for r in posed(c) if r["robot_id"] == "fleet-1"]:
             assert time.monotonic() < deadline, "the namespaced robot's pose never came (TF in the namespace)"
             time.sleep(0.2)
 

@@ -206,12 +206,18 @@ def wait_for_daemon(world: World, timeout: float = 30) -> None:
         time.sleep(0.1)
 
 
+def posed(c: httpx.Client) -> list[dict]:
+    """The robots listed with a fresh pose: a robot that reported only its condition (not localised,
+    or its pose reports not back yet after a restart) is listed too, with none."""
+    return [r for r in c.get("/v1/robots").json() if r["pose"] is not None and not r["stale"]]
+
+
 def wait_for_pose(world: World, robot_id: str | None = None, timeout: float = 30) -> None:
     """Until ``robot_id`` (None: any robot) has reported a pose: a Go naming no robot goes only to
     a localised one."""
     deadline = time.monotonic() + timeout
     with world.client() as c:
-        while not [r for r in c.get("/v1/robots").json() if robot_id in (None, r["robot_id"])]:
+        while not [r for r in posed(c) if robot_id in (None, r["robot_id"])]:
             if time.monotonic() > deadline:
                 raise AssertionError(f"{robot_id or 'the robot'} reported no pose:\n{world.daemon.text()}")
             time.sleep(0.1)

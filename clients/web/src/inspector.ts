@@ -132,6 +132,10 @@ export class Inspector {
     if (yaml) {
       const pre = document.createElement("pre");
       pre.textContent = yaml;
+      // it scrolls sideways on a narrow panel: a keyboard must reach it to scroll it (axe:
+      // scrollable-region-focusable), and a screen reader hears what it is
+      pre.tabIndex = 0;
+      pre.setAttribute("aria-label", "the beacon as a ROS PoseStamped, YAML");
       const copy = document.createElement("button");
       copy.textContent = "Copy as ROS PoseStamped";
       copy.addEventListener("click", () => void this.copy(yaml, pre, copy));
