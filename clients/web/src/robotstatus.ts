@@ -7,7 +7,9 @@ import type { Robot } from "./api";
 export function conditionText(r: Robot): string {
   const c = r.condition;
   const parts: string[] = [];
-  if (!r.pose || c?.localised === false) parts.push("not localised: give it its initial pose");
+  if (c?.localised === false || (!r.pose && c?.localised !== true))
+    parts.push("not localised: give it its initial pose");
+  else if (!r.pose) parts.push("no pose report yet"); // localised, its pose reports not back yet (a restart)
   if (c?.navigation_ready === false) parts.push("Nav2 not active");
   if (c?.battery_pct != null) parts.push(`battery ${Math.round(c.battery_pct)} %${c.charging ? ", charging" : ""}`);
   else if (c?.charging) parts.push("charging");

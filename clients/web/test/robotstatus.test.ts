@@ -36,6 +36,10 @@ describe("a robot's condition in words", () => {
       "not localised: give it its initial pose",
     );
     expect(conditionText(robot({ condition: condition({ localised: false }) }))).toContain("not localised");
+    // localised by its own account, its pose not reported yet (its daemon's reports back off while a backend restarts)
+    expect(conditionText(robot({ pose: null, age_s: null, stale: true, condition: condition({}) }))).toBe(
+      "no pose report yet",
+    );
   });
   it("names Nav2 inactive, the battery, charging and docked", () => {
     const text = conditionText(

@@ -195,7 +195,9 @@ namespace MRPoS.Core
         {
             var c = r.Condition;
             var parts = new List<string>();
-            if (r.Pose == null || (c != null && c.Localised == false)) parts.Add("not localised: give it its initial pose");
+            bool said = c != null && c.Localised == true;
+            if ((c != null && c.Localised == false) || (r.Pose == null && !said)) parts.Add("not localised: give it its initial pose");
+            else if (r.Pose == null) parts.Add("no pose report yet");  // localised, its pose reports not back yet (a restart)
             if (c != null && c.NavigationReady == false) parts.Add("Nav2 not active");
             if (c != null && c.BatteryPct.HasValue)
                 parts.Add("battery " + System.Math.Round(c.BatteryPct.Value, System.MidpointRounding.AwayFromZero).ToString(System.Globalization.CultureInfo.InvariantCulture) + " %" + (c.Charging == true ? ", charging" : ""));
