@@ -98,22 +98,18 @@ class Daemon:
         """Resume at the persisted cursor where it is of the backend's log; else start at its end.
         A first start acts on what happens from now on, not on old requests; a cursor of another log
         (the backend's database made anew) names nothing there, and following it would skip events."""
-        if log_id is None:  # a backend from before logs had ids
-            if self.cursor.seq is None or self.cursor.seq > head:
-                self.cursor.reset(head)
-            return
         if self.cursor.of_another_log(log_id, head):
             if self.cursor.seq is not None:
                 log.warning(
                     "cursor %d is of another event log than the backend's (%s, last event %d); starting at %d",
                     self.cursor.seq,
-                    log_id,
+                    log_id or "a backend that names none",
                     head,
                     head,
                 )
             self.cursor.reset(head, log_id)
-        elif self.cursor.log is None:
-            self.cursor.reset(self.cursor.seq or 0, log_id)  # an old cursor learns its log
+        elif log_id is not None and self.cursor.log is None:
+            self.cursor.learn_log(log_id)
 
     def handle(self, event: dict) -> None:
         try:

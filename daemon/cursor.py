@@ -52,11 +52,18 @@ class Cursor:
         self.seq, self.handled, self.log = seq, [], log
         self._save()
 
-    def of_another_log(self, log: str, head: int) -> bool:
-        """Whether this cursor cannot be followed on the backend's ``log`` (whose last event is ``head``)."""
+    def learn_log(self, log: str) -> None:
+        """A cursor kept before logs had ids is of the backend's ``log`` (of_another_log said so):
+        it keeps its place and the navigations it handled, and now names its log."""
+        self.log = log
+        self._save()
+
+    def of_another_log(self, log: str | None, head: int) -> bool:
+        """Whether this cursor cannot be followed on the backend's ``log`` (whose last event is
+        ``head``; None: a backend that names no log)."""
         if self.seq is None:
             return True
-        if self.log is None:  # kept before logs had ids: only a seq past the end tells
+        if self.log is None or log is None:  # one side unnamed: only a seq past the end tells
             return self.seq > head
         return self.log != log
 

@@ -146,7 +146,15 @@ def test_a_cursor_is_of_one_log_and_one_kept_before_logs_had_ids_is_judged_by_it
     assert not again.of_another_log("L1", 12) and again.of_another_log("L2", 50)  # a higher head is no excuse
     legacy = Cursor(tmp_path / "legacy.json")
     legacy.advance(30)  # no log recorded
+    legacy.mark_handled("n1")
     assert not legacy.of_another_log("L1", 40) and legacy.of_another_log("L1", 20)
+    assert not again.of_another_log(None, 12) and again.of_another_log(None, 11)  # a backend naming no log
+    # a daemon started on it against a backend that names its log: the cursor learns the log and
+    # keeps its place and what it handled (a goal sent before the upgrade is not sent again)
+    d = Daemon(DaemonSettings(robot_id="r1", cursor_file=tmp_path / "legacy.json"), backend({}), RecordingNavigator())
+    d._follow_from("L1", 40)
+    kept = Cursor(tmp_path / "legacy.json")
+    assert (kept.log, kept.seq, kept.was_handled("n1")) == ("L1", 30, True)
 
 
 def test_after_the_log_started_over_a_go_older_than_the_old_logs_last_word_is_history(tmp_path):
