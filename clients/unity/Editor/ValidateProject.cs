@@ -17,14 +17,15 @@ namespace MRPoS.Editor
         public const string BeaconLayer = "MRPoS Beacons";
         const string SampleScene = "HandMenuScene";
 
-        static readonly PlayerSettings.WSACapability[] Capabilities =
+        // Each capability, and its name in Package.appxmanifest (which Unity writes at the first build only).
+        static readonly (PlayerSettings.WSACapability Setting, string InManifest)[] Capabilities =
         {
-            PlayerSettings.WSACapability.InternetClientServer,      // talk to the backend
-            PlayerSettings.WSACapability.PrivateNetworkClientServer, // ... on the lab's LAN
-            PlayerSettings.WSACapability.Microphone,                 // voice commands
-            PlayerSettings.WSACapability.WebCam,                     // Vuforia's image target
-            PlayerSettings.WSACapability.SpatialPerception,          // the device's spatial tracking, which Vuforia's extended tracking uses
-            PlayerSettings.WSACapability.GazeInput,                  // eye gaze: HandMenuBase opens on gaze
+            (PlayerSettings.WSACapability.InternetClientServer, "internetClientServer"),             // talk to the backend
+            (PlayerSettings.WSACapability.PrivateNetworkClientServer, "privateNetworkClientServer"), // ... on the lab's LAN
+            (PlayerSettings.WSACapability.Microphone, "microphone"),                                 // voice commands
+            (PlayerSettings.WSACapability.WebCam, "webcam"),                                         // Vuforia's image target
+            (PlayerSettings.WSACapability.SpatialPerception, "spatialPerception"), // the device's spatial tracking, which Vuforia's extended tracking uses
+            (PlayerSettings.WSACapability.GazeInput, "gazeInput"),                 // eye gaze: HandMenuBase opens on gaze
         };
 
         sealed class Finding
@@ -75,12 +76,12 @@ namespace MRPoS.Editor
                     Fix = () => PlayerSettings.insecureHttpOption = InsecureHttpOption.AlwaysAllowed,
                 };
             foreach (var c in Capabilities)
-                if (!PlayerSettings.WSA.GetCapability(c))
+                if (!PlayerSettings.WSA.GetCapability(c.Setting))
                 {
-                    var capability = c;
+                    var capability = c.Setting;
                     yield return new Finding
                     {
-                        Problem = "UWP capability " + c + " is off (Player ▸ Publishing Settings ▸ Capabilities).",
+                        Problem = "UWP capability " + capability + " is off (Player ▸ Publishing Settings ▸ Capabilities).",
                         Fix = () => PlayerSettings.WSA.SetCapability(capability, true),
                     };
                 }
@@ -111,17 +112,6 @@ namespace MRPoS.Editor
                     "put the beacon prefab on it so that Take, Go and Delete find the beacon under the hand ray." };
         }
 
-        // What each capability is called in Package.appxmanifest (Unity writes it at the first build only).
-        static readonly Dictionary<PlayerSettings.WSACapability, string> ManifestNames = new Dictionary<PlayerSettings.WSACapability, string>
-        {
-            { PlayerSettings.WSACapability.InternetClientServer, "internetClientServer" },
-            { PlayerSettings.WSACapability.PrivateNetworkClientServer, "privateNetworkClientServer" },
-            { PlayerSettings.WSACapability.Microphone, "microphone" },
-            { PlayerSettings.WSACapability.WebCam, "webcam" },
-            { PlayerSettings.WSACapability.SpatialPerception, "spatialPerception" },
-            { PlayerSettings.WSACapability.GazeInput, "gazeInput" },
-        };
-
         /// <summary>
         /// Unity keeps an existing Visual Studio solution's Package.appxmanifest, so a capability turned on
         /// after the first build never reaches the app: the manifest on disk is checked too.
@@ -133,7 +123,7 @@ namespace MRPoS.Editor
             foreach (var manifest in System.IO.Directory.GetFiles(build, "Package.appxmanifest", System.IO.SearchOption.AllDirectories))
             {
                 var text = System.IO.File.ReadAllText(manifest);
-                var missing = Capabilities.Where(c => !text.Contains("Name=\"" + ManifestNames[c] + "\"")).Select(c => ManifestNames[c]).ToList();
+                var missing = Capabilities.Select(c => c.InManifest).Where(name => !text.Contains("Name=\"" + name + "\"")).ToList();
                 if (missing.Count > 0)
                     yield return new Finding
                     {
