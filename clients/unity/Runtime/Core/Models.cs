@@ -225,10 +225,12 @@ namespace MRPoS.Core
         [DataMember(Name = "position", Order = 2)] public Vec3 Position;
     }
 
+    /// <summary>POST /v1/beacons and PATCH /v1/beacons/{id}: a pose, and the gesture's time where placed by hand.</summary>
     [DataContract]
-    internal class BeaconMove
+    public class BeaconPlace
     {
         [DataMember(Name = "position", Order = 0)] public Vec3 Position;
         [DataMember(Name = "rotation", Order = 1)] public Quat Rotation;
+        [DataMember(Name = "placed_in_s", Order = 2, EmitDefaultValue = false)] public double? PlacedInS;
     }
 }

@@ -118,12 +118,15 @@ namespace MRPoS.Core
             return new Versioned<Beacon> { Value = Parse<Beacon>(r), ETag = etag };
         }
 
-        /// <summary>Move a beacon; with <paramref name="ifMatch"/> the move is refused (412) if someone moved it since.</summary>
-        public async Task<Beacon> MoveBeaconAsync(string id, Vec3 position, Quat rotation, string ifMatch = null)
+        /// <summary>
+        /// Move a beacon; with <paramref name="ifMatch"/> the move is refused (412) if someone moved it since.
+        /// <paramref name="placedInS"/>: moved by hand (the manual condition's Edit), the gesture's time.
+        /// </summary>
+        public async Task<Beacon> MoveBeaconAsync(string id, Vec3 position, Quat rotation, string ifMatch = null, double? placedInS = null)
         {
             var headers = new Dictionary<string, string>();
             if (ifMatch != null) headers["If-Match"] = ifMatch;
-            var body = new BeaconMove { Position = position, Rotation = rotation };
+            var body = new BeaconPlace { Position = position, Rotation = rotation, PlacedInS = placedInS };
             return Parse<Beacon>(await SendJson("PATCH", "/v1/beacons/" + id, body, headers).ConfigureAwait(false));
         }
 
@@ -132,13 +135,6 @@ namespace MRPoS.Core
         {
             var body = new BeaconPlace { Position = position, Rotation = rotation, PlacedInS = placedInS };
             return Parse<Beacon>(await SendJson("POST", "/v1/beacons", body).ConfigureAwait(false));
-        }
-
-        /// <summary>A beacon moved by hand (the manual condition's Edit).</summary>
-        public async Task<Beacon> MoveBeaconByHandAsync(string id, Vec3 position, Quat rotation, double placedInS)
-        {
-            var body = new BeaconPlace { Position = position, Rotation = rotation, PlacedInS = placedInS };
-            return Parse<Beacon>(await SendJson("PATCH", "/v1/beacons/" + id, body).ConfigureAwait(false));
         }
 
         /// <summary>What the experimenter sent this device to show now, or null.</summary>

@@ -34,14 +34,6 @@ namespace MRPoS.Core
         [DataMember(Name = "text")] public string Text;
     }
 
-    [DataContract]
-    public class BeaconPlace
-    {
-        [DataMember(Name = "position", Order = 0)] public Vec3 Position;
-        [DataMember(Name = "rotation", Order = 1)] public Quat Rotation;
-        [DataMember(Name = "placed_in_s", Order = 2, EmitDefaultValue = false)] public double? PlacedInS;
-    }
-
     public static class StudyCondition
     {
         /// <summary>

@@ -214,7 +214,7 @@ namespace MRPoS.Unity
             try
             {
                 var b = placed.BeaconId != null
-                    ? await Client.MoveBeaconByHandAsync(placed.BeaconId, placed.Position, placed.Rotation, placed.Seconds)
+                    ? await Client.MoveBeaconAsync(placed.BeaconId, placed.Position, placed.Rotation, placedInS: placed.Seconds)
                     : await Client.PlaceBeaconAsync(placed.Position, placed.Rotation, placed.Seconds);
                 ShowBeacon(b);
                 Show((placed.BeaconId != null ? "moved" : "placed") + " a beacon facing " + b.Rotation.UnityYaw().ToString("0") + "\u00b0");

@@ -233,7 +233,7 @@ namespace MRPoS.Core.Tests
             var placed = hand.Last;
             var beacon = headset.PlaceBeaconAsync(placed.Position, placed.Rotation, placed.Seconds).GetAwaiter().GetResult();
             Assert.That(beacon.Rotation.UnityYaw(), Is.EqualTo(90).Within(1e-6));
-            var moved = headset.MoveBeaconByHandAsync(beacon.Id, new Vec3(0.7, 0, 1.2), beacon.Rotation, 2.2).GetAwaiter().GetResult();
+            var moved = headset.MoveBeaconAsync(beacon.Id, new Vec3(0.7, 0, 1.2), beacon.Rotation, placedInS: 2.2).GetAwaiter().GetResult();
             Assert.AreEqual(2, moved.Version);
             var after = headset.CurrentTrialAsync().GetAwaiter().GetResult();
             Assert.AreEqual(1, after.Metrics.Adds, "the same Add the web's manual placement records");
