@@ -160,7 +160,6 @@ def test_results_are_known_by_command_id_and_the_robots_condition_comes_back(kac
     (kachaka-api's own wait matches by id); a command someone else starts ends ours as canceled;
     the battery and the dock as the Kachaka reports them reach GET /v1/robots."""
     from kachaka_api import KachakaApiClient
-    from kachaka_api.generated import kachaka_api_pb2 as pb2
 
     w, sim = kachaka
     with w.client() as c:
@@ -183,7 +182,6 @@ def test_results_are_known_by_command_id_and_the_robots_condition_comes_back(kac
         other = KachakaApiClient(w.daemon_args[w.daemon_args.index("--kachaka-target") + 1])
         other.move_to_pose(0.0, 0.0, 0.0, wait_for_completion=False)  # the Kachaka app, say
         assert w.wait_status(c, nav["id"], {"canceled", "failed", "succeeded"})["status"] == "canceled"
-        assert pb2  # the generated module the stand-in serves
 
 
 def test_a_kachaka_lost_mid_drive_ends_the_navigation_failed_with_the_reason(tmp_path):
