@@ -33,6 +33,19 @@ export interface Command {
   truth: Truth[];
 }
 
+/** A spoken Add of recording ``id`` sent straight to POST /v1/interactions on the page's token,
+ * as the page would send it: what a manual trial must refuse. */
+export async function spokenAdd(id = "u01_enus"): Promise<Response> {
+  const form = new FormData();
+  form.append("audio", new Blob([readFileSync(join(SPEECH, `${id}.wav`))], { type: "audio/wav" }), "say.wav");
+  form.append("request", JSON.stringify({ mode: "add", pointer: [] }));
+  return fetch(`${URL_}/v1/interactions`, {
+    method: "POST",
+    headers: { Authorization: `Bearer ${TOKEN}` },
+    body: form,
+  });
+}
+
 export function command(id: string): Command {
   const trace = JSON.parse(readFileSync(join(SPEECH, "pointer", `${id}.json`), "utf8"));
   return { id, wav: join(SPEECH, `${id}.wav`), pointer: trace.pointer, truth: trace.truth };

@@ -6,13 +6,9 @@ import { afterEach, beforeEach, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
 import { TLX_KEYS, TLX_PAIRS } from "../src/questionnaire";
-import { readFileSync } from "node:fs";
 import { placeTarget, targetToWorld } from "../src/frames";
 import { aim, drag as rayDrag, layMarker, squeeze, trigger } from "./xr-input";
 import {
-  OUT,
-  TOKEN,
-  URL_,
   api,
   axeViolations,
   beaconAt,
@@ -21,9 +17,11 @@ import {
   command,
   launch,
   open,
+  OUT,
   pageWith,
   ready,
   speakPointing,
+  spokenAdd,
   yawDeg,
 } from "./harness";
 
@@ -356,14 +354,7 @@ describe("the experimenter's page", () => {
           .toBe(2);
         await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("2 add, 1 edit");
         // a spoken command in the manual trial: refused, and counted as an attempt
-        const form = new FormData();
-        form.append("audio", new Blob([readFileSync(command("u01_enus").wav)], { type: "audio/wav" }), "say.wav");
-        form.append("request", JSON.stringify({ mode: "add", pointer: [] }));
-        const spoken = await fetch(`${URL_}/v1/interactions`, {
-          method: "POST",
-          headers: { Authorization: `Bearer ${TOKEN}` },
-          body: form,
-        });
+        const spoken = await spokenAdd();
         expect(spoken.status).toBe(409);
         await expect.poll(() => page.textContent("#trial-live"), { timeout: 10_000 }).toContain("1 refused");
         await page.evaluate(() => scrollTo(0, 0)); // the whole session at a glance

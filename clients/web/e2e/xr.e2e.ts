@@ -5,8 +5,7 @@
 import { afterAll, beforeAll, describe, expect, test } from "vitest";
 import { join } from "node:path";
 import type { Browser } from "playwright-core";
-import { readFileSync } from "node:fs";
-import { OUT, TOKEN, URL_, api, atTruth, command, joined, launch, open, ready, yawDeg } from "./harness";
+import { api, atTruth, joined, launch, open, OUT, ready, spokenAdd, yawDeg } from "./harness";
 import { aim, drag, layMarker, squeeze, trigger, type Input } from "./xr-input";
 import { placeTarget, targetToWorld } from "../src/frames";
 
@@ -123,14 +122,7 @@ describe("immersive-ar (emulated Quest 3)", () => {
       expect(Math.hypot(pinched.position.x + 1.0, pinched.position.z - 2.0)).toBeLessThan(0.05);
       expect(180 - Math.abs(yawDeg(pinched.rotation))).toBeLessThan(3);
       // a spoken command in the manual trial: refused, and counted as an attempt
-      const form = new FormData();
-      form.append("audio", new Blob([readFileSync(command("u01_enus").wav)], { type: "audio/wav" }), "say.wav");
-      form.append("request", JSON.stringify({ mode: "add", pointer: [] }));
-      const spoken = await fetch(`${URL_}/v1/interactions`, {
-        method: "POST",
-        headers: { Authorization: `Bearer ${TOKEN}` },
-        body: form,
-      });
+      const spoken = await spokenAdd();
       expect(spoken.status).toBe(409);
       expect((await spoken.json()).type).toBe("urn:mrpos:problem:spoken-commands-off");
       const ended = await asAdmin("POST", `/v1/trials/${trial.id}/end`);
