@@ -1,7 +1,9 @@
 """Browser client benchmark: end of speech -> beacon drawn in the page, page load time, a robot's
 400 x 400 map drawn after it arrives, and the frame time while orbiting 50 beacons.
 
-Starts ``mrpos demo --no-robot`` (models loaded, the paper's room) serving the production build,
+Starts ``mrpos demo --no-robot`` (models loaded, the paper's room) serving the test build (the
+production page with the hooks the specs read, window.mrpos; the XR emulator loads only with
+?emulate-xr, which the specs never ask for),
 then drives Debian's Chromium over every shared Add command: the recording is the microphone,
 the mouse follows the command's pointer trace. The first two commands are warm-up. Then the
 scene: maps PUT through the API as a robot's daemon would (admin token), and mouse drags through
@@ -44,7 +46,7 @@ def main() -> None:
     ap.add_argument("--only", choices=sorted(SPECS), help="run one of the two specs (default: both)")
     args = ap.parse_args()
     specs = [SPECS[args.only]] if args.only else list(SPECS.values())
-    subprocess.run(["npm", "run", "--silent", "build"], cwd=WEB, check=True)
+    subprocess.run(["npm", "run", "--silent", "build:test"], cwd=WEB, check=True)
     tmp = Path(tempfile.mkdtemp())
     port = free_port()
     log = open(tmp / "demo.log", "w+")
@@ -63,6 +65,7 @@ def main() -> None:
             "warning",
         ],
         cwd=ROOT,
+        env={**os.environ, "MRPOS_WEB_DIR": str(WEB / "dist-test")},
         stdout=log,
         stderr=subprocess.STDOUT,
     )

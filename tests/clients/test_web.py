@@ -70,6 +70,7 @@ def test_the_production_page_is_small_offline_and_carries_no_emulator():
     assert total < BUDGET_GZ, f"{total / 1024:.0f} kB gzipped"
     text = "".join(p.read_text(errors="ignore") for p in assets) + (dist / "index.html").read_text()
     assert "SyntheticEnvironmentModule" not in text and "metaQuest3" not in text  # IWER is for test builds
+    assert ".mrpos=" not in text.replace(" ", "")  # so are the hooks tests read (window.mrpos)
     assert not re.search(r"""(src|href)=["']https?://""", text)  # nothing from a CDN
     assert (dist / "capture-worklet.js").is_file() and (dist / "marker.svg").is_file()
 

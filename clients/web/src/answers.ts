@@ -71,7 +71,7 @@ export class AnswerBox {
     }
   }
 
-  error(e: Error): void {
+  fail(e: Error): void {
     this.box.replaceChildren(line("error", e.message));
     if (e instanceof ApiError && e.status === 401) this.onUnauthorized();
   }

@@ -1,7 +1,8 @@
 // The History panel: the audit log as a person reads it, time travel, and undo — of one event
 // from the list, or (U) of the last change made from this page.
 
-import type { Api, ApiEvent, State } from "./api";
+import type { ApiEvent, State } from "./api";
+import type { PanelContext } from "./context";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -55,22 +56,16 @@ export function undoWarning(e: ApiEvent, state: State): string | null {
   return `undoing event ${e.seq} deletes “${name}”, which ${facing} beacon${facing > 1 ? "s face" : " faces"}: press Undo again to go ahead`;
 }
 
-export interface HistoryHost {
-  api: Api;
-  state(): State;
-  labelNames(): Map<string, string>;
-  say(text: string): void; // the answer line
-  fail(e: Error): void;
-  show(state: State): void; // the scene as of the slider (or live)
-}
-
 export class HistoryPanel {
   private travelAt: number | null = null;
   /** The compensating event of this page's latest History undo, while that is its latest change. */
   private lastListUndo: number | null = null;
   private early: ApiEvent[] | null = null; // live events that arrive while load() waits
 
-  constructor(private host: HistoryHost) {
+  constructor(private ctx: PanelContext) {
+    ctx.store.subscribe((_s, a) => {
+      if (a.type === "event") this.add(a.event);
+    });
     $("live").addEventListener("click", () => void this.travel(null));
     $("travel").addEventListener("input", (e) => void this.travel(Number((e.target as HTMLInputElement).value)));
   }
@@ -81,7 +76,7 @@ export class HistoryPanel {
 
   async load(seq: number): Promise<void> {
     this.early = [];
-    const page = await this.host.api.events(Math.max(0, seq - 50), 50);
+    const page = await this.ctx.api.events(Math.max(0, seq - 50), 50);
     // events the live stream brought while this page was on its way stay listed, once each
     const early = this.early.filter((e) => e.seq > (page.events.at(-1)?.seq ?? seq));
     this.early = null;
@@ -96,12 +91,12 @@ export class HistoryPanel {
     if (this.live) slider.value = String(head); // "now" keeps the knob at the right end
   }
 
-  add(e: ApiEvent): void {
+  private add(e: ApiEvent): void {
     this.early?.push(e);
     this.setHead(e.seq);
     const li = document.createElement("li");
     li.value = e.seq;
-    li.append(describeEvent(e, this.host.labelNames()), " ");
+    li.append(describeEvent(e, this.ctx.store.state.labelNames), " ");
     if (!UNDONE.has(e.stream_type)) {
       $("history").prepend(li);
       return;
@@ -115,21 +110,21 @@ export class HistoryPanel {
   }
 
   private async undoListed(e: ApiEvent, button: HTMLButtonElement): Promise<void> {
-    const warning = button.dataset.armed ? null : undoWarning(e, this.host.state());
+    const warning = button.dataset.armed ? null : undoWarning(e, this.ctx.store.state.room);
     if (warning) {
       button.dataset.armed = "1";
       button.textContent = "Undo anyway";
-      this.host.say(warning);
+      this.ctx.notices.say(warning);
       return;
     }
     delete button.dataset.armed;
     button.textContent = "Undo";
     try {
-      const r = await this.host.api.undoEvent(e.seq);
+      const r = await this.ctx.api.undoEvent(e.seq);
       this.lastListUndo = r.events.at(-1)?.seq ?? null;
-      this.host.say(`undone: event ${e.seq} (${e.type}); U takes this undo back`);
+      this.ctx.notices.say(`undone: event ${e.seq} (${e.type}); U takes this undo back`);
     } catch (err) {
-      this.host.fail(err as Error);
+      this.ctx.notices.fail(err as Error);
     }
   }
 
@@ -144,16 +139,16 @@ export class HistoryPanel {
       if (this.lastListUndo !== null) {
         const seq = this.lastListUndo;
         this.lastListUndo = null;
-        await this.host.api.undoEvent(seq);
-        this.host.say(`taken back: the undo (event ${seq}) — event redone`);
+        await this.ctx.api.undoEvent(seq);
+        this.ctx.notices.say(`taken back: the undo (event ${seq}) — event redone`);
         return;
       }
-      const r = await this.host.api.undoLatest();
-      this.host.say(
+      const r = await this.ctx.api.undoLatest();
+      this.ctx.notices.say(
         r.undone.length ? `undone: event${r.undone.length > 1 ? "s" : ""} ${r.undone.join(", ")}` : "nothing to undo",
       );
     } catch (err) {
-      this.host.fail(err as Error);
+      this.ctx.notices.fail(err as Error);
     }
   }
 
@@ -161,11 +156,11 @@ export class HistoryPanel {
     this.travelAt = at;
     $("travel-at").textContent = at === null ? "now" : String(at);
     try {
-      const s = await this.host.api.state(at ?? undefined);
+      const s = await this.ctx.api.state(at ?? undefined);
       if (at === null) ($("travel") as HTMLInputElement).value = String(s.seq);
-      this.host.show(s);
+      this.ctx.store.dispatch({ type: "travelled", room: s, live: at === null });
     } catch (e) {
-      this.host.fail(e as Error);
+      this.ctx.notices.fail(e as Error);
     }
   }
 }

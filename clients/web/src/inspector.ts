@@ -4,6 +4,7 @@
 import type { Robot, State } from "./api";
 import { IDENTITY, poseStampedYaml, rosYawDeg, targetToMap, yawDeg, type RosTransform } from "./frames";
 import { conditionText } from "./robotstatus";
+import type { Store } from "./store";
 
 export type Picked = { kind: "beacon" | "label" | "robot"; id: string };
 
@@ -153,4 +154,23 @@ export class Inspector {
       button.textContent = "Selected: press Ctrl+C";
     }
   }
+}
+
+/** map ← target of the first robot that reported a map (null: none did; the inspector says identity). */
+function mapFromTarget(robots: Robot[]): RosTransform | null {
+  return robots.find((r) => r.map)?.map?.map_from_target ?? null;
+}
+
+/** The inspector shows the pick, as the room, the robots (a robot picked) or the Go choice change. */
+export function bindInspector(store: Store, inspector: Inspector, actions: (p: Picked) => Action[]): void {
+  store.subscribe((s, _a, before) => {
+    const p = s.picked;
+    const changed =
+      p !== before.picked ||
+      s.room !== before.room ||
+      s.robotId !== before.robotId ||
+      (p?.kind === "robot" && s.robots !== before.robots);
+    if (!changed) return;
+    inspector.show(p ? inspect(p, s.room, s.robots, mapFromTarget(s.robots)) : null, p ? actions(p) : []);
+  });
 }

@@ -1,6 +1,7 @@
 // The Navigations panel: the robot's recent goals, their status, and Cancel while one is open.
 
-import type { Api, Navigation, State } from "./api";
+import type { Navigation, State } from "./api";
+import type { PanelContext } from "./context";
 
 export const DONE = new Set(["succeeded", "failed", "canceled", "replaced", "rejected", "sent"]);
 
@@ -29,28 +30,33 @@ export function describeNavigation(n: Navigation, state: State, labelNames: Map<
 export class NavigationsPanel {
   constructor(
     private list: HTMLElement,
-    private api: Api,
-    private fail: (e: Error) => void,
-    private listed: (navs: Navigation[]) => void = () => {},
-  ) {}
+    private ctx: PanelContext,
+  ) {
+    ctx.store.subscribe((st, a, before) => {
+      if (a.type === "event" && a.event.type.startsWith("Navigation")) void this.refresh();
+      if (st.navigations !== before.navigations || st.labelNames !== before.labelNames) this.paint();
+    });
+  }
 
-  async refresh(state: State, labelNames: Map<string, string>): Promise<void> {
-    let navs: Navigation[];
+  async refresh(): Promise<void> {
     try {
-      navs = await this.api.navigations();
+      this.ctx.store.dispatch({ type: "navigations", navigations: await this.ctx.api.navigations() });
     } catch {
-      return;
-    } // kept as shown: the next event refreshes it
-    this.listed(navs);
+      /* kept as shown: the next event refreshes it */
+    }
+  }
+
+  private paint(): void {
+    const { navigations, room, labelNames } = this.ctx.store.state;
     this.list.replaceChildren();
-    for (const n of navs.slice(0, 10)) {
+    for (const n of navigations.slice(0, 10)) {
       // the server lists the newest first
       const li = document.createElement("li");
-      li.textContent = `${describeNavigation(n, state, labelNames)} `;
+      li.textContent = `${describeNavigation(n, room, labelNames)} `;
       if (!DONE.has(n.status) && !n.cancel_requested) {
         const b = document.createElement("button");
         b.textContent = "Cancel";
-        b.addEventListener("click", () => void this.api.cancel(n.id).catch((e) => this.fail(e)));
+        b.addEventListener("click", () => void this.ctx.api.cancel(n.id).catch((e) => this.ctx.notices.fail(e)));
         li.append(b);
       }
       this.list.append(li);

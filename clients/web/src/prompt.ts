@@ -4,6 +4,7 @@
 // this device's token. Nothing shows while nothing was sent.
 
 import type { Api, ApiEvent } from "./api";
+import type { PanelContext } from "./context";
 import { CONDITION_NAMES, sheet, type Instrument, type Read } from "./questionnaire";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -37,12 +38,10 @@ export class PromptPanel {
   private read: () => Read = () => ({ missing: "the sheet" });
   private soon: number | undefined;
 
-  constructor(
-    private api: Api,
-    private say: (text: string) => void,
-    private fail: (e: Error) => void,
-    private changed: () => void,
-  ) {
+  constructor(private ctx: PanelContext) {
+    ctx.store.subscribe((_s, a) => {
+      if (a.type === "event") this.seen(a.event);
+    });
     $("prompt-form").addEventListener("submit", (e) => {
       e.preventDefault();
       void this.submit();
@@ -61,7 +60,7 @@ export class PromptPanel {
   }
 
   /** A study event may be a step sent to this device, or its end: read again, once for a burst. */
-  seen(e: ApiEvent): void {
+  private seen(e: ApiEvent): void {
     if (e.stream_type !== "study") return;
     window.clearTimeout(this.soon);
     this.soon = window.setTimeout(() => void this.refresh(), 50);
@@ -69,12 +68,12 @@ export class PromptPanel {
 
   async refresh(): Promise<void> {
     try {
-      const shown = await this.api.currentPrompt();
+      const shown = await this.ctx.api.currentPrompt();
       if (shown?.prompt.seq !== this.shown?.prompt.seq) {
         this.shown = shown;
         this.said = 0;
         this.paint();
-        this.changed();
+        this.ctx.store.dispatch({ type: "prompt", open: this.open, calibrating: this.calibrating });
       }
     } catch {
       /* the next event tries again */
@@ -139,10 +138,10 @@ export class PromptPanel {
       if (p.step !== "instructions" && p.step !== "calibration") {
         const filled = this.read();
         if ("missing" in filled) {
-          this.say(`${filled.missing}: not answered yet (every item needs an answer)`);
+          this.ctx.notices.say(`${filled.missing}: not answered yet (every item needs an answer)`);
           return;
         }
-        await this.api.answerSheet(p.study_id, {
+        await this.ctx.api.answerSheet(p.study_id, {
           participant: p.participant,
           condition: (p.condition ?? null) as "mrpos" | "manual" | null,
           instrument: p.step as Instrument,
@@ -151,17 +150,17 @@ export class PromptPanel {
           text: filled.text ?? "",
         });
       }
-      await this.api.promptDone(p.seq);
-      this.say(
+      await this.ctx.api.promptDone(p.seq);
+      this.ctx.notices.say(
         p.step === "instructions" || p.step === "calibration"
           ? "Thank you: the experimenter sees you are ready"
           : "Thank you: your answers are in",
       );
       this.shown = null;
       this.paint();
-      this.changed();
+      this.ctx.store.dispatch({ type: "prompt", open: false, calibrating: false });
     } catch (e) {
-      this.fail(e as Error);
+      this.ctx.notices.fail(e as Error);
     }
   }
 }

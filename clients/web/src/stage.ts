@@ -2,7 +2,8 @@
 // condition, stage, time since its start — and "Done" when the experimenter lets the participant
 // end it. Nothing shows while no trial runs.
 
-import type { Api, ApiEvent, Trial } from "./api";
+import type { ApiEvent, Trial } from "./api";
+import type { PanelContext } from "./context";
 import type { Condition } from "./menu";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -19,12 +20,10 @@ export class StagePanel {
   private timer: number | undefined;
   private soon: number | undefined;
 
-  /** ``onCondition``: the menu offers only what the running trial's condition allows. */
-  constructor(
-    private api: Api,
-    private say: (text: string) => void,
-    private onCondition: (c: Condition) => void,
-  ) {
+  constructor(private ctx: PanelContext) {
+    ctx.store.subscribe((_s, a) => {
+      if (a.type === "event") this.seen(a.event);
+    });
     $("stage").addEventListener("click", () => {
       $("stage-box").hidden = !$("stage-box").hidden;
       this.paint();
@@ -34,7 +33,7 @@ export class StagePanel {
 
   /** An event of the page's stream: a trial's start or end, or a beacon change while one runs (its
    * counts), is read again — once for a burst (an Add of three beacons is three events). */
-  seen(e: ApiEvent): void {
+  private seen(e: ApiEvent): void {
     if (e.stream_type !== "trial" && !(this.trial && e.stream_type === "beacon")) return;
     window.clearTimeout(this.soon);
     this.soon = window.setTimeout(() => void this.refresh(), 50);
@@ -43,13 +42,13 @@ export class StagePanel {
   /** Reads the trial running on this token. */
   async refresh(): Promise<void> {
     try {
-      this.trial = await this.api.currentTrial();
+      this.trial = await this.ctx.api.currentTrial();
     } catch {
       return;
     } // the next event tries again
     window.clearInterval(this.timer);
     if (this.trial?.running) this.timer = window.setInterval(() => this.paint(), 1000);
-    this.onCondition((this.trial?.condition as Condition) ?? null);
+    this.ctx.store.dispatch({ type: "condition", condition: (this.trial?.condition as Condition) ?? null });
     this.paint();
   }
 
@@ -67,14 +66,14 @@ export class StagePanel {
   private async done(): Promise<void> {
     if (!this.trial) return;
     try {
-      const ended = await this.api.endTrial(this.trial.id);
-      this.say(`${ended.stage} done in ${ended.metrics.duration_s.toFixed(1)} s`);
+      const ended = await this.ctx.api.endTrial(this.trial.id);
+      this.ctx.notices.say(`${ended.stage} done in ${ended.metrics.duration_s.toFixed(1)} s`);
       this.trial = null;
       window.clearInterval(this.timer);
-      this.onCondition(null);
+      this.ctx.store.dispatch({ type: "condition", condition: null });
       this.paint();
     } catch (e) {
-      this.say((e as Error).message);
+      this.ctx.notices.fail(e as Error);
     }
   }
 }
