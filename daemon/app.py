@@ -7,7 +7,9 @@ import signal
 import threading
 import time
 from datetime import datetime
+from typing import Any
 
+from mrpos.backend import wire
 from mrpos.backend.domain import payloads as P
 from mrpos.backend.domain.events import EventType
 from mrpos.backend.domain.state import TERMINAL_STATUSES, NavigationStatus
@@ -46,14 +48,14 @@ class Daemon:
         self._sent_condition: dict | None = None
         self._condition_sent_at = float("-inf")
 
-    def _report(self, navigation_id: str, status: str, **details) -> None:
+    def _report(self, navigation_id: str, status: NavigationStatus, **details: Any) -> None:
         """What the navigator says of a navigation: queued for the backend, and the goal the robot
         drives kept in the cursor from when it is taken until it ends (for a restart)."""
-        if status == "accepted":
+        if status == NavigationStatus.ACCEPTED:
             ref = self.navigator.goal_ref(navigation_id)
             if ref is not None:
                 self.cursor.drive(navigation_id, ref)
-        elif NavigationStatus(status) in TERMINAL_STATUSES:
+        elif status in TERMINAL_STATUSES:
             self.cursor.ended(navigation_id)
         self.reports(navigation_id, status, **details)
 
@@ -63,10 +65,10 @@ class Daemon:
         navigation of this robot ended with the daemon that sent it, and is reported so."""
         me, running = self.settings.robot_id, self.cursor.running
         for nav in self.backend.navigations(["requested", "accepted", "active"]):
-            nav_id = nav["id"]
-            if nav["robot_id"] != me and not (nav["robot_id"] is None and self.cursor.was_handled(nav_id)):
+            nav_id = nav.id
+            if nav.robot_id != me and not (nav.robot_id is None and self.cursor.was_handled(nav_id)):
                 continue
-            if nav["status"] == "requested" and not self.cursor.was_handled(nav_id):
+            if nav.status == "requested" and not self.cursor.was_handled(nav_id):
                 continue  # not taken yet: the event stream brings it, or it predates this daemon
             if running is not None and running["navigation_id"] == nav_id:
                 if self.navigator.adopt(nav_id, running["goal"]):
@@ -76,23 +78,23 @@ class Daemon:
             log.warning("navigation %s was open when the daemon stopped; reporting it failed", nav_id)
             self._report(
                 nav_id,
-                "failed",
+                NavigationStatus.FAILED,
                 error_code=0,
                 error_msg="the robot's daemon restarted during this navigation; say Go again",
             )
         if running is not None:  # ended while the daemon was away, or reported failed above
             self.cursor.ended(running["navigation_id"])
 
-    def _send_report(self, navigation_id: str, status: str, details: dict) -> None:
+    def _send_report(self, navigation_id: str, status: NavigationStatus, details: dict[str, Any]) -> None:
         # every report names the robot, so the navigation knows who drove it even if "accepted" was lost
         self.backend.report(navigation_id, status, **{"robot_id": self.settings.robot_id, **details})
 
     def _load_beacons(self) -> tuple[str | None, int]:
         """The beacons as the backend holds them now; returns its log and the seq they are of."""
         state = self.backend.state()
-        self._beacons = {b["id"]: target_pose(b) for b in state["beacons"]}
+        self._beacons = {b.id: target_pose(b) for b in state.beacons}
         self.navigator.set_beacons(self._beacons)
-        return state.get("log"), state["seq"]
+        return state.log, state.seq
 
     def _follow_from(self, log_id: str | None, head: int) -> None:
         """Resume at the persisted cursor where it is of the backend's log; else start at its end.
@@ -111,15 +113,15 @@ class Daemon:
         elif log_id is not None and self.cursor.log is None:
             self.cursor.learn_log(log_id)
 
-    def handle(self, event: dict) -> None:
+    def handle(self, event: wire.Event) -> None:
         try:
-            kind = EventType(event["type"])
+            kind = EventType(event.type)
         except ValueError:
             return  # a newer backend's event type: nothing this daemon acts on
-        stream_id = event["stream_id"]
+        stream_id = event.stream_id
         match kind:
             case EventType.BEACON_CREATED | EventType.BEACON_MOVED:  # they carry the whole pose
-                beacon = P.decode(kind, event["payload"])
+                beacon = P.decode(kind, event.payload)
                 if isinstance(beacon, P.BeaconCreated | P.BeaconMoved):
                     p, q = beacon.position, beacon.rotation
                     self._beacons[stream_id] = ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
@@ -130,7 +132,7 @@ class Daemon:
             case EventType.BEACON_RESTORED:
                 self._load_beacons()  # a restore carries no pose; the backend's state has it (and this republishes)
             case EventType.NAVIGATION_REQUESTED:
-                asked = P.decode(kind, event["payload"])
+                asked = P.decode(kind, event.payload)
                 if isinstance(asked, P.NavigationRequested) and asked.robot_id in (None, self.settings.robot_id):
                     if self._before_we_lost_the_old_log(event):
                         log.info("navigation %s is older than this daemon's last word from the old log", stream_id)
@@ -140,10 +142,10 @@ class Daemon:
                 if not self.navigator.cancel(stream_id):
                     log.info("cancel of %s: not this robot's current goal", stream_id)
 
-    def _before_we_lost_the_old_log(self, event: dict) -> bool:
+    def _before_we_lost_the_old_log(self, event: wire.Event) -> bool:
         if self._requests_after is None:
             return False
-        recorded = datetime.fromisoformat(event["metadata"]["recorded_at"].replace("Z", "+00:00")).timestamp()
+        recorded = datetime.fromisoformat(event.metadata.recorded_at.replace("Z", "+00:00")).timestamp()
         return recorded < self._requests_after
 
     def _navigate(self, nav_id: str) -> None:
@@ -151,11 +153,11 @@ class Daemon:
             log.info("navigation %s was sent before this restart; not sending it again", nav_id)
             return
         navigation = self.backend.navigation(nav_id)
-        if navigation["status"] != "requested" or navigation["cancel_requested"]:
-            log.info("navigation %s is %s; nothing to send", nav_id, navigation["status"])
+        if navigation.status != "requested" or navigation.cancel_requested:
+            log.info("navigation %s is %s; nothing to send", nav_id, navigation.status)
             return
         self.cursor.mark_handled(nav_id)
-        log.info("navigation %s: sending the robot to beacon %s", nav_id, navigation["beacon_id"])
+        log.info("navigation %s: sending the robot to beacon %s", nav_id, navigation.beacon_id)
         self.navigator.navigate(Goal.of(navigation))
 
     def _every(self, rate_hz: float, work, what: str) -> None:
@@ -272,8 +274,8 @@ class Daemon:
             try:
                 self.handle(event)
             except Exception:
-                log.exception("handling event %s failed", event.get("seq"))
-            self.cursor.advance(event["seq"])
+                log.exception("handling event %s failed", event.seq)
+            self.cursor.advance(event.seq)
 
     def stop(self) -> None:
         self._stop.set()

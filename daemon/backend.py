@@ -1,8 +1,9 @@
-"""The daemon's HTTP side: the event stream it follows and the reports it sends."""
+"""The daemon's HTTP side: the event stream it follows and the reports it sends, read and written
+through the backend's wire shapes (mrpos.backend.wire), so that a field the two disagree on fails
+here, by name, not as a KeyError deep in the daemon."""
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 import uuid
@@ -10,8 +11,13 @@ from collections.abc import Callable, Iterator
 
 import httpx
 from httpx_sse import connect_sse
+from pydantic import TypeAdapter
+
+from mrpos.backend import wire
 
 log = logging.getLogger("mrpos.daemon")
+_NAVIGATIONS = TypeAdapter(list[wire.Navigation])
+_ROBOTS = TypeAdapter(list[wire.Robot])
 
 
 class LogStartedOver(Exception):
@@ -46,27 +52,28 @@ class BackendClient:
         if stream is not None:
             stream.close()
 
-    def state(self) -> dict:
+    def state(self) -> wire.State:
         r = self._http.get("/v1/state")
         r.raise_for_status()
-        return r.json()
+        return wire.State.model_validate_json(r.content)
 
-    def navigation(self, navigation_id: str) -> dict:
+    def navigation(self, navigation_id: str) -> wire.Navigation:
         r = self._http.get(f"/v1/navigations/{navigation_id}")
         r.raise_for_status()
-        return r.json()
+        return wire.Navigation.model_validate_json(r.content)
 
-    def navigations(self, statuses: list[str]) -> list[dict]:
+    def navigations(self, statuses: list[str]) -> list[wire.Navigation]:
         """The newest navigations (up to 500) in these statuses, from GET /v1/navigations."""
         r = self._http.get("/v1/navigations", params={"status": statuses, "limit": 500})
         r.raise_for_status()
-        return list(r.json())
+        return _NAVIGATIONS.validate_json(r.content)
 
     def report(self, navigation_id: str, status: str, attempts: int = 4, **details) -> None:
         """A report lost to a busy or restarting backend would leave the navigation stuck, so transient
         failures are retried under one Idempotency-Key: a retry of a write that did land is answered
         from the record instead of being recorded twice."""
-        body = {"status": status, **{k: v for k, v in details.items() if v is not None}}
+        report = wire.NavigationReport.model_validate({"status": status, **details})
+        body = report.model_dump(mode="json", exclude_none=True)
         headers = {"Idempotency-Key": f"report-{uuid.uuid4()}"}
         for attempt in range(attempts):
             try:
@@ -86,32 +93,34 @@ class BackendClient:
     def robot_pose(self, robot_id: str, position, rotation) -> None:
         x, y, z = position
         qx, qy, qz, qw = rotation
-        body = {"position": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}}
-        self._http.post(f"/v1/robots/{robot_id}/pose", json=body).raise_for_status()
+        pose = wire.RobotPoseIn(position=wire.Vector3(x=x, y=y, z=z), rotation=wire.Quaternion(x=qx, y=qy, z=qz, w=qw))
+        self._http.post(f"/v1/robots/{robot_id}/pose", json=pose.model_dump(mode="json")).raise_for_status()
 
     def robot_condition(self, robot_id: str, body: dict) -> None:
-        self._http.put(f"/v1/robots/{robot_id}/condition", json=body).raise_for_status()
+        condition = wire.RobotConditionIn.model_validate(body)
+        self._http.put(f"/v1/robots/{robot_id}/condition", json=condition.model_dump(mode="json")).raise_for_status()
 
     def robot_map(self, robot_id: str, body: dict) -> str:
         """PUT the robot's map; the backend's digest of it comes back."""
-        r = self._http.put(f"/v1/robots/{robot_id}/map", json=body, timeout=60.0)
+        grid = wire.RobotMapIn.model_validate(body).model_dump(mode="json")
+        r = self._http.put(f"/v1/robots/{robot_id}/map", json=grid, timeout=60.0)
         r.raise_for_status()
-        return str(r.json()["digest"])
+        return wire.RobotMapInfo.model_validate_json(r.content).digest
 
     def held_map_digest(self, robot_id: str) -> str | None:
         """The digest of the map the backend holds for this robot (None: none), from GET /v1/robots."""
         r = self._http.get("/v1/robots")
         r.raise_for_status()
-        mine = next((x for x in r.json() if x["robot_id"] == robot_id), None)
-        return mine["map"]["digest"] if mine and mine.get("map") else None
+        mine = next((x for x in _ROBOTS.validate_json(r.content) if x.robot_id == robot_id), None)
+        return mine.map.digest if mine and mine.map else None
 
     def robot_path(self, robot_id: str, frame_id: str, points) -> None:
-        body = {"frame_id": frame_id, "poses": [{"x": x, "y": y} for x, y in points]}
-        self._http.put(f"/v1/robots/{robot_id}/path", json=body).raise_for_status()
+        path = wire.RobotPathIn(frame_id=frame_id, poses=[wire.PathPoint(x=x, y=y) for x, y in points])
+        self._http.put(f"/v1/robots/{robot_id}/path", json=path.model_dump(mode="json")).raise_for_status()
 
     def events(
         self, after: int, stop: Callable[[], bool], max_backoff_s: float = 10.0, log_id: str | None = None
-    ) -> Iterator[dict]:
+    ) -> Iterator[wire.Event]:
         """Every event after ``after`` of log ``log_id``, forever: reconnects with backoff when the
         backend goes away, and raises LogStartedOver when it comes back with another log."""
         backoff = 0.5
@@ -120,8 +129,9 @@ class BackendClient:
                 if log_id is not None:
                     page = self._http.get("/v1/events", params={"after": after, "limit": 1})
                     page.raise_for_status()
-                    if page.json()["log"] != log_id:
-                        raise LogStartedOver(page.json()["log"], page.json()["head"])
+                    held = wire.EventPage.model_validate_json(page.content)
+                    if held.log != log_id:
+                        raise LogStartedOver(held.log, held.head)
                 with connect_sse(
                     self._http,
                     "GET",
@@ -139,8 +149,8 @@ class BackendClient:
                         self.last_heard = time.time()
                         if not sse.data or sse.event in ("ping", ""):
                             continue
-                        event = json.loads(sse.data)
-                        after = event["seq"]
+                        event = wire.Event.model_validate_json(sse.data)
+                        after = event.seq
                         yield event
             except (httpx.HTTPError, ValueError, RuntimeError) as exc:  # RuntimeError: closed by stop()
                 if stop():

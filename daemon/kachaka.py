@@ -12,6 +12,8 @@ import math
 import threading
 import time
 
+from mrpos.backend.domain.state import NavigationStatus
+
 from . import planner
 from .frames import ros_yaw, yaw_quat_ros
 from .navigator import Goal, Report, TargetPose
@@ -72,10 +74,13 @@ class KachakaNavigator:
         command_id, refused = self._move(stops[0])
         if command_id is None:
             self._report(
-                nav_id, "rejected", error_code=refused, error_msg=f"Kachaka refused move_to_pose (error {refused})"
+                nav_id,
+                NavigationStatus.REJECTED,
+                error_code=refused,
+                error_msg=f"Kachaka refused move_to_pose (error {refused})",
             )
             return
-        self._report(nav_id, "accepted")
+        self._report(nav_id, NavigationStatus.ACCEPTED)
         threading.Thread(target=self._follow, args=(nav_id, stops, command_id), daemon=True).start()
 
     def _move(self, stop: tuple[float, float, float]) -> tuple[str | None, int]:
@@ -100,7 +105,12 @@ class KachakaNavigator:
             self._end(nav_id)
             log.warning("navigation %s: lost contact with the Kachaka: %s", nav_id, exc)
             detail = getattr(exc, "details", lambda: None)() or type(exc).__name__
-            self._report(nav_id, "failed", error_code=0, error_msg=f"lost contact with the Kachaka ({detail})"[:300])
+            self._report(
+                nav_id,
+                NavigationStatus.FAILED,
+                error_code=0,
+                error_msg=f"lost contact with the Kachaka ({detail})"[:300],
+            )
 
     def _drive(self, nav_id: str, stops: list[tuple[float, float, float]], command_id: str) -> None:
         for index, stop in enumerate(stops):
@@ -111,7 +121,7 @@ class KachakaNavigator:
                     where = f"stop {index + 1} of {len(stops)}"
                     self._report(
                         nav_id,
-                        "failed",
+                        NavigationStatus.FAILED,
                         error_code=refused,
                         error_msg=f"Kachaka refused move_to_pose to {where} (error {refused})",
                     )
@@ -125,17 +135,17 @@ class KachakaNavigator:
                 where = f" at stop {index + 1} of {len(stops)}" if len(stops) > 1 else ""
                 self._report(
                     nav_id,
-                    "failed",
+                    NavigationStatus.FAILED,
                     error_code=outcome,
                     error_msg=f"Kachaka move_to_pose failed{where} (error {outcome})",
                 )
                 return
         else:
             self._end(nav_id)
-            self._report(nav_id, "succeeded")
+            self._report(nav_id, NavigationStatus.SUCCEEDED)
             return
         self._end(nav_id)
-        self._report(nav_id, "canceled")
+        self._report(nav_id, NavigationStatus.CANCELED)
 
     def _until_done(self, nav_id: str, stops: list[tuple[float, float, float]], index: int, command_id: str) -> int:
         """Follow command ``command_id`` to stop ``index``: REACHED (or passed, on a route's way to its
@@ -164,7 +174,7 @@ class KachakaNavigator:
                     details = {"distance_remaining_m": round(remaining + beyond, 3)}
                     if len(stops) > 1:
                         details["waypoint"] = index
-                    self._report(nav_id, "active", **details)
+                    self._report(nav_id, NavigationStatus.ACTIVE, **details)
             else:
                 ended = self.client.stub.GetLastCommandResult(pb2.GetRequest())
                 if (

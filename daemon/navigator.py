@@ -7,9 +7,11 @@ A new robot backend is one new module with a class that has these methods, and o
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
+
+from mrpos.backend import wire
+from mrpos.backend.domain.state import NavigationStatus
 
 if TYPE_CHECKING:
     from .config import DaemonSettings
@@ -19,8 +21,12 @@ Position = tuple[float, float, float]
 Rotation = tuple[float, float, float, float]
 TargetPose = tuple[Position, Rotation]  # image-target frame, Unity axes (the API's frame)
 
-# How a backend tells the backend server what happened: (navigation id, status, **details).
-Report = Callable[..., None]
+
+class Report(Protocol):
+    """How a navigation backend tells the server what happened to a navigation: its status, and
+    details (distance_remaining_m, eta_s, waypoint, recoveries, error_code, error_msg, replaced_by)."""
+
+    def __call__(self, navigation_id: str, status: NavigationStatus, **details: Any) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -32,10 +38,10 @@ class Plan:
     points: tuple[tuple[float, float], ...]
 
 
-def target_pose(pose: dict) -> TargetPose:
-    """An API pose, or anything with its position and rotation (a beacon), as navigators take it."""
-    p, q = pose["position"], pose["rotation"]
-    return (p["x"], p["y"], p["z"]), (q["x"], q["y"], q["z"], q["w"])
+def target_pose(pose: wire.Pose | wire.Beacon) -> TargetPose:
+    """An API pose, or a beacon's, as navigators take it."""
+    p, q = pose.position, pose.rotation
+    return (p.x, p.y, p.z), (q.x, q.y, q.z, q.w)
 
 
 @dataclass(frozen=True)
@@ -55,11 +61,11 @@ class Goal:
         return self.waypoints or ((self.position, self.rotation),)
 
     @classmethod
-    def of(cls, navigation: dict) -> Goal:
+    def of(cls, navigation: wire.Navigation) -> Goal:
         """From the API's navigation (GET /v1/navigations/{id})."""
-        position, rotation = target_pose(navigation["goal"])
-        waypoints = tuple(target_pose(w["pose"]) for w in navigation.get("waypoints") or ())
-        return cls(navigation["id"], navigation["beacon_id"], position, rotation, waypoints)
+        position, rotation = target_pose(navigation.goal)
+        waypoints = tuple(target_pose(w.pose) for w in navigation.waypoints)
+        return cls(navigation.id, navigation.beacon_id, position, rotation, waypoints)
 
 
 class Navigator(Protocol):

@@ -15,21 +15,23 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from mrpos.backend.domain.state import NavigationStatus
+
 log = logging.getLogger("mrpos.daemon")
 
-Send = Callable[[str, str, dict[str, Any]], None]
+Send = Callable[[str, NavigationStatus, dict[str, Any]], None]
 
 
 class Reports:
     def __init__(self, send: Send):
         self._send = send
-        self._queue: queue.Queue[tuple[str, str, dict[str, Any]] | None] = queue.Queue()
+        self._queue: queue.Queue[tuple[str, NavigationStatus, dict[str, Any]] | None] = queue.Queue()
         self._idle = threading.Condition()
         self._pending = 0
         self._thread = threading.Thread(target=self._run, name="mrpos-reports", daemon=True)
         self._thread.start()
 
-    def __call__(self, navigation_id: str, status: str, **details: Any) -> None:
+    def __call__(self, navigation_id: str, status: NavigationStatus, **details: Any) -> None:
         with self._idle:
             self._pending += 1
         self._queue.put((navigation_id, status, details))

@@ -15,6 +15,8 @@ from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
 
+from mrpos.backend.domain.state import NavigationStatus
+
 from . import nav2_codes, occupancy, ros_params
 from .navigator import Goal, Plan, Report, TargetPose
 from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_LISTENER_QOS, TF_STATIC_QOS, transform_stamped
@@ -241,13 +243,13 @@ class DaemonNode(Node):
         if goal.waypoints:  # one topic message cannot say "then the next": refuse rather than drop stops
             self._report(
                 goal.navigation_id,
-                "rejected",
+                NavigationStatus.REJECTED,
                 error_code=3,
                 error_msg="goal_pose mode sends one pose; a route needs the nav2 or kachaka mode",
             )
             return
         self._goal_pub.publish(self.pose_msg(goal))
-        self._report(goal.navigation_id, "sent")
+        self._report(goal.navigation_id, NavigationStatus.SENT)
 
     def send_goal(self, goal: Goal) -> None:
         """Nav2's NavigateToPose (NavigateThroughPoses for a route). A goal replaces the running one
@@ -272,7 +274,7 @@ class DaemonNode(Node):
             else:
                 self._current = current
         if queued is not None:  # it never left: nothing to cancel on the robot
-            self._report(queued[1].navigation_id, "replaced", replaced_by=nav_id)
+            self._report(queued[1].navigation_id, NavigationStatus.REPLACED, replaced_by=nav_id)
         if running is not None and other_navigator:
             log.info("navigation %s waits for %s to end (another navigator)", nav_id, running.navigation_id)
             if cancel is not None:
@@ -305,7 +307,7 @@ class DaemonNode(Node):
             request = self._NavigateToPose.Goal(pose=self.pose_msg(goal))
         if not client.wait_for_server(timeout_sec=5.0):
             current.finished = True
-            self._report(nav_id, "rejected", error_code=2, error_msg=f"no action server '{name}'")
+            self._report(nav_id, NavigationStatus.REJECTED, error_code=2, error_msg=f"no action server '{name}'")
             self._ended(current)
             return
         from unique_identifier_msgs.msg import UUID
@@ -353,7 +355,7 @@ class DaemonNode(Node):
         with self._lock:
             goal, queued, self._queued = self._current, self._queued, None
         if queued is not None:
-            self._report(queued[1].navigation_id, "canceled")
+            self._report(queued[1].navigation_id, NavigationStatus.CANCELED)
         if goal is None or goal.finished or goal.handle is None:
             return
         log.info("cancelling navigation %s: the daemon stops", goal.navigation_id)
@@ -368,7 +370,7 @@ class DaemonNode(Node):
             if queued is not None:
                 self._queued = None
         if queued is not None:  # still waiting for the goal before it to end: it never leaves
-            self._report(navigation_id, "canceled")
+            self._report(navigation_id, NavigationStatus.CANCELED)
             return True
         if goal is None or goal.handle is None:
             return False
@@ -381,7 +383,10 @@ class DaemonNode(Node):
         if not handle.accepted:
             goal.finished = True
             self._report(
-                goal.navigation_id, "rejected", error_code=1, error_msg="the navigation server rejected the goal"
+                goal.navigation_id,
+                NavigationStatus.REJECTED,
+                error_code=1,
+                error_msg="the navigation server rejected the goal",
             )
             self._ended(goal)
             return
@@ -395,7 +400,7 @@ class DaemonNode(Node):
         with goal.reporting:
             if not goal.accepted:
                 goal.accepted = True
-                self._report(goal.navigation_id, "accepted")
+                self._report(goal.navigation_id, NavigationStatus.ACCEPTED)
 
     def _on_feedback(self, goal: _Running, message) -> None:
         self._report_accepted(goal)  # a server sends feedback only for a goal it accepted
@@ -421,7 +426,7 @@ class DaemonNode(Node):
             if goal.finished:
                 return
             goal.last_progress, goal.waypoint = now, waypoint
-            self._report(goal.navigation_id, "active", **details)
+            self._report(goal.navigation_id, NavigationStatus.ACTIVE, **details)
 
     def _on_result(self, goal: _Running, future) -> None:
         from action_msgs.msg import GoalStatus
@@ -433,23 +438,30 @@ class DaemonNode(Node):
             last = goal.stops - 1
             if status == GoalStatus.STATUS_SUCCEEDED and goal.stops > 1 and goal.waypoint != last:
                 # a route that succeeded reached its last stop, whether or not a feedback said so in time
-                self._report(goal.navigation_id, "active", distance_remaining_m=0.0, eta_s=0.0, waypoint=last)
+                self._report(
+                    goal.navigation_id, NavigationStatus.ACTIVE, distance_remaining_m=0.0, eta_s=0.0, waypoint=last
+                )
         if status == GoalStatus.STATUS_SUCCEEDED:
-            self._report(goal.navigation_id, "succeeded")
+            self._report(goal.navigation_id, NavigationStatus.SUCCEEDED)
         elif status == GoalStatus.STATUS_UNKNOWN:  # an adopted goal the server no longer knows
             self._report(
                 goal.navigation_id,
-                "failed",
+                NavigationStatus.FAILED,
                 error_code=0,
                 error_msg="the daemon restarted during the drive and the robot no longer knows the goal",
             )
         elif goal.replaced_by is not None:  # aborted by Nav2's preemption, or cancelled by us for it
-            self._report(goal.navigation_id, "replaced", replaced_by=goal.replaced_by)
+            self._report(goal.navigation_id, NavigationStatus.REPLACED, replaced_by=goal.replaced_by)
         elif status == GoalStatus.STATUS_CANCELED:
-            self._report(goal.navigation_id, "canceled")
+            self._report(goal.navigation_id, NavigationStatus.CANCELED)
         else:
             code = int(result.error_code)
-            self._report(goal.navigation_id, "failed", error_code=code, error_msg=failure_text(code, result.error_msg))
+            self._report(
+                goal.navigation_id,
+                NavigationStatus.FAILED,
+                error_code=code,
+                error_msg=failure_text(code, result.error_msg),
+            )
         goal.ended.set()
         self._ended(goal)
 

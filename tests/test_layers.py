@@ -1,5 +1,5 @@
 """Every import in the backend points down its layers, and the daemon uses only the backend's
-domain: a module never reaches up into what builds on it (``mrpos --help`` on a robot computer
+domain and its wire shapes: a module never reaches up into what builds on it (``mrpos --help`` on a robot computer
 then imports no web stack, no database and no speech models)."""
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ BACKEND = REPO / "backend"
 # one, and never a sibling of the same rank (inference and the store know nothing of each other)
 LAYERS = [
     {"__init__", "domain", "data"},
+    {"wire"},  # the shapes the daemon reads and writes: pydantic over the domain
     {"settings"},
     {"inference"},
     {"store"},
@@ -68,15 +69,18 @@ def test_every_backend_import_points_down_its_layers():
     assert upward(BACKEND) == []
 
 
-def test_the_daemon_uses_only_the_backends_domain():
+def test_the_daemon_uses_only_the_backends_domain_and_wire_shapes():
     used = set()
     for path in (REPO / "daemon").rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("mrpos.backend"):
-                used.add(node.module.split(".")[2] if node.module.count(".") >= 2 else "__init__")
+                if node.module == "mrpos.backend":  # "from mrpos.backend import wire"
+                    used |= {a.name for a in node.names}
+                else:
+                    used.add(node.module.split(".")[2])
             elif isinstance(node, ast.Import):
                 used |= {a.name.split(".")[2] for a in node.names if a.name.startswith("mrpos.backend.")}
-    assert used == {"domain"}, used
+    assert used == {"domain", "wire"}, used
 
 
 def test_the_check_sees_an_upward_import(tmp_path):

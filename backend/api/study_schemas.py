@@ -13,7 +13,8 @@ from ..domain.state import Consent as StudyConsent
 from ..domain.state import HeardCommand, StudyState, TrialState
 from ..domain.state import Prompt as StudyPrompt
 from ..domain.study import TrialMetrics
-from .schemas import Finite, Name, StrictInt, Vector3, _In, _Out
+from ..wire import Finite, StrictInt, Vector3, _In, _Out
+from .schemas import Name
 
 ConditionName = Literal["mrpos", "manual"]
 Code = str

@@ -19,7 +19,7 @@ from . import payloads as P
 from .errors import Conflict, Forbidden, InvalidInput
 from .events import UNDOABLE, EventType, NewEvent, RecordedEvent, StreamType
 from .geometry import Quat, Vec3, facing, normalised
-from .payloads import new_event
+from .payloads import ROUTE_MAX, new_event
 from .state import (
     REPORTS,
     TERMINAL_STATUSES,
@@ -337,9 +337,6 @@ def request_navigation(
         beacon_id=beacon.id, robot_id=robot_id, position=beacon.position, rotation=beacon.rotation, chosen=chosen
     )
     return new_event(navigation_id, StreamType.NAVIGATION, 1, EventType.NAVIGATION_REQUESTED, payload)
-
-
-ROUTE_MAX = 50  # stops in one route
 
 
 def request_route(

@@ -76,6 +76,9 @@ class BeaconMoved:
     placed_in_s: float | None = None  # moved by hand: its gesture's press to release (s)
 
 
+ROUTE_MAX = 50  # stops in one route
+
+
 @dataclass(frozen=True, slots=True)
 class Waypoint:
     """One stop of a route: a beacon and its pose when the route was asked for."""

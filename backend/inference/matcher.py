@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 from rapidfuzz import fuzz
 
 from ..domain.state import LabelState
+from .spans import words
 
-_WORD = re.compile(r"[a-z0-9']+")
 MAX_SPAN = 3  # words: the longest spoken form of a name we look for ("the coffee machine" is 2 + article)
 ACCEPT = 80.0  # rapidfuzz ratio (0-100) a span needs to count as naming a label
-SURE = 90.0  # below this the match is kept but flagged unsure (hybrid asks the LLM)
 EXACT_ONLY_BELOW = 4  # characters: short names ("TV") must match exactly; fuzzily they match noise
-
-
-def words(text: str) -> list[str]:
-    return _WORD.findall(text.lower())
 
 
 @dataclass(frozen=True)
@@ -52,20 +46,6 @@ def _spans(tokens: list[str]):
             if start + length > len(tokens):
                 break
             yield start, length, " ".join(tokens[start : start + length])
-
-
-def best_score(text: str, label: LabelState) -> float:
-    """How well any 1-3 word span of ``text`` matches any name or alias of ``label`` (0-100)."""
-    tokens = words(text)
-    return max(
-        (
-            _score(span, phrase)
-            for _, length, span in _spans(tokens)
-            for phrase, n_words, _ in _phrases([label])
-            if abs(n_words - length) <= 1
-        ),
-        default=0.0,
-    )
 
 
 def match(text: str, labels: list[LabelState]) -> list[Match]:

@@ -327,7 +327,7 @@ class Interactions:
             reason = f"heard '{text}', a route through every beacon, but {why}"
             return Plan(Result(mode=Mode.GO, outcome=Outcome.IGNORED, transcript=text, timing=timing, reason=reason))
         made = len(stops)
-        stops = stops[: decisions.ROUTE_MAX]
+        stops = stops[: P.ROUTE_MAX]
         covered = f"all {made} beacons" if made == len(stops) else f"the first {len(stops)} of {made} beacons"
 
         def route(tx: Tx) -> Result:

@@ -5,6 +5,8 @@ import time
 
 import httpx
 
+from mrpos.backend import wire
+from mrpos.backend.domain.state import NavigationStatus
 from mrpos.daemon.app import Daemon
 from mrpos.daemon.backend import BackendClient
 from mrpos.daemon.config import DaemonSettings, load
@@ -35,31 +37,63 @@ class RecordingNavigator:
         return ref.get("alive", True)
 
 
+# Every answer below is a whole one, as the server sends it: the daemon reads them through the
+# backend's wire shapes, which refuse a missing field.
+AUDIT = {"version": 1, "created_by": "t", "created_at": "2026-01-01T10:00:00.000Z"}
+AUDIT = {**AUDIT, "updated_at": AUDIT["created_at"]}
+POSE = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+
+
+def state(*beacons: dict, seq=0) -> dict:
+    return {"log": "L1", "seq": seq, "labels": [], "beacons": list(beacons)}
+
+
+def beacon(id_: str, pose: dict) -> dict:
+    return {"id": id_, **pose, "label_id": None, "deleted": False, **AUDIT, "created_seq": 1, "updated_seq": 1}
+
+
+def event(seq: int, type_: str, stream_id: str, payload: dict, recorded_at="2026-01-01T10:00:00.000Z") -> wire.Event:
+    metadata = {"actor": {"name": "t", "role": "headset"}, "recorded_at": recorded_at}
+    metadata |= {"correlation_id": None, "idempotency_key": None, "undoes": None}
+    stream_type = "navigation" if type_.startswith("Navigation") else "beacon"
+    return wire.Event.model_validate(
+        {"seq": seq, "stream_id": stream_id, "stream_type": stream_type, "version": 1, "type": type_}
+        | {"schema_version": 1, "payload": payload, "metadata": metadata}
+    )
+
+
 def backend(navigations: dict) -> BackendClient:
     def handle(request: httpx.Request) -> httpx.Response:
         if request.url.path.startswith("/v1/navigations/"):
             return httpx.Response(200, json=navigations[request.url.path.rsplit("/", 1)[1]])
         if request.url.path == "/v1/state":
-            return httpx.Response(200, json={"seq": 0, "labels": [], "beacons": []})
+            return httpx.Response(200, json=state())
         return httpx.Response(404)
 
     return BackendClient("http://backend", "t", transport=httpx.MockTransport(handle))
 
 
-def nav(status="requested", robot_id=None, cancel=False):
+def nav(status="requested", robot_id=None, cancel=False, id_="n1"):
     return {
-        "id": "n1",
+        "id": id_,
         "status": status,
         "cancel_requested": cancel,
         "beacon_id": "b1",
         "robot_id": robot_id,
         "goal": {"position": {"x": 0, "y": 0, "z": 1}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+        "waypoints": [],
+        "chosen": None,
+        "feedback": None,
+        "error_code": None,
+        "error_msg": None,
+        **AUDIT,
+        "updated_seq": 5,
     }
 
 
-def requested(robot_id=None):
+def requested(robot_id=None, recorded_at="2026-01-01T10:00:00.000Z"):
     payload = {"beacon_id": "b1", "robot_id": robot_id, **nav()["goal"]}
-    return {"seq": 5, "type": "NavigationRequested", "stream_id": "n1", "payload": payload}
+    return event(5, "NavigationRequested", "n1", payload, recorded_at)
 
 
 def daemon(tmp_path, navigations, robot_id="r1"):
@@ -92,12 +126,11 @@ def test_requests_for_other_robots_or_no_longer_pending_are_left_alone(tmp_path)
 
 def test_beacon_events_update_the_frames_and_cancel_reaches_the_node(tmp_path):
     d = daemon(tmp_path, {})
-    pose = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
-    d.handle({"seq": 1, "type": "BeaconCreated", "stream_id": "b1", "payload": pose})
+    d.handle(event(1, "BeaconCreated", "b1", POSE))
     assert d.navigator.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
-    d.handle({"seq": 2, "type": "BeaconDeleted", "stream_id": "b1", "payload": {}})
+    d.handle(event(2, "BeaconDeleted", "b1", {}))
     assert d.navigator.beacons == {}
-    d.handle({"seq": 3, "type": "NavigationCancelRequested", "stream_id": "n9", "payload": {}})
+    d.handle(event(3, "NavigationCancelRequested", "n9", {}))
     assert d.navigator.canceled == ["n9"]
 
 
@@ -162,26 +195,22 @@ def test_after_the_log_started_over_a_go_older_than_the_old_logs_last_word_is_hi
     the old log was not made to it (a database with a past swapped in), one recorded after was."""
     d = daemon(tmp_path, {"n1": nav()})
     d._requests_after = time.time()
-    old = {**requested(), "metadata": {"recorded_at": "2026-01-01T10:00:00.000Z"}}
-    d.handle(old)
+    d.handle(requested(recorded_at="2026-01-01T10:00:00.000Z"))
     assert d.navigator.sent == []
-    new = {**requested(), "metadata": {"recorded_at": "2099-01-01T10:00:00.000Z"}}
-    d.handle(new)
+    d.handle(requested(recorded_at="2099-01-01T10:00:00.000Z"))
     assert d.navigator.sent == ["n1"]
 
 
 def test_a_restored_beacon_comes_back_with_its_pose_from_the_backend(tmp_path):
-    pose = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
-
     def handle(request):
-        return httpx.Response(200, json={"seq": 3, "labels": [], "beacons": [{"id": "b1", **pose}]})
+        return httpx.Response(200, json=state(beacon("b1", POSE), seq=3))
 
     d = Daemon(
         DaemonSettings(cursor_file=tmp_path / "c.json"),
         BackendClient("http://backend", "t", transport=httpx.MockTransport(handle)),
         RecordingNavigator(),
     )
-    d.handle({"seq": 3, "type": "BeaconRestored", "stream_id": "b1", "payload": {}})
+    d.handle(event(3, "BeaconRestored", "b1", {}))
     assert d.navigator.beacons == {"b1": ((1, 0, 2), (0, 0, 0, 1))}
 
 
@@ -261,6 +290,12 @@ class MappingNavigator(RecordingNavigator):
         return self.plan
 
 
+def map_info(digest: str, sent: dict) -> dict:
+    """The server's RobotMapInfo for a map the daemon sent."""
+    kept = ("frame_id", "resolution", "width", "height", "origin", "map_from_target", "footprint_radius_m")
+    return {"digest": digest, **{k: sent[k] for k in kept}, "age_s": 0.0}
+
+
 def test_the_map_is_sent_when_it_changes_or_the_backend_lost_it_and_each_plan_once(tmp_path):
     import numpy as np
 
@@ -274,12 +309,12 @@ def test_the_map_is_sent_when_it_changes_or_the_backend_lost_it_and_each_plan_on
             sent.append((request.url.path, json.loads(request.content)))
             if request.url.path.endswith("/map"):
                 held["digest"] = f"d{len(sent)}"
-                return httpx.Response(200, json={"digest": held["digest"]})
+                return httpx.Response(200, json=map_info(held["digest"], sent[-1][1]))
             return httpx.Response(204)
         if request.url.path == "/v1/robots":
-            return httpx.Response(
-                200, json=[{"robot_id": "robot-1", "map": held["digest"] and {"digest": held["digest"]}}]
-            )
+            robot = {"robot_id": "robot-1", "pose": None, "age_s": None, "stale": True, "condition": None}
+            robot |= {"navigation": None, "path": None, "unreachable": []}
+            return httpx.Response(200, json=[robot | {"map": held["digest"] and map_info(held["digest"], sent[-1][1])}])
         return httpx.Response(404)
 
     nav = MappingNavigator()
@@ -342,21 +377,21 @@ def _reconciling(tmp_path, running, alive=True):
             assert set(request.url.params.get_list("status")) == {"requested", "accepted", "active"}
             open_ = [("A", "active", "r1"), ("B", "accepted", "r1"), ("C", "active", "r2")]
             open_ += [("D", "requested", None), ("E", "requested", "r1"), ("F", "requested", None)]
-            return httpx.Response(200, json=[{"id": i, "status": s, "robot_id": r} for i, s, r in open_])
+            return httpx.Response(200, json=[nav(status=s, robot_id=r, id_=i) for i, s, r in open_])
         reports.append((request.url.path.split("/")[3], json.loads(request.content)))
         return httpx.Response(200, json={})
 
     cursor = tmp_path / "c.json"
     cursor.write_text(json.dumps({"seq": 5, "handled": ["A", "B", "E", "F"], "running": running}))
-    nav = RecordingNavigator()
+    navigator = RecordingNavigator()
     d = Daemon(
         DaemonSettings(robot_id="r1", cursor_file=cursor),
         BackendClient("http://b", "t", httpx.MockTransport(handle)),
-        nav,
+        navigator,
     )
     d._reconcile()
     assert d.reports.flush(timeout_s=5)
-    return d, nav, reports
+    return d, navigator, reports
 
 
 def test_a_restart_follows_the_goal_the_robot_drives_and_ends_the_other_open_navigations(tmp_path):
@@ -380,14 +415,14 @@ def test_the_goal_the_robot_takes_is_kept_in_the_cursor_until_it_ends(tmp_path):
         BackendClient("http://b", "t", httpx.MockTransport(lambda r: httpx.Response(200, json={}))),
         RecordingNavigator(),
     )
-    d._report("n1", "accepted")
+    d._report("n1", NavigationStatus.ACCEPTED)
     assert json.loads((tmp_path / "c.json").read_text())["running"] == {
         "navigation_id": "n1",
         "goal": {"goal_id": "goal-of-n1"},
     }
-    d._report("n1", "active", distance_remaining_m=1.0)
+    d._report("n1", NavigationStatus.ACTIVE, distance_remaining_m=1.0)
     assert d.cursor.running is not None
-    d._report("n1", "replaced", replaced_by="n2")
+    d._report("n1", NavigationStatus.REPLACED, replaced_by="n2")
     assert json.loads((tmp_path / "c.json").read_text())["running"] is None
     assert d.reports.flush(timeout_s=5)
 
@@ -418,3 +453,17 @@ def test_a_backend_gone_away_is_tried_less_and_less_often_and_at_full_rate_once_
     assert gone <= 8, gone
     recent = [t for t in tries if t > tries[-1] - 1.0]
     assert len(recent) >= 15, len(recent)
+
+
+def test_contributing_names_every_navigator_method():
+    """A new robot's author reads CONTRIBUTING for what to write: it must list the protocol as it is."""
+    import re
+
+    from mrpos.daemon.navigator import Navigator
+    from tests.support.corpus import REPO
+
+    text = (REPO / "CONTRIBUTING.md").read_text()
+    section = text[text.index("## Add a navigation backend") :].split("\n## ", 1)[0]
+    named = set(re.findall(r"`([a-z_]+)(?:\([A-Za-z]*\))?`", section))
+    wanted = {m for m in dir(Navigator) if not m.startswith("_")}
+    assert wanted <= named, wanted - named

@@ -92,7 +92,8 @@ def _declared(launch: Path) -> set[str]:
 
 def test_the_launch_files_take_what_one_robot_and_a_fleet_need():
     arguments = _declared(PACKAGE / "launch" / "daemon.launch.py")
-    assert {"backend", "token_file", "robot_id", "namespace", "target_x", "target_y", "target_yaw_deg"} <= arguments
+    wanted = {"backend", "token_file", "robot_id", "namespace", "target_x", "target_y", "target_z", "target_yaw_deg"}
+    assert wanted <= arguments
     daemon_source = (PACKAGE / "launch" / "daemon.launch.py").read_text()
     fleet_source = (PACKAGE / "launch" / "fleet.launch.py").read_text()
     for source in (daemon_source, fleet_source):

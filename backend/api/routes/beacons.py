@@ -10,8 +10,9 @@ from fastapi import APIRouter, Query, Request, Response
 from ...domain.state import BeaconState
 from ...services import beacons as svc
 from ...store import queries
+from ...wire import Beacon
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
-from ..schemas import Beacon, BeaconCreate, BeaconPatch, json_list
+from ..schemas import BeaconCreate, BeaconPatch, json_list
 from ..snapshots import conditional, log_tag
 from ..writes import Answer
 

@@ -14,10 +14,11 @@ from sse_starlette import EventSourceResponse, ServerSentEvent
 from ...domain.events import EventType
 from ...services import history
 from ...store import recorder
+from ...wire import Event, EventPage
 from ..deps import Credentials, EditorWrite, Reader, StoreDep
 from ..holdings import Holdings
 from ..problems import Problem
-from ..schemas import Event, EventPage, UndoResult
+from ..schemas import UndoResult
 from ..signal import wait
 from ..writes import Answer
 

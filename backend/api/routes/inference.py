@@ -20,23 +20,20 @@ from ...services import interactions as svc
 from ...services.asks import Asks
 from ...store import queries
 from ...store.event_store import Tx
+from ...wire import Beacon, Navigation, Quaternion, Vector3
 from ..deps import Editor, EditorWrite, StoreDep
 from ..problems import Problem, problem_body
 from ..schemas import (
-    Beacon,
     CandidatePose,
     ClusterOut,
     ExtractRequest,
     ExtractResult,
     InteractionRequest,
     InteractionResult,
-    Navigation,
-    Quaternion,
     Question,
     QuestionAnswer,
     Timing,
     Transcription,
-    Vector3,
 )
 from ..writes import Answer, Writer
 

@@ -10,8 +10,9 @@ from fastapi import APIRouter, Query, Response
 from ...domain.state import LabelState
 from ...services import labels as svc
 from ...store import queries
+from ...wire import Label
 from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
-from ..schemas import Label, LabelCreate, LabelPatch, json_list
+from ..schemas import LabelCreate, LabelPatch, json_list
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1/labels", tags=["labels"])

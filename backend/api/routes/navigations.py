@@ -10,8 +10,9 @@ from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
 from ...store import queries
+from ...wire import Navigation, NavigationReport
 from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
-from ..schemas import GoRequest, Navigation, NavigationReport, RouteRequest
+from ..schemas import GoRequest, RouteRequest
 from ..writes import Answer
 
 router = APIRouter(prefix="/v1", tags=["navigation"])

@@ -13,8 +13,7 @@ from ...domain.errors import NotFound
 from ...domain.geometry import normalised
 from ...services import robots as svc
 from ...store import queries
-from ..deps import Reader, RobotSide, StoreDep, speaks_for
-from ..schemas import (
+from ...wire import (
     MapOrigin,
     Navigation,
     PathPoint,
@@ -33,6 +32,7 @@ from ..schemas import (
     Unreachable,
     Vector3,
 )
+from ..deps import Reader, RobotSide, StoreDep, speaks_for
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
 RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.-]+$")]

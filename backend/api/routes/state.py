@@ -7,8 +7,8 @@ from fastapi.concurrency import run_in_threadpool
 
 from ...domain.state import World
 from ...services import history
+from ...wire import Beacon, Label, State
 from ..deps import Reader, StoreDep
-from ..schemas import Beacon, Label, State
 from ..snapshots import conditional, log_tag
 
 router = APIRouter(prefix="/v1", tags=["state"])

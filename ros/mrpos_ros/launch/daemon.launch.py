@@ -11,7 +11,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
-from mrpos_ros.launching import check_namespace, check_token_file, typed
+from mrpos_ros.launching import PARAMETER_TYPES, check_namespace, check_token_file, typed
 
 ARGUMENTS = {
     "backend": ("http://127.0.0.1:8000", "the MRPoS backend's base URL"),
@@ -20,6 +20,7 @@ ARGUMENTS = {
     "namespace": ("", "the robot's ROS namespace, e.g. robot1"),
     "target_x": ("0.0", "the image target in the map: x, metres"),
     "target_y": ("0.0", "the image target in the map: y, metres"),
+    "target_z": ("0.0", "the image target in the map: z (height above the floor), metres"),
     "target_yaw_deg": ("0.0", "the image target in the map: yaw about +z, degrees"),
     "cursor_file": ("mrpos-daemon.cursor.json", "where the daemon keeps its position in the event stream"),
     "params_file": (
@@ -31,8 +32,8 @@ ARGUMENTS = {
     "respawn": ("true", "start the daemon again if it dies"),
 }
 
-# the launch arguments that are daemon parameters
-PARAMETERS = ("backend", "robot_id", "target_x", "target_y", "target_yaw_deg", "cursor_file")
+# the launch arguments that are daemon parameters (typed as the daemon declares them)
+PARAMETERS = [name for name in ARGUMENTS if name in PARAMETER_TYPES]
 
 
 def _daemon(context):
