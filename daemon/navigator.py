@@ -30,7 +30,7 @@ class Report(Protocol):
 
 
 @dataclass(frozen=True)
-class Plan:
+class PlannedPath:
     """The robot's latest planned path: ``number`` grows with each new plan."""
 
     number: int
@@ -95,7 +95,7 @@ class Navigator(Protocol):
     def robot_map(self) -> Grid | None:
         """The robot's map (map frame), or None: not known yet, or a backend without maps."""
 
-    def robot_plan(self) -> Plan | None:
+    def robot_plan(self) -> PlannedPath | None:
         """The robot's latest planned path (map frame), or None."""
 
     def condition(self) -> dict | None:

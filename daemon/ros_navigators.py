@@ -8,7 +8,7 @@ import threading
 import rclpy
 from rclpy.executors import MultiThreadedExecutor
 
-from .navigator import Goal, Plan, Report, TargetPose
+from .navigator import Goal, PlannedPath, Report, TargetPose
 from .occupancy import Grid
 from .ros_node import DaemonNode, log_through
 
@@ -45,7 +45,7 @@ class _RosNavigator:
     def robot_map(self) -> Grid | None:
         return self.node.robot_map
 
-    def robot_plan(self) -> Plan | None:
+    def robot_plan(self) -> PlannedPath | None:
         return self.node.robot_plan
 
     def condition(self) -> dict | None:

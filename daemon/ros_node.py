@@ -18,7 +18,7 @@ from rclpy.node import Node
 from mrpos.backend.domain.state import NavigationStatus
 
 from . import nav2_codes, occupancy, ros_params
-from .navigator import Goal, Plan, Report, TargetPose
+from .navigator import Goal, PlannedPath, Report, TargetPose
 from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_LISTENER_QOS, TF_STATIC_QOS, transform_stamped
 from .tf_buffer import TfBuffer
 
@@ -101,7 +101,7 @@ class DaemonNode(Node):
         self._queued: tuple[Goal, _Running] | None = None
         self._beacons: dict[str, TargetPose] = {}
         self.robot_map: occupancy.Grid | None = None
-        self.robot_plan: Plan | None = None
+        self.robot_plan: PlannedPath | None = None
         if settings.map_topic or settings.plan_topic:
             from nav_msgs.msg import OccupancyGrid
             from nav_msgs.msg import Path as PathMsg
@@ -170,7 +170,7 @@ class DaemonNode(Node):
     def _on_plan(self, msg) -> None:
         number = self.robot_plan.number + 1 if self.robot_plan else 1
         points = tuple((float(p.pose.position.x), float(p.pose.position.y)) for p in msg.poses)
-        self.robot_plan = Plan(number, msg.header.frame_id or self.settings.map_frame, points)
+        self.robot_plan = PlannedPath(number, msg.header.frame_id or self.settings.map_frame, points)
 
     # --- beacons on /tf_static ---------------------------------------------------------------
 

@@ -90,3 +90,84 @@ def test_the_check_sees_an_upward_import(tmp_path):
     (tmp_path / "domain").mkdir()
     (tmp_path / "domain" / "x.py").write_text("import mrpos.backend.api.app\n")
     assert sorted(b.split(" ", 1)[1] for b in upward(tmp_path)) == ["(domain) imports api", "(store) imports services"]
+
+
+def module_graph(root: Path, package: str) -> dict[str, set[str]]:
+    """Each module of ``root`` (dotted, under ``package``) and the modules of ``root`` it imports at
+    its top level, those for type checking (``if TYPE_CHECKING:``) too; not imports inside functions."""
+    names = {
+        ".".join((package, *p.relative_to(root).with_suffix("").parts)).removesuffix(".__init__"): p
+        for p in root.rglob("*.py")
+    }
+    graph: dict[str, set[str]] = {}
+    for name, path in names.items():
+        is_package = path.name == "__init__.py"
+        here = name.split(".") if is_package else name.split(".")[:-1]
+        found: set[str] = set()
+        body = ast.parse(path.read_text(), str(path)).body
+        checking = [n.body for n in body if isinstance(n, ast.If) and "TYPE_CHECKING" in ast.unparse(n.test)]
+        for node in body + [n for block in checking for n in block]:
+            if isinstance(node, ast.ImportFrom):
+                base = here[: len(here) - (node.level - 1)] if node.level else []
+                target = (
+                    ".".join(base + (node.module.split(".") if node.module else []))
+                    if node.level
+                    else node.module or ""
+                )
+                for a in node.names:  # a submodule named is what is loaded; a name, its module
+                    module = f"{target}.{a.name}" if f"{target}.{a.name}" in names else target
+                    if module in names:
+                        found.add(module)
+            elif isinstance(node, ast.Import):
+                found |= {a.name for a in node.names if a.name in names}
+        graph[name] = found - {name}
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """One import cycle through each module that is on one (depth-first, in name order)."""
+    found, done = [], set()
+
+    def walk(node: str, path: list[str]) -> None:
+        if node in path:
+            found.append(path[path.index(node) :] + [node])
+            return
+        if node in done:
+            return
+        for nxt in sorted(graph[node]):
+            walk(nxt, path + [node])
+        done.add(node)
+
+    for start in sorted(graph):
+        walk(start, [])
+    return found
+
+
+def test_no_module_imports_itself_round_a_circle():
+    """A circle (command -> models -> extract -> command, once; types only, one way) makes import
+    order matter and no module on it can be read, or tested, alone."""
+    for folder, package in ((BACKEND, "mrpos.backend"), (REPO / "daemon", "mrpos.daemon")):
+        graph = module_graph(folder, package)
+        assert cycles(graph) == [], cycles(graph)[:3]
+
+
+def test_the_cycle_check_sees_a_circle(tmp_path):
+    (tmp_path / "a.py").write_text("from . import b\n")
+    (tmp_path / "b.py").write_text("from .a import thing\n")
+    (tmp_path / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .d import D\n")
+    (tmp_path / "d.py").write_text("def f():\n    from . import c\n")  # at call time: no circle
+    assert cycles(module_graph(tmp_path, "pkg")) == [["pkg.a", "pkg.b", "pkg.a"]]
+    (tmp_path / "d.py").write_text("from . import c\n")
+    assert ["pkg.c", "pkg.d", "pkg.c"] in cycles(module_graph(tmp_path, "pkg"))  # a type-only circle too
+
+
+def test_routes_get_their_services_as_typed_dependencies():
+    """``request.app.state`` is a service locator: untyped, and unseen by a reader of a route's
+    signature. The composition root (api/app.py) puts one typed Services there and api/deps.py
+    alone reads it, handing each part out as an Annotated dependency."""
+    readers = [
+        str(p.relative_to(BACKEND))
+        for p in BACKEND.rglob("*.py")
+        if "app.state" in p.read_text() and p.relative_to(BACKEND).as_posix() not in ("api/app.py", "api/deps.py")
+    ]
+    assert readers == []

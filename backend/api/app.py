@@ -21,10 +21,11 @@ from ..store.robot_poses import TableRobotRegistry
 from ..store.tokens import TokenRepository
 from . import docs, openapi, problems, web
 from .connections import OncePerCause
-from .deps import single_query_values
+from .deps import Services, single_query_values
 from .gate import RedactTokens, TokenGate
 from .head import HeadAsGet
 from .headers import SecurityHeaders
+from .holdings import StreamSlots
 from .limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, me, navigations, robots, state, studies
 from .signal import CommitSignal, ElsewhereReader, watch_sqlite
@@ -48,7 +49,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
         signal = CommitSignal(asyncio.get_running_loop())
-        app.state.commit_signal = signal
+        services.commit_signal = signal
         store.on_commit(signal.notify)
         listener, watcher = None, None
         reader = ElsewhereReader(store, signal)
@@ -59,7 +60,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         elif store.changes is not None:
             watcher = asyncio.create_task(watch_sqlite(store.changes, reader, settings.sse_poll_s))
         if settings.preload_models:
-            app.state.models.preload()
+            services.models.preload()
         if long_running:
             logging.getLogger("uvicorn.access").addFilter(RedactTokens())
             # an accept that fails for want of files: one line a minute, not a traceback a try
@@ -86,15 +87,19 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         docs_url=None,  # served offline by docs.install
         redoc_url=None,
     )
-    app.state.settings = settings
-    app.state.store = store
-    app.state.tokens = TokenRepository(store.engine, store.changes)
-    app.state.models = Models(settings)
-    # replicas of one PostgreSQL database share the robots' poses; one SQLite server keeps them in memory
-    app.state.robots = TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry()
-    app.state.snapshots = Snapshots(store.changes)
-    app.state.asks = Asks()  # the questions asked instead of dropping a command, per token
-    app.state.streams = events.StreamSlots(settings.max_streams_per_token)
+    services = Services(
+        settings=settings,
+        store=store,
+        tokens=TokenRepository(store.engine, store.changes),
+        models=Models(settings),
+        # replicas of one PostgreSQL database share the robots' poses; one SQLite server keeps them in memory
+        robots=TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry(),
+        snapshots=Snapshots(store.changes),
+        asks=Asks(),
+        streams=StreamSlots(settings.max_streams_per_token),
+        speech_turns=SpeechTurns(settings.max_commands_per_token, settings.max_commands_waiting),
+    )
+    app.state.services = services  # read by api/deps.py alone
     problems.install(app)
     openapi.install(app)
     docs.install(app)
@@ -112,9 +117,8 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         idle_s=settings.body_idle_s,
         total_s=settings.body_total_s,
     )
-    app.state.speech_turns = SpeechTurns(settings.max_commands_per_token, settings.max_commands_waiting)
     app.add_middleware(  # outside the body limit: refused before it reads
-        TokenGate, tokens=app.state.tokens, turns=app.state.speech_turns, speech_paths=inference.SPEECH_PATHS
+        TokenGate, tokens=services.tokens, turns=services.speech_turns, speech_paths=inference.SPEECH_PATHS
     )
     app.add_middleware(HeadAsGet, routes=app)
     app.add_middleware(SecurityHeaders)  # outermost: problems, 413s and static files carry them too

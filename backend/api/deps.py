@@ -7,15 +7,24 @@ import hashlib
 import json
 import re
 from collections.abc import Awaitable, Callable
+from dataclasses import dataclass
 from typing import Annotated
 
 from fastapi import Depends, Header, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from ..domain.events import Actor, Role
+from ..inference.models import Models
+from ..services.asks import Asks
+from ..services.robots import RobotRegistry
+from ..settings import Settings
 from ..store.event_store import EventStore
 from ..store.tokens import TokenRepository
+from .holdings import StreamSlots
 from .problems import Problem
+from .signal import CommitSignal
+from .snapshots import Snapshots
+from .turns import SpeechTurns
 from .writes import Writer
 
 _bearer = HTTPBearer(auto_error=False, description="a token from `mrpos token create`")
@@ -24,15 +33,83 @@ _bearer = HTTPBearer(auto_error=False, description="a token from `mrpos token cr
 # Dependencies are async: FastAPI runs a sync one in a worker thread, and a thread hop per
 # dependency cost more than the work itself. The one that touches SQLite (_actor) does a single
 # indexed read on a WAL database, which never waits for writers.
-async def _store(request: Request) -> EventStore:
-    return request.app.state.store
+@dataclass
+class Services:
+    """What the composition root (app.py) builds once per app and the routes are given, each
+    through its own dependency below: the only reader of ``app.state``."""
+
+    settings: Settings
+    store: EventStore
+    tokens: TokenRepository
+    models: Models
+    robots: RobotRegistry
+    snapshots: Snapshots
+    asks: Asks  # the questions asked instead of dropping a command, per token
+    streams: StreamSlots
+    speech_turns: SpeechTurns
+    commit_signal: CommitSignal | None = None  # made by the lifespan, on the running loop
 
 
-async def _tokens(request: Request) -> TokenRepository:
-    return request.app.state.tokens
+def _services(request: Request) -> Services:
+    found: Services = request.app.state.services
+    return found
+
+
+ServicesDep = Annotated[Services, Depends(_services)]
+
+
+async def _store(s: ServicesDep) -> EventStore:
+    return s.store
+
+
+async def _tokens(s: ServicesDep) -> TokenRepository:
+    return s.tokens
+
+
+async def _settings(s: ServicesDep) -> Settings:
+    return s.settings
+
+
+async def _models(s: ServicesDep) -> Models:
+    return s.models
+
+
+async def _robots(s: ServicesDep) -> RobotRegistry:
+    return s.robots
+
+
+async def _snapshots(s: ServicesDep) -> Snapshots:
+    return s.snapshots
+
+
+async def _asks(s: ServicesDep) -> Asks:
+    return s.asks
+
+
+async def _streams(s: ServicesDep) -> StreamSlots:
+    return s.streams
+
+
+async def _speech_turns(s: ServicesDep) -> SpeechTurns:
+    return s.speech_turns
+
+
+async def _commit_signal(s: ServicesDep) -> CommitSignal:
+    if s.commit_signal is None:
+        raise RuntimeError("the commit signal is made when the app starts (its lifespan)")
+    return s.commit_signal
 
 
 StoreDep = Annotated[EventStore, Depends(_store)]
+TokensDep = Annotated[TokenRepository, Depends(_tokens)]
+SettingsDep = Annotated[Settings, Depends(_settings)]
+ModelsDep = Annotated[Models, Depends(_models)]
+RobotsDep = Annotated[RobotRegistry, Depends(_robots)]
+SnapshotsDep = Annotated[Snapshots, Depends(_snapshots)]
+AsksDep = Annotated[Asks, Depends(_asks)]
+StreamsDep = Annotated[StreamSlots, Depends(_streams)]
+SpeechTurnsDep = Annotated[SpeechTurns, Depends(_speech_turns)]
+CommitSignalDep = Annotated[CommitSignal, Depends(_commit_signal)]
 
 
 # The bearer token as sent (None without one): who is asking, and what a stream re-checks.
@@ -50,7 +127,7 @@ def identify(tokens: TokenRepository, token: str | None) -> Actor:
     return actor
 
 
-async def _actor(tokens: Annotated[TokenRepository, Depends(_tokens)], creds: Credentials) -> Actor:
+async def _actor(tokens: TokensDep, creds: Credentials) -> Actor:
     return identify(tokens, creds.credentials if creds else None)
 
 

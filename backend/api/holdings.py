@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from .problems import Problem
+
 
 class Holdings:
     def __init__(self) -> None:
@@ -29,3 +31,24 @@ class Holdings:
                     del self._held[who]
 
         return give_back
+
+
+class StreamSlots:
+    """How many event streams each token holds open: a per-token cap, so that one client's
+    reconnect loop cannot take the server's file limit or its loop's time for itself."""
+
+    def __init__(self, per_token: int):
+        self.per_token = per_token
+        self._open = Holdings()
+
+    def take(self, who: str) -> Callable[[], None]:
+        held = self._open.of(who)
+        if held >= self.per_token:
+            raise Problem(
+                429,
+                "too-many-streams",
+                f"this token has {held} event streams open, the most it may; close one (or wait for a "
+                "dropped one to be noticed) and retry",
+                headers={"Retry-After": "5"},
+            )
+        return self._open.take(who)

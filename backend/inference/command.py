@@ -12,13 +12,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import TYPE_CHECKING
 
 from .hearing import Hearing
+from .models import Models
 from .spans import Transcript
-
-if TYPE_CHECKING:  # models.py imports the extractors, which import this module
-    from .models import Models
 
 
 class Kind(StrEnum):

@@ -20,8 +20,19 @@ from typing import Protocol
 from ..domain.state import LabelState
 from ..settings import Strategy
 from . import intent, matcher, requests, spans, verify
-from .command import Judge
+from .hearing import Hearing
 from .spans import Form, Transcript
+from .verify import SupportsJudging
+
+
+class Judging(SupportsJudging, Protocol):
+    """What an extractor asks of the command's hearing (command.Judge has it; tests script it):
+    verify's judging, whether the deadline cut it short, and the other model's hearing, which
+    checks the names one model rescored."""
+
+    cut_short: bool
+
+    def other(self) -> Hearing | None: ...
 
 
 @dataclass(frozen=True)
@@ -49,7 +60,7 @@ class Extraction:
 
 class LabelExtractor(Protocol):
     def extract(
-        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judging | None = None, pointed: int | None = None
     ) -> Extraction:
         """``judge``: the command's hearing that ``text`` was read from (None: the text alone)."""
         ...
@@ -93,7 +104,7 @@ def _asked(
     found: list[verify.Mention],
     unknown: list[tuple[int, int, str]],
     notes: list[str],
-    judge: Judge | None = None,
+    judge: Judging | None = None,
     params: verify.Params = verify.CALIBRATED,
     pointed: int | None = None,
 ) -> Asked:
@@ -126,7 +137,7 @@ def _asked(
     return Asked(
         [m for *_, m in kept if m is not None],
         [(i, j, u) for i, j, u, m in kept if m is None],
-        None if reading.verdict is intent.Verdict.REQUEST else reading.why,
+        None if reading.verdict is intent.Intent.REQUEST else reading.why,
         requests.Evidence(text.text, tuple(spans_), pointed),
         [m for *_, m in named if m is not None],
         [(i, j, u) for i, j, u, m in named if m is None],
@@ -137,7 +148,7 @@ def _relation_heard(
     t: Transcript,
     places: list[tuple[int, int]],
     reading: intent.Reading,
-    judge: Judge,
+    judge: Judging,
     params: verify.Params,
     notes: list[str],
 ) -> tuple[Transcript, list[tuple[int, int]], intent.Reading] | None:
@@ -176,7 +187,7 @@ class VerifiedExtractor:
         self.params = params
 
     def extract(
-        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judging | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         by_id = {label.id: label for label in labels}
@@ -291,14 +302,14 @@ def _only_if_asked(t: Transcript, labels: list[LabelState], got: Extraction) -> 
         return got
     written = [(i, j) for i, j, _ in verify.written(t, forms_of(labels))]
     reading = intent.judge(t, written)
-    if not written or reading.verdict is intent.Verdict.REQUEST:
+    if not written or reading.verdict is intent.Intent.REQUEST:
         return got
     return Extraction([], got.method, got.extract_s, [*got.notes, reading.why], got.unknown, 0, None, reading.why)
 
 
 class MatcherExtractor:
     def extract(
-        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judging | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         found = matcher.match(text, labels)
@@ -338,7 +349,7 @@ class LlmExtractor:
         self.budget_s = budget_s
 
     def extract(
-        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judging | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         choices = supported(Transcript(text), labels)
@@ -365,7 +376,7 @@ class HybridExtractor:
         self.llm = llm
 
     def extract(
-        self, text: str, labels: list[LabelState], judge: Judge | None = None, pointed: int | None = None
+        self, text: str, labels: list[LabelState], judge: Judging | None = None, pointed: int | None = None
     ) -> Extraction:
         started = time.perf_counter()
         first = self.verified.extract(text, labels, judge, pointed)

@@ -108,7 +108,7 @@ PLACE_PREPOSITIONS = frozenset(
 )
 
 
-class Verdict(StrEnum):
+class Intent(StrEnum):
     REQUEST = "request"  # some named place is a target
     TALK = "talk"  # places are named, none asked for
     UNCLEAR = "unclear"  # a construction relates a place, but the sentence is also talk
@@ -116,7 +116,7 @@ class Verdict(StrEnum):
 
 @dataclass(frozen=True)
 class Reading:
-    verdict: Verdict
+    verdict: Intent
     targets: tuple[int, ...]  # indices of the place spans that are targets, in spoken order
     why: str  # how the sentence was read, for the answer's notes
     # for each place span: the construction that relates it (None: none) and what vetoes it
@@ -225,7 +225,7 @@ def _clause(ws: list[_Word], at: int) -> tuple[int, int]:
 def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
     """Which of ``places`` (token spans of names, in spoken order) the sentence asks beacons to face."""
     if not places:
-        return Reading(Verdict.TALK, (), "no place named")
+        return Reading(Intent.TALK, (), "no place named")
     ws = _words(t)
     first_word: dict[int, int] = {}
     last_word: dict[int, int] = {}
@@ -329,7 +329,7 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         targets.append(n)
     if targets:
         kinds = sorted({how[n] or "" for n in targets})
-        return Reading(Verdict.REQUEST, tuple(targets), "asked for: " + ", ".join(kinds), seen_kinds, seen_vetoes)
+        return Reading(Intent.REQUEST, tuple(targets), "asked for: " + ", ".join(kinds), seen_kinds, seen_vetoes)
     making = any(w.text in MAKE for w in ws)
     doubts = [
         v or ("a place was named where something is, not what it faces" if k == "located" else "talk")
@@ -337,10 +337,10 @@ def judge(t: Transcript, places: list[tuple[int, int]]) -> Reading:
         if k in ("related", "listed", "elliptic", "nearly elliptic", "placed", "sent") or (k == "located" and making)
     ]
     if doubts:
-        return Reading(Verdict.UNCLEAR, (), doubts[0], seen_kinds, seen_vetoes)
+        return Reading(Intent.UNCLEAR, (), doubts[0], seen_kinds, seen_vetoes)
     reasons = [v for v in vetoed if v]
     return Reading(
-        Verdict.TALK, (), reasons[0] if reasons else "the places are talked about, not faced", seen_kinds, seen_vetoes
+        Intent.TALK, (), reasons[0] if reasons else "the places are talked about, not faced", seen_kinds, seen_vetoes
     )
 
 

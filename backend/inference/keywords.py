@@ -33,7 +33,7 @@ CONSENTS = (("do", "it"), ("go", "ahead"), ("please", "do"))
 def consented(text: str) -> bool:
     """Whether a plain reading answers yes ("yes please", "do it") and nothing in it says no."""
     w = words(text)
-    if any(x in DECLINED for x in w) or len(w) > COMMAND_WORDS:
+    if any(x in DECLINED for x in w) or len(w) > MAX_COMMAND_WORDS:
         return False
     return commanded("yes", text) or any(tuple(w[i : i + 2]) in CONSENTS for i in range(min(LEADS_WITHIN, len(w))))
 
@@ -54,7 +54,7 @@ class Judgement:
 # A command is short and leads with its keyword ("go", "okay, go", "please delete this one");
 # a sentence that only has the word in it ("I think we should go") is talk, not a command.
 LEADS_WITHIN = 3
-COMMAND_WORDS = 6
+MAX_COMMAND_WORDS = 6
 
 
 # Log-probability (nats) below which the second model's doubt stops an action the first model's
@@ -80,7 +80,7 @@ def commanded(keyword: str, text: str) -> bool:
     w = words(text)
     if keyword == "go" and tour(text):
         return True
-    return len(w) <= COMMAND_WORDS and any(x in FORMS[keyword] for x in w[:LEADS_WITHIN])
+    return len(w) <= MAX_COMMAND_WORDS and any(x in FORMS[keyword] for x in w[:LEADS_WITHIN])
 
 
 # A tour — "go through all of them", "visit them in order" — asks for every beacon in turn rather

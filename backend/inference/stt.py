@@ -65,7 +65,7 @@ SCORE_MARGIN_FRAMES = 50
 
 
 @dataclass(frozen=True)
-class Transcript:
+class Transcribed:
     text: str
     audio_s: float
     stt_s: float
@@ -123,14 +123,14 @@ class SpeechToText:
 
     # --- transcription ------------------------------------------------------------------------
 
-    def transcribe(self, audio: Audio, prompt: str | None = None) -> Transcript:
+    def transcribe(self, audio: Audio, prompt: str | None = None) -> Transcribed:
         started = time.perf_counter()
         if self.config.fit_margin_s is None or self.config.temperature_fallback:
             with self._lock:
                 text = self._full_window(audio.samples, prompt)
         else:
             text = self.decode(self.encode(audio), prompt).text
-        return Transcript(text, audio.seconds, time.perf_counter() - started)
+        return Transcribed(text, audio.seconds, time.perf_counter() - started)
 
     def encode(self, audio: Audio) -> Encoded:
         """Whisper's encoder over a window fitted to the command.

@@ -16,12 +16,12 @@ ACTOR = "hololens-1"  # the headset token's name (tests/conftest.py)
 
 def ask(client, *names: str, mode: str = "add", taken: str | None = None):
     """A question held for the headset, as the service holds one for a command it asks about."""
-    store = client.app.state.store
+    store = client.app.state.services.store
     with store.read() as tx:
         by_name = {label.name: label for label in queries.list_labels(tx.conn)}
     samples = [Sample(0.1 * k, 1.0 + 2.0 * (k // 10), 0.0, 0.5) for k in range(10 * len(names))]
     candidates = poses.calculate([by_name[n] for n in names], cluster(samples))
-    return client.app.state.asks.ask(ACTOR, mode, "heard something", candidates, taken)
+    return client.app.state.services.asks.ask(ACTOR, mode, "heard something", candidates, taken)
 
 
 def post_voice(client, text: str, mode: str = "add", **extra):
@@ -58,7 +58,7 @@ def test_no_drops_the_question_and_records_nothing(client, room):
 
 
 def test_an_expired_question_cannot_be_confirmed(client, room):
-    asks = client.app.state.asks
+    asks = client.app.state.services.asks
     now = [1000.0]
     asks.clock = lambda: now[0]
     q = ask(client, "tissue box")
@@ -75,14 +75,14 @@ def test_a_bad_answer_is_refused_and_keeps_the_question(client, room, answer):
     r = client.post(f"/v1/interactions/questions/{q.id}", json={"answer": answer})
     assert_problem(r, 422)
     assert counts(client) == before
-    assert client.app.state.asks.pending(ACTOR) is q
+    assert client.app.state.services.asks.pending(ACTOR) is q
 
 
 def test_another_token_cannot_answer_a_question(client, room, tokens):
     q = ask(client, "tissue box")
     other = {"Authorization": f"Bearer {tokens.other_headset}"}
     assert_problem(client.post(f"/v1/interactions/questions/{q.id}", json={"answer": "yes"}, headers=other), 404)
-    assert client.app.state.asks.pending(ACTOR) is q
+    assert client.app.state.services.asks.pending(ACTOR) is q
 
 
 def test_a_spoken_yes_makes_what_was_asked(client, room):
@@ -93,7 +93,7 @@ def test_a_spoken_yes_makes_what_was_asked(client, room):
     assert body["outcome"] == "created", body
     assert [b["label_id"] for b in body["beacons"]] == [room["chair"]["id"]]
     assert body["beacons"][0]["position"] == {"x": q.candidates[0].position.x, "y": 0.0, "z": 0.5}
-    assert client.app.state.asks.pending(ACTOR) is None
+    assert client.app.state.services.asks.pending(ACTOR) is None
 
 
 def test_a_spoken_no_drops_the_question(client, room):
@@ -102,7 +102,7 @@ def test_a_spoken_no_drops_the_question(client, room):
     body = post_voice(client, "no, not that").json()
     assert body["outcome"] == "ignored" and body["beacons"] == []
     assert counts(client) == before
-    assert client.app.state.asks.pending(ACTOR) is None
+    assert client.app.state.services.asks.pending(ACTOR) is None
 
 
 def test_capture_must_be_hold_or_listening(client, room):

@@ -299,7 +299,7 @@ def map_info(digest: str, sent: dict) -> dict:
 def test_the_map_is_sent_when_it_changes_or_the_backend_lost_it_and_each_plan_once(tmp_path):
     import numpy as np
 
-    from mrpos.daemon.navigator import Plan
+    from mrpos.daemon.navigator import PlannedPath
     from mrpos.daemon.occupancy import Grid
 
     sent, held = [], {"digest": None}
@@ -337,7 +337,7 @@ def test_the_map_is_sent_when_it_changes_or_the_backend_lost_it_and_each_plan_on
     assert len(sent) == 2  # not checked again before map_check_s
     d.report_map_and_plan(122.5)
     assert len(sent) == 3
-    nav.plan = Plan(1, "map", ((0.0, 0.0), (1.0, 1.0)))
+    nav.plan = PlannedPath(1, "map", ((0.0, 0.0), (1.0, 1.0)))
     d.report_map_and_plan(123.0)
     d.report_map_and_plan(123.5)
     paths = [b for p, b in sent if p.endswith("/path")]

@@ -46,7 +46,7 @@ def targets(text, labels=LAB):
 )
 def test_talk_about_a_place_asks_for_nothing(text):
     got, reading = targets(text)
-    assert got == [] and reading.verdict is not intent.Verdict.REQUEST, reading
+    assert got == [] and reading.verdict is not intent.Intent.REQUEST, reading
 
 
 @pytest.mark.parametrize(
@@ -94,9 +94,9 @@ def test_commands_in_the_shapes_people_say_them(text, expected):
 
 def test_unclear_sentences_ask_rather_than_act():
     got, reading = targets("is it facing the door?")
-    assert got == [] and reading.verdict is intent.Verdict.UNCLEAR and "question" in reading.why
+    assert got == [] and reading.verdict is intent.Intent.UNCLEAR and "question" in reading.why
     got, reading = targets("put one by the fridge")  # where, not what it faces
-    assert got == [] and reading.verdict is intent.Verdict.UNCLEAR
+    assert got == [] and reading.verdict is intent.Intent.UNCLEAR
 
 
 def dev_rooms():

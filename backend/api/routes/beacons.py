@@ -11,7 +11,7 @@ from ...domain.state import BeaconState
 from ...services import beacons as svc
 from ...store import queries
 from ...wire import Beacon
-from ..deps import EditorWrite, ExpectedVersion, Reader, StoreDep, etag
+from ..deps import EditorWrite, ExpectedVersion, Reader, SnapshotsDep, StoreDep, etag
 from ..schemas import BeaconCreate, BeaconPatch, json_list
 from ..snapshots import conditional, log_tag
 from ..writes import Answer
@@ -38,12 +38,13 @@ def _list_body(tx, include_deleted: bool) -> bytes:
 async def list_beacons(
     request: Request,
     store: StoreDep,
+    snapshots: SnapshotsDep,
     _: Reader,
     include_deleted: bool = Query(False, description="list deleted ones too"),
 ):
     """ETag: the log and the event seq the list is of; If-None-Match with it answers 304 until the next change."""
     name = "beacons+deleted" if include_deleted else "beacons"
-    seq, body = request.app.state.snapshots.get(store, name, lambda tx, _head: _list_body(tx, include_deleted))
+    seq, body = snapshots.get(store, name, lambda tx, _head: _list_body(tx, include_deleted))
     return conditional(request, log_tag(store.log_id, seq, "-all" if include_deleted else ""), body)
 
 

@@ -7,7 +7,7 @@ import re
 from collections.abc import AsyncIterator, Callable
 from typing import Annotated
 
-from fastapi import APIRouter, Header, Path, Query, Request
+from fastapi import APIRouter, Header, Path, Query
 from fastapi.concurrency import run_in_threadpool
 from sse_starlette import EventSourceResponse, ServerSentEvent
 
@@ -15,8 +15,7 @@ from ...domain.events import EventType
 from ...services import history
 from ...store import recorder
 from ...wire import Event, EventPage
-from ..deps import Credentials, EditorWrite, Reader, StoreDep
-from ..holdings import Holdings
+from ..deps import CommitSignalDep, Credentials, EditorWrite, Reader, SettingsDep, StoreDep, StreamsDep, TokensDep
 from ..problems import Problem
 from ..schemas import UndoResult
 from ..signal import wait
@@ -62,27 +61,6 @@ def _cursor(after: int | None, last_event_id: str | None) -> int:
     return after or 0
 
 
-class StreamSlots:
-    """How many event streams each token holds open: a per-token cap, so that one client's
-    reconnect loop cannot take the server's file limit or its loop's time for itself."""
-
-    def __init__(self, per_token: int):
-        self.per_token = per_token
-        self._open = Holdings()
-
-    def take(self, who: str) -> Callable[[], None]:
-        held = self._open.of(who)
-        if held >= self.per_token:
-            raise Problem(
-                429,
-                "too-many-streams",
-                f"this token has {held} event streams open, the most it may; close one (or wait for a "
-                "dropped one to be noticed) and retry",
-                headers={"Retry-After": "5"},
-            )
-        return self._open.take(who)
-
-
 class _Held:
     """A stream's messages with its slot, given back however the stream ends (sse-starlette
     closes its body iterator on every end, a client gone included)."""
@@ -109,8 +87,11 @@ class _Held:
     responses={429: {"description": "this token already holds its most open streams"}},
 )
 async def stream_events(
-    request: Request,
     store: StoreDep,
+    signal: CommitSignalDep,
+    settings: SettingsDep,
+    tokens: TokensDep,
+    streams: StreamsDep,
     actor: Reader,
     creds: Credentials,
     after: int | None = Query(None, ge=0, le=MAX_SEQ, description="start after this seq (default: the beginning)"),
@@ -123,9 +104,7 @@ async def stream_events(
     hold a few streams open at once (``max_streams_per_token``); a revoked token's stream ends.
     """
     cursor = _cursor(after, last_event_id)
-    signal = request.app.state.commit_signal
-    settings = request.app.state.settings
-    tokens, token = request.app.state.tokens, creds.credentials if creds else ""
+    token = creds.credentials if creds else ""
     # Wake-ups come from the server's one commit watcher, a revocation by the CLI included; on
     # PostgreSQL a revocation is not NOTIFYed, so there the token is also re-checked each second.
     check_s = 1.0 if store.postgres else None
@@ -157,7 +136,7 @@ async def stream_events(
             if tokens.authenticate(token) is None:  # answered from memory until the database changes
                 return
 
-    give_back = request.app.state.streams.take(actor.name)
+    give_back = streams.take(actor.name)
     return EventSourceResponse(_Held(messages(), give_back), ping=settings.sse_ping_s)
 
 

@@ -10,11 +10,11 @@ from __future__ import annotations
 import asyncio
 from concurrent.futures import ThreadPoolExecutor
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter
 
 from ... import __version__
 from ...store.event_store import EventStore
-from ..deps import StoreDep
+from ..deps import SnapshotsDep, StoreDep
 from ..problems import Problem
 from ..snapshots import Snapshots
 
@@ -29,8 +29,8 @@ def _head(snapshots: Snapshots, store: EventStore) -> int:
 
 
 @router.get("/healthz", responses={503: {"description": "the database did not answer in time"}})
-async def healthz(request: Request, store: StoreDep):
-    read = asyncio.get_running_loop().run_in_executor(_PROBES, _head, request.app.state.snapshots, store)
+async def healthz(store: StoreDep, snapshots: SnapshotsDep):
+    read = asyncio.get_running_loop().run_in_executor(_PROBES, _head, snapshots, store)
     try:
         head = await asyncio.wait_for(read, READ_TIMEOUT_S)
     except TimeoutError:

@@ -3,25 +3,26 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Awaitable, Callable
-from typing import Annotated, Any, TypeVar
+from dataclasses import dataclass
+from typing import Annotated, Any
 from uuid import UUID
 
-from fastapi import APIRouter, Depends, File, Form, Request, UploadFile
+from fastapi import APIRouter, File, Form, UploadFile
 from fastapi.responses import JSONResponse
 from pydantic import Json
 
-from ...domain.events import Actor
 from ...domain.pointer import Sample
 from ...domain.study import Condition
 from ...inference.audio import Audio, UnsupportedAudio, decode_wav, voiced_seconds
 from ...inference.models import Models
 from ...services import interactions as svc
 from ...services.asks import Asks
+from ...services.robots import RobotRegistry
+from ...settings import Settings
 from ...store import queries
 from ...store.event_store import Tx
 from ...wire import Beacon, Navigation, Quaternion, Vector3
-from ..deps import Editor, EditorWrite, StoreDep
+from ..deps import AsksDep, Editor, EditorWrite, ModelsDep, RobotsDep, SettingsDep, SpeechTurnsDep, StoreDep
 from ..problems import Problem, problem_body
 from ..schemas import (
     CandidatePose,
@@ -37,8 +38,6 @@ from ..schemas import (
 )
 from ..writes import Answer, Writer
 
-T = TypeVar("T")
-
 router = APIRouter(prefix="/v1", tags=["inference"])
 # What the models hear: each waits its turn (SpeechTurns), a few per token at once.
 SPEECH_PATHS = frozenset({"/v1/stt", "/v1/labels/extract", "/v1/interactions"})
@@ -49,49 +48,35 @@ _BUSY: dict[int | str, dict[str, Any]] = {
 AudioFile = Annotated[UploadFile, File(description="the spoken command: WAV, ideally 16 kHz mono 16-bit PCM")]
 
 
-def _models(request: Request) -> Models:
-    return request.app.state.models
-
-
-ModelsDep = Annotated[Models, Depends(_models)]
-
-
-def _asks(request: Request) -> Asks:
-    return request.app.state.asks
-
-
-AsksDep = Annotated[Asks, Depends(_asks)]
-
-
-def _audio(request: Request, upload: UploadFile) -> Audio:
+def _audio(settings: Settings, upload: UploadFile) -> Audio:
     try:
-        return decode_wav(upload.file.read(), request.app.state.settings.max_audio_s)
+        return decode_wav(upload.file.read(), settings.max_audio_s)
     except UnsupportedAudio as exc:
         raise Problem(415, "unsupported-audio", exc.detail) from None
 
 
-def _turn(request: Request, actor: Actor, work: Callable[[], T]) -> Awaitable[T]:
-    return request.app.state.speech_turns.run(actor.name, work)
-
-
 @router.post("/stt", response_model=Transcription, responses=_BUSY)
-async def speech_to_text(request: Request, audio: AudioFile, models: ModelsDep, actor: Editor):
+async def speech_to_text(
+    audio: AudioFile, models: ModelsDep, settings: SettingsDep, turns: SpeechTurnsDep, actor: Editor
+):
     def work() -> Transcription:
-        heard = models.stt.transcribe(_audio(request, audio))
+        heard = models.stt.transcribe(_audio(settings, audio))
         return Transcription(text=heard.text, audio_s=heard.audio_s, stt_s=heard.stt_s)
 
-    return await _turn(request, actor, work)
+    return await turns.run(actor.name, work)
 
 
 @router.post("/labels/extract", response_model=ExtractResult, responses=_BUSY)
-async def extract_labels(request: Request, body: ExtractRequest, store: StoreDep, models: ModelsDep, actor: Editor):
+async def extract_labels(
+    body: ExtractRequest, store: StoreDep, models: ModelsDep, turns: SpeechTurnsDep, actor: Editor
+):
     def work() -> ExtractResult:
         with store.read() as tx:
             labels = queries.list_labels(tx.conn)
         got = models.extractor(body.strategy).extract(body.text, labels)
         return ExtractResult(labels=got.names, method=got.method, extract_s=got.extract_s)
 
-    return await _turn(request, actor, work)
+    return await turns.run(actor.name, work)
 
 
 def _result_body(r: svc.Result, asks: Asks | None = None) -> dict:
@@ -135,11 +120,13 @@ def _result_body(r: svc.Result, asks: Asks | None = None) -> dict:
     },
 )
 async def interact(
-    request: Request,
     audio: AudioFile,
     write: EditorWrite,
     models: ModelsDep,
     asks: AsksDep,
+    settings: SettingsDep,
+    robots: RobotsDep,
+    turns: SpeechTurnsDep,
     req: Annotated[
         Json[InteractionRequest],
         Form(
@@ -158,29 +145,33 @@ async def interact(
     them, anything else drops them.
     """
     started = time.perf_counter()
-    return await _turn(request, write.actor, lambda: _interact(request, audio, write, models, asks, req, started))
+    heard = _Heard(write, models, asks, settings, robots)
+    return await turns.run(write.actor.name, lambda: _interact(heard, audio, req, started))
 
 
-def _interact(
-    request: Request,
-    audio: UploadFile,
-    write: Writer,
-    models: Models,
-    asks: Asks,
-    req: InteractionRequest,
-    started: float,
-) -> JSONResponse:
+@dataclass(frozen=True)
+class _Heard:
+    """What a spoken command is understood and recorded with."""
+
+    write: Writer
+    models: Models
+    asks: Asks
+    settings: Settings
+    robots: RobotRegistry
+
+
+def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started: float) -> JSONResponse:
+    write, models, asks, settings = heard.write, heard.models, heard.asks, heard.settings
     replay = write.replay()
     if replay is not None:
         return replay
-    settings = request.app.state.settings
     if len(req.pointer) > settings.max_pointer_samples:
         raise Problem(
             422,
             "invalid-request",
             f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}",
         )
-    clip = _audio(request, audio)
+    clip = _audio(settings, audio)
     running = svc.running_trial(write.store, write.actor.name)
     if running is not None and running.condition == Condition.MANUAL:
         refusal = problem_body(409, "spoken-commands-off", svc.SPOKEN_OFF, trial_id=running.id)
@@ -193,7 +184,7 @@ def _interact(
 
         return write.run(refuse)
     samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
-    plan = svc.Interactions(write.store, models, settings, request.app.state.robots, asks, write.actor.name).decide(
+    plan = svc.Interactions(write.store, models, settings, heard.robots, asks, write.actor.name).decide(
         req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id, req.capture
     )
 

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from uuid import UUID
 
-from fastapi import APIRouter, Query, Request
+from fastapi import APIRouter, Query
 
 from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
 from ...store import queries
 from ...wire import Navigation, NavigationReport
-from ..deps import EditorWrite, Reader, RobotSideWrite, StoreDep
+from ..deps import EditorWrite, Reader, RobotsDep, RobotSideWrite, SettingsDep, StoreDep
 from ..schemas import GoRequest, RouteRequest
 from ..writes import Answer
 
@@ -24,26 +24,28 @@ def _answer(state: NavigationState, status: int = 200) -> Answer:
 
 
 @router.post("/beacons/{beacon_id}/go", status_code=202, response_model=Navigation)
-async def go(request: Request, beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None):
+async def go(
+    robots: RobotsDep, settings: SettingsDep, beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None
+):
     """Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream.
 
     Without ``robot_id`` the Go is for the nearest free robot (none free: the nearest), among those
     whose daemons reported a pose lately, so exactly one daemon takes it; with no robot reporting,
     409 and nobody is sent (name the robot)."""
     robot_id = body.robot_id if body else None
-    registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
+    registry, stale_s = robots, settings.robot_stale_s
     return await write.submit(lambda tx: _answer(svc.go(tx, str(beacon_id), robot_id, registry, stale_s), 202))
 
 
 @router.post("/routes", status_code=202, response_model=Navigation)
-async def route(request: Request, body: RouteRequest, write: EditorWrite):
+async def route(robots: RobotsDep, settings: SettingsDep, body: RouteRequest, write: EditorWrite):
     """Send a robot through several beacons in order (each beacon's pose now; it ends at the last).
 
     The route is a navigation: its events, status, cancel and report are a Go's, and its progress
     names the stop being driven to (``feedback.waypoint``). Without ``robot_id`` it is for the robot
     a Go to its first beacon would get. Daemons send it as Nav2's NavigateThroughPoses, or one goal
     after another where the robot has no such action (Kachaka)."""
-    registry, stale_s = request.app.state.robots, request.app.state.settings.robot_stale_s
+    registry, stale_s = robots, settings.robot_stale_s
     ids = [str(b) for b in body.beacon_ids]
     return await write.submit(lambda tx: _answer(svc.route(tx, ids, body.robot_id, registry, stale_s), 202))
 

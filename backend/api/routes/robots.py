@@ -6,7 +6,7 @@ from __future__ import annotations
 import time
 from typing import Annotated
 
-from fastapi import APIRouter, Path, Request
+from fastapi import APIRouter, Path
 
 from ...domain import robots as reported
 from ...domain.errors import NotFound
@@ -32,30 +32,30 @@ from ...wire import (
     Unreachable,
     Vector3,
 )
-from ..deps import Reader, RobotSide, StoreDep, speaks_for
+from ..deps import Reader, RobotsDep, RobotSide, SettingsDep, StoreDep, speaks_for
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
 RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.-]+$")]
 
 
 @router.post("/{robot_id}/pose", status_code=204)
-def report_pose(robot_id: RobotId, body: RobotPoseIn, request: Request, actor: RobotSide):
+def report_pose(robot_id: RobotId, body: RobotPoseIn, robots: RobotsDep, actor: RobotSide):
     """Not an event: poses arrive at up to 5 Hz and only the latest matters."""
     speaks_for(actor, robot_id)
-    request.app.state.robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
+    robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
 
 
 @router.put("/{robot_id}/condition", status_code=204)
-def report_condition(robot_id: RobotId, body: RobotConditionIn, request: Request, actor: RobotSide):
+def report_condition(robot_id: RobotId, body: RobotConditionIn, robots: RobotsDep, actor: RobotSide):
     """Localised or not, Nav2 ready, battery: what the robot's stack says, when it changes or every
     few seconds; not an event. A robot that is not localised reports this and no pose."""
     speaks_for(actor, robot_id)
     condition = reported.RobotCondition(robot_id, time.time(), **body.model_dump())
-    request.app.state.robots.report_condition(condition)
+    robots.report_condition(condition)
 
 
 @router.put("/{robot_id}/map", response_model=RobotMapInfo)
-def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, actor: RobotSide):
+def report_map(robot_id: RobotId, body: RobotMapIn, robots: RobotsDep, actor: RobotSide):
     """The robot's map, when it changes (not an event: only the latest matters). The answer's
     digest is what GET /v1/robots shows while the server holds this map."""
     speaks_for(actor, robot_id)
@@ -75,13 +75,13 @@ def report_map(robot_id: RobotId, body: RobotMapIn, request: Request, actor: Rob
         time.time(),
         body.footprint_radius_m,
     )
-    request.app.state.robots.report_map(robot_map)
+    robots.report_map(robot_map)
     return _map_info(robot_map)
 
 
 @router.get("/{robot_id}/map", response_model=RobotMap)
-def get_map(robot_id: RobotId, request: Request, _: Reader):
-    robot_map = request.app.state.robots.map(robot_id)
+def get_map(robot_id: RobotId, robots: RobotsDep, _: Reader):
+    robot_map = robots.map(robot_id)
     if robot_map is None:
         raise NotFound(f"robot {robot_id} has reported no map")
     return RobotMap(
@@ -90,20 +90,20 @@ def get_map(robot_id: RobotId, request: Request, _: Reader):
 
 
 @router.put("/{robot_id}/path", status_code=204)
-def report_path(robot_id: RobotId, body: RobotPathIn, request: Request, actor: RobotSide):
+def report_path(robot_id: RobotId, body: RobotPathIn, robots: RobotsDep, actor: RobotSide):
     """The robot's planned path (Nav2's /plan), at most a few times a second; not an event."""
     speaks_for(actor, robot_id)
     points = tuple((p.x, p.y) for p in body.poses)
-    request.app.state.robots.report_path(reported.RobotPath(robot_id, body.frame_id, points, time.time()))
+    robots.report_path(reported.RobotPath(robot_id, body.frame_id, points, time.time()))
 
 
 @router.get("", response_model=list[Robot])
-def list_robots(request: Request, store: StoreDep, _: Reader):
+def list_robots(robots: RobotsDep, settings: SettingsDep, store: StoreDep, _: Reader):
     with store.read() as tx:
-        found = svc.robots(tx, request.app.state.robots, request.app.state.settings.robot_stale_s)
+        found = svc.robots(tx, robots, settings.robot_stale_s)
         beacons = queries.list_beacons(tx.conn) if any(r.map for r in found) else []
     now = time.time()
-    registry = request.app.state.robots
+    registry = robots
 
     def ruled_out(robot_id: str) -> list[Unreachable]:
         robot_map = registry.map(robot_id)  # with its cells: the view's map has none

@@ -8,7 +8,7 @@ from fastapi.concurrency import run_in_threadpool
 from ...domain.state import World
 from ...services import history
 from ...wire import Beacon, Label, State
-from ..deps import Reader, StoreDep
+from ..deps import Reader, SnapshotsDep, StoreDep
 from ..snapshots import conditional, log_tag
 
 router = APIRouter(prefix="/v1", tags=["state"])
@@ -35,6 +35,7 @@ def _body(world: World, log_id: str) -> bytes:
 async def get_state(
     request: Request,
     store: StoreDep,
+    snapshots: SnapshotsDep,
     _: Reader,
     at: int | None = Query(None, ge=0, le=2**63 - 1, description="the state right after this event seq; omit for now"),
 ):
@@ -49,7 +50,5 @@ async def get_state(
         return conditional(request, log_tag(store.log_id, world.seq), _body(world, store.log_id))
     # now: one indexed read of the head seq, and the body built once per seq (async: a thread hop
     # per request cost more than this work)
-    seq, body = request.app.state.snapshots.get(
-        store, "state", lambda tx, _head: _body(history.state_at(tx, None), store.log_id)
-    )
+    seq, body = snapshots.get(store, "state", lambda tx, _head: _body(history.state_at(tx, None), store.log_id))
     return conditional(request, log_tag(store.log_id, seq), body)
