@@ -8,7 +8,7 @@ import json
 import re
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
-from typing import Annotated
+from typing import Annotated, TypeVar
 
 from fastapi import Depends, Header, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
@@ -26,6 +26,8 @@ from .signal import CommitSignal
 from .snapshots import Snapshots
 from .turns import SpeechTurns
 from .writes import Writer
+
+T = TypeVar("T")
 
 _bearer = HTTPBearer(auto_error=False, description="a token from `mrpos token create`")
 
@@ -58,58 +60,31 @@ def _services(request: Request) -> Services:
 ServicesDep = Annotated[Services, Depends(_services)]
 
 
-async def _store(s: ServicesDep) -> EventStore:
-    return s.store
+def _part(pick: Callable[[Services], T]) -> Callable[[Services], Awaitable[T]]:
+    """A dependency handing out one part of the Services."""
+
+    async def part(s: ServicesDep) -> T:
+        return pick(s)
+
+    return part
 
 
-async def _tokens(s: ServicesDep) -> TokenRepository:
-    return s.tokens
-
-
-async def _settings(s: ServicesDep) -> Settings:
-    return s.settings
-
-
-async def _models(s: ServicesDep) -> Models:
-    return s.models
-
-
-async def _robots(s: ServicesDep) -> RobotRegistry:
-    return s.robots
-
-
-async def _snapshots(s: ServicesDep) -> Snapshots:
-    return s.snapshots
-
-
-async def _asks(s: ServicesDep) -> Asks:
-    return s.asks
-
-
-async def _streams(s: ServicesDep) -> StreamSlots:
-    return s.streams
-
-
-async def _speech_turns(s: ServicesDep) -> SpeechTurns:
-    return s.speech_turns
-
-
-async def _commit_signal(s: ServicesDep) -> CommitSignal:
+def _signal(s: Services) -> CommitSignal:
     if s.commit_signal is None:
         raise RuntimeError("the commit signal is made when the app starts (its lifespan)")
     return s.commit_signal
 
 
-StoreDep = Annotated[EventStore, Depends(_store)]
-TokensDep = Annotated[TokenRepository, Depends(_tokens)]
-SettingsDep = Annotated[Settings, Depends(_settings)]
-ModelsDep = Annotated[Models, Depends(_models)]
-RobotsDep = Annotated[RobotRegistry, Depends(_robots)]
-SnapshotsDep = Annotated[Snapshots, Depends(_snapshots)]
-AsksDep = Annotated[Asks, Depends(_asks)]
-StreamsDep = Annotated[StreamSlots, Depends(_streams)]
-SpeechTurnsDep = Annotated[SpeechTurns, Depends(_speech_turns)]
-CommitSignalDep = Annotated[CommitSignal, Depends(_commit_signal)]
+StoreDep = Annotated[EventStore, Depends(_part(lambda s: s.store))]
+TokensDep = Annotated[TokenRepository, Depends(_part(lambda s: s.tokens))]
+SettingsDep = Annotated[Settings, Depends(_part(lambda s: s.settings))]
+ModelsDep = Annotated[Models, Depends(_part(lambda s: s.models))]
+RobotsDep = Annotated[RobotRegistry, Depends(_part(lambda s: s.robots))]
+SnapshotsDep = Annotated[Snapshots, Depends(_part(lambda s: s.snapshots))]
+AsksDep = Annotated[Asks, Depends(_part(lambda s: s.asks))]
+StreamsDep = Annotated[StreamSlots, Depends(_part(lambda s: s.streams))]
+SpeechTurnsDep = Annotated[SpeechTurns, Depends(_part(lambda s: s.speech_turns))]
+CommitSignalDep = Annotated[CommitSignal, Depends(_part(_signal))]
 
 
 # The bearer token as sent (None without one): who is asking, and what a stream re-checks.
