@@ -1,5 +1,5 @@
 """Only commands act, on text alone: the generated corpus's talk and command shapes, every room of
-each split with every filler, read by the intent grammar (backend/inference/intent.py) with the
+each split with every filler, read by the intent grammar (src/mrpos/backend/inference/intent.py) with the
 names written out. What the audio adds or loses is bench/voice_pipeline.py's; this isolates the
 understanding. Held-out sentences are counted, never printed.
 

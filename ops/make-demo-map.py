@@ -1,4 +1,4 @@
-"""Writes the demo room's map (daemon/data/demo-room-map.{yaml,pgm}), a map_server pair as Nav2
+"""Writes the demo room's map (src/mrpos/daemon/data/demo-room-map.{yaml,pgm}), a map_server pair as Nav2
 reads it: walls around the paper's room, a shelf, a table, a pillar, a stool, a flower pot and a
 box, in the map frame (ROS axes; the demo's map <- target is identity, so map x = target z and
 map y = -target x). Run it again after changing the room: python3 ops/make-demo-map.py"""
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-OUT = Path(__file__).resolve().parent.parent / "daemon" / "data"
+OUT = Path(__file__).resolve().parent.parent / "src" / "mrpos" / "daemon" / "data"
 RES, ORIGIN, SIZE = 0.05, (-2.5, -3.5), (7.5, 7.0)  # metres per cell; map corner; x, y extent
 ROOM = (-2.2, 4.6, -3.2, 3.2)  # x0, x1, y0, y1 inside the walls
 WALL = 0.1

@@ -17,7 +17,7 @@ from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.tokens import TokenRepository
 from tests.support import postgres, ros
-from tests.support.corpus import REPO
+from tests.support.corpus import SRC
 from tests.support.server import bearer, start_server
 
 # Tests judge what a command is understood as, not how fast: a busy CI machine must not make the
@@ -134,7 +134,7 @@ def pg_url(postgres_cluster) -> str:
 def room_labels_json() -> list[dict]:
     import json
 
-    return json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())["labels"]
+    return json.loads((SRC / "backend" / "data" / "demo-room.json").read_text())["labels"]
 
 
 @pytest.fixture
@@ -143,7 +143,7 @@ def room(client):
     import json
 
     made = {}
-    for item in json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())["labels"]:
+    for item in json.loads((SRC / "backend" / "data" / "demo-room.json").read_text())["labels"]:
         r = client.post("/v1/labels", json=item)
         assert r.status_code == 201, r.text
         made[item["name"]] = r.json()

@@ -10,7 +10,7 @@ import tomllib
 from tests.support.corpus import REPO
 
 # every .py of the repository
-PYTHON = ["backend", "daemon", "migrations", "tests", "bench", "ros", "ops", "docs", "clients/unity/Tools~"]
+PYTHON = ["src", "tests", "bench", "ros", "ops", "docs", "clients/unity/Tools~"]
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -34,12 +34,14 @@ def test_mypy_finds_nothing():
     assert typed.returncode == 0, typed.stdout[-6000:] + typed.stderr[-2000:]
 
 
-def test_mypy_sees_each_package_where_setuptools_puts_it():
-    """.typecheck/mrpos/ mirrors pyproject's package-dir, so that mypy knows mrpos.backend.* as
-    the code runs (the daemon's use of the backend's payloads is typed, not Any)."""
-    mapped = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-dir"]
-    links = REPO / ".typecheck"
-    for package, folder in mapped.items():
-        link = links.joinpath(*package.split("."))
-        assert link.is_symlink() and link.resolve() == (REPO / folder).resolve(), package
-    assert sorted(p.name for p in (links / "mrpos").iterdir()) == sorted(p.split(".")[1] for p in mapped)
+def test_each_package_lives_in_the_folder_of_its_name():
+    """A src layout: every package setuptools installs is the folder its dotted name says under
+    src/ (no mapping onto other folders, no links for mypy), so that tools reading the imports see
+    the same names the code runs under."""
+    setuptools = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert setuptools["package-dir"] == {"": "src"}
+    for package in setuptools["packages"]:
+        assert (REPO / "src" / package.replace(".", "/")).is_dir(), package  # data folders have no __init__
+    on_disk = {".".join(p.parent.relative_to(REPO / "src").parts) for p in (REPO / "src").rglob("__init__.py")}
+    assert on_disk <= set(setuptools["packages"]), on_disk - set(setuptools["packages"])  # none left out
+    assert not (REPO / ".typecheck").exists()

@@ -7,9 +7,9 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from tests.support.corpus import REPO
+from tests.support.corpus import SRC
 
-BACKEND = REPO / "backend"
+BACKEND = SRC / "backend"
 # low to high; a module imports from its own layer's package or any lower layer, never a higher
 # one, and never a sibling of the same rank (inference and the store know nothing of each other)
 LAYERS = [
@@ -71,7 +71,7 @@ def test_every_backend_import_points_down_its_layers():
 
 def test_the_daemon_uses_only_the_backends_domain_and_wire_shapes():
     used = set()
-    for path in (REPO / "daemon").rglob("*.py"):
+    for path in (SRC / "daemon").rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("mrpos.backend"):
                 if node.module == "mrpos.backend":  # "from mrpos.backend import wire"
@@ -146,7 +146,7 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 def test_no_module_imports_itself_round_a_circle():
     """A circle (command -> models -> extract -> command, once; types only, one way) makes import
     order matter and no module on it can be read, or tested, alone."""
-    for folder, package in ((BACKEND, "mrpos.backend"), (REPO / "daemon", "mrpos.daemon")):
+    for folder, package in ((BACKEND, "mrpos.backend"), (SRC / "daemon", "mrpos.daemon")):
         graph = module_graph(folder, package)
         assert cycles(graph) == [], cycles(graph)[:3]
 

@@ -21,13 +21,13 @@ from tests.support.corpus import REPO
 from tests.support.ros import with_host_network
 from tests.support.server import free_port
 
-TOP_LEVEL = re.compile(r"^\s*(from|import) (backend|daemon|migrations)\b", re.M)
+TOP_LEVEL = re.compile(r"^\s*(from|import) (backend|daemon|migrations|src)\b", re.M)
 
 
 def test_no_module_imports_the_repository_folders_by_their_own_names():
     offenders = [
         str(p.relative_to(REPO))
-        for folder in ("backend", "daemon", "migrations", "tests", "bench")
+        for folder in ("src", "tests", "bench")
         for p in (REPO / folder).rglob("*.py")
         if TOP_LEVEL.search(p.read_text())
     ]

@@ -72,7 +72,7 @@ def _literal_problems(tree: ast.AST) -> set[tuple[int, str]]:
 
 def problem_types() -> str:
     where: dict[tuple[int, str], set[str]] = {}
-    for path in sorted((ROOT / "backend").rglob("*.py")):
+    for path in sorted((ROOT / "src" / "mrpos" / "backend").rglob("*.py")):
         for key in _literal_problems(ast.parse(path.read_text())):
             where.setdefault(key, set()).add(str(path.relative_to(ROOT)))
     rows = ["| status | `type` | raised in |", "| --- | --- | --- |"]

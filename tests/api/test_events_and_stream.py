@@ -84,7 +84,7 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
     import subprocess
     import sys
 
-    from tests.support.corpus import REPO
+    from tests.support.corpus import REPO, SRC
 
     def seed_later():
         time.sleep(0.5)
@@ -93,7 +93,7 @@ def test_event_stream_sees_writes_made_by_another_process(server, tokens):
                 sys.executable,
                 "-c",
                 f"from mrpos.backend.demo import seed_room; from pathlib import Path; "
-                f"seed_room(Path({str(server.db)!r}), Path({str(REPO / 'backend' / 'data' / 'demo-room.json')!r}))",
+                f"seed_room(Path({str(server.db)!r}), Path({str(SRC / 'backend' / 'data' / 'demo-room.json')!r}))",
             ],
             cwd=REPO,
             check=True,

@@ -15,7 +15,7 @@ from mrpos.backend.store import queries
 from mrpos.backend.store.event_store import EventStore
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.tokens import TokenRepository
-from tests.support.corpus import REPO, SPEECH
+from tests.support.corpus import REPO, SPEECH, SRC
 from tests.support.server import bearer, start_server
 
 UNITY = REPO / "clients" / "unity"
@@ -38,7 +38,7 @@ def running_trial(db_path, token_name: str, manual_token: str) -> None:
 
 
 def test_core_compiles_and_its_nunit_tests_pass_against_a_real_server(db_path, tmp_path):
-    seed_room(db_path, REPO / "backend" / "data" / "demo-room.json")
+    seed_room(db_path, SRC / "backend" / "data" / "demo-room.json")
     tokens = TokenRepository(make_engine(db_path))
     token, daemon = tokens.create("hololens-csharp", "headset"), tokens.create("robot-daemon", "daemon")
     manual = tokens.create("hololens-manual", "headset")

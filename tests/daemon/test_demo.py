@@ -10,7 +10,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from tests.support.corpus import REPO
+from tests.support.corpus import REPO, SRC
 from tests.support.ros import posed
 from tests.support.server import bearer, free_port
 
@@ -46,7 +46,7 @@ def test_demo_seeds_the_room_drives_the_sim_robot_and_stops_on_ctrl_c(tmp_path, 
         url = f"http://127.0.0.1:{port}"
         with httpx.Client(base_url=url, headers=bearer(token), timeout=10) as c:
             labels = c.get("/v1/labels").json()  # the link is printed once the server answers it
-            room = json.loads((REPO / "backend" / "data" / "demo-room.json").read_text())
+            room = json.loads((SRC / "backend" / "data" / "demo-room.json").read_text())
             assert {x["name"] for x in labels} == {x["name"] for x in room["labels"]}
             tv = next(x for x in labels if x["name"] == "television")
             assert tv["aliases"] == ["TV", "telly"] and tv["position"] == {"x": -0.5, "y": 1.0, "z": -1.5}

@@ -12,6 +12,7 @@ from mrpos.backend.domain.geometry import Vec3
 from mrpos.backend.domain.state import LabelState
 
 REPO = Path(__file__).resolve().parents[2]
+SRC = REPO / "src" / "mrpos"  # the packages: backend, daemon, migrations
 SHARED = REPO.parent / "shared"
 SPEECH = SHARED / "speech"
 SPEECH_ROOM2 = SHARED / "speech-room2"

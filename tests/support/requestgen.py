@@ -10,7 +10,7 @@ phrasings or voices), voices each with the development voices (espeak-ng, flite'
 speeds, noise and reverberation, and has tiny.en and base hear each one with the room's names as
 prompt. What they heard goes through the real extraction (names verified against the audio,
 misheard relations tried), and the evidence the request model would weigh is written as one row:
-the frozen data, committed. ``fit`` learns the model from it (backend/data/request-model.json);
+the frozen data, committed. ``fit`` learns the model from it (src/mrpos/backend/data/request-model.json);
 ``tests/inference/test_requests.py`` fits it again and compares with the shipped file.
 
 The rows of two rooms are the validation split: the thresholds are chosen on them (the model

@@ -1,4 +1,4 @@
-# The MRPoS daemon's ROS parameters that robots share, at their defaults (daemon/config.py
+# The MRPoS daemon's ROS parameters that robots share, at their defaults (src/mrpos/daemon/config.py
 # defines them; tests/daemon/test_ros_package.py keeps this file in step). The backend and, per
 # robot, robot_id, target_x/y/z/yaw_deg and cursor_file come from the launch arguments or the fleet
 # file instead. A parameter file beats flags and MRPOS_* variables: a copy of your own should hold

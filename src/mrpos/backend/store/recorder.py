@@ -11,6 +11,7 @@ from sqlalchemy.exc import IntegrityError
 from ..domain.errors import ConcurrencyError
 from ..domain.events import Actor, EventMeta, EventType, NewEvent, RecordedEvent, StreamType
 from ..domain.upcasting import upcast
+from .rows import DbRow
 from .schema import events, log
 
 _COLUMNS = (
@@ -34,7 +35,7 @@ _COLUMNS = (
 _INSERT = events.insert()
 
 
-def _from_row(row) -> RecordedEvent:
+def _from_row(row: DbRow) -> RecordedEvent:
     schema_version, payload = upcast(row.type, row.schema_version, json.loads(row.payload))
     return RecordedEvent(
         seq=row.seq,
@@ -162,8 +163,10 @@ def undo_of(conn: Connection, seq: int) -> RecordedEvent | None:
 
 def log_id(conn: Connection) -> str:
     """The id of the log this database holds (schema.LogRow)."""
-    return conn.execute(select(log.c.id)).scalar_one()
+    found: str = conn.execute(select(log.c.id)).scalar_one()
+    return found
 
 
 def head(conn: Connection) -> int:
-    return conn.execute(select(func.coalesce(func.max(events.c.seq), 0))).scalar_one()
+    found: int = conn.execute(select(func.coalesce(func.max(events.c.seq), 0))).scalar_one()
+    return found

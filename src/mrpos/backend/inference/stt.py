@@ -240,9 +240,10 @@ class SpeechToText:
     def _prompt_tokens(self, prompt: str | None) -> list[int]:
         if not prompt:
             return []
-        return self._tokenizer.encode(" " + prompt.strip())[-(self._model.max_length // 2 - 1) :]
+        tokens: list[int] = self._tokenizer.encode(" " + prompt.strip())
+        return tokens[-(self._model.max_length // 2 - 1) :]
 
-    def _full_window(self, samples, prompt: str | None) -> str:
+    def _full_window(self, samples: np.ndarray, prompt: str | None) -> str:
         segments, _info = self._model.transcribe(
             samples,
             language="en",

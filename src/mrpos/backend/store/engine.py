@@ -6,8 +6,9 @@ from __future__ import annotations
 import sqlite3
 import time
 from pathlib import Path
+from typing import Any
 
-from sqlalchemy import Engine, create_engine, event
+from sqlalchemy import Connection, Engine, create_engine, event
 
 # A writer waits this long for the lock before giving up; appends are short, so this is generous.
 BUSY_TIMEOUT_S = 30.0
@@ -62,7 +63,7 @@ def _postgres_engine(url: str, pool_size: int, max_overflow: int) -> Engine:
     engine = create_engine(url, pool_size=pool_size, max_overflow=max_overflow, pool_pre_ping=True)
 
     @event.listens_for(engine, "begin")
-    def _begin(conn):
+    def _begin(conn: Connection) -> None:
         if conn.get_execution_options().get("mrpos_begin") == "IMMEDIATE":
             conn.exec_driver_sql(f"SELECT pg_advisory_xact_lock({WRITE_LOCK_KEY})")
 
@@ -106,7 +107,7 @@ def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engin
     )
 
     @event.listens_for(engine, "connect")
-    def _configure(dbapi_conn, _record):
+    def _configure(dbapi_conn: Any, _record: Any) -> None:  # sqlite3's or psycopg's connection: the DBAPI is untyped
         dbapi_conn.isolation_level = None
         cur = dbapi_conn.cursor()
         _ensure_wal(cur)
@@ -120,7 +121,7 @@ def _sqlite_engine(path: Path | str, pool_size: int, max_overflow: int) -> Engin
         cur.close()
 
     @event.listens_for(engine, "begin")
-    def _begin(conn):
+    def _begin(conn: Connection) -> None:
         mode = conn.get_execution_options().get("mrpos_begin", "DEFERRED")
         if mode != NOWAIT:
             conn.exec_driver_sql(f"BEGIN {mode}")

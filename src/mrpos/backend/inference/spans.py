@@ -8,6 +8,7 @@ still reads like whisper's own writing; matching uses the tokens' normalised wor
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import jellyfish
@@ -53,7 +54,7 @@ class Transcript:
     def span(self, i: int, j: int) -> str:
         return " ".join(n for n in self.norms[i:j] if n)
 
-    def spans(self, lengths: range):
+    def spans(self, lengths: range) -> Iterator[tuple[int, int, str]]:
         """(start, end, normalised text) of every span of ``lengths`` tokens that holds a word."""
         for i in range(len(self.tokens)):
             for n in lengths:

@@ -13,6 +13,10 @@ import ipaddress
 import socket
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # cryptography is imported where a certificate is made
+    from cryptography import x509
 
 
 def lan_addresses() -> list[str]:
@@ -93,7 +97,7 @@ def ensure_certificate(folder: Path, extra_names: list[str] | None = None) -> Ce
     return Certificate(cert_path, key_path, _fingerprint(cert), list(dict.fromkeys(names)))
 
 
-def _fingerprint(cert) -> str:
+def _fingerprint(cert: x509.Certificate) -> str:
     from cryptography.hazmat.primitives import hashes
 
     return ":".join(f"{b:02X}" for b in cert.fingerprint(hashes.SHA256()))

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 from pydantic import TypeAdapter
 from sqlalchemy import Connection, bindparam, select
 
 from ..domain import payloads as P
 from ..domain.state import Consent, HeardCommand, Prompt, StudyState, TrialState
-from .rows import audit, audit_from_row
+from .rows import DbRow, audit, audit_from_row
 from .schema import studies, trials
 
 
@@ -28,7 +29,7 @@ class _Body:
 _COMMANDS: TypeAdapter[tuple[HeardCommand, ...]] = TypeAdapter(tuple[HeardCommand, ...])
 
 
-def study_row(s: StudyState) -> dict:
+def study_row(s: StudyState) -> dict[str, Any]:
     body = {
         "conditions": list(s.conditions),
         "stages": _Body.stages.dump_python(s.stages, mode="json"),
@@ -46,7 +47,7 @@ def study_row(s: StudyState) -> dict:
     return {**audit(s), "name": s.name, "body": json.dumps(body, separators=(",", ":"))}
 
 
-def study_from_row(r) -> StudyState:
+def study_from_row(r: DbRow) -> StudyState:
     body = json.loads(r.body)
     return StudyState(
         name=r.name,
@@ -66,7 +67,7 @@ def study_from_row(r) -> StudyState:
     )
 
 
-def trial_row(s: TrialState) -> dict:
+def trial_row(s: TrialState) -> dict[str, Any]:
     return {
         **audit(s),
         "study_id": s.study_id,
@@ -83,7 +84,7 @@ def trial_row(s: TrialState) -> dict:
     }
 
 
-def trial_from_row(r) -> TrialState:
+def trial_from_row(r: DbRow) -> TrialState:
     return TrialState(
         study_id=r.study_id,
         participant=r.participant,

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 from pydantic import TypeAdapter
+from sqlalchemy import Row
 
 from ..domain.geometry import Quat, Vec3
 from ..domain.payloads import Waypoint
@@ -13,16 +15,19 @@ from ..domain.state import Audited, BeaconState, LabelState, NavigationState, Na
 _WAYPOINTS: TypeAdapter[tuple[Waypoint, ...]] = TypeAdapter(tuple[Waypoint, ...])
 AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
 
+# a row as SQLAlchemy reads it: its columns by name, typed by the table, not here
+DbRow = Row[*tuple[Any, ...]]
 
-def audit(s: Audited) -> dict:
+
+def audit(s: Audited) -> dict[str, Any]:
     return {f: getattr(s, f) for f in AUDIT}
 
 
-def audit_from_row(r) -> dict:
+def audit_from_row(r: DbRow) -> dict[str, Any]:
     return {f: bool(r.deleted) if f == "deleted" else getattr(r, f) for f in AUDIT}
 
 
-def label_row(s: LabelState) -> dict:
+def label_row(s: LabelState) -> dict[str, Any]:
     return {
         **audit(s),
         "name": s.name,
@@ -34,7 +39,7 @@ def label_row(s: LabelState) -> dict:
     }
 
 
-def beacon_row(s: BeaconState) -> dict:
+def beacon_row(s: BeaconState) -> dict[str, Any]:
     return {
         **audit(s),
         "x": s.position.x,
@@ -48,7 +53,7 @@ def beacon_row(s: BeaconState) -> dict:
     }
 
 
-def navigation_row(s: NavigationState) -> dict:
+def navigation_row(s: NavigationState) -> dict[str, Any]:
     return {
         **audit(s),
         "beacon_id": s.beacon_id,
@@ -70,7 +75,7 @@ def navigation_row(s: NavigationState) -> dict:
     }
 
 
-def navigation_from_row(r) -> NavigationState:
+def navigation_from_row(r: DbRow) -> NavigationState:
     return NavigationState(
         beacon_id=r.beacon_id,
         robot_id=r.robot_id,
@@ -87,13 +92,13 @@ def navigation_from_row(r) -> NavigationState:
     )
 
 
-def label_from_row(r) -> LabelState:
+def label_from_row(r: DbRow) -> LabelState:
     return LabelState(
         name=r.name, aliases=tuple(json.loads(r.aliases)), position=Vec3(r.x, r.y, r.z), **audit_from_row(r)
     )
 
 
-def beacon_from_row(r) -> BeaconState:
+def beacon_from_row(r: DbRow) -> BeaconState:
     return BeaconState(
         position=Vec3(r.x, r.y, r.z),
         rotation=Quat(r.qx, r.qy, r.qz, r.qw),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from rapidfuzz import fuzz
@@ -40,7 +41,7 @@ def _score(span: str, phrase: str) -> float:
     return fuzz.ratio(span, phrase)
 
 
-def _spans(tokens: list[str]):
+def _spans(tokens: list[str]) -> Iterator[tuple[int, int, str]]:
     for start in range(len(tokens)):
         for length in range(1, MAX_SPAN + 1):
             if start + length > len(tokens):

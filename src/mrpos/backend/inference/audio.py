@@ -36,7 +36,8 @@ def _convert(data: bytes) -> np.ndarray:
     """Any PCM WAV to 16 kHz mono, through FFmpeg's resampler (PyAV, a faster-whisper dependency)."""
     from faster_whisper.audio import decode_audio
 
-    return decode_audio(io.BytesIO(data), sampling_rate=SAMPLE_RATE)
+    samples: np.ndarray = decode_audio(io.BytesIO(data), sampling_rate=SAMPLE_RATE)
+    return samples
 
 
 # fmt chunk format tags the standard library's wave refuses but FFmpeg reads
@@ -121,4 +122,4 @@ def voiced_seconds(audio: Audio) -> float:
     chunks = get_speech_timestamps(audio.samples, VadOptions(min_silence_duration_ms=300))
     if not chunks:
         return 0.0
-    return (chunks[-1]["end"] - chunks[0]["start"]) / SAMPLE_RATE
+    return float(chunks[-1]["end"] - chunks[0]["start"]) / SAMPLE_RATE
