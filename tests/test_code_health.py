@@ -1,5 +1,5 @@
 """Lint and types are part of the test run: ruff (pycodestyle, pyflakes, import order, bugbear,
-pyupgrade, and the formatter's layout) and mypy (strict on the domain and the use cases)."""
+pyupgrade, and the formatter's layout) and mypy (strict but for the API's routes and the CLI)."""
 
 from __future__ import annotations
 

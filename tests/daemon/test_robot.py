@@ -317,10 +317,11 @@ def test_a_robot_waiting_for_its_initial_pose_is_sent_nowhere_until_it_has_one(t
         with w.client() as c:
             b = add_beacon(c, 0.6, 0.6, 0.0)
             deadline = time.monotonic() + 20
-            # the lifecycle's answer comes with the report after the one that asked it
+            # the lifecycle's answer comes with the report after the one that asked it, once
+            # discovery has found the service
             while time.monotonic() < deadline:
                 listed = c.get("/v1/robots").json()
-                if listed and (listed[0]["condition"] or {}).get("navigation_ready") is not None:
+                if listed and (listed[0]["condition"] or {}).get("navigation_ready"):
                     break
                 time.sleep(0.2)
             [lost] = listed

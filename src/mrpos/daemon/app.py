@@ -6,6 +6,7 @@ import logging
 import signal
 import threading
 import time
+from collections.abc import Callable
 from datetime import datetime
 from typing import Any
 
@@ -45,7 +46,7 @@ class Daemon:
         self._map_checked = 0.0
         self._sent_plan = 0
         self._requests_after: float | None = None  # set when the backend's log started over (run)
-        self._sent_condition: dict | None = None
+        self._sent_condition: dict[str, Any] | None = None
         self._condition_sent_at = float("-inf")
 
     def _report(self, navigation_id: str, status: NavigationStatus, **details: Any) -> None:
@@ -160,7 +161,7 @@ class Daemon:
         log.info("navigation %s: sending the robot to beacon %s", nav_id, navigation.beacon_id)
         self.navigator.navigate(Goal.of(navigation))
 
-    def _every(self, rate_hz: float, work, what: str) -> None:
+    def _every(self, rate_hz: float, work: Callable[[], None], what: str) -> None:
         """``work`` at ``rate_hz`` until stopped. While it fails (the backend gone away) the wait
         doubles up to reconnect_max_s, so that a daemon whose backend is gone costs next to nothing."""
         period = wait = 1.0 / rate_hz

@@ -7,7 +7,8 @@ from __future__ import annotations
 import logging
 import time
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
 
 import httpx
 from httpx_sse import connect_sse
@@ -68,7 +69,7 @@ class BackendClient:
         r.raise_for_status()
         return _NAVIGATIONS.validate_json(r.content)
 
-    def report(self, navigation_id: str, status: str, attempts: int = 4, **details) -> None:
+    def report(self, navigation_id: str, status: str, attempts: int = 4, **details: Any) -> None:
         """A report lost to a busy or restarting backend would leave the navigation stuck, so transient
         failures are retried under one Idempotency-Key: a retry of a write that did land is answered
         from the record instead of being recorded twice."""
@@ -90,17 +91,19 @@ class BackendClient:
                     return
             time.sleep(0.25 * 2**attempt)
 
-    def robot_pose(self, robot_id: str, position, rotation) -> None:
+    def robot_pose(
+        self, robot_id: str, position: tuple[float, float, float], rotation: tuple[float, float, float, float]
+    ) -> None:
         x, y, z = position
         qx, qy, qz, qw = rotation
         pose = wire.RobotPoseIn(position=wire.Vector3(x=x, y=y, z=z), rotation=wire.Quaternion(x=qx, y=qy, z=qz, w=qw))
         self._http.post(f"/v1/robots/{robot_id}/pose", json=pose.model_dump(mode="json")).raise_for_status()
 
-    def robot_condition(self, robot_id: str, body: dict) -> None:
+    def robot_condition(self, robot_id: str, body: dict[str, Any]) -> None:
         condition = wire.RobotConditionIn.model_validate(body)
         self._http.put(f"/v1/robots/{robot_id}/condition", json=condition.model_dump(mode="json")).raise_for_status()
 
-    def robot_map(self, robot_id: str, body: dict) -> str:
+    def robot_map(self, robot_id: str, body: dict[str, Any]) -> str:
         """PUT the robot's map; the backend's digest of it comes back."""
         grid = wire.RobotMapIn.model_validate(body).model_dump(mode="json")
         r = self._http.put(f"/v1/robots/{robot_id}/map", json=grid, timeout=60.0)
@@ -114,7 +117,7 @@ class BackendClient:
         mine = next((x for x in _ROBOTS.validate_json(r.content) if x.robot_id == robot_id), None)
         return mine.map.digest if mine and mine.map else None
 
-    def robot_path(self, robot_id: str, frame_id: str, points) -> None:
+    def robot_path(self, robot_id: str, frame_id: str, points: Sequence[tuple[float, float]]) -> None:
         path = wire.RobotPathIn(frame_id=frame_id, poses=[wire.PathPoint(x=x, y=y) for x, y in points])
         self._http.put(f"/v1/robots/{robot_id}/path", json=path.model_dump(mode="json")).raise_for_status()
 

@@ -11,12 +11,16 @@ import logging
 import math
 import threading
 import time
+from typing import TYPE_CHECKING, Any
 
 from mrpos.backend.domain.state import NavigationStatus
 
 from . import planner
 from .frames import ros_yaw, yaw_quat_ros
 from .navigator import Goal, Report, TargetPose
+
+if TYPE_CHECKING:
+    from .config import DaemonSettings
 
 log = logging.getLogger("mrpos.daemon")
 POLL_S = 0.2
@@ -27,7 +31,7 @@ UNKNOWN_ERROR = 1  # a failed result that carries no code of its own
 class KachakaNavigator:
     """A ``Navigator`` over kachaka-api's gRPC client. ``client`` is the test seam."""
 
-    def __init__(self, settings, report: Report, client=None):
+    def __init__(self, settings: DaemonSettings, report: Report, client: Any = None):  # kachaka_api is untyped
         self.client, self.settings, self._report = client, settings, report
         self._colo = settings.colocalization()
         self._lock = threading.Lock()
@@ -48,10 +52,10 @@ class KachakaNavigator:
         if current is not None and self.client is not None:
             self.cancel(current)
 
-    def goal_ref(self, navigation_id: str) -> dict | None:
+    def goal_ref(self, navigation_id: str) -> dict[str, Any] | None:
         return None  # not followed across restarts yet: the command is reported failed then
 
-    def adopt(self, navigation_id: str, ref: dict) -> bool:
+    def adopt(self, navigation_id: str, ref: dict[str, Any]) -> bool:
         return False
 
     def set_beacons(self, beacons: dict[str, TargetPose]) -> None:
@@ -201,7 +205,7 @@ class KachakaNavigator:
         self.client.cancel_command()
         return True
 
-    def condition(self) -> dict | None:
+    def condition(self) -> dict[str, Any] | None:
         """The Kachaka's own stack is always up while it answers; it charges only on its dock, so
         charging (or full, still on the dock) says docked. Its pose is known whenever it answers
         (it localises itself)."""

@@ -79,10 +79,10 @@ class Navigator(Protocol):
     def cancel(self, navigation_id: str) -> bool:
         """Stop that navigation if it is this robot's current one; False if it is not."""
 
-    def goal_ref(self, navigation_id: str) -> dict | None:
+    def goal_ref(self, navigation_id: str) -> dict[str, Any] | None:
         """How to find that navigation's goal on the robot again after a restart (JSON), or None."""
 
-    def adopt(self, navigation_id: str, ref: dict) -> bool:
+    def adopt(self, navigation_id: str, ref: dict[str, Any]) -> bool:
         """Follow a goal an earlier run of the daemon sent (``ref`` from goal_ref) to its end and
         report it; False where this backend cannot."""
 
@@ -98,7 +98,7 @@ class Navigator(Protocol):
     def robot_plan(self) -> PlannedPath | None:
         """The robot's latest planned path (map frame), or None."""
 
-    def condition(self) -> dict | None:
+    def condition(self) -> dict[str, Any] | None:
         """Localised, navigation ready, battery, charging, docked: what the robot says of each (a
         field left out where it does not), or None where this backend knows none of it."""
 
@@ -116,4 +116,5 @@ BACKENDS: dict[str, str] = {
 def make_navigator(settings: DaemonSettings, report: Report) -> Navigator:
     module, _, name = BACKENDS[settings.navigation].partition(":")
     cls = getattr(importlib.import_module(module), name)
-    return cls(settings, report)
+    navigator: Navigator = cls(settings, report)
+    return navigator

@@ -11,6 +11,7 @@ import zlib
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -36,7 +37,7 @@ class Grid:
         u, v = (col + 0.5) * self.resolution, (row + 0.5) * self.resolution
         return ox + math.cos(yaw) * u - math.sin(yaw) * v, oy + math.sin(yaw) * u + math.cos(yaw) * v
 
-    def packed(self) -> dict:
+    def packed(self) -> dict[str, Any]:
         """The grid as the backend takes it (PUT /v1/robots/{id}/map)."""
         raw = self.cells.astype(np.int8).tobytes()
         ox, oy, yaw = self.origin
@@ -59,7 +60,7 @@ class Grid:
         return h.hexdigest()[:16]
 
 
-def from_message(msg) -> Grid:
+def from_message(msg: Any) -> Grid:  # a nav_msgs/OccupancyGrid
     """A nav_msgs/OccupancyGrid as a Grid (yaw of the origin from its quaternion, about z)."""
     info, o = msg.info, msg.info.origin
     q = o.orientation
@@ -68,7 +69,7 @@ def from_message(msg) -> Grid:
     return Grid(info.resolution, info.width, info.height, (o.position.x, o.position.y, yaw), cells, msg.header.frame_id)
 
 
-def to_message(grid: Grid, stamp, msg_type):
+def to_message(grid: Grid, stamp: Any, msg_type: Any) -> Any:
     """A Grid as a nav_msgs/OccupancyGrid (``msg_type``), stamped."""
     msg = msg_type()
     msg.header.frame_id, msg.header.stamp = grid.frame_id, stamp

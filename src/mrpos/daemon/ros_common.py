@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import Any
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -33,7 +34,13 @@ MAP_QOS = QoSProfile(
 )
 
 
-def transform_stamped(stamp, parent: str, child: str, translation, rotation):
+def transform_stamped(
+    stamp: Any,
+    parent: str,
+    child: str,
+    translation: tuple[float, float, float],
+    rotation: tuple[float, float, float, float],
+) -> Any:
     from geometry_msgs.msg import TransformStamped
 
     t = TransformStamped()

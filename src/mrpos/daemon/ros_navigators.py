@@ -4,6 +4,7 @@ beacons as frames on /tf_static and read the robot's pose from TF."""
 from __future__ import annotations
 
 import threading
+from typing import TYPE_CHECKING, Any
 
 import rclpy
 from rclpy.executors import MultiThreadedExecutor
@@ -12,11 +13,14 @@ from .navigator import Goal, PlannedPath, Report, TargetPose
 from .occupancy import Grid
 from .ros_node import DaemonNode, log_through
 
+if TYPE_CHECKING:
+    from .config import DaemonSettings
+
 
 class _RosNavigator:
     """Owns ROS for the daemon: init, the node, an executor thread, and shutdown."""
 
-    def __init__(self, settings, report: Report):
+    def __init__(self, settings: DaemonSettings, report: Report):
         self.settings, self._report = settings, report
         self._node: DaemonNode | None = None
         self._executor: MultiThreadedExecutor | None = None
@@ -48,17 +52,17 @@ class _RosNavigator:
     def robot_plan(self) -> PlannedPath | None:
         return self.node.robot_plan
 
-    def condition(self) -> dict | None:
+    def condition(self) -> dict[str, Any] | None:
         self.node.ask_lifecycle()  # answered by the time of the next report
         return self.node.condition()
 
     def cancel(self, navigation_id: str) -> bool:
         return self.node.cancel(navigation_id)
 
-    def goal_ref(self, navigation_id: str) -> dict | None:
+    def goal_ref(self, navigation_id: str) -> dict[str, Any] | None:
         return self.node.goal_ref(navigation_id)
 
-    def adopt(self, navigation_id: str, ref: dict) -> bool:
+    def adopt(self, navigation_id: str, ref: dict[str, Any]) -> bool:
         return self.node.adopt(navigation_id, ref)
 
     def close(self) -> None:
@@ -81,8 +85,8 @@ class GoalPoseNavigator(_RosNavigator):
     def navigate(self, goal: Goal) -> None:
         self.node.publish_goal(goal)
 
-    def goal_ref(self, navigation_id: str) -> dict | None:
+    def goal_ref(self, navigation_id: str) -> dict[str, Any] | None:
         return None  # a topic's goal has no id and no end
 
-    def adopt(self, navigation_id: str, ref: dict) -> bool:
+    def adopt(self, navigation_id: str, ref: dict[str, Any]) -> bool:
         return False

@@ -7,7 +7,7 @@ import threading
 import time
 import uuid
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -21,6 +21,11 @@ from . import nav2_codes, occupancy, ros_params
 from .navigator import Goal, PlannedPath, Report, TargetPose
 from .ros_common import MAP_QOS, TF_QOS, TF_STATIC_LISTENER_QOS, TF_STATIC_QOS, transform_stamped
 from .tf_buffer import TfBuffer
+
+DISCOVERY_S = 5.0  # how long a service may take to be discovered before its absence says something
+
+if TYPE_CHECKING:
+    from .config import DaemonSettings
 
 log = logging.getLogger("mrpos.daemon")
 
@@ -55,7 +60,7 @@ def log_through(node: Node) -> None:
 
 
 class DaemonNode(Node):
-    def __init__(self, settings, report: Report):
+    def __init__(self, settings: DaemonSettings, report: Report):
         super().__init__(ros_params.NODE_NAME)
         ros_params.declare(self, settings)  # what mrpos daemon resolved; here for ros2 param to read
         from geometry_msgs.msg import PoseStamped
@@ -120,6 +125,7 @@ class DaemonNode(Node):
         # Asked now and then without waiting on the executor: a Nav2 not up yet must not stall TF.
         self._lifecycle = None
         self._active: bool | None = None
+        self._looked_since = time.monotonic()  # a service is found by discovery, which takes a moment
         if settings.lifecycle_node and settings.navigation == "nav2":
             from lifecycle_msgs.srv import GetState
 
@@ -128,7 +134,7 @@ class DaemonNode(Node):
 
     # --- the robot's condition: localised, Nav2 active, battery ------------------------------
 
-    def _on_battery(self, msg) -> None:
+    def _on_battery(self, msg: Any) -> None:
         self._battery = msg
 
     def ask_lifecycle(self) -> None:
@@ -137,21 +143,24 @@ class DaemonNode(Node):
         if self._lifecycle is None:
             return
         if not self._lifecycle.service_is_ready():
-            self._active = False
+            # unknown while discovery may still find it (a daemon started beside Nav2 would say
+            # "not ready", then "ready"); after that, not active as far as anyone can tell
+            if self._active is not None or time.monotonic() - self._looked_since >= DISCOVERY_S:
+                self._active = False
             return
         future = self._lifecycle.call_async(self._GetState.Request())
         future.add_done_callback(self._on_lifecycle)
 
-    def _on_lifecycle(self, future) -> None:
+    def _on_lifecycle(self, future: Any) -> None:
         from lifecycle_msgs.msg import State
 
         answer = future.result()
         self._active = answer is not None and answer.current_state.id == State.PRIMARY_STATE_ACTIVE
 
-    def condition(self) -> dict:
+    def condition(self) -> dict[str, Any]:
         """What the backend shows of the robot besides its pose; a field is left out where the
         robot's stack does not say it."""
-        out: dict = {"localised": self.robot_pose_in_target() is not None}
+        out: dict[str, Any] = {"localised": self.robot_pose_in_target() is not None}
         if self._active is not None:
             out["navigation_ready"] = self._active
         b = self._battery
@@ -164,10 +173,10 @@ class DaemonNode(Node):
 
     # --- the robot's map and plan, for the backend to show ------------------------------------
 
-    def _on_map(self, msg) -> None:
+    def _on_map(self, msg: Any) -> None:
         self.robot_map = occupancy.from_message(msg)
 
-    def _on_plan(self, msg) -> None:
+    def _on_plan(self, msg: Any) -> None:
         number = self.robot_plan.number + 1 if self.robot_plan else 1
         points = tuple((float(p.pose.position.x), float(p.pose.position.y)) for p in msg.poses)
         self.robot_plan = PlannedPath(number, msg.header.frame_id or self.settings.map_frame, points)
@@ -198,7 +207,7 @@ class DaemonNode(Node):
         self._static.publish(msg)
         self._publish_markers(stamp, beacons)
 
-    def _publish_markers(self, stamp, beacons: list[tuple[str, TargetPose]]) -> None:
+    def _publish_markers(self, stamp: Any, beacons: list[tuple[str, TargetPose]]) -> None:
         """Every live beacon as an arrow along its facing and its frame's name above it, after a
         DELETEALL: one latched message is the whole set, so a deleted beacon disappears in RViz."""
         if self._markers is None:
@@ -225,10 +234,10 @@ class DaemonNode(Node):
 
     # --- navigation --------------------------------------------------------------------------
 
-    def pose_msg(self, goal: Goal):
+    def pose_msg(self, goal: Goal) -> Any:
         return self.stop_msg((goal.position, goal.rotation))
 
-    def stop_msg(self, pose: TargetPose):
+    def stop_msg(self, pose: TargetPose) -> Any:
         position, rotation = self._colo.target_to_map(*pose)
         msg = self._PoseStamped()
         msg.header.frame_id = self.settings.map_frame
@@ -322,14 +331,14 @@ class DaemonNode(Node):
         )
         future.add_done_callback(lambda f: self._on_goal_response(current, f))
 
-    def goal_ref(self, navigation_id: str) -> dict | None:
+    def goal_ref(self, navigation_id: str) -> dict[str, Any] | None:
         with self._lock:
             goal = self._current if self._current and self._current.navigation_id == navigation_id else None
         if goal is None or goal.goal_id is None:
             return None
         return {"goal_id": goal.goal_id.hex(), "route": goal.route, "stops": goal.stops}
 
-    def adopt(self, navigation_id: str, ref: dict) -> bool:
+    def adopt(self, navigation_id: str, ref: dict[str, Any]) -> bool:
         """Follow a goal sent by an earlier run of the daemon: any client may ask an action server
         for a goal's result by its id (and cancel it so), so a goal handle is made for that id."""
         from rclpy.action.client import ClientGoalHandle
@@ -378,7 +387,7 @@ class DaemonNode(Node):
         goal.handle.cancel_goal_async()
         return True
 
-    def _on_goal_response(self, goal: _Running, future) -> None:
+    def _on_goal_response(self, goal: _Running, future: Any) -> None:
         handle = future.result()
         if not handle.accepted:
             goal.finished = True
@@ -402,7 +411,7 @@ class DaemonNode(Node):
                 goal.accepted = True
                 self._report(goal.navigation_id, NavigationStatus.ACCEPTED)
 
-    def _on_feedback(self, goal: _Running, message) -> None:
+    def _on_feedback(self, goal: _Running, message: Any) -> None:
         self._report_accepted(goal)  # a server sends feedback only for a goal it accepted
         fb = message.feedback
         waypoint = None
@@ -428,7 +437,7 @@ class DaemonNode(Node):
             goal.last_progress, goal.waypoint = now, waypoint
             self._report(goal.navigation_id, NavigationStatus.ACTIVE, **details)
 
-    def _on_result(self, goal: _Running, future) -> None:
+    def _on_result(self, goal: _Running, future: Any) -> None:
         from action_msgs.msg import GoalStatus
 
         wrapped = future.result()

@@ -29,6 +29,7 @@ import math
 import threading
 import time
 from functools import partial
+from typing import Any
 
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -60,7 +61,7 @@ class SimRobot(Node):
         self.x, self.y, self.yaw = config.x, config.y, config.yaw
         self._lock = threading.Lock()
         self._current = None  # the goal handle being driven
-        self._current_action = None  # the action it came on
+        self._current_action: Any = None  # the action (type) it came on
         self._refused: set[bytes] = set()  # goals of the other action, accepted while one ran
         self._goals = 0
         self._numbers: dict[bytes, int] = {}  # goal id -> its place in arrival order
@@ -117,7 +118,7 @@ class SimRobot(Node):
             f"'{config.through_poses_action_name}' ({ros_env_summary()})"
         )
 
-    def _get_state(self, request, response):
+    def _get_state(self, request: Any, response: Any) -> Any:
         from lifecycle_msgs.msg import State
 
         active = self.cfg.lifecycle_active
@@ -133,7 +134,7 @@ class SimRobot(Node):
         msg.present = True
         self._battery_pub.publish(msg)
 
-    def _on_initial_pose(self, msg) -> None:
+    def _on_initial_pose(self, msg: Any) -> None:
         p, o = msg.pose.pose.position, msg.pose.pose.orientation
         with self._lock:
             self.x, self.y, self.yaw = p.x, p.y, ros_yaw((o.x, o.y, o.z, o.w))
@@ -154,12 +155,12 @@ class SimRobot(Node):
         self._tf.publish(msg)
 
     @staticmethod
-    def _stamped(request) -> list:
+    def _stamped(request: Any) -> list[Any]:
         """The poses a goal asks for, in order: one (NavigateToPose) or several (NavigateThroughPoses)."""
         return list(request.poses) if hasattr(request, "poses") else [request.pose]
 
     @classmethod
-    def _stops(cls, request) -> list[tuple[float, float, float]]:
+    def _stops(cls, request: Any) -> list[tuple[float, float, float]]:
         """Those poses as (x, y, yaw) in the map."""
         stops = []
         for p in (stamped.pose for stamped in cls._stamped(request)):
@@ -167,7 +168,7 @@ class SimRobot(Node):
             stops.append((p.position.x, p.position.y, ros_yaw((o.x, o.y, o.z, o.w))))
         return stops
 
-    def _on_goal(self, goal) -> GoalResponse:
+    def _on_goal(self, goal: Any) -> GoalResponse:
         if not self.cfg.lifecycle_active:  # nav2_util's SimpleActionServer: "Action server is inactive"
             self.get_logger().warning("Action server is inactive. Rejecting the goal.")
             return GoalResponse.REJECT
@@ -184,7 +185,7 @@ class SimRobot(Node):
                 return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _on_accepted(self, action, handle) -> None:
+    def _on_accepted(self, action: Any, handle: Any) -> None:  # action: the ROS action type
         with self._lock:
             self._goals += 1
             number = self._goals
@@ -204,7 +205,7 @@ class SimRobot(Node):
             self._numbers[bytes(handle.goal_id.uuid)] = number
         handle.execute()
 
-    def _execute(self, action, handle):
+    def _execute(self, action: Any, handle: Any) -> Any:
         Result = action.Result
         stops = self._stops(handle.request)
         dt = 1.0 / self.cfg.rate_hz
@@ -329,7 +330,7 @@ class SimRobot(Node):
             return False, dist, abs(err) / w_max
         return True, dist, 0.0
 
-    def _feedback(self, action, remaining: float, eta: float, elapsed: float):
+    def _feedback(self, action: Any, remaining: float, eta: float, elapsed: float) -> Any:
         fb = action.Feedback()
         fb.current_pose.header.frame_id = self.cfg.map_frame
         fb.current_pose.header.stamp = self.get_clock().now().to_msg()

@@ -17,6 +17,7 @@ import bisect
 import math
 import threading
 from dataclasses import dataclass, field
+from typing import Any
 
 from .frames import Quat, Transform, Vec
 
@@ -91,7 +92,7 @@ class TfBuffer:
         self._links: dict[str, _Link] = {}
         self._lock = threading.Lock()
 
-    def add(self, msg, static: bool = False) -> None:
+    def add(self, msg: Any, static: bool = False) -> None:
         """Every transform of a tf2_msgs/TFMessage."""
         with self._lock:
             for t in msg.transforms:
@@ -106,7 +107,7 @@ class TfBuffer:
                     link.static = None
                     link.add(t.header.stamp.sec * 1_000_000_000 + t.header.stamp.nanosec, tf)
 
-    def add_static(self, msg) -> None:
+    def add_static(self, msg: Any) -> None:
         self.add(msg, static=True)
 
     def lookup(self, parent: str, child: str, at_ns: int | None = None) -> Lookup | None:
