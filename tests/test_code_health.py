@@ -1,5 +1,5 @@
 """Lint and types are part of the test run: ruff (pycodestyle, pyflakes, import order, bugbear,
-pyupgrade, and the formatter's layout) and mypy (strict but for the API's routes and the CLI)."""
+pyupgrade, and the formatter's layout) and mypy (strict in every package)."""
 
 from __future__ import annotations
 

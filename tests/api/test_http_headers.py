@@ -9,7 +9,7 @@ import httpx
 from fastapi.testclient import TestClient
 
 from mrpos.backend.api import create_app
-from mrpos.backend.api.headers import API_POLICY, PAGE_POLICY
+from mrpos.backend.api.middleware.headers import API_POLICY, PAGE_POLICY
 from mrpos.backend.settings import Settings
 from tests.support.server import bearer, start_server, stop_server
 

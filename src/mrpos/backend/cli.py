@@ -6,11 +6,17 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .domain.errors import DomainError
 
+if TYPE_CHECKING:  # imported where a command needs them: `mrpos --help` stays light
+    from pydantic_settings import BaseSettings
 
-def _db(args) -> Path | str:
+    from .store.tokens import TokenRepository
+
+
+def _db(args: argparse.Namespace) -> Path | str:
     """A SQLite file (~ expanded, or sqlite:///path), or a PostgreSQL URL as given."""
     from .store.engine import parse_db
 
@@ -26,7 +32,7 @@ def _ready(db: Path | str) -> None:
         sys.exit(f"mrpos: {exc}")
 
 
-def cmd_serve(args) -> None:
+def cmd_serve(args: argparse.Namespace) -> None:
     from . import launch
 
     db = _db(args)
@@ -38,27 +44,27 @@ def cmd_serve(args) -> None:
     launch.serve(db, args.host, args.port, args.log_level, cert)
 
 
-def cmd_db_upgrade(args) -> None:
+def cmd_db_upgrade(args: argparse.Namespace) -> None:
     from .store import migrate
 
     migrate.upgrade(_db(args), args.revision)
     print(f"{_db(args)}: at schema revision {migrate.current_revision(_db(args))}")
 
 
-def cmd_db_downgrade(args) -> None:
+def cmd_db_downgrade(args: argparse.Namespace) -> None:
     from .store import migrate
 
     migrate.downgrade(_db(args), args.revision)
     print(f"{_db(args)}: at schema revision {migrate.current_revision(_db(args)) or 'base (empty)'}")
 
 
-def cmd_db_current(args) -> None:
+def cmd_db_current(args: argparse.Namespace) -> None:
     from .store import migrate
 
     print(f"{_db(args)}: revision {migrate.current_revision(_db(args)) or 'none'}; head {migrate.head_revision()}")
 
 
-def cmd_db_copy(args) -> None:
+def cmd_db_copy(args: argparse.Namespace) -> None:
     from .store.copy import copy_database
     from .store.engine import parse_db
 
@@ -68,7 +74,7 @@ def cmd_db_copy(args) -> None:
     print(f"event log SHA-256 {report.checksum} on both sides; projections rebuilt from the copied log")
 
 
-def cmd_db_rebuild(args) -> None:
+def cmd_db_rebuild(args: argparse.Namespace) -> None:
     import time
 
     from .domain.events import Actor
@@ -86,7 +92,7 @@ def cmd_db_rebuild(args) -> None:
     )
 
 
-def cmd_study_paper(args) -> None:
+def cmd_study_paper(args: argparse.Namespace) -> None:
     import uuid
 
     from .domain.events import Actor
@@ -105,7 +111,7 @@ def cmd_study_paper(args) -> None:
         print(f"  {stage.name}: {spots}")
 
 
-def cmd_study_report(args) -> None:
+def cmd_study_report(args: argparse.Namespace) -> None:
     from .services import paper_study, studies
     from .services.study_report import write_report
     from .store.event_store import EventStore
@@ -121,7 +127,7 @@ def cmd_study_report(args) -> None:
     print(f"  open {Path(args.out) / 'report.html'}")
 
 
-def cmd_study_forget(args) -> None:
+def cmd_study_forget(args: argparse.Namespace) -> None:
     from .domain.events import Actor
     from .services import studies
     from .store.event_store import EventStore
@@ -135,7 +141,7 @@ def cmd_study_forget(args) -> None:
     print(f"participant {gone.participant} withdrawn: {key}; {gone.answers_dropped} stored answers dropped")
 
 
-def _tokens(args):
+def _tokens(args: argparse.Namespace) -> TokenRepository:
     from .store.engine import make_engine
     from .store.tokens import TokenRepository
 
@@ -143,7 +149,7 @@ def _tokens(args):
     return TokenRepository(make_engine(_db(args)))
 
 
-def cmd_token_create(args) -> None:
+def cmd_token_create(args: argparse.Namespace) -> None:
     token = _tokens(args).create(args.name, args.role, replace=args.replace, robot_id=args.robot)
     print(
         f"token '{args.name}' (role {args.role}{f', robot {args.robot}' if args.robot else ''}) created; "
@@ -153,7 +159,7 @@ def cmd_token_create(args) -> None:
     print(token)
 
 
-def cmd_token_list(args) -> None:
+def cmd_token_list(args: argparse.Namespace) -> None:
     rows = _tokens(args).list()
     if not rows:
         print("no tokens; create one with: mrpos token create --role admin --name NAME")
@@ -163,12 +169,12 @@ def cmd_token_list(args) -> None:
         print(f"{t.name}\t{t.role.value}\t{robot}\tcreated {t.created_at}\t{status}")
 
 
-def cmd_token_revoke(args) -> None:
+def cmd_token_revoke(args: argparse.Namespace) -> None:
     _tokens(args).revoke(args.name)
     print(f"token '{args.name}' revoked")
 
 
-def cmd_openapi(args) -> None:
+def cmd_openapi(args: argparse.Namespace) -> None:
     """The API's OpenAPI document, as /openapi.json serves it: clients generate their types from it."""
     import tempfile
 
@@ -187,7 +193,7 @@ def cmd_openapi(args) -> None:
         sys.stdout.write(text)
 
 
-def cmd_demo(args) -> None:
+def cmd_demo(args: argparse.Namespace) -> None:
     from . import demo
 
     _ready(_db(args))
@@ -202,7 +208,7 @@ def cmd_demo(args) -> None:
     )
 
 
-def cmd_daemon(args) -> None:
+def cmd_daemon(args: argparse.Namespace) -> None:
     import logging
 
     from mrpos.daemon.app import Daemon
@@ -228,14 +234,14 @@ def cmd_daemon(args) -> None:
     Daemon(settings).run()
 
 
-def cmd_sim_robot(args) -> None:
+def cmd_sim_robot(args: argparse.Namespace) -> None:
     from mrpos.daemon.sim_config import SimConfig
     from mrpos.daemon.sim_robot import run
 
     run(SimConfig(_cli_settings_source=args.settings(parsed_args=args)), args.ros_args)
 
 
-def _settings_flags(parser: argparse.ArgumentParser, settings_cls) -> None:
+def _settings_flags(parser: argparse.ArgumentParser, settings_cls: type[BaseSettings]) -> None:
     """One flag per field of ``settings_cls`` (--robot-id for robot_id, help from its description),
     parsed by pydantic-settings' CLI source: the flags are not declared twice."""
     from pydantic_settings import CliSettingsSource
@@ -264,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    def add_server_options(sp):
+    def add_server_options(sp: argparse.ArgumentParser) -> None:
         sp.add_argument(
             "--host",
             default=env.host,

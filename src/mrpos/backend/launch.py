@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .api.connections import Guard, accept_backlog, connection_cap, raise_file_limit
+from .api.middleware.connections import Guard, accept_backlog, connection_cap, raise_file_limit
 from .store.engine import is_postgres
 from .tls import Certificate, ensure_certificate, lan_addresses
 

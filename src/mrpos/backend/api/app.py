@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import gc
 import logging
+from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import Depends, FastAPI
@@ -20,13 +21,13 @@ from ..store.notify import CommitListener
 from ..store.robot_poses import TableRobotRegistry
 from ..store.tokens import TokenRepository
 from . import docs, openapi, problems, web
-from .connections import OncePerCause
 from .deps import Services, single_query_values
-from .gate import RedactTokens, TokenGate
-from .head import HeadAsGet
-from .headers import SecurityHeaders
 from .holdings import StreamSlots
-from .limits import BodySizeLimit
+from .middleware.connections import OncePerCause
+from .middleware.gate import RedactTokens, TokenGate
+from .middleware.head import HeadAsGet
+from .middleware.headers import SecurityHeaders
+from .middleware.limits import BodySizeLimit
 from .routes import beacons, events, health, inference, labels, me, navigations, robots, state, studies
 from .signal import CommitSignal, ElsewhereReader, watch_sqlite
 from .snapshots import Snapshots
@@ -47,7 +48,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
     store = EventStore(settings.db, engine)
 
     @asynccontextmanager
-    async def lifespan(app: FastAPI):
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         signal = CommitSignal(asyncio.get_running_loop())
         services.commit_signal = signal
         store.on_commit(signal.notify)

@@ -5,6 +5,7 @@ conformance checks agree with the server."""
 from __future__ import annotations
 
 from http import HTTPStatus
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
@@ -35,7 +36,7 @@ READ_ERRORS = (400, 401, 403, 404, 422)
 WRITE_ERRORS = (400, 401, 403, 404, 408, 409, 412, 413, 415, 422)
 
 
-def _problem(status: int) -> dict:
+def _problem(status: int) -> dict[str, Any]:
     return {
         "description": HTTPStatus(status).phrase,
         "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}},
@@ -43,7 +44,7 @@ def _problem(status: int) -> dict:
 
 
 def install(app: FastAPI) -> None:
-    def openapi() -> dict:
+    def openapi() -> dict[str, Any]:
         if app.openapi_schema:
             return app.openapi_schema
         doc = get_openapi(title=app.title, version=app.version, summary=app.summary, routes=app.routes)
@@ -69,7 +70,7 @@ def install(app: FastAPI) -> None:
     app.openapi = openapi  # type: ignore[method-assign]
 
 
-def _event_payloads(components: dict) -> None:
+def _event_payloads(components: dict[str, Any]) -> None:
     """Each event type's payload, from the classes the server writes and reads them with."""
     schemas, shared = payloads.json_schemas(ref_template="#/components/schemas/{model}")
     clashes = sorted(n for n in shared if n in components and components[n] != shared[n])

@@ -13,7 +13,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import Receive, Scope, Send
 
 from ..domain import errors
-from .head import api_methods
+from .middleware.head import api_methods
 
 PROBLEM_JSON = "application/problem+json"
 log = logging.getLogger("mrpos.api")
@@ -27,8 +27,8 @@ class Problem(Exception):
         self.status, self.slug, self.detail, self.headers, self.extra = status, slug, detail, headers, extra
 
 
-def problem_body(status: int, slug: str, detail: str, *, instance: str | None = None, **extra) -> dict:
-    body = {
+def problem_body(status: int, slug: str, detail: str, *, instance: str | None = None, **extra: Any) -> dict[str, Any]:
+    body: dict[str, Any] = {
         "type": f"urn:mrpos:problem:{slug}",
         "title": HTTPStatus(status).phrase,
         "status": status,
@@ -41,7 +41,13 @@ def problem_body(status: int, slug: str, detail: str, *, instance: str | None = 
 
 
 def problem_response(
-    status: int, slug: str, detail: str, *, instance: str | None = None, headers: dict | None = None, **extra
+    status: int,
+    slug: str,
+    detail: str,
+    *,
+    instance: str | None = None,
+    headers: dict[str, str] | None = None,
+    **extra: Any,
 ) -> JSONResponse:
     body = problem_body(status, slug, detail, instance=instance, **extra)
     return JSONResponse(body, status_code=status, media_type=PROBLEM_JSON, headers=headers)
@@ -81,12 +87,12 @@ def _allowed_methods(request: Request) -> list[str]:
     return sorted(methods)
 
 
-def _where(loc: tuple) -> str:
+def _where(loc: tuple[int | str, ...]) -> str:
     parts = [str(p) for p in loc if p not in ("body",)]
     return ".".join(parts) or "body"
 
 
-def _whole_body(loc: tuple) -> bool:
+def _whole_body(loc: tuple[int | str, ...]) -> bool:
     """The body itself is not JSON (FastAPI places that at ("body", offset)); a form field holding bad
     JSON is a field with an invalid value instead."""
     return loc[:1] == ("body",) and (len(loc) == 1 or isinstance(loc[1], int))
@@ -94,13 +100,13 @@ def _whole_body(loc: tuple) -> bool:
 
 def install(app: FastAPI) -> None:
     @app.exception_handler(Problem)
-    async def _problem(request: Request, exc: Problem):
+    async def _problem(request: Request, exc: Problem) -> JSONResponse:
         return problem_response(
             exc.status, exc.slug, exc.detail, instance=request.url.path, headers=exc.headers, **exc.extra
         )
 
     @app.exception_handler(errors.DomainError)
-    async def _domain(request: Request, exc: errors.DomainError):
+    async def _domain(request: Request, exc: errors.DomainError) -> JSONResponse:
         for kind, status, slug in _DOMAIN_STATUS:
             if isinstance(exc, kind):
                 # a domain error's extra members never include "headers"
@@ -108,14 +114,14 @@ def install(app: FastAPI) -> None:
         return problem_response(400, "bad-request", exc.detail, instance=request.url.path)
 
     @app.exception_handler(RecursionError)
-    async def _too_deep(request: Request, exc: RecursionError):
+    async def _too_deep(request: Request, exc: RecursionError) -> JSONResponse:
         # json.loads gives up on a body nested thousands deep ('[' * 100000) this way
         return problem_response(
             400, "malformed-json", "the request body is nested too deeply to be read", instance=request.url.path
         )
 
     @app.exception_handler(RequestValidationError)
-    async def _invalid(request: Request, exc: RequestValidationError):
+    async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
         errs = [{"where": _where(tuple(e.get("loc", ()))), "message": e.get("msg", "")} for e in exc.errors()]
         if any(e.get("type") == "json_invalid" and _whole_body(tuple(e.get("loc", ()))) for e in exc.errors()):
             return problem_response(
@@ -125,7 +131,7 @@ def install(app: FastAPI) -> None:
         return problem_response(422, "invalid-request", summary, instance=request.url.path, errors=errs)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(request: Request, exc: StarletteHTTPException):
+    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
         status, detail = exc.status_code, str(exc.detail)
         headers = getattr(exc, "headers", None)
         generic = detail == HTTPStatus(status).phrase  # Starlette's own 404 or 405, not one of ours
@@ -149,6 +155,6 @@ def install(app: FastAPI) -> None:
         )
 
     @app.exception_handler(Exception)
-    async def _crash(request: Request, exc: Exception):
+    async def _crash(request: Request, exc: Exception) -> JSONResponse:
         log.exception("unhandled error on %s %s", request.method, request.url.path)
         return problem_response(500, "internal-error", "the server failed; the change, if any, was not recorded")

@@ -64,7 +64,7 @@ class UndoResult(BaseModel):
     events: list[Event] = Field(description="the compensating events appended")
 
 
-_LIST_ADAPTERS: dict[type, TypeAdapter] = {}
+_LIST_ADAPTERS: dict[type, TypeAdapter[list[BaseModel]]] = {}
 
 
 def json_list(model: type[BaseModel], items: list[BaseModel]) -> Response:

@@ -41,7 +41,7 @@ class CommitSignal:
         self.elsewhere += 1
         self._fire([])
 
-    def notify(self, events: list[RecordedEvent] | None = None, *_args) -> None:
+    def notify(self, events: list[RecordedEvent] | None = None, *_args: object) -> None:
         """Safe from any thread."""
         self._loop.call_soon_threadsafe(self._fire, list(events or []))
 

@@ -10,7 +10,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.responses import Response
 from starlette.types import Scope
 
-from .headers import PAGE_POLICY
+from .middleware.headers import PAGE_POLICY
 
 
 class PageFiles(StaticFiles):

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import uuid
+from typing import Any
 from uuid import UUID
 
 from fastapi import APIRouter, Query, Request, Response
+from fastapi.responses import JSONResponse
 
 from ...domain.state import BeaconState
 from ...services import beacons as svc
 from ...store import queries
+from ...store.event_store import Tx
 from ...wire import Beacon
 from ..deps import EditorWrite, ExpectedVersion, Reader, SnapshotsDep, StoreDep, etag
 from ..schemas import BeaconCreate, BeaconPatch, json_list
@@ -24,7 +27,7 @@ def _answer(state: BeaconState, status: int = 200) -> Answer:
     return Answer(status, Beacon.of(state).model_dump(mode="json"), etag(state.version), location)
 
 
-def _list_body(tx, include_deleted: bool) -> bytes:
+def _list_body(tx: Tx, include_deleted: bool) -> bytes:
     return bytes(
         json_list(Beacon, [Beacon.of(s) for s in queries.list_beacons(tx.conn, include_deleted=include_deleted)]).body
     )
@@ -41,7 +44,7 @@ async def list_beacons(
     snapshots: SnapshotsDep,
     _: Reader,
     include_deleted: bool = Query(False, description="list deleted ones too"),
-):
+) -> Response:
     """ETag: the log and the event seq the list is of; If-None-Match with it answers 304 until the next change."""
     name = "beacons+deleted" if include_deleted else "beacons"
     seq, body = snapshots.get(store, name, lambda tx, _head: _list_body(tx, include_deleted))
@@ -49,7 +52,7 @@ async def list_beacons(
 
 
 @router.post("", status_code=201, response_model=Beacon)
-async def create_beacon(body: BeaconCreate, write: EditorWrite):
+async def create_beacon(body: BeaconCreate, write: EditorWrite) -> JSONResponse:
     beacon_id = str(body.id or uuid.uuid4())
     position = body.position.to_domain()
     rotation = body.rotation.to_domain() if body.rotation else None
@@ -59,7 +62,7 @@ async def create_beacon(body: BeaconCreate, write: EditorWrite):
 
 
 @router.get("/{beacon_id}", response_model=Beacon)
-def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response):
+def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response) -> Beacon:
     with store.read() as tx:
         state = svc.get(tx, str(beacon_id))
     response.headers["ETag"] = etag(state.version)
@@ -67,8 +70,10 @@ def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response):
 
 
 @router.patch("/{beacon_id}", response_model=Beacon)
-async def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected: ExpectedVersion):
-    changes: dict = {}
+async def move_beacon(
+    beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected: ExpectedVersion
+) -> JSONResponse:
+    changes: dict[str, Any] = {}
     if body.position is not None:
         changes["position"] = body.position.to_domain()
     if body.rotation is not None:
@@ -81,5 +86,5 @@ async def move_beacon(beacon_id: UUID, body: BeaconPatch, write: EditorWrite, ex
 
 
 @router.delete("/{beacon_id}", response_model=Beacon)
-async def delete_beacon(beacon_id: UUID, write: EditorWrite, expected: ExpectedVersion):
+async def delete_beacon(beacon_id: UUID, write: EditorWrite, expected: ExpectedVersion) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.delete(tx, str(beacon_id), expected)))

@@ -9,9 +9,11 @@ from typing import Annotated
 
 from fastapi import APIRouter, Header, Path, Query
 from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import JSONResponse
 from sse_starlette import EventSourceResponse, ServerSentEvent
 
-from ...domain.events import EventType
+from ...domain.events import EventType, RecordedEvent
+from ...domain.state import State
 from ...services import history
 from ...store import recorder
 from ...wire import Event, EventPage
@@ -38,7 +40,7 @@ def list_events(
     stream_id: str | None = Query(None, max_length=64),
     type: list[EventType] | None = Query(None, description="event type(s), e.g. BeaconCreated; an unknown one is 422"),
     actor: str | None = Query(None, max_length=64, description="token name that made the change"),
-):
+) -> EventPage:
     with store.read() as tx:
         types = [t.value for t in type] if type else None
         events = recorder.read(tx.conn, after=after, limit=limit, stream_id=stream_id, types=types, actor=actor)
@@ -96,7 +98,7 @@ async def stream_events(
     creds: Credentials,
     after: int | None = Query(None, ge=0, le=MAX_SEQ, description="start after this seq (default: the beginning)"),
     last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
-):
+) -> EventSourceResponse:
     """Server-Sent Events: every event after the cursor, then new ones as they commit.
 
     Each message has ``id`` = seq (so reconnecting with Last-Event-ID resumes), ``event`` = the
@@ -109,11 +111,11 @@ async def stream_events(
     # PostgreSQL a revocation is not NOTIFYed, so there the token is also re-checked each second.
     check_s = 1.0 if store.postgres else None
 
-    def page(after_seq: int):
+    def page(after_seq: int) -> list[RecordedEvent]:
         with store.read() as tx:
             return recorder.read(tx.conn, after=after_seq, limit=_STREAM_BATCH)
 
-    async def messages():
+    async def messages() -> AsyncIterator[ServerSentEvent]:
         nonlocal cursor
         read_log = True  # first the history after the cursor; later, when the signal says so
         while True:
@@ -141,23 +143,23 @@ async def stream_events(
 
 
 @router.get("/events/{seq}", response_model=Event)
-def get_event(seq: Seq, store: StoreDep, _: Reader):
+def get_event(seq: Seq, store: StoreDep, _: Reader) -> Event:
     with store.read() as tx:
         return Event.of(history.event(tx, seq))
 
 
-def _undo_answer(done) -> Answer:
+def _undo_answer(done: list[tuple[RecordedEvent, State]]) -> Answer:
     result = UndoResult(undone=[undo.meta.undoes_seq for undo, _ in done], events=[Event.of(undo) for undo, _ in done])
     return Answer(200, result.model_dump(mode="json"))
 
 
 @router.post("/events/{seq}/undo", response_model=UndoResult)
-async def undo_event(seq: Seq, write: EditorWrite):
+async def undo_event(seq: Seq, write: EditorWrite) -> JSONResponse:
     """Append the compensating event of event ``seq``; undoing an undo is a redo."""
     return await write.submit(lambda tx: _undo_answer(history.undo_events(tx, [history.event(tx, seq)])))
 
 
 @router.post("/undo", response_model=UndoResult)
-async def undo_own_latest(write: EditorWrite):
+async def undo_own_latest(write: EditorWrite) -> JSONResponse:
     """Undo the caller's own most recent change still in effect (every event of that request)."""
     return await write.submit(lambda tx: _undo_answer(history.undo_events(tx, history.latest_own_change(tx))))

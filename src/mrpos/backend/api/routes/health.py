@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 from fastapi import APIRouter
 
@@ -29,7 +30,7 @@ def _head(snapshots: Snapshots, store: EventStore) -> int:
 
 
 @router.get("/healthz", responses={503: {"description": "the database did not answer in time"}})
-async def healthz(store: StoreDep, snapshots: SnapshotsDep):
+async def healthz(store: StoreDep, snapshots: SnapshotsDep) -> dict[str, Any]:
     read = asyncio.get_running_loop().run_in_executor(_PROBES, _head, snapshots, store)
     try:
         head = await asyncio.wait_for(read, READ_TIMEOUT_S)

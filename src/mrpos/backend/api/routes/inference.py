@@ -58,7 +58,7 @@ def _audio(settings: Settings, upload: UploadFile) -> Audio:
 @router.post("/stt", response_model=Transcription, responses=_BUSY)
 async def speech_to_text(
     audio: AudioFile, models: ModelsDep, settings: SettingsDep, turns: SpeechTurnsDep, actor: Editor
-):
+) -> Transcription:
     def work() -> Transcription:
         heard = models.stt.transcribe(_audio(settings, audio))
         return Transcription(text=heard.text, audio_s=heard.audio_s, stt_s=heard.stt_s)
@@ -69,7 +69,7 @@ async def speech_to_text(
 @router.post("/labels/extract", response_model=ExtractResult, responses=_BUSY)
 async def extract_labels(
     body: ExtractRequest, store: StoreDep, models: ModelsDep, turns: SpeechTurnsDep, actor: Editor
-):
+) -> ExtractResult:
     def work() -> ExtractResult:
         with store.read() as tx:
             labels = queries.list_labels(tx.conn)
@@ -79,7 +79,7 @@ async def extract_labels(
     return await turns.run(actor.name, work)
 
 
-def _result_body(r: svc.Result, asks: Asks | None = None) -> dict:
+def _result_body(r: svc.Result, asks: Asks | None = None) -> dict[str, Any]:
     q = r.question
     return InteractionResult(
         mode=r.mode.value,
@@ -134,7 +134,7 @@ async def interact(
             description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?}",
         ),
     ],
-):
+) -> JSONResponse:
     """One spoken command with its pointer samples, as the hand menu's mode reads it.
 
     add: beacons at the pointed spots facing the named places. take: selects the pointed beacon.
@@ -197,7 +197,7 @@ def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started
         result.timing.voice_heard_s = voice_heard
         return result
 
-    def answer(result: svc.Result) -> dict:
+    def answer(result: svc.Result) -> dict[str, Any]:
         return _result_body(timed(result), asks)
 
     if plan.commit is None:
@@ -226,7 +226,7 @@ def answer_question(question_id: UUID, body: QuestionAnswer, write: EditorWrite,
         raise Problem(404, "not-found", f"no open question {question_id} for this token: it was answered or expired")
     timing = svc.Timing()
 
-    def answer(result: svc.Result) -> dict:
+    def answer(result: svc.Result) -> dict[str, Any]:
         result.timing.total_s = time.perf_counter() - started
         return _result_body(result)
 

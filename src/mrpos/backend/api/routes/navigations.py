@@ -5,11 +5,13 @@ from __future__ import annotations
 from uuid import UUID
 
 from fastapi import APIRouter, Query
+from fastapi.responses import JSONResponse
 
 from ...domain import payloads as P
 from ...domain.state import NavigationState, NavigationStatus
 from ...services import navigations as svc
 from ...store import queries
+from ...store.event_store import Tx
 from ...wire import Navigation, NavigationReport
 from ..deps import EditorWrite, Reader, RobotsDep, RobotSideWrite, SettingsDep, StoreDep
 from ..schemas import GoRequest, RouteRequest
@@ -26,7 +28,7 @@ def _answer(state: NavigationState, status: int = 200) -> Answer:
 @router.post("/beacons/{beacon_id}/go", status_code=202, response_model=Navigation)
 async def go(
     robots: RobotsDep, settings: SettingsDep, beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None
-):
+) -> JSONResponse:
     """Send a robot to the beacon's pose. 202: the robot daemon picks the request up from the event stream.
 
     Without ``robot_id`` the Go is for the nearest free robot (none free: the nearest), among those
@@ -38,7 +40,7 @@ async def go(
 
 
 @router.post("/routes", status_code=202, response_model=Navigation)
-async def route(robots: RobotsDep, settings: SettingsDep, body: RouteRequest, write: EditorWrite):
+async def route(robots: RobotsDep, settings: SettingsDep, body: RouteRequest, write: EditorWrite) -> JSONResponse:
     """Send a robot through several beacons in order (each beacon's pose now; it ends at the last).
 
     The route is a navigation: its events, status, cancel and report are a Go's, and its progress
@@ -56,20 +58,20 @@ def list_navigations(
     _: Reader,
     status: list[NavigationStatus] | None = Query(None, description="only these statuses"),
     limit: int = Query(50, ge=1, le=500),
-):
+) -> list[Navigation]:
     with store.read() as tx:
         found = queries.list_navigations(tx.conn, statuses=[s.value for s in status] if status else None, limit=limit)
     return [Navigation.of(s) for s in found]
 
 
 @router.get("/navigations/{navigation_id}", response_model=Navigation)
-def get_navigation(navigation_id: UUID, store: StoreDep, _: Reader):
+def get_navigation(navigation_id: UUID, store: StoreDep, _: Reader) -> Navigation:
     with store.read() as tx:
         return Navigation.of(svc.get(tx, str(navigation_id)))
 
 
 @router.post("/navigations/{navigation_id}/cancel", status_code=202, response_model=Navigation)
-async def cancel(navigation_id: UUID, write: EditorWrite):
+async def cancel(navigation_id: UUID, write: EditorWrite) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.cancel(tx, str(navigation_id)), 202))
 
 
@@ -80,7 +82,7 @@ async def cancel(navigation_id: UUID, write: EditorWrite):
         202: {"model": Navigation, "description": "progress superseded by the next report (at most 1 Hz is recorded)"}
     },
 )
-async def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite):
+async def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWrite) -> JSONResponse:
     """The robot side's word on a navigation: accepted, progress (active), and how it ended.
 
     Progress is recorded at most once a second per navigation; a report in between is answered
@@ -89,7 +91,7 @@ async def report(navigation_id: UUID, body: NavigationReport, write: RobotSideWr
     details = P.NavigationReport(**body.model_dump(mode="json", exclude={"status"}))
     bound = write.actor.robot
 
-    def work(tx):
+    def work(tx: Tx) -> Answer:
         done = svc.report(tx, str(navigation_id), body.status, details, bound_robot=bound)
         return _answer(done.state, 200 if done.recorded else 202)
 

@@ -39,14 +39,14 @@ RobotId = Annotated[str, Path(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9
 
 
 @router.post("/{robot_id}/pose", status_code=204)
-def report_pose(robot_id: RobotId, body: RobotPoseIn, robots: RobotsDep, actor: RobotSide):
+def report_pose(robot_id: RobotId, body: RobotPoseIn, robots: RobotsDep, actor: RobotSide) -> None:
     """Not an event: poses arrive at up to 5 Hz and only the latest matters."""
     speaks_for(actor, robot_id)
     robots.report(robot_id, body.position.to_domain(), normalised(body.rotation.to_domain()))
 
 
 @router.put("/{robot_id}/condition", status_code=204)
-def report_condition(robot_id: RobotId, body: RobotConditionIn, robots: RobotsDep, actor: RobotSide):
+def report_condition(robot_id: RobotId, body: RobotConditionIn, robots: RobotsDep, actor: RobotSide) -> None:
     """Localised or not, Nav2 ready, battery: what the robot's stack says, when it changes or every
     few seconds; not an event. A robot that is not localised reports this and no pose."""
     speaks_for(actor, robot_id)
@@ -55,7 +55,7 @@ def report_condition(robot_id: RobotId, body: RobotConditionIn, robots: RobotsDe
 
 
 @router.put("/{robot_id}/map", response_model=RobotMapInfo)
-def report_map(robot_id: RobotId, body: RobotMapIn, robots: RobotsDep, actor: RobotSide):
+def report_map(robot_id: RobotId, body: RobotMapIn, robots: RobotsDep, actor: RobotSide) -> RobotMapInfo:
     """The robot's map, when it changes (not an event: only the latest matters). The answer's
     digest is what GET /v1/robots shows while the server holds this map."""
     speaks_for(actor, robot_id)
@@ -80,7 +80,7 @@ def report_map(robot_id: RobotId, body: RobotMapIn, robots: RobotsDep, actor: Ro
 
 
 @router.get("/{robot_id}/map", response_model=RobotMap)
-def get_map(robot_id: RobotId, robots: RobotsDep, _: Reader):
+def get_map(robot_id: RobotId, robots: RobotsDep, _: Reader) -> RobotMap:
     robot_map = robots.map(robot_id)
     if robot_map is None:
         raise NotFound(f"robot {robot_id} has reported no map")
@@ -90,7 +90,7 @@ def get_map(robot_id: RobotId, robots: RobotsDep, _: Reader):
 
 
 @router.put("/{robot_id}/path", status_code=204)
-def report_path(robot_id: RobotId, body: RobotPathIn, robots: RobotsDep, actor: RobotSide):
+def report_path(robot_id: RobotId, body: RobotPathIn, robots: RobotsDep, actor: RobotSide) -> None:
     """The robot's planned path (Nav2's /plan), at most a few times a second; not an event."""
     speaks_for(actor, robot_id)
     points = tuple((p.x, p.y) for p in body.poses)
@@ -98,7 +98,7 @@ def report_path(robot_id: RobotId, body: RobotPathIn, robots: RobotsDep, actor: 
 
 
 @router.get("", response_model=list[Robot])
-def list_robots(robots: RobotsDep, settings: SettingsDep, store: StoreDep, _: Reader):
+def list_robots(robots: RobotsDep, settings: SettingsDep, store: StoreDep, _: Reader) -> list[Robot]:
     with store.read() as tx:
         found = svc.robots(tx, robots, settings.robot_stale_s)
         beacons = queries.list_beacons(tx.conn) if any(r.map for r in found) else []

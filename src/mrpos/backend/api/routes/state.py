@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, Request
+from fastapi import APIRouter, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
 
 from ...domain.state import World
@@ -38,7 +38,7 @@ async def get_state(
     snapshots: SnapshotsDep,
     _: Reader,
     at: int | None = Query(None, ge=0, le=2**63 - 1, description="the state right after this event seq; omit for now"),
-):
+) -> Response:
     """ETag: the log and the seq the state is of; If-None-Match with it answers 304 until the next change."""
     if at is not None:  # a replay of the log: worker thread
 

@@ -9,6 +9,7 @@ from dataclasses import asdict
 from uuid import UUID
 
 from fastapi import APIRouter, Response
+from fastapi.responses import JSONResponse
 
 from ...domain.questionnaires import Instrument
 from ...domain.state import StudyState, TrialState
@@ -54,7 +55,7 @@ def _trial_body(tx: Tx, trial: TrialState, study: StudyState | None = None) -> T
 
 
 @router.post("/v1/studies", status_code=201, response_model=Study)
-async def create_study(body: StudyCreate, write: AdminWrite):
+async def create_study(body: StudyCreate, write: AdminWrite) -> JSONResponse:
     study_id = str(body.id or uuid.uuid4())
     stages = [s.to_domain() for s in body.stages]
 
@@ -79,13 +80,13 @@ async def create_study(body: StudyCreate, write: AdminWrite):
 
 
 @router.get("/v1/studies", response_model=list[Study])
-def list_studies(store: StoreDep, _: Reader):
+def list_studies(store: StoreDep, _: Reader) -> list[Study]:
     with store.read() as tx:
         return [Study.of(s) for s in study_rows.list_studies(tx.conn)]
 
 
 @router.get("/v1/studies/{study_id}", response_model=Study)
-def get_study(study_id: UUID, store: StoreDep, _: Reader):
+def get_study(study_id: UUID, store: StoreDep, _: Reader) -> Study:
     with store.read() as tx:
         return Study.of(svc.opened(tx, svc.get(tx, str(study_id))))
 
@@ -106,7 +107,7 @@ def study_report(study_id: UUID, store: StoreDep, _: Admin) -> Response:
 
 
 @router.post("/v1/studies/{study_id}/participants", status_code=201, response_model=Participant)
-async def register_participant(study_id: UUID, body: ParticipantCreate, write: AdminWrite):
+async def register_participant(study_id: UUID, body: ParticipantCreate, write: AdminWrite) -> JSONResponse:
     def work(tx: Tx) -> Answer:
         p = svc.register(tx, str(study_id), body.code, body.order)
         return Answer(201, Participant(code=p.code, order=list(p.order), slot=p.slot).model_dump(mode="json"))
@@ -120,7 +121,7 @@ async def register_participant(study_id: UUID, body: ParticipantCreate, write: A
     response_model=Consent,
     responses={422: {"description": "the study has no consent text of that version"}},
 )
-async def record_consent(study_id: UUID, code: str, body: ConsentCreate, write: AdminWrite):
+async def record_consent(study_id: UUID, code: str, body: ConsentCreate, write: AdminWrite) -> JSONResponse:
     """The participant agreed to the study's consent text of ``version`` (kept with the study), now.
     A trial starts for a participant only once their consent is recorded."""
 
@@ -137,7 +138,7 @@ async def record_consent(study_id: UUID, code: str, body: ConsentCreate, write: 
     response_model=Withdrawal,
     responses={409: {"description": "the participant withdrew already"}},
 )
-async def forget_participant(study_id: UUID, code: str, write: AdminWrite):
+async def forget_participant(study_id: UUID, code: str, write: AdminWrite) -> JSONResponse:
     """A participant withdraws: their transcripts and answer sheets become unreadable everywhere
     (their key is destroyed), the stored answers that quoted them are dropped, and the study
     records the withdrawal; their trials' counts and errors stay under their code."""
@@ -152,7 +153,7 @@ async def forget_participant(study_id: UUID, code: str, write: AdminWrite):
 
 
 @router.post("/v1/studies/{study_id}/trials", status_code=201, response_model=Trial)
-async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
+async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite) -> JSONResponse:
     def work(tx: Tx) -> Answer:
         trial = svc.start_trial(
             tx,
@@ -171,14 +172,14 @@ async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite):
 
 
 @router.get("/v1/studies/{study_id}/trials", response_model=list[Trial])
-def list_trials(study_id: UUID, store: StoreDep, _: Reader):
+def list_trials(study_id: UUID, store: StoreDep, _: Reader) -> list[Trial]:
     with store.read() as tx:
         study = svc.get(tx, str(study_id))
         return [_trial_body(tx, t, study) for t in study_rows.trials_of(tx.conn, study.id)]
 
 
 @router.get("/v1/trials/current", response_model=Trial | None)
-def current_trial(store: StoreDep, actor: Reader):
+def current_trial(store: StoreDep, actor: Reader) -> Trial | None:
     """The trial running on the caller's token (null when none): what a headset's Stage button shows."""
     with store.read() as tx:
         trial = svc.current(tx, actor.name)
@@ -186,7 +187,7 @@ def current_trial(store: StoreDep, actor: Reader):
 
 
 @router.get("/v1/studies/presets/paper", response_model=Preset)
-def paper_preset(store: StoreDep, _: Reader):
+def paper_preset(store: StoreDep, _: Reader) -> Preset:
     """The paper's two stages in this room (its tissue box, chair, coffee machine and television)."""
     with store.read() as tx:
         stages = paper_study.stages(queries.list_labels(tx.conn))
@@ -203,20 +204,20 @@ def paper_preset(store: StoreDep, _: Reader):
 
 
 @router.get("/v1/trials/{trial_id}", response_model=Trial)
-def get_trial(trial_id: UUID, store: StoreDep, _: Reader):
+def get_trial(trial_id: UUID, store: StoreDep, _: Reader) -> Trial:
     with store.read() as tx:
         return _trial_body(tx, svc.get_trial(tx, str(trial_id)))
 
 
 @router.post("/v1/trials/{trial_id}/end", response_model=Trial)
-async def end_trial(trial_id: UUID, write: EditorWrite, body: TrialEnd | None = None):
+async def end_trial(trial_id: UUID, write: EditorWrite, body: TrialEnd | None = None) -> JSONResponse:
     """By the experimenter (admin), or by the trial's own headset where it was started with participant_ends."""
     restore = body is not None and body.restore
     return await write.submit(lambda tx: _trial(tx, svc.end_trial(tx, str(trial_id), restore)))
 
 
 @router.post("/v1/studies/{study_id}/questionnaires", status_code=201, response_model=Sheet)
-async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write: EditorWrite):
+async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write: EditorWrite) -> JSONResponse:
     def work(tx: Tx) -> Answer:
         instrument = Instrument(body.instrument)
         sheet = svc.answer(
@@ -228,7 +229,7 @@ async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write:
 
 
 @router.post("/v1/studies/{study_id}/prompts", status_code=201, response_model=Prompt)
-async def send_prompt(study_id: UUID, body: PromptCreate, write: AdminWrite):
+async def send_prompt(study_id: UUID, body: PromptCreate, write: AdminWrite) -> JSONResponse:
     """The experimenter sends the participant's device a step to show: the next trial's instructions,
     the voice calibration, or a sheet (they answer it on their own device, on its token)."""
 
@@ -241,7 +242,7 @@ async def send_prompt(study_id: UUID, body: PromptCreate, write: AdminWrite):
 
 
 @router.get("/v1/prompts/current", response_model=Shown | None)
-def current_prompt(store: StoreDep, actor: Reader):
+def current_prompt(store: StoreDep, actor: Reader) -> Shown | None:
     """What the caller's device is to show now (null: nothing): the step the experimenter sent it last."""
     with store.read() as tx:
         shown = svc.shown(tx, actor.name)
@@ -262,7 +263,7 @@ def current_prompt(store: StoreDep, actor: Reader):
     response_model=Prompt,
     responses={409: {"description": "no such open step on this device (finished, or replaced by a newer one)"}},
 )
-async def prompt_done(seq: int, write: EditorWrite):
+async def prompt_done(seq: int, write: EditorWrite) -> JSONResponse:
     """The participant's device finished the step (read the instructions, spoke the calibration
     prompts, answered the sheet): the experimenter's page sees it."""
 

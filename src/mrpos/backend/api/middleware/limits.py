@@ -10,7 +10,7 @@ from fnmatch import fnmatchcase
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from .problems import Problem, refuse
+from ..problems import Problem, refuse
 
 
 class BodySizeLimit:

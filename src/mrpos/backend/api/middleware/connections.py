@@ -16,8 +16,8 @@ from typing import Any
 
 from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
+from ..problems import problem_body
 from .headers import SECURITY_HEADERS
-from .problems import problem_body
 
 log = logging.getLogger("mrpos.connections")
 

@@ -13,10 +13,10 @@ from fastapi.security.utils import get_authorization_scheme_param
 from starlette.datastructures import Headers
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from ..store.tokens import TokenRepository
-from .deps import identify
-from .problems import Problem, refuse
-from .turns import SpeechTurns
+from ...store.tokens import TokenRepository
+from ..deps import identify
+from ..problems import Problem, refuse
+from ..turns import SpeechTurns
 
 BODY_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
 # Query parameters people put tokens in. A token in a URL lands in access logs, proxies' logs and
