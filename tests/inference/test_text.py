@@ -207,6 +207,11 @@ def test_a_name_put_in_keeps_how_whisper_wrote_the_span():
     t = Transcript("one facing the light board, please")
     assert t.with_span(3, 5, "whiteboard") == "one facing the whiteboard, please"
     assert t.with_span(3, 4, "TV") == "one facing the TV board, please"
+    # inside a sentence the place is written as the room spells it, not as whisper capitalised
+    # what it took for a name or a letter ("the Kettle." scored 10 nats below "the kettle.")
+    assert Transcript("Put one via facing the K-tail.").with_span(5, 6, "kettle") == "Put one via facing the kettle."
+    assert Transcript("An object here facing a Tish box.").with_span(5, 7, "tissue box").endswith("a tissue box.")
+    assert Transcript("Okay. Fake this one.").with_span(1, 2, "take") == "Okay. Take this one."  # a new sentence
 
 
 def test_exact_mentions_take_the_longest_form_and_each_word_once():

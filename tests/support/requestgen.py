@@ -32,9 +32,10 @@ from mrpos.backend.inference import requests
 from mrpos.backend.inference.requests import Evidence, Thresholds
 
 from . import phrasebook as pb
+from .corpus import SRC
 
 DATA = Path(__file__).with_name("request-heard.tsv")
-MODEL = Path(__file__).resolve().parents[2] / "backend" / "data" / requests.MODEL_FILE
+MODEL = SRC / "backend" / "data" / requests.MODEL_FILE
 VALIDATION_ROOMS = ("ward", "studio")
 COLUMNS = ("id", "split", "room", "recogniser", "request", "pointed", "voice", "noise", "said", "heard", "places")
 

@@ -49,7 +49,7 @@ class Settings(BaseSettings):
         True, description="log every request (the demo turns it off: the daemon posts poses at 5 Hz)"
     )
     web_dir: Path = Field(
-        Path(__file__).resolve().parent.parent / "clients" / "web" / "dist",
+        Path(__file__).resolve().parents[3] / "clients" / "web" / "dist",  # src/mrpos/backend/ -> the repository
         description="the built browser client, served at /",
     )
 

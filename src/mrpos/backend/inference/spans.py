@@ -16,6 +16,7 @@ from rapidfuzz import fuzz
 
 _WORD = re.compile(r"[a-z0-9']+")
 _TRAILING = re.compile(r"[,.;:!?…]+$")
+_SENTENCE_END = re.compile(r"[.!?…]$")  # a token that ends a sentence
 
 
 def words(text: str) -> list[str]:
@@ -68,12 +69,15 @@ class Transcript:
     def with_span(self, i: int, j: int, replacement: str) -> str:
         """The transcript with tokens ``i:j`` replaced, keeping how whisper wrote the place.
 
-        A capital at the span's start stays (whisper's model scores "Take." far above "take."
-        at a sentence start), and so does the punctuation after it.
+        A capital at a sentence's start stays (whisper's model scores "Take." far above "take."
+        there), and so does the punctuation after the span. Inside a sentence the place is
+        written as the room spells it: whisper capitalises what it took for a name or a letter
+        ("facing the K-tail."), and "the Kettle." scored 10 nats below "the kettle.".
         """
         first, last = self.tokens[i], self.tokens[j - 1]
         new = replacement
-        if first[:1].isupper() and new[:1].islower():
+        starts = i == 0 or bool(_SENTENCE_END.search(self.tokens[i - 1]))
+        if starts and first[:1].isupper() and new[:1].islower():
             new = new[0].upper() + new[1:]
         tail = _TRAILING.search(last)
         if tail and not _TRAILING.search(new):
