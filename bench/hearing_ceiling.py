@@ -33,9 +33,9 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, table  # noqa: E402
-from voice_pipeline import load_sets, talk  # noqa: E402
+from voice_pipeline import load_sets, pointer_samples, talk  # noqa: E402
 
-from mrpos.backend.domain.pointer import Sample, cluster, dwells  # noqa: E402
+from mrpos.backend.domain.pointer import cluster, dwells  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
 from mrpos.backend.inference.extract import weighed  # noqa: E402
 from mrpos.backend.inference.listen import Listener, stt_prompt  # noqa: E402
@@ -71,8 +71,7 @@ def heard(place: str, spellings: dict[str, tuple[str, ...]], readings: list[str]
 
 def understood_right(listener: Listener, audio, labels, u, expected: list[str], settings: Settings) -> bool:
     """Whether the service, Talk held, acts on exactly the command's places in order."""
-    samples = [Sample(p["t"], p["x"], p["y"], p["z"]) for p in u.pointer]
-    pointed = dwells(cluster(samples, settings.d_th))
+    pointed = dwells(cluster(pointer_samples(u), settings.d_th))
     ext = listener.places(audio, labels, pointed).extraction
     decision, got = weighed(ext, Capture.HOLD)
     return decision is Decision.ACT and got.names == expected

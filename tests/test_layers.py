@@ -31,6 +31,15 @@ def rank(top: str) -> int:
     return next(i for i, names in enumerate(LAYERS) if top in names)
 
 
+def resolved(node: ast.ImportFrom, package: list[str]) -> list[str]:
+    """What ``from ..x import y`` in a module of ``package`` names, as the parts of an absolute
+    name (["store", "x"]); an absolute import's own module."""
+    if not node.level:
+        return (node.module or "").split(".")
+    base = package[: len(package) - (node.level - 1)]
+    return base + (node.module.split(".") if node.module else [])
+
+
 def imports(path: Path, root: Path) -> list[tuple[str, int]]:
     """The backend top-level packages a module imports (relative imports resolved), with line numbers."""
     parts = list(path.relative_to(root).with_suffix("").parts)
@@ -38,8 +47,7 @@ def imports(path: Path, root: Path) -> list[tuple[str, int]]:
     found = []
     for node in ast.walk(ast.parse(path.read_text(), str(path))):
         if isinstance(node, ast.ImportFrom) and node.level > 0:
-            base = package[: len(package) - (node.level - 1)]
-            target = base + (node.module.split(".") if node.module else [])
+            target = resolved(node, package)
             # "from . import launch" in a top-level module names modules; "from ... import __version__", the root's own
             known = {n for layer in LAYERS for n in layer}
             names = [target[0]] if target else [a.name if a.name in known else "__init__" for a in node.names]
@@ -108,12 +116,7 @@ def module_graph(root: Path, package: str) -> dict[str, set[str]]:
         checking = [n.body for n in body if isinstance(n, ast.If) and "TYPE_CHECKING" in ast.unparse(n.test)]
         for node in body + [n for block in checking for n in block]:
             if isinstance(node, ast.ImportFrom):
-                base = here[: len(here) - (node.level - 1)] if node.level else []
-                target = (
-                    ".".join(base + (node.module.split(".") if node.module else []))
-                    if node.level
-                    else node.module or ""
-                )
+                target = ".".join(resolved(node, here))
                 for a in node.names:  # a submodule named is what is loaded; a name, its module
                     module = f"{target}.{a.name}" if f"{target}.{a.name}" in names else target
                     if module in names:

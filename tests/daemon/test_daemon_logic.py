@@ -39,8 +39,8 @@ class RecordingNavigator:
 
 # Every answer below is a whole one, as the server sends it: the daemon reads them through the
 # backend's wire shapes, which refuse a missing field.
-AUDIT = {"version": 1, "created_by": "t", "created_at": "2026-01-01T10:00:00.000Z"}
-AUDIT = {**AUDIT, "updated_at": AUDIT["created_at"]}
+WHEN = "2026-01-01T10:00:00.000Z"
+AUDIT = {"version": 1, "created_by": "t", "created_at": WHEN, "updated_at": WHEN}
 POSE = {"position": {"x": 1, "y": 0, "z": 2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
 
 
@@ -52,7 +52,7 @@ def beacon(id_: str, pose: dict) -> dict:
     return {"id": id_, **pose, "label_id": None, "deleted": False, **AUDIT, "created_seq": 1, "updated_seq": 1}
 
 
-def event(seq: int, type_: str, stream_id: str, payload: dict, recorded_at="2026-01-01T10:00:00.000Z") -> wire.Event:
+def event(seq: int, type_: str, stream_id: str, payload: dict, recorded_at=WHEN) -> wire.Event:
     metadata = {"actor": {"name": "t", "role": "headset"}, "recorded_at": recorded_at}
     metadata |= {"correlation_id": None, "idempotency_key": None, "undoes": None}
     stream_type = "navigation" if type_.startswith("Navigation") else "beacon"
@@ -91,7 +91,7 @@ def nav(status="requested", robot_id=None, cancel=False, id_="n1"):
     }
 
 
-def requested(robot_id=None, recorded_at="2026-01-01T10:00:00.000Z"):
+def requested(robot_id=None, recorded_at=WHEN):
     payload = {"beacon_id": "b1", "robot_id": robot_id, **nav()["goal"]}
     return event(5, "NavigationRequested", "n1", payload, recorded_at)
 

@@ -24,8 +24,7 @@ import { Store } from "./store";
 import { Voice } from "./voice";
 import { arSupported, type XrController } from "./xr";
 import { xrController } from "./xr-input";
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+import { $ } from "./dom";
 
 export class App {
   readonly store = new Store();

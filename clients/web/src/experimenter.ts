@@ -6,8 +6,7 @@
 import type { Api, Beacon, Label, Participant, Schemas, Study, Trial } from "./api";
 import { drawTopView, plural, topView } from "./marks";
 import { sheet, type Instrument, type Read } from "./questionnaire";
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+import { $ } from "./dom";
 
 export interface Next {
   condition: string;

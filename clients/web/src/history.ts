@@ -3,8 +3,7 @@
 
 import type { ApiEvent, State } from "./api";
 import type { PanelContext } from "./context";
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+import { $ } from "./dom";
 
 /** The streams whose events a person takes back (a navigation is cancelled; a study's record stays). */
 const UNDONE = new Set(["label", "beacon"]);

@@ -3,8 +3,7 @@
 
 import type { Button } from "./menu";
 import type { ClientState, Store } from "./store";
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+import { $ } from "./dom";
 
 function paint({ menu }: ClientState): void {
   const offered = new Set(menu.buttons);

@@ -5,9 +5,9 @@
 import type { Pointing } from "./pointing";
 import type { SceneView } from "./scene";
 import type { Store } from "./store";
+import { $ } from "./dom";
 
 const CLICK_PX = 6; // a press that moves less than this is a click (pick, point), more is a camera drag
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 export function bindPointer(view: SceneView, store: Store, pointing: Pointing, talk: (held: boolean) => void): void {
   const canvas = view.canvas;

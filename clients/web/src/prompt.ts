@@ -6,8 +6,7 @@
 import type { Api, ApiEvent } from "./api";
 import type { PanelContext } from "./context";
 import { CONDITION_NAMES, sheet, type Instrument, type Read } from "./questionnaire";
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+import { $ } from "./dom";
 
 type Shown = NonNullable<Awaited<ReturnType<Api["currentPrompt"]>>>;
 

@@ -4,9 +4,9 @@
 import type { ApiError } from "./api";
 import type { PanelContext } from "./context";
 import { sessionToken } from "./link";
+import { $ } from "./dom";
 
 export const TOKEN_KEY = "mrpos.token";
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 export interface Started {
   /** After sign-in: the stream followed, the panels read, the menu painted. */

@@ -5,8 +5,7 @@
 import type { ApiEvent, Trial } from "./api";
 import type { PanelContext } from "./context";
 import type { Condition } from "./menu";
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+import { $ } from "./dom";
 
 /** What the Stage line says of a trial ``elapsed_s`` after its start. */
 export function describeTrial(t: Trial | null, elapsed_s: number): string {

@@ -5,9 +5,9 @@ import "./style.css";
 import { Api, ApiError } from "./api";
 import { ExperimenterPage } from "./experimenter";
 import { sessionToken } from "./link";
+import { $ } from "./dom";
 
 const TOKEN_KEY = "mrpos.study.token"; // not the headset page's: one browser may run both
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 function answer(text: string, error = false): void {
   const line = Object.assign(document.createElement("p"), { textContent: text });
