@@ -107,7 +107,8 @@ describe("the Stage button", () => {
     const [placed] = await api<any[]>("GET", "/v1/beacons");
     expect(Math.hypot(placed.position.x - spot.x, placed.position.z - spot.z)).toBeLessThan(0.05);
     expect(Math.abs(((yawDeg(placed.rotation) - 210 + 540) % 360) - 180)).toBeLessThan(3);
-    expect(await page.textContent("#answer")).toContain("placed a beacon");
+    // the beacon exists once the server committed it; the page writes its line when the answer arrives
+    await expect.poll(() => page.textContent("#answer")).toContain("placed a beacon");
     expect(await page.isHidden("#talk")).toBe(true); // no speech in this condition
     await expect.poll(() => page.textContent("#stage-status")).toContain("1 add, 0 edit");
     await page.screenshot({ path: join(OUT, "manual-placed.png") });
@@ -251,7 +252,7 @@ describe("the experimenter's page", () => {
       await page.click("#trial-end");
       await expect.poll(() => page.textContent("#answer")).toMatch(/ended: \d+\.\d s, 1 add, 0 edit, [\d.]+ cm/);
       await page.screenshot({ path: join(OUT, "experimenter.png") });
-      expect(await page.textContent("#trial-start")).toBe(`Start manual · Stage 1 for ${code}`); // their order's next
+      await expect.poll(() => page.textContent("#trial-start")).toBe(`Start manual · Stage 1 for ${code}`); // their order's next
       for (const viewport of [
         { width: 1440, height: 900 },
         { width: 800, height: 900 },
