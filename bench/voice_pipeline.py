@@ -359,7 +359,9 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
     for s in group_sets:
         db = tmp / f"{s.name}.db"
         migrate.upgrade(db)
-        token = TokenRepository(make_engine(db)).create("bench-headset", "headset")
+        tokens = TokenRepository(make_engine(db))
+        token = tokens.create("bench-headset", "headset")
+        robot = bearer(tokens.create("bench-robot", "daemon"))
         server = start_server(db, extra_env=settings_env)
         try:
             with httpx.Client(base_url=server.url, headers=bearer(token), timeout=60) as c:
@@ -383,6 +385,12 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                                 "position": {"x": rest["x"], "y": 0, "z": rest["z"]},
                                 "rotation": {"x": 0, "y": 0, "z": 0, "w": 1},
                             },
+                        ).raise_for_status()
+                    if u.mode == "go":  # Go needs a robot that reported a pose lately
+                        c.post(
+                            "/v1/robots/bench-robot/pose",
+                            json={"position": {"x": 0, "y": 0, "z": 0}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}},
+                            headers=robot,
                         ).raise_for_status()
                     t0 = time.perf_counter()
                     r = c.post(
