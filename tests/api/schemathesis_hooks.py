@@ -1,7 +1,12 @@
 """Schemathesis hooks (SCHEMATHESIS_HOOKS=tests.api.schemathesis_hooks): a refused request must
-record nothing. The event head is read before each call and compared after a 4xx."""
+record nothing. The event head is read before each call and compared after a 4xx.
+
+Each generated write gets a fresh Idempotency-Key, as a client gives each new change its own: a
+key names one change, and one reused for another body is refused by design (422, as the IETF
+idempotency-key draft says); generators repeat short strings across cases."""
 
 import os
+import uuid
 
 import httpx
 import schemathesis
@@ -17,6 +22,8 @@ def _head() -> int:
 
 @schemathesis.hook
 def before_call(context, case, kwargs):
+    if case.headers and "Idempotency-Key" in case.headers:
+        case.headers["Idempotency-Key"] = str(uuid.uuid4())
     _before[id(case)] = _head()
 
 

@@ -82,7 +82,8 @@ CASES = [
         {"json": {"name": "ok", "position": {"x": "left", "y": 0, "z": 0}}},
         422,
     ),
-    ("bad uuid in path", "patch", "/v1/beacons/not-a-guid", {"json": {"position": at(1, 1)}}, 422),
+    # ids in paths are UUIDs (an action like /v1/labels/extract is never read as one): others name nothing
+    ("bad uuid in path", "patch", "/v1/beacons/not-a-guid", {"json": {"position": at(1, 1)}}, 404),
     ("unknown beacon", "patch", f"/v1/beacons/{NO_SUCH}", {"json": {"position": at(1, 1)}}, 404),
     ("unknown label to face", "patch", "/v1/beacons/{beacon}", {"json": {"label_id": NO_SUCH}}, 422),
     (

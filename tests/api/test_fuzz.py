@@ -2,11 +2,11 @@
 answer as the OpenAPI document says (status, media type, schema, headers), and no refused request
 that recorded an event (tests/api/schemathesis_hooks.py reads the event head around each call).
 
-Two checks are left out, for reasons of the API's design rather than of the server's health:
-positive_data_acceptance (a schema-valid request may still be refused on the state it meets: a
-deleted label to face, an Idempotency-Key reused for another body, a stale If-Match) and
-unsupported_method (``PATCH /v1/labels/extract`` is ``PATCH /v1/labels/{label_id}`` with an id
-that is not a UUID, and answers 422 as such).
+One check is left out: positive_data_acceptance. The document states the rules a schema can
+(bounds, patterns, a quaternion not all zero, optional parameters absent rather than null), but a
+schema-valid request may still be refused on the state it meets (a label to face that does not
+exist, a consent version the study does not have, nothing left to undo) or on content JSON Schema
+cannot describe (a WAV body, a map's cells matching its size, names mixing look-alike scripts).
 """
 
 import os
@@ -31,14 +31,14 @@ def test_schemathesis_finds_nothing(db_path):
                 sys.executable,
                 "-m",
                 "schemathesis.cli",
+                "--config-file",
+                str(REPO / "tests" / "api" / "schemathesis.toml"),
                 "run",
                 f"{server.url}/openapi.json",
-                "-H",
-                f"Authorization: Bearer {admin}",
                 "--checks",
                 "all",
                 "--exclude-checks",
-                "positive_data_acceptance,unsupported_method",
+                "positive_data_acceptance",
                 "--max-time",
                 str(FUZZ_SECONDS),
                 "--workers",

@@ -175,6 +175,35 @@ def test_the_openapi_documents_problems_for_every_operation(client):
                 }, (method, path, status)
 
 
+def test_the_openapi_states_its_bounds_in_json_schema_and_offers_no_null_parameter(client):
+    """What the server enforces, as clients and schemathesis read it: pydantic writes a bound it
+    could not fold into the type as its own "ge"/"lt" (JSON Schema ignores them, and a waypoint of
+    -1 looked valid); an optional header or query parameter is absent, never the text 'null'."""
+    doc = client.get("/openapi.json").json()
+    raw = []
+
+    def walk(node, where):
+        if isinstance(node, dict):
+            raw.extend(f"{where}/{k}" for k in ("ge", "gt", "le", "lt") if isinstance(node.get(k), int | float))
+            for k, v in node.items():
+                walk(v, f"{where}/{k}")
+        elif isinstance(node, list):
+            for k, v in enumerate(node):
+                walk(v, f"{where}[{k}]")
+
+    walk(doc, "")
+    assert raw == []
+    waypoint = doc["components"]["schemas"]["NavigationReport"]["properties"]["waypoint"]["anyOf"][0]
+    assert waypoint["minimum"] == 0 and waypoint["exclusiveMaximum"] == 50
+    for path, ops in doc["paths"].items():
+        for method, op in ops.items():
+            for p in op.get("parameters", []):
+                if p["in"] in ("header", "query") and not p.get("required"):
+                    assert {"type": "null"} not in p["schema"].get("anyOf", []), (method, path, p["name"])
+    quaternion = doc["components"]["schemas"]["Quaternion"]
+    assert quaternion["not"]["properties"]["w"] == {"exclusiveMinimum": -1e-06, "exclusiveMaximum": 1e-06}
+
+
 def test_concurrent_deletes_with_one_etag_one_wins_the_rest_are_412(server, tokens):
     c = httpx.Client(base_url=server.url, headers=bearer(tokens.headset), timeout=30)
     b = c.post("/v1/beacons", json={"position": at(0, 0), "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}})

@@ -11,10 +11,12 @@ METHODS = {"get", "post", "put", "patch", "delete"}
 
 
 def concrete(path: str) -> str:
-    """A path template with each parameter filled in (routing matches before values are checked)."""
+    """A path template with each parameter filled in: ids are UUIDs (a route takes only those, so
+    that an action such as /v1/labels/extract is never read as a label's id), seq a number."""
     import re
 
-    return re.sub(r"\{[^}]+\}", lambda m: "1" if m.group(0) == "{seq}" else "a1", path)
+    filled = {"{seq}": "1", "{robot_id}": "a1", "{code}": "a1"}
+    return re.sub(r"\{[^}]+\}", lambda m: filled.get(m.group(0), "3f2b9d0e-5c1a-4e8b-9f00-0123456789ab"), path)
 
 
 def paths(client) -> dict[str, set[str]]:
@@ -23,18 +25,12 @@ def paths(client) -> dict[str, set[str]]:
 
 
 def test_every_path_answers_405_with_its_real_allow(client, tokens):
-    import re
 
     found = paths(client)
     assert len(found) > 20
-    for path in found:
-        here = concrete(path)
-        # /v1/labels/extract also fits /v1/labels/{label_id}: those methods are routed there (and refuse the
-        # id), the others are 405 — whose Allow names what the path itself takes, as the document says
-        declared = set().union(*(ms for p, ms in found.items() if re.fullmatch(re.sub(r"\{[^}]+\}", "[^/]+", p), here)))
-        own = found[path] if "{" not in path else declared
+    for path, own in found.items():
         allow = {m.upper() for m in own} | ({"HEAD"} if "get" in own else set())
-        for method in METHODS - declared:
+        for method in METHODS - own:  # PATCH /v1/labels/extract too: no label's id, so 405
             r = client.request(method.upper(), concrete(path), headers=bearer(tokens.admin))
             problem = assert_problem(r, 405)
             assert set(r.headers["allow"].split(", ")) == allow, (method, path)

@@ -317,3 +317,14 @@ def test_a_robot_says_whether_it_is_localised_nav2_ready_and_its_battery(client,
     assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": 140}, headers=r1), 422)
     assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": 40}, headers=bearer(tokens.headset)), 403)
     assert client.get("/v1/robots").json()[0]["condition"]["docked"] is True
+
+
+def test_a_whole_number_written_with_a_point_is_an_integer_and_a_string_is_not(client, tokens, robot):
+    nav = client.post(f"/v1/beacons/{beacon(client)['id']}/go").json()
+    daemon = bearer(tokens.daemon)
+    report = {"status": "active", "robot_id": robot, "recoveries": 2.0}
+    assert client.post(f"/v1/navigations/{nav['id']}/report", json=report, headers=daemon).status_code == 200
+    assert client.get(f"/v1/navigations/{nav['id']}").json()["feedback"]["recoveries"] == 2
+    for bad in ("2", True, 2.5):
+        r = client.post(f"/v1/navigations/{nav['id']}/report", json={**report, "recoveries": bad}, headers=daemon)
+        assert_problem(r, 422)

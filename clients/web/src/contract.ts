@@ -2817,9 +2817,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path?: never;
             cookie?: never;
@@ -3003,11 +3003,11 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
                 /** @description the ETag you read, e.g. "3", or * */
-                "If-Match"?: string | null;
+                "If-Match"?: string;
             };
             path: {
                 beacon_id: string;
@@ -3122,11 +3122,11 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
                 /** @description the ETag you read, e.g. "3", or * */
-                "If-Match"?: string | null;
+                "If-Match"?: string;
             };
             path: {
                 beacon_id: string;
@@ -3245,9 +3245,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 beacon_id: string;
@@ -3367,11 +3367,11 @@ export interface operations {
                 /** @description only events with seq greater than this */
                 after?: number;
                 limit?: number;
-                stream_id?: string | null;
+                stream_id?: string;
                 /** @description event type(s), e.g. BeaconCreated; an unknown one is 422 */
-                type?: components["schemas"]["EventType"][] | null;
+                type?: components["schemas"]["EventType"][];
                 /** @description token name that made the change */
-                actor?: string | null;
+                actor?: string;
             };
             header?: never;
             path?: never;
@@ -3439,10 +3439,10 @@ export interface operations {
         parameters: {
             query?: {
                 /** @description start after this seq (default: the beginning) */
-                after?: number | null;
+                after?: number;
             };
             header?: {
-                "Last-Event-ID"?: string | null;
+                "Last-Event-ID"?: string;
             };
             path?: never;
             cookie?: never;
@@ -3585,9 +3585,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 /** @description global sequence number of an event */
@@ -3703,9 +3703,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path?: never;
             cookie?: never;
@@ -3840,9 +3840,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 question_id: string;
@@ -4029,9 +4029,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path?: never;
             cookie?: never;
@@ -4347,11 +4347,11 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
                 /** @description the ETag you read, e.g. "3", or * */
-                "If-Match"?: string | null;
+                "If-Match"?: string;
             };
             path: {
                 label_id: string;
@@ -4466,11 +4466,11 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
                 /** @description the ETag you read, e.g. "3", or * */
-                "If-Match"?: string | null;
+                "If-Match"?: string;
             };
             path: {
                 label_id: string;
@@ -4653,7 +4653,7 @@ export interface operations {
         parameters: {
             query?: {
                 /** @description only these statuses */
-                status?: components["schemas"]["NavigationStatus"][] | null;
+                status?: components["schemas"]["NavigationStatus"][];
                 limit?: number;
             };
             header?: never;
@@ -4790,9 +4790,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 navigation_id: string;
@@ -4907,9 +4907,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 navigation_id: string;
@@ -5102,9 +5102,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 seq: number;
@@ -5809,9 +5809,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path?: never;
             cookie?: never;
@@ -5927,7 +5927,7 @@ export interface operations {
         parameters: {
             query?: {
                 /** @description the state right after this event seq; omit for now */
-                at?: number | null;
+                at?: number;
             };
             header?: never;
             path?: never;
@@ -6200,9 +6200,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path?: never;
             cookie?: never;
@@ -6451,9 +6451,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 study_id: string;
@@ -6572,9 +6572,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 study_id: string;
@@ -6694,9 +6694,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 study_id: string;
@@ -6812,9 +6812,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 study_id: string;
@@ -6933,9 +6933,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 study_id: string;
@@ -7188,9 +7188,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 study_id: string;
@@ -7441,9 +7441,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path: {
                 trial_id: string;
@@ -7562,9 +7562,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description retrying a write with the same key returns the first answer and records nothing more */
-                "Idempotency-Key"?: string | null;
+                "Idempotency-Key"?: string;
                 /** @description ties the recorded events to a client action */
-                "X-Correlation-ID"?: string | null;
+                "X-Correlation-ID"?: string;
             };
             path?: never;
             cookie?: never;

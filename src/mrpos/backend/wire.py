@@ -11,18 +11,29 @@ from dataclasses import asdict
 from typing import Annotated, Any
 from uuid import UUID
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field
 
 from .domain import robots as reported
 from .domain.events import RecordedEvent
-from .domain.geometry import Quat, Vec3
+from .domain.geometry import MIN_QUAT_COMPONENT, Quat, Vec3
 from .domain.payloads import ROUTE_MAX
 from .domain.state import REPORTS, BeaconState, LabelState, NavigationState, NavigationStatus
 
 # Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
 
-StrictInt = Annotated[int, Field(strict=True)]
+
+def _whole(value: object) -> object:
+    """2.0 is the integer 2 in JSON Schema's eyes (and in many clients' JSON writers)."""
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
+# An integer is a number with no fraction: true, "2" and 2.5 are refused. A bounded one states its
+# bounds before the validator, `Annotated[int, Field(strict=True, ge=0), WHOLE]`: bounds put after
+# it (or on `StrictInt | None`) reach the schema as pydantic's own "ge", which JSON Schema does
+# not know, and clients and schemathesis would not see them (tests/api/test_openapi.py).
+WHOLE = BeforeValidator(_whole)
+StrictInt = Annotated[int, Field(strict=True), WHOLE]
 
 StrictBool = Annotated[bool, Field(strict=True)]
 
@@ -54,8 +65,17 @@ class Vector3(_In):
         return cls.model_construct(x=v.x, y=v.y, z=v.z)
 
 
+def _not_zero(schema: dict[str, Any]) -> None:
+    """Not every component within MIN_QUAT_COMPONENT of 0, as normalised() requires (a ``not``:
+    generated clients read it as no constraint on the type, where an ``anyOf`` made a union)."""
+    near = {"exclusiveMinimum": -MIN_QUAT_COMPONENT, "exclusiveMaximum": MIN_QUAT_COMPONENT}
+    schema["not"] = {"properties": {axis: near for axis in "xyzw"}}
+
+
 class Quaternion(_In):
     """Any non-zero finite quaternion is accepted and normalised."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra=_not_zero)
 
     x: Finite
     y: Finite
@@ -257,11 +277,13 @@ class NavigationReport(_In):
     )
     distance_remaining_m: Finite | None = None
     eta_s: Finite | None = None
-    waypoint: StrictInt | None = Field(None, ge=0, lt=ROUTE_MAX, description="a route's stop being driven to, from 0")
-    recoveries: StrictInt | None = Field(
-        None, ge=0, le=10000, description="recovery behaviours Nav2 ran so far in this drive (its feedback)"
+    waypoint: Annotated[int, Field(strict=True, ge=0, lt=ROUTE_MAX), WHOLE] | None = Field(
+        None, description="a route's stop being driven to, from 0"
     )
-    error_code: StrictInt | None = Field(None, ge=0, le=65535)
+    recoveries: Annotated[int, Field(strict=True, ge=0, le=10000), WHOLE] | None = Field(
+        None, description="recovery behaviours Nav2 ran so far in this drive (its feedback)"
+    )
+    error_code: Annotated[int, Field(strict=True, ge=0, le=65535), WHOLE] | None = None
     error_msg: str | None = Field(None, max_length=1000)
     replaced_by: UUID | None = Field(None, description="replaced: the navigation that took its place on the robot")
 
@@ -295,8 +317,8 @@ class RobotMapIn(_In):
 
     frame_id: FrameId = "map"
     resolution: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, strict=True)]
-    width: Annotated[int, Field(ge=1, le=8192, strict=True)]
-    height: Annotated[int, Field(ge=1, le=8192, strict=True)]
+    width: Annotated[int, Field(strict=True, ge=1, le=8192), WHOLE]
+    height: Annotated[int, Field(strict=True, ge=1, le=8192), WHOLE]
     origin: MapOrigin
     encoding: str = Field("int8+zlib+base64", description="the only encoding: int8+zlib+base64")
     data: Annotated[str, Field(min_length=1)]

@@ -55,6 +55,8 @@ def install(app: FastAPI) -> None:
         _event_payloads(components)
         for path, operations in doc.get("paths", {}).items():
             for method, op in operations.items():
+                for parameter in op.get("parameters", []):
+                    _absent_not_null(parameter)
                 responses = op.setdefault("responses", {})
                 responses.pop("422", None)
                 if not path.startswith("/v1"):
@@ -68,6 +70,20 @@ def install(app: FastAPI) -> None:
         return doc
 
     app.openapi = openapi  # type: ignore[method-assign]
+
+
+def _absent_not_null(parameter: dict[str, Any]) -> None:
+    """An optional header or query parameter is left out, never sent as null: FastAPI writes
+    ``Optional[str]`` as "a string or null", and a client (or schemathesis) that sends the text
+    'null' gets it read as a value ("If-Match: null" refused as a malformed ETag)."""
+    schema = parameter.get("schema", {})
+    kinds = schema.get("anyOf")
+    if parameter.get("in") not in ("header", "query") or parameter.get("required") or not kinds:
+        return
+    rest = [k for k in kinds if k != {"type": "null"}]
+    if len(rest) == 1 and len(rest) < len(kinds):
+        del schema["anyOf"]
+        schema.update(rest[0])
 
 
 def _event_payloads(components: dict[str, Any]) -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict
-from typing import Literal
+from typing import Annotated, Literal
 from uuid import UUID
 
 from pydantic import Field, StrictBool
@@ -13,7 +13,7 @@ from ..domain.state import Consent as StudyConsent
 from ..domain.state import HeardCommand, StudyState, TrialState
 from ..domain.state import Prompt as StudyPrompt
 from ..domain.study import TrialMetrics
-from ..wire import Finite, StrictInt, Vector3, _In, _Out
+from ..wire import WHOLE, Finite, StrictInt, Vector3, _In, _Out
 from .schemas import Name
 
 ConditionName = Literal["mrpos", "manual"]
@@ -115,10 +115,8 @@ class StudyCreate(_In):
     tlx: Literal["raw", "weighted"] | None = Field(
         None, description="the NASA-TLX its participants answer (weighted: with the 15 pairwise choices); null: either"
     )
-    allocation_seed: StrictInt | None = Field(
+    allocation_seed: Annotated[int, Field(strict=True, ge=0, lt=2**31), WHOLE] | None = Field(
         None,
-        ge=0,
-        lt=2**31,
         description="the seed of the participants' condition orders (permuted blocks of the balanced square); "
         "recorded, drawn at random when absent",
     )

@@ -44,8 +44,9 @@ class Quat:
 
 IDENTITY = Quat(0.0, 0.0, 0.0, 1.0)
 
-# Below this norm a quaternion carries no usable direction; normalising it would amplify noise.
-_MIN_QUAT_NORM = 1e-6
+# A quaternion none of whose components reaches this carries no usable direction; normalising it
+# would amplify noise. (The API's schema states the same bound: wire.Quaternion.)
+MIN_QUAT_COMPONENT = 1e-6
 
 
 def normalised(q: Quat) -> Quat:
@@ -58,7 +59,7 @@ def normalised(q: Quat) -> Quat:
     if not all(math.isfinite(p) for p in parts):
         raise InvalidInput("rotation must have finite components")
     largest = max(abs(p) for p in parts)
-    if largest < _MIN_QUAT_NORM:
+    if largest < MIN_QUAT_COMPONENT:
         raise InvalidInput("rotation must be a non-zero quaternion (x, y, z, w)")
     scaled = [p / largest for p in parts]
     norm = math.sqrt(sum(p * p for p in scaled))

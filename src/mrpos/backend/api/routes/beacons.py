@@ -61,7 +61,7 @@ async def create_beacon(body: BeaconCreate, write: EditorWrite) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.create(tx, beacon_id, position, rotation, label_id, placed), 201))
 
 
-@router.get("/{beacon_id}", response_model=Beacon)
+@router.get("/{beacon_id:uuid}", response_model=Beacon)
 def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response) -> Beacon:
     with store.read() as tx:
         state = svc.get(tx, str(beacon_id))
@@ -69,7 +69,7 @@ def get_beacon(beacon_id: UUID, store: StoreDep, _: Reader, response: Response) 
     return Beacon.of(state)
 
 
-@router.patch("/{beacon_id}", response_model=Beacon)
+@router.patch("/{beacon_id:uuid}", response_model=Beacon)
 async def move_beacon(
     beacon_id: UUID, body: BeaconPatch, write: EditorWrite, expected: ExpectedVersion
 ) -> JSONResponse:
@@ -85,6 +85,6 @@ async def move_beacon(
     return await write.submit(lambda tx: _answer(svc.move(tx, str(beacon_id), expected, **changes)))
 
 
-@router.delete("/{beacon_id}", response_model=Beacon)
+@router.delete("/{beacon_id:uuid}", response_model=Beacon)
 async def delete_beacon(beacon_id: UUID, write: EditorWrite, expected: ExpectedVersion) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.delete(tx, str(beacon_id), expected)))

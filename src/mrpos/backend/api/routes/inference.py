@@ -211,7 +211,7 @@ def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started
 
 
 @router.post(
-    "/interactions/questions/{question_id}",
+    "/interactions/questions/{question_id:uuid}",
     response_model=InteractionResult,
     responses={404: {"description": "no such question is open for this token (answered, dropped or expired)"}},
 )

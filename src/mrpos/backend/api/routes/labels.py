@@ -41,7 +41,7 @@ async def create_label(body: LabelCreate, write: EditorWrite) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.create(tx, label_id, body.name, body.aliases, position), 201))
 
 
-@router.get("/{label_id}", response_model=Label)
+@router.get("/{label_id:uuid}", response_model=Label)
 def get_label(label_id: UUID, store: StoreDep, _: Reader, response: Response) -> Label:
     with store.read() as tx:
         state = svc.get(tx, str(label_id))
@@ -49,7 +49,7 @@ def get_label(label_id: UUID, store: StoreDep, _: Reader, response: Response) ->
     return Label.of(state)
 
 
-@router.patch("/{label_id}", response_model=Label)
+@router.patch("/{label_id:uuid}", response_model=Label)
 async def change_label(label_id: UUID, body: LabelPatch, write: EditorWrite, expected: ExpectedVersion) -> JSONResponse:
     changes: dict[str, Any] = {}
     if body.name is not None:
@@ -61,6 +61,6 @@ async def change_label(label_id: UUID, body: LabelPatch, write: EditorWrite, exp
     return await write.submit(lambda tx: _answer(svc.change(tx, str(label_id), expected, **changes)))
 
 
-@router.delete("/{label_id}", response_model=Label)
+@router.delete("/{label_id:uuid}", response_model=Label)
 async def delete_label(label_id: UUID, write: EditorWrite, expected: ExpectedVersion) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.delete(tx, str(label_id), expected)))

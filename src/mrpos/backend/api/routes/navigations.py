@@ -25,7 +25,7 @@ def _answer(state: NavigationState, status: int = 200) -> Answer:
     return Answer(status, Navigation.of(state).model_dump(mode="json"), None, location)
 
 
-@router.post("/beacons/{beacon_id}/go", status_code=202, response_model=Navigation)
+@router.post("/beacons/{beacon_id:uuid}/go", status_code=202, response_model=Navigation)
 async def go(
     robots: RobotsDep, settings: SettingsDep, beacon_id: UUID, write: EditorWrite, body: GoRequest | None = None
 ) -> JSONResponse:
@@ -64,19 +64,19 @@ def list_navigations(
     return [Navigation.of(s) for s in found]
 
 
-@router.get("/navigations/{navigation_id}", response_model=Navigation)
+@router.get("/navigations/{navigation_id:uuid}", response_model=Navigation)
 def get_navigation(navigation_id: UUID, store: StoreDep, _: Reader) -> Navigation:
     with store.read() as tx:
         return Navigation.of(svc.get(tx, str(navigation_id)))
 
 
-@router.post("/navigations/{navigation_id}/cancel", status_code=202, response_model=Navigation)
+@router.post("/navigations/{navigation_id:uuid}/cancel", status_code=202, response_model=Navigation)
 async def cancel(navigation_id: UUID, write: EditorWrite) -> JSONResponse:
     return await write.submit(lambda tx: _answer(svc.cancel(tx, str(navigation_id)), 202))
 
 
 @router.post(
-    "/navigations/{navigation_id}/report",
+    "/navigations/{navigation_id:uuid}/report",
     response_model=Navigation,
     responses={
         202: {"model": Navigation, "description": "progress superseded by the next report (at most 1 Hz is recorded)"}

@@ -85,14 +85,14 @@ def list_studies(store: StoreDep, _: Reader) -> list[Study]:
         return [Study.of(s) for s in study_rows.list_studies(tx.conn)]
 
 
-@router.get("/v1/studies/{study_id}", response_model=Study)
+@router.get("/v1/studies/{study_id:uuid}", response_model=Study)
 def get_study(study_id: UUID, store: StoreDep, _: Reader) -> Study:
     with store.read() as tx:
         return Study.of(svc.opened(tx, svc.get(tx, str(study_id))))
 
 
 @router.get(
-    "/v1/studies/{study_id}/report",
+    "/v1/studies/{study_id:uuid}/report",
     response_class=Response,
     responses={200: {"content": {"application/zip": {}}, "description": "the files mrpos study report writes"}},
 )
@@ -106,7 +106,7 @@ def study_report(study_id: UUID, store: StoreDep, _: Admin) -> Response:
     )
 
 
-@router.post("/v1/studies/{study_id}/participants", status_code=201, response_model=Participant)
+@router.post("/v1/studies/{study_id:uuid}/participants", status_code=201, response_model=Participant)
 async def register_participant(study_id: UUID, body: ParticipantCreate, write: AdminWrite) -> JSONResponse:
     def work(tx: Tx) -> Answer:
         p = svc.register(tx, str(study_id), body.code, body.order)
@@ -116,7 +116,7 @@ async def register_participant(study_id: UUID, body: ParticipantCreate, write: A
 
 
 @router.post(
-    "/v1/studies/{study_id}/participants/{code}/consent",
+    "/v1/studies/{study_id:uuid}/participants/{code}/consent",
     status_code=201,
     response_model=Consent,
     responses={422: {"description": "the study has no consent text of that version"}},
@@ -134,7 +134,7 @@ async def record_consent(study_id: UUID, code: str, body: ConsentCreate, write: 
 
 
 @router.post(
-    "/v1/studies/{study_id}/participants/{code}/forget",
+    "/v1/studies/{study_id:uuid}/participants/{code}/forget",
     response_model=Withdrawal,
     responses={409: {"description": "the participant withdrew already"}},
 )
@@ -152,7 +152,7 @@ async def forget_participant(study_id: UUID, code: str, write: AdminWrite) -> JS
     return answer
 
 
-@router.post("/v1/studies/{study_id}/trials", status_code=201, response_model=Trial)
+@router.post("/v1/studies/{study_id:uuid}/trials", status_code=201, response_model=Trial)
 async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite) -> JSONResponse:
     def work(tx: Tx) -> Answer:
         trial = svc.start_trial(
@@ -171,7 +171,7 @@ async def start_trial(study_id: UUID, body: TrialCreate, write: AdminWrite) -> J
     return await write.submit(work)
 
 
-@router.get("/v1/studies/{study_id}/trials", response_model=list[Trial])
+@router.get("/v1/studies/{study_id:uuid}/trials", response_model=list[Trial])
 def list_trials(study_id: UUID, store: StoreDep, _: Reader) -> list[Trial]:
     with store.read() as tx:
         study = svc.get(tx, str(study_id))
@@ -203,20 +203,20 @@ def paper_preset(store: StoreDep, _: Reader) -> Preset:
     )
 
 
-@router.get("/v1/trials/{trial_id}", response_model=Trial)
+@router.get("/v1/trials/{trial_id:uuid}", response_model=Trial)
 def get_trial(trial_id: UUID, store: StoreDep, _: Reader) -> Trial:
     with store.read() as tx:
         return _trial_body(tx, svc.get_trial(tx, str(trial_id)))
 
 
-@router.post("/v1/trials/{trial_id}/end", response_model=Trial)
+@router.post("/v1/trials/{trial_id:uuid}/end", response_model=Trial)
 async def end_trial(trial_id: UUID, write: EditorWrite, body: TrialEnd | None = None) -> JSONResponse:
     """By the experimenter (admin), or by the trial's own headset where it was started with participant_ends."""
     restore = body is not None and body.restore
     return await write.submit(lambda tx: _trial(tx, svc.end_trial(tx, str(trial_id), restore)))
 
 
-@router.post("/v1/studies/{study_id}/questionnaires", status_code=201, response_model=Sheet)
+@router.post("/v1/studies/{study_id:uuid}/questionnaires", status_code=201, response_model=Sheet)
 async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write: EditorWrite) -> JSONResponse:
     def work(tx: Tx) -> Answer:
         instrument = Instrument(body.instrument)
@@ -228,7 +228,7 @@ async def answer_questionnaire(study_id: UUID, body: QuestionnaireCreate, write:
     return await write.submit(work)
 
 
-@router.post("/v1/studies/{study_id}/prompts", status_code=201, response_model=Prompt)
+@router.post("/v1/studies/{study_id:uuid}/prompts", status_code=201, response_model=Prompt)
 async def send_prompt(study_id: UUID, body: PromptCreate, write: AdminWrite) -> JSONResponse:
     """The experimenter sends the participant's device a step to show: the next trial's instructions,
     the voice calibration, or a sheet (they answer it on their own device, on its token)."""
