@@ -34,9 +34,10 @@ from mrpos.backend.domain import payloads as P  # noqa: E402
 from mrpos.backend.domain.events import Actor  # noqa: E402
 from mrpos.backend.domain.geometry import Vec3, yaw_quat  # noqa: E402
 from mrpos.backend.domain.questionnaires import Instrument  # noqa: E402
+from mrpos.backend.domain.report import report  # noqa: E402
 from mrpos.backend.domain.state import BeaconState  # noqa: E402
+from mrpos.backend.reports.files import write  # noqa: E402
 from mrpos.backend.services import labels, paper_study, studies  # noqa: E402
-from mrpos.backend.services.study_report import write_report  # noqa: E402
 from mrpos.backend.store import migrate, queries, recorder  # noqa: E402
 from mrpos.backend.store.engine import make_engine  # noqa: E402
 from mrpos.backend.store.event_store import EventStore  # noqa: E402
@@ -114,6 +115,8 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=6, help="report runs (the first is warm-up)")
     ap.add_argument("--background", type=int, default=800, help="other events between two trials")
     args = ap.parse_args()
+    if args.runs < 2:
+        ap.error("--runs: at least 2 (the first is warm-up and is not counted)")
     tmp = Path(tempfile.mkdtemp())
     db = tmp / "study.db"
     migrate.upgrade(db)
@@ -159,7 +162,8 @@ def main() -> None:
             s, rows, sheets = studies.report_rows(tx, study.id)
         allocation = studies.allocated(s)
         stage_names = [x.name for x in s.stages]
-        files = write_report(out, s.name, s.conditions, stage_names, rows, sheets, paper_study.figures(), allocation)
+        found = report(s.name, s.conditions, stage_names, rows, sheets, paper_study.figures(), allocation)
+        files = write(out, found)
         report_s.append(time.perf_counter() - t0)
     csvs = sum(f.suffix == ".csv" for f in files)
     drawn = sum(f.suffix == ".png" for f in files)

@@ -19,6 +19,7 @@ LAYERS = [
     {"inference"},
     {"store"},
     {"services"},
+    {"reports"},  # adapters the services are handed through a port (domain/report.ReportWriter)
     {"api", "tls"},
     {"launch"},
     {"demo"},

@@ -10,10 +10,11 @@ import pytest
 from mrpos.backend import demo
 from mrpos.backend.domain.payloads import CommandTiming
 from mrpos.backend.domain.questionnaires import TLX_PAIRS, Instrument, nasa_tlx
+from mrpos.backend.domain.report import SheetRow, TrialRow, report
 from mrpos.backend.domain.state import HeardCommand
 from mrpos.backend.domain.statistics import holm, paired
 from mrpos.backend.domain.study import CommandBreakdown, TargetResult, TrialMetrics
-from mrpos.backend.services.study_report import SheetRow, TrialRow, write_report
+from mrpos.backend.reports.files import write
 
 PEOPLE = [f"P{k:02d}" for k in range(1, 7)]
 PAIRS = tuple(a for a, _ in TLX_PAIRS)  # each pair's first subscale chosen: weights 5, 4, 3, 2, 1, 0
@@ -63,7 +64,7 @@ def read(path):
 def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
     trials, sheets = study()
     paper = json.loads((demo.ROOM.parent / "paper-study.json").read_text())["paper"]
-    files = write_report(tmp_path, "pilot", ["manual", "mrpos"], ["Stage 1", "Stage 2"], trials, sheets, paper)
+    files = write(tmp_path, report("pilot", ["manual", "mrpos"], ["Stage 1", "Stage 2"], trials, sheets, paper))
     names = {f.name for f in files}
     assert {"trials.csv", "targets.csv", "questionnaires.csv", "summary.csv", "tests.csv", "report.html"} <= names
     assert {"generation_s.png", "completion_s.svg", "sus.svg", "nasa-tlx-raw.png", "nasa-tlx-weighted.svg"} <= names

@@ -112,18 +112,17 @@ def cmd_study_paper(args: argparse.Namespace) -> None:
 
 
 def cmd_study_report(args: argparse.Namespace) -> None:
-    from .services import paper_study, studies
-    from .services.study_report import write_report
+    from .reports import files as report_files
+    from .services import studies
     from .store.event_store import EventStore
 
     _ready(_db(args))
     store = EventStore(_db(args))
     with store.read() as tx:
-        study, trials, sheets = studies.report_rows(tx, args.study_id)
-    stages = [s.name for s in study.stages]
-    figures, allocation = paper_study.figures(), studies.allocated(study)
-    files = write_report(Path(args.out), study.name, study.conditions, stages, trials, sheets, figures, allocation)
-    print(f"{study.name}: {len(trials)} trials, {len(sheets)} answer sheets -> {len(files)} files in {args.out}")
+        found = studies.study_report(tx, args.study_id)
+    files = report_files.write(Path(args.out), found)
+    trials, sheets = len(found.trials) + len(found.practice), len(found.sheets)
+    print(f"{found.name}: {trials} trials, {sheets} answer sheets -> {len(files)} files in {args.out}")
     print(f"  open {Path(args.out) / 'report.html'}")
 
 

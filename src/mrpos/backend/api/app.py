@@ -12,6 +12,7 @@ from fastapi import Depends, FastAPI
 
 from .. import __version__
 from ..inference.models import Models
+from ..reports import files as report_files
 from ..services.asks import Asks
 from ..services.robots import MemoryRobotRegistry
 from ..settings import Settings
@@ -99,6 +100,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         asks=Asks(),
         streams=StreamSlots(settings.max_streams_per_token),
         speech_turns=SpeechTurns(settings.max_commands_per_token, settings.max_commands_waiting),
+        reports=report_files.write,
     )
     app.state.services = services  # read by api/deps.py alone
     problems.install(app)

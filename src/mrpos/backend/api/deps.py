@@ -14,6 +14,7 @@ from fastapi import Depends, Header, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from ..domain.events import Actor, Role
+from ..domain.report import ReportWriter
 from ..inference.models import Models
 from ..services.asks import Asks
 from ..services.robots import RobotRegistry
@@ -49,6 +50,7 @@ class Services:
     asks: Asks  # the questions asked instead of dropping a command, per token
     streams: StreamSlots
     speech_turns: SpeechTurns
+    reports: ReportWriter  # a study report's files (the adapter: mrpos.backend.reports)
     commit_signal: CommitSignal | None = None  # made by the lifespan, on the running loop
 
 
@@ -82,6 +84,7 @@ ModelsDep = Annotated[Models, Depends(_part(lambda s: s.models))]
 RobotsDep = Annotated[RobotRegistry, Depends(_part(lambda s: s.robots))]
 SnapshotsDep = Annotated[Snapshots, Depends(_part(lambda s: s.snapshots))]
 AsksDep = Annotated[Asks, Depends(_part(lambda s: s.asks))]
+ReportsDep = Annotated[ReportWriter, Depends(_part(lambda s: s.reports))]
 StreamsDep = Annotated[StreamSlots, Depends(_part(lambda s: s.streams))]
 SpeechTurnsDep = Annotated[SpeechTurns, Depends(_part(lambda s: s.speech_turns))]
 CommitSignalDep = Annotated[CommitSignal, Depends(_part(_signal))]

@@ -18,6 +18,7 @@ from ..domain import payloads as P
 from ..domain import questionnaires as Q
 from ..domain.errors import Conflict, Forbidden, InvalidInput, NotFound
 from ..domain.events import EventType, Role, StreamType
+from ..domain.report import Allocation, Report, ReportWriter, SheetRow, TrialRow, report
 from ..domain.state import Prompt, StudyState, TrialState
 from ..domain.study import (
     AFTER_A_CONDITION,
@@ -36,7 +37,6 @@ from ..store import idempotency, participant_keys, queries, recorder, study_rows
 from ..store.event_store import Tx, utc_now
 from . import paper_study, personal
 from .common import require_free_id
-from .study_report import Allocation, SheetRow, TrialRow, write_report
 
 CODE = re.compile(r"[A-Za-z0-9_-]{1,32}")  # a participant's code: never a name, so no spaces
 _BEACON_EVENTS = [t.value for t in EventType if t.value.startswith("Beacon")]
@@ -542,16 +542,21 @@ def allocated(study: StudyState) -> Allocation:
     return Allocation(study.allocation_seed, people)
 
 
-def report_zip(tx: Tx, study_id: str) -> tuple[str, bytes]:
-    """The study's report (every file ``mrpos study report`` writes) as one zip, and its file name."""
+def study_report(tx: Tx, study_id: str) -> Report:
+    """What the study's ended trials and current sheets come to, with the paper's figures beside."""
     study, trials, sheets = report_rows(tx, study_id)
+    stages = [s.name for s in study.stages]
+    return report(study.name, study.conditions, stages, trials, sheets, paper_study.figures(), allocated(study))
+
+
+def report_zip(tx: Tx, study_id: str, write: ReportWriter) -> tuple[str, bytes]:
+    """The study's report (every file ``mrpos study report`` writes) as one zip, and its file name."""
+    found = study_report(tx, study_id)
     buffer = io.BytesIO()
     with tempfile.TemporaryDirectory() as tmp:
-        stages = [s.name for s in study.stages]
-        figures = paper_study.figures()
-        files = write_report(Path(tmp), study.name, study.conditions, stages, trials, sheets, figures, allocated(study))
+        files = write(Path(tmp), found)
         with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as z:
             for f in files:
                 z.write(f, f.name)
-    name = re.sub(r"[^A-Za-z0-9_-]+", "-", study.name).strip("-") or "study"
+    name = re.sub(r"[^A-Za-z0-9_-]+", "-", found.name).strip("-") or "study"
     return f"{name}-report.zip", buffer.getvalue()

@@ -18,7 +18,7 @@ from ...services import paper_study
 from ...services import studies as svc
 from ...store import queries, study_rows
 from ...store.event_store import Tx
-from ..deps import Admin, AdminWrite, EditorWrite, Reader, StoreDep, etag
+from ..deps import Admin, AdminWrite, EditorWrite, Reader, ReportsDep, StoreDep, etag
 from ..study_schemas import (
     Consent,
     ConsentCreate,
@@ -96,11 +96,11 @@ def get_study(study_id: UUID, store: StoreDep, _: Reader) -> Study:
     response_class=Response,
     responses={200: {"content": {"application/zip": {}}, "description": "the files mrpos study report writes"}},
 )
-def study_report(study_id: UUID, store: StoreDep, _: Admin) -> Response:
+def study_report(study_id: UUID, store: StoreDep, reports: ReportsDep, _: Admin) -> Response:
     """The report of the study's ended trials: trials.csv, targets.csv, questionnaires.csv, summary.csv,
     tests.csv (paired Wilcoxon), box plots (PNG, SVG) and report.html, in one zip."""
     with store.read() as tx:
-        name, data = svc.report_zip(tx, str(study_id))
+        name, data = svc.report_zip(tx, str(study_id), reports)
     return Response(
         data, media_type="application/zip", headers={"Content-Disposition": f'attachment; filename="{name}"'}
     )

@@ -1,75 +1,34 @@
-"""A study's report: CSV files a statistics package reads, box plots like the paper's, and one HTML
-page that puts them together with the paper's own figures beside the study's.
-
-Everything here is computed from typed rows (a trial's metrics, a sheet's score); where the rows
-come from is the caller's business. matplotlib is imported when figures are drawn, not before.
-"""
+"""A study's report as files: CSV files a statistics package reads, box plots like the paper's, and
+one HTML page that puts them together with the paper's own figures beside the study's. The
+numbers are the domain's (domain/report.py); this adapter only writes them. matplotlib is
+imported when figures are drawn, not before."""
 
 from __future__ import annotations
 
 import csv
 import html
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ..domain.questionnaires import PER_PARTICIPANT, TLX_PAIRS, TLX_SUBSCALES, Instrument, item_names
-from ..domain.state import HeardCommand
-from ..domain.statistics import PAPER, PairedTest, Summary, differences, holm, p_text, paired, significance, summary
-from ..domain.study import TrialMetrics
-
-
-@dataclass(frozen=True, slots=True)
-class TrialRow:
-    participant: str
-    condition: str
-    stage: str
-    order: int  # which of the participant's conditions this was, from 1
-    metrics: TrialMetrics
-    commands: tuple[HeardCommand, ...] = ()  # what was said, in order
-    practice: bool = False  # a practice round: listed in practice.csv, in no statistic
-
-
-@dataclass(frozen=True, slots=True)
-class SheetRow:
-    """A participant's current sheet of one instrument after one condition (a sheet entered
-    again replaces the earlier one here; the log keeps both)."""
-
-    participant: str
-    condition: str
-    instrument: Instrument
-    score: float
-    raw: float | None = None  # a weighted NASA-TLX's unweighted mean
-    answers: tuple[int, ...] = ()  # the items, in the instrument's order
-    pairs: tuple[str, ...] = ()  # a weighted NASA-TLX's 15 choices
-    text: str = ""  # the overall questionnaire's free answer
-
-    @property
-    def weighted(self) -> bool:
-        return self.instrument is Instrument.NASA_TLX and bool(self.pairs)
-
-
-# The questionnaire scales the report gives, each from the sheets that have it: SUS; the raw
-# NASA-TLX (every TLX sheet has it: the weighted ones carry it too); the weighted NASA-TLX (the
-# sheets with pairwise choices only). Raw and weighted are never mixed in one column.
-SCALES: dict[str, tuple[str, Callable[[SheetRow], float | None]]] = {
-    "sus": ("SUS score", lambda s: s.score if s.instrument is Instrument.SUS else None),
-    "nasa-tlx-raw": (
-        "NASA-TLX, raw (mean of the six)",
-        lambda s: (s.raw if s.weighted else s.score) if s.instrument is Instrument.NASA_TLX else None,
-    ),
-    "nasa-tlx-weighted": ("NASA-TLX, weighted (15 pairwise choices)", lambda s: s.score if s.weighted else None),
-}
-
-
-@dataclass(frozen=True, slots=True)
-class Allocation:
-    """How the participants' condition orders were allocated: the seed, and each one's slot."""
-
-    seed: int | None  # None: the balanced square's rows in turn (a study from before seeds)
-    participants: tuple[tuple[str, int | None, tuple[str, ...], bool], ...]  # code, slot, order, withdrawn
+from ..domain.report import (
+    BREAKDOWN,
+    FIGURES,
+    METRICS,
+    PARTICIPANT_COLUMNS,
+    SCALES,
+    Allocation,
+    Report,
+    TestRow,
+    TrialRow,
+    as_nan,
+    items,
+    mark,
+    participants,
+    scheme,
+)
+from ..domain.statistics import PAPER, p_text, significance
 
 
 def _allocation_csv(out: Path, a: Allocation) -> Path:
@@ -78,39 +37,6 @@ def _allocation_csv(out: Path, a: Allocation) -> Path:
         ["seed", "participant", "slot", "order", "withdrawn"],
         [[a.seed, code, slot, " > ".join(order), withdrawn] for code, slot, order, withdrawn in a.participants],
     )
-
-
-def _nan(x: float | None) -> float:
-    """A figure no target gave, as the statistics take it (left out) and the CSV writes it (empty)."""
-    return math.nan if x is None else x
-
-
-# what summary.csv, tests.csv and the figures report of each trial; "actions" is the paper's count
-METRICS: dict[str, tuple[str, Callable[[TrialMetrics], float]]] = {
-    "generation_s": ("time to generate all beacons: voice + processing (s)", lambda m: _nan(m.generation_s)),
-    "completion_s": ("completion time, trial start to end (s)", lambda m: m.duration_s),
-    "actions": ("Add and Edit actions", lambda m: m.adds + m.edits),
-    "adds": ("Add actions", lambda m: m.adds),
-    "edits": ("Edit actions", lambda m: m.edits),
-    "undos": ("undos", lambda m: m.undos),
-    "ignored": ("commands ignored", lambda m: m.ignored),
-    "location_error_m": ("location error, mean over targets (m)", lambda m: _nan(m.location_error_mean)),
-    "rotation_error_deg": ("rotation error, mean over targets (°)", lambda m: _nan(m.rotation_error_mean)),
-    "missing": ("targets without a beacon", lambda m: m.missing),
-    "extra": ("beacons beyond the targets", lambda m: m.extra),
-}
-FIGURES = ("generation_s", "completion_s", "actions", "location_error_m", "rotation_error_deg")
-# the step a measure moves in, to which paired differences are rounded before ranking (None:
-# continuous; only float noise is rounded away)
-RESOLUTION: dict[str, float | None] = {
-    "generation_s": None,
-    "completion_s": None,
-    "location_error_m": None,
-    "rotation_error_deg": None,
-    "sus": 2.5,  # ten items, 2.5 points each
-    "nasa-tlx-raw": 5 / 6,  # the mean of six ratings in steps of 5
-    "nasa-tlx-weighted": 1 / 3,  # ratings in steps of 5 times whole weights, over 15
-}
 
 
 def _fmt(x: float | int | None) -> str:
@@ -128,33 +54,6 @@ def _write(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]]) 
     return path
 
 
-def _last_per(trials: Sequence[TrialRow]) -> dict[tuple[str, str, str], TrialRow]:
-    """A stage repeated after a fault counts once: its last trial."""
-    return {(t.participant, t.condition, t.stage): t for t in trials}
-
-
-def _paired(values: dict[tuple[str, str], float], first: str, second: str) -> tuple[list[float], list[float]]:
-    people = sorted({p for p, c in values if c == first} & {p for p, c in values if c == second})
-    pairs = [(values[p, first], values[p, second]) for p in people]
-    pairs = [(a, b) for a, b in pairs if not (math.isnan(a) or math.isnan(b))]
-    return [a for a, _ in pairs], [b for _, b in pairs]
-
-
-@dataclass(frozen=True, slots=True)
-class TestRow:
-    stage: str  # "" for a questionnaire
-    metric: str
-    first: str
-    second: str
-    test: PairedTest | None
-    pairs: int = 0  # participants with both conditions (tested or not)
-    differ: int = 0  # of them, those whose values differ at the measure's resolution
-    p_holm: float | None = None
-
-
-BREAKDOWN = ("voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "generation_s", "server_s")
-
-
 def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
     """commands.csv (every spoken command of every trial) and time_breakdown.csv (each trial's
     commands summed, the paper's Table V per trial)."""
@@ -166,7 +65,7 @@ def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
             [t.participant, t.condition, t.stage, t.order, k, c.mode, c.outcome, c.transcript, c.reason or ""]
             + ["|".join(c.labels)]
             + (
-                [c.timing.voice_s, _nan(c.timing.voice_heard_s), c.timing.stt_s, c.timing.extract_s]
+                [c.timing.voice_s, as_nan(c.timing.voice_heard_s), c.timing.stt_s, c.timing.extract_s]
                 + [c.timing.clustering_s, c.timing.total_s]
                 if c.timing
                 else [""] * 6
@@ -179,56 +78,13 @@ def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
         out / "time_breakdown.csv",
         ["participant", "condition", "stage", "order", "commands", *BREAKDOWN],
         [
-            [t.participant, t.condition, t.stage, t.order, b.commands, b.voice_s, _nan(b.voice_heard_s), b.stt_s]
+            [t.participant, t.condition, t.stage, t.order, b.commands, b.voice_s, as_nan(b.voice_heard_s), b.stt_s]
             + [b.extract_s, b.clustering_s, b.generation_s, b.server_s]
             for t in trials
             if (b := t.metrics.breakdown) is not None
         ],
     )
     return [commands, breakdown]
-
-
-def _participants_csv(out: Path, conditions: Sequence[str], sheets: Sequence[SheetRow]) -> Path:
-    """Who took part, as the paper reports them (age, prior experience with ROS and VR/AR/MR), and
-    the method each preferred at the end, and why: one row per participant who answered either."""
-    people: dict[str, dict[str, object]] = {}
-    for s in sheets:
-        if s.instrument is Instrument.DEMOGRAPHICS:
-            age, ros, xr = s.answers
-            people.setdefault(s.participant, {}).update(age=age, ros_experience=ros, xr_experience=xr)
-        elif s.instrument is Instrument.OVERALL:
-            people.setdefault(s.participant, {}).update(preferred=conditions[s.answers[0]], why=s.text)
-    columns = ["age", "ros_experience", "xr_experience", "preferred", "why"]
-    rows = [[code, *(row.get(c, "") for c in columns)] for code, row in sorted(people.items())]
-    return _write(out / "participants.csv", ["participant", *columns], rows)
-
-
-def _scheme(s: SheetRow) -> str:
-    match s.instrument:
-        case Instrument.SUS:
-            return "SUS (Brooke 1996)"
-        case Instrument.NASA_TLX:
-            return "NASA-TLX weighted (Hart & Staveland 1988)" if s.weighted else "NASA-TLX raw"
-    return f"{s.instrument.value} (no score)"
-
-
-def _items(s: SheetRow) -> list[tuple[str, object]]:
-    """A sheet's items as (name, answer): SUS 1-10, the TLX's subscales, and its pairwise choices."""
-    if s.instrument is Instrument.SUS:
-        return [(str(k), a) for k, a in enumerate(s.answers, start=1)]
-    if s.instrument in PER_PARTICIPANT:
-        return list(zip(item_names(s.instrument), s.answers, strict=False))
-    rated = list(zip(TLX_SUBSCALES, s.answers, strict=False))
-    chose = [(f"{a} vs {b}", c) for (a, b), c in zip(TLX_PAIRS, s.pairs, strict=False)]
-    return [*rated, *chose]
-
-
-def _test(
-    stage: str, metric: str, first: str, second: str, values: dict[tuple[str, str], float], resolution: float | None
-) -> TestRow:
-    a, b = _paired(values, first, second)
-    differ = sum(x != 0 for x in differences(a, b, resolution))
-    return TestRow(stage, metric, first, second, paired(a, b, resolution), len(a), differ)
 
 
 def _test_cells(r: TestRow) -> list[object]:
@@ -240,24 +96,12 @@ def _test_cells(r: TestRow) -> list[object]:
     return head + tail + [t.effect, t.effect_name, t.effect_n, PAPER.describe()]
 
 
-def write_report(
-    out: Path,
-    name: str,
-    conditions: Sequence[str],
-    stages: Sequence[str],
-    trials: Sequence[TrialRow],
-    sheets: Sequence[SheetRow],
-    paper: dict[str, Any] | None = None,
-    allocation: Allocation | None = None,
-) -> list[Path]:
-    """Writes the report's files into ``out`` and returns them. The paired tests compare the first
-    two ``conditions`` over the participants who did both. Practice rounds are listed apart
-    (practice.csv) and counted nowhere else."""
+def write(out: Path, report: Report) -> list[Path]:
+    """Writes the report's files into ``out`` and returns them."""
     out.mkdir(parents=True, exist_ok=True)
-    practice = [t for t in trials if t.practice]
-    trials = [t for t in trials if not t.practice]
-    last = _last_per(trials)
-    written = [] if allocation is None else [_allocation_csv(out, allocation)]
+    r = report
+    trials, practice, sheets = r.trials, r.practice, r.sheets
+    written = [] if r.allocation is None else [_allocation_csv(out, r.allocation)]
     written += [
         _write(
             out / "trials.csv",
@@ -266,10 +110,10 @@ def write_report(
             + ["location_error_mean_m", "location_error_max_m", "rotation_error_mean_deg", "rotation_error_max_deg"]
             + ["missing", "extra"],
             [
-                [t.participant, t.condition, t.stage, t.order, _nan(m.generation_s), m.duration_s, m.adds, m.edits]
+                [t.participant, t.condition, t.stage, t.order, as_nan(m.generation_s), m.duration_s, m.adds, m.edits]
                 + [m.undos, m.deletes, m.ignored, m.refused]
-                + [_nan(m.location_error_mean), max(m.location_errors, default=math.nan)]
-                + [_nan(m.rotation_error_mean), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
+                + [as_nan(m.location_error_mean), max(m.location_errors, default=math.nan)]
+                + [as_nan(m.rotation_error_mean), max(m.rotation_errors, default=math.nan), m.missing, m.extra]
                 for t in trials
                 for m in [t.metrics]
             ],
@@ -297,80 +141,57 @@ def write_report(
             out / "questionnaires.csv",
             ["participant", "condition", "instrument", "scheme", "score", "sus", "nasa_tlx_raw", "nasa_tlx_weighted"],
             [
-                [s.participant, s.condition, s.instrument.value, _scheme(s), s.score]
-                + [_nan(get(s)) for _, get in SCALES.values()]
+                [s.participant, s.condition, s.instrument.value, scheme(s), s.score]
+                + [as_nan(get(s)) for _, get in SCALES.values()]
                 for s in sheets
             ],
         ),
-        _participants_csv(out, conditions, sheets),
+        _write(out / "participants.csv", ["participant", *PARTICIPANT_COLUMNS], participants(r.conditions, sheets)),
         _write(
             out / "questionnaire_items.csv",
             ["participant", "condition", "instrument", "item", "answer"],
             [
                 [s.participant, s.condition, s.instrument.value, item, answer]
                 for s in sheets
-                for item, answer in _items(s)
+                for item, answer in items(s)
             ],
         ),
     ]
     written += _commands(out, trials)
-    summaries: list[tuple[str, str, str, Summary]] = []
-    for stage in stages:
-        for condition in conditions:
-            rows = [t.metrics for (p, c, s), t in last.items() if c == condition and s == stage]
-            for key, (_, get) in METRICS.items():
-                summaries.append((stage, condition, key, summary([v for m in rows if not math.isnan(v := get(m))])))
-    for key, (_, scale) in SCALES.items():
-        for condition in conditions:
-            scores = [given for s in sheets if s.condition == condition if (given := scale(s)) is not None]
-            summaries.append(("", condition, key, summary(scores)))
     written.append(
         _write(
             out / "summary.csv",
             ["stage", "condition", "metric", "n", "mean", "sd", "median", "q1", "q3", "iqr"],
-            [[st, c, k, s.n, s.mean, s.sd, s.median, s.q1, s.q3, s.iqr] for st, c, k, s in summaries],
+            [[st, c, k, s.n, s.mean, s.sd, s.median, s.q1, s.q3, s.iqr] for st, c, k, s in r.summaries],
         )
     )
-    tests: list[TestRow] = []
-    if len(conditions) >= 2:
-        first, second = conditions[0], conditions[1]
-        for stage in stages:
-            for key, (_, get) in METRICS.items():
-                values = {(p, c): get(t.metrics) for (p, c, s), t in last.items() if s == stage}
-                tests.append(_test(stage, key, first, second, values, RESOLUTION.get(key, 1.0)))
-        for key, (_, scale) in SCALES.items():
-            values = {(s.participant, s.condition): given for s in sheets if (given := scale(s)) is not None}
-            tests.append(_test("", key, first, second, values, RESOLUTION[key]))
-    adjusted = holm([r.test.p if r.test else None for r in tests])
-    tests = [replace(r, p_holm=a) for r, a in zip(tests, adjusted, strict=True)]
     written.append(
         _write(
             out / "tests.csv",
             ["stage", "metric", "first", "second", "pairs", "pairs_differing", "shapiro_w", "shapiro_p"]
             + ["procedure", "statistic", "df", "p", "p_holm", "z", "effect", "effect_size", "effect_n", "conventions"],
-            [_test_cells(r) for r in tests],
+            [_test_cells(t) for t in r.tests],
         )
     )
-    figures = _figures(out, conditions, stages, last, sheets, tests, paper)
+    figures = _figures(out, r)
     written += figures
-    breakdown = _breakdown_html(conditions, stages, last, paper)
-    written.append(_html(out, name, conditions, stages, summaries, tests, figures, paper, breakdown))
+    written.append(_html(out, r, figures))
     return written
 
 
-def _figures(
-    out: Path,
-    conditions: Sequence[str],
-    stages: Sequence[str],
-    last: dict[tuple[str, str, str], TrialRow],
-    sheets: Sequence[SheetRow],
-    tests: Sequence[TestRow] = (),
-    paper: dict[str, Any] | None = None,
-) -> list[Path]:
+def _figures(out: Path, report: Report) -> list[Path]:
     # a Figure of its own, not pyplot's: no global state, so two reports may be drawn at once (the
     # API draws them on its worker threads), and no display is looked for
     from matplotlib.figure import Figure
 
+    conditions, stages, last, sheets, tests, paper = (
+        report.conditions,
+        report.stages,
+        report.last,
+        report.sheets,
+        report.tests,
+        report.paper,
+    )
     paths: list[Path] = []
 
     def boxes(
@@ -390,12 +211,12 @@ def _figures(
         values = [v for _, g in groups for v in g] + [m for m in given if m is not None]
         top = max(values, default=1.0)
         span = (top - min(values, default=0.0)) or 1.0
-        for k, mark in enumerate(marks):  # a bracket over the pair, as the paper's figures mark them
-            if not mark:
+        for k, sign in enumerate(marks):  # a bracket over the pair, as the paper's figures mark them
+            if not sign:
                 continue
             a, b, y = 2 * k + 1, 2 * k + 2, top + 0.06 * span
             ax.plot([a, a, b, b], [y, y + 0.03 * span, y + 0.03 * span, y], color="black", linewidth=0.8)
-            ax.text((a + b) / 2, y + 0.04 * span, mark, ha="center", va="bottom", fontsize=9)
+            ax.text((a + b) / 2, y + 0.04 * span, sign, ha="center", va="bottom", fontsize=9)
         if any(marks):
             ax.set_ylim(top=top + 0.2 * span)
         for suffix in ("png", "svg"):
@@ -414,7 +235,7 @@ def _figures(
             for c in conditions
         ]
         pairs = len(conditions) == 2
-        marks = [_mark(tests, stage, key) for stage in stages] if pairs else []
+        marks = [mark(tests, stage, key) for stage in stages] if pairs else []
         means = [(paper or {}).get(stage, {}).get(key, {}).get(c) for stage in stages for c in conditions]
         boxes(key, label, groups, marks, means)
     for key, (label, scale) in SCALES.items():
@@ -423,7 +244,7 @@ def _figures(
         ]
         if not any(g for _, g in groups):
             continue  # no sheet has this scale (a study without weighted TLX sheets)
-        marks = [_mark(tests, "", key)] if len(conditions) == 2 else []
+        marks = [mark(tests, "", key)] if len(conditions) == 2 else []
         # the paper's TLX does not say its scheme: its means stand beside both
         printed = (paper or {}).get("questionnaires", {}).get(key.removesuffix("-raw").removesuffix("-weighted"), {})
         boxes(key, label, groups, marks, [printed.get(c) for c in conditions])
@@ -483,23 +304,16 @@ def _breakdown_html(
     return parts
 
 
-def _mark(tests: Sequence[TestRow], stage: str, metric: str) -> str:
-    t = next((r.test for r in tests if r.stage == stage and r.metric == metric), None)
-    return significance(t.p) if t else ""
-
-
-def _html(
-    out: Path,
-    name: str,
-    conditions: Sequence[str],
-    stages: Sequence[str],
-    summaries: list[tuple[str, str, str, Summary]],
-    tests: list[TestRow],
-    figures: list[Path],
-    paper: dict[str, Any] | None,
-    breakdown: list[str],
-) -> Path:
+def _html(out: Path, report: Report, figures: list[Path]) -> Path:
     e = html.escape
+    name, conditions, stages, summaries, tests, paper = (
+        report.name,
+        report.conditions,
+        report.stages,
+        report.summaries,
+        report.tests,
+        report.paper,
+    )
     mean = {(st, c, k): s for st, c, k, s in summaries}
     parts = [
         "<!doctype html><html lang=en><meta charset=utf-8>",
@@ -544,7 +358,7 @@ def _html(
             cells.append(f"<td>{e(', '.join(f'{k} {v}' for k, v in given.items()))}</td>")
         parts.append("<tr>" + "".join(cells) + "</tr>")
     parts.append("</table>")
-    parts += breakdown
+    parts += _breakdown_html(conditions, stages, report.last, paper)
     parts.append("<h2>Figures</h2>")
     parts += [f'<img src="{e(p.name)}" alt="{e(p.stem)}">' for p in figures if p.suffix == ".svg"]
     parts.append(

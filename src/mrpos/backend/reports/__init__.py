@@ -1,0 +1,1 @@
+"""Adapters that write what the domain computed: a study's report as files."""
