@@ -1,6 +1,7 @@
 """mrpos demo as a newcomer runs it: API, simulated robot and daemon, one command, one Ctrl-C."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -108,3 +109,45 @@ def test_demo_stops_its_robot_and_daemon_on_every_signal_that_stops_it(tmp_path,
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+def test_ctrl_c_in_the_middle_of_a_drive_prints_no_error(tmp_path, ros_env):
+    """A terminal's Ctrl-C reaches the demo's whole process group at once, while the robot drives:
+    the sim robot aborts its goal while ROS can still say so, and nothing prints an ERROR (rclpy's
+    own SIGINT handler shut the context first, and the abort raised 'feedback publisher is invalid')."""
+    db, port = tmp_path / "demo.db", free_port()
+    env = {**ros_env, "MRPOS_PRELOAD_MODELS": "false"}
+    cmd = [sys.executable, "-m", "mrpos.backend.cli", "--db", str(db), "demo", "--port", str(port)]
+    proc = subprocess.Popen(
+        [*cmd, "--log-level", "warning"],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+    )
+    try:
+        lines: list[str] = []
+        deadline = time.monotonic() + 60
+        while not any("Ctrl-C" in ln for ln in lines) and time.monotonic() < deadline:
+            lines.append(proc.stdout.readline())
+        token = next(ln.split("token ")[1].strip() for ln in lines if ln.strip().startswith("headset"))
+        with httpx.Client(base_url=f"http://127.0.0.1:{port}", headers=bearer(token), timeout=10) as c:
+            deadline = time.monotonic() + 30
+            while not posed(c) and time.monotonic() < deadline:
+                time.sleep(0.1)
+            far = {"position": {"x": 1.8, "y": 0, "z": 1.2}, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}}
+            nav = c.post(f"/v1/beacons/{c.post('/v1/beacons', json=far).json()['id']}/go").json()
+            deadline = time.monotonic() + 20
+            while c.get(f"/v1/navigations/{nav['id']}").json()["status"] != "active":
+                assert time.monotonic() < deadline, "the robot never started driving"
+                time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=20)
+        assert proc.returncode == 0
+        printed = "".join(lines) + out
+        assert "ERROR" not in printed and "Traceback" not in printed, printed[-3000:]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)

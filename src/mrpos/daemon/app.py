@@ -221,7 +221,7 @@ class Daemon:
         ]
         for loop in loops:
             threading.Thread(target=self._every, args=loop, daemon=True).start()
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):  # a closed terminal stops it cleanly too
             signal.signal(sig, lambda *_: self.stop())
         try:
             while not self._stop.is_set():

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import threading
 import time
 from functools import partial
@@ -36,6 +37,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from . import nav2_codes, occupancy, planner
 from .frames import ros_yaw, yaw_quat_ros
@@ -65,6 +67,9 @@ class SimRobot(Node):
         self._refused: set[bytes] = set()  # goals of the other action, accepted while one ran
         self._goals = 0
         self._numbers: dict[bytes, int] = {}  # goal id -> its place in arrival order
+        self._halting = threading.Event()  # stopping: goals being driven are aborted
+        self._driving = threading.Condition(self._lock)
+        self._drives = 0  # execute callbacks running
         group = ReentrantCallbackGroup()
         self._servers = [
             ActionServer(
@@ -205,7 +210,25 @@ class SimRobot(Node):
             self._numbers[bytes(handle.goal_id.uuid)] = number
         handle.execute()
 
+    def halt(self, timeout_s: float = 1.0) -> None:
+        """Aborts the goals being driven, while ROS can still tell their clients so, and waits
+        (up to ``timeout_s``) for them to end: a process stopping in the middle of a drive, as
+        Nav2's navigator aborts its goal when it is deactivated."""
+        self._halting.set()
+        with self._driving:
+            self._driving.wait_for(lambda: self._drives == 0, timeout_s)
+
     def _execute(self, action: Any, handle: Any) -> Any:
+        with self._driving:
+            self._drives += 1
+        try:
+            return self._drive(action, handle)
+        finally:
+            with self._driving:
+                self._drives -= 1
+                self._driving.notify_all()
+
+    def _drive(self, action: Any, handle: Any) -> Any:
         Result = action.Result
         stops = self._stops(handle.request)
         dt = 1.0 / self.cfg.rate_hz
@@ -241,8 +264,10 @@ class SimRobot(Node):
             # beyond this stop: the straight legs between the stops still ahead
             beyond = planner.length([stop[:2] for stop in stops[index:]])
             while True:
-                if not rclpy.ok():
+                if self._halting.is_set():
                     handle.abort()
+                    return Result()
+                if not rclpy.ok():  # ROS is gone: nobody can be told
                     return Result()
                 with self._lock:
                     preempted = self._current is not handle
@@ -348,15 +373,22 @@ class SimRobot(Node):
 
 def run(config: SimConfig, ros_args: list[str] | None = None) -> None:
     """``ros_args``: ``--ros-args …`` (a namespace, remaps) as ``ros2 run`` passes them."""
-    rclpy.init(args=["mrpos", *(ros_args or [])])
+    # Our own handlers, not rclpy's: its SIGINT handler shuts the context down at once, and a goal
+    # being driven could then not be aborted ("feedback publisher is invalid", an ERROR and a
+    # traceback on every Ctrl-C mid-drive). SIGTERM and SIGHUP stop it the same way.
+    rclpy.init(args=["mrpos", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = SimRobot(config)
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, lambda *_: stop.set())
+    threading.Thread(target=executor.spin, name="ros-executor", daemon=True).start()
     try:
-        executor.spin()
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
+        stop.wait()
+        node.halt()
     finally:
+        executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
