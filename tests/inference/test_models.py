@@ -193,6 +193,7 @@ def test_a_misheard_relation_is_not_a_request_however_well_the_name_is_recovered
 
 
 def test_judging_that_would_miss_the_answer_budget_is_left_undone(speech):
+    from mrpos.backend.inference.command import OUT_OF_TIME
     from mrpos.backend.inference.listen import Listener
     from mrpos.backend.inference.models import Models
     from mrpos.backend.settings import Settings
@@ -205,7 +206,9 @@ def test_judging_that_would_miss_the_answer_budget_is_left_undone(speech):
         got = listener.places(audio, labels, 1)
         assert got.extraction.names == names
         assert ("no time left to check every word that sounds like a place" in got.notes) == (not names)
-    assert not any("second model" in n for n in got.notes)  # nor asked, with no time for it
+        assert (OUT_OF_TIME in got.notes) == (not names)
+    # nor asked, with no time for it: and the answer says so, rather than dropping it silently
+    assert [n for n in got.notes if "second model" in n] == [OUT_OF_TIME]
 
 
 def test_keywords_are_judged_on_unsteered_readings(speech, base):

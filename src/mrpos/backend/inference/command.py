@@ -17,6 +17,10 @@ from .hearing import Hearing
 from .models import Models
 from .spans import Transcript
 
+# said in the answer when the second model was wanted but skipped: a busy machine's answer says
+# why it knows less, instead of dropping the command silently
+OUT_OF_TIME = "the second model was not asked: its answer would have come after this command's time budget"
+
 
 class Kind(StrEnum):
     """Kinds of command, whose second readings cost differently (the gate learns each apart)."""
@@ -43,6 +47,7 @@ class Command:
         self._second: Hearing | None = None
         self._asked_at: float | None = None  # when the second model was asked, if it was
         self._second_decided = False
+        self.out_of_time = False  # the second model was wanted, and its answer not expected in time
 
     def second(self) -> Hearing | None:
         """The second model's hearing, made on first call; None when there is no second model or
@@ -55,6 +60,8 @@ class Command:
                 if models.second_gate.allows(self.kind, now - self.started, self.places):
                     self._asked_at = now
                     self._second = self.first.heard_by(model)
+                else:
+                    self.out_of_time = True
         return self._second
 
     def other(self, hearing: Hearing) -> Hearing | None:

@@ -14,7 +14,7 @@ from ..domain.state import LabelState
 from ..settings import Settings
 from . import intent, keywords
 from .audio import Audio
-from .command import Command, Kind
+from .command import OUT_OF_TIME, Command, Kind
 from .extract import Extraction
 from .hearing import Hearing
 from .keywords import Judgement
@@ -104,6 +104,8 @@ class Listener:
         question = got.not_asked is not None and intent.asking(Transcript(transcript)) is not None
         if labels and not question and (not got.labels or (pointed is not None and got.named < pointed)):
             second = command.second()
+            if command.out_of_time:
+                notes.append(OUT_OF_TIME)
             if second is not None:
                 other = extractor.extract(second.transcript, labels, command.judge(second), pointed)
                 got = replace(got, p_request=as_sure_as_both(got, other))
@@ -123,4 +125,5 @@ class Listener:
         command = Command(Hearing.of(self.models.stt, audio, None), Kind.KEYWORD, self.models, started=started)
         judged = keywords.judge(keyword, command)
         command.answered()
-        return Understood(judged.heard, time.perf_counter() - started, judgement=judged)
+        notes = [OUT_OF_TIME] if command.out_of_time else []
+        return Understood(judged.heard, time.perf_counter() - started, judgement=judged, notes=notes)

@@ -297,7 +297,12 @@ class Interactions:
                 why = f"heard '{text}', not '{keyword}': nothing was done"
             return Plan(
                 Result(
-                    mode=mode, outcome=Outcome.IGNORED, transcript=text, timing=timing, reason=why, notes=[judged.how]
+                    mode=mode,
+                    outcome=Outcome.IGNORED,
+                    transcript=text,
+                    timing=timing,
+                    reason=why,
+                    notes=[judged.how, *heard.notes],
                 )
             )
         if mode is Mode.GO and keywords.tour(text):
