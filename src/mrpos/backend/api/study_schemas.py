@@ -99,7 +99,9 @@ class Shown(_Out):
 class StudyCreate(_In):
     id: UUID | None = Field(None, description="client-chosen GUID; generated when absent")
     name: Name
-    conditions: list[ConditionName] = Field(min_length=1, max_length=2, description="each once")
+    conditions: list[ConditionName] = Field(
+        min_length=1, max_length=2, description="each once", json_schema_extra={"uniqueItems": True}
+    )
     stages: list[StageIn] = Field(min_length=1, max_length=16)
     consent: list[ConsentTextIn] = Field(
         default_factory=list,
