@@ -397,3 +397,27 @@ def test_a_nav2_whose_lifecycle_is_not_active_is_shown_so_and_its_goals_are_reje
             assert w.wait_status(c, nav["id"], END)["status"] == "rejected"
     finally:
         stop_world(w)
+
+
+def test_a_cancel_that_comes_before_nav2_answers_the_goal_still_stops_the_robot(tmp_path, ros_env):
+    """The goal is sent, Nav2 has not yet accepted it, and the cancel arrives: there is no goal
+    handle to cancel with yet, so the daemon cancels once the answer comes. (It dropped the cancel,
+    'not this robot's current goal', and the robot drove the whole way: a web e2e test's tap later
+    met the robot parked on a beacon.)"""
+    w = make_world(tmp_path, sim_args=["--accept-delay-s", "1.5"], daemon_args=COLO_ARGS)
+    try:
+        with w.client() as c:
+            b = add_beacon(c, 6.0, 6.0, 0.0)  # far: several seconds away
+            nav = c.post(f"/v1/beacons/{b['id']}/go").json()
+            sent = f"navigation {nav['id']}: sending the robot"
+            log = w.tmp / "daemon.log"
+            deadline = time.monotonic() + 10
+            while sent not in log.read_text() and time.monotonic() < deadline:
+                time.sleep(0.02)
+            assert sent in log.read_text(), "the daemon never sent the goal"
+            # the sim answers the goal 1.5 s after it arrives: the cancel comes well before that
+            assert c.get(f"/v1/navigations/{nav['id']}").json()["status"] == "requested"
+            assert c.post(f"/v1/navigations/{nav['id']}/cancel").status_code == 202
+            assert w.wait_status(c, nav["id"], {"canceled", "succeeded", "failed"})["status"] == "canceled"
+    finally:
+        stop_world(w)

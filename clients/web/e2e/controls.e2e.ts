@@ -191,6 +191,10 @@ describe("the phone", () => {
 describe("touch", () => {
   test("on a phone a tap on the floor points there, and a tap on a beacon inspects it", async () => {
     const beacon = await beaconAt(0.9, 1.6, "chair");
+    // the robot an earlier test sent and canceled stops where it stands: a tap must meet the beacon,
+    // not the robot driving over it
+    const driving = "/v1/navigations?status=requested&status=accepted&status=active";
+    await expect.poll(async () => (await api<any[]>("GET", driving)).length, { timeout: 15_000 }).toBe(0);
     const page = await pageWith(undefined, { width: 375, height: 812 }, true);
     await page.keyboard.press("b");
     await page.keyboard.press("a");

@@ -381,10 +381,13 @@ class DaemonNode(Node):
         if queued is not None:  # still waiting for the goal before it to end: it never leaves
             self._report(navigation_id, NavigationStatus.CANCELED)
             return True
-        if goal is None or goal.handle is None:
+        if goal is None:
             return False
+        # Sent but not yet answered: no handle to cancel with, so the answer does it
+        # (_on_goal_response); dropping the cancel here let the robot drive the whole way.
         goal.cancel_asked = True
-        goal.handle.cancel_goal_async()
+        if goal.handle is not None:
+            goal.handle.cancel_goal_async()
         return True
 
     def _on_goal_response(self, goal: _Running, future: Any) -> None:

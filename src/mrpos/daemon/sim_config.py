@@ -33,6 +33,9 @@ class SimConfig(BaseSettings):
         105, description="error_code of aborted goals (105: FollowPath's FAILED_TO_MAKE_PROGRESS, as in Jazzy)"
     )
     abort_msg: str = Field("", description="error_msg of aborted goals (Nav2 Jazzy leaves it empty)")
+    accept_delay_s: float = Field(
+        0.0, ge=0, description="wait this long before answering a goal (tests: a cancel that comes before the answer)"
+    )
     goal_log: Path | None = Field(None, description="append one JSON line per goal received to this file")
     map_file: Path | None = Field(
         None,

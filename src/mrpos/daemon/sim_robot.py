@@ -188,6 +188,8 @@ class SimRobot(Node):
                     f"rejecting a goal in frame '{frame}': this robot drives in '{self.cfg.map_frame}'"
                 )
                 return GoalResponse.REJECT
+        if self.cfg.accept_delay_s:
+            time.sleep(self.cfg.accept_delay_s)  # a reentrant group: other callbacks go on meanwhile
         return GoalResponse.ACCEPT
 
     def _on_accepted(self, action: Any, handle: Any) -> None:  # action: the ROS action type
