@@ -1,18 +1,22 @@
 """Schemathesis against a real ``mrpos serve``, every check, about two minutes: no 5xx, every
-answer as the OpenAPI document says (status, media type, schema, headers), and no refused request
-that recorded an event (tests/api/schemathesis_hooks.py reads the event head around each call).
+answer as the OpenAPI document says (status, media type, schema, headers), every schema-valid
+request taken (or refused by the state it meets: 404, 409, 412; tests/api/schemathesis.toml), and
+no refused request that recorded an event (tests/api/schemathesis_hooks.py reads the event head
+around each call).
 
-One check is left out: positive_data_acceptance. The document states the rules a schema can
-(bounds, patterns, a quaternion not all zero, optional parameters absent rather than null), but a
-schema-valid request may still be refused on the state it meets (a label to face that does not
-exist, a consent version the study does not have, nothing left to undo) or on content JSON Schema
-cannot describe (a WAV body, a map's cells matching its size, names mixing look-alike scripts).
+The document states the rules a schema can. What only the state or the content decides — a label
+to face that exists, a study's own conditions, stages and consent versions, a live headset token, a
+route's stops, a WAV body, the JSON inside a multipart part, a map's cells matching its size, names
+without look-alike letters — the hooks give each drawn request as a real client would, so that the
+positive cases reach the code behind those checks (they found two 500s there: a map of 1e-300 m
+cells, a beacon 1e300 m away).
 """
 
 import os
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 from mrpos.backend.store.engine import make_engine
 from mrpos.backend.store.tokens import TokenRepository
@@ -23,7 +27,9 @@ FUZZ_SECONDS = int(os.environ.get("MRPOS_FUZZ_SECONDS", "110"))
 
 
 def test_schemathesis_finds_nothing(db_path):
-    admin = TokenRepository(make_engine(db_path)).create("fuzzer", "admin")
+    tokens = TokenRepository(make_engine(db_path))
+    admin = tokens.create("fuzzer", "admin")
+    tokens.create("headset", "headset")  # the device a drawn trial runs on
     server = start_server(db_path, extra_env={"MRPOS_PRELOAD_MODELS": "false"})
     try:
         r = subprocess.run(
@@ -37,8 +43,6 @@ def test_schemathesis_finds_nothing(db_path):
                 f"{server.url}/openapi.json",
                 "--checks",
                 "all",
-                "--exclude-checks",
-                "positive_data_acceptance",
                 "--max-time",
                 str(FUZZ_SECONDS),
                 "--workers",
@@ -56,9 +60,12 @@ def test_schemathesis_finds_nothing(db_path):
                 "SCHEMATHESIS_HOOKS": "tests.api.schemathesis_hooks",
                 "MRPOS_FUZZ_URL": server.url,
                 "MRPOS_FUZZ_TOKEN": admin,
+                "MRPOS_FUZZ_HEADSET": "headset",
             },
         )
         out = r.stdout + r.stderr
+        if keep := os.environ.get("MRPOS_FUZZ_KEEP"):  # a file to keep schemathesis's whole report in
+            Path(keep).write_text(out)
         assert r.returncode == 0, out[-6000:]
         generated = re.search(r"(\d+) generated", out)
         assert generated and int(generated.group(1)) > 300, out[-2000:]

@@ -7,6 +7,7 @@ import threading
 import wave
 
 import httpx
+import jsonschema_rs
 import numpy as np
 import pytest
 
@@ -202,6 +203,20 @@ def test_the_openapi_states_its_bounds_in_json_schema_and_offers_no_null_paramet
                     assert {"type": "null"} not in p["schema"].get("anyOf", []), (method, path, p["name"])
     quaternion = doc["components"]["schemas"]["Quaternion"]
     assert quaternion["not"]["properties"]["w"] == {"exclusiveMinimum": -1e-06, "exclusiveMaximum": 1e-06}
+
+
+def test_the_openapi_states_that_a_new_beacon_needs_a_rotation_or_a_label_to_face(client):
+    """The service refuses a beacon with neither; the document says so, for generators and clients."""
+    doc = client.get("/openapi.json").json()
+    schema = {**doc["components"]["schemas"]["BeaconCreate"], "components": doc["components"]}
+    valid = jsonschema_rs.validator_for(schema).is_valid
+    at = {"x": 1.0, "y": 0.0, "z": 1.0}
+    assert not valid({"position": at})
+    assert not valid({"position": at, "rotation": None, "label_id": None})
+    assert valid({"position": at, "rotation": {"x": 0, "y": 0, "z": 0, "w": 1}})
+    assert valid({"position": at, "label_id": "4b0c2b8e-8f0a-4b9e-9d3a-2f1c0e5d7a61"})
+    problem = assert_problem(client.post("/v1/beacons", json={"position": at}), 422)
+    assert "rotation, or a label_id" in problem["detail"]
 
 
 def test_concurrent_deletes_with_one_etag_one_wins_the_rest_are_412(server, tokens):

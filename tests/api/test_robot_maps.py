@@ -72,8 +72,9 @@ def _packed(raw: bytes) -> str:
         ({"data": _packed(bytes(40 * 50 - 1))}, "not width x height"),
         ({"data": _packed(bytes(40 * 50 * 1000))}, "not width x height"),  # a zip bomb stops early
         ({"data": _packed(bytes([101]) * (40 * 50))}, "-1 (unknown) or 0..100"),
-        ({"encoding": "png"}, "encoding must be"),
-        ({"resolution": 0}, "greater than 0"),
+        ({"encoding": "png"}, "Input should be 'int8+zlib+base64'"),  # stated in the schema: an enum of one
+        ({"resolution": 0}, "greater than or equal to 0.001"),
+        ({"resolution": 1e-300}, "greater than or equal to 0.001"),  # cells of 1e-300 m overflowed (a 500)
         ({"width": 0}, "greater than or equal to 1"),
         ({"frame_id": "map with spaces"}, "pattern"),
     ],

@@ -44,3 +44,10 @@ def test_goals_in_free_cells_are_fine_and_the_others_say_why():
     assert goal_refusal(grid_map(radius=0.05), unity_at(0.6, -1.25)) is None  # a smaller robot fits
     assert "has not mapped" in goal_refusal(m, unity_at(1.2, -1.97))
     assert "is outside it" in goal_refusal(m, unity_at(5.0, 5.0))
+
+
+def test_a_point_far_off_the_map_is_outside_it_even_where_the_arithmetic_overflows():
+    # found by schemathesis: a beacon at 1e300 m made GET /v1/robots and its Go answer 500 (floor(inf))
+    m = grid_map()
+    for far in (Vec3(1e300, 0.0, -1e300), Vec3(-1e308, 0.0, 1e308), Vec3(0.0, 0.0, 1e308)):
+        assert goal_refusal(m, far).endswith("is outside it")

@@ -2069,10 +2069,11 @@ export interface components {
             data: string;
             /**
              * Encoding
-             * @description the only encoding: int8+zlib+base64
+             * @description the only encoding
              * @default int8+zlib+base64
+             * @constant
              */
-            encoding: string;
+            encoding: "int8+zlib+base64";
             /**
              * Footprint Radius M
              * @description how far the robot's centre keeps from obstacles: a Go closer to one is refused

@@ -8,7 +8,7 @@ Positions and rotations are in the image-target frame, Unity axes, metres."""
 from __future__ import annotations
 
 from dataclasses import asdict
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 from uuid import UUID
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field
@@ -18,6 +18,7 @@ from .domain.events import RecordedEvent
 from .domain.geometry import MIN_QUAT_COMPONENT, Quat, Vec3
 from .domain.payloads import ROUTE_MAX
 from .domain.state import REPORTS, BeaconState, LabelState, NavigationState, NavigationStatus
+from .domain.state import Audited as AuditedState
 
 # Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
@@ -90,11 +91,10 @@ class Quaternion(_In):
         return cls.model_construct(x=q.x, y=q.y, z=q.z, w=q.w)
 
 
-class Label(BaseModel):
+class Audited(BaseModel):
+    """What every stream's state says of its own history (the domain's ``Audited``)."""
+
     id: str
-    name: str
-    aliases: list[str]
-    position: Vector3
     version: int
     deleted: bool
     created_by: str
@@ -102,52 +102,41 @@ class Label(BaseModel):
     updated_at: str
     created_seq: int
     updated_seq: int
+
+
+def _audit(s: AuditedState) -> dict[str, Any]:
+    return {
+        "id": s.id,
+        "version": s.version,
+        "deleted": s.deleted,
+        "created_by": s.created_by,
+        "created_at": s.created_at,
+        "updated_at": s.updated_at,
+        "created_seq": s.created_seq,
+        "updated_seq": s.updated_seq,
+    }
+
+
+class Label(Audited):
+    name: str
+    aliases: list[str]
+    position: Vector3
 
     @classmethod
     def of(cls, s: LabelState) -> Label:
         # model_construct: the domain state is already valid, and lists of these are hot paths
-        return cls.model_construct(
-            id=s.id,
-            name=s.name,
-            aliases=list(s.aliases),
-            position=Vector3.of(s.position),
-            version=s.version,
-            deleted=s.deleted,
-            created_by=s.created_by,
-            created_at=s.created_at,
-            updated_at=s.updated_at,
-            created_seq=s.created_seq,
-            updated_seq=s.updated_seq,
-        )
+        return cls.model_construct(**_audit(s), name=s.name, aliases=list(s.aliases), position=Vector3.of(s.position))
 
 
-class Beacon(BaseModel):
-    id: str
+class Beacon(Audited):
     position: Vector3
     rotation: Quaternion
     label_id: str | None
-    version: int
-    deleted: bool
-    created_by: str
-    created_at: str
-    updated_at: str
-    created_seq: int
-    updated_seq: int
 
     @classmethod
     def of(cls, s: BeaconState) -> Beacon:
         return cls.model_construct(
-            id=s.id,
-            position=Vector3.of(s.position),
-            rotation=Quaternion.of(s.rotation),
-            label_id=s.label_id,
-            version=s.version,
-            deleted=s.deleted,
-            created_by=s.created_by,
-            created_at=s.created_at,
-            updated_at=s.updated_at,
-            created_seq=s.created_seq,
-            updated_seq=s.updated_seq,
+            **_audit(s), position=Vector3.of(s.position), rotation=Quaternion.of(s.rotation), label_id=s.label_id
         )
 
 
@@ -287,6 +276,14 @@ class NavigationReport(_In):
     error_msg: str | None = Field(None, max_length=1000)
     replaced_by: UUID | None = Field(None, description="replaced: the navigation that took its place on the robot")
 
+    # the service refuses a failed or rejected report without its error_msg: stated for clients
+    model_config = ConfigDict(
+        json_schema_extra={
+            "if": {"properties": {"status": {"enum": ["failed", "rejected"]}}, "required": ["status"]},
+            "then": {"properties": {"error_msg": {"type": "string", "minLength": 1}}, "required": ["error_msg"]},
+        }
+    )
+
 
 class RobotPoseIn(_In):
     position: Vector3
@@ -316,11 +313,13 @@ class RobotMapIn(_In):
     -1 unknown, 0..100 occupancy) zlib-compressed, base64; with the daemon's map <- target."""
 
     frame_id: FrameId = "map"
-    resolution: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, strict=True)]
+    # metres a cell; from 1 mm (a finer grid than any Nav2 map server writes, and cell sizes below
+    # it make cell counts overflow to infinity for points a few metres off)
+    resolution: Annotated[float, Field(ge=0.001, le=10, allow_inf_nan=False, strict=True)]
     width: Annotated[int, Field(strict=True, ge=1, le=8192), WHOLE]
     height: Annotated[int, Field(strict=True, ge=1, le=8192), WHOLE]
     origin: MapOrigin
-    encoding: str = Field("int8+zlib+base64", description="the only encoding: int8+zlib+base64")
+    encoding: Literal["int8+zlib+base64"] = Field("int8+zlib+base64", description="the only encoding")
     data: Annotated[str, Field(min_length=1)]
     map_from_target: RosTransform
     footprint_radius_m: Annotated[float, Field(ge=0, le=5, allow_inf_nan=False)] = Field(
@@ -375,11 +374,14 @@ class Unreachable(_Out):
 class RobotConditionIn(_In):
     """What the robot's stack says of itself; leave out what it does not say."""
 
-    localised: bool | None = Field(None, description="it knows where it is on its map (Nav2: AMCL's map -> odom)")
-    navigation_ready: bool | None = Field(None, description="Nav2's bt_navigator lifecycle node is active")
+    # strict: pydantic would take 0.0 or "yes" for a flag (schemathesis sent them; the schema says boolean)
+    localised: bool | None = Field(
+        None, strict=True, description="it knows where it is on its map (Nav2: AMCL's map -> odom)"
+    )
+    navigation_ready: bool | None = Field(None, strict=True, description="Nav2's bt_navigator lifecycle node is active")
     battery_pct: float | None = Field(None, ge=0, le=100)
-    charging: bool | None = None
-    docked: bool | None = None
+    charging: bool | None = Field(None, strict=True)
+    docked: bool | None = Field(None, strict=True)
 
 
 class RobotCondition(_Out):

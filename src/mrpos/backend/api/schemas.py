@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 from uuid import UUID
 
 from fastapi import Response
-from pydantic import BaseModel, Field, TypeAdapter, field_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator
 
 from ..domain.payloads import ROUTE_MAX
 from ..inference.requests import Capture
@@ -50,6 +50,12 @@ class BeaconCreate(_In):
     rotation: Quaternion | None = Field(None, description="omit to face label_id across the floor")
     label_id: UUID | None = Field(None, description="the MR-label this beacon faces")
     placed_in_s: Finite | None = Field(None, ge=0, le=600, description=PLACED_IN)
+
+    # the service refuses a beacon with neither a rotation nor a label to face: stated as a 'not'
+    # (properties hold of absent keys too), which keeps the generated client's type one object
+    model_config = ConfigDict(
+        json_schema_extra={"not": {"properties": {"rotation": {"type": "null"}, "label_id": {"type": "null"}}}}
+    )
 
 
 class BeaconPatch(_In):

@@ -110,9 +110,11 @@ def cell_of(
     """(row, col) of the map point (x, y) in an OccupancyGrid laid out from ``origin``, or None off it."""
     ox, oy, yaw = origin
     c, s = math.cos(-yaw), math.sin(-yaw)
-    col = math.floor((c * (x - ox) - s * (y - oy)) / resolution)
-    row = math.floor((s * (x - ox) + c * (y - oy)) / resolution)
-    return (row, col) if 0 <= row < height and 0 <= col < width else None
+    u = (c * (x - ox) - s * (y - oy)) / resolution
+    v = (s * (x - ox) + c * (y - oy)) / resolution
+    if not (0 <= u < width and 0 <= v < height):  # also where far-off points overflowed to inf or NaN
+        return None
+    return math.floor(v), math.floor(u)
 
 
 def map_point(robot_map: RobotMap, position: Vec3) -> tuple[float, float]:

@@ -97,7 +97,11 @@ async def stream_events(
     actor: Reader,
     creds: Credentials,
     after: int | None = Query(None, ge=0, le=MAX_SEQ, description="start after this seq (default: the beginning)"),
-    last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
+    last_event_id: Annotated[
+        str | None,
+        # stated, not enforced by FastAPI: _cursor answers its own 400, which names the header
+        Header(alias="Last-Event-ID", json_schema_extra={"pattern": r"^[0-9]{1,18}$"}),
+    ] = None,
 ) -> EventSourceResponse:
     """Server-Sent Events: every event after the cursor, then new ones as they commit.
 
