@@ -17,8 +17,7 @@ from .domain import robots as reported
 from .domain.events import RecordedEvent
 from .domain.geometry import MIN_QUAT_COMPONENT, Quat, Vec3
 from .domain.payloads import ROUTE_MAX
-from .domain.state import REPORTS, BeaconState, LabelState, NavigationState, NavigationStatus
-from .domain.state import Audited as AuditedState
+from .domain.state import REPORTS, BeaconState, LabelState, NavigationState, NavigationStatus, audit_of
 
 # Numbers are numbers: strict refuses true and "1.5" (an int is a number and is taken).
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
@@ -104,19 +103,6 @@ class Audited(BaseModel):
     updated_seq: int
 
 
-def _audit(s: AuditedState) -> dict[str, Any]:
-    return {
-        "id": s.id,
-        "version": s.version,
-        "deleted": s.deleted,
-        "created_by": s.created_by,
-        "created_at": s.created_at,
-        "updated_at": s.updated_at,
-        "created_seq": s.created_seq,
-        "updated_seq": s.updated_seq,
-    }
-
-
 class Label(Audited):
     name: str
     aliases: list[str]
@@ -125,7 +111,7 @@ class Label(Audited):
     @classmethod
     def of(cls, s: LabelState) -> Label:
         # model_construct: the domain state is already valid, and lists of these are hot paths
-        return cls.model_construct(**_audit(s), name=s.name, aliases=list(s.aliases), position=Vector3.of(s.position))
+        return cls.model_construct(**audit_of(s), name=s.name, aliases=list(s.aliases), position=Vector3.of(s.position))
 
 
 class Beacon(Audited):
@@ -136,7 +122,7 @@ class Beacon(Audited):
     @classmethod
     def of(cls, s: BeaconState) -> Beacon:
         return cls.model_construct(
-            **_audit(s), position=Vector3.of(s.position), rotation=Quaternion.of(s.rotation), label_id=s.label_id
+            **audit_of(s), position=Vector3.of(s.position), rotation=Quaternion.of(s.rotation), label_id=s.label_id
         )
 
 

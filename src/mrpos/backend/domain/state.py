@@ -7,7 +7,7 @@ never disagree about what a history means.
 from __future__ import annotations
 
 import unicodedata
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from enum import StrEnum
 from typing import Any, TypeVar
 
@@ -28,6 +28,14 @@ class Audited:
     updated_seq: int
     created_at: str
     updated_at: str
+
+
+AUDIT_FIELDS = tuple(f.name for f in fields(Audited))
+
+
+def audit_of(s: Audited) -> dict[str, Any]:
+    """A state's own history by field name: what its row and its wire shape both carry."""
+    return {name: getattr(s, name) for name in AUDIT_FIELDS}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -10,26 +10,21 @@ from sqlalchemy import Row
 
 from ..domain.geometry import Quat, Vec3
 from ..domain.payloads import Waypoint
-from ..domain.state import Audited, BeaconState, LabelState, NavigationState, NavigationStatus, name_key
+from ..domain.state import AUDIT_FIELDS, BeaconState, LabelState, NavigationState, NavigationStatus, audit_of, name_key
 
 _WAYPOINTS: TypeAdapter[tuple[Waypoint, ...]] = TypeAdapter(tuple[Waypoint, ...])
-AUDIT = ("id", "version", "deleted", "created_by", "created_seq", "updated_seq", "created_at", "updated_at")
 
 # a row as SQLAlchemy reads it: its columns by name, typed by the table, not here
 DbRow = Row[*tuple[Any, ...]]
 
 
-def audit(s: Audited) -> dict[str, Any]:
-    return {f: getattr(s, f) for f in AUDIT}
-
-
 def audit_from_row(r: DbRow) -> dict[str, Any]:
-    return {f: bool(r.deleted) if f == "deleted" else getattr(r, f) for f in AUDIT}
+    return {f: bool(r.deleted) if f == "deleted" else getattr(r, f) for f in AUDIT_FIELDS}
 
 
 def label_row(s: LabelState) -> dict[str, Any]:
     return {
-        **audit(s),
+        **audit_of(s),
         "name": s.name,
         "name_key": name_key(s.name),
         "aliases": json.dumps(list(s.aliases)),
@@ -41,7 +36,7 @@ def label_row(s: LabelState) -> dict[str, Any]:
 
 def beacon_row(s: BeaconState) -> dict[str, Any]:
     return {
-        **audit(s),
+        **audit_of(s),
         "x": s.position.x,
         "y": s.position.y,
         "z": s.position.z,
@@ -55,7 +50,7 @@ def beacon_row(s: BeaconState) -> dict[str, Any]:
 
 def navigation_row(s: NavigationState) -> dict[str, Any]:
     return {
-        **audit(s),
+        **audit_of(s),
         "beacon_id": s.beacon_id,
         "robot_id": s.robot_id,
         "x": s.goal_position.x,

@@ -9,8 +9,8 @@ from pydantic import TypeAdapter
 from sqlalchemy import Connection, bindparam, select
 
 from ..domain import payloads as P
-from ..domain.state import Consent, HeardCommand, Prompt, StudyState, TrialState
-from .rows import DbRow, audit, audit_from_row
+from ..domain.state import Consent, HeardCommand, Prompt, StudyState, TrialState, audit_of
+from .rows import DbRow, audit_from_row
 from .schema import studies, trials
 
 
@@ -44,7 +44,7 @@ def study_row(s: StudyState) -> dict[str, Any]:
         "tlx": s.tlx,
         "prompts": _Body.prompts.dump_python(s.prompts, mode="json"),
     }
-    return {**audit(s), "name": s.name, "body": json.dumps(body, separators=(",", ":"))}
+    return {**audit_of(s), "name": s.name, "body": json.dumps(body, separators=(",", ":"))}
 
 
 def study_from_row(r: DbRow) -> StudyState:
@@ -69,7 +69,7 @@ def study_from_row(r: DbRow) -> StudyState:
 
 def trial_row(s: TrialState) -> dict[str, Any]:
     return {
-        **audit(s),
+        **audit_of(s),
         "study_id": s.study_id,
         "participant": s.participant,
         "condition": s.condition,
