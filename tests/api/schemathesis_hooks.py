@@ -53,12 +53,12 @@ def refused_requests_record_nothing(ctx, response, case):
     return None
 
 
-# Positive cases are drawn against the state they meet and with content JSON Schema cannot describe.
-# The document states every rule a schema can; what is left is either state (a label to face must
-# exist, a study's own conditions, stages and consent texts, a live headset token) or content (a WAV
-# body, the JSON inside a multipart part, a map's cells matching its size). Schemathesis draws those
-# blind, so each positive case is repaired before it is sent to what a real client would send; negative
-# cases are left as drawn. positive_data_acceptance then checks that the server takes what it should.
+# Requests drawn blind are given what only the state or the content decides. The document states
+# every rule a schema can; what is left is state (a label to face must exist; a study's own
+# conditions, stages and consent texts; a live headset token; a route's stops) or content (a WAV
+# body, the JSON inside a multipart part, a map's cells matching its size, names free of look-alike
+# letters). Each request is repaired before it is sent to what a real client would send, and
+# positive_data_acceptance then checks that the server takes it.
 
 
 def _get(path: str) -> Any:
