@@ -177,13 +177,16 @@ def _trial(case: Any) -> None:
 
 
 def _sheet(case: Any) -> None:
-    study = _study(case)
-    if study is None:
-        return
+    # the sheet's answers are checked before the study is looked up: repaired even for a study that
+    # is not there (the server answers 404 once the answers hold)
+    study = _study(case) or {"conditions": [body_condition] if (body_condition := case.body.get("condition")) else []}
     body = case.body
     drawn = [a or 0 for a in body.get("answers") or []] + [0] * 16
     instrument = body["instrument"]
-    body["condition"] = _pick(study["conditions"], body.get("condition")) if instrument in ("sus", "nasa-tlx") else None
+    if instrument in ("sus", "nasa-tlx"):
+        body["condition"] = _pick(study["conditions"], body.get("condition")) or "mrpos"
+    else:
+        body["condition"] = None
     body["pairs"] = None
     if instrument != "overall":
         body["text"] = ""
@@ -191,12 +194,12 @@ def _sheet(case: Any) -> None:
         body["answers"] = [1 + abs(a) % 5 for a in drawn[:10]]
     elif instrument == "nasa-tlx":
         body["answers"] = [5 * (abs(a) % 21) for a in drawn[:6]]
-        if study["tlx"] == "weighted":
+        if study.get("tlx") == "weighted":
             body["pairs"] = [pair[abs(a) % 2] for pair, a in zip(TLX_PAIRS, drawn, strict=False)]
     elif instrument == "demographics":
         body["answers"] = [18 + abs(drawn[0]) % 103, 1 + abs(drawn[1]) % 5, 1 + abs(drawn[2]) % 5]
     else:
-        body["answers"] = [abs(drawn[0]) % len(study["conditions"])]
+        body["answers"] = [abs(drawn[0]) % max(1, len(study["conditions"]))]
 
 
 def _new_study(case: Any) -> None:
