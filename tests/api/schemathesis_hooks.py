@@ -7,22 +7,30 @@ idempotency-key draft says); generators repeat short strings across cases."""
 
 import base64
 import copy
-import io
 import json
 import os
 import uuid
-import wave
 import zlib
 from collections.abc import Callable
 from typing import Any
 
 import httpx
+import numpy as np
 import schemathesis
 
 from mrpos.backend.domain.decisions import clean_name
 from mrpos.backend.domain.errors import InvalidInput
-from mrpos.backend.domain.questionnaires import TLX_PAIRS
+from mrpos.backend.domain.questionnaires import (
+    EXPERIENCE,
+    PER_PARTICIPANT,
+    SUS_ITEMS,
+    TLX_PAIRS,
+    TLX_SUBSCALES,
+    Instrument,
+)
 from mrpos.backend.domain.robots import MAX_CELLS
+from mrpos.backend.domain.study import AFTER_A_CONDITION, Step
+from tests.support.speechgen import RATE, to_wav
 
 _BASE = os.environ.get("MRPOS_FUZZ_URL", "http://127.0.0.1:8000")
 _AUTH = {"Authorization": f"Bearer {os.environ.get('MRPOS_FUZZ_TOKEN', '')}"}
@@ -64,16 +72,6 @@ def refused_requests_record_nothing(ctx, response, case):
 def _get(path: str) -> Any:
     r = httpx.get(f"{_BASE}{path}", headers=_AUTH, timeout=30)
     return r.json() if r.status_code == 200 else None
-
-
-def _wav(seconds: float = 1.0) -> bytes:
-    out = io.BytesIO()
-    with wave.open(out, "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(16_000)
-        w.writeframes(b"\0\0" * int(16_000 * seconds))
-    return out.getvalue()
 
 
 def _hash(drawn: Any) -> int:
@@ -130,7 +128,7 @@ def _map(case: Any) -> None:
 
 
 def _audio(case: Any) -> None:
-    case.body["audio"] = _wav()
+    case.body["audio"] = to_wav(np.zeros(RATE, np.float32))  # a second of silence
 
 
 def _interaction(case: Any) -> None:
@@ -162,7 +160,7 @@ def _prompt(case: Any) -> None:
         return
     body = case.body
     body["token_name"] = HEADSET
-    for_condition = body["step"] in ("instructions", "sus", "nasa-tlx")
+    for_condition = Step(body["step"]) in AFTER_A_CONDITION | {Step.INSTRUCTIONS}
     body["condition"] = _pick(study["conditions"], body.get("condition")) if for_condition else None
     if body.get("stage") is not None:
         body["stage"] = _pick([s["name"] for s in study["stages"]], body["stage"])
@@ -179,27 +177,26 @@ def _trial(case: Any) -> None:
 def _sheet(case: Any) -> None:
     # the sheet's answers are checked before the study is looked up: repaired even for a study that
     # is not there (the server answers 404 once the answers hold)
-    study = _study(case) or {"conditions": [body_condition] if (body_condition := case.body.get("condition")) else []}
+    study = _study(case) or {}
     body = case.body
-    drawn = [a or 0 for a in body.get("answers") or []] + [0] * 16
-    instrument = body["instrument"]
-    if instrument in ("sus", "nasa-tlx"):
-        body["condition"] = _pick(study["conditions"], body.get("condition")) or "mrpos"
-    else:
-        body["condition"] = None
+    conditions = study.get("conditions") or [body.get("condition") or "mrpos"]
+    drawn = [a or 0 for a in body.get("answers") or []] + [0] * len(TLX_PAIRS)
+    instrument = Instrument(body["instrument"])
+    body["condition"] = None if instrument in PER_PARTICIPANT else _pick(conditions, body.get("condition"))
     body["pairs"] = None
-    if instrument != "overall":
+    if instrument is not Instrument.OVERALL:
         body["text"] = ""
-    if instrument == "sus":
-        body["answers"] = [1 + abs(a) % 5 for a in drawn[:10]]
-    elif instrument == "nasa-tlx":
-        body["answers"] = [5 * (abs(a) % 21) for a in drawn[:6]]
+    if instrument is Instrument.SUS:
+        body["answers"] = [1 + abs(a) % 5 for a in drawn[:SUS_ITEMS]]
+    elif instrument is Instrument.NASA_TLX:
+        body["answers"] = [5 * (abs(a) % 21) for a in drawn[: len(TLX_SUBSCALES)]]
         if study.get("tlx") == "weighted":
             body["pairs"] = [pair[abs(a) % 2] for pair, a in zip(TLX_PAIRS, drawn, strict=False)]
-    elif instrument == "demographics":
-        body["answers"] = [18 + abs(drawn[0]) % 103, 1 + abs(drawn[1]) % 5, 1 + abs(drawn[2]) % 5]
+    elif instrument is Instrument.DEMOGRAPHICS:
+        age, ros, xr = drawn[:3]
+        body["answers"] = [18 + abs(age) % 103, *(EXPERIENCE[abs(e) % len(EXPERIENCE)] for e in (ros, xr))]
     else:
-        body["answers"] = [abs(drawn[0]) % max(1, len(study["conditions"]))]
+        body["answers"] = [abs(drawn[0]) % len(conditions)]
 
 
 def _new_study(case: Any) -> None:
@@ -209,12 +206,12 @@ def _new_study(case: Any) -> None:
     if isinstance(body.get("name"), str) and not body["name"].strip():
         body["name"] = "study"
     stages = body.get("stages") or []
+    live = [label["id"] for label in _get("/v1/labels") or []]
     for k, stage in enumerate(stages):
         stage["name"] = f"{stage['name']} {k}"
         for target in stage.get("targets") or []:
             if target.get("label_id") is not None:
-                label = _pick(_get("/v1/labels") or [], target["label_id"])
-                target["label_id"] = label["id"] if label else None
+                target["label_id"] = _pick(live, target["label_id"])
     for k, text in enumerate(body.get("consent") or []):
         text["version"] = f"{text['version']} {k}"
         if not text["text"].strip():
