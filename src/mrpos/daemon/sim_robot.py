@@ -385,7 +385,16 @@ def run(config: SimConfig, ros_args: list[str] | None = None) -> None:
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, lambda *_: stop.set())
-    threading.Thread(target=executor.spin, name="ros-executor", daemon=True).start()
+
+    def spin() -> None:
+        try:
+            executor.spin()
+        except rclpy.executors.ExternalShutdownException:
+            pass
+        finally:
+            stop.set()  # the executor ended without a signal (ROS shut down): the process ends too
+
+    threading.Thread(target=spin, name="ros-executor", daemon=True).start()
     try:
         stop.wait()
         node.halt()
