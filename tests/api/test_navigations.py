@@ -317,6 +317,7 @@ def test_a_robot_says_whether_it_is_localised_nav2_ready_and_its_battery(client,
     assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": 140}, headers=r1), 422)
     for flag in (0.0, 1, "yes"):  # the schema says boolean (pydantic's lax mode took these: schemathesis)
         assert_problem(client.put("/v1/robots/r1/condition", json={"localised": flag}, headers=r1), 422)
+    assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": False}, headers=r1), 422)
     assert_problem(client.put("/v1/robots/r1/condition", json={"battery_pct": 40}, headers=bearer(tokens.headset)), 403)
     assert client.get("/v1/robots").json()[0]["condition"]["docked"] is True
 

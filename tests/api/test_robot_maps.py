@@ -132,11 +132,11 @@ def test_a_go_to_a_beacon_the_robots_map_rules_out_is_refused_before_the_robot_i
     assert [u["beacon_id"] for u in robot["unreachable"]] == [blocked["id"]]
     assert "obstacle" in robot["unreachable"][0]["why"]
     before = counts(client)
-    refused = assert_problem(client.post(f"/v1/beacons/{blocked['id']}/go", json={"robot_id": "kachaka-1"}), 422)
+    refused = assert_problem(client.post(f"/v1/beacons/{blocked['id']}/go", json={"robot_id": "kachaka-1"}), 409)
     assert "cannot be reached" in refused["detail"] and "obstacle" in refused["detail"]
     assert refused["beacon_id"] == blocked["id"] and counts(client) == before
     route = client.post("/v1/routes", json={"beacon_ids": [free["id"], blocked["id"]], "robot_id": "kachaka-1"})
-    assert_problem(route, 422)
+    assert_problem(route, 409)
     sent = client.post(f"/v1/beacons/{free['id']}/go", json={"robot_id": "kachaka-1"})
     assert sent.status_code == 202
     # a robot whose map is not known is the judge itself

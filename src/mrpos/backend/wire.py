@@ -365,7 +365,7 @@ class RobotConditionIn(_In):
         None, strict=True, description="it knows where it is on its map (Nav2: AMCL's map -> odom)"
     )
     navigation_ready: bool | None = Field(None, strict=True, description="Nav2's bt_navigator lifecycle node is active")
-    battery_pct: float | None = Field(None, ge=0, le=100)
+    battery_pct: float | None = Field(None, ge=0, le=100, strict=True, allow_inf_nan=False)  # false is no number
     charging: bool | None = Field(None, strict=True)
     docked: bool | None = Field(None, strict=True)
 

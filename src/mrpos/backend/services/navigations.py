@@ -8,7 +8,7 @@ from datetime import UTC, datetime
 
 from ..domain import decisions, paths
 from ..domain import robots as reported
-from ..domain.errors import InvalidInput, NotFound
+from ..domain.errors import Conflict, InvalidInput, NotFound
 from ..domain.geometry import Vec3
 from ..domain.payloads import NavigationReport
 from ..domain.state import BeaconState, NavigationState, NavigationStatus
@@ -59,14 +59,16 @@ def _robot_for(
 
 
 def _reachable(registry: RobotRegistry | None, robot_id: str | None, stops: list[BeaconState]) -> None:
-    """Refuse a goal the robot's own map rules out (reported.goal_refusal), before it is sent."""
+    """Refuse a goal the robot's own map rules out (reported.goal_refusal), before it is sent: a
+    conflict with the robot's state (its map as last reported), which a moved beacon or a new map
+    resolves, as a Go with no robot reporting is."""
     robot_map = registry.map(robot_id) if registry is not None and robot_id is not None else None
     if robot_map is None:
         return  # no map known: the robot's planner is the judge
     for stop in stops:
         refusal = reported.goal_refusal(robot_map, stop.position)
         if refusal is not None:
-            raise InvalidInput(f"beacon {stop.id} cannot be reached: {refusal}", beacon_id=stop.id)
+            raise Conflict(f"beacon {stop.id} cannot be reached: {refusal}", beacon_id=stop.id)
 
 
 def route(
