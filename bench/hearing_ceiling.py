@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, table  # noqa: E402
-from voice_pipeline import load_sets, pointer_samples, talk  # noqa: E402
+from voice_pipeline import counted_sets, pointer_samples, share, talk  # noqa: E402
 
 from mrpos.backend.domain.pointer import cluster, dwells  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
@@ -90,44 +90,38 @@ def main() -> None:
     readers = [("first", models.stt), ("second", models.second_stt)]
     readers = [(n, m) for n, m in readers if m is not None]
     groups = args.sets.split(",")
-    sets = load_sets(groups, args.corpus)
     counts: dict[str, defaultdict[str, int]] = {}
-    for group, group_sets in sets.items():
-        c = counts.setdefault(group, defaultdict(int))
-        for s in group_sets:
-            labels = s.room.label_states("ceiling")
-            spellings = {lab.name: (lab.name, *lab.aliases) for lab in labels}
-            prompt = stt_prompt(labels)
-            for u in s.utterances:
-                expected = u.expected(s.room) if u.mode in ("add", "edit") else []
-                if talk(u) or not expected:
-                    continue
-                audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
-                readings: dict[str, list[str]] = {}
-                for name, model in readers:
-                    enc = model.encode(audio)
-                    readings[name] = [model.decode(enc, p, beam).text for p in (prompt, None) for beam in (1, 5)]
-                every = [t for ts in readings.values() for t in ts]
-                got = [heard(p, spellings, every, args.ratio) for p in expected]
-                if listener is not None:
-                    right = understood_right(listener, audio, labels, u, expected, settings)
-                    c["right"] += right
-                    if not right:
-                        prompted = [readings["first"][0]]
-                        in_first = all(heard(p, spellings, prompted, args.ratio) for p in expected)
-                        c["lost_heard_first"] += in_first
-                        c["lost_heard_other"] += all(got) and not in_first
-                        c["lost_unheard"] += not all(got)
-                first = [heard(p, spellings, readings["first"], args.ratio) for p in expected]
-                c["n"] += 1
-                c["all"] += all(got)
-                c["first"] += all(first)
-                c["places"] += len(expected)
-                c["places_heard"] += sum(got)
-            print(f"  {s.name} done", flush=True)
-
-    def share(a: int, n: int) -> str:
-        return f"{a}/{n} = {a / max(1, n):.1%}"
+    for c, s in counted_sets(groups, args.corpus, counts):
+        labels = s.room.label_states("ceiling")
+        spellings = {lab.name: (lab.name, *lab.aliases) for lab in labels}
+        prompt = stt_prompt(labels)
+        for u in s.utterances:
+            expected = u.expected(s.room) if u.mode in ("add", "edit") else []
+            if talk(u) or not expected:
+                continue
+            audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
+            readings: dict[str, list[str]] = {}
+            for name, model in readers:
+                enc = model.encode(audio)
+                readings[name] = [model.decode(enc, p, beam).text for p in (prompt, None) for beam in (1, 5)]
+            every = [t for ts in readings.values() for t in ts]
+            got = [heard(p, spellings, every, args.ratio) for p in expected]
+            if listener is not None:
+                right = understood_right(listener, audio, labels, u, expected, settings)
+                c["right"] += right
+                if not right:
+                    prompted = [readings["first"][0]]
+                    in_first = all(heard(p, spellings, prompted, args.ratio) for p in expected)
+                    c["lost_heard_first"] += in_first
+                    c["lost_heard_other"] += all(got) and not in_first
+                    c["lost_unheard"] += not all(got)
+            first = [heard(p, spellings, readings["first"], args.ratio) for p in expected]
+            c["n"] += 1
+            c["all"] += all(got)
+            c["first"] += all(first)
+            c["places"] += len(expected)
+            c["places_heard"] += sum(got)
+        print(f"  {s.name} done", flush=True)
 
     rows = [("commands naming room places (add/edit)", *groups)]
     rows.append(

@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, table  # noqa: E402
-from voice_pipeline import load_sets, said_keyword  # noqa: E402
+from voice_pipeline import counted_sets, said_keyword, share  # noqa: E402
 
 from mrpos.backend.inference import keywords  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
@@ -59,37 +59,31 @@ def main() -> None:
     if second is None:
         sys.exit("the keyword ceiling needs the second model (MRPOS_STT_SECOND_MODEL)")
     groups = args.sets.split(",")
-    sets = load_sets(groups, args.corpus)
     counts: dict[str, defaultdict[str, int]] = {}
-    for group, group_sets in sets.items():
-        c = counts.setdefault(group, defaultdict(int))
-        for s in group_sets:
-            for u in s.utterances:
-                if u.mode in ("add", "edit"):
-                    continue
-                side = "said" if said_keyword(u) else "not"
-                kw = u.mode
-                audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
-                first = Hearing.of(models.stt, audio, None)
-                other = first.heard_by(second)
-                hearings = (first, other)
-                plain = [h.plain.text for h in hearings]
-                steered = [h.reading(kw.capitalize() + ".").text for h in hearings]
-                c[side] += 1
-                c[side, "plain"] += any(keywords.commanded(kw, t) for t in plain)
-                c[side, "any"] += any(keywords.commanded(kw, t) for t in (*plain, *steered))
-                shipped = keywords.judge(kw, Command(Hearing.of(models.stt, audio, None), Kind.KEYWORD, models))
-                c[side, "rule"] += shipped.verdict is keywords.Verdict.HEARD
-                c[side, "rule_asked"] += shipped.verdict is keywords.Verdict.DOUBTFUL
-                spellings = keywords.spellings(kw)
-                odds = sum(max(h.next_word_logprob(list(LEAD_INS), spellings)) for h in hearings)
-                short = len(words(plain[0])) <= keywords.MAX_COMMAND_WORDS
-                for t in THRESHOLDS:
-                    c[side, t] += short and odds >= t
-            print(f"  {s.name}: done", flush=True)
-
-    def share(a: int, n: int) -> str:
-        return f"{a}/{n} = {a / max(1, n):.1%}"
+    for c, s in counted_sets(groups, args.corpus, counts):
+        for u in s.utterances:
+            if u.mode in ("add", "edit"):
+                continue
+            side = "said" if said_keyword(u) else "not"
+            kw = u.mode
+            audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
+            first = Hearing.of(models.stt, audio, None)
+            other = first.heard_by(second)
+            hearings = (first, other)
+            plain = [h.plain.text for h in hearings]
+            steered = [h.reading(kw.capitalize() + ".").text for h in hearings]
+            c[side] += 1
+            c[side, "plain"] += any(keywords.commanded(kw, t) for t in plain)
+            c[side, "any"] += any(keywords.commanded(kw, t) for t in (*plain, *steered))
+            shipped = keywords.judge(kw, Command(Hearing.of(models.stt, audio, None), Kind.KEYWORD, models))
+            c[side, "rule"] += shipped.verdict is keywords.Verdict.HEARD
+            c[side, "rule_asked"] += shipped.verdict is keywords.Verdict.DOUBTFUL
+            spellings = keywords.spellings(kw)
+            odds = sum(max(h.next_word_logprob(list(LEAD_INS), spellings)) for h in hearings)
+            short = len(words(plain[0])) <= keywords.MAX_COMMAND_WORDS
+            for t in THRESHOLDS:
+                c[side, t] += short and odds >= t
+        print(f"  {s.name}: done", flush=True)
 
     rows = [("take/go/delete utterances", *groups)]
     for side, title in (("said", "keyword said"), ("not", "keyword not said (near misses, talk)")):

@@ -308,10 +308,19 @@ def count_capture(c: dict, u, ext, expected: list[str], capture: Capture | None)
         c["dropped"] += 1
 
 
-def capture_rows(acc, groups: list[str]) -> list[tuple[str, ...]]:
-    def share(a: int, n: int) -> str:
-        return f"{a}/{n} = {a / max(1, n):.1%}" if n else "-"
+def share(a: int, n: int) -> str:
+    return f"{a}/{n} = {a / max(1, n):.1%}" if n else "-"
 
+
+def counted_sets(names: list[str], corpus: Path, counts: dict[str, defaultdict[str, int]]):
+    """Each set of the groups ``names`` with its group's counters, made in ``counts`` on first use."""
+    for group, group_sets in load_sets(names, corpus).items():
+        c = counts.setdefault(group, defaultdict(int))
+        for s in group_sets:
+            yield c, s
+
+
+def capture_rows(acc, groups: list[str]) -> list[tuple[str, ...]]:
     rows: list[tuple[str, ...]] = [("per capture (verified)", *groups)]
     for name in ("grammar", *(c.value for c in Capture)):
         cs = [acc[g, f"capture:{name}"] for g in groups]
