@@ -12,7 +12,9 @@ and whether the sentence was a request, are not asked).
 With --pipeline the commands are also understood as the service does (Talk held, no time limit
 unless MRPOS_ANSWER_BUDGET_S says otherwise), and each command the pipeline lost is counted by
 where it was lost: heard in the first model's prompted reading (the one every command gets), so
-lost in understanding; heard only in another reading; or not heard at all.
+lost in understanding; heard only in another reading; or not heard at all. Those lost in
+understanding are counted again by the step that lost them (LOST_AT): no place reached the
+request model, the model weighed them below acting, or the service acted on other places.
 
 Run: .venv/bin/python bench/hearing_ceiling.py [--sets shared,room2,dev,heldout] [--ratio 0.6] [--pipeline]
 Prints counts only; held-out commands are never listed one by one.
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import os
 import re
 import sys
 import tempfile
@@ -69,12 +72,27 @@ def heard(place: str, spellings: dict[str, tuple[str, ...]], readings: list[str]
     return False
 
 
-def understood_right(listener: Listener, audio, labels, u, expected: list[str], settings: Settings) -> bool:
-    """Whether the service, Talk held, acts on exactly the command's places in order."""
+NO_LIMIT_S = 1e6
+
+# Where the service lost a command, as bench/hearing_ceiling.py --pipeline counts it.
+LOST_AT = {
+    "unweighed": "no place reached the request model",  # dropped as written into talk, or not taken as a name
+    "doubted": "weighed by the request model, not acted on",
+    "other_places": "acted, on other places or some",
+}
+
+
+def understood(listener: Listener, audio, labels, u, expected: list[str], settings: Settings) -> str | None:
+    """None when the service, Talk held, acts on exactly the command's places in order; otherwise
+    where it lost them (a key of LOST_AT)."""
     pointed = dwells(cluster(pointer_samples(u), settings.d_th))
     ext = listener.places(audio, labels, pointed).extraction
     decision, got = weighed(ext, Capture.HOLD)
-    return decision is Decision.ACT and got.names == expected
+    if decision is Decision.ACT and got.names == expected:
+        return None
+    if decision is Decision.ACT and got.names:
+        return "other_places"
+    return "unweighed" if ext.evidence is None else "doubted"
 
 
 def main() -> None:
@@ -84,13 +102,14 @@ def main() -> None:
     ap.add_argument("--ratio", type=float, default=0.6)
     ap.add_argument("--pipeline", action="store_true", help="count where the pipeline's lost commands were lost")
     args = ap.parse_args()
-    settings = Settings()
+    # what the service could understand, not what a busy moment let it: no time limit by default
+    settings = Settings() if "MRPOS_ANSWER_BUDGET_S" in os.environ else Settings(answer_budget_s=NO_LIMIT_S)
     models = Models(settings)
     listener = Listener(models, settings) if args.pipeline else None
     readers = [("first", models.stt), ("second", models.second_stt)]
     readers = [(n, m) for n, m in readers if m is not None]
     groups = args.sets.split(",")
-    counts: dict[str, defaultdict[str, int]] = {}
+    counts: dict[str, defaultdict] = {}
     for c, s in counted_sets(groups, args.corpus, counts):
         labels = s.room.label_states("ceiling")
         spellings = {lab.name: (lab.name, *lab.aliases) for lab in labels}
@@ -107,12 +126,14 @@ def main() -> None:
             every = [t for ts in readings.values() for t in ts]
             got = [heard(p, spellings, every, args.ratio) for p in expected]
             if listener is not None:
-                right = understood_right(listener, audio, labels, u, expected, settings)
-                c["right"] += right
-                if not right:
+                lost = understood(listener, audio, labels, u, expected, settings)
+                c["right"] += lost is None
+                if lost is not None:
                     prompted = [readings["first"][0]]
                     in_first = all(heard(p, spellings, prompted, args.ratio) for p in expected)
                     c["lost_heard_first"] += in_first
+                    if in_first:
+                        c["first", lost] += 1
                     c["lost_heard_other"] += all(got) and not in_first
                     c["lost_unheard"] += not all(got)
             first = [heard(p, spellings, readings["first"], args.ratio) for p in expected]
@@ -140,6 +161,9 @@ def main() -> None:
             ("lost_unheard", "  lost, a place in no reading"),
         ):
             rows.append((title, *(str(counts[g][key]) for g in groups)))
+            if key == "lost_heard_first":
+                for at, why in LOST_AT.items():
+                    rows.append((f"    {why}", *(str(counts[g]["first", at]) for g in groups)))
     title = f"hearing ceiling — {machine()}; a place heard: letters alike >= {args.ratio}, best of the room"
     print(table(rows, title))
 
