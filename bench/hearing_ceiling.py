@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import os
 import re
 import sys
 import tempfile
@@ -36,7 +35,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, table  # noqa: E402
-from voice_pipeline import counted_sets, pointer_samples, share, talk  # noqa: E402
+from voice_pipeline import counted_sets, pointer_samples, share, talk, unlimited_settings  # noqa: E402
 
 from mrpos.backend.domain.pointer import cluster, dwells  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
@@ -72,8 +71,6 @@ def heard(place: str, spellings: dict[str, tuple[str, ...]], readings: list[str]
     return False
 
 
-NO_LIMIT_S = 1e6
-
 # Where the service lost a command, as bench/hearing_ceiling.py --pipeline counts it.
 LOST_AT = {
     "unweighed": "no place reached the request model",  # dropped as written into talk, or not taken as a name
@@ -102,8 +99,7 @@ def main() -> None:
     ap.add_argument("--ratio", type=float, default=0.6)
     ap.add_argument("--pipeline", action="store_true", help="count where the pipeline's lost commands were lost")
     args = ap.parse_args()
-    # what the service could understand, not what a busy moment let it: no time limit by default
-    settings = Settings() if "MRPOS_ANSWER_BUDGET_S" in os.environ else Settings(answer_budget_s=NO_LIMIT_S)
+    settings = unlimited_settings()
     models = Models(settings)
     listener = Listener(models, settings) if args.pipeline else None
     readers = [("first", models.stt), ("second", models.second_stt)]

@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from _machine import machine, table  # noqa: E402
-from voice_pipeline import counted_sets, said_keyword, share  # noqa: E402
+from voice_pipeline import counted_sets, said_keyword, share, unlimited_settings  # noqa: E402
 
 from mrpos.backend.inference import keywords  # noqa: E402
 from mrpos.backend.inference.audio import decode_wav  # noqa: E402
@@ -41,7 +41,6 @@ from mrpos.backend.inference.command import Command, Kind  # noqa: E402
 from mrpos.backend.inference.hearing import Hearing  # noqa: E402
 from mrpos.backend.inference.models import Models  # noqa: E402
 from mrpos.backend.inference.spans import words  # noqa: E402
-from mrpos.backend.settings import Settings  # noqa: E402
 
 THRESHOLDS = (-1.0, -2.0, -3.0, -4.0, -5.0, -6.0)
 # prefixes the keyword may follow in a short command ("okay, go", "please delete this")
@@ -53,13 +52,13 @@ def main() -> None:
     ap.add_argument("--sets", default="dev,near:dev:12,heldout,near:heldout:10")
     ap.add_argument("--corpus", type=Path, default=Path(tempfile.gettempdir()) / "mrpos-speech-corpus")
     args = ap.parse_args()
-    settings = Settings()
+    settings = unlimited_settings()
     models = Models(settings)
     second = models.second_stt
     if second is None:
         sys.exit("the keyword ceiling needs the second model (MRPOS_STT_SECOND_MODEL)")
     groups = args.sets.split(",")
-    counts: dict[str, defaultdict[str, int]] = {}
+    counts: dict[str, defaultdict] = {}
     for c, s in counted_sets(groups, args.corpus, counts):
         for u in s.utterances:
             if u.mode in ("add", "edit"):
@@ -75,7 +74,8 @@ def main() -> None:
             c[side] += 1
             c[side, "plain"] += any(keywords.commanded(kw, t) for t in plain)
             c[side, "any"] += any(keywords.commanded(kw, t) for t in (*plain, *steered))
-            shipped = keywords.judge(kw, Command(Hearing.of(models.stt, audio, None), Kind.KEYWORD, models))
+            # the shipped rule on the same first hearing (its second model is heard afresh, as in service)
+            shipped = keywords.judge(kw, Command(first, Kind.KEYWORD, models))
             c[side, "rule"] += shipped.verdict is keywords.Verdict.HEARD
             c[side, "rule_asked"] += shipped.verdict is keywords.Verdict.DOUBTFUL
             spellings = keywords.spellings(kw)

@@ -38,6 +38,7 @@ import argparse
 import json
 import math
 import multiprocessing
+import os
 import statistics
 import sys
 import tempfile
@@ -312,7 +313,16 @@ def share(a: int, n: int) -> str:
     return f"{a}/{n} = {a / max(1, n):.1%}" if n else "-"
 
 
-def counted_sets(names: list[str], corpus: Path, counts: dict[str, defaultdict[str, int]]):
+NO_LIMIT_S = 1e6
+
+
+def unlimited_settings() -> Settings:
+    """The service's settings with no time limit, unless MRPOS_ANSWER_BUDGET_S sets one: what the
+    pipeline can understand, not what a busy moment let it (the ceiling benches)."""
+    return Settings() if "MRPOS_ANSWER_BUDGET_S" in os.environ else Settings(answer_budget_s=NO_LIMIT_S)
+
+
+def counted_sets(names: list[str], corpus: Path, counts: dict[str, defaultdict]):
     """Each set of the groups ``names`` with its group's counters, made in ``counts`` on first use."""
     for group, group_sets in load_sets(names, corpus).items():
         c = counts.setdefault(group, defaultdict(int))
