@@ -245,12 +245,14 @@ def weighed(got: Extraction, capture: requests.Capture) -> tuple[requests.Decisi
             # water cooler"): asked about when held, left alone when only overheard
             held = capture is requests.Capture.HOLD
             return (requests.Decision.ASK if held else requests.Decision.IGNORE), got
-        if _pointer_names_all(got) and thresholds.decide(got.p_request or 0.0, capture) is requests.Decision.ACT:
+        if _pointer_names_all(got):
             # the grammar lost a relation word ("one to load the kettle, dinner pantry, dinner
             # fridge" kept the kettle alone) but the pointer rested on as many spots as places
-            # were named, and the model reads a request for all of them
-            assert got.as_request is not None
-            return requests.Decision.ACT, _as_request(got)
+            # were named: where the model reads a request for all of them, they act — or, heard
+            # only by voice activity and less sure, are asked about, not cut to the grammar's few
+            decision = thresholds.decide(got.p_request or 0.0, capture)
+            if decision is not requests.Decision.IGNORE:
+                return decision, _as_request(got)
         return requests.Decision.ACT, got
     if got.as_request is None or got.p_request is None:
         return requests.Decision.IGNORE, got
