@@ -54,24 +54,37 @@ def test_the_frozen_data_is_what_recognisers_heard_in_both_splits():
         part = [r for r in rows if r.split == split]
         assert sum(r.request for r in part) >= 100 and sum(not r.request for r in part) >= 100
     lines = requestgen.DATA.read_text().splitlines()[1:]
-    said_heard = [(v[8], v[9]) for v in (line.split("\t") for line in lines)]
+    said, heard = requestgen.COLUMNS.index("said"), requestgen.COLUMNS.index("heard")
+    said_heard = [(v[said], v[heard]) for v in (line.split("\t") for line in lines)]
     # what the models wrote, not what was said: most sentences were heard differently
     assert sum(said.lower().strip(".") != heard.lower().strip(".") for said, heard in said_heard) > len(lines) / 2
 
 
-def _validation_scores():
+def test_phrasings_kept_from_training_are_said_only_in_the_validation_rooms():
+    rows = requestgen.load()
+    assert all(r.split == "val" for r in rows if r.phrasing == "unseen")
+    val = [r for r in rows if r.split == "val"]
+    for phrasing in ("seen", "unseen"):
+        part = [r for r in val if r.phrasing == phrasing]
+        assert sum(r.request for r in part) >= 50 and sum(not r.request for r in part) >= 50, phrasing
+
+
+def _auc(phrasings):
     model = requests.shipped()
-    val = [r for r in requestgen.load() if r.split == "val"]
-    return [(model.probability(r.evidence), r.request) for r in val]
+    val = [r for r in requestgen.load() if r.split == "val" and r.phrasing in phrasings]
+    req = [model.probability(r.evidence) for r in val if r.request]
+    talk = [model.probability(r.evidence) for r in val if not r.request]
+    # the area under the ROC curve: how often a request outscores a piece of talk
+    return sum((a > b) + 0.5 * (a == b) for a in req for b in talk) / (len(req) * len(talk))
 
 
 def test_on_the_validation_rooms_requests_score_above_talk():
-    scores = _validation_scores()
-    req = [p for p, ok in scores if ok]
-    talk = [p for p, ok in scores if not ok]
-    # the area under the ROC curve: how often a request outscores a piece of talk
-    auc = sum((a > b) + 0.5 * (a == b) for a in req for b in talk) / (len(req) * len(talk))
-    assert auc > 0.95
+    assert _auc({"seen", "unseen"}) > 0.95
+
+
+def test_on_sentence_shapes_never_trained_on_requests_still_score_above_talk():
+    # a new user's phrasings are none of ours: the model must generalise to shapes it never saw
+    assert _auc({"unseen"}) > 0.95
 
 
 def test_listening_never_acts_on_validation_talk_the_grammar_left_undecided():
@@ -133,12 +146,15 @@ def _weighed(text, pointed, capture):
     return decision, got.names
 
 
-@pytest.mark.parametrize("capture", list(Capture))
-def test_a_relation_lost_between_names_is_read_from_the_pointer(capture):
+def test_a_relation_lost_between_names_is_read_from_the_pointer():
     # "one toward the kettle, then the pantry, then the fridge" as tiny.en heard it: the grammar
     # keeps the kettle alone; three spots pointed at say all three were meant
     heard = "One toward the kettle, dinner pantry, dinner fridge."
-    assert _weighed(heard, 3, capture) == (Decision.ACT, ["kettle", "pantry", "fridge"])
+    assert _weighed(heard, 3, Capture.HOLD) == (Decision.ACT, ["kettle", "pantry", "fridge"])
+    # overheard, the model must be surer to act on what the grammar did not take: all three are
+    # then acted on or asked about, never cut to the kettle alone
+    decision, names = _weighed(heard, 3, Capture.LISTENING)
+    assert decision in (Decision.ACT, Decision.ASK) and names == ["kettle", "pantry", "fridge"]
 
 
 def test_the_grammars_places_stand_when_the_pointer_does_not_say_otherwise():

@@ -2,6 +2,7 @@
 
     python -m tests.support.requestgen hear [--per-room N] [--out tests/support/request-heard.tsv]
     python -m tests.support.requestgen fit [--data tests/support/request-heard.tsv]
+    python -m tests.support.requestgen tune [--data tests/support/request-heard.tsv]
 
 ``hear`` writes sentences in many shapes — requests with one to four places, edits, and talk that
 names the room's places (statements, questions, places as where something is, people doing
@@ -15,13 +16,18 @@ the frozen data, committed. ``fit`` learns the model from it (src/mrpos/backend/
 
 The rows of two rooms are the validation split: the thresholds are chosen on them (the model
 itself never sees them), and the held-out corpus of bench/voice_pipeline.py judges the result.
+Every fifth phrasing of each list, and its sentence shape, is said only in those two rooms:
+``tune`` picks the model's prior (``requests.L2``) by how well it weighs those, so that it is
+chosen for phrasings nobody wrote into training, as a new user's will be.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import random
+import re
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +43,20 @@ from .corpus import SRC
 DATA = Path(__file__).with_name("request-heard.tsv")
 MODEL = SRC / "backend" / "data" / requests.MODEL_FILE
 VALIDATION_ROOMS = ("ward", "studio")
-COLUMNS = ("id", "split", "room", "recogniser", "request", "pointed", "voice", "noise", "said", "heard", "places")
+COLUMNS = (
+    "id",
+    "split",
+    "room",
+    "recogniser",
+    "request",
+    "pointed",
+    "voice",
+    "noise",
+    "phrasing",
+    "said",
+    "heard",
+    "places",
+)
 
 ROOMS = [
     *pb.DEV_ROOMS,
@@ -120,6 +139,50 @@ REQUESTS = {
         "I'd like one here facing the {a}",
         "could you add one here toward the {a}",
         "set a beacon that points to the {a}",
+        "drop a beacon here facing the {a}",
+        "mark this spot, facing the {a}",
+        "new beacon here toward the {a}",
+        "the robot should stop here facing the {a}",
+        "I want the robot here, looking at the {a}",
+        "can we have one here facing the {a}",
+        "let's put one here facing the {a}",
+        "would you place one facing the {a}",
+        "make a waypoint here facing the {a}",
+        "add a waypoint that looks toward the {a}",
+        "one more here, facing the {a}",
+        "another one here toward the {a}",
+        "here please, facing the {a}",
+        "right here, looking at the {a}",
+        "this spot facing the {a}, thanks",
+        "put a pin here facing the {a}",
+        "a marker here pointing toward the {a}",
+        "make one here, it should face the {a}",
+        "one here so that it faces the {a}",
+        "beacon here, the {a}",
+        "over here facing the {a}",
+        "there, facing the {a}",
+        "place it there looking at the {a}",
+        "make one that looks at the {a}",
+        "facing toward the {a}",
+        "looking at the {a}",
+        "pointing at the {a}",
+        "towards the {a} please",
+        "{f} {f} one here, facing the {a}",
+        "put a beacon here, {f} facing, {f} the {a}",
+        "make one here facing the, {f} the {a}",
+        "now one here facing the {a}",
+        "let me put one here, facing the {a}",
+        "set a target here facing the {a}",
+        "target here, looking at the {a}",
+        "a spot here facing the {a}, please",
+        "one, facing the {a}",
+        "create one here, towards the {a}",
+        "I'd like a beacon here that faces the {a}",
+        "we need one here facing the {a}",
+        "a goal for the {a}",
+        "put one down here, turned toward the {a}",
+        "one here and have it look at the {a}",
+        "the robot goes here, facing the {a}",
     ],
     2: [
         *pb.ADD_TEMPLATES["dev"][2],
@@ -133,6 +196,18 @@ REQUESTS = {
         "one here looking at the {a}, {f} one here looking at the {b}",
         "this one the {a}, that one the {b}",
         "one to the {a} and one to the {b}",
+        "two here: one facing the {a}, one facing the {b}",
+        "one looking at the {a}, another looking at the {b}",
+        "the {a}, then the {b}",
+        "{a} and {b}",
+        "facing the {a} and facing the {b}",
+        "make one toward the {a}, and one toward the {b}",
+        "put two, facing the {a} and then the {b}",
+        "first facing the {a}, second facing the {b}",
+        "here the {a}, {f} and here the {b}",
+        "one for the {a} and one for the {b}",
+        "a beacon toward the {a}, then a beacon toward the {b}",
+        "two goals, the {a} first and then the {b}",
     ],
     3: [
         *pb.ADD_TEMPLATES["dev"][3],
@@ -141,10 +216,24 @@ REQUESTS = {
         "one toward the {a}, one toward the {b}, one toward the {c}",
         "one facing the {a}, then the {b}, {f} then the {c}",
         "facing the {a}, the {b}, and the {c}",
+        "{a}, {b}, {c}",
+        "the {a}, then the {b}, then the {c}",
+        "three beacons: {a}, {b}, {c}",
+        "one for the {a}, one for the {b}, one for the {c}",
+        "facing the {a}, then facing the {b}, then facing the {c}",
+        "make one facing the {a}, another facing the {b}, and a third facing the {c}",
+        "first the {a}, {f} next the {b}, and last the {c}",
+        "three here, looking at the {a}, the {b} and the {c}",
     ],
     4: [
         "make four: the {a}, the {b}, the {c} and the {d}",
         "one facing the {a}, one facing the {b}, one facing the {c} and one facing the {d}",
+        "four beacons: the {a}, the {b}, the {c}, the {d}",
+        "the {a}, the {b}, the {c} and the {d}",
+        "one toward the {a}, one toward the {b}, one toward the {c}, one toward the {d}",
+        "{a}, {b}, {c} and {d}",
+        "first the {a}, then the {b}, then the {c}, then the {d}",
+        "four of them, facing the {a}, the {b}, the {c} and the {d}",
     ],
 }
 EDITS = [
@@ -154,6 +243,16 @@ EDITS = [
     "move this one so it faces the {a}",
     "put it here looking at the {a}",
     "turn it toward the {a}",
+    "move this here facing the {a}",
+    "change it to face the {a}",
+    "move that one here, toward the {a}",
+    "this one should face the {a}",
+    "make it look at the {a} instead",
+    "put this one over here, facing the {a}",
+    "rotate it to the {a}",
+    "shift it here, looking at the {a}",
+    "{f} no, facing the {a}",
+    "actually make it face the {a}",
 ]
 # Talk that names the room's places: none of it asks for a beacon.
 TALK = [
@@ -221,7 +320,52 @@ TALK = [
     "have a look at the {a} later",
     "the robot bumped into the {a}",
     "send me a photo of the {a}",
+    "{f} the {a} is really old",
+    "have you seen the {a}",
+    "I think the {a} is over by the {b}",
+    "we're out of paper near the {a}",
+    "the {a} was here before",
+    "oh no, the {a} fell over",
+    "could you hand me the {a}",
+    "wow, look at that {a}",
+    "the {a} is facing the window",
+    "I'll be at the {a} if you need me",
+    "tell me when the {a} is free",
+    "somebody's standing by the {a}",
+    "maybe we should paint the {a}",
+    "the {a} belongs to the lab next door",
+    "I walked past the {a} this morning",
+    "it's right next to the {a}",
+    "was the {a} always there?",
+    "put the {a} away please",
+    "make sure the {a} is off",
+    "one of us should check the {a}",
+    "the one near the {a} is mine",
+    "here, take the {a}",
+    "I sat facing the {a} all day",
+    "the {a} faces north",
+    "we moved the {a} to face the {b}",
+    "the {a} here is nicer than the {b}",
+    "one of the {a} legs is loose",
+    "how much did the {a} cost",
+    "the {a} and the {b}, that's all we have",
+    "go and ask her about the {a}",
+    "the cat sleeps on the {a}",
+    "I'm standing right here by the {a}",
 ]
+
+
+# Words people put around what they say, requests and talk alike: the development split's and more
+# of our own (never the held-out split's), so that a filler is no evidence either way.
+FILLERS = [*pb.FILLERS["dev"], "like,", "alright,", "now,", "actually,", "erm,", "oh,", "yeah,", "hey,", "and"]
+ENDINGS = ["please", "thanks", "thank you", "okay?", "now"]
+# Every fifth phrasing of each list is kept out of training: only the validation rooms say it, so
+# the thresholds are chosen, and the model judged, on sentences it has never seen the shape of.
+UNSEEN_EVERY = 5
+
+
+def unseen(k: int) -> bool:
+    return k % UNSEEN_EVERY == UNSEEN_EVERY - 1
 
 
 @dataclass(frozen=True)
@@ -230,15 +374,26 @@ class Sentence:
     places: list[str]  # places named, in spoken order
     request: bool
     mode: str
+    phrasing: str  # "seen" (a shape training has) or "unseen" (one only validation says)
 
 
-def sentences(room: pb.Room, rng: random.Random, per_room: int) -> list[Sentence]:
+def sentences(room: pb.Room, rng: random.Random, per_room: int, validation: bool) -> list[Sentence]:
     names = list(room.labels)
     out = []
-    fillers = pb.FILLERS["dev"]
+
+    def pick(templates: list[str]) -> tuple[str, str]:
+        allowed = [
+            (t, "unseen" if unseen(k) else "seen") for k, t in enumerate(templates) if validation or not unseen(k)
+        ]
+        return rng.choice(allowed)
 
     def fill(template: str, spoken: list[str]) -> str:
-        text = template.format(**dict(zip("abcd", spoken, strict=False)), f=rng.choice(fillers))
+        slots = dict(zip("abcd", spoken, strict=False))
+        text = re.sub(r"\{f\}", lambda _: rng.choice(FILLERS), template).format(**slots)
+        if rng.random() < 0.2:
+            text = f"{rng.choice(FILLERS)} {text}"
+        if rng.random() < 0.15:
+            text = f"{text.rstrip('?')}, {rng.choice(ENDINGS)}"
         return " ".join(text.split()).strip(" ,")
 
     def say(p: str) -> str:
@@ -250,19 +405,38 @@ def sentences(room: pb.Room, rng: random.Random, per_room: int) -> list[Sentence
         if shape < 5:  # requests, one to four places
             n = rng.choice([1, 1, 1, 2, 2, 3, 4]) if shape else 1
             chosen = rng.sample(names, n)
-            out.append(Sentence(fill(rng.choice(REQUESTS[n]), [say(p) for p in chosen]), chosen, True, "add"))
+            template, phrasing = pick(REQUESTS[n])
+            out.append(Sentence(fill(template, [say(p) for p in chosen]), chosen, True, "add", phrasing))
         elif shape == 5:
             [p] = rng.sample(names, 1)
-            out.append(Sentence(fill(rng.choice(EDITS), [say(p)]), [p], True, "edit"))
+            template, phrasing = pick(EDITS)
+            out.append(Sentence(fill(template, [say(p)]), [p], True, "edit", phrasing))
         else:
             a, b = rng.sample(names, 2)
-            template = rng.choice(TALK).replace("{w}", rng.choice(a.split()))
-            out.append(Sentence(fill(template, [a, b]), [], False, rng.choice(["add", "add", "edit"])))
+            template, phrasing = pick(TALK)
+            template = template.replace("{w}", rng.choice(a.split()))
+            out.append(Sentence(fill(template, [a, b]), [], False, rng.choice(["add", "add", "edit"]), phrasing))
     return out
 
 
-def hear(out: Path, per_room: int, seed: int) -> int:
-    """Voices every sentence, has both recognisers hear it, and writes what extraction saw."""
+def hear(out: Path, per_room: int, seed: int, jobs: int = 1) -> int:
+    """Voices every sentence, has both recognisers hear it, and writes what extraction saw (rooms
+    shared among ``jobs`` processes; each room draws from its own seed, so the rows do not depend
+    on how many)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    work = [(room, per_room, seed) for room in ROOMS]
+    if jobs > 1:
+        with ProcessPoolExecutor(jobs) as pool:
+            parts = list(pool.map(_hear_room, *zip(*work, strict=True)))
+    else:
+        parts = [_hear_room(*w) for w in work]
+    rows = ["\t".join(COLUMNS), *(row for part in parts for row in part)]
+    out.write_text("\n".join(rows) + "\n")
+    return len(rows) - 1
+
+
+def _hear_room(room: pb.Room, per_room: int, seed: int) -> list[str]:
     from mrpos.backend.inference.audio import Audio
     from mrpos.backend.inference.command import Command
     from mrpos.backend.inference.extract import VerifiedExtractor
@@ -279,50 +453,48 @@ def hear(out: Path, per_room: int, seed: int) -> int:
     recognisers = {"tiny.en": models.stt, "base": models.second_stt}
     wanted = [v.name for v in pb.VOICES["dev"]] + pb.OTHER_ENGINE_VOICES["dev"]
     voices = [v for v in wanted if speechgen.can_speak(v)]
-    print(f"voices: {', '.join(voices)}", file=sys.stderr)
-    rows = ["\t".join(COLUMNS)]
     extractor = VerifiedExtractor()
-    for room in ROOMS:
-        rng = random.Random(f"{seed}:{room.name}")
-        nrng = np.random.default_rng(rng.getrandbits(32))
-        spec = speechgen.layout(room, rng)
-        aliases = {n: tuple(a) for n, a in spec["aliases"].items()}
-        labels = CorpusRoom({n: tuple(p) for n, p in spec["labels"].items()}, aliases).label_states("requestgen")
-        prompt = stt_prompt(labels)
-        split = "val" if room.name in VALIDATION_ROOMS else "train"
-        for k, s in enumerate(sentences(room, rng, per_room)):
-            cmd = speechgen.Command(f"r{room.name[:5]}{k:03d}", s.mode, s.text, s.places, s.places, "request")
-            x, how = speechgen.render(cmd, "dev", voices, rng, nrng)
-            audio = Audio(x.astype(np.float32), 16_000, 1)
-            pointed = len(s.places) if s.request else rng.choice([0, 1, 1, 1, 2])
-            first = Hearing.of(models.stt, audio, prompt)
-            for name, stt in recognisers.items():
-                assert stt is not None
-                hearing = first if stt is models.stt else first.heard_by(stt)
-                got = extractor.extract(hearing.transcript, labels, Command(hearing).judge(), pointed or None)
-                e = got.evidence
-                if e is None:
-                    continue  # no place named: nothing for the model to weigh
-                rows.append(
-                    "\t".join(
-                        [
-                            f"{cmd.id}-{name}",
-                            split,
-                            room.name,
-                            name,
-                            "1" if s.request else "0",
-                            str(pointed),
-                            how["voice"],
-                            f"{how['noise']}@{how['snr_db']}",
-                            s.text,
-                            e.text,
-                            json.dumps([list(p) for p in e.places]),
-                        ]
-                    )
+    rng = random.Random(f"{seed}:{room.name}")
+    nrng = np.random.default_rng(rng.getrandbits(32))
+    spec = speechgen.layout(room, rng)
+    aliases = {n: tuple(a) for n, a in spec["aliases"].items()}
+    labels = CorpusRoom({n: tuple(p) for n, p in spec["labels"].items()}, aliases).label_states("requestgen")
+    prompt = stt_prompt(labels)
+    split = "val" if room.name in VALIDATION_ROOMS else "train"
+    rows = []
+    for k, s in enumerate(sentences(room, rng, per_room, split == "val")):
+        cmd = speechgen.Command(f"r{room.name[:5]}{k:03d}", s.mode, s.text, s.places, s.places, "request")
+        x, how = speechgen.render(cmd, "dev", voices, rng, nrng)
+        audio = Audio(x.astype(np.float32), 16_000, 1)
+        pointed = len(s.places) if s.request else rng.choice([0, 1, 1, 1, 2])
+        first = Hearing.of(models.stt, audio, prompt)
+        for name, stt in recognisers.items():
+            assert stt is not None
+            hearing = first if stt is models.stt else first.heard_by(stt)
+            got = extractor.extract(hearing.transcript, labels, Command(hearing).judge(), pointed or None)
+            e = got.evidence
+            if e is None:
+                continue  # no place named: nothing for the model to weigh
+            rows.append(
+                "\t".join(
+                    [
+                        f"{cmd.id}-{name}",
+                        split,
+                        room.name,
+                        name,
+                        "1" if s.request else "0",
+                        str(pointed),
+                        how["voice"],
+                        f"{how['noise']}@{how['snr_db']}",
+                        s.phrasing,
+                        s.text,
+                        e.text,
+                        json.dumps([list(p) for p in e.places]),
+                    ]
                 )
-            print(f"{room.name} {k + 1}/{per_room}", file=sys.stderr, end="\r")
-    out.write_text("\n".join(rows) + "\n")
-    return len(rows) - 1
+            )
+        print(f"{room.name} {k + 1}/{per_room}", file=sys.stderr, end="\r")
+    return rows
 
 
 @dataclass(frozen=True)
@@ -330,6 +502,7 @@ class Row:
     split: str
     request: bool
     evidence: Evidence
+    phrasing: str = "seen"
 
 
 def load(path: Path = DATA) -> list[Row]:
@@ -340,7 +513,8 @@ def load(path: Path = DATA) -> list[Row]:
         v = dict(zip(COLUMNS, line.split("\t"), strict=True))
         places = tuple((int(a), int(b)) for a, b in json.loads(v["places"]))
         pointed = int(v["pointed"])
-        out.append(Row(v["split"], v["request"] == "1", Evidence(v["heard"], places, pointed or None)))
+        evidence = Evidence(v["heard"], places, pointed or None)
+        out.append(Row(v["split"], v["request"] == "1", evidence, v["phrasing"]))
     return out
 
 
@@ -383,12 +557,56 @@ def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Threshold
     return Thresholds(act_hold, ask_hold, act_listening, ask_listening, round(doubt, 6))
 
 
-def fit(data: Path = DATA) -> requests.RequestModel:
+def fit(data: Path = DATA, l2: float = requests.L2) -> requests.RequestModel:
     rows = load(data)
-    train = [r for r in rows if r.split == "train"]
+    train = [(r.evidence, r.request) for r in rows if r.split == "train"]
     val = [r for r in rows if r.split == "val"]
-    provisional = requests.fit([(r.evidence, r.request) for r in train], Thresholds(1.0, 1.0, 1.0, 1.0))
-    return requests.fit([(r.evidence, r.request) for r in train], choose_thresholds(provisional, val))
+    provisional = requests.fit(train, Thresholds(1.0, 1.0, 1.0, 1.0), l2)
+    return requests.fit(train, choose_thresholds(provisional, val), l2)
+
+
+L2_GRID = (0.3, 1.0, 3.0, 6.0, 10.0, 20.0)
+
+
+def tune(data: Path = DATA) -> str:
+    """Each prior on the grid, judged by the log loss on the validation rooms' unseen phrasings."""
+    rows = load(data)
+    train = [(r.evidence, r.request) for r in rows if r.split == "train"]
+    unseen = [r for r in rows if r.split == "val" and r.phrasing == "unseen"]
+    lines = ["L2     log loss on unseen phrasings"]
+    for l2 in L2_GRID:
+        model = requests.fit(train, Thresholds(1.0, 1.0, 1.0, 1.0), l2)
+        p = [model.probability(r.evidence) for r in unseen]
+        loss = -sum(math.log(max(1e-12, q if r.request else 1.0 - q)) for q, r in zip(p, unseen, strict=True))
+        lines.append(f"{l2:<6} {loss / len(unseen):.4f}{'  (shipped)' if l2 == requests.L2 else ''}")
+    return "\n".join(lines)
+
+
+def report(model: requests.RequestModel, val: list[Row]) -> str:
+    """The validation rows as the fitted model weighs them, by phrasing: how often a request
+    outscores talk, and, where the grammar took no place, requests and talk acted on when held."""
+    from mrpos.backend.inference import intent
+    from mrpos.backend.inference.spans import Transcript
+
+    lines = ["phrasing  requests  talk  AUC    undecided: requests acted (hold)  talk acted (hold / listening)"]
+    t = model.thresholds
+    for phrasing in ("seen", "unseen"):
+        part = [r for r in val if r.phrasing == phrasing]
+        req = [model.probability(r.evidence) for r in part if r.request]
+        talk = [model.probability(r.evidence) for r in part if not r.request]
+        if not req or not talk:
+            continue
+        auc = sum((a > b) + 0.5 * (a == b) for a in req for b in talk) / (len(req) * len(talk))
+        undecided = [r for r in part if not intent.judge(Transcript(r.evidence.text), list(r.evidence.places)).targets]
+        ureq = [model.probability(r.evidence) for r in undecided if r.request]
+        utalk = [model.probability(r.evidence) for r in undecided if not r.request]
+        acted = sum(p >= t.act_hold for p in ureq)
+        held, heard = sum(p >= t.act_hold for p in utalk), sum(p >= t.act_listening for p in utalk)
+        lines.append(
+            f"{phrasing:<9} {len(req):>8}  {len(talk):>4}  {auc:.3f}  "
+            f"{acted:>4} of {len(ureq):<27} {held} / {heard} of {len(utalk)}"
+        )
+    return "\n".join(lines)
 
 
 def meta(data: Path = DATA) -> dict:
@@ -407,17 +625,23 @@ def main(argv: list[str] | None = None) -> None:
     h.add_argument("--out", type=Path, default=DATA)
     h.add_argument("--per-room", type=int, default=200)
     h.add_argument("--seed", type=int, default=3)
+    h.add_argument("--jobs", type=int, default=1)
     f = sub.add_parser("fit")
     f.add_argument("--data", type=Path, default=DATA)
     f.add_argument("--out", type=Path, default=MODEL)
+    t = sub.add_parser("tune")
+    t.add_argument("--data", type=Path, default=DATA)
     args = ap.parse_args(argv)
     if args.what == "hear":
-        n = hear(args.out, args.per_room, args.seed)
+        n = hear(args.out, args.per_room, args.seed, args.jobs)
         print(f"{n} rows written to {args.out}")
+    elif args.what == "tune":
+        print(tune(args.data))
     else:
         model = fit(args.data)
         args.out.write_text(model.to_json(meta(args.data)))
         print(f"{len(model.weights)} weights, thresholds {model.thresholds}, written to {args.out}")
+        print(report(model, [r for r in load(args.data) if r.split == "val"]))
 
 
 if __name__ == "__main__":

@@ -157,10 +157,12 @@ def shipped() -> RequestModel:
 
 # --- fitting ------------------------------------------------------------------------------------
 MIN_COUNT = 2  # a feature seen fewer times in training is not learnt
-L2 = 1.0  # the prior's precision on each weight
+# The prior's precision on each weight: the grid value with the lowest log loss on the validation
+# rooms' phrasings that training never saw (python -m tests.support.requestgen tune).
+L2 = 6.0
 
 
-def fit(rows: list[tuple[Evidence, bool]], thresholds: Thresholds) -> RequestModel:
+def fit(rows: list[tuple[Evidence, bool]], thresholds: Thresholds, l2: float = L2) -> RequestModel:
     """L2-regularised logistic regression over ``rows`` (evidence, was it a request), by L-BFGS."""
     from scipy.optimize import minimize
 
@@ -183,8 +185,8 @@ def fit(rows: list[tuple[Evidence, bool]], thresholds: Thresholds) -> RequestMod
         # log(1 + e^z) - y z, written to stay finite for large |z|
         nll = float(np.sum(np.logaddexp(0.0, z) - y * z))
         g = 1.0 / (1.0 + np.exp(-z)) - y
-        grad = np.concatenate([[g.sum()], x.T @ g + L2 * w[1:]])
-        return nll + 0.5 * L2 * float(w[1:] @ w[1:]), grad
+        grad = np.concatenate([[g.sum()], x.T @ g + l2 * w[1:]])
+        return nll + 0.5 * l2 * float(w[1:] @ w[1:]), grad
 
     best = minimize(loss, np.zeros(len(vocab) + 1), jac=True, method="L-BFGS-B", options={"maxiter": 500})
     w = best.x
