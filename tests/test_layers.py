@@ -13,7 +13,7 @@ BACKEND = SRC / "backend"
 # low to high; a module imports from its own layer's package or any lower layer, never a higher
 # one, and never a sibling of the same rank (inference and the store know nothing of each other)
 LAYERS = [
-    {"__init__", "domain", "data"},
+    {"__init__", "domain", "data", "lifetime"},  # lifetime: the OS binding children to parents, no imports
     {"wire"},  # the shapes the daemon reads and writes: pydantic over the domain
     {"settings"},
     {"inference"},

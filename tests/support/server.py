@@ -13,6 +13,8 @@ from pathlib import Path
 
 import httpx
 
+from mrpos.backend.lifetime import die_with_parent
+
 from .corpus import REPO
 
 
@@ -69,7 +71,7 @@ def start_server(
         env=env,
         stdout=log,
         stderr=subprocess.STDOUT,
-        preexec_fn=None if file_limit is None else lambda: _limit_files(file_limit),
+        preexec_fn=lambda: _prepare_child(file_limit),
     )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 30
@@ -84,6 +86,13 @@ def start_server(
             time.sleep(0.1)
     proc.kill()
     raise RuntimeError("server did not come up in 30 s")
+
+
+def _prepare_child(file_limit: int | None) -> None:
+    # a test or bench killed outright (no teardown runs) must not leave its server behind
+    die_with_parent()
+    if file_limit is not None:
+        _limit_files(file_limit)
 
 
 def stop_server(srv: Server) -> None:

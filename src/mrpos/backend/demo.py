@@ -19,6 +19,7 @@ from . import launch
 from .domain.events import Actor
 from .domain.geometry import Vec3
 from .domain.state import name_key
+from .lifetime import die_with_parent
 from .services import labels
 from .store import queries
 from .store.engine import is_postgres, make_engine
@@ -81,22 +82,11 @@ def start_robot(db: Path | str, base_url: str, daemon_token: str, ca_file: str =
     sim = ["sim-robot", "-x", str(DOCK[0]), "-y", str(DOCK[1]), "--map-file", str(DEMO_MAP)]
     # the token in the daemon's environment, which only its user can read, not in argv, which `ps` shows anyone
     daemon_env = {**env, "MRPOS_TOKEN": daemon_token}
+    # bound to the demo's life: a robot never drives on for a demo that is gone, however it died
     return [
-        subprocess.Popen([*me, *sim], env=env, preexec_fn=_die_with_parent),
-        subprocess.Popen([*me, *daemon], env=daemon_env, preexec_fn=_die_with_parent),
+        subprocess.Popen([*me, *sim], env=env, preexec_fn=die_with_parent),
+        subprocess.Popen([*me, *daemon], env=daemon_env, preexec_fn=die_with_parent),
     ]
-
-
-PR_SET_PDEATHSIG = 1  # prctl(2)
-
-
-def _die_with_parent() -> None:
-    """In the child, before it runs: the kernel sends it SIGTERM when the demo dies, however it
-    dies (kill -9 included), so a robot never drives on for a demo that is gone (Linux only)."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def _stop_like_ctrl_c(signum: int, _frame: object) -> None:
