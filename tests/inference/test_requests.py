@@ -74,8 +74,7 @@ def _auc(phrasings):
     val = [r for r in requestgen.load() if r.split == "val" and r.phrasing in phrasings]
     req = [model.probability(r.evidence) for r in val if r.request]
     talk = [model.probability(r.evidence) for r in val if not r.request]
-    # the area under the ROC curve: how often a request outscores a piece of talk
-    return sum((a > b) + 0.5 * (a == b) for a in req for b in talk) / (len(req) * len(talk))
+    return requestgen.auc(req, talk)
 
 
 def test_on_the_validation_rooms_requests_score_above_talk():
@@ -88,16 +87,13 @@ def test_on_sentence_shapes_never_trained_on_requests_still_score_above_talk():
 
 
 def test_listening_never_acts_on_validation_talk_the_grammar_left_undecided():
-    from mrpos.backend.inference import intent
-    from mrpos.backend.inference.spans import Transcript
-
     model = requests.shipped()
     t = model.thresholds
     assert t.act_listening >= t.act_hold >= 0.5 and t.ask_listening <= t.act_listening
     for r in requestgen.load():
         if r.split != "val" or r.request:
             continue
-        if intent.judge(Transcript(r.evidence.text), list(r.evidence.places)).targets:
+        if r.taken_by_grammar():
             continue
         assert t.decide(model.probability(r.evidence), Capture.LISTENING) is not Decision.ACT, r.evidence.text
 

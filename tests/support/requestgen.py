@@ -502,7 +502,20 @@ class Row:
     split: str
     request: bool
     evidence: Evidence
-    phrasing: str = "seen"
+    phrasing: str  # "seen" or "unseen" (a shape only the validation rooms say)
+
+    def taken_by_grammar(self) -> bool:
+        """Whether the sentence grammar took a place of it (then the model only doubts, never decides)."""
+        from mrpos.backend.inference import intent
+        from mrpos.backend.inference.spans import Transcript
+
+        return bool(intent.judge(Transcript(self.evidence.text), list(self.evidence.places)).targets)
+
+
+def auc(requests_p: list[float], talk_p: list[float]) -> float:
+    """The area under the ROC curve: how often a request outscores a piece of talk (ties half)."""
+    wins = sum((a > b) + 0.5 * (a == b) for a in requests_p for b in talk_p)
+    return wins / (len(requests_p) * len(talk_p))
 
 
 def load(path: Path = DATA) -> list[Row]:
@@ -533,10 +546,7 @@ ACT_LISTENING_AT_LEAST = 0.9
 
 def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Thresholds:
     """The lowest thresholds whose talk shares on ``val`` stay within the targets above."""
-    from mrpos.backend.inference import intent
-    from mrpos.backend.inference.spans import Transcript
-
-    taken = {id(r) for r in val if intent.judge(Transcript(r.evidence.text), list(r.evidence.places)).targets}
+    taken = {id(r) for r in val if r.taken_by_grammar()}
     undecided = [r for r in val if id(r) not in taken]
     talk = sorted((model.probability(r.evidence) for r in undecided if not r.request), reverse=True)
     # the grammar's requests: the doubt stays below every one of them
@@ -572,22 +582,19 @@ def tune(data: Path = DATA) -> str:
     """Each prior on the grid, judged by the log loss on the validation rooms' unseen phrasings."""
     rows = load(data)
     train = [(r.evidence, r.request) for r in rows if r.split == "train"]
-    unseen = [r for r in rows if r.split == "val" and r.phrasing == "unseen"]
+    held_back = [r for r in rows if r.split == "val" and r.phrasing == "unseen"]
     lines = ["L2     log loss on unseen phrasings"]
     for l2 in L2_GRID:
         model = requests.fit(train, Thresholds(1.0, 1.0, 1.0, 1.0), l2)
-        p = [model.probability(r.evidence) for r in unseen]
-        loss = -sum(math.log(max(1e-12, q if r.request else 1.0 - q)) for q, r in zip(p, unseen, strict=True))
-        lines.append(f"{l2:<6} {loss / len(unseen):.4f}{'  (shipped)' if l2 == requests.L2 else ''}")
+        p = [model.probability(r.evidence) for r in held_back]
+        loss = -sum(math.log(max(1e-12, q if r.request else 1.0 - q)) for q, r in zip(p, held_back, strict=True))
+        lines.append(f"{l2:<6} {loss / len(held_back):.4f}{'  (shipped)' if l2 == requests.L2 else ''}")
     return "\n".join(lines)
 
 
 def report(model: requests.RequestModel, val: list[Row]) -> str:
     """The validation rows as the fitted model weighs them, by phrasing: how often a request
     outscores talk, and, where the grammar took no place, requests and talk acted on when held."""
-    from mrpos.backend.inference import intent
-    from mrpos.backend.inference.spans import Transcript
-
     lines = ["phrasing  requests  talk  AUC    undecided: requests acted (hold)  talk acted (hold / listening)"]
     t = model.thresholds
     for phrasing in ("seen", "unseen"):
@@ -596,14 +603,13 @@ def report(model: requests.RequestModel, val: list[Row]) -> str:
         talk = [model.probability(r.evidence) for r in part if not r.request]
         if not req or not talk:
             continue
-        auc = sum((a > b) + 0.5 * (a == b) for a in req for b in talk) / (len(req) * len(talk))
-        undecided = [r for r in part if not intent.judge(Transcript(r.evidence.text), list(r.evidence.places)).targets]
+        undecided = [r for r in part if not r.taken_by_grammar()]
         ureq = [model.probability(r.evidence) for r in undecided if r.request]
         utalk = [model.probability(r.evidence) for r in undecided if not r.request]
         acted = sum(p >= t.act_hold for p in ureq)
         held, heard = sum(p >= t.act_hold for p in utalk), sum(p >= t.act_listening for p in utalk)
         lines.append(
-            f"{phrasing:<9} {len(req):>8}  {len(talk):>4}  {auc:.3f}  "
+            f"{phrasing:<9} {len(req):>8}  {len(talk):>4}  {auc(req, talk):.3f}  "
             f"{acted:>4} of {len(ureq):<27} {held} / {heard} of {len(utalk)}"
         )
     return "\n".join(lines)
@@ -623,7 +629,7 @@ def main(argv: list[str] | None = None) -> None:
     sub = ap.add_subparsers(dest="what", required=True)
     h = sub.add_parser("hear")
     h.add_argument("--out", type=Path, default=DATA)
-    h.add_argument("--per-room", type=int, default=200)
+    h.add_argument("--per-room", type=int, default=300)  # what made the frozen data
     h.add_argument("--seed", type=int, default=3)
     h.add_argument("--jobs", type=int, default=1)
     f = sub.add_parser("fit")
