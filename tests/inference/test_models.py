@@ -192,6 +192,36 @@ def test_a_misheard_relation_is_not_a_request_however_well_the_name_is_recovered
     assert any("'tower' taken as door" in n for n in got.notes), got.notes
 
 
+def test_the_unprompted_reading_is_understood_when_the_prompted_one_leaves_places_out(speech):
+    """ "one facing the sink and one facing the door", two spots pointed at: the prompted reading
+    lost both names, the unprompted one has the sink and "tower", which the audio judges the door.
+    The readings are given (another CPU's kernels may write them a little differently); the real
+    model judges them against the real audio."""
+    from mrpos.backend.inference.listen import Listener
+    from mrpos.backend.inference.models import Models
+    from mrpos.backend.settings import Settings
+
+    u, labels = room2("d05_mbus2s185n31")
+    settings = Settings(stt_second_model="", answer_budget_s=30.0)
+    listener = Listener(Models(settings), settings)
+
+    audio = decode_wav(u.wav.read_bytes(), 30)
+
+    def hearing(prompted: str, plain: str) -> Hearing:
+        h = Hearing.of(speech, audio, stt_prompt(labels))
+        h._readings.update({h.prompt: stt.Decoded(prompted, 0.0), None: stt.Decoded(plain, 0.0)})
+        return h
+
+    lost = "One facing, one facing, one facing, but hour."
+    got = listener.places(audio, labels, 2, hearing=hearing(lost, lost))
+    assert got.extraction.names == []  # nothing to rescue from: the same reading twice
+    got = listener.places(audio, labels, 2, hearing=hearing(lost, "one facing the sink and one facing the tower."))
+    assert got.extraction.names == ["sink", "door"]
+    assert got.transcript == "one facing the sink and one facing the tower."
+    assert any("unprompted reading heard" in n for n in got.notes), got.notes
+    assert any("'tower' taken as door" in n for n in got.notes), got.notes
+
+
 def test_judging_that_would_miss_the_answer_budget_is_left_undone(speech):
     from mrpos.backend.inference.command import OUT_OF_TIME
     from mrpos.backend.inference.listen import Listener

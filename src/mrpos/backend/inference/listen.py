@@ -3,6 +3,10 @@
 The first model (tiny.en by default) hears every command. The second, larger one is asked only
 when the first leaves something open — fewer places than the pointer rested on, a name read
 into words that only sound like it, or a keyword not heard — and only in time (command.py).
+Where both leave places open, the first model's unprompted reading is understood as a command
+of its own: the prompt that steers whisper toward the room's names also makes it drop the words
+around them ("One facing, one facing, one facing, but hour." against the unprompted "one facing
+the sink and one facing the tower.").
 """
 
 from __future__ import annotations
@@ -51,6 +55,11 @@ def as_sure_as_both(first: Extraction, second: Extraction) -> float | None:
     if first.labels or second.labels or first.p_request is None:
         return first.p_request
     return min(first.p_request, second.p_request or 0.0)
+
+
+def _short(got: Extraction, pointed: int | None) -> bool:
+    """Whether a reading leaves something open: no place taken, or fewer named than pointed at."""
+    return not got.labels or (pointed is not None and got.named < pointed)
 
 
 @dataclass
@@ -102,7 +111,7 @@ class Listener:
         # a question stays a question: the second model is not asked to hear a request in it; other
         # talk is, since its reading is judged by the same grammar (and it hears misheard commands)
         question = got.not_asked is not None and intent.asking(Transcript(transcript)) is not None
-        if labels and not question and (not got.labels or (pointed is not None and got.named < pointed)):
+        if labels and not question and _short(got, pointed):
             second = command.second()
             if command.out_of_time:
                 notes.append(OUT_OF_TIME)
@@ -115,6 +124,13 @@ class Listener:
                     else:
                         notes = [*other.notes, f"the second model heard '{second.transcript}'"]
                         got, transcript = other, second.transcript
+        if labels and not question and _short(got, pointed):
+            plain = hearing.plain.text
+            if plain and plain != hearing.transcript:
+                other = extractor.extract(plain, labels, command.judge(), pointed)
+                if len(other.labels) > len(got.labels) and not shortened(got, transcript, plain):
+                    notes = [*other.notes, f"the first model's unprompted reading heard '{plain}'"]
+                    got, transcript = other, plain
         command.answered()
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
