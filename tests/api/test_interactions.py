@@ -125,6 +125,25 @@ def test_add_naming_no_known_place_creates_nothing_and_says_why(client, room, ui
     assert counts(client) == before
 
 
+def test_an_answer_that_ran_out_of_time_says_so(db_path, tokens, room_labels_json):
+    """Talk naming no place is heard again by the second model; with no time for it, nothing is
+    made, and the reason says the server was busy rather than only that no place was named."""
+    from fastapi.testclient import TestClient
+
+    from mrpos.backend.api import create_app
+    from mrpos.backend.settings import Settings
+    from tests.support.server import bearer
+
+    with TestClient(create_app(Settings(db=db_path, answer_budget_s=0.001)), headers=bearer(tokens.headset)) as c:
+        for item in room_labels_json:
+            c.post("/v1/labels", json=item)
+        before = counts(c)
+        body = post(c, "u18_enus").json()  # "hmm, I wonder what is for lunch today"
+        assert body["outcome"] == "ignored" and "names no known place" in body["reason"], body
+        assert "the server was busy" in body["reason"] and "say it again" in body["reason"], body
+        assert counts(c) == before
+
+
 def test_go_requests_navigation_to_the_pointed_beacon(client, room, robot):
     spot = utterance("u15_enus").pointer[-1]
     b = client.post(

@@ -24,6 +24,9 @@ from .hearing import Hearing
 from .spans import Form, Transcript
 from .verify import SupportsJudging
 
+# said in the answer when judging stopped at the command's deadline
+CUT_SHORT = "no time left to check every word that sounds like a place"
+
 
 class Judging(SupportsJudging, Protocol):
     """What an extractor asks of the command's hearing (command.Judge has it; tests script it):
@@ -208,7 +211,7 @@ class VerifiedExtractor:
             ]
             found = checked
         if judge is not None and judge.cut_short:
-            notes.append("no time left to check every word that sounds like a place")
+            notes.append(CUT_SHORT)
         if pointed is not None:
             kept = verify.drop_repeated_clause(t, found, pointed)
             if len(kept) < len(found):

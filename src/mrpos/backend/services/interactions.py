@@ -22,6 +22,7 @@ from ..domain.state import BeaconState, LabelState, NavigationState, TrialState
 from ..domain.study import ANSWER_MODE, REFUSED
 from ..inference import extract, keywords
 from ..inference.audio import Audio
+from ..inference.command import OUT_OF_TIME
 from ..inference.keywords import Verdict
 from ..inference.listen import Listener, Understood
 from ..inference.models import Models
@@ -83,6 +84,14 @@ class Result:
     notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
     question: Question | None = None  # outcome asked: what was asked, until when
     answers: Question | None = None  # the question this yes answered (its command was the Add or Edit)
+
+
+def busy(notes: list[str]) -> str:
+    """What an answer that acted on nothing adds when time ran out before every reading was
+    tried: a busy server's drop is not silent, and saying it again may well work."""
+    if any(n in (OUT_OF_TIME, extract.CUT_SHORT) for n in notes):
+        return " — the server was busy and did not try every reading in time: say it again"
+    return ""
 
 
 def _floor_distance(a: Vec3 | Sample, b: Vec3 | Sample) -> float:
@@ -202,7 +211,8 @@ class Interactions:
             if decision is Decision.IGNORE:
                 why = "that sounded like talk about " + ", ".join(f"the {n}" for n in extraction.names)
                 hint = "hold Talk and say it again to place one"
-                result = Result(mode, Outcome.IGNORED, text, timing, f"heard '{text}': {why} ({held}): {hint}")
+                reason = f"heard '{text}': {why} ({held}): {hint}{busy(notes)}"
+                result = Result(mode, Outcome.IGNORED, text, timing, reason)
                 return Plan(replace(result, labels=extraction.names, clusters=clusters, notes=notes))
         missing = ""
         if extraction.unknown:
@@ -223,11 +233,11 @@ class Interactions:
                 f"that did not sound like a request for a beacon ({extraction.not_asked}): "
                 f"say e.g. 'one here facing the {example}'"
             )
-            return Plan(replace(base, reason=f"heard '{text}': {why}"))
+            return Plan(replace(base, reason=f"heard '{text}': {why}{busy(notes)}"))
         if not extraction.labels:
             known = ", ".join(label.name for label in labels) or "none yet"
             why = missing or "which names no known place"
-            return Plan(replace(base, reason=f"heard '{text}': {why} (known: {known})"))
+            return Plan(replace(base, reason=f"heard '{text}': {why} (known: {known}){busy(notes)}"))
         taken = beacon_id
         if mode is Mode.EDIT:
             if taken is None:
