@@ -69,6 +69,28 @@ def test_phrasings_kept_from_training_are_said_only_in_the_validation_rooms():
         assert sum(r.request for r in part) >= 50 and sum(not r.request for r in part) >= 50, phrasing
 
 
+def test_no_phrasing_of_the_held_out_split_is_learnt():
+    """The held-out corpus judges the model on phrasings nobody wrote into its data; one that
+    slipped in ("have you seen the {a}") would be judged on a sentence it was taught."""
+    from tests.support import phrasebook as pb
+
+    held_out = {
+        *[t for ts in pb.ADD_TEMPLATES["heldout"].values() for t in ts],
+        *pb.EDIT_TEMPLATES["heldout"],
+        *pb.TALK_TEMPLATES["heldout"],
+        *pb.COMMAND_SHAPES["heldout"],
+        *pb.FILLERS["heldout"],
+    }
+    ours = [
+        *[t for ts in requestgen.REQUESTS.values() for t in ts],
+        *requestgen.EDITS,
+        *requestgen.TALK,
+        *requestgen.FILLERS,
+    ]
+    held_out.discard("")  # saying nothing more is no phrasing
+    assert held_out and not held_out & set(ours)
+
+
 def _auc(phrasings):
     model = requests.shipped()
     val = [r for r in requestgen.load() if r.split == "val" and r.phrasing in phrasings]

@@ -321,7 +321,6 @@ TALK = [
     "the robot bumped into the {a}",
     "send me a photo of the {a}",
     "{f} the {a} is really old",
-    "have you seen the {a}",
     "I think the {a} is over by the {b}",
     "we're out of paper near the {a}",
     "the {a} was here before",
@@ -352,6 +351,14 @@ TALK = [
     "go and ask her about the {a}",
     "the cat sleeps on the {a}",
     "I'm standing right here by the {a}",
+    "we were waiting by the {a} for ages",
+    "they stood next to the {a} and talked",
+    "he parked his bike next to the {a}",
+    "I usually stand near the {a}",
+    "go and ask whoever is by the {a}",
+    "stop leaning on the {a}",
+    "she stays by the {a} most days",
+    "wait, is that the {a}?",
 ]
 
 
@@ -531,8 +538,11 @@ def load(path: Path = DATA) -> list[Row]:
     return out
 
 
-# What the thresholds must hold on the validation split (among sentences the grammar took no
-# place of, where the model decides): talk acted on, and asked about, at most these shares. The
+# What the thresholds must hold on the validation split's unseen phrasings (among sentences the
+# grammar took no place of, where the model decides): talk acted on, and asked about, at most these
+# shares. Only shapes training never saw count, as a new user's talk will be: talk of shapes it
+# learnt scores lower, and pooled with it, unseen talk acted on twice the target (7 of 81 held).
+# The
 # doubt (below it a request the grammar took is talk-like: asked about when held, left alone when
 # overheard) is the highest of 0, 0.05, ..., 0.5 at most half the lowest score of a request of the
 # validation split that the grammar took: a margin for sentences the choice never saw.
@@ -548,7 +558,9 @@ def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Threshold
     """The lowest thresholds whose talk shares on ``val`` stay within the targets above."""
     taken = {id(r) for r in val if r.taken_by_grammar()}
     undecided = [r for r in val if id(r) not in taken]
-    talk = sorted((model.probability(r.evidence) for r in undecided if not r.request), reverse=True)
+    talk = sorted(
+        (model.probability(r.evidence) for r in undecided if not r.request and r.phrasing == "unseen"), reverse=True
+    )
     # the grammar's requests: the doubt stays below every one of them
     lowest_request = min((model.probability(r.evidence) for r in val if id(r) in taken and r.request), default=0.0)
     doubt = max((t / 20 for t in range(11) if t / 20 <= lowest_request / 2), default=0.0)

@@ -159,7 +159,7 @@ def shipped() -> RequestModel:
 MIN_COUNT = 2  # a feature seen fewer times in training is not learnt
 # The prior's precision on each weight: the grid value with the lowest log loss on the validation
 # rooms' phrasings that training never saw (python -m tests.support.requestgen tune).
-L2 = 6.0
+L2 = 3.0
 
 
 def fit(rows: list[tuple[Evidence, bool]], thresholds: Thresholds, l2: float = L2) -> RequestModel:
