@@ -542,10 +542,9 @@ def load(path: Path = DATA) -> list[Row]:
 # grammar took no place of, where the model decides): talk acted on, and asked about, at most these
 # shares. Only shapes training never saw count, as a new user's talk will be: talk of shapes it
 # learnt scores lower, and pooled with it, unseen talk acted on twice the target (7 of 81 held).
-# The
-# doubt (below it a request the grammar took is talk-like: asked about when held, left alone when
-# overheard) is the highest of 0, 0.05, ..., 0.5 at most half the lowest score of a request of the
-# validation split that the grammar took: a margin for sentences the choice never saw.
+# The doubt (below it a request the grammar took is talk-like: asked about when held, left alone
+# when overheard) is the highest of 0, 0.05, ..., 0.5 at most half the lowest score of a request of
+# the validation split that the grammar took: a margin for sentences the choice never saw.
 TALK_ACTED_HOLD = 0.05
 TALK_ACTED_LISTENING = 0.0
 TALK_ASKED_LISTENING = 0.05
@@ -555,7 +554,8 @@ ACT_LISTENING_AT_LEAST = 0.9
 
 
 def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Thresholds:
-    """The lowest thresholds whose talk shares on ``val`` stay within the targets above."""
+    """The lowest thresholds whose talk shares on ``val``'s unseen phrasings stay within the
+    targets above, and the doubt from all of ``val``'s requests the grammar took."""
     taken = {id(r) for r in val if r.taken_by_grammar()}
     undecided = [r for r in val if id(r) not in taken]
     talk = sorted(

@@ -127,6 +127,8 @@ class Listener:
         if labels and not question and _short(got, pointed):
             plain = hearing.plain.text
             if plain and plain != hearing.transcript:
+                # judged against the same hearing, whose plain reading is this text: a name written
+                # in it counts as both readings', which is fair, since no prompt could have put it there
                 other = extractor.extract(plain, labels, command.judge(), pointed)
                 if len(other.labels) > len(got.labels) and not shortened(got, transcript, plain):
                     notes = [*other.notes, f"the first model's unprompted reading heard '{plain}'"]
