@@ -18,6 +18,14 @@ def test_names_are_masked_so_no_room_is_learnt():
     assert "g:kind=related" in fs and "g:verdict=request" in fs and "p:as_named" in fs
 
 
+def test_the_words_two_away_from_a_place_are_features_whatever_lies_between():
+    # "facing a box" misheard as "facing uh box" keeps what the relation was
+    fs = requests.features(Evidence("One facing uh printer.", ((3, 4),), 1))
+    assert "s:facing_*_<place>" in fs and "s:<place>_*_</s>" in fs
+    fs = requests.features(Evidence("Printer is broken.", ((0, 1),), 1))
+    assert "s:<s>_*_<place>" in fs and "s:<place>_*_broken" in fs
+
+
 def test_the_grammars_vetoes_are_features_not_verdicts():
     fs = requests.features(Evidence("Is the printer on?", ((2, 3),), 1))
     assert "g:veto=a question" in fs and "x:question_mark" in fs
@@ -67,6 +75,16 @@ def test_phrasings_kept_from_training_are_said_only_in_the_validation_rooms():
     for phrasing in ("seen", "unseen"):
         part = [r for r in val if r.phrasing == phrasing]
         assert sum(r.request for r in part) >= 50 and sum(not r.request for r in part) >= 50, phrasing
+
+
+def test_every_frozen_sentence_is_drawn_again_with_the_phrasing_it_was_made_from():
+    # cross-validation by phrasing (requestgen cv) groups the frozen rows by these
+    shape = requestgen.shapes()
+    rows = requestgen.load()
+    assert all((r.room, r.said) in shape for r in rows)
+    lists = (*requestgen.REQUESTS.values(), requestgen.EDITS, requestgen.TALK)
+    unseen = {t for ts in lists for k, t in enumerate(ts) if requestgen.unseen(k)}
+    assert all((shape[(r.room, r.said)] in unseen) == (r.phrasing == "unseen") for r in rows)
 
 
 def test_no_phrasing_of_the_held_out_split_is_learnt():

@@ -3,6 +3,7 @@
     python -m tests.support.requestgen hear [--per-room N] [--out tests/support/request-heard.tsv]
     python -m tests.support.requestgen fit [--data tests/support/request-heard.tsv]
     python -m tests.support.requestgen tune [--data tests/support/request-heard.tsv]
+    python -m tests.support.requestgen cv [--without s: ...]
 
 ``hear`` writes sentences in many shapes — requests with one to four places, edits, and talk that
 names the room's places (statements, questions, places as where something is, people doing
@@ -382,6 +383,7 @@ class Sentence:
     request: bool
     mode: str
     phrasing: str  # "seen" (a shape training has) or "unseen" (one only validation says)
+    shape: str  # the phrasing it was made from, e.g. "face the {a}"
 
 
 def sentences(room: pb.Room, rng: random.Random, per_room: int, validation: bool) -> list[Sentence]:
@@ -413,16 +415,17 @@ def sentences(room: pb.Room, rng: random.Random, per_room: int, validation: bool
             n = rng.choice([1, 1, 1, 2, 2, 3, 4]) if shape else 1
             chosen = rng.sample(names, n)
             template, phrasing = pick(REQUESTS[n])
-            out.append(Sentence(fill(template, [say(p) for p in chosen]), chosen, True, "add", phrasing))
+            out.append(Sentence(fill(template, [say(p) for p in chosen]), chosen, True, "add", phrasing, template))
         elif shape == 5:
             [p] = rng.sample(names, 1)
             template, phrasing = pick(EDITS)
-            out.append(Sentence(fill(template, [say(p)]), [p], True, "edit", phrasing))
+            out.append(Sentence(fill(template, [say(p)]), [p], True, "edit", phrasing, template))
         else:
             a, b = rng.sample(names, 2)
-            template, phrasing = pick(TALK)
-            template = template.replace("{w}", rng.choice(a.split()))
-            out.append(Sentence(fill(template, [a, b]), [], False, rng.choice(["add", "add", "edit"]), phrasing))
+            shape, phrasing = pick(TALK)
+            template = shape.replace("{w}", rng.choice(a.split()))
+            text = fill(template, [a, b])
+            out.append(Sentence(text, [], False, rng.choice(["add", "add", "edit"]), phrasing, shape))
     return out
 
 
@@ -443,6 +446,23 @@ def hear(out: Path, per_room: int, seed: int, jobs: int = 1) -> int:
     return len(rows) - 1
 
 
+def _drawn(room: pb.Room, per_room: int, seed: int) -> tuple[random.Random, np.random.Generator, dict, list[Sentence]]:
+    """A room's random draws in the order hearing makes them: the voices' and noise's generators
+    (left where the sentences leave them), the room's layout and its sentences."""
+    from . import speechgen
+
+    rng = random.Random(f"{seed}:{room.name}")
+    nrng = np.random.default_rng(rng.getrandbits(32))
+    spec = speechgen.layout(room, rng)
+    return rng, nrng, spec, sentences(room, rng, per_room, room.name in VALIDATION_ROOMS)
+
+
+def shapes(per_room: int = 300, seed: int = 3) -> dict[tuple[str, str], str]:
+    """(room, sentence said) -> the phrasing it was made from, drawn again as ``hear`` drew them
+    (the frozen data has the sentence, not its phrasing)."""
+    return {(room.name, s.text): s.shape for room in ROOMS for s in _drawn(room, per_room, seed)[3]}
+
+
 def _hear_room(room: pb.Room, per_room: int, seed: int) -> list[str]:
     from mrpos.backend.inference.audio import Audio
     from mrpos.backend.inference.command import Command
@@ -461,15 +481,13 @@ def _hear_room(room: pb.Room, per_room: int, seed: int) -> list[str]:
     wanted = [v.name for v in pb.VOICES["dev"]] + pb.OTHER_ENGINE_VOICES["dev"]
     voices = [v for v in wanted if speechgen.can_speak(v)]
     extractor = VerifiedExtractor()
-    rng = random.Random(f"{seed}:{room.name}")
-    nrng = np.random.default_rng(rng.getrandbits(32))
-    spec = speechgen.layout(room, rng)
+    rng, nrng, spec, said = _drawn(room, per_room, seed)
     aliases = {n: tuple(a) for n, a in spec["aliases"].items()}
     labels = CorpusRoom({n: tuple(p) for n, p in spec["labels"].items()}, aliases).label_states("requestgen")
     prompt = stt_prompt(labels)
     split = "val" if room.name in VALIDATION_ROOMS else "train"
     rows = []
-    for k, s in enumerate(sentences(room, rng, per_room, split == "val")):
+    for k, s in enumerate(said):
         cmd = speechgen.Command(f"r{room.name[:5]}{k:03d}", s.mode, s.text, s.places, s.places, "request")
         x, how = speechgen.render(cmd, "dev", voices, rng, nrng)
         audio = Audio(x.astype(np.float32), 16_000, 1)
@@ -510,6 +528,8 @@ class Row:
     request: bool
     evidence: Evidence
     phrasing: str  # "seen" or "unseen" (a shape only the validation rooms say)
+    room: str = ""
+    said: str = ""
 
     def taken_by_grammar(self) -> bool:
         """Whether the sentence grammar took a place of it (then the model only doubts, never decides)."""
@@ -534,7 +554,7 @@ def load(path: Path = DATA) -> list[Row]:
         places = tuple((int(a), int(b)) for a, b in json.loads(v["places"]))
         pointed = int(v["pointed"])
         evidence = Evidence(v["heard"], places, pointed or None)
-        out.append(Row(v["split"], v["request"] == "1", evidence, v["phrasing"]))
+        out.append(Row(v["split"], v["request"] == "1", evidence, v["phrasing"], v["room"], v["said"]))
     return out
 
 
@@ -604,6 +624,44 @@ def tune(data: Path = DATA) -> str:
     return "\n".join(lines)
 
 
+CV_FOLDS = 5
+CV_DRAWS = 7
+
+
+def cv(data: Path = DATA, l2: float = requests.L2, without: tuple[str, ...] = (), draws: int = CV_DRAWS) -> str:
+    """The training rows cross-validated by phrasing: each fold's phrasings are kept from the model
+    that weighs them, as a new user's are. Per draw of folds, the log loss, and where the grammar
+    took no place, the share of requests that act when held at the threshold that lets 5 % of that
+    talk act (what ``choose_thresholds`` holds). ``without``: feature kinds left out, to compare."""
+    rows = [r for r in load(data) if r.split == "train"]
+    shape = shapes()
+    groups = [shape[(r.room, r.said)] for r in rows]
+    undecided = [not r.taken_by_grammar() for r in rows]
+    lines = [f"fold draw  log loss  requests acted at 5 % talk (of undecided: {sum(undecided)})"]
+    losses, recalls = [], []
+    for draw in range(draws):
+        order = sorted(set(groups))
+        random.Random(draw).shuffle(order)
+        fold = {g: k % CV_FOLDS for k, g in enumerate(order)}
+        p = [0.0] * len(rows)
+        for f in range(CV_FOLDS):
+            train = [(r.evidence, r.request) for r, g in zip(rows, groups, strict=True) if fold[g] != f]
+            model = requests.fit(train, Thresholds(1.0, 1.0, 1.0, 1.0), l2, without)
+            for k, g in enumerate(groups):
+                if fold[g] == f:
+                    p[k] = model.probability(rows[k].evidence)
+        loss = -sum(math.log(max(1e-12, q if r.request else 1.0 - q)) for q, r in zip(p, rows, strict=True)) / len(rows)
+        talk = sorted((q for q, r, u in zip(p, rows, undecided, strict=True) if u and not r.request), reverse=True)
+        req = [q for q, r, u in zip(p, rows, undecided, strict=True) if u and r.request]
+        threshold = max(0.5, talk[int(TALK_ACTED_HOLD * len(talk))] + 1e-6)
+        recall = sum(q >= threshold for q in req) / len(req)
+        losses.append(loss)
+        recalls.append(recall)
+        lines.append(f"{draw:<10} {loss:.4f}    {recall:.3f} (threshold {threshold:.2f})")
+    lines.append(f"{'mean':<10} {np.mean(losses):.4f}    {np.mean(recalls):.3f}")
+    return "\n".join(lines)
+
+
 def report(model: requests.RequestModel, val: list[Row]) -> str:
     """The validation rows as the fitted model weighs them, by phrasing: how often a request
     outscores talk, and, where the grammar took no place, requests and talk acted on when held."""
@@ -649,12 +707,17 @@ def main(argv: list[str] | None = None) -> None:
     f.add_argument("--out", type=Path, default=MODEL)
     t = sub.add_parser("tune")
     t.add_argument("--data", type=Path, default=DATA)
+    c = sub.add_parser("cv")
+    c.add_argument("--data", type=Path, default=DATA)
+    c.add_argument("--without", nargs="*", default=[], help="feature kinds to leave out, e.g. s: c:")
     args = ap.parse_args(argv)
     if args.what == "hear":
         n = hear(args.out, args.per_room, args.seed, args.jobs)
         print(f"{n} rows written to {args.out}")
     elif args.what == "tune":
         print(tune(args.data))
+    elif args.what == "cv":
+        print(cv(args.data, without=tuple(args.without)))
     else:
         model = fit(args.data)
         args.out.write_text(model.to_json(meta(args.data)))

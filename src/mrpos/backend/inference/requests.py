@@ -4,8 +4,8 @@ The sentence grammar (intent.py) reads constructions; a recogniser loses exactly
 are made of ("Place be confessing the printer" for "place a beacon facing the printer"), so a
 grammar that vetoes on single words drops misheard requests. This model weighs the evidence
 together instead: the grammar's constructions and vetoes as features (not as verdicts), the
-words and character n-grams around the names (names masked, so that no room's words are
-learnt), and how many places were named against the spots the pointer dwelt on.
+words, word pairs, words two away and character n-grams around the names (names masked, so that
+no room's words are learnt), and how many places were named against the spots the pointer dwelt on.
 
 It is logistic regression, trained on transcripts as tiny.en and base *heard* generated speech
 (tests/support/requestgen.py makes the data and fits the model; ``backend/data/request-model.json``
@@ -80,6 +80,13 @@ def features(e: Evidence) -> list[str]:
     padded = ["<s>", *seq, "</s>"]
     out += [f"w:{w}" for w in seq]
     out += [f"b:{a}_{b}" for a, b in zip(padded, padded[1:], strict=False)]
+    # The word two before a place and two after it, whatever lies between: "facing _ <place>",
+    # "<place> _ broken" survive a misheard article, and a new phrasing keeps them more often than
+    # its bigrams (template-grouped cross-validation: log loss lower on every one of 7 fold draws)
+    wide = ["<s>", *padded, "</s>"]
+    for k, w in enumerate(wide):
+        if w == MASK:
+            out += [f"s:{wide[k - 2]}_*_{MASK}", f"s:{MASK}_*_{wide[k + 2]}"]
     for w in others:
         s = f"#{w}#"
         out += [f"c:{s[i : i + 3]}" for i in range(len(s) - 2)]
@@ -162,11 +169,15 @@ MIN_COUNT = 2  # a feature seen fewer times in training is not learnt
 L2 = 3.0
 
 
-def fit(rows: list[tuple[Evidence, bool]], thresholds: Thresholds, l2: float = L2) -> RequestModel:
-    """L2-regularised logistic regression over ``rows`` (evidence, was it a request), by L-BFGS."""
+def fit(
+    rows: list[tuple[Evidence, bool]], thresholds: Thresholds, l2: float = L2, without: tuple[str, ...] = ()
+) -> RequestModel:
+    """L2-regularised logistic regression over ``rows`` (evidence, was it a request), by L-BFGS.
+
+    ``without``: kinds of feature (prefixes, "s:") left unlearnt, to measure what they add."""
     from scipy.optimize import minimize
 
-    feats = [features(e) for e, _ in rows]
+    feats = [[f for f in features(e) if not f.startswith(without)] for e, _ in rows]
     counts: dict[str, int] = {}
     for fs in feats:
         for f in fs:
