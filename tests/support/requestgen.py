@@ -44,6 +44,7 @@ from .corpus import SRC
 DATA = Path(__file__).with_name("request-heard.tsv")
 MODEL = SRC / "backend" / "data" / requests.MODEL_FILE
 VALIDATION_ROOMS = ("ward", "studio")
+PER_ROOM, SEED = 300, 3  # what made the frozen data
 COLUMNS = (
     "id",
     "split",
@@ -422,10 +423,10 @@ def sentences(room: pb.Room, rng: random.Random, per_room: int, validation: bool
             out.append(Sentence(fill(template, [say(p)]), [p], True, "edit", phrasing, template))
         else:
             a, b = rng.sample(names, 2)
-            shape, phrasing = pick(TALK)
-            template = shape.replace("{w}", rng.choice(a.split()))
+            made_from, phrasing = pick(TALK)
+            template = made_from.replace("{w}", rng.choice(a.split()))
             text = fill(template, [a, b])
-            out.append(Sentence(text, [], False, rng.choice(["add", "add", "edit"]), phrasing, shape))
+            out.append(Sentence(text, [], False, rng.choice(["add", "add", "edit"]), phrasing, made_from))
     return out
 
 
@@ -457,7 +458,7 @@ def _drawn(room: pb.Room, per_room: int, seed: int) -> tuple[random.Random, np.r
     return rng, nrng, spec, sentences(room, rng, per_room, room.name in VALIDATION_ROOMS)
 
 
-def shapes(per_room: int = 300, seed: int = 3) -> dict[tuple[str, str], str]:
+def shapes(per_room: int = PER_ROOM, seed: int = SEED) -> dict[tuple[str, str], str]:
     """(room, sentence said) -> the phrasing it was made from, drawn again as ``hear`` drew them
     (the frozen data has the sentence, not its phrasing)."""
     return {(room.name, s.text): s.shape for room in ROOMS for s in _drawn(room, per_room, seed)[3]}
@@ -528,8 +529,8 @@ class Row:
     request: bool
     evidence: Evidence
     phrasing: str  # "seen" or "unseen" (a shape only the validation rooms say)
-    room: str = ""
-    said: str = ""
+    room: str
+    said: str  # the sentence as written, before any voice said it
 
     def taken_by_grammar(self) -> bool:
         """Whether the sentence grammar took a place of it (then the model only doubts, never decides)."""
@@ -573,6 +574,14 @@ TALK_ASKED_LISTENING = 0.05
 ACT_LISTENING_AT_LEAST = 0.9
 
 
+def lowest_threshold(talk: list[float], share: float) -> float:
+    """The lowest threshold that lets at most ``share`` of ``talk`` (scores, highest first) through,
+    never below 0.5."""
+    allowed = int(share * len(talk))
+    above = talk[allowed] if allowed < len(talk) else 0.0  # the first talk that must stay below
+    return round(max(0.5, above + 1e-6), 6)
+
+
 def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Thresholds:
     """The lowest thresholds whose talk shares on ``val``'s unseen phrasings stay within the
     targets above, and the doubt from all of ``val``'s requests the grammar took."""
@@ -584,16 +593,9 @@ def choose_thresholds(model: requests.RequestModel, val: list[Row]) -> Threshold
     # the grammar's requests: the doubt stays below every one of them
     lowest_request = min((model.probability(r.evidence) for r in val if id(r) in taken and r.request), default=0.0)
     doubt = max((t / 20 for t in range(11) if t / 20 <= lowest_request / 2), default=0.0)
-
-    def lowest(share: float) -> float:
-        """The lowest threshold that lets at most ``share`` of the talk through (never below 0.5)."""
-        allowed = int(share * len(talk))
-        above = talk[allowed] if allowed < len(talk) else 0.0  # the first talk that must stay below
-        return round(max(0.5, above + 1e-6), 6)
-
-    act_hold = lowest(TALK_ACTED_HOLD)
-    act_listening = max(act_hold, lowest(TALK_ACTED_LISTENING), ACT_LISTENING_AT_LEAST)
-    ask_listening = min(act_listening, lowest(TALK_ASKED_LISTENING))
+    act_hold = lowest_threshold(talk, TALK_ACTED_HOLD)
+    act_listening = max(act_hold, lowest_threshold(talk, TALK_ACTED_LISTENING), ACT_LISTENING_AT_LEAST)
+    ask_listening = min(act_listening, lowest_threshold(talk, TALK_ASKED_LISTENING))
     # held: what is surer than the listening question's threshold, but not sure enough to act, is asked too
     ask_hold = min(act_hold, ask_listening)
     return Thresholds(act_hold, ask_hold, act_listening, ask_listening, round(doubt, 6))
@@ -653,7 +655,7 @@ def cv(data: Path = DATA, l2: float = requests.L2, without: tuple[str, ...] = ()
         loss = -sum(math.log(max(1e-12, q if r.request else 1.0 - q)) for q, r in zip(p, rows, strict=True)) / len(rows)
         talk = sorted((q for q, r, u in zip(p, rows, undecided, strict=True) if u and not r.request), reverse=True)
         req = [q for q, r, u in zip(p, rows, undecided, strict=True) if u and r.request]
-        threshold = max(0.5, talk[int(TALK_ACTED_HOLD * len(talk))] + 1e-6)
+        threshold = lowest_threshold(talk, TALK_ACTED_HOLD)
         recall = sum(q >= threshold for q in req) / len(req)
         losses.append(loss)
         recalls.append(recall)
@@ -699,8 +701,8 @@ def main(argv: list[str] | None = None) -> None:
     sub = ap.add_subparsers(dest="what", required=True)
     h = sub.add_parser("hear")
     h.add_argument("--out", type=Path, default=DATA)
-    h.add_argument("--per-room", type=int, default=300)  # what made the frozen data
-    h.add_argument("--seed", type=int, default=3)
+    h.add_argument("--per-room", type=int, default=PER_ROOM)
+    h.add_argument("--seed", type=int, default=SEED)
     h.add_argument("--jobs", type=int, default=1)
     f = sub.add_parser("fit")
     f.add_argument("--data", type=Path, default=DATA)
