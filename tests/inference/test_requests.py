@@ -2,6 +2,7 @@
 it does with what recognisers really heard."""
 
 import json
+import math
 
 import pytest
 
@@ -31,6 +32,16 @@ def test_the_grammars_vetoes_are_features_not_verdicts():
     assert "g:veto=a question" in fs and "x:question_mark" in fs
     fs = requests.features(Evidence("The fridge is broken again.", ((1, 2),), 1))
     assert "g:veto=the subject" in fs  # the quoted word is not part of the feature
+
+
+def test_the_better_the_audio_supports_a_misheard_relation_the_likelier_a_request():
+    model = requests.shipped()
+    heard, places = "Place be confessing the printer, please.", ((4, 5),)
+    p = [model.probability(Evidence(heard, places, 1, relation)) for relation in (-20.0, -10.0, -5.0, -2.5)]
+    odds = [math.log(q / (1 - q)) for q in p]
+    assert odds == sorted(odds) and odds[-1] - odds[0] > 1.0, odds
+    # no guess judged (no time, or no words like a relation): the words alone decide
+    assert model.probability(Evidence(heard, places, 1)) < p[-1]
 
 
 def test_thresholds_decide_by_capture():

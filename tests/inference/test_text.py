@@ -253,6 +253,11 @@ class Scripted:
     anything else -50; ``plain``, the unprompted reading (None: there is none); ``left``, how many
     texts it has time to judge in all (None: any number)."""
 
+    cut_short = False
+
+    def other(self):
+        return None  # no second model
+
     def __init__(self, deltas: dict[str, float], plain: str | None = None, left: int | None = None):
         self.deltas, self._plain, self.left = deltas, plain, left
         self.first: list[str] = []
@@ -284,6 +289,28 @@ scripted = Scripted
 
 def ids(found):
     return [m.label_id for m in found]
+
+
+def test_how_well_the_audio_supports_a_relation_not_put_in_is_weighed_as_evidence():
+    from mrpos.backend.inference.extract import VerifiedExtractor
+    from mrpos.backend.inference.requests import features
+
+    heard, labels = "Place be confessing the printer, please.", [lab("printer")]
+    one, other = "Place be facing the printer, please.", "Place facing the printer, please."
+    got = VerifiedExtractor().extract(heard, labels, scripted({one: -1.0, other: -3.0}), pointed=1)
+    # supported well enough: put in, and the request is the grammar's
+    assert got.names == ["printer"] and got.evidence is not None
+    assert got.evidence.text == one and got.evidence.relation is None
+    got = VerifiedExtractor().extract(heard, labels, scripted({one: -7.0, other: -5.0}), pointed=1)
+    # not put in: the grammar takes no place, and the best guess's support is the model's to weigh
+    assert got.names == [] and got.evidence is not None
+    assert got.evidence.text == heard and got.evidence.relation == -5.0
+    fs = features(got.evidence)
+    assert "a:relation_tried" in fs and "a:relation>=-6" in fs and "a:relation>=-4" not in fs
+    # no time to judge any guess: nothing is known of the audio
+    got = VerifiedExtractor().extract(heard, labels, scripted({one: -1.0}, left=0), pointed=1)
+    assert got.evidence is not None and got.evidence.relation is None
+    assert not any(f.startswith("a:") for f in features(got.evidence))
 
 
 def test_a_misheard_name_is_kept_when_the_audio_supports_it_and_no_rival_does():

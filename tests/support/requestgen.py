@@ -11,8 +11,9 @@ things) — in the development rooms and three rooms of its own (never the held-
 phrasings or voices), voices each with the development voices (espeak-ng, flite's kal16) at their
 speeds, noise and reverberation, and has tiny.en and base hear each one with the room's names as
 prompt. What they heard goes through the real extraction (names verified against the audio,
-misheard relations tried), and the evidence the request model would weigh is written as one row:
-the frozen data, committed. ``fit`` learns the model from it (src/mrpos/backend/data/request-model.json);
+misheard relations tried), and the evidence the request model would weigh is written as one row
+(with the audio's support for the best misheard relation not put in): the frozen data,
+committed. ``fit`` learns the model from it (src/mrpos/backend/data/request-model.json);
 ``tests/inference/test_requests.py`` fits it again and compares with the shipped file.
 
 The rows of two rooms are the validation split: the thresholds are chosen on them (the model
@@ -58,6 +59,7 @@ COLUMNS = (
     "said",
     "heard",
     "places",
+    "relation",  # nats (Evidence.relation); empty: no misheard relation was tried
 )
 
 ROOMS = [
@@ -516,6 +518,7 @@ def _hear_room(room: pb.Room, per_room: int, seed: int) -> list[str]:
                         s.text,
                         e.text,
                         json.dumps([list(p) for p in e.places]),
+                        "" if e.relation is None else f"{e.relation:.3f}",
                     ]
                 )
             )
@@ -554,7 +557,8 @@ def load(path: Path = DATA) -> list[Row]:
         v = dict(zip(COLUMNS, line.split("\t"), strict=True))
         places = tuple((int(a), int(b)) for a, b in json.loads(v["places"]))
         pointed = int(v["pointed"])
-        evidence = Evidence(v["heard"], places, pointed or None)
+        relation = float(v["relation"]) if v["relation"] else None
+        evidence = Evidence(v["heard"], places, pointed or None, relation)
         out.append(Row(v["split"], v["request"] == "1", evidence, v["phrasing"], v["room"], v["said"]))
     return out
 

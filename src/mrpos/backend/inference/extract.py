@@ -128,8 +128,9 @@ def _asked(
     reading = intent.judge(t, spans_)
     # one misheard relation at a time, each guess judged on the sentence with the last one put in
     text = t
+    support: float | None = None  # the audio's support for the likeliest relation not put in
     while judge is not None and len(reading.targets) < len(named):
-        better = _relation_heard(text, spans_, reading, judge, params, notes)
+        better, support = _relation_heard(text, spans_, reading, judge, params, notes)
         if better is None:
             break
         text, spans_, reading = better
@@ -141,7 +142,7 @@ def _asked(
         [m for *_, m in kept if m is not None],
         [(i, j, u) for i, j, u, m in kept if m is None],
         None if reading.verdict is intent.Intent.REQUEST else reading.why,
-        requests.Evidence(text.text, tuple(spans_), pointed),
+        requests.Evidence(text.text, tuple(spans_), pointed, support),
         [m for *_, m in named if m is not None],
         [(i, j, u) for i, j, u, m in named if m is None],
     )
@@ -154,9 +155,10 @@ def _relation_heard(
     judge: Judging,
     params: verify.Params,
     notes: list[str],
-) -> tuple[Transcript, list[tuple[int, int]], intent.Reading] | None:
+) -> tuple[tuple[Transcript, list[tuple[int, int]], intent.Reading] | None, float | None]:
     """The sentence with the best-supported misheard relation put in, its places' spans and its
-    reading; None when the audio supports none (or there is no time left to ask it)."""
+    reading (None when the audio supports none well enough, or there is no time left to ask it);
+    and, when none was put in, how well the audio supported the best guess (None: none judged)."""
     guesses = []  # (text, places in it, reading of it, words replaced, relation)
     for k, (i, _) in enumerate(places):
         if k in reading.targets:
@@ -170,19 +172,18 @@ def _relation_heard(
                 guesses.append((text, moved, again, t.span(s, i), relation))
     guesses = guesses[: max(0, judge.affords(1 + len(guesses)) - 1)]
     if not guesses:
-        return None
+        return None, None
     base, *scored = judge.score([t.text] + [g[0].text for g in guesses])
     tokens = judge.tokens
-    best = None
-    for guess, sc in zip(guesses, scored, strict=True):
-        gain = verify.support(base, sc, tokens(guess[0].text) - tokens(t.text), params)
-        if gain >= params.relation_accept and (best is None or gain > best[0]):
-            best = (gain, guess)
-    if best is None:
-        return None
-    gain, (text, moved, again, words, relation) = best
+    gains = [
+        verify.support(base, sc, tokens(g[0].text) - tokens(t.text), params)
+        for g, sc in zip(guesses, scored, strict=True)
+    ]
+    gain, (text, moved, again, words, relation) = max(zip(gains, guesses, strict=True), key=lambda x: x[0])
+    if gain < params.relation_accept:
+        return None, gain
     notes.append(f"'{words}' taken as '{relation}' ({gain:+.1f} nats)")
-    return text, moved, again
+    return (text, moved, again), None
 
 
 class VerifiedExtractor:

@@ -5,7 +5,9 @@ are made of ("Place be confessing the printer" for "place a beacon facing the pr
 grammar that vetoes on single words drops misheard requests. This model weighs the evidence
 together instead: the grammar's constructions and vetoes as features (not as verdicts), the
 words, word pairs, words two away and character n-grams around the names (names masked, so that
-no room's words are learnt), and how many places were named against the spots the pointer dwelt on.
+no room's words are learnt), how many places were named against the spots the pointer dwelt on,
+and how well the audio scores the sentence with a misheard relation put in ("facing the" for
+"be confessing the") against the sentence as heard, where extraction tried one and did not take it.
 
 It is logistic regression, trained on transcripts as tiny.en and base *heard* generated speech
 (tests/support/requestgen.py makes the data and fits the model; ``backend/data/request-model.json``
@@ -48,11 +50,18 @@ class Decision(StrEnum):
 @dataclass(frozen=True)
 class Evidence:
     """What the model scores: the transcript as read (with any misheard relation put in), the
-    places' token spans and the spots the pointer dwelt on (None: no pointer)."""
+    places' token spans, the spots the pointer dwelt on (None: no pointer) and, where a misheard
+    relation was tried and not put in, how well the audio supports the sentence with it against
+    the sentence as read (nats, verify.support; None: none tried)."""
 
     text: str
     places: tuple[tuple[int, int], ...]
     pointed: int | None = None
+    relation: float | None = None
+
+
+# nats (verify.support) at which the audio's support for a misheard relation not put in is weighed
+RELATION_CUTS = (-12.0, -8.0, -6.0, -4.0, -3.0, -2.0)
 
 
 def _bucket(n: int, top: int) -> str:
@@ -96,6 +105,10 @@ def features(e: Evidence) -> list[str]:
     if t.text.endswith("?"):
         out.append("x:question_mark")
     out.append(f"n:places={_bucket(len(e.places), 3)}")
+    if e.relation is not None:
+        # cumulative, so that each step up in the audio's support can only add its own weight
+        out.append("a:relation_tried")
+        out += [f"a:relation>={cut:g}" for cut in RELATION_CUTS if e.relation >= cut]
     if e.pointed is None or e.pointed == 0:
         out.append("p:none")
     elif len(e.places) == e.pointed:
