@@ -62,7 +62,7 @@ def main() -> None:
             t3 = time.perf_counter()
             seen += 1
             if seen > args.warmup:
-                for key, span in zip(("encode", "decode", "score"), (t1 - t0, t2 - t1, t3 - t2), strict=True):
+                for (key, _), span in zip(STAGES, (t1 - t0, t2 - t1, t3 - t2), strict=True):
                     times[key].append(span)
     rows = [("stage (tiny.en, idle)", "n", "p50", "p95", "max")]
     for key, what in STAGES:
