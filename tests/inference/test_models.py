@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from mrpos.backend.inference import keywords, llm, model_files, stt
+from mrpos.backend.inference import keywords, llm, model_files, stt, verify
 from mrpos.backend.inference.audio import decode_wav
 from mrpos.backend.inference.budget import SecondOpinionGate
 from mrpos.backend.inference.command import Command, Kind
@@ -132,7 +132,6 @@ def test_verified_places_on_real_speech(speech, uid, places, unknown):
 
 
 def test_a_command_naming_several_places_is_read_with_a_beam():
-    from mrpos.backend.inference import verify
     from mrpos.backend.inference.extract import forms_of
     from mrpos.backend.inference.listen import Listener
     from mrpos.backend.inference.models import Models
@@ -190,6 +189,10 @@ def test_a_misheard_relation_is_not_a_request_however_well_the_name_is_recovered
     got = VerifiedExtractor().extract("Thanks to the tower.", labels, Command(hearing).judge(), pointed=1)
     assert got.names == [] and got.not_asked is not None
     assert any("'tower' taken as door" in n for n in got.notes), got.notes
+    # "Thanks to the" looks like "facing the": the real audio judged it, did not put it in, and the
+    # request model is given how well it fitted
+    assert got.evidence is not None and got.evidence.relation is not None
+    assert got.evidence.relation < verify.CALIBRATED.relation_accept
 
 
 def test_the_unprompted_reading_is_understood_when_the_prompted_one_leaves_places_out(speech):
