@@ -132,3 +132,27 @@ def test_a_wav_of_what_is_not_audio_is_still_refused():
     broken = riff(3, tone(1.0, 16000), 16000, 1, 32)[:60] + b"\xff" * 10  # float header, no real data
     with pytest.raises(InvalidInput):
         decode_wav(broken, 30)
+
+
+def test_a_start_followed_only_by_silence_stands_for_the_whole():
+    from mrpos.backend.inference.audio import MAX_CLOSING_SILENCE_S, Audio, only_silence_after
+
+    said = decode_wav((SPEECH / "u01_enus.wav").read_bytes(), 30)
+    hush = np.random.default_rng(1).normal(0, 1e-3, int(0.4 * SAMPLE_RATE)).astype(np.float32)
+
+    def audio(*parts: np.ndarray) -> Audio:
+        return Audio(np.concatenate(parts).astype(np.float32), SAMPLE_RATE, 1)
+
+    assert only_silence_after(said, audio(said.samples))
+    assert only_silence_after(said, audio(said.samples, hush))
+    # speech after the start: the second half of the command, or another word
+    half = Audio(said.samples[: len(said.samples) // 2], SAMPLE_RATE, 1)
+    assert not only_silence_after(half, said)
+    assert not only_silence_after(said, audio(said.samples, said.samples))
+    # not the same start, sample for sample; longer than a closing silence; nothing heard at all
+    altered = said.samples.copy()
+    altered[100] += 1e-3
+    assert not only_silence_after(said, audio(altered, hush))
+    long_hush = np.zeros(int((MAX_CLOSING_SILENCE_S + 0.1) * SAMPLE_RATE), np.float32)
+    assert not only_silence_after(said, audio(said.samples, long_hush))
+    assert not only_silence_after(audio(said.samples[:0]), said)

@@ -14,6 +14,7 @@ from .. import __version__
 from ..inference.models import Models
 from ..reports import files as report_files
 from ..services.asks import Asks
+from ..services.drafts import Drafts
 from ..services.robots import MemoryRobotRegistry
 from ..settings import Settings
 from ..store.engine import is_postgres, make_engine
@@ -98,6 +99,7 @@ def create_app(settings: Settings | None = None, *, long_running: bool = False) 
         robots=TableRobotRegistry(store.engine) if store.postgres else MemoryRobotRegistry(),
         snapshots=Snapshots(store.changes),
         asks=Asks(),
+        drafts=Drafts(),
         streams=StreamSlots(settings.max_streams_per_token),
         speech_turns=SpeechTurns(settings.max_commands_per_token, settings.max_commands_waiting),
         reports=report_files.write,

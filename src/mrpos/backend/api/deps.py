@@ -17,6 +17,7 @@ from ..domain.events import Actor, Role
 from ..domain.report import ReportWriter
 from ..inference.models import Models
 from ..services.asks import Asks
+from ..services.drafts import Drafts
 from ..services.robots import RobotRegistry
 from ..settings import Settings
 from ..store.event_store import EventStore
@@ -48,6 +49,7 @@ class Services:
     robots: RobotRegistry
     snapshots: Snapshots
     asks: Asks  # the questions asked instead of dropping a command, per token
+    drafts: Drafts  # commands heard while their voice was closing, per token
     streams: StreamSlots
     speech_turns: SpeechTurns
     reports: ReportWriter  # a study report's files (the adapter: mrpos.backend.reports)
@@ -84,6 +86,7 @@ ModelsDep = Annotated[Models, Depends(_part(lambda s: s.models))]
 RobotsDep = Annotated[RobotRegistry, Depends(_part(lambda s: s.robots))]
 SnapshotsDep = Annotated[Snapshots, Depends(_part(lambda s: s.snapshots))]
 AsksDep = Annotated[Asks, Depends(_part(lambda s: s.asks))]
+DraftsDep = Annotated[Drafts, Depends(_part(lambda s: s.drafts))]
 ReportsDep = Annotated[ReportWriter, Depends(_part(lambda s: s.reports))]
 StreamsDep = Annotated[StreamSlots, Depends(_part(lambda s: s.streams))]
 SpeechTurnsDep = Annotated[SpeechTurns, Depends(_part(lambda s: s.speech_turns))]

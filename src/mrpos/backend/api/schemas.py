@@ -90,11 +90,29 @@ class PointerSample(_In):
     z: Finite
 
 
-class InteractionRequest(_In):
+class DraftRequest(_In):
     mode: Mode = Field(description="the hand menu's current mode")
     pointer: list[PointerSample] = Field(
         default_factory=list, description="floor hits every 0.1 s while voice was active"
     )
+
+    @field_validator("pointer")
+    @classmethod
+    def _times_increase(cls, pointer: list[PointerSample]) -> list[PointerSample]:
+        for i in range(1, len(pointer)):
+            if pointer[i].t <= pointer[i - 1].t:
+                raise ValueError(f"pointer sample times must increase; sample {i} is not after sample {i - 1}")
+        return pointer
+
+
+class DraftResult(_Out):
+    draft_id: UUID = Field(description="send it as the command's draft_id (POST /v1/interactions)")
+    transcript: str = Field(description="what the audio so far was heard as")
+    heard_s: float = Field(description="what hearing it cost the server")
+    expires_in_s: float = Field(description="after this the draft is forgotten and the command heard afresh")
+
+
+class InteractionRequest(DraftRequest):
     beacon_id: UUID | None = Field(
         None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)"
     )
@@ -107,14 +125,11 @@ class InteractionRequest(_In):
         description="how the voice was cut: 'hold' when the person held Talk (the sentence was addressed to the "
         "system), 'listening' when voice activity alone cut it",
     )
-
-    @field_validator("pointer")
-    @classmethod
-    def _times_increase(cls, pointer: list[PointerSample]) -> list[PointerSample]:
-        for i in range(1, len(pointer)):
-            if pointer[i].t <= pointer[i - 1].t:
-                raise ValueError(f"pointer sample times must increase; sample {i} is not after sample {i - 1}")
-        return pointer
+    draft_id: UUID | None = Field(
+        None,
+        description="the draft of this command's audio so far (POST /v1/interactions/drafts): its hearing is "
+        "used when this audio is the draft's and then only silence; otherwise the command is heard afresh",
+    )
 
 
 class ClusterOut(BaseModel):
@@ -140,6 +155,11 @@ class Timing(BaseModel):
     extract_s: float
     clustering_s: float = Field(description="clustering and pose calculation")
     total_s: float = Field(description="server time from receiving the command to answering it")
+    stt_ahead_s: float = Field(
+        0.0,
+        description="speech to text done on the command's draft while the voice was closing, before total_s "
+        "began (0: no draft was used)",
+    )
 
 
 class Question(_Out):

@@ -123,3 +123,32 @@ def voiced_seconds(audio: Audio) -> float:
     if not chunks:
         return 0.0
     return float(chunks[-1]["end"] - chunks[0]["start"]) / SAMPLE_RATE
+
+
+# Longest closing silence a hearing of a command's start may stand for: a Talk button held in
+# silence for longer is let go late, and a fresh hearing is cheap next to that wait.
+MAX_CLOSING_SILENCE_S = 3.0
+# Silero is given this much of the head before the rest, so that its state has settled on the
+# room's sound when the rest begins (its first frames alone read noise as the start of a voice).
+_SILERO_CONTEXT_S = 0.2
+
+
+def only_silence_after(head: Audio, whole: Audio) -> bool:
+    """Whether ``whole`` is ``head`` and then no voice: what a hearing of ``head`` heard is all
+    that ``whole`` holds. The start must be sample for sample the same (the client sent the audio
+    so far, then all of it), and what follows no longer than ``MAX_CLOSING_SILENCE_S`` and without
+    any voice that Silero (bundled with faster-whisper) hears, however short."""
+    from faster_whisper.vad import VadOptions, get_speech_timestamps
+
+    n = len(head.samples)
+    rest = len(whole.samples) - n
+    if n == 0 or rest < 0 or rest > MAX_CLOSING_SILENCE_S * SAMPLE_RATE:
+        return False
+    if not np.array_equal(whole.samples[:n], head.samples):
+        return False
+    if rest == 0:
+        return True
+    context = min(n, int(_SILERO_CONTEXT_S * SAMPLE_RATE))
+    tail = whole.samples[n - context :]
+    voiced = get_speech_timestamps(tail, VadOptions(min_speech_duration_ms=0, min_silence_duration_ms=0))
+    return all(chunk["end"] <= context for chunk in voiced)

@@ -23,6 +23,7 @@ from ..domain.study import ANSWER_MODE, REFUSED
 from ..inference import extract, keywords
 from ..inference.audio import Audio
 from ..inference.command import OUT_OF_TIME
+from ..inference.hearing import Hearing
 from ..inference.keywords import Verdict
 from ..inference.listen import Listener, Understood
 from ..inference.models import Models
@@ -32,6 +33,7 @@ from ..store import queries
 from ..store.event_store import EventStore, Tx
 from . import beacons, navigations, studies
 from .asks import Asks, Question
+from .drafts import Draft
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
@@ -66,6 +68,8 @@ class Timing:
     extract_s: float = 0.0
     clustering_s: float = 0.0
     total_s: float = 0.0
+    # speech to text done on the command's draft while its voice was closing: before total_s began
+    stt_ahead_s: float = 0.0
 
 
 @dataclass
@@ -84,6 +88,11 @@ class Result:
     notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
     question: Question | None = None  # outcome asked: what was asked, until when
     answers: Question | None = None  # the question this yes answered (its command was the Add or Edit)
+
+
+def _ahead_s(hearing: Hearing, draft: Draft | None) -> float:
+    """What the draft's hearing cost, where the command is answered from it."""
+    return draft.heard_s if draft is not None and hearing.encoded is draft.hearing.encoded else 0.0
 
 
 def busy(notes: list[str]) -> str:
@@ -151,9 +160,11 @@ class Interactions:
         dry_run: bool,
         robot_id: str | None = None,
         capture: Capture = Capture.LISTENING,
+        draft: Draft | None = None,
     ) -> Plan:
         """``robot_id``: the robot a Go is for; None, the fleet's rule (navigations.go).
-        ``capture``: how the client cut the voice (held Talk, or voice activity alone)."""
+        ``capture``: how the client cut the voice (held Talk, or voice activity alone).
+        ``draft``: the command's draft (drafts.py), heard from where only silence followed it."""
         with self.store.read() as tx:
             labels = queries.list_labels(tx.conn)
             live = queries.list_beacons(tx.conn)
@@ -166,8 +177,10 @@ class Interactions:
                 answered = self._answer(mode, listener, audio, timing)
                 if answered is not None:
                     return answered
-            return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing, capture)
-        heard = listener.keyword(mode.value, audio)
+            return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing, capture, draft)
+        hearing = listener.keyword_hearing(audio, None if draft is None else draft.hearing)
+        timing.stt_ahead_s = _ahead_s(hearing, draft)
+        heard = listener.keyword(mode.value, audio, hearing)
         timing.stt_s = heard.stt_s
         return self._keyword(mode, heard, live, beacon_id, samples, timing, robot_id)
 
@@ -182,12 +195,16 @@ class Interactions:
         dry_run: bool,
         timing: Timing,
         capture: Capture = Capture.LISTENING,
+        draft: Draft | None = None,
     ) -> Plan:
         """Add and Edit: beacons at the pointed spots, facing the places named."""
         t0 = time.perf_counter()
         clusters = cluster(samples, self.settings.d_th)
         timing.clustering_s = time.perf_counter() - t0
-        heard = listener.places(audio, labels, dwells(clusters))
+        pointed = dwells(clusters)
+        hearing = listener.hearing(audio, labels, pointed, None if draft is None else draft.hearing)
+        timing.stt_ahead_s = _ahead_s(hearing, draft)
+        heard = listener.places(audio, labels, pointed, hearing=hearing)
         extraction = heard.extraction
         assert extraction is not None
         text = heard.transcript
@@ -262,6 +279,20 @@ class Interactions:
             q = self.asks.ask(self.actor, mode.value, text, candidates, taken)
             return Plan(replace(base, outcome=Outcome.ASKED, candidates=candidates, question=q, reason=q.line()))
         return Plan(commit=_recorder(mode, base, candidates, taken))
+
+    def draft(self, mode: Mode, audio: Audio, samples: list[Sample]) -> Hearing:
+        """The first model's hearing of a command's audio so far, read as the command itself will
+        be read if only silence follows (an add or edit with a question open is first heard for its
+        yes, unprompted, and that hearing is not drafted)."""
+        listener = Listener(self.models, self.settings)
+        if mode in (Mode.ADD, Mode.EDIT):
+            with self.store.read() as tx:
+                labels = queries.list_labels(tx.conn)
+            hearing = listener.hearing(audio, labels, dwells(cluster(samples, self.settings.d_th)))
+        else:
+            hearing = listener.keyword_hearing(audio)
+        hearing.reading(hearing.prompt)  # the reading every command needs: decoded now, in the silence
+        return hearing
 
     def _answer(self, mode: Mode, listener: Listener, audio: Audio, timing: Timing) -> Plan | None:
         """The answer to the open question: a yes records what was asked; anything else drops the

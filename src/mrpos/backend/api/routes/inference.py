@@ -1,4 +1,4 @@
-"""/v1/stt, /v1/labels/extract, /v1/interactions: speech and pointing turned into beacons."""
+"""/v1/stt, /v1/labels/extract, /v1/interactions (and its drafts): speech and pointing turned into beacons."""
 
 from __future__ import annotations
 
@@ -17,16 +17,29 @@ from ...inference.audio import Audio, UnsupportedAudio, decode_wav, voiced_secon
 from ...inference.models import Models
 from ...services import interactions as svc
 from ...services.asks import Asks
+from ...services.drafts import Drafts
 from ...services.robots import RobotRegistry
 from ...settings import Settings
 from ...store import queries
 from ...store.event_store import Tx
 from ...wire import Beacon, Navigation, Quaternion, Vector3
-from ..deps import AsksDep, Editor, EditorWrite, ModelsDep, RobotsDep, SettingsDep, SpeechTurnsDep, StoreDep
+from ..deps import (
+    AsksDep,
+    DraftsDep,
+    Editor,
+    EditorWrite,
+    ModelsDep,
+    RobotsDep,
+    SettingsDep,
+    SpeechTurnsDep,
+    StoreDep,
+)
 from ..problems import Problem, problem_body
 from ..schemas import (
     CandidatePose,
     ClusterOut,
+    DraftRequest,
+    DraftResult,
     ExtractRequest,
     ExtractResult,
     InteractionRequest,
@@ -40,7 +53,7 @@ from ..writes import Answer, Writer
 
 router = APIRouter(prefix="/v1", tags=["inference"])
 # What the models hear: each waits its turn (SpeechTurns), a few per token at once.
-SPEECH_PATHS = frozenset({"/v1/stt", "/v1/labels/extract", "/v1/interactions"})
+SPEECH_PATHS = frozenset({"/v1/stt", "/v1/labels/extract", "/v1/interactions", "/v1/interactions/drafts"})
 _BUSY: dict[int | str, dict[str, Any]] = {
     429: {"description": "this token has as many spoken commands in progress as it may"},
     503: {"description": "the server's queue of spoken commands is full"},
@@ -53,6 +66,16 @@ def _audio(settings: Settings, upload: UploadFile) -> Audio:
         return decode_wav(upload.file.read(), settings.max_audio_s)
     except UnsupportedAudio as exc:
         raise Problem(415, "unsupported-audio", exc.detail) from None
+
+
+def _pointer(settings: Settings, req: DraftRequest) -> list[Sample]:
+    if len(req.pointer) > settings.max_pointer_samples:
+        raise Problem(
+            422,
+            "invalid-request",
+            f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}",
+        )
+    return [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
 
 
 @router.post("/stt", response_model=Transcription, responses=_BUSY)
@@ -126,12 +149,13 @@ async def interact(
     asks: AsksDep,
     settings: SettingsDep,
     robots: RobotsDep,
+    drafts: DraftsDep,
     turns: SpeechTurnsDep,
     req: Annotated[
         Json[InteractionRequest],
         Form(
             alias="request",
-            description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?}",
+            description="JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?, draft_id?}",
         ),
     ],
 ) -> JSONResponse:
@@ -145,7 +169,7 @@ async def interact(
     them, anything else drops them.
     """
     started = time.perf_counter()
-    heard = _Heard(write, models, asks, settings, robots)
+    heard = _Heard(write, models, asks, settings, robots, drafts)
     return await turns.run(write.actor.name, lambda: _interact(heard, audio, req, started))
 
 
@@ -158,6 +182,7 @@ class _Heard:
     asks: Asks
     settings: Settings
     robots: RobotRegistry
+    drafts: Drafts
 
 
 def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started: float) -> JSONResponse:
@@ -165,12 +190,7 @@ def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started
     replay = write.replay()
     if replay is not None:
         return replay
-    if len(req.pointer) > settings.max_pointer_samples:
-        raise Problem(
-            422,
-            "invalid-request",
-            f"at most {settings.max_pointer_samples} pointer samples are accepted; got {len(req.pointer)}",
-        )
+    samples = _pointer(settings, req)
     clip = _audio(settings, audio)
     running = svc.running_trial(write.store, write.actor.name)
     if running is not None and running.condition == Condition.MANUAL:
@@ -183,9 +203,16 @@ def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started
             return Answer(409, refusal)
 
         return write.run(refuse)
-    samples = [Sample(p.t, p.x, p.y, p.z) for p in req.pointer]
+    draft = None if req.draft_id is None else heard.drafts.take(write.actor.name, str(req.draft_id), req.mode.value)
     plan = svc.Interactions(write.store, models, settings, heard.robots, asks, write.actor.name).decide(
-        req.mode, clip, samples, str(req.beacon_id) if req.beacon_id else None, req.dry_run, req.robot_id, req.capture
+        req.mode,
+        clip,
+        samples,
+        str(req.beacon_id) if req.beacon_id else None,
+        req.dry_run,
+        req.robot_id,
+        req.capture,
+        draft,
     )
 
     trial = not req.dry_run and running is not None
@@ -208,6 +235,39 @@ def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started
         return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, timed(result)))))
     commit = plan.commit
     return write.run(lambda tx: Answer(200, answer(svc.heard_in_trial(tx, timed(commit(tx))))))
+
+
+@router.post("/interactions/drafts", response_model=DraftResult, responses=_BUSY)
+async def draft_command(
+    audio: AudioFile,
+    store: StoreDep,
+    models: ModelsDep,
+    settings: SettingsDep,
+    drafts: DraftsDep,
+    turns: SpeechTurnsDep,
+    actor: Editor,
+    req: Annotated[Json[DraftRequest], Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}]}")],
+) -> DraftResult:
+    """A command's audio so far, heard while its voice closes: nothing is recorded.
+
+    A client that ends a command after a stretch of silence sends the audio as the silence begins,
+    then the command itself with the draft's id; the command is answered from this hearing when
+    its audio is this audio and then only silence (otherwise it is heard afresh), so the
+    recogniser's time is spent while the person is quiet, not while they wait. The latest draft
+    of a token is kept, for ``expires_in_s``.
+    """
+
+    def work() -> DraftResult:
+        samples = _pointer(settings, req)
+        clip = _audio(settings, audio)
+        started = time.perf_counter()
+        hearing = svc.Interactions(store, models, settings).draft(req.mode, clip, samples)
+        d = drafts.keep(actor.name, req.mode.value, hearing, time.perf_counter() - started)
+        return DraftResult(
+            draft_id=UUID(d.id), transcript=hearing.transcript, heard_s=d.heard_s, expires_in_s=drafts.ttl_s
+        )
+
+    return await turns.run(actor.name, work)
 
 
 @router.post(

@@ -1,0 +1,56 @@
+"""Commands heard while the voice was still closing: the draft of each token's next command.
+
+A client that cuts the voice after a stretch of silence (0.6 s on the web page) knows a command
+is probably over well before it cuts it. It sends the audio so far as a draft; the server hears
+it in that closing silence, and the command itself, when it comes with the draft's id, is
+answered from that hearing if nothing but silence followed (listen.Listener.hearing decides).
+The recogniser's time then leaves the wait the person feels.
+
+One draft per token, the latest, held in memory for ``DRAFT_TTL_S``: a draft is a moment of one
+command, never recorded, and a server that restarts (or a replica that did not hear it) simply
+hears the command afresh.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..inference.hearing import Hearing
+
+DRAFT_TTL_S = 10.0
+
+
+@dataclass(frozen=True)
+class Draft:
+    id: str
+    mode: str
+    hearing: Hearing  # its prompted reading decoded
+    heard_s: float  # what hearing it cost
+    expires: float  # on the drafts' clock
+
+
+class Drafts:
+    def __init__(self, ttl_s: float = DRAFT_TTL_S, clock: Callable[[], float] = time.monotonic):
+        self.ttl_s, self.clock = ttl_s, clock
+        self._lock = threading.Lock()
+        self._by_actor: dict[str, Draft] = {}
+
+    def keep(self, actor: str, mode: str, hearing: Hearing, heard_s: float) -> Draft:
+        """Holds ``actor``'s new draft, replacing any earlier one (its voice went on)."""
+        d = Draft(str(uuid.uuid4()), mode, hearing, heard_s, self.clock() + self.ttl_s)
+        with self._lock:
+            self._by_actor[actor] = d
+        return d
+
+    def take(self, actor: str, draft_id: str, mode: str) -> Draft | None:
+        """``actor``'s draft ``draft_id``, if it is still held and was heard for ``mode``; it is
+        held no longer either way (a command is heard once)."""
+        with self._lock:
+            d = self._by_actor.pop(actor, None)
+        if d is None or d.id != draft_id or d.mode != mode or d.expires <= self.clock():
+            return None
+        return d

@@ -1,0 +1,131 @@
+"""Drafts: a command's audio heard while its voice closes, and the command answered from that
+hearing only where nothing but silence followed. Real WAVs, real faster-whisper, real SQLite."""
+
+import io
+import json
+import wave
+
+import numpy as np
+import pytest
+
+from tests.api.helpers import assert_problem, counts
+from tests.api.test_interactions import bad_requests, post
+from tests.support.corpus import utterance
+
+RATE = 16_000
+
+
+def pcm(uid: str) -> np.ndarray:
+    with wave.open(io.BytesIO(utterance(uid).wav.read_bytes())) as w:
+        assert (w.getframerate(), w.getnchannels(), w.getsampwidth()) == (RATE, 1, 2)
+        return np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
+
+
+def wav_of(samples: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    with wave.open(buf, "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(RATE)
+        w.writeframes(samples.astype("<i2").tobytes())
+    return buf.getvalue()
+
+
+def quiet(seconds: float, seed: int = 0) -> np.ndarray:
+    """A room's hush: noise some 60 dB under full scale, as the web page's microphone hears one."""
+    return (np.random.default_rng(seed).normal(0, 30, int(seconds * RATE))).astype("<i2")
+
+
+def send_draft(client, samples: np.ndarray, mode: str, pointer: list[dict]):
+    return client.post(
+        "/v1/interactions/drafts",
+        files={"audio": ("so-far.wav", wav_of(samples), "audio/wav")},
+        data={"request": json.dumps({"mode": mode, "pointer": pointer})},
+    )
+
+
+def test_a_command_that_only_silence_followed_is_answered_from_its_draft(client, room):
+    u = utterance("u01_enus")
+    before = counts(client)
+    so_far = pcm("u01_enus")
+    d = send_draft(client, so_far, "add", u.pointer)
+    assert d.status_code == 200, d.text
+    draft = d.json()
+    assert "tissue box" in draft["transcript"].lower() and draft["heard_s"] > 0 and draft["expires_in_s"] > 0
+    assert counts(client) == before  # a draft records nothing
+    closed = np.concatenate([so_far, quiet(0.4)])
+    body = post(client, wav_of(closed), "add", u.pointer, draft_id=draft["draft_id"]).json()
+    assert body["outcome"] == "created" and body["labels"] == ["tissue box"]
+    assert body["transcript"] == draft["transcript"]
+    assert body["timing"]["stt_ahead_s"] == pytest.approx(draft["heard_s"])
+    # the recogniser's time left the wait: what is left of speech to text is the other readings'
+    assert body["timing"]["stt_s"] < draft["heard_s"]
+
+
+def test_a_draft_whose_voice_went_on_is_not_used(client, room):
+    """The person paused mid-sentence: the draft heard half a command, the command is heard whole."""
+    u = utterance("u01_enus")
+    whole = pcm("u01_enus")
+    draft = send_draft(client, whole[: len(whole) // 2], "add", u.pointer[: len(u.pointer) // 2]).json()
+    body = post(client, wav_of(whole), "add", u.pointer, draft_id=draft["draft_id"]).json()
+    assert body["outcome"] == "created" and body["labels"] == ["tissue box"]
+    assert body["timing"]["stt_ahead_s"] == 0.0 and body["timing"]["stt_s"] > 0
+
+
+def test_a_draft_serves_one_command_of_its_own_mode(client, room):
+    u = utterance("u01_enus")
+    so_far = pcm("u01_enus")
+    closed = wav_of(np.concatenate([so_far, quiet(0.3)]))
+    draft = send_draft(client, so_far, "add", u.pointer).json()
+    other_mode = post(client, closed, "take", u.pointer, draft_id=draft["draft_id"]).json()
+    assert other_mode["timing"]["stt_ahead_s"] == 0.0
+    again = post(client, closed, "add", u.pointer, draft_id=draft["draft_id"]).json()  # taken once, then gone
+    assert again["outcome"] == "created" and again["timing"]["stt_ahead_s"] == 0.0
+    unknown = post(client, closed, "add", u.pointer, draft_id="00000000-0000-4000-8000-000000000000").json()
+    assert unknown["outcome"] == "created" and unknown["timing"]["stt_ahead_s"] == 0.0
+
+
+def test_a_keyword_command_is_answered_from_its_draft(client, room):
+    u = utterance("u16_enus")  # "delete" while pointing at the beacon
+    spot = u.pointer[-1]
+    client.post(
+        "/v1/beacons", json={"position": {"x": spot["x"], "y": 0, "z": spot["z"]}, "label_id": room["chair"]["id"]}
+    )
+    so_far = pcm("u16_enus")
+    draft = send_draft(client, so_far, "delete", u.pointer).json()
+    body = post(client, wav_of(np.concatenate([so_far, quiet(0.35)])), "delete", u.pointer, draft_id=draft["draft_id"])
+    assert body.json()["outcome"] == "deleted" and body.json()["timing"]["stt_ahead_s"] > 0
+
+
+DRAFT_CASES = {"unknown mode", "request not JSON", "NaN in pointer", "times not increasing", "too many samples"}
+DRAFT_CASES |= {"unknown field", "not a WAV", "empty WAV", "too long WAV"}
+
+
+BAD_DRAFTS = [b for b in bad_requests() if b[0] in DRAFT_CASES]
+
+
+@pytest.mark.parametrize("name, wav, request_json, status", BAD_DRAFTS, ids=[b[0] for b in BAD_DRAFTS])
+def test_bad_drafts_are_problems_and_keep_nothing(client, room, name, wav, request_json, status):
+    before = counts(client)
+    r = client.post(
+        "/v1/interactions/drafts", files={"audio": ("c.wav", wav, "audio/wav")}, data={"request": request_json}
+    )
+    assert_problem(r, status)
+    assert counts(client) == before
+
+
+def test_drafts_are_forgotten_after_their_time():
+    from mrpos.backend.services.drafts import Drafts
+
+    now = [0.0]
+    drafts = Drafts(ttl_s=10.0, clock=lambda: now[0])
+    hearing = object()  # a draft's hearing is held, never looked into, by the drafts
+    first = drafts.keep("hololens-1", "add", hearing, 0.2)
+    drafts.keep("hololens-1", "add", hearing, 0.2)  # the voice went on
+    assert drafts.take("hololens-1", first.id, "add") is None  # replaced
+    kept = drafts.keep("hololens-1", "add", hearing, 0.2)
+    assert drafts.take("phone-1", kept.id, "add") is None  # another token's
+    assert drafts.take("hololens-1", kept.id, "add") is kept
+    stale = drafts.keep("hololens-1", "add", hearing, 0.2)
+    now[0] = 10.0
+    assert drafts.take("hololens-1", stale.id, "add") is None
