@@ -35,6 +35,7 @@ results are always a run's, never typed by hand.
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import math
 import multiprocessing
@@ -43,10 +44,12 @@ import statistics
 import sys
 import tempfile
 import time
+import wave
 from collections import defaultdict
 from pathlib import Path
 
 import httpx
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -368,10 +371,59 @@ def burn(stop) -> None:
             x += 1
 
 
+# The web page's closing silence (clients/web/src/vad.ts): it sends the command so far once the
+# voice has been quiet for 0.25 s (the draft) and ends the command at 0.6 s.
+DRAFT_LEAD_S = 0.6 - 0.25
+
+
+def closed(wav: bytes) -> tuple[bytes, bytes]:
+    """A recording as the page sends it with a draft: the audio so far (the recording, which ends
+    as its voice does), and the command, that audio and then DRAFT_LEAD_S more of the room's
+    hush (noise at the level of the recording's quieter end, no voice)."""
+    with wave.open(io.BytesIO(wav)) as w:
+        assert (w.getnchannels(), w.getsampwidth()) == (1, 2), "the corpora are 16-bit mono"
+        rate, pcm = w.getframerate(), np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
+    edge = max(1, rate // 20)
+    level = min(float(np.sqrt(np.mean(part.astype(float) ** 2))) for part in (pcm[:edge], pcm[-edge:]))
+    hush = np.random.default_rng(len(pcm)).normal(0, max(level, 1.0), int(DRAFT_LEAD_S * rate))
+    out = io.BytesIO()
+    with wave.open(out, "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(np.concatenate([pcm, np.clip(hush, -32768, 32767).astype("<i2")]).tobytes())
+    return wav, out.getvalue()
+
+
+def with_draft(c: httpx.Client, wav: bytes, request: dict) -> tuple[float, httpx.Response]:
+    """One command as the page sends it after a pause: the draft, then at the cut (DRAFT_LEAD_S
+    later, or when the draft's answer comes if that is later: the page waits for its id) the
+    command. The time is from the cut to the answer: what the person waits for."""
+    so_far, whole = closed(wav)
+    sent = time.perf_counter()
+    d = c.post(
+        "/v1/interactions/drafts",
+        files={"audio": ("so-far.wav", so_far, "audio/wav")},
+        data={"request": json.dumps({"mode": request["mode"], "pointer": request["pointer"]})},
+    )
+    cut = sent + DRAFT_LEAD_S
+    time.sleep(max(0.0, cut - time.perf_counter()))
+    if d.status_code == 200:
+        request = {**request, "draft_id": d.json()["draft_id"]}
+    r = c.post(
+        "/v1/interactions",
+        files={"audio": ("c.wav", whole, "audio/wav")},
+        data={"request": json.dumps(request)},
+    )
+    return time.perf_counter() - cut, r
+
+
 def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env: dict) -> dict:
-    """End of speech -> answer through uvicorn for single-place adds and keyword commands."""
+    """End of speech -> answer through uvicorn for single-place adds and keyword commands; the
+    adds also as the page sends them after a pause (with_draft), on the same server."""
     tmp = Path(tempfile.mkdtemp())
     out = defaultdict(list)
+    counted: defaultdict[str, int] = defaultdict(int)
     rss = float("nan")
     stop = multiprocessing.Event()
     burner = multiprocessing.Process(target=burn, args=(stop,), daemon=True) if load else None
@@ -421,11 +473,22 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                     if r.status_code != 200:
                         print(f"  {u.id}: HTTP {r.status_code} {r.text[:200]}", flush=True)
                         continue
+                    drafted = with_draft(c, u.wav.read_bytes(), request) if u.mode == "add" else None
                     if k < WARMUP:
                         continue
                     kind = "add, pointer on 1 spot" if u.mode == "add" else "take/go/delete"
                     out[kind, "client"].append(client_s)
                     out[kind, "server"].append(r.json()["timing"]["total_s"])
+                    if drafted is not None and drafted[1].status_code == 200:
+                        answered = drafted[1].json()
+                        out["add, 1 spot, after a draft: cut", "client"].append(drafted[0])
+                        used = answered["timing"]["stt_ahead_s"] > 0
+                        counted["drafts used"] += used
+                        counted["drafts sent"] += 1
+                        counted["same answer"] += (answered["outcome"], answered["labels"]) == (
+                            r.json()["outcome"],
+                            r.json()["labels"],
+                        )
             rss = max(rss, peak_rss_mb(server.process.pid)) if rss == rss else peak_rss_mb(server.process.pid)
         finally:
             server.process.terminate()
@@ -433,7 +496,7 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
     stop.set()
     if burner is not None and burner.is_alive():
         burner.join(5)
-    return {"latency": out, "rss": rss}
+    return {"latency": out, "rss": rss, "drafts": counted}
 
 
 def main() -> None:
@@ -561,6 +624,12 @@ def main() -> None:
     for (kind, side), xs in sorted(e2e.get("latency", {}).items()):
         rows.append(
             (f"uvicorn {side}: {kind}", str(len(xs)), ms(statistics.median(xs)), ms(pct(xs, 0.95)), ms(max(xs)))
+        )
+    drafts = e2e.get("drafts")
+    if drafts:
+        print(
+            f"after a draft: {drafts['drafts used']}/{drafts['drafts sent']} answered from it; "
+            f"{drafts['same answer']}/{drafts['drafts sent']} the same outcome and labels as without one"
         )
     load_note = "another process keeping one core busy during the uvicorn runs" if args.load else "no other load"
     show(rows, f"end of speech -> answer (first {WARMUP} requests per server excluded as warm-up; {load_note})")

@@ -50,6 +50,8 @@ describe("the desktop page", () => {
     const answer = await speakPointing(page, c);
     expect(answer.outcome).toBe("created");
     expect(answer.labels).toEqual(["tissue box"]);
+    // heard in the closing silence from the draft the pause sent, and answered from it
+    expect(answer.timing.stt_ahead_s).toBeGreaterThan(0);
     const { d, yaw } = atTruth(answer.beacons[0], c.truth[0]);
     expect(d).toBeLessThan(0.05);
     expect(yaw).toBeLessThan(3);

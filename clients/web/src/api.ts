@@ -49,6 +49,7 @@ interface Reply<T> {
 
 /** A spoken command's request, as the server's schema says (its defaults filled in by the caller). */
 export type InteractionRequest = Schemas["InteractionRequest"];
+export type DraftRequest = Schemas["DraftRequest"];
 
 export class Api {
   private readonly client: Client<paths>;
@@ -240,6 +241,16 @@ export class Api {
         params: { header: { "Idempotency-Key": key } },
         body: { ...wavBody(wav), request: JSON.stringify(request) },
         bodySerializer: (b) => multipart(b, "command.wav"),
+      }),
+    );
+  }
+  /** The command so far, heard while its voice pauses (nothing is recorded): its id goes with the
+   * command, which the server answers from this hearing if only silence followed. */
+  draft(wav: ArrayBuffer, request: DraftRequest) {
+    return this.answer(
+      this.client.POST("/v1/interactions/drafts", {
+        body: { ...wavBody(wav), request: JSON.stringify(request) },
+        bodySerializer: (b) => multipart(b, "so-far.wav"),
       }),
     );
   }

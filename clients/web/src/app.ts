@@ -68,6 +68,7 @@ export class App {
         store.dispatch({ type: "speaking", on, onset });
         $("voice").classList.toggle("speaking", on);
       },
+      paused: (audio, trace) => commands.draft(audio, trace),
       command: (audio, trace, _cut, held) => commands.send(audio, trace, held),
     });
     const live = new Live(ctx, () => this.session.signOut());

@@ -12,9 +12,19 @@ import { encodeWav } from "./wav";
 
 /** The modes whose spoken keyword acts on one beacon (the pointed or picked one). */
 export const ACTS_ON_BEACON = new Set(["take", "go", "delete"]);
+/** How long a command waits for its draft's id: the server hears the command after the draft
+ * anyway, so this only bounds a draft whose answer was lost. */
+const DRAFT_WAIT_MS = 2000;
+
+/** The draft of the command in progress: how much audio it heard, and its id once the server has it. */
+interface Pending {
+  samples: number;
+  id: Promise<string | null>;
+}
 
 export class Commands {
   private askedTimer: number | undefined;
+  private pending: Pending | null = null;
 
   constructor(
     private ctx: PanelContext,
@@ -27,6 +37,28 @@ export class Commands {
     });
   }
 
+  /** The command so far, its voice paused: sent ahead, so that the server hears it while the
+   * silence goes on. A draft only saves time: where it fails, the command is heard whole. */
+  draft(audio: Float32Array, trace: PointerTrace): void {
+    const s = this.ctx.store.state;
+    const request = s.menu.request();
+    if (s.prompt.calibrating || !request || s.menu.busy) return;
+    const id = this.ctx.api.draft(encodeWav(audio), { mode: request.mode, pointer: [...trace.samples] }).then(
+      (d) => d.draft_id,
+      () => null,
+    );
+    this.pending = { samples: audio.length, id };
+  }
+
+  /** The id of the draft that heard the start of ``audio``, if one did in time. */
+  private async draftOf(audio: Float32Array): Promise<string | null> {
+    const pending = this.pending;
+    this.pending = null;
+    if (!pending || pending.samples > audio.length) return null;
+    const late = new Promise<null>((r) => setTimeout(() => r(null), DRAFT_WAIT_MS));
+    return Promise.race([pending.id, late]);
+  }
+
   async send(audio: Float32Array, trace: PointerTrace, held: boolean): Promise<void> {
     const { api, store } = this.ctx;
     if (store.state.prompt.calibrating) {
@@ -35,12 +67,16 @@ export class Commands {
     }
     const s = store.state;
     const request = s.menu.request();
-    if (!request || s.menu.busy) return;
+    if (!request || s.menu.busy) {
+      this.pending = null;
+      return;
+    }
     const endOfSpeech = performance.now();
     store.dispatch({ type: "sent" });
     this.answers.working();
     let answer: InteractionAnswer | null = null;
     try {
+      const draftId = await this.draftOf(audio);
       const robot = request.mode === "go" && s.robotId ? { robot_id: s.robotId } : {};
       // a beacon picked with Tab is what a keyboard user points at
       const tabbed = s.pickedByKeyboard && s.picked?.kind === "beacon" && ACTS_ON_BEACON.has(s.menu.mode);
@@ -48,7 +84,14 @@ export class Commands {
       const capture = held ? "hold" : "listening";
       answer = await api.interact(
         encodeWav(audio),
-        { ...request, ...robot, capture, dry_run: false, pointer: trace.samples },
+        {
+          ...request,
+          ...robot,
+          capture,
+          dry_run: false,
+          pointer: trace.samples,
+          ...(draftId ? { draft_id: draftId } : {}),
+        },
         crypto.randomUUID(),
       );
     } catch (e) {

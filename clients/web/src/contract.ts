@@ -190,6 +190,32 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/interactions/drafts": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Draft Command
+         * @description A command's audio so far, heard while its voice closes: nothing is recorded.
+         *
+         *     A client that ends a command after a stretch of silence sends the audio as the silence begins,
+         *     then the command itself with the draft's id; the command is answered from this hearing when
+         *     its audio is this audio and then only silence (otherwise it is heard afresh), so the
+         *     recogniser's time is spent while the person is quiet, not while they wait. The latest draft
+         *     of a token is kept, for ``expires_in_s``.
+         */
+        post: operations["draft_command_v1_interactions_drafts_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/interactions/questions/{question_id}": {
         parameters: {
             query?: never;
@@ -928,6 +954,20 @@ export interface components {
             position?: components["schemas"]["Vector3"] | null;
             rotation?: components["schemas"]["Quaternion"] | null;
         };
+        /** Body_draft_command_v1_interactions_drafts_post */
+        Body_draft_command_v1_interactions_drafts_post: {
+            /**
+             * Audio
+             * Format: binary
+             * @description the spoken command: WAV, ideally 16 kHz mono 16-bit PCM
+             */
+            audio: string;
+            /**
+             * Request
+             * @description JSON: {mode, pointer: [{t,x,y,z}]}
+             */
+            request: string;
+        };
         /** Body_interact_v1_interactions_post */
         Body_interact_v1_interactions_post: {
             /**
@@ -938,7 +978,7 @@ export interface components {
             audio: string;
             /**
              * Request
-             * @description JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?}
+             * @description JSON: {mode, pointer: [{t,x,y,z}], beacon_id?, dry_run?, robot_id?, capture?, draft_id?}
              */
             request: string;
         };
@@ -1102,6 +1142,40 @@ export interface components {
              */
             version: string;
         };
+        /** DraftRequest */
+        DraftRequest: {
+            /** @description the hand menu's current mode */
+            mode: components["schemas"]["Mode"];
+            /**
+             * Pointer
+             * @description floor hits every 0.1 s while voice was active
+             */
+            pointer?: components["schemas"]["PointerSample"][];
+        };
+        /** DraftResult */
+        DraftResult: {
+            /**
+             * Draft Id
+             * Format: uuid
+             * @description send it as the command's draft_id (POST /v1/interactions)
+             */
+            draft_id: string;
+            /**
+             * Expires In S
+             * @description after this the draft is forgotten and the command heard afresh
+             */
+            expires_in_s: number;
+            /**
+             * Heard S
+             * @description what hearing it cost the server
+             */
+            heard_s: number;
+            /**
+             * Transcript
+             * @description what the audio so far was heard as
+             */
+            transcript: string;
+        };
         /** Event */
         Event: {
             metadata: components["schemas"]["EventMetadata"];
@@ -1243,6 +1317,11 @@ export interface components {
              * @default listening
              */
             capture: components["schemas"]["Capture"];
+            /**
+             * Draft Id
+             * @description the draft of this command's audio so far (POST /v1/interactions/drafts): its hearing is used when this audio is the draft's and then only silence; otherwise the command is heard afresh
+             */
+            draft_id?: string | null;
             /**
              * Dry Run
              * @description add/edit: return the candidate poses without recording them
@@ -2478,6 +2557,12 @@ export interface components {
             clustering_s: number;
             /** Extract S */
             extract_s: number;
+            /**
+             * Stt Ahead S
+             * @description speech to text done on the command's draft while the voice was closing, before total_s began (0: no draft was used)
+             * @default 0
+             */
+            stt_ahead_s: number;
             /** Stt S */
             stt_s: number;
             /**
@@ -3772,6 +3857,138 @@ export interface operations {
                 };
             };
             /** @description a manual trial runs on this token: spoken commands are off (the attempt is recorded) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Precondition Failed */
+            412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description this token has as many spoken commands in progress as it may */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description the server's queue of spoken commands is full */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    draft_command_v1_interactions_drafts_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "multipart/form-data": components["schemas"]["Body_draft_command_v1_interactions_drafts_post"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DraftResult"];
+                };
+            };
+            /** @description Bad Request */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Request Timeout */
+            408: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Conflict */
             409: {
                 headers: {
                     [name: string]: unknown;

@@ -1,6 +1,8 @@
 // Energy voice-activity detection on 16 kHz audio: a command starts when the level rises above
 // the room's noise for a few frames, ends after a stretch of silence, and never runs past a
 // maximum length. The audio handed on includes a pre-roll, so a soft first syllable is kept.
+// A pause (a shorter silence after voice) hands on the audio so far, so that the server can hear
+// it while the silence goes on, and answer the command from that if nothing more is said.
 
 export interface VadOptions {
   frameS: number; // analysis frame
@@ -8,6 +10,7 @@ export interface VadOptions {
   releaseDb: number; // hysteresis: speech continues above threshold - release
   onsetFrames: number; // consecutive speech frames that start a command
   silenceS: number; // silence that ends it
+  pauseS: number; // silence after voice that sends the audio so far ahead (less than silenceS)
   preRollS: number;
   maxS: number; // longest command (steady noise must not keep it open)
   minS: number; // shorter bursts (a click, a tap) are dropped; bench/vad_cutoff.py measured it
@@ -19,6 +22,8 @@ export const DEFAULTS: VadOptions = {
   releaseDb: 6,
   onsetFrames: 3,
   silenceS: 0.6,
+  // the server hears a command in 0.15-0.3 s: heard in the 0.35 s of silence still to come
+  pauseS: 0.25,
   preRollS: 0.3,
   maxS: 8,
   minS: 0.12,
@@ -26,6 +31,7 @@ export const DEFAULTS: VadOptions = {
 
 export type VadEvent =
   | { type: "start"; at: number } // seconds since the VAD's first sample
+  | { type: "pause"; at: number; audio: Float32Array } // the command so far, its voice gone quiet for pauseS
   | { type: "end"; at: number; audio: Float32Array; cut: boolean; voicedS: number } // cut: stopped at maxS
   | { type: "dropped"; at: number; voicedS: number };
 
@@ -50,6 +56,7 @@ export class Vad {
   private startFrame = 0;
   private lead = 0; // frames at the head of the current command that are pre-roll, not voice
   private held = false; // push-to-talk: only the release (or maxS) ends the command
+  private voicedSincePause = false; // a pause is only news after voice
 
   constructor(opts: Partial<VadOptions> = {}, rate = 16000) {
     this.opts = { ...DEFAULTS, ...opts };
@@ -101,6 +108,7 @@ export class Vad {
     this.startFrame = this.frames - this.ring.length;
     this.ring = [];
     this.run = 0;
+    this.voicedSincePause = loud > 0;
   }
 
   private step(f: Float32Array): VadEvent | null {
@@ -120,10 +128,26 @@ export class Vad {
     }
     this.speech.push(f);
     this.run = db >= o.thresholdDb - o.releaseDb ? 0 : this.run + 1;
+    if (this.run === 0) this.voicedSincePause = true;
     const length = this.speech.length * o.frameS;
     if (length >= o.maxS) return this.finish(true);
     if (!this.held && this.run * o.frameS >= o.silenceS) return this.finish(false);
+    const voiced = (this.speech.length - this.run - this.lead) * o.frameS;
+    if (this.voicedSincePause && this.run === Math.round(o.pauseS / o.frameS) && voiced >= o.minS) {
+      this.voicedSincePause = false;
+      return { type: "pause", at: this.frames * o.frameS, audio: this.joined() };
+    }
     return null;
+  }
+
+  private joined(): Float32Array {
+    const audio = new Float32Array(this.speech.reduce((n, f) => n + f.length, 0));
+    let k = 0;
+    for (const f of this.speech) {
+      audio.set(f, k);
+      k += f.length;
+    }
+    return audio;
   }
 
   private finish(cut: boolean, released = false): VadEvent {
@@ -133,18 +157,12 @@ export class Vad {
     const quiet = cut || released ? 0 : this.run; // the closing silence is not voice
     this.run = 0;
     const at = this.frames * o.frameS;
-    const total = this.speech.reduce((n, f) => n + f.length, 0);
     const voiced = (this.speech.length - quiet - this.lead) * o.frameS;
     if (voiced < o.minS) {
       this.speech = [];
       return { type: "dropped", at, voicedS: voiced };
     }
-    const audio = new Float32Array(total);
-    let k = 0;
-    for (const f of this.speech) {
-      audio.set(f, k);
-      k += f.length;
-    }
+    const audio = this.joined();
     this.speech = [];
     return { type: "end", at, audio, cut, voicedS: voiced };
   }

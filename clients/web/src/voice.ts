@@ -11,6 +11,8 @@ export interface VoiceHost {
   pointer(): Vec3 | null;
   status(text: string): void;
   speaking(on: boolean, onsetMs: number | null): void;
+  /** The command so far, its voice paused: the server may hear it while the silence goes on. */
+  paused(audio: Float32Array, trace: PointerTrace): void;
   /** held: Talk was held (the sentence was addressed to the system), not cut by voice activity alone. */
   command(audio: Float32Array, trace: PointerTrace, cut: boolean, held: boolean): Promise<void>;
 }
@@ -43,6 +45,7 @@ export class Voice {
     }
     for (const ev of this.vad.feed(x)) {
       if (ev.type === "start") this.started();
+      else if (ev.type === "pause") this.paused(ev.audio);
       else if (ev.type === "end") void this.ended(ev.audio, ev.cut);
       else this.stopped("too short to be a command");
     }
@@ -60,6 +63,10 @@ export class Voice {
       () => this.trace?.tick(performance.now() / 1000, this.host.pointer()),
       (PERIOD_S * 1000) / 2,
     );
+  }
+
+  private paused(audio: Float32Array): void {
+    if (this.trace) this.host.paused(audio, this.trace);
   }
 
   private stopped(why: string): void {

@@ -19,11 +19,14 @@ const cat = (...xs: Float32Array[]) => {
   return out;
 };
 
+// start, end and dropped; the pauses between have their own tests below
+const kinds = (events: { type: string }[]) => events.map((e) => e.type).filter((t) => t !== "pause");
+
 describe("vad", () => {
   it("finds one command in quiet, with pre-roll, ending after the silence", () => {
     const v = new Vad();
-    const events = v.feed(cat(noise(1, 0.001), voice(1.2), noise(1.5, 0.001)));
-    expect(events.map((e) => e.type)).toEqual(["start", "end"]);
+    const events = v.feed(cat(noise(1, 0.001), voice(1.2), noise(1.5, 0.001))).filter((e) => e.type !== "pause");
+    expect(kinds(events)).toEqual(["start", "end"]);
     const [start, end] = events as unknown as [{ at: number }, { at: number; audio: Float32Array; cut: boolean }];
     expect(start.at).toBeGreaterThan(0.6);
     expect(start.at).toBeLessThan(1.0); // pre-roll: begins before the voice does
@@ -35,7 +38,7 @@ describe("vad", () => {
   it("reports every event of a chunk, not only the first", () => {
     const v = new Vad();
     const two = cat(noise(0.5, 0.001), voice(0.6), noise(1, 0.001), voice(0.6), noise(1, 0.001));
-    expect(v.feed(two).map((e) => e.type)).toEqual(["start", "end", "start", "end"]);
+    expect(kinds(v.feed(two))).toEqual(["start", "end", "start", "end"]);
   });
 
   it("never keeps a command open past its maximum length in steady noise", () => {
@@ -49,6 +52,7 @@ describe("vad", () => {
 
   it("drops a click and keeps the hysteresis through a soft syllable", () => {
     const v = new Vad();
+    // a click is no command so far either: no pause is handed on for it
     expect(v.feed(cat(noise(0.5, 0.001), voice(0.08), noise(1.2, 0.001))).map((e) => e.type)).toEqual([
       "start",
       "dropped",
@@ -78,7 +82,7 @@ describe("vad", () => {
 describe("vad: short commands and a held key", () => {
   it("keeps a crisp one-syllable command of 0.2 s (the onset frames are voice too)", () => {
     const events = new Vad().feed(cat(noise(0.5, 0.001), voice(0.2), noise(1.2, 0.001)));
-    expect(events.map((e) => e.type)).toEqual(["start", "end"]);
+    expect(kinds(events)).toEqual(["start", "end"]);
   });
 
   it("push-to-talk held through a pause stays open until it is released", () => {
@@ -86,11 +90,40 @@ describe("vad: short commands and a held key", () => {
     v.feed(noise(0.5, 0.001));
     v.force();
     const during = v.feed(cat(voice(0.4), noise(2.0, 0.001), voice(0.4)));
-    expect(during).toEqual([]); // 2 s of silence while held ends nothing
+    expect(kinds(during)).toEqual([]); // 2 s of silence while held ends nothing
     const end = v.flush();
     expect(end?.type).toBe("end");
     expect((end as { audio: Float32Array }).audio.length / RATE).toBeGreaterThan(2.8);
     // released, the level-driven VAD is back: silence ends the next command
-    expect(v.feed(cat(voice(0.5), noise(1.2, 0.001))).map((e) => e.type)).toEqual(["start", "end"]);
+    expect(kinds(v.feed(cat(voice(0.5), noise(1.2, 0.001))))).toEqual(["start", "end"]);
+  });
+});
+
+describe("vad: pauses", () => {
+  const prefixOf = (a: Float32Array, b: Float32Array) => a.length <= b.length && a.every((x, i) => x === b[i]);
+
+  it("hands on the command so far once its voice pauses, and then the whole command", () => {
+    const events = new Vad().feed(cat(noise(0.5, 0.001), voice(1.2), noise(1.5, 0.001)));
+    expect(events.map((e) => e.type)).toEqual(["start", "pause", "end"]);
+    const [, pause, end] = events as unknown as [
+      unknown,
+      { at: number; audio: Float32Array },
+      { at: number; audio: Float32Array },
+    ];
+    expect(pause.at).toBeGreaterThan(1.7 + 0.2);
+    expect(pause.at).toBeLessThan(1.7 + 0.3); // 0.25 s of the silence: 0.35 s before the command ends
+    expect(end.at - pause.at).toBeCloseTo(0.35, 1);
+    expect(prefixOf(pause.audio, end.audio)).toBe(true); // sample for sample, as the server checks
+  });
+
+  it("pauses again only after more voice, and a held key pauses too", () => {
+    const events = new Vad().feed(cat(noise(0.5, 0.001), voice(0.6), noise(0.4, 0.001), voice(0.6), noise(1, 0.001)));
+    expect(events.map((e) => e.type)).toEqual(["start", "pause", "pause", "end"]);
+    const held = new Vad();
+    held.feed(noise(0.5, 0.001));
+    held.force();
+    expect(held.feed(noise(1, 0.001)).map((e) => e.type)).toEqual([]); // silence alone is no pause
+    expect(held.feed(cat(voice(0.6), noise(0.5, 0.001))).map((e) => e.type)).toEqual(["pause"]);
+    expect(held.flush()?.type).toBe("end");
   });
 });
