@@ -482,13 +482,18 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                     if drafted is not None and drafted[1].status_code == 200:
                         answered = drafted[1].json()
                         out["add, 1 spot, after a draft: cut", "client"].append(drafted[0])
-                        used = answered["timing"]["stt_ahead_s"] > 0
+                        used = answered["timing"]["ahead_s"] > 0
                         counted["drafts used"] += used
                         counted["drafts sent"] += 1
-                        counted["same answer"] += (answered["outcome"], answered["labels"]) == (
-                            r.json()["outcome"],
-                            r.json()["labels"],
-                        )
+                        alone = r.json()
+                        same = (answered["outcome"], answered["labels"]) == (alone["outcome"], alone["labels"])
+                        counted["same answer"] += same
+                        if not same:  # a draft answers as its audio so far is heard; a fresh hearing may differ
+                            print(
+                                f"  {u.id}: {'from its draft' if used else 'heard afresh'} "
+                                f"{answered['outcome']} {answered['labels']}, alone {alone['outcome']} {alone['labels']}",
+                                flush=True,
+                            )
             rss = max(rss, peak_rss_mb(server.process.pid)) if rss == rss else peak_rss_mb(server.process.pid)
         finally:
             server.process.terminate()

@@ -1,5 +1,5 @@
-"""Drafts: a command's audio heard while its voice closes, and the command answered from that
-hearing only where nothing but silence followed. Real WAVs, real faster-whisper, real SQLite."""
+"""Drafts: a command's audio understood while its voice closes, and the command answered from that
+only where nothing but silence followed, in the same room. Real WAVs, real faster-whisper, real SQLite."""
 
 import io
 import json
@@ -57,9 +57,23 @@ def test_a_command_that_only_silence_followed_is_answered_from_its_draft(client,
     body = post(client, wav_of(closed), "add", u.pointer, draft_id=draft["draft_id"]).json()
     assert body["outcome"] == "created" and body["labels"] == ["tissue box"]
     assert body["transcript"] == draft["transcript"]
-    assert body["timing"]["stt_ahead_s"] == pytest.approx(draft["heard_s"])
-    # the recogniser's time left the wait: what is left of speech to text is the other readings'
-    assert body["timing"]["stt_s"] < draft["heard_s"]
+    timing = body["timing"]
+    # understood whole in the closing silence: all of speech to text and extraction was done ahead
+    assert timing["ahead_s"] > 0 and timing["ahead_s"] == pytest.approx(timing["stt_s"] + timing["extract_s"])
+
+
+def test_a_draft_made_in_another_room_or_pointing_elsewhere_is_not_used(client, room):
+    u = utterance("u01_enus")
+    so_far = pcm("u01_enus")
+    closed = wav_of(np.concatenate([so_far, quiet(0.4)]))
+    draft = send_draft(client, so_far, "add", u.pointer).json()
+    client.post("/v1/labels", json={"name": "piano", "position": {"x": 3, "y": 0, "z": 3}}).raise_for_status()
+    moved_room = post(client, closed, "add", u.pointer, draft_id=draft["draft_id"]).json()
+    assert moved_room["outcome"] == "created" and moved_room["timing"]["ahead_s"] == 0.0
+    draft = send_draft(client, so_far, "add", u.pointer).json()
+    two_spots = u.pointer + [dict(p, t=p["t"] + 10, x=p["x"] + 1.5) for p in u.pointer]
+    elsewhere = post(client, closed, "add", two_spots, draft_id=draft["draft_id"], dry_run=True).json()
+    assert elsewhere["timing"]["ahead_s"] == 0.0
 
 
 def test_a_draft_whose_voice_went_on_is_not_used(client, room):
@@ -69,7 +83,7 @@ def test_a_draft_whose_voice_went_on_is_not_used(client, room):
     draft = send_draft(client, whole[: len(whole) // 2], "add", u.pointer[: len(u.pointer) // 2]).json()
     body = post(client, wav_of(whole), "add", u.pointer, draft_id=draft["draft_id"]).json()
     assert body["outcome"] == "created" and body["labels"] == ["tissue box"]
-    assert body["timing"]["stt_ahead_s"] == 0.0 and body["timing"]["stt_s"] > 0
+    assert body["timing"]["ahead_s"] == 0.0 and body["timing"]["stt_s"] > 0
 
 
 def test_a_draft_serves_one_command_of_its_own_mode(client, room):
@@ -78,11 +92,11 @@ def test_a_draft_serves_one_command_of_its_own_mode(client, room):
     closed = wav_of(np.concatenate([so_far, quiet(0.3)]))
     draft = send_draft(client, so_far, "add", u.pointer).json()
     other_mode = post(client, closed, "take", u.pointer, draft_id=draft["draft_id"]).json()
-    assert other_mode["timing"]["stt_ahead_s"] == 0.0
+    assert other_mode["timing"]["ahead_s"] == 0.0
     again = post(client, closed, "add", u.pointer, draft_id=draft["draft_id"]).json()  # taken once, then gone
-    assert again["outcome"] == "created" and again["timing"]["stt_ahead_s"] == 0.0
+    assert again["outcome"] == "created" and again["timing"]["ahead_s"] == 0.0
     unknown = post(client, closed, "add", u.pointer, draft_id="00000000-0000-4000-8000-000000000000").json()
-    assert unknown["outcome"] == "created" and unknown["timing"]["stt_ahead_s"] == 0.0
+    assert unknown["outcome"] == "created" and unknown["timing"]["ahead_s"] == 0.0
 
 
 def test_a_keyword_command_is_answered_from_its_draft(client, room):
@@ -94,7 +108,7 @@ def test_a_keyword_command_is_answered_from_its_draft(client, room):
     so_far = pcm("u16_enus")
     draft = send_draft(client, so_far, "delete", u.pointer).json()
     body = post(client, wav_of(np.concatenate([so_far, quiet(0.35)])), "delete", u.pointer, draft_id=draft["draft_id"])
-    assert body.json()["outcome"] == "deleted" and body.json()["timing"]["stt_ahead_s"] > 0
+    assert body.json()["outcome"] == "deleted" and body.json()["timing"]["ahead_s"] > 0
 
 
 DRAFT_CASES = {"unknown mode", "request not JSON", "NaN in pointer", "times not increasing", "too many samples"}
@@ -115,17 +129,20 @@ def test_bad_drafts_are_problems_and_keep_nothing(client, room, name, wav, reque
 
 
 def test_drafts_are_forgotten_after_their_time():
+    from mrpos.backend.inference.audio import Audio
+    from mrpos.backend.inference.listen import Understood
     from mrpos.backend.services.drafts import Drafts
 
     now = [0.0]
     drafts = Drafts(ttl_s=10.0, clock=lambda: now[0])
-    hearing = object()  # a draft's hearing is held, never looked into, by the drafts
-    first = drafts.keep("hololens-1", "add", hearing, 0.2)
-    drafts.keep("hololens-1", "add", hearing, 0.2)  # the voice went on
-    assert drafts.take("hololens-1", first.id, "add") is None  # replaced
-    kept = drafts.keep("hololens-1", "add", hearing, 0.2)
-    assert drafts.take("phone-1", kept.id, "add") is None  # another token's
-    assert drafts.take("hololens-1", kept.id, "add") is kept
-    stale = drafts.keep("hololens-1", "add", hearing, 0.2)
+    audio = Audio(np.zeros(RATE, np.float32), RATE, 1)
+    understood = Understood("take", 0.1)
+    first = drafts.keep("hololens-1", "take", audio, understood)
+    drafts.keep("hololens-1", "take", audio, understood)  # the voice went on
+    assert drafts.take("hololens-1", first.id, "take") is None  # replaced
+    kept = drafts.keep("hololens-1", "take", audio, understood)
+    assert drafts.take("phone-1", kept.id, "take") is None  # another token's
+    assert drafts.take("hololens-1", kept.id, "take") is kept
+    stale = drafts.keep("hololens-1", "take", audio, understood)
     now[0] = 10.0
-    assert drafts.take("hololens-1", stale.id, "add") is None
+    assert drafts.take("hololens-1", stale.id, "take") is None

@@ -42,8 +42,8 @@ def test_add_one_beacon(client, room):
     [b] = body["beacons"]
     assert b["label_id"] == room["tissue box"]["id"] and b["created_by"] == "hololens-1"
     assert_at_truth(b, utterance("u01_enus").truth[0])
-    timing = {"voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "total_s", "stt_ahead_s"}
-    assert set(body["timing"]) == timing and body["timing"]["stt_ahead_s"] == 0.0  # no draft was sent
+    timing = {"voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "total_s", "ahead_s"}
+    assert set(body["timing"]) == timing and body["timing"]["ahead_s"] == 0.0  # no draft was sent
     assert body["timing"]["voice_heard_s"] is None  # measured in study trials only
     assert body["timing"]["total_s"] >= body["timing"]["stt_s"] > 0
     assert [x["id"] for x in client.get("/v1/beacons").json()] == [b["id"]]

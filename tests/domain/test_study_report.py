@@ -28,7 +28,7 @@ def metrics(time_s, adds, errors, commands=()):
 
 def said(k: int) -> tuple[HeardCommand, ...]:
     """One spoken Stage 1 command: voice 4 + 0.1 k s, STT 0.3, extraction 0.8, clustering 0.01."""
-    timing = CommandTiming(4.0 + 0.1 * k, 3.8, 0.3, 0.8, 0.01, 1.2)
+    timing = CommandTiming(4.0 + 0.1 * k, 3.8, 0.3, 0.8, 0.01, 1.2, 0.0)
     return (HeardCommand("add", "created", "c1", "make one here facing the tissue box", None, ("tissue box",), timing),)
 
 
@@ -142,8 +142,21 @@ def test_a_report_writes_what_a_statistics_package_and_a_person_read(tmp_path):
 
     commands = read(tmp_path / "commands.csv")
     assert len(commands) == 6 and commands[0]["labels"] == "tissue box" and commands[0]["stt_s"] == "0.3"
+    assert commands[0]["ahead_s"] == "0"  # understood after its voice: no draft
     breakdown = {r["participant"]: r for r in read(tmp_path / "time_breakdown.csv")}
     assert float(breakdown["P03"]["generation_s"]) == pytest.approx(4.2 + 0.3 + 0.8 + 0.01)
     assert breakdown["P03"]["voice_heard_s"] == "3.8" and breakdown["P03"]["commands"] == "1"
     summary_gen = {(r["stage"], r["condition"], r["metric"]): r for r in read(tmp_path / "summary.csv")}
     assert int(summary_gen["Stage 1", "manual", "generation_s"]["n"]) == 0  # manual placements are not timed
+
+
+def test_what_a_draft_did_within_the_voice_is_not_counted_twice():
+    """A command understood from its draft did its speech to text and extraction in the voice's
+    closing silence, which voice_s already holds: the paper's measure counts that time once."""
+    drafted = CommandTiming(2.6, None, 0.25, 0.15, 0.001, 0.02, 0.4)
+    after = CommandTiming(2.6, None, 0.25, 0.15, 0.001, 0.42, 0.0)
+    assert drafted.generation_s == pytest.approx(2.6 + 0.001)
+    assert after.generation_s == pytest.approx(2.6 + 0.25 + 0.15 + 0.001)
+    both = CommandBreakdown.of([HeardCommand("add", "created", None, timing=t) for t in (drafted, after)])
+    assert both is not None and both.ahead_s == pytest.approx(0.4)
+    assert both.generation_s == pytest.approx(drafted.generation_s + after.generation_s)

@@ -122,3 +122,19 @@ def test_version_1_beacon_created_is_upcast_when_read_and_replayed(db_path, stor
     # the stored row is untouched: upcasting happens on read, history is never rewritten
     with sqlite3.connect(db_path) as c:
         assert c.execute("SELECT schema_version FROM events WHERE stream_id = ?", (beacon_id,)).fetchone() == (1,)
+
+
+def test_version_1_command_heard_reads_as_heard_after_its_voice():
+    """CommandHeard v1 predates drafts: its timing reads with nothing done ahead of the voice."""
+    from mrpos.backend.domain import payloads
+    from mrpos.backend.domain.events import EventType
+    from mrpos.backend.domain.upcasting import upcast
+
+    timing = {"voice_s": 2.5, "voice_heard_s": None, "stt_s": 0.3, "extract_s": 0.1, "clustering_s": 0, "total_s": 0.5}
+    v1 = {"mode": "add", "outcome": "created", "transcript": "one here facing the door", "timing": timing}
+    version, v2 = upcast("CommandHeard", 1, v1)
+    assert version == 2 and v2["timing"]["ahead_s"] == 0.0
+    heard = payloads.decode(EventType.COMMAND_HEARD, v2)
+    assert heard.timing is not None and heard.timing.generation_s == pytest.approx(2.5 + 0.3 + 0.1)
+    untimed = {"mode": "go", "outcome": "ignored", "transcript": "go"}  # recorded before commands were timed
+    assert upcast("CommandHeard", 1, untimed) == (2, untimed)

@@ -51,7 +51,7 @@ describe("the desktop page", () => {
     expect(answer.outcome).toBe("created");
     expect(answer.labels).toEqual(["tissue box"]);
     // heard in the closing silence from the draft the pause sent, and answered from it
-    expect(answer.timing.stt_ahead_s).toBeGreaterThan(0);
+    expect(answer.timing.ahead_s).toBeGreaterThan(0);
     const { d, yaw } = atTruth(answer.beacons[0], c.truth[0]);
     expect(d).toBeLessThan(0.05);
     expect(yaw).toBeLessThan(3);

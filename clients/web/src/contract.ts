@@ -201,13 +201,13 @@ export interface paths {
         put?: never;
         /**
          * Draft Command
-         * @description A command's audio so far, heard while its voice closes: nothing is recorded.
+         * @description A command's audio so far, understood while its voice closes: nothing is recorded.
          *
          *     A client that ends a command after a stretch of silence sends the audio as the silence begins,
-         *     then the command itself with the draft's id; the command is answered from this hearing when
-         *     its audio is this audio and then only silence (otherwise it is heard afresh), so the
-         *     recogniser's time is spent while the person is quiet, not while they wait. The latest draft
-         *     of a token is kept, for ``expires_in_s``.
+         *     then the command itself with the draft's id; the command is answered from this understanding
+         *     when its audio is this audio and then only silence, in the same room, pointing at as many
+         *     spots (otherwise it is heard afresh), so the models' time is spent while the person is quiet,
+         *     not while they wait. The latest draft of a token is kept, for ``expires_in_s``.
          */
         post: operations["draft_command_v1_interactions_drafts_post"];
         delete?: never;
@@ -1076,6 +1076,8 @@ export interface components {
          *     steps — the paper's Table V (voice, STT, LLM, clustering).
          */
         CommandTiming: {
+            /** Ahead S */
+            ahead_s: number;
             /** Clustering S */
             clustering_s: number;
             /** Extract S */
@@ -1167,7 +1169,7 @@ export interface components {
             expires_in_s: number;
             /**
              * Heard S
-             * @description what hearing it cost the server
+             * @description what understanding it cost the server
              */
             heard_s: number;
             /**
@@ -2551,18 +2553,18 @@ export interface components {
         /** Timing */
         Timing: {
             /**
+             * Ahead S
+             * @description of stt_s and extract_s, what was done on the command's draft while its voice closed (POST /v1/interactions/drafts), before total_s began; 0: no draft was used
+             * @default 0
+             */
+            ahead_s: number;
+            /**
              * Clustering S
              * @description clustering and pose calculation
              */
             clustering_s: number;
             /** Extract S */
             extract_s: number;
-            /**
-             * Stt Ahead S
-             * @description speech to text done on the command's draft while the voice was closing, before total_s began (0: no draft was used)
-             * @default 0
-             */
-            stt_ahead_s: number;
             /** Stt S */
             stt_s: number;
             /**

@@ -108,7 +108,7 @@ class DraftRequest(_In):
 class DraftResult(_Out):
     draft_id: UUID = Field(description="send it as the command's draft_id (POST /v1/interactions)")
     transcript: str = Field(description="what the audio so far was heard as")
-    heard_s: float = Field(description="what hearing it cost the server")
+    heard_s: float = Field(description="what understanding it cost the server")
     expires_in_s: float = Field(description="after this the draft is forgotten and the command heard afresh")
 
 
@@ -155,10 +155,10 @@ class Timing(BaseModel):
     extract_s: float
     clustering_s: float = Field(description="clustering and pose calculation")
     total_s: float = Field(description="server time from receiving the command to answering it")
-    stt_ahead_s: float = Field(
+    ahead_s: float = Field(
         0.0,
-        description="speech to text done on the command's draft while the voice was closing, before total_s "
-        "began (0: no draft was used)",
+        description="of stt_s and extract_s, what was done on the command's draft while its voice closed "
+        "(POST /v1/interactions/drafts), before total_s began; 0: no draft was used",
     )
 
 

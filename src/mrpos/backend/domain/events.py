@@ -59,6 +59,7 @@ UNDOABLE = frozenset({StreamType.LABEL, StreamType.BEACON})
 # The payload schema each event type is written with today; older ones are upcast on read.
 CURRENT_SCHEMA: dict[str, int] = {t.value: 1 for t in EventType}
 CURRENT_SCHEMA[EventType.BEACON_CREATED] = 2
+CURRENT_SCHEMA[EventType.COMMAND_HEARD] = 2
 
 
 @dataclass(frozen=True, slots=True)

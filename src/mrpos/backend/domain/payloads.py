@@ -264,11 +264,14 @@ class CommandTiming:
     extract_s: float  # the paper's "LLM": finding the places in what was heard
     clustering_s: float
     total_s: float  # the server's, from receiving the command to answering it
+    # of stt_s and extract_s, what was done on the command's draft while its voice closed (within
+    # voice_s, before total_s); 0: no draft was used (CommandHeard v1, before drafts, reads as 0)
+    ahead_s: float
 
     @property
     def generation_s(self) -> float:
-        """The paper's measure for a spoken command: its voice plus the processing."""
-        return self.voice_s + self.stt_s + self.extract_s + self.clustering_s
+        """The paper's measure for a spoken command: its voice plus the processing after it."""
+        return self.voice_s + self.stt_s + self.extract_s + self.clustering_s - self.ahead_s
 
 
 @dataclass(frozen=True, slots=True)

@@ -125,7 +125,7 @@ class TestRow:
     p_holm: float | None = None
 
 
-BREAKDOWN = ("voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "generation_s", "server_s")
+BREAKDOWN = ("voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "generation_s", "server_s", "ahead_s")
 
 
 def scheme(s: SheetRow) -> str:

@@ -262,10 +262,11 @@ class CommandBreakdown:
     extract_s: float
     clustering_s: float
     server_s: float
+    ahead_s: float = 0.0  # of stt_s and extract_s, what drafts did within voice_s
 
     @property
     def generation_s(self) -> float:
-        return self.voice_s + self.stt_s + self.extract_s + self.clustering_s
+        return self.voice_s + self.stt_s + self.extract_s + self.clustering_s - self.ahead_s
 
     @classmethod
     def of(cls, commands: Sequence[HeardCommand]) -> CommandBreakdown | None:
@@ -281,6 +282,7 @@ class CommandBreakdown:
             sum(t.extract_s for t in timed),
             sum(t.clustering_s for t in timed),
             sum(t.total_s for t in timed),
+            sum(t.ahead_s for t in timed),
         )
 
 

@@ -26,9 +26,16 @@ def _beacon_created_v1_to_v2(p: Payload) -> Payload:
     }
 
 
+def _command_heard_v1_to_v2(p: Payload) -> Payload:
+    """v2's timing says what a draft did ahead of the voice's end (ahead_s); v1 had no drafts."""
+    timing = p.get("timing")
+    return p if timing is None else {**p, "timing": {**timing, "ahead_s": 0.0}}
+
+
 # (event type, from version) -> function giving the payload at from version + 1
 UPCASTERS: dict[tuple[str, int], Callable[[Payload], Payload]] = {
     ("BeaconCreated", 1): _beacon_created_v1_to_v2,
+    ("CommandHeard", 1): _command_heard_v1_to_v2,
 }
 
 

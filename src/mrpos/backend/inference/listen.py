@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from ..domain.state import LabelState
 from ..settings import Settings
 from . import intent, keywords
-from .audio import Audio, only_silence_after
+from .audio import Audio
 from .command import OUT_OF_TIME, Command, Kind
 from .extract import Extraction
 from .hearing import Hearing
@@ -76,33 +76,13 @@ class Listener:
     def __init__(self, models: Models, settings: Settings):
         self.models, self.settings = models, settings
 
-    def hearing(
-        self, audio: Audio, labels: list[LabelState], pointed: int | None, ahead: Hearing | None = None
-    ) -> Hearing:
+    def hearing(self, audio: Audio, labels: list[LabelState], pointed: int | None) -> Hearing:
         """The first model's hearing of a command naming places: prompted with the room's names,
         and read with a beam when the pointer says it names several (a beam hears more, at about
-        0.15-0.25 s more a reading on 2 cores, which a command whose time is per place can afford).
-
-        ``ahead``: a hearing made while the voice was closing (a draft): taken instead when it
-        heard this audio's start, read the same way, and only silence followed."""
+        0.15-0.25 s more a reading on 2 cores, which a command whose time is per place can afford)."""
         several = pointed is not None and pointed >= 2
         beam = self.settings.stt_beam_size_several if several else None
-        return self._heard(audio, stt_prompt(labels), beam, ahead)
-
-    def keyword_hearing(self, audio: Audio, ahead: Hearing | None = None) -> Hearing:
-        """The first model's hearing of a keyword command: unprompted, since a prompt naming the
-        keyword would make whisper write it into any sound."""
-        return self._heard(audio, None, None, ahead)
-
-    def _heard(self, audio: Audio, prompt: str | None, beam: int | None, ahead: Hearing | None) -> Hearing:
-        if (
-            ahead is not None
-            and ahead.stt is self.models.stt
-            and (ahead.prompt, ahead.beam_size) == (prompt, beam)
-            and only_silence_after(ahead.audio, audio)
-        ):
-            return replace(ahead, started=time.perf_counter())  # the command's time counts from now
-        return Hearing.of(self.models.stt, audio, prompt, beam)
+        return Hearing.of(self.models.stt, audio, stt_prompt(labels), beam)
 
     def places(
         self,
@@ -157,12 +137,10 @@ class Listener:
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
 
-    def keyword(self, keyword: str, audio: Audio, hearing: Hearing | None = None) -> Understood:
-        """Whether ``keyword`` (take, go, delete, yes) was said as a command; ``hearing``: the first
-        model's hearing of this audio, when already made (keyword_hearing)."""
+    def keyword(self, keyword: str, audio: Audio) -> Understood:
+        """Whether ``keyword`` (take, go, delete) was said as a command."""
         started = time.perf_counter()
-        first = self.keyword_hearing(audio) if hearing is None else hearing
-        command = Command(first, Kind.KEYWORD, self.models, started=started)
+        command = Command(Hearing.of(self.models.stt, audio, None), Kind.KEYWORD, self.models, started=started)
         judged = keywords.judge(keyword, command)
         command.answered()
         notes = [OUT_OF_TIME] if command.out_of_time else []

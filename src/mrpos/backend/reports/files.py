@@ -60,15 +60,15 @@ def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
     commands = _write(
         out / "commands.csv",
         ["participant", "condition", "stage", "order", "k", "mode", "outcome", "transcript", "reason", "labels"]
-        + ["voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "server_s"],
+        + ["voice_s", "voice_heard_s", "stt_s", "extract_s", "clustering_s", "server_s", "ahead_s"],
         [
             [t.participant, t.condition, t.stage, t.order, k, c.mode, c.outcome, c.transcript, c.reason or ""]
             + ["|".join(c.labels)]
             + (
                 [c.timing.voice_s, as_nan(c.timing.voice_heard_s), c.timing.stt_s, c.timing.extract_s]
-                + [c.timing.clustering_s, c.timing.total_s]
+                + [c.timing.clustering_s, c.timing.total_s, c.timing.ahead_s]
                 if c.timing
-                else [""] * 6
+                else [""] * 7
             )
             for t in trials
             for k, c in enumerate(t.commands, start=1)
@@ -79,7 +79,7 @@ def _commands(out: Path, trials: Sequence[TrialRow]) -> list[Path]:
         ["participant", "condition", "stage", "order", "commands", *BREAKDOWN],
         [
             [t.participant, t.condition, t.stage, t.order, b.commands, b.voice_s, as_nan(b.voice_heard_s), b.stt_s]
-            + [b.extract_s, b.clustering_s, b.generation_s, b.server_s]
+            + [b.extract_s, b.clustering_s, b.generation_s, b.server_s, b.ahead_s]
             for t in trials
             if (b := t.metrics.breakdown) is not None
         ],

@@ -23,7 +23,6 @@ from ..domain.study import ANSWER_MODE, REFUSED
 from ..inference import extract, keywords
 from ..inference.audio import Audio
 from ..inference.command import OUT_OF_TIME
-from ..inference.hearing import Hearing
 from ..inference.keywords import Verdict
 from ..inference.listen import Listener, Understood
 from ..inference.models import Models
@@ -33,7 +32,7 @@ from ..store import queries
 from ..store.event_store import EventStore, Tx
 from . import beacons, navigations, studies
 from .asks import Asks, Question
-from .drafts import Draft
+from .drafts import Draft, Drafts
 from .robots import RobotRegistry
 
 LAST_SAMPLES = 5  # 0.5 s at 10 Hz: where the pointer rested as the command ended
@@ -68,8 +67,9 @@ class Timing:
     extract_s: float = 0.0
     clustering_s: float = 0.0
     total_s: float = 0.0
-    # speech to text done on the command's draft while its voice was closing: before total_s began
-    stt_ahead_s: float = 0.0
+    # of stt_s and extract_s, what was done on the command's draft while its voice closed (within
+    # voice_s, before total_s began): all of it where the command was answered from its draft
+    ahead_s: float = 0.0
 
 
 @dataclass
@@ -88,11 +88,6 @@ class Result:
     notes: list[str] = field(default_factory=list)  # how the speech was read: second model, rescored names
     question: Question | None = None  # outcome asked: what was asked, until when
     answers: Question | None = None  # the question this yes answered (its command was the Add or Edit)
-
-
-def _ahead_s(hearing: Hearing, draft: Draft | None) -> float:
-    """What the draft's hearing cost, where the command is answered from it."""
-    return draft.heard_s if draft is not None and hearing.encoded is draft.hearing.encoded else 0.0
 
 
 def busy(notes: list[str]) -> str:
@@ -178,9 +173,11 @@ class Interactions:
                 if answered is not None:
                     return answered
             return self._places(mode, listener, audio, labels, samples, beacon_id, dry_run, timing, capture, draft)
-        hearing = listener.keyword_hearing(audio, None if draft is None else draft.hearing)
-        timing.stt_ahead_s = _ahead_s(hearing, draft)
-        heard = listener.keyword(mode.value, audio, hearing)
+        if draft is not None and draft.stands_for(audio):
+            heard = draft.understood
+            timing.ahead_s = heard.stt_s
+        else:
+            heard = listener.keyword(mode.value, audio)
         timing.stt_s = heard.stt_s
         return self._keyword(mode, heard, live, beacon_id, samples, timing, robot_id)
 
@@ -202,9 +199,11 @@ class Interactions:
         clusters = cluster(samples, self.settings.d_th)
         timing.clustering_s = time.perf_counter() - t0
         pointed = dwells(clusters)
-        hearing = listener.hearing(audio, labels, pointed, None if draft is None else draft.hearing)
-        timing.stt_ahead_s = _ahead_s(hearing, draft)
-        heard = listener.places(audio, labels, pointed, hearing=hearing)
+        if draft is not None and draft.stands_for(audio, labels, pointed):
+            heard = draft.understood
+            timing.ahead_s = heard.stt_s + heard.extract_s
+        else:
+            heard = listener.places(audio, labels, pointed)
         extraction = heard.extraction
         assert extraction is not None
         text = heard.transcript
@@ -280,19 +279,18 @@ class Interactions:
             return Plan(replace(base, outcome=Outcome.ASKED, candidates=candidates, question=q, reason=q.line()))
         return Plan(commit=_recorder(mode, base, candidates, taken))
 
-    def draft(self, mode: Mode, audio: Audio, samples: list[Sample]) -> Hearing:
-        """The first model's hearing of a command's audio so far, read as the command itself will
-        be read if only silence follows (an add or edit with a question open is first heard for its
-        yes, unprompted, and that hearing is not drafted)."""
+    def draft(self, drafts: Drafts, mode: Mode, audio: Audio, samples: list[Sample]) -> Draft:
+        """A command's audio so far understood as the command itself is if only silence follows,
+        kept for the actor in ``drafts`` (an add or edit with a question open is first heard for
+        its yes; that hearing is not drafted)."""
         listener = Listener(self.models, self.settings)
-        if mode in (Mode.ADD, Mode.EDIT):
-            with self.store.read() as tx:
-                labels = queries.list_labels(tx.conn)
-            hearing = listener.hearing(audio, labels, dwells(cluster(samples, self.settings.d_th)))
-        else:
-            hearing = listener.keyword_hearing(audio)
-        hearing.reading(hearing.prompt)  # the reading every command needs: decoded now, in the silence
-        return hearing
+        if mode not in (Mode.ADD, Mode.EDIT):
+            return drafts.keep(self.actor, mode.value, audio, listener.keyword(mode.value, audio))
+        with self.store.read() as tx:
+            labels = queries.list_labels(tx.conn)
+        pointed = dwells(cluster(samples, self.settings.d_th))
+        understood = listener.places(audio, labels, pointed)
+        return drafts.keep(self.actor, mode.value, audio, understood, labels, pointed)
 
     def _answer(self, mode: Mode, listener: Listener, audio: Audio, timing: Timing) -> Plan | None:
         """The answer to the open question: a yes records what was asked; anything else drops the
@@ -434,7 +432,7 @@ def heard_in_trial(tx: Tx, result: Result) -> Result:
     # a yes is no command of its own: the one it answers was recorded (and counted) when asked
     mode = ANSWER_MODE if result.answers is not None else result.mode.value
     t = result.timing
-    timing = P.CommandTiming(t.voice_s, t.voice_heard_s, t.stt_s, t.extract_s, t.clustering_s, t.total_s)
+    timing = P.CommandTiming(t.voice_s, t.voice_heard_s, t.stt_s, t.extract_s, t.clustering_s, t.total_s, t.ahead_s)
     labels = tuple(result.labels)
     heard = P.CommandHeard(mode, result.outcome.value, result.transcript, result.reason, beacon_ids, labels, timing)
     studies.heard(tx, heard)

@@ -248,23 +248,23 @@ async def draft_command(
     actor: Editor,
     req: Annotated[Json[DraftRequest], Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}]}")],
 ) -> DraftResult:
-    """A command's audio so far, heard while its voice closes: nothing is recorded.
+    """A command's audio so far, understood while its voice closes: nothing is recorded.
 
     A client that ends a command after a stretch of silence sends the audio as the silence begins,
-    then the command itself with the draft's id; the command is answered from this hearing when
-    its audio is this audio and then only silence (otherwise it is heard afresh), so the
-    recogniser's time is spent while the person is quiet, not while they wait. The latest draft
-    of a token is kept, for ``expires_in_s``.
+    then the command itself with the draft's id; the command is answered from this understanding
+    when its audio is this audio and then only silence, in the same room, pointing at as many
+    spots (otherwise it is heard afresh), so the models' time is spent while the person is quiet,
+    not while they wait. The latest draft of a token is kept, for ``expires_in_s``.
     """
 
     def work() -> DraftResult:
         samples = _pointer(settings, req)
         clip = _audio(settings, audio)
         started = time.perf_counter()
-        hearing = svc.Interactions(store, models, settings).draft(req.mode, clip, samples)
-        d = drafts.keep(actor.name, req.mode.value, hearing, time.perf_counter() - started)
+        d = svc.Interactions(store, models, settings, actor=actor.name).draft(drafts, req.mode, clip, samples)
+        heard_s = time.perf_counter() - started
         return DraftResult(
-            draft_id=UUID(d.id), transcript=hearing.transcript, heard_s=d.heard_s, expires_in_s=drafts.ttl_s
+            draft_id=UUID(d.id), transcript=d.understood.transcript, heard_s=heard_s, expires_in_s=drafts.ttl_s
         )
 
     return await turns.run(actor.name, work)
