@@ -373,26 +373,32 @@ def burn(stop) -> None:
 
 # The web page's closing silence (clients/web/src/vad.ts): it sends the command so far once the
 # voice has been quiet for 0.25 s (the draft) and ends the command at 0.6 s.
-DRAFT_LEAD_S = 0.6 - 0.25
+PAUSE_S, SILENCE_S = 0.25, 0.6
+DRAFT_LEAD_S = SILENCE_S - PAUSE_S
 
 
-def closed(wav: bytes) -> tuple[bytes, bytes]:
-    """A recording as the page sends it with a draft: the audio so far (the recording, which ends
-    as its voice does), and the command, that audio and then DRAFT_LEAD_S more of the room's
-    hush (noise at the level of the recording's quieter end, no voice)."""
-    with wave.open(io.BytesIO(wav)) as w:
-        assert (w.getnchannels(), w.getsampwidth()) == (1, 2), "the corpora are 16-bit mono"
-        rate, pcm = w.getframerate(), np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
-    edge = max(1, rate // 20)
-    level = min(float(np.sqrt(np.mean(part.astype(float) ** 2))) for part in (pcm[:edge], pcm[-edge:]))
-    hush = np.random.default_rng(len(pcm)).normal(0, max(level, 1.0), int(DRAFT_LEAD_S * rate))
+def _wav(rate: int, pcm: np.ndarray) -> bytes:
     out = io.BytesIO()
     with wave.open(out, "wb") as w:
         w.setnchannels(1)
         w.setsampwidth(2)
         w.setframerate(rate)
-        w.writeframes(np.concatenate([pcm, np.clip(hush, -32768, 32767).astype("<i2")]).tobytes())
-    return wav, out.getvalue()
+        w.writeframes(pcm.astype("<i2").tobytes())
+    return out.getvalue()
+
+
+def closed(wav: bytes) -> tuple[bytes, bytes]:
+    """A recording as the page sends it, its voice ending where the recording does: the draft
+    (the recording and PAUSE_S of the room's hush) and the command (the same, and the rest of
+    SILENCE_S). The hush is noise at the level of the recording's quieter end: no voice."""
+    with wave.open(io.BytesIO(wav)) as w:
+        assert (w.getnchannels(), w.getsampwidth()) == (1, 2), "the corpora are 16-bit mono"
+        rate, pcm = w.getframerate(), np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
+    edge = max(1, rate // 20)
+    level = min(float(np.sqrt(np.mean(part.astype(float) ** 2))) for part in (pcm[:edge], pcm[-edge:]))
+    hush = np.random.default_rng(len(pcm)).normal(0, max(level, 1.0), int(SILENCE_S * rate))
+    hush = np.clip(hush, -32768, 32767).astype("<i2")
+    return _wav(rate, np.concatenate([pcm, hush[: int(PAUSE_S * rate)]])), _wav(rate, np.concatenate([pcm, hush]))
 
 
 def with_draft(c: httpx.Client, wav: bytes, request: dict) -> tuple[float, httpx.Response]:
@@ -489,11 +495,9 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                         same = (answered["outcome"], answered["labels"]) == (alone["outcome"], alone["labels"])
                         counted["same answer"] += same
                         if not same:  # a draft answers as its audio so far is heard; a fresh hearing may differ
-                            print(
-                                f"  {u.id}: {'from its draft' if used else 'heard afresh'} "
-                                f"{answered['outcome']} {answered['labels']}, alone {alone['outcome']} {alone['labels']}",
-                                flush=True,
-                            )
+                            how = "from its draft" if used else "heard afresh"
+                            got = f"{answered['outcome']} {answered['labels']}"
+                            print(f"  {u.id}: {how} {got}, alone {alone['outcome']} {alone['labels']}", flush=True)
             rss = max(rss, peak_rss_mb(server.process.pid)) if rss == rss else peak_rss_mb(server.process.pid)
         finally:
             server.process.terminate()
