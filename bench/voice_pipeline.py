@@ -167,7 +167,16 @@ def load_sets(names: list[str], corpus: Path) -> dict[str, list[SpeechSet]]:
     return out
 
 
-def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Settings, strategies: list[str], dump=None):
+def evaluate(
+    sets: dict[str, list[SpeechSet]],
+    models: Models,
+    settings: Settings,
+    strategies: list[str],
+    dump=None,
+    closing: float = 0.0,
+):
+    """``closing``: seconds of the room's hush after each recording (hushed), as a client sends
+    the silence that ended the command."""
     listener = Listener(models, settings)
     acc = defaultdict(lambda: defaultdict(int))  # (group, strategy) -> counters
     stage = defaultdict(list)  # (stage, n places) -> seconds
@@ -178,7 +187,8 @@ def evaluate(sets: dict[str, list[SpeechSet]], models: Models, settings: Setting
         for s in group_sets:
             labels = room_labels(s)
             for u in s.utterances:
-                audio = decode_wav(u.wav.read_bytes(), settings.max_audio_s)
+                wav = u.wav.read_bytes()
+                audio = decode_wav(hushed(wav, closing) if closing else wav, settings.max_audio_s)
                 if u.mode in ("add", "edit"):
                     samples = pointer_samples(u)
                     t0 = time.perf_counter()
@@ -377,28 +387,23 @@ PAUSE_S, SILENCE_S = 0.25, 0.6
 DRAFT_LEAD_S = SILENCE_S - PAUSE_S
 
 
-def _wav(rate: int, pcm: np.ndarray) -> bytes:
-    out = io.BytesIO()
-    with wave.open(out, "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        w.writeframes(pcm.astype("<i2").tobytes())
-    return out.getvalue()
-
-
-def closed(wav: bytes) -> tuple[bytes, bytes]:
-    """A recording as the page sends it, its voice ending where the recording does: the draft
-    (the recording and PAUSE_S of the room's hush) and the command (the same, and the rest of
-    SILENCE_S). The hush is noise at the level of the recording's quieter end: no voice."""
+def hushed(wav: bytes, seconds: float) -> bytes:
+    """A recording and then ``seconds`` of the room's hush, as a client that cuts the voice after
+    a silence sends it: noise at the level of the recording's quieter end (no voice), the same
+    noise for the same recording, so that a shorter hush is the start of a longer one."""
     with wave.open(io.BytesIO(wav)) as w:
         assert (w.getnchannels(), w.getsampwidth()) == (1, 2), "the corpora are 16-bit mono"
         rate, pcm = w.getframerate(), np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
     edge = max(1, rate // 20)
     level = min(float(np.sqrt(np.mean(part.astype(float) ** 2))) for part in (pcm[:edge], pcm[-edge:]))
-    hush = np.random.default_rng(len(pcm)).normal(0, max(level, 1.0), int(SILENCE_S * rate))
-    hush = np.clip(hush, -32768, 32767).astype("<i2")
-    return _wav(rate, np.concatenate([pcm, hush[: int(PAUSE_S * rate)]])), _wav(rate, np.concatenate([pcm, hush]))
+    hush = np.random.default_rng(len(pcm)).normal(0, max(level, 1.0), int(SILENCE_S * rate) + int(seconds * rate))
+    return speechgen.pcm_wav(np.concatenate([pcm, np.clip(hush[: int(seconds * rate)], -32768, 32767)]), rate)
+
+
+def closed(wav: bytes) -> tuple[bytes, bytes]:
+    """A recording as the page sends it, its voice ending where the recording does: the draft
+    (the recording and PAUSE_S of hush) and the command (the same, and the rest of SILENCE_S)."""
+    return hushed(wav, PAUSE_S), hushed(wav, SILENCE_S)
 
 
 def with_draft(c: httpx.Client, wav: bytes, request: dict) -> tuple[float, httpx.Response]:
@@ -518,6 +523,13 @@ def main() -> None:
     ap.add_argument("--load", action="store_true", help="keep one core busy during the end-to-end runs")
     ap.add_argument("--dump", type=Path, help="write each development command's reading here (never held-out ones)")
     ap.add_argument("--markdown", type=Path, help="also write the tables here as Markdown (the docs' Speech page)")
+    ap.add_argument(
+        "--closing",
+        type=float,
+        default=0.0,
+        help="in-process: seconds of the room's hush after each recording, as a client sends the silence "
+        "that ended the command (the web page: 0.6; a draft: 0.25)",
+    )
     args = ap.parse_args()
     tables: list[tuple[list[tuple[str, ...]], str]] = []
 
@@ -536,7 +548,7 @@ def main() -> None:
         _ = models.llm
     load_s = time.perf_counter() - t0
     dump = open(args.dump, "w") if args.dump else None
-    acc, stage, total = evaluate(sets, models, settings, strategies, dump)
+    acc, stage, total = evaluate(sets, models, settings, strategies, dump, args.closing)
     if dump is not None:
         dump.close()
 

@@ -11,6 +11,7 @@ import pytest
 from tests.api.helpers import assert_problem, counts
 from tests.api.test_interactions import bad_requests, post
 from tests.support.corpus import utterance
+from tests.support.speechgen import pcm_wav
 
 RATE = 16_000
 
@@ -21,16 +22,6 @@ def pcm(uid: str) -> np.ndarray:
         return np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
 
 
-def wav_of(samples: np.ndarray) -> bytes:
-    buf = io.BytesIO()
-    with wave.open(buf, "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(RATE)
-        w.writeframes(samples.astype("<i2").tobytes())
-    return buf.getvalue()
-
-
 def quiet(seconds: float, seed: int = 0) -> np.ndarray:
     """A room's hush: noise some 60 dB under full scale, as the web page's microphone hears one."""
     return (np.random.default_rng(seed).normal(0, 30, int(seconds * RATE))).astype("<i2")
@@ -39,7 +30,7 @@ def quiet(seconds: float, seed: int = 0) -> np.ndarray:
 def send_draft(client, samples: np.ndarray, mode: str, pointer: list[dict]):
     return client.post(
         "/v1/interactions/drafts",
-        files={"audio": ("so-far.wav", wav_of(samples), "audio/wav")},
+        files={"audio": ("so-far.wav", pcm_wav(samples), "audio/wav")},
         data={"request": json.dumps({"mode": mode, "pointer": pointer})},
     )
 
@@ -54,7 +45,7 @@ def test_a_command_that_only_silence_followed_is_answered_from_its_draft(client,
     assert "tissue box" in draft["transcript"].lower() and draft["heard_s"] > 0 and draft["expires_in_s"] > 0
     assert counts(client) == before  # a draft records nothing
     closed = np.concatenate([so_far, quiet(0.4)])
-    body = post(client, wav_of(closed), "add", u.pointer, draft_id=draft["draft_id"]).json()
+    body = post(client, pcm_wav(closed), "add", u.pointer, draft_id=draft["draft_id"]).json()
     assert body["outcome"] == "created" and body["labels"] == ["tissue box"]
     assert body["transcript"] == draft["transcript"]
     timing = body["timing"]
@@ -65,7 +56,7 @@ def test_a_command_that_only_silence_followed_is_answered_from_its_draft(client,
 def test_a_draft_made_in_another_room_or_pointing_elsewhere_is_not_used(client, room):
     u = utterance("u01_enus")
     so_far = pcm("u01_enus")
-    closed = wav_of(np.concatenate([so_far, quiet(0.4)]))
+    closed = pcm_wav(np.concatenate([so_far, quiet(0.4)]))
     draft = send_draft(client, so_far, "add", u.pointer).json()
     client.post("/v1/labels", json={"name": "piano", "position": {"x": 3, "y": 0, "z": 3}}).raise_for_status()
     moved_room = post(client, closed, "add", u.pointer, draft_id=draft["draft_id"]).json()
@@ -81,7 +72,7 @@ def test_a_draft_whose_voice_went_on_is_not_used(client, room):
     u = utterance("u01_enus")
     whole = pcm("u01_enus")
     draft = send_draft(client, whole[: len(whole) // 2], "add", u.pointer[: len(u.pointer) // 2]).json()
-    body = post(client, wav_of(whole), "add", u.pointer, draft_id=draft["draft_id"]).json()
+    body = post(client, pcm_wav(whole), "add", u.pointer, draft_id=draft["draft_id"]).json()
     assert body["outcome"] == "created" and body["labels"] == ["tissue box"]
     assert body["timing"]["ahead_s"] == 0.0 and body["timing"]["stt_s"] > 0
 
@@ -89,7 +80,7 @@ def test_a_draft_whose_voice_went_on_is_not_used(client, room):
 def test_a_draft_serves_one_command_of_its_own_mode(client, room):
     u = utterance("u01_enus")
     so_far = pcm("u01_enus")
-    closed = wav_of(np.concatenate([so_far, quiet(0.3)]))
+    closed = pcm_wav(np.concatenate([so_far, quiet(0.3)]))
     draft = send_draft(client, so_far, "add", u.pointer).json()
     other_mode = post(client, closed, "take", u.pointer, draft_id=draft["draft_id"]).json()
     assert other_mode["timing"]["ahead_s"] == 0.0
@@ -107,7 +98,7 @@ def test_a_keyword_command_is_answered_from_its_draft(client, room):
     )
     so_far = pcm("u16_enus")
     draft = send_draft(client, so_far, "delete", u.pointer).json()
-    body = post(client, wav_of(np.concatenate([so_far, quiet(0.35)])), "delete", u.pointer, draft_id=draft["draft_id"])
+    body = post(client, pcm_wav(np.concatenate([so_far, quiet(0.35)])), "delete", u.pointer, draft_id=draft["draft_id"])
     assert body.json()["outcome"] == "deleted" and body.json()["timing"]["ahead_s"] > 0
 
 

@@ -187,10 +187,15 @@ def spoken(text: str, voice: str = "en-gb", wpm: int = 160) -> bytes:
 
 
 def to_wav(x: np.ndarray) -> bytes:
+    return pcm_wav((np.clip(x, -1, 1) * 32767).astype("<i2"))
+
+
+def pcm_wav(pcm: np.ndarray, rate: int = RATE) -> bytes:
+    """16-bit mono samples as a WAV file, sample for sample."""
     buf = io.BytesIO()
     with wave.open(buf, "wb") as w:
-        w.setnchannels(1), w.setsampwidth(2), w.setframerate(RATE)
-        w.writeframes((np.clip(x, -1, 1) * 32767).astype("<i2").tobytes())
+        w.setnchannels(1), w.setsampwidth(2), w.setframerate(rate)
+        w.writeframes(pcm.astype("<i2").tobytes())
     return buf.getvalue()
 
 

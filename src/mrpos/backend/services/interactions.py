@@ -159,7 +159,7 @@ class Interactions:
     ) -> Plan:
         """``robot_id``: the robot a Go is for; None, the fleet's rule (navigations.go).
         ``capture``: how the client cut the voice (held Talk, or voice activity alone).
-        ``draft``: the command's draft (drafts.py), heard from where only silence followed it."""
+        ``draft``: the command's draft (drafts.py), answered from where only silence followed it."""
         with self.store.read() as tx:
             labels = queries.list_labels(tx.conn)
             live = queries.list_beacons(tx.conn)
