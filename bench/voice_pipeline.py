@@ -499,6 +499,9 @@ def end_to_end(group_sets: list[SpeechSet], limit: int, load: bool, settings_env
                         alone = r.json()
                         same = (answered["outcome"], answered["labels"]) == (alone["outcome"], alone["labels"])
                         counted["same answer"] += same
+                        right = (u.expected(s.room), "preview")  # a dry run: the grammar's labels
+                        counted["right alone"] += (alone["labels"], alone["outcome"]) == right
+                        counted["right after a draft"] += (answered["labels"], answered["outcome"]) == right
                         if not same:  # a draft answers as its audio so far is heard; a fresh hearing may differ
                             how = "from its draft" if used else "heard afresh"
                             got = f"{answered['outcome']} {answered['labels']}"
@@ -648,9 +651,11 @@ def main() -> None:
         )
     drafts = e2e.get("drafts")
     if drafts:
+        n = drafts["drafts sent"]
         print(
-            f"after a draft: {drafts['drafts used']}/{drafts['drafts sent']} answered from it; "
-            f"{drafts['same answer']}/{drafts['drafts sent']} the same outcome and labels as without one"
+            f"after a draft: {drafts['drafts used']}/{n} answered from it; "
+            f"{drafts['same answer']}/{n} the same outcome and labels as without one; "
+            f"the right labels {drafts['right after a draft']}/{n} after a draft, {drafts['right alone']}/{n} without"
         )
     load_note = "another process keeping one core busy during the uvicorn runs" if args.load else "no other load"
     show(rows, f"end of speech -> answer (first {WARMUP} requests per server excluded as warm-up; {load_note})")
