@@ -138,6 +138,11 @@ def _interaction(case: Any) -> None:
     case.body["request"] = json.dumps({"mode": "add", "pointer": [], "dry_run": dry_run})
 
 
+def _draft(case: Any) -> None:
+    _audio(case)
+    case.body["request"] = json.dumps({"mode": "add", "pointer": []})
+
+
 def _study(case: Any) -> dict[str, Any] | None:
     return _get(f"/v1/studies/{case.path_parameters['study_id']}")
 
@@ -237,6 +242,7 @@ _REPAIRS: dict[tuple[str, str], Callable[[Any], None]] = {
     ("POST", "/v1/navigations/{navigation_id}/report"): _report,
     ("POST", "/v1/stt"): _audio,
     ("POST", "/v1/interactions"): _interaction,
+    ("POST", "/v1/interactions/drafts"): _draft,
     ("POST", "/v1/labels"): _names,
     ("PATCH", "/v1/labels/{label_id}"): _names,
     ("POST", "/v1/studies"): _new_study,
@@ -251,7 +257,7 @@ _REPAIRS: dict[tuple[str, str], Callable[[Any], None]] = {
 # Bodies with a file part are repaired as they are drawn: schemathesis revalidates a case that a
 # before_call hook changed, and takes any body holding binary data for schema-violating, so a repaired
 # WAV would be judged as negative data. These operations are not reached by the stateful phase.
-_AS_DRAWN = {("POST", "/v1/stt"), ("POST", "/v1/interactions")}
+_AS_DRAWN = {("POST", "/v1/stt"), ("POST", "/v1/interactions"), ("POST", "/v1/interactions/drafts")}
 
 
 def _repair(case: Any, as_drawn: bool) -> None:
