@@ -415,7 +415,9 @@ def with_draft(c: httpx.Client, wav: bytes, request: dict) -> tuple[float, httpx
     d = c.post(
         "/v1/interactions/drafts",
         files={"audio": ("so-far.wav", so_far, "audio/wav")},
-        data={"request": json.dumps({"mode": request["mode"], "pointer": request["pointer"]})},
+        data={
+            "request": json.dumps({"mode": request["mode"], "pointer": request["pointer"], "closes_in_s": DRAFT_LEAD_S})
+        },
     )
     cut = sent + DRAFT_LEAD_S
     time.sleep(max(0.0, cut - time.perf_counter()))

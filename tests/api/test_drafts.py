@@ -137,3 +137,16 @@ def test_drafts_are_forgotten_after_their_time():
     stale = drafts.keep("hololens-1", "take", audio, understood)
     now[0] = 10.0
     assert drafts.take("hololens-1", stale.id, "take") is None
+
+
+@pytest.mark.parametrize("closes_in_s", [-0.1, 2.5, "soon"])
+def test_a_draft_says_how_soon_its_voice_closes_within_reason(client, room, closes_in_s):
+    u = utterance("u01_enus")
+    before = counts(client)
+    r = client.post(
+        "/v1/interactions/drafts",
+        files={"audio": ("so-far.wav", u.wav.read_bytes(), "audio/wav")},
+        data={"request": json.dumps({"mode": "add", "pointer": u.pointer, "closes_in_s": closes_in_s})},
+    )
+    assert_problem(r, 422)
+    assert counts(client) == before

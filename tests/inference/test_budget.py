@@ -65,3 +65,9 @@ def test_work_left_undone_drifts_the_pace_back_so_it_is_tried_again():
     while pace.affordable(10, 0.25) < 10:  # 25 ms a text: near the prior again
         refusals += 1
         assert refusals < 100
+
+
+def test_a_command_heard_ahead_of_the_wait_has_that_much_more_time():
+    gate = SecondOpinionGate(0.8, ratio=1.5)
+    assert not gate.allows("places", 0.4)  # 1.0 s expected, over 0.8
+    assert gate.allows("places", 0.4, lead_s=0.35)  # understood 0.35 s before the person waits

@@ -30,9 +30,9 @@ class _Gate(SecondOpinionGate):
         self.asked: list[tuple[str, int]] = []
         self.seen: list[str] = []
 
-    def allows(self, kind, elapsed_s, places=1):
+    def allows(self, kind, elapsed_s, places=1, lead_s=0.0):
         self.asked.append((kind, places))
-        return super().allows(kind, elapsed_s, places)
+        return super().allows(kind, elapsed_s, places, lead_s)
 
     def observe(self, kind, before_s, cost_s):
         self.seen.append(kind)
@@ -78,3 +78,16 @@ def test_judging_keeps_to_the_deadline_and_says_when_it_did_not_finish():
     assert 0 < fit < 1000 and first.cut_short
     other = command.judge(_Hearing("base"))
     assert other.affords(1) == 1 and not other.cut_short  # each hearing's judging is its own
+
+
+def test_a_draft_heard_before_the_person_waits_has_that_much_more_time():
+    """A draft is understood while the voice closes: its budget counts from the end of the voice."""
+    began = time.perf_counter()
+    drafted = Command(_Hearing("tiny", started=began), budget_s=0.25, lead_s=0.35)
+    assert drafted.deadline == pytest.approx(began + 0.6)
+    gate = _Gate(budget_s=0.25)
+    models = SimpleNamespace(second_stt="base", second_gate=gate)
+    at_the_cut = Command(_Hearing("tiny"), Kind.PLACES, models, started=time.perf_counter() - 0.2)
+    assert at_the_cut.second() is None  # 0.2 s in, with 1.5 times that to come: past 0.25 s
+    ahead = Command(_Hearing("tiny"), Kind.PLACES, models, started=time.perf_counter() - 0.2, lead_s=0.35)
+    assert ahead.second() is not None  # 0.5 s of 0.6

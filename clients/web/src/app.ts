@@ -68,7 +68,7 @@ export class App {
         store.dispatch({ type: "speaking", on, onset });
         $("voice").classList.toggle("speaking", on);
       },
-      paused: (audio, trace) => commands.draft(audio, trace),
+      paused: (audio, trace, closesInS) => commands.draft(audio, trace, closesInS),
       command: (audio, trace, _cut, held) => commands.send(audio, trace, held),
     });
     const live = new Live(ctx, () => this.session.signOut());

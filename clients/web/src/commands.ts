@@ -38,12 +38,14 @@ export class Commands {
   }
 
   /** The command so far, its voice paused: sent ahead, so that the server hears it while the
-   * silence goes on. A draft only saves time: where it fails, the command is heard whole. */
-  draft(audio: Float32Array, trace: PointerTrace): void {
+   * silence goes on (``closesInS``: until the VAD ends the command). Where a draft fails, the
+   * command is heard whole. */
+  draft(audio: Float32Array, trace: PointerTrace, closesInS: number): void {
     const s = this.ctx.store.state;
     const request = s.menu.request();
     if (s.prompt.calibrating || !request || s.menu.busy) return;
-    const id = this.ctx.api.draft(encodeWav(audio), { mode: request.mode, pointer: [...trace.samples] }).then(
+    const body = { mode: request.mode, pointer: [...trace.samples], closes_in_s: closesInS };
+    const id = this.ctx.api.draft(encodeWav(audio), body).then(
       (d) => d.draft_id,
       () => null,
     );

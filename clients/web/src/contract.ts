@@ -964,7 +964,7 @@ export interface components {
             audio: string;
             /**
              * Request
-             * @description JSON: {mode, pointer: [{t,x,y,z}]}
+             * @description JSON: {mode, pointer: [{t,x,y,z}], closes_in_s?}
              */
             request: string;
         };
@@ -1146,6 +1146,12 @@ export interface components {
         };
         /** DraftRequest */
         DraftRequest: {
+            /**
+             * Closes In S
+             * @description how long the client will wait in silence before it ends the command (the web page: 0.35 s after a pause; 0 for a held Talk key, which ends when let go): the person waits from then, and so does the time budget
+             * @default 0
+             */
+            closes_in_s: number;
             /** @description the hand menu's current mode */
             mode: components["schemas"]["Mode"];
             /**

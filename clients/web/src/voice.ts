@@ -11,8 +11,9 @@ export interface VoiceHost {
   pointer(): Vec3 | null;
   status(text: string): void;
   speaking(on: boolean, onsetMs: number | null): void;
-  /** The command so far, its voice paused: the server may hear it while the silence goes on. */
-  paused(audio: Float32Array, trace: PointerTrace): void;
+  /** The command so far, its voice paused: the server may hear it while the silence goes on, which
+   * ends the command in ``closesInS`` unless the voice comes back (0: Talk is held, and ends when let go). */
+  paused(audio: Float32Array, trace: PointerTrace, closesInS: number): void;
   /** held: Talk was held (the sentence was addressed to the system), not cut by voice activity alone. */
   command(audio: Float32Array, trace: PointerTrace, cut: boolean, held: boolean): Promise<void>;
 }
@@ -66,7 +67,8 @@ export class Voice {
   }
 
   private paused(audio: Float32Array): void {
-    if (this.trace) this.host.paused(audio, this.trace);
+    const o = this.vad.opts;
+    if (this.trace) this.host.paused(audio, this.trace, this.held ? 0 : o.silenceS - o.pauseS);
   }
 
   private stopped(why: string): void {

@@ -90,7 +90,9 @@ class PointerSample(_In):
     z: Finite
 
 
-class DraftRequest(_In):
+class _Spoken(_In):
+    """What a spoken command is heard with: the menu's mode and the pointer while the voice was active."""
+
     mode: Mode = Field(description="the hand menu's current mode")
     pointer: list[PointerSample] = Field(
         default_factory=list, description="floor hits every 0.1 s while voice was active"
@@ -105,6 +107,17 @@ class DraftRequest(_In):
         return pointer
 
 
+class DraftRequest(_Spoken):
+    closes_in_s: Finite = Field(
+        0.0,
+        ge=0,
+        le=2,
+        description="how long the client will wait in silence before it ends the command (the web page: 0.35 s "
+        "after a pause; 0 for a held Talk key, which ends when let go): the person waits from then, and so "
+        "does the time budget",
+    )
+
+
 class DraftResult(_Out):
     draft_id: UUID = Field(description="send it as the command's draft_id (POST /v1/interactions)")
     transcript: str = Field(description="what the audio so far was heard as")
@@ -112,7 +125,7 @@ class DraftResult(_Out):
     expires_in_s: float = Field(description="after this the draft is forgotten and the command heard afresh")
 
 
-class InteractionRequest(DraftRequest):
+class InteractionRequest(_Spoken):
     beacon_id: UUID | None = Field(
         None, description="the beacon the client's raycast hit (take/go/delete), or the taken one (edit)"
     )

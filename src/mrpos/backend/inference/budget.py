@@ -25,9 +25,11 @@ class SecondOpinionGate:
     def ratio(self, kind: str) -> float:
         return self.ratios.get(kind, self.prior)
 
-    def allows(self, kind: str, elapsed_s: float, places: int = 1) -> bool:
+    def allows(self, kind: str, elapsed_s: float, places: int = 1, lead_s: float = 0.0) -> bool:
+        """``lead_s``: how long before the person starts to wait the command began (a draft,
+        understood while the voice closes): the budget counts from when they do."""
         ratio = self.ratio(kind)
-        if elapsed_s * (1.0 + ratio) <= self.budget_s * max(1, places):
+        if elapsed_s * (1.0 + ratio) <= self.budget_s * max(1, places) + lead_s:
             return True
         # A refusal teaches nothing about the cost, so one slow spell must not shut the second
         # model out for good: each refusal drifts the estimate back toward the prior.

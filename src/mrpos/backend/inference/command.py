@@ -30,7 +30,9 @@ class Kind(StrEnum):
 
 
 class Command:
-    """``models`` None: no second model (a hearing judged alone). ``budget_s`` None: no deadline."""
+    """``models`` None: no second model (a hearing judged alone). ``budget_s`` None: no deadline.
+    ``lead_s``: how long before the person starts to wait it is heard (a draft, understood while
+    the voice closes, ends that much sooner than they wait): the budget counts from then."""
 
     def __init__(
         self,
@@ -40,10 +42,12 @@ class Command:
         places: int = 1,
         budget_s: float | None = None,
         started: float | None = None,
+        lead_s: float = 0.0,
     ):
         self.first, self.kind, self.models, self.places = first, kind, models, places
         self.started = time.perf_counter() if started is None else started  # the gate's clock
-        self.deadline = None if budget_s is None else first.started + budget_s * places
+        self.lead_s = lead_s
+        self.deadline = None if budget_s is None else first.started + budget_s * places + lead_s
         self._second: Hearing | None = None
         self._asked_at: float | None = None  # when the second model was asked, if it was
         self._second_decided = False
@@ -57,7 +61,7 @@ class Command:
             models = self.models
             if models is not None and (model := models.second_stt) is not None:
                 now = time.perf_counter()
-                if models.second_gate.allows(self.kind, now - self.started, self.places):
+                if models.second_gate.allows(self.kind, now - self.started, self.places, self.lead_s):
                     self._asked_at = now
                     self._second = self.first.heard_by(model)
                 else:

@@ -91,18 +91,20 @@ class Listener:
         pointed: int | None,
         strategy: str | None = None,
         hearing: Hearing | None = None,
+        lead_s: float = 0.0,
     ) -> Understood:
         """The room's places the command names, in spoken order (add and edit).
 
         ``hearing``: the first model's hearing of this audio, when already made (benchmarks
         compare strategies on one hearing). stt_s: the encoder and the prompted reading;
-        extract_s: everything after (the plain reading, scoring, the second model).
+        extract_s: everything after (the plain reading, scoring, the second model). ``lead_s``:
+        how long before the person starts to wait this is heard (command.Command).
         """
         started = time.perf_counter()
         if hearing is None:
             hearing = self.hearing(audio, labels, pointed)
         budget = self.settings.answer_budget_s
-        command = Command(hearing, Kind.PLACES, self.models, pointed or 1, budget, started)
+        command = Command(hearing, Kind.PLACES, self.models, pointed or 1, budget, started, lead_s)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
         extractor = self.models.extractor(strategy)
@@ -137,10 +139,11 @@ class Listener:
         total = time.perf_counter() - started
         return Understood(transcript, stt_s, max(0.0, total - stt_s), got, None, notes)
 
-    def keyword(self, keyword: str, audio: Audio) -> Understood:
+    def keyword(self, keyword: str, audio: Audio, lead_s: float = 0.0) -> Understood:
         """Whether ``keyword`` (take, go, delete) was said as a command."""
         started = time.perf_counter()
-        command = Command(Hearing.of(self.models.stt, audio, None), Kind.KEYWORD, self.models, started=started)
+        first = Hearing.of(self.models.stt, audio, None)
+        command = Command(first, Kind.KEYWORD, self.models, started=started, lead_s=lead_s)
         judged = keywords.judge(keyword, command)
         command.answered()
         notes = [OUT_OF_TIME] if command.out_of_time else []

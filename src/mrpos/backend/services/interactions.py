@@ -279,17 +279,19 @@ class Interactions:
             return Plan(replace(base, outcome=Outcome.ASKED, candidates=candidates, question=q, reason=q.line()))
         return Plan(commit=_recorder(mode, base, candidates, taken))
 
-    def draft(self, drafts: Drafts, mode: Mode, audio: Audio, samples: list[Sample]) -> Draft:
+    def draft(self, drafts: Drafts, mode: Mode, audio: Audio, samples: list[Sample], closes_in_s: float = 0.0) -> Draft:
         """A command's audio so far understood as the command itself is if only silence follows,
         kept for the actor in ``drafts`` (an add or edit with a question open is first heard for
-        its yes; that hearing is not drafted)."""
+        its yes; that hearing is not drafted). ``closes_in_s``: how long the client will wait in
+        silence before it ends the command: the person waits from then, and so does the budget."""
         listener = Listener(self.models, self.settings)
         if mode not in (Mode.ADD, Mode.EDIT):
-            return drafts.keep(self.actor, mode.value, audio, listener.keyword(mode.value, audio))
+            understood = listener.keyword(mode.value, audio, lead_s=closes_in_s)
+            return drafts.keep(self.actor, mode.value, audio, understood)
         with self.store.read() as tx:
             labels = queries.list_labels(tx.conn)
         pointed = dwells(cluster(samples, self.settings.d_th))
-        understood = listener.places(audio, labels, pointed)
+        understood = listener.places(audio, labels, pointed, lead_s=closes_in_s)
         return drafts.keep(self.actor, mode.value, audio, understood, labels, pointed)
 
     def _answer(self, mode: Mode, listener: Listener, audio: Audio, timing: Timing) -> Plan | None:

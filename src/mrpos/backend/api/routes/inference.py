@@ -68,7 +68,7 @@ def _audio(settings: Settings, upload: UploadFile) -> Audio:
         raise Problem(415, "unsupported-audio", exc.detail) from None
 
 
-def _pointer(settings: Settings, req: DraftRequest) -> list[Sample]:
+def _pointer(settings: Settings, req: DraftRequest | InteractionRequest) -> list[Sample]:
     if len(req.pointer) > settings.max_pointer_samples:
         raise Problem(
             422,
@@ -246,7 +246,9 @@ async def draft_command(
     drafts: DraftsDep,
     turns: SpeechTurnsDep,
     actor: Editor,
-    req: Annotated[Json[DraftRequest], Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}]}")],
+    req: Annotated[
+        Json[DraftRequest], Form(alias="request", description="JSON: {mode, pointer: [{t,x,y,z}], closes_in_s?}")
+    ],
 ) -> DraftResult:
     """A command's audio so far, understood while its voice closes: nothing is recorded.
 
@@ -261,7 +263,8 @@ async def draft_command(
         samples = _pointer(settings, req)
         clip = _audio(settings, audio)
         started = time.perf_counter()
-        d = svc.Interactions(store, models, settings, actor=actor.name).draft(drafts, req.mode, clip, samples)
+        heard = svc.Interactions(store, models, settings, actor=actor.name)
+        d = heard.draft(drafts, req.mode, clip, samples, req.closes_in_s)
         heard_s = time.perf_counter() - started
         return DraftResult(
             draft_id=UUID(d.id), transcript=d.understood.transcript, heard_s=heard_s, expires_in_s=drafts.ttl_s
