@@ -1327,7 +1327,7 @@ export interface components {
             capture: components["schemas"]["Capture"];
             /**
              * Draft Id
-             * @description the draft of this command's audio so far (POST /v1/interactions/drafts): its hearing is used when this audio is the draft's and then only silence; otherwise the command is heard afresh
+             * @description the draft of this command's audio so far (POST /v1/interactions/drafts): what it understood is used when this audio is the draft's and then only silence, in the same room, pointing at as many spots; otherwise the command is heard afresh
              */
             draft_id?: string | null;
             /**

@@ -140,8 +140,9 @@ class InteractionRequest(_Spoken):
     )
     draft_id: UUID | None = Field(
         None,
-        description="the draft of this command's audio so far (POST /v1/interactions/drafts): its hearing is "
-        "used when this audio is the draft's and then only silence; otherwise the command is heard afresh",
+        description="the draft of this command's audio so far (POST /v1/interactions/drafts): what it understood "
+        "is used when this audio is the draft's and then only silence, in the same room, pointing at as many "
+        "spots; otherwise the command is heard afresh",
     )
 
 

@@ -69,6 +69,7 @@ def _audio(settings: Settings, upload: UploadFile) -> Audio:
 
 
 def _pointer(settings: Settings, req: DraftRequest | InteractionRequest) -> list[Sample]:
+    """The request's pointer samples, at most as many as the settings accept (a 422 otherwise)."""
     if len(req.pointer) > settings.max_pointer_samples:
         raise Problem(
             422,
