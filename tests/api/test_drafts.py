@@ -4,6 +4,7 @@ only where nothing but silence followed, in the same room. Real WAVs, real faste
 import io
 import json
 import wave
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -137,6 +138,23 @@ def test_drafts_are_forgotten_after_their_time():
     stale = drafts.keep("hololens-1", "take", audio, understood)
     now[0] = 10.0
     assert drafts.take("hololens-1", stale.id, "take") is None
+
+
+def test_releasing_a_moment_keeps_the_one_that_replaced_it():
+    from mrpos.backend.services.moments import Latest
+
+    @dataclass(frozen=True)
+    class Moment:
+        id: str
+        expires: float
+
+    held: Latest[Moment] = Latest(ttl_s=10.0, clock=lambda: 0.0)
+    old = held.hold("phone-1", Moment("a", held.expiry()))
+    new = held.hold("phone-1", Moment("b", held.expiry()))
+    held.release("phone-1", old)  # e.g. a question answered just as a new one was asked
+    assert held.get("phone-1") is new
+    held.release("phone-1", new)
+    assert held.get("phone-1") is None
 
 
 @pytest.mark.parametrize("closes_in_s", [-0.1, 2.5, "soon"])

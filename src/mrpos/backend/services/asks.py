@@ -1,21 +1,20 @@
 """Commands the server asked about instead of dropping them ("a beacon facing the printer? say yes").
 
-A question is held in memory, one per token, for ``ASK_TTL_S``: nothing is recorded until the
-person answers yes (spoken, or the Yes button); a no, any other answer, or the time running out
-drops it. Memory is the right place: a question is a moment of one conversation, not history,
-and a server that restarts (or a replica that never heard the question) answers that there is
-nothing to confirm, which is what the person sees anyway once 10 s have passed.
+A question is held in memory, one per token, for ``ASK_TTL_S`` (moments.py): nothing is recorded
+until the person answers yes (spoken, or the Yes button); a no, any other answer, or the time
+running out drops it. A server that restarts (or a replica that never heard the question) answers
+that there is nothing to confirm, which is what the person sees anyway once 10 s have passed.
 """
 
 from __future__ import annotations
 
-import threading
 import time
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..domain import poses
+from .moments import Latest
 
 ASK_TTL_S = 10.0
 
@@ -39,11 +38,9 @@ class Question:
         return f"{verb} {places}? say yes"
 
 
-class Asks:
+class Asks(Latest[Question]):
     def __init__(self, ttl_s: float = ASK_TTL_S, clock: Callable[[], float] = time.monotonic):
-        self.ttl_s, self.clock = ttl_s, clock
-        self._lock = threading.Lock()
-        self._by_actor: dict[str, Question] = {}
+        super().__init__(ttl_s, clock)
 
     def ask(
         self,
@@ -54,36 +51,17 @@ class Asks:
         taken: str | None,
     ) -> Question:
         """Holds a new question for ``actor``, replacing any earlier one."""
-        q = Question(
-            str(uuid.uuid4()),
-            mode,
-            transcript,
-            tuple(p.label.name for p in candidates),
-            tuple(candidates),
-            taken,
-            self.clock() + self.ttl_s,
-        )
-        with self._lock:
-            self._by_actor[actor] = q
-        return q
+        names = tuple(p.label.name for p in candidates)
+        q = Question(str(uuid.uuid4()), mode, transcript, names, tuple(candidates), taken, self.expiry())
+        return self.hold(actor, q)
 
     def pending(self, actor: str) -> Question | None:
-        with self._lock:
-            q = self._by_actor.get(actor)
-            if q is not None and q.expires <= self.clock():
-                del self._by_actor[actor]
-                return None
-            return q
+        return self.get(actor)
 
     def take(self, actor: str, question_id: str | None = None) -> Question | None:
         """The actor's open question (the one named, if ``question_id``), no longer open."""
-        q = self.pending(actor)
+        q = self.get(actor)
         if q is None or (question_id is not None and q.id != question_id):
             return None
-        with self._lock:
-            if self._by_actor.get(actor) is q:
-                del self._by_actor[actor]
+        self.release(actor, q)
         return q
-
-    def seconds_left(self, q: Question) -> float:
-        return max(0.0, q.expires - self.clock())

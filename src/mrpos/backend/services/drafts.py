@@ -7,14 +7,13 @@ the decision and the write), and the command itself, when it comes with the draf
 answered from that understanding if nothing but silence followed and the room is as it was.
 The models' time then leaves the wait the person feels.
 
-One draft per token, the latest, held in memory for ``DRAFT_TTL_S``: a draft is a moment of one
-command, never recorded, and a server that restarts (or a replica that did not hear it) simply
-hears the command afresh.
+One draft per token, the latest, held in memory for ``DRAFT_TTL_S`` (moments.py): a draft is a
+moment of one command, never recorded, and a server that restarts (or a replica that did not hear
+it) simply hears the command afresh.
 """
 
 from __future__ import annotations
 
-import threading
 import time
 import uuid
 from collections.abc import Callable, Sequence
@@ -23,6 +22,7 @@ from dataclasses import dataclass
 from ..domain.state import LabelState
 from ..inference.audio import Audio, only_silence_after
 from ..inference.listen import Understood
+from .moments import Latest
 
 DRAFT_TTL_S = 10.0
 
@@ -44,11 +44,9 @@ class Draft:
         return self.labels == tuple(labels) and self.pointed == pointed and only_silence_after(self.audio, audio)
 
 
-class Drafts:
+class Drafts(Latest[Draft]):
     def __init__(self, ttl_s: float = DRAFT_TTL_S, clock: Callable[[], float] = time.monotonic):
-        self.ttl_s, self.clock = ttl_s, clock
-        self._lock = threading.Lock()
-        self._by_actor: dict[str, Draft] = {}
+        super().__init__(ttl_s, clock)
 
     def keep(
         self,
@@ -60,16 +58,14 @@ class Drafts:
         pointed: int | None = None,
     ) -> Draft:
         """Holds ``actor``'s new draft, replacing any earlier one (its voice went on)."""
-        d = Draft(str(uuid.uuid4()), mode, audio, tuple(labels), pointed, understood, self.clock() + self.ttl_s)
-        with self._lock:
-            self._by_actor[actor] = d
-        return d
+        d = Draft(str(uuid.uuid4()), mode, audio, tuple(labels), pointed, understood, self.expiry())
+        return self.hold(actor, d)
 
     def take(self, actor: str, draft_id: str, mode: str) -> Draft | None:
         """``actor``'s draft ``draft_id``, if it is still held and was understood for ``mode``; it
         is held no longer either way (a command is heard once)."""
-        with self._lock:
-            d = self._by_actor.pop(actor, None)
-        if d is None or d.id != draft_id or d.mode != mode or d.expires <= self.clock():
+        d = self.get(actor)
+        if d is None:
             return None
-        return d
+        self.release(actor, d)
+        return d if d.id == draft_id and d.mode == mode else None
