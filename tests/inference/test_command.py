@@ -91,3 +91,20 @@ def test_a_draft_heard_before_the_person_waits_has_that_much_more_time():
     assert at_the_cut.second() is None  # 0.2 s in, with 1.5 times that to come: past 0.25 s
     ahead = Command(_Hearing("tiny"), Kind.PLACES, models, started=time.perf_counter() - 0.2, lead_s=0.35)
     assert ahead.second() is not None  # 0.5 s of 0.6
+
+
+def test_what_came_before_the_hearing_is_spent_from_the_budget():
+    """The budget is the person's wait: reading the upload or waiting for the token's turn counts."""
+    from mrpos.backend.inference.listen import Listener
+
+    came = time.perf_counter()
+    assert Listener(SimpleNamespace(), SimpleNamespace()).lead(0.35, came + 0.1) == 0.35  # no arrival known
+    waited = Listener(SimpleNamespace(), SimpleNamespace(), since=came)
+    assert waited.lead(0.0, came + 0.1) == pytest.approx(-0.1)  # a command: 0.1 s of its budget gone
+    assert waited.lead(0.35, came + 0.1) == pytest.approx(0.25)  # a draft: its lead less the wait
+    gate = _Gate(budget_s=0.8)
+    models = SimpleNamespace(second_stt="base", second_gate=gate)
+    in_time = Command(_Hearing("tiny"), Kind.PLACES, models, started=time.perf_counter() - 0.3)
+    assert in_time.second() is not None  # 0.3 s in, 0.45 s to come: within 0.8 s
+    queued = Command(_Hearing("tiny"), Kind.PLACES, models, started=time.perf_counter() - 0.3, lead_s=-0.1)
+    assert queued.second() is None  # the same, after 0.1 s in the queue: past it

@@ -73,8 +73,15 @@ class Understood:
 
 
 class Listener:
-    def __init__(self, models: Models, settings: Settings):
-        self.models, self.settings = models, settings
+    def __init__(self, models: Models, settings: Settings, since: float | None = None):
+        """``since``: when the request came (``time.perf_counter``), if not as the command is
+        heard: the answer budget is the person's wait, so what came before the hearing (reading
+        the upload, waiting for the token's turn) is spent from it."""
+        self.models, self.settings, self.since = models, settings, since
+
+    def lead(self, lead_s: float, started: float) -> float:
+        """The command's lead (command.Command) for a hearing begun at ``started``."""
+        return lead_s if self.since is None else lead_s - max(0.0, started - self.since)
 
     def hearing(self, audio: Audio, labels: list[LabelState], pointed: int | None) -> Hearing:
         """The first model's hearing of a command naming places: prompted with the room's names,
@@ -104,7 +111,8 @@ class Listener:
         if hearing is None:
             hearing = self.hearing(audio, labels, pointed)
         budget = self.settings.answer_budget_s
-        command = Command(hearing, Kind.PLACES, self.models, pointed or 1, budget, started, lead_s)
+        lead = self.lead(lead_s, started)
+        command = Command(hearing, Kind.PLACES, self.models, pointed or 1, budget, started, lead)
         transcript = hearing.transcript
         stt_s = time.perf_counter() - started
         extractor = self.models.extractor(strategy)
@@ -143,7 +151,7 @@ class Listener:
         """Whether ``keyword`` (take, go, delete) was said as a command."""
         started = time.perf_counter()
         first = Hearing.of(self.models.stt, audio, None)
-        command = Command(first, Kind.KEYWORD, self.models, started=started, lead_s=lead_s)
+        command = Command(first, Kind.KEYWORD, self.models, started=started, lead_s=self.lead(lead_s, started))
         judged = keywords.judge(keyword, command)
         command.answered()
         notes = [OUT_OF_TIME] if command.out_of_time else []

@@ -139,12 +139,14 @@ class Interactions:
         fleet: RobotRegistry | None = None,
         asks: Asks | None = None,
         actor: str = "",
+        since: float | None = None,
     ):
         """``fleet``: the robots' registry, for a spoken Go (it names no robot: the nearest free one
         takes it). ``asks``: the open questions, by token (None: never ask, drop instead);
-        ``actor``: whose command this is."""
+        ``actor``: whose command this is; ``since``: when its request came (the answer budget
+        counts from then: listen.Listener)."""
         self.store, self.models, self.settings, self.fleet = store, models, settings, fleet
-        self.asks, self.actor = asks, actor
+        self.asks, self.actor, self.since = asks, actor, since
 
     def decide(
         self,
@@ -166,7 +168,7 @@ class Interactions:
         if beacon_id is not None and all(b.id != beacon_id for b in live):
             raise InvalidInput(f"beacon_id {beacon_id} is not a live beacon")
         timing = Timing(voice_s=audio.seconds)
-        listener = Listener(self.models, self.settings)
+        listener = Listener(self.models, self.settings, self.since)
         if mode in (Mode.ADD, Mode.EDIT):
             if not dry_run and self.asks is not None and self.asks.pending(self.actor) is not None:
                 answered = self._answer(mode, listener, audio, timing)
@@ -284,7 +286,7 @@ class Interactions:
         kept for the actor in ``drafts`` (an add or edit with a question open is first heard for
         its yes; that hearing is not drafted). ``closes_in_s``: how long the client will wait in
         silence before it ends the command: the person waits from then, and so does the budget."""
-        listener = Listener(self.models, self.settings)
+        listener = Listener(self.models, self.settings, self.since)
         if mode not in (Mode.ADD, Mode.EDIT):
             understood = listener.keyword(mode.value, audio, lead_s=closes_in_s)
             return drafts.keep(self.actor, mode.value, audio, understood)

@@ -205,7 +205,7 @@ def _interact(heard: _Heard, audio: UploadFile, req: InteractionRequest, started
 
         return write.run(refuse)
     draft = None if req.draft_id is None else heard.drafts.take(write.actor.name, str(req.draft_id), req.mode.value)
-    plan = svc.Interactions(write.store, models, settings, heard.robots, asks, write.actor.name).decide(
+    plan = svc.Interactions(write.store, models, settings, heard.robots, asks, write.actor.name, started).decide(
         req.mode,
         clip,
         samples,
@@ -260,11 +260,13 @@ async def draft_command(
     not while they wait. The latest draft of a token is kept, for ``expires_in_s``.
     """
 
+    came = time.perf_counter()
+
     def work() -> DraftResult:
         samples = _pointer(settings, req)
         clip = _audio(settings, audio)
         started = time.perf_counter()
-        heard = svc.Interactions(store, models, settings, actor=actor.name)
+        heard = svc.Interactions(store, models, settings, actor=actor.name, since=came)
         d = heard.draft(drafts, req.mode, clip, samples, req.closes_in_s)
         heard_s = time.perf_counter() - started
         return DraftResult(
