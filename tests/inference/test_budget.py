@@ -56,6 +56,18 @@ def test_the_pace_says_how_much_work_fits_and_learns_from_each_timed_call():
     assert pace.per_item_s < 0.1
 
 
+def test_work_whose_cost_varies_is_planned_at_what_it_may_cost():
+    """The last judging before a deadline cannot be taken back, so a cost that swings is planned
+    above its average: steady 40 ms a text fits 15 in 0.6 s, swinging 20-60 ms about 10."""
+    steady, swinging = Pace(0.04), Pace(0.04)
+    for k in range(30):
+        steady.observe(10, 0.4)
+        swinging.observe(10, 0.2 if k % 2 else 0.6)
+    assert steady.affordable(30, 0.6) == 15
+    assert 0.035 < swinging.per_item_s < 0.045
+    assert 8 <= swinging.affordable(30, 0.6) <= 11
+
+
 def test_work_left_undone_drifts_the_pace_back_so_it_is_tried_again():
     pace = Pace(0.02)
     for _ in range(20):

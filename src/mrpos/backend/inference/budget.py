@@ -47,22 +47,29 @@ class Pace:
     """What one more item of some work (a text judged by a model) costs on this machine now.
 
     A running average of timed calls, so that a busy spell raises it within a command or two and
-    a quiet one lowers it again; the prior holds until the first call is timed.
+    a quiet one lowers it again; the prior holds until the first call is timed. How much the cost
+    has varied is kept too (a running mean absolute deviation): the last work before a deadline is
+    planned at the cost it may have, not only at its average, since a call that runs over cannot
+    be taken back (with a core busy, one judging in twenty ran 20-100 ms past the deadline at the
+    average alone).
     """
 
     def __init__(self, prior_s: float, weight: float = 0.3):
         self.prior_s, self.per_item_s, self.weight = prior_s, prior_s, weight
+        self.spread_s = 0.0
 
     def observe(self, items: int, seconds: float) -> None:
         if items > 0:
             seen = min(seconds / items, 3.0 * self.per_item_s)  # one stall is not the new normal
+            self.spread_s += self.weight * (abs(seen - self.per_item_s) - self.spread_s)
             self.per_item_s += self.weight * (seen - self.per_item_s)
 
     def affordable(self, items: int, left_s: float) -> int:
-        """How many of ``items`` fit in ``left_s`` seconds."""
-        fit = max(0, min(items, int(left_s / self.per_item_s)))
+        """How many of ``items`` fit in ``left_s`` seconds, each at its average cost and its spread."""
+        fit = max(0, min(items, int(left_s / (self.per_item_s + self.spread_s))))
         if fit < items:
             # Work left undone teaches nothing about its cost: drift back toward the prior, so
             # that one slow spell does not leave the work undone for good.
             self.per_item_s += 0.1 * (self.prior_s - self.per_item_s)
+            self.spread_s *= 0.9
         return fit

@@ -2,9 +2,10 @@
 
 The first model's hearing is made by the caller. The second, larger model is asked at most once
 a command, and only when ``SecondOpinionGate`` expects its answer within ``answer_budget_s`` of
-the command's start per spot the pointer rested on, so that a busy machine answers in time by a
-first reading, never by seconds. Judging texts stops at the same deadline: what cannot be judged
-in time is not taken.
+the command's arrival (its start, less any wait before it: ``lead_s``) per spot the pointer
+rested on, so that a busy machine answers in time by a first reading, never by seconds. Judging
+texts stops at the same deadline, planned at what judging may cost now (budget.Pace): what cannot
+be judged in time is not taken.
 """
 
 from __future__ import annotations
